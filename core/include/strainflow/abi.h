@@ -1,0 +1,201 @@
+/* strainflow plugin ABI.
+ *
+ * This is the only contract between the host and a plugin shared object. It is
+ * plain C: no C++ type, no Eigen type and no exception crosses it. A plugin
+ * exports exactly one symbol, SF_DESCRIPTOR_SYMBOL, a function returning a
+ * pointer to a static sf_plugin_descriptor.
+ *
+ * Versioning (GStreamer-style): the host accepts a plugin whose abi_major
+ * equals SF_ABI_MAJOR and whose abi_minor is <= SF_ABI_MINOR. Minor versions
+ * only append fields (the descriptor's struct_size tells the host how much
+ * of it the plugin knows about) or use reserved slots.
+ *
+ * Lifecycle, owned by the host (ros2_control-style):
+ *   create -> io -> bind -> start -> (read | process)* -> stop -> [start ...]
+ *   -> destroy
+ * create may fail (returns NULL and writes a message); the hot path (read,
+ * process) returns status codes and never allocates after start.
+ */
+#ifndef STRAINFLOW_ABI_H
+#define STRAINFLOW_ABI_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SF_ABI_MAJOR 1
+#define SF_ABI_MINOR 0
+
+/* The one symbol every plugin exports. */
+#define SF_DESCRIPTOR_SYMBOL "sf_get_plugin_descriptor"
+
+/* Status codes returned by every hot-path call. Negative is failure. */
+enum {
+  SF_OK = 0,
+  SF_END = 1,          /* driver: no more data (end of file, --scans reached) */
+  SF_ERROR = -1,       /* failure; the message is in sf_error_sink */
+  SF_EINVAL = -2,
+};
+
+typedef enum sf_kind {
+  SF_KIND_DRIVER = 1, /* produces scans: read() */
+  SF_KIND_STAGE = 2,  /* transforms a block in place: process() */
+  SF_KIND_SINK = 3    /* consumes blocks read-only: process() */
+} sf_kind;
+
+typedef enum sf_param_type {
+  SF_PARAM_BOOL = 1,
+  SF_PARAM_INT = 2,
+  SF_PARAM_DOUBLE = 3,
+  SF_PARAM_STRING = 4,
+  SF_PARAM_ENUM = 5 /* one of `choices`, a '|'-separated list */
+} sf_param_type;
+
+/* Parameter flags. */
+#define SF_PARAM_REQUIRED 0x1u
+#define SF_PARAM_HAS_RANGE 0x2u /* min/max are meaningful */
+#define SF_PARAM_ALLOW_MAX 0x4u /* numeric parameter also accepts "max" */
+
+typedef struct sf_param_desc {
+  const char* name;
+  sf_param_type type;
+  const char* unit;          /* SI unit, "" if none */
+  const char* default_value; /* as YAML text; NULL if required */
+  double min, max;           /* inclusive, with SF_PARAM_HAS_RANGE */
+  const char* choices;       /* SF_PARAM_ENUM: "a|b|c" */
+  const char* doc;           /* one line */
+  uint32_t flags;
+} sf_param_desc;
+
+/* A parameter value handed to create(): always text, already validated by
+ * the host against the schema (type, range, choices). */
+typedef struct sf_kv {
+  const char* key;
+  const char* value;
+} sf_kv;
+
+/* Robot geometry (shared/MODEL.md sections 1, 5 and 7), parsed and validated
+ * by the host from the graph's robot file. Plain doubles, SI units. */
+typedef struct sf_link_geometry {
+  double length;          /* L, m */
+  double gage_x[3];       /* x1 < x2 < x3 <= L, m from the clamped end */
+  double rosette_x;       /* m */
+  double h, b;            /* section depth (+-y faces) and width (+-z), m */
+  double torsion_depth;   /* lever arm for twist, m */
+  double wall;            /* tube wall thickness (simulation only), m; 0 = solid */
+} sf_link_geometry;
+
+typedef struct sf_actuator_geometry {
+  double a, b;   /* attachment distances from the joint, m */
+  double psi0;   /* included angle at zero joint angle, rad */
+  double sign;   /* +1: extending turns the link toward +Z; -1 toward -Z */
+} sf_actuator_geometry;
+
+typedef struct sf_robot {
+  uint32_t struct_size; /* sizeof(sf_robot) as the host knows it */
+  double base[3];       /* pB in the arm plane P, m */
+  sf_link_geometry link2, link3;
+  double ee_length;     /* L4, m */
+  double ee_angle;      /* phi3 - phi2, rad */
+  int32_t joint2_rigid; /* 0: pinned in the arm plane (default), 1: rigid */
+  sf_actuator_geometry act_ab, act_de;
+  double youngs_modulus, shear_modulus, poisson; /* simulation only */
+  double density;       /* kg/m^3, simulation only */
+  double reserved[16];
+} sf_robot;
+
+/* A block of scans. Column-major: channel c of scan i is
+ * data[c * capacity + i], so one channel is contiguous across scans.
+ * seq and t_ns are written by the driver only. Flag words are per node:
+ * a node ORs its quality bits into flags[flag_col * capacity + i]; what a
+ * scan "carries" is the OR of the flag columns on its path. */
+typedef struct sf_block {
+  uint32_t n;          /* scans filled */
+  uint32_t capacity;   /* scans allocated */
+  double* data;        /* n_columns * capacity */
+  uint64_t* seq;       /* per scan sequence number */
+  int64_t* t_ns;       /* per scan acquisition time, CLOCK_MONOTONIC ns */
+  uint32_t* flags;     /* n_flag_columns * capacity */
+  void* reserved[4];
+} sf_block;
+
+/* Per-scan quality flag bits. */
+#define SF_FLAG_SATURATED 0x1u
+#define SF_FLAG_NAN 0x2u
+#define SF_FLAG_RANGE 0x4u
+#define SF_FLAG_GAP_BEFORE 0x8u /* the driver lost scans just before this one */
+
+/* Where a node's channels live in the block, set once by bind(). */
+typedef struct sf_binding {
+  uint32_t n_inputs;
+  const int32_t* input_cols;   /* for each name io() listed as input */
+  uint32_t n_outputs;
+  const int32_t* output_cols;  /* for each name io() listed as output */
+  int32_t flag_col;            /* this node's own flag column (-1 for sinks) */
+  uint32_t n_visible;          /* every channel upstream of this node */
+  const char* const* visible_names;
+  const int32_t* visible_cols;
+  uint32_t n_visible_flags;    /* flag columns on the path, for sinks */
+  const int32_t* visible_flag_cols;
+  void* reserved[4];
+} sf_binding;
+
+/* The channels a node reads and writes, known after create(). The arrays
+ * are owned by the instance and live until destroy(). An input "*" means
+ * "everything visible" (a raw recorder). */
+typedef struct sf_io {
+  uint32_t n_inputs;
+  const char* const* inputs;
+  uint32_t n_outputs;
+  const char* const* outputs;
+} sf_io;
+
+/* Written by a failing call; the host provides the buffer. */
+typedef struct sf_error_sink {
+  char* buf;
+  size_t size;
+} sf_error_sink;
+
+typedef struct sf_instance sf_instance; /* opaque to the host */
+
+typedef struct sf_plugin_descriptor {
+  uint32_t abi_major;
+  uint32_t abi_minor;
+  uint32_t struct_size; /* sizeof(sf_plugin_descriptor) the plugin was built with */
+  sf_kind kind;
+  const char* name;        /* as used in graphs: "sim", "lagrange" */
+  const char* version;     /* the plugin's own version */
+  const char* role;        /* "driver", "filter", "shape", "kinematics", "transform", "sink" */
+  const char* description; /* one line */
+  const sf_param_desc* params;
+  uint32_t n_params;
+
+  sf_instance* (*create)(const sf_kv* params, uint32_t n_params, const sf_robot* robot,
+                         sf_error_sink* err);
+  void (*destroy)(sf_instance*);
+  int (*io)(sf_instance*, sf_io* out, sf_error_sink* err);
+  int (*bind)(sf_instance*, const sf_binding*, sf_error_sink* err);
+  int (*start)(sf_instance*, sf_error_sink* err);
+  int (*stop)(sf_instance*, sf_error_sink* err);
+  /* Driver: write up to `max` scans starting at block->n, advance block->n,
+   * return SF_OK (possibly with none written), SF_END or an error. Must
+   * return within about timeout_ns even when the board is silent. */
+  int (*read)(sf_instance*, sf_block*, uint32_t max, int64_t timeout_ns, sf_error_sink* err);
+  /* Stage (in place) or sink (read-only): one block. */
+  int (*process)(sf_instance*, sf_block*, sf_error_sink* err);
+  /* Sinks: make everything written so far durable (end of run). May be NULL. */
+  int (*flush)(sf_instance*, sf_error_sink* err);
+
+  void* reserved[8]; /* grow here; must be NULL */
+} sf_plugin_descriptor;
+
+typedef const sf_plugin_descriptor* (*sf_descriptor_fn)(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* STRAINFLOW_ABI_H */

@@ -1,0 +1,266 @@
+// strainflow plugin SDK: a plugin is one class plus STRAINFLOW_PLUGIN(...).
+//
+// The class derives from sf::Node and overrides what its kind needs
+// (read() for drivers, process() for stages and sinks). Its constructor takes
+// (const sf::Params&, const sf_robot&) and may throw: the message reaches the
+// user through the loader. The trampolines below catch every exception, so
+// none crosses the C boundary of abi.h.
+#pragma once
+
+#include <strainflow/abi.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sf {
+
+// Validated parameter values. The host has already checked type, range and
+// choices against the schema and filled in defaults, so a missing key here is
+// a programming error in the plugin (its schema lacks the name).
+class Params {
+ public:
+  Params() = default;
+  Params(const sf_kv* kv, uint32_t n) {
+    for (uint32_t i = 0; i < n; ++i) values_[kv[i].key] = kv[i].value;
+  }
+  void set(const std::string& k, const std::string& v) { values_[k] = v; }
+  bool has(const std::string& k) const { return values_.count(k) != 0; }
+  const std::string& str(const std::string& k) const {
+    auto it = values_.find(k);
+    if (it == values_.end()) throw std::invalid_argument("parameter '" + k + "' is not set");
+    return it->second;
+  }
+  bool is_max(const std::string& k) const { return str(k) == "max"; }
+  double num(const std::string& k) const {
+    const std::string& s = str(k);
+    char* end = nullptr;
+    double v = std::strtod(s.c_str(), &end);
+    if (end == s.c_str() || *end != '\0')
+      throw std::invalid_argument("parameter '" + k + "': expected a number, found '" + s + "'");
+    return v;
+  }
+  long long integer(const std::string& k) const {
+    const std::string& s = str(k);
+    char* end = nullptr;
+    long long v = std::strtoll(s.c_str(), &end, 10);
+    if (end == s.c_str() || *end != '\0')
+      throw std::invalid_argument("parameter '" + k + "': expected an integer, found '" + s + "'");
+    return v;
+  }
+  bool flag(const std::string& k) const {
+    const std::string& s = str(k);
+    if (s == "true" || s == "1" || s == "yes" || s == "on") return true;
+    if (s == "false" || s == "0" || s == "no" || s == "off") return false;
+    throw std::invalid_argument("parameter '" + k + "': expected true or false, found '" + s + "'");
+  }
+
+ private:
+  std::map<std::string, std::string> values_;
+};
+
+// Column access: channel `col` of a block is contiguous across its scans.
+inline double* column(sf_block& b, int32_t col) { return b.data + static_cast<size_t>(col) * b.capacity; }
+inline const double* column(const sf_block& b, int32_t col) {
+  return b.data + static_cast<size_t>(col) * b.capacity;
+}
+inline uint32_t* flag_column(sf_block& b, int32_t col) {
+  return b.flags + static_cast<size_t>(col) * b.capacity;
+}
+
+// Base of every plugin class. Constructors declare the channels in inputs_
+// and outputs_; bind() receives where they live.
+class Node {
+ public:
+  virtual ~Node() = default;
+
+  virtual void bind(const sf_binding& b) { binding_ = b; }
+  virtual void start() {}
+  virtual void stop() {}
+  // Drivers.
+  virtual int read(sf_block&, uint32_t /*max*/, int64_t /*timeout_ns*/) {
+    return fail("this plugin is not a driver");
+  }
+  // Stages and sinks.
+  virtual int process(sf_block&) { return fail("this plugin does not process blocks"); }
+  virtual void flush() {}
+
+  // For the trampolines.
+  sf_io io_table() {
+    in_ptrs_.clear();
+    out_ptrs_.clear();
+    for (auto& s : inputs_) in_ptrs_.push_back(s.c_str());
+    for (auto& s : outputs_) out_ptrs_.push_back(s.c_str());
+    return sf_io{static_cast<uint32_t>(in_ptrs_.size()), in_ptrs_.data(),
+                 static_cast<uint32_t>(out_ptrs_.size()), out_ptrs_.data()};
+  }
+  const std::string& last_error() const { return error_; }
+
+ protected:
+  // Hot-path failure: remember why, return SF_ERROR. (Allocation here is
+  // acceptable: the pipeline is stopping.)
+  int fail(const std::string& why) {
+    error_ = why;
+    return SF_ERROR;
+  }
+  int32_t in_col(size_t i) const { return binding_.input_cols[i]; }
+  int32_t out_col(size_t i) const { return binding_.output_cols[i]; }
+
+  std::vector<std::string> inputs_;
+  std::vector<std::string> outputs_;
+  sf_binding binding_{};
+
+ private:
+  std::string error_;
+  std::vector<const char*> in_ptrs_, out_ptrs_;
+};
+
+namespace detail {
+
+inline void write_error(sf_error_sink* err, const char* msg) {
+  if (err && err->buf && err->size) std::snprintf(err->buf, err->size, "%s", msg);
+}
+
+inline Node* self(sf_instance* p) { return reinterpret_cast<Node*>(p); }
+
+// Runs f, turning any exception into SF_ERROR plus a message.
+template <class F>
+int guarded(sf_error_sink* err, F&& f) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    write_error(err, e.what());
+  } catch (...) {
+    write_error(err, "unknown exception");
+  }
+  return SF_ERROR;
+}
+
+inline int hot_status(Node* n, int rc, sf_error_sink* err) {
+  if (rc < 0) write_error(err, n->last_error().c_str());
+  return rc;
+}
+
+template <class T>
+struct Trampolines {
+  static sf_instance* create(const sf_kv* kv, uint32_t n, const sf_robot* robot, sf_error_sink* err) {
+    try {
+      Params p(kv, n);
+      Node* node = new T(p, *robot);
+      return reinterpret_cast<sf_instance*>(node);
+    } catch (const std::exception& e) {
+      write_error(err, e.what());
+    } catch (...) {
+      write_error(err, "unknown exception in create");
+    }
+    return nullptr;
+  }
+  static void destroy(sf_instance* p) {
+    try {
+      delete self(p);
+    } catch (...) {
+    }
+  }
+  static int io(sf_instance* p, sf_io* out, sf_error_sink* err) {
+    return guarded(err, [&] {
+      *out = self(p)->io_table();
+      return SF_OK;
+    });
+  }
+  static int bind(sf_instance* p, const sf_binding* b, sf_error_sink* err) {
+    return guarded(err, [&] {
+      self(p)->bind(*b);
+      return SF_OK;
+    });
+  }
+  static int start(sf_instance* p, sf_error_sink* err) {
+    return guarded(err, [&] {
+      self(p)->start();
+      return SF_OK;
+    });
+  }
+  static int stop(sf_instance* p, sf_error_sink* err) {
+    return guarded(err, [&] {
+      self(p)->stop();
+      return SF_OK;
+    });
+  }
+  static int read(sf_instance* p, sf_block* b, uint32_t max, int64_t timeout_ns, sf_error_sink* err) {
+    return guarded(err, [&] { return hot_status(self(p), self(p)->read(*b, max, timeout_ns), err); });
+  }
+  static int process(sf_instance* p, sf_block* b, sf_error_sink* err) {
+    return guarded(err, [&] { return hot_status(self(p), self(p)->process(*b), err); });
+  }
+  static int flush(sf_instance* p, sf_error_sink* err) {
+    return guarded(err, [&] {
+      self(p)->flush();
+      return SF_OK;
+    });
+  }
+};
+
+template <class T>
+constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, const char* version,
+                                               const char* role, const char* description,
+                                               const sf_param_desc* params, uint32_t n_params) {
+  return sf_plugin_descriptor{SF_ABI_MAJOR,
+                              SF_ABI_MINOR,
+                              static_cast<uint32_t>(sizeof(sf_plugin_descriptor)),
+                              kind,
+                              name,
+                              version,
+                              role,
+                              description,
+                              params,
+                              n_params,
+                              &Trampolines<T>::create,
+                              &Trampolines<T>::destroy,
+                              &Trampolines<T>::io,
+                              &Trampolines<T>::bind,
+                              &Trampolines<T>::start,
+                              &Trampolines<T>::stop,
+                              &Trampolines<T>::read,
+                              &Trampolines<T>::process,
+                              &Trampolines<T>::flush,
+                              {}};
+}
+
+}  // namespace detail
+}  // namespace sf
+
+#define STRAINFLOW_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+
+// Declares the plugin. PARAMS is a static array of sf_param_desc.
+#define STRAINFLOW_PLUGIN(CLASS, KIND, NAME, VERSION, ROLE, DESCRIPTION, PARAMS)                      \
+  STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {                   \
+    static const sf_plugin_descriptor d = ::sf::detail::make_descriptor<CLASS>(                          \
+        KIND, NAME, VERSION, ROLE, DESCRIPTION, PARAMS, static_cast<uint32_t>(sizeof(PARAMS) / sizeof((PARAMS)[0]))); \
+    return &d;                                                                                           \
+  }
+
+// Convenience constructors for schema entries.
+namespace sf {
+constexpr sf_param_desc param_double(const char* name, const char* unit, const char* def, double lo, double hi,
+                                     const char* doc, uint32_t extra_flags = 0) {
+  return sf_param_desc{name, SF_PARAM_DOUBLE, unit, def, lo, hi, nullptr, doc, SF_PARAM_HAS_RANGE | extra_flags};
+}
+constexpr sf_param_desc param_int(const char* name, const char* unit, const char* def, double lo, double hi,
+                                  const char* doc) {
+  return sf_param_desc{name, SF_PARAM_INT, unit, def, lo, hi, nullptr, doc, SF_PARAM_HAS_RANGE};
+}
+constexpr sf_param_desc param_bool(const char* name, const char* def, const char* doc) {
+  return sf_param_desc{name, SF_PARAM_BOOL, "", def, 0, 0, nullptr, doc, 0};
+}
+constexpr sf_param_desc param_string(const char* name, const char* def, const char* doc) {
+  return sf_param_desc{name, SF_PARAM_STRING, "", def, 0, 0, nullptr, doc, def ? 0u : SF_PARAM_REQUIRED};
+}
+constexpr sf_param_desc param_enum(const char* name, const char* choices, const char* def, const char* doc) {
+  return sf_param_desc{name, SF_PARAM_ENUM, "", def, 0, 0, choices, doc, 0};
+}
+}  // namespace sf

@@ -1,0 +1,382 @@
+#include "engine.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <stdexcept>
+
+namespace sf {
+
+int64_t now_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+Pipeline::Pipeline(GraphPlan& plan, RunLimits limits) : plan_(plan), limits_(limits) {
+  const size_t nn = plan_.nodes.size();
+  size_t pool = 2;
+  for (size_t i = 0; i < nn; ++i) {
+    auto rt = std::make_unique<Runtime>();
+    rt->plan = &plan_.nodes[i];
+    if (rt->plan->input >= 0) {
+      auto e = std::make_unique<Edge>(rt->plan->in_depth);
+      e->policy = rt->plan->in_policy;
+      rt->in = e.get();
+      pool += e->q.capacity();
+      edges_.push_back(std::move(e));
+    }
+    pool += 1;
+    nodes_.push_back(std::move(rt));
+  }
+  for (size_t i = 0; i < nn; ++i)
+    for (int c : plan_.nodes[i].consumers) nodes_[i]->outs.push_back(nodes_[c]->in);
+
+  // Every queue full while every node holds one block: the driver only
+  // waits for the pool when a `block` edge is full, never on a `drop` path.
+  n_blocks_ = pool;
+  const size_t cap = plan_.block_size;
+  const size_t ncol = std::max<size_t>(1, plan_.column_names.size());
+  const size_t nflag = std::max<size_t>(1, plan_.n_flag_columns);
+  data_.assign(n_blocks_ * ncol * cap, 0.0);
+  seq_.assign(n_blocks_ * cap, 0);
+  t_ns_.assign(n_blocks_ * cap, 0);
+  flags_.assign(n_blocks_ * nflag * cap, 0);
+  blocks_ = std::make_unique<Block[]>(n_blocks_);
+  for (size_t i = 0; i < n_blocks_; ++i) {
+    sf_block& b = blocks_[i].b;
+    b.capacity = static_cast<uint32_t>(cap);
+    b.data = data_.data() + i * ncol * cap;
+    b.seq = seq_.data() + i * cap;
+    b.t_ns = t_ns_.data() + i * cap;
+    b.flags = flags_.data() + i * nflag * cap;
+  }
+}
+
+Pipeline::~Pipeline() {
+  if (started_) {
+    request_stop();
+    join();
+  }
+}
+
+void Pipeline::start() {
+  char buf[1024];
+  sf_error_sink err{buf, sizeof buf};
+  // Sinks first, the driver last, so nothing is produced before it can land.
+  for (size_t k = nodes_.size(); k-- > 0;) {
+    Runtime& n = *nodes_[k];
+    buf[0] = '\0';
+    if (n.plan->lib->desc().start(n.plan->inst.get(), &err) != SF_OK) {
+      for (size_t j = k + 1; j < nodes_.size(); ++j) {
+        char b2[256];
+        sf_error_sink e2{b2, sizeof b2};
+        nodes_[j]->plan->lib->desc().stop(nodes_[j]->plan->inst.get(), &e2);
+      }
+      throw std::runtime_error("node '" + n.plan->name + "' (plugin " + n.plan->plugin + ") failed to start: " + buf);
+    }
+  }
+  start_ns_ = now_ns();
+  started_ = true;
+  running_threads_.store(static_cast<int>(nodes_.size()), std::memory_order_release);
+  for (size_t k = 0; k < nodes_.size(); ++k) {
+    Runtime* n = nodes_[k].get();
+    n->thread = std::thread([this, n] {
+      if (n->plan->kind == SF_KIND_DRIVER)
+        driver_loop(*n);
+      else
+        consumer_loop(*n);
+      running_threads_.fetch_sub(1, std::memory_order_acq_rel);
+    });
+  }
+}
+
+void Pipeline::request_stop() {
+  stop_.store(true, std::memory_order_release);
+  pool_parker_.wake();
+}
+
+void Pipeline::join() {
+  for (auto& n : nodes_)
+    if (n->thread.joinable()) n->thread.join();
+  if (!end_ns_) end_ns_ = now_ns();
+  started_ = false;
+}
+
+Outcome Pipeline::outcome() const {
+  if (!finished()) return Outcome::kRunning;
+  if (failed_.load(std::memory_order_acquire)) return Outcome::kFailed;
+  if (driver_ended_.load(std::memory_order_acquire)) return Outcome::kCompleted;
+  return Outcome::kStopped;
+}
+
+std::string Pipeline::error() const {
+  std::lock_guard<std::mutex> g(error_mutex_);
+  return error_;
+}
+
+void Pipeline::fail(Runtime& node, const std::string& why) {
+  {
+    std::lock_guard<std::mutex> g(error_mutex_);
+    if (error_.empty()) error_ = "node '" + node.plan->name + "' (plugin " + node.plan->plugin + "): " + why;
+  }
+  failed_.store(true, std::memory_order_release);
+  request_stop();
+}
+
+// Driver thread only: the pool has one allocator, so a round-robin scan of
+// the refcounts is enough (no free list to contend on).
+Block* Pipeline::acquire_block() {
+  Block* found = nullptr;
+  auto try_find = [&] {
+    for (size_t k = 0; k < n_blocks_; ++k) {
+      Block& b = blocks_[(next_block_ + k) % n_blocks_];
+      // Acquire pairs with the last consumer's release in release(): its
+      // reads of the block are complete before we overwrite it.
+      if (b.refs.load(std::memory_order_acquire) == 0) {
+        next_block_ = (next_block_ + k + 1) % n_blocks_;
+        found = &b;
+        return true;
+      }
+    }
+    return false;
+  };
+  if (try_find()) return found;
+  pool_parker_.wait_until([&] { return try_find() || stop_.load(std::memory_order_acquire); });
+  return found;
+}
+
+void Pipeline::release(Block* b) {
+  // acq_rel: the release orders this consumer's reads before the driver's
+  // reuse; the acquire makes the last holder see the others' releases.
+  if (b->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) pool_parker_.wake();
+}
+
+void Pipeline::emit(Runtime& node, Block* b) {
+  if (node.outs.empty()) {
+    release(b);
+    return;
+  }
+  // We hold one reference; hand one to each consumer.
+  if (node.outs.size() > 1) b->refs.fetch_add(static_cast<int32_t>(node.outs.size() - 1), std::memory_order_relaxed);
+  for (size_t k = 0; k < node.outs.size(); ++k) {
+    Edge& e = *node.outs[k];
+    Runtime& consumer = *nodes_[node.plan->consumers[k]];
+    while (!e.q.try_push(b)) {
+      if (e.policy == EdgePolicy::kDrop) {
+        Block* old = nullptr;
+        if (e.q.try_evict(old)) {
+          bump(consumer.stats.dropped_scans, old->b.n);
+          bump(consumer.stats.dropped_blocks);
+          release(old);
+        }
+      } else {
+        e.not_full.wait_until([&] { return e.q.size_approx() < e.q.capacity(); });
+      }
+    }
+    const uint64_t depth = e.q.size_approx();
+    if (depth > consumer.stats.queue_hwm.load(std::memory_order_relaxed))
+      consumer.stats.queue_hwm.store(depth, std::memory_order_relaxed);
+    e.not_empty.wake();
+  }
+}
+
+void Pipeline::close_outputs(Runtime& node) {
+  for (Edge* e : node.outs) {
+    // Release: every push above happens-before a consumer that sees closed.
+    e->closed.store(true, std::memory_order_release);
+    e->not_empty.wake();
+  }
+}
+
+void Pipeline::driver_loop(Runtime& node) {
+  const sf_plugin_descriptor& d = node.plan->lib->desc();
+  sf_instance* inst = node.plan->inst.get();
+  char buf[1024];
+  sf_error_sink err{buf, sizeof buf};
+  const int flag_col = node.plan->flag_col;
+  uint64_t produced = 0, lost_total = 0, expected = 0, run_first = 0;
+  bool have_first = false, ended = false;
+  const uint32_t cap = plan_.block_size;
+  while (!ended && !stop_.load(std::memory_order_acquire)) {
+    Block* blk = acquire_block();
+    if (!blk) break;  // stop requested while the pool was empty
+    blk->refs.store(1, std::memory_order_relaxed);
+    sf_block& b = blk->b;
+    b.n = 0;
+    std::fill(b.flags, b.flags + static_cast<size_t>(std::max<size_t>(1, plan_.n_flag_columns)) * cap, 0u);
+    int64_t first_host_ns = 0;
+    uint32_t limit = cap;
+    if (limits_.max_scans) limit = static_cast<uint32_t>(std::min<uint64_t>(cap, limits_.max_scans - produced));
+    while (b.n < limit) {
+      const int64_t now = now_ns();
+      int64_t timeout = 5'000'000;  // bound the wait so a stop is seen promptly
+      if (b.n > 0) timeout = std::min<int64_t>(timeout, first_host_ns + plan_.max_latency_ns - now);
+      if (timeout < 0) timeout = 0;
+      buf[0] = '\0';
+      const uint32_t before = b.n;
+      const int rc = d.read(inst, &b, limit - b.n, timeout, &err);
+      if (rc < 0) {
+        fail(node, buf[0] ? buf : "read failed");
+        ended = true;
+        break;
+      }
+      if (b.n > limit) b.n = limit;  // a driver that overfills is clamped
+      if (before == 0 && b.n > 0) first_host_ns = now_ns();
+      if (rc == SF_END) {
+        ended = true;
+        driver_ended_.store(true, std::memory_order_release);
+        break;
+      }
+      if (stop_.load(std::memory_order_acquire)) break;
+      if (b.n > 0 && now_ns() - first_host_ns >= plan_.max_latency_ns) break;
+    }
+    // Sequence bookkeeping: gaps the driver left are counted here, once, and
+    // carried in the block so every sink can tell them from our drops.
+    uint32_t* flags = b.flags + static_cast<size_t>(flag_col) * cap;
+    for (uint32_t i = 0; i < b.n; ++i) {
+      if (!have_first) {
+        have_first = true;
+        run_first = expected = b.seq[i];
+      }
+      if (b.seq[i] > expected) {
+        lost_total += b.seq[i] - expected;
+        flags[i] |= SF_FLAG_GAP_BEFORE;
+      }
+      if (i == 0) blk->lost_first = lost_total;
+      if (b.seq[i] >= expected) expected = b.seq[i] + 1;
+    }
+    blk->lost_last = lost_total;
+    blk->run_first_seq = run_first;
+    produced += b.n;
+    if (limits_.max_scans && produced >= limits_.max_scans) {
+      ended = true;
+      driver_ended_.store(true, std::memory_order_release);
+    }
+    if (b.n == 0) {
+      release(blk);
+      continue;
+    }
+    bump(node.stats.scans_out, b.n);
+    bump(node.stats.blocks);
+    node.stats.latency.record(now_ns() - b.t_ns[0]);
+    emit(node, blk);
+  }
+  buf[0] = '\0';
+  if (d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + buf);
+  close_outputs(node);
+}
+
+void Pipeline::account_sink(Runtime& node, const Block& blk, uint64_t& last_seq, uint64_t& last_lost, bool& seen) {
+  const sf_block& b = blk.b;
+  if (b.n == 0) return;
+  const uint64_t first = b.seq[0];
+  uint64_t expected = seen ? last_seq + 1 : blk.run_first_seq;
+  if (first < expected) {
+    bump(node.stats.disorder, 1);
+  } else {
+    const uint64_t jump = first - expected;
+    const uint64_t lost_between = blk.lost_first - last_lost;  // what the driver itself lost in the jump
+    bump(node.stats.gap_scans, lost_between);
+    if (jump > lost_between) bump(node.stats.drop_seen, jump - lost_between);
+  }
+  bump(node.stats.gap_scans, blk.lost_last - blk.lost_first);  // gaps inside the block
+  last_seq = b.seq[b.n - 1];
+  last_lost = blk.lost_last;
+  seen = true;
+}
+
+void Pipeline::consumer_loop(Runtime& node) {
+  const sf_plugin_descriptor& d = node.plan->lib->desc();
+  sf_instance* inst = node.plan->inst.get();
+  char buf[1024];
+  sf_error_sink err{buf, sizeof buf};
+  Edge& in = *node.in;
+  const bool is_sink = node.plan->kind == SF_KIND_SINK;
+  bool failed = false;
+  uint64_t last_seq = 0, last_lost = 0;
+  bool seen = false;
+  auto handle = [&](Block* blk) {
+    // Acquire pairs with the producer's release in try_push; the consumer
+    // may now read every column written upstream.
+    in.not_full.wake();
+    const uint32_t n = blk->b.n;
+    bump(node.stats.scans_in, n);
+    if (failed) {
+      release(blk);  // keep draining so upstream never blocks on us
+      return;
+    }
+    if (is_sink) account_sink(node, *blk, last_seq, last_lost, seen);
+    const int64_t t0 = now_ns();
+    buf[0] = '\0';
+    const int rc = d.process(inst, &blk->b, &err);
+    const int64_t t1 = now_ns();
+    bump(node.stats.busy_ns, static_cast<uint64_t>(t1 - t0));
+    if (rc < 0) {
+      failed = true;
+      fail(node, buf[0] ? buf : "process failed");
+      release(blk);
+      return;
+    }
+    bump(node.stats.blocks);
+    bump(node.stats.scans_out, n);
+    node.stats.latency.record(t1 - blk->b.t_ns[0]);
+    emit(node, blk);
+  };
+  for (;;) {
+    Block* blk = nullptr;
+    if (in.q.try_pop(blk)) {
+      handle(blk);
+      continue;
+    }
+    if (in.closed.load(std::memory_order_acquire)) {
+      if (in.q.try_pop(blk)) {
+        handle(blk);
+        continue;
+      }
+      break;
+    }
+    in.not_empty.wait_until([&] { return !in.q.empty_approx() || in.closed.load(std::memory_order_acquire); });
+  }
+  if (is_sink && d.flush) {
+    buf[0] = '\0';
+    if (d.flush(inst, &err) != SF_OK) fail(node, std::string("flush failed: ") + buf);
+  }
+  buf[0] = '\0';
+  if (d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + buf);
+  close_outputs(node);
+}
+
+uint64_t Pipeline::driver_scans() const { return nodes_.empty() ? 0 : nodes_[0]->stats.scans_out.load(std::memory_order_relaxed); }
+
+RunSnapshot Pipeline::snapshot() const {
+  RunSnapshot s;
+  const int64_t end = end_ns_ ? end_ns_ : now_ns();
+  s.elapsed_s = start_ns_ ? (end - start_ns_) / 1e9 : 0.0;
+  for (const auto& rt : nodes_) {
+    const NodeStats& st = rt->stats;
+    NodeSnapshot n{};
+    n.name = rt->plan->name;
+    n.plugin = rt->plan->plugin;
+    n.kind = kind_name(rt->plan->kind);
+    n.scans_in = st.scans_in.load(std::memory_order_relaxed);
+    n.scans_out = st.scans_out.load(std::memory_order_relaxed);
+    n.blocks = st.blocks.load(std::memory_order_relaxed);
+    n.dropped_scans = st.dropped_scans.load(std::memory_order_relaxed);
+    n.dropped_blocks = st.dropped_blocks.load(std::memory_order_relaxed);
+    n.queue_hwm = st.queue_hwm.load(std::memory_order_relaxed);
+    n.queue_capacity = rt->in ? rt->in->q.capacity() : 0;
+    n.gap_scans = st.gap_scans.load(std::memory_order_relaxed);
+    n.drop_seen = st.drop_seen.load(std::memory_order_relaxed);
+    n.disorder = st.disorder.load(std::memory_order_relaxed);
+    n.busy_fraction = s.elapsed_s > 0 ? st.busy_ns.load(std::memory_order_relaxed) / 1e9 / s.elapsed_s : 0;
+    n.lat_p50_ns = st.latency.percentile(0.50);
+    n.lat_p99_ns = st.latency.percentile(0.99);
+    n.lat_max_ns = st.latency.max();
+    n.lat_count = st.latency.count();
+    s.nodes.push_back(n);
+  }
+  return s;
+}
+
+}  // namespace sf

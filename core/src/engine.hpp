@@ -1,0 +1,104 @@
+// The engine: a block pool allocated at start, one thread per node, bounded
+// lock-free SPSC queues between them (one per consumer), and a clean drain
+// on stop so nothing acquired is lost.
+#pragma once
+
+#include <strainflow/parker.hpp>
+#include <strainflow/spsc_queue.hpp>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "graph.hpp"
+#include "stats.hpp"
+
+namespace sf {
+
+// Host-side block: the plugin-visible sf_block plus bookkeeping.
+struct Block {
+  sf_block b{};
+  std::atomic<int32_t> refs{0};  // consumers still holding it; 0 = free
+  uint64_t lost_first = 0;       // cumulative scans the driver lost, up to scan 0
+  uint64_t lost_last = 0;        // ... up to scan n-1
+  uint64_t run_first_seq = 0;    // sequence number of the run's first scan
+};
+
+struct RunLimits {
+  uint64_t max_scans = 0;  // 0 = unlimited
+};
+
+enum class Outcome { kRunning, kCompleted, kStopped, kFailed };
+
+class Pipeline {
+ public:
+  Pipeline(GraphPlan& plan, RunLimits limits = {});
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  void start();         // plugin start() for every node, then the threads; throws on failure
+  void request_stop();  // the driver stops; every queue drains
+  bool finished() const { return running_threads_.load(std::memory_order_acquire) == 0; }
+  void join();
+
+  Outcome outcome() const;
+  std::string error() const;  // "node 'x' (plugin y): cause" when failed
+  RunSnapshot snapshot() const;
+  uint64_t driver_scans() const;
+
+ private:
+  struct Edge {
+    explicit Edge(size_t depth) : q(depth) {}
+    SpscQueue<Block*> q;
+    Parker not_empty, not_full;
+    std::atomic<bool> closed{false};
+    EdgePolicy policy = EdgePolicy::kBlock;
+  };
+  struct Runtime {
+    NodePlan* plan = nullptr;
+    Edge* in = nullptr;
+    std::vector<Edge*> outs;
+    NodeStats stats;
+    std::thread thread;
+  };
+
+  Block* acquire_block();
+  void release(Block* b);
+  void emit(Runtime& node, Block* b);
+  void close_outputs(Runtime& node);
+  void fail(Runtime& node, const std::string& why);
+  void driver_loop(Runtime& node);
+  void consumer_loop(Runtime& node);
+  void account_sink(Runtime& node, const Block& b, uint64_t& last_seq, uint64_t& last_lost, bool& seen);
+
+  GraphPlan& plan_;
+  RunLimits limits_;
+  std::vector<std::unique_ptr<Edge>> edges_;
+  std::vector<std::unique_ptr<Runtime>> nodes_;
+  std::unique_ptr<Block[]> blocks_;
+  size_t n_blocks_ = 0;
+  size_t next_block_ = 0;  // driver thread only
+  std::vector<double> data_;
+  std::vector<uint64_t> seq_;
+  std::vector<int64_t> t_ns_;
+  std::vector<uint32_t> flags_;
+  Parker pool_parker_;
+
+  std::atomic<bool> stop_{false};
+  std::atomic<int> running_threads_{0};
+  std::atomic<bool> failed_{false};
+  std::atomic<bool> driver_ended_{false};
+  mutable std::mutex error_mutex_;  // only on the failure path
+  std::string error_;
+  int64_t start_ns_ = 0;
+  int64_t end_ns_ = 0;
+  bool started_ = false;
+};
+
+int64_t now_ns();
+
+}  // namespace sf

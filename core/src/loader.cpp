@@ -1,0 +1,202 @@
+#define BOOST_DLL_USE_STD_FS 1
+#include "loader.hpp"
+
+#include <strainflow/version.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <boost/dll/shared_library.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+
+#include "config_error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sf {
+
+struct PluginLibrary::Impl {
+  boost::dll::shared_library lib;
+};
+
+void InstanceDeleter::operator()(sf_instance* p) const {
+  if (p && lib) lib->desc().destroy(p);
+}
+
+const char* kind_name(sf_kind k) {
+  switch (k) {
+    case SF_KIND_DRIVER: return "driver";
+    case SF_KIND_STAGE: return "stage";
+    case SF_KIND_SINK: return "sink";
+  }
+  return "unknown";
+}
+
+std::string param_type_name(const sf_param_desc& p) {
+  switch (p.type) {
+    case SF_PARAM_BOOL: return "bool";
+    case SF_PARAM_INT: return "int";
+    case SF_PARAM_DOUBLE: return "double";
+    case SF_PARAM_STRING: return "string";
+    case SF_PARAM_ENUM: return std::string("enum(") + (p.choices ? p.choices : "") + ")";
+  }
+  return "unknown";
+}
+
+std::string unsafe_permissions(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return "cannot stat " + path;
+  if (st.st_mode & S_IWOTH) return path + " is writable by other users (mode " + [&] {
+    char b[8];
+    std::snprintf(b, sizeof b, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    return std::string(b);
+  }() + "); refusing to load plugins from it";
+  return "";
+}
+
+PluginLibrary::~PluginLibrary() = default;
+
+std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
+  const std::string dir = fs::path(path).parent_path().string();
+  for (const std::string& p : {dir.empty() ? std::string(".") : dir, path}) {
+    const std::string why = unsafe_permissions(p);
+    if (!why.empty()) throw LoadError(path + ": " + why);
+  }
+  std::shared_ptr<PluginLibrary> self(new PluginLibrary());
+  self->path_ = path;
+  self->impl_ = std::make_unique<Impl>();
+  try {
+    // rtld_local: two plugins may define the same internal symbols.
+    self->impl_->lib.load(path, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
+  } catch (const std::exception& e) {
+    throw LoadError(path + ": cannot load: " + e.what());
+  }
+  if (!self->impl_->lib.has(SF_DESCRIPTOR_SYMBOL))
+    throw LoadError(path + ": not a strainflow plugin: symbol '" SF_DESCRIPTOR_SYMBOL
+                    "' not found (expected ABI " +
+                    std::to_string(SF_ABI_MAJOR) + "." + std::to_string(SF_ABI_MINOR) +
+                    "; build it with STRAINFLOW_PLUGIN(...))");
+  auto fn = self->impl_->lib.get<const sf_plugin_descriptor*()>(SF_DESCRIPTOR_SYMBOL);
+  const sf_plugin_descriptor* d = fn();
+  const std::string expected = std::to_string(SF_ABI_MAJOR) + "." + std::to_string(SF_ABI_MINOR);
+  if (!d) throw LoadError(path + ": symbol '" SF_DESCRIPTOR_SYMBOL "' returned no descriptor");
+  const std::string found = std::to_string(d->abi_major) + "." + std::to_string(d->abi_minor);
+  if (d->abi_major != SF_ABI_MAJOR || d->abi_minor > SF_ABI_MINOR)
+    throw LoadError(path + ": symbol '" SF_DESCRIPTOR_SYMBOL "': plugin built for ABI " + found +
+                    ", this strainflow " STRAINFLOW_VERSION_STRING " expects ABI " + expected +
+                    " (same major, minor <= " + std::to_string(SF_ABI_MINOR) + "); rebuild the plugin");
+  if (d->struct_size < offsetof(sf_plugin_descriptor, reserved))
+    throw LoadError(path + ": descriptor is " + std::to_string(d->struct_size) + " bytes, ABI " + found +
+                    " needs at least " + std::to_string(offsetof(sf_plugin_descriptor, reserved)));
+  if (!d->name || !*d->name || !d->create || !d->destroy || !d->io || !d->bind || !d->start || !d->stop)
+    throw LoadError(path + ": descriptor (ABI " + found + ") lacks a name or a lifecycle function");
+  if (d->kind == SF_KIND_DRIVER && !d->read) throw LoadError(path + ": driver without read()");
+  if (d->kind != SF_KIND_DRIVER && d->kind != SF_KIND_STAGE && d->kind != SF_KIND_SINK)
+    throw LoadError(path + ": unknown plugin kind " + std::to_string(static_cast<int>(d->kind)));
+  if (d->kind != SF_KIND_DRIVER && !d->process) throw LoadError(path + ": stage or sink without process()");
+  const std::string stem = fs::path(path).stem().string();
+  if (stem != std::string("sf_") + d->name)
+    throw LoadError(path + ": file name says '" + stem.substr(stem.rfind("sf_", 0) == 0 ? 3 : 0) +
+                    "' but the descriptor's name is '" + d->name + "'");
+  self->desc_ = d;
+  return self;
+}
+
+Instance PluginLibrary::create(const std::vector<std::pair<std::string, std::string>>& params,
+                               const sf_robot& robot) const {
+  std::vector<sf_kv> kv;
+  kv.reserve(params.size());
+  for (const auto& p : params) kv.push_back({p.first.c_str(), p.second.c_str()});
+  char buf[1024] = "";
+  sf_error_sink err{buf, sizeof buf};
+  sf_instance* inst = desc_->create(kv.data(), static_cast<uint32_t>(kv.size()), &robot, &err);
+  if (!inst)
+    throw LoadError(std::string("plugin '") + desc_->name + "' (" + path_ + ") failed to create: " +
+                    (buf[0] ? buf : "no reason given"));
+  return Instance(inst, InstanceDeleter{shared_from_this()});
+}
+
+static void split_path(const char* s, std::vector<std::string>& out) {
+  if (!s) return;
+  std::string cur;
+  for (const char* p = s;; ++p) {
+    if (*p == ':' || *p == '\0') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+      if (*p == '\0') break;
+    } else {
+      cur += *p;
+    }
+  }
+}
+
+PluginRegistry::PluginRegistry(const std::vector<std::string>& graph_path) {
+  path_ = graph_path;
+  split_path(std::getenv("STRAINFLOW_PLUGIN_PATH"), path_);
+  path_.push_back(STRAINFLOW_BUILD_PLUGIN_DIR);
+  path_.push_back(STRAINFLOW_INSTALL_PLUGIN_DIR);
+  // Keep the first occurrence of each folder.
+  std::vector<std::string> uniq;
+  for (const auto& p : path_)
+    if (std::find(uniq.begin(), uniq.end(), p) == uniq.end()) uniq.push_back(p);
+  path_ = uniq;
+}
+
+std::shared_ptr<PluginLibrary> PluginRegistry::find(const std::string& name) {
+  for (const auto& c : cache_)
+    if (c.first == name) return c.second;
+  for (const auto& dir : path_) {
+    const fs::path file = fs::path(dir) / ("sf_" + name + ".so");
+    std::error_code ec;
+    if (fs::exists(file, ec)) {
+      auto lib = PluginLibrary::open(file.string());
+      cache_.emplace_back(name, lib);
+      return lib;
+    }
+  }
+  std::string searched;
+  for (const auto& d : path_) searched += "\n  " + d;
+  throw LoadError("unknown plugin '" + name + "'" + did_you_mean(name, known_names()) +
+                  "\nsearched for sf_" + name + ".so in:" + searched);
+}
+
+std::vector<std::string> PluginRegistry::known_names() {
+  std::set<std::string> names;
+  for (const auto& dir : path_) {
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string f = it->path().filename().string();
+      if (f.rfind("sf_", 0) == 0 && it->path().extension() == ".so") names.insert(it->path().stem().string().substr(3));
+    }
+  }
+  return {names.begin(), names.end()};
+}
+
+std::vector<PluginRegistry::Found> PluginRegistry::discover() {
+  std::vector<Found> out;
+  std::set<std::string> seen;
+  for (const auto& dir : path_) {
+    std::error_code ec;
+    std::vector<fs::path> files;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string f = it->path().filename().string();
+      if (f.rfind("sf_", 0) == 0 && it->path().extension() == ".so") files.push_back(it->path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      const std::string name = f.stem().string().substr(3);
+      if (!seen.insert(name).second) continue;
+      Found found{f.string(), nullptr, ""};
+      try {
+        found.lib = find(name);
+      } catch (const std::exception& e) {
+        found.error = e.what();
+      }
+      out.push_back(found);
+    }
+  }
+  return out;
+}
+
+}  // namespace sf

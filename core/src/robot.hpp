@@ -1,0 +1,17 @@
+// Robot geometry files (shared/MODEL.md sections 1, 5, 7): parsed and
+// validated into the sf_robot that every plugin receives.
+#pragma once
+
+#include <strainflow/abi.h>
+
+#include <string>
+
+#include "config_error.hpp"
+
+namespace sf {
+
+// Loads `path`; every error names the file, line, column and key path.
+sf_robot load_robot(const std::string& path);
+sf_robot parse_robot(const YAML::Node& root, const YamlSource& src);
+
+}  // namespace sf

@@ -1,0 +1,117 @@
+#include "stats.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+namespace sf {
+
+uint64_t LatencyHistogram::percentile(double q) const {
+  uint64_t total = 0;
+  for (const auto& b : buckets_) total += b.load(std::memory_order_relaxed);
+  if (total == 0) return 0;
+  const double want = q * static_cast<double>(total);
+  uint64_t acc = 0;
+  for (int i = 0; i < kBuckets; ++i) {
+    acc += buckets_[i].load(std::memory_order_relaxed);
+    if (static_cast<double>(acc) >= want && acc > 0) {
+      const uint64_t up = bucket_upper(i);
+      const uint64_t m = max();
+      return up < m ? up : m;
+    }
+  }
+  return max();
+}
+
+static std::string us(uint64_t ns) {
+  char b[32];
+  if (ns < 10'000)
+    std::snprintf(b, sizeof b, "%.1f", ns / 1e3);
+  else
+    std::snprintf(b, sizeof b, "%.0f", ns / 1e3);
+  return b;
+}
+
+std::string format_summary(const RunSnapshot& s) {
+  std::ostringstream o;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-12s %-10s %12s %12s %10s %9s %6s %9s %9s %9s %9s\n", "node", "plugin", "scans in",
+                "scans out", "dropped", "queue hwm", "busy", "p50 us", "p99 us", "max us", "gaps");
+  o << line;
+  for (const auto& n : s.nodes) {
+    char q[32];
+    if (n.queue_capacity)
+      std::snprintf(q, sizeof q, "%llu/%llu", static_cast<unsigned long long>(n.queue_hwm),
+                    static_cast<unsigned long long>(n.queue_capacity));
+    else
+      std::snprintf(q, sizeof q, "-");
+    char gaps[32] = "-";
+    if (n.kind == "sink") std::snprintf(gaps, sizeof gaps, "%llu", static_cast<unsigned long long>(n.gap_scans));
+    std::snprintf(line, sizeof line, "%-12s %-10s %12llu %12llu %10llu %9s %5.1f%% %9s %9s %9s %9s\n", n.name.c_str(),
+                  n.plugin.c_str(), static_cast<unsigned long long>(n.scans_in),
+                  static_cast<unsigned long long>(n.scans_out), static_cast<unsigned long long>(n.dropped_scans), q,
+                  100.0 * n.busy_fraction, us(n.lat_p50_ns).c_str(), us(n.lat_p99_ns).c_str(),
+                  us(n.lat_max_ns).c_str(), gaps);
+    o << line;
+  }
+  std::snprintf(line, sizeof line, "elapsed %.3f s\n", s.elapsed_s);
+  o << line;
+  return o.str();
+}
+
+std::string format_status_line(const RunSnapshot& s, double rate) {
+  uint64_t drops = 0, gaps = 0, p50 = 0, p99 = 0, scans = 0;
+  for (const auto& n : s.nodes) {
+    drops += n.dropped_scans;
+    if (n.kind == "driver") scans = n.scans_out;
+    if (n.kind == "sink") {
+      gaps += n.gap_scans;
+      if (n.lat_p99_ns >= p99) {
+        p99 = n.lat_p99_ns;
+        p50 = n.lat_p50_ns;
+      }
+    }
+  }
+  char b[256];
+  std::snprintf(b, sizeof b, "t=%.1fs  scans %llu  %.0f scans/s  dropped %llu  gaps %llu  latency p50 %s us p99 %s us",
+                s.elapsed_s, static_cast<unsigned long long>(scans), rate, static_cast<unsigned long long>(drops),
+                static_cast<unsigned long long>(gaps), us(p50).c_str(), us(p99).c_str());
+  return b;
+}
+
+static std::string json_str(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      o += b;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+std::string to_json(const RunSnapshot& s, const std::string& outcome, const std::string& graph) {
+  std::ostringstream o;
+  o << "{\n  \"graph\": " << json_str(graph) << ",\n  \"outcome\": " << json_str(outcome)
+    << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"nodes\": [\n";
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    const auto& n = s.nodes[i];
+    o << "    {\"name\": " << json_str(n.name) << ", \"plugin\": " << json_str(n.plugin) << ", \"kind\": "
+      << json_str(n.kind) << ", \"scans_in\": " << n.scans_in << ", \"scans_out\": " << n.scans_out
+      << ", \"blocks\": " << n.blocks << ", \"dropped_scans\": " << n.dropped_scans
+      << ", \"dropped_blocks\": " << n.dropped_blocks << ", \"queue_hwm\": " << n.queue_hwm
+      << ", \"queue_capacity\": " << n.queue_capacity << ", \"busy_fraction\": " << n.busy_fraction
+      << ", \"gap_scans\": " << n.gap_scans << ", \"drop_seen\": " << n.drop_seen << ", \"disorder\": " << n.disorder
+      << ", \"latency_ns\": {\"p50\": " << n.lat_p50_ns << ", \"p99\": " << n.lat_p99_ns << ", \"max\": " << n.lat_max_ns
+      << ", \"count\": " << n.lat_count << "}}" << (i + 1 < s.nodes.size() ? "," : "") << "\n";
+  }
+  o << "  ]\n}\n";
+  return o.str();
+}
+
+}  // namespace sf

@@ -1,0 +1,215 @@
+// sim: the default robot as a loaded structure. Each flexible link is a
+// cantilever from its clamped end, loaded by its own weight and by
+// everything beyond it (the next link, the end-effector link, a payload),
+// in the pose the joint motion gives; the gages read the beam-theory strains
+// at their positions (shared/MODEL.md section 2 layout), plus optional noise.
+//
+// This is deliberately independent of the estimator code: strains come from
+// internal forces, not from the estimator's matrices, so a run of sim ->
+// lagrange is a real check. Truth channels carry the simulator's own
+// closed-form local tip deflections. (Bridge outputs, vibration modes and
+// drift are the physical simulator of issue 4.)
+#include <strainflow/channels.hpp>
+#include <strainflow/plugin.hpp>
+#include <sys/prctl.h>
+
+#include <cmath>
+#include <ctime>
+#include <random>
+
+namespace {
+
+constexpr sf_param_desc kParams[] = {
+    sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6, "scans per second, real-time paced; 'max': as fast as possible",
+                     SF_PARAM_ALLOW_MAX),
+    sf::param_enum("motion", "hold|sine", "hold", "hold: fixed pose; sine: shoulder and elbow swing sinusoidally"),
+    sf::param_double("shoulder", "rad", "0", -3.2, 3.2, "shoulder angle phi1 (centre of the sine)"),
+    sf::param_double("elbow", "rad", "0", -3.2, 3.2, "elbow angle phi2 - phi1 (centre of the sine)"),
+    sf::param_double("yaw", "rad", "0", -7, 7, "base yaw"),
+    sf::param_double("amplitude", "rad", "0.3", 0, 3.2, "sine amplitude of shoulder and elbow"),
+    sf::param_double("frequency", "Hz", "0.2", 0, 1000, "sine frequency"),
+    sf::param_double("payload", "kg", "0", 0, 1000, "mass at the EECP"),
+    sf::param_double("ee_mass", "kg", "2", 0, 1000, "end-effector link mass, at its middle"),
+    sf::param_double("gravity", "m/s^2", "9.81", 0, 100, "gravity, along -Y"),
+    sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),
+    sf::param_int("seed", "", "1", 0, 4294967295.0, "noise seed (runs are deterministic)"),
+};
+
+struct Section {
+  double area, inertia;  // m^2, m^4 (bending in the arm plane)
+};
+
+Section section(const sf_link_geometry& g) {
+  const double bi = g.wall > 0 ? g.b - 2 * g.wall : 0, hi = g.wall > 0 ? g.h - 2 * g.wall : 0;
+  return {g.b * g.h - bi * hi, (g.b * g.h * g.h * g.h - bi * hi * hi * hi) / 12};
+}
+
+class Sim : public sf::Node {
+ public:
+  Sim(const sf::Params& p, const sf_robot& r) : robot_(r) {
+    max_rate_ = p.is_max("rate_hz");
+    rate_ = max_rate_ ? 0 : p.num("rate_hz");
+    sine_ = p.str("motion") == "sine";
+    shoulder_ = p.num("shoulder");
+    elbow_ = p.num("elbow");
+    yaw_ = p.num("yaw");
+    amp_ = p.num("amplitude");
+    freq_ = p.num("frequency");
+    payload_ = p.num("payload");
+    ee_mass_ = p.num("ee_mass");
+    g_ = p.num("gravity");
+    noise_ = p.num("noise");
+    seed_ = static_cast<uint64_t>(p.integer("seed"));
+    outputs_ = sf::channels::default_scan();
+    for (const char* t : {"true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w"})
+      outputs_.push_back(t);
+    sec_[0] = section(r.link2);
+    sec_[1] = section(r.link3);
+  }
+
+  void start() override {
+    rng_.seed(seed_);
+    produced_ = 0;
+    t0_ns_ = 0;
+  }
+
+  int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
+    const int64_t now = mono_ns();
+    if (t0_ns_ == 0) {
+      prctl(PR_SET_TIMERSLACK, 1UL);  // sub-100 us sleeps at 10 kHz
+      t0_ns_ = now;
+    }
+    uint64_t due = max;
+    if (!max_rate_) {
+      const uint64_t total = static_cast<uint64_t>(static_cast<double>(now - t0_ns_) * 1e-9 * rate_) + 1;
+      due = total > produced_ ? total - produced_ : 0;
+      if (due == 0) {
+        const int64_t next = t0_ns_ + static_cast<int64_t>(static_cast<double>(produced_) / rate_ * 1e9);
+        const int64_t until = std::min(next, now + timeout_ns);
+        if (until > now) {
+          timespec ts{static_cast<time_t>(until / 1'000'000'000), static_cast<long>(until % 1'000'000'000)};
+          clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+        }
+        return SF_OK;
+      }
+      if (due > max) due = max;
+    }
+    for (uint64_t k = 0; k < due; ++k) write_scan(b, b.n++, max_rate_ ? mono_ns() : scan_time_ns(produced_));
+    return SF_OK;
+  }
+
+ private:
+  static int64_t mono_ns() {
+    timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  }
+  int64_t scan_time_ns(uint64_t k) const { return t0_ns_ + static_cast<int64_t>(static_cast<double>(k) / rate_ * 1e9); }
+
+  // Loads on a cantilever, local frame: uniform q (x: axial, y: transverse)
+  // and, at the tip, force (px, py) and moment mz.
+  struct Load {
+    double qx, qy, px, py, mz;
+  };
+
+  void write_scan(sf_block& b, uint32_t i, int64_t t_ns) {
+    const uint64_t k = produced_++;
+    const double t = max_rate_ ? static_cast<double>(t_ns - t0_ns_) * 1e-9 : static_cast<double>(k) / rate_;
+    double sh = shoulder_, el = elbow_;
+    if (sine_) {
+      const double s = amp_ * std::sin(2 * M_PI * freq_ * t);
+      sh += s;
+      el -= s;
+    }
+    const double phi1 = sh, phi2 = sh + el, phi3 = phi2 + robot_.ee_angle;
+    // Weights (N, along -Y of P) and where they act.
+    const double rho = robot_.density;
+    const double w2 = rho * sec_[0].area * g_, w3 = rho * sec_[1].area * g_;  // N/m
+    const double L3 = robot_.link3.length, L4 = robot_.ee_length;
+    const double wee = ee_mass_ * g_, wpl = payload_ * g_;
+    // Loads beyond joint 3 on link 3's tip: EE weight at L4/2, payload at L4
+    // along e(phi3). Moment about joint 3 (z): r x F with F = (0, -W).
+    const double c3 = std::cos(phi3);
+    const double m3 = -(wee * L4 / 2 + wpl * L4) * c3;
+    const double f3 = wee + wpl;  // downward
+    Load l3 = local_load(phi2, w3, f3, m3);
+    // Link 2's tip carries link 3, the EE and the payload: force and moment
+    // about joint 2.
+    const double c2 = std::cos(phi2);
+    const double m2 = m3 - f3 * L3 * c2 - w3 * L3 * L3 / 2 * c2;
+    Load l2 = local_load(phi1, w2, f3 + w3 * L3, m2);
+
+    // outputs_ is default_scan(): t, yaw, shoulder, elbow, act_ab, act_de,
+    // then the 36 strains, then the truth channels.
+    const double head[6] = {t, yaw_, sh, el, 0.0, 0.0};
+    for (int c = 0; c < 6; ++c) sf::column(b, out_col(c))[i] = head[c];
+    write_link(b, i, 0, robot_.link2, sec_[0], l2);
+    write_link(b, i, 1, robot_.link3, sec_[1], l3);
+    b.seq[i] = k;
+    b.t_ns[i] = t_ns;
+  }
+
+  // Weight per length w and tip weight f (both downward, -Y of P), tip
+  // moment mz, for a link at absolute angle phi: components in its local
+  // frame (x along the link, y 90 deg counter-clockwise).
+  static Load local_load(double phi, double w, double f, double mz) {
+    const double c = std::cos(phi), s = std::sin(phi);
+    // Gravity (0, -1) in local coordinates: x = -s, y = -c.
+    return {-w * s, -w * c, -f * s, -f * c, mz};
+  }
+
+  void write_link(sf_block& b, uint32_t i, int link, const sf_link_geometry& g, const Section& sec, const Load& ld) {
+    const double E = robot_.youngs_modulus, L = g.length;
+    const double EI = E * sec.inertia, EA = E * sec.area;
+    auto curvature = [&](double x) {
+      const double r = L - x;
+      return (ld.qy * r * r / 2 + ld.py * r + ld.mz) / EI;
+    };
+    auto axial = [&](double x) { return (ld.qx * (L - x) + ld.px) / EA; };
+    double* base[18];
+    for (int c = 0; c < 18; ++c) base[c] = sf::column(b, out_col(6 + 18 * link + c));
+    for (int j = 0; j < 3; ++j) {
+      const double x = g.gage_x[j];
+      const double ea = axial(x), bend = curvature(x) * g.h / 2;
+      base[4 * j + 0][i] = ea - bend + gauss();  // +y face
+      base[4 * j + 1][i] = ea + gauss();         // +z face: no out-of-plane bending here
+      base[4 * j + 2][i] = ea + bend + gauss();  // -y face
+      base[4 * j + 3][i] = ea + gauss();         // -z face
+    }
+    const double xr = g.rosette_x;
+    const double ea = axial(xr), bend = curvature(xr) * g.h / 2;
+    const double nu = robot_.poisson;
+    for (int face = 0; face < 2; ++face) {
+      const double ex = face == 0 ? ea - bend : ea + bend;
+      const double ez = -nu * ex;
+      // No twist: e45 is the mean of e0 and e90 (zero shear strain).
+      base[12 + 3 * face + 0][i] = ex + gauss();
+      base[12 + 3 * face + 1][i] = (ex + ez) / 2 + gauss();
+      base[12 + 3 * face + 2][i] = ez + gauss();
+    }
+    // Truth: closed-form cantilever tip deflections.
+    const double v = ld.qy * L * L * L * L / (8 * EI) + ld.py * L * L * L / (3 * EI) + ld.mz * L * L / (2 * EI);
+    const double u = (ld.qx * L * L / 2 + ld.px * L) / EA;
+    sf::column(b, out_col(42 + 3 * link + 0))[i] = u;
+    sf::column(b, out_col(42 + 3 * link + 1))[i] = v;
+    sf::column(b, out_col(42 + 3 * link + 2))[i] = 0;
+  }
+
+  double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
+
+  sf_robot robot_;
+  Section sec_[2];
+  bool max_rate_ = false, sine_ = false;
+  double rate_ = 0, shoulder_ = 0, elbow_ = 0, yaw_ = 0, amp_ = 0, freq_ = 0, payload_ = 0, ee_mass_ = 0, g_ = 9.81;
+  double noise_ = 0;
+  uint64_t seed_ = 1, produced_ = 0;
+  int64_t t0_ns_ = 0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+}  // namespace
+
+STRAINFLOW_PLUGIN(Sim, SF_KIND_DRIVER, "sim", "0.2", "driver",
+                  "simulated board: beam-theory strains of the robot under gravity and payload, paced or max rate",
+                  kParams)

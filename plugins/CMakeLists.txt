@@ -1,0 +1,11 @@
+# Estimator math shared by the stage plugins, the tests and the benchmarks.
+add_library(strainflow_estimation INTERFACE)
+target_include_directories(strainflow_estimation INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/estimation/include)
+target_link_libraries(strainflow_estimation INTERFACE strainflow::sdk Eigen3::Eigen)
+
+strainflow_add_plugin(condition SOURCES condition/condition.cpp)
+strainflow_add_plugin(lagrange SOURCES lagrange/lagrange.cpp LIBS strainflow_estimation)
+strainflow_add_plugin(chain SOURCES chain/chain.cpp LIBS strainflow_estimation)
+strainflow_add_plugin(global SOURCES global/global.cpp)
+strainflow_add_plugin(csv SOURCES csv/csv.cpp)
+strainflow_add_plugin(null SOURCES null/null.cpp)

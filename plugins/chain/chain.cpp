@@ -1,0 +1,71 @@
+// chain: rigid-body motion effects along the arm (shared/MODEL.md section
+// 5). Link tip values and encoder angles to deflected joint 2, joint 3 and
+// EECP positions and the EECP rotation, in the arm plane P.
+#include <strainflow/channels.hpp>
+#include <strainflow/estimation/chain.hpp>
+#include <strainflow/plugin.hpp>
+
+namespace {
+
+constexpr sf_param_desc kParams[] = {
+    sf::param_enum("variant", "superposition|exact", "superposition",
+                   "superposition: the paper's first-order sum over sources; exact: rotations composed exactly"),
+    sf::param_bool("actuators", "false",
+                   "add the rotations of actuator stroke changes act_ab, act_de (off: the encoders see them)"),
+};
+
+class Chain : public sf::Node {
+ public:
+  Chain(const sf::Params& p, const sf_robot& robot) : geom_(sf::est::ChainGeometry::from(robot)) {
+    exact_ = p.str("variant") == "exact";
+    actuators_ = p.flag("actuators");
+    if (actuators_ && (robot.act_ab.a <= 0 || robot.act_de.a <= 0))
+      throw std::invalid_argument("actuators: true needs actuators.ab and actuators.de in the robot file");
+    inputs_ = {"shoulder", "elbow"};
+    for (int l = 0; l < 2; ++l)
+      for (auto& s : sf::channels::link_tip(l)) inputs_.push_back(s);
+    if (actuators_)
+      for (auto& s : sf::channels::actuators()) inputs_.push_back(s);
+    outputs_ = sf::channels::chain_outputs();
+  }
+
+  int process(sf_block& b) override {
+    const double* sh = sf::column(b, in_col(0));
+    const double* el = sf::column(b, in_col(1));
+    const double* tip[12];
+    for (int k = 0; k < 12; ++k) tip[k] = sf::column(b, in_col(2 + k));
+    const double* ab = actuators_ ? sf::column(b, in_col(14)) : nullptr;
+    const double* de = actuators_ ? sf::column(b, in_col(15)) : nullptr;
+    double* out[21];
+    for (int k = 0; k < 21; ++k) out[k] = sf::column(b, out_col(k));
+    sf::est::ChainInput in;
+    for (uint32_t i = 0; i < b.n; ++i) {
+      in.shoulder = sh[i];
+      in.elbow = el[i];
+      // Local tip values: (u, v, w) and (thx, thy, thz) per link.
+      in.d2 = {tip[0][i], tip[1][i], tip[2][i]};
+      in.r2 = {tip[3][i], tip[4][i], tip[5][i]};
+      in.d3 = {tip[6][i], tip[7][i], tip[8][i]};
+      in.r3 = {tip[9][i], tip[10][i], tip[11][i]};
+      if (actuators_) {
+        in.dphi_ab = sf::est::actuator_dphi(geom_.ab, sh[i], ab[i]);
+        in.dphi_de = sf::est::actuator_dphi(geom_.de, el[i], de[i]);
+      }
+      const sf::est::ChainOutput o = exact_ ? sf::est::chain_exact(geom_, in) : sf::est::chain_superposition(geom_, in);
+      const sf::est::Vec3* v[7] = {&o.p2, &o.p3, &o.p4, &o.dp2, &o.dp3, &o.dp4, &o.omega};
+      for (int k = 0; k < 7; ++k)
+        for (int c = 0; c < 3; ++c) out[3 * k + c][i] = (*v[k])[c];
+    }
+    return SF_OK;
+  }
+
+ private:
+  sf::est::ChainGeometry geom_;
+  bool exact_ = false, actuators_ = false;
+};
+
+}  // namespace
+
+STRAINFLOW_PLUGIN(Chain, SF_KIND_STAGE, "chain", "1.0", "kinematics",
+                  "rigid-body motion effects: link tip values to joint and EECP positions and rotation in P (MODEL.md 5)",
+                  kParams)

@@ -1,0 +1,149 @@
+// Rigid-body motion effects along the chain (shared/MODEL.md section 5):
+// link tip values to joint 2, joint 3 and EECP positions and the EECP
+// rotation, in the arm plane P.
+#pragma once
+
+#include <strainflow/abi.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace sf::est {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+
+struct ChainGeometry {
+  Vec3 base = Vec3::Zero();
+  double l2 = 0, l3 = 0, l4 = 0, ee_angle = 0;
+  Vec3 m = Vec3(1, 1, 0);  // which link-2 tip rotations reach link 3: (1,1,0) pinned, (1,1,1) rigid
+  sf_actuator_geometry ab{}, de{};
+
+  static ChainGeometry from(const sf_robot& r) {
+    ChainGeometry g;
+    g.base = Vec3(r.base[0], r.base[1], r.base[2]);
+    g.l2 = r.link2.length;
+    g.l3 = r.link3.length;
+    g.l4 = r.ee_length;
+    g.ee_angle = r.ee_angle;
+    g.m = r.joint2_rigid ? Vec3(1, 1, 1) : Vec3(1, 1, 0);
+    g.ab = r.act_ab;
+    g.de = r.act_de;
+    return g;
+  }
+};
+
+struct ChainInput {
+  double shoulder = 0, elbow = 0;   // encoders: phi1 = shoulder, phi2 = phi1 + elbow
+  double dphi_ab = 0, dphi_de = 0;  // actuator rotations (0 unless enabled)
+  Vec3 d2 = Vec3::Zero(), r2 = Vec3::Zero(), d3 = Vec3::Zero(), r3 = Vec3::Zero();  // local tip values
+};
+
+struct ChainOutput {
+  Vec3 p2, p3, p4;     // deflected positions in P
+  Vec3 dp2, dp3, dp4;  // deflections in P
+  Vec3 omega;          // EECP rotation vector in P
+};
+
+// dphi = sign C dC / (A B sin psi), C = sqrt(A^2 + B^2 - 2 A B cos psi).
+inline double actuator_dphi(const sf_actuator_geometry& a, double joint_angle, double stroke_change) {
+  const double psi = a.psi0 + joint_angle;
+  const double c = std::sqrt(a.a * a.a + a.b * a.b - 2 * a.a * a.b * std::cos(psi));
+  return a.sign * c * stroke_change / (a.a * a.b * std::sin(psi));
+}
+
+// In-plane rotation R(phi) about +Z.
+inline Mat3 rot_z(double phi) {
+  const double c = std::cos(phi), s = std::sin(phi);
+  Mat3 r;
+  r << c, -s, 0, s, c, 0, 0, 0, 1;
+  return r;
+}
+
+// Rotation-vector exponential (Rodrigues), with the series near zero.
+inline Mat3 exp_so3(const Vec3& w) {
+  const double t2 = w.squaredNorm();
+  Mat3 k;
+  k << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  double a, b;  // sin t / t, (1 - cos t) / t^2
+  if (t2 < 1e-12) {
+    a = 1 - t2 / 6;
+    b = 0.5 - t2 / 24;
+  } else {
+    const double t = std::sqrt(t2);
+    a = std::sin(t) / t;
+    b = (1 - std::cos(t)) / t2;
+  }
+  return Mat3::Identity() + a * k + b * k * k;
+}
+
+// Rotation vector of a rotation matrix (angle below pi).
+inline Vec3 log_so3(const Mat3& r) {
+  const Eigen::AngleAxisd aa(r);  // via the quaternion: accurate for small angles
+  return aa.angle() * aa.axis();
+}
+
+struct Nominal {
+  Vec3 p2, p3, p4;
+  double phi1, phi2, phi3;
+};
+
+inline Nominal nominal(const ChainGeometry& g, double shoulder, double elbow) {
+  Nominal n;
+  n.phi1 = shoulder;
+  n.phi2 = shoulder + elbow;
+  n.phi3 = n.phi2 + g.ee_angle;
+  n.p2 = g.base + g.l2 * Vec3(std::cos(n.phi1), std::sin(n.phi1), 0);
+  n.p3 = n.p2 + g.l3 * Vec3(std::cos(n.phi2), std::sin(n.phi2), 0);
+  n.p4 = n.p3 + g.l4 * Vec3(std::cos(n.phi3), std::sin(n.phi3), 0);
+  return n;
+}
+
+// The paper's first-order sum over sources.
+inline ChainOutput chain_superposition(const ChainGeometry& g, const ChainInput& in) {
+  const Nominal n = nominal(g, in.shoulder, in.elbow);
+  const Mat3 r1 = rot_z(n.phi1), r2 = rot_z(n.phi2);
+  const Vec3 z(0, 0, 1);
+  const Vec3 D2 = r1 * in.d2;
+  const Vec3 rho2 = r1 * g.m.cwiseProduct(in.r2);
+  const Vec3 D3 = r2 * in.d3;
+  const Vec3 rho3 = r2 * in.r3;
+  ChainOutput o;
+  o.dp2 = D2 + in.dphi_ab * z.cross(n.p2 - g.base);
+  o.dp3 = D2 + D3 + rho2.cross(n.p3 - n.p2) + in.dphi_ab * z.cross(n.p3 - g.base) + in.dphi_de * z.cross(n.p3 - n.p2);
+  o.dp4 = D2 + D3 + rho2.cross(n.p4 - n.p2) + rho3.cross(n.p4 - n.p3) + in.dphi_ab * z.cross(n.p4 - g.base) +
+          in.dphi_de * z.cross(n.p4 - n.p2);
+  o.omega = rho2 + rho3 + (in.dphi_ab + in.dphi_de) * z;
+  o.p2 = n.p2 + o.dp2;
+  o.p3 = n.p3 + o.dp3;
+  o.p4 = n.p4 + o.dp4;
+  return o;
+}
+
+// Rotations composed exactly.
+inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in) {
+  const Nominal n = nominal(g, in.shoulder, in.elbow);
+  const Mat3 r2r = rot_z(n.phi1 + in.dphi_ab);
+  ChainOutput o;
+  o.p2 = g.base + r2r * (Vec3(g.l2, 0, 0) + in.d2);
+  const Mat3 r3r = r2r * exp_so3(g.m.cwiseProduct(in.r2)) * rot_z(n.phi2 - n.phi1 + in.dphi_de);
+  o.p3 = o.p2 + r3r * (Vec3(g.l3, 0, 0) + in.d3);
+  const Mat3 r4 = r3r * exp_so3(in.r3) * rot_z(n.phi3 - n.phi2);
+  o.p4 = o.p3 + r4 * Vec3(g.l4, 0, 0);
+  o.dp2 = o.p2 - n.p2;
+  o.dp3 = o.p3 - n.p3;
+  o.dp4 = o.p4 - n.p4;
+  o.omega = log_so3(r4 * rot_z(n.phi3).transpose());
+  return o;
+}
+
+// Right-handed rotation about +Y: p_G = Ry(yaw) p_P.
+inline Mat3 rot_y(double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Mat3 r;
+  r << c, 0, s, 0, 1, 0, -s, 0, c;
+  return r;
+}
+
+}  // namespace sf::est

@@ -1,0 +1,29 @@
+// null sink: consumes blocks and keeps nothing. For throughput runs; the
+// engine still counts scans, gaps, drops and latency for it like any sink.
+#include <strainflow/plugin.hpp>
+
+namespace {
+
+constexpr sf_param_desc kParams[] = {
+    sf::param_string("require", "", "channels the input must carry (comma-separated), checked at validation"),
+};
+
+class Null : public sf::Node {
+ public:
+  Null(const sf::Params& p, const sf_robot&) {
+    std::string s = p.str("require");
+    size_t pos = 0;
+    while (pos < s.size()) {
+      const size_t c = s.find(',', pos);
+      const std::string name = s.substr(pos, c == std::string::npos ? std::string::npos : c - pos);
+      if (!name.empty()) inputs_.push_back(name);
+      if (c == std::string::npos) break;
+      pos = c + 1;
+    }
+  }
+  int process(sf_block&) override { return SF_OK; }
+};
+
+}  // namespace
+
+STRAINFLOW_PLUGIN(Null, SF_KIND_SINK, "null", "1.0", "sink", "discards every block (throughput runs)", kParams)
