@@ -1,1 +1,38 @@
+# Test plugins: separate shared objects the loader and the engine tests load
+# on purpose (good, wrong ABI, throwing create, no symbol, a counter driver,
+# a slow sink). Kept out of the build's plugin folder.
+set(STRAINFLOW_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+set(_test_plugins tgood twrongabi tthrows tnosym tcounter tslow)
+set(_i 1)
+foreach(name IN LISTS _test_plugins)
+  add_library(sf_${name} MODULE plugins/test_plugins.cpp)
+  target_link_libraries(sf_${name} PRIVATE strainflow::sdk)
+  target_compile_definitions(sf_${name} PRIVATE TEST_PLUGIN=${_i})
+  set_target_properties(sf_${name} PROPERTIES PREFIX "" OUTPUT_NAME sf_${name}
+    LIBRARY_OUTPUT_DIRECTORY ${STRAINFLOW_TEST_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)
+  math(EXPR _i "${_i} + 1")
+endforeach()
 
+function(strainflow_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE strainflow_core strainflow_estimation GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STRAINFLOW_TEST_PLUGIN_DIR="${STRAINFLOW_TEST_PLUGIN_DIR}"
+    STRAINFLOW_CLI="$<TARGET_FILE:strainflow>")
+  foreach(p IN LISTS _test_plugins)
+    add_dependencies(${name} sf_${p})
+  endforeach()
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 300)
+endfunction()
+
+strainflow_test(test_queue SOURCES unit/test_queue.cpp LABELS "unit;tsan")
+strainflow_test(test_loader SOURCES unit/test_loader.cpp LABELS "unit;abi")
+strainflow_test(test_graph SOURCES unit/test_graph.cpp LABELS "unit")
+strainflow_test(test_estimation SOURCES unit/test_estimation.cpp LABELS "unit")
+strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integration;tsan")
+strainflow_test(test_cli SOURCES integration/test_cli.cpp LABELS "integration")
+# The CLI tests run the real plugins through the real binary.
+add_dependencies(test_cli strainflow sf_sim sf_replay sf_condition sf_lagrange sf_chain sf_global sf_csv sf_null)

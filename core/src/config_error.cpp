@@ -23,6 +23,15 @@ void YamlSource::fail(const YAML::Node& n, const std::string& path, const std::s
   throw ConfigError(where(n, path) + ": " + (path.empty() ? "" : path + ": ") + what);
 }
 
+std::string YamlSource::raw(const YAML::Node& n) const {
+  if (!n.IsDefined() || text.empty()) return "";
+  const YAML::Mark m = n.Mark();
+  if (m.pos < 0 || static_cast<size_t>(m.pos) >= text.size()) return "";
+  size_t end = static_cast<size_t>(m.pos);
+  while (end < text.size() && std::string(",}] \t\r\n#").find(text[end]) == std::string::npos) ++end;
+  return text.substr(static_cast<size_t>(m.pos), end - static_cast<size_t>(m.pos));
+}
+
 static size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
   for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;

@@ -21,6 +21,11 @@ class ConfigError : public std::runtime_error {
 struct YamlSource {
   std::string file;
   std::set<std::string> overridden;
+  std::string text;  // the document, for raw() (empty if not kept)
+
+  // The plain token a node was parsed from: tells `null` (a plugin's name)
+  // from a missing value, both of which YAML reads as null.
+  std::string raw(const YAML::Node& n) const;
 
   std::string where(const YAML::Node& n, const std::string& path) const;
   [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& what) const;

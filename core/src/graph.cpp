@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -163,9 +164,12 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
   YamlSource src{path, {}};
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open graph file");
+    std::ifstream in(path);
+    if (!in) throw ConfigError(path + ": cannot open graph file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    src.text = ss.str();
+    root = YAML::Load(src.text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " +
                       e.msg);
@@ -271,7 +275,9 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
     const std::string np = "nodes." + r.name;
     YAML::Node pn = r.node["plugin"];
     if (!pn) src.fail(r.node, np, "missing required key 'plugin'");
-    n.plugin = yaml_string(src, pn, np + ".plugin");
+    // `plugin: null` is the null sink, though YAML reads the word as null.
+    const std::string raw = pn.IsNull() ? src.raw(pn) : "";
+    n.plugin = (raw == "null" || raw == "Null" || raw == "NULL") ? "null" : yaml_string(src, pn, np + ".plugin");
     try {
       n.lib = registry.find(n.plugin);
     } catch (const LoadError& e) {
@@ -302,7 +308,11 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
                                    ": " + (p.doc ? p.doc : "") + ")");
         n.params.emplace_back(p.name, p.default_value);
       } else {
-        n.params.emplace_back(p.name, check_param(src, v, kp, p));
+        std::string value = check_param(src, v, kp, p);
+        if ((p.flags & SF_PARAM_INPUT_FILE) && !value.empty() && fs::path(value).is_relative() &&
+            !src.overridden.count(kp))
+          value = (base / value).string();
+        n.params.emplace_back(p.name, value);
       }
     }
     n.in_policy = default_policy;

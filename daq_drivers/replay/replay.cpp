@@ -17,7 +17,8 @@
 namespace {
 
 constexpr sf_param_desc kParams[] = {
-    sf::param_string("path", nullptr, "Scan CSV to read"),
+    sf_param_desc{"path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr,
+                  "Scan CSV to read (relative: to the graph's folder)", SF_PARAM_REQUIRED | SF_PARAM_INPUT_FILE},
     sf::param_double("speed", "", "0", 0, 1e6,
                      "pace: 1 = as recorded (from column t), N = N times faster, 0 = as fast as possible"),
     sf::param_bool("loop", "false", "start again at the end of the file (stress runs)"),

@@ -58,6 +58,9 @@ typedef enum sf_param_type {
 #define SF_PARAM_REQUIRED 0x1u
 #define SF_PARAM_HAS_RANGE 0x2u /* min/max are meaningful */
 #define SF_PARAM_ALLOW_MAX 0x4u /* numeric parameter also accepts "max" */
+#define SF_PARAM_INPUT_FILE 0x8u /* string naming a file to read: a relative path in
+                                    the graph file is resolved against the graph's
+                                    folder (from --set, against the working folder) */
 
 typedef struct sf_param_desc {
   const char* name;

@@ -81,11 +81,13 @@ class SpscQueue {
   bool try_pop(T& out) {
     uint64_t r = read_.load(std::memory_order_relaxed);
     for (;;) {
-      if (r == write_cache_) {
+      // >=, not ==: an eviction can move read_ past our stale cached copy
+      // of write_ (r <= write_ always holds for the real value).
+      if (r >= write_cache_) {
         // Acquire pairs with the producer's release store of write_: the slot
         // and the block behind it are visible after this.
         write_cache_ = write_.load(std::memory_order_acquire);
-        if (r == write_cache_) return false;
+        if (r >= write_cache_) return false;
       }
       T v = slots_[r & mask_].load(std::memory_order_relaxed);
       // The producer may have evicted slot r meanwhile; then the CAS fails,

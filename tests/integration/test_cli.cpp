@@ -1,0 +1,204 @@
+// The command line as a user runs it: every shipped graph validates, a
+// SIGINT loses nothing, replay_csv turns a Scan CSV into an Estimate CSV.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kCli = STRAINFLOW_CLI;
+const fs::path kConfigs = fs::path(STRAINFLOW_SOURCE_DIR) / "pipeline_configs";
+
+// Runs the CLI with args; returns the exit code (128+N for a signal), with
+// stdout+stderr in `out`. If signal_after_ms > 0, sends SIGINT then.
+int run_cli(const std::vector<std::string>& args, std::string& out, int signal_after_ms = 0, int sig = SIGINT) {
+  const fs::path log = fs::temp_directory_path() / ("sf_cli_" + std::to_string(::getpid()) + ".log");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    FILE* f = std::fopen(log.c_str(), "w");
+    dup2(fileno(f), 1);
+    dup2(fileno(f), 2);
+    std::vector<char*> argv{const_cast<char*>(kCli.c_str())};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(kCli.c_str(), argv.data());
+    _exit(127);
+  }
+  if (signal_after_ms > 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(signal_after_ms));
+    kill(pid, sig);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  out = ss.str();
+  fs::remove(log);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  size_t col(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return i;
+    throw std::runtime_error("no column " + name);
+  }
+};
+
+Csv read_csv(const fs::path& p) {
+  Csv c;
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) c.header.push_back(h);
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ls(line);
+    for (std::string v; std::getline(ls, v, ',');) r.push_back(std::strtod(v.c_str(), nullptr));
+    c.rows.push_back(r);
+  }
+  return c;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sf_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(CliTest, EveryShippedGraphValidates) {
+  int graphs = 0;
+  for (const auto& e : fs::directory_iterator(kConfigs)) {
+    if (e.path().extension() != ".yaml") continue;
+    std::string out;
+    EXPECT_EQ(run_cli({"validate", e.path().string()}, out), 0) << e.path() << "\n" << out;
+    ++graphs;
+  }
+  EXPECT_GE(graphs, 3);
+}
+
+TEST_F(CliTest, ValidateReportsErrorsWithExitCode2) {
+  std::string out;
+  EXPECT_EQ(run_cli({"validate", (kConfigs / "demo.yaml").string(), "--set", "nodes.acquire.rate_hz=fast"}, out), 2);
+  EXPECT_NE(out.find("--set nodes.acquire.rate_hz: nodes.acquire.rate_hz: expected a number"), std::string::npos) << out;
+}
+
+TEST_F(CliTest, PluginsListsAndDescribes) {
+  std::string out;
+  ASSERT_EQ(run_cli({"plugins"}, out), 0) << out;
+  for (const char* p : {"sim", "replay", "condition", "lagrange", "chain", "global", "csv", "null"})
+    EXPECT_NE(out.find(std::string("\n") + p + " "), std::string::npos) << p << "\n" << out;
+  ASSERT_EQ(run_cli({"plugins", "chain"}, out), 0);
+  EXPECT_NE(out.find("variant"), std::string::npos);
+  EXPECT_NE(out.find("superposition|exact"), std::string::npos);
+  EXPECT_EQ(run_cli({"plugins", "chian"}, out), 2);
+  EXPECT_NE(out.find("did you mean 'chain'"), std::string::npos) << out;
+}
+
+TEST_F(CliTest, SigintDrainsEveryAcquiredScan) {
+  const fs::path csv = dir_ / "est.csv", stats = dir_ / "stats.json";
+  std::string out;
+  const int rc = run_cli({"run", (kConfigs / "demo.yaml").string(), "--set", "nodes.csv.path=" + csv.string(), "--set",
+                          "nodes.acquire.rate_hz=5000", "--stats-json", stats.string()},
+                         out, 1500);
+  EXPECT_EQ(rc, 128 + SIGINT) << out;
+  const Csv c = read_csv(csv);
+  ASSERT_GT(c.rows.size(), 1000u) << out;
+  // Gap-free from 0, and as many rows as the driver produced.
+  const size_t seq = c.col("seq");
+  for (size_t i = 0; i < c.rows.size(); ++i) ASSERT_EQ(c.rows[i][seq], static_cast<double>(i));
+  std::ifstream js(stats);
+  std::stringstream ss;
+  ss << js.rdbuf();
+  const std::string j = ss.str();
+  EXPECT_NE(j.find("\"outcome\": \"stopped by SIGINT\""), std::string::npos) << j;
+  const std::string key = "\"name\": \"acquire\", \"plugin\": \"sim\", \"kind\": \"driver\", \"scans_in\": 0, \"scans_out\": ";
+  const size_t at = j.find(key);
+  ASSERT_NE(at, std::string::npos) << j;
+  EXPECT_EQ(std::stoull(j.substr(at + key.size())), c.rows.size());
+}
+
+TEST_F(CliTest, RunWithScansLimitCompletes) {
+  const fs::path csv = dir_ / "est.csv";
+  std::string out;
+  EXPECT_EQ(run_cli({"run", (kConfigs / "demo.yaml").string(), "--set", "nodes.csv.path=" + csv.string(), "--set",
+                     "nodes.acquire.rate_hz=max", "--scans", "12345"},
+                    out),
+            0)
+      << out;
+  EXPECT_EQ(read_csv(csv).rows.size(), 12345u);
+}
+
+TEST_F(CliTest, FailingNodeExitsNonZeroNamingIt) {
+  const fs::path g = dir_ / "g.yaml";
+  std::ofstream(g) << "robot: " << (kConfigs / "robots/unlv_three_link.yaml").string()
+                   << "\nplugin_path: " STRAINFLOW_TEST_PLUGIN_DIR
+                      "\nnodes:\n  src: {plugin: tcounter, count: 100000}\n"
+                      "  bad: {plugin: tgood, input: src, fail_after: 2}\n  out: {plugin: null, input: bad}\n";
+  std::string out;
+  EXPECT_EQ(run_cli({"run", g.string(), "--quiet"}, out), 1);
+  EXPECT_NE(out.find("node 'bad' (plugin tgood): failing on purpose"), std::string::npos) << out;
+}
+
+// Scan CSV -> replay_csv.yaml -> Estimate CSV, against the simulator's own
+// closed-form tip deflections.
+TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
+  const fs::path scans = dir_ / "scans.csv", est = dir_ / "est.csv", rec = dir_ / "rec.yaml";
+  std::ofstream(rec) << "robot: " << (kConfigs / "robots/unlv_three_link.yaml").string()
+                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 3, shoulder: 0.4,"
+                        " elbow: -0.8, yaw: 0.7}\n  raw: {plugin: csv, input: acquire, format: scan, path: "
+                     << scans.string() << "}\n";
+  std::string out;
+  ASSERT_EQ(run_cli({"run", rec.string(), "--scans", "2000", "--quiet"}, out), 0) << out;
+  for (const char* variant : {"superposition", "exact"}) {
+    ASSERT_EQ(run_cli({"run", (kConfigs / "replay_csv.yaml").string(), "--set", "nodes.acquire.path=" + scans.string(),
+                       "--set", "nodes.csv.path=" + est.string(), "--set", std::string("nodes.rbme.variant=") + variant,
+                       "--set", "nodes.csv.extra=[true_l2_v,true_l3_v,true_l2_u]", "--quiet"},
+                      out),
+              0)
+        << out;
+    const Csv c = read_csv(est);
+    const std::vector<std::string> want = {"seq", "t", "x", "y", "z", "dx", "dy", "dz", "rx", "ry", "rz",
+                                           "l2_u", "l2_v", "l2_w", "l2_tx", "l2_ty", "l2_tz",
+                                           "l3_u", "l3_v", "l3_w", "l3_tx", "l3_ty", "l3_tz", "flags"};
+    ASSERT_GE(c.header.size(), want.size());
+    EXPECT_EQ(std::vector<std::string>(c.header.begin(), c.header.begin() + want.size()), want);
+    ASSERT_EQ(c.rows.size(), 2000u);
+    double worst = 0;
+    for (const auto& r : c.rows) {
+      worst = std::max(worst, std::abs(r[c.col("l2_v")] - r[c.col("true_l2_v")]) / std::abs(r[c.col("true_l2_v")]));
+      worst = std::max(worst, std::abs(r[c.col("l3_v")] - r[c.col("true_l3_v")]) / std::abs(r[c.col("true_l3_v")]));
+      worst = std::max(worst, std::abs(r[c.col("l2_u")] - r[c.col("true_l2_u")]) / std::abs(r[c.col("true_l2_u")]));
+      ASSERT_EQ(r[c.col("flags")], 0);
+    }
+    EXPECT_LT(worst, 1e-9) << variant;
+    // The EECP is where the chain puts it: with yaw 0.7 the position has a
+    // Z component, -sin(yaw) times the in-plane reach.
+    const auto& r0 = c.rows[0];
+    const double reach_x = std::hypot(r0[c.col("x")], r0[c.col("z")]);
+    EXPECT_NEAR(std::atan2(-r0[c.col("z")], r0[c.col("x")]), 0.7, 1e-12);
+    EXPECT_GT(reach_x, 1.0);
+  }
+}
+
+}  // namespace

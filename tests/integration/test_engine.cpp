@@ -1,0 +1,161 @@
+// The engine end to end, in process, with real test plugins: lossless
+// delivery, gaps told from drops, failures, prompt stop of a silent board.
+// Also run under ThreadSanitizer (label tsan).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "engine.hpp"
+#include "graph.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+
+class EngineTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sf_engine_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& body) {
+    const std::string path = (dir_ / "g.yaml").string();
+    std::ofstream(path) << "robot: " << kRobot << "\nplugin_path: " << STRAINFLOW_TEST_PLUGIN_DIR << "\n" << body;
+    return path;
+  }
+  // Runs to the end (or until `stop_after`), returns the final snapshot.
+  sf::RunSnapshot run(sf::GraphPlan& plan, sf::Outcome& outcome, std::string& error,
+                      std::chrono::milliseconds stop_after = std::chrono::milliseconds(0)) {
+    sf::Pipeline p(plan);
+    p.start();
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!p.finished()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (stop_after.count() && std::chrono::steady_clock::now() - t0 > stop_after) p.request_stop();
+    }
+    p.join();
+    outcome = p.outcome();
+    error = p.error();
+    return p.snapshot();
+  }
+  static const sf::NodeSnapshot& node(const sf::RunSnapshot& s, const std::string& name) {
+    for (const auto& n : s.nodes)
+      if (n.name == name) return n;
+    throw std::runtime_error("no node " + name);
+  }
+  fs::path dir_;
+};
+
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+constexpr int kScans = 20000;
+#else
+constexpr int kScans = 300000;
+#endif
+
+TEST_F(EngineTest, EveryScanArrivesOnceInOrderThroughStagesAndFanOut) {
+  const std::string csv = (dir_ / "out.csv").string();
+  auto g = write("block_size: 100\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(kScans) +
+                 "}\n  scale: {plugin: tgood, input: src, gain: 3}\n"
+                 "  file: {plugin: csv, input: scale, format: scan, path: " + csv +
+                 "}\n  other: {plugin: null, input: scale, require: y}\n  early: {plugin: null, input: src}\n");
+  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::Outcome outcome;
+  std::string error;
+  const auto snap = run(plan, outcome, error);
+  EXPECT_EQ(outcome, sf::Outcome::kCompleted) << error;
+  for (const char* sink : {"file", "other", "early"}) {
+    EXPECT_EQ(node(snap, sink).scans_in, static_cast<uint64_t>(kScans)) << sink;
+    EXPECT_EQ(node(snap, sink).gap_scans, 0u);
+    EXPECT_EQ(node(snap, sink).drop_seen, 0u);
+  }
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "seq,x,y");
+  long long expect = 0, bad = 0;
+  while (std::getline(in, line)) {
+    long long seq;
+    double x, y;
+    if (std::sscanf(line.c_str(), "%lld,%lf,%lf", &seq, &x, &y) != 3 || seq != expect || x != seq || y != 3.0 * seq) ++bad;
+    ++expect;
+  }
+  EXPECT_EQ(expect, kScans);
+  EXPECT_EQ(bad, 0);
+}
+
+TEST_F(EngineTest, SinkTellsDriverGapsFromOurDrops) {
+  // The board loses every 10th sequence number; the slow sink's edge drops.
+  const int count = 9000;
+  auto g = write("block_size: 30\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(count) +
+                 ", skip_every: 10}\n  slow: {plugin: tslow, input: src, sleep_us: 300}\n"
+                 "  fast: {plugin: null, input: src}\nedges:\n  src->slow: {policy: drop, depth: 2}\n");
+  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::Outcome outcome;
+  std::string error;
+  const auto snap = run(plan, outcome, error);
+  ASSERT_EQ(outcome, sf::Outcome::kCompleted) << error;
+  // 9000 scans emitted, with sequence numbers 0..9999 minus every 10th:
+  // the board lost 1000 (the last one, 9999, comes after the final scan).
+  const uint64_t lost = count / 9 - 1;
+  const auto& slow = node(snap, "slow");
+  const auto& fast = node(snap, "fast");
+  EXPECT_EQ(fast.gap_scans, lost);
+  EXPECT_EQ(fast.drop_seen, 0u);
+  EXPECT_EQ(fast.scans_in, static_cast<uint64_t>(count));
+  EXPECT_GT(slow.dropped_scans, 0u) << "the slow edge should have dropped";
+  EXPECT_EQ(slow.scans_in + slow.dropped_scans, static_cast<uint64_t>(count));
+  // What the slow sink sees missing splits exactly into board gaps and drops
+  // (drops before its first block or after its last are not in a gap it sees).
+  EXPECT_LE(slow.drop_seen, slow.dropped_scans);
+  EXPECT_LE(slow.gap_scans, lost);
+  EXPECT_GT(slow.gap_scans, 0u);
+}
+
+TEST_F(EngineTest, FailingStageStopsPipelineNamingNodeAndCause) {
+  auto g = write("block_size: 10\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
+                 "  bad: {plugin: tgood, input: src, fail_after: 3}\n  out: {plugin: null, input: bad}\n");
+  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::Outcome outcome;
+  std::string error;
+  run(plan, outcome, error);
+  EXPECT_EQ(outcome, sf::Outcome::kFailed);
+  EXPECT_NE(error.find("node 'bad' (plugin tgood)"), std::string::npos) << error;
+  EXPECT_NE(error.find("failing on purpose after 3 blocks"), std::string::npos) << error;
+}
+
+TEST_F(EngineTest, SilentBoardStopsPromptly) {
+  auto g = write("nodes:\n  src: {plugin: tcounter, silent: true}\n  out: {plugin: null, input: src}\n");
+  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::Pipeline p(plan);
+  p.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const auto t0 = std::chrono::steady_clock::now();
+  p.request_stop();
+  p.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(500));
+  EXPECT_EQ(p.outcome(), sf::Outcome::kStopped);
+}
+
+TEST_F(EngineTest, PartialBlocksFlushAfterMaxLatency) {
+  // A 100 Hz-like trickle into 1024-scan blocks: scans still arrive within
+  // about max_latency, not when a block fills.
+  auto g = write("block_size: 1024\nmax_latency_us: 5000\nnodes:\n  src: {plugin: sim, rate_hz: 200}\n"
+                 "  out: {plugin: null, input: src}\n");
+  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::Outcome outcome;
+  std::string error;
+  const auto snap = run(plan, outcome, error, std::chrono::milliseconds(400));
+  const auto& out = node(snap, "out");
+  EXPECT_GT(out.scans_in, 40u);
+  EXPECT_GT(out.blocks, 20u) << "blocks should be flushed part-full";
+  EXPECT_LT(out.lat_p50_ns, 50'000'000u);
+}
+
+}  // namespace

@@ -1,0 +1,189 @@
+// The graph validator: one test per error class, each checking that the
+// message names the file, line and column, and the key path.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "graph.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+
+class GraphTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sf_graph_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Writes a graph; line 1 is `robot:`, line 2 is `plugin_path:`, so the
+  // body passed in starts on line 3.
+  std::string write(const std::string& body, const std::string& robot = kRobot) {
+    const std::string path = (dir_ / "g.yaml").string();
+    std::ofstream(path) << "robot: " << robot << "\nplugin_path: " << STRAINFLOW_TEST_PLUGIN_DIR << "\n" << body;
+    return path;
+  }
+  // The message of the ConfigError that loading throws.
+  std::string error_of(const std::string& path, const std::vector<std::string>& sets = {}) {
+    try {
+      sf::load_graph(path, sets);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "graph validated but should not have";
+    return "";
+  }
+  fs::path dir_;
+};
+
+#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
+
+TEST_F(GraphTest, ValidGraphResolvesChannels) {
+  const auto p = write(
+      "nodes:\n"
+      "  src: {plugin: tcounter, count: 10}\n"
+      "  scale: {plugin: tgood, input: src, gain: 4}\n"
+      "  out: {plugin: null, input: scale, require: y}\n");
+  sf::GraphPlan plan = sf::load_graph(p, {});
+  ASSERT_EQ(plan.nodes.size(), 3u);
+  EXPECT_EQ(plan.nodes[0].name, "src");
+  EXPECT_EQ(plan.column_names, (std::vector<std::string>{"x", "y"}));
+  EXPECT_EQ(plan.nodes[1].params[0], (std::pair<std::string, std::string>{"gain", "4"}));
+  EXPECT_EQ(plan.nodes[1].params[1].second, "0");  // default filled in
+}
+
+TEST_F(GraphTest, UnknownTopLevelKeySuggestsNearest) {
+  const auto p = write("nodse:\n  src: {plugin: tcounter}\n");
+  const auto m = error_of(p);
+  EXPECT_HAS(m, p + ":3:1: nodse: unknown key 'nodse' (did you mean 'nodes'?)");
+}
+
+TEST_F(GraphTest, UnknownParameterSuggestsNearest) {
+  const auto p = write("nodes:\n  src: {plugin: tcounter, cuont: 5}\n  out: {plugin: null, input: src}\n");
+  const auto m = error_of(p);
+  EXPECT_HAS(m, p + ":4:27: nodes.src.cuont: unknown key 'cuont' for plugin 'tcounter' (did you mean 'count'?)");
+}
+
+TEST_F(GraphTest, WrongTypeNamesExpectedAndFound) {
+  const auto p = write("nodes:\n  src: {plugin: tcounter, count: lots}\n  out: {plugin: null, input: src}\n");
+  EXPECT_HAS(error_of(p), p + ":4:34: nodes.src.count: expected an integer in [1, 1000000000000] scans, found 'lots'");
+}
+
+TEST_F(GraphTest, OutOfRangeNamesTheRange) {
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n  scale:\n    plugin: tgood\n    input: src\n    gain: 11\n"
+      "  out: {plugin: null, input: scale}\n");
+  EXPECT_HAS(error_of(p), p + ":8:11: nodes.scale.gain: expected a number in [-10, 10], found 11");
+}
+
+TEST_F(GraphTest, MissingInput) {
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null}\n");
+  EXPECT_HAS(error_of(p), p + ":5:8: nodes.out: missing required key 'input' (plugin 'null' is a sink)");
+}
+
+TEST_F(GraphTest, UnknownInputSuggestsNode) {
+  const auto p = write("nodes:\n  source: {plugin: tcounter}\n  out: {plugin: null, input: sourc}\n");
+  EXPECT_HAS(error_of(p), p + ":5:30: nodes.out.input: no node named 'sourc' (did you mean 'source'?)");
+}
+
+TEST_F(GraphTest, CyclicInputs) {
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n  a: {plugin: tgood, input: b}\n  b: {plugin: tgood, input: a}\n"
+      "  out: {plugin: null, input: b}\n");
+  const auto m = error_of(p);
+  EXPECT_HAS(m, p + ":5:29: nodes.a.input: inputs form a cycle: a <- b <- a");
+}
+
+TEST_F(GraphTest, UnknownPluginSuggestsName) {
+  const auto p = write("nodes:\n  src: {plugin: tcountr}\n");
+  const auto m = error_of(p);
+  EXPECT_HAS(m, p + ":4:17: nodes.src.plugin: unknown plugin 'tcountr' (did you mean 'tcounter'?)");
+}
+
+TEST_F(GraphTest, MissingChannelNamesChannelAndInput) {
+  // csv in estimate format needs 't' and the pose channels; tcounter has x.
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: csv, input: src, path: x.csv}\n");
+  EXPECT_HAS(error_of(p), p + ":5:29: nodes.out.input: plugin 'csv' needs channel 't', which its input 'src' does not carry");
+}
+
+TEST_F(GraphTest, BadEnumSuggestsChoice) {
+  const auto p = write(
+      "nodes:\n  src: {plugin: sim}\n"
+      "  shape: {plugin: lagrange, input: src}\n  rbme: {plugin: chain, input: shape, variant: exakt}\n"
+      "  out: {plugin: null, input: rbme}\n");
+  EXPECT_HAS(error_of(p), "nodes.rbme.variant: expected one of superposition|exact, found 'exakt' (did you mean 'exact'?)");
+}
+
+TEST_F(GraphTest, RobotGeometryErrorsNameTheRobotFile) {
+  const std::string robot = (dir_ / "robot.yaml").string();
+  std::ifstream in(kRobot);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string good = "gage_sets: [0.10, 0.40, 0.70]";
+  const size_t at = text.find(good);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, good.size(), "gage_sets: [0.10, 0.05, 0.70]");
+  std::ofstream(robot) << text;
+  int line = 1;
+  for (size_t i = 0; i < at; ++i) line += text[i] == '\n';
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
+  EXPECT_HAS(error_of(p), robot + ":" + std::to_string(line) + ":23: links.l2.gage_sets[1]: gage sets must be strictly increasing");
+}
+
+TEST_F(GraphTest, RobotGageSetBeyondLength) {
+  const std::string robot = (dir_ / "robot.yaml").string();
+  std::ifstream in(kRobot);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string good = "gage_sets: [0.09, 0.36, 0.63]";
+  text.replace(text.find(good), good.size(), "gage_sets: [0.09, 0.36, 0.95]");
+  std::ofstream(robot) << text;
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
+  EXPECT_HAS(error_of(p), "links.l3.gage_sets[2]: gage set lies beyond the link's length 0.900 m");
+}
+
+TEST_F(GraphTest, OverrideSetsAnyKeyAndIsBlamedWhenWrong) {
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  scale: {plugin: tgood, input: src}\n  out: {plugin: null, input: scale}\n");
+  sf::GraphPlan plan = sf::load_graph(p, {"nodes.scale.gain=-3.5"});
+  EXPECT_EQ(plan.nodes[1].params[0].second, "-3.5");
+  EXPECT_HAS(error_of(p, {"nodes.scale.gain=loud"}), "--set nodes.scale.gain: nodes.scale.gain: expected a number");
+  EXPECT_HAS(error_of(p, {"nodes.scale"}), "expected KEY=VALUE");
+}
+
+TEST_F(GraphTest, EdgePolicyOnUnknownEdge) {
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\nedges:\n  src->ot: {policy: drop}\n");
+  EXPECT_HAS(error_of(p), p + ":7:3: edges.src->ot: no such edge 'src->ot' (did you mean 'src->out'?)");
+}
+
+TEST_F(GraphTest, EdgePolicyValue) {
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\nedges:\n  src->out: {policy: lossy}\n");
+  EXPECT_HAS(error_of(p), p + ":7:22: edges.src->out.policy: expected 'block' (lossless) or 'drop'");
+}
+
+TEST_F(GraphTest, DriverWithInputAndTwoDrivers) {
+  auto p = write("nodes:\n  src: {plugin: tcounter}\n  src2: {plugin: tcounter, input: src}\n");
+  EXPECT_HAS(error_of(p), "nodes.src2.input: plugin 'tcounter' is a driver and takes no input");
+  p = write("nodes:\n  src: {plugin: tcounter}\n  src2: {plugin: tcounter}\n");
+  EXPECT_HAS(error_of(p), "a graph has one driver");
+}
+
+TEST_F(GraphTest, CreateFailureNamesNodeAndCause) {
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  bad: {plugin: tthrows, input: src}\n  out: {plugin: null, input: bad}\n");
+  EXPECT_HAS(error_of(p), p + ":5:8: nodes.bad: plugin 'tthrows'");
+  EXPECT_HAS(error_of(p), "sensor calibration file missing");
+}
+
+TEST_F(GraphTest, YamlSyntaxErrorHasPosition) {
+  const auto p = write("nodes:\n  src: {plugin: tcounter\n");
+  EXPECT_HAS(error_of(p), p + ":");
+}
+
+}  // namespace

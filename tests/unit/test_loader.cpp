@@ -1,0 +1,138 @@
+// The loader against real test plugins: good, built for another ABI, one
+// whose create throws, one without the descriptor symbol.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "loader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kDir = STRAINFLOW_TEST_PLUGIN_DIR;
+std::string plugin(const std::string& name) { return kDir + "/sf_" + name + ".so"; }
+
+sf_robot no_robot() {
+  sf_robot r{};
+  r.struct_size = sizeof r;
+  return r;
+}
+
+TEST(Loader, LoadsGoodPluginAndDescribesIt) {
+  auto lib = sf::PluginLibrary::open(plugin("tgood"));
+  const auto& d = lib->desc();
+  EXPECT_STREQ(d.name, "tgood");
+  EXPECT_STREQ(d.version, "1.2.3");
+  EXPECT_EQ(d.kind, SF_KIND_STAGE);
+  ASSERT_EQ(d.n_params, 2u);
+  EXPECT_STREQ(d.params[0].name, "gain");
+  EXPECT_STREQ(d.params[0].default_value, "2");
+  EXPECT_EQ(d.abi_major, static_cast<uint32_t>(SF_ABI_MAJOR));
+}
+
+TEST(Loader, InstanceWorksAndOutlivesRegistry) {
+  sf::Instance inst;
+  {
+    auto lib = sf::PluginLibrary::open(plugin("tgood"));
+    inst = lib->create({{"gain", "3"}, {"fail_after", "0"}}, no_robot());
+  }  // the library stays loaded while inst holds it
+  ASSERT_TRUE(inst);
+  const auto& d = inst.get_deleter().lib->desc();
+  sf_io io{};
+  char buf[256];
+  sf_error_sink err{buf, sizeof buf};
+  ASSERT_EQ(d.io(inst.get(), &io, &err), SF_OK);
+  ASSERT_EQ(io.n_inputs, 1u);
+  EXPECT_STREQ(io.inputs[0], "x");
+  int32_t in = 0, out = 1;
+  sf_binding b{1, &in, 1, &out, 0, 0, nullptr, nullptr, 0, nullptr, {}};
+  ASSERT_EQ(d.bind(inst.get(), &b, &err), SF_OK);
+  double data[2 * 4] = {1, 2, 3, 4, 0, 0, 0, 0};
+  uint64_t seq[4] = {};
+  int64_t t[4] = {};
+  uint32_t flags[4] = {};
+  sf_block blk{4, 4, data, seq, t, flags, {}};
+  ASSERT_EQ(d.process(inst.get(), &blk, &err), SF_OK);
+  EXPECT_EQ(data[4], 3.0);   // y = 3 x
+  EXPECT_EQ(data[7], 12.0);
+}
+
+TEST(Loader, RefusesWrongAbiNamingFileSymbolAndVersions) {
+  try {
+    sf::PluginLibrary::open(plugin("twrongabi"));
+    FAIL() << "loaded a plugin built for another ABI";
+  } catch (const sf::LoadError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(plugin("twrongabi")), std::string::npos) << m;
+    EXPECT_NE(m.find("sf_get_plugin_descriptor"), std::string::npos) << m;
+    EXPECT_NE(m.find("ABI " + std::to_string(SF_ABI_MAJOR + 1) + ".7"), std::string::npos) << m;
+    EXPECT_NE(m.find("expects ABI " + std::to_string(SF_ABI_MAJOR) + "." + std::to_string(SF_ABI_MINOR)),
+              std::string::npos)
+        << m;
+  }
+}
+
+TEST(Loader, RefusesLibraryWithoutSymbol) {
+  try {
+    sf::PluginLibrary::open(plugin("tnosym"));
+    FAIL() << "loaded a library without a descriptor";
+  } catch (const sf::LoadError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(plugin("tnosym")), std::string::npos) << m;
+    EXPECT_NE(m.find("symbol 'sf_get_plugin_descriptor' not found"), std::string::npos) << m;
+  }
+}
+
+TEST(Loader, CreateThatThrowsBecomesAnErrorWithItsMessage) {
+  auto lib = sf::PluginLibrary::open(plugin("tthrows"));
+  try {
+    lib->create({{"gain", "1"}, {"fail_after", "0"}}, no_robot());
+    FAIL() << "create should have failed";
+  } catch (const sf::LoadError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("tthrows"), std::string::npos) << m;
+    EXPECT_NE(m.find("sensor calibration file missing (thrown on purpose)"), std::string::npos) << m;
+  }
+}
+
+TEST(Loader, RefusesWorldWritablePluginFile) {
+  const fs::path dir = fs::temp_directory_path() / ("sf_loader_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::permissions(dir, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                           fs::perms::others_read | fs::perms::others_exec);
+  const fs::path copy = dir / "sf_tgood.so";
+  fs::copy_file(plugin("tgood"), copy, fs::copy_options::overwrite_existing);
+  ::chmod(copy.c_str(), 0666);
+  try {
+    sf::PluginLibrary::open(copy.string());
+    FAIL() << "loaded a world-writable plugin";
+  } catch (const sf::LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("writable by other users"), std::string::npos) << e.what();
+  }
+  ::chmod(copy.c_str(), 0644);
+  EXPECT_NO_THROW(sf::PluginLibrary::open(copy.string()));
+  fs::remove_all(dir);
+}
+
+TEST(Loader, RegistrySearchesEnvironmentPathAndSuggestsNames) {
+  ::setenv("STRAINFLOW_PLUGIN_PATH", kDir.c_str(), 1);
+  sf::PluginRegistry reg;
+  ::unsetenv("STRAINFLOW_PLUGIN_PATH");
+  EXPECT_EQ(reg.search_path().front(), kDir);
+  EXPECT_EQ(reg.find("tgood")->desc().kind, SF_KIND_STAGE);
+  try {
+    reg.find("tgod");
+    FAIL();
+  } catch (const sf::LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'tgood'"), std::string::npos) << e.what();
+  }
+  bool saw_refusal = false;
+  for (const auto& f : reg.discover())
+    if (f.file.find("twrongabi") != std::string::npos) saw_refusal = !f.lib && !f.error.empty();
+  EXPECT_TRUE(saw_refusal);
+}
+
+}  // namespace
