@@ -1,11 +1,13 @@
 // Spin briefly, then park: how a pipeline thread waits for work without
 // burning a core of a 2-core machine while idle.
 //
-// The waiter announces itself in parked_ before its final check of the
-// condition; the waker makes its change visible before it reads parked_.
-// Both sides separate their store from their load with a seq_cst fence
-// (the Dekker pattern), so either the waiter sees the change or the waker
-// sees the waiter and bumps epoch_, which makes epoch_.wait() return.
+// Every wake() bumps epoch_ with a seq_cst read-modify-write and then reads
+// parked_; a waiter reads epoch_, announces itself in parked_ (seq_cst),
+// checks its condition once more and sleeps only while epoch_ is unchanged
+// (the futex compares atomically). In the single seq_cst order either the
+// waker sees parked_ and notifies, or its bump precedes the waiter's
+// announcement and the futex wait returns at once. No standalone fences, so
+// ThreadSanitizer understands every edge.
 #pragma once
 
 #include <atomic>
@@ -29,7 +31,7 @@ inline void cpu_relax() {
 
 class Parker {
  public:
-  // Spin iterations before parking. About 20 us on current x86: long enough
+  // Spin iterations before parking (10-40 us, by the CPU's pause): long enough
   // to catch a block that is already on its way, short enough not to starve
   // the other stages sharing the core.
   static constexpr int kSpin = 256;
@@ -45,14 +47,13 @@ class Parker {
       std::this_thread::yield();
     }
     for (;;) {
-      const uint32_t e = epoch_.load(std::memory_order_acquire);
-      parked_.store(true, std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_seq_cst);
+      const uint32_t e = epoch_.load(std::memory_order_seq_cst);
+      parked_.store(true, std::memory_order_seq_cst);
       if (ready()) {
         parked_.store(false, std::memory_order_relaxed);
         return;
       }
-      epoch_.wait(e, std::memory_order_acquire);
+      epoch_.wait(e, std::memory_order_seq_cst);
       parked_.store(false, std::memory_order_relaxed);
       if (ready()) return;
     }
@@ -60,11 +61,8 @@ class Parker {
 
   // Called after making the condition true (for example after a push).
   void wake() {
-    std::atomic_thread_fence(std::memory_order_seq_cst);
-    if (parked_.load(std::memory_order_relaxed)) {
-      epoch_.fetch_add(1, std::memory_order_release);
-      epoch_.notify_all();
-    }
+    epoch_.fetch_add(1, std::memory_order_seq_cst);
+    if (parked_.load(std::memory_order_seq_cst)) epoch_.notify_all();
   }
 
  private:

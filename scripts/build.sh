@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# scripts/build.sh [DIR] [extra cmake args...]: configure (once) and build.
+# Incremental and ccache-friendly: rerunning only rebuilds what changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+dir=${1:-build}
+shift || true
+bash scripts/install-deps.sh
+if [ ! -f "$dir/build.ninja" ]; then
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@"
+fi
+cmake --build "$dir" -j2

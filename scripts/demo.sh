@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The demo: install, build (Release, into build/), and run the demo graph:
+# the simulated arm swinging with a 5 kg payload, estimated through every
+# stage into estimate.csv, for 5 seconds.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh build
+build/bin/strainflow validate pipeline_configs/demo.yaml
+build/bin/strainflow run pipeline_configs/demo.yaml --duration "${DEMO_SECONDS:-5}" --stats-json build/demo-stats.json
+echo
+echo "first rows of estimate.csv (EECP position, deflection, rotation in G; link tips; flags; sim truth):"
+head -n 4 estimate.csv | cut -c1-200

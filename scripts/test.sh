@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The whole test suite, in three CTest configurations, each its own build
+# folder (all incremental):
+#   build/       Release: every test
+#   build-tsan/  ThreadSanitizer: the lock-free queue and the engine (label tsan)
+#   build-asan/  AddressSanitizer + UBSan: every test
+# STRAINFLOW_TEST_CONFIGS="release tsan" limits which run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+configs=${STRAINFLOW_TEST_CONFIGS:-release tsan asan}
+bash scripts/install-deps.sh
+export CTEST_OUTPUT_ON_FAILURE=1
+for c in $configs; do
+  echo "=== strainflow tests: $c"
+  case "$c" in
+    release)
+      bash scripts/build.sh build
+      ctest --test-dir build -j2 --timeout 600
+      ;;
+    tsan)
+      [ -f build-tsan/build.ninja ] || cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DSTRAINFLOW_SANITIZER=thread -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
+      cmake --build build-tsan -j2 --target test_queue test_engine sf_sim sf_csv sf_null
+      TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --test-dir build-tsan -L tsan -j2 --timeout 900
+      ;;
+    asan)
+      [ -f build-asan/build.ninja ] || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DSTRAINFLOW_SANITIZER=address -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
+      cmake --build build-asan -j2
+      ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+        ctest --test-dir build-asan -j2 --timeout 900
+      ;;
+    *) echo "unknown test configuration '$c' (release, tsan, asan)" >&2; exit 2 ;;
+  esac
+done
