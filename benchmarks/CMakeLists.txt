@@ -1,1 +1,19 @@
+# Benchmarks: beside the tests, not among them (speed is measured, never
+# asserted). Each prints medians and ratios against a baseline run in the
+# same process.
+set(STRAINFLOW_BENCH_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+set(_i 1)
+foreach(name bsource bpass)
+  add_library(sf_${name} MODULE bench_plugins.cpp)
+  target_link_libraries(sf_${name} PRIVATE strainflow::sdk)
+  target_compile_definitions(sf_${name} PRIVATE BENCH_PLUGIN=${_i})
+  set_target_properties(sf_${name} PROPERTIES PREFIX "" OUTPUT_NAME sf_${name}
+    LIBRARY_OUTPUT_DIRECTORY ${STRAINFLOW_BENCH_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)
+  math(EXPR _i "${_i} + 1")
+endforeach()
 
+add_executable(bench_engine bench_engine.cpp)
+target_link_libraries(bench_engine PRIVATE strainflow_core)
+target_compile_definitions(bench_engine PRIVATE
+  STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STRAINFLOW_BENCH_PLUGIN_DIR="${STRAINFLOW_BENCH_PLUGIN_DIR}")
+add_dependencies(bench_engine sf_bsource sf_bpass sf_sim sf_condition sf_lagrange sf_chain sf_global sf_null)

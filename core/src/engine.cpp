@@ -7,13 +7,18 @@
 
 namespace sf {
 
+// Below this, a driver asked to wait would sleep past the flush deadline
+// (timer wake-up latency on a loaded machine is tens of microseconds).
+constexpr int64_t kMinDriverWaitNs = 30'000;
+
 int64_t now_ns() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-Pipeline::Pipeline(GraphPlan& plan, RunLimits limits) : plan_(plan), limits_(limits) {
+template <class Channel>
+BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_(plan), limits_(limits) {
   const size_t nn = plan_.nodes.size();
   size_t pool = 2;
   for (size_t i = 0; i < nn; ++i) {
@@ -23,7 +28,7 @@ Pipeline::Pipeline(GraphPlan& plan, RunLimits limits) : plan_(plan), limits_(lim
       auto e = std::make_unique<Edge>(rt->plan->in_depth);
       e->policy = rt->plan->in_policy;
       rt->in = e.get();
-      pool += e->q.capacity();
+      pool += e->ch.capacity();
       edges_.push_back(std::move(e));
     }
     pool += 1;
@@ -53,14 +58,16 @@ Pipeline::Pipeline(GraphPlan& plan, RunLimits limits) : plan_(plan), limits_(lim
   }
 }
 
-Pipeline::~Pipeline() {
+template <class Channel>
+BasicPipeline<Channel>::~BasicPipeline() {
   if (started_) {
     request_stop();
     join();
   }
 }
 
-void Pipeline::start() {
+template <class Channel>
+void BasicPipeline<Channel>::start() {
   char buf[1024];
   sf_error_sink err{buf, sizeof buf};
   // Sinks first, the driver last, so nothing is produced before it can land.
@@ -91,31 +98,36 @@ void Pipeline::start() {
   }
 }
 
-void Pipeline::request_stop() {
+template <class Channel>
+void BasicPipeline<Channel>::request_stop() {
   stop_.store(true, std::memory_order_release);
   pool_parker_.wake();
 }
 
-void Pipeline::join() {
+template <class Channel>
+void BasicPipeline<Channel>::join() {
   for (auto& n : nodes_)
     if (n->thread.joinable()) n->thread.join();
   if (!end_ns_) end_ns_ = now_ns();
   started_ = false;
 }
 
-Outcome Pipeline::outcome() const {
+template <class Channel>
+Outcome BasicPipeline<Channel>::outcome() const {
   if (!finished()) return Outcome::kRunning;
   if (failed_.load(std::memory_order_acquire)) return Outcome::kFailed;
   if (driver_ended_.load(std::memory_order_acquire)) return Outcome::kCompleted;
   return Outcome::kStopped;
 }
 
-std::string Pipeline::error() const {
+template <class Channel>
+std::string BasicPipeline<Channel>::error() const {
   std::lock_guard<std::mutex> g(error_mutex_);
   return error_;
 }
 
-void Pipeline::fail(Runtime& node, const std::string& why) {
+template <class Channel>
+void BasicPipeline<Channel>::fail(Runtime& node, const std::string& why) {
   {
     std::lock_guard<std::mutex> g(error_mutex_);
     if (error_.empty()) error_ = "node '" + node.plan->name + "' (plugin " + node.plan->plugin + "): " + why;
@@ -126,7 +138,8 @@ void Pipeline::fail(Runtime& node, const std::string& why) {
 
 // Driver thread only: the pool has one allocator, so a round-robin scan of
 // the refcounts is enough (no free list to contend on).
-Block* Pipeline::acquire_block() {
+template <class Channel>
+Block* BasicPipeline<Channel>::acquire_block() {
   Block* found = nullptr;
   auto try_find = [&] {
     for (size_t k = 0; k < n_blocks_; ++k) {
@@ -146,13 +159,15 @@ Block* Pipeline::acquire_block() {
   return found;
 }
 
-void Pipeline::release(Block* b) {
+template <class Channel>
+void BasicPipeline<Channel>::release(Block* b) {
   // acq_rel: the release orders this consumer's reads before the driver's
   // reuse; the acquire makes the last holder see the others' releases.
   if (b->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) pool_parker_.wake();
 }
 
-void Pipeline::emit(Runtime& node, Block* b) {
+template <class Channel>
+void BasicPipeline<Channel>::emit(Runtime& node, Block* b) {
   if (node.outs.empty()) {
     release(b);
     return;
@@ -162,34 +177,28 @@ void Pipeline::emit(Runtime& node, Block* b) {
   for (size_t k = 0; k < node.outs.size(); ++k) {
     Edge& e = *node.outs[k];
     Runtime& consumer = *nodes_[node.plan->consumers[k]];
-    while (!e.q.try_push(b)) {
-      if (e.policy == EdgePolicy::kDrop) {
-        Block* old = nullptr;
-        if (e.q.try_evict(old)) {
-          bump(consumer.stats.dropped_scans, old->b.n);
-          bump(consumer.stats.dropped_blocks);
-          release(old);
-        }
-      } else {
-        e.not_full.wait_until([&] { return e.q.size_approx() < e.q.capacity(); });
-      }
+    if (e.policy == EdgePolicy::kDrop) {
+      e.ch.push_evicting(b, [&](Block* old) {
+        bump(consumer.stats.dropped_scans, old->b.n);
+        bump(consumer.stats.dropped_blocks);
+        release(old);
+      });
+    } else {
+      e.ch.push(b);
     }
-    const uint64_t depth = e.q.size_approx();
+    const uint64_t depth = e.ch.size();
     if (depth > consumer.stats.queue_hwm.load(std::memory_order_relaxed))
       consumer.stats.queue_hwm.store(depth, std::memory_order_relaxed);
-    e.not_empty.wake();
   }
 }
 
-void Pipeline::close_outputs(Runtime& node) {
-  for (Edge* e : node.outs) {
-    // Release: every push above happens-before a consumer that sees closed.
-    e->closed.store(true, std::memory_order_release);
-    e->not_empty.wake();
-  }
+template <class Channel>
+void BasicPipeline<Channel>::close_outputs(Runtime& node) {
+  for (Edge* e : node.outs) e->ch.close();
 }
 
-void Pipeline::driver_loop(Runtime& node) {
+template <class Channel>
+void BasicPipeline<Channel>::driver_loop(Runtime& node) {
   const sf_plugin_descriptor& d = node.plan->lib->desc();
   sf_instance* inst = node.plan->inst.get();
   char buf[1024];
@@ -212,6 +221,9 @@ void Pipeline::driver_loop(Runtime& node) {
       const int64_t now = now_ns();
       int64_t timeout = 5'000'000;  // bound the wait so a stop is seen promptly
       if (b.n > 0) timeout = std::min<int64_t>(timeout, first_host_ns + plan_.max_latency_ns - now);
+      // A wait shorter than the OS can sleep would overshoot the deadline:
+      // pass the partial block on now instead.
+      if (b.n > 0 && timeout < kMinDriverWaitNs) break;
       if (timeout < 0) timeout = 0;
       buf[0] = '\0';
       const uint32_t before = b.n;
@@ -267,7 +279,8 @@ void Pipeline::driver_loop(Runtime& node) {
   close_outputs(node);
 }
 
-void Pipeline::account_sink(Runtime& node, const Block& blk, uint64_t& last_seq, uint64_t& last_lost, bool& seen) {
+template <class Channel>
+void BasicPipeline<Channel>::account_sink(Runtime& node, const Block& blk, uint64_t& last_seq, uint64_t& last_lost, bool& seen) {
   const sf_block& b = blk.b;
   if (b.n == 0) return;
   const uint64_t first = b.seq[0];
@@ -286,7 +299,8 @@ void Pipeline::account_sink(Runtime& node, const Block& blk, uint64_t& last_seq,
   seen = true;
 }
 
-void Pipeline::consumer_loop(Runtime& node) {
+template <class Channel>
+void BasicPipeline<Channel>::consumer_loop(Runtime& node) {
   const sf_plugin_descriptor& d = node.plan->lib->desc();
   sf_instance* inst = node.plan->inst.get();
   char buf[1024];
@@ -297,9 +311,8 @@ void Pipeline::consumer_loop(Runtime& node) {
   uint64_t last_seq = 0, last_lost = 0;
   bool seen = false;
   auto handle = [&](Block* blk) {
-    // Acquire pairs with the producer's release in try_push; the consumer
-    // may now read every column written upstream.
-    in.not_full.wake();
+    // pop() acquired the producer's push: every column written upstream is
+    // visible now.
     const uint32_t n = blk->b.n;
     bump(node.stats.scans_in, n);
     if (failed) {
@@ -323,21 +336,7 @@ void Pipeline::consumer_loop(Runtime& node) {
     node.stats.latency.record(t1 - blk->b.t_ns[0]);
     emit(node, blk);
   };
-  for (;;) {
-    Block* blk = nullptr;
-    if (in.q.try_pop(blk)) {
-      handle(blk);
-      continue;
-    }
-    if (in.closed.load(std::memory_order_acquire)) {
-      if (in.q.try_pop(blk)) {
-        handle(blk);
-        continue;
-      }
-      break;
-    }
-    in.not_empty.wait_until([&] { return !in.q.empty_approx() || in.closed.load(std::memory_order_acquire); });
-  }
+  for (Block* blk = nullptr; in.ch.pop(blk);) handle(blk);
   if (is_sink && d.flush) {
     buf[0] = '\0';
     if (d.flush(inst, &err) != SF_OK) fail(node, std::string("flush failed: ") + buf);
@@ -347,9 +346,11 @@ void Pipeline::consumer_loop(Runtime& node) {
   close_outputs(node);
 }
 
-uint64_t Pipeline::driver_scans() const { return nodes_.empty() ? 0 : nodes_[0]->stats.scans_out.load(std::memory_order_relaxed); }
+template <class Channel>
+uint64_t BasicPipeline<Channel>::driver_scans() const { return nodes_.empty() ? 0 : nodes_[0]->stats.scans_out.load(std::memory_order_relaxed); }
 
-RunSnapshot Pipeline::snapshot() const {
+template <class Channel>
+RunSnapshot BasicPipeline<Channel>::snapshot() const {
   RunSnapshot s;
   const int64_t end = end_ns_ ? end_ns_ : now_ns();
   s.elapsed_s = start_ns_ ? (end - start_ns_) / 1e9 : 0.0;
@@ -365,7 +366,7 @@ RunSnapshot Pipeline::snapshot() const {
     n.dropped_scans = st.dropped_scans.load(std::memory_order_relaxed);
     n.dropped_blocks = st.dropped_blocks.load(std::memory_order_relaxed);
     n.queue_hwm = st.queue_hwm.load(std::memory_order_relaxed);
-    n.queue_capacity = rt->in ? rt->in->q.capacity() : 0;
+    n.queue_capacity = rt->in ? rt->in->ch.capacity() : 0;
     n.gap_scans = st.gap_scans.load(std::memory_order_relaxed);
     n.drop_seen = st.drop_seen.load(std::memory_order_relaxed);
     n.disorder = st.disorder.load(std::memory_order_relaxed);
@@ -379,4 +380,9 @@ RunSnapshot Pipeline::snapshot() const {
   return s;
 }
 
+}  // namespace sf
+
+namespace sf {
+template class BasicPipeline<LockFreeChannel>;
+template class BasicPipeline<MutexChannel>;
 }  // namespace sf

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <strainflow/parker.hpp>
-#include <strainflow/spsc_queue.hpp>
 
 #include <atomic>
 #include <memory>
@@ -13,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "channel.hpp"
 #include "graph.hpp"
 #include "stats.hpp"
 
@@ -33,12 +33,15 @@ struct RunLimits {
 
 enum class Outcome { kRunning, kCompleted, kStopped, kFailed };
 
-class Pipeline {
+// Channel: LockFreeChannel in production; MutexChannel for the benchmark's
+// baseline. Both instantiations live in engine.cpp.
+template <class Channel>
+class BasicPipeline {
  public:
-  Pipeline(GraphPlan& plan, RunLimits limits = {});
-  ~Pipeline();
-  Pipeline(const Pipeline&) = delete;
-  Pipeline& operator=(const Pipeline&) = delete;
+  BasicPipeline(GraphPlan& plan, RunLimits limits = {});
+  ~BasicPipeline();
+  BasicPipeline(const BasicPipeline&) = delete;
+  BasicPipeline& operator=(const BasicPipeline&) = delete;
 
   void start();         // plugin start() for every node, then the threads; throws on failure
   void request_stop();  // the driver stops; every queue drains
@@ -52,10 +55,8 @@ class Pipeline {
 
  private:
   struct Edge {
-    explicit Edge(size_t depth) : q(depth) {}
-    SpscQueue<Block*> q;
-    Parker not_empty, not_full;
-    std::atomic<bool> closed{false};
+    explicit Edge(size_t depth) : ch(depth) {}
+    Channel ch;
     EdgePolicy policy = EdgePolicy::kBlock;
   };
   struct Runtime {
@@ -98,6 +99,9 @@ class Pipeline {
   int64_t end_ns_ = 0;
   bool started_ = false;
 };
+
+using Pipeline = BasicPipeline<LockFreeChannel>;
+using MutexPipeline = BasicPipeline<MutexChannel>;
 
 int64_t now_ns();
 

@@ -94,7 +94,11 @@ class Sim : public sf::Node {
       }
       if (due > max) due = max;
     }
-    for (uint64_t k = 0; k < due; ++k) write_scan(b, b.n++, max_rate_ ? mono_ns() : scan_time_ns(produced_));
+    // The acquisition timestamp is when the scan is taken from the board,
+    // as a real driver stamps a sample when it reads it (the signal itself
+    // is evaluated at the scan's nominal time, t = k / rate_hz).
+    const int64_t taken = mono_ns();
+    for (uint64_t k = 0; k < due; ++k) write_scan(b, b.n++, taken);
     return SF_OK;
   }
 
@@ -104,7 +108,6 @@ class Sim : public sf::Node {
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
   }
-  int64_t scan_time_ns(uint64_t k) const { return t0_ns_ + static_cast<int64_t>(static_cast<double>(k) / rate_ * 1e9); }
 
   // Loads on a cantilever, local frame: uniform q (x: axial, y: transverse)
   // and, at the tip, force (px, py) and moment mz.

@@ -1,0 +1,133 @@
+// Engine benchmark: the lock-free engine against the same engine built on a
+// std::mutex + condition_variable channel, in the same process.
+//
+//  1. throughput: an in-memory source, four trivial stages and a null sink
+//     (six nodes), scans/s; the engine's cost per scan per stage.
+//  2. the same with the real stages (condition, lagrange, chain, global),
+//     fed by the sim board at max rate (the sim is then the bottleneck).
+//  3. latency: the real pipeline at a fixed 10 kHz input, acquisition to sink
+//     p50/p99/max.
+// Medians of repeated runs; ratios lock-free / mutex. Machines are noisy:
+// read the ratios, not the third digit.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine.hpp"
+#include "graph.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+
+std::string write_graph(const std::string& name, const std::string& body) {
+  const fs::path p = fs::temp_directory_path() / ("sf_bench_" + std::to_string(::getpid()) + "_" + name + ".yaml");
+  std::ofstream(p) << "robot: " << kRobot << "\nplugin_path: " << STRAINFLOW_BENCH_PLUGIN_DIR << "\n" << body;
+  return p.string();
+}
+
+struct Result {
+  double scans_per_s = 0;
+  uint64_t p50 = 0, p99 = 0, max = 0;
+};
+
+template <class P>
+Result run_once(const std::string& graph, const std::vector<std::string>& sets, double seconds) {
+  sf::GraphPlan plan = sf::load_graph(graph, sets);
+  P p(plan);
+  p.start();
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!p.finished()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (seconds > 0 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(seconds)) p.request_stop();
+  }
+  p.join();
+  const sf::RunSnapshot s = p.snapshot();
+  const sf::NodeSnapshot& sink = s.nodes.back();
+  Result r;
+  r.scans_per_s = sink.scans_in / s.elapsed_s;
+  r.p50 = sink.lat_p50_ns;
+  r.p99 = sink.lat_p99_ns;
+  r.max = sink.lat_max_ns;
+  if (p.outcome() == sf::Outcome::kFailed) std::fprintf(stderr, "run failed: %s\n", p.error().c_str());
+  return r;
+}
+
+template <class T>
+T median(std::vector<T> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+struct Pair {
+  Result lockfree, mutex;
+};
+
+// Interleaves lock-free and mutex runs so drift in machine load hits both.
+Pair compare(const std::string& graph, const std::vector<std::string>& sets, double seconds, int reps) {
+  std::vector<double> a, b;
+  std::vector<uint64_t> a50, a99, amax, b50, b99, bmax;
+  for (int i = 0; i < reps; ++i) {
+    const Result x = run_once<sf::Pipeline>(graph, sets, seconds);
+    const Result y = run_once<sf::MutexPipeline>(graph, sets, seconds);
+    a.push_back(x.scans_per_s), a50.push_back(x.p50), a99.push_back(x.p99), amax.push_back(x.max);
+    b.push_back(y.scans_per_s), b50.push_back(y.p50), b99.push_back(y.p99), bmax.push_back(y.max);
+  }
+  Pair p;
+  p.lockfree = {median(a), median(a50), median(a99), median(amax)};
+  p.mutex = {median(b), median(b50), median(b99), median(bmax)};
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
+  const int reps = quick ? 1 : 5;
+  const long long scans = quick ? 5'000'000 : 50'000'000;
+  std::printf("strainflow engine benchmark (%u hardware threads), medians of %d runs\n\n",
+              std::thread::hardware_concurrency(), reps);
+
+  const std::string trivial = write_graph(
+      "trivial", "block_size: 1024\nqueue: {depth: 8}\nnodes:\n  acquire: {plugin: bsource, count: " +
+                     std::to_string(scans) +
+                     "}\n  filter: {plugin: bpass, input: acquire}\n  shape: {plugin: bpass, input: filter}\n"
+                     "  rbme: {plugin: bpass, input: shape}\n  transform: {plugin: bpass, input: rbme}\n"
+                     "  publish: {plugin: null, input: transform}\n");
+  Pair t = compare(trivial, {}, 0, reps);
+  std::printf("1. six nodes, trivial stages, block 1024, in-memory source -> null\n");
+  std::printf("   lock-free  %8.1f M scans/s   %6.2f ns per scan per stage\n", t.lockfree.scans_per_s / 1e6,
+              1e9 / t.lockfree.scans_per_s / 6);
+  std::printf("   mutex+cv   %8.1f M scans/s   %6.2f ns per scan per stage\n", t.mutex.scans_per_s / 1e6,
+              1e9 / t.mutex.scans_per_s / 6);
+  std::printf("   ratio lock-free/mutex: %.2f\n\n", t.lockfree.scans_per_s / t.mutex.scans_per_s);
+
+  const std::string real = write_graph(
+      "real", "block_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine}\n"
+              "  filter: {plugin: condition, input: acquire}\n  shape: {plugin: lagrange, input: filter}\n"
+              "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
+              "  publish: {plugin: null, input: transform}\n");
+  Pair r = compare(real, {}, quick ? 1.0 : 3.0, reps);
+  std::printf("2. real stages (sim at max rate -> condition -> lagrange -> chain -> global -> null)\n");
+  std::printf("   lock-free  %8.2f M scans/s\n   mutex+cv   %8.2f M scans/s\n   ratio: %.2f\n\n",
+              r.lockfree.scans_per_s / 1e6, r.mutex.scans_per_s / 1e6, r.lockfree.scans_per_s / r.mutex.scans_per_s);
+
+  Pair l = compare(real, {"nodes.acquire.rate_hz=10000", "max_latency_us=1", "block_size=16"}, quick ? 1.0 : 4.0, reps);
+  std::printf("3. latency at 10 kHz, acquisition -> sink through the real stages (max_latency_us 1: every scan passed on at once)\n");
+  std::printf("   lock-free  p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", l.lockfree.p50 / 1e3, l.lockfree.p99 / 1e3,
+              l.lockfree.max / 1e3);
+  std::printf("   mutex+cv   p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", l.mutex.p50 / 1e3, l.mutex.p99 / 1e3,
+              l.mutex.max / 1e3);
+  std::printf("   p99 ratio lock-free/mutex: %.2f\n", static_cast<double>(l.lockfree.p99) / l.mutex.p99);
+  fs::remove(trivial);
+  fs::remove(real);
+  return 0;
+}
