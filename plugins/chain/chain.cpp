@@ -5,6 +5,8 @@
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/plugin.hpp>
 
+#include <vector>
+
 namespace {
 
 constexpr sf_param_desc kParams[] = {
@@ -29,29 +31,63 @@ class Chain : public sf::Node {
     outputs_ = sf::channels::chain_outputs();
   }
 
+  void bind(const sf_binding& b) override {
+    Node::bind(b);
+    trig_.resize(4 * kMaxBlock);  // scratch, allocated before start
+  }
+
   int process(sf_block& b) override {
+    // One loop per variant, so that each inlines into straight-line code.
+    if (exact_) return actuators_ ? run<true, true>(b) : run<true, false>(b);
+    return actuators_ ? run<false, true>(b) : run<false, false>(b);
+  }
+
+ private:
+  template <bool Exact, bool Actuators>
+  int run(sf_block& b) {
     const double* sh = sf::column(b, in_col(0));
     const double* el = sf::column(b, in_col(1));
     const double* tip[12];
     for (int k = 0; k < 12; ++k) tip[k] = sf::column(b, in_col(2 + k));
-    const double* ab = actuators_ ? sf::column(b, in_col(14)) : nullptr;
-    const double* de = actuators_ ? sf::column(b, in_col(15)) : nullptr;
+    const double* ab = Actuators ? sf::column(b, in_col(14)) : nullptr;
+    const double* de = Actuators ? sf::column(b, in_col(15)) : nullptr;
     double* out[21];
     for (int k = 0; k < 21; ++k) out[k] = sf::column(b, out_col(k));
+    // Trigonometry for the whole block first, into column scratch: this
+    // loop vectorizes.
+    const uint32_t n = b.n;
+    double* __restrict c1 = trig_.data();
+    double* __restrict s1 = c1 + kMaxBlock;
+    double* __restrict c2 = s1 + kMaxBlock;
+    double* __restrict s2 = c2 + kMaxBlock;
+    for (uint32_t i = 0; i < n; ++i) {
+      sf::est::sincos_fast(sh[i], s1[i], c1[i]);
+      sf::est::sincos_fast(sh[i] + el[i], s2[i], c2[i]);
+    }
+    const double ce = std::cos(geom_.ee_angle), se = std::sin(geom_.ee_angle);
     sf::est::ChainInput in;
-    for (uint32_t i = 0; i < b.n; ++i) {
-      in.shoulder = sh[i];
-      in.elbow = el[i];
+    for (uint32_t i = 0; i < n; ++i) {
       // Local tip values: (u, v, w) and (thx, thy, thz) per link.
       in.d2 = {tip[0][i], tip[1][i], tip[2][i]};
       in.r2 = {tip[3][i], tip[4][i], tip[5][i]};
       in.d3 = {tip[6][i], tip[7][i], tip[8][i]};
       in.r3 = {tip[9][i], tip[10][i], tip[11][i]};
-      if (actuators_) {
+      if constexpr (Actuators) {
         in.dphi_ab = sf::est::actuator_dphi(geom_.ab, sh[i], ab[i]);
         in.dphi_de = sf::est::actuator_dphi(geom_.de, el[i], de[i]);
       }
-      const sf::est::ChainOutput o = exact_ ? sf::est::chain_exact(geom_, in) : sf::est::chain_superposition(geom_, in);
+      sf::est::Angles a;
+      a.phi1 = sh[i];
+      a.phi2 = sh[i] + el[i];
+      a.phi3 = a.phi2 + geom_.ee_angle;
+      a.c1 = c1[i], a.s1 = s1[i], a.c2 = c2[i], a.s2 = s2[i];
+      a.c3 = c2[i] * ce - s2[i] * se;  // phi3 = phi2 + the wrist's constant angle
+      a.s3 = s2[i] * ce + c2[i] * se;
+      sf::est::ChainOutput o;
+      if constexpr (Exact)
+        o = sf::est::chain_exact(geom_, in, a);
+      else
+        o = sf::est::chain_superposition(geom_, in, a);
       const sf::est::Vec3* v[7] = {&o.p2, &o.p3, &o.p4, &o.dp2, &o.dp3, &o.dp4, &o.omega};
       for (int k = 0; k < 7; ++k)
         for (int c = 0; c < 3; ++c) out[3 * k + c][i] = (*v[k])[c];
@@ -59,8 +95,9 @@ class Chain : public sf::Node {
     return SF_OK;
   }
 
- private:
+  static constexpr size_t kMaxBlock = 65536;  // the graph's block_size limit
   sf::est::ChainGeometry geom_;
+  std::vector<double> trig_;  // cos, sin of phi1 and phi2 for a block
   bool exact_ = false, actuators_ = false;
 };
 

@@ -1,9 +1,11 @@
 // global: arm plane P to the global frame G by the base yaw,
 // p_G = Ry(yaw) p_P (shared/MODEL.md sections 1 and 5).
 #include <strainflow/channels.hpp>
+#include <strainflow/estimation/fastmath.hpp>
 #include <strainflow/plugin.hpp>
 
 #include <cmath>
+#include <vector>
 
 namespace {
 
@@ -31,21 +33,29 @@ class Global : public sf::Node {
         in[v][c] = sf::column(b, in_col(1 + kFrom[v] + c));
         out[v][c] = sf::column(b, out_col(3 * v + c));
       }
-    for (uint32_t i = 0; i < b.n; ++i) {
-      const double a = yaw[i] + yaw_offset_;
-      const double c = std::cos(a), s = std::sin(a);
-      for (int v = 0; v < 5; ++v) {
-        const double x = in[v][0][i], y = in[v][1][i], z = in[v][2][i];
-        out[v][0][i] = c * x + s * z;
-        out[v][1][i] = y;
-        out[v][2][i] = -s * x + c * z;
+    double* __restrict c = trig_.data();
+    double* __restrict s = c + kMaxBlock;
+    for (uint32_t i = 0; i < b.n; ++i) sf::est::sincos_fast(yaw[i] + yaw_offset_, s[i], c[i]);
+    for (int v = 0; v < 5; ++v) {
+      const double* __restrict x = in[v][0];
+      const double* __restrict y = in[v][1];
+      const double* __restrict z = in[v][2];
+      double* __restrict ox = out[v][0];
+      double* __restrict oy = out[v][1];
+      double* __restrict oz = out[v][2];
+      for (uint32_t i = 0; i < b.n; ++i) {
+        ox[i] = c[i] * x[i] + s[i] * z[i];
+        oy[i] = y[i];
+        oz[i] = -s[i] * x[i] + c[i] * z[i];
       }
     }
     return SF_OK;
   }
 
  private:
+  static constexpr size_t kMaxBlock = 65536;  // the graph's block_size limit
   double yaw_offset_;
+  std::vector<double> trig_ = std::vector<double>(2 * kMaxBlock);  // cos, sin of the yaw, per scan
 };
 
 }  // namespace

@@ -34,29 +34,21 @@ class Lagrange : public sf::Node {
   }
 
   int process(sf_block& b) override {
-    const uint32_t n = b.n;
-    for (size_t r = 0; r < rows_.size(); ++r) {
-      double* __restrict out = sf::column(b, out_col(r));
-      const Row& row = rows_[r];
-      if (row.terms.empty()) {
-        for (uint32_t i = 0; i < n; ++i) out[i] = 0;
-        continue;
-      }
-      {
-        const double* __restrict in = sf::column(b, in_col(row.terms[0].input));
-        const double k = row.terms[0].coef;
-        for (uint32_t i = 0; i < n; ++i) out[i] = k * in[i];
-      }
-      for (size_t t = 1; t < row.terms.size(); ++t) {
-        const double* __restrict in = sf::column(b, in_col(row.terms[t].input));
-        const double k = row.terms[t].coef;
-        for (uint32_t i = 0; i < n; ++i) out[i] += k * in[i];
+    for (const Row& row : rows_) {
+      const double* in[kMaxTerms];
+      for (size_t t = 0; t < row.terms.size(); ++t) in[t] = sf::column(b, in_col(row.terms[t].input));
+      double* out = sf::column(b, out_col(&row - rows_.data()));
+      switch (row.terms.size()) {  // the rows of the tip matrix have 6 or 12 terms
+        case 6: row_sum<6>(row, in, out, b.n); break;
+        case 12: row_sum<12>(row, in, out, b.n); break;
+        default: row_sum_any(row, in, out, b.n);
       }
     }
     return SF_OK;
   }
 
  private:
+  static constexpr size_t kMaxTerms = 18;
   struct Term {
     int input;  // index into inputs_
     double coef;
@@ -65,6 +57,25 @@ class Lagrange : public sf::Node {
     std::vector<Term> terms;
   };
   std::vector<Row> rows_;  // 12: l2 u..tz, l3 u..tz
+
+  // One pass over the scans per output channel, all terms at once: with N
+  // fixed the inner sum unrolls and the scan loop vectorizes.
+  template <size_t N>
+  static void row_sum(const Row& row, const double* const* in, double* __restrict out, uint32_t n) {
+    double k[N];
+    const double* p[N];
+    for (size_t t = 0; t < N; ++t) k[t] = row.terms[t].coef, p[t] = in[t];
+    for (uint32_t i = 0; i < n; ++i) {
+      double acc = 0;
+      for (size_t t = 0; t < N; ++t) acc += k[t] * p[t][i];
+      out[i] = acc;
+    }
+  }
+  static void row_sum_any(const Row& row, const double* const* in, double* __restrict out, uint32_t n) {
+    for (uint32_t i = 0; i < n; ++i) out[i] = 0;
+    for (size_t t = 0; t < row.terms.size(); ++t)
+      for (uint32_t i = 0; i < n; ++i) out[i] += row.terms[t].coef * in[t][i];
+  }
 };
 
 }  // namespace

@@ -3,6 +3,7 @@
 // twist rate), never from the code under test.
 #include <gtest/gtest.h>
 #include <strainflow/estimation/chain.hpp>
+#include <strainflow/estimation/fastmath.hpp>
 #include <strainflow/estimation/lagrange.hpp>
 
 #include <cmath>
@@ -274,6 +275,29 @@ TEST(Chain, ExactMatchesIndependentRotationComposition) {
     // Rotation vector: rotating by it reproduces R4 Rz(phi3)^T.
     const Mat3 rel = R4 * AA(phi3, z).toRotationMatrix().transpose();
     EXPECT_LT((rv(o.omega).toRotationMatrix() - rel).norm(), 1e-9);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(FastMath, SincosMatchesLibm) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-20, 20);
+  double worst = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double x = i % 10 == 0 ? 4000 * u(rng) : u(rng);
+    double s, c;
+    sf::est::sincos_fast(x, s, c);
+    worst = std::max({worst, std::abs(s - std::sin(x)), std::abs(c - std::cos(x))});
+  }
+  EXPECT_LT(worst, 4e-16);
+  for (double x : {0.0, M_PI / 4, M_PI / 2, M_PI, -M_PI / 2, 3 * M_PI / 2}) {
+    double s, c;
+    sf::est::sincos_fast(x, s, c);
+    EXPECT_NEAR(s, std::sin(x), 4e-16) << x;
+    EXPECT_NEAR(c, std::cos(x), 4e-16) << x;
   }
 }
 

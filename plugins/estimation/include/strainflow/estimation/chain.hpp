@@ -4,12 +4,16 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/estimation/fastmath.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
 
 namespace sf::est {
+
+// The per-scan chain is inlined into the stage's block loop.
+#define STRAINFLOW_INLINE inline __attribute__((always_inline))
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
@@ -84,37 +88,62 @@ inline Vec3 log_so3(const Mat3& r) {
   return aa.angle() * aa.axis();
 }
 
-struct Nominal {
-  Vec3 p2, p3, p4;
+// The joint angles of a scan and their sines and cosines, computed once
+// (a block's worth at a time in the chain stage: sincos_fast vectorizes).
+struct Angles {
   double phi1, phi2, phi3;
+  double c1, s1, c2, s2, c3, s3;
 };
 
-inline Nominal nominal(const ChainGeometry& g, double shoulder, double elbow) {
+inline Angles angles(const ChainGeometry& g, double shoulder, double elbow) {
+  Angles a;
+  a.phi1 = shoulder;
+  a.phi2 = shoulder + elbow;
+  a.phi3 = a.phi2 + g.ee_angle;
+  sincos_fast(a.phi1, a.s1, a.c1);
+  sincos_fast(a.phi2, a.s2, a.c2);
+  sincos_fast(a.phi3, a.s3, a.c3);
+  return a;
+}
+
+inline Mat3 rot_z(double c, double s) {
+  Mat3 r;
+  r << c, -s, 0, s, c, 0, 0, 0, 1;
+  return r;
+}
+
+struct Nominal {
+  Vec3 p2, p3, p4;
+};
+
+STRAINFLOW_INLINE Nominal nominal(const ChainGeometry& g, const Angles& a) {
   Nominal n;
-  n.phi1 = shoulder;
-  n.phi2 = shoulder + elbow;
-  n.phi3 = n.phi2 + g.ee_angle;
-  n.p2 = g.base + g.l2 * Vec3(std::cos(n.phi1), std::sin(n.phi1), 0);
-  n.p3 = n.p2 + g.l3 * Vec3(std::cos(n.phi2), std::sin(n.phi2), 0);
-  n.p4 = n.p3 + g.l4 * Vec3(std::cos(n.phi3), std::sin(n.phi3), 0);
+  n.p2 = g.base + g.l2 * Vec3(a.c1, a.s1, 0);
+  n.p3 = n.p2 + g.l3 * Vec3(a.c2, a.s2, 0);
+  n.p4 = n.p3 + g.l4 * Vec3(a.c3, a.s3, 0);
   return n;
 }
 
-// The paper's first-order sum over sources.
-inline ChainOutput chain_superposition(const ChainGeometry& g, const ChainInput& in) {
-  const Nominal n = nominal(g, in.shoulder, in.elbow);
-  const Mat3 r1 = rot_z(n.phi1), r2 = rot_z(n.phi2);
-  const Vec3 z(0, 0, 1);
-  const Vec3 D2 = r1 * in.d2;
-  const Vec3 rho2 = r1 * g.m.cwiseProduct(in.r2);
-  const Vec3 D3 = r2 * in.d3;
-  const Vec3 rho3 = r2 * in.r3;
+// R(phi) v, for R(phi) about +Z given its cosine and sine.
+STRAINFLOW_INLINE Vec3 rotz_apply(double c, double s, const Vec3& v) { return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()); }
+// z_hat x r, for r in the arm plane.
+STRAINFLOW_INLINE Vec3 zcross(const Vec3& r) { return Vec3(-r.y(), r.x(), 0); }
+
+// The paper's first-order sum over sources. Written with plain rotations
+// about Z (no 3x3 products) so that, inlined into the chain stage's loop,
+// it compiles to straight-line arithmetic.
+STRAINFLOW_INLINE ChainOutput chain_superposition(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
+  const Nominal n = nominal(g, a);
+  const Vec3 D2 = rotz_apply(a.c1, a.s1, in.d2);
+  const Vec3 rho2 = rotz_apply(a.c1, a.s1, g.m.cwiseProduct(in.r2));
+  const Vec3 D3 = rotz_apply(a.c2, a.s2, in.d3);
+  const Vec3 rho3 = rotz_apply(a.c2, a.s2, in.r3);
+  const Vec3 b3 = n.p3 - n.p2, b4 = n.p4 - n.p2, e4 = n.p4 - n.p3;  // lever arms
   ChainOutput o;
-  o.dp2 = D2 + in.dphi_ab * z.cross(n.p2 - g.base);
-  o.dp3 = D2 + D3 + rho2.cross(n.p3 - n.p2) + in.dphi_ab * z.cross(n.p3 - g.base) + in.dphi_de * z.cross(n.p3 - n.p2);
-  o.dp4 = D2 + D3 + rho2.cross(n.p4 - n.p2) + rho3.cross(n.p4 - n.p3) + in.dphi_ab * z.cross(n.p4 - g.base) +
-          in.dphi_de * z.cross(n.p4 - n.p2);
-  o.omega = rho2 + rho3 + (in.dphi_ab + in.dphi_de) * z;
+  o.dp2 = D2 + in.dphi_ab * zcross(n.p2 - g.base);
+  o.dp3 = D2 + D3 + rho2.cross(b3) + in.dphi_ab * zcross(n.p3 - g.base) + in.dphi_de * zcross(b3);
+  o.dp4 = D2 + D3 + rho2.cross(b4) + rho3.cross(e4) + in.dphi_ab * zcross(n.p4 - g.base) + in.dphi_de * zcross(b4);
+  o.omega = rho2 + rho3 + Vec3(0, 0, in.dphi_ab + in.dphi_de);
   o.p2 = n.p2 + o.dp2;
   o.p3 = n.p3 + o.dp3;
   o.p4 = n.p4 + o.dp4;
@@ -122,20 +151,27 @@ inline ChainOutput chain_superposition(const ChainGeometry& g, const ChainInput&
 }
 
 // Rotations composed exactly.
-inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in) {
-  const Nominal n = nominal(g, in.shoulder, in.elbow);
-  const Mat3 r2r = rot_z(n.phi1 + in.dphi_ab);
+inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
+  const Nominal n = nominal(g, a);
+  const Mat3 r2r = rot_z(a.phi1 + in.dphi_ab);
   ChainOutput o;
   o.p2 = g.base + r2r * (Vec3(g.l2, 0, 0) + in.d2);
-  const Mat3 r3r = r2r * exp_so3(g.m.cwiseProduct(in.r2)) * rot_z(n.phi2 - n.phi1 + in.dphi_de);
+  const Mat3 r3r = r2r * exp_so3(g.m.cwiseProduct(in.r2)) * rot_z(a.phi2 - a.phi1 + in.dphi_de);
   o.p3 = o.p2 + r3r * (Vec3(g.l3, 0, 0) + in.d3);
-  const Mat3 r4 = r3r * exp_so3(in.r3) * rot_z(n.phi3 - n.phi2);
+  const Mat3 r4 = r3r * exp_so3(in.r3) * rot_z(a.phi3 - a.phi2);
   o.p4 = o.p3 + r4 * Vec3(g.l4, 0, 0);
   o.dp2 = o.p2 - n.p2;
   o.dp3 = o.p3 - n.p3;
   o.dp4 = o.p4 - n.p4;
-  o.omega = log_so3(r4 * rot_z(n.phi3).transpose());
+  o.omega = log_so3(r4 * rot_z(a.c3, a.s3).transpose());
   return o;
+}
+
+inline ChainOutput chain_superposition(const ChainGeometry& g, const ChainInput& in) {
+  return chain_superposition(g, in, angles(g, in.shoulder, in.elbow));
+}
+inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in) {
+  return chain_exact(g, in, angles(g, in.shoulder, in.elbow));
 }
 
 // Right-handed rotation about +Y: p_G = Ry(yaw) p_P.
