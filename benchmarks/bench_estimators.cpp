@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "engine.hpp"
 #include "graph.hpp"
 #include "robot.hpp"
 
@@ -54,18 +55,19 @@ int main(int argc, char** argv) {
     Staged s;
     s.plan = sf::load_graph(g, {});
     const size_t ncol = s.plan.column_names.size();
-    s.data.assign(ncol * kBlock, 0.0);
+    const uint32_t stride = static_cast<uint32_t>(sf::column_stride(kBlock));  // as the engine lays blocks out
+    s.data.assign(ncol * stride, 0.0);
     s.seq.assign(kBlock, 0);
     s.t.assign(kBlock, 0);
-    s.flags.assign(s.plan.n_flag_columns * kBlock, 0);
-    s.blk = sf_block{kBlock, kBlock, s.data.data(), s.seq.data(), s.t.data(), s.flags.data(), {}};
+    s.flags.assign(s.plan.n_flag_columns * stride, 0);
+    s.blk = sf_block{kBlock, stride, s.data.data(), s.seq.data(), s.t.data(), s.flags.data(), {}};
     // Realistic inputs: strains of 1e-4, joints moving across the block.
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> u(-1, 1);
     const sf::NodePlan& drv = s.plan.nodes[0];
     int sh_col = -1, el_col = -1, yaw_col = -1;
     for (size_t k = 0; k < drv.out_names.size(); ++k) {
-      double* c = s.data.data() + static_cast<size_t>(drv.out_cols[k]) * kBlock;
+      double* c = s.data.data() + static_cast<size_t>(drv.out_cols[k]) * stride;
       const std::string& name = drv.out_names[k];
       for (uint32_t i = 0; i < kBlock; ++i)
         c[i] = name == "shoulder" ? 0.3 + 1e-3 * i : name == "elbow" ? -0.5 + 1e-3 * i : name == "yaw" ? 0.2 + 1e-4 * i : 1e-4 * u(rng);
@@ -93,19 +95,19 @@ int main(int argc, char** argv) {
       for (uint32_t i = 0; i < kBlock; ++i) {
         sf::est::LinkStrains e2, e3;
         for (int k = 0; k < 18; ++k) {
-          e2(k) = s.data[static_cast<size_t>(strain_cols[k]) * kBlock + i];
-          e3(k) = s.data[static_cast<size_t>(strain_cols[18 + k]) * kBlock + i];
+          e2(k) = s.data[static_cast<size_t>(strain_cols[k]) * stride + i];
+          e3(k) = s.data[static_cast<size_t>(strain_cols[18 + k]) * stride + i];
         }
         const sf::est::Tip t2 = m2 * e2, t3 = m3 * e3;
         sf::est::ChainInput in;
-        in.shoulder = s.data[static_cast<size_t>(sh_col) * kBlock + i];
-        in.elbow = s.data[static_cast<size_t>(el_col) * kBlock + i];
+        in.shoulder = s.data[static_cast<size_t>(sh_col) * stride + i];
+        in.elbow = s.data[static_cast<size_t>(el_col) * stride + i];
         in.d2 = t2.head<3>();
         in.r2 = t2.tail<3>();
         in.d3 = t3.head<3>();
         in.r3 = t3.tail<3>();
         const sf::est::ChainOutput o = exact ? sf::est::chain_exact(geom, in) : sf::est::chain_superposition(geom, in);
-        const sf::est::Mat3 ry = sf::est::rot_y(s.data[static_cast<size_t>(yaw_col) * kBlock + i]);
+        const sf::est::Mat3 ry = sf::est::rot_y(s.data[static_cast<size_t>(yaw_col) * stride + i]);
         const sf::est::Vec3 p = ry * o.p4, d = ry * o.dp4, r = ry * o.omega;
         for (int c = 0; c < 3; ++c) {
           naive_out[9 * i + c] = p[c];
@@ -132,7 +134,7 @@ int main(int argc, char** argv) {
       if (s.plan.nodes[3].out_names[k] == "dx") x_col = s.plan.nodes[3].out_cols[k];
     double worst = 0;
     for (uint32_t i = 0; i < kBlock; ++i)
-      worst = std::max(worst, std::abs(s.data[static_cast<size_t>(x_col) * kBlock + i] - naive_out[9 * i + 3]));
+      worst = std::max(worst, std::abs(s.data[static_cast<size_t>(x_col) * stride + i] - naive_out[9 * i + 3]));
     const double a = time(staged_pass), b = time(naive_pass);
     for (size_t n = 1; n <= 3; ++n) {
       const double r = time([&] { s.plan.nodes[n].lib->desc().process(s.plan.nodes[n].inst.get(), &s.blk, &err); });

@@ -11,6 +11,8 @@ namespace sf {
 // (timer wake-up latency on a loaded machine is tens of microseconds).
 constexpr int64_t kMinDriverWaitNs = 30'000;
 
+size_t column_stride(size_t scans) { return (scans + 7) / 8 * 8 + 8; }
+
 int64_t now_ns() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -40,7 +42,11 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
   // Every queue full while every node holds one block: the driver only
   // waits for the pool when a `block` edge is full, never on a `drop` path.
   n_blocks_ = pool;
-  const size_t cap = plan_.block_size;
+  // Column stride: the block size rounded up to a cache line, plus one
+  // line. With a power-of-two stride every column of a block would map to
+  // the same L1 set, and a stage reading 14 columns and writing 21 would
+  // thrash it (measured: the chain stage ran 2x slower).
+  const size_t cap = column_stride(plan_.block_size);
   const size_t ncol = std::max<size_t>(1, plan_.column_names.size());
   const size_t nflag = std::max<size_t>(1, plan_.n_flag_columns);
   data_.assign(n_blocks_ * ncol * cap, 0.0);
@@ -207,13 +213,14 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
   uint64_t produced = 0, lost_total = 0, expected = 0, run_first = 0;
   bool have_first = false, ended = false;
   const uint32_t cap = plan_.block_size;
+  const size_t stride = blocks_[0].b.capacity;
   while (!ended && !stop_.load(std::memory_order_acquire)) {
     Block* blk = acquire_block();
     if (!blk) break;  // stop requested while the pool was empty
     blk->refs.store(1, std::memory_order_relaxed);
     sf_block& b = blk->b;
     b.n = 0;
-    std::fill(b.flags, b.flags + static_cast<size_t>(std::max<size_t>(1, plan_.n_flag_columns)) * cap, 0u);
+    std::fill(b.flags, b.flags + std::max<size_t>(1, plan_.n_flag_columns) * stride, 0u);
     int64_t first_host_ns = 0;
     uint32_t limit = cap;
     if (limits_.max_scans) limit = static_cast<uint32_t>(std::min<uint64_t>(cap, limits_.max_scans - produced));
@@ -245,7 +252,7 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     }
     // Sequence bookkeeping: gaps the driver left are counted here, once, and
     // carried in the block so every sink can tell them from our drops.
-    uint32_t* flags = b.flags + static_cast<size_t>(flag_col) * cap;
+    uint32_t* flags = b.flags + static_cast<size_t>(flag_col) * stride;
     for (uint32_t i = 0; i < b.n; ++i) {
       if (!have_first) {
         have_first = true;

@@ -104,5 +104,7 @@ using Pipeline = BasicPipeline<LockFreeChannel>;
 using MutexPipeline = BasicPipeline<MutexChannel>;
 
 int64_t now_ns();
+// Doubles between consecutive columns of a block of `scans` scans.
+size_t column_stride(size_t scans);
 
 }  // namespace sf

@@ -33,7 +33,7 @@ class Chain : public sf::Node {
 
   void bind(const sf_binding& b) override {
     Node::bind(b);
-    trig_.resize(4 * kMaxBlock);  // scratch, allocated before start
+    trig_.resize(4 * kStride);  // scratch, allocated before start
   }
 
   int process(sf_block& b) override {
@@ -57,9 +57,9 @@ class Chain : public sf::Node {
     // loop vectorizes.
     const uint32_t n = b.n;
     double* __restrict c1 = trig_.data();
-    double* __restrict s1 = c1 + kMaxBlock;
-    double* __restrict c2 = s1 + kMaxBlock;
-    double* __restrict s2 = c2 + kMaxBlock;
+    double* __restrict s1 = c1 + kStride;
+    double* __restrict c2 = s1 + kStride;
+    double* __restrict s2 = c2 + kStride;
     for (uint32_t i = 0; i < n; ++i) {
       sf::est::sincos_fast(sh[i], s1[i], c1[i]);
       sf::est::sincos_fast(sh[i] + el[i], s2[i], c2[i]);
@@ -95,7 +95,8 @@ class Chain : public sf::Node {
     return SF_OK;
   }
 
-  static constexpr size_t kMaxBlock = 65536;  // the graph's block_size limit
+  static constexpr size_t kMaxBlock = 65536;      // the graph's block_size limit
+  static constexpr size_t kStride = kMaxBlock + 8;  // not a power of two: no cache-set aliasing
   sf::est::ChainGeometry geom_;
   std::vector<double> trig_;  // cos, sin of phi1 and phi2 for a block
   bool exact_ = false, actuators_ = false;

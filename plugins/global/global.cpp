@@ -34,7 +34,7 @@ class Global : public sf::Node {
         out[v][c] = sf::column(b, out_col(3 * v + c));
       }
     double* __restrict c = trig_.data();
-    double* __restrict s = c + kMaxBlock;
+    double* __restrict s = c + kStride;
     for (uint32_t i = 0; i < b.n; ++i) sf::est::sincos_fast(yaw[i] + yaw_offset_, s[i], c[i]);
     for (int v = 0; v < 5; ++v) {
       const double* __restrict x = in[v][0];
@@ -53,9 +53,9 @@ class Global : public sf::Node {
   }
 
  private:
-  static constexpr size_t kMaxBlock = 65536;  // the graph's block_size limit
+  static constexpr size_t kStride = 65536 + 8;  // the graph's block_size limit, plus a line against set aliasing
   double yaw_offset_;
-  std::vector<double> trig_ = std::vector<double>(2 * kMaxBlock);  // cos, sin of the yaw, per scan
+  std::vector<double> trig_ = std::vector<double>(2 * kStride);  // cos, sin of the yaw, per scan
 };
 
 }  // namespace

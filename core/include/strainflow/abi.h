@@ -117,7 +117,7 @@ typedef struct sf_robot {
  * scan "carries" is the OR of the flag columns on its path. */
 typedef struct sf_block {
   uint32_t n;          /* scans filled */
-  uint32_t capacity;   /* scans allocated */
+  uint32_t capacity;   /* column stride in scans (>= the graph's block_size) */
   double* data;        /* n_columns * capacity */
   uint64_t* seq;       /* per scan sequence number */
   int64_t* t_ns;       /* per scan acquisition time, CLOCK_MONOTONIC ns */

@@ -153,12 +153,17 @@ STRAINFLOW_INLINE ChainOutput chain_superposition(const ChainGeometry& g, const 
 // Rotations composed exactly.
 inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
   const Nominal n = nominal(g, a);
-  const Mat3 r2r = rot_z(a.phi1 + in.dphi_ab);
+  // Rotations about Z from the scan's sines and cosines (angle differences
+  // by the subtraction formulas); actuator turns composed on top.
+  auto turn = [](double d) { return d == 0 ? Mat3::Identity().eval() : rot_z(d); };
+  const Mat3 r2r = rot_z(a.c1, a.s1) * turn(in.dphi_ab);
   ChainOutput o;
   o.p2 = g.base + r2r * (Vec3(g.l2, 0, 0) + in.d2);
-  const Mat3 r3r = r2r * exp_so3(g.m.cwiseProduct(in.r2)) * rot_z(a.phi2 - a.phi1 + in.dphi_de);
+  const Mat3 elbow = rot_z(a.c2 * a.c1 + a.s2 * a.s1, a.s2 * a.c1 - a.c2 * a.s1);  // Rz(phi2 - phi1)
+  const Mat3 wrist = rot_z(a.c3 * a.c2 + a.s3 * a.s2, a.s3 * a.c2 - a.c3 * a.s2);  // Rz(phi3 - phi2)
+  const Mat3 r3r = r2r * exp_so3(g.m.cwiseProduct(in.r2)) * elbow * turn(in.dphi_de);
   o.p3 = o.p2 + r3r * (Vec3(g.l3, 0, 0) + in.d3);
-  const Mat3 r4 = r3r * exp_so3(in.r3) * rot_z(a.phi3 - a.phi2);
+  const Mat3 r4 = r3r * exp_so3(in.r3) * wrist;
   o.p4 = o.p3 + r4 * Vec3(g.l4, 0, 0);
   o.dp2 = o.p2 - n.p2;
   o.dp3 = o.p3 - n.p3;
