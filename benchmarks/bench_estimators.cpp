@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
       if (name == "yaw") yaw_col = drv.out_cols[k];
     }
     std::vector<int> strain_cols;
-    for (const auto& name : sf::channels::all_strains())
+    for (const auto& name : sf::channels::all_strains(s.plan.robot))
       for (size_t k = 0; k < drv.out_names.size(); ++k)
         if (drv.out_names[k] == name) strain_cols.push_back(drv.out_cols[k]);
 

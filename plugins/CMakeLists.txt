@@ -5,6 +5,9 @@ target_link_libraries(strainflow_estimation INTERFACE strainflow::sdk Eigen3::Ei
 
 strainflow_add_plugin(condition SOURCES condition/condition.cpp)
 strainflow_add_plugin(lagrange SOURCES lagrange/lagrange.cpp LIBS strainflow_estimation)
+strainflow_add_plugin(ko SOURCES ko/ko.cpp LIBS strainflow_estimation)
+strainflow_add_plugin(poly SOURCES poly/poly.cpp LIBS strainflow_estimation)
+strainflow_add_plugin(modal SOURCES modal/modal.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(chain SOURCES chain/chain.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(global SOURCES global/global.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(csv SOURCES csv/csv.cpp)

@@ -32,6 +32,7 @@ strainflow_test(test_queue SOURCES unit/test_queue.cpp LABELS "unit;tsan")
 strainflow_test(test_loader SOURCES unit/test_loader.cpp LABELS "unit;abi")
 strainflow_test(test_graph SOURCES unit/test_graph.cpp LABELS "unit")
 strainflow_test(test_estimation SOURCES unit/test_estimation.cpp LABELS "unit")
+strainflow_test(test_estimators SOURCES unit/test_estimators.cpp LABELS "unit")
 strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integration;tsan")
 strainflow_test(test_cli SOURCES integration/test_cli.cpp LABELS "integration")
 # The CLI tests run the real plugins through the real binary.

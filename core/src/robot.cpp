@@ -42,9 +42,13 @@ void parse_link(const YamlSource& src, const YAML::Node& n, const std::string& p
   g.length = positive(src, n, path, "length");
   const std::string sp = join(path, "gage_sets");
   YAML::Node sets = required(src, n, path, "gage_sets");
-  if (!sets.IsSequence() || sets.size() != 3)
-    src.fail(sets, sp, "expected a list of 3 gage-set positions x1 < x2 < x3 (m), found " + describe(sets));
-  for (size_t j = 0; j < 3; ++j) {
+  if (!sets.IsSequence() || sets.size() < 3 || sets.size() > SF_MAX_GAGE_SETS)
+    src.fail(sets, sp,
+             "expected a list of 3 to " + std::to_string(SF_MAX_GAGE_SETS) +
+                 " gage-set positions x1 < x2 < ... (m), found " +
+                 (sets.IsSequence() ? std::to_string(sets.size()) + " entries" : describe(sets)));
+  g.n_sets = static_cast<uint32_t>(sets.size());
+  for (size_t j = 0; j < g.n_sets; ++j) {
     const std::string ep = sp + "[" + std::to_string(j) + "]";
     g.gage_x[j] = yaml_number(src, sets[j], ep);
     if (j == 0 && !(g.gage_x[0] > 0))

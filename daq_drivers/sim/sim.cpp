@@ -60,7 +60,8 @@ class Sim : public sf::Node {
     g_ = p.num("gravity");
     noise_ = p.num("noise");
     seed_ = static_cast<uint64_t>(p.integer("seed"));
-    outputs_ = sf::channels::default_scan();
+    outputs_ = sf::channels::robot_scan(r);
+    truth_col_ = outputs_.size();
     for (const char* t : {"true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w"})
       outputs_.push_back(t);
     sec_[0] = section(r.link2);
@@ -142,8 +143,8 @@ class Sim : public sf::Node {
     const double m2 = m3 - f3 * L3 * c2 - w3 * L3 * L3 / 2 * c2;
     Load l2 = local_load(phi1, w2, f3 + w3 * L3, m2);
 
-    // outputs_ is default_scan(): t, yaw, shoulder, elbow, act_ab, act_de,
-    // then the 36 strains, then the truth channels.
+    // outputs_ is robot_scan(): t, yaw, shoulder, elbow, act_ab, act_de,
+    // then each link's strains, then the truth channels.
     const double head[6] = {t, yaw_, sh, el, 0.0, 0.0};
     for (int c = 0; c < 6; ++c) sf::column(b, out_col(c))[i] = head[c];
     write_link(b, i, 0, robot_.link2, sec_[0], l2);
@@ -169,9 +170,11 @@ class Sim : public sf::Node {
       return (ld.qy * r * r / 2 + ld.py * r + ld.mz) / EI;
     };
     auto axial = [&](double x) { return (ld.qx * (L - x) + ld.px) / EA; };
-    double* base[18];
-    for (int c = 0; c < 18; ++c) base[c] = sf::column(b, out_col(6 + 18 * link + c));
-    for (int j = 0; j < 3; ++j) {
+    const int n = static_cast<int>(g.n_sets);
+    const int first = 6 + (link == 0 ? 0 : sf::channels::strains_per_link(robot_.link2));
+    double* base[4 * SF_MAX_GAGE_SETS + sf::channels::kRosetteStrains];
+    for (int c = 0; c < sf::channels::strains_per_link(g); ++c) base[c] = sf::column(b, out_col(first + c));
+    for (int j = 0; j < n; ++j) {
       const double x = g.gage_x[j];
       const double ea = axial(x), bend = curvature(x) * g.h / 2;
       base[4 * j + 0][i] = ea - bend + gauss();  // +y face
@@ -186,21 +189,22 @@ class Sim : public sf::Node {
       const double ex = face == 0 ? ea - bend : ea + bend;
       const double ez = -nu * ex;
       // No twist: e45 is the mean of e0 and e90 (zero shear strain).
-      base[12 + 3 * face + 0][i] = ex + gauss();
-      base[12 + 3 * face + 1][i] = (ex + ez) / 2 + gauss();
-      base[12 + 3 * face + 2][i] = ez + gauss();
+      base[4 * n + 3 * face + 0][i] = ex + gauss();
+      base[4 * n + 3 * face + 1][i] = (ex + ez) / 2 + gauss();
+      base[4 * n + 3 * face + 2][i] = ez + gauss();
     }
     // Truth: closed-form cantilever tip deflections.
     const double v = ld.qy * L * L * L * L / (8 * EI) + ld.py * L * L * L / (3 * EI) + ld.mz * L * L / (2 * EI);
     const double u = (ld.qx * L * L / 2 + ld.px * L) / EA;
-    sf::column(b, out_col(42 + 3 * link + 0))[i] = u;
-    sf::column(b, out_col(42 + 3 * link + 1))[i] = v;
-    sf::column(b, out_col(42 + 3 * link + 2))[i] = 0;
+    sf::column(b, out_col(truth_col_ + 3 * link + 0))[i] = u;
+    sf::column(b, out_col(truth_col_ + 3 * link + 1))[i] = v;
+    sf::column(b, out_col(truth_col_ + 3 * link + 2))[i] = 0;
   }
 
   double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
 
   sf_robot robot_;
+  size_t truth_col_ = 0;  // first truth channel in outputs_
   Section sec_[2];
   bool max_rate_ = false, sine_ = false;
   double rate_ = 0, shoulder_ = 0, elbow_ = 0, yaw_ = 0, amp_ = 0, freq_ = 0, payload_ = 0, ee_mass_ = 0, g_ = 9.81;

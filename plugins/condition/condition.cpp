@@ -19,11 +19,11 @@ constexpr sf_param_desc kParams[] = {
 
 class Condition : public sf::Node {
  public:
-  Condition(const sf::Params& p, const sf_robot&) {
+  Condition(const sf::Params& p, const sf_robot& robot) {
     scale_ = p.num("scale");
     zero_scans_ = static_cast<uint64_t>(p.integer("zero_scans"));
     range_ = p.num("range");
-    inputs_ = sf::channels::all_strains();
+    inputs_ = sf::channels::all_strains(robot);
     outputs_ = inputs_;  // conditioned strains shadow the raw ones under the same names
     offset_.assign(inputs_.size(), 0.0);
     sum_.assign(inputs_.size(), 0.0);

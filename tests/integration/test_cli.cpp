@@ -201,4 +201,62 @@ TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
   }
 }
 
+// Every shape estimator as a plugin in a running graph, against the sim's
+// closed-form truth (static gravity and payload: moment quadratic along
+// each link). Five gage sets for poly; lagrange refuses them by name.
+TEST_F(CliTest, ShapeEstimatorPluginsAgainstSimTruth) {
+  std::ifstream in(kConfigs / "robots/unlv_three_link.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string robot5 = ss.str();
+  for (const std::string& from : {std::string("gage_sets: [0.10, 0.40, 0.70]"), std::string("gage_sets: [0.09, 0.36, 0.63]")}) {
+    const size_t at = robot5.find(from);
+    ASSERT_NE(at, std::string::npos);
+    robot5.replace(at, from.size(), "gage_sets: [0.05, 0.2, 0.35, 0.5, 0.65]");
+  }
+  std::ofstream(dir_ / "robot5.yaml") << robot5;
+  const fs::path est = dir_ / "est.csv";
+  struct Run {
+    std::string robot, shape;
+    double tolerance;
+  };
+  const std::vector<Run> runs = {
+      {(kConfigs / "robots/unlv_three_link.yaml").string(), "plugin: ko", 0.02},
+      {(kConfigs / "robots/unlv_three_link.yaml").string(), "plugin: modal", 0.01},
+      {(dir_ / "robot5.yaml").string(), "plugin: poly, degree: 2", 1e-9},
+      {(dir_ / "robot5.yaml").string(), "plugin: ko", 0.02},
+  };
+  for (const auto& r : runs) {
+    const fs::path g = dir_ / "g.yaml";
+    std::ofstream(g) << "robot: " << r.robot
+                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 4, shoulder: 0.2}\n"
+                        "  shape: {" << r.shape << ", input: acquire}\n"
+                     << "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
+                        "  csv: {plugin: csv, input: transform, path: "
+                     << est.string() << ", extra: [true_l2_v, true_l3_v]}\n";
+    std::string out;
+    ASSERT_EQ(run_cli({"run", g.string(), "--scans", "500", "--quiet"}, out), 0) << r.shape << "\n" << out;
+    const Csv c = read_csv(est);
+    ASSERT_EQ(c.rows.size(), 500u);
+    double worst = 0;
+    for (const auto& row : c.rows)
+      for (const char* l : {"l2_v", "l3_v"}) {
+        const double truth = row[c.col(std::string("true_") + l)];
+        worst = std::max(worst, std::abs(row[c.col(l)] - truth) / std::abs(truth));
+      }
+    EXPECT_LT(worst, r.tolerance) << r.shape << " on " << r.robot;
+  }
+  // The paper's fit takes exactly three sets, and says so at validation.
+  const fs::path g = dir_ / "lag.yaml";
+  std::ofstream(g) << "robot: " << (dir_ / "robot5.yaml").string()
+                   << "\nnodes:\n  acquire: {plugin: sim}\n  shape: {plugin: lagrange, input: acquire}\n"
+                      "  out: {plugin: null, input: shape}\n";
+  std::string out;
+  EXPECT_EQ(run_cli({"validate", g.string()}, out), 2);
+  EXPECT_NE(out.find("nodes.shape: plugin 'lagrange'"), std::string::npos) << out;
+  EXPECT_NE(out.find("links.l2: the quadratic Lagrange fit takes exactly 3 gage sets per link, found 5"),
+            std::string::npos)
+      << out;
+}
+
 }  // namespace

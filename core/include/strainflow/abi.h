@@ -82,9 +82,12 @@ typedef struct sf_kv {
 
 /* Robot geometry (shared/MODEL.md sections 1, 5 and 7), parsed and validated
  * by the host from the graph's robot file. Plain doubles, SI units. */
+#define SF_MAX_GAGE_SETS 8
+
 typedef struct sf_link_geometry {
   double length;          /* L, m */
-  double gage_x[3];       /* x1 < x2 < x3 <= L, m from the clamped end */
+  uint32_t n_sets;        /* gage sets of four on the link: 3 (MODEL.md) up to SF_MAX_GAGE_SETS */
+  double gage_x[SF_MAX_GAGE_SETS]; /* 0 < x1 < ... < xn <= L, m from the clamped end */
   double rosette_x;       /* m */
   double h, b;            /* section depth (+-y faces) and width (+-z), m */
   double torsion_depth;   /* lever arm for twist, m */

@@ -2,30 +2,36 @@
 // drivers, the estimator stages and the sinks all derive theirs from.
 #pragma once
 
+#include <strainflow/abi.h>
+
 #include <string>
 #include <vector>
 
 namespace sf::channels {
 
-inline constexpr int kFlexLinks = 2;           // links 2 and 3
-inline constexpr int kStrainsPerLink = 18;     // 3 sets x 4 gages + 2 rosettes x 3
+inline constexpr int kFlexLinks = 2;            // links 2 and 3
+inline constexpr int kRosetteStrains = 6;       // 2 rosettes x 3 elements
 inline constexpr const char* kLinkPrefix[kFlexLinks] = {"l2_", "l3_"};
 
-// The 18 strain channels of one link, in the order the 6x18 tip matrix uses:
-// s1_g1..g4, s2_g1..g4, s3_g1..g4, rp_e0, rp_e45, rp_e90, rn_e0, rn_e45, rn_e90.
-inline std::vector<std::string> link_strains(int link /*0: l2, 1: l3*/) {
+inline const sf_link_geometry& link_geometry(const sf_robot& r, int link) { return link == 0 ? r.link2 : r.link3; }
+inline int strains_per_link(const sf_link_geometry& g) { return 4 * static_cast<int>(g.n_sets) + kRosetteStrains; }
+
+// The strain channels of one link, in the order the tip matrices use:
+// s1_g1..g4, ..., sN_g1..g4, rp_e0, rp_e45, rp_e90, rn_e0, rn_e45, rn_e90
+// (18 for the three sets of MODEL.md section 2).
+inline std::vector<std::string> link_strains(int link /*0: l2, 1: l3*/, int n_sets = 3) {
   std::vector<std::string> out;
   const std::string p = kLinkPrefix[link];
-  for (int s = 1; s <= 3; ++s)
+  for (int s = 1; s <= n_sets; ++s)
     for (int g = 1; g <= 4; ++g) out.push_back(p + "s" + std::to_string(s) + "_g" + std::to_string(g));
   for (const char* r : {"rp", "rn"})
     for (const char* e : {"e0", "e45", "e90"}) out.push_back(p + r + "_" + e);
   return out;
 }
 
-inline std::vector<std::string> all_strains() {
-  std::vector<std::string> out = link_strains(0);
-  for (auto& s : link_strains(1)) out.push_back(s);
+inline std::vector<std::string> all_strains(const sf_robot& r) {
+  std::vector<std::string> out = link_strains(0, static_cast<int>(r.link2.n_sets));
+  for (auto& s : link_strains(1, static_cast<int>(r.link3.n_sets))) out.push_back(s);
   return out;
 }
 
@@ -39,12 +45,13 @@ inline const std::vector<std::string>& actuators() {
   return v;
 }
 
-// The default robot's full scan: t, 3 joints, 2 actuators, 36 strains.
-inline std::vector<std::string> default_scan() {
+// A robot's full scan: t, 3 joints, 2 actuators, then the strains (36 for
+// the default robot: 42 channels in all).
+inline std::vector<std::string> robot_scan(const sf_robot& r) {
   std::vector<std::string> out = {"t"};
   for (auto& j : joints()) out.push_back(j);
   for (auto& a : actuators()) out.push_back(a);
-  for (auto& s : all_strains()) out.push_back(s);
+  for (auto& s : all_strains(r)) out.push_back(s);
   return out;
 }
 
