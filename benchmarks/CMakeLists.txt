@@ -19,7 +19,7 @@ target_compile_definitions(bench_engine PRIVATE
 add_dependencies(bench_engine sf_bsource sf_bpass sf_sim sf_condition sf_lagrange sf_chain sf_global sf_null)
 
 add_executable(bench_estimators bench_estimators.cpp)
-target_link_libraries(bench_estimators PRIVATE strainflow_core strainflow_estimation)
+target_link_libraries(bench_estimators PRIVATE strainflow_core strainflow_estimation benchmark::benchmark)
 target_compile_definitions(bench_estimators PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_estimators sf_sim sf_lagrange sf_chain sf_global sf_null)
 

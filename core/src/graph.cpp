@@ -368,6 +368,17 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
     }
   }
 
+  // Recorded data is never dropped: the replay waits instead.
+  if (std::string(plan.nodes[0].lib->desc().role) == "recorded")
+    for (const auto& n : plan.nodes)
+      if (n.input >= 0 && n.in_policy == EdgePolicy::kDrop) {
+        const std::string edge = plan.nodes[n.input].name + "->" + n.name;
+        const YAML::Node where = root["edges"] && root["edges"][edge] ? root["edges"][edge] : root["queue"];
+        src.fail(where, root["edges"] && root["edges"][edge] ? "edges." + edge : "queue",
+                 "edge " + edge + " drops, but driver '" + plan.nodes[0].name + "' (plugin " + plan.nodes[0].plugin +
+                     ") replays recorded data, which is never dropped: use policy: block");
+      }
+
   // Instances, and channels along each path.
   std::vector<std::map<std::string, int32_t>> visible(plan.nodes.size());
   std::vector<std::map<std::string, std::string>> producer_of(plan.nodes.size());

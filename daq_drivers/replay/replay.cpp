@@ -211,5 +211,7 @@ class Replay : public sf::Node {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(Replay, SF_KIND_DRIVER, "replay", "1.0", "driver",
+// Role "recorded": the graph refuses `drop` edges behind it (recorded data
+// is never thrown away; the replay just waits).
+STRAINFLOW_PLUGIN(Replay, SF_KIND_DRIVER, "replay", "1.0", "recorded",
                   "replays a Scan CSV at the recorded pace, N times faster, or as fast as possible", kParams)

@@ -168,6 +168,27 @@ TEST_F(GraphTest, EdgePolicyValue) {
   EXPECT_HAS(error_of(p), p + ":7:22: edges.src->out.policy: expected 'block' (lossless) or 'drop'");
 }
 
+TEST_F(GraphTest, RecordedDataRefusesDropEdges) {
+  const std::string csv = (dir_ / "scans.csv").string();
+  std::ofstream(csv) << "seq,t,x\n0,0,1\n";
+  const auto p = write("nodes:\n  src: {plugin: replay, path: " + csv +
+                       "}\n  out: {plugin: null, input: src}\nedges:\n  src->out: {policy: drop}\n");
+  EXPECT_HAS(error_of(p), p + ":7:13: edges.src->out: edge src->out drops, but driver 'src' (plugin replay) replays recorded data");
+}
+
+TEST_F(GraphTest, RobotZeroDepth) {
+  const std::string robot = (dir_ / "robot.yaml").string();
+  std::ifstream in(kRobot);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string good = "section: {h: 0.0508";
+  text.replace(text.find(good), good.size(), "section: {h: 0.0");
+  std::ofstream(robot) << text;
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
+  EXPECT_HAS(error_of(p), "links.l2.section.h: expected a positive length in m, found 0.0");
+}
+
 TEST_F(GraphTest, DriverWithInputAndTwoDrivers) {
   auto p = write("nodes:\n  src: {plugin: tcounter}\n  src2: {plugin: tcounter, input: src}\n");
   EXPECT_HAS(error_of(p), "nodes.src2.input: plugin 'tcounter' is a driver and takes no input");

@@ -174,7 +174,9 @@ typedef struct sf_plugin_descriptor {
   sf_kind kind;
   const char* name;        /* as used in graphs: "sim", "lagrange" */
   const char* version;     /* the plugin's own version */
-  const char* role;        /* "driver", "filter", "shape", "kinematics", "transform", "sink" */
+  const char* role;        /* "driver" (a live board), "recorded" (a driver of recorded data: the graph
+                              allows no drop edge behind it), "filter", "shape", "kinematics",
+                              "transform", "sink" */
   const char* description; /* one line */
   const sf_param_desc* params;
   uint32_t n_params;
