@@ -4,11 +4,8 @@
 set(STRAINFLOW_BENCH_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
 set(_i 1)
 foreach(name bsource bpass)
-  add_library(sf_${name} MODULE bench_plugins.cpp)
-  target_link_libraries(sf_${name} PRIVATE strainflow::sdk)
-  target_compile_definitions(sf_${name} PRIVATE BENCH_PLUGIN=${_i})
-  set_target_properties(sf_${name} PROPERTIES PREFIX "" OUTPUT_NAME sf_${name}
-    LIBRARY_OUTPUT_DIRECTORY ${STRAINFLOW_BENCH_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)
+  strainflow_add_plugin(${name} SOURCES bench_plugins.cpp DEFINITIONS BENCH_PLUGIN=${_i}
+    OUTPUT_DIRECTORY ${STRAINFLOW_BENCH_PLUGIN_DIR} NO_INSTALL)
   math(EXPR _i "${_i} + 1")
 endforeach()
 

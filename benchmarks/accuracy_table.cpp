@@ -32,6 +32,28 @@ double mode(int r, double L, double x, int deriv) {
   return b * b * (std::cosh(z) + std::cos(z) - sg * (std::sinh(z) + std::sin(z)));
 }
 
+struct Est {
+  std::string name;
+  StationWeights w;
+};
+
+void print_table(const std::vector<Case>& cases, const std::vector<double>& xs, const std::vector<Est>& ests, double L) {
+  std::printf("| case |");
+  for (const auto& e : ests) std::printf(" %s |", e.name.c_str());
+  std::printf("\n|---|");
+  for (size_t i = 0; i < ests.size(); ++i) std::printf("---|");
+  std::printf("\n");
+  for (const auto& c : cases) {
+    std::printf("| %s |", c.name.c_str());
+    for (const auto& e : ests) {
+      double v = 0;
+      for (size_t k = 0; k < xs.size(); ++k) v += e.w.i2[k] * c.curvature(xs[k]);
+      std::printf(" %+.3f%% / %+.1e%% |", 100 * (v - c.tip) / std::abs(c.tip), 100 * (v - c.tip) / L);
+    }
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -54,30 +76,13 @@ int main() {
        1e-3 * (mode(0, L, L, 0) - 0.3 * mode(1, L, L, 0))},
   };
   const auto xs = stations(g);
-  struct Est {
-    std::string name;
-    StationWeights w;
-  };
   const std::vector<Est> ests = {{"lagrange", lagrange_weights(g, L)},
                                  {"ko", ko_weights(xs, L)},
                                  {"modal (modes 1-2 + static, default)", modal_weights(xs, L, 2, true, L)},
                                  {"modal (modes 1-3)", modal_weights(xs, L, 3, false, L)}};
   std::printf("Tip deflection error of link 2 (L = %.2f m, gage sets at %.2f, %.2f, %.2f m): %% of the deflection / %% of L\n\n",
               L, xs[0], xs[1], xs[2]);
-  std::printf("| case |");
-  for (const auto& e : ests) std::printf(" %s |", e.name.c_str());
-  std::printf("\n|---|");
-  for (size_t i = 0; i < ests.size(); ++i) std::printf("---|");
-  std::printf("\n");
-  for (const auto& c : cases) {
-    std::printf("| %s |", c.name.c_str());
-    for (const auto& e : ests) {
-      double v = 0;
-      for (size_t k = 0; k < xs.size(); ++k) v += e.w.i2[k] * c.curvature(xs[k]);
-      std::printf(" %+.3f%% / %+.1e%% |", 100 * (v - c.tip) / std::abs(c.tip), 100 * (v - c.tip) / L);
-    }
-    std::printf("\n");
-  }
+  print_table(cases, xs, ests, L);
   // A link with five gage sets, where poly has room to least-squares.
   sf_link_geometry g5 = g;
   g5.n_sets = 5;
@@ -87,19 +92,7 @@ int main() {
                                   {"poly (degree 2)", poly_weights(xs5, L, 2, L)},
                                   {"poly (degree 3)", poly_weights(xs5, L, 3, L)},
                                   {"modal (modes 1-4 + static)", modal_weights(xs5, L, 4, true, L)}};
-  std::printf("\nThe same with five gage sets at 0.1, 0.3, 0.5, 0.7, 0.9 m:\n\n| case |");
-  for (const auto& e : ests5) std::printf(" %s |", e.name.c_str());
-  std::printf("\n|---|");
-  for (size_t i = 0; i < ests5.size(); ++i) std::printf("---|");
-  std::printf("\n");
-  for (const auto& c : cases) {
-    std::printf("| %s |", c.name.c_str());
-    for (const auto& e : ests5) {
-      double v = 0;
-      for (size_t k = 0; k < xs5.size(); ++k) v += e.w.i2[k] * c.curvature(xs5[k]);
-      std::printf(" %+.3f%% / %+.1e%% |", 100 * (v - c.tip) / std::abs(c.tip), 100 * (v - c.tip) / L);
-    }
-    std::printf("\n");
-  }
+  std::printf("\nThe same with five gage sets at 0.1, 0.3, 0.5, 0.7, 0.9 m:\n\n");
+  print_table(cases, xs5, ests5, L);
   return 0;
 }

@@ -5,11 +5,8 @@ set(STRAINFLOW_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
 set(_test_plugins tgood twrongabi tthrows tnosym tcounter tslow)
 set(_i 1)
 foreach(name IN LISTS _test_plugins)
-  add_library(sf_${name} MODULE plugins/test_plugins.cpp)
-  target_link_libraries(sf_${name} PRIVATE strainflow::sdk)
-  target_compile_definitions(sf_${name} PRIVATE TEST_PLUGIN=${_i})
-  set_target_properties(sf_${name} PROPERTIES PREFIX "" OUTPUT_NAME sf_${name}
-    LIBRARY_OUTPUT_DIRECTORY ${STRAINFLOW_TEST_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)
+  strainflow_add_plugin(${name} SOURCES plugins/test_plugins.cpp DEFINITIONS TEST_PLUGIN=${_i}
+    OUTPUT_DIRECTORY ${STRAINFLOW_TEST_PLUGIN_DIR} NO_INSTALL)
   math(EXPR _i "${_i} + 1")
 endforeach()
 
@@ -17,6 +14,7 @@ function(strainflow_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE strainflow_core strainflow_estimation GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STRAINFLOW_TEST_PLUGIN_DIR="${STRAINFLOW_TEST_PLUGIN_DIR}"

@@ -1,16 +1,24 @@
-# strainflow_add_plugin(NAME SOURCES src... [LIBS lib...])
-# Builds sf_NAME.so into the build's plugin folder, with hidden visibility so
-# the only exported symbol is the descriptor, and installs it.
+# strainflow_add_plugin(NAME SOURCES src... [LIBS lib...] [DEFINITIONS d...]
+#                       [OUTPUT_DIRECTORY dir] [NO_INSTALL])
+# Builds sf_NAME.so (into the build's plugin folder unless OUTPUT_DIRECTORY
+# says otherwise), with hidden visibility so the only exported symbol is the
+# descriptor, and installs it unless NO_INSTALL (test and benchmark plugins).
 function(strainflow_add_plugin name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_INSTALL" "OUTPUT_DIRECTORY" "SOURCES;LIBS;DEFINITIONS" ${ARGN})
+  if(NOT ARG_OUTPUT_DIRECTORY)
+    set(ARG_OUTPUT_DIRECTORY ${STRAINFLOW_BUILD_PLUGIN_DIR})
+  endif()
   set(target sf_${name})
   add_library(${target} MODULE ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE strainflow::sdk ${ARG_LIBS})
+  target_compile_definitions(${target} PRIVATE ${ARG_DEFINITIONS})
   set_target_properties(${target} PROPERTIES
     PREFIX ""
     OUTPUT_NAME sf_${name}
-    LIBRARY_OUTPUT_DIRECTORY ${STRAINFLOW_BUILD_PLUGIN_DIR}
+    LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIRECTORY}
     CXX_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON)
-  install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/strainflow/plugins)
+  if(NOT ARG_NO_INSTALL)
+    install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/strainflow/plugins)
+  endif()
 endfunction()

@@ -7,8 +7,6 @@
 
 namespace {
 
-constexpr sf_param_desc kParams[1] = {};
-
 class Ko : public sf::est::ShapeStage {
  public:
   Ko(const sf::Params&, const sf_robot& robot)
@@ -20,9 +18,5 @@ class Ko : public sf::est::ShapeStage {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {
-  static const sf_plugin_descriptor d = ::sf::detail::make_descriptor<Ko>(
-      SF_KIND_STAGE, "ko", "1.0", "shape",
-      "Ko displacement theory: piecewise-linear strain between any number of gage stations", kParams, 0);
-  return &d;
-}
+STRAINFLOW_PLUGIN_NO_PARAMS(Ko, SF_KIND_STAGE, "ko", "1.0", "shape",
+                            "Ko displacement theory: piecewise-linear strain between any number of gage stations")

@@ -5,8 +5,6 @@
 
 namespace {
 
-constexpr sf_param_desc kParams[1] = {};
-
 class Lagrange : public sf::est::ShapeStage {
  public:
   Lagrange(const sf::Params&, const sf_robot& robot)
@@ -18,10 +16,5 @@ class Lagrange : public sf::est::ShapeStage {
 
 }  // namespace
 
-// No parameters: the fit is fixed by the geometry.
-STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {
-  static const sf_plugin_descriptor d = ::sf::detail::make_descriptor<Lagrange>(
-      SF_KIND_STAGE, "lagrange", "1.1", "shape",
-      "quadratic Lagrange strain fit, integrated twice: strains to link tip values (MODEL.md 3-4)", kParams, 0);
-  return &d;
-}
+STRAINFLOW_PLUGIN_NO_PARAMS(Lagrange, SF_KIND_STAGE, "lagrange", "1.1", "shape",
+                            "quadratic Lagrange strain fit, integrated twice: strains to link tip values (MODEL.md 3-4)")

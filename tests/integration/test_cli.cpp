@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include "test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -41,10 +43,7 @@ int run_cli(const std::vector<std::string>& args, std::string& out, int signal_a
   }
   int status = 0;
   waitpid(pid, &status, 0);
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  out = ss.str();
+  out = sf::test::read_file(log);
   fs::remove(log);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
@@ -75,16 +74,7 @@ Csv read_csv(const fs::path& p) {
   return c;
 }
 
-class CliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sf_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+using CliTest = sf::test::TempDirTest;
 
 TEST_F(CliTest, EveryShippedGraphValidates) {
   int graphs = 0;
@@ -127,10 +117,7 @@ TEST_F(CliTest, SigintDrainsEveryAcquiredScan) {
   // Gap-free from 0, and as many rows as the driver produced.
   const size_t seq = c.col("seq");
   for (size_t i = 0; i < c.rows.size(); ++i) ASSERT_EQ(c.rows[i][seq], static_cast<double>(i));
-  std::ifstream js(stats);
-  std::stringstream ss;
-  ss << js.rdbuf();
-  const std::string j = ss.str();
+  const std::string j = sf::test::read_file(stats);
   EXPECT_NE(j.find("\"outcome\": \"stopped by SIGINT\""), std::string::npos) << j;
   const std::string key = "\"name\": \"acquire\", \"plugin\": \"sim\", \"kind\": \"driver\", \"scans_in\": 0, \"scans_out\": ";
   const size_t at = j.find(key);
@@ -205,10 +192,7 @@ TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
 // closed-form truth (static gravity and payload: moment quadratic along
 // each link). Five gage sets for poly; lagrange refuses them by name.
 TEST_F(CliTest, ShapeEstimatorPluginsAgainstSimTruth) {
-  std::ifstream in(kConfigs / "robots/unlv_three_link.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string robot5 = ss.str();
+  std::string robot5 = sf::test::read_file(kConfigs / "robots/unlv_three_link.yaml");
   for (const std::string& from : {std::string("gage_sets: [0.10, 0.40, 0.70]"), std::string("gage_sets: [0.09, 0.36, 0.63]")}) {
     const size_t at = robot5.find(from);
     ASSERT_NE(at, std::string::npos);

@@ -10,26 +10,15 @@
 
 #include "engine.hpp"
 #include "graph.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
-
-class EngineTest : public ::testing::Test {
+class EngineTest : public sf::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sf_engine_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& body) {
-    const std::string path = (dir_ / "g.yaml").string();
-    std::ofstream(path) << "robot: " << kRobot << "\nplugin_path: " << STRAINFLOW_TEST_PLUGIN_DIR << "\n" << body;
-    return path;
-  }
+  std::string write(const std::string& body) { return write_graph(body); }
   // Runs to the end (or until `stop_after`), returns the final snapshot.
   sf::RunSnapshot run(sf::GraphPlan& plan, sf::Outcome& outcome, std::string& error,
                       std::chrono::milliseconds stop_after = std::chrono::milliseconds(0)) {
@@ -50,7 +39,6 @@ class EngineTest : public ::testing::Test {
       if (n.name == name) return n;
     throw std::runtime_error("no node " + name);
   }
-  fs::path dir_;
 };
 
 #if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)

@@ -10,12 +10,13 @@
 #include <random>
 
 #include "robot.hpp"
+#include "test_support.hpp"
 
 using namespace sf::est;
 
 namespace {
 
-const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+using sf::test::kRobot;
 
 // Cantilever of the default robot's link 2 with a chosen stiffness.
 struct Beam {

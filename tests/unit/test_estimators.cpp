@@ -8,12 +8,13 @@
 #include <functional>
 
 #include "robot.hpp"
+#include "test_support.hpp"
 
 using namespace sf::est;
 
 namespace {
 
-const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+using sf::test::kRobot;
 
 // Tip deflection and slope from station curvatures and weights.
 double tip_v(const StationWeights& w, const std::vector<double>& xs, const std::function<double(double)>& k) {

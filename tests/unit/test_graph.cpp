@@ -6,30 +6,18 @@
 #include <fstream>
 
 #include "graph.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
-
-class GraphTest : public ::testing::Test {
+class GraphTest : public sf::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sf_graph_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+  std::string write(const std::string& body, const std::string& robot = sf::test::kRobot) {
+    return write_graph(body, robot);
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Writes a graph; line 1 is `robot:`, line 2 is `plugin_path:`, so the
-  // body passed in starts on line 3.
-  std::string write(const std::string& body, const std::string& robot = kRobot) {
-    const std::string path = (dir_ / "g.yaml").string();
-    std::ofstream(path) << "robot: " << robot << "\nplugin_path: " << STRAINFLOW_TEST_PLUGIN_DIR << "\n" << body;
-    return path;
-  }
-  // The message of the ConfigError that loading throws.
+  // The message of the error that loading throws.
   std::string error_of(const std::string& path, const std::vector<std::string>& sets = {}) {
     try {
       sf::load_graph(path, sets);
@@ -39,7 +27,6 @@ class GraphTest : public ::testing::Test {
     ADD_FAILURE() << "graph validated but should not have";
     return "";
   }
-  fs::path dir_;
 };
 
 #define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
@@ -121,31 +108,14 @@ TEST_F(GraphTest, BadEnumSuggestsChoice) {
 }
 
 TEST_F(GraphTest, RobotGeometryErrorsNameTheRobotFile) {
-  const std::string robot = (dir_ / "robot.yaml").string();
-  std::ifstream in(kRobot);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string good = "gage_sets: [0.10, 0.40, 0.70]";
-  const size_t at = text.find(good);
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, good.size(), "gage_sets: [0.10, 0.05, 0.70]");
-  std::ofstream(robot) << text;
-  int line = 1;
-  for (size_t i = 0; i < at; ++i) line += text[i] == '\n';
+  int line = 0;
+  const std::string robot = write_robot("gage_sets: [0.10, 0.40, 0.70]", "gage_sets: [0.10, 0.05, 0.70]", &line);
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
   EXPECT_HAS(error_of(p), robot + ":" + std::to_string(line) + ":23: links.l2.gage_sets[1]: gage sets must be strictly increasing");
 }
 
 TEST_F(GraphTest, RobotGageSetBeyondLength) {
-  const std::string robot = (dir_ / "robot.yaml").string();
-  std::ifstream in(kRobot);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string good = "gage_sets: [0.09, 0.36, 0.63]";
-  text.replace(text.find(good), good.size(), "gage_sets: [0.09, 0.36, 0.95]");
-  std::ofstream(robot) << text;
+  const std::string robot = write_robot("gage_sets: [0.09, 0.36, 0.63]", "gage_sets: [0.09, 0.36, 0.95]");
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
   EXPECT_HAS(error_of(p), "links.l3.gage_sets[2]: gage set lies beyond the link's length 0.900 m");
 }
@@ -177,14 +147,7 @@ TEST_F(GraphTest, RecordedDataRefusesDropEdges) {
 }
 
 TEST_F(GraphTest, RobotZeroDepth) {
-  const std::string robot = (dir_ / "robot.yaml").string();
-  std::ifstream in(kRobot);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string good = "section: {h: 0.0508";
-  text.replace(text.find(good), good.size(), "section: {h: 0.0");
-  std::ofstream(robot) << text;
+  const std::string robot = write_robot("section: {h: 0.0508", "section: {h: 0.0");
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
   EXPECT_HAS(error_of(p), "links.l2.section.h: expected a positive length in m, found 0.0");
 }

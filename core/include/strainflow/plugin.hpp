@@ -244,6 +244,14 @@ constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, c
     return &d;                                                                                           \
   }
 
+// The same, for a plugin without parameters.
+#define STRAINFLOW_PLUGIN_NO_PARAMS(CLASS, KIND, NAME, VERSION, ROLE, DESCRIPTION)                       \
+  STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {                   \
+    static const sf_plugin_descriptor d =                                                                \
+        ::sf::detail::make_descriptor<CLASS>(KIND, NAME, VERSION, ROLE, DESCRIPTION, nullptr, 0);        \
+    return &d;                                                                                           \
+  }
+
 // Convenience constructors for schema entries.
 namespace sf {
 constexpr sf_param_desc param_double(const char* name, const char* unit, const char* def, double lo, double hi,

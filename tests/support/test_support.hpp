@@ -1,0 +1,65 @@
+// What several test files share: a per-test temporary folder, reading a
+// file whole, and the default robot with one line of it changed.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace sf::test {
+
+namespace fs = std::filesystem;
+
+inline const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+
+inline std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A fresh folder per test, removed afterwards.
+class TempDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sf_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->test_suite_name() +
+                                        "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A graph on the default robot (or `robot`) with the test plugins on its
+  // path: line 1 is robot:, line 2 plugin_path:, the body starts on line 3.
+  std::string write_graph(const std::string& body, const std::string& robot = kRobot) {
+    const std::string path = (dir_ / "g.yaml").string();
+    std::ofstream(path) << "robot: " << robot << "\nplugin_path: " << STRAINFLOW_TEST_PLUGIN_DIR << "\n" << body;
+    return path;
+  }
+
+  // The default robot with `from` replaced by `to`; `line` gets the line
+  // number `from` was on.
+  std::string write_robot(const std::string& from, const std::string& to, int* line = nullptr) {
+    std::string text = read_file(kRobot);
+    const size_t at = text.find(from);
+    if (at == std::string::npos) throw std::logic_error("robot file has no '" + from + "'");
+    if (line) {
+      *line = 1;
+      for (size_t i = 0; i < at; ++i) *line += text[i] == '\n';
+    }
+    text.replace(at, from.size(), to);
+    const std::string path = (dir_ / "robot.yaml").string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  fs::path dir_;
+};
+
+}  // namespace sf::test
