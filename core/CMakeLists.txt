@@ -22,8 +22,8 @@ target_compile_definitions(strainflow_core PRIVATE
   STRAINFLOW_BUILD_PLUGIN_DIR="${STRAINFLOW_BUILD_PLUGIN_DIR}"
   STRAINFLOW_INSTALL_PLUGIN_DIR="${STRAINFLOW_INSTALL_PLUGIN_DIR}")
 
-add_executable(strainflow src/main.cpp)
-target_link_libraries(strainflow PRIVATE strainflow_core)
+add_executable(strainflow src/main.cpp src/dds_tools.cpp)
+target_link_libraries(strainflow PRIVATE strainflow_core strainflow_dds)
 install(TARGETS strainflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/strainflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/strainflow/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)

@@ -35,3 +35,9 @@ strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integrat
 strainflow_test(test_cli SOURCES integration/test_cli.cpp LABELS "integration")
 # The CLI tests run the real plugins through the real binary.
 add_dependencies(test_cli strainflow sf_sim sf_replay sf_condition sf_lagrange sf_chain sf_global sf_csv sf_null)
+strainflow_test(test_dds SOURCES integration/test_dds.cpp LABELS "integration;dds")
+add_dependencies(test_dds strainflow sf_sim sf_dds sf_dds_in sf_condition sf_lagrange sf_chain sf_global)
+# DDS traffic stays on loopback; processes of the test find each other there.
+set_tests_properties(test_dds PROPERTIES
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/pipeline_configs/cyclonedds-loopback.xml"
+  RUN_SERIAL TRUE)

@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_tools.hpp"
 #include "engine.hpp"
 #include "graph.hpp"
 #include "loader.hpp"
@@ -38,9 +39,12 @@ void usage(std::FILE* f) {
   std::fprintf(f,
                "usage:\n"
                "  strainflow run GRAPH [--set KEY=VALUE]... [--duration S] [--scans N]\n"
-               "                       [--stats-json FILE] [--quiet]\n"
+               "                       [--stats-json FILE] [--stats-dds NAME] [--quiet]\n"
                "  strainflow validate GRAPH [--set KEY=VALUE]...\n"
                "  strainflow plugins [NAME]\n"
+               "  strainflow echo TOPIC [--robot ID] [--csv] [--count N] [--timeout S] [--domain D]\n"
+               "                  [--partition P] [--profile sensor|reliable]   (TOPIC: state, tips, raw, stats)\n"
+               "  strainflow monitor [--domain D] [--timeout S]\n"
                "  strainflow --version\n"
                "\n"
                "KEY is a dotted path into the graph, e.g. nodes.acquire.rate_hz=5000.\n"
@@ -55,6 +59,7 @@ struct Args {
   double duration = 0;
   unsigned long long scans = 0;
   std::string stats_json;
+  std::string stats_dds;  // publish statistics on DDS under this pipeline name
   bool quiet = false;
 };
 
@@ -96,6 +101,10 @@ bool parse_args(int argc, char** argv, int from, Args& a, std::string& err) {
       const char* v = value("--stats-json");
       if (!v) return false;
       a.stats_json = v;
+    } else if (s == "--stats-dds") {
+      const char* v = value("--stats-dds");
+      if (!v) return false;
+      a.stats_dds = v;
     } else if (s == "--quiet" || s == "-q") {
       a.quiet = true;
     } else if (!s.empty() && s[0] == '-') {
@@ -198,6 +207,18 @@ int cmd_run(const Args& a) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());
     return kExitFailed;
   }
+  std::unique_ptr<sf::StatsPublisher> stats_pub;
+  if (!a.stats_dds.empty()) {
+    try {
+      stats_pub = std::make_unique<sf::StatsPublisher>(a.stats_dds, 0);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "strainflow: --stats-dds: %s\n", e.what());
+      pipe.request_stop();
+      pipe.join();
+      return kExitUsage;
+    }
+  }
+  int64_t last_pub = 0;
   const bool tty = !a.quiet && isatty(2);
   const int64_t t0 = sf::now_ns();
   int64_t last_t = t0;
@@ -212,6 +233,10 @@ int cmd_run(const Args& a) {
       pipe.request_stop();
       stop_sent = true;
     }
+    if (stats_pub && now - last_pub >= 500'000'000) {
+      stats_pub->publish(pipe.snapshot());
+      last_pub = now;
+    }
     if (tty && now - last_print >= 250'000'000) {
       const uint64_t s = pipe.driver_scans();
       if (now > last_t) rate = (s - last_scans) / ((now - last_t) / 1e9);
@@ -223,6 +248,7 @@ int cmd_run(const Args& a) {
     }
   }
   pipe.join();
+  if (stats_pub) stats_pub->publish(pipe.snapshot());
   if (tty) std::fprintf(stderr, "\r\033[K");
   const sf::RunSnapshot snap = pipe.snapshot();
   std::string outcome;
@@ -269,6 +295,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "plugins") return cmd_plugins(argc, argv);
+  if (cmd == "echo") return sf::cmd_echo(argc, argv);
+  if (cmd == "monitor") return sf::cmd_monitor(argc, argv);
   if (cmd == "run" || cmd == "validate") {
     Args a;
     std::string err;

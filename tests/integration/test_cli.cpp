@@ -26,26 +26,15 @@ const fs::path kConfigs = fs::path(STRAINFLOW_SOURCE_DIR) / "pipeline_configs";
 // stdout+stderr in `out`. If signal_after_ms > 0, sends SIGINT then.
 int run_cli(const std::vector<std::string>& args, std::string& out, int signal_after_ms = 0, int sig = SIGINT) {
   const fs::path log = fs::temp_directory_path() / ("sf_cli_" + std::to_string(::getpid()) + ".log");
-  const pid_t pid = fork();
-  if (pid == 0) {
-    FILE* f = std::fopen(log.c_str(), "w");
-    dup2(fileno(f), 1);
-    dup2(fileno(f), 2);
-    std::vector<char*> argv{const_cast<char*>(kCli.c_str())};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(kCli.c_str(), argv.data());
-    _exit(127);
-  }
+  const pid_t pid = sf::test::spawn(kCli, args, log.string());
   if (signal_after_ms > 0) {
     std::this_thread::sleep_for(std::chrono::milliseconds(signal_after_ms));
     kill(pid, sig);
   }
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int rc = sf::test::wait_exit(pid);
   out = sf::test::read_file(log);
   fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return rc;
 }
 
 struct Csv {

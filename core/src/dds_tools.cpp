@@ -1,0 +1,290 @@
+#include "dds_tools.hpp"
+
+#include <strainflow/abi.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "dds_common.hpp"
+
+namespace sf {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop(int) { g_stop = 1; }
+
+struct ToolArgs {
+  std::string topic;
+  long long robot = -1;
+  bool csv = false, quiet = false;
+  unsigned long long count = 0;
+  double timeout_s = 0;
+  uint32_t domain = 0;
+  std::string partition;
+  std::string profile = "reliable";
+};
+
+bool parse(int argc, char** argv, int from, bool want_topic, ToolArgs& a, std::string& err) {
+  for (int i = from; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    const char* v = nullptr;
+    if (s == "--csv") {
+      a.csv = true;
+    } else if (s == "--quiet" || s == "-q") {
+      a.quiet = true;
+    } else if (s == "--robot" || s == "--count" || s == "--timeout" || s == "--domain" || s == "--partition" ||
+               s == "--profile") {
+      if (!(v = next())) {
+        err = s + " needs a value";
+        return false;
+      }
+      if (s == "--robot") a.robot = std::atoll(v);
+      if (s == "--count") a.count = std::strtoull(v, nullptr, 10);
+      if (s == "--timeout") a.timeout_s = std::atof(v);
+      if (s == "--domain") a.domain = static_cast<uint32_t>(std::atoi(v));
+      if (s == "--partition") a.partition = v;
+      if (s == "--profile") {
+        a.profile = v;
+        if (a.profile != "sensor" && a.profile != "reliable") {
+          err = "--profile: expected sensor or reliable, found '" + a.profile + "'";
+          return false;
+        }
+      }
+    } else if (want_topic && a.topic.empty() && s[0] != '-') {
+      a.topic = s;
+    } else {
+      err = "unexpected argument '" + s + "'";
+      return false;
+    }
+  }
+  if (want_topic && a.topic.empty()) {
+    err = "missing TOPIC (state, tips, raw or stats)";
+    return false;
+  }
+  return true;
+}
+
+// Sequence bookkeeping per robot: gaps, and samples out of order or twice.
+struct SeqTrack {
+  bool seen = false;
+  uint64_t last = 0, gaps = 0, missing = 0, disorder = 0;
+  void see(uint64_t first, uint64_t last_in_sample) {
+    if (seen) {
+      if (first > last + 1) {
+        ++gaps;
+        missing += first - last - 1;
+      } else if (first <= last) {
+        ++disorder;
+      }
+    }
+    if (!seen || last_in_sample > last) last = last_in_sample;
+    seen = true;
+  }
+};
+
+}  // namespace
+
+int cmd_echo(int argc, char** argv) {
+  ToolArgs a;
+  std::string err;
+  if (!parse(argc, argv, 2, true, a, err)) {
+    std::fprintf(stderr,
+                 "strainflow echo: %s\nusage: strainflow echo TOPIC [--robot ID] [--csv] [--count N] [--timeout S]\n"
+                 "                       [--domain D] [--partition P] [--profile sensor|reliable] [--quiet]\n",
+                 err.c_str());
+    return 2;
+  }
+  std::signal(SIGINT, on_stop);
+  std::signal(SIGTERM, on_stop);
+  try {
+    const dds::Topic topic = dds::parse_topic(a.topic);
+    dds::QosSpec q;
+    q.profile = a.profile;
+    dds::Endpoint ep(a.domain, a.partition, topic, q, false);
+    const dds_entity_t rd = ep.entity();
+    const dds_entity_t ws = dds::check(dds_create_waitset(ep.participant()), "dds_create_waitset");
+    const dds_entity_t cond = dds::check(dds_create_readcondition(rd, DDS_ANY_STATE), "dds_create_readcondition");
+    dds::check_rc(dds_waitset_attach(ws, cond, 0), "dds_waitset_attach");
+    if (a.csv) {
+      if (topic == dds::Topic::kState) std::printf("robot_id,seq,t,x,y,z,dx,dy,dz,rx,ry,rz,flags\n");
+      if (topic == dds::Topic::kTips) std::printf("robot_id,seq,l2_u,l2_v,l2_w,l2_tx,l2_ty,l2_tz,l3_u,l3_v,l3_w,l3_tx,l3_ty,l3_tz\n");
+      if (topic == dds::Topic::kRaw) std::printf("robot_id,first_seq,count,channel_count\n");
+      if (topic == dds::Topic::kStats) std::printf("pipeline,node,plugin,scans_in,scans_out,dropped,gaps,p50_ns,p99_ns\n");
+    }
+    std::map<uint32_t, SeqTrack> track;
+    unsigned long long received = 0, scans = 0;
+    auto last = std::chrono::steady_clock::now();
+    constexpr int kMax = 64;
+    void* buf[kMax];
+    dds_sample_info_t info[kMax];
+    while (!g_stop && (a.count == 0 || received < a.count)) {
+      dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100));
+      if (const char* bad = ep.incompatible_qos())
+        std::fprintf(stderr, "strainflow echo: a writer of %s offers QoS incompatible with this reader (--profile %s): %s\n",
+                     dds::topic_name(topic), a.profile.c_str(), bad);
+      for (auto& b : buf) b = nullptr;
+      const dds_return_t n = dds_take(cond, buf, info, kMax, kMax);
+      if (n < 0) dds::fail("dds_take", n);
+      const auto now = std::chrono::steady_clock::now();
+      if (n > 0) last = now;
+      if (n == 0 && a.timeout_s > 0 && std::chrono::duration<double>(now - last).count() > a.timeout_s) break;
+      for (int k = 0; k < n && (a.count == 0 || received < a.count); ++k) {
+        if (!info[k].valid_data) continue;
+        if (topic == dds::Topic::kState) {
+          const auto* s = static_cast<const strainflow_EndEffectorState*>(buf[k]);
+          if (a.robot >= 0 && s->robot_id != a.robot) continue;
+          track[s->robot_id].see(s->seq, s->seq);
+          ++scans;
+          if (!a.quiet)
+            std::printf(a.csv ? "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u\n"
+                              : "robot %u seq %llu t %.6f  EECP %.6f %.6f %.6f  deflection %.3e %.3e %.3e  rotation %.3e %.3e %.3e  flags %u\n",
+                        s->robot_id, static_cast<unsigned long long>(s->seq), s->t, s->position.x, s->position.y,
+                        s->position.z, s->deflection.x, s->deflection.y, s->deflection.z, s->rotation.x, s->rotation.y,
+                        s->rotation.z, s->flags);
+        } else if (topic == dds::Topic::kTips) {
+          const auto* s = static_cast<const strainflow_LinkTips*>(buf[k]);
+          if (a.robot >= 0 && s->robot_id != a.robot) continue;
+          track[s->robot_id].see(s->seq, s->seq);
+          ++scans;
+          if (!a.quiet) {
+            std::printf("%u%s%llu", s->robot_id, a.csv ? "," : " seq ", static_cast<unsigned long long>(s->seq));
+            for (double v : s->l2) std::printf(a.csv ? ",%.17g" : " %.4e", v);
+            for (double v : s->l3) std::printf(a.csv ? ",%.17g" : " %.4e", v);
+            std::printf("\n");
+          }
+        } else if (topic == dds::Topic::kRaw) {
+          const auto* s = static_cast<const strainflow_ScanBlock*>(buf[k]);
+          if (a.robot >= 0 && s->robot_id != a.robot) continue;
+          if (s->count) track[s->robot_id].see(s->seq._buffer[0], s->seq._buffer[s->count - 1]);
+          scans += s->count;
+          if (!a.quiet)
+            std::printf(a.csv ? "%u,%llu,%u,%u\n" : "robot %u first_seq %llu count %u channels %u\n", s->robot_id,
+                        static_cast<unsigned long long>(s->first_seq), s->count, s->channel_count);
+        } else {
+          const auto* s = static_cast<const strainflow_NodeStats*>(buf[k]);
+          if (!a.quiet)
+            std::printf(a.csv ? "%s,%s,%s,%llu,%llu,%llu,%llu,%llu,%llu\n"
+                              : "%s %s (%s) in %llu out %llu dropped %llu gaps %llu p50 %llu ns p99 %llu ns\n",
+                        s->pipeline, s->node, s->plugin, static_cast<unsigned long long>(s->scans_in),
+                        static_cast<unsigned long long>(s->scans_out), static_cast<unsigned long long>(s->dropped_scans),
+                        static_cast<unsigned long long>(s->gap_scans), static_cast<unsigned long long>(s->latency_p50_ns),
+                        static_cast<unsigned long long>(s->latency_p99_ns));
+        }
+        ++received;
+      }
+      if (n > 0) dds_return_loan(cond, buf, n);
+      std::fflush(stdout);
+    }
+    std::fprintf(stderr, "strainflow echo: %s: %llu samples (%llu scans)", dds::topic_name(topic), received, scans);
+    for (const auto& t : track)
+      std::fprintf(stderr, "; robot %u: last seq %llu, gaps %llu (%llu scans missing), out of order or repeated %llu",
+                   t.first, static_cast<unsigned long long>(t.second.last), static_cast<unsigned long long>(t.second.gaps),
+                   static_cast<unsigned long long>(t.second.missing), static_cast<unsigned long long>(t.second.disorder));
+    std::fprintf(stderr, "\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "strainflow echo: %s\n", e.what());
+    return 1;
+  }
+}
+
+int cmd_monitor(int argc, char** argv) {
+  ToolArgs a;
+  std::string err;
+  if (!parse(argc, argv, 2, false, a, err)) {
+    std::fprintf(stderr, "strainflow monitor: %s\nusage: strainflow monitor [--domain D] [--partition P] [--timeout S]\n",
+                 err.c_str());
+    return 2;
+  }
+  std::signal(SIGINT, on_stop);
+  std::signal(SIGTERM, on_stop);
+  try {
+    dds::QosSpec q;
+    q.profile = "sensor";
+    dds::Endpoint ep(a.domain, a.partition, dds::Topic::kStats, q, false);
+    const dds_entity_t cond = dds::check(dds_create_readcondition(ep.entity(), DDS_ANY_STATE), "dds_create_readcondition");
+    std::map<std::pair<std::string, std::string>, strainflow_NodeStats> latest;
+    std::map<std::pair<std::string, std::string>, std::pair<uint64_t, double>> prev;  // scans_out, elapsed
+    const bool tty = isatty(1);
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!g_stop) {
+      struct timespec ts {0, 500'000'000};
+      nanosleep(&ts, nullptr);
+      constexpr int kMax = 256;
+      void* buf[kMax] = {};
+      dds_sample_info_t info[kMax];
+      const dds_return_t n = dds_take(cond, buf, info, kMax, kMax);
+      if (n < 0) dds::fail("dds_take", n);
+      for (int k = 0; k < n; ++k)
+        if (info[k].valid_data) {
+          const auto* s = static_cast<const strainflow_NodeStats*>(buf[k]);
+          latest[{s->pipeline, s->node}] = *s;
+        }
+      if (n > 0) dds_return_loan(cond, buf, n);
+      if (tty) std::printf("\033[H\033[2J");
+      std::printf("%-16s %-12s %-10s %12s %12s %10s %10s %9s %9s %9s\n", "pipeline", "node", "plugin", "scans/s", "scans out",
+                  "dropped", "gaps", "queue", "p50 us", "p99 us");
+      for (const auto& [key, s] : latest) {
+        auto& p = prev[key];
+        const double dt = s.elapsed_s - p.second;
+        const double rate = dt > 0 ? (s.scans_out - p.first) / dt : 0;
+        p = {s.scans_out, s.elapsed_s};
+        std::printf("%-16s %-12s %-10s %12.0f %12llu %10llu %10llu %4u/%-4u %9.1f %9.1f\n", s.pipeline, s.node, s.plugin,
+                    rate, static_cast<unsigned long long>(s.scans_out), static_cast<unsigned long long>(s.dropped_scans),
+                    static_cast<unsigned long long>(s.gap_scans), s.queue_hwm, s.queue_capacity, s.latency_p50_ns / 1e3,
+                    s.latency_p99_ns / 1e3);
+      }
+      std::fflush(stdout);
+      if (a.timeout_s > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > a.timeout_s) break;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "strainflow monitor: %s\n", e.what());
+    return 1;
+  }
+}
+
+struct StatsPublisher::Impl {
+  std::string pipeline;
+  dds::Endpoint ep;
+  Impl(const std::string& name, uint32_t domain, const dds::QosSpec& q) : pipeline(name), ep(domain, "", dds::Topic::kStats, q, true) {}
+};
+
+StatsPublisher::StatsPublisher(const std::string& pipeline, uint32_t domain) {
+  dds::QosSpec q;
+  q.profile = "sensor";
+  impl_ = std::make_unique<Impl>(pipeline, domain, q);
+}
+StatsPublisher::~StatsPublisher() = default;
+
+void StatsPublisher::publish(const RunSnapshot& s) {
+  for (const auto& n : s.nodes) {
+    strainflow_NodeStats m{};
+    std::snprintf(m.pipeline, sizeof m.pipeline, "%s", impl_->pipeline.c_str());
+    std::snprintf(m.node, sizeof m.node, "%s", n.name.c_str());
+    std::snprintf(m.plugin, sizeof m.plugin, "%s", n.plugin.c_str());
+    std::snprintf(m.kind, sizeof m.kind, "%s", n.kind.c_str());
+    m.elapsed_s = s.elapsed_s;
+    m.scans_in = n.scans_in;
+    m.scans_out = n.scans_out;
+    m.dropped_scans = n.dropped_scans;
+    m.gap_scans = n.gap_scans;
+    m.queue_hwm = static_cast<uint32_t>(n.queue_hwm);
+    m.queue_capacity = static_cast<uint32_t>(n.queue_capacity);
+    m.busy_fraction = n.busy_fraction;
+    m.latency_p50_ns = n.lat_p50_ns;
+    m.latency_p99_ns = n.lat_p99_ns;
+    m.latency_max_ns = n.lat_max_ns;
+    dds_write(impl_->ep.entity(), &m);  // best effort: a lost statistics sample is replaced by the next
+  }
+}
+
+}  // namespace sf

@@ -1,0 +1,128 @@
+// dds driver: subscribes to raw scan blocks (the dds sink's `topic: raw`)
+// and feeds them into a pipeline with their sequence numbers and
+// timestamps, so acquisition runs on the machine wired to the board and
+// estimation anywhere on the network. Cyclone does not report lost
+// samples; the engine sees them as sequence gaps and every sink counts them.
+#include <strainflow/channels.hpp>
+
+#include <cstring>
+#include <memory>
+#include <sstream>
+
+#include "dds_params.hpp"
+
+namespace {
+
+constexpr sf_param_desc kParams[] = {
+    STRAINFLOW_DDS_PARAMS("reliable"),
+    sf::param_string("extra", "", "channels after the robot's scan channels, as the publisher's extra"),
+    sf::param_bool("restamp", "false",
+                   "stamp scans with the time they arrive here (for latency across hosts, whose clocks differ)"),
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string c; std::getline(ss, c, ',');)
+    if (!c.empty()) out.push_back(c);
+  return out;
+}
+
+int64_t mono_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+class DdsDriver : public sf::Node {
+ public:
+  DdsDriver(const sf::Params& p, const sf_robot& robot) {
+    robot_id_ = static_cast<uint32_t>(p.integer("robot_id"));
+    domain_ = static_cast<uint32_t>(p.integer("domain"));
+    partition_ = p.str("partition");
+    qos_ = sf::dds::qos_from(p);
+    restamp_ = p.flag("restamp");
+    outputs_ = sf::channels::robot_scan(robot);
+    for (auto& c : split(p.str("extra"))) outputs_.push_back(c);
+  }
+
+  void start() override {
+    ep_ = std::make_unique<sf::dds::Endpoint>(domain_, partition_, sf::dds::Topic::kRaw, qos_, false);
+    ws_ = sf::dds::check(dds_create_waitset(ep_->participant()), "dds_create_waitset");
+    rc_ = sf::dds::check(dds_create_readcondition(ep_->entity(), DDS_ANY_STATE), "dds_create_readcondition");
+    sf::dds::check_rc(dds_waitset_attach(ws_, rc_, 0), "dds_waitset_attach");
+    pending_ = 0;
+    next_ = 0;
+  }
+
+  int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
+    if (next_ >= pending_) {
+      const int rc = receive(timeout_ns);
+      if (rc != SF_OK || next_ >= pending_) return rc;
+    }
+    const size_t nch = outputs_.size();
+    while (max > 0 && next_ < pending_) {
+      const uint32_t i = b.n++;
+      for (size_t c = 0; c < nch; ++c) sf::column(b, out_col(c))[i] = samples_[next_ * nch + c];
+      b.seq[i] = seq_[next_];
+      b.t_ns[i] = restamp_ ? mono_ns() : t_[next_];
+      ++next_;
+      --max;
+    }
+    return SF_OK;
+  }
+
+  void stop() override {
+    ep_.reset();  // deleting the participant deletes the reader, waitset and condition
+  }
+
+ private:
+  // Waits for one sample of our robot and copies it out of the loan.
+  int receive(int64_t timeout_ns) {
+    const dds_return_t n = dds_waitset_wait(ws_, nullptr, 0, timeout_ns > 0 ? timeout_ns : 0);
+    if (n < 0) return fail(std::string("dds_waitset_wait: ") + dds_strretcode(n));
+    if (const char* bad = ep_->incompatible_qos())
+      std::fprintf(stderr, "dds driver: a writer offers QoS incompatible with this reader: %s\n", bad);
+    void* buf[1] = {nullptr};
+    dds_sample_info_t info[1];
+    const dds_return_t got = dds_take(rc_, buf, info, 1, 1);
+    if (got < 0) return fail(std::string("dds_take: ") + dds_strretcode(got));
+    if (got == 0) return SF_OK;
+    int result = SF_OK;
+    if (info[0].valid_data) {
+      const auto* s = static_cast<const strainflow_ScanBlock*>(buf[0]);
+      if (s->robot_id == robot_id_) {
+        if (s->channel_count != outputs_.size() || s->samples._length != static_cast<size_t>(s->count) * s->channel_count ||
+            s->seq._length != s->count || s->t_acq_ns._length != s->count) {
+          result = fail("a ScanBlock of robot " + std::to_string(s->robot_id) + " has " + std::to_string(s->channel_count) +
+                        " channels, this driver expects " + std::to_string(outputs_.size()) +
+                        " (the publisher's channels and extra must match this node's)");
+        } else {
+          seq_.assign(s->seq._buffer, s->seq._buffer + s->count);
+          t_.assign(s->t_acq_ns._buffer, s->t_acq_ns._buffer + s->count);
+          samples_.assign(s->samples._buffer, s->samples._buffer + s->samples._length);
+          pending_ = s->count;
+          next_ = 0;
+        }
+      }
+    }
+    dds_return_loan(rc_, buf, got);
+    return result;
+  }
+
+  uint32_t robot_id_ = 0, domain_ = 0;
+  std::string partition_;
+  sf::dds::QosSpec qos_;
+  bool restamp_ = false;
+  std::unique_ptr<sf::dds::Endpoint> ep_;
+  dds_entity_t ws_ = 0, rc_ = 0;
+  std::vector<uint64_t> seq_;
+  std::vector<int64_t> t_;
+  std::vector<double> samples_;
+  size_t pending_ = 0, next_ = 0;
+};
+
+}  // namespace
+
+STRAINFLOW_PLUGIN(DdsDriver, SF_KIND_DRIVER, "dds_in", "1.0", "driver",
+                  "subscribes to raw scan blocks over Cyclone DDS and feeds them into the pipeline", kParams)

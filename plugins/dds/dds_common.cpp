@@ -1,0 +1,137 @@
+#include "dds_common.hpp"
+
+#include <chrono>
+#include <thread>
+
+namespace sf::dds {
+
+Topic parse_topic(const std::string& n) {
+  if (n == "state") return Topic::kState;
+  if (n == "tips") return Topic::kTips;
+  if (n == "raw") return Topic::kRaw;
+  if (n == "stats") return Topic::kStats;
+  throw std::invalid_argument("unknown topic '" + n + "' (state, tips, raw or stats)");
+}
+
+const char* topic_name(Topic t) {
+  switch (t) {
+    case Topic::kState: return "strainflow_end_effector_state";
+    case Topic::kTips: return "strainflow_link_tips";
+    case Topic::kRaw: return "strainflow_scan_blocks";
+    case Topic::kStats: return "strainflow_pipeline_stats";
+  }
+  return "";
+}
+
+const dds_topic_descriptor_t* descriptor(Topic t) {
+  switch (t) {
+    case Topic::kState: return &strainflow_EndEffectorState_desc;
+    case Topic::kTips: return &strainflow_LinkTips_desc;
+    case Topic::kRaw: return &strainflow_ScanBlock_desc;
+    case Topic::kStats: return &strainflow_NodeStats_desc;
+  }
+  return nullptr;
+}
+
+void fail(const std::string& what, dds_return_t rc) {
+  throw std::runtime_error(what + ": " + dds_strretcode(rc));
+}
+
+dds_qos_t* make_qos(const QosSpec& q) {
+  dds_qos_t* qos = dds_create_qos();
+  const bool sensor = q.profile == "sensor";
+  std::string rel = q.reliability == "default" ? (sensor ? "best_effort" : "reliable") : q.reliability;
+  if (rel == "reliable")
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(static_cast<int64_t>(q.max_block_ms)));
+  else
+    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+  if (q.depth > 0)
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(q.depth));
+  else if (sensor)
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 16);
+  else
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+  dds_qset_durability(qos, q.durability == "transient_local" ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  if (q.deadline_ms > 0) dds_qset_deadline(qos, DDS_USECS(static_cast<int64_t>(q.deadline_ms * 1000)));
+  return qos;
+}
+
+const char* policy_name(uint32_t id) {
+  switch (static_cast<dds_qos_policy_id_t>(id)) {
+    case DDS_DURABILITY_QOS_POLICY_ID: return "DURABILITY";
+    case DDS_PRESENTATION_QOS_POLICY_ID: return "PRESENTATION";
+    case DDS_DEADLINE_QOS_POLICY_ID: return "DEADLINE";
+    case DDS_LATENCYBUDGET_QOS_POLICY_ID: return "LATENCY_BUDGET";
+    case DDS_OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
+    case DDS_LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
+    case DDS_PARTITION_QOS_POLICY_ID: return "PARTITION";
+    case DDS_RELIABILITY_QOS_POLICY_ID: return "RELIABILITY";
+    case DDS_DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
+    case DDS_HISTORY_QOS_POLICY_ID: return "HISTORY";
+    case DDS_RESOURCELIMITS_QOS_POLICY_ID: return "RESOURCE_LIMITS";
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID: return "DATA_REPRESENTATION";
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID: return "TYPE_CONSISTENCY_ENFORCEMENT";
+    default: return "UNKNOWN_POLICY";
+  }
+}
+
+Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& q, bool writer)
+    : writer_(writer) {
+  pp_ = check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant(domain " + std::to_string(domain) + ")");
+  try {
+    const dds_entity_t tp = check(dds_create_topic(pp_, descriptor(topic), topic_name(topic), nullptr, nullptr),
+                                  std::string("dds_create_topic(") + topic_name(topic) + ")");
+    dds_qos_t* pq = dds_create_qos();
+    if (!partition.empty()) dds_qset_partition1(pq, partition.c_str());
+    const dds_entity_t group = writer ? dds_create_publisher(pp_, pq, nullptr) : dds_create_subscriber(pp_, pq, nullptr);
+    dds_delete_qos(pq);
+    check(group, writer ? "dds_create_publisher" : "dds_create_subscriber");
+    dds_qos_t* qos = make_qos(q);
+    rw_ = writer ? dds_create_writer(group, tp, qos, nullptr) : dds_create_reader(group, tp, qos, nullptr);
+    dds_delete_qos(qos);
+    check(rw_, std::string(writer ? "dds_create_writer(" : "dds_create_reader(") + topic_name(topic) + ")");
+    check_rc(dds_set_status_mask(rw_, writer ? (DDS_OFFERED_INCOMPATIBLE_QOS_STATUS | DDS_PUBLICATION_MATCHED_STATUS)
+                                             : (DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS |
+                                                DDS_DATA_AVAILABLE_STATUS)),
+             "dds_set_status_mask");
+  } catch (...) {
+    dds_delete(pp_);
+    throw;
+  }
+}
+
+Endpoint::~Endpoint() {
+  if (pp_ > 0) dds_delete(pp_);
+}
+
+const char* Endpoint::incompatible_qos() {
+  if (writer_) {
+    dds_offered_incompatible_qos_status_t st;
+    if (dds_get_offered_incompatible_qos_status(rw_, &st) == DDS_RETCODE_OK && st.total_count_change > 0)
+      return policy_name(st.last_policy_id);
+  } else {
+    dds_requested_incompatible_qos_status_t st;
+    if (dds_get_requested_incompatible_qos_status(rw_, &st) == DDS_RETCODE_OK && st.total_count_change > 0)
+      return policy_name(st.last_policy_id);
+  }
+  return nullptr;
+}
+
+bool Endpoint::wait_matched(uint32_t n, double timeout_ms) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double, std::milli>(timeout_ms);
+  for (;;) {
+    uint32_t count = 0;
+    if (writer_) {
+      dds_publication_matched_status_t st;
+      if (dds_get_publication_matched_status(rw_, &st) == DDS_RETCODE_OK) count = st.current_count;
+    } else {
+      dds_subscription_matched_status_t st;
+      if (dds_get_subscription_matched_status(rw_, &st) == DDS_RETCODE_OK) count = st.current_count;
+    }
+    if (count >= n) return true;
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+}  // namespace sf::dds

@@ -1,0 +1,62 @@
+// What the dds sink, the dds driver and `strainflow echo` share: topics,
+// QoS from parameters, and error handling. Every dds_* return is checked;
+// a failure becomes an exception whose message has dds_strretcode's text
+// (only at start-up; the hot path turns it into a status code).
+#pragma once
+
+#include <dds/dds.h>
+#include <strainflow/abi.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "strainflow_types.h"
+
+namespace sf::dds {
+
+enum class Topic { kState, kTips, kRaw, kStats };
+
+Topic parse_topic(const std::string& name);  // state | tips | raw | stats
+const char* topic_name(Topic t);             // the DDS topic name
+const dds_topic_descriptor_t* descriptor(Topic t);
+
+struct QosSpec {
+  std::string profile = "reliable";  // sensor: best effort, keep last; reliable: reliable, keep all
+  std::string reliability = "default", durability = "volatile";
+  long long depth = 0;        // history depth (0: the profile's)
+  double deadline_ms = 0;     // 0: none
+  double max_block_ms = 1000; // reliable writers: longest a write may wait for readers
+};
+dds_qos_t* make_qos(const QosSpec& q);  // caller dds_delete_qos()es it
+
+[[noreturn]] void fail(const std::string& what, dds_return_t rc);
+inline dds_entity_t check(dds_entity_t e, const std::string& what) {
+  if (e < 0) fail(what, e);
+  return e;
+}
+inline void check_rc(dds_return_t rc, const std::string& what) {
+  if (rc < 0) fail(what, rc);
+}
+const char* policy_name(uint32_t id);
+
+// A participant with a publisher or subscriber in one partition. Deleting
+// the participant deletes everything under it.
+class Endpoint {
+ public:
+  Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& qos, bool writer);
+  ~Endpoint();
+  Endpoint(const Endpoint&) = delete;
+  Endpoint& operator=(const Endpoint&) = delete;
+  dds_entity_t entity() const { return rw_; }
+  dds_entity_t participant() const { return pp_; }
+  // A new incompatible-QoS event since the last call: the policy's name, else nullptr.
+  const char* incompatible_qos();
+  // Waits until at least n matching endpoints exist or timeout_ms passes.
+  bool wait_matched(uint32_t n, double timeout_ms);
+
+ private:
+  dds_entity_t pp_ = 0, rw_ = 0;
+  bool writer_ = false;
+};
+
+}  // namespace sf::dds

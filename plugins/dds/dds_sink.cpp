@@ -1,0 +1,180 @@
+// dds sink: publishes the end-effector state, the link tips or raw scan
+// blocks over Cyclone DDS (issue 5). Per-topic QoS from the graph. A
+// reliable writer blocks at most max_block_ms for slow readers; past that
+// the sample is counted as undelivered and the pipeline goes on, so a slow
+// or absent subscriber costs counted losses, not a stalled pipeline (put a
+// `drop` edge in front of this sink for live boards).
+#include <strainflow/channels.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "dds_params.hpp"
+
+namespace {
+
+constexpr sf_param_desc kParams[] = {
+    sf::param_enum("topic", "state|tips|raw", "state",
+                   "state: EECP pose per scan; tips: link tip values per scan; raw: blocks of raw scans"),
+    STRAINFLOW_DDS_PARAMS("sensor"),
+    sf::param_double("max_block_ms", "ms", "1000", 0, 60000, "reliable: longest a write waits for readers"),
+    sf::param_int("scans_per_sample", "scans", "1024", 1, 65536, "raw: scans batched into one sample"),
+    sf::param_string("extra", "", "raw: channels after the robot's scan channels (comma-separated or a list)"),
+    sf::param_int("wait_readers", "", "0", 0, 1000, "at start, wait for this many matched readers (up to wait_ms)"),
+    sf::param_double("wait_ms", "ms", "5000", 0, 600000, "how long start waits for readers"),
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string c; std::getline(ss, c, ',');)
+    if (!c.empty()) out.push_back(c);
+  return out;
+}
+
+class DdsSink : public sf::Node {
+ public:
+  DdsSink(const sf::Params& p, const sf_robot& robot) {
+    topic_ = sf::dds::parse_topic(p.str("topic"));
+    robot_id_ = static_cast<uint32_t>(p.integer("robot_id"));
+    domain_ = static_cast<uint32_t>(p.integer("domain"));
+    partition_ = p.str("partition");
+    qos_ = sf::dds::qos_from(p);
+    qos_.max_block_ms = p.num("max_block_ms");
+    spp_ = static_cast<uint32_t>(p.integer("scans_per_sample"));
+    wait_readers_ = static_cast<uint32_t>(p.integer("wait_readers"));
+    wait_ms_ = p.num("wait_ms");
+    switch (topic_) {
+      case sf::dds::Topic::kState:
+        inputs_ = {"t"};
+        for (auto& c : sf::channels::global_outputs()) inputs_.push_back(c);
+        break;
+      case sf::dds::Topic::kTips:
+        for (int l = 0; l < 2; ++l)
+          for (auto& c : sf::channels::link_tip(l)) inputs_.push_back(c);
+        break;
+      default:
+        inputs_ = sf::channels::robot_scan(robot);
+        for (auto& c : split(p.str("extra"))) inputs_.push_back(c);
+    }
+  }
+
+  void start() override {
+    ep_ = std::make_unique<sf::dds::Endpoint>(domain_, partition_, topic_, qos_, true);
+    if (topic_ == sf::dds::Topic::kRaw) {
+      seq_.resize(spp_);
+      t_.resize(spp_);
+      samples_.resize(static_cast<size_t>(spp_) * inputs_.size());
+    }
+    undelivered_ = 0;
+    if (wait_readers_ && !ep_->wait_matched(wait_readers_, wait_ms_))
+      std::fprintf(stderr, "dds sink: %s: no %u matched reader(s) after %.0f ms, publishing anyway\n",
+                   sf::dds::topic_name(topic_), wait_readers_, wait_ms_);
+  }
+
+  int process(sf_block& b) override {
+    const char* bad = ep_->incompatible_qos();
+    if (bad)
+      std::fprintf(stderr, "dds sink: %s: a reader requested QoS incompatible with this writer: %s\n",
+                   sf::dds::topic_name(topic_), bad);
+    switch (topic_) {
+      case sf::dds::Topic::kState: return write_state(b);
+      case sf::dds::Topic::kTips: return write_tips(b);
+      default: return write_raw(b);
+    }
+  }
+
+  void stop() override {
+    if (undelivered_)
+      std::fprintf(stderr, "dds sink: %s: %llu samples not delivered within max_block_ms\n", sf::dds::topic_name(topic_),
+                   static_cast<unsigned long long>(undelivered_));
+    ep_.reset();
+  }
+
+ private:
+  int write(const void* sample) {
+    const dds_return_t rc = dds_write(ep_->entity(), sample);
+    if (rc == DDS_RETCODE_TIMEOUT) {
+      ++undelivered_;
+      return SF_OK;
+    }
+    if (rc < 0) return fail(std::string("dds_write(") + sf::dds::topic_name(topic_) + "): " + dds_strretcode(rc));
+    return SF_OK;
+  }
+
+  int write_state(sf_block& b) {
+    const double* c[16];
+    for (int k = 0; k < 16; ++k) c[k] = sf::column(b, in_col(k));
+    strainflow_EndEffectorState s{};
+    s.robot_id = robot_id_;
+    for (uint32_t i = 0; i < b.n; ++i) {
+      s.seq = b.seq[i];
+      s.t_acq_ns = b.t_ns[i];
+      s.t = c[0][i];
+      // global outputs: x y z, dx dy dz, rx ry rz, j2 xyz, j3 xyz
+      strainflow_Vec3* v[5] = {&s.position, &s.deflection, &s.rotation, &s.joint2, &s.joint3};
+      for (int k = 0; k < 5; ++k) *v[k] = strainflow_Vec3{c[1 + 3 * k][i], c[2 + 3 * k][i], c[3 + 3 * k][i]};
+      uint32_t fl = 0;
+      for (uint32_t f = 0; f < binding_.n_visible_flags; ++f) fl |= sf::flag_column(b, binding_.visible_flag_cols[f])[i];
+      s.flags = fl;
+      if (const int rc = write(&s); rc < 0) return rc;
+    }
+    return SF_OK;
+  }
+
+  int write_tips(sf_block& b) {
+    strainflow_LinkTips s{};
+    s.robot_id = robot_id_;
+    for (uint32_t i = 0; i < b.n; ++i) {
+      s.seq = b.seq[i];
+      s.t_acq_ns = b.t_ns[i];
+      for (int k = 0; k < 6; ++k) {
+        s.l2[k] = sf::column(b, in_col(k))[i];
+        s.l3[k] = sf::column(b, in_col(6 + k))[i];
+      }
+      if (const int rc = write(&s); rc < 0) return rc;
+    }
+    return SF_OK;
+  }
+
+  // Raw scans, batched: a sample never waits for the next pipeline block,
+  // so a batch holds at most min(scans_per_sample, the block's scans).
+  int write_raw(sf_block& b) {
+    const size_t nch = inputs_.size();
+    for (uint32_t first = 0; first < b.n; first += spp_) {
+      const uint32_t n = std::min(spp_, b.n - first);
+      for (uint32_t i = 0; i < n; ++i) {
+        seq_[i] = b.seq[first + i];
+        t_[i] = b.t_ns[first + i];
+        for (size_t c = 0; c < nch; ++c) samples_[i * nch + c] = sf::column(b, in_col(c))[first + i];
+      }
+      strainflow_ScanBlock s{};
+      s.robot_id = robot_id_;
+      s.first_seq = seq_[0];
+      s.count = n;
+      s.channel_count = static_cast<uint32_t>(nch);
+      s.seq = dds_sequence_unsigned_long_long{n, n, seq_.data(), false};
+      s.t_acq_ns = dds_sequence_long_long{n, n, t_.data(), false};
+      s.samples = dds_sequence_double{static_cast<uint32_t>(n * nch), static_cast<uint32_t>(n * nch), samples_.data(), false};
+      if (const int rc = write(&s); rc < 0) return rc;
+    }
+    return SF_OK;
+  }
+
+  sf::dds::Topic topic_;
+  uint32_t robot_id_ = 0, domain_ = 0, spp_ = 1024, wait_readers_ = 0;
+  double wait_ms_ = 0;
+  std::string partition_;
+  sf::dds::QosSpec qos_;
+  std::unique_ptr<sf::dds::Endpoint> ep_;
+  std::vector<uint64_t> seq_;
+  std::vector<int64_t> t_;
+  std::vector<double> samples_;
+  uint64_t undelivered_ = 0;
+};
+
+}  // namespace
+
+STRAINFLOW_PLUGIN(DdsSink, SF_KIND_SINK, "dds", "1.0", "sink",
+                  "publishes the EECP state, link tips or raw scan blocks over Cyclone DDS", kParams)

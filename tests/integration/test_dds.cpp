@@ -1,0 +1,110 @@
+// Publishing over Cyclone DDS, on loopback (CYCLONEDDS_URI is set to
+// pipeline_configs/cyclonedds-loopback.xml for this test): two pipeline
+// processes and `strainflow echo`, as a lab would run them on two machines.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kCli = STRAINFLOW_CLI;
+const fs::path kConfigs = fs::path(STRAINFLOW_SOURCE_DIR) / "pipeline_configs";
+
+class DdsTest : public sf::test::TempDirTest {
+ protected:
+  std::string log(const std::string& name) { return (dir_ / (name + ".log")).string(); }
+  // The sequence numbers in an echo --csv file of the state topic.
+  std::vector<long long> seqs(const std::string& csv) {
+    std::vector<long long> out;
+    std::stringstream ss(sf::test::read_file(csv));
+    std::string line;
+    std::getline(ss, line);  // header
+    while (std::getline(ss, line)) {
+      const size_t a = line.find(','), b = line.find(',', a + 1);
+      out.push_back(std::stoll(line.substr(a + 1, b - a - 1)));
+    }
+    return out;
+  }
+};
+
+TEST_F(DdsTest, ReliableProfileDeliversEverySequenceOnceInOrder) {
+  const std::string csv = (dir_ / "echo.csv").string();
+  const pid_t echo = sf::test::spawn(kCli, {"echo", "state", "--csv", "--count", "3000", "--timeout", "20"}, log("echo"), csv);
+  // The estimator waits for echo; the board waits for the estimator.
+  const pid_t est = sf::test::spawn(kCli, {"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration", "30",
+                                           "--set", "nodes.publish.wait_readers=1"},
+                                    log("estimate"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const int acq = sf::test::wait_exit(sf::test::spawn(
+      kCli, {"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--scans", "3000", "--set",
+             "nodes.acquire.rate_hz=3000", "--set", "nodes.publish.wait_readers=1"},
+      log("acquire")));
+  EXPECT_EQ(acq, 0) << sf::test::read_file(log("acquire"));
+  EXPECT_EQ(sf::test::wait_exit(echo), 0) << sf::test::read_file(log("echo"));
+  kill(est, SIGINT);
+  EXPECT_EQ(sf::test::wait_exit(est), 128 + SIGINT) << sf::test::read_file(log("estimate"));
+  const auto s = seqs(csv);
+  ASSERT_EQ(s.size(), 3000u) << sf::test::read_file(log("echo")) << sf::test::read_file(log("estimate"));
+  for (size_t i = 0; i < s.size(); ++i) ASSERT_EQ(s[i], static_cast<long long>(i));
+  EXPECT_NE(sf::test::read_file(log("echo")).find("gaps 0 (0 scans missing), out of order or repeated 0"), std::string::npos)
+      << sf::test::read_file(log("echo"));
+}
+
+TEST_F(DdsTest, AcquisitionSurvivesEstimatorRestartAndTheGapIsReported) {
+  const std::string csv = (dir_ / "echo.csv").string();
+  const pid_t echo = sf::test::spawn(kCli, {"echo", "state", "--csv", "--timeout", "4"}, log("echo"), csv);
+  const std::vector<std::string> est_args = {"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration", "30"};
+  pid_t est = sf::test::spawn(kCli, est_args, log("estimate1"));
+  const pid_t acq = sf::test::spawn(kCli,
+                                    {"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--duration", "6",
+                                     "--set", "nodes.publish.wait_readers=1", "--set", "nodes.publish.max_block_ms=50"},
+                                    log("acquire"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  kill(est, SIGKILL);  // the estimation machine loses power
+  sf::test::wait_exit(est);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  est = sf::test::spawn(kCli, est_args, log("estimate2"));
+  EXPECT_EQ(sf::test::wait_exit(acq), 0) << sf::test::read_file(log("acquire"));  // ran its 6 s to the end
+  EXPECT_EQ(sf::test::wait_exit(echo), 0);
+  kill(est, SIGINT);
+  sf::test::wait_exit(est);
+  const auto s = seqs(csv);
+  ASSERT_GT(s.size(), 1000u) << sf::test::read_file(log("echo"));
+  long long missing = 0;
+  for (size_t i = 1; i < s.size(); ++i)
+    if (s[i] > s[i - 1] + 1) missing += s[i] - s[i - 1] - 1;
+  EXPECT_GT(missing, 300) << "about a second of scans lost while the estimator was down";
+  EXPECT_GT(s.back(), 4000) << "scans after the restart arrived";
+  const std::string e = sf::test::read_file(log("echo"));
+  EXPECT_NE(e.find("gaps 1 (" + std::to_string(missing) + " scans missing)"), std::string::npos) << e;
+}
+
+TEST_F(DdsTest, IncompatibleQosIsReportedByName) {
+  // A best-effort (sensor) writer and a reader that asks for reliable.
+  const std::string g = (dir_ / "g.yaml").string();
+  std::ofstream(g) << "robot: " << (kConfigs / "robots/unlv_three_link.yaml").string()
+                   << "\nnodes:\n  acquire: {plugin: sim, rate_hz: 200}\n"
+                      "  shape: {plugin: lagrange, input: acquire}\n  rbme: {plugin: chain, input: shape}\n"
+                      "  transform: {plugin: global, input: rbme}\n"
+                      "  publish: {plugin: dds, input: transform, topic: state, profile: sensor, robot_id: 9}\n";
+  const pid_t echo = sf::test::spawn(kCli, {"echo", "state", "--profile", "reliable", "--timeout", "3", "--quiet"}, log("echo"));
+  const int rc = sf::test::wait_exit(sf::test::spawn(kCli, {"run", g, "--quiet", "--duration", "2"}, log("run")));
+  EXPECT_EQ(rc, 0) << sf::test::read_file(log("run"));
+  sf::test::wait_exit(echo);
+  EXPECT_NE(sf::test::read_file(log("echo")).find("offers QoS incompatible with this reader (--profile reliable): RELIABILITY"),
+            std::string::npos)
+      << sf::test::read_file(log("echo"));
+  EXPECT_NE(sf::test::read_file(log("run")).find("a reader requested QoS incompatible with this writer: RELIABILITY"),
+            std::string::npos)
+      << sf::test::read_file(log("run"));
+}
+
+}  // namespace
