@@ -83,8 +83,16 @@ TEST_F(DdsTest, AcquisitionSurvivesEstimatorRestartAndTheGapIsReported) {
     if (s[i] > s[i - 1] + 1) missing += s[i] - s[i - 1] - 1;
   EXPECT_GT(missing, 300) << "about a second of scans lost while the estimator was down";
   EXPECT_GT(s.back(), 4000) << "scans after the restart arrived";
+  // echo reports the same: the outage (and, while the dead reader's lease
+  // runs out, writes that timed out) as gaps, with the scans they lost.
   const std::string e = sf::test::read_file(log("echo"));
-  EXPECT_NE(e.find("gaps 1 (" + std::to_string(missing) + " scans missing)"), std::string::npos) << e;
+  const size_t at = e.find("gaps ");
+  ASSERT_NE(at, std::string::npos) << e;
+  int gaps = 0;
+  long long reported = 0;
+  ASSERT_EQ(std::sscanf(e.c_str() + at, "gaps %d (%lld scans missing)", &gaps, &reported), 2) << e;
+  EXPECT_GE(gaps, 1) << e;
+  EXPECT_EQ(reported, missing) << e;
 }
 
 TEST_F(DdsTest, IncompatibleQosIsReportedByName) {
