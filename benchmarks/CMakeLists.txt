@@ -24,3 +24,7 @@ add_dependencies(bench_estimators sf_sim sf_lagrange sf_chain sf_global sf_null)
 add_executable(accuracy_table accuracy_table.cpp)
 target_link_libraries(accuracy_table PRIVATE strainflow_core strainflow_estimation)
 target_compile_definitions(accuracy_table PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_dds bench_dds.cpp)
+target_compile_definitions(bench_dds PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STRAINFLOW_CLI="$<TARGET_FILE:strainflow>")
+add_dependencies(bench_dds strainflow sf_sim sf_dds sf_lagrange sf_chain sf_global)

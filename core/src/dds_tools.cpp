@@ -120,21 +120,27 @@ int cmd_echo(int argc, char** argv) {
       if (topic == dds::Topic::kStats) std::printf("pipeline,node,plugin,scans_in,scans_out,dropped,gaps,p50_ns,p99_ns\n");
     }
     std::map<uint32_t, SeqTrack> track;
+    bool idle = true;
     unsigned long long received = 0, scans = 0;
     auto last = std::chrono::steady_clock::now();
-    constexpr int kMax = 64;
-    void* buf[kMax];
-    dds_sample_info_t info[kMax];
+    std::chrono::steady_clock::time_point first_sample{}, last_sample{};
+    constexpr int kMax = 1024;  // samples per take: a full-rate stream is drained in few calls
+    static void* buf[kMax];
+    static dds_sample_info_t info[kMax];
     while (!g_stop && (a.count == 0 || received < a.count)) {
-      dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100));
+      if (idle) dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100));
       if (const char* bad = ep.incompatible_qos())
         std::fprintf(stderr, "strainflow echo: a writer of %s offers QoS incompatible with this reader (--profile %s): %s\n",
                      dds::topic_name(topic), a.profile.c_str(), bad);
       for (auto& b : buf) b = nullptr;
       const dds_return_t n = dds_take(cond, buf, info, kMax, kMax);
       if (n < 0) dds::fail("dds_take", n);
+      idle = n < kMax;  // a full take: more is waiting, take again without waiting
       const auto now = std::chrono::steady_clock::now();
-      if (n > 0) last = now;
+      if (n > 0) {
+        last = last_sample = now;
+        if (received == 0) first_sample = now;
+      }
       if (n == 0 && a.timeout_s > 0 && std::chrono::duration<double>(now - last).count() > a.timeout_s) break;
       for (int k = 0; k < n && (a.count == 0 || received < a.count); ++k) {
         if (!info[k].valid_data) continue;
@@ -181,9 +187,11 @@ int cmd_echo(int argc, char** argv) {
         ++received;
       }
       if (n > 0) dds_return_loan(cond, buf, n);
-      std::fflush(stdout);
+      if (!a.quiet) std::fflush(stdout);
     }
-    std::fprintf(stderr, "strainflow echo: %s: %llu samples (%llu scans)", dds::topic_name(topic), received, scans);
+    const double span = received ? std::chrono::duration<double>(last_sample - first_sample).count() : 0;
+    std::fprintf(stderr, "strainflow echo: %s: %llu samples (%llu scans) over %.3f s", dds::topic_name(topic), received,
+                 scans, span);
     for (const auto& t : track)
       std::fprintf(stderr, "; robot %u: last seq %llu, gaps %llu (%llu scans missing), out of order or repeated %llu",
                    t.first, static_cast<unsigned long long>(t.second.last), static_cast<unsigned long long>(t.second.gaps),

@@ -23,6 +23,8 @@ constexpr sf_param_desc kParams[] = {
     sf::param_string("extra", "", "raw: channels after the robot's scan channels (comma-separated or a list)"),
     sf::param_int("wait_readers", "", "0", 0, 1000, "at start, wait for this many matched readers (up to wait_ms)"),
     sf::param_double("wait_ms", "ms", "5000", 0, 600000, "how long start waits for readers"),
+    sf::param_bool("pack", "true",
+                   "pack the samples of one pipeline block into few network messages, flushed at the block's end"),
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -45,6 +47,7 @@ class DdsSink : public sf::Node {
     spp_ = static_cast<uint32_t>(p.integer("scans_per_sample"));
     wait_readers_ = static_cast<uint32_t>(p.integer("wait_readers"));
     wait_ms_ = p.num("wait_ms");
+    pack_ = p.flag("pack");
     switch (topic_) {
       case sf::dds::Topic::kState:
         inputs_ = {"t"};
@@ -62,6 +65,9 @@ class DdsSink : public sf::Node {
 
   void start() override {
     ep_ = std::make_unique<sf::dds::Endpoint>(domain_, partition_, topic_, qos_, true);
+    // Cyclone's write batching (process-wide in 0.10): samples queue in
+    // the writer until dds_write_flush, at the end of every block below.
+    if (pack_) dds_write_set_batch(true);
     if (topic_ == sf::dds::Topic::kRaw) {
       seq_.resize(spp_);
       t_.resize(spp_);
@@ -78,11 +84,14 @@ class DdsSink : public sf::Node {
     if (bad)
       std::fprintf(stderr, "dds sink: %s: a reader requested QoS incompatible with this writer: %s\n",
                    sf::dds::topic_name(topic_), bad);
+    int rc = SF_OK;
     switch (topic_) {
-      case sf::dds::Topic::kState: return write_state(b);
-      case sf::dds::Topic::kTips: return write_tips(b);
-      default: return write_raw(b);
+      case sf::dds::Topic::kState: rc = write_state(b); break;
+      case sf::dds::Topic::kTips: rc = write_tips(b); break;
+      default: rc = write_raw(b);
     }
+    if (pack_) dds_write_flush(ep_->entity());
+    return rc;
   }
 
   void stop() override {
@@ -164,6 +173,7 @@ class DdsSink : public sf::Node {
 
   sf::dds::Topic topic_;
   uint32_t robot_id_ = 0, domain_ = 0, spp_ = 1024, wait_readers_ = 0;
+  bool pack_ = true;
   double wait_ms_ = 0;
   std::string partition_;
   sf::dds::QosSpec qos_;

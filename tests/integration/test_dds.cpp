@@ -115,4 +115,17 @@ TEST_F(DdsTest, IncompatibleQosIsReportedByName) {
       << sf::test::read_file(log("run"));
 }
 
+TEST_F(DdsTest, MonitorShowsEveryPipelineOnTheDomain) {
+  const pid_t mon = sf::test::spawn(kCli, {"monitor", "--timeout", "3"}, log("monitor"));
+  const int rc = sf::test::wait_exit(sf::test::spawn(
+      kCli, {"run", (kConfigs / "demo.yaml").string(), "--quiet", "--duration", "2", "--stats-dds", "rig-7", "--set",
+             "nodes.csv.path=" + (dir_ / "est.csv").string()},
+      log("run")));
+  EXPECT_EQ(rc, 0) << sf::test::read_file(log("run"));
+  sf::test::wait_exit(mon);
+  const std::string m = sf::test::read_file(log("monitor"));
+  for (const char* node : {"acquire", "filter", "shape", "rbme", "transform", "csv"})
+    EXPECT_NE(m.find(std::string("rig-7            ") + node), std::string::npos) << node << "\n" << m;
+}
+
 }  // namespace
