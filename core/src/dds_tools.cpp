@@ -293,6 +293,7 @@ void StatsPublisher::publish(const RunSnapshot& s) {
     m.latency_max_ns = n.lat_max_ns;
     dds_write(impl_->ep.entity(), &m);  // best effort: a lost statistics sample is replaced by the next
   }
+  dds_write_flush(impl_->ep.entity());  // in case a dds sink turned on write batching for the domain
 }
 
 }  // namespace sf

@@ -1,6 +1,7 @@
 #include "dds_common.hpp"
 
 #include <chrono>
+#include <cstdlib>
 #include <thread>
 
 namespace sf::dds {
@@ -75,8 +76,17 @@ const char* policy_name(uint32_t id) {
   }
 }
 
-Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& q, bool writer)
+Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& q, bool writer,
+                   bool pack)
     : writer_(writer) {
+  if (pack) {
+    // The user's configuration (CYCLONEDDS_URI), then write batching.
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    const std::string cfg = std::string(uri && *uri ? std::string(uri) + "," : "") +
+                            "<Internal><WriteBatch>true</WriteBatch></Internal>";
+    const dds_entity_t d = dds_create_domain(domain, cfg.c_str());
+    if (d > 0) domain_ = d;  // else the domain exists already in this process: its settings hold
+  }
   pp_ = check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant(domain " + std::to_string(domain) + ")");
   try {
     const dds_entity_t tp = check(dds_create_topic(pp_, descriptor(topic), topic_name(topic), nullptr, nullptr),
@@ -96,12 +106,14 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
              "dds_set_status_mask");
   } catch (...) {
     dds_delete(pp_);
+    if (domain_ > 0) dds_delete(domain_);
     throw;
   }
 }
 
 Endpoint::~Endpoint() {
   if (pp_ > 0) dds_delete(pp_);
+  if (domain_ > 0) dds_delete(domain_);
 }
 
 const char* Endpoint::incompatible_qos() {

@@ -43,7 +43,11 @@ const char* policy_name(uint32_t id);
 // the participant deletes everything under it.
 class Endpoint {
  public:
-  Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& qos, bool writer);
+  // pack: writes queue in the writer until dds_write_flush (Cyclone's
+  // WriteBatch, set on the domain this creates; it is a domain-wide setting,
+  // so it holds only if this is the first user of the domain in the process).
+  Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& qos, bool writer,
+           bool pack = false);
   ~Endpoint();
   Endpoint(const Endpoint&) = delete;
   Endpoint& operator=(const Endpoint&) = delete;
@@ -55,7 +59,7 @@ class Endpoint {
   bool wait_matched(uint32_t n, double timeout_ms);
 
  private:
-  dds_entity_t pp_ = 0, rw_ = 0;
+  dds_entity_t domain_ = 0, pp_ = 0, rw_ = 0;
   bool writer_ = false;
 };
 

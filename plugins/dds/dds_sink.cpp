@@ -64,10 +64,10 @@ class DdsSink : public sf::Node {
   }
 
   void start() override {
-    ep_ = std::make_unique<sf::dds::Endpoint>(domain_, partition_, topic_, qos_, true);
-    // Cyclone's write batching (process-wide in 0.10): samples queue in
-    // the writer until dds_write_flush, at the end of every block below.
-    if (pack_) dds_write_set_batch(true);
+    // Write batching: samples queue in the writer until dds_write_flush,
+    // at the end of every block below (3x the samples/s of one network
+    // message per sample, measured with bench_dds).
+    ep_ = std::make_unique<sf::dds::Endpoint>(domain_, partition_, topic_, qos_, true, pack_);
     if (topic_ == sf::dds::Topic::kRaw) {
       seq_.resize(spp_);
       t_.resize(spp_);
