@@ -128,7 +128,7 @@ int cmd_echo(int argc, char** argv) {
     static void* buf[kMax];
     static dds_sample_info_t info[kMax];
     while (!g_stop && (a.count == 0 || received < a.count)) {
-      if (idle) dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100));
+      if (idle) dds::check_rc(dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100)), "dds_waitset_wait");
       if (const char* bad = ep.incompatible_qos())
         std::fprintf(stderr, "strainflow echo: a writer of %s offers QoS incompatible with this reader (--profile %s): %s\n",
                      dds::topic_name(topic), a.profile.c_str(), bad);
@@ -186,7 +186,7 @@ int cmd_echo(int argc, char** argv) {
         }
         ++received;
       }
-      if (n > 0) dds_return_loan(cond, buf, n);
+      if (n > 0) dds::check_rc(dds_return_loan(cond, buf, n), "dds_return_loan");
       if (!a.quiet) std::fflush(stdout);
     }
     const double span = received ? std::chrono::duration<double>(last_sample - first_sample).count() : 0;
@@ -236,7 +236,7 @@ int cmd_monitor(int argc, char** argv) {
           const auto* s = static_cast<const strainflow_NodeStats*>(buf[k]);
           latest[{s->pipeline, s->node}] = *s;
         }
-      if (n > 0) dds_return_loan(cond, buf, n);
+      if (n > 0) dds::check_rc(dds_return_loan(cond, buf, n), "dds_return_loan");
       if (tty) std::printf("\033[H\033[2J");
       std::printf("%-16s %-12s %-10s %12s %12s %10s %10s %9s %9s %9s\n", "pipeline", "node", "plugin", "scans/s", "scans out",
                   "dropped", "gaps", "queue", "p50 us", "p99 us");
@@ -293,7 +293,8 @@ void StatsPublisher::publish(const RunSnapshot& s) {
     m.latency_max_ns = n.lat_max_ns;
     dds_write(impl_->ep.entity(), &m);  // best effort: a lost statistics sample is replaced by the next
   }
-  dds_write_flush(impl_->ep.entity());  // in case a dds sink turned on write batching for the domain
+  // In case a dds sink turned on write batching for the domain.
+  dds_write_flush(impl_->ep.entity());
 }
 
 }  // namespace sf

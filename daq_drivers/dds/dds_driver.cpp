@@ -106,7 +106,8 @@ class DdsDriver : public sf::Node {
         }
       }
     }
-    dds_return_loan(rc_, buf, got);
+    const dds_return_t lr = dds_return_loan(rc_, buf, got);
+    if (lr < 0 && result == SF_OK) return fail(std::string("dds_return_loan: ") + dds_strretcode(lr));
     return result;
   }
 

@@ -90,7 +90,7 @@ class DdsSink : public sf::Node {
       case sf::dds::Topic::kTips: rc = write_tips(b); break;
       default: rc = write_raw(b);
     }
-    if (pack_) dds_write_flush(ep_->entity());
+    if (pack_) dds_write_flush(ep_->entity());  // returns nothing in Cyclone 0.10
     return rc;
   }
 
