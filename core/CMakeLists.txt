@@ -8,6 +8,10 @@ target_include_directories(strainflow_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
+# The recording format: for the record sink, the replay driver and convert.
+add_library(strainflow_recording STATIC src/recording.cpp)
+target_link_libraries(strainflow_recording PUBLIC strainflow::sdk)
+
 # The engine, as a library for the CLI, the tests and the benchmarks.
 add_library(strainflow_core STATIC
   src/config_error.cpp
@@ -22,8 +26,8 @@ target_compile_definitions(strainflow_core PRIVATE
   STRAINFLOW_BUILD_PLUGIN_DIR="${STRAINFLOW_BUILD_PLUGIN_DIR}"
   STRAINFLOW_INSTALL_PLUGIN_DIR="${STRAINFLOW_INSTALL_PLUGIN_DIR}")
 
-add_executable(strainflow src/main.cpp src/dds_tools.cpp)
-target_link_libraries(strainflow PRIVATE strainflow_core strainflow_dds)
+add_executable(strainflow src/main.cpp src/dds_tools.cpp src/convert.cpp)
+target_link_libraries(strainflow PRIVATE strainflow_core strainflow_dds strainflow_recording)
 install(TARGETS strainflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/strainflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/strainflow/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)

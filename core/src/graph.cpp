@@ -191,6 +191,12 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
   plan.robot_file = fs::path(rf).is_absolute() ? rf : (base / rf).string();
   if (!fs::exists(plan.robot_file)) src.fail(robot, "robot", "robot file '" + plan.robot_file + "' does not exist");
   plan.robot = load_robot(plan.robot_file);
+  {
+    std::ifstream rf_in(plan.robot_file);
+    std::stringstream rs;
+    rs << rf_in.rdbuf();
+    plan.robot_yaml = rs.str();
+  }
 
   if (YAML::Node pp = root["plugin_path"]) {
     if (pp.IsScalar()) {
@@ -467,6 +473,8 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
                            n.visible_cols.data(),
                            static_cast<uint32_t>(n.visible_flag_cols.size()),
                            n.visible_flag_cols.data(),
+                           plan.resolved_yaml.c_str(),
+                           plan.robot_yaml.c_str(),
                            {}};
     buf[0] = '\0';
     if (n.lib->desc().bind(n.inst.get(), &n.binding, &err) != SF_OK)

@@ -48,6 +48,7 @@ struct GraphPlan {
   int64_t max_latency_ns = 2'000'000;
   size_t pool_blocks = 0;
   std::string resolved_yaml;  // the graph after --set, for provenance
+  std::string robot_yaml;     // the robot file's text
   std::vector<std::string> plugin_path;
 
   int index_of(const std::string& node) const;

@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "convert.hpp"
 #include "dds_tools.hpp"
 #include "engine.hpp"
 #include "graph.hpp"
@@ -45,6 +46,7 @@ void usage(std::FILE* f) {
                "  strainflow echo TOPIC [--robot ID] [--csv] [--count N] [--timeout S] [--domain D]\n"
                "                  [--partition P] [--profile sensor|reliable]   (TOPIC: state, tips, raw, stats)\n"
                "  strainflow monitor [--domain D] [--timeout S]\n"
+               "  strainflow convert IN OUT   (.sfrec recording <-> Scan CSV)\n"
                "  strainflow --version\n"
                "\n"
                "KEY is a dotted path into the graph, e.g. nodes.acquire.rate_hz=5000.\n"
@@ -296,6 +298,7 @@ int main(int argc, char** argv) {
   }
   if (cmd == "plugins") return cmd_plugins(argc, argv);
   if (cmd == "echo") return sf::cmd_echo(argc, argv);
+  if (cmd == "convert") return sf::cmd_convert(argc, argv);
   if (cmd == "monitor") return sf::cmd_monitor(argc, argv);
   if (cmd == "run" || cmd == "validate") {
     Args a;

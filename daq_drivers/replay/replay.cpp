@@ -1,9 +1,14 @@
 // replay: reads a Scan CSV (shared/MODEL.md section 6: a header of channel
-// names, one scan a row) and feeds it to the pipeline at the recorded pace,
-// N times faster, or as fast as possible. The header is read at create, so
-// validation knows which channels the file carries; a stage needing one it
-// lacks is an error naming the channel. Rows stream from the file.
+// names, one scan a row) or a strainflow recording (.sfrec, written by the
+// record sink; told apart by its magic) and feeds it to the pipeline at the
+// recorded pace, N times faster, or as fast as possible. The channels are
+// read at create, so validation knows what the file carries; a stage
+// needing a channel it lacks is an error naming the channel. Scans stream
+// from the file. A recording keeps its sequence numbers and quality flags;
+// a truncated recording is replayed up to its last whole block and the cut
+// reported.
 #include <strainflow/plugin.hpp>
+#include <strainflow/recording.hpp>
 #include <unistd.h>
 
 #include <cerrno>
@@ -12,15 +17,17 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 namespace {
 
 constexpr sf_param_desc kParams[] = {
     sf_param_desc{"path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr,
-                  "Scan CSV to read (relative: to the graph's folder)", SF_PARAM_REQUIRED | SF_PARAM_INPUT_FILE},
+                  "Scan CSV or .sfrec recording to read (relative: to the graph's folder)",
+                  SF_PARAM_REQUIRED | SF_PARAM_INPUT_FILE},
     sf::param_double("speed", "", "0", 0, 1e6,
-                     "pace: 1 = as recorded (from column t), N = N times faster, 0 = as fast as possible"),
+                     "pace: 1 = as recorded (from channel t), N = N times faster, 0 = as fast as possible"),
     sf::param_bool("loop", "false", "start again at the end of the file (stress runs)"),
     sf::param_bool("progress", "true", "show a progress bar on a terminal"),
 };
@@ -37,6 +44,82 @@ class Replay : public sf::Node {
     speed_ = p.num("speed");
     loop_ = p.flag("loop");
     progress_ = p.flag("progress") && isatty(2);
+    if (sf::rec::Reader::is_recording(path_)) {
+      recording_ = true;
+      sf::rec::Reader r(path_);
+      outputs_ = r.header().channels;
+    } else {
+      read_csv_header();
+    }
+    for (size_t k = 0; k < outputs_.size(); ++k)
+      if (outputs_[k] == "t") t_out_ = static_cast<int>(k);
+    if (speed_ > 0 && t_out_ < 0)
+      throw std::invalid_argument("speed: pacing needs a channel 't', which '" + path_ + "' lacks (use speed: 0)");
+  }
+
+  void start() override {
+    values_.assign(outputs_.size(), 0.0);
+    rewind();
+    row_ = 0;
+    seq_next_ = 0;
+    pending_ = false;
+  }
+
+  int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
+    const int64_t deadline = mono_ns() + timeout_ns;
+    for (uint32_t k = 0; k < max; ++k) {
+      if (!pending_) {
+        const int rc = next_scan();
+        if (rc == SF_END) {
+          if (loop_ && row_ > 0 && !truncated_) {
+            rewind();
+            continue;
+          }
+          done_progress();
+          return SF_END;
+        }
+        if (rc < 0) return rc;
+        pending_ = true;
+      }
+      if (speed_ > 0) {  // pace by the recorded time channel
+        const double t = values_[t_out_];
+        if (std::isnan(t_first_)) {
+          t_first_ = t;
+          t0_ns_ = mono_ns();
+        }
+        const int64_t due = t0_ns_ + static_cast<int64_t>((t - t_first_) / speed_ * 1e9);
+        const int64_t now = mono_ns();
+        if (due > now) {
+          if (b.n > 0 || due > deadline) {
+            if (b.n == 0) sleep_until(deadline);
+            return SF_OK;  // hand over what we have; the scan stays pending
+          }
+          sleep_until(due);
+        }
+      }
+      const uint32_t i = b.n++;
+      for (size_t c = 0; c < values_.size(); ++c) sf::column(b, out_col(c))[i] = values_[c];
+      b.seq[i] = has_seq_ ? seq_ : seq_next_;
+      seq_next_ = b.seq[i] + 1;
+      b.t_ns[i] = mono_ns();  // acquired into this pipeline now
+      sf::flag_column(b, binding_.flag_col)[i] |= flags_;
+      pending_ = false;
+      ++row_;
+      if (progress_ && (row_ & 0xffff) == 0) show_progress();
+    }
+    return SF_OK;
+  }
+
+  void stop() override { close(); }
+  ~Replay() override {
+    close();
+    std::free(buf_);
+  }
+
+ private:
+  // --- sources -------------------------------------------------------------
+
+  void read_csv_header() {
     std::ifstream f(path_);
     if (!f) throw std::invalid_argument("path: cannot open '" + path_ + "': " + std::strerror(errno));
     std::string header;
@@ -52,91 +135,64 @@ class Replay : public sf::Node {
       }
       for (const auto& o : outputs_)
         if (o == name) throw std::invalid_argument(path_ + ":1: column '" + name + "' appears twice");
-      if (name == "t") t_field_ = idx;
       field_to_output_.push_back({idx, static_cast<int>(outputs_.size())});
       outputs_.push_back(name);
     }
     n_fields_ = idx;
-    if (speed_ > 0 && t_field_ < 0)
-      throw std::invalid_argument("speed: pacing needs a 't' column, which '" + path_ + "' lacks (use speed: 0)");
   }
 
-  void start() override {
+  void rewind() {
+    close();
+    t_first_ = NAN;
+    t0_ns_ = 0;
+    if (recording_) {
+      reader_ = std::make_unique<sf::rec::Reader>(path_);
+      blk_ = sf::rec::BlockData{};
+      blk_i_ = 0;
+      return;
+    }
     file_ = std::fopen(path_.c_str(), "r");
     if (!file_) throw std::runtime_error("cannot open '" + path_ + "': " + std::strerror(errno));
     std::fseek(file_, 0, SEEK_END);
     size_ = std::ftell(file_);
     std::fseek(file_, 0, SEEK_SET);
     line_no_ = 0;
-    next_line();  // header
-    row_ = 0;
-    t_first_ = NAN;
-    t0_ns_ = 0;
+    next_line();  // the header
     fields_.assign(n_fields_, 0.0);
   }
 
-  int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
-    const int64_t deadline = mono_ns() + timeout_ns;
-    for (uint32_t k = 0; k < max; ++k) {
-      if (!pending_) {
-        const int rc = parse_row();
-        if (rc == SF_END) {
-          if (loop_ && row_ > 0) {
-            std::fseek(file_, 0, SEEK_SET);
-            line_no_ = 0;
-            next_line();
-            t_first_ = NAN;
-            t0_ns_ = 0;
-            continue;
-          }
-          done_progress();
-          return SF_END;
-        }
-        if (rc < 0) return rc;
-        pending_ = true;
-      }
-      // Pace by the recorded time column.
-      if (speed_ > 0) {
-        const double t = fields_[t_field_];
-        if (std::isnan(t_first_)) {
-          t_first_ = t;
-          t0_ns_ = mono_ns();
-        }
-        const int64_t due = t0_ns_ + static_cast<int64_t>((t - t_first_) / speed_ * 1e9);
-        const int64_t now = mono_ns();
-        if (due > now) {
-          if (b.n > 0 || due > deadline) {
-            if (b.n == 0) sleep_until(deadline);
-            return SF_OK;  // hand over what we have; the row stays pending
-          }
-          sleep_until(due);
-        }
-      }
-      const uint32_t i = b.n++;
-      for (const auto& fo : field_to_output_) sf::column(b, out_col(fo.second))[i] = fields_[fo.first];
-      b.seq[i] = seq_field_ >= 0 ? static_cast<uint64_t>(fields_[seq_field_]) : seq_next_;
-      seq_next_ = b.seq[i] + 1;
-      b.t_ns[i] = mono_ns();
-      pending_ = false;
-      ++row_;
-      if (progress_ && (row_ & 0xffff) == 0) show_progress();
-    }
-    return SF_OK;
-  }
-
-  void stop() override {
+  void close() {
     if (file_) std::fclose(file_);
     file_ = nullptr;
-  }
-  ~Replay() override {
-    if (file_) std::fclose(file_);
-    std::free(buf_);
+    reader_.reset();
   }
 
- private:
-  static void sleep_until(int64_t t) {
-    timespec ts{static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  // The next scan into values_, seq_ / has_seq_ and flags_.
+  int next_scan() { return recording_ ? next_recorded() : next_csv_row(); }
+
+  int next_recorded() {
+    while (blk_i_ >= blk_.n) {
+      sf::rec::Reader::Status st;
+      try {
+        st = reader_->next(blk_);
+      } catch (const std::exception& e) {
+        return fail(e.what());
+      }
+      if (st == sf::rec::Reader::Status::kEnd) return SF_END;
+      if (st == sf::rec::Reader::Status::kTruncated) {
+        std::fprintf(stderr, "replay: %s\n", reader_->truncation().c_str());
+        truncated_ = true;
+        return SF_END;
+      }
+      blk_i_ = 0;
+    }
+    const size_t c = blk_.channels;
+    for (size_t k = 0; k < c; ++k) values_[k] = blk_.samples[blk_i_ * c + k];
+    seq_ = blk_.seq[blk_i_];
+    has_seq_ = true;
+    flags_ = blk_.flags[blk_i_];
+    ++blk_i_;
+    return SF_OK;
   }
 
   bool next_line() {
@@ -147,7 +203,7 @@ class Replay : public sf::Node {
     return true;
   }
 
-  int parse_row() {
+  int next_csv_row() {
     do {
       if (!next_line()) return SF_END;
     } while (buf_[0] == '\0');  // blank lines are skipped
@@ -157,8 +213,8 @@ class Replay : public sf::Node {
       const double v = std::strtod(p, &end);
       if (end == p && *p != ',' && *p != '\0') {
         const char* stop = std::strchr(p, ',');
-        return fail(path_ + ":" + std::to_string(line_no_) + ": column " + std::to_string(f + 1) + " ('" +
-                    name_of(f) + "'): not a number: '" + std::string(p, stop ? stop - p : std::strlen(p)) + "'");
+        return fail(path_ + ":" + std::to_string(line_no_) + ": column " + std::to_string(f + 1) + " ('" + name_of(f) +
+                    "'): not a number: '" + std::string(p, stop ? stop - p : std::strlen(p)) + "'");
       }
       fields_[f] = end == p ? NAN : v;  // an empty cell is a missing value
       p = end;
@@ -172,6 +228,10 @@ class Replay : public sf::Node {
                     " columns");
       }
     }
+    for (const auto& fo : field_to_output_) values_[fo.second] = fields_[fo.first];
+    has_seq_ = seq_field_ >= 0;
+    if (has_seq_) seq_ = static_cast<uint64_t>(fields_[seq_field_]);
+    flags_ = 0;
     return SF_OK;
   }
 
@@ -182,12 +242,22 @@ class Replay : public sf::Node {
     return "?";
   }
 
+  // --- progress --------------------------------------------------------------
+
+  static void sleep_until(int64_t t) {
+    timespec ts{static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  }
   void show_progress() {
-    const long pos = std::ftell(file_);
-    const double frac = size_ > 0 ? static_cast<double>(pos) / static_cast<double>(size_) : 0;
+    double frac = 0;
+    if (recording_ && reader_) {
+      frac = reader_->size() ? static_cast<double>(reader_->offset()) / static_cast<double>(reader_->size()) : 0;
+    } else if (file_ && size_ > 0) {
+      frac = static_cast<double>(std::ftell(file_)) / static_cast<double>(size_);
+    }
     const int w = 30, fill = static_cast<int>(frac * w);
-    std::fprintf(stderr, "\r\033[Kreplay [%.*s%*s] %3.0f%% %llu scans", fill, "##############################",
-                 w - fill, "", 100 * frac, static_cast<unsigned long long>(row_));
+    std::fprintf(stderr, "\r\033[Kreplay [%.*s%*s] %3.0f%% %llu scans", fill, "##############################", w - fill,
+                 "", 100 * frac, static_cast<unsigned long long>(row_));
     std::fflush(stderr);
   }
   void done_progress() {
@@ -196,22 +266,33 @@ class Replay : public sf::Node {
 
   std::string path_;
   double speed_ = 0;
-  bool loop_ = false, progress_ = false, pending_ = false;
-  int seq_field_ = -1, t_field_ = -1, n_fields_ = 0;
+  bool loop_ = false, progress_ = false, pending_ = false, recording_ = false, truncated_ = false;
+  int t_out_ = -1;
+  std::vector<double> values_;  // the current scan, per output channel
+  uint64_t seq_ = 0, seq_next_ = 0, row_ = 0;
+  bool has_seq_ = false;
+  uint32_t flags_ = 0;
+  double t_first_ = NAN;
+  int64_t t0_ns_ = 0;
+  // CSV
+  int seq_field_ = -1, n_fields_ = 0;
   std::vector<std::pair<int, int>> field_to_output_;  // (CSV field, output index)
   std::vector<double> fields_;
   std::FILE* file_ = nullptr;
   char* buf_ = nullptr;
   size_t cap_ = 0;
   long size_ = 0;
-  uint64_t line_no_ = 0, row_ = 0, seq_next_ = 0;
-  double t_first_ = NAN;
-  int64_t t0_ns_ = 0;
+  uint64_t line_no_ = 0;
+  // recording
+  std::unique_ptr<sf::rec::Reader> reader_;
+  sf::rec::BlockData blk_;
+  uint32_t blk_i_ = 0;
 };
 
 }  // namespace
 
 // Role "recorded": the graph refuses `drop` edges behind it (recorded data
 // is never thrown away; the replay just waits).
-STRAINFLOW_PLUGIN(Replay, SF_KIND_DRIVER, "replay", "1.0", "recorded",
-                  "replays a Scan CSV at the recorded pace, N times faster, or as fast as possible", kParams)
+STRAINFLOW_PLUGIN(Replay, SF_KIND_DRIVER, "replay", "1.1", "recorded",
+                  "replays a Scan CSV or a .sfrec recording at the recorded pace, N times faster, or as fast as possible",
+                  kParams)

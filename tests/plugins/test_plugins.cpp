@@ -76,7 +76,7 @@ class Counter : public sf::Node {
     }
     double* x = sf::column(b, out_col(0));
     for (uint32_t k = 0; k < max && made_ < count_; ++k) {
-      if (skip_ && seq_ % skip_ == skip_ - 1) ++seq_;  // the board lost this one
+      if (skip_ && seq_ % static_cast<uint64_t>(skip_) == static_cast<uint64_t>(skip_ - 1)) ++seq_;  // the board lost this one
       const uint32_t i = b.n++;
       b.seq[i] = seq_;
       timespec now;

@@ -48,7 +48,7 @@ TEST(Loader, InstanceWorksAndOutlivesRegistry) {
   ASSERT_EQ(io.n_inputs, 1u);
   EXPECT_STREQ(io.inputs[0], "x");
   int32_t in = 0, out = 1;
-  sf_binding b{1, &in, 1, &out, 0, 0, nullptr, nullptr, 0, nullptr, {}};
+  sf_binding b{1, &in, 1, &out, 0, 0, nullptr, nullptr, 0, nullptr, nullptr, nullptr, {}};
   ASSERT_EQ(d.bind(inst.get(), &b, &err), SF_OK);
   double data[2 * 4] = {1, 2, 3, 4, 0, 0, 0, 0};
   uint64_t seq[4] = {};

@@ -27,7 +27,7 @@ extern "C" {
 #endif
 
 #define SF_ABI_MAJOR 1
-#define SF_ABI_MINOR 0
+#define SF_ABI_MINOR 1  /* 1.1: sf_binding carries the graph and robot texts */
 
 /* The one symbol every plugin exports. */
 #define SF_DESCRIPTOR_SYMBOL "sf_get_plugin_descriptor"
@@ -146,7 +146,10 @@ typedef struct sf_binding {
   const int32_t* visible_cols;
   uint32_t n_visible_flags;    /* flag columns on the path, for sinks */
   const int32_t* visible_flag_cols;
-  void* reserved[4];
+  const char* graph_yaml;      /* ABI >= 1.1: the graph after --set (provenance for recorders);
+                                  like robot_yaml, valid during bind(): copy what you keep */
+  const char* robot_yaml;      /* ABI >= 1.1: the robot file's text */
+  void* reserved[2];
 } sf_binding;
 
 /* The channels a node reads and writes, known after create(). The arrays

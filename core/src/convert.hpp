@@ -1,0 +1,4 @@
+#pragma once
+namespace sf {
+int cmd_convert(int argc, char** argv);  // strainflow convert IN OUT
+}

@@ -1,0 +1,87 @@
+// record sink: raw scans to a strainflow recording (.sfrec, format in
+// core/include/strainflow/recording.hpp): a header with the channel map,
+// units, calibration, the robot and the graph that produced it; then one
+// CRC-checked block per pipeline block, append-only, fdatasync'd every
+// sync_s, so a crash loses at most the last unsynced interval and a cut
+// tail is detected on replay, never misread.
+#include <strainflow/plugin.hpp>
+#include <strainflow/recording.hpp>
+
+#include <memory>
+
+namespace {
+
+constexpr sf_param_desc kParams[] = {
+    sf::param_string("path", nullptr, "recording to write (created or truncated at start)"),
+    sf::param_double("sync_s", "s", "1", 0, 3600, "fdatasync at most this long after a block was written (0: every block)"),
+    sf::param_string("calibration", "", "calibration notes stored in the header (free text)"),
+};
+
+class Record : public sf::Node {
+ public:
+  Record(const sf::Params& p, const sf_robot&)
+      : path_(p.str("path")), sync_s_(p.num("sync_s")), calibration_(p.str("calibration")) {
+    if (path_.empty()) throw std::invalid_argument("path: must not be empty");
+    inputs_ = {"*"};
+  }
+
+  void bind(const sf_binding& b) override {
+    Node::bind(b);
+    header_ = sf::rec::Header{};
+    cols_.clear();
+    for (uint32_t k = 0; k < b.n_visible; ++k) {
+      header_.channels.push_back(b.visible_names[k]);
+      header_.units.push_back(sf::rec::unit_of(b.visible_names[k]));
+      cols_.push_back(b.visible_cols[k]);
+    }
+    header_.calibration = calibration_;
+    header_.robot = b.graph_yaml ? b.robot_yaml : "";
+    header_.graph = b.graph_yaml ? b.graph_yaml : "";
+  }
+
+  void start() override {
+    w_ = std::make_unique<sf::rec::Writer>(path_, header_, sync_s_);
+    d_.channels = static_cast<uint32_t>(cols_.size());
+  }
+
+  int process(sf_block& b) override {
+    const size_t c = cols_.size();
+    d_.n = b.n;
+    d_.seq.assign(b.seq, b.seq + b.n);
+    d_.t_ns.assign(b.t_ns, b.t_ns + b.n);
+    d_.flags.assign(b.n, 0);
+    for (uint32_t f = 0; f < binding_.n_visible_flags; ++f) {
+      const uint32_t* fl = sf::flag_column(b, binding_.visible_flag_cols[f]);
+      for (uint32_t i = 0; i < b.n; ++i) d_.flags[i] |= fl[i];
+    }
+    d_.samples.resize(static_cast<size_t>(b.n) * c);
+    for (size_t k = 0; k < c; ++k) {
+      const double* x = sf::column(b, cols_[k]);
+      for (uint32_t i = 0; i < b.n; ++i) d_.samples[i * c + k] = x[i];
+    }
+    const std::string e = w_->write(d_);
+    return e.empty() ? SF_OK : fail(e);
+  }
+
+  void flush() override {
+    if (w_) {
+      const std::string e = w_->sync();
+      if (!e.empty()) throw std::runtime_error(e);
+    }
+  }
+  void stop() override { w_.reset(); }
+
+ private:
+  std::string path_;
+  double sync_s_;
+  std::string calibration_;
+  sf::rec::Header header_;
+  std::vector<int32_t> cols_;
+  std::unique_ptr<sf::rec::Writer> w_;
+  sf::rec::BlockData d_;
+};
+
+}  // namespace
+
+STRAINFLOW_PLUGIN(Record, SF_KIND_SINK, "record", "1.0", "sink",
+                  "records raw scans to a CRC-checked, append-only strainflow recording (.sfrec)", kParams)
