@@ -28,3 +28,8 @@ target_compile_definitions(accuracy_table PRIVATE STRAINFLOW_SOURCE_DIR="${PROJE
 add_executable(bench_dds bench_dds.cpp)
 target_compile_definitions(bench_dds PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STRAINFLOW_CLI="$<TARGET_FILE:strainflow>")
 add_dependencies(bench_dds strainflow sf_sim sf_dds sf_lagrange sf_chain sf_global)
+
+add_executable(bench_condition bench_condition.cpp)
+target_link_libraries(bench_condition PRIVATE strainflow_core benchmark::benchmark)
+target_compile_definitions(bench_condition PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_condition sf_sim sf_condition sf_null)

@@ -44,3 +44,5 @@ set_tests_properties(test_dds PROPERTIES
 strainflow_test(test_recording SOURCES integration/test_recording.cpp LABELS "integration")
 target_link_libraries(test_recording PRIVATE strainflow_recording)
 add_dependencies(test_recording strainflow sf_sim sf_record sf_replay sf_csv)
+strainflow_test(test_conditioning SOURCES unit/test_conditioning.cpp LABELS "unit")
+add_dependencies(test_conditioning strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)

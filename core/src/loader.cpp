@@ -95,6 +95,11 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
   if (d->kind != SF_KIND_DRIVER && d->kind != SF_KIND_STAGE && d->kind != SF_KIND_SINK)
     throw LoadError(path + ": unknown plugin kind " + std::to_string(static_cast<int>(d->kind)));
   if (d->kind != SF_KIND_DRIVER && !d->process) throw LoadError(path + ": stage or sink without process()");
+  for (uint32_t i = 0; i < d->n_params; ++i)
+    if (!d->params[i].name || std::string(d->params[i].name) == "plugin" || std::string(d->params[i].name) == "input")
+      throw LoadError(path + ": parameter " + std::to_string(i) + " is named '" +
+                      (d->params[i].name ? d->params[i].name : "(null)") +
+                      "', a key every graph node already uses (plugin, input)");
   const std::string stem = fs::path(path).stem().string();
   if (stem != std::string("sf_") + d->name)
     throw LoadError(path + ": file name says '" + stem.substr(stem.rfind("sf_", 0) == 0 ? 3 : 0) +

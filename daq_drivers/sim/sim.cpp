@@ -33,6 +33,10 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("gravity", "m/s^2", "9.81", 0, 100, "gravity, along -Y"),
     sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),
     sf::param_int("seed", "", "1", 0, 4294967295.0, "noise seed (runs are deterministic)"),
+    sf::param_enum("output", "strain|bridge", "strain",
+                   "strain: gage strains (m/m); bridge: quarter-bridge ratio changes (V/V) as a board reads them"),
+    sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor of the simulated quarter bridges"),
+    sf::param_double("bridge_offset", "V/V", "0", -1, 1, "unstrained ratio every bridge reads (output: bridge)"),
 };
 
 struct Section {
@@ -60,6 +64,9 @@ class Sim : public sf::Node {
     g_ = p.num("gravity");
     noise_ = p.num("noise");
     seed_ = static_cast<uint64_t>(p.integer("seed"));
+    bridge_ = p.str("output") == "bridge";
+    gf_ = p.num("gage_factor");
+    bridge_offset_ = p.num("bridge_offset");
     outputs_ = sf::channels::robot_scan(r);
     truth_col_ = outputs_.size();
     for (const char* t : {"true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w"})
@@ -177,10 +184,10 @@ class Sim : public sf::Node {
     for (int j = 0; j < n; ++j) {
       const double x = g.gage_x[j];
       const double ea = axial(x), bend = curvature(x) * g.h / 2;
-      base[4 * j + 0][i] = ea - bend + gauss();  // +y face
-      base[4 * j + 1][i] = ea + gauss();         // +z face: no out-of-plane bending here
-      base[4 * j + 2][i] = ea + bend + gauss();  // -y face
-      base[4 * j + 3][i] = ea + gauss();         // -z face
+      base[4 * j + 0][i] = reading(ea - bend + gauss());  // +y face
+      base[4 * j + 1][i] = reading(ea + gauss());         // +z face: no out-of-plane bending here
+      base[4 * j + 2][i] = reading(ea + bend + gauss());  // -y face
+      base[4 * j + 3][i] = reading(ea + gauss());         // -z face
     }
     const double xr = g.rosette_x;
     const double ea = axial(xr), bend = curvature(xr) * g.h / 2;
@@ -189,9 +196,9 @@ class Sim : public sf::Node {
       const double ex = face == 0 ? ea - bend : ea + bend;
       const double ez = -nu * ex;
       // No twist: e45 is the mean of e0 and e90 (zero shear strain).
-      base[4 * n + 3 * face + 0][i] = ex + gauss();
-      base[4 * n + 3 * face + 1][i] = (ex + ez) / 2 + gauss();
-      base[4 * n + 3 * face + 2][i] = ez + gauss();
+      base[4 * n + 3 * face + 0][i] = reading(ex + gauss());
+      base[4 * n + 3 * face + 1][i] = reading((ex + ez) / 2 + gauss());
+      base[4 * n + 3 * face + 2][i] = reading(ez + gauss());
     }
     // Truth: closed-form cantilever tip deflections.
     const double v = ld.qy * L * L * L * L / (8 * EI) + ld.py * L * L * L / (3 * EI) + ld.mz * L * L / (2 * EI);
@@ -203,12 +210,21 @@ class Sim : public sf::Node {
 
   double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
 
+  // What the board reads for a gage strain e: the strain itself, or the
+  // ratio of a quarter bridge, inverting NI's e = -4 vr / (GF (1 + 2 vr)).
+  double reading(double e) const {
+    if (!bridge_) return e;
+    return bridge_offset_ - e * gf_ / (4 + 2 * e * gf_);
+  }
+
   sf_robot robot_;
   size_t truth_col_ = 0;  // first truth channel in outputs_
   Section sec_[2];
   bool max_rate_ = false, sine_ = false;
   double rate_ = 0, shoulder_ = 0, elbow_ = 0, yaw_ = 0, amp_ = 0, freq_ = 0, payload_ = 0, ee_mass_ = 0, g_ = 9.81;
   double noise_ = 0;
+  bool bridge_ = false;
+  double gf_ = 2, bridge_offset_ = 0;
   uint64_t seed_ = 1, produced_ = 0;
   int64_t t0_ns_ = 0;
   std::mt19937_64 rng_;

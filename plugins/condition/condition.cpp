@@ -1,60 +1,123 @@
-// condition: the filter stage. This first version scales strain channels
-// (a logger writing microstrain uses scale: 1e-6), removes the mean of the
-// first zero_scans scans from every strain channel (offset nulling), and
-// flags scans with a NaN or an out-of-range strain. Bridge conversion and
-// filters are specified in issue 4 and will land here.
+// condition: the filter stage. Per strain channel: the board's value (a
+// strain, or a bridge ratio in V/V) nulled by its mean over the first
+// zero_scans scans or by a calibration file's offset, converted to strain
+// for quarter, half or full bridges (conditioning.hpp), times the
+// shunt-calibration gain, then low-passed (Butterworth) and notched
+// (50/60 Hz). Scans get quality flags: NaN, saturated (|input| at the
+// board's limit), out of range (|strain| beyond range: an open or shorted
+// gage). Conditioned strains keep their names but get columns of their own,
+// so a recorder upstream still sees the raw values.
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "conditioning.hpp"
 
 namespace {
 
 constexpr sf_param_desc kParams[] = {
-    sf::param_double("scale", "", "1", -1e9, 1e9, "multiplies every strain channel (1e-6 for microstrain input)"),
+    sf::param_enum("source", "strain|bridge", "strain", "what the board gives: strain (m/m), or bridge ratios (V/V)"),
+    sf::param_enum("bridge", "quarter|half|full", "quarter", "bridge type, for source: bridge (NI-DAQmx formulas)"),
+    sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor"),
+    sf::param_double("gage_resistance", "ohm", "350", 1, 1e6, "nominal gage resistance"),
+    sf::param_double("lead_resistance", "ohm", "0", 0, 1e4, "lead-wire resistance (desensitizes quarter and half bridges)"),
+    sf::param_double("scale", "", "1", -1e9, 1e9, "multiplies every input first (1e-6 for a logger writing microstrain)"),
+    sf::param_double("gain", "", "1", -1e3, 1e3, "shunt-calibration gain on every channel (a calibration file may set it per channel)"),
     sf::param_int("zero_scans", "scans", "0", 0, 10000000,
-                  "null each strain channel's offset with the mean of the first N scans (0: off)"),
+                  "null each channel's offset with its mean over the first N scans (0: off)"),
+    sf_param_desc{"calibration", SF_PARAM_STRING, "", "", 0, 0, nullptr,
+                  "CSV 'channel,offset,gain' (offset in input units): per-channel offsets and shunt gains",
+                  SF_PARAM_INPUT_FILE},
+    sf::param_double("sample_rate_hz", "Hz", "0", 0, 1e7, "the board's scan rate; needed by the filters"),
+    sf::param_double("lowpass_hz", "Hz", "0", 0, 1e7, "Butterworth low-pass cutoff (-3 dB); 0: off"),
+    sf::param_int("lowpass_order", "", "4", 2, 12, "Butterworth order (even)"),
+    sf::param_double("notch_hz", "Hz", "0", 0, 1e7, "notch frequency (50 or 60 for mains); 0: off"),
+    sf::param_double("notch_q", "", "30", 0.5, 1000, "notch quality factor (bandwidth = f / Q)"),
+    sf::param_double("saturation", "", "0", 0, 1e9, "|input| at or above this flags the scan saturated (0: off)"),
     sf::param_double("range", "m/m", "0.05", 0, 1e9, "a |strain| above this flags the scan out of range"),
 };
 
 class Condition : public sf::Node {
  public:
   Condition(const sf::Params& p, const sf_robot& robot) {
+    bridge_input_ = p.str("source") == "bridge";
+    bridge_ = sf::cond::parse_bridge(p.str("bridge"));
+    gf_ = p.num("gage_factor");
+    rl_rg_ = p.num("lead_resistance") / p.num("gage_resistance");
     scale_ = p.num("scale");
     zero_scans_ = static_cast<uint64_t>(p.integer("zero_scans"));
+    saturation_ = p.num("saturation");
     range_ = p.num("range");
     inputs_ = sf::channels::all_strains(robot);
     outputs_ = inputs_;  // conditioned strains shadow the raw ones under the same names
-    offset_.assign(inputs_.size(), 0.0);
-    sum_.assign(inputs_.size(), 0.0);
+    const size_t n = inputs_.size();
+    offset_.assign(n, 0.0);
+    gain_.assign(n, p.num("gain"));
+    have_file_offset_.assign(n, false);
+    if (!p.str("calibration").empty()) read_calibration(p.str("calibration"));
+    const double fs = p.num("sample_rate_hz"), lp = p.num("lowpass_hz"), notch = p.num("notch_hz");
+    if ((lp > 0 || notch > 0) && fs <= 0)
+      throw std::invalid_argument("sample_rate_hz: the filters need the board's scan rate (lowpass_hz or notch_hz is set)");
+    std::vector<sf::cond::Biquad> chain;
+    if (lp > 0) chain = sf::cond::butterworth_lowpass(static_cast<int>(p.integer("lowpass_order")), lp, fs);
+    if (notch > 0) {
+      if (notch >= fs / 2) throw std::invalid_argument("notch_hz: must be below half the sample rate");
+      chain.push_back(sf::cond::rbj_notch(notch, fs, p.num("notch_q")));
+    }
+    sections_ = chain;
+    state_.assign(sections_.size() * 2 * n, 0.0);
+    sum_.assign(n, 0.0);
   }
 
   void start() override {
     seen_ = 0;
-    std::fill(offset_.begin(), offset_.end(), 0.0);
     std::fill(sum_.begin(), sum_.end(), 0.0);
+    for (size_t k = 0; k < inputs_.size(); ++k)
+      if (!have_file_offset_[k]) offset_[k] = 0;
+    std::fill(state_.begin(), state_.end(), 0.0);
   }
 
-  // Conditioned strains go to this stage's own columns: a recorder that fans
-  // out upstream keeps reading the raw ones while this runs.
   int process(sf_block& b) override {
     uint32_t* flags = sf::flag_column(b, binding_.flag_col);
-    // Offset nulling: accumulate the first zero_scans scans, then subtract.
     const uint64_t need = zero_scans_ > seen_ ? zero_scans_ - seen_ : 0;
     const uint32_t learn = static_cast<uint32_t>(std::min<uint64_t>(need, b.n));
     for (size_t k = 0; k < inputs_.size(); ++k) {
       const double* raw = sf::column(b, in_col(k));
       double* x = sf::column(b, out_col(k));
-      for (uint32_t i = 0; i < b.n; ++i) x[i] = raw[i] * scale_;
-      if (learn) {
-        for (uint32_t i = 0; i < learn; ++i) sum_[k] += x[i];
+      // Offset nulling in the board's units, before any nonlinear conversion.
+      if (learn && !have_file_offset_[k]) {
+        for (uint32_t i = 0; i < learn; ++i) sum_[k] += raw[i] * scale_;
         if (seen_ + learn == zero_scans_) offset_[k] = sum_[k] / static_cast<double>(zero_scans_);
       }
-      const double off = offset_[k];
+      const double off = offset_[k], g = gain_[k];
       for (uint32_t i = 0; i < b.n; ++i) {
-        x[i] -= off;
-        const double v = x[i];
-        flags[i] |= std::isnan(v) ? SF_FLAG_NAN : (std::abs(v) > range_ ? SF_FLAG_RANGE : 0u);
+        const double in = raw[i] * scale_;
+        uint32_t f = std::isnan(in) ? SF_FLAG_NAN : 0u;
+        if (saturation_ > 0 && std::abs(in) >= saturation_) f |= SF_FLAG_SATURATED;
+        const double v = in - off;
+        const double e = g * (bridge_input_ ? sf::cond::bridge_strain(bridge_, v, gf_, rl_rg_) : v);
+        if (std::abs(e) > range_) f |= SF_FLAG_RANGE;
+        flags[i] |= f;
+        x[i] = e;
+      }
+    }
+    // Filters: every section over every channel, four channels at a time.
+    const size_t nch = inputs_.size();
+    for (size_t s = 0; s < sections_.size(); ++s) {
+      double* st = state_.data() + s * 2 * nch;
+      size_t k = 0;
+      for (; k + 4 <= nch; k += 4) {
+        double* cols[4] = {sf::column(b, out_col(k)), sf::column(b, out_col(k + 1)), sf::column(b, out_col(k + 2)),
+                           sf::column(b, out_col(k + 3))};
+        sf::cond::biquad_lanes<4>(sections_[s], cols, st + 2 * k, b.n);
+      }
+      for (; k < nch; ++k) {
+        double* cols[1] = {sf::column(b, out_col(k))};
+        sf::cond::biquad_lanes<1>(sections_[s], cols, st + 2 * k, b.n);
       }
     }
     seen_ += learn;
@@ -62,12 +125,47 @@ class Condition : public sf::Node {
   }
 
  private:
-  double scale_ = 1, range_ = 0.05;
+  void read_calibration(const std::string& path) {
+    std::ifstream f(path);
+    if (!f) throw std::invalid_argument("calibration: cannot open '" + path + "'");
+    std::string line;
+    int no = 0;
+    while (std::getline(f, line)) {
+      ++no;
+      if (line.empty() || line[0] == '#' || line.rfind("channel", 0) == 0) continue;
+      std::stringstream ss(line);
+      std::string ch, off, gain;
+      std::getline(ss, ch, ',');
+      std::getline(ss, off, ',');
+      std::getline(ss, gain, ',');
+      size_t k = 0;
+      while (k < inputs_.size() && inputs_[k] != ch) ++k;
+      if (k == inputs_.size())
+        throw std::invalid_argument(path + ":" + std::to_string(no) + ": no strain channel named '" + ch + "'");
+      char* end = nullptr;
+      const double o = std::strtod(off.c_str(), &end);
+      if (off.empty() || *end) throw std::invalid_argument(path + ":" + std::to_string(no) + ": offset '" + off + "' is not a number");
+      offset_[k] = o;
+      have_file_offset_[k] = true;
+      if (!gain.empty()) {
+        const double gv = std::strtod(gain.c_str(), &end);
+        if (*end) throw std::invalid_argument(path + ":" + std::to_string(no) + ": gain '" + gain + "' is not a number");
+        gain_[k] = gv;
+      }
+    }
+  }
+
+  bool bridge_input_ = false;
+  sf::cond::Bridge bridge_ = sf::cond::Bridge::kQuarter;
+  double gf_ = 2, rl_rg_ = 0, scale_ = 1, saturation_ = 0, range_ = 0.05;
   uint64_t zero_scans_ = 0, seen_ = 0;
-  std::vector<double> offset_, sum_;
+  std::vector<double> offset_, gain_, sum_;
+  std::vector<bool> have_file_offset_;
+  std::vector<sf::cond::Biquad> sections_;  // the same filter for every channel
+  std::vector<double> state_;               // per section, per channel: z1, z2
 };
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(Condition, SF_KIND_STAGE, "condition", "0.1", "filter",
-                  "strain scaling, offset nulling and quality flags (bridge conversion and filters: issue 4)", kParams)
+STRAINFLOW_PLUGIN(Condition, SF_KIND_STAGE, "condition", "1.0", "filter",
+                  "bridge conversion, offset nulling, shunt gain, Butterworth low-pass, notch, quality flags", kParams)
