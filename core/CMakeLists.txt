@@ -26,7 +26,7 @@ target_compile_definitions(strainflow_core PRIVATE
   STRAINFLOW_BUILD_PLUGIN_DIR="${STRAINFLOW_BUILD_PLUGIN_DIR}"
   STRAINFLOW_INSTALL_PLUGIN_DIR="${STRAINFLOW_INSTALL_PLUGIN_DIR}")
 
-add_executable(strainflow src/main.cpp src/dds_tools.cpp src/convert.cpp)
+add_executable(strainflow src/main.cpp src/dds_tools.cpp src/convert.cpp src/udp_send.cpp)
 target_link_libraries(strainflow PRIVATE strainflow_core strainflow_dds strainflow_recording)
 install(TARGETS strainflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/strainflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "convert.hpp"
+#include "udp_send.hpp"
 #include "dds_tools.hpp"
 #include "engine.hpp"
 #include "graph.hpp"
@@ -47,6 +48,7 @@ void usage(std::FILE* f) {
                "                  [--partition P] [--profile sensor|reliable]   (TOPIC: state, tips, raw, stats)\n"
                "  strainflow monitor [--domain D] [--timeout S]\n"
                "  strainflow convert IN OUT   (.sfrec recording <-> Scan CSV)\n"
+               "  strainflow udp-send [--port P] [--packets N] [--loss p] [--dup p] [--reorder p] [--garbage p] ...\n"
                "  strainflow --version\n"
                "\n"
                "KEY is a dotted path into the graph, e.g. nodes.acquire.rate_hz=5000.\n"
@@ -299,6 +301,7 @@ int main(int argc, char** argv) {
   if (cmd == "plugins") return cmd_plugins(argc, argv);
   if (cmd == "echo") return sf::cmd_echo(argc, argv);
   if (cmd == "convert") return sf::cmd_convert(argc, argv);
+  if (cmd == "udp-send") return sf::cmd_udp_send(argc, argv);
   if (cmd == "monitor") return sf::cmd_monitor(argc, argv);
   if (cmd == "run" || cmd == "validate") {
     Args a;

@@ -1,0 +1,4 @@
+#pragma once
+namespace sf {
+int cmd_udp_send(int argc, char** argv);  // strainflow udp-send [options]
+}
