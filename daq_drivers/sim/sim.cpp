@@ -8,7 +8,8 @@
 // internal forces, not from the estimator's matrices, so a run of sim ->
 // lagrange is a real check. Truth channels carry the simulator's own
 // closed-form local tip deflections. (Bridge outputs, vibration modes and
-// drift are the physical simulator of issue 4.)
+// drift are the physical simulator of issue 4.) Truth also includes the
+// EECP position and deflection in G (true_x.., true_dx..).
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 #include <sys/prctl.h>
@@ -69,7 +70,8 @@ class Sim : public sf::Node {
     bridge_offset_ = p.num("bridge_offset");
     outputs_ = sf::channels::robot_scan(r);
     truth_col_ = outputs_.size();
-    for (const char* t : {"true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w"})
+    for (const char* t : {"true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x",
+                          "true_y", "true_z", "true_dx", "true_dy", "true_dz"})
       outputs_.push_back(t);
     sec_[0] = section(r.link2);
     sec_[1] = section(r.link3);
@@ -154,8 +156,9 @@ class Sim : public sf::Node {
     // then each link's strains, then the truth channels.
     const double head[6] = {t, yaw_, sh, el, 0.0, 0.0};
     for (int c = 0; c < 6; ++c) sf::column(b, out_col(c))[i] = head[c];
-    write_link(b, i, 0, robot_.link2, sec_[0], l2);
-    write_link(b, i, 1, robot_.link3, sec_[1], l3);
+    const Tip t2 = write_link(b, i, 0, robot_.link2, sec_[0], l2);
+    const Tip t3 = write_link(b, i, 1, robot_.link3, sec_[1], l3);
+    write_eecp_truth(b, i, phi1, phi2, phi3, t2, t3);
     b.seq[i] = k;
     b.t_ns[i] = t_ns;
   }
@@ -169,7 +172,36 @@ class Sim : public sf::Node {
     return {-w * s, -w * c, -f * s, -f * c, mz};
   }
 
-  void write_link(sf_block& b, uint32_t i, int link, const sf_link_geometry& g, const Section& sec, const Load& ld) {
+  struct Tip {
+    double u, v, slope;  // local axial and transverse tip deflection, tip slope
+  };
+
+  // The EECP, deflected, by this simulator's own geometry (exact rotations,
+  // the joint assumptions of MODEL.md section 5; not the estimator's code):
+  // a pinned joint 2 leaves link 3 at its encoder angle, a rigid one turns
+  // it by link 2's tip slope; the rigid wrist turns with link 3's tip.
+  void write_eecp_truth(sf_block& b, uint32_t i, double phi1, double phi2, double phi3, const Tip& t2, const Tip& t3) {
+    const double L2 = robot_.link2.length, L3 = robot_.link3.length, L4 = robot_.ee_length;
+    auto along = [](double phi, double a, double n, double& x, double& y) {  // a along e(phi), n along its normal
+      x += a * std::cos(phi) - n * std::sin(phi);
+      y += a * std::sin(phi) + n * std::cos(phi);
+    };
+    const double turn2 = robot_.joint2_rigid ? t2.slope : 0.0;
+    double x = robot_.base[0], y = robot_.base[1];
+    along(phi1, L2 + t2.u, t2.v, x, y);
+    along(phi2 + turn2, L3 + t3.u, t3.v, x, y);
+    along(phi3 + turn2 + t3.slope, L4, 0, x, y);
+    double nx = robot_.base[0], ny = robot_.base[1];
+    along(phi1, L2, 0, nx, ny);
+    along(phi2, L3, 0, nx, ny);
+    along(phi3, L4, 0, nx, ny);
+    // In G: Ry(yaw) of an in-plane point (x, y, 0).
+    const double c = std::cos(yaw_), s = std::sin(yaw_);
+    const double out[6] = {c * x, y, -s * x, c * (x - nx), y - ny, -s * (x - nx)};
+    for (int k = 0; k < 6; ++k) sf::column(b, out_col(truth_col_ + 6 + k))[i] = out[k];
+  }
+
+  Tip write_link(sf_block& b, uint32_t i, int link, const sf_link_geometry& g, const Section& sec, const Load& ld) {
     const double E = robot_.youngs_modulus, L = g.length;
     const double EI = E * sec.inertia, EA = E * sec.area;
     auto curvature = [&](double x) {
@@ -206,6 +238,8 @@ class Sim : public sf::Node {
     sf::column(b, out_col(truth_col_ + 3 * link + 0))[i] = u;
     sf::column(b, out_col(truth_col_ + 3 * link + 1))[i] = v;
     sf::column(b, out_col(truth_col_ + 3 * link + 2))[i] = 0;
+    const double slope = ld.qy * L * L * L / (6 * EI) + ld.py * L * L / (2 * EI) + ld.mz * L / EI;
+    return {u, v, slope};
   }
 
   double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }

@@ -177,6 +177,65 @@ TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
   }
 }
 
+// pipeline_configs/sim_accuracy.yaml: the estimated EECP deflection against
+// the sim's own truth, static poses and payloads, noise off: within 1% of
+// the deflection (in fact to rounding). With noise on and the low-pass on,
+// the error is measured and printed.
+TEST_F(CliTest, SimAccuracyStaticPosesWithinOnePercent) {
+  const fs::path est = dir_ / "acc.csv";
+  struct Pose {
+    const char *shoulder, *elbow, *yaw, *payload;
+  };
+  for (const Pose& p : {Pose{"0", "0", "0", "0"}, Pose{"0.3", "-0.6", "0.4", "10"}, Pose{"-0.2", "1.4", "2.0", "25"},
+                        Pose{"0.9", "-1.8", "-1.0", "5"}}) {
+    std::string out;
+    ASSERT_EQ(run_cli({"run", (kConfigs / "sim_accuracy.yaml").string(), "--scans", "50", "--quiet", "--set",
+                       "nodes.csv.path=" + est.string(), "--set", std::string("nodes.acquire.shoulder=") + p.shoulder,
+                       "--set", std::string("nodes.acquire.elbow=") + p.elbow, "--set",
+                       std::string("nodes.acquire.yaw=") + p.yaw, "--set", std::string("nodes.acquire.payload=") + p.payload},
+                      out),
+              0)
+        << out;
+    const Csv c = read_csv(est);
+    ASSERT_EQ(c.rows.size(), 50u);
+    for (const auto& r : c.rows) {
+      const double tx = r[c.col("true_dx")], ty = r[c.col("true_dy")], tz = r[c.col("true_dz")];
+      const double ex = r[c.col("dx")] - tx, ey = r[c.col("dy")] - ty, ez = r[c.col("dz")] - tz;
+      const double err = std::sqrt(ex * ex + ey * ey + ez * ez), mag = std::sqrt(tx * tx + ty * ty + tz * tz);
+      ASSERT_GT(mag, 1e-4);
+      EXPECT_LT(err, 0.01 * mag) << p.shoulder << " " << p.elbow << " " << p.yaw << " " << p.payload;
+    }
+  }
+  // Noise on (2 microstrain rms per gage) and a 10 Hz low-pass at 1 kHz.
+  std::string out;
+  ASSERT_EQ(run_cli({"run", (kConfigs / "sim_accuracy.yaml").string(), "--scans", "3000", "--quiet", "--set",
+                     "nodes.csv.path=" + est.string(), "--set", "nodes.acquire.noise=2e-6", "--set",
+                     "nodes.acquire.rate_hz=1000", "--set", "nodes.filter.sample_rate_hz=1000", "--set",
+                     "nodes.filter.lowpass_hz=10"},
+                    out),
+            0)
+      << out;
+  const Csv c = read_csv(est);
+  double sum2 = 0, mag = 0;
+  int n = 0;
+  for (size_t i = 1000; i < c.rows.size(); ++i) {  // after the filter has settled
+    const auto& r = c.rows[i];
+    double e2 = 0, m2 = 0;
+    for (const char* k : {"dx", "dy", "dz"}) {
+      const double t = r[c.col(std::string("true_") + k)];
+      e2 += std::pow(r[c.col(k)] - t, 2);
+      m2 += t * t;
+    }
+    sum2 += e2;
+    mag += std::sqrt(m2);
+    ++n;
+  }
+  const double rms = std::sqrt(sum2 / n), deflection = mag / n;
+  std::printf("sim_accuracy with 2e-6 noise and a 10 Hz low-pass: EECP deflection error rms %.3g m = %.2f%% of %.3g m\n",
+              rms, 100 * rms / deflection, deflection);
+  EXPECT_LT(rms, 0.05 * deflection);
+}
+
 // Every shape estimator as a plugin in a running graph, against the sim's
 // closed-form truth (static gravity and payload: moment quadratic along
 // each link). Five gage sets for poly; lagrange refuses them by name.
