@@ -3,6 +3,8 @@ configure_file(include/strainflow/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/inclu
 # The SDK: headers only, what a plugin compiles against.
 add_library(strainflow_sdk INTERFACE)
 add_library(strainflow::sdk ALIAS strainflow_sdk)
+set_target_properties(strainflow_sdk PROPERTIES EXPORT_NAME sdk)
+target_compile_features(strainflow_sdk INTERFACE cxx_std_20)
 target_include_directories(strainflow_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
@@ -31,3 +33,22 @@ target_link_libraries(strainflow PRIVATE strainflow_core strainflow_dds strainfl
 install(TARGETS strainflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/strainflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/strainflow/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)
+
+# The driver conformance suite (installed, for out-of-tree drivers too).
+add_executable(strainflow-conformance src/conformance.cpp)
+target_link_libraries(strainflow-conformance PRIVATE strainflow_core)
+install(TARGETS strainflow-conformance RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The CMake package: find_package(strainflow) for drivers built out of tree.
+include(CMakePackageConfigHelpers)
+set(STRAINFLOW_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/strainflow)
+install(TARGETS strainflow_sdk EXPORT strainflowTargets)
+install(EXPORT strainflowTargets NAMESPACE strainflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow)
+configure_package_config_file(cmake/strainflowConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow
+  PATH_VARS CMAKE_INSTALL_BINDIR STRAINFLOW_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/strainflowConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfigVersion.cmake
+              cmake/StrainflowPlugin.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow)
+install(FILES ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/robots)

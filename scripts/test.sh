@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, in three CTest configurations, each its own build
 # folder (all incremental):
-#   build/       Release: every test
+#   build/       Release: every test, then the template driver built out of
+#                tree against the installed package, with its conformance test
 #   build-tsan/  ThreadSanitizer: the lock-free queue and the engine (label tsan)
 #   build-asan/  AddressSanitizer + UBSan: every test
 # STRAINFLOW_TEST_CONFIGS="release tsan" limits which run.
@@ -16,6 +17,13 @@ for c in $configs; do
     release)
       bash scripts/build.sh build
       ctest --test-dir build -j2 --timeout 600
+      # The SDK as a user gets it: install, then build the template driver
+      # out of tree against the installed package and run its conformance test.
+      rm -rf build/stage build/template-out-of-tree
+      cmake --install build --prefix build/stage > /dev/null
+      cmake -S daq_drivers/template -B build/template-out-of-tree -G Ninja -DCMAKE_PREFIX_PATH="$PWD/build/stage" > /dev/null
+      cmake --build build/template-out-of-tree -j2
+      ctest --test-dir build/template-out-of-tree --timeout 120
       ;;
     tsan)
       [ -f build-tsan/build.ninja ] || cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -3,10 +3,18 @@
 # Builds sf_NAME.so (into the build's plugin folder unless OUTPUT_DIRECTORY
 # says otherwise), with hidden visibility so the only exported symbol is the
 # descriptor, and installs it unless NO_INSTALL (test and benchmark plugins).
+# The same file serves the strainflow tree and, installed, drivers built
+# out of tree against find_package(strainflow).
+include(GNUInstallDirs)
+
 function(strainflow_add_plugin name)
   cmake_parse_arguments(ARG "NO_INSTALL" "OUTPUT_DIRECTORY" "SOURCES;LIBS;DEFINITIONS" ${ARGN})
   if(NOT ARG_OUTPUT_DIRECTORY)
-    set(ARG_OUTPUT_DIRECTORY ${STRAINFLOW_BUILD_PLUGIN_DIR})
+    if(STRAINFLOW_BUILD_PLUGIN_DIR)
+      set(ARG_OUTPUT_DIRECTORY ${STRAINFLOW_BUILD_PLUGIN_DIR})
+    else()
+      set(ARG_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/plugins)
+    endif()
   endif()
   set(target sf_${name})
   add_library(${target} MODULE ${ARG_SOURCES})
@@ -20,5 +28,17 @@ function(strainflow_add_plugin name)
     VISIBILITY_INLINES_HIDDEN ON)
   if(NOT ARG_NO_INSTALL)
     install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/strainflow/plugins)
+  endif()
+endfunction()
+
+# strainflow_add_conformance_test(TEST_NAME PLUGIN_TARGET [ARGS arg...])
+# A CTest test running the driver conformance suite on the plugin.
+function(strainflow_add_conformance_test test_name plugin_target)
+  cmake_parse_arguments(ARG "" "" "ARGS;ENVIRONMENT" ${ARGN})
+  add_test(NAME ${test_name}
+           COMMAND ${STRAINFLOW_CONFORMANCE} $<TARGET_FILE:${plugin_target}> --robot ${STRAINFLOW_DEFAULT_ROBOT} ${ARG_ARGS})
+  set_tests_properties(${test_name} PROPERTIES LABELS "conformance" TIMEOUT 120)
+  if(ARG_ENVIRONMENT)
+    set_tests_properties(${test_name} PROPERTIES ENVIRONMENT "${ARG_ENVIRONMENT}")
   endif()
 endfunction()

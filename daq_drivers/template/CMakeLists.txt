@@ -1,0 +1,16 @@
+# Builds in the strainflow tree, or on its own against an installed
+# strainflow:
+#   cmake -S daq_drivers/template -B build-driver -DCMAKE_PREFIX_PATH=/usr/local
+#   cmake --build build-driver && ctest --test-dir build-driver
+cmake_minimum_required(VERSION 3.22)
+if(NOT TARGET strainflow::sdk)
+  project(strainflow_template_driver CXX)
+  set(CMAKE_CXX_STANDARD 20)
+  find_package(strainflow REQUIRED)
+  enable_testing()
+endif()
+
+strainflow_add_plugin(template SOURCES template_driver.cpp)
+# The conformance suite: start/stop/restart, bad parameters refused,
+# sequence numbers and timestamps monotonic, prompt stop.
+strainflow_add_conformance_test(template_conformance sf_template)
