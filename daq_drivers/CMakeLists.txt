@@ -2,6 +2,7 @@ strainflow_add_plugin(sim SOURCES sim/sim.cpp)
 strainflow_add_plugin(replay SOURCES replay/replay.cpp LIBS strainflow_recording)
 strainflow_add_plugin(dds_in SOURCES dds/dds_driver.cpp LIBS strainflow_dds)
 strainflow_add_plugin(udp SOURCES udp/udp_driver.cpp)
+strainflow_add_plugin(modbus SOURCES modbus/modbus_driver.cpp LIBS PkgConfig::LIBMODBUS)
 add_subdirectory(template)
 
 # Every driver in the tree passes the conformance suite.
@@ -10,6 +11,7 @@ if(STRAINFLOW_BUILD_TESTS)
   strainflow_add_conformance_test(conformance_replay sf_replay
     ARGS --set path=${PROJECT_SOURCE_DIR}/pipeline_configs/data/sample_scans.csv)
   strainflow_add_conformance_test(conformance_udp sf_udp ARGS --set port=5699 --silent-ok)
+  strainflow_add_conformance_test(conformance_modbus sf_modbus ARGS --set port=5698 --silent-ok)
   strainflow_add_conformance_test(conformance_dds_in sf_dds_in ARGS --silent-ok
     ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/pipeline_configs/cyclonedds-loopback.xml")
 endif()

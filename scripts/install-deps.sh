@@ -11,6 +11,7 @@ packages=(
   libyaml-cpp-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
+  libmodbus-dev
 )
 
 missing=()

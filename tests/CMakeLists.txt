@@ -48,3 +48,6 @@ strainflow_test(test_conditioning SOURCES unit/test_conditioning.cpp LABELS "uni
 add_dependencies(test_conditioning strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)
 strainflow_test(test_udp SOURCES integration/test_udp.cpp LABELS "integration")
 add_dependencies(test_udp strainflow sf_udp sf_csv)
+strainflow_test(test_modbus SOURCES integration/test_modbus.cpp LABELS "integration")
+target_link_libraries(test_modbus PRIVATE PkgConfig::LIBMODBUS)
+add_dependencies(test_modbus strainflow sf_modbus sf_csv)
