@@ -17,13 +17,15 @@
 #include <cmath>
 #include <ctime>
 #include <random>
+#include <vector>
 
 namespace {
 
 constexpr sf_param_desc kParams[] = {
     sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6, "scans per second, real-time paced; 'max': as fast as possible",
                      SF_PARAM_ALLOW_MAX),
-    sf::param_enum("motion", "hold|sine", "hold", "hold: fixed pose; sine: shoulder and elbow swing sinusoidally"),
+    sf::param_enum("motion", "hold|sine|moves", "hold",
+                   "hold: fixed pose; sine: shoulder and elbow swing; moves: point-to-point moves, then the links ring"),
     sf::param_double("shoulder", "rad", "0", -3.2, 3.2, "shoulder angle phi1 (centre of the sine)"),
     sf::param_double("elbow", "rad", "0", -3.2, 3.2, "elbow angle phi2 - phi1 (centre of the sine)"),
     sf::param_double("yaw", "rad", "0", -7, 7, "base yaw"),
@@ -38,6 +40,13 @@ constexpr sf_param_desc kParams[] = {
                    "strain: gage strains (m/m); bridge: quarter-bridge ratio changes (V/V) as a board reads them"),
     sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor of the simulated quarter bridges"),
     sf::param_double("bridge_offset", "V/V", "0", -1, 1, "unstrained ratio every bridge reads (output: bridge)"),
+    sf::param_double("move_period", "s", "2", 0.01, 1e6, "moves: time from the start of one move to the next"),
+    sf::param_double("move_time", "s", "0.3", 0.001, 1e6, "moves: duration of a move (cosine profile)"),
+    sf::param_double("ring", "m", "0", 0, 1, "moves: tip amplitude of mode 1 when a move ends (0: no ringing)"),
+    sf::param_double("ring_ratio", "", "0.3", -10, 10, "moves: mode 2's tip amplitude relative to mode 1's"),
+    sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
+    sf::param_double("offset_spread", "m/m", "0", 0, 1, "per-gage zero offsets, normal with this spread (seeded)"),
+    sf::param_double("drift", "m/m/s", "0", -1, 1, "slow thermal drift of every gage's zero"),
 };
 
 struct Section {
@@ -55,6 +64,14 @@ class Sim : public sf::Node {
     max_rate_ = p.is_max("rate_hz");
     rate_ = max_rate_ ? 0 : p.num("rate_hz");
     sine_ = p.str("motion") == "sine";
+    moves_ = p.str("motion") == "moves";
+    move_period_ = p.num("move_period");
+    move_time_ = std::min(p.num("move_time"), move_period_);
+    ring_ = p.num("ring");
+    ring_ratio_ = p.num("ring_ratio");
+    damping_ = p.num("damping");
+    offset_spread_ = p.num("offset_spread");
+    drift_ = p.num("drift");
     shoulder_ = p.num("shoulder");
     elbow_ = p.num("elbow");
     yaw_ = p.num("yaw");
@@ -79,6 +96,12 @@ class Sim : public sf::Node {
 
   void start() override {
     rng_.seed(seed_);
+    // Per-gage zero offsets, drawn once per run from the seed.
+    offsets_.assign(outputs_.size(), 0.0);
+    if (offset_spread_ > 0) {
+      std::mt19937_64 orng(seed_ ^ 0x5eedull);
+      for (auto& o : offsets_) o = offset_spread_ * normal_(orng);
+    }
     produced_ = 0;
     t0_ns_ = 0;
   }
@@ -129,11 +152,23 @@ class Sim : public sf::Node {
     const uint64_t k = produced_++;
     const double t = max_rate_ ? static_cast<double>(t_ns - t0_ns_) * 1e-9 : static_cast<double>(k) / rate_;
     double sh = shoulder_, el = elbow_;
+    ring_time_ = -1;  // seconds since the last move ended; < 0: none yet
     if (sine_) {
       const double s = amp_ * std::sin(2 * M_PI * freq_ * t);
       sh += s;
       el -= s;
+    } else if (moves_) {
+      // Moves alternate between the centre pose and centre + amplitude
+      // (shoulder up, elbow down), each a cosine blend over move_time.
+      const double k = std::floor(t / move_period_), in = t - k * move_period_;
+      const bool out = static_cast<long long>(k) % 2 == 0;
+      const double blend = in < move_time_ ? (1 - std::cos(M_PI * in / move_time_)) / 2 : 1.0;
+      const double frac = out ? blend : 1 - blend;
+      sh += amp_ * frac;
+      el -= amp_ * frac;
+      if (in >= move_time_) ring_time_ = in - move_time_;
     }
+    drift_now_ = drift_ * t;
     const double phi1 = sh, phi2 = sh + el, phi3 = phi2 + robot_.ee_angle;
     // Weights (N, along -Y of P) and where they act.
     const double rho = robot_.density;
@@ -201,12 +236,44 @@ class Sim : public sf::Node {
     for (int k = 0; k < 6; ++k) sf::column(b, out_col(truth_col_ + 6 + k))[i] = out[k];
   }
 
+  // Clamped-free mode r of a link of length L, in the textbook form:
+  // phi = cosh bx - cos bx - sigma (sinh bx - sin bx), normalised so that
+  // phi(L) = 1 (its tip deflection); d = 0, 1, 2 for phi, phi', phi''.
+  static double mode(int r, double L, double x, int d) {
+    static constexpr double kBetaL[2] = {1.875104068711961, 4.694091132974175};
+    const double bl = kBetaL[r], b = bl / L, z = b * x;
+    const double sg = (std::cosh(bl) + std::cos(bl)) / (std::sinh(bl) + std::sin(bl));
+    const double tip = std::cosh(bl) - std::cos(bl) - sg * (std::sinh(bl) - std::sin(bl));
+    double v;
+    if (d == 0) v = std::cosh(z) - std::cos(z) - sg * (std::sinh(z) - std::sin(z));
+    else if (d == 1) v = b * (std::sinh(z) + std::sin(z) - sg * (std::cosh(z) - std::cos(z)));
+    else v = b * b * (std::cosh(z) + std::cos(z) - sg * (std::sinh(z) + std::sin(z)));
+    return v / tip;
+  }
+
+  // Modal tip amplitudes of a link ringing after a move: mode 1 starts at
+  // `ring`, mode 2 at ring * ring_ratio, each decaying at its own natural
+  // frequency, omega_r = (beta_r L)^2 sqrt(EI / (rho A)) / L^2.
+  void modal_amplitudes(const sf_link_geometry& g, const Section& sec, double q[2]) const {
+    q[0] = q[1] = 0;
+    if (ring_time_ < 0 || ring_ == 0) return;
+    static constexpr double kBetaL[2] = {1.875104068711961, 4.694091132974175};
+    const double EI = robot_.youngs_modulus * sec.inertia, mass = robot_.density * sec.area, L = g.length;
+    for (int r = 0; r < 2; ++r) {
+      const double w = kBetaL[r] * kBetaL[r] * std::sqrt(EI / mass) / (L * L);
+      const double wd = w * std::sqrt(1 - damping_ * damping_);
+      q[r] = ring_ * (r ? ring_ratio_ : 1.0) * std::exp(-damping_ * w * ring_time_) * std::cos(wd * ring_time_);
+    }
+  }
+
   Tip write_link(sf_block& b, uint32_t i, int link, const sf_link_geometry& g, const Section& sec, const Load& ld) {
     const double E = robot_.youngs_modulus, L = g.length;
     const double EI = E * sec.inertia, EA = E * sec.area;
+    double q[2];
+    modal_amplitudes(g, sec, q);
     auto curvature = [&](double x) {
       const double r = L - x;
-      return (ld.qy * r * r / 2 + ld.py * r + ld.mz) / EI;
+      return (ld.qy * r * r / 2 + ld.py * r + ld.mz) / EI + q[0] * mode(0, L, x, 2) + q[1] * mode(1, L, x, 2);
     };
     auto axial = [&](double x) { return (ld.qx * (L - x) + ld.px) / EA; };
     const int n = static_cast<int>(g.n_sets);
@@ -216,10 +283,11 @@ class Sim : public sf::Node {
     for (int j = 0; j < n; ++j) {
       const double x = g.gage_x[j];
       const double ea = axial(x), bend = curvature(x) * g.h / 2;
-      base[4 * j + 0][i] = reading(ea - bend + gauss());  // +y face
-      base[4 * j + 1][i] = reading(ea + gauss());         // +z face: no out-of-plane bending here
-      base[4 * j + 2][i] = reading(ea + bend + gauss());  // -y face
-      base[4 * j + 3][i] = reading(ea + gauss());         // -z face
+      const size_t o = static_cast<size_t>(first + 4 * j);
+      base[4 * j + 0][i] = reading(ea - bend + gauss(), o);      // +y face
+      base[4 * j + 1][i] = reading(ea + gauss(), o + 1);         // +z face: no out-of-plane bending here
+      base[4 * j + 2][i] = reading(ea + bend + gauss(), o + 2);  // -y face
+      base[4 * j + 3][i] = reading(ea + gauss(), o + 3);         // -z face
     }
     const double xr = g.rosette_x;
     const double ea = axial(xr), bend = curvature(xr) * g.h / 2;
@@ -228,17 +296,20 @@ class Sim : public sf::Node {
       const double ex = face == 0 ? ea - bend : ea + bend;
       const double ez = -nu * ex;
       // No twist: e45 is the mean of e0 and e90 (zero shear strain).
-      base[4 * n + 3 * face + 0][i] = reading(ex + gauss());
-      base[4 * n + 3 * face + 1][i] = reading((ex + ez) / 2 + gauss());
-      base[4 * n + 3 * face + 2][i] = reading(ez + gauss());
+      const size_t o = static_cast<size_t>(first + 4 * n + 3 * face);
+      base[4 * n + 3 * face + 0][i] = reading(ex + gauss(), o);
+      base[4 * n + 3 * face + 1][i] = reading((ex + ez) / 2 + gauss(), o + 1);
+      base[4 * n + 3 * face + 2][i] = reading(ez + gauss(), o + 2);
     }
-    // Truth: closed-form cantilever tip deflections.
-    const double v = ld.qy * L * L * L * L / (8 * EI) + ld.py * L * L * L / (3 * EI) + ld.mz * L * L / (2 * EI);
+    // Truth: closed-form cantilever tip deflections, plus the ringing modes.
+    const double v = ld.qy * L * L * L * L / (8 * EI) + ld.py * L * L * L / (3 * EI) + ld.mz * L * L / (2 * EI) +
+                     q[0] + q[1];
     const double u = (ld.qx * L * L / 2 + ld.px * L) / EA;
     sf::column(b, out_col(truth_col_ + 3 * link + 0))[i] = u;
     sf::column(b, out_col(truth_col_ + 3 * link + 1))[i] = v;
     sf::column(b, out_col(truth_col_ + 3 * link + 2))[i] = 0;
-    const double slope = ld.qy * L * L * L / (6 * EI) + ld.py * L * L / (2 * EI) + ld.mz * L / EI;
+    const double slope = ld.qy * L * L * L / (6 * EI) + ld.py * L * L / (2 * EI) + ld.mz * L / EI +
+                         q[0] * mode(0, L, L, 1) + q[1] * mode(1, L, L, 1);
     return {u, v, slope};
   }
 
@@ -250,6 +321,9 @@ class Sim : public sf::Node {
     if (!bridge_) return e;
     return bridge_offset_ - e * gf_ / (4 + 2 * e * gf_);
   }
+  // The same with the gage's zero offset and the drift so far added to the
+  // strain it sees (what nulling and a calibration file remove).
+  double reading(double e, size_t out) const { return reading(e + offsets_[out] + drift_now_); }
 
   sf_robot robot_;
   size_t truth_col_ = 0;  // first truth channel in outputs_
@@ -259,6 +333,10 @@ class Sim : public sf::Node {
   double noise_ = 0;
   bool bridge_ = false;
   double gf_ = 2, bridge_offset_ = 0;
+  bool moves_ = false;
+  double move_period_ = 2, move_time_ = 0.3, ring_ = 0, ring_ratio_ = 0.3, damping_ = 0.02;
+  double offset_spread_ = 0, drift_ = 0, drift_now_ = 0, ring_time_ = -1;
+  std::vector<double> offsets_;  // per output channel
   uint64_t seed_ = 1, produced_ = 0;
   int64_t t0_ns_ = 0;
   std::mt19937_64 rng_;
