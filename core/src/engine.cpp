@@ -1,5 +1,7 @@
 #include "engine.hpp"
 
+#include <strainflow/plugin.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -13,11 +15,7 @@ constexpr int64_t kMinDriverWaitNs = 30'000;
 
 size_t column_stride(size_t scans) { return (scans + 7) / 8 * 8 + 8; }
 
-int64_t now_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+int64_t now_ns() { return sf::mono_ns(); }
 
 template <class Channel>
 BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_(plan), limits_(limits) {

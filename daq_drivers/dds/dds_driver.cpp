@@ -20,19 +20,7 @@ constexpr sf_param_desc kParams[] = {
                    "stamp scans with the time they arrive here (for latency across hosts, whose clocks differ)"),
 };
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string c; std::getline(ss, c, ',');)
-    if (!c.empty()) out.push_back(c);
-  return out;
-}
 
-int64_t mono_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 class DdsDriver : public sf::Node {
  public:
@@ -43,7 +31,7 @@ class DdsDriver : public sf::Node {
     qos_ = sf::dds::qos_from(p);
     restamp_ = p.flag("restamp");
     outputs_ = sf::channels::robot_scan(robot);
-    for (auto& c : split(p.str("extra"))) outputs_.push_back(c);
+    for (auto& c : sf::split_list(p.str("extra"))) outputs_.push_back(c);
   }
 
   void start() override {
@@ -65,7 +53,7 @@ class DdsDriver : public sf::Node {
       const uint32_t i = b.n++;
       for (size_t c = 0; c < nch; ++c) sf::column(b, out_col(c))[i] = samples_[next_ * nch + c];
       b.seq[i] = seq_[next_];
-      b.t_ns[i] = restamp_ ? mono_ns() : t_[next_];
+      b.t_ns[i] = restamp_ ? sf::mono_ns() : t_[next_];
       ++next_;
       --max;
     }

@@ -32,11 +32,6 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("response_timeout_ms", "ms", "200", 1, 60000, "how long a poll waits for the module"),
 };
 
-int64_t mono_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 class Modbus : public sf::Node {
  public:
@@ -52,9 +47,7 @@ class Modbus : public sf::Node {
     offset_ = p.num("offset");
     timeout_ms_ = p.num("response_timeout_ms");
     outputs_ = sf::channels::robot_scan(robot);
-    std::stringstream ss(p.str("extra"));
-    for (std::string c; std::getline(ss, c, ',');)
-      if (!c.empty()) outputs_.push_back(c);
+    for (auto& c : sf::split_list(p.str("extra"))) outputs_.push_back(c);
     width_ = fmt_ == "float32" ? 2 : 1;
     nregs_ = static_cast<int>(outputs_.size() - 1) * width_;  // all but t
     if (nregs_ > 125 * 8) throw std::invalid_argument("the map needs " + std::to_string(nregs_) + " registers; at most 1000");
@@ -63,7 +56,7 @@ class Modbus : public sf::Node {
 
   void start() override {
     regs_.assign(static_cast<size_t>(nregs_), 0);
-    t0_ = mono_ns();
+    t0_ = sf::mono_ns();
     polls_ = 0;
     failed_ = reconnects_ = 0;
     ever_connected_ = false;
@@ -79,12 +72,11 @@ class Modbus : public sf::Node {
   ~Modbus() override { disconnect(); }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
-    const int64_t now = mono_ns();
+    const int64_t now = sf::mono_ns();
     const int64_t due = t0_ + static_cast<int64_t>(static_cast<double>(polls_) / rate_ * 1e9);
     if (due > now) {  // not time for the next poll yet
       const int64_t until = std::min(due, now + timeout_ns);
-      timespec ts{static_cast<time_t>(until / 1'000'000'000), static_cast<long>(until % 1'000'000'000)};
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      sf::sleep_until_ns(until);
       return SF_OK;
     }
     const uint64_t seq = polls_++;
@@ -102,7 +94,7 @@ class Modbus : public sf::Node {
     sf::column(b, out_col(0))[i] = static_cast<double>(seq) / rate_;  // t: the poll's scheduled time
     for (size_t c = 1; c < outputs_.size(); ++c) sf::column(b, out_col(c))[i] = value(c - 1) * scale_ + offset_;
     b.seq[i] = seq;
-    b.t_ns[i] = mono_ns();
+    b.t_ns[i] = sf::mono_ns();
     return SF_OK;
   }
 

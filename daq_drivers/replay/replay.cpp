@@ -32,11 +32,6 @@ constexpr sf_param_desc kParams[] = {
     sf::param_bool("progress", "true", "show a progress bar on a terminal"),
 };
 
-int64_t mono_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 class Replay : public sf::Node {
  public:
@@ -66,7 +61,7 @@ class Replay : public sf::Node {
   }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
-    const int64_t deadline = mono_ns() + timeout_ns;
+    const int64_t deadline = sf::mono_ns() + timeout_ns;
     for (uint32_t k = 0; k < max; ++k) {
       if (!pending_) {
         const int rc = next_scan();
@@ -85,23 +80,23 @@ class Replay : public sf::Node {
         const double t = values_[t_out_];
         if (std::isnan(t_first_)) {
           t_first_ = t;
-          t0_ns_ = mono_ns();
+          t0_ns_ = sf::mono_ns();
         }
         const int64_t due = t0_ns_ + static_cast<int64_t>((t - t_first_) / speed_ * 1e9);
-        const int64_t now = mono_ns();
+        const int64_t now = sf::mono_ns();
         if (due > now) {
           if (b.n > 0 || due > deadline) {
-            if (b.n == 0) sleep_until(deadline);
+            if (b.n == 0) sf::sleep_until_ns(deadline);
             return SF_OK;  // hand over what we have; the scan stays pending
           }
-          sleep_until(due);
+          sf::sleep_until_ns(due);
         }
       }
       const uint32_t i = b.n++;
       for (size_t c = 0; c < values_.size(); ++c) sf::column(b, out_col(c))[i] = values_[c];
       b.seq[i] = has_seq_ ? seq_ : seq_next_;
       seq_next_ = b.seq[i] + 1;
-      b.t_ns[i] = mono_ns();  // acquired into this pipeline now
+      b.t_ns[i] = sf::mono_ns();  // acquired into this pipeline now
       sf::flag_column(b, binding_.flag_col)[i] |= flags_;
       pending_ = false;
       ++row_;
@@ -244,10 +239,6 @@ class Replay : public sf::Node {
 
   // --- progress --------------------------------------------------------------
 
-  static void sleep_until(int64_t t) {
-    timespec ts{static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-  }
   void show_progress() {
     double frac = 0;
     if (recording_ && reader_) {

@@ -107,7 +107,7 @@ class Sim : public sf::Node {
   }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
-    const int64_t now = mono_ns();
+    const int64_t now = sf::mono_ns();
     if (t0_ns_ == 0) {
       prctl(PR_SET_TIMERSLACK, 1UL);  // sub-100 us sleeps at 10 kHz
       t0_ns_ = now;
@@ -120,8 +120,7 @@ class Sim : public sf::Node {
         const int64_t next = t0_ns_ + static_cast<int64_t>(static_cast<double>(produced_) / rate_ * 1e9);
         const int64_t until = std::min(next, now + timeout_ns);
         if (until > now) {
-          timespec ts{static_cast<time_t>(until / 1'000'000'000), static_cast<long>(until % 1'000'000'000)};
-          clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+          sf::sleep_until_ns(until);
         }
         return SF_OK;
       }
@@ -130,17 +129,12 @@ class Sim : public sf::Node {
     // The acquisition timestamp is when the scan is taken from the board,
     // as a real driver stamps a sample when it reads it (the signal itself
     // is evaluated at the scan's nominal time, t = k / rate_hz).
-    const int64_t taken = mono_ns();
+    const int64_t taken = sf::mono_ns();
     for (uint64_t k = 0; k < due; ++k) write_scan(b, b.n++, taken);
     return SF_OK;
   }
 
  private:
-  static int64_t mono_ns() {
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-  }
 
   // Loads on a cantilever, local frame: uniform q (x: axial, y: transverse)
   // and, at the tip, force (px, py) and moment mz.

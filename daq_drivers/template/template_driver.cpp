@@ -31,11 +31,6 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("frequency", "Hz", "5", 0, 1e5, "frequency of the test sine"),
 };
 
-int64_t mono_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 class TemplateDriver : public sf::Node {
  public:
@@ -46,7 +41,7 @@ class TemplateDriver : public sf::Node {
 
   void start() override {
     // Open the board here (and throw with a clear message if it is absent).
-    t0_ = mono_ns();
+    t0_ = sf::mono_ns();
     next_ = 0;
   }
 
@@ -55,15 +50,14 @@ class TemplateDriver : public sf::Node {
   }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
-    const int64_t now = mono_ns();
+    const int64_t now = sf::mono_ns();
     // How many scans the board has by now; if none, wait for the next one,
     // but never past the timeout.
     const uint64_t due = static_cast<uint64_t>(static_cast<double>(now - t0_) * 1e-9 * rate_) + 1;
     if (due <= next_) {
       const int64_t next_time = t0_ + static_cast<int64_t>(static_cast<double>(next_) / rate_ * 1e9);
       const int64_t until = std::min(next_time, now + timeout_ns);
-      timespec ts{static_cast<time_t>(until / 1'000'000'000), static_cast<long>(until % 1'000'000'000)};
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      sf::sleep_until_ns(until);
       return SF_OK;
     }
     const uint64_t n = std::min<uint64_t>(due - next_, max);

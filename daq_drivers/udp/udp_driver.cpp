@@ -32,19 +32,7 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("receive_buffer", "bytes", "8388608", 65536, 1073741824, "socket receive buffer (SO_RCVBUF)"),
 };
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string c; std::getline(ss, c, ',');)
-    if (!c.empty()) out.push_back(c);
-  return out;
-}
 
-int64_t mono_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 class Udp : public sf::Node {
  public:
@@ -57,7 +45,7 @@ class Udp : public sf::Node {
     in_addr a{};
     if (inet_pton(AF_INET, bind_.c_str(), &a) != 1) throw std::invalid_argument("bind: '" + bind_ + "' is not an IPv4 address");
     outputs_ = sf::channels::robot_scan(robot);
-    for (auto& c : split(p.str("extra"))) outputs_.push_back(c);
+    for (auto& c : sf::split_list(p.str("extra"))) outputs_.push_back(c);
   }
 
   void start() override {
@@ -101,7 +89,7 @@ class Udp : public sf::Node {
   }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
-    const int64_t deadline = mono_ns() + timeout_ns;
+    const int64_t deadline = sf::mono_ns() + timeout_ns;
     while (b.n < max) {
       if (cur_i_ < cur_.scans) {
         copy_scans(b, max);
@@ -109,7 +97,7 @@ class Udp : public sf::Node {
       }
       if (next_in_order()) continue;
       // Nothing in order to deliver: receive, waiting at most until the deadline.
-      const int64_t left = deadline - mono_ns();
+      const int64_t left = deadline - sf::mono_ns();
       if (b.n > 0 && left <= 0) break;
       pollfd pfd{fd_, POLLIN, 0};
       const int r = ::poll(&pfd, 1, left > 0 ? static_cast<int>((left + 999'999) / 1'000'000) : 0);

@@ -31,9 +31,7 @@ class Csv : public sf::Node {
       inputs_ = {"t"};
       for (auto& c : sf::channels::estimate_columns()) inputs_.push_back(c);
       n_estimate_ = inputs_.size();
-      std::stringstream ss(p.str("extra"));
-      for (std::string c; std::getline(ss, c, ',');)
-        if (!c.empty()) inputs_.push_back(c);
+      for (auto& c : sf::split_list(p.str("extra"))) inputs_.push_back(c);
     }
   }
 

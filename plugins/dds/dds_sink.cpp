@@ -27,13 +27,6 @@ constexpr sf_param_desc kParams[] = {
                    "pack the samples of one pipeline block into few network messages, flushed at the block's end"),
 };
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string c; std::getline(ss, c, ',');)
-    if (!c.empty()) out.push_back(c);
-  return out;
-}
 
 class DdsSink : public sf::Node {
  public:
@@ -59,7 +52,7 @@ class DdsSink : public sf::Node {
         break;
       default:
         inputs_ = sf::channels::robot_scan(robot);
-        for (auto& c : split(p.str("extra"))) inputs_.push_back(c);
+        for (auto& c : sf::split_list(p.str("extra"))) inputs_.push_back(c);
     }
   }
 

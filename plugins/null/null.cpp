@@ -10,17 +10,7 @@ constexpr sf_param_desc kParams[] = {
 
 class Null : public sf::Node {
  public:
-  Null(const sf::Params& p, const sf_robot&) {
-    std::string s = p.str("require");
-    size_t pos = 0;
-    while (pos < s.size()) {
-      const size_t c = s.find(',', pos);
-      const std::string name = s.substr(pos, c == std::string::npos ? std::string::npos : c - pos);
-      if (!name.empty()) inputs_.push_back(name);
-      if (c == std::string::npos) break;
-      pos = c + 1;
-    }
-  }
+  Null(const sf::Params& p, const sf_robot&) { inputs_ = sf::split_list(p.str("require")); }
   int process(sf_block&) override { return SF_OK; }
 };
 

@@ -9,7 +9,10 @@
 
 #include <strainflow/abi.h>
 
+#include <time.h>
+
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -64,6 +67,34 @@ class Params {
  private:
   std::map<std::string, std::string> values_;
 };
+
+// CLOCK_MONOTONIC in ns: the clock of every acquisition timestamp.
+inline int64_t mono_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// Sleeps until CLOCK_MONOTONIC reaches t_ns (returns at once if it has).
+inline void sleep_until_ns(int64_t t_ns) {
+  timespec ts{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
+  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+}
+
+// A comma-separated list parameter (the host joins YAML lists with commas);
+// empty items are dropped.
+inline std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  size_t p = 0;
+  while (p < s.size()) {
+    const size_t c = s.find(',', p);
+    const std::string item = s.substr(p, c == std::string::npos ? std::string::npos : c - p);
+    if (!item.empty()) out.push_back(item);
+    if (c == std::string::npos) break;
+    p = c + 1;
+  }
+  return out;
+}
 
 // Column access: channel `col` of a block is contiguous across its scans.
 inline double* column(sf_block& b, int32_t col) { return b.data + static_cast<size_t>(col) * b.capacity; }
