@@ -17,24 +17,21 @@
 #include <string>
 #include <vector>
 
-#include "engine.hpp"
-#include "graph.hpp"
+#include "bench_support.hpp"
 #include "robot.hpp"
 
 namespace {
 
-const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
 constexpr uint32_t kBlock = 1024;
 
-// One block, bound to the real plugins of a graph, and the naive version
-// of the same computation.
-struct Staged {
-  sf::GraphPlan plan;
-  std::vector<double> data;
-  std::vector<uint64_t> seq;
-  std::vector<int64_t> t;
-  std::vector<uint32_t> flags;
-  sf_block blk{};
+// The real plugins on one block, and the naive version of the same
+// computation.
+struct Staged : sf::bench::BoundBlock {
+  explicit Staged(const std::string& variant)
+      : BoundBlock("  acquire: {plugin: sim}\n  shape: {plugin: lagrange, input: acquire}\n"
+                   "  rbme: {plugin: chain, input: shape, variant: " + variant + "}\n"
+                   "  transform: {plugin: global, input: rbme}\n  out: {plugin: null, input: transform}\n",
+                   kBlock) {}
   int sh = -1, el = -1, yaw = -1;
   std::vector<int> strain_cols;
   bool exact = false;
@@ -42,18 +39,6 @@ struct Staged {
   sf::est::TipMatrix m2, m3;  // dense, for the naive version
   sf::est::ChainGeometry geom;
 
-  double at(int col, uint32_t i) const { return data[static_cast<size_t>(col) * blk.capacity + i]; }
-  int col_of(size_t node, const std::string& name) const {
-    const auto& n = plan.nodes[node];
-    for (size_t k = 0; k < n.out_names.size(); ++k)
-      if (n.out_names[k] == name) return n.out_cols[k];
-    return -1;
-  }
-  void process(size_t n) {
-    char buf[256];
-    sf_error_sink err{buf, sizeof buf};
-    plan.nodes[n].lib->desc().process(plan.nodes[n].inst.get(), &blk, &err);
-  }
   void staged_pass() {
     for (size_t n = 1; n <= 3; ++n) process(n);
   }
@@ -85,52 +70,21 @@ struct Staged {
   }
 };
 
-// Keeps the medians of the repeated runs, by benchmark name, for the ratios.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const auto& r : runs)
-      if (r.aggregate_name == "median") {
-        const auto it = r.counters.find("items_per_second");
-        if (it != r.counters.end()) rate[r.run_name.function_name] = it->second.value;
-      }
-  }
-  std::map<std::string, double> rate;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  const std::string g = "/tmp/sf_bench_est_" + std::to_string(::getpid()) + ".yaml";
   std::vector<std::unique_ptr<Staged>> keep;
   std::vector<std::string> variants = {"superposition", "exact"};
   for (const std::string& variant : variants) {
-    FILE* f = std::fopen(g.c_str(), "w");
-    std::fprintf(f,
-                 "robot: %s\nblock_size: %u\nnodes:\n  acquire: {plugin: sim}\n  shape: {plugin: lagrange, input: acquire}\n"
-                 "  rbme: {plugin: chain, input: shape, variant: %s}\n  transform: {plugin: global, input: rbme}\n"
-                 "  out: {plugin: null, input: transform}\n",
-                 kRobot.c_str(), kBlock, variant.c_str());
-    std::fclose(f);
-    keep.push_back(std::make_unique<Staged>());
+    keep.push_back(std::make_unique<Staged>(variant));
     Staged& s = *keep.back();
-    s.plan = sf::load_graph(g, {});
-    std::remove(g.c_str());
-    const size_t ncol = s.plan.column_names.size();
-    const uint32_t stride = static_cast<uint32_t>(sf::column_stride(kBlock));  // as the engine lays blocks out
-    s.data.assign(ncol * stride, 0.0);
-    s.seq.assign(kBlock, 0);
-    s.t.assign(kBlock, 0);
-    s.flags.assign(s.plan.n_flag_columns * stride, 0);
-    s.blk = sf_block{kBlock, stride, s.data.data(), s.seq.data(), s.t.data(), s.flags.data(), {}};
     // Realistic inputs: strains of 1e-4, joints moving across the block.
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> u(-1, 1);
     const sf::NodePlan& drv = s.plan.nodes[0];
     for (size_t k = 0; k < drv.out_names.size(); ++k) {
-      double* c = s.data.data() + static_cast<size_t>(drv.out_cols[k]) * stride;
+      double* c = &s.at(drv.out_cols[k], 0);
       const std::string& name = drv.out_names[k];
       for (uint32_t i = 0; i < kBlock; ++i)
         c[i] = name == "shoulder" ? 0.3 + 1e-3 * i : name == "elbow" ? -0.5 + 1e-3 * i : name == "yaw" ? 0.2 + 1e-4 * i : 1e-4 * u(rng);
@@ -167,7 +121,7 @@ int main(int argc, char** argv) {
     for (size_t n = 1; n <= 3; ++n)
       reg("alone/" + variant + "/" + s.plan.nodes[n].plugin, [n](Staged& x) { x.process(n); });
   }
-  RatioReporter rep;
+  sf::bench::RatioReporter rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   std::printf("\nlagrange + chain + global, one core, blocks of %u scans (medians of 5):\n", kBlock);
   for (const auto& v : variants) {
