@@ -69,9 +69,7 @@ class LockFreeChannel {
 class MutexChannel {
  public:
   explicit MutexChannel(size_t depth) {
-    size_t cap = 2;
-    while (cap < depth) cap <<= 1;
-    ring_.resize(cap);
+    ring_.resize(queue_capacity(depth));
   }
   size_t capacity() const { return ring_.size(); }
   size_t size() const {

@@ -29,6 +29,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr const char* kUsage =
+    "usage: strainflow-conformance PLUGIN.so --robot ROBOT.yaml [--set KEY=VALUE]... [--silent-ok]\n";
+
 int failures = 0;
 void check(bool ok, const std::string& what) {
   std::printf("%s %s\n", ok ? "  ok  " : "  FAIL", what.c_str());
@@ -52,12 +55,12 @@ int main(int argc, char** argv) {
     else if (a == "--silent-ok") silent_ok = true;
     else if (plugin.empty()) plugin = a;
     else {
-      std::fprintf(stderr, "usage: strainflow-conformance PLUGIN.so --robot ROBOT.yaml [--set KEY=VALUE]... [--silent-ok]\n");
+      std::fputs(kUsage, stderr);
       return 2;
     }
   }
   if (plugin.empty() || robot.empty()) {
-    std::fprintf(stderr, "usage: strainflow-conformance PLUGIN.so --robot ROBOT.yaml [--set KEY=VALUE]... [--silent-ok]\n");
+    std::fputs(kUsage, stderr);
     return 2;
   }
   std::printf("conformance of %s\n", plugin.c_str());

@@ -20,7 +20,6 @@ int64_t now_ns() { return sf::mono_ns(); }
 template <class Channel>
 BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_(plan), limits_(limits) {
   const size_t nn = plan_.nodes.size();
-  size_t pool = 2;
   for (size_t i = 0; i < nn; ++i) {
     auto rt = std::make_unique<Runtime>();
     rt->plan = &plan_.nodes[i];
@@ -28,18 +27,14 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
       auto e = std::make_unique<Edge>(rt->plan->in_depth);
       e->policy = rt->plan->in_policy;
       rt->in = e.get();
-      pool += e->ch.capacity();
       edges_.push_back(std::move(e));
     }
-    pool += 1;
     nodes_.push_back(std::move(rt));
   }
   for (size_t i = 0; i < nn; ++i)
     for (int c : plan_.nodes[i].consumers) nodes_[i]->outs.push_back(nodes_[c]->in);
 
-  // Every queue full while every node holds one block: the driver only
-  // waits for the pool when a `block` edge is full, never on a `drop` path.
-  n_blocks_ = pool;
+  n_blocks_ = plan_.pool_blocks;  // sized by the graph loader
   // Column stride: the block size rounded up to a cache line, plus one
   // line. With a power-of-two stride every column of a block would map to
   // the same L1 set, and a stage reading 14 columns and writing 21 would

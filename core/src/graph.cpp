@@ -1,5 +1,7 @@
 #include "graph.hpp"
 
+#include <strainflow/spsc_queue.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -190,13 +192,7 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
   std::string rf = yaml_string(src, robot, "robot");
   plan.robot_file = fs::path(rf).is_absolute() ? rf : (base / rf).string();
   if (!fs::exists(plan.robot_file)) src.fail(robot, "robot", "robot file '" + plan.robot_file + "' does not exist");
-  plan.robot = load_robot(plan.robot_file);
-  {
-    std::ifstream rf_in(plan.robot_file);
-    std::stringstream rs;
-    rs << rf_in.rdbuf();
-    plan.robot_yaml = rs.str();
-  }
+  plan.robot = load_robot(plan.robot_file, &plan.robot_yaml);
 
   if (YAML::Node pp = root["plugin_path"]) {
     if (pp.IsScalar()) {
@@ -485,8 +481,10 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
       src.fail(nodes[n.name], "nodes." + n.name,
                "stage '" + n.name + "' has no consumer: its results would be computed and thrown away (add a sink, e.g. plugin: null)");
   // Enough blocks that every queue can be full while every node holds one.
+  // Every queue full while every node holds one block: the driver only waits
+  // for the pool when a `block` edge is full, never on a `drop` path.
   plan.pool_blocks = 2;
-  for (const auto& n : plan.nodes) plan.pool_blocks += 1 + (n.input >= 0 ? n.in_depth : 0);
+  for (const auto& n : plan.nodes) plan.pool_blocks += 1 + (n.input >= 0 ? queue_capacity(n.in_depth) : 0);
   return plan;
 }
 

@@ -1,6 +1,8 @@
 #include "robot.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <cstring>
 #include <vector>
 
@@ -140,18 +142,23 @@ sf_robot parse_robot(const YAML::Node& root, const YamlSource& src) {
   return r;
 }
 
-sf_robot load_robot(const std::string& path) {
+sf_robot load_robot(const std::string& path, std::string* text) {
   YamlSource src{path, {}};
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open robot file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  src.text = ss.str();
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open robot file");
+    root = YAML::Load(src.text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                       ": " + e.msg);
   }
-  return parse_robot(root, src);
+  const sf_robot r = parse_robot(root, src);
+  if (text) *text = std::move(src.text);
+  return r;
 }
 
 }  // namespace sf

@@ -11,7 +11,8 @@
 namespace sf {
 
 // Loads `path`; every error names the file, line, column and key path.
-sf_robot load_robot(const std::string& path);
+// `text`, if given, receives the file's text (for provenance).
+sf_robot load_robot(const std::string& path, std::string* text = nullptr);
 sf_robot parse_robot(const YAML::Node& root, const YamlSource& src);
 
 }  // namespace sf

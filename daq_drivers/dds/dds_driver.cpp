@@ -7,7 +7,6 @@
 
 #include <cstring>
 #include <memory>
-#include <sstream>
 
 #include "dds_params.hpp"
 

@@ -16,7 +16,6 @@
 #include <cstring>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "udp_packet.hpp"
 

@@ -8,7 +8,6 @@
 
 #include <cstdio>
 #include <memory>
-#include <sstream>
 
 #include "dds_params.hpp"
 

@@ -35,7 +35,7 @@ class Record : public sf::Node {
       cols_.push_back(b.visible_cols[k]);
     }
     header_.calibration = calibration_;
-    header_.robot = b.graph_yaml ? b.robot_yaml : "";
+    header_.robot = b.robot_yaml ? b.robot_yaml : "";
     header_.graph = b.graph_yaml ? b.graph_yaml : "";
   }
 

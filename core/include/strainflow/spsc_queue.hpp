@@ -24,15 +24,21 @@ namespace sf {
 
 inline constexpr size_t kCacheLine = 64;
 
+// The slots a queue asked for `depth` really has: the next power of two, at
+// least 2. The pool is sized from this, so it is one rule for every channel.
+inline constexpr size_t queue_capacity(size_t depth) {
+  size_t cap = 2;
+  while (cap < depth) cap <<= 1;
+  return cap;
+}
+
 template <class T>
 class SpscQueue {
   static_assert(std::is_trivially_copyable_v<T>, "slots are std::atomic<T>");
 
  public:
   explicit SpscQueue(size_t capacity) {
-    size_t cap = 1;
-    while (cap < capacity) cap <<= 1;
-    if (cap < 2) cap = 2;
+    const size_t cap = queue_capacity(capacity);
     mask_ = cap - 1;
     slots_ = std::make_unique<std::atomic<T>[]>(cap);
   }
