@@ -23,6 +23,7 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
   for (size_t i = 0; i < nn; ++i) {
     auto rt = std::make_unique<Runtime>();
     rt->plan = &plan_.nodes[i];
+    if (rt->plan->decimation > 1) rt->keep.resize(plan_.block_size);
     if (rt->plan->input >= 0) {
       auto e = std::make_unique<Edge>(rt->plan->in_depth);
       e->policy = rt->plan->in_policy;
@@ -135,18 +136,21 @@ void BasicPipeline<Channel>::fail(Runtime& node, const std::string& why) {
   request_stop();
 }
 
-// Driver thread only: the pool has one allocator, so a round-robin scan of
-// the refcounts is enough (no free list to contend on).
+// A round-robin scan of the refcounts from the caller's own cursor; a free
+// block is claimed by CAS 0 -> 1, so several allocators never share one.
 template <class Channel>
-Block* BasicPipeline<Channel>::acquire_block() {
+Block* BasicPipeline<Channel>::acquire_block(size_t& cursor, bool until_stop) {
   Block* found = nullptr;
   auto try_find = [&] {
     for (size_t k = 0; k < n_blocks_; ++k) {
-      Block& b = blocks_[(next_block_ + k) % n_blocks_];
+      const size_t at = (cursor + k) % n_blocks_;
+      Block& b = blocks_[at];
+      int32_t free = 0;
       // Acquire pairs with the last consumer's release in release(): its
       // reads of the block are complete before we overwrite it.
-      if (b.refs.load(std::memory_order_acquire) == 0) {
-        next_block_ = (next_block_ + k + 1) % n_blocks_;
+      if (b.refs.load(std::memory_order_relaxed) == 0 &&
+          b.refs.compare_exchange_strong(free, 1, std::memory_order_acquire, std::memory_order_relaxed)) {
+        cursor = (at + 1) % n_blocks_;
         found = &b;
         return true;
       }
@@ -154,7 +158,7 @@ Block* BasicPipeline<Channel>::acquire_block() {
     return false;
   };
   if (try_find()) return found;
-  pool_parker_.wait_until([&] { return try_find() || stop_.load(std::memory_order_acquire); });
+  pool_parker_.wait_until([&] { return try_find() || (until_stop && stop_.load(std::memory_order_acquire)); });
   return found;
 }
 
@@ -208,9 +212,9 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
   const uint32_t cap = plan_.block_size;
   const size_t stride = blocks_[0].b.capacity;
   while (!ended && !stop_.load(std::memory_order_acquire)) {
-    Block* blk = acquire_block();
+    Block* blk = acquire_block(node.pool_cursor, true);
     if (!blk) break;  // stop requested while the pool was empty
-    blk->refs.store(1, std::memory_order_relaxed);
+    blk->seq_stride = 1;
     sf_block& b = blk->b;
     b.n = 0;
     std::fill(b.flags, b.flags + std::max<size_t>(1, plan_.n_flag_columns) * stride, 0u);
@@ -284,14 +288,19 @@ void BasicPipeline<Channel>::account_sink(Runtime& node, const Block& blk, uint6
   const sf_block& b = blk.b;
   if (b.n == 0) return;
   const uint64_t first = b.seq[0];
-  uint64_t expected = seen ? last_seq + 1 : blk.run_first_seq;
+  // After decimation by D the kept scans are D sequence numbers apart; gaps
+  // are counted in the board's scans, drops in this sink's. (When the board
+  // and a drop both lose scans between two blocks, the board is credited
+  // first: at stride 1 the split is exact.)
+  const uint64_t stride = blk.seq_stride;
+  uint64_t expected = seen ? last_seq + stride : blk.run_first_seq;
   if (first < expected) {
     bump(node.stats.disorder, 1);
   } else {
-    const uint64_t jump = first - expected;
+    const uint64_t missing = (first - expected) / stride;  // scans this sink would have had
     const uint64_t lost_between = blk.lost_first - last_lost;  // what the driver itself lost in the jump
     bump(node.stats.gap_scans, lost_between);
-    if (jump > lost_between) bump(node.stats.drop_seen, jump - lost_between);
+    if (missing > lost_between) bump(node.stats.drop_seen, missing - lost_between);
   }
   bump(node.stats.gap_scans, blk.lost_last - blk.lost_first);  // gaps inside the block
   last_seq = b.seq[b.n - 1];
@@ -332,8 +341,16 @@ void BasicPipeline<Channel>::consumer_loop(Runtime& node) {
       return;
     }
     bump(node.stats.blocks);
-    bump(node.stats.scans_out, n);
     node.stats.latency.record(t1 - blk->b.t_ns[0]);
+    if (node.plan->decimation > 1) {
+      Block* out = decimate(node, *blk);
+      release(blk);
+      if (!out) return;  // no kept scan in this block
+      bump(node.stats.scans_out, out->b.n);
+      emit(node, out);
+      return;
+    }
+    bump(node.stats.scans_out, n);
     emit(node, blk);
   };
   for (Block* blk = nullptr; in.ch.pop(blk);) handle(blk);
@@ -344,6 +361,44 @@ void BasicPipeline<Channel>::consumer_loop(Runtime& node) {
   buf[0] = '\0';
   if (d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + buf);
   close_outputs(node);
+}
+
+// The kept scans of `in` (sequence numbers on the grid run_first + k *
+// stride * D) in a block of their own: the channels and flag columns this
+// node sees and writes, sequence numbers and timestamps. Other branches may
+// still be reading (or writing their own columns of) `in`, so it is never
+// shortened in place; a shared block stays whole for everyone else.
+template <class Channel>
+Block* BasicPipeline<Channel>::decimate(Runtime& node, const Block& in) {
+  const NodePlan& p = *node.plan;
+  const uint64_t step = in.seq_stride * p.decimation;
+  const sf_block& b = in.b;
+  uint32_t* keep = node.keep.data();  // sized to block_size at construction
+  uint32_t kept = 0;
+  for (uint32_t i = 0; i < b.n; ++i)
+    if (b.seq[i] >= in.run_first_seq && (b.seq[i] - in.run_first_seq) % step == 0) keep[kept++] = i;
+  if (kept == 0) return nullptr;
+  Block* out = acquire_block(node.pool_cursor, false);
+  sf_block& o = out->b;
+  auto copy = [&](const auto* src, auto* dst) {
+    for (uint32_t k = 0; k < kept; ++k) dst[k] = src[keep[k]];
+  };
+  for (int32_t c : p.visible_cols) copy(sf::column(b, c), sf::column(o, c));
+  for (int32_t c : p.out_cols) copy(sf::column(b, c), sf::column(o, c));
+  const size_t stride = b.capacity;
+  // Nodes downstream OR into their flag columns: clear them all, as the
+  // driver does for a fresh block.
+  for (size_t f = 0; f < std::max<size_t>(1, plan_.n_flag_columns); ++f) std::fill_n(o.flags + f * stride, kept, 0u);
+  for (int32_t f : p.visible_flag_cols) copy(b.flags + f * stride, o.flags + f * stride);
+  if (p.flag_col >= 0) copy(b.flags + p.flag_col * stride, o.flags + p.flag_col * stride);
+  copy(b.seq, o.seq);
+  copy(b.t_ns, o.t_ns);
+  o.n = kept;
+  out->lost_first = in.lost_first;
+  out->lost_last = in.lost_last;
+  out->run_first_seq = in.run_first_seq;
+  out->seq_stride = step;
+  return out;
 }
 
 template <class Channel>

@@ -25,6 +25,7 @@ struct Block {
   uint64_t lost_first = 0;       // cumulative scans the driver lost, up to scan 0
   uint64_t lost_last = 0;        // ... up to scan n-1
   uint64_t run_first_seq = 0;    // sequence number of the run's first scan
+  uint64_t seq_stride = 1;       // sequence step between kept scans (after decimation)
 };
 
 struct RunLimits {
@@ -65,9 +66,15 @@ class BasicPipeline {
     std::vector<Edge*> outs;
     NodeStats stats;
     std::thread thread;
+    size_t pool_cursor = 0;      // where this allocator's next pool search starts
+    std::vector<uint32_t> keep;  // decimating stages: indices of the kept scans
   };
 
-  Block* acquire_block();
+  // Any thread may allocate (the driver; decimating stages for their output).
+  // `until_stop`: give up (nullptr) once a stop is requested; otherwise wait
+  // for a block however long the drain takes.
+  Block* acquire_block(size_t& cursor, bool until_stop);
+  Block* decimate(Runtime& node, const Block& in);
   void release(Block* b);
   void emit(Runtime& node, Block* b);
   void close_outputs(Runtime& node);
@@ -82,12 +89,11 @@ class BasicPipeline {
   std::vector<std::unique_ptr<Runtime>> nodes_;
   std::unique_ptr<Block[]> blocks_;
   size_t n_blocks_ = 0;
-  size_t next_block_ = 0;  // driver thread only
   std::vector<double> data_;
   std::vector<uint64_t> seq_;
   std::vector<int64_t> t_ns_;
   std::vector<uint32_t> flags_;
-  Parker pool_parker_;
+  Parker pool_parker_;  // allocators waiting for a free block
 
   std::atomic<bool> stop_{false};
   std::atomic<int> running_threads_{0};

@@ -68,6 +68,35 @@ std::string check_param(const YamlSource& src, const YAML::Node& value, const st
                         const sf_param_desc& p) {
   const std::string type = param_type_name(p);
   std::string text;
+  if (p.flags & SF_PARAM_MAP) {
+    // name: scalar | {key: scalar, ...}, one line each (abi.h).
+    if (!value.IsMap()) src.fail(value, path, "expected a map of named entries, found " + describe(value));
+    auto clean = [&](const YAML::Node& n, const std::string& where) {
+      if (!n.IsScalar()) src.fail(n, where, "expected a single value, found " + describe(n));
+      const std::string v = n.Scalar();
+      if (v.find_first_of("\t\n") != std::string::npos) src.fail(n, where, "tabs and line breaks are not allowed here");
+      return v;
+    };
+    for (const auto& kv : value) {
+      const std::string name = kv.first.Scalar();
+      const std::string ep = path + "." + name;
+      if (name.empty() || name.find_first_of("\t\n") != std::string::npos)
+        src.fail(kv.first, ep, "an entry needs a plain name");
+      text += name;
+      if (kv.second.IsMap()) {
+        for (const auto& f : kv.second) {
+          const std::string key = f.first.Scalar();
+          if (key.empty() || key.find_first_of("\t\n=") != std::string::npos)
+            src.fail(f.first, ep + "." + key, "a field needs a plain name");
+          text += "\t" + key + "=" + clean(f.second, ep + "." + key);
+        }
+      } else {
+        text += "\t=" + clean(kv.second, ep);
+      }
+      text += "\n";
+    }
+    return text;
+  }
   if (value.IsSequence() && p.type == SF_PARAM_STRING) {
     // A list of names is handed over comma-separated.
     for (const auto& e : value) {
@@ -126,6 +155,13 @@ std::string check_param(const YamlSource& src, const YAML::Node& value, const st
 
 namespace {
 
+std::vector<std::string> split_list(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string p; std::getline(ss, p, sep);) out.push_back(p);
+  return out;
+}
+
 const std::vector<std::string> kTopKeys = {"description", "robot", "plugin_path", "block_size",
                                            "max_latency_us", "queue", "nodes", "edges"};
 
@@ -156,6 +192,35 @@ void parse_edge(const YamlSource& src, const YAML::Node& n, const std::string& p
     if (v < 2 || v > 4096) src.fail(d, path + ".depth", "expected an integer in [2, 4096] blocks, found " + d.Scalar());
     depth = static_cast<size_t>(v);
   }
+}
+
+// A plugin's create() message that starts with a parameter's key path
+// ("calibration: ...", "channel_map.AI0.unit: ...") is reported at that key's
+// line in the graph; any other at the node.
+[[noreturn]] void fail_at_param(const YamlSource& src, const YAML::Node& node, const std::string& np,
+                                const std::string& plugin, const std::string& what) {
+  const std::string tag = "failed to create: ";
+  const size_t at = what.find(tag);
+  if (at != std::string::npos) {
+    const std::string msg = what.substr(at + tag.size());
+    const size_t colon = msg.find(": ");
+    const std::string key = colon == std::string::npos ? "" : msg.substr(0, colon);
+    if (!key.empty() && key.find_first_of(" '\"") == std::string::npos) {
+      std::vector<std::string> parts = split_list(key, '.');
+      YAML::Node cur;
+      cur.reset(node);
+      std::string found;
+      for (const auto& part : parts) {
+        if (!cur.IsMap() || !cur[part]) break;
+        YAML::Node next = cur[part];
+        cur.reset(next);
+        found += (found.empty() ? "" : ".") + part;
+      }
+      if (!found.empty())
+        src.fail(cur, np + "." + key, "plugin '" + plugin + "': " + msg.substr(colon + 2));
+    }
+  }
+  src.fail(node, np, what);
 }
 
 }  // namespace
@@ -391,13 +456,18 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
     try {
       n.inst = n.lib->create(n.params, plan.robot);
     } catch (const LoadError& e) {
-      src.fail(nodes[n.name], np, e.what());
+      fail_at_param(src, nodes[n.name], np, n.plugin, e.what());
     }
     char buf[1024] = "";
     sf_error_sink err{buf, sizeof buf};
     sf_io io{};
     if (n.lib->desc().io(n.inst.get(), &io, &err) != SF_OK)
       src.fail(nodes[n.name], np, std::string("plugin '") + n.plugin + "' failed to describe its channels: " + buf);
+    if (io.decimation > 1) {
+      if (n.kind != SF_KIND_STAGE)
+        src.fail(nodes[n.name], np, "plugin '" + n.plugin + "' asks to decimate, but only a stage can");
+      n.decimation = io.decimation;
+    }
     if (n.input >= 0) {
       const NodePlan& in = plan.nodes[n.input];
       visible[i] = visible[n.input];
@@ -480,11 +550,12 @@ GraphPlan load_graph(const std::string& path, const std::vector<std::string>& ov
     if (n.kind == SF_KIND_STAGE && n.consumers.empty())
       src.fail(nodes[n.name], "nodes." + n.name,
                "stage '" + n.name + "' has no consumer: its results would be computed and thrown away (add a sink, e.g. plugin: null)");
-  // Enough blocks that every queue can be full while every node holds one.
   // Every queue full while every node holds one block: the driver only waits
   // for the pool when a `block` edge is full, never on a `drop` path.
+  // A decimating stage holds a second block (its output) while it fills it.
   plan.pool_blocks = 2;
-  for (const auto& n : plan.nodes) plan.pool_blocks += 1 + (n.input >= 0 ? queue_capacity(n.in_depth) : 0);
+  for (const auto& n : plan.nodes)
+    plan.pool_blocks += 1 + (n.decimation > 1 ? 1 : 0) + (n.input >= 0 ? queue_capacity(n.in_depth) : 0);
   return plan;
 }
 

@@ -31,6 +31,7 @@ struct NodePlan {
   std::vector<std::string> in_names, out_names;
   std::vector<int32_t> in_cols, out_cols;
   int32_t flag_col = -1;
+  uint32_t decimation = 1;  // a stage keeping one scan in N (sf_io.decimation)
   std::vector<std::string> visible_names;
   std::vector<const char*> visible_name_ptrs;
   std::vector<int32_t> visible_cols, visible_flag_cols;

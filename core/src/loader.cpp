@@ -38,7 +38,7 @@ std::string param_type_name(const sf_param_desc& p) {
     case SF_PARAM_BOOL: return "bool";
     case SF_PARAM_INT: return "int";
     case SF_PARAM_DOUBLE: return "double";
-    case SF_PARAM_STRING: return "string";
+    case SF_PARAM_STRING: return (p.flags & SF_PARAM_MAP) ? "map" : "string";
     case SF_PARAM_ENUM: return std::string("enum(") + (p.choices ? p.choices : "") + ")";
   }
   return "unknown";

@@ -3,14 +3,20 @@
 // zero_scans scans or by a calibration file's offset, converted to strain
 // for quarter, half or full bridges (conditioning.hpp), times the
 // shunt-calibration gain, then low-passed (Butterworth) and notched
-// (50/60 Hz). Scans get quality flags: NaN, saturated (|input| at the
-// board's limit), out of range (|strain| beyond range: an open or shorted
-// gage). Conditioned strains keep their names but get columns of their own,
-// so a recorder upstream still sees the raw values.
+// (50/60 Hz), and decimated. Scans get quality flags: NaN, saturated
+// (|input| at the board's limit), out of range (|strain| beyond range: an
+// open or shorted gage). Conditioned strains keep their names but get
+// columns of their own, so a recorder upstream still sees the raw values.
+//
+// A channel map names the board's channels: each one's role (a channel of
+// shared/MODEL.md section 2), unit and scale, so a logger's microstrain
+// columns or a board's AI0..AI35 feed the estimator as they are.
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -37,9 +43,96 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("lowpass_order", "", "4", 2, 12, "Butterworth order (even)"),
     sf::param_double("notch_hz", "Hz", "0", 0, 1e7, "notch frequency (50 or 60 for mains); 0: off"),
     sf::param_double("notch_q", "", "30", 0.5, 1000, "notch quality factor (bandwidth = f / Q)"),
-    sf::param_double("saturation", "", "0", 0, 1e9, "|input| at or above this flags the scan saturated (0: off)"),
+    sf::param_double("saturation", "", "0", 0, 1e9, "|board value| (its own units, before scale or map) at or above this flags the scan saturated (0: off)"),
     sf::param_double("range", "m/m", "0.05", 0, 1e9, "a |strain| above this flags the scan out of range"),
+    sf::param_int("decimate", "", "1", 1, 100000,
+                  "keep one scan in N after the filters (needs lowpass_hz below the new Nyquist frequency)"),
+    sf::param_map("channel_map",
+                  "the board's channels: NAME: {role: l2_s1_g1, unit: ue, scale: 1, offset: 0} (unit: m/m, ue, V/V, "
+                  "mV/V; rad, deg; s, ms, us; m, mm)"),
 };
+
+// Units a channel map may name, and what they multiply by to reach SI.
+struct Unit {
+  const char* name;
+  const char* kind;  // strain | bridge | angle | time | length
+  double factor;
+};
+constexpr Unit kUnits[] = {
+    {"m/m", "strain", 1},       {"strain", "strain", 1}, {"ue", "strain", 1e-6}, {"microstrain", "strain", 1e-6},
+    {"um/m", "strain", 1e-6},   {"V/V", "bridge", 1},    {"mV/V", "bridge", 1e-3}, {"rad", "angle", 1},
+    {"mrad", "angle", 1e-3},    {"deg", "angle", M_PI / 180}, {"s", "time", 1},     {"ms", "time", 1e-3},
+    {"us", "time", 1e-6},       {"ns", "time", 1e-9},    {"m", "length", 1},     {"mm", "length", 1e-3},
+};
+
+// What a map entry turns its board channel into.
+struct Mapped {
+  std::string board, role;
+  double factor = 1, offset = 0;  // si = raw * factor + offset
+  int bridge = -1;                // strain roles: 1 a bridge ratio, 0 a strain, -1 as `source` says
+};
+
+// The role's kind: strain for the robot's strain channels, else by name.
+std::string role_kind(const std::string& role, const std::vector<std::string>& strains) {
+  if (std::find(strains.begin(), strains.end(), role) != strains.end()) return "strain";
+  if (role == "t") return "time";
+  if (role == "act_ab" || role == "act_de") return "length";
+  for (const auto& j : sf::channels::joints())
+    if (role == j) return "angle";
+  return "";
+}
+
+std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector<std::string>& strains) {
+  std::vector<Mapped> out;
+  for (const auto& e : sf::parse_map_param(text)) {
+    const std::string at = "channel_map." + e.name;
+    Mapped m;
+    m.board = e.name;
+    m.role = e.name;
+    for (const auto& [key, value] : e.fields) {
+      const std::string kp = key.empty() ? at : at + "." + key;
+      auto number = [&] {
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        if (value.empty() || *end || !std::isfinite(v)) throw std::invalid_argument(kp + ": expected a number, found '" + value + "'");
+        return v;
+      };
+      if (key.empty() || key == "role") {
+        m.role = value;
+      } else if (key == "unit") {
+      } else if (key == "scale") {
+        m.factor *= number();
+      } else if (key == "offset") {
+        m.offset = number();
+      } else {
+        throw std::invalid_argument(kp + ": unknown field '" + key + "' (role, unit, scale, offset)");
+      }
+    }
+    const std::string kind = role_kind(m.role, strains);
+    if (kind.empty())
+      throw std::invalid_argument(at + (e.find("role") ? ".role" : "") + ": '" + m.role +
+                                  "' is not a channel of the robot (a strain such as l2_s1_g1, t, yaw, shoulder, "
+                                  "elbow, act_ab or act_de)");
+    if (const std::string* u = e.find("unit")) {
+      const Unit* unit = nullptr;
+      for (const auto& c : kUnits)
+        if (*u == c.name) unit = &c;
+      if (!unit) throw std::invalid_argument(at + ".unit: unknown unit '" + *u + "'");
+      const std::string uk = unit->kind;
+      if (uk != kind && !(kind == "strain" && uk == "bridge"))
+        throw std::invalid_argument(at + ".unit: '" + *u + "' is a" + (uk == "angle" ? "n " : " ") + uk + " unit, but '" +
+                                    m.role + "' is a" + (kind == "angle" ? "n " : " ") + kind);
+      m.factor *= unit->factor;
+      if (kind == "strain") m.bridge = uk == "bridge" ? 1 : 0;
+    }
+    for (const auto& o : out) {
+      if (o.role == m.role)
+        throw std::invalid_argument(at + ": '" + m.board + "' and '" + o.board + "' both have role '" + m.role + "'");
+    }
+    out.push_back(m);
+  }
+  return out;
+}
 
 class Condition : public sf::Node {
  public:
@@ -52,9 +145,32 @@ class Condition : public sf::Node {
     zero_scans_ = static_cast<uint64_t>(p.integer("zero_scans"));
     saturation_ = p.num("saturation");
     range_ = p.num("range");
-    inputs_ = sf::channels::all_strains(robot);
-    outputs_ = inputs_;  // conditioned strains shadow the raw ones under the same names
-    const size_t n = inputs_.size();
+    // Strain channels first (outputs 0..n-1: the filters run over them),
+    // then the mapped time, joint and actuator channels. A strain the map
+    // does not name is read under its own name.
+    outputs_ = sf::channels::all_strains(robot);
+    const size_t n = outputs_.size();
+    const std::vector<Mapped> map = parse_channel_map(p.str("channel_map"), outputs_);
+    inputs_ = outputs_;
+    factor_.assign(n, 1.0);
+    add_.assign(n, 0.0);
+    bridge_in_.assign(n, bridge_input_ ? 1 : 0);
+    for (const auto& m : map) {
+      const auto it = std::find(outputs_.begin(), outputs_.end(), m.role);
+      if (it != outputs_.end()) {
+        const size_t k = static_cast<size_t>(it - outputs_.begin());
+        inputs_[k] = m.board;
+        factor_[k] = m.factor;
+        add_[k] = m.offset;
+        if (m.bridge >= 0) bridge_in_[k] = static_cast<char>(m.bridge);
+      } else {
+        others_.push_back(m);
+      }
+    }
+    for (const auto& m : others_) {
+      inputs_.push_back(m.board);
+      outputs_.push_back(m.role);
+    }
     offset_.assign(n, 0.0);
     gain_.assign(n, p.num("gain"));
     have_file_offset_.assign(n, false);
@@ -62,6 +178,20 @@ class Condition : public sf::Node {
     const double fs = p.num("sample_rate_hz"), lp = p.num("lowpass_hz"), notch = p.num("notch_hz");
     if ((lp > 0 || notch > 0) && fs <= 0)
       throw std::invalid_argument("sample_rate_hz: the filters need the board's scan rate (lowpass_hz or notch_hz is set)");
+    const long long dec = p.integer("decimate");
+    if (dec > 1) {
+      if (fs <= 0) throw std::invalid_argument("decimate: needs sample_rate_hz (the board's scan rate) for its anti-alias check");
+      const double nyquist = fs / static_cast<double>(dec) / 2;
+      if (!(lp > 0 && lp < nyquist)) {
+        char why[256];
+        std::snprintf(why, sizeof why,
+                      "decimate: keeping 1 in %lld of %g Hz leaves %g Hz; set lowpass_hz below its Nyquist frequency, "
+                      "%g Hz, so nothing aliases",
+                      dec, fs, fs / static_cast<double>(dec), nyquist);
+        throw std::invalid_argument(why);
+      }
+      decimation_ = static_cast<uint32_t>(dec);
+    }
     std::vector<sf::cond::Biquad> chain;
     if (lp > 0) chain = sf::cond::butterworth_lowpass(static_cast<int>(p.integer("lowpass_order")), lp, fs);
     if (notch > 0) {
@@ -76,7 +206,7 @@ class Condition : public sf::Node {
   void start() override {
     seen_ = 0;
     std::fill(sum_.begin(), sum_.end(), 0.0);
-    for (size_t k = 0; k < inputs_.size(); ++k)
+    for (size_t k = 0; k < offset_.size(); ++k)
       if (!have_file_offset_[k]) offset_[k] = 0;
     std::fill(state_.begin(), state_.end(), 0.0);
   }
@@ -85,28 +215,37 @@ class Condition : public sf::Node {
     uint32_t* flags = sf::flag_column(b, binding_.flag_col);
     const uint64_t need = zero_scans_ > seen_ ? zero_scans_ - seen_ : 0;
     const uint32_t learn = static_cast<uint32_t>(std::min<uint64_t>(need, b.n));
-    for (size_t k = 0; k < inputs_.size(); ++k) {
+    const size_t nch = offset_.size();  // strain channels
+    for (size_t k = 0; k < nch; ++k) {
       const double* raw = sf::column(b, in_col(k));
       double* x = sf::column(b, out_col(k));
+      const double scale = scale_ * factor_[k], add = add_[k];
       // Offset nulling in the board's units, before any nonlinear conversion.
       if (learn && !have_file_offset_[k]) {
-        for (uint32_t i = 0; i < learn; ++i) sum_[k] += raw[i] * scale_;
+        for (uint32_t i = 0; i < learn; ++i) sum_[k] += raw[i] * scale + add;
         if (seen_ + learn == zero_scans_) offset_[k] = sum_[k] / static_cast<double>(zero_scans_);
       }
       const double off = offset_[k], g = gain_[k];
+      const bool bridge = bridge_in_[k] != 0;
       for (uint32_t i = 0; i < b.n; ++i) {
-        const double in = raw[i] * scale_;
+        const double in = raw[i] * scale + add;
         uint32_t f = std::isnan(in) ? SF_FLAG_NAN : 0u;
-        if (saturation_ > 0 && std::abs(in) >= saturation_) f |= SF_FLAG_SATURATED;
+        if (saturation_ > 0 && std::abs(raw[i]) >= saturation_) f |= SF_FLAG_SATURATED;
         const double v = in - off;
-        const double e = g * (bridge_input_ ? sf::cond::bridge_strain(bridge_, v, gf_, rl_rg_) : v);
+        const double e = g * (bridge ? sf::cond::bridge_strain(bridge_, v, gf_, rl_rg_) : v);
         if (std::abs(e) > range_) f |= SF_FLAG_RANGE;
         flags[i] |= f;
         x[i] = e;
       }
     }
-    // Filters: every section over every channel, four channels at a time.
-    const size_t nch = inputs_.size();
+    // Mapped time, joint and actuator channels: units to SI.
+    for (size_t j = 0; j < others_.size(); ++j) {
+      const double* raw = sf::column(b, in_col(nch + j));
+      double* x = sf::column(b, out_col(nch + j));
+      const double fct = others_[j].factor, add = others_[j].offset;
+      for (uint32_t i = 0; i < b.n; ++i) x[i] = raw[i] * fct + add;
+    }
+    // Filters: every section over every strain channel, four at a time.
     for (size_t s = 0; s < sections_.size(); ++s) {
       double* st = state_.data() + s * 2 * nch;
       size_t k = 0;
@@ -138,9 +277,10 @@ class Condition : public sf::Node {
       std::getline(ss, ch, ',');
       std::getline(ss, off, ',');
       std::getline(ss, gain, ',');
+      // A strain channel by its role, or by the board's name for it.
       size_t k = 0;
-      while (k < inputs_.size() && inputs_[k] != ch) ++k;
-      if (k == inputs_.size())
+      while (k < offset_.size() && outputs_[k] != ch && inputs_[k] != ch) ++k;
+      if (k == offset_.size())
         throw std::invalid_argument(path + ":" + std::to_string(no) + ": no strain channel named '" + ch + "'");
       char* end = nullptr;
       const double o = std::strtod(off.c_str(), &end);
@@ -159,7 +299,10 @@ class Condition : public sf::Node {
   sf::cond::Bridge bridge_ = sf::cond::Bridge::kQuarter;
   double gf_ = 2, rl_rg_ = 0, scale_ = 1, saturation_ = 0, range_ = 0.05;
   uint64_t zero_scans_ = 0, seen_ = 0;
-  std::vector<double> offset_, gain_, sum_;
+  std::vector<double> offset_, gain_, sum_;  // per strain channel
+  std::vector<double> factor_, add_;         // the channel map's unit and scale, offset
+  std::vector<char> bridge_in_;              // per strain channel: a bridge ratio
+  std::vector<Mapped> others_;               // mapped non-strain channels
   std::vector<bool> have_file_offset_;
   std::vector<sf::cond::Biquad> sections_;  // the same filter for every channel
   std::vector<double> state_;               // per section, per channel: z1, z2

@@ -3,10 +3,13 @@
 // Also run under ThreadSanitizer (label tsan).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <thread>
+
+#include <strainflow/plugin.hpp>
 
 #include "engine.hpp"
 #include "graph.hpp"
@@ -144,6 +147,91 @@ TEST_F(EngineTest, PartialBlocksFlushAfterMaxLatency) {
   EXPECT_GT(out.scans_in, 40u);
   EXPECT_GT(out.blocks, 20u) << "blocks should be flushed part-full";
   EXPECT_LT(out.lat_p50_ns, 50'000'000u);
+}
+
+// Reads a scan CSV "seq,x,..." written by the csv sink: sequence numbers
+// and the named column.
+static std::vector<std::pair<long long, double>> read_seq_col(const std::string& path, const std::string& col) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head = sf::split_list(line);
+  const size_t c = static_cast<size_t>(std::find(head.begin(), head.end(), col) - head.begin());
+  std::vector<std::pair<long long, double>> out;
+  while (std::getline(in, line)) {
+    const auto f = sf::split_list(line);
+    out.emplace_back(std::stoll(f.at(0)), std::stod(f.at(c)));
+  }
+  return out;
+}
+
+TEST_F(EngineTest, DecimatingStagesKeepOneScanInNWithoutShorteningSharedBlocks) {
+  // src fans out to a full-rate sink and to a stage keeping 1 in 4, which
+  // feeds a sink and a second stage keeping 1 in 3 (1 in 12 overall).
+  // Blocks of 100 are not multiples of 4 or 12: the grid spans blocks.
+  const std::string d4 = (dir_ / "d4.csv").string(), d12 = (dir_ / "d12.csv").string();
+  auto g = write("block_size: 100\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(kScans) +
+                 "}\n  full: {plugin: null, input: src}\n"
+                 "  by4: {plugin: tgood, input: src, gain: 3, decimate: 4}\n"
+                 "  f4: {plugin: csv, input: by4, format: scan, path: " + d4 + "}\n"
+                 "  by12: {plugin: tgood, input: by4, gain: 5, decimate: 3, out: z}\n"
+                 "  f12: {plugin: csv, input: by12, format: scan, path: " + d12 + "}\n");
+  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::Outcome outcome;
+  std::string error;
+  const auto snap = run(plan, outcome, error);
+  ASSERT_EQ(outcome, sf::Outcome::kCompleted) << error;
+  const uint64_t n4 = (kScans + 3) / 4, n12 = (kScans + 11) / 12;
+  EXPECT_EQ(node(snap, "full").scans_in, static_cast<uint64_t>(kScans));
+  EXPECT_EQ(node(snap, "by4").scans_out, n4);
+  EXPECT_EQ(node(snap, "f4").scans_in, n4);
+  EXPECT_EQ(node(snap, "f12").scans_in, n12);
+  for (const char* sink : {"full", "f4", "f12"}) {
+    EXPECT_EQ(node(snap, sink).gap_scans, 0u) << sink;
+    EXPECT_EQ(node(snap, sink).drop_seen, 0u) << sink;
+    EXPECT_EQ(node(snap, sink).disorder, 0u) << sink;
+  }
+  const auto r4 = read_seq_col(d4, "y");
+  ASSERT_EQ(r4.size(), n4);
+  long long bad = 0;
+  for (size_t k = 0; k < r4.size(); ++k)
+    if (r4[k].first != static_cast<long long>(4 * k) || r4[k].second != 3.0 * static_cast<double>(4 * k)) ++bad;
+  EXPECT_EQ(bad, 0);
+  const auto r12 = read_seq_col(d12, "z");
+  ASSERT_EQ(r12.size(), n12);
+  for (size_t k = 0; k < r12.size(); ++k)
+    if (r12[k].first != static_cast<long long>(12 * k) || r12[k].second != 5.0 * static_cast<double>(12 * k)) ++bad;
+  EXPECT_EQ(bad, 0);
+}
+
+TEST_F(EngineTest, DecimationKeepsBoardTimeGridAcrossBoardGaps) {
+  // The board loses every 5th sequence number (4, 9, 14, ...); one in five
+  // of those (4, 24, 44, ...) is on the grid of 4. The grid stays anchored
+  // at the board's sequence numbers; the sink counts the board's lost scans
+  // as gaps and sees no drop.
+  const int count = 40000;
+  const std::string d4 = (dir_ / "d4.csv").string();
+  auto g = write("block_size: 64\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(count) +
+                 ", skip_every: 5}\n  by4: {plugin: tgood, input: src, decimate: 4}\n"
+                 "  f4: {plugin: csv, input: by4, format: scan, path: " + d4 + "}\n");
+  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::Outcome outcome;
+  std::string error;
+  const auto snap = run(plan, outcome, error);
+  ASSERT_EQ(outcome, sf::Outcome::kCompleted) << error;
+  // 40000 scans carry sequence numbers 0..49999 without those = 4 mod 5;
+  // the last (49999 = 4 mod 5) is never sent: 9999 lost before the end.
+  const auto rows = read_seq_col(d4, "y");
+  uint64_t expect = 0;
+  for (long long s = 0; s < 50000; s += 4)
+    if (s % 5 != 4) ++expect;
+  EXPECT_EQ(rows.size(), expect);
+  long long bad = 0;
+  for (const auto& r : rows)
+    if (r.first % 4 != 0 || r.first % 5 == 4 || r.second != 2.0 * static_cast<double>(r.first)) ++bad;
+  EXPECT_EQ(bad, 0);
+  EXPECT_EQ(node(snap, "f4").gap_scans, 9999u);
+  EXPECT_EQ(node(snap, "f4").drop_seen, 0u);
 }
 
 }  // namespace

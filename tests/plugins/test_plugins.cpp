@@ -8,6 +8,8 @@ namespace {
 constexpr sf_param_desc kParams[] = {
     sf::param_double("gain", "", "2", -10, 10, "multiplies channel x into y"),
     sf::param_int("fail_after", "blocks", "0", 0, 1000000, "fail in process after this many blocks (0: never)"),
+    sf::param_int("decimate", "", "1", 1, 1000, "keep one scan in N (the host decimates)"),
+    sf::param_string("out", "y", "name of the output channel"),
 };
 
 class Scale : public sf::Node {
@@ -17,7 +19,9 @@ class Scale : public sf::Node {
     throw std::runtime_error("sensor calibration file missing (thrown on purpose)");
 #endif
     inputs_ = {"x"};
-    outputs_ = {"y"};
+    // (The loader test creates it by hand with gain and fail_after only.)
+    outputs_ = {p.has("out") ? p.str("out") : "y"};
+    decimation_ = p.has("decimate") ? static_cast<uint32_t>(p.integer("decimate")) : 1;
   }
   int process(sf_block& b) override {
     if (fail_after_ && ++blocks_ > fail_after_) return fail("failing on purpose after " + std::to_string(fail_after_) + " blocks");

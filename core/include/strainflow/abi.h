@@ -27,7 +27,8 @@ extern "C" {
 #endif
 
 #define SF_ABI_MAJOR 1
-#define SF_ABI_MINOR 1  /* 1.1: sf_binding carries the graph and robot texts */
+#define SF_ABI_MINOR 2  /* 1.1: sf_binding carries the graph and robot texts;
+                           1.2: sf_io.decimation, SF_PARAM_MAP */
 
 /* The one symbol every plugin exports. */
 #define SF_DESCRIPTOR_SYMBOL "sf_get_plugin_descriptor"
@@ -61,6 +62,12 @@ typedef enum sf_param_type {
 #define SF_PARAM_INPUT_FILE 0x8u /* string naming a file to read: a relative path in
                                     the graph file is resolved against the graph's
                                     folder (from --set, against the working folder) */
+#define SF_PARAM_MAP 0x10u /* ABI >= 1.2, string: the graph gives a YAML map of named
+                              entries, each a scalar or a map of scalars. The plugin
+                              receives one line per entry, "name\tkey=value\tkey=value"
+                              (a scalar entry: "name\t=value"); sf::parse_map_param
+                              reads it. A create() error starting "param.name.key:"
+                              is reported at that key's line in the graph. */
 
 typedef struct sf_param_desc {
   const char* name;
@@ -160,6 +167,10 @@ typedef struct sf_io {
   const char* const* inputs;
   uint32_t n_outputs;
   const char* const* outputs;
+  uint32_t decimation; /* ABI >= 1.2, stages: the node keeps one scan in `decimation` (0 or 1:
+                          every scan). The host copies the kept scans (by sequence number, on a
+                          grid anchored at the run's first scan) into blocks of their own after
+                          process(), so blocks shared with other branches are never shortened. */
 } sf_io;
 
 /* Written by a failing call; the host provides the buffer. */

@@ -2,9 +2,10 @@
 // burning a core of a 2-core machine while idle.
 //
 // Every wake() bumps epoch_ with a seq_cst read-modify-write and then reads
-// parked_; a waiter reads epoch_, announces itself in parked_ (seq_cst),
-// checks its condition once more and sleeps only while epoch_ is unchanged
-// (the futex compares atomically). In the single seq_cst order either the
+// parked_; a waiter reads epoch_, announces itself in parked_ (a seq_cst
+// increment: several threads may wait on one parker, as allocators wait on
+// the block pool), checks its condition once more and sleeps only while
+// epoch_ is unchanged (the futex compares atomically). In the single seq_cst order either the
 // waker sees parked_ and notifies, or its bump precedes the waiter's
 // announcement and the futex wait returns at once. No standalone fences, so
 // ThreadSanitizer understands every edge.
@@ -48,13 +49,13 @@ class Parker {
     }
     for (;;) {
       const uint32_t e = epoch_.load(std::memory_order_seq_cst);
-      parked_.store(true, std::memory_order_seq_cst);
+      parked_.fetch_add(1, std::memory_order_seq_cst);
       if (ready()) {
-        parked_.store(false, std::memory_order_relaxed);
+        parked_.fetch_sub(1, std::memory_order_relaxed);
         return;
       }
       epoch_.wait(e, std::memory_order_seq_cst);
-      parked_.store(false, std::memory_order_relaxed);
+      parked_.fetch_sub(1, std::memory_order_relaxed);
       if (ready()) return;
     }
   }
@@ -62,12 +63,12 @@ class Parker {
   // Called after making the condition true (for example after a push).
   void wake() {
     epoch_.fetch_add(1, std::memory_order_seq_cst);
-    if (parked_.load(std::memory_order_seq_cst)) epoch_.notify_all();
+    if (parked_.load(std::memory_order_seq_cst) != 0) epoch_.notify_all();
   }
 
  private:
   alignas(64) std::atomic<uint32_t> epoch_{0};
-  std::atomic<bool> parked_{false};
+  std::atomic<uint32_t> parked_{0};  // threads waiting
 };
 
 }  // namespace sf

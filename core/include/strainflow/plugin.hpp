@@ -96,6 +96,41 @@ inline std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
+// A SF_PARAM_MAP parameter's value: its entries in the graph's order, each
+// a name and its fields (a scalar entry has one field with an empty key).
+struct MapEntry {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> fields;
+  const std::string* find(const std::string& key) const {
+    for (const auto& f : fields)
+      if (f.first == key) return &f.second;
+    return nullptr;
+  }
+};
+inline std::vector<MapEntry> parse_map_param(const std::string& text) {
+  std::vector<MapEntry> out;
+  size_t p = 0;
+  while (p < text.size()) {
+    size_t nl = text.find('\n', p);
+    if (nl == std::string::npos) nl = text.size();
+    const std::string line = text.substr(p, nl - p);
+    p = nl + 1;
+    if (line.empty()) continue;
+    MapEntry e;
+    size_t q = line.find('\t');
+    e.name = line.substr(0, q);
+    while (q != std::string::npos) {
+      const size_t start = q + 1;
+      q = line.find('\t', start);
+      const std::string f = line.substr(start, q == std::string::npos ? std::string::npos : q - start);
+      const size_t eq = f.find('=');
+      e.fields.emplace_back(f.substr(0, eq), eq == std::string::npos ? "" : f.substr(eq + 1));
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
 // Column access: channel `col` of a block is contiguous across its scans.
 inline double* column(sf_block& b, int32_t col) { return b.data + static_cast<size_t>(col) * b.capacity; }
 inline const double* column(const sf_block& b, int32_t col) {
@@ -129,7 +164,7 @@ class Node {
     for (auto& s : inputs_) in_ptrs_.push_back(s.c_str());
     for (auto& s : outputs_) out_ptrs_.push_back(s.c_str());
     return sf_io{static_cast<uint32_t>(in_ptrs_.size()), in_ptrs_.data(),
-                 static_cast<uint32_t>(out_ptrs_.size()), out_ptrs_.data()};
+                 static_cast<uint32_t>(out_ptrs_.size()), out_ptrs_.data(), decimation_};
   }
   const std::string& last_error() const { return error_; }
 
@@ -145,6 +180,7 @@ class Node {
 
   std::vector<std::string> inputs_;
   std::vector<std::string> outputs_;
+  uint32_t decimation_ = 0;  // stages: keep one scan in N (the host does the copying); 0 or 1: all
   sf_binding binding_{};
 
  private:
@@ -298,6 +334,10 @@ constexpr sf_param_desc param_bool(const char* name, const char* def, const char
 }
 constexpr sf_param_desc param_string(const char* name, const char* def, const char* doc) {
   return sf_param_desc{name, SF_PARAM_STRING, "", def, 0, 0, nullptr, doc, def ? 0u : SF_PARAM_REQUIRED};
+}
+// A map of named entries in the graph (SF_PARAM_MAP); "" when absent.
+constexpr sf_param_desc param_map(const char* name, const char* doc) {
+  return sf_param_desc{name, SF_PARAM_STRING, "", "", 0, 0, nullptr, doc, SF_PARAM_MAP};
 }
 constexpr sf_param_desc param_enum(const char* name, const char* choices, const char* def, const char* doc) {
   return sf_param_desc{name, SF_PARAM_ENUM, "", def, 0, 0, choices, doc, 0};
