@@ -32,7 +32,7 @@ sf::bench::BoundBlock* make(const std::string& condition_params) {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   sf::bench::BoundBlock* full = make(", source: bridge, bridge: quarter, sample_rate_hz: 10000, lowpass_hz: 500, lowpass_order: 4");
-  sf::bench::BoundBlock* pass = make("");
+  sf::bench::BoundBlock* pass = make(", source: strain");
   for (auto [name, b] : {std::pair{"condition/bridge+lowpass4", full}, std::pair{"condition/strain passthrough", pass}}) {
     sf::bench::BoundBlock* bb = b;
     benchmark::RegisterBenchmark(name, [bb](benchmark::State& st) {

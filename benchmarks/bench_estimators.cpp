@@ -28,7 +28,7 @@ constexpr uint32_t kBlock = 1024;
 // computation.
 struct Staged : sf::bench::BoundBlock {
   explicit Staged(const std::string& variant)
-      : BoundBlock("  acquire: {plugin: sim}\n  shape: {plugin: lagrange, input: acquire}\n"
+      : BoundBlock("  acquire: {plugin: sim, output: strain}\n  shape: {plugin: lagrange, input: acquire}\n"
                    "  rbme: {plugin: chain, input: shape, variant: " + variant + "}\n"
                    "  transform: {plugin: global, input: rbme}\n  out: {plugin: null, input: transform}\n",
                    kBlock) {}

@@ -8,7 +8,7 @@ description: replay -> condition -> lagrange -> chain -> global -> csv
 robot: robots/unlv_three_link.yaml
 nodes:
   acquire:   {plugin: replay, path: data/sample_scans.csv, speed: 0}
-  filter:    {plugin: condition, input: acquire}
+  filter:    {plugin: condition, input: acquire, source: strain}   # a Scan CSV holds strains
   shape:     {plugin: lagrange, input: filter}
   rbme:      {plugin: chain, input: shape, variant: superposition}
   transform: {plugin: global, input: rbme}

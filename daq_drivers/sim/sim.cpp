@@ -1,20 +1,24 @@
-// sim: the default robot as a loaded structure. Each flexible link is a
-// cantilever from its clamped end, loaded by its own weight and by
-// everything beyond it (the next link, the end-effector link, a payload),
-// in the pose the joint motion gives; the gages read the beam-theory strains
-// at their positions (shared/MODEL.md section 2 layout), plus optional noise.
+// sim: the default robot as a loaded structure, read through quarter
+// bridges. Each flexible link is a cantilever from its clamped end, loaded
+// by its own weight and by everything beyond it (the next link, the
+// end-effector link, a payload that may sit off the arm plane), in the pose
+// the joint motion gives; the gages read the beam-theory strains at their
+// positions (shared/MODEL.md section 2 layout): axial force, in-plane and
+// out-of-plane bending, Bredt torsion of the tube on the rosettes, the first
+// two bending modes ringing after a move, noise, per-gage zero offsets and
+// a thermal drift. The board reports quarter-bridge ratios (V/V, or volts).
 //
 // This is deliberately independent of the estimator code: strains come from
-// internal forces, not from the estimator's matrices, so a run of sim ->
-// lagrange is a real check. Truth channels carry the simulator's own
-// closed-form local tip deflections. (Bridge outputs, vibration modes and
-// drift are the physical simulator of issue 4.) Truth also includes the
-// EECP position and deflection in G (true_x.., true_dx..).
+// internal forces, not from the estimator's matrices, and the truth channels
+// (local tip values, the EECP position and deflection in G) come from the
+// closed-form cantilever formulas and this file's own rotation algebra, so
+// a run of sim -> condition -> lagrange -> chain is a real check.
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 #include <sys/prctl.h>
 
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <random>
 #include <vector>
@@ -24,22 +28,33 @@ namespace {
 constexpr sf_param_desc kParams[] = {
     sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6, "scans per second, real-time paced; 'max': as fast as possible",
                      SF_PARAM_ALLOW_MAX),
-    sf::param_enum("motion", "hold|sine|moves", "hold",
-                   "hold: fixed pose; sine: shoulder and elbow swing; moves: point-to-point moves, then the links ring"),
-    sf::param_double("shoulder", "rad", "0", -3.2, 3.2, "shoulder angle phi1 (centre of the sine)"),
-    sf::param_double("elbow", "rad", "0", -3.2, 3.2, "elbow angle phi2 - phi1 (centre of the sine)"),
+    sf::param_enum("motion", "hold|sine|sweep|moves", "hold",
+                   "hold: fixed pose; sine: shoulder and elbow swing; sweep: the swing's frequency rises linearly "
+                   "from `frequency` to `sweep_to` over `sweep_time`, then starts again; moves: point-to-point "
+                   "moves, then the links ring"),
+    sf::param_double("shoulder", "rad", "0", -3.2, 3.2, "shoulder angle phi1 (centre of the motion)"),
+    sf::param_double("elbow", "rad", "0", -3.2, 3.2, "elbow angle phi2 - phi1 (centre of the motion)"),
     sf::param_double("yaw", "rad", "0", -7, 7, "base yaw"),
-    sf::param_double("amplitude", "rad", "0.3", 0, 3.2, "sine amplitude of shoulder and elbow"),
-    sf::param_double("frequency", "Hz", "0.2", 0, 1000, "sine frequency"),
+    sf::param_double("amplitude", "rad", "0.3", 0, 3.2, "swing amplitude (sine, sweep) or move size (moves)"),
+    sf::param_double("frequency", "Hz", "0.2", 0, 1000, "sine frequency; sweep: start frequency"),
+    sf::param_double("sweep_to", "Hz", "5", 0, 1000, "sweep: end frequency"),
+    sf::param_double("sweep_time", "s", "10", 0.001, 1e6, "sweep: duration of one sweep"),
     sf::param_double("payload", "kg", "0", 0, 1000, "mass at the EECP"),
+    sf::param_double("payload_offset", "m", "0", -10, 10,
+                     "the payload's offset from the EECP along +Z of the arm plane: twists the links (torsion on "
+                     "the rosettes) and bends them out of the plane"),
     sf::param_double("ee_mass", "kg", "2", 0, 1000, "end-effector link mass, at its middle"),
     sf::param_double("gravity", "m/s^2", "9.81", 0, 100, "gravity, along -Y"),
     sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),
-    sf::param_int("seed", "", "1", 0, 4294967295.0, "noise seed (runs are deterministic)"),
-    sf::param_enum("output", "strain|bridge", "strain",
-                   "strain: gage strains (m/m); bridge: quarter-bridge ratio changes (V/V) as a board reads them"),
+    sf::param_int("seed", "", "1", 0, 4294967295.0, "noise and offset seed (runs are deterministic)"),
+    sf::param_enum("output", "bridge|volts|strain", "bridge",
+                   "bridge: quarter-bridge ratios (V/V) as a board reads them; volts: the same times excitation; "
+                   "strain: the gage strains themselves (m/m)"),
     sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor of the simulated quarter bridges"),
-    sf::param_double("bridge_offset", "V/V", "0", -1, 1, "unstrained ratio every bridge reads (output: bridge)"),
+    sf::param_double("excitation", "V", "2.5", 0.001, 100, "bridge excitation (output: volts)"),
+    sf::param_double("gage_resistance", "ohm", "350", 1, 1e6, "nominal gage resistance"),
+    sf::param_double("lead_resistance", "ohm", "0", 0, 1e4, "lead-wire resistance in series with each gage"),
+    sf::param_double("bridge_offset", "V/V", "0", -1, 1, "unstrained ratio every bridge reads"),
     sf::param_double("move_period", "s", "2", 0.01, 1e6, "moves: time from the start of one move to the next"),
     sf::param_double("move_time", "s", "0.3", 0.001, 1e6, "moves: duration of a move (cosine profile)"),
     sf::param_double("ring", "m", "0", 0, 1, "moves: tip amplitude of mode 1 when a move ends (0: no ringing)"),
@@ -47,15 +62,77 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
     sf::param_double("offset_spread", "m/m", "0", 0, 1, "per-gage zero offsets, normal with this spread (seeded)"),
     sf::param_double("drift", "m/m/s", "0", -1, 1, "slow thermal drift of every gage's zero"),
+    sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,
+                     "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),
+    sf::param_bool("precompute", "true",
+                   "rate_hz max: compute whole periods of the motion once and cycle them (noise then repeats "
+                   "with the table; off, or with drift, every scan is computed)"),
 };
 
+// Table bounds for rate_hz: max: whole periods filling at least kTableMin
+// scans (kNoisyTableMin with noise, which repeats no sooner), and one period
+// of at most kTableMax scans (the table stays under 2 kNoisyTableMin scans,
+// about 60 MB for the default robot).
+constexpr size_t kTableMin = 4096, kNoisyTableMin = 65536, kTableMax = 131072;
+
+// Section properties. In-plane bending is about local z (depth h along y),
+// out-of-plane about local y; torsion by Bredt's thin-walled formulas.
 struct Section {
-  double area, inertia;  // m^2, m^4 (bending in the arm plane)
+  double area = 0, inertia_z = 0, inertia_y = 0;  // m^2, m^4
+  double torsion_j = 0;                           // m^4 (0: a solid section, torsion not simulated)
+  double shear_per_torque = 0;                    // surface shear strain on the +-y faces per N m, times G
 };
 
 Section section(const sf_link_geometry& g) {
-  const double bi = g.wall > 0 ? g.b - 2 * g.wall : 0, hi = g.wall > 0 ? g.h - 2 * g.wall : 0;
-  return {g.b * g.h - bi * hi, (g.b * g.h * g.h * g.h - bi * hi * hi * hi) / 12};
+  Section s;
+  const double t = g.wall;
+  const double bi = t > 0 ? g.b - 2 * t : 0, hi = t > 0 ? g.h - 2 * t : 0;
+  s.area = g.b * g.h - bi * hi;
+  s.inertia_z = (g.b * g.h * g.h * g.h - bi * hi * hi * hi) / 12;
+  s.inertia_y = (g.h * g.b * g.b * g.b - hi * bi * bi * bi) / 12;
+  if (t > 0) {
+    // Bredt: mean-line enclosed area A_m, perimeter p_m; shear flow T / (2 A_m).
+    const double am = (g.b - t) * (g.h - t), pm = 2 * ((g.b - t) + (g.h - t));
+    s.torsion_j = 4 * am * am * t / pm;
+    s.shear_per_torque = 1 / (2 * am * t);
+  }
+  return s;
+}
+
+// 3x3 rotations, this file's own (row-major).
+struct Mat3 {
+  double m[3][3];
+};
+struct Vec3 {
+  double x, y, z;
+};
+Mat3 mul(const Mat3& a, const Mat3& b) {
+  Mat3 r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.m[i][j] = a.m[i][0] * b.m[0][j] + a.m[i][1] * b.m[1][j] + a.m[i][2] * b.m[2][j];
+  return r;
+}
+Vec3 apply(const Mat3& a, const Vec3& v) {
+  return {a.m[0][0] * v.x + a.m[0][1] * v.y + a.m[0][2] * v.z, a.m[1][0] * v.x + a.m[1][1] * v.y + a.m[1][2] * v.z,
+          a.m[2][0] * v.x + a.m[2][1] * v.y + a.m[2][2] * v.z};
+}
+Mat3 rot_z(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  return {{{c, -s, 0}, {s, c, 0}, {0, 0, 1}}};
+}
+// Rodrigues: the rotation by |v| about v.
+Mat3 rot_vec(const Vec3& v) {
+  const double th = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+  const double a = th > 1e-12 ? std::sin(th) / th : 1.0, b = th > 1e-12 ? (1 - std::cos(th)) / (th * th) : 0.5;
+  const double k[3][3] = {{0, -v.z, v.y}, {v.z, 0, -v.x}, {-v.y, v.x, 0}};
+  Mat3 r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double k2 = 0;
+      for (int l = 0; l < 3; ++l) k2 += k[i][l] * k[l][j];
+      r.m[i][j] = (i == j ? 1.0 : 0.0) + a * k[i][j] + b * k2;
+    }
+  return r;
 }
 
 class Sim : public sf::Node {
@@ -63,8 +140,10 @@ class Sim : public sf::Node {
   Sim(const sf::Params& p, const sf_robot& r) : robot_(r) {
     max_rate_ = p.is_max("rate_hz");
     rate_ = max_rate_ ? 0 : p.num("rate_hz");
-    sine_ = p.str("motion") == "sine";
-    moves_ = p.str("motion") == "moves";
+    const std::string motion = p.str("motion");
+    sine_ = motion == "sine";
+    sweep_ = motion == "sweep";
+    moves_ = motion == "moves";
     move_period_ = p.num("move_period");
     move_time_ = std::min(p.num("move_time"), move_period_);
     ring_ = p.num("ring");
@@ -77,33 +156,49 @@ class Sim : public sf::Node {
     yaw_ = p.num("yaw");
     amp_ = p.num("amplitude");
     freq_ = p.num("frequency");
+    sweep_to_ = p.num("sweep_to");
+    sweep_time_ = p.num("sweep_time");
     payload_ = p.num("payload");
+    payload_offset_ = p.num("payload_offset");
     ee_mass_ = p.num("ee_mass");
     g_ = p.num("gravity");
     noise_ = p.num("noise");
     seed_ = static_cast<uint64_t>(p.integer("seed"));
-    bridge_ = p.str("output") == "bridge";
+    const std::string out = p.str("output");
+    strain_out_ = out == "strain";
+    volts_ = out == "volts" ? p.num("excitation") : 1.0;
     gf_ = p.num("gage_factor");
+    desens_ = 1 + p.num("lead_resistance") / p.num("gage_resistance");
     bridge_offset_ = p.num("bridge_offset");
+    signal_rate_ = p.num("signal_rate_hz");
+    precompute_ = p.flag("precompute");
     outputs_ = sf::channels::robot_scan(r);
     truth_col_ = outputs_.size();
     for (const char* t : {"true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x",
-                          "true_y", "true_z", "true_dx", "true_dy", "true_dz"})
+                          "true_y", "true_z", "true_dx", "true_dy", "true_dz", "true_l2_tx", "true_l3_tx"})
       outputs_.push_back(t);
     sec_[0] = section(r.link2);
     sec_[1] = section(r.link3);
+    if (payload_offset_ != 0 && payload_ > 0)
+      for (int l = 0; l < 2; ++l)
+        if (sec_[l].torsion_j <= 0)
+          throw std::invalid_argument(std::string("payload_offset: torsion is simulated for tube sections (Bredt); link ") +
+                                      (l ? "l3" : "l2") + " is solid (section.wall: 0)");
   }
 
   void start() override {
-    rng_.seed(seed_);
-    // Per-gage zero offsets, drawn once per run from the seed.
     offsets_.assign(outputs_.size(), 0.0);
     if (offset_spread_ > 0) {
       std::mt19937_64 orng(seed_ ^ 0x5eedull);
       for (auto& o : offsets_) o = offset_spread_ * normal_(orng);
     }
+    rng_.seed(seed_);
+    normal_.reset();  // (it caches a draw: a restart must begin afresh)
     produced_ = 0;
     t0_ns_ = 0;
+    dt_ = max_rate_ ? 1 / signal_rate_ : 1 / rate_;
+    table_n_ = 0;
+    if (max_rate_) plan_table();
   }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
@@ -119,36 +214,121 @@ class Sim : public sf::Node {
       if (due == 0) {
         const int64_t next = t0_ns_ + static_cast<int64_t>(static_cast<double>(produced_) / rate_ * 1e9);
         const int64_t until = std::min(next, now + timeout_ns);
-        if (until > now) {
-          sf::sleep_until_ns(until);
-        }
+        if (until > now) sf::sleep_until_ns(until);
         return SF_OK;
       }
       if (due > max) due = max;
     }
     // The acquisition timestamp is when the scan is taken from the board,
     // as a real driver stamps a sample when it reads it (the signal itself
-    // is evaluated at the scan's nominal time, t = k / rate_hz).
+    // is evaluated at the scan's nominal time, t = k dt).
     const int64_t taken = sf::mono_ns();
-    for (uint64_t k = 0; k < due; ++k) write_scan(b, b.n++, taken);
+    const uint32_t first = b.n;
+    if (table_n_ > 0) {
+      copy_from_table(b, first, static_cast<uint32_t>(due));
+    } else {
+      double* cols[kMaxOutputs];
+      for (size_t c = 0; c < outputs_.size(); ++c) cols[c] = sf::column(b, out_col(c));
+      for (uint64_t k = 0; k < due; ++k) write_scan(cols, first + k, produced_ + k);
+    }
+    for (uint32_t i = 0; i < due; ++i) {
+      b.seq[first + i] = produced_ + i;
+      b.t_ns[first + i] = taken;
+    }
+    produced_ += due;
+    b.n = first + static_cast<uint32_t>(due);
     return SF_OK;
   }
 
  private:
+  static constexpr size_t kMaxOutputs = 6 + 2 * (4 * SF_MAX_GAGE_SETS + sf::channels::kRosetteStrains) + 14;
 
-  // Loads on a cantilever, local frame: uniform q (x: axial, y: transverse)
-  // and, at the tip, force (px, py) and moment mz.
+  // --- rate_hz: max ----------------------------------------------------------
+
+  // The motion's period, 0 for one that never changes, < 0 for none.
+  double motion_period() const {
+    if (sine_ && freq_ > 0) return 1 / freq_;
+    if (sweep_) return sweep_time_;
+    if (moves_) return 2 * move_period_;
+    return 0;
+  }
+
+  // Whole periods, sampled so that a period is a whole number of scans (dt
+  // is the period over its scan count: within half a scan of
+  // 1/signal_rate_hz), computed once into a table the reads cycle through.
+  void plan_table() {
+    const double period = motion_period();
+    if (!precompute_ || drift_ != 0) {
+      if (precompute_)
+        std::fprintf(stderr, "sim: rate_hz max: drift makes every scan different; computing each one live\n");
+      return;
+    }
+    const size_t per = period > 0 ? std::max<size_t>(1, static_cast<size_t>(std::llround(period * signal_rate_))) : 1;
+    if (per > kTableMax) {
+      std::fprintf(stderr,
+                   "sim: rate_hz max: one period of the motion is %zu scans at %g Hz, more than the %zu-scan table; "
+                   "computing each scan live\n",
+                   per, signal_rate_, kTableMax);
+      return;
+    }
+    if (period > 0) dt_ = period / static_cast<double>(per);
+    const size_t least = noise_ > 0 ? kNoisyTableMin : kTableMin;
+    const size_t periods = per >= least ? 1 : (least + per - 1) / per;
+    table_n_ = per * periods;
+    table_.assign(outputs_.size() * table_n_, 0.0);
+    double* cols[kMaxOutputs];
+    for (size_t c = 0; c < outputs_.size(); ++c) cols[c] = table_.data() + c * table_n_;
+    for (size_t k = 0; k < table_n_; ++k) write_scan(cols, k, k);
+    char what[128];
+    if (period > 0)
+      std::snprintf(what, sizeof what, "%zu period%s of %zu scans", periods, periods == 1 ? "" : "s", per);
+    else
+      std::snprintf(what, sizeof what, "a held pose");
+    std::fprintf(stderr, "sim: rate_hz max: cycling a precomputed table of %zu scans (%s, signal at %.6g Hz)%s\n",
+                 table_n_, what, 1 / dt_, noise_ > 0 ? "; the noise repeats with it" : "");
+  }
+
+  void copy_from_table(sf_block& b, uint32_t first, uint32_t due) {
+    size_t at = static_cast<size_t>(produced_ % table_n_);
+    uint32_t done = 0;
+    while (done < due) {
+      const uint32_t run = static_cast<uint32_t>(std::min<size_t>(due - done, table_n_ - at));
+      for (size_t c = 0; c < outputs_.size(); ++c)
+        std::memcpy(sf::column(b, out_col(c)) + first + done, table_.data() + c * table_n_ + at, run * sizeof(double));
+      done += run;
+      at = (at + run) % table_n_;
+    }
+    double* t = sf::column(b, out_col(0));  // t keeps advancing across cycles
+    for (uint32_t i = 0; i < due; ++i) t[first + i] = static_cast<double>(produced_ + i) * dt_;
+  }
+
+  // --- the structure ---------------------------------------------------------
+
+  // Loads on a cantilever, local frame: uniform q (x: axial, y: transverse),
+  // at the tip a force (px, py) and moment mz in the plane; a torque tx and
+  // an out-of-plane moment my, constant along the link.
   struct Load {
-    double qx, qy, px, py, mz;
+    double qx, qy, px, py, mz, tx, my;
   };
 
-  void write_scan(sf_block& b, uint32_t i, int64_t t_ns) {
-    const uint64_t k = produced_++;
-    const double t = max_rate_ ? static_cast<double>(t_ns - t0_ns_) * 1e-9 : static_cast<double>(k) / rate_;
-    double sh = shoulder_, el = elbow_;
-    ring_time_ = -1;  // seconds since the last move ended; < 0: none yet
+  struct Tip {
+    double u, v, w;    // local tip deflection
+    double tx, ty, tz; // local tip rotation (twist, -dw/dx, dv/dx)
+  };
+
+  // Joint angles at signal time t; ring_time: seconds since the last move
+  // ended (< 0: none yet).
+  void pose(double t, double& sh, double& el, double& ring_time) const {
+    sh = shoulder_, el = elbow_;
+    ring_time = -1;
     if (sine_) {
       const double s = amp_ * std::sin(2 * M_PI * freq_ * t);
+      sh += s;
+      el -= s;
+    } else if (sweep_) {
+      // Linear chirp: the phase's rate rises from frequency to sweep_to.
+      const double tau = std::fmod(t, sweep_time_);
+      const double s = amp_ * std::sin(2 * M_PI * (freq_ * tau + (sweep_to_ - freq_) * tau * tau / (2 * sweep_time_)));
       sh += s;
       el -= s;
     } else if (moves_) {
@@ -160,8 +340,15 @@ class Sim : public sf::Node {
       const double frac = out ? blend : 1 - blend;
       sh += amp_ * frac;
       el -= amp_ * frac;
-      if (in >= move_time_) ring_time_ = in - move_time_;
+      if (in >= move_time_) ring_time = in - move_time_;
     }
+  }
+
+  // Scan k into row i of the output columns.
+  void write_scan(double* const* cols, size_t i, uint64_t k) {
+    const double t = static_cast<double>(k) * dt_;
+    double sh, el, ring_time;
+    pose(t, sh, el, ring_time);
     drift_now_ = drift_ * t;
     const double phi1 = sh, phi2 = sh + el, phi3 = phi2 + robot_.ee_angle;
     // Weights (N, along -Y of P) and where they act.
@@ -171,63 +358,64 @@ class Sim : public sf::Node {
     const double wee = ee_mass_ * g_, wpl = payload_ * g_;
     // Loads beyond joint 3 on link 3's tip: EE weight at L4/2, payload at L4
     // along e(phi3). Moment about joint 3 (z): r x F with F = (0, -W).
-    const double c3 = std::cos(phi3);
-    const double m3 = -(wee * L4 / 2 + wpl * L4) * c3;
+    const double m3 = -(wee * L4 / 2 + wpl * L4) * std::cos(phi3);
     const double f3 = wee + wpl;  // downward
-    Load l3 = local_load(phi2, w3, f3, m3);
-    // Link 2's tip carries link 3, the EE and the payload: force and moment
-    // about joint 2.
+    // The payload's offset e along +Z adds the couple (e W, 0, 0) in P
+    // (e z x -W y = e W x) to every section of both links.
+    const double couple = payload_offset_ * wpl;
+    const Load l3 = local_load(phi2, w3, f3, m3, couple);
+    // Link 2's tip carries link 3, the EE and the payload.
     const double c2 = std::cos(phi2);
     const double m2 = m3 - f3 * L3 * c2 - w3 * L3 * L3 / 2 * c2;
-    Load l2 = local_load(phi1, w2, f3 + w3 * L3, m2);
+    const Load l2 = local_load(phi1, w2, f3 + w3 * L3, m2, couple);
 
     // outputs_ is robot_scan(): t, yaw, shoulder, elbow, act_ab, act_de,
     // then each link's strains, then the truth channels.
     const double head[6] = {t, yaw_, sh, el, 0.0, 0.0};
-    for (int c = 0; c < 6; ++c) sf::column(b, out_col(c))[i] = head[c];
-    const Tip t2 = write_link(b, i, 0, robot_.link2, sec_[0], l2);
-    const Tip t3 = write_link(b, i, 1, robot_.link3, sec_[1], l3);
-    write_eecp_truth(b, i, phi1, phi2, phi3, t2, t3);
-    b.seq[i] = k;
-    b.t_ns[i] = t_ns;
+    for (int c = 0; c < 6; ++c) cols[c][i] = head[c];
+    const Tip t2 = write_link(cols, i, 0, robot_.link2, sec_[0], l2, ring_time);
+    const Tip t3 = write_link(cols, i, 1, robot_.link3, sec_[1], l3, ring_time);
+    write_eecp_truth(cols, i, phi1, phi2, phi3, t2, t3);
   }
 
   // Weight per length w and tip weight f (both downward, -Y of P), tip
-  // moment mz, for a link at absolute angle phi: components in its local
-  // frame (x along the link, y 90 deg counter-clockwise).
-  static Load local_load(double phi, double w, double f, double mz) {
+  // moment mz, and a couple (C, 0, 0) in P, for a link at absolute angle
+  // phi: components in its local frame (x along the link, y 90 deg
+  // counter-clockwise, z = +Z).
+  static Load local_load(double phi, double w, double f, double mz, double couple) {
     const double c = std::cos(phi), s = std::sin(phi);
-    // Gravity (0, -1) in local coordinates: x = -s, y = -c.
-    return {-w * s, -w * c, -f * s, -f * c, mz};
+    // Gravity (0, -1) in local coordinates: x = -s, y = -c; the couple's
+    // x is (c, s, 0) . (C, 0, 0), its y is (-s, c, 0) . (C, 0, 0).
+    return {-w * s, -w * c, -f * s, -f * c, mz, couple * c, -couple * s};
   }
 
-  struct Tip {
-    double u, v, slope;  // local axial and transverse tip deflection, tip slope
-  };
-
-  // The EECP, deflected, by this simulator's own geometry (exact rotations,
-  // the joint assumptions of MODEL.md section 5; not the estimator's code):
-  // a pinned joint 2 leaves link 3 at its encoder angle, a rigid one turns
-  // it by link 2's tip slope; the rigid wrist turns with link 3's tip.
-  void write_eecp_truth(sf_block& b, uint32_t i, double phi1, double phi2, double phi3, const Tip& t2, const Tip& t3) {
+  // The EECP, deflected, by this simulator's own rotation algebra (exact
+  // rotations, the joint assumptions of MODEL.md section 5): link 3 is
+  // turned by link 2's tip rotation except, at a pinned joint 2, its
+  // in-plane part; the rigid wrist turns with link 3's tip.
+  void write_eecp_truth(double* const* cols, size_t i, double phi1, double phi2, double phi3, const Tip& t2,
+                        const Tip& t3) {
     const double L2 = robot_.link2.length, L3 = robot_.link3.length, L4 = robot_.ee_length;
-    auto along = [](double phi, double a, double n, double& x, double& y) {  // a along e(phi), n along its normal
-      x += a * std::cos(phi) - n * std::sin(phi);
-      y += a * std::sin(phi) + n * std::cos(phi);
-    };
-    const double turn2 = robot_.joint2_rigid ? t2.slope : 0.0;
-    double x = robot_.base[0], y = robot_.base[1];
-    along(phi1, L2 + t2.u, t2.v, x, y);
-    along(phi2 + turn2, L3 + t3.u, t3.v, x, y);
-    along(phi3 + turn2 + t3.slope, L4, 0, x, y);
-    double nx = robot_.base[0], ny = robot_.base[1];
-    along(phi1, L2, 0, nx, ny);
-    along(phi2, L3, 0, nx, ny);
-    along(phi3, L4, 0, nx, ny);
-    // In G: Ry(yaw) of an in-plane point (x, y, 0).
+    const Vec3 base{robot_.base[0], robot_.base[1], robot_.base[2]};
+    auto add = [](const Vec3& a, const Vec3& b) { return Vec3{a.x + b.x, a.y + b.y, a.z + b.z}; };
+    const Mat3 r2 = rot_z(phi1);
+    const Vec3 p2 = add(base, apply(r2, {L2 + t2.u, t2.v, t2.w}));
+    const Mat3 r3 = mul(mul(r2, rot_vec({t2.tx, t2.ty, robot_.joint2_rigid ? t2.tz : 0.0})), rot_z(phi2 - phi1));
+    const Vec3 p3 = add(p2, apply(r3, {L3 + t3.u, t3.v, t3.w}));
+    const Mat3 r4 = mul(mul(r3, rot_vec({t3.tx, t3.ty, t3.tz})), rot_z(phi3 - phi2));
+    const Vec3 p4 = add(p3, apply(r4, {L4, 0, 0}));
+    Vec3 n = base;  // nominal
+    n = add(n, apply(rot_z(phi1), {L2, 0, 0}));
+    n = add(n, apply(rot_z(phi2), {L3, 0, 0}));
+    n = add(n, apply(rot_z(phi3), {L4, 0, 0}));
+    // In G: Ry(yaw), right-handed about +Y.
     const double c = std::cos(yaw_), s = std::sin(yaw_);
-    const double out[6] = {c * x, y, -s * x, c * (x - nx), y - ny, -s * (x - nx)};
-    for (int k = 0; k < 6; ++k) sf::column(b, out_col(truth_col_ + 6 + k))[i] = out[k];
+    auto in_g = [&](const Vec3& v) { return Vec3{c * v.x + s * v.z, v.y, -s * v.x + c * v.z}; };
+    const Vec3 pg = in_g(p4), dg = in_g({p4.x - n.x, p4.y - n.y, p4.z - n.z});
+    const double out[6] = {pg.x, pg.y, pg.z, dg.x, dg.y, dg.z};
+    for (int k = 0; k < 6; ++k) cols[truth_col_ + 6 + k][i] = out[k];
+    cols[truth_col_ + 12][i] = t2.tx;
+    cols[truth_col_ + 13][i] = t3.tx;
   }
 
   // Clamped-free mode r of a link of length L, in the textbook form:
@@ -248,89 +436,97 @@ class Sim : public sf::Node {
   // Modal tip amplitudes of a link ringing after a move: mode 1 starts at
   // `ring`, mode 2 at ring * ring_ratio, each decaying at its own natural
   // frequency, omega_r = (beta_r L)^2 sqrt(EI / (rho A)) / L^2.
-  void modal_amplitudes(const sf_link_geometry& g, const Section& sec, double q[2]) const {
+  void modal_amplitudes(const sf_link_geometry& g, const Section& sec, double ring_time, double q[2]) const {
     q[0] = q[1] = 0;
-    if (ring_time_ < 0 || ring_ == 0) return;
+    if (ring_time < 0 || ring_ == 0) return;
     static constexpr double kBetaL[2] = {1.875104068711961, 4.694091132974175};
-    const double EI = robot_.youngs_modulus * sec.inertia, mass = robot_.density * sec.area, L = g.length;
+    const double EI = robot_.youngs_modulus * sec.inertia_z, mass = robot_.density * sec.area, L = g.length;
     for (int r = 0; r < 2; ++r) {
       const double w = kBetaL[r] * kBetaL[r] * std::sqrt(EI / mass) / (L * L);
       const double wd = w * std::sqrt(1 - damping_ * damping_);
-      q[r] = ring_ * (r ? ring_ratio_ : 1.0) * std::exp(-damping_ * w * ring_time_) * std::cos(wd * ring_time_);
+      q[r] = ring_ * (r ? ring_ratio_ : 1.0) * std::exp(-damping_ * w * ring_time) * std::cos(wd * ring_time);
     }
   }
 
-  Tip write_link(sf_block& b, uint32_t i, int link, const sf_link_geometry& g, const Section& sec, const Load& ld) {
-    const double E = robot_.youngs_modulus, L = g.length;
-    const double EI = E * sec.inertia, EA = E * sec.area;
+  Tip write_link(double* const* cols, size_t i, int link, const sf_link_geometry& g, const Section& sec, const Load& ld,
+                 double ring_time) {
+    const double E = robot_.youngs_modulus, G = robot_.shear_modulus, L = g.length;
+    const double EI = E * sec.inertia_z, EIy = E * sec.inertia_y, EA = E * sec.area;
     double q[2];
-    modal_amplitudes(g, sec, q);
+    modal_amplitudes(g, sec, ring_time, q);
+    // In-plane curvature v'' and out-of-plane w'' = -my / EIy (constant).
     auto curvature = [&](double x) {
       const double r = L - x;
       return (ld.qy * r * r / 2 + ld.py * r + ld.mz) / EI + q[0] * mode(0, L, x, 2) + q[1] * mode(1, L, x, 2);
     };
+    const double wpp = -ld.my / EIy;
     auto axial = [&](double x) { return (ld.qx * (L - x) + ld.px) / EA; };
+    // Surface shear strain of the twist on the +y face (the -y face: minus).
+    const double gamma = sec.torsion_j > 0 ? ld.tx * sec.shear_per_torque / G : 0.0;
     const int n = static_cast<int>(g.n_sets);
-    const int first = 6 + (link == 0 ? 0 : sf::channels::strains_per_link(robot_.link2));
-    double* base[4 * SF_MAX_GAGE_SETS + sf::channels::kRosetteStrains];
-    for (int c = 0; c < sf::channels::strains_per_link(g); ++c) base[c] = sf::column(b, out_col(first + c));
+    const size_t first = 6 + (link == 0 ? 0 : static_cast<size_t>(sf::channels::strains_per_link(robot_.link2)));
     for (int j = 0; j < n; ++j) {
       const double x = g.gage_x[j];
-      const double ea = axial(x), bend = curvature(x) * g.h / 2;
-      const size_t o = static_cast<size_t>(first + 4 * j);
-      base[4 * j + 0][i] = reading(ea - bend + gauss(), o);      // +y face
-      base[4 * j + 1][i] = reading(ea + gauss(), o + 1);         // +z face: no out-of-plane bending here
-      base[4 * j + 2][i] = reading(ea + bend + gauss(), o + 2);  // -y face
-      base[4 * j + 3][i] = reading(ea + gauss(), o + 3);         // -z face
+      const double ea = axial(x), bend = curvature(x) * g.h / 2, side = wpp * g.b / 2;
+      const size_t o = first + 4 * static_cast<size_t>(j);
+      cols[o + 0][i] = reading(ea - bend + gauss(), o);      // +y face
+      cols[o + 1][i] = reading(ea - side + gauss(), o + 1);  // +z face
+      cols[o + 2][i] = reading(ea + bend + gauss(), o + 2);  // -y face
+      cols[o + 3][i] = reading(ea + side + gauss(), o + 3);  // -z face
     }
+    // Rosettes on the +-y faces at z = 0 (neutral for out-of-plane
+    // bending): elements at 0, 45 and 90 degrees from x toward z read
+    // ex, (ex + ez) / 2 + gamma_xz / 2 and ez = -nu ex.
     const double xr = g.rosette_x;
     const double ea = axial(xr), bend = curvature(xr) * g.h / 2;
     const double nu = robot_.poisson;
     for (int face = 0; face < 2; ++face) {
       const double ex = face == 0 ? ea - bend : ea + bend;
-      const double ez = -nu * ex;
-      // No twist: e45 is the mean of e0 and e90 (zero shear strain).
-      const size_t o = static_cast<size_t>(first + 4 * n + 3 * face);
-      base[4 * n + 3 * face + 0][i] = reading(ex + gauss(), o);
-      base[4 * n + 3 * face + 1][i] = reading((ex + ez) / 2 + gauss(), o + 1);
-      base[4 * n + 3 * face + 2][i] = reading(ez + gauss(), o + 2);
+      const double ez = -nu * ex, gxz = face == 0 ? gamma : -gamma;
+      const size_t o = first + 4 * static_cast<size_t>(n) + 3 * static_cast<size_t>(face);
+      cols[o + 0][i] = reading(ex + gauss(), o);
+      cols[o + 1][i] = reading((ex + ez) / 2 + gxz / 2 + gauss(), o + 1);
+      cols[o + 2][i] = reading(ez + gauss(), o + 2);
     }
-    // Truth: closed-form cantilever tip deflections, plus the ringing modes.
-    const double v = ld.qy * L * L * L * L / (8 * EI) + ld.py * L * L * L / (3 * EI) + ld.mz * L * L / (2 * EI) +
-                     q[0] + q[1];
-    const double u = (ld.qx * L * L / 2 + ld.px * L) / EA;
-    sf::column(b, out_col(truth_col_ + 3 * link + 0))[i] = u;
-    sf::column(b, out_col(truth_col_ + 3 * link + 1))[i] = v;
-    sf::column(b, out_col(truth_col_ + 3 * link + 2))[i] = 0;
-    const double slope = ld.qy * L * L * L / (6 * EI) + ld.py * L * L / (2 * EI) + ld.mz * L / EI +
-                         q[0] * mode(0, L, L, 1) + q[1] * mode(1, L, L, 1);
-    return {u, v, slope};
+    // Truth: closed-form cantilever tip values, plus the ringing modes.
+    Tip tip;
+    tip.u = (ld.qx * L * L / 2 + ld.px * L) / EA;
+    tip.v = ld.qy * L * L * L * L / (8 * EI) + ld.py * L * L * L / (3 * EI) + ld.mz * L * L / (2 * EI) + q[0] + q[1];
+    tip.w = wpp * L * L / 2;
+    tip.tx = sec.torsion_j > 0 ? ld.tx * L / (G * sec.torsion_j) : 0.0;
+    tip.ty = -wpp * L;
+    tip.tz = ld.qy * L * L * L / (6 * EI) + ld.py * L * L / (2 * EI) + ld.mz * L / EI + q[0] * mode(0, L, L, 1) +
+             q[1] * mode(1, L, L, 1);
+    const double truth[3] = {tip.u, tip.v, tip.w};
+    for (int c = 0; c < 3; ++c) cols[truth_col_ + 3 * static_cast<size_t>(link) + static_cast<size_t>(c)][i] = truth[c];
+    return tip;
   }
 
   double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
 
-  // What the board reads for a gage strain e: the strain itself, or the
-  // ratio of a quarter bridge, inverting NI's e = -4 vr / (GF (1 + 2 vr)).
-  double reading(double e) const {
-    if (!bridge_) return e;
-    return bridge_offset_ - e * gf_ / (4 + 2 * e * gf_);
+  // What the board reads for a gage strain e (with the gage's zero offset
+  // and the drift so far: what nulling and a calibration file remove): the
+  // strain itself, or the ratio of a quarter bridge, inverting NI's
+  // e = -4 vr (1 + RL/Rg) / (GF (1 + 2 vr)); in volts, times excitation.
+  double reading(double e, size_t out) const {
+    e += offsets_[out] + drift_now_;
+    if (strain_out_) return e;
+    const double es = e / desens_;
+    return volts_ * (bridge_offset_ - es * gf_ / (4 + 2 * es * gf_));
   }
-  // The same with the gage's zero offset and the drift so far added to the
-  // strain it sees (what nulling and a calibration file remove).
-  double reading(double e, size_t out) const { return reading(e + offsets_[out] + drift_now_); }
 
   sf_robot robot_;
   size_t truth_col_ = 0;  // first truth channel in outputs_
   Section sec_[2];
-  bool max_rate_ = false, sine_ = false;
-  double rate_ = 0, shoulder_ = 0, elbow_ = 0, yaw_ = 0, amp_ = 0, freq_ = 0, payload_ = 0, ee_mass_ = 0, g_ = 9.81;
-  double noise_ = 0;
-  bool bridge_ = false;
-  double gf_ = 2, bridge_offset_ = 0;
-  bool moves_ = false;
+  bool max_rate_ = false, sine_ = false, sweep_ = false, moves_ = false, strain_out_ = false, precompute_ = true;
+  double rate_ = 0, shoulder_ = 0, elbow_ = 0, yaw_ = 0, amp_ = 0, freq_ = 0, sweep_to_ = 0, sweep_time_ = 10;
+  double payload_ = 0, payload_offset_ = 0, ee_mass_ = 0, g_ = 9.81, noise_ = 0;
+  double gf_ = 2, volts_ = 1, desens_ = 1, bridge_offset_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
   double move_period_ = 2, move_time_ = 0.3, ring_ = 0, ring_ratio_ = 0.3, damping_ = 0.02;
-  double offset_spread_ = 0, drift_ = 0, drift_now_ = 0, ring_time_ = -1;
+  double offset_spread_ = 0, drift_ = 0, drift_now_ = 0;
   std::vector<double> offsets_;  // per output channel
+  std::vector<double> table_;    // rate_hz max: table_n_ scans, column-major
+  size_t table_n_ = 0;
   uint64_t seed_ = 1, produced_ = 0;
   int64_t t0_ns_ = 0;
   std::mt19937_64 rng_;
@@ -339,6 +535,7 @@ class Sim : public sf::Node {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(Sim, SF_KIND_DRIVER, "sim", "0.2", "driver",
-                  "simulated board: beam-theory strains of the robot under gravity and payload, paced or max rate",
+STRAINFLOW_PLUGIN(Sim, SF_KIND_DRIVER, "sim", "0.3", "driver",
+                  "simulated board: quarter bridges on the robot under gravity and an off-axis payload, joint "
+                  "motion, ringing, noise, offsets, drift; truth channels; paced or max rate",
                   kParams)

@@ -26,7 +26,10 @@
 namespace {
 
 constexpr sf_param_desc kParams[] = {
-    sf::param_enum("source", "strain|bridge", "strain", "what the board gives: strain (m/m), or bridge ratios (V/V)"),
+    sf::param_enum("source", "bridge|volts|strain", "bridge",
+                   "what the board gives: bridge ratios (V/V), bridge outputs in volts (divided by excitation), or "
+                   "strains (m/m: a Scan CSV)"),
+    sf::param_double("excitation", "V", "2.5", 0.001, 100, "bridge excitation, for source: volts and units V, mV"),
     sf::param_enum("bridge", "quarter|half|full", "quarter", "bridge type, for source: bridge (NI-DAQmx formulas)"),
     sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor"),
     sf::param_double("gage_resistance", "ohm", "350", 1, 1e6, "nominal gage resistance"),
@@ -36,7 +39,7 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("zero_scans", "scans", "0", 0, 10000000,
                   "null each channel's offset with its mean over the first N scans (0: off)"),
     sf_param_desc{"calibration", SF_PARAM_STRING, "", "", 0, 0, nullptr,
-                  "CSV 'channel,offset,gain' (offset in input units): per-channel offsets and shunt gains",
+                  "CSV 'channel,offset,gain' (offset in the board's units after scale and unit: V/V or m/m): per-channel offsets and shunt gains",
                   SF_PARAM_INPUT_FILE},
     sf::param_double("sample_rate_hz", "Hz", "0", 0, 1e7, "the board's scan rate; needed by the filters"),
     sf::param_double("lowpass_hz", "Hz", "0", 0, 1e7, "Butterworth low-pass cutoff (-3 dB); 0: off"),
@@ -49,7 +52,7 @@ constexpr sf_param_desc kParams[] = {
                   "keep one scan in N after the filters (needs lowpass_hz below the new Nyquist frequency)"),
     sf::param_map("channel_map",
                   "the board's channels: NAME: {role: l2_s1_g1, unit: ue, scale: 1, offset: 0} (unit: m/m, ue, V/V, "
-                  "mV/V; rad, deg; s, ms, us; m, mm)"),
+                  "mV/V, V, mV; rad, deg; s, ms, us; m, mm)"),
 };
 
 // Units a channel map may name, and what they multiply by to reach SI.
@@ -63,6 +66,7 @@ constexpr Unit kUnits[] = {
     {"um/m", "strain", 1e-6},   {"V/V", "bridge", 1},    {"mV/V", "bridge", 1e-3}, {"rad", "angle", 1},
     {"mrad", "angle", 1e-3},    {"deg", "angle", M_PI / 180}, {"s", "time", 1},     {"ms", "time", 1e-3},
     {"us", "time", 1e-6},       {"ns", "time", 1e-9},    {"m", "length", 1},     {"mm", "length", 1e-3},
+    {"V", "volts", 1},          {"mV", "volts", 1e-3},
 };
 
 // What a map entry turns its board channel into.
@@ -82,7 +86,8 @@ std::string role_kind(const std::string& role, const std::vector<std::string>& s
   return "";
 }
 
-std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector<std::string>& strains) {
+std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector<std::string>& strains,
+                                      double excitation) {
   std::vector<Mapped> out;
   for (const auto& e : sf::parse_map_param(text)) {
     const std::string at = "channel_map." + e.name;
@@ -119,11 +124,12 @@ std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector
         if (*u == c.name) unit = &c;
       if (!unit) throw std::invalid_argument(at + ".unit: unknown unit '" + *u + "'");
       const std::string uk = unit->kind;
-      if (uk != kind && !(kind == "strain" && uk == "bridge"))
+      const bool bridge_unit = uk == "bridge" || uk == "volts";
+      if (uk != kind && !(kind == "strain" && bridge_unit))
         throw std::invalid_argument(at + ".unit: '" + *u + "' is a" + (uk == "angle" ? "n " : " ") + uk + " unit, but '" +
                                     m.role + "' is a" + (kind == "angle" ? "n " : " ") + kind);
-      m.factor *= unit->factor;
-      if (kind == "strain") m.bridge = uk == "bridge" ? 1 : 0;
+      m.factor *= unit->factor / (uk == "volts" ? excitation : 1.0);
+      if (kind == "strain") m.bridge = bridge_unit ? 1 : 0;
     }
     for (const auto& o : out) {
       if (o.role == m.role)
@@ -137,11 +143,11 @@ std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector
 class Condition : public sf::Node {
  public:
   Condition(const sf::Params& p, const sf_robot& robot) {
-    bridge_input_ = p.str("source") == "bridge";
+    bridge_input_ = p.str("source") != "strain";
     bridge_ = sf::cond::parse_bridge(p.str("bridge"));
     gf_ = p.num("gage_factor");
     rl_rg_ = p.num("lead_resistance") / p.num("gage_resistance");
-    scale_ = p.num("scale");
+    scale_ = p.num("scale") / (p.str("source") == "volts" ? p.num("excitation") : 1.0);
     zero_scans_ = static_cast<uint64_t>(p.integer("zero_scans"));
     saturation_ = p.num("saturation");
     range_ = p.num("range");
@@ -150,7 +156,7 @@ class Condition : public sf::Node {
     // does not name is read under its own name.
     outputs_ = sf::channels::all_strains(robot);
     const size_t n = outputs_.size();
-    const std::vector<Mapped> map = parse_channel_map(p.str("channel_map"), outputs_);
+    const std::vector<Mapped> map = parse_channel_map(p.str("channel_map"), outputs_, p.num("excitation"));
     inputs_ = outputs_;
     factor_.assign(n, 1.0);
     add_.assign(n, 0.0);

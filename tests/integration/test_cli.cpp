@@ -141,7 +141,7 @@ TEST_F(CliTest, FailingNodeExitsNonZeroNamingIt) {
 TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
   const fs::path scans = dir_ / "scans.csv", est = dir_ / "est.csv", rec = dir_ / "rec.yaml";
   std::ofstream(rec) << "robot: " << (kConfigs / "robots/unlv_three_link.yaml").string()
-                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 3, shoulder: 0.4,"
+                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: strain, motion: sine, payload: 3, shoulder: 0.4,"
                         " elbow: -0.8, yaw: 0.7}\n  raw: {plugin: csv, input: acquire, format: scan, path: "
                      << scans.string() << "}\n";
   std::string out;
@@ -184,15 +184,17 @@ TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
 TEST_F(CliTest, SimAccuracyStaticPosesWithinOnePercent) {
   const fs::path est = dir_ / "acc.csv";
   struct Pose {
-    const char *shoulder, *elbow, *yaw, *payload;
+    const char *shoulder, *elbow, *yaw, *payload, *offset;  // offset: the payload's, out of the arm plane
   };
-  for (const Pose& p : {Pose{"0", "0", "0", "0"}, Pose{"0.3", "-0.6", "0.4", "10"}, Pose{"-0.2", "1.4", "2.0", "25"},
-                        Pose{"0.9", "-1.8", "-1.0", "5"}}) {
+  for (const Pose& p : {Pose{"0", "0", "0", "0", "0"}, Pose{"0.3", "-0.6", "0.4", "10", "0"},
+                        Pose{"-0.2", "1.4", "2.0", "25", "0"}, Pose{"0.9", "-1.8", "-1.0", "5", "0"},
+                        Pose{"0.3", "-0.6", "0.4", "10", "0.15"}}) {
     std::string out;
     ASSERT_EQ(run_cli({"run", (kConfigs / "sim_accuracy.yaml").string(), "--scans", "50", "--quiet", "--set",
                        "nodes.csv.path=" + est.string(), "--set", std::string("nodes.acquire.shoulder=") + p.shoulder,
                        "--set", std::string("nodes.acquire.elbow=") + p.elbow, "--set",
-                       std::string("nodes.acquire.yaw=") + p.yaw, "--set", std::string("nodes.acquire.payload=") + p.payload},
+                       std::string("nodes.acquire.yaw=") + p.yaw, "--set", std::string("nodes.acquire.payload=") + p.payload,
+                       "--set", std::string("nodes.acquire.payload_offset=") + p.offset},
                       out),
               0)
         << out;
@@ -203,14 +205,14 @@ TEST_F(CliTest, SimAccuracyStaticPosesWithinOnePercent) {
       const double ex = r[c.col("dx")] - tx, ey = r[c.col("dy")] - ty, ez = r[c.col("dz")] - tz;
       const double err = std::sqrt(ex * ex + ey * ey + ez * ez), mag = std::sqrt(tx * tx + ty * ty + tz * tz);
       ASSERT_GT(mag, 1e-4);
-      EXPECT_LT(err, 0.01 * mag) << p.shoulder << " " << p.elbow << " " << p.yaw << " " << p.payload;
+      EXPECT_LT(err, 0.01 * mag) << p.shoulder << " " << p.elbow << " " << p.yaw << " " << p.payload << " " << p.offset;
     }
   }
   // Noise on (2 microstrain rms per gage) and a 10 Hz low-pass at 1 kHz.
   std::string out;
   ASSERT_EQ(run_cli({"run", (kConfigs / "sim_accuracy.yaml").string(), "--scans", "3000", "--quiet", "--set",
                      "nodes.csv.path=" + est.string(), "--set", "nodes.acquire.noise=2e-6", "--set",
-                     "nodes.acquire.rate_hz=1000", "--set", "nodes.filter.sample_rate_hz=1000", "--set",
+                     "nodes.acquire.signal_rate_hz=1000", "--set", "nodes.filter.sample_rate_hz=1000", "--set",
                      "nodes.filter.lowpass_hz=10"},
                     out),
             0)
@@ -261,7 +263,7 @@ TEST_F(CliTest, ShapeEstimatorPluginsAgainstSimTruth) {
   for (const auto& r : runs) {
     const fs::path g = dir_ / "g.yaml";
     std::ofstream(g) << "robot: " << r.robot
-                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 4, shoulder: 0.2}\n"
+                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: strain, motion: sine, payload: 4, shoulder: 0.2}\n"
                         "  shape: {" << r.shape << ", input: acquire}\n"
                      << "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
                         "  csv: {plugin: csv, input: transform, path: "

@@ -328,7 +328,7 @@ TEST_F(ConditionStage, QualityFlagsTravelToTheSink) {
   }
   const std::string g = (dir_ / "g.yaml").string();
   std::ofstream(g) << "robot: " << sf::test::kRobot << "\nnodes:\n  acquire: {plugin: replay, path: " << in
-                   << "}\n  filter: {plugin: condition, input: acquire, saturation: 0.5, range: 0.05}\n"
+                   << "}\n  filter: {plugin: condition, input: acquire, source: strain, saturation: 0.5, range: 0.05}\n"
                    << kEstimate << "  csv: {plugin: csv, input: transform, path: " << est << "}\n";
   const std::string log = (dir_ / "run.log").string();
   ASSERT_EQ(run_cli({"run", g, "--quiet"}, log), 0) << sf::test::read_file(log);
