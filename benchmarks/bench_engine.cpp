@@ -4,9 +4,11 @@
 //  1. throughput: an in-memory source, four trivial stages and a null sink
 //     (six nodes), scans/s; the engine's cost per scan per stage.
 //  2. the same with the real stages (condition, lagrange, chain, global),
-//     fed by the sim board at max rate (the sim is then the bottleneck).
+//     fed by the sim board at max rate.
 //  3. latency: the real pipeline at a fixed 10 kHz input, acquisition to sink
 //     p50/p99/max.
+//  4. the sim board alone at max rate, its precomputed period cycled against
+//     computing every scan.
 // Medians of repeated runs; ratios lock-free / mutex. Machines are noisy:
 // read the ratios, not the third digit.
 #include <algorithm>
@@ -127,7 +129,22 @@ int main(int argc, char** argv) {
   std::printf("   mutex+cv   p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", l.mutex.p50 / 1e3, l.mutex.p99 / 1e3,
               l.mutex.max / 1e3);
   std::printf("   p99 ratio lock-free/mutex: %.2f\n", static_cast<double>(l.lockfree.p99) / l.mutex.p99);
+
+  // 4. The sim board alone at max rate: cycling its precomputed period
+  // against computing every scan (the baseline), interleaved.
+  const std::string gen = write_graph(
+      "gen", "block_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 5}\n"
+             "  publish: {plugin: null, input: acquire}\n");
+  std::vector<double> cycled, live;
+  for (int i = 0; i < reps; ++i) {
+    cycled.push_back(run_once<sf::Pipeline>(gen, {}, quick ? 1.0 : 2.0).scans_per_s);
+    live.push_back(run_once<sf::Pipeline>(gen, {"nodes.acquire.precompute=false"}, quick ? 1.0 : 2.0).scans_per_s);
+  }
+  std::printf("\n4. sim board at max rate -> null (42 channels + 14 truth)\n");
+  std::printf("   precomputed period %8.2f M scans/s\n   every scan live    %8.2f M scans/s\n   ratio: %.2f\n",
+              median(cycled) / 1e6, median(live) / 1e6, median(cycled) / median(live));
   fs::remove(trivial);
   fs::remove(real);
+  fs::remove(gen);
   return 0;
 }

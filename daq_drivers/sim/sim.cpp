@@ -455,9 +455,11 @@ class Sim : public sf::Node {
     double q[2];
     modal_amplitudes(g, sec, ring_time, q);
     // In-plane curvature v'' and out-of-plane w'' = -my / EIy (constant).
+    const bool ringing = q[0] != 0 || q[1] != 0;
     auto curvature = [&](double x) {
       const double r = L - x;
-      return (ld.qy * r * r / 2 + ld.py * r + ld.mz) / EI + q[0] * mode(0, L, x, 2) + q[1] * mode(1, L, x, 2);
+      const double quasi_static = (ld.qy * r * r / 2 + ld.py * r + ld.mz) / EI;
+      return ringing ? quasi_static + q[0] * mode(0, L, x, 2) + q[1] * mode(1, L, x, 2) : quasi_static;
     };
     const double wpp = -ld.my / EIy;
     auto axial = [&](double x) { return (ld.qx * (L - x) + ld.px) / EA; };
@@ -495,8 +497,8 @@ class Sim : public sf::Node {
     tip.w = wpp * L * L / 2;
     tip.tx = sec.torsion_j > 0 ? ld.tx * L / (G * sec.torsion_j) : 0.0;
     tip.ty = -wpp * L;
-    tip.tz = ld.qy * L * L * L / (6 * EI) + ld.py * L * L / (2 * EI) + ld.mz * L / EI + q[0] * mode(0, L, L, 1) +
-             q[1] * mode(1, L, L, 1);
+    tip.tz = ld.qy * L * L * L / (6 * EI) + ld.py * L * L / (2 * EI) + ld.mz * L / EI +
+             (ringing ? q[0] * mode(0, L, L, 1) + q[1] * mode(1, L, L, 1) : 0.0);
     const double truth[3] = {tip.u, tip.v, tip.w};
     for (int c = 0; c < 3; ++c) cols[truth_col_ + 3 * static_cast<size_t>(link) + static_cast<size_t>(c)][i] = truth[c];
     return tip;
