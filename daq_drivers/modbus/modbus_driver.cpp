@@ -1,6 +1,7 @@
 // modbus: polls a Modbus-TCP acquisition module with libmodbus at rate_hz.
 // The register map is contiguous: the robot's scan channels after t (yaw,
-// shoulder, elbow, act_ab, act_de, then the strains, then `extra`) start at
+// shoulder, elbow, act_ab, act_de, then the strains), or the module's own
+// `channels`, then `extra`, start at
 // `first_register`, each one register (int16 / uint16) or two (float32,
 // high word first), read as holding or input registers; value = raw *
 // scale + offset. When the module drops the connection the driver keeps
@@ -27,7 +28,10 @@ constexpr sf_param_desc kParams[] = {
     sf::param_enum("format", "int16|uint16|float32", "int16", "register format (float32: two registers, high word first)"),
     sf::param_double("scale", "", "1e-6", -1e12, 1e12, "value = raw * scale + offset (1e-6: microstrain registers)"),
     sf::param_double("offset", "", "0", -1e12, 1e12, "added after scaling"),
-    sf::param_string("extra", "", "channels mapped after the robot's (comma-separated)"),
+    sf::param_string("channels", "",
+                     "the module's channel names in register order (default: the robot's scan channels after t; "
+                     "name them with condition's channel_map)"),
+    sf::param_string("extra", "", "channels mapped after those (comma-separated)"),
     sf::param_double("response_timeout_ms", "ms", "200", 1, 60000, "how long a poll waits for the module"),
 };
 
@@ -45,8 +49,7 @@ class Modbus : public sf::Node {
     scale_ = p.num("scale");
     offset_ = p.num("offset");
     timeout_ms_ = p.num("response_timeout_ms");
-    outputs_ = sf::channels::robot_scan(robot);
-    for (auto& c : sf::split_list(p.str("extra"))) outputs_.push_back(c);
+    outputs_ = sf::channels::board_channels(robot, p.str("channels"), p.str("extra"), "t");
     width_ = fmt_ == "float32" ? 2 : 1;
     nregs_ = static_cast<int>(outputs_.size() - 1) * width_;  // all but t
     if (nregs_ > 125 * 8) throw std::invalid_argument("the map needs " + std::to_string(nregs_) + " registers; at most 1000");

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <thread>
 
+#include <strainflow/plugin.hpp>
+
 #include "test_support.hpp"
 
 namespace {
@@ -113,6 +115,43 @@ TEST_F(ModbusTest, PollsScalesAndReconnectsThroughAServerRestart) {
   EXPECT_GT(rows, 200);
   EXPECT_GE(gaps, 1) << "the polls lost during the restart leave a gap";
   EXPECT_GT(after_restart, 100) << "scans arrive again after the restart";
+}
+
+TEST_F(ModbusTest, AModulesOwnChannelNamesFromAnyRegister) {
+  // Three channels of the module's own naming from register 5 on, renamed
+  // by nothing: the scan carries them as the module calls them.
+  const int port = 30000 + (::getpid() + 7) % 20000;
+  Server server(port);
+  server.start();
+  const std::string csv = (dir_ / "mb.csv").string(), g = (dir_ / "mb.yaml").string(), log = (dir_ / "mb.log").string();
+  std::ofstream(g) << "robot: " << sf::test::kRobot << "\nblock_size: 5\nnodes:\n"
+                   << "  acquire: {plugin: modbus, port: " << port
+                   << ", rate_hz: 500, first_register: 5, channels: [AI0, AI1, AI2]}\n"
+                   << "  csv: {plugin: csv, input: acquire, format: scan, path: " << csv << "}\n";
+  EXPECT_EQ(sf::test::wait_exit(sf::test::spawn(kCli, {"run", g, "--quiet", "--scans", "20"}, log)), 0)
+      << sf::test::read_file(log);
+  server.stop();
+  std::stringstream ss(sf::test::read_file(csv));
+  std::string line;
+  std::getline(ss, line);
+  EXPECT_EQ(line, "seq,t,AI0,AI1,AI2");
+  int rows = 0;
+  while (std::getline(ss, line)) {
+    const auto v = sf::split_list(line);
+    ASSERT_EQ(v.size(), 5u);
+    // register 5 + k holds (5 + k + 1) * 10, scaled by the default 1e-6
+    for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(std::stod(v[2 + k]), (6 + k) * 10 * 1e-6) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 20);
+  // 't' is the driver's own: a module channel of that name is refused.
+  std::ofstream(g) << "robot: " << sf::test::kRobot << "\nnodes:\n"
+                   << "  acquire: {plugin: modbus, port: " << port << ", channels: [t, AI0]}\n"
+                   << "  csv: {plugin: csv, input: acquire, format: scan, path: " << csv << "}\n";
+  EXPECT_EQ(sf::test::wait_exit(sf::test::spawn(kCli, {"validate", g}, log)), 2);
+  EXPECT_NE(sf::test::read_file(log).find("channels: plugin 'modbus': 't' appears twice (the driver writes 't' itself)"),
+            std::string::npos)
+      << sf::test::read_file(log);
 }
 
 }  // namespace
