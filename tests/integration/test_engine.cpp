@@ -149,19 +149,11 @@ TEST_F(EngineTest, PartialBlocksFlushAfterMaxLatency) {
   EXPECT_LT(out.lat_p50_ns, 50'000'000u);
 }
 
-// Reads a scan CSV "seq,x,..." written by the csv sink: sequence numbers
-// and the named column.
+// Sequence numbers and one column of a scan CSV the csv sink wrote.
 static std::vector<std::pair<long long, double>> read_seq_col(const std::string& path, const std::string& col) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> head = sf::split_list(line);
-  const size_t c = static_cast<size_t>(std::find(head.begin(), head.end(), col) - head.begin());
+  const sf::test::Table t = sf::test::read_table(path);
   std::vector<std::pair<long long, double>> out;
-  while (std::getline(in, line)) {
-    const auto f = sf::split_list(line);
-    out.emplace_back(std::stoll(f.at(0)), std::stod(f.at(c)));
-  }
+  for (size_t r = 0; r < t.rows.size(); ++r) out.emplace_back(static_cast<long long>(t.at(r, "seq")), t.at(r, col));
   return out;
 }
 

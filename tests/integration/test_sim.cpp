@@ -16,31 +16,8 @@
 
 namespace {
 
-struct Table {
-  std::vector<std::string> head;
-  std::vector<std::vector<double>> rows;
-  size_t col(const std::string& name) const {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end()) throw std::runtime_error("no column " + name);
-    return static_cast<size_t>(it - head.begin());
-  }
-  double at(size_t r, const std::string& name) const { return rows.at(r).at(col(name)); }
-};
-
-Table read_table(const std::string& path) {
-  Table t;
-  std::stringstream ss(sf::test::read_file(path));
-  std::string line;
-  std::getline(ss, line);
-  t.head = sf::split_list(line);
-  while (std::getline(ss, line)) {
-    std::vector<double> v;
-    std::stringstream ls(line);
-    for (std::string x; std::getline(ls, x, ',');) v.push_back(std::stod(x));
-    t.rows.push_back(v);
-  }
-  return t;
-}
+using sf::test::read_table;
+using sf::test::Table;
 
 class SimBoard : public sf::test::TempDirTest {
  protected:

@@ -1,5 +1,5 @@
 // What several test files share: a per-test temporary folder, reading a
-// file whole, and the default robot with one line of it changed.
+// file (or a CSV) whole, and the default robot with one line of it changed.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -25,6 +25,34 @@ inline std::string read_file(const fs::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// A CSV read whole: the header's names and the rows' numbers.
+struct Table {
+  std::vector<std::string> head;
+  std::vector<std::vector<double>> rows;
+  size_t col(const std::string& name) const {
+    for (size_t i = 0; i < head.size(); ++i)
+      if (head[i] == name) return i;
+    throw std::runtime_error("no column " + name);
+  }
+  double at(size_t r, const std::string& name) const { return rows.at(r).at(col(name)); }
+};
+
+inline Table read_table(const fs::path& path) {
+  Table t;
+  std::stringstream ss(read_file(path));
+  std::string line;
+  std::getline(ss, line);
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) t.head.push_back(h);
+  while (std::getline(ss, line)) {
+    std::vector<double> v;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) v.push_back(std::stod(x));
+    t.rows.push_back(v);
+  }
+  return t;
 }
 
 // Starts `exe args...` with stdout and stderr into `log`; returns its pid.

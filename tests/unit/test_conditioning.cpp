@@ -135,30 +135,8 @@ TEST_F(ConditionStage, BridgeRatiosBackToStrainEndToEnd) {
   EXPECT_EQ(rows, 200);
 }
 
-// A CSV read whole: the header's names and the rows' numbers.
-struct Table {
-  std::vector<std::string> head;
-  std::vector<std::vector<double>> rows;
-  size_t col(const std::string& name) const {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end()) throw std::runtime_error("no column " + name);
-    return static_cast<size_t>(it - head.begin());
-  }
-};
-Table read_table(const std::string& path) {
-  Table t;
-  std::stringstream ss(sf::test::read_file(path));
-  std::string line;
-  std::getline(ss, line);
-  t.head = sf::split_list(line);
-  while (std::getline(ss, line)) {
-    std::vector<double> v;
-    std::stringstream ls(line);
-    for (std::string x; std::getline(ls, x, ',');) v.push_back(std::stod(x));
-    t.rows.push_back(v);
-  }
-  return t;
-}
+using sf::test::read_table;
+using sf::test::Table;
 
 int run_cli(const std::vector<std::string>& args, const std::string& log) {
   return sf::test::wait_exit(sf::test::spawn(STRAINFLOW_CLI, args, log));
