@@ -37,31 +37,8 @@ int run_cli(const std::vector<std::string>& args, std::string& out, int signal_a
   return rc;
 }
 
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  size_t col(const std::string& name) const {
-    for (size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return i;
-    throw std::runtime_error("no column " + name);
-  }
-};
-
-Csv read_csv(const fs::path& p) {
-  Csv c;
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);
-  std::stringstream hs(line);
-  for (std::string h; std::getline(hs, h, ',');) c.header.push_back(h);
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::stringstream ls(line);
-    for (std::string v; std::getline(ls, v, ',');) r.push_back(std::strtod(v.c_str(), nullptr));
-    c.rows.push_back(r);
-  }
-  return c;
-}
+using Csv = sf::test::Table;
+const auto& read_csv = sf::test::read_table;
 
 using CliTest = sf::test::TempDirTest;
 
@@ -157,8 +134,8 @@ TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
     const std::vector<std::string> want = {"seq", "t", "x", "y", "z", "dx", "dy", "dz", "rx", "ry", "rz",
                                            "l2_u", "l2_v", "l2_w", "l2_tx", "l2_ty", "l2_tz",
                                            "l3_u", "l3_v", "l3_w", "l3_tx", "l3_ty", "l3_tz", "flags"};
-    ASSERT_GE(c.header.size(), want.size());
-    EXPECT_EQ(std::vector<std::string>(c.header.begin(), c.header.begin() + want.size()), want);
+    ASSERT_GE(c.head.size(), want.size());
+    EXPECT_EQ(std::vector<std::string>(c.head.begin(), c.head.begin() + want.size()), want);
     ASSERT_EQ(c.rows.size(), 2000u);
     double worst = 0;
     for (const auto& r : c.rows) {

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -49,7 +50,7 @@ inline Table read_table(const fs::path& path) {
   while (std::getline(ss, line)) {
     std::vector<double> v;
     std::stringstream ls(line);
-    for (std::string x; std::getline(ls, x, ',');) v.push_back(std::stod(x));
+    for (std::string x; std::getline(ls, x, ',');) v.push_back(std::strtod(x.c_str(), nullptr));
     t.rows.push_back(v);
   }
   return t;
