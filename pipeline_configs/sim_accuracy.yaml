@@ -4,6 +4,9 @@
 # estimate. Change the pose, payload or noise with --set, e.g.
 #   strainflow run pipeline_configs/sim_accuracy.yaml --scans 1000 \
 #     --set nodes.acquire.elbow=1.2 --set nodes.acquire.payload=20
+# An off-plane payload (--set nodes.acquire.payload_offset=0.3) twists the
+# links: with the paper's torsion_depth = h the twist reads (h - t)/h of
+# Bredt's; a robot file with torsion_depth = h - t makes it exact.
 description: sim (static, truth) -> condition -> lagrange -> chain exact -> global -> csv
 robot: robots/unlv_three_link.yaml
 nodes:

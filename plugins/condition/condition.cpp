@@ -58,7 +58,7 @@ constexpr sf_param_desc kParams[] = {
 // Units a channel map may name, and what they multiply by to reach SI.
 struct Unit {
   const char* name;
-  const char* kind;  // strain | bridge | angle | time | length
+  const char* kind;  // strain | bridge | volts | angle | time | length
   double factor;
 };
 constexpr Unit kUnits[] = {
@@ -122,7 +122,11 @@ std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector
       const Unit* unit = nullptr;
       for (const auto& c : kUnits)
         if (*u == c.name) unit = &c;
-      if (!unit) throw std::invalid_argument(at + ".unit: unknown unit '" + *u + "'");
+      if (!unit) {
+        std::string known;
+        for (const auto& c : kUnits) known += std::string(known.empty() ? "" : ", ") + c.name;
+        throw std::invalid_argument(at + ".unit: unknown unit '" + *u + "' (known: " + known + ")");
+      }
       const std::string uk = unit->kind;
       const bool bridge_unit = uk == "bridge" || uk == "volts";
       if (uk != kind && !(kind == "strain" && bridge_unit))
