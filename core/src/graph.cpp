@@ -21,18 +21,24 @@ int GraphPlan::index_of(const std::string& node) const {
   return -1;
 }
 
+// The pieces of s between separators, empty ones kept (a key path's
+// components, for --set and for locating a plugin's error).
+static std::vector<std::string> split_list(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string p; std::getline(ss, p, sep);) out.push_back(p);
+  return out;
+}
+
 void apply_override(YAML::Node& root, const std::string& assignment, std::set<std::string>& overridden) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ConfigError("--set " + assignment + ": expected KEY=VALUE with KEY a dotted path such as nodes.acquire.rate_hz");
   const std::string key = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
-  std::vector<std::string> parts;
-  std::stringstream ss(key);
-  for (std::string p; std::getline(ss, p, '.');) {
+  const std::vector<std::string> parts = split_list(key, '.');
+  for (const auto& p : parts)
     if (p.empty()) throw ConfigError("--set " + assignment + ": empty component in key path '" + key + "'");
-    parts.push_back(p);
-  }
   YAML::Node cur;
   cur.reset(root);
   std::string sofar;
@@ -154,13 +160,6 @@ std::string check_param(const YamlSource& src, const YAML::Node& value, const st
 }
 
 namespace {
-
-std::vector<std::string> split_list(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string p; std::getline(ss, p, sep);) out.push_back(p);
-  return out;
-}
 
 const std::vector<std::string> kTopKeys = {"description", "robot", "plugin_path", "block_size",
                                            "max_latency_us", "queue", "nodes", "edges"};

@@ -75,6 +75,9 @@ constexpr sf_param_desc kParams[] = {
 // about 60 MB for the default robot).
 constexpr size_t kTableMin = 4096, kNoisyTableMin = 65536, kTableMax = 131072;
 
+// beta_r L of the first two clamped-free bending modes.
+constexpr double kBetaL[2] = {1.875104068711961, 4.694091132974175};
+
 // Section properties. In-plane bending is about local z (depth h along y),
 // out-of-plane about local y; torsion by Bredt's thin-walled formulas.
 struct Section {
@@ -422,7 +425,6 @@ class Sim : public sf::Node {
   // phi = cosh bx - cos bx - sigma (sinh bx - sin bx), normalised so that
   // phi(L) = 1 (its tip deflection); d = 0, 1, 2 for phi, phi', phi''.
   static double mode(int r, double L, double x, int d) {
-    static constexpr double kBetaL[2] = {1.875104068711961, 4.694091132974175};
     const double bl = kBetaL[r], b = bl / L, z = b * x;
     const double sg = (std::cosh(bl) + std::cos(bl)) / (std::sinh(bl) + std::sin(bl));
     const double tip = std::cosh(bl) - std::cos(bl) - sg * (std::sinh(bl) - std::sin(bl));
@@ -439,7 +441,6 @@ class Sim : public sf::Node {
   void modal_amplitudes(const sf_link_geometry& g, const Section& sec, double ring_time, double q[2]) const {
     q[0] = q[1] = 0;
     if (ring_time < 0 || ring_ == 0) return;
-    static constexpr double kBetaL[2] = {1.875104068711961, 4.694091132974175};
     const double EI = robot_.youngs_modulus * sec.inertia_z, mass = robot_.density * sec.area, L = g.length;
     for (int r = 0; r < 2; ++r) {
       const double w = kBetaL[r] * kBetaL[r] * std::sqrt(EI / mass) / (L * L);

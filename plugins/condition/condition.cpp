@@ -80,7 +80,8 @@ struct Mapped {
 std::string role_kind(const std::string& role, const std::vector<std::string>& strains) {
   if (std::find(strains.begin(), strains.end(), role) != strains.end()) return "strain";
   if (role == "t") return "time";
-  if (role == "act_ab" || role == "act_de") return "length";
+  for (const auto& a : sf::channels::actuators())
+    if (role == a) return "length";
   for (const auto& j : sf::channels::joints())
     if (role == j) return "angle";
   return "";
