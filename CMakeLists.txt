@@ -24,7 +24,7 @@ if(STRAINFLOW_CCACHE)
 endif()
 
 # One set of flags for every target, host and plugins alike: Eigen's
-# alignment assumptions must agree on both sides (shared/STYLE.md).
+# alignment assumptions must agree on both sides (docs/architecture.md).
 # -Wno-restrict: GCC 12 false positives in std::string concatenation.
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers -Wno-restrict)
 if(STRAINFLOW_WERROR)
@@ -64,9 +64,14 @@ if(STRAINFLOW_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
+# The floors, each using only those before it: core (the engine and the
+# plugin SDK), formats (what plugins, drivers and tools share on the wire
+# or on disk), plugins and daq_drivers, tools (the executables).
 add_subdirectory(core)
+add_subdirectory(formats)
 add_subdirectory(plugins)
 add_subdirectory(daq_drivers)
+add_subdirectory(tools)
 if(STRAINFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
@@ -74,3 +79,18 @@ if(STRAINFLOW_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
 endif()
+
+# The CMake package: find_package(strainflow) for plugins and drivers built
+# out of tree: strainflow::sdk, ::core (the plugin harness), ::recording,
+# ::udp_packet, ::dds, the conformance suite and the default robot.
+include(CMakePackageConfigHelpers)
+set(STRAINFLOW_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/strainflow)
+install(EXPORT strainflowTargets NAMESPACE strainflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow)
+configure_package_config_file(core/cmake/strainflowConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow
+  PATH_VARS CMAKE_INSTALL_BINDIR STRAINFLOW_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/strainflowConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfigVersion.cmake
+              core/cmake/StrainflowPlugin.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow)
+install(FILES ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/robots)

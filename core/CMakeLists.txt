@@ -10,45 +10,32 @@ target_include_directories(strainflow_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# The recording format: for the record sink, the replay driver and convert.
-add_library(strainflow_recording STATIC src/recording.cpp)
-target_link_libraries(strainflow_recording PUBLIC strainflow::sdk)
-
-# The engine, as a library for the CLI, the tests and the benchmarks.
+# The engine: values and graphs (parse, resolve, instantiate), robots, the
+# plugin loader, the engine and its statistics, and the plugin harness
+# (strainflow/testing/harness.hpp). Its own headers (src/) serve this tree;
+# the harness is the part a plugin built out of tree uses, so the library
+# is installed and exported as strainflow::core.
 add_library(strainflow_core STATIC
-  src/config_error.cpp
+  src/value.cpp
+  src/yaml_value.cpp
   src/robot.cpp
   src/loader.cpp
-  src/graph.cpp
+  src/params.cpp
+  src/graph_parse.cpp
+  src/graph_resolve.cpp
+  src/graph_instantiate.cpp
   src/engine.cpp
-  src/stats.cpp)
-target_include_directories(strainflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(strainflow_core PUBLIC strainflow::sdk yaml-cpp Boost::headers Threads::Threads ${CMAKE_DL_LIBS})
+  src/stats.cpp
+  src/harness.cpp)
+add_library(strainflow::core ALIAS strainflow_core)
+set_target_properties(strainflow_core PROPERTIES EXPORT_NAME core)
+target_include_directories(strainflow_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+target_link_libraries(strainflow_core PUBLIC strainflow::sdk Threads::Threads ${CMAKE_DL_LIBS}
+                                      PRIVATE yaml-cpp Boost::headers)
 target_compile_definitions(strainflow_core PRIVATE
   STRAINFLOW_BUILD_PLUGIN_DIR="${STRAINFLOW_BUILD_PLUGIN_DIR}"
   STRAINFLOW_INSTALL_PLUGIN_DIR="${STRAINFLOW_INSTALL_PLUGIN_DIR}")
 
-add_executable(strainflow src/main.cpp src/dds_tools.cpp src/convert.cpp src/udp_send.cpp)
-target_link_libraries(strainflow PRIVATE strainflow_core strainflow_dds strainflow_recording)
-install(TARGETS strainflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/strainflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/strainflow/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)
-
-# The driver conformance suite (installed, for out-of-tree drivers too).
-add_executable(strainflow-conformance src/conformance.cpp)
-target_link_libraries(strainflow-conformance PRIVATE strainflow_core)
-install(TARGETS strainflow-conformance RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-
-# The CMake package: find_package(strainflow) for drivers built out of tree.
-include(CMakePackageConfigHelpers)
-set(STRAINFLOW_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/strainflow)
-install(TARGETS strainflow_sdk EXPORT strainflowTargets)
-install(EXPORT strainflowTargets NAMESPACE strainflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow)
-configure_package_config_file(cmake/strainflowConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow
-  PATH_VARS CMAKE_INSTALL_BINDIR STRAINFLOW_INSTALL_DATADIR)
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/strainflowConfigVersion.cmake COMPATIBILITY SameMajorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfigVersion.cmake
-              cmake/StrainflowPlugin.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow)
-install(FILES ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/robots)
+install(TARGETS strainflow_sdk strainflow_core EXPORT strainflowTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -12,6 +12,6 @@ strainflow_add_plugin(chain SOURCES chain/chain.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(global SOURCES global/global.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(csv SOURCES csv/csv.cpp)
 strainflow_add_plugin(null SOURCES null/null.cpp)
-strainflow_add_plugin(record SOURCES record/record.cpp LIBS strainflow_recording)
+strainflow_add_plugin(record SOURCES record/record.cpp LIBS strainflow::recording)
 
 add_subdirectory(dds)

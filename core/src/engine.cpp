@@ -13,8 +13,6 @@ namespace sf {
 // (timer wake-up latency on a loaded machine is tens of microseconds).
 constexpr int64_t kMinDriverWaitNs = 30'000;
 
-size_t column_stride(size_t scans) { return (scans + 7) / 8 * 8 + 8; }
-
 int64_t now_ns() { return sf::mono_ns(); }
 
 template <class Channel>
@@ -36,26 +34,9 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
     for (int c : plan_.nodes[i].consumers) nodes_[i]->outs.push_back(nodes_[c]->in);
 
   n_blocks_ = plan_.pool_blocks;  // sized by the graph loader
-  // Column stride: the block size rounded up to a cache line, plus one
-  // line. With a power-of-two stride every column of a block would map to
-  // the same L1 set, and a stage reading 14 columns and writing 21 would
-  // thrash it (measured: the chain stage ran 2x slower).
-  const size_t cap = column_stride(plan_.block_size);
-  const size_t ncol = std::max<size_t>(1, plan_.column_names.size());
-  const size_t nflag = std::max<size_t>(1, plan_.n_flag_columns);
-  data_.assign(n_blocks_ * ncol * cap, 0.0);
-  seq_.assign(n_blocks_ * cap, 0);
-  t_ns_.assign(n_blocks_ * cap, 0);
-  flags_.assign(n_blocks_ * nflag * cap, 0);
+  arena_ = std::make_unique<BlockArena>(n_blocks_, plan_.block_size, plan_.column_names.size(), plan_.n_flag_columns);
   blocks_ = std::make_unique<Block[]>(n_blocks_);
-  for (size_t i = 0; i < n_blocks_; ++i) {
-    sf_block& b = blocks_[i].b;
-    b.capacity = static_cast<uint32_t>(cap);
-    b.data = data_.data() + i * ncol * cap;
-    b.seq = seq_.data() + i * cap;
-    b.t_ns = t_ns_.data() + i * cap;
-    b.flags = flags_.data() + i * nflag * cap;
-  }
+  for (size_t i = 0; i < n_blocks_; ++i) blocks_[i].b = arena_->block(i);
 }
 
 template <class Channel>

@@ -12,8 +12,9 @@
 #include <thread>
 #include <vector>
 
+#include "block_arena.hpp"
 #include "channel.hpp"
-#include "graph.hpp"
+#include "plan.hpp"
 #include "stats.hpp"
 
 namespace sf {
@@ -87,12 +88,9 @@ class BasicPipeline {
   RunLimits limits_;
   std::vector<std::unique_ptr<Edge>> edges_;
   std::vector<std::unique_ptr<Runtime>> nodes_;
+  std::unique_ptr<BlockArena> arena_;
   std::unique_ptr<Block[]> blocks_;
   size_t n_blocks_ = 0;
-  std::vector<double> data_;
-  std::vector<uint64_t> seq_;
-  std::vector<int64_t> t_ns_;
-  std::vector<uint32_t> flags_;
   Parker pool_parker_;  // allocators waiting for a free block
 
   std::atomic<bool> stop_{false};
@@ -110,7 +108,5 @@ using Pipeline = BasicPipeline<LockFreeChannel>;
 using MutexPipeline = BasicPipeline<MutexChannel>;
 
 int64_t now_ns();
-// Doubles between consecutive columns of a block of `scans` scans.
-size_t column_stride(size_t scans);
 
 }  // namespace sf

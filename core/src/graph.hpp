@@ -1,70 +1,92 @@
-// YAML graphs: parsed, checked against every plugin's schema and channel
-// needs, and resolved into a plan (instances created, columns assigned)
-// before any thread starts.
+// YAML graphs into the plan the engine runs, in three steps:
+//   parse        the text and --set into a GraphDesc: plain data in which
+//                every node and key keeps its file, line and column
+//   resolve      plugins, schemas, parameter checks, inputs, channels'
+//                producers, edge policies: a GraphPlan without instances
+//   instantiate  create, io, bind, columns and the block pool
+// Every error is a ConfigError (or LoadError) whose message names the
+// file, line, column and key path.
 #pragma once
-
-#include <strainflow/abi.h>
 
 #include <map>
 #include <string>
 #include <vector>
 
-#include "config_error.hpp"
-#include "loader.hpp"
+#include "plan.hpp"
+#include "value.hpp"
 
 namespace sf {
 
-enum class EdgePolicy { kBlock, kDrop };
-
-struct NodePlan {
+struct NodeDesc {
   std::string name;
-  std::string plugin;
-  std::shared_ptr<PluginLibrary> lib;
-  Instance inst;
-  sf_kind kind = SF_KIND_STAGE;
-  int input = -1;              // index into GraphPlan::nodes, -1 for the driver
-  std::vector<int> consumers;  // nodes whose input is this one
-  EdgePolicy in_policy = EdgePolicy::kBlock;
-  size_t in_depth = 8;  // blocks queued on the edge into this node
-  std::vector<std::pair<std::string, std::string>> params;  // validated, defaults filled
-
-  std::vector<std::string> in_names, out_names;
-  std::vector<int32_t> in_cols, out_cols;
-  int32_t flag_col = -1;
-  uint32_t decimation = 1;  // a stage keeping one scan in N (sf_io.decimation)
-  std::vector<std::string> visible_names;
-  std::vector<const char*> visible_name_ptrs;
-  std::vector<int32_t> visible_cols, visible_flag_cols;
-  sf_binding binding{};
+  Loc name_loc;
+  const Value* body = nullptr;  // into GraphDesc::root
+  std::string input;            // "" for none
+  bool has_input = false;       // (`input:` present, even if empty)
 };
 
-struct GraphPlan {
-  std::string file;
-  std::string robot_file;
-  sf_robot robot{};
-  std::vector<NodePlan> nodes;  // topological order, the driver first
-  std::vector<std::string> column_names;
-  size_t n_flag_columns = 0;
+struct GraphDesc {
+  Source src;
+  Value root;                  // the document after --set
+  std::string resolved_yaml;   // the same, as YAML text (provenance)
+  std::string base;            // folder that relative paths are resolved against
+  std::string robot_file;      // resolved against `base`
+  std::vector<std::string> plugin_path;
   uint32_t block_size = 256;
   int64_t max_latency_ns = 2'000'000;
-  size_t pool_blocks = 0;
-  std::string resolved_yaml;  // the graph after --set, for provenance
-  std::string robot_yaml;     // the robot file's text
-  std::vector<std::string> plugin_path;
+  EdgePolicy default_policy = EdgePolicy::kBlock;
+  size_t default_depth = 8;
+  std::vector<NodeDesc> nodes;  // in the document's order
 
-  int index_of(const std::string& node) const;
+  GraphDesc() = default;
+  GraphDesc(const GraphDesc&) = delete;  // nodes point into root
+  GraphDesc& operator=(const GraphDesc&) = delete;
+  GraphDesc(GraphDesc&&) = default;  // (a moved vector keeps its elements where they are)
+  const NodeDesc& node(const std::string& name) const;
 };
 
-// Parses "a.b.c=value" into the YAML tree; throws ConfigError.
-void apply_override(YAML::Node& root, const std::string& assignment, std::set<std::string>& overridden);
+// An edge's {policy, depth}, into `policy` and `depth`.
+void parse_edge(const Source& src, const Value& n, const std::string& path, EdgePolicy& policy, size_t& depth);
 
-// Loads and validates a graph. Every error is a ConfigError or LoadError
-// whose message names the file, line, column and key path.
-GraphPlan load_graph(const std::string& path, const std::vector<std::string>& overrides);
+GraphDesc parse_graph(const std::string& text, const std::string& name, const std::vector<std::string>& overrides);
+GraphPlan resolve_graph(const GraphDesc& desc);
+void instantiate_graph(const GraphDesc& desc, GraphPlan& plan);
 
-// Validates one parameter value against its schema entry; returns the
-// normalised text. Shared by the graph loader and the tests.
-std::string check_param(const YamlSource& src, const YAML::Node& value, const std::string& path,
-                        const sf_param_desc& p);
+// All three. `name` is what messages call the text; relative paths in it
+// are resolved against name's folder.
+GraphPlan load_graph_text(const std::string& text, const std::string& name,
+                          const std::vector<std::string>& overrides = {});
+GraphPlan load_graph(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// A node's parameters (`body`, at key path `np`) checked against its
+// plugin's schema into n.params and n.values, defaults filled; a relative
+// input file is resolved against `base`. Shared with the plugin harness.
+void resolve_params(const Source& src, const Value& body, const std::string& np, const std::string& base, NodePlan& n);
+
+// The channels visible at a node: each name's column and producer, and the
+// flag columns on the path.
+struct Visible {
+  std::map<std::string, int32_t> cols;
+  std::map<std::string, std::string> producer;
+  std::vector<int32_t> flag_cols;
+};
+
+// A node's channels refused; at_input: the fault is in what its input
+// carries (reported at `input:`), else in what it produces (at the node).
+class ChannelError : public std::runtime_error {
+ public:
+  ChannelError(const std::string& what, bool at_input) : std::runtime_error(what), at_input(at_input) {}
+  bool at_input;
+};
+
+// Assigns columns to the channels io() lists (new columns appended to
+// `column_names`, a flag column from `n_flag_columns` unless a sink),
+// fills `cols`, and returns what is visible downstream of `node`.
+// Throws ChannelError. Shared by graph instantiation and the plugin harness.
+Visible assign_columns(NodeColumns& cols, const sf_io& io, const Visible& upstream, sf_kind kind,
+                       const std::string& plugin, const std::string& node, const std::string& input_name,
+                       std::vector<std::string>& column_names, size_t& n_flag_columns);
+// Points cols.binding at its vectors (after they stop moving).
+void make_binding(NodeColumns& cols, const char* graph_yaml, const char* robot_yaml);
 
 }  // namespace sf

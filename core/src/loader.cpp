@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <set>
 
-#include "config_error.hpp"
+#include "value.hpp"
 
 namespace fs = std::filesystem;
 
@@ -38,10 +38,16 @@ std::string param_type_name(const sf_param_desc& p) {
     case SF_PARAM_BOOL: return "bool";
     case SF_PARAM_INT: return "int";
     case SF_PARAM_DOUBLE: return "double";
-    case SF_PARAM_STRING: return (p.flags & SF_PARAM_MAP) ? "map" : "string";
+    case SF_PARAM_STRING: return (p.flags & SF_PARAM_MAP_V12) ? "map" : "string";
     case SF_PARAM_ENUM: return std::string("enum(") + (p.choices ? p.choices : "") + ")";
+    case SF_PARAM_LIST: return "list";
+    case SF_PARAM_MAP: return "map";
   }
   return "unknown";
+}
+
+bool is_map_param(const sf_param_desc& p) {
+  return p.type == SF_PARAM_MAP || (p.type == SF_PARAM_STRING && (p.flags & SF_PARAM_MAP_V12));
 }
 
 std::string unsafe_permissions(const std::string& path) {
@@ -108,17 +114,87 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
   return self;
 }
 
-Instance PluginLibrary::create(const std::vector<std::pair<std::string, std::string>>& params,
-                               const sf_robot& robot) const {
+namespace {
+
+// The sf_value trees of abi.h over a node's ParamValues; they point into
+// the ParamValues and into this object, and live for one create() call.
+class ValueTables {
+ public:
+  explicit ValueTables(const std::vector<ParamValue>& values) {
+    // Reserve first: the tables hold pointers into these vectors.
+    size_t n_items = 0, n_keys = 0;
+    for (const auto& v : values) {
+      n_items += v.list.size() + v.map.size();
+      n_keys += v.map.size();
+      for (const auto& e : v.map) n_items += e.fields.size(), n_keys += e.fields.size();
+    }
+    items_.reserve(n_items);
+    keys_.reserve(n_keys);
+    for (const auto& v : values) top_.push_back(build(v));
+  }
+  const sf_value* data() const { return top_.data(); }
+
+ private:
+  static sf_value scalar(const std::string& s) { return sf_value{SF_VALUE_SCALAR, s.c_str(), 0, nullptr, nullptr}; }
+  sf_value build(const ParamValue& v) {
+    if (v.kind == SF_VALUE_SCALAR) return scalar(v.text);
+    if (v.kind == SF_VALUE_LIST) {
+      const size_t first = items_.size();
+      for (const auto& s : v.list) items_.push_back(scalar(s));
+      return sf_value{SF_VALUE_LIST, "", static_cast<uint32_t>(v.list.size()), items_.data() + first, nullptr};
+    }
+    // A map: its entries' own field tables first, then the entries.
+    std::vector<sf_value> entries;
+    for (const auto& e : v.map) {
+      if (e.scalar) {
+        entries.push_back(scalar(e.value));
+        continue;
+      }
+      const size_t fi = items_.size(), fk = keys_.size();
+      for (const auto& f : e.fields) {
+        items_.push_back(scalar(f.second));
+        keys_.push_back(f.first.c_str());
+      }
+      entries.push_back(sf_value{SF_VALUE_MAP, "", static_cast<uint32_t>(e.fields.size()), items_.data() + fi,
+                                 keys_.data() + fk});
+    }
+    const size_t first = items_.size(), fk = keys_.size();
+    for (size_t k = 0; k < entries.size(); ++k) {
+      items_.push_back(entries[k]);
+      keys_.push_back(v.map[k].name.c_str());
+    }
+    return sf_value{SF_VALUE_MAP, "", static_cast<uint32_t>(v.map.size()), items_.data() + first, keys_.data() + fk};
+  }
+  std::vector<sf_value> top_, items_;
+  std::vector<const char*> keys_;
+};
+
+}  // namespace
+
+Instance PluginLibrary::create(const std::vector<std::pair<std::string, std::string>>& params, const sf_robot& robot,
+                               const std::vector<ParamValue>& values) const {
   std::vector<sf_kv> kv;
   kv.reserve(params.size());
   for (const auto& p : params) kv.push_back({p.first.c_str(), p.second.c_str()});
-  char buf[1024] = "";
-  sf_error_sink err{buf, sizeof buf};
-  sf_instance* inst = desc_->create(kv.data(), static_cast<uint32_t>(kv.size()), &robot, &err);
-  if (!inst)
-    throw LoadError(std::string("plugin '") + desc_->name + "' (" + path_ + ") failed to create: " +
-                    (buf[0] ? buf : "no reason given"));
+  char buf[1024] = "", key[256] = "";
+  sf_error_sink err{buf, sizeof buf, key, sizeof key};
+  sf_instance* inst = nullptr;
+  if (desc_->abi_minor >= 3 && desc_->create_values) {
+    std::vector<ParamValue> texts;  // without structured values, each value is its text
+    if (values.size() != params.size())
+      for (const auto& p : params) texts.push_back(ParamValue{SF_VALUE_SCALAR, p.second, {}, {}});
+    const ValueTables tables(values.size() == params.size() ? values : texts);
+    inst = desc_->create_values(kv.data(), tables.data(), static_cast<uint32_t>(kv.size()), &robot, &err);
+  } else {
+    sf_error_sink legacy{buf, sizeof buf};  // plugins before 1.3 know no key field
+    inst = desc_->create(kv.data(), static_cast<uint32_t>(kv.size()), &robot, &legacy);
+  }
+  if (!inst) {
+    const std::string reason = buf[0] ? buf : "no reason given";
+    throw CreateError(std::string("plugin '") + desc_->name + "' (" + path_ + ") failed to create: " +
+                          (key[0] ? std::string(key) + ": " : "") + reason,
+                      key, reason);
+  }
   return Instance(inst, InstanceDeleter{shared_from_this()});
 }
 

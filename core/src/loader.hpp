@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sf {
@@ -15,6 +16,34 @@ namespace sf {
 class LoadError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// A plugin's create() refusal; key() is the parameter key path it is
+// about, relative to the node ("" when it names none).
+class CreateError : public LoadError {
+ public:
+  CreateError(const std::string& what, std::string key, std::string reason)
+      : LoadError(what), key_(std::move(key)), reason_(std::move(reason)) {}
+  const std::string& key() const { return key_; }
+  const std::string& reason() const { return reason_; }  // the plugin's own words
+
+ private:
+  std::string key_, reason_;
+};
+
+// A validated parameter value as the host hands it over: its text (what
+// every ABI minor receives) and, for ABI 1.3 plugins, its structure.
+struct ParamValue {
+  sf_value_kind kind = SF_VALUE_SCALAR;
+  std::string text;               // the scalar, or the list/map flattened (abi.h, sf_kv)
+  std::vector<std::string> list;  // SF_VALUE_LIST
+  struct Entry {
+    std::string name;
+    bool scalar = true;  // `name: value` rather than `name: {key: value, ...}`
+    std::string value;
+    std::vector<std::pair<std::string, std::string>> fields;
+  };
+  std::vector<Entry> map;  // SF_VALUE_MAP
 };
 
 class PluginLibrary;
@@ -35,8 +64,11 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   const sf_plugin_descriptor& desc() const { return *desc_; }
   const std::string& path() const { return path_; }
 
-  // Throws LoadError with the plugin's own message if create fails.
-  Instance create(const std::vector<std::pair<std::string, std::string>>& params, const sf_robot& robot) const;
+  // Throws CreateError with the plugin's own message if create fails.
+  // `values` (parallel to `params`) reach a plugin of ABI 1.3 or later;
+  // without them each structured value is its text.
+  Instance create(const std::vector<std::pair<std::string, std::string>>& params, const sf_robot& robot,
+                  const std::vector<ParamValue>& values = {}) const;
 
  private:
   PluginLibrary() = default;
@@ -48,6 +80,8 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
 
 const char* kind_name(sf_kind k);
 std::string param_type_name(const sf_param_desc& p);
+// A map parameter, by the ABI 1.3 type or ABI 1.2's flag on a string.
+bool is_map_param(const sf_param_desc& p);
 
 class PluginRegistry {
  public:

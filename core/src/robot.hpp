@@ -1,4 +1,4 @@
-// Robot geometry files (shared/MODEL.md sections 1, 5, 7): parsed and
+// Robot geometry files (docs/model.md sections 1, 5 and 7): parsed and
 // validated into the sf_robot that every plugin receives.
 #pragma once
 
@@ -6,13 +6,13 @@
 
 #include <string>
 
-#include "config_error.hpp"
+#include "value.hpp"
 
 namespace sf {
 
 // Loads `path`; every error names the file, line, column and key path.
 // `text`, if given, receives the file's text (for provenance).
 sf_robot load_robot(const std::string& path, std::string* text = nullptr);
-sf_robot parse_robot(const YAML::Node& root, const YamlSource& src);
+sf_robot parse_robot(const Value& root, const Source& src);
 
 }  // namespace sf

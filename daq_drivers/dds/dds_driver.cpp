@@ -14,7 +14,7 @@ namespace {
 
 constexpr sf_param_desc kParams[] = {
     STRAINFLOW_DDS_PARAMS("reliable"),
-    sf::param_string("extra", "", "channels after the robot's scan channels, as the publisher's extra"),
+    sf::param_list("extra", "", "channels after the robot's scan channels, as the publisher's extra"),
     sf::param_bool("restamp", "false",
                    "stamp scans with the time they arrive here (for latency across hosts, whose clocks differ)"),
 };
@@ -30,7 +30,7 @@ class DdsDriver : public sf::Node {
     qos_ = sf::dds::qos_from(p);
     restamp_ = p.flag("restamp");
     outputs_ = sf::channels::robot_scan(robot);
-    for (auto& c : sf::split_list(p.str("extra"))) outputs_.push_back(c);
+    for (auto& c : p.list("extra")) outputs_.push_back(c);
   }
 
   void start() override {

@@ -28,10 +28,10 @@ constexpr sf_param_desc kParams[] = {
     sf::param_enum("format", "int16|uint16|float32", "int16", "register format (float32: two registers, high word first)"),
     sf::param_double("scale", "", "1e-6", -1e12, 1e12, "value = raw * scale + offset (1e-6: microstrain registers)"),
     sf::param_double("offset", "", "0", -1e12, 1e12, "added after scaling"),
-    sf::param_string("channels", "",
+    sf::param_list("channels", "",
                      "the module's channel names in register order (default: the robot's scan channels after t; "
                      "name them with condition's channel_map)"),
-    sf::param_string("extra", "", "channels mapped after those (comma-separated)"),
+    sf::param_list("extra", "", "channels mapped after those (comma-separated)"),
     sf::param_double("response_timeout_ms", "ms", "200", 1, 60000, "how long a poll waits for the module"),
 };
 
@@ -49,11 +49,11 @@ class Modbus : public sf::Node {
     scale_ = p.num("scale");
     offset_ = p.num("offset");
     timeout_ms_ = p.num("response_timeout_ms");
-    outputs_ = sf::channels::board_channels(robot, p.str("channels"), p.str("extra"), "t");
+    outputs_ = sf::channels::board_channels(robot, p.list("channels"), p.list("extra"), "t");
     width_ = fmt_ == "float32" ? 2 : 1;
     nregs_ = static_cast<int>(outputs_.size() - 1) * width_;  // all but t
     if (nregs_ > 125 * 8) throw std::invalid_argument("the map needs " + std::to_string(nregs_) + " registers; at most 1000");
-    if (first_ + nregs_ > 65536) throw std::invalid_argument("first_register: the map runs past register 65535");
+    if (first_ + nregs_ > 65536) throw sf::ParamError("first_register", "the map runs past register 65535");
   }
 
   void start() override {

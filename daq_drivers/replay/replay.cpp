@@ -49,7 +49,7 @@ class Replay : public sf::Node {
     for (size_t k = 0; k < outputs_.size(); ++k)
       if (outputs_[k] == "t") t_out_ = static_cast<int>(k);
     if (speed_ > 0 && t_out_ < 0)
-      throw std::invalid_argument("speed: pacing needs a channel 't', which '" + path_ + "' lacks (use speed: 0)");
+      throw sf::ParamError("speed", "pacing needs a channel 't', which '" + path_ + "' lacks (use speed: 0)");
   }
 
   void start() override {
@@ -116,9 +116,9 @@ class Replay : public sf::Node {
 
   void read_csv_header() {
     std::ifstream f(path_);
-    if (!f) throw std::invalid_argument("path: cannot open '" + path_ + "': " + std::strerror(errno));
+    if (!f) throw sf::ParamError("path", "cannot open '" + path_ + "': " + std::strerror(errno));
     std::string header;
-    if (!std::getline(f, header)) throw std::invalid_argument("path: '" + path_ + "' is empty (expected a header row)");
+    if (!std::getline(f, header)) throw sf::ParamError("path", "'" + path_ + "' is empty (expected a header row)");
     if (!header.empty() && header.back() == '\r') header.pop_back();
     std::stringstream ss(header);
     int idx = 0;

@@ -25,10 +25,10 @@ constexpr sf_param_desc kParams[] = {
     sf::param_string("bind", "127.0.0.1", "address to listen on (0.0.0.0: every interface)"),
     sf::param_int("port", "", "5600", 1, 65535, "UDP port"),
     sf::param_int("board_id", "", "0", 0, 4294967295.0, "accept packets of this board only"),
-    sf::param_string("channels", "",
+    sf::param_list("channels", "",
                      "the board's channel names in packet order (default: the robot's scan channels; name them "
                      "with condition's channel_map)"),
-    sf::param_string("extra", "", "channels after those, in packet order"),
+    sf::param_list("extra", "", "channels after those, in packet order"),
     sf::param_int("reorder_window", "packets", "8", 0, 4096,
                   "packets held while waiting for a missing one before it is declared lost"),
     sf::param_int("receive_buffer", "bytes", "8388608", 65536, 1073741824, "socket receive buffer (SO_RCVBUF)"),
@@ -45,8 +45,8 @@ class Udp : public sf::Node {
     window_ = static_cast<size_t>(p.integer("reorder_window"));
     rcvbuf_ = static_cast<int>(p.integer("receive_buffer"));
     in_addr a{};
-    if (inet_pton(AF_INET, bind_.c_str(), &a) != 1) throw std::invalid_argument("bind: '" + bind_ + "' is not an IPv4 address");
-    outputs_ = sf::channels::board_channels(robot, p.str("channels"), p.str("extra"));
+    if (inet_pton(AF_INET, bind_.c_str(), &a) != 1) throw sf::ParamError("bind", "'" + bind_ + "' is not an IPv4 address");
+    outputs_ = sf::channels::board_channels(robot, p.list("channels"), p.list("extra"));
   }
 
   void start() override {

@@ -22,7 +22,7 @@ class Chain : public sf::Node {
     exact_ = p.str("variant") == "exact";
     actuators_ = p.flag("actuators");
     if (actuators_ && (robot.act_ab.a <= 0 || robot.act_de.a <= 0))
-      throw std::invalid_argument("actuators: true needs actuators.ab and actuators.de in the robot file");
+      throw sf::ParamError("actuators", "true needs actuators.ab and actuators.de in the robot file");
     inputs_ = {"shoulder", "elbow"};
     for (int l = 0; l < 2; ++l)
       for (auto& s : sf::channels::link_tip(l)) inputs_.push_back(s);

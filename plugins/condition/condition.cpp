@@ -87,10 +87,10 @@ std::string role_kind(const std::string& role, const std::vector<std::string>& s
   return "";
 }
 
-std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector<std::string>& strains,
+std::vector<Mapped> parse_channel_map(const std::vector<sf::MapEntry>& entries, const std::vector<std::string>& strains,
                                       double excitation) {
   std::vector<Mapped> out;
-  for (const auto& e : sf::parse_map_param(text)) {
+  for (const auto& e : entries) {
     const std::string at = "channel_map." + e.name;
     Mapped m;
     m.board = e.name;
@@ -100,7 +100,7 @@ std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector
       auto number = [&] {
         char* end = nullptr;
         const double v = std::strtod(value.c_str(), &end);
-        if (value.empty() || *end || !std::isfinite(v)) throw std::invalid_argument(kp + ": expected a number, found '" + value + "'");
+        if (value.empty() || *end || !std::isfinite(v)) throw sf::ParamError(kp, "expected a number, found '" + value + "'");
         return v;
       };
       if (key.empty() || key == "role") {
@@ -111,12 +111,12 @@ std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector
       } else if (key == "offset") {
         m.offset = number();
       } else {
-        throw std::invalid_argument(kp + ": unknown field '" + key + "' (role, unit, scale, offset)");
+        throw sf::ParamError(kp, "unknown field '" + key + "' (role, unit, scale, offset)");
       }
     }
     const std::string kind = role_kind(m.role, strains);
     if (kind.empty())
-      throw std::invalid_argument(at + (e.find("role") ? ".role" : "") + ": '" + m.role +
+      throw sf::ParamError(at + (e.find("role") ? ".role" : ""), "'" + m.role +
                                   "' is not a channel of the robot (a strain such as l2_s1_g1, t, yaw, shoulder, "
                                   "elbow, act_ab or act_de)");
     if (const std::string* u = e.find("unit")) {
@@ -126,19 +126,19 @@ std::vector<Mapped> parse_channel_map(const std::string& text, const std::vector
       if (!unit) {
         std::string known;
         for (const auto& c : kUnits) known += std::string(known.empty() ? "" : ", ") + c.name;
-        throw std::invalid_argument(at + ".unit: unknown unit '" + *u + "' (known: " + known + ")");
+        throw sf::ParamError(at + ".unit", "unknown unit '" + *u + "' (known: " + known + ")");
       }
       const std::string uk = unit->kind;
       const bool bridge_unit = uk == "bridge" || uk == "volts";
       if (uk != kind && !(kind == "strain" && bridge_unit))
-        throw std::invalid_argument(at + ".unit: '" + *u + "' is a" + (uk == "angle" ? "n " : " ") + uk + " unit, but '" +
+        throw sf::ParamError(at + ".unit", "'" + *u + "' is a" + (uk == "angle" ? "n " : " ") + uk + " unit, but '" +
                                     m.role + "' is a" + (kind == "angle" ? "n " : " ") + kind);
       m.factor *= unit->factor / (uk == "volts" ? excitation : 1.0);
       if (kind == "strain") m.bridge = bridge_unit ? 1 : 0;
     }
     for (const auto& o : out) {
       if (o.role == m.role)
-        throw std::invalid_argument(at + ": '" + m.board + "' and '" + o.board + "' both have role '" + m.role + "'");
+        throw sf::ParamError(at, "'" + m.board + "' and '" + o.board + "' both have role '" + m.role + "'");
     }
     out.push_back(m);
   }
@@ -161,7 +161,7 @@ class Condition : public sf::Node {
     // does not name is read under its own name.
     outputs_ = sf::channels::all_strains(robot);
     const size_t n = outputs_.size();
-    const std::vector<Mapped> map = parse_channel_map(p.str("channel_map"), outputs_, p.num("excitation"));
+    const std::vector<Mapped> map = parse_channel_map(p.map("channel_map"), outputs_, p.num("excitation"));
     inputs_ = outputs_;
     factor_.assign(n, 1.0);
     add_.assign(n, 0.0);
@@ -188,25 +188,25 @@ class Condition : public sf::Node {
     if (!p.str("calibration").empty()) read_calibration(p.str("calibration"));
     const double fs = p.num("sample_rate_hz"), lp = p.num("lowpass_hz"), notch = p.num("notch_hz");
     if ((lp > 0 || notch > 0) && fs <= 0)
-      throw std::invalid_argument("sample_rate_hz: the filters need the board's scan rate (lowpass_hz or notch_hz is set)");
+      throw sf::ParamError("sample_rate_hz", "the filters need the board's scan rate (lowpass_hz or notch_hz is set)");
     const long long dec = p.integer("decimate");
     if (dec > 1) {
-      if (fs <= 0) throw std::invalid_argument("decimate: needs sample_rate_hz (the board's scan rate) for its anti-alias check");
+      if (fs <= 0) throw sf::ParamError("decimate", "needs sample_rate_hz (the board's scan rate) for its anti-alias check");
       const double nyquist = fs / static_cast<double>(dec) / 2;
       if (!(lp > 0 && lp < nyquist)) {
         char why[256];
         std::snprintf(why, sizeof why,
-                      "decimate: keeping 1 in %lld of %g Hz leaves %g Hz; set lowpass_hz below its Nyquist frequency, "
+                      "keeping 1 in %lld of %g Hz leaves %g Hz; set lowpass_hz below its Nyquist frequency, "
                       "%g Hz, so nothing aliases",
                       dec, fs, fs / static_cast<double>(dec), nyquist);
-        throw std::invalid_argument(why);
+        throw sf::ParamError("decimate", why);
       }
       decimation_ = static_cast<uint32_t>(dec);
     }
     std::vector<sf::cond::Biquad> chain;
     if (lp > 0) chain = sf::cond::butterworth_lowpass(static_cast<int>(p.integer("lowpass_order")), lp, fs);
     if (notch > 0) {
-      if (notch >= fs / 2) throw std::invalid_argument("notch_hz: must be below half the sample rate");
+      if (notch >= fs / 2) throw sf::ParamError("notch_hz", "must be below half the sample rate");
       chain.push_back(sf::cond::rbj_notch(notch, fs, p.num("notch_q")));
     }
     sections_ = chain;
@@ -277,7 +277,7 @@ class Condition : public sf::Node {
  private:
   void read_calibration(const std::string& path) {
     std::ifstream f(path);
-    if (!f) throw std::invalid_argument("calibration: cannot open '" + path + "'");
+    if (!f) throw sf::ParamError("calibration", "cannot open '" + path + "'");
     std::string line;
     int no = 0;
     while (std::getline(f, line)) {

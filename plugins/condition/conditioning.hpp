@@ -3,6 +3,8 @@
 // transform). Header-only; the condition stage and its tests share it.
 #pragma once
 
+#include <strainflow/plugin.hpp>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -16,7 +18,7 @@ inline Bridge parse_bridge(const std::string& s) {
   if (s == "quarter") return Bridge::kQuarter;
   if (s == "half") return Bridge::kHalf;
   if (s == "full") return Bridge::kFull;
-  throw std::invalid_argument("bridge: expected quarter, half or full, found '" + s + "'");
+  throw sf::ParamError("bridge", "expected quarter, half or full, found '" + s + "'");
 }
 
 // Strain from the change of the bridge ratio vr = (Vout/Vex) - (Vout/Vex at
@@ -102,8 +104,8 @@ inline Biquad rbj_notch(double f0, double fs, double q) {
 // Q_k = 1 / (2 cos((2k - 1) pi / (2 N))); the bilinear transform is
 // prewarped at fc, so the response is -3.01 dB at fc exactly.
 inline std::vector<Biquad> butterworth_lowpass(int order, double fc, double fs) {
-  if (order < 2 || order % 2 || order > 12) throw std::invalid_argument("lowpass_order: expected 2, 4, ..., 12");
-  if (!(fc > 0 && fc < fs / 2)) throw std::invalid_argument("lowpass_hz: must lie between 0 and half the sample rate");
+  if (order < 2 || order % 2 || order > 12) throw sf::ParamError("lowpass_order", "expected 2, 4, ..., 12");
+  if (!(fc > 0 && fc < fs / 2)) throw sf::ParamError("lowpass_hz", "must lie between 0 and half the sample rate");
   std::vector<Biquad> out;
   for (int k = 1; k <= order / 2; ++k)
     out.push_back(rbj_lowpass(fc, fs, 1 / (2 * std::cos((2 * k - 1) * M_PI / (2 * order)))));

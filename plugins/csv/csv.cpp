@@ -17,21 +17,21 @@ constexpr sf_param_desc kParams[] = {
     sf::param_string("path", nullptr, "file to write (created or truncated at start)"),
     sf::param_enum("format", "estimate|scan", "estimate",
                    "estimate: seq, t, EECP pose, link tips, flags (MODEL.md 6); scan: seq and every input channel"),
-    sf::param_string("extra", "", "more channels to append after flags (estimate format), comma-separated or a list"),
+    sf::param_list("extra", "", "more channels to append after flags (estimate format), comma-separated or a list"),
 };
 
 class Csv : public sf::Node {
  public:
   Csv(const sf::Params& p, const sf_robot&) : path_(p.str("path")) {
     scan_ = p.str("format") == "scan";
-    if (path_.empty()) throw std::invalid_argument("path: must not be empty");
+    if (path_.empty()) throw sf::ParamError("path", "must not be empty");
     if (scan_) {
       inputs_ = {"*"};
     } else {
       inputs_ = {"t"};
       for (auto& c : sf::channels::estimate_columns()) inputs_.push_back(c);
       n_estimate_ = inputs_.size();
-      for (auto& c : sf::split_list(p.str("extra"))) inputs_.push_back(c);
+      for (auto& c : p.list("extra")) inputs_.push_back(c);
     }
   }
 

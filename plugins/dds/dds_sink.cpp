@@ -19,7 +19,7 @@ constexpr sf_param_desc kParams[] = {
     STRAINFLOW_DDS_PARAMS("sensor"),
     sf::param_double("max_block_ms", "ms", "1000", 0, 60000, "reliable: longest a write waits for readers"),
     sf::param_int("scans_per_sample", "scans", "1024", 1, 65536, "raw: scans batched into one sample"),
-    sf::param_string("extra", "", "raw: channels after the robot's scan channels (comma-separated or a list)"),
+    sf::param_list("extra", "", "raw: channels after the robot's scan channels (comma-separated or a list)"),
     sf::param_int("wait_readers", "", "0", 0, 1000, "at start, wait for this many matched readers (up to wait_ms)"),
     sf::param_double("wait_ms", "ms", "5000", 0, 600000, "how long start waits for readers"),
     sf::param_bool("pack", "true",
@@ -51,7 +51,7 @@ class DdsSink : public sf::Node {
         break;
       default:
         inputs_ = sf::channels::robot_scan(robot);
-        for (auto& c : sf::split_list(p.str("extra"))) inputs_.push_back(c);
+        for (auto& c : p.list("extra")) inputs_.push_back(c);
     }
   }
 

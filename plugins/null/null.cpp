@@ -5,12 +5,12 @@
 namespace {
 
 constexpr sf_param_desc kParams[] = {
-    sf::param_string("require", "", "channels the input must carry (comma-separated), checked at validation"),
+    sf::param_list("require", "", "channels the input must carry (comma-separated), checked at validation"),
 };
 
 class Null : public sf::Node {
  public:
-  Null(const sf::Params& p, const sf_robot&) { inputs_ = sf::split_list(p.str("require")); }
+  Null(const sf::Params& p, const sf_robot&) { inputs_ = p.list("require"); }
   int process(sf_block&) override { return SF_OK; }
 };
 

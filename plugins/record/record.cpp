@@ -21,7 +21,7 @@ class Record : public sf::Node {
  public:
   Record(const sf::Params& p, const sf_robot&)
       : path_(p.str("path")), sync_s_(p.num("sync_s")), calibration_(p.str("calibration")) {
-    if (path_.empty()) throw std::invalid_argument("path: must not be empty");
+    if (path_.empty()) throw sf::ParamError("path", "must not be empty");
     inputs_ = {"*"};
   }
 

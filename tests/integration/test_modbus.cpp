@@ -137,7 +137,7 @@ TEST_F(ModbusTest, AModulesOwnChannelNamesFromAnyRegister) {
   EXPECT_EQ(line, "seq,t,AI0,AI1,AI2");
   int rows = 0;
   while (std::getline(ss, line)) {
-    const auto v = sf::split_list(line);
+    const auto v = sf::split_nonempty(line);
     ASSERT_EQ(v.size(), 5u);
     // register 5 + k holds (5 + k + 1) * 10, scaled by the default 1e-6
     for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(std::stod(v[2 + k]), (6 + k) * 10 * 1e-6) << line;

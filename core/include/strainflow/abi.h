@@ -8,7 +8,9 @@
  * Versioning (GStreamer-style): the host accepts a plugin whose abi_major
  * equals SF_ABI_MAJOR and whose abi_minor is <= SF_ABI_MINOR. Minor versions
  * only append fields (the descriptor's struct_size tells the host how much
- * of it the plugin knows about) or use reserved slots.
+ * of it the plugin knows about) or use reserved slots, so a plugin built for
+ * an older minor keeps loading. docs/architecture.md lists what each minor
+ * added.
  *
  * Lifecycle, owned by the host (ros2_control-style):
  *   create -> io -> bind -> start -> (read | process)* -> stop -> [start ...]
@@ -27,8 +29,10 @@ extern "C" {
 #endif
 
 #define SF_ABI_MAJOR 1
-#define SF_ABI_MINOR 2  /* 1.1: sf_binding carries the graph and robot texts;
-                           1.2: sf_io.decimation, SF_PARAM_MAP */
+#define SF_ABI_MINOR 3  /* 1.1: sf_binding carries the graph and robot texts;
+                           1.2: sf_io.decimation, maps as flagged strings;
+                           1.3: structured values (lists, maps) through create_values,
+                                SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key */
 
 /* The one symbol every plugin exports. */
 #define SF_DESCRIPTOR_SYMBOL "sf_get_plugin_descriptor"
@@ -52,7 +56,11 @@ typedef enum sf_param_type {
   SF_PARAM_INT = 2,
   SF_PARAM_DOUBLE = 3,
   SF_PARAM_STRING = 4,
-  SF_PARAM_ENUM = 5 /* one of `choices`, a '|'-separated list */
+  SF_PARAM_ENUM = 5, /* one of `choices`, a '|'-separated list */
+  SF_PARAM_LIST = 6, /* ABI >= 1.3: a list of names; the graph gives a YAML list (or one
+                        string, split at commas); create_values receives SF_VALUE_LIST */
+  SF_PARAM_MAP = 7   /* ABI >= 1.3: a map of named entries, each a scalar or a map of
+                        scalars; create_values receives SF_VALUE_MAP */
 } sf_param_type;
 
 /* Parameter flags. */
@@ -62,12 +70,11 @@ typedef enum sf_param_type {
 #define SF_PARAM_INPUT_FILE 0x8u /* string naming a file to read: a relative path in
                                     the graph file is resolved against the graph's
                                     folder (from --set, against the working folder) */
-#define SF_PARAM_MAP 0x10u /* ABI >= 1.2, string: the graph gives a YAML map of named
-                              entries, each a scalar or a map of scalars. The plugin
-                              receives one line per entry, "name\tkey=value\tkey=value"
-                              (a scalar entry: "name\t=value"); sf::parse_map_param
-                              reads it. A create() error starting "param.name.key:"
-                              is reported at that key's line in the graph. */
+#define SF_PARAM_MAP_V12 0x10u /* ABI 1.2's map, a flag on SF_PARAM_STRING: the graph gives
+                                  a map as for SF_PARAM_MAP, and create() receives it as
+                                  text, one line per entry, "name\tkey=value\tkey=value"
+                                  (a scalar entry: "name\t=value"). Still accepted from
+                                  plugins built for 1.2; new plugins use SF_PARAM_MAP. */
 
 typedef struct sf_param_desc {
   const char* name;
@@ -81,11 +88,28 @@ typedef struct sf_param_desc {
 } sf_param_desc;
 
 /* A parameter value handed to create(): always text, already validated by
- * the host against the schema (type, range, choices). */
+ * the host against the schema (type, range, choices). A list is joined with
+ * commas, a map flattened as SF_PARAM_MAP_V12 says. */
 typedef struct sf_kv {
   const char* key;
   const char* value;
 } sf_kv;
+
+/* ABI >= 1.3: a parameter's value as the graph gave it, handed to
+ * create_values() beside the text. Valid during the call: copy what you keep. */
+typedef enum sf_value_kind {
+  SF_VALUE_SCALAR = 1, /* `text`: the validated, normalised value */
+  SF_VALUE_LIST = 2,   /* `n` items */
+  SF_VALUE_MAP = 3     /* `n` items, each under keys[i], in the graph's order */
+} sf_value_kind;
+
+typedef struct sf_value {
+  sf_value_kind kind;
+  const char* text;              /* SF_VALUE_SCALAR; "" otherwise */
+  uint32_t n;                    /* SF_VALUE_LIST, SF_VALUE_MAP: item count */
+  const struct sf_value* items;  /* the items */
+  const char* const* keys;       /* SF_VALUE_MAP: each item's key */
+} sf_value;
 
 /* Robot geometry (shared/MODEL.md sections 1, 5 and 7), parsed and validated
  * by the host from the graph's robot file. Plain doubles, SI units. */
@@ -173,10 +197,16 @@ typedef struct sf_io {
                           process(), so blocks shared with other branches are never shortened. */
 } sf_io;
 
-/* Written by a failing call; the host provides the buffer. */
+/* Written by a failing call; the host provides the buffers. */
 typedef struct sf_error_sink {
   char* buf;
   size_t size;
+  /* ABI >= 1.3, create_values only: the parameter key path the error is
+   * about, relative to the node ("calibration", "channel_map.AI0.unit"), so
+   * the host reports it at that key's line. Left empty when the error is
+   * about no one key. NULL key means the host gives no room for it. */
+  char* key;
+  size_t key_size;
 } sf_error_sink;
 
 typedef struct sf_instance sf_instance; /* opaque to the host */
@@ -211,7 +241,13 @@ typedef struct sf_plugin_descriptor {
   /* Sinks: make everything written so far durable (end of run). May be NULL. */
   int (*flush)(sf_instance*, sf_error_sink* err);
 
-  void* reserved[8]; /* grow here; must be NULL */
+  /* ABI >= 1.3 (NULL before): create() with every parameter also as a
+   * structured value (values[i] belongs to params[i]); the host calls it
+   * instead of create() when it is set, with err->key for the key path. */
+  sf_instance* (*create_values)(const sf_kv* params, const sf_value* values, uint32_t n_params,
+                                const sf_robot* robot, sf_error_sink* err);
+
+  void* reserved[7]; /* grow here; must be NULL */
 } sf_plugin_descriptor;
 
 typedef const sf_plugin_descriptor* (*sf_descriptor_fn)(void);

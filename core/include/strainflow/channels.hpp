@@ -58,22 +58,22 @@ inline std::vector<std::string> robot_scan(const sf_robot& r) {
 }
 
 // What a networked board's driver outputs: the board's own channel names
-// in wire order when `channels` (a comma-separated list) is given, else the
-// robot's scan; then `extra`. `own` is a channel the driver writes itself
+// in wire order when `channels` is not empty, else the robot's scan; then
+// `extra`. `own` is a channel the driver writes itself
 // ("t" for a polled module that stamps its own time): it comes first and
 // may not be in the list. Condition's channel_map turns the board's names
 // into the robot's.
-inline std::vector<std::string> board_channels(const sf_robot& r, const std::string& channels,
-                                               const std::string& extra, const std::string& own = "") {
+inline std::vector<std::string> board_channels(const sf_robot& r, const std::vector<std::string>& channels,
+                                               const std::vector<std::string>& extra, const std::string& own = "") {
   std::vector<std::string> out;
   if (!own.empty()) out.push_back(own);
-  for (auto& c : channels.empty() ? robot_scan(r) : split_list(channels))
+  for (auto& c : channels.empty() ? robot_scan(r) : channels)
     if (!channels.empty() || c != own) out.push_back(c);
-  for (auto& c : split_list(extra)) out.push_back(c);
+  for (auto& c : extra) out.push_back(c);
   for (size_t i = 0; i < out.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (out[i] == out[j])
-        throw std::invalid_argument("channels: '" + out[i] + "' appears twice" +
+        throw sf::ParamError("channels", "'" + out[i] + "' appears twice" +
                                     (out[i] == own ? " (the driver writes '" + own + "' itself)" : ""));
   return out;
 }

@@ -24,70 +24,13 @@
 
 namespace sf {
 
-// Validated parameter values. The host has already checked type, range and
-// choices against the schema and filled in defaults, so a missing key here is
-// a programming error in the plugin (its schema lacks the name).
-class Params {
- public:
-  Params() = default;
-  Params(const sf_kv* kv, uint32_t n) {
-    for (uint32_t i = 0; i < n; ++i) values_[kv[i].key] = kv[i].value;
-  }
-  void set(const std::string& k, const std::string& v) { values_[k] = v; }
-  bool has(const std::string& k) const { return values_.count(k) != 0; }
-  const std::string& str(const std::string& k) const {
-    auto it = values_.find(k);
-    if (it == values_.end()) throw std::invalid_argument("parameter '" + k + "' is not set");
-    return it->second;
-  }
-  bool is_max(const std::string& k) const { return str(k) == "max"; }
-  double num(const std::string& k) const {
-    const std::string& s = str(k);
-    char* end = nullptr;
-    double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0')
-      throw std::invalid_argument("parameter '" + k + "': expected a number, found '" + s + "'");
-    return v;
-  }
-  long long integer(const std::string& k) const {
-    const std::string& s = str(k);
-    char* end = nullptr;
-    long long v = std::strtoll(s.c_str(), &end, 10);
-    if (end == s.c_str() || *end != '\0')
-      throw std::invalid_argument("parameter '" + k + "': expected an integer, found '" + s + "'");
-    return v;
-  }
-  bool flag(const std::string& k) const {
-    const std::string& s = str(k);
-    if (s == "true" || s == "1" || s == "yes" || s == "on") return true;
-    if (s == "false" || s == "0" || s == "no" || s == "off") return false;
-    throw std::invalid_argument("parameter '" + k + "': expected true or false, found '" + s + "'");
-  }
-
- private:
-  std::map<std::string, std::string> values_;
-};
-
-// CLOCK_MONOTONIC in ns: the clock of every acquisition timestamp.
-inline int64_t mono_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-// Sleeps until CLOCK_MONOTONIC reaches t_ns (returns at once if it has).
-inline void sleep_until_ns(int64_t t_ns) {
-  timespec ts{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
-  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-}
-
-// A comma-separated list parameter (the host joins YAML lists with commas);
-// empty items are dropped.
-inline std::vector<std::string> split_list(const std::string& s) {
+// The pieces of a comma-separated (or `sep`-separated) string, empty
+// pieces dropped: "a,,b," is {a, b}.
+inline std::vector<std::string> split_nonempty(const std::string& s, char sep = ',') {
   std::vector<std::string> out;
   size_t p = 0;
   while (p < s.size()) {
-    const size_t c = s.find(',', p);
+    const size_t c = s.find(sep, p);
     const std::string item = s.substr(p, c == std::string::npos ? std::string::npos : c - p);
     if (!item.empty()) out.push_back(item);
     if (c == std::string::npos) break;
@@ -96,8 +39,8 @@ inline std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
-// A SF_PARAM_MAP parameter's value: its entries in the graph's order, each
-// a name and its fields (a scalar entry has one field with an empty key).
+// One entry of a map parameter (SF_PARAM_MAP), in the graph's order: its
+// name and its fields (a scalar entry has one field with an empty key).
 struct MapEntry {
   std::string name;
   std::vector<std::pair<std::string, std::string>> fields;
@@ -107,7 +50,9 @@ struct MapEntry {
     return nullptr;
   }
 };
-inline std::vector<MapEntry> parse_map_param(const std::string& text) {
+
+// ABI 1.2's text form of a map, one line per entry: "name\tkey=value...".
+inline std::vector<MapEntry> parse_map_text(const std::string& text) {
   std::vector<MapEntry> out;
   size_t p = 0;
   while (p < text.size()) {
@@ -129,6 +74,113 @@ inline std::vector<MapEntry> parse_map_param(const std::string& text) {
     out.push_back(std::move(e));
   }
   return out;
+}
+
+// A plugin's refusal of one parameter: thrown from a constructor, it
+// reaches the host with the key path (relative to the node, such as
+// "channel_map.AI0.unit") as a field of its own, and the user sees the
+// message at that key's line in the graph.
+class ParamError : public std::invalid_argument {
+ public:
+  ParamError(std::string key, const std::string& what) : std::invalid_argument(what), key_(std::move(key)) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
+// Validated parameter values. The host has already checked type, range and
+// choices against the schema and filled in defaults, so a missing key here is
+// a programming error in the plugin (its schema lacks the name).
+class Params {
+ public:
+  Params() = default;
+  // ABI 1.0-1.2: text only.
+  Params(const sf_kv* kv, uint32_t n) {
+    for (uint32_t i = 0; i < n; ++i) values_[kv[i].key].text = kv[i].value;
+  }
+  // ABI 1.3: text and structured values.
+  Params(const sf_kv* kv, const sf_value* v, uint32_t n) {
+    for (uint32_t i = 0; i < n; ++i) {
+      Entry& e = values_[kv[i].key];
+      e.text = kv[i].value;
+      e.structured = true;
+      for (uint32_t k = 0; v[i].kind != SF_VALUE_SCALAR && k < v[i].n; ++k) {
+        const sf_value& item = v[i].items[k];
+        if (v[i].kind == SF_VALUE_LIST) {
+          e.list.emplace_back(item.text ? item.text : "");
+          continue;
+        }
+        MapEntry m{v[i].keys[k], {}};
+        if (item.kind == SF_VALUE_MAP)
+          for (uint32_t f = 0; f < item.n; ++f) m.fields.emplace_back(item.keys[f], item.items[f].text);
+        else
+          m.fields.emplace_back("", item.text ? item.text : "");
+        e.map.push_back(std::move(m));
+      }
+    }
+  }
+  void set(const std::string& k, const std::string& v) { values_[k] = Entry{v, false, {}, {}}; }
+  bool has(const std::string& k) const { return values_.count(k) != 0; }
+  const std::string& str(const std::string& k) const { return entry(k).text; }
+  // A list parameter's names (SF_PARAM_LIST).
+  std::vector<std::string> list(const std::string& k) const {
+    const Entry& e = entry(k);
+    return e.structured ? e.list : split_nonempty(e.text);
+  }
+  // A map parameter's entries (SF_PARAM_MAP).
+  std::vector<MapEntry> map(const std::string& k) const {
+    const Entry& e = entry(k);
+    return e.structured ? e.map : parse_map_text(e.text);
+  }
+  bool is_max(const std::string& k) const { return str(k) == "max"; }
+  double num(const std::string& k) const {
+    const std::string& s = str(k);
+    char* end = nullptr;
+    double v = std::strtod(s.c_str(), &end);
+    if (end == s.c_str() || *end != '\0') throw ParamError(k, "expected a number, found '" + s + "'");
+    return v;
+  }
+  long long integer(const std::string& k) const {
+    const std::string& s = str(k);
+    char* end = nullptr;
+    long long v = std::strtoll(s.c_str(), &end, 10);
+    if (end == s.c_str() || *end != '\0') throw ParamError(k, "expected an integer, found '" + s + "'");
+    return v;
+  }
+  bool flag(const std::string& k) const {
+    const std::string& s = str(k);
+    if (s == "true" || s == "1" || s == "yes" || s == "on") return true;
+    if (s == "false" || s == "0" || s == "no" || s == "off") return false;
+    throw ParamError(k, "expected true or false, found '" + s + "'");
+  }
+
+ private:
+  struct Entry {
+    std::string text;
+    bool structured = false;  // list and map below are the host's own (ABI 1.3)
+    std::vector<std::string> list;
+    std::vector<MapEntry> map;
+  };
+  const Entry& entry(const std::string& k) const {
+    auto it = values_.find(k);
+    if (it == values_.end()) throw std::invalid_argument("parameter '" + k + "' is not set");
+    return it->second;
+  }
+  std::map<std::string, Entry> values_;
+};
+
+// CLOCK_MONOTONIC in ns: the clock of every acquisition timestamp.
+inline int64_t mono_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// Sleeps until CLOCK_MONOTONIC reaches t_ns (returns at once if it has).
+inline void sleep_until_ns(int64_t t_ns) {
+  timespec ts{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
+  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
 }
 
 // Column access: channel `col` of a block is contiguous across its scans.
@@ -216,17 +268,32 @@ inline int hot_status(Node* n, int rc, sf_error_sink* err) {
 
 template <class T>
 struct Trampolines {
-  static sf_instance* create(const sf_kv* kv, uint32_t n, const sf_robot* robot, sf_error_sink* err) {
+  // Constructs T; a ParamError's key goes into err->key where the host
+  // gives room for it (create_values), else in front of the message.
+  static sf_instance* construct(const Params& p, const sf_robot* robot, sf_error_sink* err, bool key_field) {
     try {
-      Params p(kv, n);
       Node* node = new T(p, *robot);
       return reinterpret_cast<sf_instance*>(node);
+    } catch (const ParamError& e) {
+      if (key_field && err && err->key && err->key_size) {
+        std::snprintf(err->key, err->key_size, "%s", e.key().c_str());
+        write_error(err, e.what());
+      } else {
+        write_error(err, (e.key() + ": " + e.what()).c_str());
+      }
     } catch (const std::exception& e) {
       write_error(err, e.what());
     } catch (...) {
       write_error(err, "unknown exception in create");
     }
     return nullptr;
+  }
+  static sf_instance* create(const sf_kv* kv, uint32_t n, const sf_robot* robot, sf_error_sink* err) {
+    return construct(Params(kv, n), robot, err, false);
+  }
+  static sf_instance* create_values(const sf_kv* kv, const sf_value* v, uint32_t n, const sf_robot* robot,
+                                    sf_error_sink* err) {
+    return construct(Params(kv, v, n), robot, err, true);
   }
   static void destroy(sf_instance* p) {
     try {
@@ -295,6 +362,7 @@ constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, c
                               &Trampolines<T>::read,
                               &Trampolines<T>::process,
                               &Trampolines<T>::flush,
+                              &Trampolines<T>::create_values,
                               {}};
 }
 
@@ -335,9 +403,15 @@ constexpr sf_param_desc param_bool(const char* name, const char* def, const char
 constexpr sf_param_desc param_string(const char* name, const char* def, const char* doc) {
   return sf_param_desc{name, SF_PARAM_STRING, "", def, 0, 0, nullptr, doc, def ? 0u : SF_PARAM_REQUIRED};
 }
-// A map of named entries in the graph (SF_PARAM_MAP); "" when absent.
+// A map of named entries in the graph (SF_PARAM_MAP), read with
+// Params::map; empty when absent.
 constexpr sf_param_desc param_map(const char* name, const char* doc) {
-  return sf_param_desc{name, SF_PARAM_STRING, "", "", 0, 0, nullptr, doc, SF_PARAM_MAP};
+  return sf_param_desc{name, SF_PARAM_MAP, "", "", 0, 0, nullptr, doc, 0};
+}
+// A list of names (SF_PARAM_LIST), read with Params::list; `def` is
+// comma-separated ("" for none).
+constexpr sf_param_desc param_list(const char* name, const char* def, const char* doc) {
+  return sf_param_desc{name, SF_PARAM_LIST, "", def, 0, 0, nullptr, doc, 0};
 }
 constexpr sf_param_desc param_enum(const char* name, const char* choices, const char* def, const char* doc) {
   return sf_param_desc{name, SF_PARAM_ENUM, "", def, 0, 0, choices, doc, 0};

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "dds_common.hpp"
 
 namespace sf {
@@ -31,7 +32,7 @@ struct ToolArgs {
   std::string profile = "reliable";
 };
 
-bool parse(int argc, char** argv, int from, bool want_topic, ToolArgs& a, std::string& err) {
+bool parse(const char* cmd, int argc, char** argv, int from, bool want_topic, ToolArgs& a, std::string& err) {
   for (int i = from; i < argc; ++i) {
     const std::string s = argv[i];
     auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -60,6 +61,9 @@ bool parse(int argc, char** argv, int from, bool want_topic, ToolArgs& a, std::s
       }
     } else if (want_topic && a.topic.empty() && s[0] != '-') {
       a.topic = s;
+    } else if (!s.empty() && s[0] == '-') {
+      err = cli::unknown_option(cmd, s);
+      return false;
     } else {
       err = "unexpected argument '" + s + "'";
       return false;
@@ -95,13 +99,7 @@ struct SeqTrack {
 int cmd_echo(int argc, char** argv) {
   ToolArgs a;
   std::string err;
-  if (!parse(argc, argv, 2, true, a, err)) {
-    std::fprintf(stderr,
-                 "strainflow echo: %s\nusage: strainflow echo TOPIC [--robot ID] [--csv] [--count N] [--timeout S]\n"
-                 "                       [--domain D] [--partition P] [--profile sensor|reliable] [--quiet]\n",
-                 err.c_str());
-    return 2;
-  }
+  if (!parse("echo", argc, argv, 2, true, a, err)) return cli::usage_error("echo", err);
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
   try {
@@ -207,11 +205,7 @@ int cmd_echo(int argc, char** argv) {
 int cmd_monitor(int argc, char** argv) {
   ToolArgs a;
   std::string err;
-  if (!parse(argc, argv, 2, false, a, err)) {
-    std::fprintf(stderr, "strainflow monitor: %s\nusage: strainflow monitor [--domain D] [--partition P] [--timeout S]\n",
-                 err.c_str());
-    return 2;
-  }
+  if (!parse("monitor", argc, argv, 2, false, a, err)) return cli::usage_error("monitor", err);
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
   try {

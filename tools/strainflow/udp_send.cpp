@@ -18,7 +18,8 @@
 #include <thread>
 #include <vector>
 
-#include "../../daq_drivers/udp/udp_packet.hpp"
+#include "cli.hpp"
+#include "udp_packet.hpp"
 
 namespace sf {
 
@@ -29,10 +30,9 @@ int cmd_udp_send(int argc, char** argv) {
   unsigned long long seed = 1, first = 0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "strainflow udp-send: %s needs a value\n", a.c_str());
-      return 2;
-    }
+    if (!cli::is_flag("udp-send", a))
+      return cli::usage_error("udp-send", a[0] == '-' ? cli::unknown_option("udp-send", a) : "unexpected argument '" + a + "'");
+    if (i + 1 >= argc) return cli::usage_error("udp-send", a + " needs a value");
     const char* v = argv[++i];
     if (a == "--host") host = v;
     else if (a == "--port") port = static_cast<unsigned>(std::atoi(v));
@@ -48,13 +48,6 @@ int cmd_udp_send(int argc, char** argv) {
     else if (a == "--seed") seed = std::strtoull(v, nullptr, 10);
     else if (a == "--first-seq") first = std::strtoull(v, nullptr, 10);
     else if (a == "--window") window = static_cast<unsigned>(std::atoi(v));
-    else {
-      std::fprintf(stderr,
-                   "usage: strainflow udp-send [--host H] [--port P] [--board ID] [--channels C] [--scans-per-packet K]\n"
-                   "         [--packets N] [--rate PPS] [--loss p] [--dup p] [--reorder p] [--garbage p] [--seed S]\n"
-                   "         [--first-seq Q] [--window W]\n");
-      return 2;
-    }
   }
   if (udp::packet_bytes(per, channels) > 65000) {
     std::fprintf(stderr, "strainflow udp-send: %u scans of %u channels do not fit a datagram\n", per, channels);

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
+
 namespace sf {
 
 namespace {
@@ -111,10 +113,9 @@ uint64_t csv_to_rec(const std::string& in, const std::string& out) {
 }  // namespace
 
 int cmd_convert(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: strainflow convert IN OUT   (a .sfrec recording to a .csv Scan CSV, or back)\n");
-    return 2;
-  }
+  if (argc != 4) return cli::usage_error("convert", argc < 4 ? "expected IN and OUT" : "unexpected argument '" + std::string(argv[4]) + "'");
+  for (int i = 2; i < 4; ++i)
+    if (argv[i][0] == '-' && argv[i][1]) return cli::usage_error("convert", cli::unknown_option("convert", argv[i]));
   const std::string in = argv[2], out = argv[3];
   try {
     uint64_t n = 0;

@@ -1,0 +1,139 @@
+// Graph step 1, parse: the text and --set into a GraphDesc. Checks what
+// needs no plugin: the top-level keys and settings, node names, inputs
+// that name a node, cycles.
+#include <algorithm>
+#include <filesystem>
+
+#include "graph.hpp"
+#include "yaml_value.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sf {
+namespace {
+
+const std::vector<std::string> kTopKeys = {"description", "robot", "plugin_path", "block_size",
+                                           "max_latency_us", "queue", "nodes", "edges"};
+
+void parse_settings(GraphDesc& g) {
+  const Source& src = g.src;
+  const Value& root = g.root;
+  const Value& robot = root["robot"];
+  if (!robot.defined())
+    src.fail(root, "", "missing required key 'robot' (a robot geometry file, e.g. robots/unlv_three_link.yaml)");
+  const std::string rf = value_string(src, robot, "robot");
+  g.robot_file = fs::path(rf).is_absolute() ? rf : (fs::path(g.base) / rf).string();
+  if (!fs::exists(g.robot_file)) src.fail(robot, "robot", "robot file '" + g.robot_file + "' does not exist");
+
+  if (const Value& pp = root["plugin_path"]; pp.defined()) {
+    if (pp.is_scalar()) {
+      g.plugin_path.push_back(pp.text);
+    } else if (pp.is_list()) {
+      for (size_t i = 0; i < pp.size(); ++i)
+        g.plugin_path.push_back(value_string(src, pp[i], "plugin_path[" + std::to_string(i) + "]"));
+    } else {
+      src.fail(pp, "plugin_path", "expected a folder or a list of folders");
+    }
+    for (auto& p : g.plugin_path)
+      if (fs::path(p).is_relative()) p = (fs::path(g.base) / p).string();
+  }
+  if (const Value& b = root["block_size"]; b.defined()) {
+    const long long v = value_integer(src, b, "block_size");
+    if (v < 1 || v > 65536) src.fail(b, "block_size", "expected scans per block in [1, 65536], found " + b.text);
+    g.block_size = static_cast<uint32_t>(v);
+  }
+  if (const Value& l = root["max_latency_us"]; l.defined()) {
+    const double v = value_number(src, l, "max_latency_us");
+    if (!(v >= 1 && v <= 10e6)) src.fail(l, "max_latency_us", "expected microseconds in [1, 1e7], found " + l.text);
+    g.max_latency_ns = static_cast<int64_t>(v * 1000);
+  }
+  if (const Value& q = root["queue"]; q.defined()) parse_edge(src, q, "queue", g.default_policy, g.default_depth);
+}
+
+void parse_nodes(GraphDesc& g) {
+  const Source& src = g.src;
+  const Value& nodes = g.root["nodes"];
+  if (!nodes.defined()) src.fail(g.root, "", "missing required key 'nodes'");
+  if (!nodes.is_map() || nodes.size() == 0)
+    src.fail(nodes, "nodes", "expected a map of named nodes, found " + describe(nodes));
+  const std::vector<std::string>& names = nodes.keys;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    NodeDesc r;
+    r.name = names[i];
+    r.name_loc = nodes.key_locs[i];
+    r.body = &nodes.items[i];
+    const std::string np = "nodes." + r.name;
+    if (!r.body->is_map())
+      src.fail(*r.body, np, "expected a map with 'plugin' and parameters, found " + describe(*r.body));
+    if (std::count(names.begin(), names.end(), r.name) > 1) src.fail(r.name_loc, np, "node defined twice");
+    if (const Value& in = (*r.body)["input"]; in.defined()) {
+      r.has_input = true;
+      r.input = value_string(src, in, np + ".input");
+      if (std::find(names.begin(), names.end(), r.input) == names.end())
+        src.fail(in, np + ".input", "no node named '" + r.input + "'" + did_you_mean(r.input, names));
+      if (r.input == r.name) src.fail(in, np + ".input", "a node cannot be its own input");
+    }
+    g.nodes.push_back(r);
+  }
+}
+
+// Follows inputs from each node; a chain that revisits a node loops.
+void check_cycles(const GraphDesc& g) {
+  for (const auto& r : g.nodes) {
+    std::vector<std::string> chain{r.name};
+    std::string cur = r.input;
+    while (!cur.empty()) {
+      if (std::find(chain.begin(), chain.end(), cur) != chain.end()) {
+        std::string loop;
+        for (const auto& c : chain) loop += c + " <- ";
+        g.src.fail((*r.body)["input"], "nodes." + r.name + ".input", "inputs form a cycle: " + loop + cur);
+      }
+      chain.push_back(cur);
+      cur = g.node(cur).input;
+    }
+  }
+}
+
+}  // namespace
+
+void parse_edge(const Source& src, const Value& n, const std::string& path, EdgePolicy& policy, size_t& depth) {
+  check_keys(src, n, path, {"policy", "depth"});
+  if (const Value& p = n["policy"]; p.defined()) {
+    const std::string s = value_string(src, p, path + ".policy");
+    if (s == "block")
+      policy = EdgePolicy::kBlock;
+    else if (s == "drop")
+      policy = EdgePolicy::kDrop;
+    else
+      src.fail(p, path + ".policy", "expected 'block' (lossless) or 'drop' (oldest block goes), found '" + s + "'");
+  }
+  if (const Value& d = n["depth"]; d.defined()) {
+    const long long v = value_integer(src, d, path + ".depth");
+    if (v < 2 || v > 4096) src.fail(d, path + ".depth", "expected an integer in [2, 4096] blocks, found " + d.text);
+    depth = static_cast<size_t>(v);
+  }
+}
+
+const NodeDesc& GraphDesc::node(const std::string& name) const {
+  for (const auto& n : nodes)
+    if (n.name == name) return n;
+  throw std::logic_error("graph has no node '" + name + "'");
+}
+
+GraphDesc parse_graph(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+  YamlDocument doc = parse_yaml(text, name, overrides);
+  GraphDesc g;
+  g.src = std::move(doc.src);
+  g.root = std::move(doc.root);
+  g.resolved_yaml = std::move(doc.resolved_yaml);
+  g.base = fs::path(name).parent_path().string();
+  if (!g.root.is_map())
+    throw ConfigError(name + ": expected a map with 'robot' and 'nodes', found " + describe(g.root));
+  check_keys(g.src, g.root, "", kTopKeys);
+  parse_settings(g);
+  parse_nodes(g);
+  check_cycles(g);
+  return g;
+}
+
+}  // namespace sf

@@ -1,0 +1,21 @@
+// A node's parameters checked against its plugin's schema (type, range,
+// choices, structure) and turned into what the plugin receives.
+#pragma once
+
+#include <strainflow/abi.h>
+
+#include <string>
+
+#include "loader.hpp"
+#include "value.hpp"
+
+namespace sf {
+
+// Validates one parameter value against its schema entry; throws
+// ConfigError at the value's line and key path.
+ParamValue check_param(const Source& src, const Value& value, const std::string& path, const sf_param_desc& p);
+
+// The schema's default, as check_param would have returned it.
+ParamValue default_param(const sf_param_desc& p);
+
+}  // namespace sf

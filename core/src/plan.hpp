@@ -1,0 +1,63 @@
+// The plan the engine runs: every node's plugin instance, its channels'
+// columns in the block and its queue, resolved from a graph before any
+// thread starts. Plain data: no YAML here (graph.hpp builds it).
+#pragma once
+
+#include <strainflow/abi.h>
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "loader.hpp"
+
+namespace sf {
+
+enum class EdgePolicy { kBlock, kDrop };
+
+// Where a node's channels live: computed from what is visible upstream and
+// what the node's io() lists (graph instantiation and the plugin harness).
+struct NodeColumns {
+  std::vector<std::string> in_names, out_names;
+  std::vector<int32_t> in_cols, out_cols;
+  int32_t flag_col = -1;
+  std::vector<std::string> visible_names;  // in block (acquisition) order
+  std::vector<const char*> visible_name_ptrs;
+  std::vector<int32_t> visible_cols, visible_flag_cols;
+  sf_binding binding{};  // points into the vectors above: do not copy a bound NodeColumns
+};
+
+struct NodePlan : NodeColumns {
+  std::string name;
+  std::string plugin;
+  std::shared_ptr<PluginLibrary> lib;
+  Instance inst;
+  sf_kind kind = SF_KIND_STAGE;
+  int input = -1;              // index into GraphPlan::nodes, -1 for the driver
+  std::vector<int> consumers;  // nodes whose input is this one
+  EdgePolicy in_policy = EdgePolicy::kBlock;
+  size_t in_depth = 8;  // blocks queued on the edge into this node
+  std::vector<std::pair<std::string, std::string>> params;  // validated, defaults filled (text)
+  std::vector<ParamValue> values;                           // the same, structured (ABI 1.3)
+  uint32_t decimation = 1;  // a stage keeping one scan in N (sf_io.decimation)
+};
+
+struct GraphPlan {
+  std::string file;
+  std::string robot_file;
+  sf_robot robot{};
+  std::vector<NodePlan> nodes;  // topological order, the driver first
+  std::vector<std::string> column_names;
+  size_t n_flag_columns = 0;
+  uint32_t block_size = 256;
+  int64_t max_latency_ns = 2'000'000;
+  size_t pool_blocks = 0;
+  std::string resolved_yaml;  // the graph after --set, for provenance
+  std::string robot_yaml;     // the robot file's text
+  std::vector<std::string> plugin_path;
+
+  int index_of(const std::string& node) const;
+};
+
+}  // namespace sf

@@ -1,0 +1,43 @@
+# What several plugins, drivers and tools share on the wire or on disk.
+# Each library here is installed and exported by the CMake package, so a
+# plugin built out of tree can use it the way the in-tree ones do.
+
+# The recording format (.sfrec): the record sink, the replay driver, convert.
+add_library(strainflow_recording STATIC recording/recording.cpp)
+add_library(strainflow::recording ALIAS strainflow_recording)
+set_target_properties(strainflow_recording PROPERTIES EXPORT_NAME recording)
+target_include_directories(strainflow_recording PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/recording/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(strainflow_recording PUBLIC strainflow::sdk)
+install(FILES recording/include/strainflow/recording.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)
+
+# The UDP packet of a networked ADC: the udp driver and udp-send (header only).
+add_library(strainflow_udp_packet INTERFACE)
+add_library(strainflow::udp_packet ALIAS strainflow_udp_packet)
+set_target_properties(strainflow_udp_packet PROPERTIES EXPORT_NAME udp_packet)
+target_include_directories(strainflow_udp_packet INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/udp>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/strainflow/udp>)
+target_link_libraries(strainflow_udp_packet INTERFACE strainflow::sdk)
+install(FILES udp/udp_packet.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow/udp)
+
+# DDS: the generated topic types and the helpers (topics, QoS parsing,
+# errors) that the dds sink, the dds_in driver and echo/monitor share. The
+# generated C source compiles into this library; users get the header.
+idlc_generate(TARGET strainflow_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/dds/strainflow_types.idl DEFAULT_EXTENSIBILITY final)
+add_library(strainflow_dds STATIC dds/dds_common.cpp ${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.c)
+add_library(strainflow::dds ALIAS strainflow_dds)
+set_target_properties(strainflow_dds PROPERTIES EXPORT_NAME dds)
+add_dependencies(strainflow_dds strainflow_dds_idl_generate)
+target_link_libraries(strainflow_dds PUBLIC CycloneDDS::ddsc strainflow::sdk)
+target_include_directories(strainflow_dds PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/dds>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/strainflow/dds>)
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.c PROPERTIES COMPILE_OPTIONS "-w" GENERATED TRUE)
+install(FILES dds/dds_common.hpp dds/dds_params.hpp dds/strainflow_types.idl ${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow/dds)
+
+install(TARGETS strainflow_recording strainflow_udp_packet strainflow_dds EXPORT strainflowTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

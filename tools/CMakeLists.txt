@@ -1,0 +1,3 @@
+# The executables: the strainflow CLI and the driver conformance suite.
+add_subdirectory(strainflow)
+add_subdirectory(conformance)

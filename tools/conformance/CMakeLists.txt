@@ -1,0 +1,4 @@
+# The driver conformance suite (installed, for out-of-tree drivers too).
+add_executable(strainflow-conformance conformance.cpp)
+target_link_libraries(strainflow-conformance PRIVATE strainflow_core)
+install(TARGETS strainflow-conformance RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

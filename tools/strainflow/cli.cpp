@@ -1,0 +1,169 @@
+#include "cli.hpp"
+
+#include <strainflow/abi.h>
+#include <strainflow/version.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
+#include "convert.hpp"
+#include "dds_tools.hpp"
+#include "udp_send.hpp"
+#include "value.hpp"
+
+namespace sf::cli {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> table = {
+      {"run",
+       "strainflow run GRAPH [--set KEY=VALUE]... [--duration S] [--scans N]\n"
+       "                      [--stats-json FILE] [--stats-dds NAME] [--quiet]",
+       "Validates GRAPH and runs it until the driver ends, --duration or --scans is reached, or\n"
+       "SIGINT/SIGTERM (then every queue drains and every sink flushes). KEY is a dotted path into\n"
+       "the graph, e.g. nodes.acquire.rate_hz=5000. Exit: 0 completed, 1 a node failed,\n"
+       "2 bad input (nothing ran), 128+N stopped by signal N.",
+       {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--quiet", "--help"},
+       cmd_run},
+      {"validate", "strainflow validate GRAPH [--set KEY=VALUE]...",
+       "Checks GRAPH as run would (keys, parameters, plugins, channels, edges) and prints its nodes;\n"
+       "exit 0 if it would run, 2 with the file, line, column and key of the first fault.",
+       {"--set", "--help"}, cmd_validate},
+      {"plugins", "strainflow plugins [NAME]",
+       "Lists every plugin on the search path (the graph's plugin_path, $STRAINFLOW_PLUGIN_PATH, the\n"
+       "build's and the install's plugin folders), or NAME's parameter schema.",
+       {"--help"}, cmd_plugins},
+      {"echo",
+       "strainflow echo TOPIC [--robot ID] [--csv] [--count N] [--timeout S] [--domain D]\n"
+       "                       [--partition P] [--profile sensor|reliable] [--quiet]",
+       "Prints the samples of TOPIC (state, tips, raw, stats) and counts sequence gaps.",
+       {"--robot", "--csv", "--count", "--timeout", "--domain", "--partition", "--profile", "--quiet", "--help"},
+       sf::cmd_echo},
+      {"monitor", "strainflow monitor [--domain D] [--partition P] [--timeout S]",
+       "Shows every pipeline on the domain that runs with --stats-dds.",
+       {"--domain", "--partition", "--timeout", "--help"}, sf::cmd_monitor},
+      {"convert", "strainflow convert IN OUT",
+       "A .sfrec recording to a Scan CSV, or a .csv Scan CSV to a .sfrec recording.", {"--help"}, sf::cmd_convert},
+      {"udp-send",
+       "strainflow udp-send [--host H] [--port P] [--board ID] [--channels C] [--scans-per-packet K]\n"
+       "                           [--packets N] [--rate PPS] [--loss p] [--dup p] [--reorder p] [--garbage p]\n"
+       "                           [--seed S] [--first-seq Q] [--window W]",
+       "Emulates a networked ADC for the udp driver, with faults injected on purpose.",
+       {"--host", "--port", "--board", "--channels", "--scans-per-packet", "--packets", "--rate", "--loss", "--dup",
+        "--reorder", "--garbage", "--seed", "--first-seq", "--window", "--help"},
+       sf::cmd_udp_send},
+  };
+  return table;
+}
+
+const Command* find_command(const std::string& name) {
+  for (const auto& c : commands())
+    if (name == c.name) return &c;
+  return nullptr;
+}
+
+void print_overview(std::FILE* f) {
+  std::fprintf(f, "strainflow %s: strain-gage scans to the deflected pose of a flexible arm\n\nusage:\n",
+               STRAINFLOW_VERSION_STRING);
+  for (const auto& c : commands()) std::fprintf(f, "  %s\n", c.usage);
+  std::fprintf(f,
+               "  strainflow --version\n\n"
+               "strainflow COMMAND --help says more about each.\n"
+               "Exit: 0 completed, 1 a node failed, 2 bad input, 128+N stopped by signal N.\n");
+}
+
+void print_help(std::FILE* f, const Command& c) { std::fprintf(f, "usage: %s\n\n%s\n", c.usage, c.help); }
+
+int usage_error(const std::string& cmd, const std::string& err) {
+  std::fprintf(stderr, "strainflow %s: %s\n", cmd.c_str(), err.c_str());
+  if (const Command* c = find_command(cmd)) std::fprintf(stderr, "usage: %s\n", c->usage);
+  return kExitUsage;
+}
+
+bool is_flag(const std::string& cmd, const std::string& opt) {
+  const Command* c = find_command(cmd);
+  if (!c) return false;
+  for (const auto& f : c->flags)
+    if (f == opt) return true;
+  return false;
+}
+
+std::string unknown_option(const std::string& cmd, const std::string& opt) {
+  const Command* c = find_command(cmd);
+  const std::string near = c ? nearest(opt, c->flags) : "";
+  return "unknown option '" + opt + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)");
+}
+
+bool option_number(const std::string& opt, const char* text, double& out, std::string& err) {
+  if (!parse_number(text, out)) {
+    err = opt + ": expected a finite number, found '" + text + "'";
+    return false;
+  }
+  return true;
+}
+
+bool option_count(const std::string& opt, const char* text, unsigned long long& out, std::string& err) {
+  long long v = 0;
+  if (!parse_integer(text, v) || v < 0) {
+    err = opt + ": expected a whole number >= 0, found '" + text + "'";
+    return false;
+  }
+  out = static_cast<unsigned long long>(v);
+  return true;
+}
+
+bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err) {
+  const bool run = cmd == "run";
+  for (int i = 2; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        err = s + " needs a value";
+        return nullptr;
+      }
+      return argv[++i];
+    };
+    const char* v = nullptr;
+    if (s == "--set") {
+      if (!(v = value())) return false;
+      a.sets.push_back(v);
+    } else if (s.rfind("--set=", 0) == 0) {
+      a.sets.push_back(s.substr(6));
+    } else if (run && s == "--duration") {
+      if (!(v = value()) || !option_number(s, v, a.duration, err)) return false;
+      if (a.duration <= 0) {
+        err = std::string("--duration: expected seconds > 0, found '") + v + "'";
+        return false;
+      }
+    } else if (run && s == "--scans") {
+      if (!(v = value()) || !option_count(s, v, a.scans, err)) return false;
+      if (a.scans == 0) {
+        err = std::string("--scans: expected a count > 0, found '") + v + "'";
+        return false;
+      }
+    } else if (run && s == "--stats-json") {
+      if (!(v = value())) return false;
+      a.stats_json = v;
+    } else if (run && s == "--stats-dds") {
+      if (!(v = value())) return false;
+      a.stats_dds = v;
+    } else if (run && (s == "--quiet" || s == "-q")) {
+      a.quiet = true;
+    } else if (!s.empty() && s[0] == '-') {
+      err = unknown_option(cmd, s);
+      return false;
+    } else if (a.graph.empty()) {
+      a.graph = s;
+    } else {
+      err = "unexpected argument '" + s + "'";
+      return false;
+    }
+  }
+  if (a.graph.empty()) {
+    err = "missing GRAPH";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace sf::cli

@@ -1,0 +1,58 @@
+// What every subcommand of the strainflow CLI shares: exit codes, the
+// usage table, --help, and unknown names answered with the nearest known.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace sf::cli {
+
+// Exit codes: say how a run ended.
+constexpr int kExitCompleted = 0;  // the driver ended (end of data, --scans, --duration)
+constexpr int kExitFailed = 1;     // a node failed while running
+constexpr int kExitUsage = 2;      // bad command line, graph or plugin: nothing ran
+constexpr int kExitSignal = 128;   // + signal number, after a clean drain
+
+struct Command {
+  const char* name;
+  const char* usage;  // the lines after "usage: "
+  const char* help;   // what it does, a few lines
+  std::vector<std::string> flags;
+  int (*run)(int argc, char** argv);  // argv[1] is the command's name
+};
+
+const std::vector<Command>& commands();
+const Command* find_command(const std::string& name);
+
+void print_overview(std::FILE* f);            // every command's usage
+void print_help(std::FILE* f, const Command& c);
+// "strainflow CMD: ERR" and the command's usage on stderr; returns kExitUsage.
+int usage_error(const std::string& cmd, const std::string& err);
+// Whether `opt` is one of command `cmd`'s flags.
+bool is_flag(const std::string& cmd, const std::string& opt);
+// "unknown option '--dura' (did you mean '--duration'?)" for command `cmd`.
+std::string unknown_option(const std::string& cmd, const std::string& opt);
+
+// A whole-string number for an option; false (and `err` set) otherwise.
+bool option_number(const std::string& opt, const char* text, double& out, std::string& err);
+bool option_count(const std::string& opt, const char* text, unsigned long long& out, std::string& err);
+
+// run and validate: GRAPH, --set, and run's options.
+struct GraphArgs {
+  std::string graph;
+  std::vector<std::string> sets;
+  double duration = 0;
+  unsigned long long scans = 0;
+  std::string stats_json;
+  std::string stats_dds;  // publish statistics on DDS under this pipeline name
+  bool quiet = false;
+};
+bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err);
+
+// The subcommands.
+int cmd_run(int argc, char** argv);
+int cmd_validate(int argc, char** argv);
+int cmd_plugins(int argc, char** argv);
+
+}  // namespace sf::cli

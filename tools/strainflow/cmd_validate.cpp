@@ -1,0 +1,28 @@
+// strainflow validate GRAPH [--set KEY=VALUE]...
+#include <cstdio>
+
+#include "cli.hpp"
+#include "graph.hpp"
+
+namespace sf::cli {
+
+int cmd_validate(int argc, char** argv) {
+  GraphArgs a;
+  std::string err;
+  if (!parse_graph_args("validate", argc, argv, a, err)) return usage_error("validate", err);
+  try {
+    GraphPlan plan = load_graph(a.graph, a.sets);
+    std::printf("%s: ok: %zu nodes, %zu channels, block %u scans, pool %zu blocks\n", a.graph.c_str(), plan.nodes.size(),
+                plan.column_names.size(), plan.block_size, plan.pool_blocks);
+    for (const auto& n : plan.nodes)
+      std::printf("  %-12s %-10s %-7s %s%s\n", n.name.c_str(), n.plugin.c_str(), kind_name(n.kind),
+                  n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "",
+                  n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
+    return kExitCompleted;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "strainflow: %s\n", e.what());
+    return kExitUsage;
+  }
+}
+
+}  // namespace sf::cli
