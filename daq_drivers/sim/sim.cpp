@@ -177,9 +177,7 @@ class Sim : public sf::Node {
     precompute_ = p.flag("precompute");
     outputs_ = sf::channels::robot_scan(r);
     truth_col_ = outputs_.size();
-    for (const char* t : {"true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x",
-                          "true_y", "true_z", "true_dx", "true_dy", "true_dz", "true_l2_tx", "true_l3_tx"})
-      outputs_.push_back(t);
+    for (const char* t : sf::channels::kTruthNames) outputs_.push_back(t);
     sec_[0] = section(r.link2);
     sec_[1] = section(r.link3);
     if (payload_offset_ != 0 && payload_ > 0)
@@ -374,8 +372,11 @@ class Sim : public sf::Node {
 
     // outputs_ is robot_scan(): t, yaw, shoulder, elbow, act_ab, act_de,
     // then each link's strains, then the truth channels.
-    const double head[6] = {t, yaw_, sh, el, 0.0, 0.0};
-    for (int c = 0; c < 6; ++c) cols[c][i] = head[c];
+    namespace ch = sf::channels;
+    cols[ch::kScanTime][i] = t;
+    const double joints[ch::kJoints] = {yaw_, sh, el};  // kJointNames' order
+    for (int c = 0; c < ch::kJoints; ++c) cols[ch::kScanFirstJoint + c][i] = joints[c];
+    for (int c = 0; c < ch::kActuators; ++c) cols[ch::kScanFirstActuator + c][i] = 0.0;
     const Tip t2 = write_link(cols, i, 0, robot_.link2, sec_[0], l2, ring_time);
     const Tip t3 = write_link(cols, i, 1, robot_.link3, sec_[1], l3, ring_time);
     write_eecp_truth(cols, i, phi1, phi2, phi3, t2, t3);
@@ -415,10 +416,11 @@ class Sim : public sf::Node {
     const double c = std::cos(yaw_), s = std::sin(yaw_);
     auto in_g = [&](const Vec3& v) { return Vec3{c * v.x + s * v.z, v.y, -s * v.x + c * v.z}; };
     const Vec3 pg = in_g(p4), dg = in_g({p4.x - n.x, p4.y - n.y, p4.z - n.z});
-    const double out[6] = {pg.x, pg.y, pg.z, dg.x, dg.y, dg.z};
-    for (int k = 0; k < 6; ++k) cols[truth_col_ + 6 + k][i] = out[k];
-    cols[truth_col_ + 12][i] = t2.tx;
-    cols[truth_col_ + 13][i] = t3.tx;
+    namespace ch = sf::channels;
+    const double out[6] = {pg.x, pg.y, pg.z, dg.x, dg.y, dg.z};  // kTrueX .. kTrueDz
+    for (int k = 0; k < 6; ++k) cols[truth_col_ + ch::kTrueX + k][i] = out[k];
+    cols[truth_col_ + ch::kTrueL2Tx][i] = t2.tx;
+    cols[truth_col_ + ch::kTrueL3Tx][i] = t3.tx;
   }
 
   // Clamped-free mode r of a link of length L, in the textbook form:
@@ -467,15 +469,16 @@ class Sim : public sf::Node {
     // Surface shear strain of the twist on the +y face (the -y face: minus).
     const double gamma = sec.torsion_j > 0 ? ld.tx * sec.shear_per_torque / G : 0.0;
     const int n = static_cast<int>(g.n_sets);
-    const size_t first = 6 + (link == 0 ? 0 : static_cast<size_t>(sf::channels::strains_per_link(robot_.link2)));
+    namespace ch = sf::channels;
+    const size_t first = static_cast<size_t>(ch::scan_first_strain(robot_, link));
     for (int j = 0; j < n; ++j) {
       const double x = g.gage_x[j];
       const double ea = axial(x), bend = curvature(x) * g.h / 2, side = wpp * g.b / 2;
-      const size_t o = first + 4 * static_cast<size_t>(j);
-      cols[o + 0][i] = reading(ea - bend + gauss(), o);      // +y face
-      cols[o + 1][i] = reading(ea - side + gauss(), o + 1);  // +z face
-      cols[o + 2][i] = reading(ea + bend + gauss(), o + 2);  // -y face
-      cols[o + 3][i] = reading(ea + side + gauss(), o + 3);  // -z face
+      const double on_face[ch::kGagesPerSet] = {ea - bend, ea - side, ea + bend, ea + side};  // +y, +z, -y, -z
+      for (int f = 0; f < ch::kGagesPerSet; ++f) {
+        const size_t o = first + static_cast<size_t>(ch::gage_index(j, f));
+        cols[o][i] = reading(on_face[f] + gauss(), o);
+      }
     }
     // Rosettes on the +-y faces at z = 0 (neutral for out-of-plane
     // bending): elements at 0, 45 and 90 degrees from x toward z read
@@ -483,13 +486,14 @@ class Sim : public sf::Node {
     const double xr = g.rosette_x;
     const double ea = axial(xr), bend = curvature(xr) * g.h / 2;
     const double nu = robot_.poisson;
-    for (int face = 0; face < 2; ++face) {
-      const double ex = face == 0 ? ea - bend : ea + bend;
-      const double ez = -nu * ex, gxz = face == 0 ? gamma : -gamma;
-      const size_t o = first + 4 * static_cast<size_t>(n) + 3 * static_cast<size_t>(face);
-      cols[o + 0][i] = reading(ex + gauss(), o);
-      cols[o + 1][i] = reading((ex + ez) / 2 + gxz / 2 + gauss(), o + 1);
-      cols[o + 2][i] = reading(ez + gauss(), o + 2);
+    for (int face = 0; face < ch::kRosettes; ++face) {
+      const double ex = face == ch::kRosettePlusY ? ea - bend : ea + bend;
+      const double ez = -nu * ex, gxz = face == ch::kRosettePlusY ? gamma : -gamma;
+      const double element[ch::kRosetteElements] = {ex, (ex + ez) / 2 + gxz / 2, ez};  // 0, 45, 90 degrees
+      for (int e = 0; e < ch::kRosetteElements; ++e) {
+        const size_t o = first + static_cast<size_t>(ch::rosette_index(n, face, e));
+        cols[o][i] = reading(element[e] + gauss(), o);
+      }
     }
     // Truth: closed-form cantilever tip values, plus the ringing modes.
     Tip tip;
@@ -501,7 +505,8 @@ class Sim : public sf::Node {
     tip.tz = ld.qy * L * L * L / (6 * EI) + ld.py * L * L / (2 * EI) + ld.mz * L / EI +
              (ringing ? q[0] * mode(0, L, L, 1) + q[1] * mode(1, L, L, 1) : 0.0);
     const double truth[3] = {tip.u, tip.v, tip.w};
-    for (int c = 0; c < 3; ++c) cols[truth_col_ + 3 * static_cast<size_t>(link) + static_cast<size_t>(c)][i] = truth[c];
+    const size_t link_truth = link == 0 ? ch::kTrueL2U : ch::kTrueL3U;
+    for (int c = 0; c < 3; ++c) cols[truth_col_ + link_truth + static_cast<size_t>(c)][i] = truth[c];
     return tip;
   }
 

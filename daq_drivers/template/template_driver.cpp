@@ -72,10 +72,13 @@ class TemplateDriver : public sf::Node {
     for (uint32_t s = 0; s < n; ++s) {
       const uint32_t i = b.n++;
       const double t = static_cast<double>(next_) / rate_;
-      sf::column(b, out_col(0))[i] = t;  // t
-      for (size_t k = 1; k < 6; ++k) sf::column(b, out_col(k))[i] = 0;  // joints and actuators at rest
+      // outputs_ is the robot's scan: positions from strainflow/channels.hpp.
+      namespace ch = sf::channels;
+      sf::column(b, out_col(ch::kScanTime))[i] = t;
+      for (int k = ch::kScanFirstJoint; k < ch::kScanFirstStrain; ++k)
+        sf::column(b, out_col(k))[i] = 0;  // joints and actuators at rest
       const double v = amplitude_ * std::sin(2 * M_PI * frequency_ * t);
-      for (size_t k = 6; k < outputs_.size(); ++k) sf::column(b, out_col(k))[i] = v;
+      for (size_t k = ch::kScanFirstStrain; k < outputs_.size(); ++k) sf::column(b, out_col(k))[i] = v;
       b.seq[i] = next_++;
       b.t_ns[i] = now;
     }

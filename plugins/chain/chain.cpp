@@ -1,5 +1,5 @@
-// chain: rigid-body motion effects along the arm (shared/MODEL.md section
-// 5). Link tip values and encoder angles to deflected joint 2, joint 3 and
+// chain: rigid-body motion effects along the arm (docs/model.md section
+// 5, eqs. 5.1-5.8). Link tip values and encoder angles to deflected joint 2, joint 3 and
 // EECP positions and the EECP rotation, in the arm plane P.
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/chain.hpp>
@@ -24,8 +24,7 @@ class Chain : public sf::Node {
     if (actuators_ && (robot.act_ab.a <= 0 || robot.act_de.a <= 0))
       throw sf::ParamError("actuators", "true needs actuators.ab and actuators.de in the robot file");
     inputs_ = {"shoulder", "elbow"};
-    for (int l = 0; l < 2; ++l)
-      for (auto& s : sf::channels::link_tip(l)) inputs_.push_back(s);
+    for (auto& s : sf::channels::all_tips()) inputs_.push_back(s);
     if (actuators_)
       for (auto& s : sf::channels::actuators()) inputs_.push_back(s);
     outputs_ = sf::channels::chain_outputs();
@@ -45,14 +44,15 @@ class Chain : public sf::Node {
  private:
   template <bool Exact, bool Actuators>
   int run(sf_block& b) {
-    const double* sh = sf::column(b, in_col(0));
-    const double* el = sf::column(b, in_col(1));
-    const double* tip[12];
-    for (int k = 0; k < 12; ++k) tip[k] = sf::column(b, in_col(2 + k));
-    const double* ab = Actuators ? sf::column(b, in_col(14)) : nullptr;
-    const double* de = Actuators ? sf::column(b, in_col(15)) : nullptr;
-    double* out[21];
-    for (int k = 0; k < 21; ++k) out[k] = sf::column(b, out_col(k));
+    namespace ch = sf::channels;
+    const double* sh = sf::column(b, in_col(kInShoulder));
+    const double* el = sf::column(b, in_col(kInElbow));
+    const double* tip[ch::kTipChannels];
+    for (int k = 0; k < ch::kTipChannels; ++k) tip[k] = sf::column(b, in_col(kInTips + k));
+    const double* ab = Actuators ? sf::column(b, in_col(kInActuators)) : nullptr;
+    const double* de = Actuators ? sf::column(b, in_col(kInActuators + 1)) : nullptr;
+    double* out[ch::kChainOutputs];
+    for (int k = 0; k < ch::kChainOutputs; ++k) out[k] = sf::column(b, out_col(k));
     // Trigonometry for the whole block first, into column scratch: this
     // loop vectorizes.
     const uint32_t n = b.n;
@@ -68,10 +68,12 @@ class Chain : public sf::Node {
     sf::est::ChainInput in;
     for (uint32_t i = 0; i < n; ++i) {
       // Local tip values: (u, v, w) and (thx, thy, thz) per link.
-      in.d2 = {tip[0][i], tip[1][i], tip[2][i]};
-      in.r2 = {tip[3][i], tip[4][i], tip[5][i]};
-      in.d3 = {tip[6][i], tip[7][i], tip[8][i]};
-      in.r3 = {tip[9][i], tip[10][i], tip[11][i]};
+      const double* const* t2 = tip;
+      const double* const* t3 = tip + ch::kTipQuantities;
+      in.d2 = {t2[ch::kTipU][i], t2[ch::kTipV][i], t2[ch::kTipW][i]};
+      in.r2 = {t2[ch::kTipTx][i], t2[ch::kTipTy][i], t2[ch::kTipTz][i]};
+      in.d3 = {t3[ch::kTipU][i], t3[ch::kTipV][i], t3[ch::kTipW][i]};
+      in.r3 = {t3[ch::kTipTx][i], t3[ch::kTipTy][i], t3[ch::kTipTz][i]};
       if constexpr (Actuators) {
         in.dphi_ab = sf::est::actuator_dphi(geom_.ab, sh[i], ab[i]);
         in.dphi_de = sf::est::actuator_dphi(geom_.de, el[i], de[i]);
@@ -88,13 +90,18 @@ class Chain : public sf::Node {
         o = sf::est::chain_exact(geom_, in, a);
       else
         o = sf::est::chain_superposition(geom_, in, a);
-      const sf::est::Vec3* v[7] = {&o.p2, &o.p3, &o.p4, &o.dp2, &o.dp3, &o.dp4, &o.omega};
-      for (int k = 0; k < 7; ++k)
+      const sf::est::Vec3* v[ch::kChainVectors];
+      v[ch::kP2] = &o.p2, v[ch::kP3] = &o.p3, v[ch::kP4] = &o.p4;
+      v[ch::kDp2] = &o.dp2, v[ch::kDp3] = &o.dp3, v[ch::kDp4] = &o.dp4, v[ch::kOmega] = &o.omega;
+      for (int k = 0; k < ch::kChainVectors; ++k)
         for (int c = 0; c < 3; ++c) out[3 * k + c][i] = (*v[k])[c];
     }
     return SF_OK;
   }
 
+  // Positions in inputs_, as the constructor lists them.
+  static constexpr int kInShoulder = 0, kInElbow = 1, kInTips = 2;
+  static constexpr int kInActuators = kInTips + sf::channels::kTipChannels;
   static constexpr size_t kMaxBlock = 65536;      // the graph's block_size limit
   static constexpr size_t kStride = kMaxBlock + 8;  // not a power of two: no cache-set aliasing
   sf::est::ChainGeometry geom_;

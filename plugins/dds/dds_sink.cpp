@@ -45,10 +45,7 @@ class DdsSink : public sf::Node {
         inputs_ = {"t"};
         for (auto& c : sf::channels::global_outputs()) inputs_.push_back(c);
         break;
-      case sf::dds::Topic::kTips:
-        for (int l = 0; l < 2; ++l)
-          for (auto& c : sf::channels::link_tip(l)) inputs_.push_back(c);
-        break;
+      case sf::dds::Topic::kTips: inputs_ = sf::channels::all_tips(); break;
       default:
         inputs_ = sf::channels::robot_scan(robot);
         for (auto& c : p.list("extra")) inputs_.push_back(c);
@@ -105,17 +102,21 @@ class DdsSink : public sf::Node {
   }
 
   int write_state(sf_block& b) {
-    const double* c[16];
-    for (int k = 0; k < 16; ++k) c[k] = sf::column(b, in_col(k));
+    namespace ch = sf::channels;
+    // inputs_: t, then the global outputs, three components per vector.
+    const double* t = sf::column(b, in_col(0));
+    const double* c[ch::kGlobalOutputs];
+    for (int k = 0; k < ch::kGlobalOutputs; ++k) c[k] = sf::column(b, in_col(1 + k));
     strainflow_EndEffectorState s{};
     s.robot_id = robot_id_;
+    strainflow_Vec3* v[ch::kGlobalVectors];
+    v[ch::kPosition] = &s.position, v[ch::kDeflection] = &s.deflection, v[ch::kRotation] = &s.rotation;
+    v[ch::kJoint2] = &s.joint2, v[ch::kJoint3] = &s.joint3;
     for (uint32_t i = 0; i < b.n; ++i) {
       s.seq = b.seq[i];
       s.t_acq_ns = b.t_ns[i];
-      s.t = c[0][i];
-      // global outputs: x y z, dx dy dz, rx ry rz, j2 xyz, j3 xyz
-      strainflow_Vec3* v[5] = {&s.position, &s.deflection, &s.rotation, &s.joint2, &s.joint3};
-      for (int k = 0; k < 5; ++k) *v[k] = strainflow_Vec3{c[1 + 3 * k][i], c[2 + 3 * k][i], c[3 + 3 * k][i]};
+      s.t = t[i];
+      for (int k = 0; k < ch::kGlobalVectors; ++k) *v[k] = strainflow_Vec3{c[3 * k][i], c[3 * k + 1][i], c[3 * k + 2][i]};
       uint32_t fl = 0;
       for (uint32_t f = 0; f < binding_.n_visible_flags; ++f) fl |= sf::flag_column(b, binding_.visible_flag_cols[f])[i];
       s.flags = fl;
@@ -130,9 +131,9 @@ class DdsSink : public sf::Node {
     for (uint32_t i = 0; i < b.n; ++i) {
       s.seq = b.seq[i];
       s.t_acq_ns = b.t_ns[i];
-      for (int k = 0; k < 6; ++k) {
+      for (int k = 0; k < sf::channels::kTipQuantities; ++k) {
         s.l2[k] = sf::column(b, in_col(k))[i];
-        s.l3[k] = sf::column(b, in_col(6 + k))[i];
+        s.l3[k] = sf::column(b, in_col(sf::channels::kTipQuantities + k))[i];
       }
       if (const int rc = write(&s); rc < 0) return rc;
     }

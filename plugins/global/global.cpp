@@ -22,21 +22,21 @@ class Global : public sf::Node {
   }
 
   int process(sf_block& b) override {
-    const double* yaw = sf::column(b, in_col(0));
-    // chain outputs: p2 0-2, p3 3-5, p4 6-8, dp2 9-11, dp3 12-14, dp4 15-17, om 18-20.
-    // global outputs: x,y,z <- p4; dx.. <- dp4; rx.. <- om; j2 <- p2; j3 <- p3.
-    static constexpr int kFrom[5] = {6, 15, 18, 0, 3};
-    const double* in[5][3];
-    double* out[5][3];
-    for (int v = 0; v < 5; ++v)
+    namespace ch = sf::channels;
+    const double* yaw = sf::column(b, in_col(kInYaw));
+    // Each output vector is the chain vector channels.hpp's kGlobalFrom
+    // names, rotated about Y by the yaw.
+    const double* in[ch::kGlobalVectors][3];
+    double* out[ch::kGlobalVectors][3];
+    for (int v = 0; v < ch::kGlobalVectors; ++v)
       for (int c = 0; c < 3; ++c) {
-        in[v][c] = sf::column(b, in_col(1 + kFrom[v] + c));
+        in[v][c] = sf::column(b, in_col(kInChain + 3 * ch::kGlobalFrom[v] + c));
         out[v][c] = sf::column(b, out_col(3 * v + c));
       }
     double* __restrict c = trig_.data();
     double* __restrict s = c + kStride;
     for (uint32_t i = 0; i < b.n; ++i) sf::est::sincos_fast(yaw[i] + yaw_offset_, s[i], c[i]);
-    for (int v = 0; v < 5; ++v) {
+    for (int v = 0; v < ch::kGlobalVectors; ++v) {
       const double* __restrict x = in[v][0];
       const double* __restrict y = in[v][1];
       const double* __restrict z = in[v][2];
@@ -53,6 +53,7 @@ class Global : public sf::Node {
   }
 
  private:
+  static constexpr int kInYaw = 0, kInChain = 1;  // positions in inputs_
   static constexpr size_t kStride = 65536 + 8;  // the graph's block_size limit, plus a line against set aliasing
   double yaw_offset_;
   std::vector<double> trig_ = std::vector<double>(2 * kStride);  // cos, sin of the yaw, per scan

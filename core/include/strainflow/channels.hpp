@@ -1,10 +1,13 @@
-// Channel names of shared/MODEL.md sections 2 and 6: the one definition the
-// drivers, the estimator stages and the sinks all derive theirs from.
+// Channel names and their order (docs/model.md sections 2 and 6): the one
+// definition the drivers, the estimator stages and the sinks derive theirs
+// from. Every position a plugin needs into one of these lists is a named
+// constant here, never a number in the plugin.
 #pragma once
 
 #include <strainflow/abi.h>
 #include <strainflow/plugin.hpp>
 
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,22 +15,35 @@
 namespace sf::channels {
 
 inline constexpr int kFlexLinks = 2;            // links 2 and 3
-inline constexpr int kRosetteStrains = 6;       // 2 rosettes x 3 elements
 inline constexpr const char* kLinkPrefix[kFlexLinks] = {"l2_", "l3_"};
 
-inline const sf_link_geometry& link_geometry(const sf_robot& r, int link) { return link == 0 ? r.link2 : r.link3; }
-inline int strains_per_link(const sf_link_geometry& g) { return 4 * static_cast<int>(g.n_sets) + kRosetteStrains; }
+// One link's strains, in the order the tip matrices use: set j's four
+// gages (g1 on +y, g2 on +z, g3 on -y, g4 on -z), every set in turn, then
+// the rosettes on +y (rp) and -y (rn), elements at 0, 45, 90 degrees.
+enum GageFace { kFacePlusY, kFacePlusZ, kFaceMinusY, kFaceMinusZ, kGagesPerSet };
+enum Rosette { kRosettePlusY, kRosetteMinusY, kRosettes };
+enum RosetteElement { kE0, kE45, kE90, kRosetteElements };
+inline constexpr const char* kRosetteNames[kRosettes] = {"rp", "rn"};
+inline constexpr const char* kElementNames[kRosetteElements] = {"e0", "e45", "e90"};
+inline constexpr int kRosetteStrains = kRosettes * kRosetteElements;
+inline constexpr int gage_index(int set /*0-based*/, int face) { return kGagesPerSet * set + face; }
+inline constexpr int rosette_index(int n_sets, int rosette, int element) {
+  return kGagesPerSet * n_sets + kRosetteElements * rosette + element;
+}
+inline constexpr int strains_per_link(int n_sets) { return kGagesPerSet * n_sets + kRosetteStrains; }
 
-// The strain channels of one link, in the order the tip matrices use:
-// s1_g1..g4, ..., sN_g1..g4, rp_e0, rp_e45, rp_e90, rn_e0, rn_e45, rn_e90
-// (18 for the three sets of MODEL.md section 2).
+inline const sf_link_geometry& link_geometry(const sf_robot& r, int link) { return link == 0 ? r.link2 : r.link3; }
+inline int strains_per_link(const sf_link_geometry& g) { return strains_per_link(static_cast<int>(g.n_sets)); }
+
+// The strain channels of one link, in that order: s1_g1..g4, ...,
+// sN_g1..g4, rp_e0, rp_e45, rp_e90, rn_e0, rn_e45, rn_e90 (18 for three sets).
 inline std::vector<std::string> link_strains(int link /*0: l2, 1: l3*/, int n_sets = 3) {
   std::vector<std::string> out;
   const std::string p = kLinkPrefix[link];
   for (int s = 1; s <= n_sets; ++s)
-    for (int g = 1; g <= 4; ++g) out.push_back(p + "s" + std::to_string(s) + "_g" + std::to_string(g));
-  for (const char* r : {"rp", "rn"})
-    for (const char* e : {"e0", "e45", "e90"}) out.push_back(p + r + "_" + e);
+    for (int g = 1; g <= kGagesPerSet; ++g) out.push_back(p + "s" + std::to_string(s) + "_g" + std::to_string(g));
+  for (const char* r : kRosetteNames)
+    for (const char* e : kElementNames) out.push_back(p + r + "_" + e);
   return out;
 }
 
@@ -38,13 +54,26 @@ inline std::vector<std::string> all_strains(const sf_robot& r) {
 }
 
 // Joint and time channels.
+inline constexpr const char* kJointNames[] = {"yaw", "shoulder", "elbow"};
+inline constexpr const char* kActuatorNames[] = {"act_ab", "act_de"};
+inline constexpr int kJoints = 3, kActuators = 2;
 inline const std::vector<std::string>& joints() {
-  static const std::vector<std::string> v = {"yaw", "shoulder", "elbow"};
+  static const std::vector<std::string> v(std::begin(kJointNames), std::end(kJointNames));
   return v;
 }
 inline const std::vector<std::string>& actuators() {
-  static const std::vector<std::string> v = {"act_ab", "act_de"};
+  static const std::vector<std::string> v(std::begin(kActuatorNames), std::end(kActuatorNames));
   return v;
+}
+
+// Positions in robot_scan(): t, the joints, the actuators, then the strains.
+inline constexpr int kScanTime = 0;
+inline constexpr int kScanFirstJoint = 1;
+inline constexpr int kScanFirstActuator = kScanFirstJoint + kJoints;
+inline constexpr int kScanFirstStrain = kScanFirstActuator + kActuators;
+// Where link `link`'s strains start in robot_scan().
+inline int scan_first_strain(const sf_robot& r, int link) {
+  return kScanFirstStrain + (link == 0 ? 0 : strains_per_link(r.link2));
 }
 
 // A robot's full scan: t, 3 joints, 2 actuators, then the strains (36 for
@@ -78,40 +107,70 @@ inline std::vector<std::string> board_channels(const sf_robot& r, const std::vec
   return out;
 }
 
-// Local tip values of one link, as the lagrange stage writes them.
+// Local tip values of one link, as the shape stages write them:
+// displacement (u, v, w), then rotation (tx, ty, tz).
+enum TipQuantity { kTipU, kTipV, kTipW, kTipTx, kTipTy, kTipTz, kTipQuantities };
+inline constexpr const char* kTipNames[kTipQuantities] = {"u", "v", "w", "tx", "ty", "tz"};
+inline constexpr int kTipChannels = kFlexLinks * kTipQuantities;  // both links, l2 first
 inline std::vector<std::string> link_tip(int link) {
   std::vector<std::string> out;
-  for (const char* q : {"u", "v", "w", "tx", "ty", "tz"}) out.push_back(std::string(kLinkPrefix[link]) + q);
+  for (const char* q : kTipNames) out.push_back(std::string(kLinkPrefix[link]) + q);
+  return out;
+}
+inline std::vector<std::string> all_tips() {
+  std::vector<std::string> out;
+  for (int l = 0; l < kFlexLinks; ++l)
+    for (auto& c : link_tip(l)) out.push_back(c);
   return out;
 }
 
 inline std::vector<std::string> xyz(const std::string& prefix) { return {prefix + "x", prefix + "y", prefix + "z"}; }
 
-// chain stage outputs, in the arm plane P: deflected positions of joint 2,
-// joint 3 and the EECP (p2_x..), their deflections (dp2_x..) and the EECP
-// rotation vector (om_x..).
+// chain stage outputs, in the arm plane P, three components (x, y, z)
+// each: deflected positions of joint 2, joint 3 and the EECP (p2_x..),
+// their deflections (dp2_x..) and the EECP rotation vector (om_x..).
+enum ChainVector { kP2, kP3, kP4, kDp2, kDp3, kDp4, kOmega, kChainVectors };
+inline constexpr const char* kChainPrefix[kChainVectors] = {"p2_", "p3_", "p4_", "dp2_", "dp3_", "dp4_", "om_"};
+inline constexpr int kChainOutputs = 3 * kChainVectors;
 inline std::vector<std::string> chain_outputs() {
   std::vector<std::string> out;
-  for (const char* p : {"p2_", "p3_", "p4_", "dp2_", "dp3_", "dp4_", "om_"})
+  for (const char* p : kChainPrefix)
     for (auto& c : xyz(p)) out.push_back(c);
   return out;
 }
 
-// global stage outputs, in G: EECP position, deflection and rotation vector
-// (the first columns of the Estimate CSV), then joints 2 and 3.
+// global stage outputs, in G, three components each: EECP position,
+// deflection and rotation vector (the first columns of the Estimate CSV),
+// then joints 2 and 3; each the chain vector kGlobalFrom names, rotated.
+enum GlobalVector { kPosition, kDeflection, kRotation, kJoint2, kJoint3, kGlobalVectors };
+inline constexpr const char* kGlobalPrefix[kGlobalVectors] = {"", "d", "r", "j2_", "j3_"};
+inline constexpr ChainVector kGlobalFrom[kGlobalVectors] = {kP4, kDp4, kOmega, kP2, kP3};
+inline constexpr int kGlobalOutputs = 3 * kGlobalVectors;
 inline std::vector<std::string> global_outputs() {
-  std::vector<std::string> out = {"x", "y", "z", "dx", "dy", "dz", "rx", "ry", "rz"};
-  for (const char* p : {"j2_", "j3_"})
+  std::vector<std::string> out;
+  for (const char* p : kGlobalPrefix)
     for (auto& c : xyz(p)) out.push_back(c);
   return out;
 }
 
-// The Estimate CSV's value columns after seq and t (MODEL.md section 6);
+// The sim's truth channels, each the sim's own closed-form value: local tip
+// displacements, the EECP position and deflection in G, the links' twist.
+enum Truth {
+  kTrueL2U, kTrueL2V, kTrueL2W, kTrueL3U, kTrueL3V, kTrueL3W,
+  kTrueX, kTrueY, kTrueZ, kTrueDx, kTrueDy, kTrueDz,
+  kTrueL2Tx, kTrueL3Tx, kTruths
+};
+inline constexpr const char* kTruthNames[kTruths] = {
+    "true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x",
+    "true_y",    "true_z",    "true_dx",   "true_dy",   "true_dz",   "true_l2_tx", "true_l3_tx"};
+
+// The Estimate CSV's value columns after seq and t (docs/model.md section
+// 6): the EECP's position, deflection and rotation, then both links' tips;
 // flags follow them.
 inline std::vector<std::string> estimate_columns() {
-  std::vector<std::string> out = {"x", "y", "z", "dx", "dy", "dz", "rx", "ry", "rz"};
-  for (int l = 0; l < kFlexLinks; ++l)
-    for (auto& c : link_tip(l)) out.push_back(c);
+  std::vector<std::string> out = global_outputs();
+  out.resize(3 * kJoint2);
+  for (auto& c : all_tips()) out.push_back(c);
   return out;
 }
 

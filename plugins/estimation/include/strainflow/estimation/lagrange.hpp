@@ -7,9 +7,18 @@
 
 namespace sf::est {
 
-using TipMatrix = Eigen::Matrix<double, 6, 18>;  // three sets: 12 gages + 6 rosette elements
-using LinkStrains = Eigen::Matrix<double, 18, 1>;
-enum RosetteCol { kRpE0 = 12, kRpE45 = 13, kRpE90 = 14, kRnE0 = 15, kRnE45 = 16, kRnE90 = 17 };
+inline constexpr int kLagrangeStrains = channels::strains_per_link(3);  // three sets: 12 gages + 6 rosette elements
+using TipMatrix = Eigen::Matrix<double, 6, kLagrangeStrains>;
+using LinkStrains = Eigen::Matrix<double, kLagrangeStrains, 1>;
+// A three-set link's rosette columns (channels.hpp's order).
+enum RosetteCol {
+  kRpE0 = channels::rosette_index(3, channels::kRosettePlusY, channels::kE0),
+  kRpE45 = kRpE0 + 1,
+  kRpE90 = kRpE0 + 2,
+  kRnE0 = channels::rosette_index(3, channels::kRosetteMinusY, channels::kE0),
+  kRnE45 = kRnE0 + 1,
+  kRnE90 = kRnE0 + 2
+};
 
 // Single and double integrals from 0 to x of basis function k on nodes n.
 inline double lagrange_i1(const double n[3], int k, double x) {

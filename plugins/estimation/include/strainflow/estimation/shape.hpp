@@ -1,4 +1,4 @@
-// Shape integration, whatever the strain fit (shared/MODEL.md sections 3-4).
+// Shape integration, whatever the strain fit (docs/model.md sections 3-4).
 //
 // Every estimator here fits a field through values at the gage stations and
 // integrates it from the clamped root. Because the fit is linear in the
@@ -11,6 +11,7 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/channels.hpp>
 
 #include <Eigen/Core>
 #include <stdexcept>
@@ -29,12 +30,8 @@ struct StationWeights {
 using TipMatrixX = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Tip = Eigen::Matrix<double, 6, 1>;
 
-inline int strain_count(const sf_link_geometry& g) { return 4 * static_cast<int>(g.n_sets) + 6; }
-// Columns of a link's strain vector: set j (0-based), gage g (1..4) at
-// 4 j + g - 1; the rosettes after the sets.
-inline int rosette_col(const sf_link_geometry& g, int k /*0..5: rp e0 e45 e90, rn e0 e45 e90*/) {
-  return 4 * static_cast<int>(g.n_sets) + k;
-}
+// Columns of a link's strain vector: channels.hpp's link order.
+inline int strain_count(const sf_link_geometry& g) { return channels::strains_per_link(g); }
 
 inline std::vector<double> stations(const sf_link_geometry& g) {
   return std::vector<double>(g.gage_x, g.gage_x + g.n_sets);
@@ -48,9 +45,11 @@ inline std::vector<double> stations(const sf_link_geometry& g) {
 inline TipMatrixX tip_matrix(const sf_link_geometry& g, const StationWeights& bending, const StationWeights& axial,
                              double x) {
   TipMatrixX m = TipMatrixX::Zero(6, strain_count(g));
+  namespace ch = channels;
   for (int k = 0; k < static_cast<int>(g.n_sets); ++k) {
-    const int g1 = 4 * k, g2 = g1 + 1, g3 = g1 + 2, g4 = g1 + 3;
-    for (int c = g1; c <= g4; ++c) m(kU, c) = axial.i1[k] / 4;
+    const int g1 = ch::gage_index(k, ch::kFacePlusY), g2 = ch::gage_index(k, ch::kFacePlusZ);
+    const int g3 = ch::gage_index(k, ch::kFaceMinusY), g4 = ch::gage_index(k, ch::kFaceMinusZ);
+    for (int f = 0; f < ch::kGagesPerSet; ++f) m(kU, ch::gage_index(k, f)) = axial.i1[k] / ch::kGagesPerSet;
     // (2/h) * (g3 - g1)/2 = (g3 - g1)/h
     m(kV, g3) = bending.i2[k] / g.h;
     m(kV, g1) = -bending.i2[k] / g.h;
@@ -61,9 +60,14 @@ inline TipMatrixX tip_matrix(const sf_link_geometry& g, const StationWeights& be
     m(kTy, g4) = -bending.i1[k] / g.b;
     m(kTy, g2) = bending.i1[k] / g.b;
   }
+  // thx = 2 x gt / td with gt = (gam_p - gam_n) / 2: +gam_p x / td, -gam_n x / td.
   const double t = x / g.torsion_depth;
-  const double tw[6] = {-t, 2 * t, -t, t, -2 * t, t};
-  for (int k = 0; k < 6; ++k) m(kTx, rosette_col(g, k)) = tw[k];
+  const double per_element[ch::kRosetteElements] = {-t, 2 * t, -t};  // gam = 2 e45 - (e0 + e90)
+  const int n = static_cast<int>(g.n_sets);
+  for (int e = 0; e < ch::kRosetteElements; ++e) {
+    m(kTx, ch::rosette_index(n, ch::kRosettePlusY, e)) = per_element[e];
+    m(kTx, ch::rosette_index(n, ch::kRosetteMinusY, e)) = -per_element[e];
+  }
   return m;
 }
 
