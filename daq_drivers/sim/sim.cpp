@@ -299,7 +299,7 @@ class Sim : public sf::Node {
       done += run;
       at = (at + run) % table_n_;
     }
-    double* t = sf::column(b, out_col(0));  // t keeps advancing across cycles
+    double* t = sf::column(b, out_col(sf::channels::kScanTime));  // t keeps advancing across cycles
     for (uint32_t i = 0; i < due; ++i) t[first + i] = static_cast<double>(produced_ + i) * dt_;
   }
 

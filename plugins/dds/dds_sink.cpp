@@ -104,7 +104,7 @@ class DdsSink : public sf::Node {
   int write_state(sf_block& b) {
     namespace ch = sf::channels;
     // inputs_: t, then the global outputs, three components per vector.
-    const double* t = sf::column(b, in_col(0));
+    const double* t = sf::column(b, in_col(0));  // inputs_ starts with t (the constructor)
     const double* c[ch::kGlobalOutputs];
     for (int k = 0; k < ch::kGlobalOutputs; ++k) c[k] = sf::column(b, in_col(1 + k));
     strainflow_EndEffectorState s{};
