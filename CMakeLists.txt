@@ -62,6 +62,7 @@ set(STRAINFLOW_DEFAULT_ROBOT ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_
 if(STRAINFLOW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  include(tests/cmake/StrainflowTest.cmake)
 endif()
 
 # The floors, each using only those before it: core (the engine and the

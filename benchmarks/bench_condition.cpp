@@ -3,6 +3,7 @@
 // Butterworth), next to the same stage passing strains through untouched
 // (the baseline: what reading and writing the columns costs).
 #include <benchmark/benchmark.h>
+#include <strainflow/testing/harness.hpp>
 
 #include <cstdio>
 #include <map>
@@ -16,25 +17,28 @@ namespace {
 
 constexpr uint32_t kBlock = 1024;
 
-sf::bench::BoundBlock* make(const std::string& condition_params) {
-  auto* b = new sf::bench::BoundBlock("  acquire: {plugin: sim}\n  filter: {plugin: condition, input: acquire" +
-                                          condition_params + "}\n  out: {plugin: null, input: filter}\n",
-                                      kBlock);
+// The sim declares the board's channels; condition runs on them.
+sf::testing::Harness* make(const std::string& condition_params) {
+  auto* h = new sf::testing::Harness(sf::bench::kRobot, kBlock);
+  h->add("sim");
+  h->add("condition", "{" + condition_params + "}");
+  h->start();
+  h->set_scans(kBlock);
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(-2e-4, 2e-4);
-  for (auto& x : b->data) x = u(rng);
-  b->start(1);
-  return b;
+  for (const auto& c : h->outputs(0))
+    for (uint32_t i = 0; i < kBlock; ++i) h->input(c)[i] = u(rng);
+  return h;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  sf::bench::BoundBlock* full = make(", source: bridge, bridge: quarter, sample_rate_hz: 10000, lowpass_hz: 500, lowpass_order: 4");
-  sf::bench::BoundBlock* pass = make(", source: strain");
+  sf::testing::Harness* full = make("source: bridge, bridge: quarter, sample_rate_hz: 10000, lowpass_hz: 500, lowpass_order: 4");
+  sf::testing::Harness* pass = make("source: strain");
   for (auto [name, b] : {std::pair{"condition/bridge+lowpass4", full}, std::pair{"condition/strain passthrough", pass}}) {
-    sf::bench::BoundBlock* bb = b;
+    sf::testing::Harness* bb = b;
     benchmark::RegisterBenchmark(name, [bb](benchmark::State& st) {
       for (auto _ : st) bb->process(1);
       st.SetItemsProcessed(st.iterations() * kBlock);

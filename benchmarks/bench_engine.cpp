@@ -15,8 +15,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,16 +22,13 @@
 #include "engine.hpp"
 #include "graph.hpp"
 
-namespace fs = std::filesystem;
-
 namespace {
 
 const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
 
-std::string write_graph(const std::string& name, const std::string& body) {
-  const fs::path p = fs::temp_directory_path() / ("sf_bench_" + std::to_string(::getpid()) + "_" + name + ".yaml");
-  std::ofstream(p) << "robot: " << kRobot << "\nplugin_path: " << STRAINFLOW_BENCH_PLUGIN_DIR << "\n" << body;
-  return p.string();
+// A graph's text on the default robot with the benchmark plugins on its path.
+std::string graph_text(const std::string& body) {
+  return "robot: " + kRobot + "\nplugin_path: " + STRAINFLOW_BENCH_PLUGIN_DIR + "\n" + body;
 }
 
 struct Result {
@@ -43,7 +38,7 @@ struct Result {
 
 template <class P>
 Result run_once(const std::string& graph, const std::vector<std::string>& sets, double seconds) {
-  sf::GraphPlan plan = sf::load_graph(graph, sets);
+  sf::GraphPlan plan = sf::load_graph_text(graph, "bench.yaml", sets);
   P p(plan);
   p.start();
   const auto t0 = std::chrono::steady_clock::now();
@@ -98,8 +93,8 @@ int main(int argc, char** argv) {
   std::printf("strainflow engine benchmark (%u hardware threads), medians of %d runs\n\n",
               std::thread::hardware_concurrency(), reps);
 
-  const std::string trivial = write_graph(
-      "trivial", "block_size: 1024\nqueue: {depth: 8}\nnodes:\n  acquire: {plugin: bsource, count: " +
+  const std::string trivial = graph_text(
+      "block_size: 1024\nqueue: {depth: 8}\nnodes:\n  acquire: {plugin: bsource, count: " +
                      std::to_string(scans) +
                      "}\n  filter: {plugin: bpass, input: acquire}\n  shape: {plugin: bpass, input: filter}\n"
                      "  rbme: {plugin: bpass, input: shape}\n  transform: {plugin: bpass, input: rbme}\n"
@@ -112,8 +107,8 @@ int main(int argc, char** argv) {
               1e9 / t.mutex.scans_per_s / 6);
   std::printf("   ratio lock-free/mutex: %.2f\n\n", t.lockfree.scans_per_s / t.mutex.scans_per_s);
 
-  const std::string real = write_graph(
-      "real", "block_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine}\n"
+  const std::string real = graph_text(
+      "block_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine}\n"
               "  filter: {plugin: condition, input: acquire}\n  shape: {plugin: lagrange, input: filter}\n"
               "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
               "  publish: {plugin: null, input: transform}\n");
@@ -132,8 +127,8 @@ int main(int argc, char** argv) {
 
   // 4. The sim board alone at max rate: cycling its precomputed period
   // against computing every scan (the baseline), interleaved.
-  const std::string gen = write_graph(
-      "gen", "block_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 5}\n"
+  const std::string gen = graph_text(
+      "block_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 5}\n"
              "  publish: {plugin: null, input: acquire}\n");
   std::vector<double> cycled, live;
   for (int i = 0; i < reps; ++i) {
@@ -143,8 +138,5 @@ int main(int argc, char** argv) {
   std::printf("\n4. sim board at max rate -> null (42 channels + 14 truth)\n");
   std::printf("   precomputed period %8.2f M scans/s\n   every scan live    %8.2f M scans/s\n   ratio: %.2f\n",
               median(cycled) / 1e6, median(live) / 1e6, median(cycled) / median(live));
-  fs::remove(trivial);
-  fs::remove(real);
-  fs::remove(gen);
   return 0;
 }

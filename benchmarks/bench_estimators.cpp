@@ -8,6 +8,7 @@
 #include <strainflow/estimation/lagrange.hpp>
 
 #include <benchmark/benchmark.h>
+#include <strainflow/testing/harness.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -18,27 +19,31 @@
 #include <vector>
 
 #include "bench_support.hpp"
-#include "robot.hpp"
 
 namespace {
 
 constexpr uint32_t kBlock = 1024;
 
-// The real plugins on one block, and the naive version of the same
-// computation.
-struct Staged : sf::bench::BoundBlock {
-  explicit Staged(const std::string& variant)
-      : BoundBlock("  acquire: {plugin: sim, output: strain}\n  shape: {plugin: lagrange, input: acquire}\n"
-                   "  rbme: {plugin: chain, input: shape, variant: " + variant + "}\n"
-                   "  transform: {plugin: global, input: rbme}\n  out: {plugin: null, input: transform}\n",
-                   kBlock) {}
-  int sh = -1, el = -1, yaw = -1;
-  std::vector<int> strain_cols;
+// The real plugins on one block in the plugin harness (the sim declares
+// the board's channels), and the naive version of the same computation.
+struct Staged {
+  explicit Staged(const std::string& variant) : h(sf::bench::kRobot, kBlock) {
+    h.add("sim", "{output: strain}");
+    h.add("lagrange");
+    h.add("chain", "{variant: " + variant + "}");
+    h.add("global");
+    h.add("null");
+    h.set_scans(kBlock);
+  }
+  sf::testing::Harness h;
+  const double *sh = nullptr, *el = nullptr, *yaw = nullptr;
+  std::vector<const double*> strain_cols;
   bool exact = false;
   std::vector<double> naive_out;
   sf::est::TipMatrix m2, m3;  // dense, for the naive version
   sf::est::ChainGeometry geom;
 
+  void process(size_t n) { h.process(n); }
   void staged_pass() {
     for (size_t n = 1; n <= 3; ++n) process(n);
   }
@@ -47,19 +52,19 @@ struct Staged : sf::bench::BoundBlock {
     for (uint32_t i = 0; i < kBlock; ++i) {
       sf::est::LinkStrains e2, e3;
       for (int k = 0; k < 18; ++k) {
-        e2(k) = at(strain_cols[k], i);
-        e3(k) = at(strain_cols[18 + k], i);
+        e2(k) = strain_cols[k][i];
+        e3(k) = strain_cols[18 + k][i];
       }
       const sf::est::Tip t2 = m2 * e2, t3 = m3 * e3;
       sf::est::ChainInput in;
-      in.shoulder = at(sh, i);
-      in.elbow = at(el, i);
+      in.shoulder = sh[i];
+      in.elbow = el[i];
       in.d2 = t2.head<3>();
       in.r2 = t2.tail<3>();
       in.d3 = t3.head<3>();
       in.r3 = t3.tail<3>();
       const sf::est::ChainOutput o = exact ? sf::est::chain_exact(geom, in) : sf::est::chain_superposition(geom, in);
-      const sf::est::Mat3 ry = sf::est::rot_y(at(yaw, i));
+      const sf::est::Mat3 ry = sf::est::rot_y(yaw[i]);
       const sf::est::Vec3 p = ry * o.p4, d = ry * o.dp4, r = ry * o.omega;
       for (int c = 0; c < 3; ++c) {
         naive_out[9 * i + c] = p[c];
@@ -82,30 +87,27 @@ int main(int argc, char** argv) {
     // Realistic inputs: strains of 1e-4, joints moving across the block.
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> u(-1, 1);
-    const sf::NodePlan& drv = s.plan.nodes[0];
-    for (size_t k = 0; k < drv.out_names.size(); ++k) {
-      double* c = &s.at(drv.out_cols[k], 0);
-      const std::string& name = drv.out_names[k];
+    for (const std::string& name : s.h.outputs(0)) {
+      double* c = s.h.input(name);
       for (uint32_t i = 0; i < kBlock; ++i)
         c[i] = name == "shoulder" ? 0.3 + 1e-3 * i : name == "elbow" ? -0.5 + 1e-3 * i : name == "yaw" ? 0.2 + 1e-4 * i : 1e-4 * u(rng);
-      if (name == "shoulder") s.sh = drv.out_cols[k];
-      if (name == "elbow") s.el = drv.out_cols[k];
-      if (name == "yaw") s.yaw = drv.out_cols[k];
     }
-    for (const auto& name : sf::channels::all_strains(s.plan.robot))
-      for (size_t k = 0; k < drv.out_names.size(); ++k)
-        if (drv.out_names[k] == name) s.strain_cols.push_back(drv.out_cols[k]);
+    s.sh = s.h.column("shoulder");
+    s.el = s.h.column("elbow");
+    s.yaw = s.h.column("yaw");
+    const sf_robot& robot = s.h.robot();
+    for (const auto& name : sf::channels::all_strains(robot)) s.strain_cols.push_back(s.h.column(name));
     s.exact = variant == "exact";
-    s.m2 = sf::est::lagrange_tip_matrix(s.plan.robot.link2);
-    s.m3 = sf::est::lagrange_tip_matrix(s.plan.robot.link3);
-    s.geom = sf::est::ChainGeometry::from(s.plan.robot);
+    s.m2 = sf::est::lagrange_tip_matrix(robot.link2);
+    s.m3 = sf::est::lagrange_tip_matrix(robot.link3);
+    s.geom = sf::est::ChainGeometry::from(robot);
     s.naive_out.resize(kBlock * 9);
     s.staged_pass();
     s.naive_pass();
     // The two must agree, or the ratio means nothing.
     double worst = 0;
-    const int dx = s.col_of(3, "dx");
-    for (uint32_t i = 0; i < kBlock; ++i) worst = std::max(worst, std::abs(s.at(dx, i) - s.naive_out[9 * i + 3]));
+    const double* dx = s.h.column("dx");
+    for (uint32_t i = 0; i < kBlock; ++i) worst = std::max(worst, std::abs(dx[i] - s.naive_out[9 * i + 3]));
     if (worst > 1e-15) {
       std::fprintf(stderr, "staged and naive disagree by %g m\n", worst);
       return 1;
@@ -119,7 +121,7 @@ int main(int argc, char** argv) {
     reg("staged/" + variant, [](Staged& x) { x.staged_pass(); });
     reg("naive/" + variant, [](Staged& x) { x.naive_pass(); });
     for (size_t n = 1; n <= 3; ++n)
-      reg("alone/" + variant + "/" + s.plan.nodes[n].plugin, [n](Staged& x) { x.process(n); });
+      reg("alone/" + variant + "/" + s.h.descriptor(n).name, [n](Staged& x) { x.process(n); });
   }
   sf::bench::RatioReporter rep;
   benchmark::RunSpecifiedBenchmarks(&rep);

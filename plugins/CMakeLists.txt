@@ -15,3 +15,9 @@ strainflow_add_plugin(null SOURCES null/null.cpp)
 strainflow_add_plugin(record SOURCES record/record.cpp LIBS strainflow::recording)
 
 add_subdirectory(dds)
+
+# Each plugin's own tests, in its folder: unit tests in the plugin harness.
+if(STRAINFLOW_BUILD_TESTS)
+  add_subdirectory(estimation/tests)
+  add_subdirectory(condition/tests)
+endif()

@@ -1,36 +1,18 @@
 # Test plugins: separate shared objects the loader and the engine tests load
 # on purpose (good, wrong ABI, throwing create, no symbol, a counter driver,
-# a slow sink). Kept out of the build's plugin folder.
-set(STRAINFLOW_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-set(_test_plugins tgood twrongabi tthrows tnosym tcounter tslow)
+# a slow sink, structured parameters, an ABI 1.2 plugin). Kept out of the
+# build's plugin folder. strainflow_test() is in cmake/StrainflowTest.cmake.
 set(_i 1)
-foreach(name IN LISTS _test_plugins)
+foreach(name IN LISTS STRAINFLOW_TEST_PLUGINS)
   strainflow_add_plugin(${name} SOURCES plugins/test_plugins.cpp DEFINITIONS TEST_PLUGIN=${_i}
     OUTPUT_DIRECTORY ${STRAINFLOW_TEST_PLUGIN_DIR} NO_INSTALL)
   math(EXPR _i "${_i} + 1")
 endforeach()
 
-function(strainflow_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE strainflow_core strainflow_estimation GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  target_compile_definitions(${name} PRIVATE
-    STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    STRAINFLOW_TEST_PLUGIN_DIR="${STRAINFLOW_TEST_PLUGIN_DIR}"
-    STRAINFLOW_CLI="$<TARGET_FILE:strainflow>")
-  foreach(p IN LISTS _test_plugins)
-    add_dependencies(${name} sf_${p})
-  endforeach()
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 300)
-endfunction()
-
 strainflow_test(test_queue SOURCES unit/test_queue.cpp LABELS "unit;tsan")
 strainflow_test(test_loader SOURCES unit/test_loader.cpp LABELS "unit;abi")
-strainflow_test(test_graph SOURCES unit/test_graph.cpp LABELS "unit")
-strainflow_test(test_estimation SOURCES unit/test_estimation.cpp LABELS "unit")
-strainflow_test(test_estimators SOURCES unit/test_estimators.cpp LABELS "unit")
+strainflow_test(test_graph SOURCES unit/test_graph.cpp LABELS "unit;abi")
+strainflow_test(test_harness SOURCES unit/test_harness.cpp LABELS "unit")
 strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integration;tsan")
 strainflow_test(test_cli SOURCES integration/test_cli.cpp LABELS "integration")
 # The CLI tests run the real plugins through the real binary.
@@ -44,8 +26,8 @@ set_tests_properties(test_dds PROPERTIES
 strainflow_test(test_recording SOURCES integration/test_recording.cpp LABELS "integration")
 target_link_libraries(test_recording PRIVATE strainflow_recording)
 add_dependencies(test_recording strainflow sf_sim sf_record sf_replay sf_csv)
-strainflow_test(test_conditioning SOURCES unit/test_conditioning.cpp LABELS "unit")
-add_dependencies(test_conditioning strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)
+strainflow_test(test_condition_cli SOURCES integration/test_condition_cli.cpp LABELS "integration")
+add_dependencies(test_condition_cli strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)
 strainflow_test(test_udp SOURCES integration/test_udp.cpp LABELS "integration")
 add_dependencies(test_udp strainflow sf_udp sf_csv)
 strainflow_test(test_modbus SOURCES integration/test_modbus.cpp LABELS "integration")

@@ -1,6 +1,7 @@
 #include <strainflow/testing/harness.hpp>
 
 #include <algorithm>
+#include <map>
 #include <stdexcept>
 
 #include "block_arena.hpp"
@@ -17,6 +18,7 @@ struct Harness::Impl {
   PluginRegistry registry;
   std::vector<std::unique_ptr<NodePlan>> nodes;  // stable: plugins keep pointers into their binding
   Visible visible;                               // downstream of the last plugin
+  std::map<std::string, int32_t> inputs;         // the source's or the driver's columns
   std::vector<std::string> column_names;
   size_t n_flag_columns = 0;
   bool has_source = false;
@@ -63,6 +65,7 @@ void Harness::source(const std::vector<std::string>& channels) {
     h.column_names.push_back(c);
   }
   h.visible.flag_cols.push_back(static_cast<int32_t>(h.n_flag_columns++));  // the source's, as a driver's
+  h.inputs = h.visible.cols;
   h.has_source = true;
 }
 
@@ -89,6 +92,7 @@ size_t Harness::add(const std::string& plugin, const std::string& params_yaml) {
   n->decimation = io.decimation > 1 ? io.decimation : 1;
   const std::string input = h.nodes.empty() ? "source" : h.nodes.back()->name;
   h.visible = assign_columns(*n, io, h.visible, n->kind, plugin, plugin, input, h.column_names, h.n_flag_columns);
+  if (n->kind == SF_KIND_DRIVER) h.inputs = h.visible.cols;
   make_binding(*n, "", h.robot_yaml.c_str());
   if (n->lib->desc().bind(n->inst.get(), &n->binding, &err) != SF_OK)
     throw std::runtime_error("plugin '" + plugin + "' refused its channels: " + buf);
@@ -143,6 +147,14 @@ double* Harness::column(const std::string& channel) {
   h.seal();
   const auto it = h.visible.cols.find(channel);
   if (it == h.visible.cols.end()) throw std::invalid_argument("harness: no channel '" + channel + "' in the block");
+  return h.blk.data + static_cast<size_t>(it->second) * h.blk.capacity;
+}
+
+double* Harness::input(const std::string& channel) {
+  Impl& h = *impl_;
+  h.seal();
+  const auto it = h.inputs.find(channel);
+  if (it == h.inputs.end()) throw std::invalid_argument("harness: no source or driver channel '" + channel + "'");
   return h.blk.data + static_cast<size_t>(it->second) * h.blk.capacity;
 }
 

@@ -21,7 +21,7 @@ namespace {
 
 class EngineTest : public sf::test::TempDirTest {
  protected:
-  std::string write(const std::string& body) { return write_graph(body); }
+  std::string write(const std::string& body) { return graph_text(body); }  // a graph's text
   // Runs to the end (or until `stop_after`), returns the final snapshot.
   sf::RunSnapshot run(sf::GraphPlan& plan, sf::Outcome& outcome, std::string& error,
                       std::chrono::milliseconds stop_after = std::chrono::milliseconds(0)) {
@@ -56,7 +56,7 @@ TEST_F(EngineTest, EveryScanArrivesOnceInOrderThroughStagesAndFanOut) {
                  "}\n  scale: {plugin: tgood, input: src, gain: 3}\n"
                  "  file: {plugin: csv, input: scale, format: scan, path: " + csv +
                  "}\n  other: {plugin: null, input: scale, require: y}\n  early: {plugin: null, input: src}\n");
-  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
   const auto snap = run(plan, outcome, error);
@@ -87,7 +87,7 @@ TEST_F(EngineTest, SinkTellsDriverGapsFromOurDrops) {
   auto g = write("block_size: 30\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(count) +
                  ", skip_every: 10}\n  slow: {plugin: tslow, input: src, sleep_us: 300}\n"
                  "  fast: {plugin: null, input: src}\nedges:\n  src->slow: {policy: drop, depth: 2}\n");
-  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
   const auto snap = run(plan, outcome, error);
@@ -112,7 +112,7 @@ TEST_F(EngineTest, SinkTellsDriverGapsFromOurDrops) {
 TEST_F(EngineTest, FailingStageStopsPipelineNamingNodeAndCause) {
   auto g = write("block_size: 10\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
                  "  bad: {plugin: tgood, input: src, fail_after: 3}\n  out: {plugin: null, input: bad}\n");
-  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
   run(plan, outcome, error);
@@ -123,7 +123,7 @@ TEST_F(EngineTest, FailingStageStopsPipelineNamingNodeAndCause) {
 
 TEST_F(EngineTest, SilentBoardStopsPromptly) {
   auto g = write("nodes:\n  src: {plugin: tcounter, silent: true}\n  out: {plugin: null, input: src}\n");
-  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Pipeline p(plan);
   p.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -139,7 +139,7 @@ TEST_F(EngineTest, PartialBlocksFlushAfterMaxLatency) {
   // about max_latency, not when a block fills.
   auto g = write("block_size: 1024\nmax_latency_us: 5000\nnodes:\n  src: {plugin: sim, rate_hz: 200}\n"
                  "  out: {plugin: null, input: src}\n");
-  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
   const auto snap = run(plan, outcome, error, std::chrono::milliseconds(400));
@@ -168,7 +168,7 @@ TEST_F(EngineTest, DecimatingStagesKeepOneScanInNWithoutShorteningSharedBlocks) 
                  "  f4: {plugin: csv, input: by4, format: scan, path: " + d4 + "}\n"
                  "  by12: {plugin: tgood, input: by4, gain: 5, decimate: 3, out: z}\n"
                  "  f12: {plugin: csv, input: by12, format: scan, path: " + d12 + "}\n");
-  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
   const auto snap = run(plan, outcome, error);
@@ -206,7 +206,7 @@ TEST_F(EngineTest, DecimationKeepsBoardTimeGridAcrossBoardGaps) {
   auto g = write("block_size: 64\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(count) +
                  ", skip_every: 5}\n  by4: {plugin: tgood, input: src, decimate: 4}\n"
                  "  f4: {plugin: csv, input: by4, format: scan, path: " + d4 + "}\n");
-  sf::GraphPlan plan = sf::load_graph(g, {});
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
   const auto snap = run(plan, outcome, error);

@@ -1,5 +1,7 @@
 // Test plugins for the loader, built as separate shared objects: one good,
-// one for another ABI, one whose create throws, one that fails in process.
+// one for another ABI, one whose create throws, one that fails in process,
+// a counter driver, a slow sink, one with structured parameters (ABI 1.3)
+// and one written as ABI 1.2 plugins were.
 // TEST_PLUGIN selects which (see tests/CMakeLists.txt).
 #include <strainflow/plugin.hpp>
 
@@ -120,4 +122,81 @@ class Slow : public sf::Node {
 };
 }  // namespace
 STRAINFLOW_PLUGIN(Slow, SF_KIND_SINK, "tslow", "1.0", "sink", "test: a slow consumer", kSlowParams)
+#endif
+
+#if TEST_PLUGIN == 7
+namespace {
+constexpr sf_param_desc kStructParams[] = {
+    sf::param_list("names", "", "each name becomes an output channel"),
+    sf::param_map("table", "each entry becomes an output channel 'name.key=value'; a field 'reject' is refused"),
+};
+// ABI 1.3: a list and a map arrive structured. Its outputs spell out what
+// it received, so a test reads them from the plan's column names.
+class Struct : public sf::Node {
+ public:
+  Struct(const sf::Params& p, const sf_robot&) {
+    inputs_ = {"x"};
+    for (const auto& n : p.list("names")) outputs_.push_back(n);
+    for (const auto& e : p.map("table")) {
+      for (const auto& [k, v] : e.fields) {
+        if (k == "reject") throw sf::ParamError("table." + e.name + ".reject", "refused on purpose: '" + v + "'");
+        outputs_.push_back(e.name + "." + k + "=" + v);
+      }
+    }
+  }
+  int process(sf_block&) override { return SF_OK; }
+};
+}  // namespace
+STRAINFLOW_PLUGIN(Struct, SF_KIND_STAGE, "tstruct", "1.0", "filter", "test: structured parameters", kStructParams)
+#elif TEST_PLUGIN == 8
+// A plugin as ABI 1.2 built them, by hand: the abi.h of 1.2 in effect
+// (no create_values, a map as a string with flag 0x10, a list as a
+// string). It proves the host still hands such plugins their values as
+// text: each output channel spells out the text it received.
+#include <string>
+#include <vector>
+namespace {
+constexpr sf_param_desc kLegacyParams[] = {
+    {"names", SF_PARAM_STRING, "", "", 0, 0, nullptr, "comma-joined list", 0},
+    {"table", SF_PARAM_STRING, "", "", 0, 0, nullptr, "a 1.2 map", 0x10u},
+    {"refuse", SF_PARAM_BOOL, "", "false", 0, 0, nullptr, "fail in create, naming a key in prose", 0},
+};
+struct Legacy {
+  std::vector<std::string> outs;
+  std::vector<const char*> ptrs;
+  const char* in = "x";
+};
+sf_instance* legacy_create(const sf_kv* kv, uint32_t n, const sf_robot*, sf_error_sink* err) {
+  auto* l = new Legacy;
+  for (uint32_t i = 0; i < n; ++i) {
+    std::string v = kv[i].value;
+    if (std::string(kv[i].key) == "refuse" && v == "true") {
+      std::snprintf(err->buf, err->size, "table: refused in prose, the 1.2 way");
+      delete l;
+      return nullptr;
+    }
+    if (std::string(kv[i].key) == "refuse" || v.empty()) continue;
+    for (char& c : v) c = c == '\t' ? '|' : c == '\n' ? ';' : c;
+    l->outs.push_back(std::string(kv[i].key) + ":" + v);
+  }
+  for (auto& s : l->outs) l->ptrs.push_back(s.c_str());
+  return reinterpret_cast<sf_instance*>(l);
+}
+void legacy_destroy(sf_instance* p) { delete reinterpret_cast<Legacy*>(p); }
+int legacy_io(sf_instance* p, sf_io* io, sf_error_sink*) {
+  auto* l = reinterpret_cast<Legacy*>(p);
+  *io = sf_io{1, &l->in, static_cast<uint32_t>(l->ptrs.size()), l->ptrs.data(), 0};
+  return SF_OK;
+}
+int legacy_ok(sf_instance*, sf_error_sink*) { return SF_OK; }
+int legacy_bind(sf_instance*, const sf_binding*, sf_error_sink*) { return SF_OK; }
+int legacy_process(sf_instance*, sf_block*, sf_error_sink*) { return SF_OK; }
+}  // namespace
+STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {
+  static const sf_plugin_descriptor d = {1, 2, static_cast<uint32_t>(sizeof(sf_plugin_descriptor)),  // 1.2 had the same size (reserved[8])
+                                         SF_KIND_STAGE, "tlegacy", "1.0", "filter", "test: an ABI 1.2 plugin",
+                                         kLegacyParams, 3, legacy_create, legacy_destroy, legacy_io, legacy_bind,
+                                         legacy_ok, legacy_ok, nullptr, legacy_process, nullptr, nullptr, {}};
+  return &d;
+}
 #endif

@@ -94,9 +94,13 @@ class TempDirTest : public ::testing::Test {
 
   // A graph on the default robot (or `robot`) with the test plugins on its
   // path: line 1 is robot:, line 2 plugin_path:, the body starts on line 3.
+  static std::string graph_text(const std::string& body, const std::string& robot = kRobot) {
+    return "robot: " + robot + "\nplugin_path: " + STRAINFLOW_TEST_PLUGIN_DIR + "\n" + body;
+  }
+  // The same written to g.yaml in the test's folder (for the CLI).
   std::string write_graph(const std::string& body, const std::string& robot = kRobot) {
     const std::string path = (dir_ / "g.yaml").string();
-    std::ofstream(path) << "robot: " << robot << "\nplugin_path: " << STRAINFLOW_TEST_PLUGIN_DIR << "\n" << body;
+    std::ofstream(path) << graph_text(body, robot);
     return path;
   }
 

@@ -12,21 +12,37 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Graphs are loaded from their text (load_graph_text), named as if they
+// were the file g.yaml in the test's folder.
 class GraphTest : public sf::test::TempDirTest {
  protected:
   std::string write(const std::string& body, const std::string& robot = sf::test::kRobot) {
-    return write_graph(body, robot);
+    const std::string name = (dir_ / "g.yaml").string();
+    text_ = graph_text(body, robot);
+    return name;
+  }
+  sf::GraphPlan load(const std::string& name, const std::vector<std::string>& sets = {}) {
+    return sf::load_graph_text(text_, name, sets);
   }
   // The message of the error that loading throws.
   std::string error_of(const std::string& path, const std::vector<std::string>& sets = {}) {
     try {
-      sf::load_graph(path, sets);
+      load(path, sets);
     } catch (const std::exception& e) {
       return e.what();
     }
     ADD_FAILURE() << "graph validated but should not have";
     return "";
   }
+  static std::string error_of_text(const std::string& text, const std::string& name) {
+    try {
+      sf::load_graph_text(text, name);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::string text_;
 };
 
 #define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
@@ -37,7 +53,7 @@ TEST_F(GraphTest, ValidGraphResolvesChannels) {
       "  src: {plugin: tcounter, count: 10}\n"
       "  scale: {plugin: tgood, input: src, gain: 4}\n"
       "  out: {plugin: null, input: scale, require: y}\n");
-  sf::GraphPlan plan = sf::load_graph(p, {});
+  sf::GraphPlan plan = load(p);
   ASSERT_EQ(plan.nodes.size(), 3u);
   EXPECT_EQ(plan.nodes[0].name, "src");
   EXPECT_EQ(plan.column_names, (std::vector<std::string>{"x", "y"}));
@@ -122,7 +138,7 @@ TEST_F(GraphTest, RobotGageSetBeyondLength) {
 
 TEST_F(GraphTest, OverrideSetsAnyKeyAndIsBlamedWhenWrong) {
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  scale: {plugin: tgood, input: src}\n  out: {plugin: null, input: scale}\n");
-  sf::GraphPlan plan = sf::load_graph(p, {"nodes.scale.gain=-3.5"});
+  sf::GraphPlan plan = load(p, {"nodes.scale.gain=-3.5"});
   EXPECT_EQ(plan.nodes[1].params[0].second, "-3.5");
   EXPECT_HAS(error_of(p, {"nodes.scale.gain=loud"}), "--set nodes.scale.gain: nodes.scale.gain: expected a number");
   EXPECT_HAS(error_of(p, {"nodes.scale"}), "expected KEY=VALUE");
@@ -163,6 +179,58 @@ TEST_F(GraphTest, CreateFailureNamesNodeAndCause) {
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  bad: {plugin: tthrows, input: src}\n  out: {plugin: null, input: bad}\n");
   EXPECT_HAS(error_of(p), p + ":5:8: nodes.bad: plugin 'tthrows'");
   EXPECT_HAS(error_of(p), "sensor calibration file missing");
+}
+
+// ABI 1.3: a list and a map reach the plugin structured; tstruct names its
+// outputs after what it received.
+TEST_F(GraphTest, ListsAndMapsReachAPluginStructured) {
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n"
+      "  st:\n    plugin: tstruct\n    input: src\n    names: [a, b]\n"
+      "    table: {AI0: {role: r, unit: ue}, AI1: s}\n"
+      "  out: {plugin: null, input: st}\n");
+  const sf::GraphPlan plan = load(p);
+  EXPECT_EQ(plan.column_names, (std::vector<std::string>{"x", "a", "b", "AI0.role=r", "AI0.unit=ue", "AI1.=s"}));
+  // One string is a list split at its commas.
+  EXPECT_EQ(load(p, {"nodes.st.names=c,d", "nodes.st.table={}"}).column_names,
+            (std::vector<std::string>{"x", "c", "d"}));
+}
+
+// A plugin's refusal names its key in a field of its own: the host reports
+// it at that key's line and column, however deep.
+TEST_F(GraphTest, PluginRefusalIsReportedAtItsKey) {
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n"
+      "  st:\n    plugin: tstruct\n    input: src\n"
+      "    table:\n      AI0: {role: r}\n      AI1: {role: s, reject: never}\n"
+      "  out: {plugin: null, input: st}\n");
+  EXPECT_HAS(error_of(p), p + ":10:30: nodes.st.table.AI1.reject: plugin 'tstruct': refused on purpose: 'never'");
+}
+
+// A plugin built for ABI 1.2 still loads and receives every value as text,
+// as 1.2 defined it: a list comma-joined, a map one line per entry.
+TEST_F(GraphTest, PluginsBuiltForAbi12StillGetText) {
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n"
+      "  old: {plugin: tlegacy, input: src, names: [a, b], table: {AI0: {role: x, unit: ue}, AI1: y}}\n"
+      "  out: {plugin: null, input: old}\n");
+  EXPECT_EQ(load(p).column_names,
+            (std::vector<std::string>{"x", "names:a,b", "table:AI0|role=x|unit=ue;AI1|=y;"}));
+  EXPECT_EQ(load(p).nodes[1].lib->desc().abi_minor, 2u);
+  // Its refusal has no key field: reported at the node, in its own words.
+  EXPECT_HAS(error_of(p, {"nodes.old.refuse=true"}),
+             p + ":5:8: nodes.old: plugin 'tlegacy'");
+  EXPECT_HAS(error_of(p, {"nodes.old.refuse=true"}), "failed to create: table: refused in prose, the 1.2 way");
+}
+
+// load_graph_text resolves relative paths against the folder of the name.
+TEST_F(GraphTest, TextResolvesRelativePathsAgainstItsName) {
+  fs::create_directories(dir_ / "robots");
+  fs::copy_file(sf::test::kRobot, dir_ / "robots" / "r.yaml");
+  const std::string text = "robot: robots/r.yaml\nplugin_path: " + std::string(STRAINFLOW_TEST_PLUGIN_DIR) +
+                           "\nnodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n";
+  EXPECT_EQ(sf::load_graph_text(text, (dir_ / "g.yaml").string()).robot_file, (dir_ / "robots/r.yaml").string());
+  EXPECT_HAS(error_of_text(text, "elsewhere/g.yaml"), "robot file 'elsewhere/robots/r.yaml' does not exist");
 }
 
 TEST_F(GraphTest, YamlSyntaxErrorHasPosition) {

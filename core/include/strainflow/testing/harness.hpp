@@ -10,7 +10,7 @@
 //   h.add("scale", "{gain: 2}");       // parameters as a YAML map
 //   h.start();
 //   h.set_scans(3);                    // seq and t_ns from the harness clock
-//   h.column("x")[0] = 1.5;
+//   h.input("x")[0] = 1.5;
 //   h.push();                          // process() of every stage and sink
 //   double y = h.column("y")[0];
 //
@@ -52,6 +52,10 @@ class Harness {
   // The block. Adding a plugin after the block is first used is refused.
   sf_block& block();
   void set_scans(uint32_t n);  // n scans, sequence numbers and times from the clock, flags cleared
+  // The column a channel's first producer (the source or the driver)
+  // fills: where a test writes the board's values. A stage's output of the
+  // same name (a filter's conditioned strains) gets a column of its own.
+  double* input(const std::string& channel);
   double* column(const std::string& channel);  // the column of the channel's latest producer
   std::vector<std::string> outputs(size_t plugin) const;  // the channels a plugin writes
   uint32_t flags(uint32_t scan) const;  // the OR of every flag column

@@ -1,7 +1,7 @@
-// Conditioning: bridge formulas against hand-computed values, the
-// Butterworth filter's -3 dB at cutoff and the notch's attenuation measured
-// by filtering sines, and the stage end to end: the sim's bridge output,
-// a logger's names and units through the channel map, decimation, flags.
+// The condition stage end to end through the CLI: the sim's bridge output
+// back to strain, a logger's names and units through the channel map,
+// mistakes in the map reported at their line, decimation beside a raw
+// recorder. (The stage alone: plugins/condition/tests.)
 #include <gtest/gtest.h>
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
@@ -12,83 +12,9 @@
 #include <fstream>
 #include <map>
 
-#include "../../plugins/condition/conditioning.hpp"
 #include "test_support.hpp"
 
-using namespace sf::cond;
-
 namespace {
-
-TEST(Bridge, QuarterHalfFullAgainstHandValues) {
-  // Quarter: -4(-0.0005) / (2 (1 - 0.001)) = 0.002 / 1.998
-  EXPECT_NEAR(bridge_strain(Bridge::kQuarter, -0.0005, 2.0, 0), 0.002 / 1.998, 1e-15);
-  // with 1 ohm of lead on 100 ohm gages: times 1.01
-  EXPECT_NEAR(bridge_strain(Bridge::kQuarter, -0.0005, 2.0, 0.01), 0.002 / 1.998 * 1.01, 1e-15);
-  // Half (bending): -2(-0.001)/2 = 0.001; full (bending): -(-0.002)/2 = 0.001
-  EXPECT_NEAR(bridge_strain(Bridge::kHalf, -0.001, 2.0, 0), 0.001, 1e-15);
-  EXPECT_NEAR(bridge_strain(Bridge::kHalf, -0.001, 2.0, 0.02), 0.00102, 1e-15);
-  EXPECT_NEAR(bridge_strain(Bridge::kFull, -0.002, 2.0, 0), 0.001, 1e-15);
-  EXPECT_NEAR(bridge_strain(Bridge::kFull, 0.0011, 2.1, 0.5), -0.0011 / 2.1, 1e-15);  // no lead term in a full bridge
-}
-
-// Steady-state amplitude of a filtered sine, measured on the output.
-double measured_gain(std::vector<Biquad> chain, double f, double fs) {
-  const int n = static_cast<int>(fs * 4);  // 4 s: transients die out in the first half
-  double peak = 0;
-  for (int i = 0; i < n; ++i) {
-    double x = std::sin(2 * M_PI * f * i / fs);
-    for (auto& s : chain) x = s.step(x);
-    if (i > n / 2) peak = std::max(peak, std::abs(x));
-  }
-  return peak;
-}
-
-TEST(Butterworth, MinusThreeDecibelsAtCutoff) {
-  const double fs = 2000, fc = 50;
-  for (int order : {2, 4, 6}) {
-    const auto chain = butterworth_lowpass(order, fc, fs);
-    EXPECT_NEAR(20 * std::log10(measured_gain(chain, fc, fs)), -3.0103, 0.02) << "order " << order;
-    EXPECT_NEAR(measured_gain(chain, 2, fs), 1.0, 1e-3) << "order " << order;  // passband
-    // Stopband: the analog prototype falls 20 N dB a decade; the bilinear
-    // transform only steepens it.
-    EXPECT_LT(20 * std::log10(measured_gain(chain, 10 * fc, fs)), -20.0 * order + 1) << "order " << order;
-  }
-}
-
-TEST(Notch, AttenuatesMainsAndPassesTheRest) {
-  const double fs = 1000;
-  const std::vector<Biquad> n50 = {rbj_notch(50, fs, 30)};
-  EXPECT_LT(20 * std::log10(measured_gain(n50, 50, fs)), -40.0);
-  EXPECT_GT(20 * std::log10(measured_gain(n50, 40, fs)), -0.5);
-  EXPECT_GT(20 * std::log10(measured_gain(n50, 5, fs)), -0.01);
-  const std::vector<Biquad> n60 = {rbj_notch(60, fs, 30)};
-  EXPECT_LT(20 * std::log10(measured_gain(n60, 60, fs)), -40.0);
-}
-
-TEST(Butterworth, FourChannelsInterleavedEqualOneAtATime) {
-  // The stage filters four columns at once; each must come out as if
-  // filtered alone.
-  const Biquad q = butterworth_lowpass(2, 30, 1000)[0];
-  std::vector<std::vector<double>> cols(4, std::vector<double>(500));
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 500; ++i) cols[c][i] = std::sin(0.01 * (c + 1) * i) + 0.1 * c;
-  auto alone = cols;
-  for (auto& col : alone) {
-    Biquad s = q;
-    for (auto& x : col) x = s.step(x);
-  }
-  double state[8] = {};
-  double* ptr[4] = {cols[0].data(), cols[1].data(), cols[2].data(), cols[3].data()};
-  biquad_lanes<4>(q, ptr, state, 250);  // in two calls: the state carries over
-  for (auto& p : ptr) p += 250;
-  biquad_lanes<4>(q, ptr, state, 250);
-  for (int c = 0; c < 4; ++c) EXPECT_EQ(cols[c], alone[c]) << c;
-}
-
-TEST(Conditioning, FilterDesignIsRefusedOutsideNyquist) {
-  EXPECT_THROW(butterworth_lowpass(4, 600, 1000), std::invalid_argument);
-  EXPECT_THROW(butterworth_lowpass(3, 100, 1000), std::invalid_argument);
-}
 
 // sim (quarter-bridge ratios with a 1.5 mV/V offset) -> condition (bridge,
 // offsets from a calibration file) -> lagrange: the tip deflection matches
@@ -278,46 +204,6 @@ TEST_F(ConditionStage, DecimatesAfterTheAntiAliasFilter) {
                                           "set lowpass_hz below its Nyquist frequency, 50 Hz"),
             std::string::npos)
       << sf::test::read_file(log);
-}
-
-// NaN, a board at its limit, an open gage: each flags its scan, and the
-// flag reaches the estimate's sink.
-TEST_F(ConditionStage, QualityFlagsTravelToTheSink) {
-  const std::string in = (dir_ / "in.csv").string(), est = (dir_ / "est.csv").string();
-  sf_robot robot{};
-  robot.link2.n_sets = robot.link3.n_sets = 3;
-  const auto names = sf::channels::robot_scan(robot);
-  {
-    std::ofstream f(in);
-    for (size_t c = 0; c < names.size(); ++c) f << (c ? "," : "") << names[c];
-    f << "\n";
-    // Rows: 0 clean, 1 NaN on l2_s2_g3, 2 l3_s1_g1 at the board's limit
-    // (10 V/V... here 0.5), 3 l2_rp_e45 open (0.2 = 20% strain), 4 clean.
-    for (int row = 0; row < 5; ++row) {
-      for (size_t c = 0; c < names.size(); ++c) {
-        std::string v = c == 0 ? std::to_string(row * 0.001) : "1e-5";
-        if (row == 1 && names[c] == "l2_s2_g3") v = "nan";
-        if (row == 2 && names[c] == "l3_s1_g1") v = "-0.5";
-        if (row == 3 && names[c] == "l2_rp_e45") v = "0.2";
-        f << (c ? "," : "") << v;
-      }
-      f << "\n";
-    }
-  }
-  const std::string g = (dir_ / "g.yaml").string();
-  std::ofstream(g) << "robot: " << sf::test::kRobot << "\nnodes:\n  acquire: {plugin: replay, path: " << in
-                   << "}\n  filter: {plugin: condition, input: acquire, source: strain, saturation: 0.5, range: 0.05}\n"
-                   << kEstimate << "  csv: {plugin: csv, input: transform, path: " << est << "}\n";
-  const std::string log = (dir_ / "run.log").string();
-  ASSERT_EQ(run_cli({"run", g, "--quiet"}, log), 0) << sf::test::read_file(log);
-  const Table t = read_table(est);
-  ASSERT_EQ(t.rows.size(), 5u);
-  const size_t f = t.col("flags");
-  EXPECT_EQ(t.rows[0][f], 0);
-  EXPECT_EQ(static_cast<unsigned>(t.rows[1][f]), SF_FLAG_NAN);
-  EXPECT_EQ(static_cast<unsigned>(t.rows[2][f]), SF_FLAG_SATURATED | SF_FLAG_RANGE);  // -0.5 is also beyond range
-  EXPECT_EQ(static_cast<unsigned>(t.rows[3][f]), SF_FLAG_RANGE);
-  EXPECT_EQ(t.rows[4][f], 0);
 }
 
 }  // namespace

@@ -1,0 +1,89 @@
+// The plugin harness: a plugin alone on one block, its parameters checked
+// as in a graph, the block stamped by the harness's own clock.
+#include <gtest/gtest.h>
+#include <strainflow/testing/harness.hpp>
+
+#include <string>
+
+#include "test_support.hpp"
+
+namespace {
+
+using sf::testing::Harness;
+
+TEST(Harness, PushesABlockThroughAStage) {
+  Harness h(sf::test::kRobot, 16, {STRAINFLOW_TEST_PLUGIN_DIR});
+  h.source({"x"});
+  h.add("tgood", "{gain: 3}");
+  h.start();
+  h.set_scans(4);
+  for (int i = 0; i < 4; ++i) h.input("x")[i] = 0.5 * i;
+  ASSERT_EQ(h.push(), SF_OK) << h.error();
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(h.column("y")[i], 1.5 * i);
+  EXPECT_EQ(h.outputs(0), std::vector<std::string>{"y"});
+}
+
+TEST(Harness, ClockStampsEveryScan) {
+  Harness h(sf::test::kRobot, 8, {STRAINFLOW_TEST_PLUGIN_DIR});
+  h.source({"x"});
+  h.add("tgood");
+  h.set_clock(1'000'000'000, 250'000);  // 4 kHz from t = 1 s
+  h.set_scans(3);
+  h.set_scans(5);  // the run goes on: sequence numbers continue
+  const sf_block& b = h.block();
+  ASSERT_EQ(b.n, 5u);
+  for (uint32_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(b.seq[i], 3u + i);
+    EXPECT_EQ(b.t_ns[i], 1'000'000'000 + static_cast<int64_t>(3 + i) * 250'000);
+  }
+}
+
+TEST(Harness, ParametersAreCheckedAsInAGraph) {
+  Harness h(sf::test::kRobot, 8, {STRAINFLOW_TEST_PLUGIN_DIR});
+  h.source({"x"});
+  try {
+    h.add("tgood", "{gain: 11}");
+    FAIL() << "gain 11 accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("tgood.gain: expected a number in [-10, 10], found 11"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(h.add("tgood", "{gian: 1}"), std::exception);
+  EXPECT_THROW(h.add("tgood", "[1, 2]"), std::exception);
+  EXPECT_THROW(h.add("no_such_plugin"), std::exception);
+}
+
+TEST(Harness, ReadsADriverAndFeedsWhatFollows) {
+  Harness h(sf::test::kRobot, 32, {STRAINFLOW_TEST_PLUGIN_DIR});
+  h.add("tcounter", "{count: 20}");
+  h.add("tgood", "{gain: 2}");
+  h.start();
+  ASSERT_EQ(h.read(32, 1'000'000), SF_END);
+  ASSERT_EQ(h.block().n, 20u);
+  ASSERT_EQ(h.push(), SF_OK);
+  for (uint32_t i = 0; i < 20; ++i) {
+    EXPECT_EQ(h.column("x")[i], static_cast<double>(i));  // tcounter: x is the sequence number
+    EXPECT_EQ(h.column("y")[i], 2.0 * i);
+  }
+  h.stop();
+}
+
+TEST(Harness, RefusesWhatAGraphWould) {
+  Harness h(sf::test::kRobot, 8, {STRAINFLOW_TEST_PLUGIN_DIR});
+  h.source({"z"});
+  try {
+    h.add("tgood");
+    FAIL() << "a stage without its input channel was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("plugin 'tgood' needs channel 'x'"), std::string::npos) << e.what();
+  }
+  Harness d(sf::test::kRobot, 8, {STRAINFLOW_TEST_PLUGIN_DIR});
+  d.source({"x"});
+  EXPECT_THROW(d.add("tcounter"), std::exception);  // a driver comes first
+  d.add("tgood");
+  d.block();
+  EXPECT_THROW(d.add("tgood", "{out: w}"), std::exception);  // the block is in use
+  EXPECT_THROW(d.set_scans(9), std::exception);              // more than a block holds
+}
+
+}  // namespace
