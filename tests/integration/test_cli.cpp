@@ -53,6 +53,39 @@ TEST_F(CliTest, EveryShippedGraphValidates) {
   EXPECT_GE(graphs, 3);
 }
 
+// Every subcommand takes --help: its usage on stdout, exit 0. The list of
+// subcommands here is written out, not taken from the program.
+TEST_F(CliTest, EverySubcommandHasHelp) {
+  for (const char* cmd : {"run", "validate", "plugins", "echo", "monitor", "convert", "udp-send"}) {
+    std::string out;
+    const std::string so = (dir_ / "stdout.txt").string(), log = (dir_ / "log.txt").string();
+    EXPECT_EQ(sf::test::wait_exit(sf::test::spawn(kCli, {cmd, "--help"}, log, so)), 0) << cmd;
+    EXPECT_NE(sf::test::read_file(so).find(std::string("usage: strainflow ") + cmd), std::string::npos)
+        << cmd << "\n" << sf::test::read_file(so);
+  }
+  std::string out;
+  EXPECT_EQ(run_cli({"--help"}, out), 0);
+  EXPECT_NE(out.find("strainflow COMMAND --help"), std::string::npos) << out;
+}
+
+TEST_F(CliTest, VersionNamesTheAbi) {
+  std::string out;
+  EXPECT_EQ(run_cli({"--version"}, out), 0);
+  EXPECT_NE(out.find("(plugin ABI 1.3)"), std::string::npos) << out;
+}
+
+TEST_F(CliTest, UnknownCommandsAndFlagsSuggestTheNearest) {
+  std::string out;
+  EXPECT_EQ(run_cli({"valdate", "g.yaml"}, out), 2);
+  EXPECT_NE(out.find("unknown command 'valdate' (did you mean 'validate'?)"), std::string::npos) << out;
+  EXPECT_EQ(run_cli({"run", (kConfigs / "demo.yaml").string(), "--durtion", "1"}, out), 2);
+  EXPECT_NE(out.find("unknown option '--durtion' (did you mean '--duration'?)"), std::string::npos) << out;
+  EXPECT_EQ(run_cli({"echo", "state", "--domian", "3"}, out), 2);
+  EXPECT_NE(out.find("unknown option '--domian' (did you mean '--domain'?)"), std::string::npos) << out;
+  EXPECT_EQ(run_cli({"udp-send", "--pakets", "3"}, out), 2);
+  EXPECT_NE(out.find("unknown option '--pakets' (did you mean '--packets'?)"), std::string::npos) << out;
+}
+
 TEST_F(CliTest, ValidateReportsErrorsWithExitCode2) {
   std::string out;
   EXPECT_EQ(run_cli({"validate", (kConfigs / "demo.yaml").string(), "--set", "nodes.acquire.rate_hz=fast"}, out), 2);
