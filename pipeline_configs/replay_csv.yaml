@@ -1,4 +1,4 @@
-# Replays a Scan CSV (MODEL.md section 6) through every stage into an
+# Replays a Scan CSV (docs/model.md section 6) through every stage into an
 # Estimate CSV. The default input is a short sim recording shipped beside
 # this file; set the files and the chain variant on the command line:
 #   strainflow run pipeline_configs/replay_csv.yaml \

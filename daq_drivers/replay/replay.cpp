@@ -1,4 +1,4 @@
-// replay: reads a Scan CSV (shared/MODEL.md section 6: a header of channel
+// replay: reads a Scan CSV (docs/model.md section 6: a header of channel
 // names, one scan a row) or a strainflow recording (.sfrec, written by the
 // record sink; told apart by its magic) and feeds it to the pipeline at the
 // recorded pace, N times faster, or as fast as possible. The channels are

@@ -3,7 +3,7 @@
 // by its own weight and by everything beyond it (the next link, the
 // end-effector link, a payload that may sit off the arm plane), in the pose
 // the joint motion gives; the gages read the beam-theory strains at their
-// positions (shared/MODEL.md section 2 layout): axial force, in-plane and
+// positions (docs/model.md section 2 layout): axial force, in-plane and
 // out-of-plane bending, Bredt torsion of the tube on the rosettes, the first
 // two bending modes ringing after a move, noise, per-gage zero offsets and
 // a thermal drift. The board reports quarter-bridge ratios (V/V, or volts).
@@ -394,7 +394,7 @@ class Sim : public sf::Node {
   }
 
   // The EECP, deflected, by this simulator's own rotation algebra (exact
-  // rotations, the joint assumptions of MODEL.md section 5): link 3 is
+  // rotations, the joint assumptions of docs/model.md section 5): link 3 is
   // turned by link 2's tip rotation except, at a pinned joint 2, its
   // in-plane part; the rigid wrist turns with link 3's tip.
   void write_eecp_truth(double* const* cols, size_t i, double phi1, double phi2, double phi3, const Tip& t2,

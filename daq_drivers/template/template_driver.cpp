@@ -7,7 +7,8 @@
 //  - The constructor gets the validated parameters and the robot geometry.
 //    It may throw; the message reaches the user, naming this node.
 //    Declare the channels you produce in outputs_ (their names are the
-//    contract with the stages: shared/MODEL.md section 2).
+//    contract with the stages: docs/model.md section 2, and
+//    strainflow/channels.hpp, which names them).
 //  - start() opens the board; stop() closes it; start() again must work.
 //  - read() appends up to `max` scans at b.n, each with a sequence number
 //    (strictly increasing; leave a gap where the board lost data, and the

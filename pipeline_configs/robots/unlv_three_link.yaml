@@ -1,4 +1,4 @@
-# The default robot of shared/MODEL.md section 7: the flexible three-link
+# The default robot of docs/model.md section 7: the flexible three-link
 # hydraulic arm of the reference paper, with illustrative dimensions (the
 # paper gives none beyond actuator angles). SI units throughout.
 name: unlv_three_link
@@ -25,7 +25,7 @@ material:
   poisson: 0.30
   density: 7850                # kg/m^3
 # Hydraulic actuators, used only when a chain node sets actuators: true.
-# Illustrative attachment geometry (MODEL.md section 5).
+# Illustrative attachment geometry (docs/model.md section 5).
 actuators:
   ab: {a: 0.30, b: 0.45, psi0: 1.20, sign: 1}
   de: {a: 0.25, b: 0.40, psi0: 1.40, sign: 1}

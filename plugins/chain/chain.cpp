@@ -112,5 +112,5 @@ class Chain : public sf::Node {
 }  // namespace
 
 STRAINFLOW_PLUGIN(Chain, SF_KIND_STAGE, "chain", "1.0", "kinematics",
-                  "rigid-body motion effects: link tip values to joint and EECP positions and rotation in P (MODEL.md 5)",
+                  "rigid-body motion effects: link tip values to joint and EECP positions and rotation in P (docs/model.md 5)",
                   kParams)

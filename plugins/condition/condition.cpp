@@ -9,7 +9,7 @@
 // columns of their own, so a recorder upstream still sees the raw values.
 //
 // A channel map names the board's channels: each one's role (a channel of
-// shared/MODEL.md section 2), unit and scale, so a logger's microstrain
+// docs/model.md section 2), unit and scale, so a logger's microstrain
 // columns or a board's AI0..AI35 feed the estimator as they are.
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>

@@ -1,4 +1,4 @@
-// csv sink: the Estimate CSV of shared/MODEL.md section 6 (format: estimate)
+// csv sink: the Estimate CSV of docs/model.md section 6 (format: estimate)
 // or every channel its input carries (format: scan, the Scan CSV that the
 // replay driver reads). Numbers are written shortest-round-trip
 // (std::to_chars), so they read back to the same double.
@@ -16,7 +16,7 @@ namespace {
 constexpr sf_param_desc kParams[] = {
     sf::param_string("path", nullptr, "file to write (created or truncated at start)"),
     sf::param_enum("format", "estimate|scan", "estimate",
-                   "estimate: seq, t, EECP pose, link tips, flags (MODEL.md 6); scan: seq and every input channel"),
+                   "estimate: seq, t, EECP pose, link tips, flags (docs/model.md 6); scan: seq and every input channel"),
     sf::param_list("extra", "", "more channels to append after flags (estimate format), comma-separated or a list"),
 };
 
@@ -112,4 +112,4 @@ class Csv : public sf::Node {
 }  // namespace
 
 STRAINFLOW_PLUGIN(Csv, SF_KIND_SINK, "csv", "1.0", "sink",
-                  "writes the Estimate CSV (MODEL.md 6) or a Scan CSV of every input channel", kParams)
+                  "writes the Estimate CSV (docs/model.md 6) or a Scan CSV of every input channel", kParams)

@@ -1,5 +1,5 @@
 // global: arm plane P to the global frame G by the base yaw,
-// p_G = Ry(yaw) p_P (shared/MODEL.md sections 1 and 5).
+// p_G = Ry(yaw) p_P (docs/model.md, eqs. 1.1 and 5.8).
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/fastmath.hpp>
 #include <strainflow/plugin.hpp>
@@ -62,5 +62,5 @@ class Global : public sf::Node {
 }  // namespace
 
 STRAINFLOW_PLUGIN(Global, SF_KIND_STAGE, "global", "1.0", "transform",
-                  "arm plane to global frame by the base yaw: EECP position, deflection and rotation in G (MODEL.md 5)",
+                  "arm plane to global frame by the base yaw: EECP position, deflection and rotation in G (docs/model.md 5)",
                   kParams)

@@ -1,5 +1,5 @@
 // lagrange: strains to local link tip values by the quadratic Lagrange fit
-// of the paper (shared/MODEL.md sections 3-4). Three gage sets per link.
+// of the paper (docs/model.md sections 3-4). Three gage sets per link.
 #include <strainflow/estimation/lagrange.hpp>
 #include <strainflow/estimation/shape_stage.hpp>
 
@@ -17,4 +17,4 @@ class Lagrange : public sf::est::ShapeStage {
 }  // namespace
 
 STRAINFLOW_PLUGIN_NO_PARAMS(Lagrange, SF_KIND_STAGE, "lagrange", "1.1", "shape",
-                            "quadratic Lagrange strain fit, integrated twice: strains to link tip values (MODEL.md 3-4)")
+                            "quadratic Lagrange strain fit, integrated twice: strains to link tip values (docs/model.md 3-4)")

@@ -3,7 +3,7 @@
 // curvatures of the clamped-free Euler-Bernoulli modes of the link plus a
 // constant-curvature static term (why: estimators.hpp); the fit is
 // evaluated as tip deflection and slope. Axial strain is
-// fitted with a polynomial (degree up to 2), twist as in MODEL.md.
+// fitted with a polynomial (degree up to 2), twist as in docs/model.md eq. 4.9.
 #include <strainflow/estimation/estimators.hpp>
 #include <strainflow/estimation/shape_stage.hpp>
 

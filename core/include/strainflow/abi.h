@@ -111,13 +111,13 @@ typedef struct sf_value {
   const char* const* keys;       /* SF_VALUE_MAP: each item's key */
 } sf_value;
 
-/* Robot geometry (shared/MODEL.md sections 1, 5 and 7), parsed and validated
+/* Robot geometry (docs/model.md sections 1, 5 and 7), parsed and validated
  * by the host from the graph's robot file. Plain doubles, SI units. */
 #define SF_MAX_GAGE_SETS 8
 
 typedef struct sf_link_geometry {
   double length;          /* L, m */
-  uint32_t n_sets;        /* gage sets of four on the link: 3 (MODEL.md) up to SF_MAX_GAGE_SETS */
+  uint32_t n_sets;        /* gage sets of four on the link: 3 (docs/model.md) up to SF_MAX_GAGE_SETS */
   double gage_x[SF_MAX_GAGE_SETS]; /* 0 < x1 < ... < xn <= L, m from the clamped end */
   double rosette_x;       /* m */
   double h, b;            /* section depth (+-y faces) and width (+-z), m */

@@ -84,7 +84,7 @@ TEST(Lagrange, UniformLoad) {
 }
 
 TEST(Lagrange, UniformLoadDeflectionAlongTheLink) {
-  // MODEL.md section 8 item 1: v(x) = q x^2 (6L^2 - 4Lx + x^2) / 24EI.
+  // docs/model.md section 8 item 1: v(x) = q x^2 (6L^2 - 4Lx + x^2) / 24EI.
   Beam b;
   const double q = 300, L = b.L();
   const LinkStrains s = b.strains([&](double x) { return q * (L - x) * (L - x) / 2; }, [](double) { return 0.0; });

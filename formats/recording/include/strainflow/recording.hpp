@@ -35,7 +35,7 @@ struct Header {
   std::string calibration, robot, graph;
 };
 
-// The SI unit of a channel of shared/MODEL.md section 2, by its name.
+// The SI unit of a channel of docs/model.md section 2, by its name.
 std::string unit_of(const std::string& channel);
 
 struct BlockData {

@@ -1,6 +1,6 @@
 // The paper's fit: quadratic Lagrange interpolation through three gage
-// stations, integrated in closed form (MODEL.md section 4, eqs. 20 and 28
-// as corrected in section 8).
+// stations, integrated in closed form (docs/model.md eqs. 4.1-4.3; the
+// paper's printed integrals are corrected there, section 8).
 #pragma once
 
 #include <strainflow/estimation/shape.hpp>
