@@ -51,6 +51,7 @@ struct ChainOutput {
 };
 
 // dphi = sign C dC / (A B sin psi), C = sqrt(A^2 + B^2 - 2 A B cos psi).
+// The rotation of a link by its actuator's stroke change: docs/model.md eq. 5.2.
 inline double actuator_dphi(const sf_actuator_geometry& a, double joint_angle, double stroke_change) {
   const double psi = a.psi0 + joint_angle;
   const double c = std::sqrt(a.a * a.a + a.b * a.b - 2 * a.a * a.b * std::cos(psi));
@@ -132,6 +133,7 @@ STRAINFLOW_INLINE Vec3 zcross(const Vec3& r) { return Vec3(-r.y(), r.x(), 0); }
 // The paper's first-order sum over sources. Written with plain rotations
 // about Z (no 3x3 products) so that, inlined into the chain stage's loop,
 // it compiles to straight-line arithmetic.
+// The first-order sum over sources: docs/model.md eqs. 5.1, 5.3-5.6.
 STRAINFLOW_INLINE ChainOutput chain_superposition(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
   const Nominal n = nominal(g, a);
   const Vec3 D2 = rotz_apply(a.c1, a.s1, in.d2);
@@ -151,6 +153,7 @@ STRAINFLOW_INLINE ChainOutput chain_superposition(const ChainGeometry& g, const 
 }
 
 // Rotations composed exactly.
+// Rotations composed exactly: docs/model.md eq. 5.7.
 inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
   const Nominal n = nominal(g, a);
   // Rotations about Z from the scan's sines and cosines (angle differences

@@ -37,8 +37,9 @@ inline std::vector<double> stations(const sf_link_geometry& g) {
   return std::vector<double>(g.gage_x, g.gage_x + g.n_sets);
 }
 
-// The strain-to-(u, v, w, thx, thy, thz) map at x, with `bending` weights
-// for curvature and `axial` weights for axial strain:
+// The strain-to-(u, v, w, thx, thy, thz) map at x (docs/model.md eqs.
+// 3.1-3.5 and 4.4-4.10), with `bending` weights for curvature and `axial`
+// weights for axial strain:
 //   ea = (g1+g2+g3+g4)/4, curvature 2 ev / h with ev = (g3-g1)/2 (in plane),
 //   2 ew / b with ew = (g4-g2)/2 (out of plane), thy = -dw/dx,
 //   thx = 2 x gt / td, gt = (gam_p - gam_n)/2, gam = 2 e45 - (e0 + e90).
