@@ -102,6 +102,12 @@ bool option_number(const std::string& opt, const char* text, double& out, std::s
   return true;
 }
 
+std::string format_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 bool option_count(const std::string& opt, const char* text, unsigned long long& out, std::string& err) {
   long long v = 0;
   if (!parse_integer(text, v) || v < 0) {

@@ -36,6 +36,7 @@ std::string unknown_option(const std::string& cmd, const std::string& opt);
 
 // A whole-string number for an option; false (and `err` set) otherwise.
 bool option_number(const std::string& opt, const char* text, double& out, std::string& err);
+std::string format_number(double v);  // %g
 bool option_count(const std::string& opt, const char* text, unsigned long long& out, std::string& err);
 
 // run and validate: GRAPH, --set, and run's options.

@@ -94,6 +94,60 @@ struct SeqTrack {
   }
 };
 
+void print_csv_header(dds::Topic topic) {
+  if (topic == dds::Topic::kState) std::printf("robot_id,seq,t,x,y,z,dx,dy,dz,rx,ry,rz,flags\n");
+  if (topic == dds::Topic::kTips) std::printf("robot_id,seq,l2_u,l2_v,l2_w,l2_tx,l2_ty,l2_tz,l3_u,l3_v,l3_w,l3_tx,l3_ty,l3_tz\n");
+  if (topic == dds::Topic::kRaw) std::printf("robot_id,first_seq,count,channel_count\n");
+  if (topic == dds::Topic::kStats) std::printf("pipeline,node,plugin,scans_in,scans_out,dropped,gaps,p50_ns,p99_ns\n");
+}
+
+// One sample: counted in `track` and `scans` and printed, unless --robot
+// filters it out (then false).
+bool print_sample(dds::Topic topic, const void* sample, const ToolArgs& a, std::map<uint32_t, SeqTrack>& track,
+                unsigned long long& scans) {
+  if (topic == dds::Topic::kState) {
+    const auto* s = static_cast<const strainflow_EndEffectorState*>(sample);
+    if (a.robot >= 0 && s->robot_id != a.robot) return false;
+    track[s->robot_id].see(s->seq, s->seq);
+    ++scans;
+    if (!a.quiet)
+      std::printf(a.csv ? "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u\n"
+                        : "robot %u seq %llu t %.6f  EECP %.6f %.6f %.6f  deflection %.3e %.3e %.3e  rotation %.3e %.3e %.3e  flags %u\n",
+                  s->robot_id, static_cast<unsigned long long>(s->seq), s->t, s->position.x, s->position.y,
+                  s->position.z, s->deflection.x, s->deflection.y, s->deflection.z, s->rotation.x, s->rotation.y,
+                  s->rotation.z, s->flags);
+  } else if (topic == dds::Topic::kTips) {
+    const auto* s = static_cast<const strainflow_LinkTips*>(sample);
+    if (a.robot >= 0 && s->robot_id != a.robot) return false;
+    track[s->robot_id].see(s->seq, s->seq);
+    ++scans;
+    if (!a.quiet) {
+      std::printf("%u%s%llu", s->robot_id, a.csv ? "," : " seq ", static_cast<unsigned long long>(s->seq));
+      for (double v : s->l2) std::printf(a.csv ? ",%.17g" : " %.4e", v);
+      for (double v : s->l3) std::printf(a.csv ? ",%.17g" : " %.4e", v);
+      std::printf("\n");
+    }
+  } else if (topic == dds::Topic::kRaw) {
+    const auto* s = static_cast<const strainflow_ScanBlock*>(sample);
+    if (a.robot >= 0 && s->robot_id != a.robot) return false;
+    if (s->count) track[s->robot_id].see(s->seq._buffer[0], s->seq._buffer[s->count - 1]);
+    scans += s->count;
+    if (!a.quiet)
+      std::printf(a.csv ? "%u,%llu,%u,%u\n" : "robot %u first_seq %llu count %u channels %u\n", s->robot_id,
+                  static_cast<unsigned long long>(s->first_seq), s->count, s->channel_count);
+  } else {
+    const auto* s = static_cast<const strainflow_NodeStats*>(sample);
+    if (!a.quiet)
+      std::printf(a.csv ? "%s,%s,%s,%llu,%llu,%llu,%llu,%llu,%llu\n"
+                        : "%s %s (%s) in %llu out %llu dropped %llu gaps %llu p50 %llu ns p99 %llu ns\n",
+                  s->pipeline, s->node, s->plugin, static_cast<unsigned long long>(s->scans_in),
+                  static_cast<unsigned long long>(s->scans_out), static_cast<unsigned long long>(s->dropped_scans),
+                  static_cast<unsigned long long>(s->gap_scans), static_cast<unsigned long long>(s->latency_p50_ns),
+                  static_cast<unsigned long long>(s->latency_p99_ns));
+  }
+  return true;
+}
+
 }  // namespace
 
 int cmd_echo(int argc, char** argv) {
@@ -111,12 +165,7 @@ int cmd_echo(int argc, char** argv) {
     const dds_entity_t ws = dds::check(dds_create_waitset(ep.participant()), "dds_create_waitset");
     const dds_entity_t cond = dds::check(dds_create_readcondition(rd, DDS_ANY_STATE), "dds_create_readcondition");
     dds::check_rc(dds_waitset_attach(ws, cond, 0), "dds_waitset_attach");
-    if (a.csv) {
-      if (topic == dds::Topic::kState) std::printf("robot_id,seq,t,x,y,z,dx,dy,dz,rx,ry,rz,flags\n");
-      if (topic == dds::Topic::kTips) std::printf("robot_id,seq,l2_u,l2_v,l2_w,l2_tx,l2_ty,l2_tz,l3_u,l3_v,l3_w,l3_tx,l3_ty,l3_tz\n");
-      if (topic == dds::Topic::kRaw) std::printf("robot_id,first_seq,count,channel_count\n");
-      if (topic == dds::Topic::kStats) std::printf("pipeline,node,plugin,scans_in,scans_out,dropped,gaps,p50_ns,p99_ns\n");
-    }
+    if (a.csv) print_csv_header(topic);
     std::map<uint32_t, SeqTrack> track;
     bool idle = true;
     unsigned long long received = 0, scans = 0;
@@ -142,46 +191,7 @@ int cmd_echo(int argc, char** argv) {
       if (n == 0 && a.timeout_s > 0 && std::chrono::duration<double>(now - last).count() > a.timeout_s) break;
       for (int k = 0; k < n && (a.count == 0 || received < a.count); ++k) {
         if (!info[k].valid_data) continue;
-        if (topic == dds::Topic::kState) {
-          const auto* s = static_cast<const strainflow_EndEffectorState*>(buf[k]);
-          if (a.robot >= 0 && s->robot_id != a.robot) continue;
-          track[s->robot_id].see(s->seq, s->seq);
-          ++scans;
-          if (!a.quiet)
-            std::printf(a.csv ? "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u\n"
-                              : "robot %u seq %llu t %.6f  EECP %.6f %.6f %.6f  deflection %.3e %.3e %.3e  rotation %.3e %.3e %.3e  flags %u\n",
-                        s->robot_id, static_cast<unsigned long long>(s->seq), s->t, s->position.x, s->position.y,
-                        s->position.z, s->deflection.x, s->deflection.y, s->deflection.z, s->rotation.x, s->rotation.y,
-                        s->rotation.z, s->flags);
-        } else if (topic == dds::Topic::kTips) {
-          const auto* s = static_cast<const strainflow_LinkTips*>(buf[k]);
-          if (a.robot >= 0 && s->robot_id != a.robot) continue;
-          track[s->robot_id].see(s->seq, s->seq);
-          ++scans;
-          if (!a.quiet) {
-            std::printf("%u%s%llu", s->robot_id, a.csv ? "," : " seq ", static_cast<unsigned long long>(s->seq));
-            for (double v : s->l2) std::printf(a.csv ? ",%.17g" : " %.4e", v);
-            for (double v : s->l3) std::printf(a.csv ? ",%.17g" : " %.4e", v);
-            std::printf("\n");
-          }
-        } else if (topic == dds::Topic::kRaw) {
-          const auto* s = static_cast<const strainflow_ScanBlock*>(buf[k]);
-          if (a.robot >= 0 && s->robot_id != a.robot) continue;
-          if (s->count) track[s->robot_id].see(s->seq._buffer[0], s->seq._buffer[s->count - 1]);
-          scans += s->count;
-          if (!a.quiet)
-            std::printf(a.csv ? "%u,%llu,%u,%u\n" : "robot %u first_seq %llu count %u channels %u\n", s->robot_id,
-                        static_cast<unsigned long long>(s->first_seq), s->count, s->channel_count);
-        } else {
-          const auto* s = static_cast<const strainflow_NodeStats*>(buf[k]);
-          if (!a.quiet)
-            std::printf(a.csv ? "%s,%s,%s,%llu,%llu,%llu,%llu,%llu,%llu\n"
-                              : "%s %s (%s) in %llu out %llu dropped %llu gaps %llu p50 %llu ns p99 %llu ns\n",
-                        s->pipeline, s->node, s->plugin, static_cast<unsigned long long>(s->scans_in),
-                        static_cast<unsigned long long>(s->scans_out), static_cast<unsigned long long>(s->dropped_scans),
-                        static_cast<unsigned long long>(s->gap_scans), static_cast<unsigned long long>(s->latency_p50_ns),
-                        static_cast<unsigned long long>(s->latency_p99_ns));
-        }
+        if (!print_sample(topic, buf[k], a, track, scans)) continue;
         ++received;
       }
       if (n > 0) dds::check_rc(dds_return_loan(cond, buf, n), "dds_return_loan");
