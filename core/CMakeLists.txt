@@ -19,6 +19,7 @@ add_library(strainflow_core STATIC
   src/value.cpp
   src/yaml_value.cpp
   src/robot.cpp
+  src/plugin_file.cpp
   src/loader.cpp
   src/params.cpp
   src/graph_parse.cpp

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <set>
 
+#include "plugin_file.hpp"
 #include "value.hpp"
 
 namespace fs = std::filesystem;
@@ -50,31 +51,20 @@ bool is_map_param(const sf_param_desc& p) {
   return p.type == SF_PARAM_MAP || (p.type == SF_PARAM_STRING && (p.flags & SF_PARAM_MAP_V12));
 }
 
-std::string unsafe_permissions(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return "cannot stat " + path;
-  if (st.st_mode & S_IWOTH) return path + " is writable by other users (mode " + [&] {
-    char b[8];
-    std::snprintf(b, sizeof b, "%04o", static_cast<unsigned>(st.st_mode & 07777));
-    return std::string(b);
-  }() + "); refusing to load plugins from it";
-  return "";
-}
-
 PluginLibrary::~PluginLibrary() = default;
 
 std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
-  const std::string dir = fs::path(path).parent_path().string();
-  for (const std::string& p : {dir.empty() ? std::string(".") : dir, path}) {
-    const std::string why = unsafe_permissions(p);
-    if (!why.empty()) throw LoadError(path + ": " + why);
-  }
+  // The file and every folder above it trusted, and a whole shared object
+  // for this machine, before anything of it runs (plugin_file.hpp). The
+  // real path is what is opened, so a symlink cannot be swapped between.
+  const std::string real = trusted_plugin_path(path);
+  check_elf(real);
   std::shared_ptr<PluginLibrary> self(new PluginLibrary());
   self->path_ = path;
   self->impl_ = std::make_unique<Impl>();
   try {
     // rtld_local: two plugins may define the same internal symbols.
-    self->impl_->lib.load(path, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
+    self->impl_->lib.load(real, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
   } catch (const std::exception& e) {
     throw LoadError(path + ": cannot load: " + e.what());
   }

@@ -57,7 +57,9 @@ using Instance = std::unique_ptr<sf_instance, InstanceDeleter>;
 class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
  public:
   // Opens `path` and validates the descriptor; throws LoadError naming the
-  // file, the symbol and the versions expected and found.
+  // file, the symbol and the versions expected and found. Before opening
+  // it, refuses a file or any folder above it that another user could
+  // change, and anything that is not a whole shared object (plugin_file.hpp).
   static std::shared_ptr<PluginLibrary> open(const std::string& path);
   ~PluginLibrary();
 
@@ -108,9 +110,5 @@ class PluginRegistry {
   std::vector<std::string> path_;
   std::vector<std::pair<std::string, std::shared_ptr<PluginLibrary>>> cache_;
 };
-
-// Refuses files and folders that other users may write (a plugin runs with
-// the host's privileges). Returns "" if fine, else the reason.
-std::string unsafe_permissions(const std::string& path);
 
 }  // namespace sf

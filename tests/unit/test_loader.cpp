@@ -1,7 +1,11 @@
 // The loader against real test plugins: good, built for another ABI, one
-// whose create throws, one without the descriptor symbol.
+// whose create throws, one without the descriptor symbol; and the files it
+// must refuse before anything of them runs: writable or owned by another
+// user anywhere on the path (symlinks resolved), not a regular file, not a
+// whole shared object.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -115,6 +119,115 @@ TEST(Loader, RefusesWorldWritablePluginFile) {
   ::chmod(copy.c_str(), 0644);
   EXPECT_NO_THROW(sf::PluginLibrary::open(copy.string()));
   fs::remove_all(dir);
+}
+
+// A private folder tree under the temporary folder for one test.
+class TrustTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("sf_trust_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(root_);
+    ::chmod(root_.c_str(), 0755);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  fs::path folder(const std::string& name, mode_t mode) {
+    const fs::path d = root_ / name;
+    fs::create_directories(d);
+    ::chmod(d.c_str(), mode);
+    return d;
+  }
+  fs::path copy_into(const fs::path& dir, const std::string& as = "sf_tgood.so") {
+    fs::copy_file(plugin("tgood"), dir / as, fs::copy_options::overwrite_existing);
+    ::chmod((dir / as).c_str(), 0644);
+    return dir / as;
+  }
+  // The refusal's message, or "" if it loaded.
+  static std::string refusal(const fs::path& file) {
+    try {
+      sf::PluginLibrary::open(file.string());
+    } catch (const sf::LoadError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path root_;
+};
+
+#define EXPECT_REFUSED(file, part)                                               \
+  do {                                                                           \
+    const std::string m_ = refusal(file);                                        \
+    EXPECT_NE(m_.find(part), std::string::npos) << "message: '" << m_ << "'"; \
+  } while (0)
+
+TEST_F(TrustTest, SymlinkIntoAWorldWritableFolderIsRefused) {
+  const fs::path open_dir = folder("open", 0777);
+  const fs::path target = copy_into(open_dir);
+  const fs::path safe = folder("safe", 0755);
+  fs::create_symlink(target, safe / "sf_tgood.so");
+  EXPECT_REFUSED(safe / "sf_tgood.so", "folder " + open_dir.string() + " is writable by other users (mode 0777)");
+  EXPECT_REFUSED(safe / "sf_tgood.so", "resolves to it");
+  ::chmod(open_dir.c_str(), 0755);
+  EXPECT_EQ(refusal(safe / "sf_tgood.so"), "");  // the same link, once the folder is safe
+}
+
+TEST_F(TrustTest, GroupWritableFileOrAncestorIsRefused) {
+  const fs::path top = folder("top", 0775);  // group-writable, two levels up
+  const fs::path dir = folder("top/lib/plugins", 0755);
+  ::chmod((root_ / "top/lib").c_str(), 0755);
+  const fs::path f = copy_into(dir);
+  EXPECT_REFUSED(f, "folder " + top.string() + " is writable by its group (mode 0775)");
+  ::chmod(top.c_str(), 0755);
+  ::chmod(f.c_str(), 0664);
+  EXPECT_REFUSED(f, f.string() + " is writable by its group (mode 0664)");
+  ::chmod(f.c_str(), 0644);
+  EXPECT_EQ(refusal(f), "");
+}
+
+TEST_F(TrustTest, WorldWritableGrandparentWithoutStickyBitIsRefused) {
+  const fs::path gp = folder("gp", 0777);
+  const fs::path dir = folder("gp/a/b", 0755);
+  ::chmod((root_ / "gp/a").c_str(), 0755);
+  const fs::path f = copy_into(dir);
+  EXPECT_REFUSED(f, "folder " + gp.string() + " is writable by other users (mode 0777)");
+  ::chmod(gp.c_str(), 01777);  // sticky, as /tmp: only a file's owner may replace it
+  EXPECT_EQ(refusal(f), "");
+}
+
+TEST_F(TrustTest, FileOrFolderOfAnotherUserIsRefused) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to give a file away";
+  const fs::path dir = folder("theirs", 0755);
+  const fs::path f = copy_into(dir);
+  ASSERT_EQ(::chown(f.c_str(), 65534, 65534), 0);
+  EXPECT_REFUSED(f, f.string() + " is owned by user 65534, neither root nor this user");
+  ASSERT_EQ(::chown(f.c_str(), 0, 0), 0);
+  ASSERT_EQ(::chown(dir.c_str(), 65534, 65534), 0);
+  EXPECT_REFUSED(f, "folder " + dir.string() + " is owned by user 65534");
+}
+
+TEST_F(TrustTest, NotARegularFileIsRefusedWithoutBlocking) {
+  const fs::path dir = folder("odd", 0755);
+  ASSERT_EQ(::mkfifo((dir / "sf_fifo.so").c_str(), 0644), 0);
+  EXPECT_REFUSED(dir / "sf_fifo.so", "not a regular file");
+  fs::create_directories(dir / "sf_dir.so");
+  EXPECT_REFUSED(dir / "sf_dir.so", "not a regular file");
+}
+
+TEST_F(TrustTest, TruncatedOrForeignFilesAreRefusedByName) {
+  const fs::path dir = folder("cut", 0755);
+  const fs::path whole = copy_into(dir);
+  const auto size = fs::file_size(whole);
+  // Cut at the header, in the program headers, and part-way through the
+  // loadable segments: each a refusal naming the file, never a signal.
+  for (const uintmax_t at : {uintmax_t{0}, uintmax_t{10}, uintmax_t{63}, uintmax_t{100}, size / 4, size / 2, size - 1}) {
+    const fs::path cut = copy_into(dir, "sf_cut.so");
+    fs::resize_file(cut, at);
+    const std::string m = refusal(cut);
+    EXPECT_NE(m.find(cut.string() + ": "), std::string::npos) << "cut at " << at << ": '" << m << "'";
+  }
+  std::ofstream(dir / "sf_text.so") << "#!/bin/sh\necho not a plugin\n";
+  ::chmod((dir / "sf_text.so").c_str(), 0644);
+  EXPECT_REFUSED(dir / "sf_text.so", "not a shared object");
 }
 
 TEST(Loader, RegistrySearchesEnvironmentPathAndSuggestsNames) {
