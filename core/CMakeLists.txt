@@ -17,6 +17,7 @@ target_include_directories(strainflow_sdk INTERFACE
 # is installed and exported as strainflow::core.
 add_library(strainflow_core STATIC
   src/value.cpp
+  src/files.cpp
   src/yaml_value.cpp
   src/robot.cpp
   src/plugin_file.cpp

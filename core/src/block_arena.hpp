@@ -30,6 +30,13 @@ class BlockArena {
         t_ns_(n_blocks * stride_, 0),
         flags_(n_blocks * nflag_ * stride_, 0) {}
 
+  // What `n_blocks` such blocks take, in bytes.
+  static uint64_t bytes(size_t n_blocks, uint32_t block_size, size_t n_columns, size_t n_flag_columns) {
+    const uint64_t stride = column_stride(block_size);
+    const uint64_t per_scan = 8 * std::max<uint64_t>(1, n_columns) + 8 + 8 + 4 * std::max<uint64_t>(1, n_flag_columns);
+    return static_cast<uint64_t>(n_blocks) * stride * per_scan;
+  }
+
   // Block i, empty (n = 0).
   sf_block block(size_t i) {
     return sf_block{0,

@@ -34,6 +34,7 @@ struct GraphDesc {
   std::vector<std::string> plugin_path;
   uint32_t block_size = 256;
   int64_t max_latency_ns = 2'000'000;
+  uint64_t max_memory_bytes = 0;  // 0: what the machine has
   EdgePolicy default_policy = EdgePolicy::kBlock;
   size_t default_depth = 8;
   std::vector<NodeDesc> nodes;  // in the document's order

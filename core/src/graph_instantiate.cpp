@@ -3,10 +3,12 @@
 // block pool sized. Also load_graph(), all three steps.
 #include <strainflow/spsc_queue.hpp>
 
-#include <algorithm>
-#include <fstream>
-#include <sstream>
+#include <unistd.h>
 
+#include <algorithm>
+
+#include "block_arena.hpp"
+#include "files.hpp"
 #include "graph.hpp"
 
 namespace sf {
@@ -84,6 +86,24 @@ void make_binding(NodeColumns& n, const char* graph_yaml, const char* robot_yaml
 
 namespace {
 
+// The pool is allocated whole at start: refuse, before anything runs, a
+// graph whose pool the machine (or the graph's max_memory_mb) cannot hold.
+void check_memory(const GraphDesc& g, GraphPlan& plan) {
+  plan.pool_bytes = BlockArena::bytes(plan.pool_blocks, plan.block_size, plan.column_names.size(), plan.n_flag_columns);
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  const uint64_t machine = pages > 0 && page > 0 ? static_cast<uint64_t>(pages) * static_cast<uint64_t>(page) : 0;
+  const uint64_t limit = g.max_memory_bytes ? g.max_memory_bytes : machine;
+  if (!limit || plan.pool_bytes <= limit) return;
+  auto mib = [](uint64_t b) { return std::to_string((b + 1048575) / 1048576) + " MiB"; };
+  const bool own = g.max_memory_bytes != 0;
+  const Value& at = own ? g.root["max_memory_mb"] : g.root["block_size"].defined() ? g.root["block_size"] : g.root;
+  g.src.fail(at, own ? "max_memory_mb" : "block_size",
+             "the block pool needs " + mib(plan.pool_bytes) + " (" + std::to_string(plan.pool_blocks) + " blocks of " +
+                 std::to_string(plan.block_size) + " scans x " + std::to_string(plan.column_names.size()) +
+                 " channels), more than " + (own ? "max_memory_mb, " : "this machine's memory, ") + mib(limit) +
+                 ": lower block_size or the queue depths (queue.depth, edges.*.depth), or use fewer nodes");
+}
+
 // A plugin's create() refusal about one parameter key is reported at that
 // key's line in the graph (as deep as the key path goes there); any other
 // at the node.
@@ -151,6 +171,7 @@ void instantiate_graph(const GraphDesc& g, GraphPlan& plan) {
   plan.pool_blocks = 2;
   for (const auto& n : plan.nodes)
     plan.pool_blocks += 1 + (n.decimation > 1 ? 1 : 0) + (n.input >= 0 ? queue_capacity(n.in_depth) : 0);
+  check_memory(g, plan);
 }
 
 GraphPlan load_graph_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
@@ -161,11 +182,7 @@ GraphPlan load_graph_text(const std::string& text, const std::string& name, cons
 }
 
 GraphPlan load_graph(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open graph file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_graph_text(ss.str(), path, overrides);
+  return load_graph_text(read_config_file(path, "graph file"), path, overrides);
 }
 
 }  // namespace sf

@@ -2,8 +2,10 @@
 // needs no plugin: the top-level keys and settings, node names, inputs
 // that name a node, cycles.
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 
+#include "files.hpp"
 #include "graph.hpp"
 #include "yaml_value.hpp"
 
@@ -12,8 +14,21 @@ namespace fs = std::filesystem;
 namespace sf {
 namespace {
 
-const std::vector<std::string> kTopKeys = {"description", "robot", "plugin_path", "block_size",
-                                           "max_latency_us", "queue", "nodes", "edges"};
+const std::vector<std::string> kTopKeys = {"description", "robot",  "plugin_path", "block_size", "max_latency_us",
+                                           "max_memory_mb", "queue", "nodes",       "edges"};
+
+// A thread each: far more than any rig needs, few enough for a small machine.
+constexpr size_t kMaxNodes = 256;
+constexpr size_t kMaxNameLength = 64;
+
+// A node's name becomes part of key paths (nodes.NAME.key) and edge names
+// (a->b): letters, digits, '_' and '-' only.
+bool valid_node_name(const std::string& n) {
+  if (n.empty() || n.size() > kMaxNameLength) return false;
+  for (const char c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') return false;
+  return true;
+}
 
 void parse_settings(GraphDesc& g) {
   const Source& src = g.src;
@@ -23,7 +38,8 @@ void parse_settings(GraphDesc& g) {
     src.fail(root, "", "missing required key 'robot' (a robot geometry file, e.g. robots/unlv_three_link.yaml)");
   const std::string rf = value_string(src, robot, "robot");
   g.robot_file = fs::path(rf).is_absolute() ? rf : (fs::path(g.base) / rf).string();
-  if (!fs::exists(g.robot_file)) src.fail(robot, "robot", "robot file '" + g.robot_file + "' does not exist");
+  if (const std::string why = not_a_regular_file(g.robot_file); !why.empty())
+    src.fail(robot, "robot", "robot file '" + g.robot_file + "' " + why);
 
   if (const Value& pp = root["plugin_path"]; pp.defined()) {
     if (pp.is_scalar()) {
@@ -47,6 +63,11 @@ void parse_settings(GraphDesc& g) {
     if (!(v >= 1 && v <= 10e6)) src.fail(l, "max_latency_us", "expected microseconds in [1, 1e7], found " + l.text);
     g.max_latency_ns = static_cast<int64_t>(v * 1000);
   }
+  if (const Value& m = root["max_memory_mb"]; m.defined()) {
+    const double v = value_number(src, m, "max_memory_mb");
+    if (!(v >= 1 && v <= 1e7)) src.fail(m, "max_memory_mb", "expected MiB in [1, 1e7], found " + m.text);
+    g.max_memory_bytes = static_cast<uint64_t>(v * 1048576.0);
+  }
   if (const Value& q = root["queue"]; q.defined()) parse_edge(src, q, "queue", g.default_policy, g.default_depth);
 }
 
@@ -57,15 +78,21 @@ void parse_nodes(GraphDesc& g) {
   if (!nodes.is_map() || nodes.size() == 0)
     src.fail(nodes, "nodes", "expected a map of named nodes, found " + describe(nodes));
   const std::vector<std::string>& names = nodes.keys;
+  if (nodes.size() > kMaxNodes)
+    src.fail(nodes, "nodes", std::to_string(nodes.size()) + " nodes, more than the " + std::to_string(kMaxNodes) +
+                                 " a graph may have (each runs a thread of its own)");
   for (size_t i = 0; i < nodes.size(); ++i) {
     NodeDesc r;
     r.name = names[i];
     r.name_loc = nodes.key_locs[i];
     r.body = &nodes.items[i];
     const std::string np = "nodes." + r.name;
+    if (!valid_node_name(r.name))
+      src.fail(r.name_loc, np,
+               "a node's name is 1 to " + std::to_string(kMaxNameLength) +
+                   " letters, digits, '_' or '-' (it becomes part of key paths and edge names)");
     if (!r.body->is_map())
       src.fail(*r.body, np, "expected a map with 'plugin' and parameters, found " + describe(*r.body));
-    if (std::count(names.begin(), names.end(), r.name) > 1) src.fail(r.name_loc, np, "node defined twice");
     if (const Value& in = (*r.body)["input"]; in.defined()) {
       r.has_input = true;
       r.input = value_string(src, in, np + ".input");

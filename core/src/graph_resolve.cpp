@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "files.hpp"
 #include "graph.hpp"
 #include "params.hpp"
 #include "robot.hpp"
@@ -47,6 +48,14 @@ void resolve_params(const Source& src, const Value& body, const std::string& np,
       if ((p.flags & SF_PARAM_INPUT_FILE) && !value.text.empty() && fs::path(value.text).is_relative() &&
           !src.overridden.count(kp))
         value.text = (fs::path(base) / value.text).string();
+      // Where a file is read or written, a FIFO, a device or a folder is
+      // refused here: opening one would block or fail later, unnamed.
+      if ((p.flags & SF_PARAM_INPUT_FILE) && !value.text.empty())
+        if (const std::string why = not_a_regular_file(value.text); !why.empty())
+          src.fail(v, kp, "'" + value.text + "' " + why);
+      if ((p.flags & SF_PARAM_OUTPUT_FILE) && !value.text.empty())
+        if (const std::string why = not_writable_as_file(value.text); !why.empty())
+          src.fail(v, kp, "'" + value.text + "' " + why);
     }
     n.params.emplace_back(p.name, value.text);
     n.values.push_back(std::move(value));

@@ -53,6 +53,7 @@ struct GraphPlan {
   uint32_t block_size = 256;
   int64_t max_latency_ns = 2'000'000;
   size_t pool_blocks = 0;
+  uint64_t pool_bytes = 0;  // what the engine allocates for them at start
   std::string resolved_yaml;  // the graph after --set, for provenance
   std::string robot_yaml;     // the robot file's text
   std::vector<std::string> plugin_path;

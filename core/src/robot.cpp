@@ -6,6 +6,7 @@
 #include <cstring>
 #include <vector>
 
+#include "files.hpp"
 #include "yaml_value.hpp"
 
 namespace sf {
@@ -19,11 +20,32 @@ const Value& required(const Source& src, const Value& map, const std::string& pa
 
 std::string join(const std::string& a, const char* b) { return a.empty() ? b : a + "." + b; }
 
-double positive(const Source& src, const Value& map, const std::string& path, const char* key) {
+// Lengths a robot arm's geometry can have: a positive finite number, at
+// most kMaxLength (an absurd value would overflow the estimates).
+constexpr double kMaxLength = 100;  // m
+// Sections no thinner than this: the curvature is 2 e / h, and a depth of
+// nanometres turns microstrain into kilometres of deflection.
+constexpr double kMinSection = 1e-4;  // m
+// Gage sets closer than this fraction of the link's length make the strain
+// fit ill-conditioned: the Lagrange weights grow as 1 / spacing, and with
+// them any gage noise.
+constexpr double kMinSpacing = 0.01;
+
+constexpr double kNoBound = 1e300;  // material constants: any positive finite value
+
+double positive(const Source& src, const Value& map, const std::string& path, const char* key,
+                double at_most = kMaxLength) {
   const std::string p = join(path, key);
   const Value& n = required(src, map, path, key);
   const double v = value_number(src, n, p);
-  if (!(v > 0)) src.fail(n, p, "expected a positive length in m, found " + n.text);
+  if (!(v > 0)) src.fail(n, p, std::string("expected a positive ") + (at_most == kNoBound ? "value" : "length in m") + ", found " + n.text);
+  if (v > at_most) src.fail(n, p, "expected a length of at most " + std::to_string(static_cast<int>(at_most)) + " m, found " + n.text);
+  return v;
+}
+
+double section_side(const Source& src, const Value& map, const std::string& path, const char* key) {
+  const double v = positive(src, map, path, key, 10);
+  if (v < kMinSection) src.fail(map[key], join(path, key), "a section side of at least 0.1 mm, found " + map[key].text + " m");
   return v;
 }
 
@@ -49,6 +71,10 @@ void parse_link(const Source& src, const Value& n, const std::string& path, sf_l
                                 sets[j - 1].text);
     if (g.gage_x[j] > g.length)
       src.fail(sets[j], ep, "gage set lies beyond the link's length " + n["length"].text + " m");
+    if (j > 0 && g.gage_x[j] - g.gage_x[j - 1] < kMinSpacing * g.length)
+      src.fail(sets[j], ep,
+               "gage sets at " + sets[j - 1].text + " and " + sets[j].text + " m are closer than 1% of the link's length (" +
+                   n["length"].text + " m): the strain fit through them would be ill-conditioned, amplifying gage noise");
   }
   const std::string rp = join(path, "rosette_x");
   g.rosette_x = positive(src, n, path, "rosette_x");
@@ -56,9 +82,9 @@ void parse_link(const Source& src, const Value& n, const std::string& path, sf_l
   const std::string secp = join(path, "section");
   const Value& sec = required(src, n, path, "section");
   check_keys(src, sec, secp, {"h", "b", "torsion_depth", "wall"});
-  g.h = positive(src, sec, secp, "h");
-  g.b = positive(src, sec, secp, "b");
-  g.torsion_depth = sec["torsion_depth"].defined() ? positive(src, sec, secp, "torsion_depth") : g.h;
+  g.h = section_side(src, sec, secp, "h");
+  g.b = section_side(src, sec, secp, "b");
+  g.torsion_depth = sec["torsion_depth"].defined() ? section_side(src, sec, secp, "torsion_depth") : g.h;
   g.wall = 0;
   if (sec["wall"].defined()) {
     g.wall = positive(src, sec, secp, "wall");
@@ -117,10 +143,10 @@ sf_robot parse_robot(const Value& root, const Source& src) {
   r.density = 7850;
   if (const Value& m = root["material"]; m.defined()) {
     check_keys(src, m, "material", {"E", "G", "poisson", "density"});
-    if (m["E"].defined()) r.youngs_modulus = positive(src, m, "material", "E");
-    if (m["G"].defined()) r.shear_modulus = positive(src, m, "material", "G");
+    if (m["E"].defined()) r.youngs_modulus = positive(src, m, "material", "E", kNoBound);
+    if (m["G"].defined()) r.shear_modulus = positive(src, m, "material", "G", kNoBound);
     if (m["poisson"].defined()) r.poisson = value_number(src, m["poisson"], "material.poisson");
-    if (m["density"].defined()) r.density = positive(src, m, "material", "density");
+    if (m["density"].defined()) r.density = positive(src, m, "material", "density", kNoBound);
   }
   if (const Value& a = root["actuators"]; a.defined()) {
     check_keys(src, a, "actuators", {"ab", "de"});
@@ -131,11 +157,7 @@ sf_robot parse_robot(const Value& root, const Source& src) {
 }
 
 sf_robot load_robot(const std::string& path, std::string* text) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open robot file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string body = ss.str();
+  const std::string body = read_config_file(path, "robot file");
   const YamlDocument doc = parse_yaml(body, path);
   const sf_robot r = parse_robot(doc.root, doc.src);
   if (text) *text = body;

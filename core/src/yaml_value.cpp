@@ -5,9 +5,11 @@
 namespace sf {
 namespace {
 
-// Deeper than any real graph or robot file; a bound keeps a hostile
-// document from exhausting the stack.
+// Far beyond any real graph or robot file; the bounds keep a hostile
+// document (deep nesting, aliases expanding exponentially) from exhausting
+// the stack or the memory.
 constexpr int kMaxDepth = 64;
+constexpr size_t kMaxValues = 200'000;
 
 Loc loc_of(const YAML::Node& n) {
   const YAML::Mark m = n.Mark();
@@ -24,37 +26,59 @@ std::string raw_token(const YAML::Node& n, const std::string& text) {
   return text.substr(static_cast<size_t>(m.pos), end - static_cast<size_t>(m.pos));
 }
 
-Value convert(const YAML::Node& n, const std::string& text, const std::string& file, int depth) {
-  Value v;
-  v.loc = loc_of(n);
-  if (depth > kMaxDepth)
-    throw ConfigError(file + ":" + std::to_string(v.loc.line) + ":" + std::to_string(v.loc.col) +
-                      ": nested deeper than " + std::to_string(kMaxDepth) + " levels");
-  switch (n.Type()) {
-    case YAML::NodeType::Undefined: v.kind = Value::Kind::kUndefined; break;
-    case YAML::NodeType::Null:
-      v.kind = Value::Kind::kNull;
-      v.text = raw_token(n, text);
-      break;
-    case YAML::NodeType::Scalar:
-      v.kind = Value::Kind::kScalar;
-      v.text = n.Scalar();
-      break;
-    case YAML::NodeType::Sequence:
-      v.kind = Value::Kind::kList;
-      for (const auto& e : n) v.items.push_back(convert(e, text, file, depth + 1));
-      break;
-    case YAML::NodeType::Map:
-      v.kind = Value::Kind::kMap;
-      for (const auto& kv : n) {
-        v.keys.push_back(kv.first.IsScalar() ? kv.first.Scalar() : "");
-        v.key_locs.push_back(loc_of(kv.first));
-        v.items.push_back(convert(kv.second, text, file, depth + 1));
-      }
-      break;
+struct Converter {
+  const std::string& text;
+  const std::string& file;
+  size_t values = 0;
+
+  [[noreturn]] void fail(Loc at, const std::string& path, const std::string& what) const {
+    throw ConfigError(file + ":" + std::to_string(at.line) + ":" + std::to_string(at.col) + ": " +
+                      (path.empty() ? "" : path + ": ") + what);
   }
-  return v;
-}
+
+  Value convert(const YAML::Node& n, const std::string& path, int depth) {
+    Value v;
+    v.loc = loc_of(n);
+    if (depth > kMaxDepth) fail(v.loc, path, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (++values > kMaxValues)
+      fail(v.loc, path, "more than " + std::to_string(kMaxValues) + " values (with aliases expanded)");
+    switch (n.Type()) {
+      case YAML::NodeType::Undefined: v.kind = Value::Kind::kUndefined; break;
+      case YAML::NodeType::Null:
+        v.kind = Value::Kind::kNull;
+        v.text = raw_token(n, text);
+        break;
+      case YAML::NodeType::Scalar:
+        v.kind = Value::Kind::kScalar;
+        v.text = n.Scalar();
+        break;
+      case YAML::NodeType::Sequence: {
+        v.kind = Value::Kind::kList;
+        size_t i = 0;
+        for (const auto& e : n) v.items.push_back(convert(e, path + "[" + std::to_string(i++) + "]", depth + 1));
+        break;
+      }
+      case YAML::NodeType::Map:
+        v.kind = Value::Kind::kMap;
+        for (const auto& kv : n) {
+          const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "";
+          const std::string kp = path.empty() ? key : path + "." + key;
+          // YAML keeps one of two equal keys and drops the other unseen:
+          // refuse both, naming each line.
+          for (size_t k = 0; k < v.keys.size(); ++k)
+            if (v.keys[k] == key)
+              fail(loc_of(kv.first), kp,
+                   "key '" + key + "' given twice, here and at line " + std::to_string(v.key_locs[k].line) +
+                       " column " + std::to_string(v.key_locs[k].col) + " (YAML would keep only one)");
+          v.keys.push_back(key);
+          v.key_locs.push_back(loc_of(kv.first));
+          v.items.push_back(convert(kv.second, kp, depth + 1));
+        }
+        break;
+    }
+    return v;
+  }
+};
 
 // Parses "a.b.c=value" into the YAML tree.
 void apply_override(YAML::Node& root, const std::string& assignment, std::set<std::string>& overridden) {
@@ -103,10 +127,11 @@ YamlDocument parse_yaml(const std::string& text, const std::string& file, const 
   // A document that is not a map is refused by its reader, --set or not.
   if (root.IsMap())
     for (const auto& o : overrides) apply_override(root, o, doc.src.overridden);
+  Converter c{text, file};
+  doc.root = c.convert(root, "", 0);  // first: its bounds hold for the emitter too
   YAML::Emitter e;
   e << root;
   doc.resolved_yaml = e.c_str();
-  doc.root = convert(root, text, file, 0);
   return doc;
 }
 

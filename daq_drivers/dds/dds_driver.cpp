@@ -26,7 +26,7 @@ class DdsDriver : public sf::Node {
   DdsDriver(const sf::Params& p, const sf_robot& robot) {
     robot_id_ = static_cast<uint32_t>(p.integer("robot_id"));
     domain_ = static_cast<uint32_t>(p.integer("domain"));
-    partition_ = p.str("partition");
+    partition_ = sf::dds::partition_from(p);
     qos_ = sf::dds::qos_from(p);
     restamp_ = p.flag("restamp");
     outputs_ = sf::channels::robot_scan(robot);

@@ -76,9 +76,21 @@ const char* policy_name(uint32_t id) {
   }
 }
 
+std::string bad_partition(const std::string& partition) {
+  if (partition.size() > kMaxPartition)
+    return "a partition name of " + std::to_string(partition.size()) + " characters, more than " +
+           std::to_string(kMaxPartition);
+  for (const char c : partition)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "a partition name with a control character";
+  return "";
+}
+
 Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& q, bool writer,
                    bool pack)
     : writer_(writer) {
+  if (domain > kMaxDomain)
+    throw std::invalid_argument("DDS domain " + std::to_string(domain) + ": expected 0.." + std::to_string(kMaxDomain));
+  if (const std::string why = bad_partition(partition); !why.empty()) throw std::invalid_argument(why);
   if (pack) {
     // The user's configuration (CYCLONEDDS_URI), then write batching.
     const char* uri = std::getenv("CYCLONEDDS_URI");

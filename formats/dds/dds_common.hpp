@@ -39,6 +39,12 @@ inline void check_rc(dds_return_t rc, const std::string& what) {
 }
 const char* policy_name(uint32_t id);
 
+// Cyclone accepts domain ids 0..230; a partition name is a short printable
+// string (a very long one crashes libddsc 0.10). "" if fine, else why not.
+inline constexpr uint32_t kMaxDomain = 230;
+inline constexpr size_t kMaxPartition = 256;
+std::string bad_partition(const std::string& partition);
+
 // A participant with a publisher or subscriber in one partition. Deleting
 // the participant deletes everything under it.
 class Endpoint {

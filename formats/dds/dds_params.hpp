@@ -17,6 +17,11 @@
       sf::param_double("deadline_ms", "ms", "0", 0, 3.6e6, "deadline QoS (0: none)")
 
 namespace sf::dds {
+inline std::string partition_from(const sf::Params& p) {
+  const std::string part = p.str("partition");
+  if (const std::string why = bad_partition(part); !why.empty()) throw sf::ParamError("partition", why);
+  return part;
+}
 inline QosSpec qos_from(const sf::Params& p) {
   QosSpec q;
   q.profile = p.str("profile");

@@ -293,16 +293,19 @@ class Condition : public sf::Node {
       while (k < offset_.size() && outputs_[k] != ch && inputs_[k] != ch) ++k;
       if (k == offset_.size())
         throw std::invalid_argument(path + ":" + std::to_string(no) + ": no strain channel named '" + ch + "'");
-      char* end = nullptr;
-      const double o = std::strtod(off.c_str(), &end);
-      if (off.empty() || *end) throw std::invalid_argument(path + ":" + std::to_string(no) + ": offset '" + off + "' is not a number");
-      offset_[k] = o;
+      // Finite numbers only: a NaN or infinite offset or gain would turn
+      // every scan of the channel into garbage without a word.
+      auto number = [&](const std::string& text, const char* what) {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end || !std::isfinite(v))
+          throw std::invalid_argument(path + ":" + std::to_string(no) + ": " + what + " '" + text +
+                                      "' is not a finite number");
+        return v;
+      };
+      offset_[k] = number(off, "offset");
       have_file_offset_[k] = true;
-      if (!gain.empty()) {
-        const double gv = std::strtod(gain.c_str(), &end);
-        if (*end) throw std::invalid_argument(path + ":" + std::to_string(no) + ": gain '" + gain + "' is not a number");
-        gain_[k] = gv;
-      }
+      if (!gain.empty()) gain_[k] = number(gain, "gain");
     }
   }
 

@@ -14,7 +14,8 @@
 namespace {
 
 constexpr sf_param_desc kParams[] = {
-    sf::param_string("path", nullptr, "file to write (created or truncated at start)"),
+    sf_param_desc{"path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr, "file to write (created or truncated at start)",
+                  SF_PARAM_REQUIRED | SF_PARAM_OUTPUT_FILE},
     sf::param_enum("format", "estimate|scan", "estimate",
                    "estimate: seq, t, EECP pose, link tips, flags (docs/model.md 6); scan: seq and every input channel"),
     sf::param_list("extra", "", "more channels to append after flags (estimate format), comma-separated or a list"),

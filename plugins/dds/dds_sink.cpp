@@ -33,7 +33,7 @@ class DdsSink : public sf::Node {
     topic_ = sf::dds::parse_topic(p.str("topic"));
     robot_id_ = static_cast<uint32_t>(p.integer("robot_id"));
     domain_ = static_cast<uint32_t>(p.integer("domain"));
-    partition_ = p.str("partition");
+    partition_ = sf::dds::partition_from(p);
     qos_ = sf::dds::qos_from(p);
     qos_.max_block_ms = p.num("max_block_ms");
     spp_ = static_cast<uint32_t>(p.integer("scans_per_sample"));

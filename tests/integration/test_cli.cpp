@@ -86,6 +86,32 @@ TEST_F(CliTest, UnknownCommandsAndFlagsSuggestTheNearest) {
   EXPECT_NE(out.find("unknown option '--pakets' (did you mean '--packets'?)"), std::string::npos) << out;
 }
 
+// Numbers on the command line are finite and in range, or refused (exit 2)
+// before anything runs; an overlong DDS partition is refused, not a crash.
+TEST_F(CliTest, MeaninglessNumbersAreRefused) {
+  const std::string demo = (kConfigs / "demo.yaml").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::string expect;
+  } cases[] = {
+      {{"run", demo, "--duration", "nan"}, "--duration: expected a finite number, found 'nan'"},
+      {{"run", demo, "--duration", "inf"}, "--duration: expected a finite number, found 'inf'"},
+      {{"run", demo, "--duration", "-1"}, "--duration: expected seconds > 0"},
+      {{"run", demo, "--scans", "-5"}, "--scans: expected a whole number >= 0, found '-5'"},
+      {{"run", demo, "--scans", "1e3"}, "--scans: expected a whole number >= 0, found '1e3'"},
+      {{"echo", "state", "--domain", "999"}, "--domain: expected a DDS domain id in [0, 230], found '999'"},
+      {{"echo", "state", "--timeout", "nan"}, "--timeout: expected a finite number"},
+      {{"echo", "state", "--partition", std::string(66000, 'p')}, "--partition: a partition name of 66000 characters"},
+      {{"udp-send", "--port", "70000"}, "--port: expected a whole number in [1, 65535], found '70000'"},
+      {{"udp-send", "--loss", "2"}, "--loss: expected a number in [0, 1], found '2'"},
+  };
+  for (const auto& c : cases) {
+    std::string out;
+    EXPECT_EQ(run_cli(c.args, out), 2) << c.args[0] << " " << c.args.back() << "\n" << out;
+    EXPECT_NE(out.find(c.expect), std::string::npos) << out;
+  }
+}
+
 TEST_F(CliTest, ValidateReportsErrorsWithExitCode2) {
   std::string out;
   EXPECT_EQ(run_cli({"validate", (kConfigs / "demo.yaml").string(), "--set", "nodes.acquire.rate_hz=fast"}, out), 2);

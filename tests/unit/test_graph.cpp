@@ -2,6 +2,8 @@
 // message names the file, line and column, and the key path.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -168,6 +170,25 @@ TEST_F(GraphTest, RobotZeroDepth) {
   EXPECT_HAS(error_of(p), "links.l2.section.h: expected a positive length in m, found 0.0");
 }
 
+// Geometry that would make the fit ill-conditioned or the estimates
+// overflow is refused at its key (the estimate was NaN or 5e6 m before).
+TEST_F(GraphTest, RobotGeometryThatBreaksTheFitIsRefused) {
+  int line = 0;
+  std::string robot = write_robot("gage_sets: [0.10, 0.40, 0.70]", "gage_sets: [0.10, 0.40, 0.4001]", &line);
+  auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
+  EXPECT_HAS(error_of(p), robot + ":" + std::to_string(line) + ":29: links.l2.gage_sets[2]: gage sets at 0.40 and 0.4001 m "
+                                                               "are closer than 1% of the link's length");
+  robot = write_robot("section: {h: 0.0508", "section: {h: 1e-9");
+  EXPECT_HAS(error_of(write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot)),
+             "links.l2.section.h: a section side of at least 0.1 mm, found 1e-9 m");
+  robot = write_robot("length: 1.000", "length: 1e300");
+  EXPECT_HAS(error_of(write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot)),
+             "links.l2.length: expected a length of at most 100 m, found 1e300");
+  robot = write_robot("length: 1.000", "length: .nan");
+  EXPECT_HAS(error_of(write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot)),
+             "links.l2.length: expected a number, found '.nan'");
+}
+
 TEST_F(GraphTest, DriverWithInputAndTwoDrivers) {
   auto p = write("nodes:\n  src: {plugin: tcounter}\n  src2: {plugin: tcounter, input: src}\n");
   EXPECT_HAS(error_of(p), "nodes.src2.input: plugin 'tcounter' is a driver and takes no input");
@@ -231,6 +252,94 @@ TEST_F(GraphTest, TextResolvesRelativePathsAgainstItsName) {
                            "\nnodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n";
   EXPECT_EQ(sf::load_graph_text(text, (dir_ / "g.yaml").string()).robot_file, (dir_ / "robots/r.yaml").string());
   EXPECT_HAS(error_of_text(text, "elsewhere/g.yaml"), "robot file 'elsewhere/robots/r.yaml' does not exist");
+}
+
+// YAML keeps one of two equal keys and silently drops the other; a graph
+// with a key twice is refused, naming both places.
+TEST_F(GraphTest, DuplicateKeysAreRefusedAtBothLines) {
+  auto p = write("nodes:\n  src: {plugin: tcounter}\nnodes:\n  out: {plugin: null, input: src}\n");
+  EXPECT_HAS(error_of(p), p + ":5:1: nodes: key 'nodes' given twice, here and at line 3 column 1");
+  p = write("nodes:\n  src: {plugin: tcounter, count: 5, count: 6}\n  out: {plugin: null, input: src}\n");
+  EXPECT_HAS(error_of(p), p + ":4:37: nodes.src.count: key 'count' given twice, here and at line 4 column 27");
+  p = write("nodes:\n  src: {plugin: tcounter}\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n");
+  EXPECT_HAS(error_of(p), p + ":5:3: nodes.src: key 'src' given twice, here and at line 4 column 3");
+}
+
+// Aliases that expand exponentially, or into themselves, are refused at
+// once instead of filling the memory.
+TEST_F(GraphTest, AliasBombsAndSelfReferencesAreRefused) {
+  std::string body = "a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int k = 1; k < 9; ++k) {
+    body += "a" + std::to_string(k) + ": &a" + std::to_string(k) + " [";
+    for (int j = 0; j < 10; ++j) body += std::string(j ? ", " : "") + "*a" + std::to_string(k - 1);
+    body += "]\n";
+  }
+  auto p = write(body + "nodes:\n  src: {plugin: tcounter}\n");
+  EXPECT_HAS(error_of(p), "more than 200000 values (with aliases expanded)");
+  p = write("nodes: &n\n  src: {plugin: tcounter}\n  again: *n\n");
+  EXPECT_HAS(error_of(p), "nested deeper than 64 levels");
+}
+
+// Where a regular file is expected, a FIFO (open would block forever), a
+// folder or a device is refused, naming the key; nothing is opened.
+TEST_F(GraphTest, FifosAndFoldersWhereAFileIsExpectedAreRefused) {
+  const std::string fifo = (dir_ / "pipe").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", fifo);
+  EXPECT_HAS(error_of(p), p + ":1:8: robot: robot file '" + fifo + "' is a FIFO, not a regular file");
+  p = write("nodes:\n  src: {plugin: replay, path: " + fifo + "}\n  out: {plugin: null, input: src}\n");
+  EXPECT_HAS(error_of(p), p + ":4:31: nodes.src.path: '" + fifo + "' is a FIFO, not a regular file");
+  p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: csv, input: src, format: scan, path: " + dir_.string() +
+            "}\n");
+  EXPECT_HAS(error_of(p), "nodes.out.path: '" + dir_.string() + "' is a folder, not a regular file to write");
+  p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: csv, input: src, format: scan, path: /dev/null}\n");
+  EXPECT_HAS(error_of(p), "nodes.out.path: '/dev/null' is a character device");
+  EXPECT_HAS([&] {
+    try {
+      sf::load_graph(fifo);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }(), fifo + ": graph file is a FIFO, not a regular file");
+}
+
+// The block pool is allocated whole at start: a graph whose pool cannot
+// fit is refused before anything runs, naming the keys that drive it.
+TEST_F(GraphTest, APoolBeyondTheMemoryIsRefusedBeforeTheRun) {
+  std::string body = "block_size: 65536\nqueue: {depth: 4096}\nnodes:\n  src: {plugin: tcounter}\n";
+  std::string prev = "src";
+  for (int k = 0; k < 4; ++k) {
+    body += "  s" + std::to_string(k) + ": {plugin: tgood, input: " + prev + ", out: y" + std::to_string(k) + "}\n";
+    prev = "s" + std::to_string(k);
+  }
+  auto p = write(body + "  out: {plugin: null, input: " + prev + "}\n");
+  // 2 + 1 + 5 x (1 + 4096) = 20488 blocks, each 65544 scans (the padded
+  // stride) x (5 columns x 8 + seq 8 + time 8 + 5 flag columns x 4) bytes:
+  // 102057775872 bytes, 97330 MiB.
+  EXPECT_HAS(error_of(p), p + ":3:13: block_size: the block pool needs 97330 MiB (20488 blocks of 65536 scans x 5 channels)");
+  EXPECT_HAS(error_of(p), "more than this machine's memory");
+  p = write("max_memory_mb: 1\nnodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n");
+  // 2 + 1 + (1 + 8) = 12 blocks of 264 scans x (8 + 8 + 8 + 4) bytes = 88704 bytes: fits in 1 MiB.
+  EXPECT_NO_THROW(load(p));
+  p = write("max_memory_mb: 1\nblock_size: 8192\nnodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n");
+  // 12 blocks of 8200 scans x 28 bytes = 2755200 bytes, 3 MiB rounded up.
+  EXPECT_HAS(error_of(p), p + ":3:16: max_memory_mb: the block pool needs 3 MiB (12 blocks of 8192 scans x 1 channels)");
+}
+
+TEST_F(GraphTest, NodeNamesAndCountsAreBounded) {
+  auto p = write("nodes:\n  src.x: {plugin: tcounter}\n");
+  EXPECT_HAS(error_of(p), p + ":4:3: nodes.src.x: a node's name is 1 to 64 letters, digits, '_' or '-'");
+  std::string body = "nodes:\n  src: {plugin: tcounter}\n";
+  for (int k = 0; k < 300; ++k) body += "  n" + std::to_string(k) + ": {plugin: null, input: src}\n";
+  EXPECT_HAS(error_of(write(body)), "301 nodes, more than the 256 a graph may have");
+}
+
+// A partition name that libddsc would crash on is refused at validation.
+TEST_F(GraphTest, AnOverlongDdsPartitionIsRefusedAtItsKey) {
+  const auto p = write("nodes:\n  src: {plugin: sim}\n  out: {plugin: dds, input: src, topic: raw, partition: " +
+                       std::string(66000, 'p') + "}\n");
+  EXPECT_HAS(error_of(p), "nodes.out.partition: plugin 'dds': a partition name of 66000 characters, more than 256");
 }
 
 TEST_F(GraphTest, YamlSyntaxErrorHasPosition) {

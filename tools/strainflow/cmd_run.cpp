@@ -100,7 +100,15 @@ int cmd_run(int argc, char** argv) {
   install_signals();
   RunLimits limits;
   limits.max_scans = a.scans;
-  Pipeline pipe(*plan, limits);
+  std::unique_ptr<Pipeline> owned;
+  try {
+    owned = std::make_unique<Pipeline>(*plan, limits);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "strainflow: %s: cannot allocate the block pool (%.1f MiB); nothing ran\n", a.graph.c_str(),
+                 static_cast<double>(plan->pool_bytes) / 1048576.0);
+    return kExitUsage;
+  }
+  Pipeline& pipe = *owned;
   try {
     pipe.start();
   } catch (const std::exception& e) {

@@ -12,8 +12,9 @@ int cmd_validate(int argc, char** argv) {
   if (!parse_graph_args("validate", argc, argv, a, err)) return usage_error("validate", err);
   try {
     GraphPlan plan = load_graph(a.graph, a.sets);
-    std::printf("%s: ok: %zu nodes, %zu channels, block %u scans, pool %zu blocks\n", a.graph.c_str(), plan.nodes.size(),
-                plan.column_names.size(), plan.block_size, plan.pool_blocks);
+    std::printf("%s: ok: %zu nodes, %zu channels, block %u scans, pool %zu blocks (%.1f MiB)\n", a.graph.c_str(),
+                plan.nodes.size(), plan.column_names.size(), plan.block_size, plan.pool_blocks,
+                static_cast<double>(plan.pool_bytes) / 1048576.0);
     for (const auto& n : plan.nodes)
       std::printf("  %-12s %-10s %-7s %s%s\n", n.name.c_str(), n.plugin.c_str(), kind_name(n.kind),
                   n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "",

@@ -47,11 +47,35 @@ bool parse(const char* cmd, int argc, char** argv, int from, bool want_topic, To
         err = s + " needs a value";
         return false;
       }
-      if (s == "--robot") a.robot = std::atoll(v);
-      if (s == "--count") a.count = std::strtoull(v, nullptr, 10);
-      if (s == "--timeout") a.timeout_s = std::atof(v);
-      if (s == "--domain") a.domain = static_cast<uint32_t>(std::atoi(v));
-      if (s == "--partition") a.partition = v;
+      unsigned long long n = 0;
+      const bool counted = s == "--robot" || s == "--count" || s == "--domain";
+      if (counted && !cli::option_count(s, v, n, err)) return false;
+      if (s == "--robot") {
+        if (n > 4294967295ull) {
+          err = "--robot: expected a robot id in [0, 4294967295], found '" + std::string(v) + "'";
+          return false;
+        }
+        a.robot = static_cast<long long>(n);
+      }
+      if (s == "--count") a.count = n;
+      if (s == "--domain") {
+        if (n > dds::kMaxDomain) {
+          err = "--domain: expected a DDS domain id in [0, " + std::to_string(dds::kMaxDomain) + "], found '" + v + "'";
+          return false;
+        }
+        a.domain = static_cast<uint32_t>(n);
+      }
+      if (s == "--timeout" && (!cli::option_number(s, v, a.timeout_s, err) || a.timeout_s < 0)) {
+        if (err.empty()) err = std::string("--timeout: expected seconds >= 0, found '") + v + "'";
+        return false;
+      }
+      if (s == "--partition") {
+        a.partition = v;
+        if (const std::string why = dds::bad_partition(a.partition); !why.empty()) {
+          err = "--partition: " + why;
+          return false;
+        }
+      }
       if (s == "--profile") {
         a.profile = v;
         if (a.profile != "sensor" && a.profile != "reliable") {

@@ -69,7 +69,11 @@ typedef enum sf_param_type {
 #define SF_PARAM_ALLOW_MAX 0x4u /* numeric parameter also accepts "max" */
 #define SF_PARAM_INPUT_FILE 0x8u /* string naming a file to read: a relative path in
                                     the graph file is resolved against the graph's
-                                    folder (from --set, against the working folder) */
+                                    folder (from --set, against the working folder);
+                                    the host refuses one that is not a regular file */
+#define SF_PARAM_OUTPUT_FILE 0x20u /* ABI >= 1.3, string naming a file to create or
+                                      truncate: the host refuses a path that exists
+                                      and is not a regular file (a FIFO, a folder) */
 #define SF_PARAM_MAP_V12 0x10u /* ABI 1.2's map, a flag on SF_PARAM_STRING: the graph gives
                                   a map as for SF_PARAM_MAP, and create() receives it as
                                   text, one line per entry, "name\tkey=value\tkey=value"

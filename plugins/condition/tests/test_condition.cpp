@@ -8,7 +8,11 @@
 #include <strainflow/testing/harness.hpp>
 
 #include <algorithm>
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -114,6 +118,21 @@ TEST(ConditionPlugin, MistakesAreRefusedNamingTheirKey) {
   EXPECT_NE(refusal("{bridge: diagonal}").find("condition.bridge: expected one of quarter|half|full"), std::string::npos)
       << refusal("{bridge: diagonal}");
   EXPECT_EQ(refusal("{source: strain, lowpass_hz: 10, sample_rate_hz: 1000}"), "");
+}
+
+// A calibration file's offsets and gains are finite numbers, or refused
+// naming the file and line.
+TEST(ConditionPlugin, CalibrationValuesMustBeFinite) {
+  const std::string cal = (std::filesystem::temp_directory_path() / ("sf_cal_" + std::to_string(::getpid()) + ".csv")).string();
+  for (const std::string& row : {"l2_s1_g1,nan,1", "l2_s1_g1,0,inf", "l2_s1_g1,1e999,1", "l2_s1_g1,0.001,x"}) {
+    std::ofstream(cal) << "channel,offset,gain\nl2_s1_g2,0.001,1\n" << row << "\n";
+    const std::string m = refusal("{calibration: " + cal + "}");
+    EXPECT_NE(m.find(cal + ":3: "), std::string::npos) << row << ": " << m;
+    EXPECT_NE(m.find("is not a finite number"), std::string::npos) << row << ": " << m;
+  }
+  std::ofstream(cal) << "channel,offset,gain\nl2_s1_g2,0.001,1.01\n";
+  EXPECT_EQ(refusal("{calibration: " + cal + "}"), "");
+  std::filesystem::remove(cal);
 }
 
 // NaN, a board at its limit, an open gage: each flags its scan, and the
