@@ -15,3 +15,9 @@ if(STRAINFLOW_BUILD_TESTS)
   strainflow_add_conformance_test(conformance_dds_in sf_dds_in ARGS --silent-ok
     ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/pipeline_configs/cyclonedds-loopback.xml")
 endif()
+
+# Each driver's own tests, in its folder.
+if(STRAINFLOW_BUILD_TESTS)
+  add_subdirectory(replay/tests)
+  add_subdirectory(udp/tests)
+endif()

@@ -239,6 +239,8 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
       if (b.seq[i] > expected) {
         lost_total += b.seq[i] - expected;
         flags[i] |= SF_FLAG_GAP_BEFORE;
+      } else if (b.seq[i] < expected) {
+        bump(node.stats.disorder, 1);  // backwards or repeated: counted per scan, at the source
       }
       if (i == 0) blk->lost_first = lost_total;
       if (b.seq[i] >= expected) expected = b.seq[i] + 1;

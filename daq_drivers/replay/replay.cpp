@@ -11,6 +11,7 @@
 #include <strainflow/recording.hpp>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -120,6 +121,7 @@ class Replay : public sf::Node {
     std::string header;
     if (!std::getline(f, header)) throw sf::ParamError("path", "'" + path_ + "' is empty (expected a header row)");
     if (!header.empty() && header.back() == '\r') header.pop_back();
+    if (header.rfind("\xEF\xBB\xBF", 0) == 0) header.erase(0, 3);  // a UTF-8 byte-order mark (spreadsheets write one)
     std::stringstream ss(header);
     int idx = 0;
     for (std::string name; std::getline(ss, name, ','); ++idx) {
@@ -204,15 +206,9 @@ class Replay : public sf::Node {
     } while (buf_[0] == '\0');  // blank lines are skipped
     char* p = buf_;
     for (int f = 0; f < n_fields_; ++f) {
-      char* end = nullptr;
-      const double v = std::strtod(p, &end);
-      if (end == p && *p != ',' && *p != '\0') {
-        const char* stop = std::strchr(p, ',');
-        return fail(path_ + ":" + std::to_string(line_no_) + ": column " + std::to_string(f + 1) + " ('" + name_of(f) +
-                    "'): not a number: '" + std::string(p, stop ? stop - p : std::strlen(p)) + "'");
-      }
-      fields_[f] = end == p ? NAN : v;  // an empty cell is a missing value
-      p = end;
+      const int rc = f == seq_field_ ? read_seq(f, p) : read_value(f, p);
+      if (rc < 0) return rc;
+      // After field f: a comma before the next one, the line's end after the last.
       if (f + 1 < n_fields_) {
         if (*p != ',')
           return fail(path_ + ":" + std::to_string(line_no_) + ": expected " + std::to_string(n_fields_) +
@@ -225,8 +221,39 @@ class Replay : public sf::Node {
     }
     for (const auto& fo : field_to_output_) values_[fo.second] = fields_[fo.first];
     has_seq_ = seq_field_ >= 0;
-    if (has_seq_) seq_ = static_cast<uint64_t>(fields_[seq_field_]);
     flags_ = 0;
+    return SF_OK;
+  }
+
+  std::string cell(const char* p) const {
+    const char* stop = std::strchr(p, ',');
+    return std::string(p, stop ? static_cast<size_t>(stop - p) : std::strlen(p));
+  }
+
+  // A value; an empty cell is a missing value (NaN, flagged downstream).
+  int read_value(int f, char*& p) {
+    char* end = nullptr;
+    const double v = std::strtod(p, &end);
+    if (end == p && *p != ',' && *p != '\0')
+      return fail(path_ + ":" + std::to_string(line_no_) + ": column " + std::to_string(f + 1) + " ('" + name_of(f) +
+                  "'): not a number: '" + cell(p) + "'");
+    fields_[f] = end == p ? NAN : v;
+    p = end;
+    return SF_OK;
+  }
+
+  // A sequence number is a whole number, not a double: an empty or nan
+  // cell would become 2^63, a negative one wrap, one above 2^53 lose digits.
+  int read_seq(int f, char*& p) {
+    char* end = p;
+    errno = 0;
+    const bool digit = std::isdigit(static_cast<unsigned char>(*p));
+    const unsigned long long s = digit ? std::strtoull(p, &end, 10) : 0;
+    if (!digit || errno == ERANGE || (*end != ',' && *end != '\0'))
+      return fail(path_ + ":" + std::to_string(line_no_) + ": column " + std::to_string(f + 1) +
+                  " ('seq'): expected a whole number >= 0, found '" + cell(p) + "'");
+    seq_ = s;
+    p = end;
     return SF_OK;
   }
 

@@ -68,7 +68,7 @@ class Udp : public sf::Node {
     held_.clear();
     cur_.scans = 0;
     cur_i_ = 0;
-    received_ = duplicated_ = reordered_ = malformed_ = lost_ = too_late_ = 0;
+    received_ = duplicated_ = reordered_ = malformed_ = lost_ = too_late_ = overlapping_ = 0;
     highest_end_ = 0;
     delivered_.clear();
   }
@@ -78,10 +78,12 @@ class Udp : public sf::Node {
     fd_ = -1;
     std::fprintf(stderr,
                  "udp %s:%u board %u: %llu packets received, %llu scans lost in gaps, %llu duplicated, "
-                 "%llu reordered, %llu too late, %llu malformed, %zu held behind a gap at stop (not delivered)\n",
+                 "%llu reordered, %llu too late, %llu overlapping, %llu malformed, %zu held behind a gap at stop "
+                 "(not delivered)\n",
                  bind_.c_str(), port_, board_, static_cast<unsigned long long>(received_),
                  static_cast<unsigned long long>(lost_), static_cast<unsigned long long>(duplicated_),
                  static_cast<unsigned long long>(reordered_), static_cast<unsigned long long>(too_late_),
+                 static_cast<unsigned long long>(overlapping_),
                  static_cast<unsigned long long>(malformed_),
                  held_.size());
   }
@@ -132,7 +134,8 @@ class Udp : public sf::Node {
     }
     std::memcpy(&h, packet_.data(), sizeof h);
     if (h.magic != sf::udp::kMagic || h.version != sf::udp::kVersion || h.header_bytes != sf::udp::kHeaderBytes ||
-        h.channels != outputs_.size() || h.scans == 0 || n != sf::udp::packet_bytes(h.scans, h.channels)) {
+        h.channels != outputs_.size() || h.scans == 0 || n != sf::udp::packet_bytes(h.scans, h.channels) ||
+        h.first_seq > UINT64_MAX - h.scans) {  // its last sequence number would wrap past 2^64
       ++malformed_;
       return;
     }
@@ -165,7 +168,7 @@ class Udp : public sf::Node {
   bool next_in_order() {
     if (held_.empty()) return false;
     auto it = held_.begin();
-    if (it->first != expected_) {
+    if (it->first > expected_) {
       if (held_.size() <= window_) return false;  // wait for the missing packet
       lost_ += it->first - expected_;
       expected_ = it->first;
@@ -177,8 +180,15 @@ class Udp : public sf::Node {
     // that arrive after being given up.
     delivered_.insert(cur_.first_seq);
     if (delivered_.size() > 4 * window_ + 64) delivered_.erase(delivered_.begin());
+    // A packet starting before what was delivered (a board resending an
+    // overlapping range) gives only its new scans: none twice, and the
+    // lost count never runs backwards.
     cur_i_ = 0;
-    expected_ = cur_.first_seq + cur_.scans;
+    if (cur_.first_seq < expected_) {
+      ++overlapping_;
+      cur_i_ = static_cast<uint32_t>(std::min<uint64_t>(expected_ - cur_.first_seq, cur_.scans));
+    }
+    expected_ = std::max<uint64_t>(expected_, cur_.first_seq + cur_.scans);
     return true;
   }
 
@@ -205,7 +215,7 @@ class Udp : public sf::Node {
   sf::udp::Header cur_;  // the packet being copied out (scans = 0: none)
   std::vector<double> cur_samples_;
   uint32_t cur_i_ = 0;
-  uint64_t received_ = 0, duplicated_ = 0, reordered_ = 0, malformed_ = 0, lost_ = 0, too_late_ = 0;
+  uint64_t received_ = 0, duplicated_ = 0, reordered_ = 0, malformed_ = 0, lost_ = 0, too_late_ = 0, overlapping_ = 0;
   uint64_t highest_end_ = 0;          // end of the highest packet received
   std::set<uint64_t> delivered_;      // recent packets delivered, by first sequence number
 };
