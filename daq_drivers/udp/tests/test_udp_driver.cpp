@@ -15,7 +15,8 @@
 
 namespace {
 
-constexpr uint16_t kPort = 5697;
+// A port of this process own, so that two test runs on one host never meet.
+const uint16_t kPort = static_cast<uint16_t>(40000 + ::getpid() % 20000);
 
 // Sends one packet of `scans` scans of channel x = sequence number.
 void send_packet(int fd, uint64_t first, uint32_t scans) {
