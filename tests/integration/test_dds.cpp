@@ -1,6 +1,8 @@
 // Publishing over Cyclone DDS, on loopback (CYCLONEDDS_URI is set to
 // pipeline_configs/cyclonedds-loopback.xml for this test): two pipeline
 // processes and `strainflow echo`, as a lab would run them on two machines.
+// Every run of this test has a DDS domain and a partition of its own, so
+// two runs on one host (or a demo beside CI) never see each other.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -8,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <unistd.h>
 
 #include "test_support.hpp"
 
@@ -20,7 +23,23 @@ const fs::path kConfigs = fs::path(STRAINFLOW_SOURCE_DIR) / "pipeline_configs";
 
 class DdsTest : public sf::test::TempDirTest {
  protected:
+  const std::string domain_ = std::to_string(1 + ::getpid() % 200);
+  const std::string partition_ = "sftest-" + std::to_string(::getpid());
   std::string log(const std::string& name) { return (dir_ / (name + ".log")).string(); }
+  // `args` with this run's domain and partition: for a graph, on each of
+  // its DDS nodes; for echo and monitor, as options.
+  std::vector<std::string> graph(std::vector<std::string> args, const std::vector<std::string>& dds_nodes) {
+    for (const auto& n : dds_nodes)
+      for (const std::string& k : {"domain=" + domain_, "partition=" + partition_}) {
+        args.push_back("--set");
+        args.push_back("nodes." + n + "." + k);
+      }
+    return args;
+  }
+  std::vector<std::string> tool(std::vector<std::string> args) {
+    for (const std::string& a : {std::string("--domain"), domain_, std::string("--partition"), partition_}) args.push_back(a);
+    return args;
+  }
   // The sequence numbers in an echo --csv file of the state topic.
   std::vector<long long> seqs(const std::string& csv) {
     std::vector<long long> out;
@@ -37,15 +56,20 @@ class DdsTest : public sf::test::TempDirTest {
 
 TEST_F(DdsTest, ReliableProfileDeliversEverySequenceOnceInOrder) {
   const std::string csv = (dir_ / "echo.csv").string();
-  const pid_t echo = sf::test::spawn(kCli, {"echo", "state", "--csv", "--count", "3000", "--timeout", "20"}, log("echo"), csv);
+  const pid_t echo =
+      sf::test::spawn(kCli, tool({"echo", "state", "--csv", "--count", "3000", "--timeout", "20"}), log("echo"), csv);
   // The estimator waits for echo; the board waits for the estimator.
-  const pid_t est = sf::test::spawn(kCli, {"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration", "30",
+  const pid_t est = sf::test::spawn(kCli,
+                                    graph({"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration", "30",
                                            "--set", "nodes.publish.wait_readers=1"},
+                                          {"acquire", "publish"}),
                                     log("estimate"));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const int acq = sf::test::wait_exit(sf::test::spawn(
-      kCli, {"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--scans", "3000", "--set",
+      kCli,
+      graph({"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--scans", "3000", "--set",
              "nodes.acquire.rate_hz=3000", "--set", "nodes.publish.wait_readers=1"},
+            {"publish"}),
       log("acquire")));
   EXPECT_EQ(acq, 0) << sf::test::read_file(log("acquire"));
   EXPECT_EQ(sf::test::wait_exit(echo), 0) << sf::test::read_file(log("echo"));
@@ -60,12 +84,14 @@ TEST_F(DdsTest, ReliableProfileDeliversEverySequenceOnceInOrder) {
 
 TEST_F(DdsTest, AcquisitionSurvivesEstimatorRestartAndTheGapIsReported) {
   const std::string csv = (dir_ / "echo.csv").string();
-  const pid_t echo = sf::test::spawn(kCli, {"echo", "state", "--csv", "--timeout", "4"}, log("echo"), csv);
-  const std::vector<std::string> est_args = {"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration", "30"};
+  const pid_t echo = sf::test::spawn(kCli, tool({"echo", "state", "--csv", "--timeout", "4"}), log("echo"), csv);
+  const std::vector<std::string> est_args =
+      graph({"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration", "30"}, {"acquire", "publish"});
   pid_t est = sf::test::spawn(kCli, est_args, log("estimate1"));
   const pid_t acq = sf::test::spawn(kCli,
-                                    {"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--duration", "6",
-                                     "--set", "nodes.publish.wait_readers=1", "--set", "nodes.publish.max_block_ms=50"},
+                                    graph({"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--duration", "6",
+                                           "--set", "nodes.publish.wait_readers=1", "--set", "nodes.publish.max_block_ms=50"},
+                                          {"publish"}),
                                     log("acquire"));
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   kill(est, SIGKILL);  // the estimation machine loses power
@@ -103,8 +129,9 @@ TEST_F(DdsTest, IncompatibleQosIsReportedByName) {
                       "  shape: {plugin: lagrange, input: acquire}\n  rbme: {plugin: chain, input: shape}\n"
                       "  transform: {plugin: global, input: rbme}\n"
                       "  publish: {plugin: dds, input: transform, topic: state, profile: sensor, robot_id: 9}\n";
-  const pid_t echo = sf::test::spawn(kCli, {"echo", "state", "--profile", "reliable", "--timeout", "3", "--quiet"}, log("echo"));
-  const int rc = sf::test::wait_exit(sf::test::spawn(kCli, {"run", g, "--quiet", "--duration", "2"}, log("run")));
+  const pid_t echo =
+      sf::test::spawn(kCli, tool({"echo", "state", "--profile", "reliable", "--timeout", "3", "--quiet"}), log("echo"));
+  const int rc = sf::test::wait_exit(sf::test::spawn(kCli, graph({"run", g, "--quiet", "--duration", "2"}, {"publish"}), log("run")));
   EXPECT_EQ(rc, 0) << sf::test::read_file(log("run"));
   sf::test::wait_exit(echo);
   EXPECT_NE(sf::test::read_file(log("echo")).find("offers QoS incompatible with this reader (--profile reliable): RELIABILITY"),
@@ -116,16 +143,35 @@ TEST_F(DdsTest, IncompatibleQosIsReportedByName) {
 }
 
 TEST_F(DdsTest, MonitorShowsEveryPipelineOnTheDomain) {
-  const pid_t mon = sf::test::spawn(kCli, {"monitor", "--timeout", "3"}, log("monitor"));
+  const pid_t mon = sf::test::spawn(kCli, tool({"monitor", "--timeout", "3"}), log("monitor"));
   const int rc = sf::test::wait_exit(sf::test::spawn(
-      kCli, {"run", (kConfigs / "demo.yaml").string(), "--quiet", "--duration", "2", "--stats-dds", "rig-7", "--set",
-             "nodes.csv.path=" + (dir_ / "est.csv").string()},
+      kCli, {"run", (kConfigs / "demo.yaml").string(), "--quiet", "--duration", "2", "--stats-dds", "rig-7", "--stats-domain",
+             domain_, "--stats-partition", partition_, "--set", "nodes.csv.path=" + (dir_ / "est.csv").string()},
       log("run")));
   EXPECT_EQ(rc, 0) << sf::test::read_file(log("run"));
   sf::test::wait_exit(mon);
   const std::string m = sf::test::read_file(log("monitor"));
   for (const char* node : {"acquire", "filter", "shape", "rbme", "transform", "csv"})
     EXPECT_NE(m.find(std::string("rig-7            ") + node), std::string::npos) << node << "\n" << m;
+}
+
+// Two pipelines publishing the same robot id mix their samples on the
+// topic: echo, reading both, says so.
+TEST_F(DdsTest, ASecondPublisherOfTheSameRobotIdIsReported) {
+  const std::string g = (dir_ / "g.yaml").string();
+  std::ofstream(g) << "robot: " << (kConfigs / "robots/unlv_three_link.yaml").string()
+                   << "\nnodes:\n  acquire: {plugin: sim, rate_hz: 200}\n"
+                      "  publish: {plugin: dds, input: acquire, topic: raw, profile: reliable, robot_id: 4}\n";
+  const pid_t echo = sf::test::spawn(kCli, tool({"echo", "raw", "--timeout", "3", "--quiet"}), log("echo"));
+  const std::vector<std::string> run = graph({"run", g, "--quiet", "--duration", "2"}, {"publish"});
+  const pid_t a = sf::test::spawn(kCli, run, log("run1"));
+  const pid_t b = sf::test::spawn(kCli, run, log("run2"));
+  EXPECT_EQ(sf::test::wait_exit(a), 0) << sf::test::read_file(log("run1"));
+  EXPECT_EQ(sf::test::wait_exit(b), 0) << sf::test::read_file(log("run2"));
+  sf::test::wait_exit(echo);
+  EXPECT_NE(sf::test::read_file(log("echo")).find("robot 4 has samples on"), std::string::npos)
+      << sf::test::read_file(log("echo"));
+  EXPECT_NE(sf::test::read_file(log("echo")).find("from 2 publishers"), std::string::npos);
 }
 
 }  // namespace

@@ -18,12 +18,13 @@ const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       {"run",
        "strainflow run GRAPH [--set KEY=VALUE]... [--duration S] [--scans N]\n"
-       "                      [--stats-json FILE] [--stats-dds NAME] [--quiet]",
+       "                      [--stats-json FILE] [--stats-dds NAME [--stats-domain D] [--stats-partition P]] [--quiet]",
        "Validates GRAPH and runs it until the driver ends, --duration or --scans is reached, or\n"
        "SIGINT/SIGTERM (then every queue drains and every sink flushes). KEY is a dotted path into\n"
        "the graph, e.g. nodes.acquire.rate_hz=5000. Exit: 0 completed, 1 a node failed,\n"
        "2 bad input (nothing ran), 128+N stopped by signal N.",
-       {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--quiet", "--help"},
+       {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--stats-domain", "--stats-partition", "--quiet",
+        "--help"},
        cmd_run},
       {"validate", "strainflow validate GRAPH [--set KEY=VALUE]...",
        "Checks GRAPH as run would (keys, parameters, plugins, channels, edges) and prints its nodes;\n"
@@ -153,6 +154,15 @@ bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& 
     } else if (run && s == "--stats-dds") {
       if (!(v = value())) return false;
       a.stats_dds = v;
+    } else if (run && s == "--stats-domain") {
+      if (!(v = value()) || !option_count(s, v, a.stats_domain, err)) return false;
+      if (a.stats_domain > 230) {
+        err = std::string("--stats-domain: expected a DDS domain id in [0, 230], found '") + v + "'";
+        return false;
+      }
+    } else if (run && s == "--stats-partition") {
+      if (!(v = value())) return false;
+      a.stats_partition = v;
     } else if (run && (s == "--quiet" || s == "-q")) {
       a.quiet = true;
     } else if (!s.empty() && s[0] == '-') {

@@ -47,6 +47,8 @@ struct GraphArgs {
   unsigned long long scans = 0;
   std::string stats_json;
   std::string stats_dds;  // publish statistics on DDS under this pipeline name
+  unsigned long long stats_domain = 0;  // ... on this domain
+  std::string stats_partition;          // ... and partition
   bool quiet = false;
 };
 bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err);

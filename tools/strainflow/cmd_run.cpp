@@ -118,7 +118,7 @@ int cmd_run(int argc, char** argv) {
   std::unique_ptr<StatsPublisher> stats_pub;
   if (!a.stats_dds.empty()) {
     try {
-      stats_pub = std::make_unique<StatsPublisher>(a.stats_dds, 0);
+      stats_pub = std::make_unique<StatsPublisher>(a.stats_dds, static_cast<uint32_t>(a.stats_domain), a.stats_partition);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "strainflow: --stats-dds: %s\n", e.what());
       pipe.request_stop();

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -125,6 +126,16 @@ void print_csv_header(dds::Topic topic) {
   if (topic == dds::Topic::kStats) std::printf("pipeline,node,plugin,scans_in,scans_out,dropped,gaps,p50_ns,p99_ns\n");
 }
 
+// A sample's robot id (-1: statistics, which have none).
+long long robot_of(dds::Topic topic, const void* sample) {
+  switch (topic) {
+    case dds::Topic::kState: return static_cast<const strainflow_EndEffectorState*>(sample)->robot_id;
+    case dds::Topic::kTips: return static_cast<const strainflow_LinkTips*>(sample)->robot_id;
+    case dds::Topic::kRaw: return static_cast<const strainflow_ScanBlock*>(sample)->robot_id;
+    default: return -1;
+  }
+}
+
 // One sample: counted in `track` and `scans` and printed, unless --robot
 // filters it out (then false).
 bool print_sample(dds::Topic topic, const void* sample, const ToolArgs& a, std::map<uint32_t, SeqTrack>& track,
@@ -191,6 +202,7 @@ int cmd_echo(int argc, char** argv) {
     dds::check_rc(dds_waitset_attach(ws, cond, 0), "dds_waitset_attach");
     if (a.csv) print_csv_header(topic);
     std::map<uint32_t, SeqTrack> track;
+    std::map<uint32_t, std::set<dds_instance_handle_t>> publishers;  // per robot id
     bool idle = true;
     unsigned long long received = 0, scans = 0;
     auto last = std::chrono::steady_clock::now();
@@ -217,6 +229,15 @@ int cmd_echo(int argc, char** argv) {
         if (!info[k].valid_data) continue;
         if (!print_sample(topic, buf[k], a, track, scans)) continue;
         ++received;
+        // Two writers of one robot id mix their samples: say so, once.
+        if (const long long robot = robot_of(topic, buf[k]); robot >= 0) {
+          auto& pubs = publishers[static_cast<uint32_t>(robot)];
+          if (pubs.insert(info[k].publication_handle).second && pubs.size() == 2)
+            std::fprintf(stderr,
+                         "strainflow echo: robot %lld has samples on %s from 2 publishers: two pipelines publish the "
+                         "same robot id (give each its own robot_id, partition or domain)\n",
+                         robot, dds::topic_name(topic));
+        }
       }
       if (n > 0) dds::check_rc(dds_return_loan(cond, buf, n), "dds_return_loan");
       if (!a.quiet) std::fflush(stdout);
@@ -291,13 +312,14 @@ int cmd_monitor(int argc, char** argv) {
 struct StatsPublisher::Impl {
   std::string pipeline;
   dds::Endpoint ep;
-  Impl(const std::string& name, uint32_t domain, const dds::QosSpec& q) : pipeline(name), ep(domain, "", dds::Topic::kStats, q, true) {}
+  Impl(const std::string& name, uint32_t domain, const std::string& partition, const dds::QosSpec& q)
+      : pipeline(name), ep(domain, partition, dds::Topic::kStats, q, true) {}
 };
 
-StatsPublisher::StatsPublisher(const std::string& pipeline, uint32_t domain) {
+StatsPublisher::StatsPublisher(const std::string& pipeline, uint32_t domain, const std::string& partition) {
   dds::QosSpec q;
   q.profile = "sensor";
-  impl_ = std::make_unique<Impl>(pipeline, domain, q);
+  impl_ = std::make_unique<Impl>(pipeline, domain, partition, q);
 }
 StatsPublisher::~StatsPublisher() = default;
 

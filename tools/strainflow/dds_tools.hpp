@@ -14,7 +14,7 @@ int cmd_monitor(int argc, char** argv);  // argv[2..]: options
 
 class StatsPublisher {
  public:
-  StatsPublisher(const std::string& pipeline, uint32_t domain);
+  StatsPublisher(const std::string& pipeline, uint32_t domain, const std::string& partition);
   ~StatsPublisher();
   void publish(const RunSnapshot& s);
 
