@@ -31,6 +31,8 @@ constexpr sf_param_desc kParams[] = {
                      "pace: 1 = as recorded (from channel t), N = N times faster, 0 = as fast as possible"),
     sf::param_bool("loop", "false", "start again at the end of the file (stress runs)"),
     sf::param_bool("progress", "true", "show a progress bar on a terminal"),
+    sf::param_bool("salvage", "false",
+                   "a recording's damaged blocks are skipped and the sequence numbers lost reported (default: an error)"),
 };
 
 
@@ -39,6 +41,7 @@ class Replay : public sf::Node {
   Replay(const sf::Params& p, const sf_robot&) : path_(p.str("path")) {
     speed_ = p.num("speed");
     loop_ = p.flag("loop");
+    salvage_ = p.flag("salvage");
     progress_ = p.flag("progress") && isatty(2);
     if (sf::rec::Reader::is_recording(path_)) {
       recording_ = true;
@@ -143,7 +146,8 @@ class Replay : public sf::Node {
     t_first_ = NAN;
     t0_ns_ = 0;
     if (recording_) {
-      reader_ = std::make_unique<sf::rec::Reader>(path_);
+      reader_ = std::make_unique<sf::rec::Reader>(path_, salvage_);
+      damage_reported_ = 0;
       blk_ = sf::rec::BlockData{};
       blk_i_ = 0;
       return;
@@ -175,6 +179,7 @@ class Replay : public sf::Node {
       } catch (const std::exception& e) {
         return fail(e.what());
       }
+      report_damage();
       if (st == sf::rec::Reader::Status::kEnd) return SF_END;
       if (st == sf::rec::Reader::Status::kTruncated) {
         std::fprintf(stderr, "replay: %s\n", reader_->truncation().c_str());
@@ -190,6 +195,13 @@ class Replay : public sf::Node {
     flags_ = blk_.flags[blk_i_];
     ++blk_i_;
     return SF_OK;
+  }
+
+  // Salvage: each damaged stretch skipped, once, on stderr (the sinks count
+  // the lost scans as the board's gaps).
+  void report_damage() {
+    const auto& d = reader_->damage();
+    for (; damage_reported_ < d.size(); ++damage_reported_) std::fprintf(stderr, "replay: %s\n", d[damage_reported_].c_str());
   }
 
   bool next_line() {
@@ -284,7 +296,8 @@ class Replay : public sf::Node {
 
   std::string path_;
   double speed_ = 0;
-  bool loop_ = false, progress_ = false, pending_ = false, recording_ = false, truncated_ = false;
+  bool loop_ = false, progress_ = false, pending_ = false, recording_ = false, truncated_ = false, salvage_ = false;
+  size_t damage_reported_ = 0;
   int t_out_ = -1;
   std::vector<double> values_;  // the current scan, per output channel
   uint64_t seq_ = 0, seq_next_ = 0, row_ = 0;

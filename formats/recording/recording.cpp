@@ -1,6 +1,7 @@
 #include <strainflow/recording.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -55,8 +56,10 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-size_t block_bytes(uint32_t n, uint32_t c) {
-  return 16 + static_cast<size_t>(n) * (8 + 8 + 4) + (n % 2 ? 4 : 0) + static_cast<size_t>(n) * c * 8;
+// A block's bytes without its trailing CRC (64-bit: n and c are a file's
+// words, and 2^32 x 2^32 must not wrap).
+uint64_t block_bytes(uint32_t n, uint32_t c) {
+  return 16 + static_cast<uint64_t>(n) * (8 + 8 + 4) + (n % 2 ? 4 : 0) + static_cast<uint64_t>(n) * c * 8;
 }
 
 }  // namespace
@@ -120,7 +123,7 @@ std::string Writer::write(const BlockData& d) {
   put(buf_, kBlockMagic);
   put(buf_, d.n);
   put(buf_, d.channels);
-  put(buf_, static_cast<uint32_t>(0));
+  put(buf_, crc32(buf_.data(), 12));  // the block header's own CRC
   put_bytes(buf_, d.seq.data(), 8 * static_cast<size_t>(d.n));
   put_bytes(buf_, d.t_ns.data(), 8 * static_cast<size_t>(d.n));
   put_bytes(buf_, d.flags.data(), 4 * static_cast<size_t>(d.n));
@@ -144,12 +147,13 @@ bool Reader::is_recording(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return false;
   char m[8] = {};
-  const bool yes = std::fread(m, 1, 8, f) == 8 && std::memcmp(m, kMagic, 8) == 0;
+  const size_t got = std::fread(m, 1, 8, f);
   std::fclose(f);
-  return yes;
+  // "SFREC\0\0" and a version; or a file cut inside those bytes.
+  return got > 0 && std::memcmp(m, kMagic, std::min<size_t>(got, 7)) == 0 && (got < 8 || m[7] == 1 || m[7] == 2);
 }
 
-Reader::Reader(const std::string& path) : path_(path) {
+Reader::Reader(const std::string& path, bool salvage) : path_(path), salvage_(salvage) {
   if (!little_endian()) throw std::runtime_error(path + ": recordings are little-endian; this host is not");
   f_ = std::fopen(path.c_str(), "rb");
   if (!f_) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
@@ -170,7 +174,13 @@ Reader::Reader(const std::string& path) : path_(path) {
     std::memcpy(&v, need(4), 4);
     return v;
   };
-  if (std::memcmp(need(8), kMagic, 8) != 0) throw std::runtime_error(path + ": not a strainflow recording (bad magic)");
+  const unsigned char* magic = need(8);
+  if (std::memcmp(magic, kMagic, 8) == 0)
+    version_ = 2;
+  else if (std::memcmp(magic, kMagicV1, 8) == 0)
+    version_ = 1;
+  else
+    throw std::runtime_error(path + ": not a strainflow recording (bad magic)");
   const uint32_t fields = u32();
   if (fields > 64) throw std::runtime_error(path + ": corrupt header (" + std::to_string(fields) + " fields)");
   for (uint32_t i = 0; i < fields; ++i) {
@@ -195,38 +205,72 @@ Reader::~Reader() {
   if (f_) std::fclose(f_);
 }
 
-Reader::Status Reader::next(BlockData& out) {
-  if (offset_ == size_) return Status::kEnd;
-  auto truncated = [&](const std::string& why) {
-    truncation_ = path_ + ": truncated at byte " + std::to_string(offset_) + " after " + std::to_string(blocks_) +
-                  " whole blocks: " + why + " (" + std::to_string(size_ - offset_) + " bytes ignored)";
-    return Status::kTruncated;
-  };
-  if (size_ - offset_ < 16) return truncated("a partial block header");
+// Reads the block at `at` into buf_ and checks it: kCut if the file ends
+// inside it, kDamaged (and why) if its magic, header CRC (version 2),
+// channel count or CRC fail.
+Reader::Check Reader::check_block(uint64_t at, std::string& why) {
+  if (size_ - at < 16) {
+    why = "a partial block header";
+    return Check::kCut;
+  }
   buf_.resize(16);
-  if (std::fread(buf_.data(), 1, 16, f_) != 16) return truncated("a partial block header");
-  uint32_t magic, n, c;
+  if (std::fseek(f_, static_cast<long>(at), SEEK_SET) != 0 || std::fread(buf_.data(), 1, 16, f_) != 16) {
+    why = "a partial block header";
+    return Check::kCut;
+  }
+  uint32_t magic, n, c, hcrc;
   std::memcpy(&magic, buf_.data(), 4);
   std::memcpy(&n, buf_.data() + 4, 4);
   std::memcpy(&c, buf_.data() + 8, 4);
+  std::memcpy(&hcrc, buf_.data() + 12, 4);
   if (magic != kBlockMagic) {
-    throw std::runtime_error(path_ + ": corrupt block " + std::to_string(blocks_) + " at byte " + std::to_string(offset_) +
-                             " (bad block magic)");
+    why = "bad block magic";
+    return Check::kDamaged;
   }
-  if (c != header_.channels.size())
-    throw std::runtime_error(path_ + ": block " + std::to_string(blocks_) + " at byte " + std::to_string(offset_) + " has " +
-                             std::to_string(c) + " channels, the header lists " + std::to_string(header_.channels.size()));
-  const size_t body = block_bytes(n, c) - 16;
-  if (size_ - offset_ < 16 + body + 4) return truncated("a partial block of " + std::to_string(n) + " scans");
-  buf_.resize(16 + body + 4);
-  if (std::fread(buf_.data() + 16, 1, body + 4, f_) != body + 4) return truncated("a partial block");
+  if (version_ >= 2 && hcrc != crc32(buf_.data(), 12)) {
+    why = "block header CRC mismatch";
+    return Check::kDamaged;
+  }
+  if (c != header_.channels.size()) {
+    why = "it has " + std::to_string(c) + " channels, the header lists " + std::to_string(header_.channels.size());
+    return Check::kDamaged;
+  }
+  const uint64_t total = block_bytes(n, c) + 4;
+  if (size_ - at < total) {
+    why = "a partial block of " + std::to_string(n) + " scans";
+    return Check::kCut;
+  }
+  buf_.resize(total);
+  if (std::fread(buf_.data() + 16, 1, total - 16, f_) != total - 16) {
+    why = "a partial block";
+    return Check::kCut;
+  }
   uint32_t crc;
-  std::memcpy(&crc, buf_.data() + 16 + body, 4);
-  if (crc != crc32(buf_.data(), 16 + body)) {
-    if (offset_ + 16 + body + 4 == size_) return truncated("the last block fails its CRC");
-    throw std::runtime_error(path_ + ": corrupt block " + std::to_string(blocks_) + " at byte " + std::to_string(offset_) +
-                             " (CRC mismatch)");
+  std::memcpy(&crc, buf_.data() + total - 4, 4);
+  if (crc != crc32(buf_.data(), total - 4)) {
+    why = "CRC mismatch";
+    return Check::kDamaged;
   }
+  return Check::kGood;
+}
+
+// The offset of the next block after `from` whose magic, header CRC and
+// CRC all hold; size_ if none. (Version 2: a header CRC makes a false
+// match on sample bytes practically impossible.)
+uint64_t Reader::resync(uint64_t from) {
+  std::string why;
+  for (uint64_t at = from; at + 16 <= size_; ++at) {
+    uint32_t magic = 0;
+    if (std::fseek(f_, static_cast<long>(at), SEEK_SET) != 0 || std::fread(&magic, 1, 4, f_) != 4) break;
+    if (magic == kBlockMagic && check_block(at, why) == Check::kGood) return at;
+  }
+  return size_;
+}
+
+void Reader::decode(BlockData& out) {
+  uint32_t n, c;
+  std::memcpy(&n, buf_.data() + 4, 4);
+  std::memcpy(&c, buf_.data() + 8, 4);
   const unsigned char* p = buf_.data() + 16;
   out.n = n;
   out.channels = c;
@@ -241,9 +285,58 @@ Reader::Status Reader::next(BlockData& out) {
   std::memcpy(out.flags.data(), p, 4 * static_cast<size_t>(n));
   p += 4 * static_cast<size_t>(n) + (n % 2 ? 4 : 0);
   std::memcpy(out.samples.data(), p, 8 * static_cast<size_t>(n) * c);
-  offset_ += 16 + body + 4;
-  ++blocks_;
-  return Status::kBlock;
+}
+
+Reader::Status Reader::next(BlockData& out) {
+  for (;;) {
+    if (offset_ == size_) {
+      if (pending_damage_at_) {  // damage up to the end of the file
+        damage_.push_back(path_ + ": bytes " + std::to_string(pending_damage_at_) + ".." + std::to_string(size_) +
+                          " damaged, to the end of the file: sequence numbers after " +
+                          (have_last_seq_ ? std::to_string(last_seq_) : std::string("the start")) + " lost");
+        pending_damage_at_ = 0;
+      }
+      return Status::kEnd;
+    }
+    std::string why;
+    const Check c = check_block(offset_, why);
+    if (c == Check::kCut || (c == Check::kDamaged && version_ < 2 && why == "CRC mismatch" &&
+                             offset_ + buf_.size() == size_)) {
+      // (Version 1 could not tell a damaged last block from a cut.)
+      truncation_ = path_ + ": truncated at byte " + std::to_string(offset_) + " after " + std::to_string(blocks_) +
+                    " whole blocks: " + why + " (" + std::to_string(size_ - offset_) + " bytes ignored)";
+      return Status::kTruncated;
+    }
+    if (c == Check::kDamaged) {
+      const std::string after = have_last_seq_ ? "after sequence number " + std::to_string(last_seq_) : "from the first scan";
+      if (!salvage_)
+        throw DamageError(path_ + ": corrupt block " + std::to_string(blocks_) + " at byte " + std::to_string(offset_) +
+                          " (" + why + "): " + std::to_string(size_ - offset_) +
+                          " bytes follow, so this is damage, not a cut; the scans " + after +
+                          " are affected (--salvage skips the damage and reads on)");
+      if (!pending_damage_at_) pending_damage_at_ = offset_;
+      offset_ = resync(offset_ + 1);
+      continue;
+    }
+    decode(out);
+    if (pending_damage_at_) {  // the first good block after a damaged stretch
+      const uint64_t first = out.n ? out.seq[0] : 0;
+      const uint64_t from = have_last_seq_ ? last_seq_ + 1 : 0;
+      const uint64_t lost = first > from ? first - from : 0;
+      damage_.push_back(path_ + ": bytes " + std::to_string(pending_damage_at_) + ".." + std::to_string(offset_) +
+                        " damaged and skipped: sequence numbers " + std::to_string(from) + ".." +
+                        std::to_string(first ? first - 1 : 0) + " lost (" + std::to_string(lost) + " scans)");
+      lost_scans_ += lost;
+      pending_damage_at_ = 0;
+    }
+    offset_ += buf_.size();
+    ++blocks_;
+    if (out.n) {
+      have_last_seq_ = true;
+      last_seq_ = out.seq[out.n - 1];
+    }
+    return Status::kBlock;
+  }
 }
 
 }  // namespace sf::rec

@@ -38,6 +38,41 @@ class RecordingTest : public sf::test::TempDirTest {
     std::string out;
     ASSERT_EQ(cli({"run", g, "--scans", std::to_string(scans), "--quiet"}, &out), 0) << out;
   }
+  // Offsets of every block of a recording, and each block's sequence numbers.
+  struct Layout {
+    uint64_t header_end = 0;
+    std::vector<uint64_t> starts;
+    std::vector<std::vector<uint64_t>> seqs;
+  };
+  static Layout layout(const std::string& path) {
+    Layout l;
+    sf::rec::Reader r(path);
+    l.header_end = r.offset();
+    sf::rec::BlockData b;
+    for (uint64_t at = r.offset(); r.next(b) == sf::rec::Reader::Status::kBlock; at = r.offset()) {
+      l.starts.push_back(at);
+      l.seqs.push_back(b.seq);
+    }
+    return l;
+  }
+  std::string damaged(const std::string& bytes, uint64_t at, unsigned char mask) {
+    std::string b = bytes;
+    b[at] = static_cast<char>(b[at] ^ mask);
+    const std::string path = (dir_ / "bad.sfrec").string();
+    std::ofstream(path, std::ios::binary) << b;
+    return path;
+  }
+  static std::string damage_of(const std::string& path) {
+    try {
+      sf::rec::Reader r(path);
+      sf::rec::BlockData b;
+      while (r.next(b) == sf::rec::Reader::Status::kBlock) {
+      }
+    } catch (const sf::rec::DamageError& e) {
+      return e.what();
+    }
+    return "";
+  }
   std::string rec_, csv_;
 };
 
@@ -160,6 +195,128 @@ TEST_F(RecordingTest, CorruptBlockIsRefusedNamingItsPlace) {
               std::string::npos)
         << e.what();
   }
+}
+
+// One flipped bit in a block's scan count made the reader take the rest of
+// the file as a cut block and exit 0: now the block header's own CRC says
+// damage, naming the block, its offset and the last good sequence number.
+TEST_F(RecordingTest, AFlippedScanCountIsDamageNotACut) {
+  make_recording(3000);
+  const Layout l = layout(rec_);
+  const std::string bad = damaged(sf::test::read_file(rec_), l.starts[2] + 4, 0x04);
+  EXPECT_NE(damage_of(bad).find("corrupt block 2 at byte " + std::to_string(l.starts[2]) + " (block header CRC mismatch)"),
+            std::string::npos)
+      << damage_of(bad);
+  EXPECT_NE(damage_of(bad).find("after sequence number " + std::to_string(l.seqs[1].back())), std::string::npos);
+  std::string out;
+  EXPECT_EQ(cli({"convert", bad, (dir_ / "out.csv").string()}, &out), 1) << out;
+  EXPECT_NE(out.find("this is damage, not a cut"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir_ / "out.csv")) << "no partial output left behind";
+}
+
+TEST_F(RecordingTest, AFlipInsideTheLastBlockIsDamage) {
+  make_recording(3000);
+  const Layout l = layout(rec_);
+  const std::string bytes = sf::test::read_file(rec_);
+  const std::string bad = damaged(bytes, (l.starts.back() + bytes.size()) / 2, 0x10);
+  EXPECT_NE(damage_of(bad).find("corrupt block " + std::to_string(l.starts.size() - 1)), std::string::npos)
+      << damage_of(bad);
+}
+
+// A file cut inside its first eight bytes read as an empty recording.
+TEST_F(RecordingTest, ACutInsideTheFileMagicIsAnError) {
+  make_recording(400);
+  const std::string bytes = sf::test::read_file(rec_);
+  for (size_t cut : {1, 5, 7, 8, 20}) {
+    const std::string path = (dir_ / "cut.sfrec").string();
+    std::ofstream(path, std::ios::binary) << bytes.substr(0, cut);
+    std::string out;
+    EXPECT_EQ(cli({"convert", path, (dir_ / "out.csv").string()}, &out), 1) << cut << ": " << out;
+    EXPECT_NE(out.find("not a complete strainflow recording header"), std::string::npos) << cut << ": " << out;
+  }
+}
+
+// --salvage skips a damaged block, reads on from the next good one, and
+// says exactly which sequence numbers were lost.
+TEST_F(RecordingTest, SalvageSkipsTheDamageAndNamesTheLostScans) {
+  make_recording(3000);
+  const Layout l = layout(rec_);
+  const std::string bytes = sf::test::read_file(rec_);
+  const std::string bad = damaged(bytes, l.starts[3] + 500, 0x01);  // inside block 3's data
+  const std::string csv = (dir_ / "salvaged.csv").string();
+  std::string out;
+  ASSERT_EQ(cli({"convert", "--salvage", bad, csv}, &out), 0) << out;
+  const uint64_t first = l.seqs[3].front(), last = l.seqs[3].back();
+  EXPECT_NE(out.find("sequence numbers " + std::to_string(first) + ".." + std::to_string(last) + " lost (333 scans)"),
+            std::string::npos)
+      << out;
+  const auto t = sf::test::read_table(csv);
+  ASSERT_EQ(t.rows.size(), 3000u - 333u);
+  for (const auto& row : t.rows) {
+    const auto seq = static_cast<uint64_t>(row[0]);
+    EXPECT_TRUE(seq < first || seq > last) << seq;
+  }
+  // The same through replay: the sink counts the lost scans as the board's gap.
+  const std::string g = (dir_ / "g.yaml").string();
+  std::ofstream(g) << "robot: " << sf::test::kRobot << "\nnodes:\n  acquire: {plugin: replay, path: " << bad
+                   << ", salvage: true}\n  out: {plugin: null, input: acquire}\n";
+  ASSERT_EQ(cli({"run", g, "--quiet", "--stats-json", (dir_ / "s.json").string()}, &out), 0) << out;
+  EXPECT_NE(sf::test::read_file(dir_ / "s.json").find("\"gap_scans\": 333"), std::string::npos)
+      << sf::test::read_file(dir_ / "s.json");
+  std::ofstream(g) << "robot: " << sf::test::kRobot << "\nnodes:\n  acquire: {plugin: replay, path: " << bad
+                   << "}\n  out: {plugin: null, input: acquire}\n";
+  EXPECT_EQ(cli({"run", g, "--quiet"}, &out), 1) << "without salvage, damage fails the run";
+  EXPECT_NE(out.find("corrupt block 3"), std::string::npos) << out;
+}
+
+// convert a.sfrec a.sfrec destroyed the recording; now OUT may not be IN
+// by any name, and a failed conversion leaves OUT untouched.
+TEST_F(RecordingTest, ConvertNeverOverwritesItsInput) {
+  make_recording(400);
+  const std::string before = sf::test::read_file(rec_);
+  fs::create_hard_link(rec_, dir_ / "hard.csv");
+  fs::create_symlink(rec_, dir_ / "soft.csv");
+  for (const fs::path out : {fs::path(rec_), dir_ / "hard.csv", dir_ / "soft.csv"}) {
+    std::string log;
+    EXPECT_EQ(cli({"convert", rec_, out.string()}, &log), 2) << out;
+    EXPECT_NE(log.find("itself; writing it would destroy it"), std::string::npos) << log;
+  }
+  EXPECT_EQ(sf::test::read_file(rec_), before);
+}
+
+// A Scan CSV row wider than its header lost the extra values silently.
+TEST_F(RecordingTest, ConvertRefusesRowsWiderThanTheHeader) {
+  const std::string in = (dir_ / "in.csv").string(), out = (dir_ / "out.sfrec").string();
+  std::ofstream(in) << "seq,t,x\n0,0,1\n1,0.001,2,99\n";
+  std::string log;
+  EXPECT_EQ(cli({"convert", in, out}, &log), 1);
+  EXPECT_NE(log.find(in + ":3: more values than the header's 3 columns"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out));
+  std::ofstream(in) << "seq,t,x\n0,0,1\n-1,0.001,2\n";
+  EXPECT_EQ(cli({"convert", in, out}, &log), 1);
+  EXPECT_NE(log.find(in + ":3: seq: expected a whole number >= 0, found '-1'"), std::string::npos) << log;
+}
+
+// Version 1 recordings (no block header CRC) are still read.
+TEST_F(RecordingTest, Version1RecordingsStillRead) {
+  make_recording(1000);
+  const Layout l = layout(rec_);
+  std::string b = sf::test::read_file(rec_);
+  // Rewrite it as version 1 did: magic ...\1, a zero where the block
+  // header CRC is, each block's CRC and the file header's CRC recomputed.
+  b[7] = 1;
+  const uint32_t hcrc = sf::rec::crc32(b.data(), l.header_end - 4);
+  std::memcpy(&b[l.header_end - 4], &hcrc, 4);
+  for (size_t k = 0; k < l.starts.size(); ++k) {
+    const uint64_t at = l.starts[k], end = k + 1 < l.starts.size() ? l.starts[k + 1] : b.size();
+    std::memset(&b[at + 12], 0, 4);
+    const uint32_t crc = sf::rec::crc32(b.data() + at, end - at - 4);
+    std::memcpy(&b[end - 4], &crc, 4);
+  }
+  const std::string v1 = (dir_ / "v1.sfrec").string();
+  std::ofstream(v1, std::ios::binary) << b;
+  const Layout l1 = layout(v1);
+  EXPECT_EQ(l1.seqs, l.seqs);
 }
 
 }  // namespace

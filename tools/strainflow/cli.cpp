@@ -43,8 +43,11 @@ const std::vector<Command>& commands() {
       {"monitor", "strainflow monitor [--domain D] [--partition P] [--timeout S]",
        "Shows every pipeline on the domain that runs with --stats-dds.",
        {"--domain", "--partition", "--timeout", "--help"}, sf::cmd_monitor},
-      {"convert", "strainflow convert IN OUT",
-       "A .sfrec recording to a Scan CSV, or a .csv Scan CSV to a .sfrec recording.", {"--help"}, sf::cmd_convert},
+      {"convert", "strainflow convert [--salvage] IN OUT",
+       "A .sfrec recording to a Scan CSV, or a .csv Scan CSV to a .sfrec recording. OUT is written whole\n"
+       "(through a temporary file) or not at all, and may not be IN. A damaged recording is an error naming\n"
+       "the block; --salvage skips damaged blocks and reports the sequence numbers lost.",
+       {"--salvage", "--help"}, sf::cmd_convert},
       {"udp-send",
        "strainflow udp-send [--host H] [--port P] [--board ID] [--channels C] [--scans-per-packet K]\n"
        "                           [--packets N] [--rate PPS] [--loss p] [--dup p] [--reorder p] [--garbage p]\n"

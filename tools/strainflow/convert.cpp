@@ -3,7 +3,13 @@
 
 #include <strainflow/recording.hpp>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -11,6 +17,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "files.hpp"
 
 namespace sf {
 
@@ -21,10 +28,10 @@ bool ends_with(const std::string& s, const std::string& e) {
 }
 
 // Returns the number of scans written.
-uint64_t rec_to_csv(const std::string& in, const std::string& out) {
-  rec::Reader r(in);
+uint64_t rec_to_csv(const std::string& in, const std::string& out, bool salvage) {
+  rec::Reader r(in, salvage);
   std::FILE* f = std::fopen(out.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot create '" + out + "'");
+  if (!f) throw std::runtime_error("cannot create '" + out + "': " + std::strerror(errno));
   std::string line = "seq";
   for (const auto& c : r.header().channels) line += "," + c;
   std::fprintf(f, "%s\n", line.c_str());
@@ -32,21 +39,42 @@ uint64_t rec_to_csv(const std::string& in, const std::string& out) {
   uint64_t scans = 0;
   char buf[64];
   rec::Reader::Status st;
-  while ((st = r.next(b)) == rec::Reader::Status::kBlock) {
-    for (uint32_t i = 0; i < b.n; ++i) {
-      line.assign(buf, std::to_chars(buf, buf + sizeof buf, b.seq[i]).ptr);
-      for (uint32_t c = 0; c < b.channels; ++c) {
-        line += ',';
-        line.append(buf, std::to_chars(buf, buf + sizeof buf, b.samples[static_cast<size_t>(i) * b.channels + c]).ptr);
+  try {
+    while ((st = r.next(b)) == rec::Reader::Status::kBlock) {
+      for (uint32_t i = 0; i < b.n; ++i) {
+        line.assign(buf, std::to_chars(buf, buf + sizeof buf, b.seq[i]).ptr);
+        for (uint32_t c = 0; c < b.channels; ++c) {
+          line += ',';
+          line.append(buf, std::to_chars(buf, buf + sizeof buf, b.samples[static_cast<size_t>(i) * b.channels + c]).ptr);
+        }
+        line += '\n';
+        std::fputs(line.c_str(), f);
       }
-      line += '\n';
-      std::fputs(line.c_str(), f);
+      scans += b.n;
     }
-    scans += b.n;
+  } catch (...) {
+    std::fclose(f);
+    throw;
   }
-  if (std::fclose(f) != 0) throw std::runtime_error("writing '" + out + "' failed");
+  if (std::fclose(f) != 0) throw std::runtime_error("writing '" + out + "' failed: " + std::strerror(errno));
+  for (const auto& d : r.damage()) std::fprintf(stderr, "strainflow convert: %s\n", d.c_str());
+  if (!r.damage().empty())
+    std::fprintf(stderr, "strainflow convert: salvaged: %llu scans lost in %zu damaged stretches\n",
+                 static_cast<unsigned long long>(r.lost_scans()), r.damage().size());
   if (st == rec::Reader::Status::kTruncated) std::fprintf(stderr, "strainflow convert: %s\n", r.truncation().c_str());
   return scans;
+}
+
+// A whole number for a sequence number (not a double: 2^53 and up, and
+// negatives, would be wrong), or throws naming the row.
+uint64_t parse_seq(const char*& p, const char* end, const std::string& where) {
+  uint64_t v = 0;
+  const auto r = std::from_chars(p, end, v);
+  if (r.ec != std::errc() || (r.ptr != end && *r.ptr != ','))
+    throw std::runtime_error(where + ": seq: expected a whole number >= 0, found '" +
+                             std::string(p, static_cast<size_t>(std::find(p, end, ',') - p)) + "'");
+  p = r.ptr;
+  return v;
 }
 
 uint64_t csv_to_rec(const std::string& in, const std::string& out) {
@@ -54,6 +82,8 @@ uint64_t csv_to_rec(const std::string& in, const std::string& out) {
   if (!f) throw std::runtime_error("cannot open '" + in + "'");
   std::string line;
   if (!std::getline(f, line)) throw std::runtime_error(in + ": empty (expected a header row)");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
   rec::Header h;
   int seq_col = -1, col = 0;
   std::stringstream hs(line);
@@ -79,24 +109,29 @@ uint64_t csv_to_rec(const std::string& in, const std::string& out) {
   };
   while (std::getline(f, line)) {
     ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
+    const std::string where = in + ":" + std::to_string(line_no);
     const char* p = line.c_str();
     const char* end = p + line.size();
     uint64_t seq = scans;
     for (int c = 0; c < col; ++c) {
-      double v = 0;
-      const auto r = std::from_chars(p, end, v);
-      if (r.ec != std::errc())
-        throw std::runtime_error(in + ":" + std::to_string(line_no) + ": column " + std::to_string(c + 1) + ": not a number");
-      if (c == seq_col)
-        seq = static_cast<uint64_t>(v);
-      else
+      if (c == seq_col) {
+        seq = parse_seq(p, end, where);
+      } else {
+        double v = 0;
+        const auto r = std::from_chars(p, end, v);
+        if (r.ec != std::errc())
+          throw std::runtime_error(where + ": column " + std::to_string(c + 1) + ": not a number");
         b.samples.push_back(v);
-      p = r.ptr;
+        p = r.ptr;
+      }
       if (c + 1 < col) {
-        if (p == end || *p != ',')
-          throw std::runtime_error(in + ":" + std::to_string(line_no) + ": expected " + std::to_string(col) + " columns");
+        if (p == end || *p != ',') throw std::runtime_error(where + ": expected " + std::to_string(col) + " columns");
         ++p;
+      } else if (p != end) {
+        // A value beyond the header's columns would be dropped unseen.
+        throw std::runtime_error(where + ": more values than the header's " + std::to_string(col) + " columns");
       }
     }
     b.seq.push_back(seq);
@@ -110,30 +145,51 @@ uint64_t csv_to_rec(const std::string& in, const std::string& out) {
   return scans;
 }
 
+// Whether `out` is `in` itself: the same file by another name, a hard link
+// or a symlink to it. Writing it would destroy the input.
+bool same_file(const std::string& in, const std::string& out) {
+  struct stat a {}, b {};
+  return ::stat(in.c_str(), &a) == 0 && ::stat(out.c_str(), &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+}
+
 }  // namespace
 
 int cmd_convert(int argc, char** argv) {
-  if (argc != 4) return cli::usage_error("convert", argc < 4 ? "expected IN and OUT" : "unexpected argument '" + std::string(argv[4]) + "'");
-  for (int i = 2; i < 4; ++i)
-    if (argv[i][0] == '-' && argv[i][1]) return cli::usage_error("convert", cli::unknown_option("convert", argv[i]));
-  const std::string in = argv[2], out = argv[3];
+  bool salvage = false;
+  std::vector<std::string> files;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--salvage")
+      salvage = true;
+    else if (a.size() > 1 && a[0] == '-')
+      return cli::usage_error("convert", cli::unknown_option("convert", a));
+    else
+      files.push_back(a);
+  }
+  if (files.size() != 2)
+    return cli::usage_error("convert", files.size() < 2 ? "expected IN and OUT" : "unexpected argument '" + files[2] + "'");
+  const std::string in = files[0], out = files[1];
+  if (same_file(in, out)) return cli::usage_error("convert", "OUT '" + out + "' is IN '" + in + "' itself; writing it would destroy it");
+  if (const std::string why = not_writable_as_file(out); !why.empty()) return cli::usage_error("convert", "OUT '" + out + "' " + why);
+  const bool from_rec = rec::Reader::is_recording(in);
+  if (!from_rec && !(ends_with(in, ".csv") && ends_with(out, ".sfrec"))) {
+    std::fprintf(stderr, "strainflow convert: '%s' is not a recording, and '%s' -> '%s' is not .csv -> .sfrec\n",
+                 in.c_str(), in.c_str(), out.c_str());
+    return cli::kExitUsage;
+  }
+  // Written beside OUT and renamed at the end: OUT is whole or untouched.
+  const std::string tmp = out + ".partial-" + std::to_string(::getpid());
   try {
-    uint64_t n = 0;
-    if (rec::Reader::is_recording(in)) {
-      n = rec_to_csv(in, out);
-    } else if (ends_with(in, ".csv") && ends_with(out, ".sfrec")) {
-      n = csv_to_rec(in, out);
-    } else {
-      std::fprintf(stderr, "strainflow convert: '%s' is not a recording, and '%s' -> '%s' is not .csv -> .sfrec\n",
-                   in.c_str(), in.c_str(), out.c_str());
-      return 2;
-    }
+    const uint64_t n = from_rec ? rec_to_csv(in, tmp, salvage) : csv_to_rec(in, tmp);
+    if (std::rename(tmp.c_str(), out.c_str()) != 0)
+      throw std::runtime_error("renaming '" + tmp + "' to '" + out + "': " + std::strerror(errno));
     std::fprintf(stderr, "strainflow convert: %s -> %s: %llu scans\n", in.c_str(), out.c_str(),
                  static_cast<unsigned long long>(n));
-    return 0;
+    return cli::kExitCompleted;
   } catch (const std::exception& e) {
+    std::remove(tmp.c_str());
     std::fprintf(stderr, "strainflow convert: %s\n", e.what());
-    return 1;
+    return cli::kExitFailed;
   }
 }
 

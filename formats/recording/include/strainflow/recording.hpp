@@ -1,19 +1,35 @@
 // The strainflow recording format (.sfrec): raw scans, append-only.
 //
 //   file   = file header, then blocks
-//   header = magic "SFREC\0\0\1" (8 bytes), u32 field count, fields, u32 CRC-32
+//   header = magic "SFREC\0\0\2" (8 bytes; version 1 files, "SFREC\0\0\1",
+//            are still read), u32 field count, fields, u32 CRC-32
 //            of everything before it; a field = u32 key length, key bytes,
 //            u32 value length, value bytes. Keys: channels (comma-separated),
 //            units (comma-separated, one per channel), calibration, robot (the
 //            robot file's text), graph (the graph that produced it, after --set).
-//   block  = u32 magic "SFBK", u32 scans n, u32 channels c, u32 zero,
-//            u64 seq[n], i64 t_ns[n], u32 flags[n], u32 zero if n is odd,
-//            double samples[n][c] (scan-major), u32 CRC-32 of the block
-//            from its magic to its last sample.
+//   block  = u32 magic "SFBK", u32 scans n, u32 channels c, u32 CRC-32 of
+//            those 12 bytes (version 1: zero), u64 seq[n], i64 t_ns[n],
+//            u32 flags[n], u32 zero if n is odd, double samples[n][c]
+//            (scan-major), u32 CRC-32 of the block from its magic to its
+//            last sample.
 // All integers and doubles little-endian (the host's; big-endian hosts are
-// refused). A block is written whole or not at all as far as a reader can
-// tell: a cut anywhere leaves a tail that fails its length or CRC check,
-// and the reader reports it instead of reading it.
+// refused).
+//
+// What a reader guarantees (version 2):
+//  - Every byte of a block, its header fields included, is covered by a
+//    checksum; the block header's own CRC means a damaged scan count can
+//    never be mistaken for a block running past the end of the file.
+//  - A cut (the file ends inside a block, as after a crash or a full disk)
+//    is kTruncated: every whole block before it is read, and truncation()
+//    says where.
+//  - Damage (a block whose header or contents fail their CRC, with or
+//    without bytes after it, or a cut inside the file header) is an error
+//    naming the block number, the byte offset and the last good sequence
+//    number: never read as a cut, never read silently.
+//  - With salvage, a damaged stretch is skipped: the reader resynchronises
+//    at the next block whose magic, header CRC and CRC all hold, and
+//    damage() reports each skipped stretch: its bytes and the sequence
+//    numbers lost (between the last good block before and the first after).
 #pragma once
 
 #include <cstdint>
@@ -25,7 +41,8 @@
 
 namespace sf::rec {
 
-inline constexpr char kMagic[8] = {'S', 'F', 'R', 'E', 'C', 0, 0, 1};
+inline constexpr char kMagic[8] = {'S', 'F', 'R', 'E', 'C', 0, 0, 2};
+inline constexpr char kMagicV1[8] = {'S', 'F', 'R', 'E', 'C', 0, 0, 1};
 inline constexpr uint32_t kBlockMagic = 0x4B424653;  // "SFBK"
 
 uint32_t crc32(const void* data, size_t n, uint32_t crc = 0);
@@ -68,9 +85,18 @@ class Writer {
   std::vector<unsigned char> buf_;
 };
 
+// A damaged block (not a cut): what() names the block, the byte offset and
+// the sequence numbers affected.
+class DamageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class Reader {
  public:
-  explicit Reader(const std::string& path);  // reads and checks the header; throws
+  // Reads and checks the header; throws. With `salvage`, damaged blocks are
+  // skipped (see damage()) instead of throwing DamageError.
+  explicit Reader(const std::string& path, bool salvage = false);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -78,22 +104,40 @@ class Reader {
 
   enum class Status { kBlock, kEnd, kTruncated };
   // The next block. kTruncated: the file ends inside a block (a crash cut
-  // it); truncation() says where. A CRC mismatch in a complete block that
-  // is not the file's tail throws (corruption, not a cut).
+  // it); truncation() says where. A damaged block throws DamageError, or,
+  // with salvage, is skipped and reported in damage().
   Status next(BlockData& out);
   std::string truncation() const { return truncation_; }
+  // Salvage: one line per damaged stretch skipped, with the sequence
+  // numbers lost; and their count.
+  const std::vector<std::string>& damage() const { return damage_; }
+  uint64_t lost_scans() const { return lost_scans_; }
   uint64_t blocks_read() const { return blocks_; }
   uint64_t offset() const { return offset_; }
   uint64_t size() const { return size_; }
 
+  // The file starts as a recording does (also when it is cut inside the
+  // magic: the reader then refuses it, rather than it passing for a CSV).
   static bool is_recording(const std::string& path);
 
  private:
+  enum class Check { kGood, kCut, kDamaged };
+  Check check_block(uint64_t at, std::string& why);  // reads the block at `at` into buf_
+  uint64_t resync(uint64_t from);                     // the next good block's offset, or size_
+  void decode(BlockData& out);
+
   std::string path_;
   std::FILE* f_ = nullptr;
   Header header_;
+  int version_ = 2;
+  bool salvage_ = false;
   uint64_t offset_ = 0, size_ = 0, blocks_ = 0;
+  bool have_last_seq_ = false;
+  uint64_t last_seq_ = 0;  // of the last good block, for damage reports
+  uint64_t pending_damage_at_ = 0;  // salvage: where a skipped stretch began (0: none)
   std::string truncation_;
+  std::vector<std::string> damage_;
+  uint64_t lost_scans_ = 0;
   std::vector<unsigned char> buf_;
 };
 
