@@ -6,6 +6,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config
+  clang
   libeigen3-dev
   libboost-dev libboost-filesystem-dev
   libyaml-cpp-dev

@@ -5,10 +5,12 @@
 #                tree against the installed package, with its conformance test
 #   build-tsan/  ThreadSanitizer: the lock-free queue and the engine (label tsan)
 #   build-asan/  AddressSanitizer + UBSan: every test
+#   build-fuzz/  clang's libFuzzer (with ASan + UBSan): each fuzz target from
+#                its committed corpus for STRAINFLOW_FUZZ_SECONDS (default 10)
 # STRAINFLOW_TEST_CONFIGS="release tsan" limits which run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-configs=${STRAINFLOW_TEST_CONFIGS:-release tsan asan}
+configs=${STRAINFLOW_TEST_CONFIGS:-release tsan asan fuzz}
 bash scripts/install-deps.sh
 export CTEST_OUTPUT_ON_FAILURE=1
 for c in $configs; do
@@ -38,6 +40,13 @@ for c in $configs; do
       ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
         ctest --test-dir build-asan -j2 --timeout 900
       ;;
-    *) echo "unknown test configuration '$c' (release, tsan, asan)" >&2; exit 2 ;;
+    fuzz)
+      [ -f build-fuzz/build.ninja ] || CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DSTRAINFLOW_FUZZ=ON -DSTRAINFLOW_BUILD_TESTS=OFF -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
+      cmake -S . -B build-fuzz -DSTRAINFLOW_FUZZ_SECONDS="${STRAINFLOW_FUZZ_SECONDS:-10}" > /dev/null
+      cmake --build build-fuzz -j2 --target fuzzers
+      ctest --test-dir build-fuzz -L fuzz --timeout 900
+      ;;
+    *) echo "unknown test configuration '$c' (release, tsan, asan, fuzz)" >&2; exit 2 ;;
   esac
 done

@@ -128,14 +128,7 @@ class Udp : public sf::Node {
 
   void accept(size_t n) {
     sf::udp::Header h;
-    if (n < sf::udp::kHeaderBytes) {
-      ++malformed_;
-      return;
-    }
-    std::memcpy(&h, packet_.data(), sizeof h);
-    if (h.magic != sf::udp::kMagic || h.version != sf::udp::kVersion || h.header_bytes != sf::udp::kHeaderBytes ||
-        h.channels != outputs_.size() || h.scans == 0 || n != sf::udp::packet_bytes(h.scans, h.channels) ||
-        h.first_seq > UINT64_MAX - h.scans) {  // its last sequence number would wrap past 2^64
+    if (!sf::udp::parse_packet(packet_.data(), n, static_cast<uint32_t>(outputs_.size()), h)) {
       ++malformed_;
       return;
     }

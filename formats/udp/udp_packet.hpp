@@ -44,4 +44,16 @@ inline size_t packet_bytes(uint32_t scans, uint32_t channels) {
   return kHeaderBytes + 8ull * scans * channels;
 }
 
+// A datagram of `n` bytes from a board of `channels` channels: its header
+// into `h` if it is a well-formed packet (magic, version, header size,
+// channel count, at least one scan, exactly the size those say, and a
+// sequence range that does not wrap past 2^64); false if malformed.
+inline bool parse_packet(const unsigned char* data, size_t n, uint32_t channels, Header& h) {
+  if (n < kHeaderBytes) return false;
+  std::memcpy(&h, data, sizeof h);
+  return h.magic == kMagic && h.version == kVersion && h.header_bytes == kHeaderBytes && h.channels == channels &&
+         h.scans != 0 && h.scans <= (65536 - kHeaderBytes) / 8 && n == packet_bytes(h.scans, h.channels) &&
+         h.first_seq <= UINT64_MAX - h.scans;
+}
+
 }  // namespace sf::udp

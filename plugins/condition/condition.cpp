@@ -95,7 +95,9 @@ std::vector<Mapped> parse_channel_map(const std::vector<sf::MapEntry>& entries, 
     Mapped m;
     m.board = e.name;
     m.role = e.name;
-    for (const auto& [key, value] : e.fields) {
+    for (const auto& field : e.fields) {
+      const std::string& key = field.first;  // (not a structured binding: lambdas below capture them)
+      const std::string& value = field.second;
       const std::string kp = key.empty() ? at : at + "." + key;
       auto number = [&] {
         char* end = nullptr;

@@ -1,0 +1,13 @@
+# Stress run: the sim board as fast as it goes, through every stage, into
+# a null sink. `strainflow run pipeline_configs/throughput.yaml --duration 5`
+description: sim (max rate) -> condition -> lagrange -> chain -> global -> null
+robot: robots/unlv_three_link.yaml
+block_size: 1024
+queue: {depth: 8, policy: block}
+nodes:
+  acquire:   {plugin: sim, rate_hz: max, motion: sine}
+  filter:    {plugin: condition, input: acquire}
+  shape:     {plugin: lagrange, input: filter}
+  rbme:      {plugin: chain, input: shape}
+  transform: {plugin: global, input: rbme}
+  sink:      {plugin: null, input: transform}

@@ -1,0 +1,35 @@
+// The condition stage's calibration file, in the plugin harness: any file
+// is accepted (finite offsets and gains of known channels) or refused
+// naming its line.
+#include <strainflow/channels.hpp>
+#include <strainflow/testing/harness.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "loader.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // Keeps the plugin mapped for the whole run: libFuzzer holds on to its
+  // coverage counters, and unloading it with each harness would leave them
+  // pointing at unmapped memory.
+  static const auto keep = sf::PluginRegistry().find("condition");
+  static const std::string path = "/tmp/sf_fuzz_cal_" + std::to_string(::getpid()) + ".csv";
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return 0;
+  std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  try {
+    sf::testing::Harness h(STRAINFLOW_ROBOT, 8);
+    h.source(sf::channels::robot_scan(h.robot()));
+    h.add("condition", "{source: strain, calibration: " + path + "}");
+    h.start();
+    h.set_scans(8);
+    h.push();
+    h.stop();
+  } catch (const std::exception&) {
+  }
+  return 0;
+}

@@ -1,0 +1,34 @@
+// The replay driver reading a Scan CSV, in the plugin harness: any file is
+// read to its end, or refused at create or read with a message.
+#include <strainflow/testing/harness.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "loader.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // Keeps the plugin mapped for the whole run: libFuzzer holds on to its
+  // coverage counters, and unloading it with each harness would leave them
+  // pointing at unmapped memory.
+  static const auto keep = sf::PluginRegistry().find("replay");
+  static const std::string path = "/tmp/sf_fuzz_scan_" + std::to_string(::getpid()) + ".csv";
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return 0;
+  std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  try {
+    sf::testing::Harness h(STRAINFLOW_ROBOT, 64);
+    h.add("replay", "{path: " + path + ", speed: 0, progress: false}");
+    h.start();
+    for (int k = 0; k < 10000; ++k) {
+      const int rc = h.read(64, 1'000'000);
+      if (rc != SF_OK) break;  // the end, or a refusal with its message in error()
+    }
+    h.stop();
+  } catch (const std::exception&) {  // refused at create: the message names the cause
+  }
+  return 0;
+}
