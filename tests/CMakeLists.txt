@@ -37,3 +37,8 @@ strainflow_test(test_sim SOURCES integration/test_sim.cpp LABELS "integration")
 add_dependencies(test_sim strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)
 strainflow_test(test_vibration SOURCES integration/test_vibration.cpp LABELS "integration")
 add_dependencies(test_vibration strainflow sf_sim sf_condition sf_lagrange sf_modal sf_csv)
+
+# Soak (label soak): 20 s at 10 kHz in CI; STRAINFLOW_SOAK_SECONDS=600 for the full run.
+strainflow_test(test_soak SOURCES integration/test_soak.cpp LABELS "integration;soak")
+add_dependencies(test_soak strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_null)
+set_tests_properties(test_soak PROPERTIES TIMEOUT 900)
