@@ -106,9 +106,12 @@ Writer::Writer(const std::string& path, const Header& h, double sync_s) : path_(
     put_str(b, v);
   }
   put(b, crc32(b.data(), b.size()));
-  if (std::fwrite(b.data(), 1, b.size(), f_) != b.size()) throw std::runtime_error("writing '" + path + "': " + std::strerror(errno));
-  const std::string e = sync();
-  if (!e.empty()) throw std::runtime_error(e);
+  std::string e = std::fwrite(b.data(), 1, b.size(), f_) != b.size() ? "writing '" + path + "': " + std::strerror(errno) : sync();
+  if (!e.empty()) {  // no destructor runs after a throwing constructor: close here
+    std::fclose(f_);
+    f_ = nullptr;
+    throw std::runtime_error(e);
+  }
 }
 
 Writer::~Writer() {
@@ -157,6 +160,20 @@ Reader::Reader(const std::string& path, bool salvage) : path_(path), salvage_(sa
   if (!little_endian()) throw std::runtime_error(path + ": recordings are little-endian; this host is not");
   f_ = std::fopen(path.c_str(), "rb");
   if (!f_) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
+  // A constructor that throws runs no destructor: close the file here, or
+  // every refused recording leaks a descriptor (found by fuzz_recording:
+  // "too many open files").
+  try {
+    read_header();
+  } catch (...) {
+    std::fclose(f_);
+    f_ = nullptr;
+    throw;
+  }
+}
+
+void Reader::read_header() {
+  const std::string& path = path_;
   std::fseek(f_, 0, SEEK_END);
   size_ = static_cast<uint64_t>(std::ftell(f_));
   std::fseek(f_, 0, SEEK_SET);

@@ -297,6 +297,21 @@ TEST_F(RecordingTest, ConvertRefusesRowsWiderThanTheHeader) {
   EXPECT_NE(log.find(in + ":3: seq: expected a whole number >= 0, found '-1'"), std::string::npos) << log;
 }
 
+// A refused recording closes its file: fuzz_recording ran out of file
+// descriptors after some thousand refusals.
+TEST_F(RecordingTest, RefusedRecordingsLeakNoFileDescriptor) {
+  const std::string path = (dir_ / "bad.sfrec").string();
+  std::ofstream(path, std::ios::binary) << std::string("SFREC\0\0\2", 8) << "garbage";
+  auto open_fds = [] {
+    size_t n = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator("/proc/self/fd")) ++n;
+    return n;
+  };
+  const size_t before = open_fds();
+  for (int i = 0; i < 2000; ++i) EXPECT_THROW(sf::rec::Reader r(path), std::runtime_error);
+  EXPECT_LE(open_fds(), before + 1);
+}
+
 // Version 1 recordings (no block header CRC) are still read.
 TEST_F(RecordingTest, Version1RecordingsStillRead) {
   make_recording(1000);

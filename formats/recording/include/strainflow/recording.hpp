@@ -121,6 +121,7 @@ class Reader {
   static bool is_recording(const std::string& path);
 
  private:
+  void read_header();
   enum class Check { kGood, kCut, kDamaged };
   Check check_block(uint64_t at, std::string& why);  // reads the block at `at` into buf_
   uint64_t resync(uint64_t from);                     // the next good block's offset, or size_
