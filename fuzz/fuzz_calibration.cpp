@@ -3,12 +3,11 @@
 // naming its line.
 #include <strainflow/channels.hpp>
 #include <strainflow/testing/harness.hpp>
-#include <unistd.h>
 
-#include <cstdio>
 #include <memory>
 #include <string>
 
+#include "fuzz_support.hpp"
 #include "loader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -16,11 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // coverage counters, and unloading it with each harness would leave them
   // pointing at unmapped memory.
   static const auto keep = sf::PluginRegistry().find("condition");
-  static const std::string path = "/tmp/sf_fuzz_cal_" + std::to_string(::getpid()) + ".csv";
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return 0;
-  std::fwrite(data, 1, size, f);
-  std::fclose(f);
+  const std::string path = sf::fuzz::write_input("calibration", data, size);
+  if (path.empty()) return 0;
   try {
     sf::testing::Harness h(STRAINFLOW_ROBOT, 8);
     h.source(sf::channels::robot_scan(h.robot()));

@@ -1,12 +1,11 @@
 // The replay driver reading a Scan CSV, in the plugin harness: any file is
 // read to its end, or refused at create or read with a message.
 #include <strainflow/testing/harness.hpp>
-#include <unistd.h>
 
-#include <cstdio>
 #include <memory>
 #include <string>
 
+#include "fuzz_support.hpp"
 #include "loader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -14,11 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // coverage counters, and unloading it with each harness would leave them
   // pointing at unmapped memory.
   static const auto keep = sf::PluginRegistry().find("replay");
-  static const std::string path = "/tmp/sf_fuzz_scan_" + std::to_string(::getpid()) + ".csv";
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return 0;
-  std::fwrite(data, 1, size, f);
-  std::fclose(f);
+  const std::string path = sf::fuzz::write_input("scan_csv", data, size);
+  if (path.empty()) return 0;
   try {
     sf::testing::Harness h(STRAINFLOW_ROBOT, 64);
     h.add("replay", "{path: " + path + ", speed: 0, progress: false}");
