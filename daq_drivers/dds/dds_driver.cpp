@@ -79,15 +79,10 @@ class DdsDriver : public sf::Node {
     if (info[0].valid_data) {
       const auto* s = static_cast<const strainflow_ScanBlock*>(buf[0]);
       if (s->robot_id == robot_id_) {
-        if (s->channel_count != outputs_.size() || s->samples._length != static_cast<size_t>(s->count) * s->channel_count ||
-            s->seq._length != s->count || s->t_acq_ns._length != s->count) {
-          result = fail("a ScanBlock of robot " + std::to_string(s->robot_id) + " has " + std::to_string(s->channel_count) +
-                        " channels, this driver expects " + std::to_string(outputs_.size()) +
-                        " (the publisher's channels and extra must match this node's)");
+        const std::string why = sf::dds::take_scan_block(*s, outputs_.size(), seq_, t_, samples_);
+        if (!why.empty()) {
+          result = fail(why);
         } else {
-          seq_.assign(s->seq._buffer, s->seq._buffer + s->count);
-          t_.assign(s->t_acq_ns._buffer, s->t_acq_ns._buffer + s->count);
-          samples_.assign(s->samples._buffer, s->samples._buffer + s->samples._length);
           pending_ = s->count;
           next_ = 0;
         }

@@ -76,6 +76,24 @@ const char* policy_name(uint32_t id) {
   }
 }
 
+std::string take_scan_block(const strainflow_ScanBlock& s, size_t channels, std::vector<uint64_t>& seq,
+                            std::vector<int64_t>& t, std::vector<double>& samples) {
+  const uint64_t n = s.count;
+  if (s.channel_count != channels)
+    return "a ScanBlock of robot " + std::to_string(s.robot_id) + " has " + std::to_string(s.channel_count) +
+           " channels, this driver expects " + std::to_string(channels) +
+           " (the publisher's channels and extra must match this node's)";
+  if (s.seq._length != n || s.t_acq_ns._length != n || s.samples._length != n * channels ||
+      (n && (!s.seq._buffer || !s.t_acq_ns._buffer || (channels && !s.samples._buffer))))
+    return "a ScanBlock of robot " + std::to_string(s.robot_id) + " says " + std::to_string(n) +
+           " scans but carries " + std::to_string(s.seq._length) + " sequence numbers, " +
+           std::to_string(s.t_acq_ns._length) + " times and " + std::to_string(s.samples._length) + " samples";
+  seq.assign(s.seq._buffer, s.seq._buffer + n);
+  t.assign(s.t_acq_ns._buffer, s.t_acq_ns._buffer + n);
+  samples.assign(s.samples._buffer, s.samples._buffer + s.samples._length);
+  return "";
+}
+
 std::string bad_partition(const std::string& partition) {
   if (partition.size() > kMaxPartition)
     return "a partition name of " + std::to_string(partition.size()) + " characters, more than " +

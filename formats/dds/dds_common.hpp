@@ -9,6 +9,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "strainflow_types.h"
 
@@ -44,6 +45,13 @@ const char* policy_name(uint32_t id);
 inline constexpr uint32_t kMaxDomain = 230;
 inline constexpr size_t kMaxPartition = 256;
 std::string bad_partition(const std::string& partition);
+
+// A received block of raw scans into its sequence numbers, times and
+// samples (scan-major), if it is consistent: `channels` channels as this
+// reader expects, and every sequence as long as its counts say. Returns ""
+// or why it is refused (a hostile or mismatched publisher).
+std::string take_scan_block(const strainflow_ScanBlock& s, size_t channels, std::vector<uint64_t>& seq,
+                            std::vector<int64_t>& t, std::vector<double>& samples);
 
 // A participant with a publisher or subscriber in one partition. Deleting
 // the participant deletes everything under it.
