@@ -1,5 +1,8 @@
 #include "dds_common.hpp"
 
+#include <cstdio>
+#include <cstring>
+
 #include <chrono>
 #include <cstdlib>
 #include <thread>
@@ -54,6 +57,7 @@ dds_qos_t* make_qos(const QosSpec& q) {
     dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
   dds_qset_durability(qos, q.durability == "transient_local" ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   if (q.deadline_ms > 0) dds_qset_deadline(qos, DDS_USECS(static_cast<int64_t>(q.deadline_ms * 1000)));
+  if (!q.user_data.empty()) dds_qset_userdata(qos, q.user_data.data(), q.user_data.size());
   return qos;
 }
 
@@ -105,7 +109,7 @@ std::string bad_partition(const std::string& partition) {
 
 Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& q, bool writer,
                    bool pack)
-    : writer_(writer) {
+    : writer_(writer), topic_(topic), partition_(partition), user_data_(q.user_data) {
   if (domain > kMaxDomain)
     throw std::invalid_argument("DDS domain " + std::to_string(domain) + ": expected 0.." + std::to_string(kMaxDomain));
   if (const std::string why = bad_partition(partition); !why.empty()) throw std::invalid_argument(why);
@@ -134,6 +138,10 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
                                              : (DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS |
                                                 DDS_DATA_AVAILABLE_STATUS)),
              "dds_set_status_mask");
+    // Writers that say who they are watch discovery for a twin.
+    if (writer && !user_data_.empty())
+      publications_ = check(dds_create_reader(pp_, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+                            "dds_create_reader(DCPSPublication)");
   } catch (...) {
     dds_delete(pp_);
     if (domain_ > 0) dds_delete(domain_);
@@ -144,6 +152,49 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
 Endpoint::~Endpoint() {
   if (pp_ > 0) dds_delete(pp_);
   if (domain_ > 0) dds_delete(domain_);
+}
+
+std::string Endpoint::twin_writer() {
+  if (publications_ <= 0) return "";
+  dds_guid_t mine{};
+  if (dds_get_guid(rw_, &mine) != DDS_RETCODE_OK) return "";
+  void* buf[16] = {};
+  dds_sample_info_t info[16];
+  const dds_return_t n = dds_take(publications_, buf, info, 16, 16);
+  std::string found;
+  for (dds_return_t k = 0; k < n; ++k) {
+    if (!info[k].valid_data || !found.empty()) continue;
+    const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(buf[k]);
+    if (std::memcmp(&e->key, &mine, sizeof mine) == 0 || !e->topic_name || std::strcmp(e->topic_name, topic_name(topic_)))
+      continue;
+    void* ud = nullptr;
+    size_t sz = 0;
+    const bool same = e->qos && dds_qget_userdata(e->qos, &ud, &sz) && sz == user_data_.size() &&
+                      std::memcmp(ud, user_data_.data(), sz) == 0;
+    dds_free(ud);
+    uint32_t np = 0;
+    char** ps = nullptr;
+    bool in_partition = partition_.empty();
+    if (e->qos && dds_qget_partition(e->qos, &np, &ps)) {
+      in_partition = np == 0 ? partition_.empty() : false;
+      for (uint32_t i = 0; i < np; ++i) {
+        in_partition = in_partition || partition_ == ps[i];
+        dds_free(ps[i]);
+      }
+      dds_free(ps);
+    }
+    if (same && in_partition) {
+      char guid[40];
+      std::snprintf(guid, sizeof guid, "%02x%02x%02x%02x%02x%02x%02x%02x", e->participant_key.v[0], e->participant_key.v[1],
+                    e->participant_key.v[2], e->participant_key.v[3], e->participant_key.v[4], e->participant_key.v[5],
+                    e->participant_key.v[6], e->participant_key.v[7]);
+      found = std::string("another writer (participant ") + guid + "...) publishes " + user_data_ + " on " +
+              topic_name(topic_) + (partition_.empty() ? "" : " in partition " + partition_) +
+              ": its samples and these mix (give each its own robot_id, partition or domain)";
+    }
+  }
+  if (n > 0) dds_return_loan(publications_, buf, n);
+  return found;
 }
 
 const char* Endpoint::incompatible_qos() {

@@ -27,6 +27,7 @@ struct QosSpec {
   long long depth = 0;        // history depth (0: the profile's)
   double deadline_ms = 0;     // 0: none
   double max_block_ms = 1000; // reliable writers: longest a write may wait for readers
+  std::string user_data;      // writers: what discovery tells others of this writer ("" for none)
 };
 dds_qos_t* make_qos(const QosSpec& q);  // caller dds_delete_qos()es it
 
@@ -71,9 +72,15 @@ class Endpoint {
   const char* incompatible_qos();
   // Waits until at least n matching endpoints exist or timeout_ms passes.
   bool wait_matched(uint32_t n, double timeout_ms);
+  // Writers: another writer, discovered since the last call, of this
+  // topic in this partition whose user data equals this one's (the same
+  // robot id): a line naming it, else "". Never blocks.
+  std::string twin_writer();
 
  private:
-  dds_entity_t domain_ = 0, pp_ = 0, rw_ = 0;
+  dds_entity_t domain_ = 0, pp_ = 0, rw_ = 0, publications_ = 0;
+  Topic topic_ = Topic::kState;
+  std::string partition_, user_data_;
   bool writer_ = false;
 };
 

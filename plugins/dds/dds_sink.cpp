@@ -36,6 +36,7 @@ class DdsSink : public sf::Node {
     partition_ = sf::dds::partition_from(p);
     qos_ = sf::dds::qos_from(p);
     qos_.max_block_ms = p.num("max_block_ms");
+    qos_.user_data = "robot " + std::to_string(robot_id_);  // discovery tells other sinks whose samples these are
     spp_ = static_cast<uint32_t>(p.integer("scans_per_sample"));
     wait_readers_ = static_cast<uint32_t>(p.integer("wait_readers"));
     wait_ms_ = p.num("wait_ms");
@@ -73,6 +74,11 @@ class DdsSink : public sf::Node {
     if (bad)
       std::fprintf(stderr, "dds sink: %s: a reader requested QoS incompatible with this writer: %s\n",
                    sf::dds::topic_name(topic_), bad);
+    // Discovery news, at most every half second: a twin writer of this robot.
+    if (const int64_t now = sf::mono_ns(); now - last_twin_check_ns_ > 500'000'000) {
+      last_twin_check_ns_ = now;
+      if (const std::string twin = ep_->twin_writer(); !twin.empty()) std::fprintf(stderr, "dds sink: %s\n", twin.c_str());
+    }
     int rc = SF_OK;
     switch (topic_) {
       case sf::dds::Topic::kState: rc = write_state(b); break;
@@ -175,6 +181,7 @@ class DdsSink : public sf::Node {
   std::vector<int64_t> t_;
   std::vector<double> samples_;
   uint64_t undelivered_ = 0;
+  int64_t last_twin_check_ns_ = 0;
 };
 
 }  // namespace

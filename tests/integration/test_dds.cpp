@@ -172,6 +172,13 @@ TEST_F(DdsTest, ASecondPublisherOfTheSameRobotIdIsReported) {
   EXPECT_NE(sf::test::read_file(log("echo")).find("robot 4 has samples on"), std::string::npos)
       << sf::test::read_file(log("echo"));
   EXPECT_NE(sf::test::read_file(log("echo")).find("from 2 publishers"), std::string::npos);
+  // And each sink, from discovery, of the other.
+  for (const char* r : {"run1", "run2"})
+    EXPECT_NE(sf::test::read_file(log(r)).find("another writer (participant "), std::string::npos)
+        << r << "\n" << sf::test::read_file(log(r));
+  EXPECT_NE(sf::test::read_file(log("run1")).find("publishes robot 4 on strainflow_scan_blocks in partition " + partition_),
+            std::string::npos)
+      << sf::test::read_file(log("run1"));
 }
 
 }  // namespace
