@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole test suite, in three CTest configurations, each its own build
+# The whole test suite, in four CTest configurations, each its own build
 # folder (all incremental):
 #   build/       Release: every test, then the template driver built out of
 #                tree against the installed package, with its conformance test
