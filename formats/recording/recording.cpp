@@ -275,11 +275,21 @@ Reader::Check Reader::check_block(uint64_t at, std::string& why) {
 // CRC all hold; size_ if none. (Version 2: a header CRC makes a false
 // match on sample bytes practically impossible.)
 uint64_t Reader::resync(uint64_t from) {
+  // The magic is searched in chunks held in memory: seeking and reading
+  // four bytes at every offset would read each byte thousands of times.
+  std::vector<unsigned char> chunk(1 << 20);
   std::string why;
-  for (uint64_t at = from; at + 16 <= size_; ++at) {
-    uint32_t magic = 0;
-    if (std::fseek(f_, static_cast<long>(at), SEEK_SET) != 0 || std::fread(&magic, 1, 4, f_) != 4) break;
-    if (magic == kBlockMagic && check_block(at, why) == Check::kGood) return at;
+  for (uint64_t base = from; base + 16 <= size_;) {
+    const size_t want = static_cast<size_t>(std::min<uint64_t>(chunk.size(), size_ - base));
+    if (std::fseek(f_, static_cast<long>(base), SEEK_SET) != 0) break;
+    const size_t got = std::fread(chunk.data(), 1, want, f_);
+    if (got < 4) break;
+    for (size_t i = 0; i + 4 <= got; ++i) {
+      uint32_t magic;
+      std::memcpy(&magic, chunk.data() + i, 4);
+      if (magic == kBlockMagic && check_block(base + i, why) == Check::kGood) return base + i;
+    }
+    base += got - 3;  // a magic may straddle two chunks
   }
   return size_;
 }

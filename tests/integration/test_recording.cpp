@@ -269,6 +269,32 @@ TEST_F(RecordingTest, SalvageSkipsTheDamageAndNamesTheLostScans) {
   EXPECT_NE(out.find("corrupt block 3"), std::string::npos) << out;
 }
 
+// A damaged stretch longer than the reader's search chunk (1 MiB): it
+// resynchronises at the first good block after it, and no sooner.
+TEST_F(RecordingTest, SalvageResynchronisesAfterAMegabyteOfDamage) {
+  make_recording(3000);
+  const Layout l = layout(rec_);
+  std::string bytes = sf::test::read_file(rec_);
+  std::mt19937_64 rng(7);
+  for (uint64_t at = l.starts[1]; at < l.starts[9]; ++at) bytes[at] = static_cast<char>(rng());
+  ASSERT_GT(l.starts[9] - l.starts[1], 1u << 20);
+  const std::string bad = (dir_ / "bad.sfrec").string();
+  std::ofstream(bad, std::ios::binary) << bytes;
+  sf::rec::Reader r(bad, true);
+  sf::rec::BlockData b;
+  std::vector<std::vector<uint64_t>> got;
+  while (r.next(b) == sf::rec::Reader::Status::kBlock) got.push_back(b.seq);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0], l.seqs[0]);
+  EXPECT_EQ(got[1], l.seqs[9]);
+  ASSERT_EQ(r.damage().size(), 1u);
+  EXPECT_NE(r.damage()[0].find("sequence numbers " + std::to_string(l.seqs[1].front()) + ".." +
+                               std::to_string(l.seqs[8].back()) + " lost"),
+            std::string::npos)
+      << r.damage()[0];
+  EXPECT_EQ(r.lost_scans(), l.seqs[8].back() - l.seqs[1].front() + 1);
+}
+
 // convert a.sfrec a.sfrec destroyed the recording; now OUT may not be IN
 // by any name, and a failed conversion leaves OUT untouched.
 TEST_F(RecordingTest, ConvertNeverOverwritesItsInput) {
