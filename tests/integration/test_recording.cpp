@@ -302,7 +302,7 @@ TEST_F(RecordingTest, ConvertNeverOverwritesItsInput) {
   const std::string before = sf::test::read_file(rec_);
   fs::create_hard_link(rec_, dir_ / "hard.csv");
   fs::create_symlink(rec_, dir_ / "soft.csv");
-  for (const fs::path out : {fs::path(rec_), dir_ / "hard.csv", dir_ / "soft.csv"}) {
+  for (const fs::path& out : {fs::path(rec_), dir_ / "hard.csv", dir_ / "soft.csv"}) {
     std::string log;
     EXPECT_EQ(cli({"convert", rec_, out.string()}, &log), 2) << out;
     EXPECT_NE(log.find("itself; writing it would destroy it"), std::string::npos) << log;
