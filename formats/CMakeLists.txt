@@ -2,7 +2,8 @@
 # Each library here is installed and exported by the CMake package, so a
 # plugin built out of tree can use it the way the in-tree ones do.
 
-# The recording format (.sfrec): the record sink, the replay driver, convert.
+# The recording format (.sfrec): the record sink, the replay driver, convert;
+# and the rules every Scan CSV reader shares (scan_csv.hpp).
 add_library(strainflow_recording STATIC recording/recording.cpp)
 add_library(strainflow::recording ALIAS strainflow_recording)
 set_target_properties(strainflow_recording PROPERTIES EXPORT_NAME recording)
@@ -10,7 +11,8 @@ target_include_directories(strainflow_recording PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/recording/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(strainflow_recording PUBLIC strainflow::sdk)
-install(FILES recording/include/strainflow/recording.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)
+install(FILES recording/include/strainflow/recording.hpp recording/include/strainflow/scan_csv.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)
 
 # The UDP packet of a networked ADC: the udp driver and udp-send (header only).
 add_library(strainflow_udp_packet INTERFACE)

@@ -4,17 +4,12 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/testing/harness.hpp>
 
-#include <memory>
 #include <string>
 
-#include "fuzz_support.hpp"
-#include "loader.hpp"
+#include "fuzz_plugin.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  // Keeps the plugin mapped for the whole run: libFuzzer holds on to its
-  // coverage counters, and unloading it with each harness would leave them
-  // pointing at unmapped memory.
-  static const auto keep = sf::PluginRegistry().find("condition");
+  sf::fuzz::keep_plugin_loaded("condition");
   const std::string path = sf::fuzz::write_input("calibration", data, size);
   if (path.empty()) return 0;
   try {

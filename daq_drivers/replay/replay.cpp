@@ -9,9 +9,9 @@
 // reported.
 #include <strainflow/plugin.hpp>
 #include <strainflow/recording.hpp>
+#include <strainflow/scan_csv.hpp>
 #include <unistd.h>
 
-#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -124,7 +124,7 @@ class Replay : public sf::Node {
     std::string header;
     if (!std::getline(f, header)) throw sf::ParamError("path", "'" + path_ + "' is empty (expected a header row)");
     if (!header.empty() && header.back() == '\r') header.pop_back();
-    if (header.rfind("\xEF\xBB\xBF", 0) == 0) header.erase(0, 3);  // a UTF-8 byte-order mark (spreadsheets write one)
+    sf::scan_csv::strip_bom(header);
     std::stringstream ss(header);
     int idx = 0;
     for (std::string name; std::getline(ss, name, ','); ++idx) {
@@ -209,6 +209,7 @@ class Replay : public sf::Node {
     if (n < 0) return false;
     ++line_no_;
     while (n > 0 && (buf_[n - 1] == '\n' || buf_[n - 1] == '\r')) buf_[--n] = '\0';
+    line_end_ = buf_ + n;
     return true;
   }
 
@@ -254,18 +255,12 @@ class Replay : public sf::Node {
     return SF_OK;
   }
 
-  // A sequence number is a whole number, not a double: an empty or nan
-  // cell would become 2^63, a negative one wrap, one above 2^53 lose digits.
   int read_seq(int f, char*& p) {
-    char* end = p;
-    errno = 0;
-    const bool digit = std::isdigit(static_cast<unsigned char>(*p));
-    const unsigned long long s = digit ? std::strtoull(p, &end, 10) : 0;
-    if (!digit || errno == ERANGE || (*end != ',' && *end != '\0'))
+    const char* next = sf::scan_csv::parse_seq(p, line_end_, seq_);
+    if (!next)
       return fail(path_ + ":" + std::to_string(line_no_) + ": column " + std::to_string(f + 1) +
                   " ('seq'): expected a whole number >= 0, found '" + cell(p) + "'");
-    seq_ = s;
-    p = end;
+    p = buf_ + (next - buf_);
     return SF_OK;
   }
 
@@ -314,6 +309,7 @@ class Replay : public sf::Node {
   size_t cap_ = 0;
   long size_ = 0;
   uint64_t line_no_ = 0;
+  const char* line_end_ = nullptr;  // of the line in buf_
   // recording
   std::unique_ptr<sf::rec::Reader> reader_;
   sf::rec::BlockData blk_;

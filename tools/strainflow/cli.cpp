@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "convert.hpp"
+#include "dds_common.hpp"
 #include "dds_tools.hpp"
 #include "udp_send.hpp"
 #include "value.hpp"
@@ -159,8 +160,8 @@ bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& 
       a.stats_dds = v;
     } else if (run && s == "--stats-domain") {
       if (!(v = value()) || !option_count(s, v, a.stats_domain, err)) return false;
-      if (a.stats_domain > 230) {
-        err = std::string("--stats-domain: expected a DDS domain id in [0, 230], found '") + v + "'";
+      if (a.stats_domain > dds::kMaxDomain) {
+        err = "--stats-domain: expected a DDS domain id in [0, " + std::to_string(dds::kMaxDomain) + "], found '" + v + "'";
         return false;
       }
     } else if (run && s == "--stats-partition") {

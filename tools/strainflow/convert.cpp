@@ -2,6 +2,7 @@
 #include "convert.hpp"
 
 #include <strainflow/recording.hpp>
+#include <strainflow/scan_csv.hpp>
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -65,15 +66,14 @@ uint64_t rec_to_csv(const std::string& in, const std::string& out, bool salvage)
   return scans;
 }
 
-// A whole number for a sequence number (not a double: 2^53 and up, and
-// negatives, would be wrong), or throws naming the row.
+// A seq cell, or throws naming the row.
 uint64_t parse_seq(const char*& p, const char* end, const std::string& where) {
   uint64_t v = 0;
-  const auto r = std::from_chars(p, end, v);
-  if (r.ec != std::errc() || (r.ptr != end && *r.ptr != ','))
+  const char* next = scan_csv::parse_seq(p, end, v);
+  if (!next)
     throw std::runtime_error(where + ": seq: expected a whole number >= 0, found '" +
                              std::string(p, static_cast<size_t>(std::find(p, end, ',') - p)) + "'");
-  p = r.ptr;
+  p = next;
   return v;
 }
 
@@ -83,7 +83,7 @@ uint64_t csv_to_rec(const std::string& in, const std::string& out) {
   std::string line;
   if (!std::getline(f, line)) throw std::runtime_error(in + ": empty (expected a header row)");
   if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
+  scan_csv::strip_bom(line);
   rec::Header h;
   int seq_col = -1, col = 0;
   std::stringstream hs(line);
