@@ -28,6 +28,7 @@ add_library(strainflow_core STATIC
   src/graph_instantiate.cpp
   src/engine.cpp
   src/stats.cpp
+  src/host.cpp
   src/harness.cpp)
 add_library(strainflow::core ALIAS strainflow_core)
 set_target_properties(strainflow_core PROPERTIES EXPORT_NAME core)

@@ -15,6 +15,7 @@ strainflow_add_plugin(null SOURCES null/null.cpp)
 strainflow_add_plugin(record SOURCES record/record.cpp LIBS strainflow::recording)
 
 add_subdirectory(dds)
+add_subdirectory(view)
 
 # Each plugin's own tests, in its folder: unit tests in the plugin harness.
 if(STRAINFLOW_BUILD_TESTS)

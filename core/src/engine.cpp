@@ -66,6 +66,7 @@ void BasicPipeline<Channel>::start() {
   }
   start_ns_ = now_ns();
   started_ = true;
+  plan_.host->attach([this] { return snapshot(); });
   running_threads_.store(static_cast<int>(nodes_.size()), std::memory_order_release);
   for (size_t k = 0; k < nodes_.size(); ++k) {
     Runtime* n = nodes_[k].get();
@@ -90,6 +91,7 @@ void BasicPipeline<Channel>::join() {
   for (auto& n : nodes_)
     if (n->thread.joinable()) n->thread.join();
   if (!end_ns_) end_ns_ = now_ns();
+  if (started_) plan_.host->detach(snapshot());
   started_ = false;
 }
 
@@ -405,14 +407,18 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
     n.dropped_blocks = st.dropped_blocks.load(std::memory_order_relaxed);
     n.queue_hwm = st.queue_hwm.load(std::memory_order_relaxed);
     n.queue_capacity = rt->in ? rt->in->ch.capacity() : 0;
+    n.queue_depth = rt->in ? rt->in->ch.size() : 0;
     n.gap_scans = st.gap_scans.load(std::memory_order_relaxed);
     n.drop_seen = st.drop_seen.load(std::memory_order_relaxed);
     n.disorder = st.disorder.load(std::memory_order_relaxed);
-    n.busy_fraction = s.elapsed_s > 0 ? st.busy_ns.load(std::memory_order_relaxed) / 1e9 / s.elapsed_s : 0;
+    n.busy_ns = st.busy_ns.load(std::memory_order_relaxed);
+    n.busy_fraction = s.elapsed_s > 0 ? n.busy_ns / 1e9 / s.elapsed_s : 0;
     n.lat_p50_ns = st.latency.percentile(0.50);
     n.lat_p99_ns = st.latency.percentile(0.99);
     n.lat_max_ns = st.latency.max();
     n.lat_count = st.latency.count();
+    n.lat_sum_ns = st.latency.sum();
+    st.latency.below_pow2(NodeSnapshot::kLatFirstPow2, n.lat_below, NodeSnapshot::kLatBuckets);
     s.nodes.push_back(n);
   }
   return s;

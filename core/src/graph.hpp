@@ -88,6 +88,6 @@ Visible assign_columns(NodeColumns& cols, const sf_io& io, const Visible& upstre
                        const std::string& plugin, const std::string& node, const std::string& input_name,
                        std::vector<std::string>& column_names, size_t& n_flag_columns);
 // Points cols.binding at its vectors (after they stop moving).
-void make_binding(NodeColumns& cols, const char* graph_yaml, const char* robot_yaml);
+void make_binding(NodeColumns& cols, const char* graph_yaml, const char* robot_yaml, const sf_host* host);
 
 }  // namespace sf

@@ -66,7 +66,7 @@ Visible assign_columns(NodeColumns& n, const sf_io& io, const Visible& upstream,
   return down;
 }
 
-void make_binding(NodeColumns& n, const char* graph_yaml, const char* robot_yaml) {
+void make_binding(NodeColumns& n, const char* graph_yaml, const char* robot_yaml, const sf_host* host) {
   n.visible_name_ptrs.clear();
   for (const auto& s : n.visible_names) n.visible_name_ptrs.push_back(s.c_str());
   n.binding = sf_binding{static_cast<uint32_t>(n.in_cols.size()),
@@ -81,6 +81,7 @@ void make_binding(NodeColumns& n, const char* graph_yaml, const char* robot_yaml
                          n.visible_flag_cols.data(),
                          graph_yaml,
                          robot_yaml,
+                         host,
                          {}};
 }
 
@@ -149,7 +150,7 @@ void instantiate_node(const GraphDesc& g, GraphPlan& plan, size_t i, std::vector
     if (e.at_input) g.src.fail(body["input"], np + ".input", e.what());
     g.src.fail(body, np, e.what());
   }
-  make_binding(n, plan.resolved_yaml.c_str(), plan.robot_yaml.c_str());
+  make_binding(n, plan.resolved_yaml.c_str(), plan.robot_yaml.c_str(), plan.host->host());
   buf[0] = '\0';
   if (n.lib->desc().bind(n.inst.get(), &n.binding, &err) != SF_OK)
     g.src.fail(body, np, std::string("plugin '") + n.plugin + "' refused its channels: " + buf);

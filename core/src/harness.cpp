@@ -16,6 +16,7 @@ struct Harness::Impl {
   std::string robot_yaml;
   uint32_t block_size = 256;
   PluginRegistry registry;
+  HostServices host;  // before the nodes: it outlives their plugins (no run: its stats are empty)
   std::vector<std::unique_ptr<NodePlan>> nodes;  // stable: plugins keep pointers into their binding
   Visible visible;                               // downstream of the last plugin
   std::map<std::string, int32_t> inputs;         // the source's or the driver's columns
@@ -93,7 +94,7 @@ size_t Harness::add(const std::string& plugin, const std::string& params_yaml) {
   const std::string input = h.nodes.empty() ? "source" : h.nodes.back()->name;
   h.visible = assign_columns(*n, io, h.visible, n->kind, plugin, plugin, input, h.column_names, h.n_flag_columns);
   if (n->kind == SF_KIND_DRIVER) h.inputs = h.visible.cols;
-  make_binding(*n, "", h.robot_yaml.c_str());
+  make_binding(*n, "", h.robot_yaml.c_str(), h.host.host());
   if (n->lib->desc().bind(n->inst.get(), &n->binding, &err) != SF_OK)
     throw std::runtime_error("plugin '" + plugin + "' refused its channels: " + buf);
   h.nodes.push_back(std::move(n));

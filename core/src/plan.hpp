@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "host.hpp"
 #include "loader.hpp"
 
 namespace sf {
@@ -47,6 +48,9 @@ struct GraphPlan {
   std::string file;
   std::string robot_file;
   sf_robot robot{};
+  // What every node's binding.host points at: stable while the plan moves,
+  // and declared before `nodes` so that it outlives their plugins.
+  std::unique_ptr<HostServices> host = std::make_unique<HostServices>();
   std::vector<NodePlan> nodes;  // topological order, the driver first
   std::vector<std::string> column_names;
   size_t n_flag_columns = 0;

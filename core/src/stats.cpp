@@ -1,5 +1,6 @@
 #include "stats.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -20,6 +21,18 @@ uint64_t LatencyHistogram::percentile(double q) const {
     }
   }
   return max();
+}
+
+void LatencyHistogram::below_pow2(int first_pow2, uint64_t* below, int n) const {
+  uint64_t acc = 0;
+  int i = 0;
+  for (int k = 0; k < n; ++k) {
+    // bucket_upper(i) < 2^p for every bucket below index (p - 3) * kSub.
+    const int p = first_pow2 + k;
+    const int end = p <= 4 ? (1 << p) : std::min(kBuckets, (p - 3) * kSub);
+    for (; i < end; ++i) acc += buckets_[i].load(std::memory_order_relaxed);
+    below[k] = acc;
+  }
 }
 
 static std::string us(uint64_t ns) {

@@ -23,10 +23,15 @@ class LatencyHistogram {
     auto& b = buckets_[bucket(v)];
     b.store(b.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     count_.store(count_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    sum_.store(sum_.load(std::memory_order_relaxed) + v, std::memory_order_relaxed);
     if (v > max_.load(std::memory_order_relaxed)) max_.store(v, std::memory_order_relaxed);
   }
   uint64_t count() const { return count_.load(std::memory_order_relaxed); }
   uint64_t max() const { return max_.load(std::memory_order_relaxed); }
+  uint64_t sum() const { return sum_.load(std::memory_order_relaxed); }
+  // below[k] = values < 2^(first_pow2 + k), for k < n: exact, since every
+  // power of two is a bucket edge.
+  void below_pow2(int first_pow2, uint64_t* below, int n) const;
   // Upper edge of the bucket holding quantile q (0..1); 0 if empty.
   uint64_t percentile(double q) const;
 
@@ -48,6 +53,7 @@ class LatencyHistogram {
   std::atomic<uint64_t> buckets_[kBuckets] = {};
   std::atomic<uint64_t> count_{0};
   std::atomic<uint64_t> max_{0};
+  std::atomic<uint64_t> sum_{0};
 };
 
 inline void bump(std::atomic<uint64_t>& c, uint64_t by = 1) {
@@ -68,9 +74,13 @@ struct NodeStats {
 struct NodeSnapshot {
   std::string name, plugin, kind;
   uint64_t scans_in, scans_out, blocks, dropped_scans, dropped_blocks, queue_hwm, queue_capacity;
+  uint64_t queue_depth;
   uint64_t gap_scans, drop_seen, disorder;
   double busy_fraction;
-  uint64_t lat_p50_ns, lat_p99_ns, lat_max_ns, lat_count;
+  uint64_t busy_ns;
+  uint64_t lat_p50_ns, lat_p99_ns, lat_max_ns, lat_count, lat_sum_ns;
+  static constexpr int kLatFirstPow2 = 10, kLatBuckets = 24;  // as sf_node_stats.lat_below
+  uint64_t lat_below[kLatBuckets];
 };
 
 struct RunSnapshot {

@@ -29,10 +29,11 @@ extern "C" {
 #endif
 
 #define SF_ABI_MAJOR 1
-#define SF_ABI_MINOR 3  /* 1.1: sf_binding carries the graph and robot texts;
+#define SF_ABI_MINOR 4  /* 1.1: sf_binding carries the graph and robot texts;
                            1.2: sf_io.decimation, maps as flagged strings;
                            1.3: structured values (lists, maps) through create_values,
-                                SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key */
+                                SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key;
+                           1.4: sf_binding.host: the run's per-node statistics */
 
 /* The one symbol every plugin exports. */
 #define SF_DESCRIPTOR_SYMBOL "sf_get_plugin_descriptor"
@@ -169,6 +170,55 @@ typedef struct sf_block {
 #define SF_FLAG_RANGE 0x4u
 #define SF_FLAG_GAP_BEFORE 0x8u /* the driver lost scans just before this one */
 
+/* ABI >= 1.4: the run's statistics, per node, as the summary table and
+ * --stats-json report them, for a sink that shows or exports them (the
+ * view sink's table and /metrics). */
+#define SF_LAT_BUCKETS 24 /* lat_below[k]: scans with latency < 2^(10+k) ns, k = 0..23
+                             (1.024 us .. 8.6 s), cumulative, exact */
+
+typedef struct sf_node_stats {
+  const char* name;   /* the node's name in the graph; valid until destroy() */
+  const char* plugin; /* its plugin */
+  const char* kind;   /* "driver", "stage" or "sink" */
+  uint64_t scans_in, scans_out, blocks;
+  uint64_t dropped_scans, dropped_blocks; /* evicted from a full `drop` input edge */
+  uint64_t queue_depth, queue_hwm, queue_capacity; /* the input edge, in blocks (0 for the driver) */
+  uint64_t gap_scans;  /* sinks: scans the driver lost before they reached the pipeline */
+  uint64_t drop_seen;  /* sinks: scans missing because an edge upstream dropped them */
+  uint64_t disorder;   /* sinks: scans whose sequence number went backwards */
+  double busy_fraction;
+  uint64_t busy_ns;
+  uint64_t lat_count, lat_sum_ns, lat_p50_ns, lat_p99_ns, lat_max_ns; /* from acquisition to done here */
+  uint64_t lat_below[SF_LAT_BUCKETS];
+  uint64_t reserved[8];
+} sf_node_stats;
+
+typedef enum sf_run_state {
+  SF_RUN_IDLE = 0,    /* no run yet (validate, the plugin harness) */
+  SF_RUN_ACTIVE = 1,  /* threads running: counters move */
+  SF_RUN_ENDED = 2    /* every node has finished: the counters are final */
+} sf_run_state;
+
+typedef struct sf_run_stats {
+  uint32_t struct_size;
+  sf_run_state state;
+  double elapsed_s;
+  uint32_t n_nodes; /* how many the run has (may exceed `max`) */
+  uint64_t reserved[4];
+} sf_run_stats;
+
+typedef struct sf_host {
+  uint32_t struct_size; /* sizeof(sf_host) as the host knows it */
+  void* ctx;
+  /* Fills run (may be NULL) and out[0 .. min(n_nodes, max)), in the
+   * graph's topological order, the driver first; returns n_nodes. Any
+   * thread may call it, at any time from bind() to destroy(); a relaxed
+   * snapshot (a block behind at most), so not for the hot path: it takes a
+   * lock and walks every histogram. */
+  uint32_t (*node_stats)(void* ctx, sf_run_stats* run, sf_node_stats* out, uint32_t max);
+  void* reserved[6];
+} sf_host;
+
 /* Where a node's channels live in the block, set once by bind(). */
 typedef struct sf_binding {
   uint32_t n_inputs;
@@ -184,7 +234,8 @@ typedef struct sf_binding {
   const char* graph_yaml;      /* ABI >= 1.1: the graph after --set (provenance for recorders);
                                   like robot_yaml, valid during bind(): copy what you keep */
   const char* robot_yaml;      /* ABI >= 1.1: the robot file's text */
-  void* reserved[2];
+  const sf_host* host;         /* ABI >= 1.4: the host's services; valid until destroy() */
+  void* reserved[1];
 } sf_binding;
 
 /* The channels a node reads and writes, known after create(). The arrays

@@ -1,0 +1,72 @@
+// The view's messages: every channel's JSON payload and JSON schema, the
+// arm's geometry (shared by the page's /arm channel and Foxglove's
+// SceneUpdate), the Foxglove binary frame header, and the Prometheus text.
+// Pure functions of their inputs: no sockets, no threads.
+#pragma once
+
+#include <strainflow/abi.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "feed.hpp"
+
+namespace sf::view {
+
+// The channels the server advertises; ids are index + 1.
+enum Channel { kEecp, kTips, kJoints, kStrains, kArm, kScene, kFrame, kStats, kChannels };
+struct ChannelInfo {
+  const char* topic;
+  const char* schema_name;
+};
+extern const ChannelInfo kChannelInfo[kChannels];
+
+// Which channels this layout can fill.
+std::vector<Channel> available_channels(const Layout& l);
+// The channel's JSON schema (as the advertise message carries it).
+std::string schema_for(Channel c, const Layout& l);
+
+// Nanoseconds to add to CLOCK_MONOTONIC to get the Unix epoch (measured
+// once at start), for message timestamps.
+struct Clock {
+  int64_t mono_to_epoch_ns = 0;
+};
+
+// A batch's payload on one data channel (kEecp .. kFrame). Empty when the
+// batch has no scans. `scene_scale` magnifies deflections in the scene.
+std::string encode(Channel c, const Layout& l, const Batch& b, const Clock& clk, double scene_scale);
+
+// The arm as polylines in G: each point its undeflected position and its
+// deflection (x0 y0 z0 dx dy dz). From one row (one scan) of the batch.
+struct ArmGeometry {
+  std::vector<std::array<double, 6>> base, link2, link3;
+  double psi = 0;  // rotation P -> G about y, rad
+};
+ArmGeometry arm_geometry(const Layout& l, const double* row);
+inline constexpr int kLinkSegments = 16;
+
+// Foxglove "Message Data" frame header: opcode 1, subscription id, ns.
+std::array<uint8_t, 13> message_header(uint32_t subscription, uint64_t t_ns);
+
+// JSON number (null for NaN or infinity, which JSON cannot carry).
+void append_number(std::string& out, double v);
+
+// What the view adds to the run's statistics.
+struct ViewCounters {
+  uint64_t clients = 0;
+  uint64_t clients_total = 0;     // connections accepted since start
+  uint64_t messages_sent = 0;     // frames written to clients
+  uint64_t messages_dropped = 0;  // oldest messages dropped from slow clients' queues
+  uint64_t batches_lost = 0;      // batches the sink could not hand over (server behind)
+  uint64_t refused = 0;           // connections refused (too many, bad request, bad frames)
+};
+
+// The per-node statistics as the /stats channel's JSON payload.
+std::string stats_json(const sf_run_stats& run, const std::vector<sf_node_stats>& nodes, const ViewCounters& v,
+                       const Clock& clk, int64_t now_mono_ns);
+// The Prometheus text exposition (format 0.0.4) of the same.
+std::string metrics_text(const sf_run_stats& run, const std::vector<sf_node_stats>& nodes, const ViewCounters& v);
+
+}  // namespace sf::view

@@ -1,0 +1,242 @@
+// The strainflow view page: a foxglove.websocket.v1 client of the view
+// sink, drawing the arm (three.js, or a 2-D canvas where WebGL is missing),
+// strip charts (uPlot) and the per-node statistics. Plain ES modules, no
+// bundler; every library is served by the view itself.
+import uPlot from "uplot";
+
+const $ = (id) => document.getElementById(id);
+const state = {
+  messages: 0, drops: 0, channels: new Map(), subs: new Map(), arm: null, eecp: null,
+  trail: [], strainNames: [], series: { strain: [], defl: [], joints: [] }, lastStats: null, rates: new Map(),
+};
+window.strainflowView = state;  // for tests and the curious: what the page has received
+
+// ---- the protocol -------------------------------------------------------
+function connect() {
+  const url = `${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/`;
+  const ws = new WebSocket(url, ["foxglove.websocket.v1"]);
+  ws.binaryType = "arraybuffer";
+  const decoder = new TextDecoder();
+  ws.onmessage = (ev) => {
+    if (typeof ev.data === "string") return onText(ws, JSON.parse(ev.data));
+    const view = new DataView(ev.data);
+    if (view.getUint8(0) !== 1) return;  // only Message Data is expected
+    const sub = view.getUint32(1, true);
+    const topic = state.subs.get(sub);
+    if (!topic) return;
+    state.messages++;
+    onMessage(topic, JSON.parse(decoder.decode(new Uint8Array(ev.data, 13))));
+  };
+  ws.onclose = () => {
+    $("server").textContent = "disconnected; retrying…";
+    state.subs.clear();
+    setTimeout(connect, 1000);
+  };
+}
+
+function onText(ws, m) {
+  if (m.op === "serverInfo") {
+    $("server").textContent = m.name;
+  } else if (m.op === "advertise") {
+    const subscriptions = [];
+    for (const c of m.channels) {
+      state.channels.set(c.id, c);
+      const id = subscriptions.length + 1;
+      state.subs.set(id, c.topic);
+      subscriptions.push({ id, channelId: c.id });
+      if (c.topic === "/strains") setStrainNames(JSON.parse(c.schema));
+    }
+    ws.send(JSON.stringify({ op: "subscribe", subscriptions }));
+  } else if (m.op === "status") {
+    if (m.id === "strainflow.dropped") state.drops = m.dropped;
+    $("status-line").textContent = m.message;
+  }
+}
+
+function onMessage(topic, m) {
+  if (topic === "/eecp") onEecp(m);
+  else if (topic === "/arm") state.arm = m;
+  else if (topic === "/strains") pushSeries("strain", m, (s) => state.strainNames.map((n) => s[n]));
+  else if (topic === "/joints") pushSeries("joints", m, (s) => [s.yaw, s.shoulder, s.elbow].map((r) => (r * 180) / Math.PI));
+  else if (topic === "/stats") onStats(m);
+}
+
+// ---- numbers ------------------------------------------------------------
+const fmt = (v, k, d) => (v === null || v === undefined ? "-" : (v * k).toFixed(d));
+function onEecp(m) {
+  state.eecp = m;
+  $("eecp-seq").textContent = m.seq;
+  for (const c of ["x", "y", "z"]) $(`eecp-${c}`).textContent = fmt(m[c], 1, 6);
+  for (const c of ["dx", "dy", "dz"]) $(`eecp-${c}`).textContent = fmt(m[c], 1e3, 4);
+  for (const c of ["rx", "ry", "rz"]) $(`eecp-${c}`).textContent = fmt(m[c], 1e3, 4);
+  for (const s of m.scans) state.trail.push([s.x, s.y, s.z, s.dx, s.dy, s.dz]);
+  if (state.trail.length > 400) state.trail.splice(0, state.trail.length - 400);
+  pushSeries("defl", m, (s) => [s.dx * 1e3, s.dy * 1e3, s.dz * 1e3]);
+}
+
+function onStats(m) {
+  $("run-state").textContent = m.state;
+  const body = $("stats").querySelector("tbody");
+  const rows = [];
+  for (const n of m.nodes) {
+    const prev = state.rates.get(n.name);
+    let rate = "-";
+    if (prev && m.elapsed_s > prev.t) rate = ((n.scans_out - prev.out) / (m.elapsed_s - prev.t)).toFixed(0);
+    state.rates.set(n.name, { t: m.elapsed_s, out: n.scans_out });
+    const q = n.queue_capacity ? `${n.queue_depth}/${n.queue_capacity}` : "-";
+    const cells = [n.name, n.plugin, rate, n.scans_in, n.scans_out, n.dropped_scans,
+      n.kind === "sink" ? n.gap_scans : "-", (n.lat_p50_ns / 1e3).toFixed(0), (n.lat_p99_ns / 1e3).toFixed(0), q,
+      `${(100 * n.busy_fraction).toFixed(1)}%`];
+    rows.push(`<tr data-node="${n.name}">${cells.map((c) => `<td>${String(c).replace(/</g, "&lt;")}</td>`).join("")}</tr>`);
+  }
+  body.innerHTML = rows.join("");
+  state.lastStats = m;
+  $("msg-count").textContent = state.messages;
+  $("drops").textContent = state.drops;
+}
+
+// ---- strip charts -------------------------------------------------------
+const charts = {};
+function makeChart(key, el, title, labels, unit) {
+  const opts = {
+    title, width: el.clientWidth || 500, height: 170,
+    scales: { x: { time: false } },
+    axes: [{ label: "t, s" }, { label: unit }],
+    series: [{}, ...labels.map((l, i) => ({ label: l, stroke: `hsl(${(i * 67) % 360} 70% 45%)`, width: 1 }))],
+  };
+  if (charts[key]) charts[key].destroy();
+  charts[key] = new uPlot(opts, [[], ...labels.map(() => [])], el);
+  state.series[key] = [[], ...labels.map(() => [])];
+}
+function pushSeries(key, m, values) {
+  const data = state.series[key];
+  if (!data.length) return;
+  for (const s of m.scans) {
+    data[0].push(s.t);
+    values(s).forEach((v, i) => data[i + 1] && data[i + 1].push(v ?? null));
+  }
+  const window = Number($("window").value);
+  const t0 = data[0][data[0].length - 1] - window;
+  let cut = 0;
+  while (cut < data[0].length && data[0][cut] < t0) cut++;
+  if (cut) data.forEach((a) => a.splice(0, cut));
+}
+function setStrainNames(schema) {
+  const names = Object.keys(schema.properties).filter((k) => !["seq", "t", "flags", "timestamp", "scans"].includes(k));
+  const pick = $("strain-pick");
+  pick.innerHTML = names.map((n, i) => `<option ${i < 4 ? "selected" : ""}>${n}</option>`).join("");
+  pick.onchange = () => pickStrains();
+  pickStrains();
+}
+function pickStrains() {
+  state.strainNames = [...$("strain-pick").selectedOptions].map((o) => o.value);
+  makeChart("strain", $("chart-strain"), "strains", state.strainNames, "microstrain");
+}
+makeChart("defl", $("chart-defl"), "EECP deflection", ["dx", "dy", "dz"], "mm");
+makeChart("joints", $("chart-joints"), "joint angles", ["yaw", "shoulder", "elbow"], "deg");
+
+// ---- the arm ------------------------------------------------------------
+const canvas = $("arm");
+const scaleOf = () => Number($("scale").value);
+$("scale").oninput = () => ($("scale-out").textContent = $("scale").value);
+const point = (p, k) => [p[0] + k * p[3], p[1] + k * p[4], p[2] + k * p[5]];
+const armPoints = (a) => [...a.base, ...a.link2.slice(1), ...a.link3.slice(1)];
+
+let draw = null;
+async function initThree() {
+  const THREE = await import("three");
+  const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+  renderer.setClearColor(0xfbfbfd);
+  const scene = new THREE.Scene();
+  const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 100);
+  scene.add(new THREE.GridHelper(6, 12, 0xbbbbbb, 0xdddddd));
+  scene.add(new THREE.AxesHelper(0.5));
+  const mkLine = (color, opacity) => {
+    const l = new THREE.Line(new THREE.BufferGeometry(),
+      new THREE.LineBasicMaterial({ color, transparent: opacity < 1, opacity }));
+    scene.add(l);
+    return l;
+  };
+  const ghost = mkLine(0x999999, 0.6), arm = mkLine(0x2266dd, 1);
+  const trail = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ vertexColors: true }));
+  scene.add(trail);
+  const ball = (r, color) => {
+    const m = new THREE.Mesh(new THREE.SphereGeometry(r, 16, 12), new THREE.MeshBasicMaterial({ color }));
+    scene.add(m);
+    return m;
+  };
+  const joints = [ball(0.04, 0x333333), ball(0.04, 0x333333)], eecp = ball(0.05, 0xdd3311);
+  // A fresh geometry per frame, the old one disposed (its GPU buffers with it).
+  const setLine = (line, pts) => {
+    line.geometry.dispose();
+    line.geometry = new THREE.BufferGeometry().setFromPoints(pts.map((p) => new THREE.Vector3(...p)));
+  };
+  $("renderer").textContent = "WebGL (three.js)";
+  return () => {
+    const w = canvas.clientWidth, h = canvas.clientHeight;
+    if (canvas.width !== w || canvas.height !== h) { renderer.setSize(w, h, false); camera.aspect = w / h; camera.updateProjectionMatrix(); }
+    const a = state.arm;
+    if (a) {
+      const k = scaleOf(), pts = armPoints(a);
+      setLine(arm, pts.map((p) => point(p, k)));
+      setLine(ghost, pts.map((p) => point(p, 0)));
+      ghost.visible = $("show-ghost").checked;
+      joints[0].position.set(...point(a.link2[0], k));
+      joints[1].position.set(...point(a.link3[0], k));
+      eecp.position.set(...point(a.link3[a.link3.length - 1], k));
+      const tr = state.trail.map((p) => point(p, k));
+      setLine(trail, tr);
+      const colors = new Float32Array(tr.length * 3);
+      tr.forEach((_, i) => { const f = i / Math.max(1, tr.length - 1); colors.set([0.98 - 0.1 * f, 0.98 - 0.78 * f, 0.99 - 0.9 * f], 3 * i); });
+      trail.geometry.setAttribute("color", new THREE.BufferAttribute(colors, 3));
+      trail.visible = $("show-trail").checked;
+      const c = point(a.link2[a.link2.length - 1], 0);
+      camera.position.set(c[0] + 1.2, c[1] + 2.2, c[2] + 4.5);
+      camera.lookAt(c[0], c[1] * 0.7, c[2]);
+    }
+    renderer.render(scene, camera);
+  };
+}
+
+// Without WebGL (a lab PC without a GPU driver): the arm from the side, on a 2-D canvas.
+function init2d() {
+  const ctx = canvas.getContext("2d");
+  $("renderer").textContent = "2-D canvas (no WebGL here)";
+  return () => {
+    const w = (canvas.width = canvas.clientWidth), h = (canvas.height = canvas.clientHeight);
+    ctx.fillStyle = "#fbfbfd"; ctx.fillRect(0, 0, w, h);
+    const a = state.arm;
+    if (!a) return;
+    const s = Math.min(w, h) / 3.2, ox = w * 0.15, oy = h * 0.85;
+    const xy = (p) => [ox + s * Math.hypot(p[0], p[2]), oy - s * p[1]];
+    const path = (pts, color, width) => {
+      ctx.strokeStyle = color; ctx.lineWidth = width; ctx.beginPath();
+      pts.forEach((p, i) => (i ? ctx.lineTo(...xy(p)) : ctx.moveTo(...xy(p)))); ctx.stroke();
+    };
+    const k = scaleOf(), pts = armPoints(a);
+    if ($("show-ghost").checked) path(pts.map((p) => point(p, 0)), "#999", 2);
+    if ($("show-trail").checked) path(state.trail.map((p) => point(p, k)), "#f90", 1);
+    path(pts.map((p) => point(p, k)), "#2266dd", 4);
+    const e = xy(point(a.link3[a.link3.length - 1], k));
+    ctx.fillStyle = "#dd3311"; ctx.beginPath(); ctx.arc(e[0], e[1], 6, 0, 7); ctx.fill();
+  };
+}
+
+function frame() {
+  if (draw) draw();
+  $("msg-count").textContent = state.messages;
+  for (const k of Object.keys(charts)) if (state.series[k].length) charts[k].setData(state.series[k]);
+  requestAnimationFrame(frame);
+}
+
+(async () => {
+  try {
+    const probe = document.createElement("canvas");
+    if (!probe.getContext("webgl2") && !probe.getContext("webgl")) throw new Error("no WebGL");
+    draw = await initThree();
+  } catch (e) {
+    draw = init2d();
+  }
+  connect();
+  requestAnimationFrame(frame);
+})();
