@@ -13,7 +13,12 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   libmodbus-dev
+  nlohmann-json3-dev
+  chromium prometheus python3-websockets
 )
+# The view page's libraries come from npm (plugins/view/web/package-lock.json):
+# Debian's nodejs and npm unless the machine has its own.
+command -v npm > /dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -391,6 +391,13 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       if (!offers_subprotocol(req[http::field::sec_websocket_protocol]))
         return reply(req, http::status::bad_request, "text/plain",
                      std::string("this server speaks the WebSocket subprotocol ") + kSubprotocol + " only\n", false);
+      // A client must wait for the 101 before it sends frames (RFC 6455 4.1):
+      // refuse one that did not rather than lose what it sent.
+      if (buf_.size() > 0) {
+        srv_.counters.refused++;
+        return reply(req, http::status::bad_request, "text/plain",
+                     "data sent before the WebSocket handshake was answered\n", false);
+      }
       if (srv_.stopping) return reply(req, http::status::service_unavailable, "text/plain", "stopping\n", false);
       if (srv_.sessions.size() >= srv_.cfg.max_clients) {
         srv_.counters.refused++;

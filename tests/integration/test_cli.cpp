@@ -71,7 +71,7 @@ TEST_F(CliTest, EverySubcommandHasHelp) {
 TEST_F(CliTest, VersionNamesTheAbi) {
   std::string out;
   EXPECT_EQ(run_cli({"--version"}, out), 0);
-  EXPECT_NE(out.find("(plugin ABI 1.3)"), std::string::npos) << out;
+  EXPECT_NE(out.find("(plugin ABI 1.4)"), std::string::npos) << out;
 }
 
 TEST_F(CliTest, UnknownCommandsAndFlagsSuggestTheNearest) {
@@ -108,6 +108,10 @@ TEST_F(CliTest, MeaninglessNumbersAreRefused) {
       {{"echo", "state", "--partition", std::string(66000, 'p')}, "--partition: a partition name of 66000 characters"},
       {{"udp-send", "--port", "70000"}, "--port: expected a whole number in [1, 65535], found '70000'"},
       {{"udp-send", "--loss", "2"}, "--loss: expected a number in [0, 1], found '2'"},
+      {{"run", demo, "--view", "70000"}, "--view: port 70000 is above 65535"},
+      {{"run", demo, "--view", "-1"}, "--view: expected a whole number >= 0, found '-1'"},
+      {{"run", demo, "--view", ":80"}, "--view: expected [ADDR:]PORT, found ':80'"},
+      {{"run", demo, "--view", "lab-pc:8765"}, "nodes.view.bind: plugin 'view': 'lab-pc' is not an IPv4 or IPv6 address"},
   };
   for (const auto& c : cases) {
     std::string out;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -224,6 +225,89 @@ TEST_F(EngineTest, DecimationKeepsBoardTimeGridAcrossBoardGaps) {
   EXPECT_EQ(bad, 0);
   EXPECT_EQ(node(snap, "f4").gap_scans, 9999u);
   EXPECT_EQ(node(snap, "f4").drop_seen, 0u);
+}
+
+}  // namespace
+
+namespace {
+
+// ABI 1.4: what a sink reads through binding.host, from another thread
+// while the run is on and after it ended, against the pipeline's own figures.
+TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
+  auto g = write("block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 20000}\n"
+                 "  scale: {plugin: tgood, input: src, gain: 3}\n  out: {plugin: null, input: scale}\n");
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
+  const sf_binding& b = plan.nodes.back().binding;
+  ASSERT_NE(b.host, nullptr);
+  EXPECT_EQ(b.host, plan.host->host());
+  sf_run_stats run{};
+  std::vector<sf_node_stats> nodes;
+  ASSERT_TRUE(sf::run_stats(b, run, nodes));
+  EXPECT_EQ(run.state, SF_RUN_IDLE);
+  EXPECT_TRUE(nodes.empty());
+  sf::RunSnapshot final_snap;
+  {
+    sf::Pipeline p(plan);
+    p.start();
+    // A reader on its own thread, as a sink's server would be (TSan watches it).
+    std::atomic<bool> done{false};
+    std::atomic<int> reads{0};
+    std::thread reader([&] {
+      sf_run_stats r{};
+      std::vector<sf_node_stats> ns;
+      while (!done.load()) {
+        sf::run_stats(b, r, ns);
+        if (r.state == SF_RUN_ACTIVE) EXPECT_EQ(ns.size(), 3u);
+        reads++;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    });
+    while (!p.finished()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    p.join();
+    done = true;
+    reader.join();
+    EXPECT_GT(reads.load(), 0);
+    final_snap = p.snapshot();
+  }
+  // The pipeline is gone; its final figures stay.
+  ASSERT_TRUE(sf::run_stats(b, run, nodes));
+  EXPECT_EQ(run.state, SF_RUN_ENDED);
+  ASSERT_EQ(nodes.size(), 3u);
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const sf::NodeSnapshot& n = final_snap.nodes[i];
+    EXPECT_STREQ(nodes[i].name, n.name.c_str());
+    EXPECT_STREQ(nodes[i].plugin, n.plugin.c_str());
+    EXPECT_EQ(nodes[i].scans_in, n.scans_in);
+    EXPECT_EQ(nodes[i].scans_out, n.scans_out);
+    EXPECT_EQ(nodes[i].lat_count, n.lat_count);
+    EXPECT_EQ(nodes[i].lat_below[SF_LAT_BUCKETS - 1], n.lat_count);  // 8.6 s covers every latency here
+  }
+  EXPECT_EQ(nodes[0].scans_out, 20000u);
+  EXPECT_EQ(nodes[2].scans_in, 20000u);
+}
+
+// The Prometheus buckets: counts below each power of two, against counting
+// the recorded values one by one.
+TEST(LatencyHistogram, CountsBelowPowersOfTwoAreExact) {
+  sf::LatencyHistogram h;
+  std::vector<uint64_t> values;
+  uint64_t x = 88172645463325252ull;
+  for (int i = 0; i < 20000; ++i) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    const uint64_t v = (x % 40) < 4 ? (uint64_t{1} << (x % 34)) - (x % 2) : x % (uint64_t{1} << (x % 34));
+    values.push_back(v);
+    h.record(static_cast<int64_t>(v));
+  }
+  uint64_t below[24];
+  h.below_pow2(10, below, 24);
+  uint64_t sum = 0;
+  for (uint64_t v : values) sum += v;
+  EXPECT_EQ(h.sum(), sum);
+  for (int k = 0; k < 24; ++k) {
+    const uint64_t edge = uint64_t{1} << (10 + k);
+    const auto want = static_cast<uint64_t>(std::count_if(values.begin(), values.end(), [&](uint64_t v) { return v < edge; }));
+    EXPECT_EQ(below[k], want) << "below 2^" << 10 + k;
+  }
 }
 
 }  // namespace

@@ -19,13 +19,15 @@ const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       {"run",
        "strainflow run GRAPH [--set KEY=VALUE]... [--duration S] [--scans N]\n"
-       "                      [--stats-json FILE] [--stats-dds NAME [--stats-domain D] [--stats-partition P]] [--quiet]",
+       "                      [--stats-json FILE] [--stats-dds NAME [--stats-domain D] [--stats-partition P]]\n"
+       "                      [--view [ADDR:]PORT] [--quiet]",
        "Validates GRAPH and runs it until the driver ends, --duration or --scans is reached, or\n"
        "SIGINT/SIGTERM (then every queue drains and every sink flushes). KEY is a dotted path into\n"
-       "the graph, e.g. nodes.acquire.rate_hz=5000. Exit: 0 completed, 1 a node failed,\n"
-       "2 bad input (nothing ran), 128+N stopped by signal N.",
-       {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--stats-domain", "--stats-partition", "--quiet",
-        "--help"},
+       "the graph, e.g. nodes.acquire.rate_hz=5000. --view attaches a view sink (the live page,\n"
+       "Foxglove WebSocket, /metrics) to the graph's last stage, on 127.0.0.1 unless ADDR is given.\n"
+       "Exit: 0 completed, 1 a node failed, 2 bad input (nothing ran), 128+N stopped by signal N.",
+       {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--stats-domain", "--stats-partition", "--view",
+        "--quiet", "--help"},
        cmd_run},
       {"validate", "strainflow validate GRAPH [--set KEY=VALUE]...",
        "Checks GRAPH as run would (keys, parameters, plugins, channels, edges) and prints its nodes;\n"
@@ -123,6 +125,28 @@ bool option_count(const std::string& opt, const char* text, unsigned long long& 
   return true;
 }
 
+// --view [ADDR:]PORT: "8080", "0.0.0.0:8080", "[::1]:8080".
+bool parse_view(const std::string& v, std::string& bind, unsigned long long& port, std::string& err) {
+  std::string p = v;
+  bind = "127.0.0.1";
+  const size_t colon = v.rfind(':');
+  if (colon != std::string::npos) {
+    bind = v.substr(0, colon);
+    p = v.substr(colon + 1);
+    if (bind.size() >= 2 && bind.front() == '[' && bind.back() == ']') bind = bind.substr(1, bind.size() - 2);
+    if (bind.empty()) {
+      err = "--view: expected [ADDR:]PORT, found '" + v + "'";
+      return false;
+    }
+  }
+  if (!option_count("--view", p.c_str(), port, err)) return false;
+  if (port > 65535) {
+    err = "--view: port " + p + " is above 65535";
+    return false;
+  }
+  return true;
+}
+
 bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err) {
   const bool run = cmd == "run";
   for (int i = 2; i < argc; ++i) {
@@ -167,6 +191,9 @@ bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& 
     } else if (run && s == "--stats-partition") {
       if (!(v = value())) return false;
       a.stats_partition = v;
+    } else if (run && s == "--view") {
+      if (!(v = value()) || !parse_view(v, a.view_bind, a.view_port, err)) return false;
+      a.view = true;
     } else if (run && (s == "--quiet" || s == "-q")) {
       a.quiet = true;
     } else if (!s.empty() && s[0] == '-') {

@@ -49,6 +49,9 @@ struct GraphArgs {
   std::string stats_dds;  // publish statistics on DDS under this pipeline name
   unsigned long long stats_domain = 0;  // ... on this domain
   std::string stats_partition;          // ... and partition
+  bool view = false;                    // --view [ADDR:]PORT
+  std::string view_bind;
+  unsigned long long view_port = 0;
   bool quiet = false;
 };
 bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err);

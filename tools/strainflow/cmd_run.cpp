@@ -12,6 +12,7 @@
 #include "cli.hpp"
 #include "dds_tools.hpp"
 #include "engine.hpp"
+#include "files.hpp"
 #include "graph.hpp"
 
 namespace sf::cli {
@@ -84,6 +85,24 @@ int outcome_of(const Pipeline& pipe, std::string& outcome) {
   return kExitSignal + g_signal;
 }
 
+// --view: a view node fed by the graph's last stage (the driver if it has
+// none), as one more --set, so that it is checked like any node.
+std::string view_override(const GraphArgs& a) {
+  const GraphDesc desc = parse_graph(read_config_file(a.graph, "graph file"), a.graph, a.sets);
+  const GraphPlan plan = resolve_graph(desc);
+  std::string last, name = "view";
+  for (const auto& n : plan.nodes)
+    if (n.kind != SF_KIND_SINK) last = n.name;
+  auto taken = [&](const std::string& nm) {
+    for (const auto& n : plan.nodes)
+      if (n.name == nm) return true;
+    return false;
+  };
+  for (int k = 2; taken(name); ++k) name = "view_" + std::to_string(k);
+  return "nodes." + name + "={plugin: view, input: " + last + ", bind: '" + a.view_bind +
+         "', port: " + std::to_string(a.view_port) + "}";
+}
+
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
@@ -92,6 +111,7 @@ int cmd_run(int argc, char** argv) {
   if (!parse_graph_args("run", argc, argv, a, err)) return usage_error("run", err);
   std::unique_ptr<GraphPlan> plan;
   try {
+    if (a.view) a.sets.push_back(view_override(a));
     plan = std::make_unique<GraphPlan>(load_graph(a.graph, a.sets));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());

@@ -1,1 +1,22 @@
+# The view's tests, from outside: a protocol client that shares no code with
+# the page (python3-websockets), promtool on /metrics, slow and vanishing
+# clients, and the page in headless Chromium (playwright-core from npm).
+find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(view_env "")
+set(robot ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml)
+foreach(scenario protocol metrics slow)
+  add_test(NAME view_${scenario}
+    COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/view_client.py ${scenario}
+            $<TARGET_FILE:strainflow> ${robot} ${CMAKE_CURRENT_BINARY_DIR}/work-${scenario})
+  set_tests_properties(view_${scenario} PROPERTIES LABELS "view;integration" TIMEOUT 180)
+endforeach()
 
+find_program(STRAINFLOW_NODE node)
+if(STRAINFLOW_NODE AND STRAINFLOW_VIEW_NODE_MODULES)
+  # Beside node_modules, so that `import "playwright-core"` finds it.
+  configure_file(view_browser.mjs ${CMAKE_BINARY_DIR}/view-npm/view_browser.mjs COPYONLY)
+  add_test(NAME view_browser
+    COMMAND ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/view-npm/view_browser.mjs $<TARGET_FILE:strainflow> ${robot}
+            ${CMAKE_CURRENT_BINARY_DIR}/work-browser ${CMAKE_BINARY_DIR}/view-screenshot.png)
+  set_tests_properties(view_browser PROPERTIES LABELS "view;integration;browser" TIMEOUT 180)
+endif()

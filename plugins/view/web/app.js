@@ -101,7 +101,7 @@ function makeChart(key, el, title, labels, unit) {
   const opts = {
     title, width: el.clientWidth || 500, height: 170,
     scales: { x: { time: false } },
-    axes: [{ label: "t, s" }, { label: unit }],
+    axes: [{ label: "t since the page connected, s" }, { label: unit }],
     series: [{}, ...labels.map((l, i) => ({ label: l, stroke: `hsl(${(i * 67) % 360} 70% 45%)`, width: 1 }))],
   };
   if (charts[key]) charts[key].destroy();
@@ -112,7 +112,8 @@ function pushSeries(key, m, values) {
   const data = state.series[key];
   if (!data.length) return;
   for (const s of m.scans) {
-    data[0].push(s.t);
+    if (state.t0 === undefined) state.t0 = s.t;
+    data[0].push(s.t - state.t0);
     values(s).forEach((v, i) => data[i + 1] && data[i + 1].push(v ?? null));
   }
   const window = Number($("window").value);
