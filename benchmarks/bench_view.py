@@ -18,6 +18,7 @@ import time
 import websockets
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+CLIENTS = 3
 GRAPH = os.path.join(HERE, "..", "pipeline_configs", "throughput.yaml")
 
 
@@ -49,7 +50,9 @@ def run(exe, seconds, view, work):
         while not (os.path.exists(url_file) and open(url_file).read().endswith("\n")):
             await asyncio.sleep(0.02)
         port = open(url_file).read().strip().rsplit(":", 1)[1].strip("/")
-        await asyncio.gather(*[client(f"ws://127.0.0.1:{port}/") for _ in range(3)])
+        await asyncio.gather(*[client(f"ws://127.0.0.1:{port}/") for _ in range(CLIENTS)])
+        if not CLIENTS:
+            await asyncio.get_running_loop().run_in_executor(None, p.wait)
 
     if view:
         asyncio.run(clients())
@@ -63,7 +66,10 @@ def main():
     ap.add_argument("exe", nargs="?", default=os.path.join(HERE, "..", "build", "bin", "strainflow"))
     ap.add_argument("--pairs", type=int, default=5)
     ap.add_argument("--seconds", type=float, default=4)
+    ap.add_argument("--clients", type=int, default=3)
     a = ap.parse_args()
+    global CLIENTS
+    CLIENTS = a.clients
     base, view, msgs = [], [], []
     with tempfile.TemporaryDirectory() as work:
         for k in range(a.pairs):
@@ -72,10 +78,10 @@ def main():
             base.append(b)
             view.append(v)
             msgs.append(m / a.seconds)
-            print(f"pair {k + 1}: without view {b:,.0f} scans/s, with view + 3 clients {v:,.0f} scans/s "
+            print(f"pair {k + 1}: without view {b:,.0f} scans/s, with view + {CLIENTS} clients {v:,.0f} scans/s "
                   f"({m / a.seconds:,.0f} messages/s to the clients)", flush=True)
     mb, mv = statistics.median(base), statistics.median(view)
-    print(f"median without view {mb:,.0f} scans/s; with view and 3 clients {mv:,.0f} scans/s; "
+    print(f"median without view {mb:,.0f} scans/s; with view and {CLIENTS} clients {mv:,.0f} scans/s; "
           f"ratio {mv / mb:.3f} (target >= 0.95); {statistics.median(msgs):,.0f} messages/s delivered")
 
 

@@ -3,7 +3,8 @@
 # folder (all incremental):
 #   build/       Release: every test, then the template driver built out of
 #                tree against the installed package, with its conformance test
-#   build-tsan/  ThreadSanitizer: the lock-free queue and the engine (label tsan)
+#   build-tsan/  ThreadSanitizer: the lock-free queue, the engine and the view's
+#                hand-off to its server (label tsan)
 #   build-asan/  AddressSanitizer + UBSan: every test
 #   build-fuzz/  clang's libFuzzer (with ASan + UBSan): each fuzz target from
 #                its committed corpus for STRAINFLOW_FUZZ_SECONDS (default 10)
@@ -30,7 +31,7 @@ for c in $configs; do
     tsan)
       [ -f build-tsan/build.ninja ] || cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DSTRAINFLOW_SANITIZER=thread -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
-      cmake --build build-tsan -j2 --target test_queue test_engine sf_sim sf_csv sf_null
+      cmake --build build-tsan -j2 --target test_queue test_engine test_view_server sf_sim sf_csv sf_null
       TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --test-dir build-tsan -L tsan -j2 --timeout 900
       ;;
     asan)

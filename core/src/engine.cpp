@@ -90,7 +90,7 @@ template <class Channel>
 void BasicPipeline<Channel>::join() {
   for (auto& n : nodes_)
     if (n->thread.joinable()) n->thread.join();
-  if (!end_ns_) end_ns_ = now_ns();
+  if (!end_ns_.load()) end_ns_.store(now_ns());
   if (started_) plan_.host->detach(snapshot());
   started_ = false;
 }
@@ -392,8 +392,9 @@ uint64_t BasicPipeline<Channel>::driver_scans() const { return nodes_.empty() ? 
 template <class Channel>
 RunSnapshot BasicPipeline<Channel>::snapshot() const {
   RunSnapshot s;
-  const int64_t end = end_ns_ ? end_ns_ : now_ns();
-  s.elapsed_s = start_ns_ ? (end - start_ns_) / 1e9 : 0.0;
+  const int64_t start = start_ns_.load(), stop = end_ns_.load();
+  const int64_t end = stop ? stop : now_ns();
+  s.elapsed_s = start ? (end - start) / 1e9 : 0.0;
   for (const auto& rt : nodes_) {
     const NodeStats& st = rt->stats;
     NodeSnapshot n{};

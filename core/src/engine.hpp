@@ -99,8 +99,10 @@ class BasicPipeline {
   std::atomic<bool> driver_ended_{false};
   mutable std::mutex error_mutex_;  // only on the failure path
   std::string error_;
-  int64_t start_ns_ = 0;
-  int64_t end_ns_ = 0;
+  // Atomic: snapshot() may run on a sink's own thread (ABI 1.4 host stats)
+  // while join() sets the end.
+  std::atomic<int64_t> start_ns_{0};
+  std::atomic<int64_t> end_ns_{0};
   bool started_ = false;
 };
 

@@ -3,9 +3,15 @@
 # staged into share/strainflow/view beside the build's plugin folder.
 find_package(nlohmann_json 3.10 REQUIRED)
 
+# The server and the encoders, shared by the plugin and its in-process test.
+add_library(strainflow_view_server STATIC server.cpp encode.cpp)
+target_link_libraries(strainflow_view_server PUBLIC strainflow::sdk Boost::headers nlohmann_json::nlohmann_json
+                                             Threads::Threads)
+set_target_properties(strainflow_view_server PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
 set(STRAINFLOW_VIEW_INSTALL_ROOT ${CMAKE_INSTALL_FULL_DATADIR}/strainflow/view)
-strainflow_add_plugin(view SOURCES view.cpp server.cpp encode.cpp
-  LIBS Boost::headers nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS}
+strainflow_add_plugin(view SOURCES view.cpp
+  LIBS strainflow_view_server ${CMAKE_DL_LIBS}
   DEFINITIONS STRAINFLOW_VIEW_INSTALL_ROOT="${STRAINFLOW_VIEW_INSTALL_ROOT}")
 
 # The page: our files, and three.js and uPlot from node_modules (npm ci

@@ -20,3 +20,9 @@ if(STRAINFLOW_NODE AND STRAINFLOW_VIEW_NODE_MODULES)
             ${CMAKE_CURRENT_BINARY_DIR}/work-browser ${CMAKE_BINARY_DIR}/view-screenshot.png)
   set_tests_properties(view_browser PROPERTIES LABELS "view;integration;browser" TIMEOUT 180)
 endif()
+
+# In process, under ThreadSanitizer too: a producer thread handing batches
+# through the Feed while the server's thread drains them to a client.
+strainflow_test(test_view_server SOURCES test_view_server.cpp LABELS "unit;tsan;view")
+target_link_libraries(test_view_server PRIVATE strainflow_view_server)
+target_include_directories(test_view_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
