@@ -61,6 +61,7 @@ set(STRAINFLOW_BUILD_PLUGIN_DIR ${CMAKE_BINARY_DIR}/lib/strainflow/plugins)
 set(STRAINFLOW_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/strainflow/plugins)
 
 include(core/cmake/StrainflowPlugin.cmake)
+include(cmake/StrainflowNpm.cmake)
 # In the tree, the conformance suite and the default robot come from here.
 set(STRAINFLOW_CONFORMANCE $<TARGET_FILE:strainflow-conformance>)
 set(STRAINFLOW_DEFAULT_ROBOT ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml)

@@ -1,5 +1,5 @@
 strainflow_add_plugin(sim SOURCES sim/sim.cpp)
-strainflow_add_plugin(replay SOURCES replay/replay.cpp LIBS strainflow::recording)
+strainflow_add_plugin(replay SOURCES replay/replay.cpp LIBS strainflow::mcap)
 strainflow_add_plugin(dds_in SOURCES dds/dds_driver.cpp LIBS strainflow::dds)
 strainflow_add_plugin(udp SOURCES udp/udp_driver.cpp LIBS strainflow::udp_packet)
 strainflow_add_plugin(modbus SOURCES modbus/modbus_driver.cpp LIBS PkgConfig::LIBMODBUS)

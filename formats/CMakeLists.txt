@@ -43,3 +43,34 @@ install(FILES dds/dds_common.hpp dds/dds_params.hpp dds/strainflow_types.idl ${C
 
 install(TARGETS strainflow_recording strainflow_udp_packet strainflow_dds EXPORT strainflowTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# MCAP (mcap.dev), written from the specification: the mcap sink, convert
+# and replay; chunks compressed with zstd or lz4.
+# (Plain library paths and the header-only nlohmann-json from /usr/include:
+# the installed package then names no target a user's project lacks.)
+pkg_check_modules(ZSTD REQUIRED libzstd)
+pkg_check_modules(LZ4 REQUIRED liblz4)
+add_library(strainflow_mcap STATIC mcap/mcap.cpp mcap/mcap_scans.cpp)
+add_library(strainflow::mcap ALIAS strainflow_mcap)
+set_target_properties(strainflow_mcap PROPERTIES EXPORT_NAME mcap)
+target_include_directories(strainflow_mcap PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/mcap/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(strainflow_mcap PUBLIC strainflow::recording PRIVATE ${ZSTD_LINK_LIBRARIES} ${LZ4_LINK_LIBRARIES})
+install(FILES mcap/include/strainflow/mcap.hpp mcap/include/strainflow/mcap_scans.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)
+install(TARGETS strainflow_mcap EXPORT strainflowTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# The MCAP files checked by an independent reader (Foxglove's @mcap/core, npm).
+if(STRAINFLOW_BUILD_TESTS)
+  strainflow_npm_ci(mcap_npm ${CMAKE_CURRENT_SOURCE_DIR}/mcap/tests ${CMAKE_BINARY_DIR}/mcap-npm)
+  if(mcap_npm_NODE_MODULES)
+    configure_file(mcap/tests/mcap_check.mjs ${CMAKE_BINARY_DIR}/mcap-npm/mcap_check.mjs COPYONLY)
+    find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+    add_test(NAME mcap_roundtrip
+      COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mcap/tests/mcap_test.py $<TARGET_FILE:strainflow>
+              ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/mcap-work
+              ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/mcap-npm/mcap_check.mjs)
+    set_tests_properties(mcap_roundtrip PROPERTIES LABELS "integration;mcap" TIMEOUT 400)
+  endif()
+endif()

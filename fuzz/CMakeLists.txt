@@ -30,6 +30,7 @@ endfunction()
 
 strainflow_fuzzer(graph LIBS strainflow_core)
 strainflow_fuzzer(recording LIBS strainflow::recording)
+strainflow_fuzzer(mcap LIBS strainflow::mcap)
 strainflow_fuzzer(scan_csv LIBS strainflow_core PLUGINS sf_replay)
 strainflow_fuzzer(calibration LIBS strainflow_core PLUGINS sf_condition)
 strainflow_fuzzer(udp_packet LIBS strainflow::udp_packet)

@@ -1,5 +1,7 @@
 #include "stats.hpp"
 
+#include <strainflow/json.hpp>
+
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
@@ -92,20 +94,9 @@ std::string format_status_line(const RunSnapshot& s, double rate) {
 }
 
 static std::string json_str(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
+  std::string o;
+  append_json_string(o, s);
+  return o;
 }
 
 std::string to_json(const RunSnapshot& s, const std::string& outcome, const std::string& graph) {

@@ -8,6 +8,7 @@
 // a truncated recording is replayed up to its last whole block and the cut
 // reported.
 #include <strainflow/plugin.hpp>
+#include <strainflow/mcap_scans.hpp>
 #include <strainflow/recording.hpp>
 #include <strainflow/scan_csv.hpp>
 #include <unistd.h>
@@ -25,7 +26,7 @@ namespace {
 
 constexpr sf_param_desc kParams[] = {
     sf_param_desc{"path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr,
-                  "Scan CSV or .sfrec recording to read (relative: to the graph's folder)",
+                  "Scan CSV, .sfrec or .mcap recording to read (relative: to the graph's folder)",
                   SF_PARAM_REQUIRED | SF_PARAM_INPUT_FILE},
     sf::param_double("speed", "", "0", 0, 1e6,
                      "pace: 1 = as recorded (from channel t), N = N times faster, 0 = as fast as possible"),
@@ -43,10 +44,9 @@ class Replay : public sf::Node {
     loop_ = p.flag("loop");
     salvage_ = p.flag("salvage");
     progress_ = p.flag("progress") && isatty(2);
-    if (sf::rec::Reader::is_recording(path_)) {
+    if (sf::mcap::is_recording(path_)) {
       recording_ = true;
-      sf::rec::Reader r(path_);
-      outputs_ = r.header().channels;
+      outputs_ = sf::mcap::open_recording(path_, false)->header().channels;
     } else {
       read_csv_header();
     }
@@ -146,7 +146,7 @@ class Replay : public sf::Node {
     t_first_ = NAN;
     t0_ns_ = 0;
     if (recording_) {
-      reader_ = std::make_unique<sf::rec::Reader>(path_, salvage_);
+      reader_ = sf::mcap::open_recording(path_, salvage_);
       damage_reported_ = 0;
       blk_ = sf::rec::BlockData{};
       blk_i_ = 0;
@@ -173,15 +173,15 @@ class Replay : public sf::Node {
 
   int next_recorded() {
     while (blk_i_ >= blk_.n) {
-      sf::rec::Reader::Status st;
+      sf::rec::ReadStatus st;
       try {
         st = reader_->next(blk_);
       } catch (const std::exception& e) {
         return fail(e.what());
       }
       report_damage();
-      if (st == sf::rec::Reader::Status::kEnd) return SF_END;
-      if (st == sf::rec::Reader::Status::kTruncated) {
+      if (st == sf::rec::ReadStatus::kEnd) return SF_END;
+      if (st == sf::rec::ReadStatus::kTruncated) {
         std::fprintf(stderr, "replay: %s\n", reader_->truncation().c_str());
         truncated_ = true;
         return SF_END;
@@ -311,7 +311,7 @@ class Replay : public sf::Node {
   uint64_t line_no_ = 0;
   const char* line_end_ = nullptr;  // of the line in buf_
   // recording
-  std::unique_ptr<sf::rec::Reader> reader_;
+  std::unique_ptr<sf::rec::BlockSource> reader_;
   sf::rec::BlockData blk_;
   uint32_t blk_i_ = 0;
 };
@@ -321,5 +321,5 @@ class Replay : public sf::Node {
 // Role "recorded": the graph refuses `drop` edges behind it (recorded data
 // is never thrown away; the replay just waits).
 STRAINFLOW_PLUGIN(Replay, SF_KIND_DRIVER, "replay", "1.1", "recorded",
-                  "replays a Scan CSV or a .sfrec recording at the recorded pace, N times faster, or as fast as possible",
+                  "replays a Scan CSV or a .sfrec or .mcap recording at the recorded pace, N times faster, or as fast as possible",
                   kParams)

@@ -19,39 +19,23 @@ strainflow_add_plugin(view SOURCES view.cpp
 set(view_web ${CMAKE_CURRENT_SOURCE_DIR}/web)
 set(view_stage ${CMAKE_BINARY_DIR}/share/strainflow/view)
 set(view_npm ${CMAKE_BINARY_DIR}/view-npm)
-find_program(STRAINFLOW_NPM npm)
-set(view_files index.html app.js style.css)
 set(view_outputs)
-foreach(f ${view_files})
+foreach(f index.html app.js style.css)
   add_custom_command(OUTPUT ${view_stage}/${f}
     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${view_web}/${f} ${view_stage}/${f}
     DEPENDS ${view_web}/${f} COMMENT "view page: ${f}")
   list(APPEND view_outputs ${view_stage}/${f})
 endforeach()
-if(STRAINFLOW_NPM)
-  set(vendor
-    three/build/three.module.js three/build/three.core.js
-    uplot/dist/uPlot.esm.js uplot/dist/uPlot.min.css)
-  set(vendor_outputs)
-  set(copy_cmds)
-  foreach(v ${vendor})
-    get_filename_component(name ${v} NAME)
-    list(APPEND vendor_outputs ${view_stage}/vendor/${name})
-    list(APPEND copy_cmds COMMAND ${CMAKE_COMMAND} -E copy_if_different ${view_npm}/node_modules/${v} ${view_stage}/vendor/${name})
-  endforeach()
-  add_custom_command(OUTPUT ${view_npm}/node_modules/.package-lock.json ${vendor_outputs}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${view_npm} ${view_stage}/vendor
-    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${view_web}/package.json ${view_web}/package-lock.json ${view_npm}/
-    COMMAND ${STRAINFLOW_NPM} ci --no-audit --no-fund --loglevel=error --prefix ${view_npm}
-    ${copy_cmds}
-    DEPENDS ${view_web}/package.json ${view_web}/package-lock.json
-    COMMENT "view page: npm ci (three, uPlot; playwright-core for the browser test)")
-  list(APPEND view_outputs ${vendor_outputs})
-  set(STRAINFLOW_VIEW_NODE_MODULES ${view_npm}/node_modules CACHE INTERNAL "")
-else()
-  message(WARNING "npm not found: the view's page is built without three.js and uPlot, and its browser test is skipped")
-endif()
+strainflow_npm_ci(view_npm ${view_web} ${view_npm} COPY
+  three/build/three.module.js ${view_stage}/vendor/three.module.js
+  three/build/three.core.js ${view_stage}/vendor/three.core.js
+  uplot/dist/uPlot.esm.js ${view_stage}/vendor/uPlot.esm.js
+  uplot/dist/uPlot.min.css ${view_stage}/vendor/uPlot.min.css)
+set(STRAINFLOW_VIEW_NODE_MODULES ${view_npm_NODE_MODULES} CACHE INTERNAL "")
 add_custom_target(view_page ALL DEPENDS ${view_outputs})
+if(TARGET view_npm)
+  add_dependencies(view_page view_npm)
+endif()
 install(DIRECTORY ${view_stage}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/strainflow/view)
 
 if(STRAINFLOW_BUILD_TESTS)

@@ -1,6 +1,7 @@
 #include "encode.hpp"
 
 #include <strainflow/channels.hpp>
+#include <strainflow/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -28,22 +29,7 @@ void append_int(std::string& out, uint64_t v) {
   out.append(b, static_cast<size_t>(n));
 }
 
-void append_string(std::string& out, const std::string& s) {
-  out += '"';
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      out += b;
-    } else {
-      out += c;
-    }
-  }
-  out += '"';
-}
+void append_string(std::string& out, const std::string& s) { sf::append_json_string(out, s); }
 
 void append_time(std::string& out, int64_t epoch_ns) {
   if (epoch_ns < 0) epoch_ns = 0;

@@ -126,6 +126,7 @@ struct Server::Impl {
   void stats_tick();
   void fan_out(Channel c, const std::shared_ptr<const std::string>& payload, uint64_t stamp);
   void remove(WsSession* s);
+  void gather(sf_run_stats& run, std::vector<sf_node_stats>& nodes);
   std::string metrics();
   std::string stats_payload();
   void shutdown();
@@ -496,21 +497,25 @@ void Server::Impl::poll() {
   });
 }
 
-std::string Server::Impl::stats_payload() {
-  sf_run_stats run{};
-  std::vector<sf_node_stats> nodes;
+// The run's statistics now, and the view's counters brought up to date.
+void Server::Impl::gather(sf_run_stats& run, std::vector<sf_node_stats>& nodes) {
+  run = sf_run_stats{};
   if (binding) sf::run_stats(*binding, run, nodes);
   counters.clients = sessions.size();
   counters.batches_lost = feed.lost_batches();
+}
+
+std::string Server::Impl::stats_payload() {
+  sf_run_stats run;
+  std::vector<sf_node_stats> nodes;
+  gather(run, nodes);
   return stats_json(run, nodes, counters, clock, sf::mono_ns());
 }
 
 std::string Server::Impl::metrics() {
-  sf_run_stats run{};
+  sf_run_stats run;
   std::vector<sf_node_stats> nodes;
-  if (binding) sf::run_stats(*binding, run, nodes);
-  counters.clients = sessions.size();
-  counters.batches_lost = feed.lost_batches();
+  gather(run, nodes);
   return metrics_text(run, nodes, counters);
 }
 

@@ -127,7 +127,7 @@ class View : public sf::Node {
     for (const auto& s : ch::all_strains(robot_))
       if (col_of(s) >= 0) layout_.strains.push_back(keep(s));
     layout_.flag_cols.assign(b.visible_flag_cols, b.visible_flag_cols + b.n_visible_flags);
-    feed_ = std::make_unique<sf::view::Feed>(64, per_message_, std::max<size_t>(1, layout_.width()));
+    feed_ = std::make_unique<sf::view::Feed>(32, per_message_, std::max<size_t>(1, layout_.width()));
   }
 
   void start() override {

@@ -46,11 +46,13 @@ const std::vector<Command>& commands() {
       {"monitor", "strainflow monitor [--domain D] [--partition P] [--timeout S]",
        "Shows every pipeline on the domain that runs with --stats-dds.",
        {"--domain", "--partition", "--timeout", "--help"}, sf::cmd_monitor},
-      {"convert", "strainflow convert [--salvage] IN OUT",
-       "A .sfrec recording to a Scan CSV, or a .csv Scan CSV to a .sfrec recording. OUT is written whole\n"
-       "(through a temporary file) or not at all, and may not be IN. A damaged recording is an error naming\n"
-       "the block; --salvage skips damaged blocks and reports the sequence numbers lost.",
-       {"--salvage", "--help"}, sf::cmd_convert},
+      {"convert", "strainflow convert [--salvage] [--compression zstd|lz4|none] IN OUT",
+       "Between a .sfrec recording, an .mcap file and a Scan CSV (.csv), each way, by OUT's extension;\n"
+       "an .mcap to an .mcap rewrites it with its summary (a file left by a killed run). IN is known by\n"
+       "its content. OUT is written whole (through a temporary file) or not at all, and may not be IN.\n"
+       "A damaged recording is an error naming the block; --salvage skips damaged .sfrec blocks and\n"
+       "reports the sequence numbers lost. --compression: MCAP chunks (default zstd).",
+       {"--salvage", "--compression", "--help"}, sf::cmd_convert},
       {"udp-send",
        "strainflow udp-send [--host H] [--port P] [--board ID] [--channels C] [--scans-per-packet K]\n"
        "                           [--packets N] [--rate PPS] [--loss p] [--dup p] [--reorder p] [--garbage p]\n"

@@ -1,6 +1,9 @@
-// strainflow convert: a recording (.sfrec) to a Scan CSV and back.
+// strainflow convert: between a recording (.sfrec), an MCAP file and a Scan
+// CSV, any way round. Every reader is a rec::BlockSource and every writer a
+// BlockSink below, so each conversion is the same loop.
 #include "convert.hpp"
 
+#include <strainflow/mcap_scans.hpp>
 #include <strainflow/recording.hpp>
 #include <strainflow/scan_csv.hpp>
 
@@ -13,6 +16,7 @@
 #include <cstring>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,44 +32,6 @@ bool ends_with(const std::string& s, const std::string& e) {
   return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
 }
 
-// Returns the number of scans written.
-uint64_t rec_to_csv(const std::string& in, const std::string& out, bool salvage) {
-  rec::Reader r(in, salvage);
-  std::FILE* f = std::fopen(out.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot create '" + out + "': " + std::strerror(errno));
-  std::string line = "seq";
-  for (const auto& c : r.header().channels) line += "," + c;
-  std::fprintf(f, "%s\n", line.c_str());
-  rec::BlockData b;
-  uint64_t scans = 0;
-  char buf[64];
-  rec::Reader::Status st;
-  try {
-    while ((st = r.next(b)) == rec::Reader::Status::kBlock) {
-      for (uint32_t i = 0; i < b.n; ++i) {
-        line.assign(buf, std::to_chars(buf, buf + sizeof buf, b.seq[i]).ptr);
-        for (uint32_t c = 0; c < b.channels; ++c) {
-          line += ',';
-          line.append(buf, std::to_chars(buf, buf + sizeof buf, b.samples[static_cast<size_t>(i) * b.channels + c]).ptr);
-        }
-        line += '\n';
-        std::fputs(line.c_str(), f);
-      }
-      scans += b.n;
-    }
-  } catch (...) {
-    std::fclose(f);
-    throw;
-  }
-  if (std::fclose(f) != 0) throw std::runtime_error("writing '" + out + "' failed: " + std::strerror(errno));
-  for (const auto& d : r.damage()) std::fprintf(stderr, "strainflow convert: %s\n", d.c_str());
-  if (!r.damage().empty())
-    std::fprintf(stderr, "strainflow convert: salvaged: %llu scans lost in %zu damaged stretches\n",
-                 static_cast<unsigned long long>(r.lost_scans()), r.damage().size());
-  if (st == rec::Reader::Status::kTruncated) std::fprintf(stderr, "strainflow convert: %s\n", r.truncation().c_str());
-  return scans;
-}
-
 // A seq cell, or throws naming the row.
 uint64_t parse_seq(const char*& p, const char* end, const std::string& where) {
   uint64_t v = 0;
@@ -77,71 +43,170 @@ uint64_t parse_seq(const char*& p, const char* end, const std::string& where) {
   return v;
 }
 
-uint64_t csv_to_rec(const std::string& in, const std::string& out) {
-  std::ifstream f(in);
-  if (!f) throw std::runtime_error("cannot open '" + in + "'");
-  std::string line;
-  if (!std::getline(f, line)) throw std::runtime_error(in + ": empty (expected a header row)");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  scan_csv::strip_bom(line);
-  rec::Header h;
-  int seq_col = -1, col = 0;
-  std::stringstream hs(line);
-  for (std::string name; std::getline(hs, name, ','); ++col) {
-    if (name == "seq") {
-      seq_col = col;
-      continue;
-    }
-    h.channels.push_back(name);
-    h.units.push_back(rec::unit_of(name));
-  }
-  h.calibration = "converted from " + in;
-  rec::Writer w(out, h, 1.0);
-  rec::BlockData b;
-  b.channels = static_cast<uint32_t>(h.channels.size());
-  uint64_t scans = 0, line_no = 1;
-  auto flush = [&] {
-    if (!b.n) return;
-    const std::string e = w.write(b);
-    if (!e.empty()) throw std::runtime_error(e);
-    b.n = 0;
-    b.seq.clear(), b.t_ns.clear(), b.flags.clear(), b.samples.clear();
-  };
-  while (std::getline(f, line)) {
-    ++line_no;
+// A Scan CSV, read in blocks of 1024 scans (it has no acquisition times or flags).
+class CsvSource : public rec::BlockSource {
+ public:
+  explicit CsvSource(const std::string& in) : in_(in), f_(in) {
+    if (!f_) throw std::runtime_error("cannot open '" + in + "'");
+    std::string line;
+    if (!std::getline(f_, line)) throw std::runtime_error(in + ": empty (expected a header row)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::string where = in + ":" + std::to_string(line_no);
-    const char* p = line.c_str();
-    const char* end = p + line.size();
-    uint64_t seq = scans;
-    for (int c = 0; c < col; ++c) {
-      if (c == seq_col) {
-        seq = parse_seq(p, end, where);
-      } else {
-        double v = 0;
-        const auto r = std::from_chars(p, end, v);
-        if (r.ec != std::errc())
-          throw std::runtime_error(where + ": column " + std::to_string(c + 1) + ": not a number");
-        b.samples.push_back(v);
-        p = r.ptr;
+    scan_csv::strip_bom(line);
+    std::stringstream hs(line);
+    for (std::string name; std::getline(hs, name, ','); ++cols_) {
+      if (name == "seq") {
+        seq_col_ = cols_;
+        continue;
       }
-      if (c + 1 < col) {
-        if (p == end || *p != ',') throw std::runtime_error(where + ": expected " + std::to_string(col) + " columns");
-        ++p;
-      } else if (p != end) {
-        // A value beyond the header's columns would be dropped unseen.
-        throw std::runtime_error(where + ": more values than the header's " + std::to_string(col) + " columns");
-      }
+      h_.channels.push_back(name);
+      h_.units.push_back(rec::unit_of(name));
     }
-    b.seq.push_back(seq);
-    b.t_ns.push_back(0);  // a Scan CSV has no acquisition times
-    b.flags.push_back(0);
-    ++b.n;
-    ++scans;
-    if (b.n == 1024) flush();
+    h_.calibration = "converted from " + in;
   }
-  flush();
+  const rec::Header& header() const override { return h_; }
+  std::string truncation() const override { return ""; }
+  const std::vector<std::string>& damage() const override { return none_; }
+  uint64_t lost_scans() const override { return 0; }
+  uint64_t offset() const override { return 0; }
+  uint64_t size() const override { return 0; }
+
+  rec::ReadStatus next(rec::BlockData& b) override {
+    b = rec::BlockData{};
+    b.channels = static_cast<uint32_t>(h_.channels.size());
+    std::string line;
+    while (b.n < 1024 && std::getline(f_, line)) {
+      ++line_no_;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.empty()) continue;
+      const std::string where = in_ + ":" + std::to_string(line_no_);
+      const char* p = line.c_str();
+      const char* end = p + line.size();
+      uint64_t seq = scans_;
+      for (int c = 0; c < cols_; ++c) {
+        if (c == seq_col_) {
+          seq = parse_seq(p, end, where);
+        } else {
+          double v = 0;
+          const auto r = std::from_chars(p, end, v);
+          if (r.ec != std::errc()) throw std::runtime_error(where + ": column " + std::to_string(c + 1) + ": not a number");
+          b.samples.push_back(v);
+          p = r.ptr;
+        }
+        if (c + 1 < cols_) {
+          if (p == end || *p != ',') throw std::runtime_error(where + ": expected " + std::to_string(cols_) + " columns");
+          ++p;
+        } else if (p != end) {
+          // A value beyond the header's columns would be dropped unseen.
+          throw std::runtime_error(where + ": more values than the header's " + std::to_string(cols_) + " columns");
+        }
+      }
+      b.seq.push_back(seq);
+      b.t_ns.push_back(0);  // a Scan CSV has no acquisition times
+      b.flags.push_back(0);
+      ++b.n;
+      ++scans_;
+    }
+    return b.n ? rec::ReadStatus::kBlock : rec::ReadStatus::kEnd;
+  }
+
+ private:
+  std::string in_;
+  std::ifstream f_;
+  rec::Header h_;
+  int seq_col_ = -1, cols_ = 0;
+  uint64_t scans_ = 0, line_no_ = 1;
+  std::vector<std::string> none_;
+};
+
+class BlockSink {
+ public:
+  virtual ~BlockSink() = default;
+  virtual void write(const rec::BlockData& b) = 0;
+  virtual void close() = 0;
+};
+
+class CsvSink : public BlockSink {
+ public:
+  CsvSink(const std::string& out, const rec::Header& h) : out_(out) {
+    f_ = std::fopen(out.c_str(), "w");
+    if (!f_) throw std::runtime_error("cannot create '" + out + "': " + std::strerror(errno));
+    std::string line = "seq";
+    for (const auto& c : h.channels) line += "," + c;
+    std::fprintf(f_, "%s\n", line.c_str());
+  }
+  ~CsvSink() override {
+    if (f_) std::fclose(f_);
+  }
+  void write(const rec::BlockData& b) override {
+    char buf[64];
+    for (uint32_t i = 0; i < b.n; ++i) {
+      line_.assign(buf, std::to_chars(buf, buf + sizeof buf, b.seq[i]).ptr);
+      for (uint32_t c = 0; c < b.channels; ++c) {
+        line_ += ',';
+        line_.append(buf, std::to_chars(buf, buf + sizeof buf, b.samples[static_cast<size_t>(i) * b.channels + c]).ptr);
+      }
+      line_ += '\n';
+      std::fputs(line_.c_str(), f_);
+    }
+  }
+  void close() override {
+    const int rc = std::fclose(f_);
+    f_ = nullptr;
+    if (rc != 0) throw std::runtime_error("writing '" + out_ + "' failed: " + std::strerror(errno));
+  }
+
+ private:
+  std::string out_, line_;
+  std::FILE* f_ = nullptr;
+};
+
+class RecSink : public BlockSink {
+ public:
+  RecSink(const std::string& out, const rec::Header& h) : w_(out, h, 1.0) {}
+  void write(const rec::BlockData& b) override {
+    const std::string e = w_.write(b);
+    if (!e.empty()) throw std::runtime_error(e);
+  }
+  void close() override {
+    const std::string e = w_.sync();
+    if (!e.empty()) throw std::runtime_error(e);
+  }
+
+ private:
+  rec::Writer w_;
+};
+
+class McapSink : public BlockSink {
+ public:
+  McapSink(const std::string& out, const rec::Header& h, const std::string& compression)
+      : w_(out, h, options(compression), 0) {}
+  void write(const rec::BlockData& b) override { w_.write(b); }
+  void close() override { w_.close(); }
+
+ private:
+  static mcap::WriterOptions options(const std::string& c) {
+    mcap::WriterOptions o;
+    o.compression = c;
+    return o;
+  }
+  mcap::ScanWriter w_;
+};
+
+// Every block of `src` into `dst`; the scans written.
+uint64_t copy(rec::BlockSource& src, BlockSink& dst) {
+  rec::BlockData b;
+  uint64_t scans = 0;
+  rec::ReadStatus st;
+  while ((st = src.next(b)) == rec::ReadStatus::kBlock) {
+    dst.write(b);
+    scans += b.n;
+  }
+  dst.close();
+  for (const auto& d : src.damage()) std::fprintf(stderr, "strainflow convert: %s\n", d.c_str());
+  if (!src.damage().empty())
+    std::fprintf(stderr, "strainflow convert: salvaged: %llu scans lost in %zu damaged stretches\n",
+                 static_cast<unsigned long long>(src.lost_scans()), src.damage().size());
+  if (st == rec::ReadStatus::kTruncated) std::fprintf(stderr, "strainflow convert: %s\n", src.truncation().c_str());
   return scans;
 }
 
@@ -156,31 +221,54 @@ bool same_file(const std::string& in, const std::string& out) {
 
 int cmd_convert(int argc, char** argv) {
   bool salvage = false;
+  std::string compression = "zstd";
   std::vector<std::string> files;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--salvage")
+    if (a == "--salvage") {
       salvage = true;
-    else if (a.size() > 1 && a[0] == '-')
+    } else if (a == "--compression") {
+      if (i + 1 >= argc) return cli::usage_error("convert", "--compression needs a value");
+      compression = argv[++i];
+      if (compression != "zstd" && compression != "lz4" && compression != "none")
+        return cli::usage_error("convert", "--compression: expected zstd, lz4 or none, found '" + compression + "'");
+    } else if (a.size() > 1 && a[0] == '-') {
       return cli::usage_error("convert", cli::unknown_option("convert", a));
-    else
+    } else {
       files.push_back(a);
+    }
   }
   if (files.size() != 2)
     return cli::usage_error("convert", files.size() < 2 ? "expected IN and OUT" : "unexpected argument '" + files[2] + "'");
   const std::string in = files[0], out = files[1];
   if (same_file(in, out)) return cli::usage_error("convert", "OUT '" + out + "' is IN '" + in + "' itself; writing it would destroy it");
   if (const std::string why = not_writable_as_file(out); !why.empty()) return cli::usage_error("convert", "OUT '" + out + "' " + why);
-  const bool from_rec = rec::Reader::is_recording(in);
-  if (!from_rec && !(ends_with(in, ".csv") && ends_with(out, ".sfrec"))) {
-    std::fprintf(stderr, "strainflow convert: '%s' is not a recording, and '%s' -> '%s' is not .csv -> .sfrec\n",
-                 in.c_str(), in.c_str(), out.c_str());
+  const bool from_recording = mcap::is_recording(in);
+  if (!from_recording && !ends_with(in, ".csv")) {
+    std::fprintf(stderr, "strainflow convert: '%s' is neither a recording (.sfrec, .mcap) nor a Scan CSV (.csv)\n", in.c_str());
+    return cli::kExitUsage;
+  }
+  const bool to_csv = ends_with(out, ".csv"), to_rec = ends_with(out, ".sfrec"), to_mcap = ends_with(out, ".mcap");
+  if (!to_csv && !to_rec && !to_mcap) {
+    std::fprintf(stderr, "strainflow convert: OUT '%s': expected a name ending .csv, .sfrec or .mcap\n", out.c_str());
     return cli::kExitUsage;
   }
   // Written beside OUT and renamed at the end: OUT is whole or untouched.
   const std::string tmp = out + ".partial-" + std::to_string(::getpid());
   try {
-    const uint64_t n = from_rec ? rec_to_csv(in, tmp, salvage) : csv_to_rec(in, tmp);
+    uint64_t n = 0;
+    {
+      std::unique_ptr<rec::BlockSource> src;
+      if (from_recording)
+        src = mcap::open_recording(in, salvage);
+      else
+        src = std::make_unique<CsvSource>(in);
+      std::unique_ptr<BlockSink> dst;
+      if (to_csv) dst = std::make_unique<CsvSink>(tmp, src->header());
+      if (to_rec) dst = std::make_unique<RecSink>(tmp, src->header());
+      if (to_mcap) dst = std::make_unique<McapSink>(tmp, src->header(), compression == "none" ? "" : compression);
+      n = copy(*src, *dst);
+    }
     if (std::rename(tmp.c_str(), out.c_str()) != 0)
       throw std::runtime_error("renaming '" + tmp + "' to '" + out + "': " + std::strerror(errno));
     std::fprintf(stderr, "strainflow convert: %s -> %s: %llu scans\n", in.c_str(), out.c_str(),

@@ -85,6 +85,23 @@ class Writer {
   std::vector<unsigned char> buf_;
 };
 
+// What replay and convert read scans from: a recording (.sfrec, Reader
+// below) or an MCAP file (strainflow/mcap_scans.hpp).
+enum class ReadStatus { kBlock, kEnd, kTruncated };
+class BlockSource {
+ public:
+  virtual ~BlockSource() = default;
+  virtual const Header& header() const = 0;
+  // The next block; kTruncated: the file ends early (a crash cut it),
+  // truncation() says where. Damage throws.
+  virtual ReadStatus next(BlockData& out) = 0;
+  virtual std::string truncation() const = 0;
+  virtual const std::vector<std::string>& damage() const = 0;  // salvage reports
+  virtual uint64_t lost_scans() const = 0;
+  virtual uint64_t offset() const = 0;  // bytes read so far (progress)
+  virtual uint64_t size() const = 0;
+};
+
 // A damaged block (not a cut): what() names the block, the byte offset and
 // the sequence numbers affected.
 class DamageError : public std::runtime_error {
@@ -92,7 +109,7 @@ class DamageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-class Reader {
+class Reader : public BlockSource {
  public:
   // Reads and checks the header; throws. With `salvage`, damaged blocks are
   // skipped (see damage()) instead of throwing DamageError.
@@ -100,21 +117,21 @@ class Reader {
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
-  const Header& header() const { return header_; }
+  const Header& header() const override { return header_; }
 
-  enum class Status { kBlock, kEnd, kTruncated };
+  using Status = ReadStatus;
   // The next block. kTruncated: the file ends inside a block (a crash cut
   // it); truncation() says where. A damaged block throws DamageError, or,
   // with salvage, is skipped and reported in damage().
-  Status next(BlockData& out);
-  std::string truncation() const { return truncation_; }
+  Status next(BlockData& out) override;
+  std::string truncation() const override { return truncation_; }
   // Salvage: one line per damaged stretch skipped, with the sequence
   // numbers lost; and their count.
-  const std::vector<std::string>& damage() const { return damage_; }
-  uint64_t lost_scans() const { return lost_scans_; }
+  const std::vector<std::string>& damage() const override { return damage_; }
+  uint64_t lost_scans() const override { return lost_scans_; }
   uint64_t blocks_read() const { return blocks_; }
-  uint64_t offset() const { return offset_; }
-  uint64_t size() const { return size_; }
+  uint64_t offset() const override { return offset_; }
+  uint64_t size() const override { return size_; }
 
   // The file starts as a recording does (also when it is cut inside the
   // magic: the reader then refuses it, rather than it passing for a CSV).

@@ -1,0 +1,247 @@
+#include <strainflow/json.hpp>
+#include <strainflow/mcap_scans.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+
+namespace sf::mcap {
+
+namespace {
+
+void put_number(std::string& o, double v) { append_json_double(o, v); }
+template <class T>
+void put_int(std::string& o, T v) {
+  char b[24];
+  o.append(b, std::to_chars(b, b + sizeof b, v).ptr);
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string o;
+  for (size_t i = 0; i < v.size(); ++i) o += (i ? "," : "") + v[i];
+  return o;
+}
+
+// "a,,b" is {a, "", b}: a unit may be empty; "" is {}.
+std::vector<std::string> split_keep(const std::string& s) {
+  std::vector<std::string> out;
+  if (s.empty()) return out;
+  size_t p = 0;
+  for (;;) {
+    const size_t c = s.find(',', p);
+    out.push_back(s.substr(p, c == std::string::npos ? std::string::npos : c - p));
+    if (c == std::string::npos) return out;
+    p = c + 1;
+  }
+}
+
+uint64_t epoch_now_ns() {
+  return static_cast<uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+}
+
+}  // namespace
+
+std::string encode_block(const rec::BlockData& b, const std::vector<std::string>& channels) {
+  std::string o;
+  o.reserve(64 + b.n * (40 + 20 * channels.size()));
+  o += "{\"n\":";
+  put_int(o, b.n);
+  o += ",\"seq\":[";
+  for (uint32_t i = 0; i < b.n; ++i) {
+    if (i) o += ',';
+    put_int(o, b.seq[i]);
+  }
+  o += "],\"t_ns\":[";
+  for (uint32_t i = 0; i < b.n; ++i) {
+    if (i) o += ',';
+    put_int(o, b.t_ns[i]);
+  }
+  o += "],\"flags\":[";
+  for (uint32_t i = 0; i < b.n; ++i) {
+    if (i) o += ',';
+    put_int(o, b.flags[i]);
+  }
+  o += "],\"values\":{";
+  for (size_t c = 0; c < channels.size(); ++c) {
+    if (c) o += ',';
+    append_json_string(o, channels[c]);
+    o += ":[";
+    for (uint32_t i = 0; i < b.n; ++i) {
+      if (i) o += ',';
+      put_number(o, b.samples[static_cast<size_t>(i) * b.channels + c]);
+    }
+    o += ']';
+  }
+  o += "}}";
+  return o;
+}
+
+std::string decode_block(const std::string& text, const std::vector<std::string>& channels, rec::BlockData& out) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    return std::string("a /scans message is not JSON: ") + e.what();
+  }
+  if (!j.is_object() || !j.contains("n") || !j["n"].is_number_unsigned()) return "a /scans message without its count n";
+  const uint64_t n = j["n"].get<uint64_t>();
+  if (n > (1u << 24)) return "a /scans message claims " + std::to_string(n) + " scans";
+  auto arr = [&](const char* k) -> const nlohmann::json* {
+    if (!j.contains(k) || !j[k].is_array() || j[k].size() != n) return nullptr;
+    return &j[k];
+  };
+  const auto *seq = arr("seq"), *t = arr("t_ns"), *fl = arr("flags");
+  if (!seq || !t || !fl) return "a /scans message whose seq, t_ns or flags is not an array of n";
+  if (!j.contains("values") || !j["values"].is_object()) return "a /scans message without values";
+  out.n = static_cast<uint32_t>(n);
+  out.channels = static_cast<uint32_t>(channels.size());
+  out.seq.resize(n);
+  out.t_ns.resize(n);
+  out.flags.resize(n);
+  out.samples.resize(n * channels.size());
+  try {
+    for (uint64_t i = 0; i < n; ++i) {
+      out.seq[i] = (*seq)[i].get<uint64_t>();
+      out.t_ns[i] = (*t)[i].get<int64_t>();
+      out.flags[i] = (*fl)[i].get<uint32_t>();
+    }
+    const auto& values = j["values"];
+    for (size_t c = 0; c < channels.size(); ++c) {
+      if (!values.contains(channels[c])) return "a /scans message lacks channel '" + channels[c] + "'";
+      const auto& col = values[channels[c]];
+      if (!col.is_array() || col.size() != n) return "channel '" + channels[c] + "' is not an array of n";
+      for (uint64_t i = 0; i < n; ++i) {
+        const auto& v = col[i];
+        double x;
+        if (v.is_number()) {
+          x = v.get<double>();
+        } else if (v.is_string() && (v == "nan" || v == "inf" || v == "-inf")) {
+          x = v == "nan" ? NAN : v == "inf" ? INFINITY : -INFINITY;
+        } else {
+          return "channel '" + channels[c] + "' scan " + std::to_string(i) + ": not a number";
+        }
+        out.samples[i * channels.size() + c] = x;
+      }
+    }
+  } catch (const std::exception& e) {
+    return std::string("a /scans message: ") + e.what();
+  }
+  return "";
+}
+
+std::string scans_schema(const std::vector<std::string>& channels, const std::vector<std::string>& units) {
+  std::string props;
+  for (size_t c = 0; c < channels.size(); ++c) {
+    if (c) props += ',';
+    append_json_string(props, channels[c]);
+    props += ":{\"type\":\"array\",\"items\":{\"type\":[\"number\",\"string\"]},\"description\":";
+    append_json_string(props, c < units.size() ? units[c] : "");
+    props += '}';
+  }
+  return "{\"title\":\"strainflow.ScanBlock\",\"type\":\"object\",\"description\":\"one pipeline block of raw scans, "
+         "channel-major\",\"properties\":{\"n\":{\"type\":\"integer\"},\"seq\":{\"type\":\"array\",\"items\":{\"type\":"
+         "\"integer\"}},\"t_ns\":{\"type\":\"array\",\"items\":{\"type\":\"integer\"},\"description\":\"acquisition time, "
+         "ns, CLOCK_MONOTONIC\"},\"flags\":{\"type\":\"array\",\"items\":{\"type\":\"integer\"}},\"values\":{\"type\":"
+         "\"object\",\"properties\":{" +
+         props + "}}}}";
+}
+
+ScanWriter::ScanWriter(const std::string& path, const rec::Header& h, WriterOptions opts, int64_t mono_to_epoch_ns)
+    : h_(h), w_(path, std::move(opts)), offset_ns_(mono_to_epoch_ns) {
+  w_.add_metadata(kHeaderMetadata, {{"format", "1"},
+                                     {"channels", join(h.channels)},
+                                     {"units", join(h.units)},
+                                     {"calibration", h.calibration},
+                                     {"mono_to_epoch_ns", std::to_string(mono_to_epoch_ns)}});
+  const uint64_t now = epoch_now_ns();
+  if (!h.robot.empty()) w_.add_attachment("robot.yaml", "application/yaml", h.robot, now);
+  if (!h.graph.empty()) w_.add_attachment("graph.yaml", "application/yaml", h.graph, now);
+  const uint16_t s = w_.add_schema("strainflow.ScanBlock", "jsonschema", scans_schema(h.channels, h.units));
+  scans_ = w_.add_channel(s, kScansTopic, "json");
+}
+
+void ScanWriter::write(const rec::BlockData& b) {
+  if (b.n == 0) return;
+  const std::string m = encode_block(b, h_.channels);
+  const int64_t t = b.t_ns[0] + offset_ns_;
+  w_.write(scans_, sequence_++, t > 0 ? static_cast<uint64_t>(t) : 0, epoch_now_ns(), m.data(), m.size());
+}
+
+ScanReader::ScanReader(const std::string& path) : path_(path), r_(path) {
+  if (!read_header()) throw std::runtime_error(path + ": an MCAP file without strainflow's header (metadata '" +
+                                               std::string(kHeaderMetadata) + "') before its scans");
+}
+
+bool ScanReader::read_header() {
+  auto found = [&] {
+    for (const auto& [name, md] : r_.metadata()) {
+      if (name != kHeaderMetadata) continue;
+      const auto& a = r_.attachments();  // written before the first scan, as the header is
+      if (a.count("robot.yaml")) h_.robot = a.at("robot.yaml");
+      if (a.count("graph.yaml")) h_.graph = a.at("graph.yaml");
+      for (const auto& [k, v] : md) {
+        if (k == "channels") h_.channels = split_keep(v);
+        if (k == "units") h_.units = split_keep(v);
+        if (k == "calibration") h_.calibration = v;
+      }
+      return true;
+    }
+    return false;
+  };
+  for (;;) {
+    const Reader::Status st = r_.next(pending_);
+    if (st != Reader::Status::kMessage) {
+      pending_status_ = st == Reader::Status::kEnd ? rec::ReadStatus::kEnd : rec::ReadStatus::kTruncated;
+      has_pending_ = false;
+      return found();
+    }
+    has_pending_ = true;
+    if (found()) return true;
+    // A message before the header: only a scan makes that an error.
+    const auto it = r_.channels().find(pending_.channel);
+    if (it != r_.channels().end() && it->second.topic == kScansTopic) return false;
+  }
+}
+
+rec::ReadStatus ScanReader::next(rec::BlockData& out) {
+  auto attach = [&] {
+    const auto& a = r_.attachments();
+    if (h_.robot.empty() && a.count("robot.yaml")) h_.robot = a.at("robot.yaml");
+    if (h_.graph.empty() && a.count("graph.yaml")) h_.graph = a.at("graph.yaml");
+  };
+  for (;;) {
+    Message m;
+    rec::ReadStatus st;
+    if (has_pending_) {
+      m = std::move(pending_);
+      has_pending_ = false;
+      st = rec::ReadStatus::kBlock;
+    } else if (pending_status_ != rec::ReadStatus::kBlock) {
+      st = pending_status_;
+    } else {
+      const Reader::Status s = r_.next(m);
+      st = s == Reader::Status::kMessage ? rec::ReadStatus::kBlock
+           : s == Reader::Status::kEnd   ? rec::ReadStatus::kEnd
+                                         : rec::ReadStatus::kTruncated;
+    }
+    attach();
+    if (st != rec::ReadStatus::kBlock) return st;
+    const auto it = r_.channels().find(m.channel);
+    if (it == r_.channels().end() || it->second.topic != kScansTopic) continue;
+    const std::string why = decode_block(m.data, h_.channels, out);
+    if (!why.empty()) throw DamageError(path_ + ": /scans message " + std::to_string(m.sequence) + ": " + why);
+    return rec::ReadStatus::kBlock;
+  }
+}
+
+std::unique_ptr<rec::BlockSource> open_recording(const std::string& path, bool salvage) {
+  if (Reader::is_mcap(path)) return std::make_unique<ScanReader>(path);
+  return std::make_unique<rec::Reader>(path, salvage);
+}
+
+bool is_recording(const std::string& path) { return Reader::is_mcap(path) || rec::Reader::is_recording(path); }
+
+}  // namespace sf::mcap
