@@ -74,3 +74,18 @@ if(STRAINFLOW_BUILD_TESTS)
     set_tests_properties(mcap_roundtrip PROPERTIES LABELS "integration;mcap" TIMEOUT 400)
   endif()
 endif()
+
+# HDF5 (.h5): convert writes and reads it; h5py and MATLAB read it.
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(strainflow_hdf5 STATIC hdf5/hdf5_scans.cpp)
+add_library(strainflow::hdf5 ALIAS strainflow_hdf5)
+target_include_directories(strainflow_hdf5 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/hdf5/include>
+                                           PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(strainflow_hdf5 PUBLIC strainflow::recording PRIVATE ${HDF5_C_LIBRARIES})
+if(STRAINFLOW_BUILD_TESTS)
+  find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  add_test(NAME hdf5_h5py
+    COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hdf5/tests/h5_test.py $<TARGET_FILE:strainflow>
+            ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/hdf5-work)
+  set_tests_properties(hdf5_h5py PROPERTIES LABELS "integration;hdf5" TIMEOUT 300)
+endif()

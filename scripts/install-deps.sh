@@ -13,7 +13,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   libmodbus-dev
-  nlohmann-json3-dev libzstd-dev liblz4-dev
+  nlohmann-json3-dev libzstd-dev liblz4-dev libhdf5-dev python3-h5py
   chromium prometheus python3-websockets
 )
 # The view page's libraries come from npm (plugins/view/web/package-lock.json):

@@ -47,7 +47,8 @@ const std::vector<Command>& commands() {
        "Shows every pipeline on the domain that runs with --stats-dds.",
        {"--domain", "--partition", "--timeout", "--help"}, sf::cmd_monitor},
       {"convert", "strainflow convert [--salvage] [--compression zstd|lz4|none] IN OUT",
-       "Between a .sfrec recording, an .mcap file and a Scan CSV (.csv), each way, by OUT's extension;\n"
+       "Between a .sfrec recording, an .mcap file, an HDF5 file (.h5) and a Scan CSV (.csv), each way,\n"
+       "by OUT's extension; "
        "an .mcap to an .mcap rewrites it with its summary (a file left by a killed run). IN is known by\n"
        "its content. OUT is written whole (through a temporary file) or not at all, and may not be IN.\n"
        "A damaged recording is an error naming the block; --salvage skips damaged .sfrec blocks and\n"

@@ -1,8 +1,9 @@
-// strainflow convert: between a recording (.sfrec), an MCAP file and a Scan
-// CSV, any way round. Every reader is a rec::BlockSource and every writer a
+// strainflow convert: between a recording (.sfrec), an MCAP file, an HDF5
+// file and a Scan CSV, any way round. Every reader is a rec::BlockSource and every writer a
 // BlockSink below, so each conversion is the same loop.
 #include "convert.hpp"
 
+#include <strainflow/hdf5_scans.hpp>
 #include <strainflow/mcap_scans.hpp>
 #include <strainflow/recording.hpp>
 #include <strainflow/scan_csv.hpp>
@@ -192,6 +193,16 @@ class McapSink : public BlockSink {
   mcap::ScanWriter w_;
 };
 
+class H5Sink : public BlockSink {
+ public:
+  H5Sink(const std::string& out, const rec::Header& h) : w_(out, h) {}
+  void write(const rec::BlockData& b) override { w_.write(b); }
+  void close() override { w_.close(); }
+
+ private:
+  h5::Writer w_;
+};
+
 // Every block of `src` into `dst`; the scans written.
 uint64_t copy(rec::BlockSource& src, BlockSink& dst) {
   rec::BlockData b;
@@ -243,14 +254,17 @@ int cmd_convert(int argc, char** argv) {
   const std::string in = files[0], out = files[1];
   if (same_file(in, out)) return cli::usage_error("convert", "OUT '" + out + "' is IN '" + in + "' itself; writing it would destroy it");
   if (const std::string why = not_writable_as_file(out); !why.empty()) return cli::usage_error("convert", "OUT '" + out + "' " + why);
-  const bool from_recording = mcap::is_recording(in);
+  const bool from_h5 = h5::Reader::is_hdf5(in);
+  const bool from_recording = from_h5 || mcap::is_recording(in);
   if (!from_recording && !ends_with(in, ".csv")) {
-    std::fprintf(stderr, "strainflow convert: '%s' is neither a recording (.sfrec, .mcap) nor a Scan CSV (.csv)\n", in.c_str());
+    std::fprintf(stderr, "strainflow convert: '%s' is neither a recording (.sfrec, .mcap, .h5) nor a Scan CSV (.csv)\n",
+                 in.c_str());
     return cli::kExitUsage;
   }
-  const bool to_csv = ends_with(out, ".csv"), to_rec = ends_with(out, ".sfrec"), to_mcap = ends_with(out, ".mcap");
-  if (!to_csv && !to_rec && !to_mcap) {
-    std::fprintf(stderr, "strainflow convert: OUT '%s': expected a name ending .csv, .sfrec or .mcap\n", out.c_str());
+  const bool to_csv = ends_with(out, ".csv"), to_rec = ends_with(out, ".sfrec"), to_mcap = ends_with(out, ".mcap"),
+             to_h5 = ends_with(out, ".h5");
+  if (!to_csv && !to_rec && !to_mcap && !to_h5) {
+    std::fprintf(stderr, "strainflow convert: OUT '%s': expected a name ending .csv, .sfrec, .mcap or .h5\n", out.c_str());
     return cli::kExitUsage;
   }
   // Written beside OUT and renamed at the end: OUT is whole or untouched.
@@ -259,7 +273,9 @@ int cmd_convert(int argc, char** argv) {
     uint64_t n = 0;
     {
       std::unique_ptr<rec::BlockSource> src;
-      if (from_recording)
+      if (from_h5)
+        src = std::make_unique<h5::Reader>(in);
+      else if (from_recording)
         src = mcap::open_recording(in, salvage);
       else
         src = std::make_unique<CsvSource>(in);
@@ -267,6 +283,7 @@ int cmd_convert(int argc, char** argv) {
       if (to_csv) dst = std::make_unique<CsvSink>(tmp, src->header());
       if (to_rec) dst = std::make_unique<RecSink>(tmp, src->header());
       if (to_mcap) dst = std::make_unique<McapSink>(tmp, src->header(), compression == "none" ? "" : compression);
+      if (to_h5) dst = std::make_unique<H5Sink>(tmp, src->header());
       n = copy(*src, *dst);
     }
     if (std::rename(tmp.c_str(), out.c_str()) != 0)

@@ -1,0 +1,43 @@
+#!/usr/bin/python3
+"""convert's speed: a recording (.sfrec, 200000 scans of the sim's 56
+channels) to .mcap (zstd), .mcap (lz4), .h5 and a Scan CSV, against `cp` of
+the same file in the same run. Medians of 3; MB/s of the input and scans/s.
+
+    /usr/bin/python3 benchmarks/bench_convert.py [build/bin/strainflow]
+"""
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "..", "build", "bin", "strainflow")
+robot = os.path.join(HERE, "..", "pipeline_configs", "robots", "unlv_three_link.yaml")
+SCANS = 200000
+
+with tempfile.TemporaryDirectory() as d:
+    g = os.path.join(d, "g.yaml")
+    src = os.path.join(d, "in.sfrec")
+    open(g, "w").write(f"robot: {robot}\nnodes:\n  acquire: {{plugin: sim, rate_hz: max, motion: sine, noise: 1e-6}}\n"
+                       f"  rec: {{plugin: record, input: acquire, path: {src}, sync_s: 10}}\n")
+    subprocess.run([exe, "run", g, "--scans", str(SCANS), "--quiet"], check=True, capture_output=True)
+    mb = os.path.getsize(src) / 1e6
+
+    def timed(args):
+        t = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            subprocess.run(args, check=True, capture_output=True)
+            t.append(time.perf_counter() - t0)
+        return statistics.median(t)
+
+    base = timed(["cp", src, os.path.join(d, "copy.sfrec")])
+    print(f"input {mb:.1f} MB, {SCANS} scans; cp {mb / base:,.0f} MB/s")
+    for name, out, extra in [("mcap zstd", "o.mcap", []), ("mcap lz4", "o4.mcap", ["--compression", "lz4"]),
+                             ("h5", "o.h5", []), ("csv", "o.csv", [])]:
+        t = timed([exe, "convert", *extra, src, os.path.join(d, out)])
+        size = os.path.getsize(os.path.join(d, out)) / 1e6
+        print(f"-> {name:9s} {mb / t:7.1f} MB/s {SCANS / t:12,.0f} scans/s  ({size:.1f} MB out)  "
+              f"ratio to cp {base / t:.4f}")
