@@ -82,6 +82,11 @@ add_library(strainflow::hdf5 ALIAS strainflow_hdf5)
 target_include_directories(strainflow_hdf5 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/hdf5/include>
                                            PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(strainflow_hdf5 PUBLIC strainflow::recording PRIVATE ${HDF5_C_LIBRARIES})
+# Any of them by content: convert and the Python module read through this.
+add_library(strainflow_formats STATIC open/open_scans.cpp)
+target_include_directories(strainflow_formats PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/open/include>)
+target_link_libraries(strainflow_formats PUBLIC strainflow::mcap strainflow::hdf5)
+
 if(STRAINFLOW_BUILD_TESTS)
   find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
   add_test(NAME hdf5_h5py

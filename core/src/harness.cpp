@@ -7,6 +7,7 @@
 #include "block_arena.hpp"
 #include "graph.hpp"
 #include "robot.hpp"
+#include "files.hpp"
 #include "yaml_value.hpp"
 
 namespace sf::testing {
@@ -70,20 +71,21 @@ void Harness::source(const std::vector<std::string>& channels) {
   h.has_source = true;
 }
 
-size_t Harness::add(const std::string& plugin, const std::string& params_yaml) {
-  Impl& h = *impl_;
+namespace {
+
+// One plugin onto the harness's chain, its parameters from `body` (at key
+// path `np` of `src`), relative files against `base`.
+size_t add_node(Harness::Impl& h, const std::string& plugin, const std::string& name, const Source& src,
+                const Value& body, const std::string& np, const std::string& base) {
   if (h.arena) throw std::logic_error("harness: add() after the block is in use");
   auto n = std::make_unique<NodePlan>();
-  n->name = plugin;
+  n->name = name;
   n->plugin = plugin;
   n->lib = h.registry.find(plugin);
   n->kind = n->lib->desc().kind;
   if (n->kind == SF_KIND_DRIVER && (!h.nodes.empty() || h.has_source))
     throw std::invalid_argument("harness: driver '" + plugin + "' must be the first plugin, without source()");
-  const YamlDocument doc = parse_yaml(params_yaml, plugin + " parameters");
-  if (!doc.root.is_map() && !doc.root.is_null())
-    throw ConfigError(plugin + " parameters: expected a YAML map, found " + describe(doc.root));
-  resolve_params(doc.src, doc.root.is_map() ? doc.root : Value{Value::Kind::kMap}, plugin, ".", *n);
+  resolve_params(src, body, np, base, *n);
   n->inst = n->lib->create(n->params, h.robot, n->values);
   char buf[1024] = "";
   sf_error_sink err{buf, sizeof buf};
@@ -92,13 +94,43 @@ size_t Harness::add(const std::string& plugin, const std::string& params_yaml) {
     throw std::runtime_error("plugin '" + plugin + "' failed to describe its channels: " + buf);
   n->decimation = io.decimation > 1 ? io.decimation : 1;
   const std::string input = h.nodes.empty() ? "source" : h.nodes.back()->name;
-  h.visible = assign_columns(*n, io, h.visible, n->kind, plugin, plugin, input, h.column_names, h.n_flag_columns);
+  h.visible = assign_columns(*n, io, h.visible, n->kind, plugin, name, input, h.column_names, h.n_flag_columns);
   if (n->kind == SF_KIND_DRIVER) h.inputs = h.visible.cols;
   make_binding(*n, "", h.robot_yaml.c_str(), h.host.host());
   if (n->lib->desc().bind(n->inst.get(), &n->binding, &err) != SF_OK)
     throw std::runtime_error("plugin '" + plugin + "' refused its channels: " + buf);
   h.nodes.push_back(std::move(n));
   return h.nodes.size() - 1;
+}
+
+}  // namespace
+
+size_t Harness::add(const std::string& plugin, const std::string& params_yaml) {
+  const YamlDocument doc = parse_yaml(params_yaml, plugin + " parameters");
+  if (!doc.root.is_map() && !doc.root.is_null())
+    throw ConfigError(plugin + " parameters: expected a YAML map, found " + describe(doc.root));
+  return add_node(*impl_, plugin, plugin, doc.src, doc.root.is_map() ? doc.root : Value{Value::Kind::kMap}, plugin, ".");
+}
+
+std::vector<std::string> Harness::add_graph_stages(const std::string& graph_file, const std::vector<std::string>& overrides) {
+  const GraphDesc desc = parse_graph(read_config_file(graph_file, "graph file"), graph_file, overrides);
+  const GraphPlan plan = resolve_graph(desc);
+  std::vector<std::string> names;
+  std::string prev = plan.nodes.empty() ? "" : plan.nodes[0].name;
+  for (const auto& n : plan.nodes) {
+    if (n.kind != SF_KIND_STAGE) continue;
+    const NodeDesc& nd = desc.node(n.name);
+    if (nd.input != prev)
+      desc.src.fail(*nd.body, "nodes." + n.name + ".input",
+                    "the harness runs one chain of stages, and '" + n.name + "' reads '" + nd.input + "', not '" + prev +
+                        "' (the stage before it)");
+    const size_t k = add_node(*impl_, n.plugin, n.name, desc.src, *nd.body, "nodes." + n.name, desc.base);
+    if (impl_->nodes[k]->decimation > 1)
+      desc.src.fail(*nd.body, "nodes." + n.name, "'" + n.name + "' decimates, which the harness does not do (strainflow run does)");
+    names.push_back(n.name);
+    prev = n.name;
+  }
+  return names;
 }
 
 void Harness::start() {

@@ -8,5 +8,5 @@ add_executable(strainflow
   dds_tools.cpp
   convert.cpp
   udp_send.cpp)
-target_link_libraries(strainflow PRIVATE strainflow_core strainflow::dds strainflow::recording strainflow::mcap strainflow::hdf5 strainflow::udp_packet)
+target_link_libraries(strainflow PRIVATE strainflow_core strainflow::dds strainflow::recording strainflow_formats strainflow::udp_packet)
 install(TARGETS strainflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

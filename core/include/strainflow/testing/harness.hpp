@@ -45,6 +45,14 @@ class Harness {
   // returns its index. A driver may only come first. Throws with the
   // message a graph would give (key path, expected, found).
   size_t add(const std::string& plugin, const std::string& params_yaml = "{}");
+  // Every stage of a graph file (its nodes that are neither the driver nor
+  // a sink), in the graph's order, with the graph's parameters: checked as
+  // in the graph, files relative to its folder, `overrides` as --set. The
+  // stages must form one chain from the driver, which source() stands for,
+  // and keep every scan (no decimation). Returns their names. Errors name
+  // the graph's file, line and key as strainflow run does.
+  std::vector<std::string> add_graph_stages(const std::string& graph_file,
+                                            const std::vector<std::string>& overrides = {});
 
   void start();  // every plugin's start(), in order; throws naming the plugin
   void stop();
@@ -73,8 +81,9 @@ class Harness {
 
   void set_clock(int64_t t0_ns, int64_t period_ns);
 
+ struct Impl;  // opaque
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
