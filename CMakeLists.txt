@@ -80,6 +80,11 @@ add_subdirectory(formats)
 add_subdirectory(plugins)
 add_subdirectory(daq_drivers)
 add_subdirectory(tools)
+# The Python module loads into Debian's python3, which a sanitizer's runtime
+# would have to come first in: Release builds only.
+if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
+  add_subdirectory(python)
+endif()
 if(STRAINFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

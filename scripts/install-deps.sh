@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libmodbus-dev
   nlohmann-json3-dev libzstd-dev liblz4-dev libhdf5-dev python3-h5py
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   chromium prometheus python3-websockets
 )
 # The view page's libraries come from npm (plugins/view/web/package-lock.json):

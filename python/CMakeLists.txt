@@ -1,0 +1,26 @@
+# The Python module `strainflow` (pybind11), built against Debian's
+# /usr/bin/python3 and its numpy (a python3 earlier on PATH may be another
+# interpreter without Debian's packages). In the build: build/python;
+# installed where Debian's python3 finds it.
+set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+find_package(pybind11 CONFIG)
+if(NOT pybind11_FOUND)
+  message(WARNING "pybind11 not found (Debian pybind11-dev): the Python module is not built")
+  return()
+endif()
+pybind11_add_module(strainflow_python MODULE strainflow_module.cpp)
+set_target_properties(strainflow_python PROPERTIES OUTPUT_NAME strainflow LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+target_link_libraries(strainflow_python PRIVATE strainflow_core strainflow_formats)
+add_dependencies(strainflow_python sf_condition sf_lagrange sf_ko sf_poly sf_modal sf_chain sf_global)
+set(STRAINFLOW_PYTHON_DIR lib/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages)
+install(TARGETS strainflow_python LIBRARY DESTINATION ${STRAINFLOW_PYTHON_DIR})
+
+if(STRAINFLOW_BUILD_TESTS)
+  add_test(NAME python_module
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python STRAINFLOW_CLI=$<TARGET_FILE:strainflow>
+            STRAINFLOW_ROBOT=${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml
+            STRAINFLOW_EXAMPLES=${PROJECT_SOURCE_DIR}/examples MPLBACKEND=Agg
+            ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
+            --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-work)
+  set_tests_properties(python_module PROPERTIES LABELS "integration;python" TIMEOUT 600)
+endif()
