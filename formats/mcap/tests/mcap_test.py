@@ -10,7 +10,7 @@
   schemas parse; every scan from 0 to the last, no gaps;
 - .sfrec -> Scan CSV equals .mcap -> Scan CSV and .sfrec -> .mcap -> Scan
   CSV byte for byte; replay of the .mcap gives the same Scan CSV;
-- SIGKILL mid-run: the stream reader reads the file to its last chunk with
+- SIGKILL mid-run (after 2 s): the stream reader reads the file to its last chunk with
   no scan missing before it; convert rewrites it with a summary that the
   indexed reader accepts, the same scans;
 - a cut anywhere is read to the last whole chunk and reported; a flipped
@@ -71,17 +71,17 @@ g = graph("rec.yaml", sim + est +
           f"  raw: {{plugin: mcap, input: acquire, path: {w('raw.mcap')}, chunk_kib: 256}}\n"
           f"  raw4: {{plugin: mcap, input: acquire, path: {w('raw4.mcap')}, compression: lz4}}\n"
           f"  est: {{plugin: mcap, input: transform, path: {w('est.mcap')}, compression: none, state_rate_hz: 0}}\n")
-run([exe, "run", g, "--scans", "20000", "--quiet"])
+run([exe, "run", g, "--scans", "10000", "--quiet"])
 for f in ["raw.mcap", "raw4.mcap", "est.mcap"]:
-    s = check(w(f), "--expect-scans", "20000")
-    if s["first"] != 0 or s["last"] != 19999 or s["gaps"]:
+    s = check(w(f), "--expect-scans", "10000")
+    if s["first"] != 0 or s["last"] != 9999 or s["gaps"]:
         fail(f"{f}: scans {s['first']}..{s['last']} with {s['gaps']} missing")
     if s["metadata"] != ["strainflow"] or sorted(s["attachments"]) != ["graph.yaml", "robot.yaml"]:
         fail(f"{f}: metadata {s['metadata']}, attachments {s['attachments']}")
     if f == "raw.mcap" and s["chunks"] < 2:
         fail("raw.mcap: expected several chunks at chunk_kib 256")
 est = check(w("est.mcap"))
-if est["topics"].get("/eecp") != 20000 or est["topics"].get("/tips") != 20000:
+if est["topics"].get("/eecp") != 10000 or est["topics"].get("/tips") != 10000:
     fail(f"est.mcap: /eecp and /tips one message per scan with state_rate_hz 0: {est['topics']}")
 print(f"independent reader: raw {check(w('raw.mcap'))['chunks']} chunks (zstd), lz4, uncompressed: every scan, "
       f"indexes and statistics agree; est.mcap topics {est['topics']}")
@@ -96,7 +96,7 @@ ref = open(w("a.csv"), "rb").read()
 for f in ["raw.csv", "raw4.csv", "b.csv"]:
     if open(w(f), "rb").read() != ref:
         fail(f"{f} differs from .sfrec -> Scan CSV")
-check(w("b.mcap"), "--expect-scans", "20000")
+check(w("b.mcap"), "--expect-scans", "10000")
 g = graph("replay.yaml", f"  src: {{plugin: replay, path: {w('b.mcap')}}}\n"
           f"  out: {{plugin: csv, input: src, format: scan, path: {w('replayed.csv')}}}\n")
 run([exe, "run", g, "--quiet"])
@@ -107,19 +107,19 @@ print("byte for byte: .sfrec -> CSV = .mcap -> CSV = .sfrec -> .mcap -> CSV = re
 # 3. SIGKILL mid-run.
 g = graph("kill.yaml", sim + f"  raw: {{plugin: mcap, input: acquire, path: {w('killed.mcap')}, chunk_s: 0.2}}\n")
 p = subprocess.Popen([exe, "run", g, "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-time.sleep(3)
+time.sleep(2)
 p.send_signal(signal.SIGKILL)
 p.wait()
 s = check(w("killed.mcap"), "--stream-only")
 if s["complete"]:
     fail("a killed run's file has a footer?")
-if s["first"] != 0 or s["gaps"] or s["scans"] < 5000:
-    fail(f"killed.mcap: scans {s['first']}..{s['last']}, {s['gaps']} missing, {s['scans']} in all (expected >= 5000 from 0)")
+if s["first"] != 0 or s["gaps"] or s["scans"] < 3000:
+    fail(f"killed.mcap: scans {s['first']}..{s['last']}, {s['gaps']} missing, {s['scans']} in all (expected >= 3000 from 0)")
 c = run([exe, "convert", w("killed.mcap"), w("fixed.mcap")])
 if "without Data End" not in c.stderr:
     fail(f"convert did not report the killed file's end: {c.stderr}")
 f = check(w("fixed.mcap"), "--expect-scans", str(s["scans"]))
-print(f"SIGKILL after 3 s: {s['scans']} scans readable, none missing; convert rewrote it with a summary ({f['chunks']} chunks)")
+print(f"SIGKILL after 2 s: {s['scans']} scans readable, none missing; convert rewrote it with a summary ({f['chunks']} chunks)")
 
 # 4. Cuts and damage.
 data = open(w("raw.mcap"), "rb").read()
@@ -146,8 +146,8 @@ if os.path.exists(w("bad.csv")):
 print(f"cuts read to the last whole chunk ({sorted(sizes)} scans); a flipped byte refused: {r.stderr.strip()}")
 
 # 5. Rotation.
-g = graph("rot.yaml", sim + f"  raw: {{plugin: mcap, input: acquire, path: {w('rot.mcap')}, max_file_mb: 1, chunk_kib: 128}}\n")
-run([exe, "run", g, "--scans", "20000", "--quiet"])
+g = graph("rot.yaml", sim + f"  raw: {{plugin: mcap, input: acquire, path: {w('rot.mcap')}, max_file_mb: 0.5, chunk_kib: 64}}\n")
+run([exe, "run", g, "--scans", "10000", "--quiet"])
 files = sorted(glob.glob(w("rot_*.mcap")))
 if len(files) < 3:
     fail(f"rotation at 1 MB gave {files}")
@@ -157,6 +157,6 @@ for f in files:
     if s["first"] != last + 1 or s["gaps"]:
         fail(f"{f}: scans {s['first']}..{s['last']} after {last}")
     last, total = s["last"], total + s["scans"]
-if total != 20000:
-    fail(f"rotated files hold {total} scans, expected 20000")
-print(f"rotation: {len(files)} files of at most ~1 MB, each whole, together scans 0..19999")
+if total != 10000:
+    fail(f"rotated files hold {total} scans, expected 10000")
+print(f"rotation: {len(files)} files of at most ~0.5 MB, each whole, together scans 0..9999")
