@@ -15,22 +15,6 @@ constexpr hsize_t kChunkRows = 4096;
 constexpr const char* kFormat = "strainflow-hdf5 1";
 const char* const kGroups[] = {"time", "strains", "joints", "estimates", "other"};
 
-std::string join(const std::vector<std::string>& v) {
-  std::string o;
-  for (size_t i = 0; i < v.size(); ++i) o += (i ? "," : "") + v[i];
-  return o;
-}
-std::vector<std::string> split_keep(const std::string& s) {
-  std::vector<std::string> out;
-  if (s.empty()) return out;
-  size_t p = 0;
-  for (;;) {
-    const size_t c = s.find(',', p);
-    out.push_back(s.substr(p, c == std::string::npos ? std::string::npos : c - p));
-    if (c == std::string::npos) return out;
-    p = c + 1;
-  }
-}
 
 bool starts(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
 
@@ -171,8 +155,8 @@ Writer::Writer(const std::string& path, const rec::Header& h) : impl_(std::make_
   if (m.file < 0) throw std::runtime_error("cannot create HDF5 file '" + path + "'");
   put_attr(m.file, "format", kFormat);
   put_attr(m.file, "strainflow_version", STRAINFLOW_VERSION_STRING);
-  put_attr(m.file, "channels", join(h.channels));
-  put_attr(m.file, "units", join(h.units));
+  put_attr(m.file, "channels", rec::join_list(h.channels));
+  put_attr(m.file, "units", rec::join_list(h.units));
   put_attr(m.file, "calibration", h.calibration);
   put_attr(m.file, "robot", h.robot);
   put_attr(m.file, "graph", h.graph);
@@ -189,8 +173,8 @@ Writer::Writer(const std::string& path, const rec::Header& h) : impl_(std::make_
       names.push_back(h.channels[c]);
       units.push_back(c < h.units.size() ? h.units[c] : "");
     }
-    put_attr(d, "channels", join(names));
-    put_attr(d, "units", join(units));
+    put_attr(d, "channels", rec::join_list(names));
+    put_attr(d, "units", rec::join_list(units));
     m.sets[g] = d;
   }
 }
@@ -261,8 +245,8 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
   try {
     if (get_attr(m.file, "format") != kFormat)
       throw std::runtime_error(path + ": an HDF5 file, but not strainflow's (no attribute format = \"" + kFormat + "\")");
-    m.h.channels = split_keep(get_attr(m.file, "channels"));
-    m.h.units = split_keep(get_attr(m.file, "units"));
+    m.h.channels = rec::split_list(get_attr(m.file, "channels"));
+    m.h.units = rec::split_list(get_attr(m.file, "units"));
     m.h.calibration = get_attr(m.file, "calibration");
     m.h.robot = get_attr(m.file, "robot");
     m.h.graph = get_attr(m.file, "graph");
@@ -284,7 +268,7 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
       const std::string name = std::string("/") + g;
       if (H5Lexists(m.file, name.c_str(), H5P_DEFAULT) <= 0) continue;
       const hid_t d = H5Dopen2(m.file, name.c_str(), H5P_DEFAULT);
-      const std::vector<std::string> names = split_keep(get_attr(d, "channels"));
+      const std::vector<std::string> names = rec::split_list(get_attr(d, "channels"));
       const hid_t s = H5Dget_space(d);
       hsize_t dims[2] = {0, 0};
       const int rank = H5Sget_simple_extent_dims(s, dims, nullptr);

@@ -18,24 +18,7 @@ void put_int(std::string& o, T v) {
   o.append(b, std::to_chars(b, b + sizeof b, v).ptr);
 }
 
-std::string join(const std::vector<std::string>& v) {
-  std::string o;
-  for (size_t i = 0; i < v.size(); ++i) o += (i ? "," : "") + v[i];
-  return o;
-}
 
-// "a,,b" is {a, "", b}: a unit may be empty; "" is {}.
-std::vector<std::string> split_keep(const std::string& s) {
-  std::vector<std::string> out;
-  if (s.empty()) return out;
-  size_t p = 0;
-  for (;;) {
-    const size_t c = s.find(',', p);
-    out.push_back(s.substr(p, c == std::string::npos ? std::string::npos : c - p));
-    if (c == std::string::npos) return out;
-    p = c + 1;
-  }
-}
 
 uint64_t epoch_now_ns() {
   return static_cast<uint64_t>(
@@ -152,8 +135,8 @@ std::string scans_schema(const std::vector<std::string>& channels, const std::ve
 ScanWriter::ScanWriter(const std::string& path, const rec::Header& h, WriterOptions opts, int64_t mono_to_epoch_ns)
     : h_(h), w_(path, std::move(opts)), offset_ns_(mono_to_epoch_ns) {
   w_.add_metadata(kHeaderMetadata, {{"format", "1"},
-                                     {"channels", join(h.channels)},
-                                     {"units", join(h.units)},
+                                     {"channels", rec::join_list(h.channels)},
+                                     {"units", rec::join_list(h.units)},
                                      {"calibration", h.calibration},
                                      {"mono_to_epoch_ns", std::to_string(mono_to_epoch_ns)}});
   const uint64_t now = epoch_now_ns();
@@ -183,8 +166,8 @@ bool ScanReader::read_header() {
       if (a.count("robot.yaml")) h_.robot = a.at("robot.yaml");
       if (a.count("graph.yaml")) h_.graph = a.at("graph.yaml");
       for (const auto& [k, v] : md) {
-        if (k == "channels") h_.channels = split_keep(v);
-        if (k == "units") h_.units = split_keep(v);
+        if (k == "channels") h_.channels = rec::split_list(v);
+        if (k == "units") h_.units = rec::split_list(v);
         if (k == "calibration") h_.calibration = v;
       }
       return true;

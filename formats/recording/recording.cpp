@@ -39,22 +39,6 @@ void put_str(std::vector<unsigned char>& b, const std::string& s) {
   put_bytes(b, s.data(), s.size());
 }
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
-  return s;
-}
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  size_t p = 0;
-  while (p <= s.size() && !s.empty()) {
-    const size_t c = s.find(',', p);
-    out.push_back(s.substr(p, c == std::string::npos ? std::string::npos : c - p));
-    if (c == std::string::npos) break;
-    p = c + 1;
-  }
-  return out;
-}
 
 // A block's bytes without its trailing CRC (64-bit: n and c are a file's
 // words, and 2^32 x 2^32 must not wrap).
@@ -63,6 +47,55 @@ uint64_t block_bytes(uint32_t n, uint32_t c) {
 }
 
 }  // namespace
+
+std::string join_list(const std::vector<std::string>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
+  return s;
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  if (s.empty()) return out;
+  size_t p = 0;
+  for (;;) {
+    const size_t c = s.find(',', p);
+    out.push_back(s.substr(p, c == std::string::npos ? std::string::npos : c - p));
+    if (c == std::string::npos) return out;
+    p = c + 1;
+  }
+}
+
+void header_from_binding(const sf_binding& b, const std::string& calibration, Header& h, std::vector<int32_t>& cols) {
+  h = Header{};
+  cols.clear();
+  for (uint32_t k = 0; k < b.n_visible; ++k) {
+    h.channels.push_back(b.visible_names[k]);
+    h.units.push_back(unit_of(b.visible_names[k]));
+    cols.push_back(b.visible_cols[k]);
+  }
+  h.calibration = calibration;
+  h.robot = b.robot_yaml ? b.robot_yaml : "";
+  h.graph = b.graph_yaml ? b.graph_yaml : "";
+}
+
+void from_block(const sf_block& b, const sf_binding& binding, const std::vector<int32_t>& cols, BlockData& d) {
+  const size_t c = cols.size();
+  d.n = b.n;
+  d.channels = static_cast<uint32_t>(c);
+  d.seq.assign(b.seq, b.seq + b.n);
+  d.t_ns.assign(b.t_ns, b.t_ns + b.n);
+  d.flags.assign(b.n, 0);
+  for (uint32_t f = 0; f < binding.n_visible_flags; ++f) {
+    const uint32_t* fl = b.flags + static_cast<size_t>(binding.visible_flag_cols[f]) * b.capacity;
+    for (uint32_t i = 0; i < b.n; ++i) d.flags[i] |= fl[i];
+  }
+  d.samples.resize(static_cast<size_t>(b.n) * c);
+  for (size_t k = 0; k < c; ++k) {
+    const double* x = b.data + static_cast<size_t>(cols[k]) * b.capacity;
+    for (uint32_t i = 0; i < b.n; ++i) d.samples[i * c + k] = x[i];
+  }
+}
 
 uint32_t crc32(const void* data, size_t n, uint32_t crc) {
   static uint32_t table[256];
@@ -100,7 +133,7 @@ Writer::Writer(const std::string& path, const Header& h, double sync_s) : path_(
   put_bytes(b, kMagic, 8);
   put(b, static_cast<uint32_t>(5));
   for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"channels", join(h.channels)}, {"units", join(h.units)}, {"calibration", h.calibration},
+           {"channels", join_list(h.channels)}, {"units", join_list(h.units)}, {"calibration", h.calibration},
            {"robot", h.robot}, {"graph", h.graph}}) {
     put_str(b, k);
     put_str(b, v);
@@ -207,8 +240,8 @@ void Reader::read_header() {
     const uint32_t vl = u32();
     if (vl > size_) throw std::runtime_error(path + ": corrupt header (value of " + std::to_string(vl) + " bytes)");
     const std::string val(reinterpret_cast<const char*>(need(vl)), vl);
-    if (key == "channels") header_.channels = split(val);
-    if (key == "units") header_.units = split(val);
+    if (key == "channels") header_.channels = split_list(val);
+    if (key == "units") header_.units = split_list(val);
     if (key == "calibration") header_.calibration = val;
     if (key == "robot") header_.robot = val;
     if (key == "graph") header_.graph = val;

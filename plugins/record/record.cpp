@@ -28,16 +28,7 @@ class Record : public sf::Node {
 
   void bind(const sf_binding& b) override {
     Node::bind(b);
-    header_ = sf::rec::Header{};
-    cols_.clear();
-    for (uint32_t k = 0; k < b.n_visible; ++k) {
-      header_.channels.push_back(b.visible_names[k]);
-      header_.units.push_back(sf::rec::unit_of(b.visible_names[k]));
-      cols_.push_back(b.visible_cols[k]);
-    }
-    header_.calibration = calibration_;
-    header_.robot = b.robot_yaml ? b.robot_yaml : "";
-    header_.graph = b.graph_yaml ? b.graph_yaml : "";
+    sf::rec::header_from_binding(b, calibration_, header_, cols_);
   }
 
   void start() override {
@@ -46,20 +37,7 @@ class Record : public sf::Node {
   }
 
   int process(sf_block& b) override {
-    const size_t c = cols_.size();
-    d_.n = b.n;
-    d_.seq.assign(b.seq, b.seq + b.n);
-    d_.t_ns.assign(b.t_ns, b.t_ns + b.n);
-    d_.flags.assign(b.n, 0);
-    for (uint32_t f = 0; f < binding_.n_visible_flags; ++f) {
-      const uint32_t* fl = sf::flag_column(b, binding_.visible_flag_cols[f]);
-      for (uint32_t i = 0; i < b.n; ++i) d_.flags[i] |= fl[i];
-    }
-    d_.samples.resize(static_cast<size_t>(b.n) * c);
-    for (size_t k = 0; k < c; ++k) {
-      const double* x = sf::column(b, cols_[k]);
-      for (uint32_t i = 0; i < b.n; ++i) d_.samples[i * c + k] = x[i];
-    }
+    sf::rec::from_block(b, binding_, cols_, d_);
     const std::string e = w_->write(d_);
     return e.empty() ? SF_OK : fail(e);
   }

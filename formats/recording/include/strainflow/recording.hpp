@@ -32,6 +32,8 @@
 //    numbers lost (between the last good block before and the first after).
 #pragma once
 
+#include <strainflow/abi.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
@@ -55,6 +57,11 @@ struct Header {
 // The SI unit of a channel of docs/model.md section 2, by its name.
 std::string unit_of(const std::string& channel);
 
+// A header's lists as text and back: comma-separated, an empty item kept
+// ("a,,b" is three items; "" none).
+std::string join_list(const std::vector<std::string>& v);
+std::vector<std::string> split_list(const std::string& s);
+
 struct BlockData {
   uint32_t n = 0, channels = 0;
   std::vector<uint64_t> seq;
@@ -62,6 +69,13 @@ struct BlockData {
   std::vector<uint32_t> flags;
   std::vector<double> samples;  // n x channels, scan-major
 };
+
+// For a sink that records every channel it sees (record, mcap): the
+// header (names, units, the graph and robot texts) and the columns.
+void header_from_binding(const sf_binding& b, const std::string& calibration, Header& h, std::vector<int32_t>& cols);
+// A pipeline block into `d`: seq, t_ns, the OR of the path's flags, and the
+// columns `cols` scan-major.
+void from_block(const sf_block& b, const sf_binding& binding, const std::vector<int32_t>& cols, BlockData& d);
 
 class Writer {
  public:
