@@ -42,3 +42,11 @@ add_dependencies(test_vibration strainflow sf_sim sf_condition sf_lagrange sf_mo
 strainflow_test(test_soak SOURCES integration/test_soak.cpp LABELS "integration;soak")
 add_dependencies(test_soak strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_null)
 set_tests_properties(test_soak PROPERTIES TIMEOUT 900)
+
+# Three hosts on their own network stacks (network namespaces and a bridge
+# the test makes and removes; root only, skipped with the reason otherwise).
+find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME netns_three_hosts
+  COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/netns_test.py $<TARGET_FILE:strainflow>
+          ${PROJECT_SOURCE_DIR}/pipeline_configs ${CMAKE_CURRENT_BINARY_DIR}/netns-work)
+set_tests_properties(netns_three_hosts PROPERTIES LABELS "integration;dds;netns" TIMEOUT 180 SKIP_RETURN_CODE 77)
