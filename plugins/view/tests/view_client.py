@@ -372,6 +372,35 @@ async def slow_clients(run):
           f"{ {k[0]: v for k, v in m.items() if k[0].startswith('strainflow_view')} }")
     check(m[("strainflow_view_messages_dropped_total", '{reason="client_slow"}')] > 0, "drops not in /metrics")
     await good.close()
+    # The stuck client reads at last: among what its queue kept, the status
+    # telling it how many messages it lost.
+    stuck.settimeout(0.5)
+    buf, told, t0 = b"", None, time.time()
+    while told is None and time.time() - t0 < 8:
+        try:
+            chunk = stuck.recv(1 << 20)
+        except socket.timeout:
+            continue
+        if not chunk:
+            break
+        buf += chunk
+        while len(buf) >= 2:  # server frames: unmasked
+            op, n, at = buf[0] & 0x0F, buf[1] & 0x7F, 2
+            if n == 126:
+                if len(buf) < 4:
+                    break
+                n, at = struct.unpack(">H", buf[2:4])[0], 4
+            elif n == 127:
+                if len(buf) < 10:
+                    break
+                n, at = struct.unpack(">Q", buf[2:10])[0], 10
+            if len(buf) < at + n:
+                break
+            payload, buf = buf[at:at + n], buf[at + n:]
+            if op == 1 and b"strainflow.dropped" in payload:
+                told = json.loads(payload)
+    check(told is not None and told["level"] == 1 and told["dropped"] > 0,
+          f"the stuck client was never told of its drops (last status {told})")
     stuck.close()
     stats = run.wait()
     want = stats["nodes"][0]["scans_out"]
@@ -380,7 +409,7 @@ async def slow_clients(run):
         check(n["scans_in"] == want and n["dropped_scans"] == 0,
               f"{n['name']}: {n['scans_in']} in, {n['dropped_scans']} dropped, with slow clients attached")
     print(f"slow clients: {received} messages to the good client; {last_stats['view']['messages_dropped']} dropped "
-          f"for the stuck one; every node took all {want} scans, none dropped")
+          f"for the stuck one, which was told so ({told['message']}); every node took all {want} scans, none dropped")
 
 
 def main():
