@@ -86,32 +86,28 @@ hid_t make_dataset(hid_t file, const char* name, hid_t type, hsize_t cols) {
   return d;
 }
 
-// Appends `rows` rows of `data` to the dataset.
-void append(hid_t d, hid_t mem_type, hsize_t at, hsize_t rows, hsize_t cols, const void* data) {
+// Rows [at, at+rows) of the dataset, written from or read into `data`.
+void rows_io(hid_t d, hid_t mem_type, hsize_t at, hsize_t rows, hsize_t cols, const void* in, void* out) {
   const int rank = cols ? 2 : 1;
-  const hsize_t size[2] = {at + rows, cols};
-  if (H5Dset_extent(d, size) < 0) throw std::runtime_error("HDF5: cannot extend a dataset");
   const hid_t fs = H5Dget_space(d);
   const hsize_t start[2] = {at, 0}, count[2] = {rows, cols};
   H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
   const hid_t ms = H5Screate_simple(rank, count, nullptr);
-  const herr_t rc = H5Dwrite(d, mem_type, ms, fs, H5P_DEFAULT, data);
+  const herr_t rc = in ? H5Dwrite(d, mem_type, ms, fs, H5P_DEFAULT, in) : H5Dread(d, mem_type, ms, fs, H5P_DEFAULT, out);
   H5Sclose(ms);
   H5Sclose(fs);
-  if (rc < 0) throw std::runtime_error("HDF5: write failed");
+  if (rc < 0) throw std::runtime_error(in ? "HDF5: write failed" : "HDF5: read failed");
 }
 
-// Reads rows [at, at+rows) of the dataset.
+// Appends `rows` rows of `data` to the dataset.
+void append(hid_t d, hid_t mem_type, hsize_t at, hsize_t rows, hsize_t cols, const void* data) {
+  const hsize_t size[2] = {at + rows, cols};
+  if (H5Dset_extent(d, size) < 0) throw std::runtime_error("HDF5: cannot extend a dataset");
+  rows_io(d, mem_type, at, rows, cols, data, nullptr);
+}
+
 void read_rows(hid_t d, hid_t mem_type, hsize_t at, hsize_t rows, hsize_t cols, void* data) {
-  const int rank = cols ? 2 : 1;
-  const hid_t fs = H5Dget_space(d);
-  const hsize_t start[2] = {at, 0}, count[2] = {rows, cols};
-  H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
-  const hid_t ms = H5Screate_simple(rank, count, nullptr);
-  const herr_t rc = H5Dread(d, mem_type, ms, fs, H5P_DEFAULT, data);
-  H5Sclose(ms);
-  H5Sclose(fs);
-  if (rc < 0) throw std::runtime_error("HDF5: read failed");
+  rows_io(d, mem_type, at, rows, cols, nullptr, data);
 }
 
 // Silences HDF5's own error stack printing while we report by exception.
