@@ -199,20 +199,9 @@ class McapSink : public sf::Node {
     if (!sf::run_stats(binding_, run, nodes)) return;
     std::string o = "{\"elapsed_s\":";
     put_number(o, run.elapsed_s);
-    o += ",\"nodes\":[";
-    for (size_t k = 0; k < nodes.size(); ++k) {
-      const sf_node_stats& n = nodes[k];
-      char line[512];
-      std::snprintf(line, sizeof line,
-                    "%s{\"name\":\"%s\",\"plugin\":\"%s\",\"scans_in\":%llu,\"scans_out\":%llu,\"dropped_scans\":%llu,"
-                    "\"gap_scans\":%llu,\"queue_depth\":%llu,\"lat_p50_ns\":%llu,\"lat_p99_ns\":%llu}",
-                    k ? "," : "", n.name, n.plugin, static_cast<unsigned long long>(n.scans_in),
-                    static_cast<unsigned long long>(n.scans_out), static_cast<unsigned long long>(n.dropped_scans),
-                    static_cast<unsigned long long>(n.gap_scans), static_cast<unsigned long long>(n.queue_depth),
-                    static_cast<unsigned long long>(n.lat_p50_ns), static_cast<unsigned long long>(n.lat_p99_ns));
-      o += line;
-    }
-    o += "]}";
+    o += ",\"nodes\":";
+    sf::append_node_stats_json(o, nodes.data(), nodes.size());
+    o += '}';
     const uint64_t t = static_cast<uint64_t>(now + epoch_ns_);
     w_->writer().write(stats_channel_, stats_sequence_++, t, t, o.data(), o.size());
   }

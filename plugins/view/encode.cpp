@@ -391,33 +391,9 @@ std::string stats_json(const sf_run_stats& run, const std::vector<sf_node_stats>
   o += state_name(run.state);
   o += "\",\"elapsed_s\":";
   append_number(o, run.elapsed_s);
-  o += ",\"nodes\":[";
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    const sf_node_stats& n = nodes[i];
-    if (i) o += ',';
-    o += "{\"name\":";
-    append_string(o, n.name ? n.name : "");
-    o += ",\"plugin\":";
-    append_string(o, n.plugin ? n.plugin : "");
-    o += ",\"kind\":";
-    append_string(o, n.kind ? n.kind : "");
-    const std::pair<const char*, uint64_t> ints[] = {
-        {"scans_in", n.scans_in},         {"scans_out", n.scans_out},     {"dropped_scans", n.dropped_scans},
-        {"gap_scans", n.gap_scans},       {"drop_seen", n.drop_seen},     {"disorder", n.disorder},
-        {"queue_depth", n.queue_depth},   {"queue_hwm", n.queue_hwm},     {"queue_capacity", n.queue_capacity},
-        {"lat_p50_ns", n.lat_p50_ns},     {"lat_p99_ns", n.lat_p99_ns},   {"lat_max_ns", n.lat_max_ns},
-    };
-    for (const auto& [k, val] : ints) {
-      o += ",\"";
-      o += k;
-      o += "\":";
-      append_int(o, val);
-    }
-    o += ",\"busy_fraction\":";
-    append_number(o, n.busy_fraction);
-    o += '}';
-  }
-  o += "],\"view\":{\"clients\":";
+  o += ",\"nodes\":";
+  append_node_stats_json(o, nodes.data(), nodes.size());
+  o += ",\"view\":{\"clients\":";
   append_int(o, v.clients);
   o += ",\"messages_sent\":";
   append_int(o, v.messages_sent);

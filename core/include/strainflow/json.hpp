@@ -2,10 +2,13 @@
 // view and mcap sinks, the MCAP scan format) share.
 #pragma once
 
+#include <strainflow/abi.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 
 namespace sf {
 
@@ -40,6 +43,39 @@ inline void append_json_double(std::string& out, double v) {
     char b[32];
     out.append(b, std::to_chars(b, b + sizeof b, v).ptr);
   }
+}
+
+// The run's per-node statistics (ABI 1.4's sf_node_stats) as a JSON array
+// of objects: what the view's /stats and the mcap sink's /stats carry.
+inline void append_node_stats_json(std::string& out, const sf_node_stats* nodes, size_t n) {
+  char b[32];
+  out += '[';
+  for (size_t i = 0; i < n; ++i) {
+    const sf_node_stats& s = nodes[i];
+    if (i) out += ',';
+    out += "{\"name\":";
+    append_json_string(out, s.name ? s.name : "");
+    out += ",\"plugin\":";
+    append_json_string(out, s.plugin ? s.plugin : "");
+    out += ",\"kind\":";
+    append_json_string(out, s.kind ? s.kind : "");
+    const std::pair<const char*, uint64_t> ints[] = {
+        {"scans_in", s.scans_in},       {"scans_out", s.scans_out},   {"dropped_scans", s.dropped_scans},
+        {"gap_scans", s.gap_scans},     {"drop_seen", s.drop_seen},   {"disorder", s.disorder},
+        {"queue_depth", s.queue_depth}, {"queue_hwm", s.queue_hwm},   {"queue_capacity", s.queue_capacity},
+        {"lat_p50_ns", s.lat_p50_ns},   {"lat_p99_ns", s.lat_p99_ns}, {"lat_max_ns", s.lat_max_ns},
+    };
+    for (const auto& [k, v] : ints) {
+      out += ",\"";
+      out += k;
+      out += "\":";
+      out.append(b, std::to_chars(b, b + sizeof b, v).ptr);
+    }
+    out += ",\"busy_fraction\":";
+    append_json_double(out, s.busy_fraction);
+    out += '}';
+  }
+  out += ']';
 }
 
 }  // namespace sf
