@@ -27,8 +27,13 @@ install(FILES udp/udp_packet.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainf
 # DDS: the generated topic types and the helpers (topics, QoS parsing,
 # errors) that the dds sink, the dds_in driver and echo/monitor share. The
 # generated C source compiles into this library; users get the header.
-idlc_generate(TARGET strainflow_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/dds/strainflow_types.idl DEFAULT_EXTENSIBILITY final)
-add_library(strainflow_dds STATIC dds/dds_common.cpp ${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.c)
+# ros2_types.idl: the ROS 2 messages as ROS 2 puts them on the wire (the
+# ros2 sink, and the Fast DDS peer test, which generates its own code from
+# the same files).
+idlc_generate(TARGET strainflow_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/dds/strainflow_types.idl
+              ${CMAKE_CURRENT_SOURCE_DIR}/dds/ros2_types.idl DEFAULT_EXTENSIBILITY final)
+add_library(strainflow_dds STATIC dds/dds_common.cpp ${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.c
+            ${CMAKE_CURRENT_BINARY_DIR}/ros2_types.c)
 add_library(strainflow::dds ALIAS strainflow_dds)
 set_target_properties(strainflow_dds PROPERTIES EXPORT_NAME dds)
 add_dependencies(strainflow_dds strainflow_dds_idl_generate)
@@ -37,8 +42,10 @@ target_include_directories(strainflow_dds PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/dds>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/strainflow/dds>)
-set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.c PROPERTIES COMPILE_OPTIONS "-w" GENERATED TRUE)
-install(FILES dds/dds_common.hpp dds/dds_params.hpp dds/strainflow_types.idl ${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.h
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.c ${CMAKE_CURRENT_BINARY_DIR}/ros2_types.c
+                            PROPERTIES COMPILE_OPTIONS "-w" GENERATED TRUE)
+install(FILES dds/dds_common.hpp dds/dds_params.hpp dds/strainflow_types.idl dds/ros2_types.idl
+        ${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.h ${CMAKE_CURRENT_BINARY_DIR}/ros2_types.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow/dds)
 
 install(TARGETS strainflow_recording strainflow_udp_packet strainflow_dds EXPORT strainflowTargets

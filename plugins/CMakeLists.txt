@@ -16,6 +16,7 @@ strainflow_add_plugin(record SOURCES record/record.cpp LIBS strainflow::recordin
 strainflow_add_plugin(mcap SOURCES mcap/mcap_sink.cpp LIBS strainflow::mcap)
 
 add_subdirectory(dds)
+add_subdirectory(ros2)
 add_subdirectory(view)
 
 # Each plugin's own tests, in its folder: unit tests in the plugin harness.

@@ -50,3 +50,18 @@ add_test(NAME netns_three_hosts
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/netns_test.py $<TARGET_FILE:strainflow>
           ${PROJECT_SOURCE_DIR}/pipeline_configs ${CMAKE_CURRENT_BINARY_DIR}/netns-work)
 set_tests_properties(netns_three_hosts PROPERTIES LABELS "integration;dds;netns" TIMEOUT 180 SKIP_RETURN_CODE 77)
+
+# A second DDS implementation (Fast DDS) as the independent peer of the
+# ros2 sink and of dds_in (Release builds: the sanitizer runs cover the
+# plugins' own tests).
+if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
+  add_subdirectory(fastdds)
+  if(TARGET fastdds_peer)
+    add_test(NAME ros2_fastdds_interop
+      COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fastdds/ros2_interop_test.py
+              $<TARGET_FILE:strainflow> $<TARGET_FILE:fastdds_peer> ${PROJECT_SOURCE_DIR}/pipeline_configs
+              ${CMAKE_CURRENT_BINARY_DIR}/ros2-work 61)
+    set_tests_properties(ros2_fastdds_interop PROPERTIES LABELS "integration;dds;ros2" TIMEOUT 240 RUN_SERIAL TRUE)
+    add_dependencies(fastdds_peer strainflow sf_sim sf_ros2 sf_dds_in sf_replay sf_condition sf_lagrange sf_chain sf_global sf_csv)
+  endif()
+endif()

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <vector>
 
+#include <strainflow/channels.hpp>
+
 #include "files.hpp"
 #include "yaml_value.hpp"
 
@@ -109,7 +111,7 @@ sf_robot parse_robot(const Value& root, const Source& src) {
   std::memset(&r, 0, sizeof r);
   r.struct_size = sizeof(sf_robot);
   check_keys(src, root, "",
-             {"name", "description", "base", "joint2", "links", "end_effector", "material", "actuators"});
+             {"name", "description", "base", "joint2", "links", "end_effector", "material", "actuators", "frames"});
   const Value& base = required(src, root, "", "base");
   check_keys(src, base, "base", {"position"});
   const Value& pos = required(src, base, "base", "position");
@@ -152,6 +154,16 @@ sf_robot parse_robot(const Value& root, const Source& src) {
     check_keys(src, a, "actuators", {"ab", "de"});
     if (a["ab"].defined()) parse_actuator(src, a["ab"], "actuators.ab", r.act_ab);
     if (a["de"].defined()) parse_actuator(src, a["de"], "actuators.de", r.act_de);
+  }
+  if (const Value& f = root["frames"]; f.defined()) {
+    // Read by the ros2 sink from the robot's text; checked here, at load.
+    namespace ch = sf::channels;
+    check_keys(src, f, "frames", std::vector<std::string>(std::begin(ch::kFrameKeys), std::end(ch::kFrameKeys)));
+    for (const char* k : ch::kFrameKeys)
+      if (const Value& v = f[k]; v.defined()) {
+        const std::string why = ch::frame_id_error(value_string(src, v, join("frames", k)));
+        if (!why.empty()) src.fail(v, join("frames", k), why);
+      }
   }
   return r;
 }

@@ -174,4 +174,27 @@ inline std::vector<std::string> estimate_columns() {
   return out;
 }
 
+// The robot's frames for ROS 2 tf (the robot file's optional `frames:`
+// map, docs/model.md section 1): world (z up) -> G (y up) -> base (the arm
+// plane P, turned by the yaw) -> link2 (link 2's root at B) -> link2_tip
+// (its deflected tip) -> link3 (turned by the elbow) -> link3_tip -> eecp.
+enum Frame { kFrameWorld, kFrameGlobal, kFrameBase, kFrameLink2, kFrameLink2Tip, kFrameLink3, kFrameLink3Tip,
+             kFrameEecp, kFrames };
+inline constexpr const char* kFrameKeys[kFrames] = {"world", "global", "base", "link2",
+                                                     "link2_tip", "link3", "link3_tip", "eecp"};
+inline constexpr const char* kFrameDefaults[kFrames] = {"world", "strainflow_G", "base_link", "link2",
+                                                         "link2_tip", "link3", "link3_tip", "eecp"};
+// A ROS 2 frame id as tf2 accepts it: not empty, no leading '/', letters,
+// digits, '_', '/' and '.' only. "" if fine, else why not.
+inline std::string frame_id_error(const std::string& id) {
+  if (id.empty()) return "an empty frame id";
+  if (id.size() > 255) return "a frame id of more than 255 characters";
+  if (id[0] == '/') return "a frame id starting with '/' (tf2 refuses those)";
+  for (const char c : id)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '/' ||
+          c == '.'))
+      return std::string("a frame id with the character '") + c + "' (letters, digits, '_', '/', '.' only)";
+  return "";
+}
+
 }  // namespace sf::channels

@@ -1,0 +1,4 @@
+# The ros2 sink: ROS 2 messages over Cyclone DDS (formats/dds/ros2_types.idl),
+# with no ROS installed. Its tests need a second DDS implementation (Fast DDS)
+# and live in tests/ros2.
+strainflow_add_plugin(ros2 SOURCES ros2_sink.cpp LIBS strainflow::dds strainflow_estimation yaml-cpp)

@@ -1,0 +1,344 @@
+// ros2 sink: the estimate as standard ROS 2 messages on the DDS wire, with
+// no ROS installed (issue 13). ROS 2's conventions: topics rt/<namespace>/
+// <name>, type names <pkg>::msg::dds_::<Type>_ (formats/dds/ros2_types.idl),
+// ROS 2's default QoS (reliable, volatile, keep last 10), XCDR1 as rmw
+// writes it, header stamps from the acquisition time on the Unix epoch,
+// frame ids from the robot file's `frames:`.
+//   rt/<ns>/ee_pose        geometry_msgs/PoseStamped    EECP in G, orientation Exp(rotation vector)
+//   rt/<ns>/ee_deflection  geometry_msgs/Vector3Stamped EECP deflection in G
+//   rt/<ns>/joint_states   sensor_msgs/JointState       yaw, shoulder, elbow
+//   rt/tf                  tf2_msgs/TFMessage           world -> G -> base -> link2 -> ... -> eecp
+//   rt/<ns>/arm_markers    visualization_msgs/MarkerArray  the deflected links as line strips
+//   rt/diagnostics         diagnostic_msgs/DiagnosticArray the per-node statistics
+// Writes never wait longer than max_block_ms; a sample not delivered in
+// that time is counted and reported at stop.
+#include <dds/dds.h>
+#include <strainflow/channels.hpp>
+#include <strainflow/plugin.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <ctime>
+#include <string>
+#include <vector>
+
+#include "dds_common.hpp"
+#include "ros2_frames.hpp"
+#include "ros2_names.hpp"
+#include "ros2_types.h"
+
+namespace {
+
+namespace ch = sf::channels;
+
+constexpr sf_param_desc kParams[] = {
+    sf::param_string("namespace", "strainflow", "ROS 2 namespace of the arm's topics (rt/<namespace>/ee_pose, ...)"),
+    sf::param_int("domain", "", "0", 0, 230, "DDS domain id (ROS_DOMAIN_ID)"),
+    sf::param_enum("reliability", "reliable|best_effort", "reliable", "ROS 2's default is reliable"),
+    sf::param_int("depth", "samples", "10", 1, 1000000, "history depth (keep last; ROS 2's default is 10)"),
+    sf::param_double("rate_hz", "Hz", "0", 0, 1e6, "ee_pose, ee_deflection, joint_states: samples/s (0: every scan)"),
+    sf::param_double("tf_rate_hz", "Hz", "30", 0, 1e6, "tf and arm_markers: samples/s (0: every scan)"),
+    sf::param_double("diagnostics_hz", "Hz", "1", 0, 100, "diagnostics: samples/s (0: none)"),
+    sf::param_bool("tf", "true", "publish rt/tf"),
+    sf::param_bool("markers", "true", "publish rt/<namespace>/arm_markers"),
+    sf::param_enum("stamp", "epoch|monotonic", "epoch",
+                   "header stamps: acquisition time on the Unix epoch (ROS time), or the raw CLOCK_MONOTONIC"),
+    sf::param_double("max_block_ms", "ms", "100", 0, 60000, "reliable: longest a write waits for readers"),
+    sf::param_int("wait_readers", "", "0", 0, 1000, "at start, wait for this many matched ee_pose readers"),
+    sf::param_double("wait_ms", "ms", "5000", 0, 600000, "how long start waits for them"),
+};
+
+using Time = builtin_interfaces_msg_dds__Time_;
+
+// A writer on one ROS 2 topic.
+struct Writer {
+  dds_entity_t w = 0;
+  std::string topic;
+};
+
+class Ros2Sink : public sf::Node {
+ public:
+  Ros2Sink(const sf::Params& p, const sf_robot& robot) : robot_(robot) {
+    ns_ = p.str("namespace");
+    if (const std::string why = sf::ros2::namespace_error(ns_); !why.empty()) throw sf::ParamError("namespace", why);
+    domain_ = static_cast<uint32_t>(p.integer("domain"));
+    reliable_ = p.str("reliability") == "reliable";
+    depth_ = static_cast<int32_t>(p.integer("depth"));
+    period_ns_ = period(p.num("rate_hz"));
+    tf_period_ns_ = period(p.num("tf_rate_hz"));
+    const double dhz = p.num("diagnostics_hz");
+    diag_period_ns_ = dhz > 0 ? static_cast<int64_t>(1e9 / dhz) : -1;
+    tf_ = p.flag("tf");
+    markers_ = p.flag("markers");
+    epoch_ = p.str("stamp") == "epoch";
+    max_block_ms_ = p.num("max_block_ms");
+    wait_readers_ = static_cast<uint32_t>(p.integer("wait_readers"));
+    wait_ms_ = p.num("wait_ms");
+    for (auto& c : ch::global_outputs()) inputs_.push_back(c);
+    for (auto& c : ch::joints()) inputs_.push_back(c);
+    for (auto& c : ch::all_tips()) inputs_.push_back(c);
+    for (int k = 0; k < ch::kFrames; ++k) frames_[k] = ch::kFrameDefaults[k];
+  }
+
+  void bind(const sf_binding& b) override {
+    sf::Node::bind(b);
+    // The robot's frame names (checked by the host when it loaded the file).
+    if (b.robot_yaml && *b.robot_yaml) {
+      const YAML::Node root = YAML::Load(b.robot_yaml);
+      if (const YAML::Node f = root["frames"]; f && f.IsMap())
+        for (int k = 0; k < ch::kFrames; ++k)
+          if (f[ch::kFrameKeys[k]]) frames_[k] = f[ch::kFrameKeys[k]].as<std::string>();
+    }
+  }
+
+  void start() override {
+    // The offset from CLOCK_MONOTONIC (acquisition times) to the epoch.
+    timespec rt, mt;
+    clock_gettime(CLOCK_REALTIME, &rt);
+    clock_gettime(CLOCK_MONOTONIC, &mt);
+    to_epoch_ns_ = epoch_ ? (int64_t{rt.tv_sec} - mt.tv_sec) * 1'000'000'000 + (rt.tv_nsec - mt.tv_nsec) : 0;
+    pp_ = sf::dds::check(dds_create_participant(domain_, nullptr, nullptr),
+                         "dds_create_participant(domain " + std::to_string(domain_) + ")");
+    try {
+      const dds_entity_t pub = sf::dds::check(dds_create_publisher(pp_, nullptr, nullptr), "dds_create_publisher");
+      const std::string pre = ns_.empty() ? "rt/" : "rt/" + ns_ + "/";
+      pose_ = writer(pub, pre + "ee_pose", &geometry_msgs_msg_dds__PoseStamped__desc, depth_);
+      defl_ = writer(pub, pre + "ee_deflection", &geometry_msgs_msg_dds__Vector3Stamped__desc, depth_);
+      joints_ = writer(pub, pre + "joint_states", &sensor_msgs_msg_dds__JointState__desc, depth_);
+      // tf2's broadcaster: keep last 100.
+      if (tf_) tfw_ = writer(pub, "rt/tf", &tf2_msgs_msg_dds__TFMessage__desc, std::max(depth_, 100));
+      if (markers_) markw_ = writer(pub, pre + "arm_markers", &visualization_msgs_msg_dds__MarkerArray__desc, depth_);
+      if (diag_period_ns_ > 0) diagw_ = writer(pub, "rt/diagnostics", &diagnostic_msgs_msg_dds__DiagnosticArray__desc, depth_);
+    } catch (...) {
+      dds_delete(pp_);
+      pp_ = 0;
+      throw;
+    }
+    prepare_samples();
+    next_ns_ = next_tf_ns_ = next_diag_ns_ = INT64_MIN;
+    undelivered_ = 0;
+    if (wait_readers_) {
+      const auto until = sf::mono_ns() + static_cast<int64_t>(wait_ms_ * 1e6);
+      dds_publication_matched_status_t st{};
+      while ((dds_get_publication_matched_status(pose_.w, &st) != DDS_RETCODE_OK || st.current_count < wait_readers_) &&
+             sf::mono_ns() < until)
+        sf::sleep_until_ns(sf::mono_ns() + 10'000'000);
+      if (st.current_count < wait_readers_)
+        std::fprintf(stderr, "ros2 sink: %s: %u of %u reader(s) matched after %.0f ms, publishing anyway\n",
+                     pose_.topic.c_str(), st.current_count, wait_readers_, wait_ms_);
+    }
+  }
+
+  int process(sf_block& b) override {
+    const int64_t now = sf::mono_ns();
+    for (uint32_t i = 0; i < b.n; ++i) {
+      const int64_t t = b.t_ns[i];
+      const bool every = due(t, period_ns_, next_ns_), vis = (tf_ || markers_) && due(t, tf_period_ns_, next_tf_ns_);
+      if (!every && !vis) continue;
+      const Time stamp = to_time(t + to_epoch_ns_);
+      if (every) {
+        if (const int rc = write_pose(b, i, stamp); rc < 0) return rc;
+      }
+      if (vis) {
+        if (const int rc = write_tf(b, i, stamp); rc < 0) return rc;
+      }
+    }
+    if (diag_period_ns_ > 0 && due(now, diag_period_ns_, next_diag_ns_)) return write_diagnostics(now);
+    return SF_OK;
+  }
+
+  void stop() override {
+    if (diag_period_ns_ > 0 && pp_) write_diagnostics(sf::mono_ns());  // the run's last figures
+    if (undelivered_)
+      std::fprintf(stderr, "ros2 sink: %llu samples not delivered within max_block_ms\n",
+                   static_cast<unsigned long long>(undelivered_));
+    if (pp_) dds_delete(pp_);
+    pp_ = 0;
+  }
+
+  ~Ros2Sink() override {
+    if (pp_) dds_delete(pp_);
+  }
+
+ private:
+  static int64_t period(double hz) { return hz > 0 ? static_cast<int64_t>(1e9 / hz) : 0; }
+  // Keeps samples evenly in time: one per period (every one for period 0).
+  static bool due(int64_t t, int64_t period_ns, int64_t& next) {
+    if (period_ns == 0) return true;
+    if (next != INT64_MIN && t < next) return false;
+    next = (next == INT64_MIN || t - next > period_ns) ? t + period_ns : next + period_ns;
+    return true;
+  }
+  static Time to_time(int64_t ns) {
+    int64_t s = ns / 1'000'000'000, r = ns % 1'000'000'000;
+    if (r < 0) --s, r += 1'000'000'000;
+    return Time{static_cast<int32_t>(s), static_cast<uint32_t>(r)};
+  }
+
+  Writer writer(dds_entity_t pub, const std::string& name, const dds_topic_descriptor_t* desc, int32_t depth) {
+    const dds_entity_t tp = sf::dds::check(dds_create_topic(pp_, desc, name.c_str(), nullptr, nullptr),
+                                           "dds_create_topic(" + name + ")");
+    dds_qos_t* q = dds_create_qos();
+    if (reliable_)
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(static_cast<int64_t>(max_block_ms_)));
+    else
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+    // As rmw_cyclonedds and Fast DDS write: plain CDR (XCDR1).
+    const dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
+    dds_qset_data_representation(q, 1, &rep);
+    const dds_entity_t w = dds_create_writer(pub, tp, q, nullptr);
+    dds_delete_qos(q);
+    sf::dds::check(w, "dds_create_writer(" + name + ")");
+    return Writer{w, name};
+  }
+
+  int write(const Writer& w, const void* sample) {
+    const dds_return_t rc = dds_write(w.w, sample);
+    if (rc == DDS_RETCODE_TIMEOUT) {
+      ++undelivered_;
+      return SF_OK;
+    }
+    if (rc < 0) return fail("dds_write(" + w.topic + "): " + dds_strretcode(rc));
+    return SF_OK;
+  }
+
+  // Column k of the inputs (global outputs, then joints, then tips).
+  double in(const sf_block& b, size_t k, uint32_t i) const { return sf::column(b, in_col(k))[i]; }
+  static constexpr size_t kJointsAt = ch::kGlobalOutputs, kTipsAt = kJointsAt + ch::kJoints;
+
+  sf::ros2::ArmState arm_state(const sf_block& b, uint32_t i) const {
+    sf::ros2::ArmState s;
+    s.yaw = in(b, kJointsAt, i);
+    s.shoulder = in(b, kJointsAt + 1, i);
+    s.elbow = in(b, kJointsAt + 2, i);
+    for (int k = 0; k < ch::kTipQuantities; ++k) {
+      s.l2[k] = in(b, kTipsAt + k, i);
+      s.l3[k] = in(b, kTipsAt + ch::kTipQuantities + k, i);
+    }
+    return s;
+  }
+
+  void prepare_samples() {
+    names_ = {const_cast<char*>(ch::kJointNames[0]), const_cast<char*>(ch::kJointNames[1]),
+              const_cast<char*>(ch::kJointNames[2])};
+    tfs_.assign(ch::kFrames - 1, geometry_msgs_msg_dds__TransformStamped_{});
+    for (int k = 0; k + 1 < ch::kFrames; ++k) {
+      tfs_[k].header.frame_id = const_cast<char*>(frames_[k].c_str());
+      tfs_[k].child_frame_id = const_cast<char*>(frames_[k + 1].c_str());
+    }
+    marker_ns_ = ns_.empty() ? "strainflow" : ns_;
+    markers_v_.assign(ch::kFlexLinks, visualization_msgs_msg_dds__Marker_{});
+    points_.assign(ch::kFlexLinks, std::vector<geometry_msgs_msg_dds__Point_>(sf::ros2::kLinkSegments + 1));
+    for (int l = 0; l < ch::kFlexLinks; ++l) {
+      auto& m = markers_v_[l];
+      m.header.frame_id = const_cast<char*>(frames_[l == 0 ? ch::kFrameLink2 : ch::kFrameLink3].c_str());
+      m.ns = const_cast<char*>(marker_ns_.c_str());
+      m.id = l + 2;
+      m.type = 4;    // LINE_STRIP
+      m.action = 0;  // ADD
+      m.pose.orientation.w = 1;
+      m.scale.x = 0.02;  // line width, m
+      m.color = std_msgs_msg_dds__ColorRGBA_{0.15f, 0.45f, 0.9f, 1.0f};
+      m.frame_locked = true;
+      m.text = empty_;
+      m.mesh_resource = empty_;
+      m.points = {static_cast<uint32_t>(points_[l].size()), static_cast<uint32_t>(points_[l].size()), points_[l].data(),
+                  false};
+    }
+  }
+
+  int write_pose(const sf_block& b, uint32_t i, const Time& stamp) {
+    geometry_msgs_msg_dds__PoseStamped_ pose{};
+    pose.header.stamp = stamp;
+    pose.header.frame_id = const_cast<char*>(frames_[ch::kFrameGlobal].c_str());
+    pose.pose.position = {in(b, 0, i), in(b, 1, i), in(b, 2, i)};
+    const Eigen::Quaterniond q = sf::ros2::quaternion_of(in(b, 3 * ch::kRotation, i), in(b, 3 * ch::kRotation + 1, i),
+                                                         in(b, 3 * ch::kRotation + 2, i));
+    pose.pose.orientation = {q.x(), q.y(), q.z(), q.w()};
+    if (const int rc = write(pose_, &pose); rc < 0) return rc;
+    geometry_msgs_msg_dds__Vector3Stamped_ d{};
+    d.header = pose.header;
+    const size_t dk = 3 * ch::kDeflection;
+    d.vector = {in(b, dk, i), in(b, dk + 1, i), in(b, dk + 2, i)};
+    if (const int rc = write(defl_, &d); rc < 0) return rc;
+    sensor_msgs_msg_dds__JointState_ js{};
+    js.header = pose.header;
+    js.header.frame_id = empty_;
+    double pos[ch::kJoints] = {in(b, kJointsAt, i), in(b, kJointsAt + 1, i), in(b, kJointsAt + 2, i)};
+    js.name = {ch::kJoints, ch::kJoints, names_.data(), false};
+    js.position = {ch::kJoints, ch::kJoints, pos, false};
+    return write(joints_, &js);
+  }
+
+  int write_tf(const sf_block& b, uint32_t i, const Time& stamp) {
+    const sf::ros2::ArmState s = arm_state(b, i);
+    if (tf_) {
+      const auto tr = sf::ros2::arm_transforms(robot_, s);
+      for (size_t k = 0; k < tr.size(); ++k) {
+        tfs_[k].header.stamp = stamp;
+        tfs_[k].transform.translation = {tr[k].t.x(), tr[k].t.y(), tr[k].t.z()};
+        tfs_[k].transform.rotation = {tr[k].q.x(), tr[k].q.y(), tr[k].q.z(), tr[k].q.w()};
+      }
+      tf2_msgs_msg_dds__TFMessage_ m{};
+      m.transforms = {static_cast<uint32_t>(tfs_.size()), static_cast<uint32_t>(tfs_.size()), tfs_.data(), false};
+      if (const int rc = write(tfw_, &m); rc < 0) return rc;
+    }
+    if (markers_) {
+      for (int l = 0; l < ch::kFlexLinks; ++l) {
+        const auto shape = sf::ros2::link_shape(l == 0 ? s.l2 : s.l3, l == 0 ? robot_.link2.length : robot_.link3.length);
+        for (size_t j = 0; j < shape.size(); ++j) points_[l][j] = {shape[j].x(), shape[j].y(), shape[j].z()};
+        markers_v_[l].header.stamp = stamp;
+      }
+      visualization_msgs_msg_dds__MarkerArray_ ma{};
+      ma.markers = {static_cast<uint32_t>(markers_v_.size()), static_cast<uint32_t>(markers_v_.size()),
+                    markers_v_.data(), false};
+      if (const int rc = write(markw_, &ma); rc < 0) return rc;
+    }
+    return SF_OK;
+  }
+
+  // One DiagnosticStatus per node: OK, or WARN when it dropped or lost scans.
+  int write_diagnostics(int64_t now) {
+    sf_run_stats run{};
+    if (!sf::run_stats(binding_, run, nodes_)) return SF_OK;
+    diag_.resize(nodes_.size());
+    for (size_t k = 0; k < nodes_.size(); ++k) diag_[k].fill(nodes_[k], ns_);
+    status_.resize(nodes_.size());
+    for (size_t k = 0; k < nodes_.size(); ++k) status_[k] = diag_[k].status();
+    diagnostic_msgs_msg_dds__DiagnosticArray_ a{};
+    a.header.stamp = to_time(now + to_epoch_ns_);
+    a.header.frame_id = empty_;
+    a.status = {static_cast<uint32_t>(status_.size()), static_cast<uint32_t>(status_.size()), status_.data(), false};
+    return write(diagw_, &a);
+  }
+
+  sf_robot robot_;
+  std::string ns_;
+  uint32_t domain_ = 0, wait_readers_ = 0;
+  bool reliable_ = true, tf_ = true, markers_ = true, epoch_ = true;
+  int32_t depth_ = 10;
+  int64_t period_ns_ = 0, tf_period_ns_ = 0, diag_period_ns_ = 0;
+  int64_t next_ns_ = 0, next_tf_ns_ = 0, next_diag_ns_ = 0, to_epoch_ns_ = 0;
+  double max_block_ms_ = 100, wait_ms_ = 0;
+  std::string frames_[ch::kFrames];
+  dds_entity_t pp_ = 0;
+  Writer pose_, defl_, joints_, tfw_, markw_, diagw_;
+  uint64_t undelivered_ = 0;
+  char empty_[1] = {0};
+  std::vector<char*> names_;
+  std::vector<geometry_msgs_msg_dds__TransformStamped_> tfs_;
+  std::string marker_ns_;
+  std::vector<visualization_msgs_msg_dds__Marker_> markers_v_;
+  std::vector<std::vector<geometry_msgs_msg_dds__Point_>> points_;
+  std::vector<sf_node_stats> nodes_;
+  std::vector<sf::ros2::NodeDiagnostic> diag_;
+  std::vector<diagnostic_msgs_msg_dds__DiagnosticStatus_> status_;
+};
+
+}  // namespace
+
+STRAINFLOW_PLUGIN(Ros2Sink, SF_KIND_SINK, "ros2", "1.0", "sink",
+                  "publishes the estimate as ROS 2 messages (PoseStamped, JointState, tf, markers, diagnostics) over DDS",
+                  kParams)

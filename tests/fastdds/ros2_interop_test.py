@@ -1,0 +1,208 @@
+#!/usr/bin/python3
+"""strainflow and a second DDS implementation (eProsima Fast DDS, through
+tests/fastdds/fastdds_peer.cpp) on one domain of this test's own, on
+loopback.
+
+1. ROS 2 out: the ros2 sink publishes; the Fast DDS peer subscribes to
+   rt/<ns>/ee_pose (geometry_msgs/PoseStamped) and rt/tf (tf2_msgs/
+   TFMessage). Every pose equals the estimate CSV of the same run: the
+   position exactly, the quaternion to the one this script computes from
+   the CSV's rotation vector (axis-angle, its own formula); the frame ids
+   are the robot file's `frames:`; composing the tf chain G -> ... -> eecp
+   here gives the CSV's EECP to 1e-12 m (the exact chain).
+2. Raw scans in: the Fast DDS peer publishes a Scan CSV as strainflow
+   ScanBlock samples; `dds_in` feeds the estimator; its estimate CSV is
+   byte for byte that of `replay` on the same Scan CSV.
+
+    ros2_interop_test.py STRAINFLOW FASTDDS_PEER CONFIGS_DIR WORKDIR DOMAIN
+"""
+import csv
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+exe, peer, configs, work, domain = sys.argv[1:6]
+domain = int(domain)
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+env = dict(os.environ, CYCLONEDDS_URI=f"file://{configs}/cyclonedds-loopback.xml")
+SCANS = 2000
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+        print("FAIL:", what, file=sys.stderr)
+
+
+def write(name, text):
+    path = os.path.join(work, name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+# A robot file with frames of its own names.
+with open(os.path.join(configs, "robots", "unlv_three_link.yaml")) as f:
+    robot_text = f.read()
+frames = {"world": "map", "global": "arm_G", "base": "arm_base", "link2": "arm_l2", "link2_tip": "arm_l2_tip",
+          "link3": "arm_l3", "link3_tip": "arm_l3_tip", "eecp": "arm_eecp"}
+robot = write("robot.yaml", robot_text + "frames: {" + ", ".join(f"{k}: {v}" for k, v in frames.items()) + "}\n")
+stages = f"""  filter:    {{plugin: condition, input: acquire}}
+  shape:     {{plugin: lagrange, input: filter}}
+  rbme:      {{plugin: chain, input: shape, variant: exact}}
+  transform: {{plugin: global, input: rbme}}
+"""
+
+# --- 1. ROS 2 out, Fast DDS in -------------------------------------------
+graph = write("ros2_out.yaml", f"""robot: {robot}
+block_size: 50
+nodes:
+  acquire:   {{plugin: sim, rate_hz: 2000, motion: sine, shoulder: 0.3, elbow: -0.6, payload: 5}}
+{stages}  csv:       {{plugin: csv, input: transform, path: {work}/est.csv}}
+  ros:       {{plugin: ros2, input: transform, domain: {domain}, namespace: arm1, tf_rate_hz: 0,
+               depth: 100000, wait_readers: 1, wait_ms: 20000, diagnostics_hz: 0}}
+""")
+sub = subprocess.Popen([peer, "sub", str(domain), "arm1", str(SCANS), "60", f"{work}/pose.csv", f"{work}/tf.csv"],
+                       env=env, stdout=subprocess.PIPE, text=True)
+check(sub.stdout.readline().strip() == "fastdds_peer: subscribed", "the Fast DDS subscriber started")
+run = subprocess.run([exe, "run", graph, "--scans", str(SCANS), "--quiet"], env=env, capture_output=True, text=True)
+check(run.returncode == 0, f"strainflow run (ros2 sink) exited {run.returncode}: {run.stderr[-2000:]}")
+out, _ = sub.communicate(timeout=90)
+print(out.strip())
+check(sub.returncode == 0, f"the Fast DDS subscriber exited {sub.returncode}")
+
+est = rows(f"{work}/est.csv")
+poses = rows(f"{work}/pose.csv") if os.path.exists(f"{work}/pose.csv") else []
+check(len(est) == SCANS, f"{len(est)} estimate rows, expected {SCANS}")
+check(len(poses) == SCANS, f"{len(poses)} poses received, expected {SCANS}")
+
+
+def quat_of(rx, ry, rz):
+    t = math.sqrt(rx * rx + ry * ry + rz * rz)
+    if t == 0:
+        return (0.0, 0.0, 0.0, 1.0)
+    s = math.sin(t / 2) / t
+    return (rx * s, ry * s, rz * s, math.cos(t / 2))
+
+
+worst_q = 0.0
+for k, (e, p) in enumerate(zip(est, poses)):
+    if k == 0 or k == len(poses) - 1:
+        pass
+    same = all(float(p[c]) == float(e[c]) for c in "xyz")
+    if not same:
+        check(False, f"pose {k}: position {p['x']},{p['y']},{p['z']} != estimate {e['x']},{e['y']},{e['z']}")
+        break
+    q = quat_of(float(e["rx"]), float(e["ry"]), float(e["rz"]))
+    got = [float(p[c]) for c in ("qx", "qy", "qz", "qw")]
+    worst_q = max(worst_q, max(abs(a - b) for a, b in zip(q, got)))
+    if p["frame_id"] != frames["global"]:
+        check(False, f"pose {k}: frame_id {p['frame_id']!r}, the robot file says {frames['global']!r}")
+        break
+check(worst_q < 1e-12, f"quaternions differ from axis-angle of the rotation vector by {worst_q:.3g}")
+stamps = [int(p["sec"]) * 10**9 + int(p["nanosec"]) for p in poses]
+check(all(b >= a for a, b in zip(stamps, stamps[1:])), "pose stamps in acquisition order")
+import time
+check(all(abs(s * 1e-9 - time.time()) < 600 for s in stamps[:1]), "stamps on the Unix epoch")
+print(f"poses: {len(poses)} equal to the estimate CSV; quaternion max difference {worst_q:.2e}")
+
+# tf: group by stamp, compose G -> eecp, compare with the CSV row of the same stamp.
+def qmul(a, b):
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def qrot(q, v):
+    x, y, z, w = qmul(qmul(q, (v[0], v[1], v[2], 0.0)), (-q[0], -q[1], -q[2], q[3]))
+    return (x, y, z)
+
+
+tf_rows = rows(f"{work}/tf.csv") if os.path.exists(f"{work}/tf.csv") else []
+chain = ["global", "base", "link2", "link2_tip", "link3", "link3_tip", "eecp"]
+by_stamp = {}
+for r in tf_rows:
+    by_stamp.setdefault(int(r["sec"]) * 10**9 + int(r["nanosec"]), {})[r["child"]] = r
+est_by_stamp = dict(zip(stamps, est))
+matched, worst_p = 0, 0.0
+for s, tfs in by_stamp.items():
+    if s not in est_by_stamp:
+        continue
+    e = est_by_stamp[s]
+    w = tfs.get(frames["global"])
+    if w is None or w["parent"] != frames["world"]:
+        check(False, "the tf message has no world -> G transform")
+        break
+    # world z up, G y up: G's +y is world's +z.
+    up = qrot([float(w[c]) for c in ("qx", "qy", "qz", "qw")], (0.0, 1.0, 0.0))
+    check(max(abs(a - b) for a, b in zip(up, (0, 0, 1))) < 1e-12, "world -> G turns G's y up to world's z")
+    pos, rot = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)  # of the current frame in G
+    for parent, child in zip(chain, chain[1:]):
+        t = tfs.get(frames[child])
+        if t is None or t["parent"] != frames[parent]:
+            check(False, f"tf at {s}: no {frames[parent]} -> {frames[child]}")
+            break
+        off = qrot(rot, (float(t["x"]), float(t["y"]), float(t["z"])))
+        pos = tuple(a + b for a, b in zip(pos, off))
+        rot = qmul(rot, [float(t[c]) for c in ("qx", "qy", "qz", "qw")])
+    worst_p = max(worst_p, max(abs(pos[i] - float(e[c])) for i, c in enumerate("xyz")))
+    matched += 1
+check(matched >= SCANS * 9 // 10, f"{matched} tf messages matched an estimate row by stamp, of {SCANS}")
+check(worst_p < 1e-12, f"the tf chain's eecp differs from the estimate's EECP by {worst_p:.3g} m")
+print(f"tf: {matched} messages, G -> eecp composed equals the EECP to {worst_p:.2e} m")
+
+# --- 2. Fast DDS raw scans in, dds_in -------------------------------------
+extras = ["true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x", "true_y",
+          "true_z", "true_dx", "true_dy", "true_dz", "true_l2_tx", "true_l3_tx"]
+scan_graph = write("scans.yaml", f"""robot: {robot}
+nodes:
+  acquire: {{plugin: sim, rate_hz: max, motion: sine, payload: 5, noise: 2e-6}}
+  csv:     {{plugin: csv, input: acquire, format: scan, path: {work}/scans.csv}}
+""")
+r = subprocess.run([exe, "run", scan_graph, "--scans", str(SCANS), "--quiet"], env=env, capture_output=True, text=True)
+check(r.returncode == 0, f"writing the Scan CSV: {r.stderr[-1000:]}")
+ref = write("ref.yaml", f"""robot: {robot}
+nodes:
+  acquire:   {{plugin: replay, path: {work}/scans.csv}}
+{stages}  csv:       {{plugin: csv, input: acquire_end, path: {work}/ref.csv}}
+""".replace("input: acquire_end", "input: transform"))
+r = subprocess.run([exe, "run", ref, "--quiet"], env=env, capture_output=True, text=True)
+check(r.returncode == 0, f"replay of the Scan CSV: {r.stderr[-1000:]}")
+dds = write("dds_in.yaml", f"""robot: {robot}
+block_size: 100
+nodes:
+  acquire:   {{plugin: dds_in, domain: {domain}, robot_id: 7, profile: reliable, durability: transient_local, extra: [{', '.join(extras)}]}}
+{stages}  csv:       {{plugin: csv, input: transform, path: {work}/dds.csv}}
+""")
+est_proc = subprocess.Popen([exe, "run", dds, "--scans", str(SCANS), "--quiet"], env=env, stderr=subprocess.PIPE,
+                            text=True)
+pub = subprocess.run([peer, "pub-scans", str(domain), "7", f"{work}/scans.csv", "100", "30"], env=env,
+                     capture_output=True, text=True)
+print(pub.stdout.strip(), pub.stderr.strip())
+check(pub.returncode == 0, f"the Fast DDS publisher exited {pub.returncode}")
+try:
+    _, err = est_proc.communicate(timeout=60)
+except subprocess.TimeoutExpired:
+    est_proc.kill()
+    _, err = est_proc.communicate()
+check(est_proc.returncode == 0, f"dds_in's pipeline exited {est_proc.returncode}: {err[-1000:]}")
+a = open(f"{work}/ref.csv").read() if os.path.exists(f"{work}/ref.csv") else ""
+b = open(f"{work}/dds.csv").read() if os.path.exists(f"{work}/dds.csv") else "-"
+check(a == b and a.count("\n") == SCANS + 1,
+      f"dds_in's estimate ({b.count(chr(10))} lines) differs from replay's ({a.count(chr(10))} lines)")
+print(f"raw scans from Fast DDS: estimate CSV {'identical to' if a == b else 'DIFFERENT from'} replay's")
+
+if failures:
+    print(f"{len(failures)} failure(s)", file=sys.stderr)
+    sys.exit(1)
+print("ok")
