@@ -1,7 +1,11 @@
-// ROS 2 names and the diagnostics of one node, for the ros2 sink.
+// What the ros2 sink and the ros2_joints stage share: ROS 2 names, QoS and
+// time stamps, and the diagnostics of one node.
 #pragma once
 
+#include <dds/dds.h>
 #include <strainflow/abi.h>
+
+#include <ctime>
 
 #include <array>
 #include <cstdio>
@@ -32,6 +36,30 @@ inline std::string namespace_error(const std::string& ns) {
   }
   if (!ns.empty() && token_start) return "a trailing '/' in the namespace";
   return "";
+}
+
+// ROS 2's QoS as rmw sets it: reliability, volatile, keep last `depth`,
+// plain CDR (XCDR1). The caller dds_delete_qos()es it.
+inline dds_qos_t* ros2_qos(bool reliable, int32_t depth, double max_block_ms) {
+  dds_qos_t* q = dds_create_qos();
+  if (reliable)
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(static_cast<int64_t>(max_block_ms)));
+  else
+    dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+  const dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(q, 1, &rep);
+  return q;
+}
+
+// ns to add to CLOCK_MONOTONIC (acquisition times) for the Unix epoch
+// (ROS time), measured now.
+inline int64_t mono_to_epoch_ns() {
+  timespec rt, mt;
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mt);
+  return (int64_t{rt.tv_sec} - mt.tv_sec) * 1'000'000'000 + (rt.tv_nsec - mt.tv_nsec);
 }
 
 // One node's diagnostic_msgs/DiagnosticStatus. The strings live here; the

@@ -18,7 +18,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
-#include <ctime>
 #include <string>
 #include <vector>
 
@@ -92,11 +91,7 @@ class Ros2Sink : public sf::Node {
   }
 
   void start() override {
-    // The offset from CLOCK_MONOTONIC (acquisition times) to the epoch.
-    timespec rt, mt;
-    clock_gettime(CLOCK_REALTIME, &rt);
-    clock_gettime(CLOCK_MONOTONIC, &mt);
-    to_epoch_ns_ = epoch_ ? (int64_t{rt.tv_sec} - mt.tv_sec) * 1'000'000'000 + (rt.tv_nsec - mt.tv_nsec) : 0;
+    to_epoch_ns_ = epoch_ ? sf::ros2::mono_to_epoch_ns() : 0;
     pp_ = sf::dds::check(dds_create_participant(domain_, nullptr, nullptr),
                          "dds_create_participant(domain " + std::to_string(domain_) + ")");
     try {
@@ -178,16 +173,7 @@ class Ros2Sink : public sf::Node {
   Writer writer(dds_entity_t pub, const std::string& name, const dds_topic_descriptor_t* desc, int32_t depth) {
     const dds_entity_t tp = sf::dds::check(dds_create_topic(pp_, desc, name.c_str(), nullptr, nullptr),
                                            "dds_create_topic(" + name + ")");
-    dds_qos_t* q = dds_create_qos();
-    if (reliable_)
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(static_cast<int64_t>(max_block_ms_)));
-    else
-      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
-    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
-    // As rmw_cyclonedds and Fast DDS write: plain CDR (XCDR1).
-    const dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
-    dds_qset_data_representation(q, 1, &rep);
+    dds_qos_t* q = sf::ros2::ros2_qos(reliable_, depth, max_block_ms_);
     const dds_entity_t w = dds_create_writer(pub, tp, q, nullptr);
     dds_delete_qos(q);
     sf::dds::check(w, "dds_create_writer(" + name + ")");

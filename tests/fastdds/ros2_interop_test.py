@@ -18,6 +18,7 @@ loopback.
 """
 import csv
 import math
+import time
 import os
 import shutil
 import subprocess
@@ -69,9 +70,10 @@ nodes:
   acquire:   {{plugin: sim, rate_hz: 2000, motion: sine, shoulder: 0.3, elbow: -0.6, payload: 5}}
 {stages}  csv:       {{plugin: csv, input: transform, path: {work}/est.csv}}
   ros:       {{plugin: ros2, input: transform, domain: {domain}, namespace: arm1, tf_rate_hz: 0,
-               depth: 100000, wait_readers: 1, wait_ms: 20000, diagnostics_hz: 0}}
+               depth: 100000, wait_readers: 1, wait_ms: 20000, diagnostics_hz: 20}}
 """)
-sub = subprocess.Popen([peer, "sub", str(domain), "arm1", str(SCANS), "60", f"{work}/pose.csv", f"{work}/tf.csv"],
+sub = subprocess.Popen([peer, "sub", str(domain), "arm1", str(SCANS), "60", f"{work}/pose.csv", f"{work}/tf.csv",
+                        f"{work}/markers.csv", f"{work}/diag.csv"],
                        env=env, stdout=subprocess.PIPE, text=True)
 check(sub.stdout.readline().strip() == "fastdds_peer: subscribed", "the Fast DDS subscriber started")
 run = subprocess.run([exe, "run", graph, "--scans", str(SCANS), "--quiet"], env=env, capture_output=True, text=True)
@@ -111,11 +113,11 @@ for k, (e, p) in enumerate(zip(est, poses)):
 check(worst_q < 1e-12, f"quaternions differ from axis-angle of the rotation vector by {worst_q:.3g}")
 stamps = [int(p["sec"]) * 10**9 + int(p["nanosec"]) for p in poses]
 check(all(b >= a for a, b in zip(stamps, stamps[1:])), "pose stamps in acquisition order")
-import time
 check(all(abs(s * 1e-9 - time.time()) < 600 for s in stamps[:1]), "stamps on the Unix epoch")
 print(f"poses: {len(poses)} equal to the estimate CSV; quaternion max difference {worst_q:.2e}")
 
-# tf: group by stamp, compose G -> eecp, compare with the CSV row of the same stamp.
+# tf: group by stamp, compose G -> eecp, compare with the CSV row of the same
+# stamp (scans read in one burst may share a stamp: the last of each counts).
 def qmul(a, b):
     ax, ay, az, aw = a
     bx, by, bz, bw = b
@@ -161,6 +163,36 @@ check(matched >= SCANS * 9 // 10, f"{matched} tf messages matched an estimate ro
 check(worst_p < 1e-12, f"the tf chain's eecp differs from the estimate's EECP by {worst_p:.3g} m")
 print(f"tf: {matched} messages, G -> eecp composed equals the EECP to {worst_p:.2e} m")
 
+# Markers: a line strip per link in its root frame, ending at its deflected
+# tip: the tf translation link2 -> link2_tip (link3 -> link3_tip) of the same stamp.
+markers = rows(f"{work}/markers.csv") if os.path.exists(f"{work}/markers.csv") else []
+check(len(markers) >= 2 * matched * 9 // 10, f"{len(markers)} markers, expected two per tf message")
+worst_m, seen = 0.0, 0
+unique = {s for s in stamps if stamps.count(s) == 1} if len(stamps) < 5000 else set(stamps)
+for m in markers:
+    s = int(m["sec"]) * 10**9 + int(m["nanosec"])
+    tip_frame = {frames["link2"]: frames["link2_tip"], frames["link3"]: frames["link3_tip"]}.get(m["frame_id"])
+    check(tip_frame is not None and m["type"] == "4" and m["points"] == "17",
+          f"a marker in frame {m['frame_id']!r}, type {m['type']}, {m['points']} points")
+    if tip_frame is None or s not in unique or s not in by_stamp or tip_frame not in by_stamp[s]:
+        continue
+    t = by_stamp[s][tip_frame]
+    worst_m = max(worst_m, max(abs(float(m[c + "_last"]) - float(t[c])) for c in "xyz"))
+    seen += 1
+check(seen > 0 and worst_m < 1e-12, f"marker tips differ from the tf tips by {worst_m:.3g} m ({seen} compared)")
+print(f"markers: {len(markers)}, tips equal to tf's to {worst_m:.2e} m")
+
+# Diagnostics: one status per node, named strainflow/<node>, with the summary's counters.
+diag = rows(f"{work}/diag.csv") if os.path.exists(f"{work}/diag.csv") else []
+names = {d["name"] for d in diag}
+want = {f"strainflow/{n}" for n in ("acquire", "filter", "shape", "rbme", "transform", "csv", "ros")}
+check(want <= names, f"diagnostics name {sorted(names)}, expected {sorted(want)}")
+last_acq = [d for d in diag if d["name"] == "strainflow/acquire"]
+kv = dict(x.split("=", 1) for x in last_acq[-1]["values"].split(";") if x) if last_acq else {}
+check(kv.get("scans_out") == str(SCANS) and last_acq[-1]["hardware_id"] == "arm1" and last_acq[-1]["level"] == "0",
+      f"the last diagnostics of acquire: {last_acq[-1] if last_acq else None}")
+print(f"diagnostics: {len(diag)} statuses of {len(names)} nodes; acquire's last scans_out {kv.get('scans_out')}")
+
 # --- 2. Fast DDS raw scans in, dds_in -------------------------------------
 extras = ["true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x", "true_y",
           "true_z", "true_dx", "true_dy", "true_dz", "true_l2_tx", "true_l3_tx"]
@@ -201,6 +233,64 @@ b = open(f"{work}/dds.csv").read() if os.path.exists(f"{work}/dds.csv") else "-"
 check(a == b and a.count("\n") == SCANS + 1,
       f"dds_in's estimate ({b.count(chr(10))} lines) differs from replay's ({a.count(chr(10))} lines)")
 print(f"raw scans from Fast DDS: estimate CSV {'identical to' if a == b else 'DIFFERENT from'} replay's")
+
+# --- 3. Joint angles from a ROS 2 JointState topic (Fast DDS publishes) ---
+# The peer's angles are linear in the stamp t (s, modulo 1e5): yaw = 0.05 +
+# 0.01 t, shoulder = 0.30 + 0.02 t, elbow = -0.60 + 0.03 t.
+jgraph = write("joints.yaml", f"""robot: {robot}
+block_size: 20
+nodes:
+  acquire: {{plugin: sim, rate_hz: 500, motion: sine, payload: 5}}
+  joints:  {{plugin: ros2_joints, input: acquire, domain: {domain}, topic: arm1/joint_states, max_age_ms: 20}}
+""" + stages.replace("input: acquire", "input: joints") +
+f"""  csv:     {{plugin: csv, input: transform, path: {work}/joints.csv, extra: [yaw, shoulder, elbow]}}
+""")
+jpub = subprocess.Popen([peer, "pub-joints", str(domain), "rt/arm1/joint_states", "1000", "4"], env=env,
+                        stdout=subprocess.PIPE, text=True)
+t_start = time.time()
+r = subprocess.run([exe, "run", jgraph, "--duration", "2", "--quiet"], env=env, capture_output=True, text=True)
+t_end = time.time()
+jout, _ = jpub.communicate(timeout=30)
+print(jout.strip())
+check(r.returncode == 0, f"the ros2_joints run exited {r.returncode}: {r.stderr[-1000:]}")
+jrows = rows(f"{work}/joints.csv") if os.path.exists(f"{work}/joints.csv") else []
+check(len(jrows) > 500, f"{len(jrows)} scans through ros2_joints")
+worst, offsets, flagged = 0.0, [], 0
+for row in jrows:
+    tj = (float(row["yaw"]) - 0.05) / 0.01
+    worst = max(worst, abs(float(row["shoulder"]) - (0.30 + 0.02 * tj)), abs(float(row["elbow"]) - (-0.60 + 0.03 * tj)))
+    offsets.append(tj - float(row["t"]))
+    flagged += (int(row["flags"]) & 4 != 0)
+check(worst < 1e-9, f"the three angles are not of one stamp: {worst:.3g} rad off the publisher's line")
+lo_t, hi_t = (t_start - 1) % 1e5, (t_end + 1) % 1e5
+tjs = [(float(x["yaw"]) - 0.05) / 0.01 for x in jrows]
+check(jrows and lo_t <= min(tjs) and max(tjs) <= hi_t, f"the angles' stamps {min(tjs) if tjs else 0:.3f}.."
+      f"{max(tjs) if tjs else 0:.3f} outside the run's wall time {lo_t:.3f}..{hi_t:.3f}")
+spread = (max(offsets) - min(offsets)) if offsets else 1
+check(spread < 0.02, f"joint time minus scan time spreads over {spread * 1e3:.1f} ms (matched by time: < 20 ms)")
+check(flagged == 0, f"{flagged} scans flagged stale while the controller published at 1 kHz")
+print(f"ros2_joints: {len(jrows)} scans, angles of one stamp to {worst:.1e} rad, time offset spread "
+      f"{spread * 1e3:.2f} ms, {flagged} flagged")
+# No publisher: refused at start naming the topic; with wait_ms 0, every scan flagged.
+r = subprocess.run([exe, "run", jgraph, "--duration", "1", "--quiet", "--set", "nodes.joints.topic=nobody_here",
+                    "--set", "nodes.joints.wait_ms=300"], env=env, capture_output=True, text=True)
+check(r.returncode == 1 and "rt/nobody_here" in r.stderr, f"no JointState: exit {r.returncode}, {r.stderr.strip()[-300:]}")
+r = subprocess.run([exe, "run", jgraph, "--duration", "1", "--quiet", "--set", "nodes.joints.topic=nobody_here",
+                    "--set", "nodes.joints.wait_ms=0"], env=env, capture_output=True, text=True)
+stale = rows(f"{work}/joints.csv")
+check(r.returncode == 0 and stale and all(int(x["flags"]) & 4 for x in stale),
+      "without JointState every scan is flagged")
+r = subprocess.run([exe, "validate", jgraph, "--set", "nodes.joints.names=[yaw, shoulder]"], env=env,
+                   capture_output=True, text=True)
+check(r.returncode == 2 and "names" in r.stderr, f"two joint names: exit {r.returncode}, {r.stderr.strip()[-300:]}")
+
+# --- Refusals: a bad frame id in the robot file, a bad namespace ---------
+bad_robot = write("bad_robot.yaml", robot_text + "frames: {link2: 'arm l2'}\n")
+r = subprocess.run([exe, "validate", graph, "--set", f"robot={bad_robot}"], env=env, capture_output=True, text=True)
+check(r.returncode == 2 and "frames.link2" in r.stderr, f"a frame id with a space: exit {r.returncode}, {r.stderr.strip()[-300:]}")
+r = subprocess.run([exe, "validate", graph, "--set", "nodes.ros.namespace=1arm"], env=env, capture_output=True,
+                   text=True)
+check(r.returncode == 2 and "namespace" in r.stderr, f"namespace 1arm: exit {r.returncode}, {r.stderr.strip()[-300:]}")
 
 if failures:
     print(f"{len(failures)} failure(s)", file=sys.stderr)
