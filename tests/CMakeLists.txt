@@ -51,6 +51,13 @@ add_test(NAME netns_three_hosts
           ${PROJECT_SOURCE_DIR}/pipeline_configs ${CMAKE_CURRENT_BINARY_DIR}/netns-work)
 set_tests_properties(netns_three_hosts PROPERTIES LABELS "integration;dds;netns" TIMEOUT 180 SKIP_RETURN_CODE 77)
 
+# A fleet: four arms in one process (--robots), two estimator processes,
+# echo and monitor, on a domain of the test's own.
+add_test(NAME fleet_four_arms
+  COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/fleet_test.py $<TARGET_FILE:strainflow>
+          ${PROJECT_SOURCE_DIR}/pipeline_configs ${CMAKE_CURRENT_BINARY_DIR}/fleet-work 62)
+set_tests_properties(fleet_four_arms PROPERTIES LABELS "integration;dds;fleet" TIMEOUT 180 RUN_SERIAL TRUE)
+
 # A second DDS implementation (Fast DDS) as the independent peer of the
 # ros2 sink and of dds_in (Release builds: the sanitizer runs cover the
 # plugins' own tests).

@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <thread>
 
 namespace sf::dds {
@@ -113,14 +115,7 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
   if (domain > kMaxDomain)
     throw std::invalid_argument("DDS domain " + std::to_string(domain) + ": expected 0.." + std::to_string(kMaxDomain));
   if (const std::string why = bad_partition(partition); !why.empty()) throw std::invalid_argument(why);
-  if (pack) {
-    // The user's configuration (CYCLONEDDS_URI), then write batching.
-    const char* uri = std::getenv("CYCLONEDDS_URI");
-    const std::string cfg = std::string(uri && *uri ? std::string(uri) + "," : "") +
-                            "<Internal><WriteBatch>true</WriteBatch></Internal>";
-    const dds_entity_t d = dds_create_domain(domain, cfg.c_str());
-    if (d > 0) domain_ = d;  // else the domain exists already in this process: its settings hold
-  }
+  hold_ = std::make_unique<DomainHold>(domain, pack);
   pp_ = check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant(domain " + std::to_string(domain) + ")");
   try {
     const dds_entity_t tp = check(dds_create_topic(pp_, descriptor(topic), topic_name(topic), nullptr, nullptr),
@@ -144,14 +139,47 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
                             "dds_create_reader(DCPSPublication)");
   } catch (...) {
     dds_delete(pp_);
-    if (domain_ > 0) dds_delete(domain_);
     throw;
   }
 }
 
 Endpoint::~Endpoint() {
   if (pp_ > 0) dds_delete(pp_);
-  if (domain_ > 0) dds_delete(domain_);
+}
+
+// Domains this process created explicitly (for write batching), with how
+// many endpoints use each: deleting a domain entity deletes every
+// participant in it, so the last endpoint out deletes it, never the first
+// (several pipelines in one process: --robots, the Python module).
+namespace {
+std::mutex g_domains_mu;
+std::map<uint32_t, std::pair<dds_entity_t, int>> g_domains;
+}  // namespace
+
+DomainHold::DomainHold(uint32_t domain, bool pack) : domain_(domain) {
+  std::lock_guard<std::mutex> lock(g_domains_mu);
+  auto it = g_domains.find(domain);
+  if (it == g_domains.end() && pack) {
+    // The user's configuration (CYCLONEDDS_URI), then write batching.
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    const std::string cfg = std::string(uri && *uri ? std::string(uri) + "," : "") +
+                            "<Internal><WriteBatch>true</WriteBatch></Internal>";
+    const dds_entity_t d = dds_create_domain(domain, cfg.c_str());
+    if (d <= 0) return;  // the domain exists already in this process (implicitly): its settings hold
+    it = g_domains.emplace(domain, std::make_pair(d, 0)).first;
+  }
+  if (it == g_domains.end()) return;
+  ++it->second.second;
+  held_ = true;
+}
+
+DomainHold::~DomainHold() {
+  if (!held_) return;
+  std::lock_guard<std::mutex> lock(g_domains_mu);
+  auto it = g_domains.find(domain_);
+  if (it == g_domains.end() || --it->second.second > 0) return;
+  dds_delete(it->second.first);
+  g_domains.erase(it);
 }
 
 std::string Endpoint::twin_writer() {
@@ -198,13 +226,17 @@ std::string Endpoint::twin_writer() {
 }
 
 const char* Endpoint::incompatible_qos() {
+  // Another partition is not a fault: partitions are how a fleet's
+  // endpoints choose whom they talk to.
   if (writer_) {
     dds_offered_incompatible_qos_status_t st;
-    if (dds_get_offered_incompatible_qos_status(rw_, &st) == DDS_RETCODE_OK && st.total_count_change > 0)
+    if (dds_get_offered_incompatible_qos_status(rw_, &st) == DDS_RETCODE_OK && st.total_count_change > 0 &&
+        st.last_policy_id != DDS_PARTITION_QOS_POLICY_ID)
       return policy_name(st.last_policy_id);
   } else {
     dds_requested_incompatible_qos_status_t st;
-    if (dds_get_requested_incompatible_qos_status(rw_, &st) == DDS_RETCODE_OK && st.total_count_change > 0)
+    if (dds_get_requested_incompatible_qos_status(rw_, &st) == DDS_RETCODE_OK && st.total_count_change > 0 &&
+        st.last_policy_id != DDS_PARTITION_QOS_POLICY_ID)
       return policy_name(st.last_policy_id);
   }
   return nullptr;

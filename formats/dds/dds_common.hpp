@@ -7,6 +7,7 @@
 #include <dds/dds.h>
 #include <strainflow/abi.h>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -54,13 +55,32 @@ std::string bad_partition(const std::string& partition);
 std::string take_scan_block(const strainflow_ScanBlock& s, size_t channels, std::vector<uint64_t>& seq,
                             std::vector<int64_t>& t, std::vector<double>& samples);
 
+// Every participant of this process on `domain` holds one of these while
+// it lives. With `pack`, the first creates the domain explicitly with
+// Cyclone's WriteBatch (a domain-wide setting, so only if nothing in this
+// process uses the domain yet); deleting a domain deletes every participant
+// in it, so the last hold released deletes it, never the first (several
+// pipelines in one process: --robots, the Python module).
+class DomainHold {
+ public:
+  DomainHold(uint32_t domain, bool pack);
+  ~DomainHold();
+  DomainHold(const DomainHold&) = delete;
+  DomainHold& operator=(const DomainHold&) = delete;
+
+ private:
+  uint32_t domain_;
+  bool held_ = false;
+};
+
 // A participant with a publisher or subscriber in one partition. Deleting
 // the participant deletes everything under it.
 class Endpoint {
  public:
   // pack: writes queue in the writer until dds_write_flush (Cyclone's
   // WriteBatch, set on the domain this creates; it is a domain-wide setting,
-  // so it holds only if this is the first user of the domain in the process).
+  // so it holds only if this is the first user of the domain in the process;
+  // the domain lives until the last endpoint using it is deleted).
   Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& qos, bool writer,
            bool pack = false);
   ~Endpoint();
@@ -78,10 +98,11 @@ class Endpoint {
   std::string twin_writer();
 
  private:
-  dds_entity_t domain_ = 0, pp_ = 0, rw_ = 0, publications_ = 0;
+  bool writer_ = false;
   Topic topic_ = Topic::kState;
   std::string partition_, user_data_;
-  bool writer_ = false;
+  std::unique_ptr<DomainHold> hold_;  // before pp_'s deletion in the destructor body: outlives it
+  dds_entity_t pp_ = 0, rw_ = 0, publications_ = 0;
 };
 
 }  // namespace sf::dds

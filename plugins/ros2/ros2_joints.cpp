@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,7 @@ class Ros2Joints : public sf::Node {
     v_.assign(kHistory * joint_names_.size(), 0.0);
     head_ = count_ = 0;
     refused_ = 0;
+    hold_ = std::make_unique<sf::dds::DomainHold>(domain_, false);
     pp_ = sf::dds::check(dds_create_participant(domain_, nullptr, nullptr),
                          "dds_create_participant(domain " + std::to_string(domain_) + ")");
     const dds_entity_t tp = sf::dds::check(
@@ -117,6 +119,7 @@ class Ros2Joints : public sf::Node {
                    static_cast<unsigned long long>(refused_), topic_.c_str());
     if (pp_) dds_delete(pp_);
     pp_ = 0;
+    hold_.reset();
   }
   ~Ros2Joints() override {
     if (pp_) dds_delete(pp_);
@@ -202,6 +205,7 @@ class Ros2Joints : public sf::Node {
   bool reliable_ = true, epoch_ = true;
   int64_t max_age_ns_ = 0, to_epoch_ns_ = 0;
   double wait_ms_ = 0;
+  std::unique_ptr<sf::dds::DomainHold> hold_;  // declared before pp_, deleted after it
   dds_entity_t pp_ = 0, rd_ = 0;
   std::vector<int64_t> t_;
   std::vector<double> v_;

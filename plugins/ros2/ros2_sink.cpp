@@ -18,6 +18,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,7 @@ class Ros2Sink : public sf::Node {
 
   void start() override {
     to_epoch_ns_ = epoch_ ? sf::ros2::mono_to_epoch_ns() : 0;
+    hold_ = std::make_unique<sf::dds::DomainHold>(domain_, false);
     pp_ = sf::dds::check(dds_create_participant(domain_, nullptr, nullptr),
                          "dds_create_participant(domain " + std::to_string(domain_) + ")");
     try {
@@ -149,6 +151,7 @@ class Ros2Sink : public sf::Node {
                    static_cast<unsigned long long>(undelivered_));
     if (pp_) dds_delete(pp_);
     pp_ = 0;
+    hold_.reset();
   }
 
   ~Ros2Sink() override {
@@ -309,6 +312,7 @@ class Ros2Sink : public sf::Node {
   int64_t next_ns_ = 0, next_tf_ns_ = 0, next_diag_ns_ = 0, to_epoch_ns_ = 0;
   double max_block_ms_ = 100, wait_ms_ = 0;
   std::string frames_[ch::kFrames];
+  std::unique_ptr<sf::dds::DomainHold> hold_;  // declared before pp_, deleted after it
   dds_entity_t pp_ = 0;
   Writer pose_, defl_, joints_, tfw_, markw_, diagw_;
   uint64_t undelivered_ = 0;

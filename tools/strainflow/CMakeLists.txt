@@ -3,6 +3,7 @@ add_executable(strainflow
   main.cpp
   cli.cpp
   cmd_run.cpp
+  fleet.cpp
   cmd_validate.cpp
   cmd_plugins.cpp
   dds_tools.cpp

@@ -10,6 +10,7 @@
 #include "convert.hpp"
 #include "dds_common.hpp"
 #include "dds_tools.hpp"
+#include "fleet.hpp"
 #include "udp_send.hpp"
 #include "value.hpp"
 
@@ -20,28 +21,32 @@ const std::vector<Command>& commands() {
       {"run",
        "strainflow run GRAPH [--set KEY=VALUE]... [--duration S] [--scans N]\n"
        "                      [--stats-json FILE] [--stats-dds NAME [--stats-domain D] [--stats-partition P]]\n"
-       "                      [--view [ADDR:]PORT] [--quiet]",
+       "                      [--view [ADDR:]PORT] [--robots LIST] [--quiet]",
        "Validates GRAPH and runs it until the driver ends, --duration or --scans is reached, or\n"
        "SIGINT/SIGTERM (then every queue drains and every sink flushes). KEY is a dotted path into\n"
        "the graph, e.g. nodes.acquire.rate_hz=5000. --view attaches a view sink (the live page,\n"
        "Foxglove WebSocket, /metrics) to the graph's last stage, on 127.0.0.1 unless ADDR is given.\n"
+       "--robots 1-16 (or 1,3,5-8) runs one pipeline per robot id in this process: each node's robot_id\n"
+       "set to the id, and {robot} in the graph and --set replaced by it ('est-{robot}.csv').\n"
        "Exit: 0 completed, 1 a node failed, 2 bad input (nothing ran), 128+N stopped by signal N.",
        {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--stats-domain", "--stats-partition", "--view",
-        "--quiet", "--help"},
+        "--robots", "--quiet", "--help"},
        cmd_run},
-      {"validate", "strainflow validate GRAPH [--set KEY=VALUE]...",
+      {"validate", "strainflow validate GRAPH [--set KEY=VALUE]... [--robots LIST]",
        "Checks GRAPH as run would (keys, parameters, plugins, channels, edges) and prints its nodes;\n"
        "exit 0 if it would run, 2 with the file, line, column and key of the first fault.",
-       {"--set", "--help"}, cmd_validate},
+       {"--set", "--robots", "--help"}, cmd_validate},
       {"plugins", "strainflow plugins [NAME]",
        "Lists every plugin on the search path (the graph's plugin_path, $STRAINFLOW_PLUGIN_PATH, the\n"
        "build's and the install's plugin folders), or NAME's parameter schema.",
        {"--help"}, cmd_plugins},
       {"echo",
        "strainflow echo TOPIC [--robot ID] [--csv] [--count N] [--timeout S] [--domain D]\n"
-       "                       [--partition P] [--profile sensor|reliable] [--quiet]",
-       "Prints the samples of TOPIC (state, tips, raw, stats) and counts sequence gaps.",
-       {"--robot", "--csv", "--count", "--timeout", "--domain", "--partition", "--profile", "--quiet", "--help"},
+       "                       [--partition P] [--profile sensor|reliable] [--warmup S] [--quiet]",
+       "Prints the samples of TOPIC (state, tips, raw, stats), counts sequence gaps and, at the end,\n"
+       "the latency from acquisition (same host only), from --warmup seconds after the first sample.",
+       {"--robot", "--csv", "--count", "--timeout", "--domain", "--partition", "--profile", "--warmup", "--quiet",
+        "--help"},
        sf::cmd_echo},
       {"monitor", "strainflow monitor [--domain D] [--partition P] [--timeout S]",
        "Shows every pipeline on the domain that runs with --stats-dds.",
@@ -197,6 +202,8 @@ bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& 
     } else if (run && s == "--view") {
       if (!(v = value()) || !parse_view(v, a.view_bind, a.view_port, err)) return false;
       a.view = true;
+    } else if (s == "--robots") {
+      if (!(v = value()) || !parse_robot_list(v, a.robots, err)) return false;
     } else if (run && (s == "--quiet" || s == "-q")) {
       a.quiet = true;
     } else if (!s.empty() && s[0] == '-') {

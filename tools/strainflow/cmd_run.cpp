@@ -13,6 +13,7 @@
 #include "dds_tools.hpp"
 #include "engine.hpp"
 #include "files.hpp"
+#include "fleet.hpp"
 #include "graph.hpp"
 
 namespace sf::cli {
@@ -37,33 +38,44 @@ void install_signals() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-// Until the pipeline finishes: the stop on a signal or --duration, the
-// statistics on DDS, the status line on a terminal.
-void supervise(Pipeline& pipe, const GraphArgs& a, StatsPublisher* stats_pub) {
+// Until every pipeline finishes: the stop on a signal or --duration, the
+// statistics on DDS, the status line on a terminal (the sum over a fleet).
+void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
+               const std::vector<std::unique_ptr<StatsPublisher>>& stats_pubs) {
   const bool tty = !a.quiet && isatty(2);
   const int64_t t0 = now_ns();
   int64_t last_t = t0, last_print = 0, last_pub = 0;
   uint64_t last_scans = 0;
   double rate = 0;
   bool stop_sent = false;
-  while (!pipe.finished()) {
+  const auto all_finished = [&] {
+    for (const Pipeline* p : pipes)
+      if (!p->finished()) return false;
+    return true;
+  };
+  while (!all_finished()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const int64_t now = now_ns();
     if (!stop_sent && (g_signal || (a.duration > 0 && now - t0 >= static_cast<int64_t>(a.duration * 1e9)))) {
-      pipe.request_stop();
+      for (Pipeline* p : pipes) p->request_stop();
       stop_sent = true;
     }
-    if (stats_pub && now - last_pub >= 500'000'000) {
-      stats_pub->publish(pipe.snapshot());
+    if (!stats_pubs.empty() && now - last_pub >= 500'000'000) {
+      for (size_t i = 0; i < pipes.size(); ++i) stats_pubs[i]->publish(pipes[i]->snapshot());
       last_pub = now;
     }
     if (tty && now - last_print >= 250'000'000) {
-      const uint64_t s = pipe.driver_scans();
+      uint64_t s = 0;
+      for (const Pipeline* p : pipes) s += p->driver_scans();
       if (now > last_t) rate = (s - last_scans) / ((now - last_t) / 1e9);
       last_t = now;
       last_scans = s;
       last_print = now;
-      std::fprintf(stderr, "\r\033[K%s", format_status_line(pipe.snapshot(), rate).c_str());
+      if (pipes.size() == 1)
+        std::fprintf(stderr, "\r\033[K%s", format_status_line(pipes[0]->snapshot(), rate).c_str());
+      else
+        std::fprintf(stderr, "\r\033[Kt=%.1fs  %zu pipelines  scans %llu  %.0f scans/s", (now - t0) / 1e9,
+                     pipes.size(), static_cast<unsigned long long>(s), rate);
       std::fflush(stderr);
     }
   }
@@ -103,16 +115,22 @@ std::string view_override(const GraphArgs& a) {
          "', port: " + std::to_string(a.view_port) + "}";
 }
 
+// A fleet's pipeline: its name in messages and on DDS.
+std::string member_label(const GraphArgs& a, const FleetMember& m) {
+  return a.robots.empty() ? a.graph : a.graph + " (robot " + std::to_string(m.robot_id) + ")";
+}
+
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
   GraphArgs a;
   std::string err;
   if (!parse_graph_args("run", argc, argv, a, err)) return usage_error("run", err);
-  std::unique_ptr<GraphPlan> plan;
+  if (a.view && !a.robots.empty()) return usage_error("run", "--view and --robots: one view per process serves one arm");
+  std::vector<FleetMember> fleet;
   try {
     if (a.view) a.sets.push_back(view_override(a));
-    plan = std::make_unique<GraphPlan>(load_graph(a.graph, a.sets));
+    fleet = load_fleet(a);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());
     return kExitUsage;
@@ -120,48 +138,76 @@ int cmd_run(int argc, char** argv) {
   install_signals();
   RunLimits limits;
   limits.max_scans = a.scans;
-  std::unique_ptr<Pipeline> owned;
-  try {
-    owned = std::make_unique<Pipeline>(*plan, limits);
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "strainflow: %s: cannot allocate the block pool (%.1f MiB); nothing ran\n", a.graph.c_str(),
-                 static_cast<double>(plan->pool_bytes) / 1048576.0);
-    return kExitUsage;
-  }
-  Pipeline& pipe = *owned;
-  try {
-    pipe.start();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "strainflow: %s\n", e.what());
-    return kExitFailed;
-  }
-  std::unique_ptr<StatsPublisher> stats_pub;
-  if (!a.stats_dds.empty()) {
+  std::vector<std::unique_ptr<Pipeline>> owned;
+  std::vector<Pipeline*> pipes;
+  for (auto& m : fleet) {
     try {
-      stats_pub = std::make_unique<StatsPublisher>(a.stats_dds, static_cast<uint32_t>(a.stats_domain), a.stats_partition);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "strainflow: --stats-dds: %s\n", e.what());
-      pipe.request_stop();
-      pipe.join();
+      owned.push_back(std::make_unique<Pipeline>(*m.plan, limits));
+      pipes.push_back(owned.back().get());
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "strainflow: %s: cannot allocate the block pool (%.1f MiB); nothing ran\n",
+                   member_label(a, m).c_str(), static_cast<double>(m.plan->pool_bytes) / 1048576.0);
       return kExitUsage;
     }
   }
-  supervise(pipe, a, stats_pub.get());
-  pipe.join();
-  if (stats_pub) stats_pub->publish(pipe.snapshot());
-  const RunSnapshot snap = pipe.snapshot();
-  std::string outcome;
-  const int code = outcome_of(pipe, outcome);
-  if (!a.quiet) std::printf("%s", format_summary(snap).c_str());
+  for (size_t i = 0; i < pipes.size(); ++i) {
+    try {
+      pipes[i]->start();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "strainflow: %s%s\n", a.robots.empty() ? "" : (member_label(a, fleet[i]) + ": ").c_str(),
+                   e.what());
+      for (size_t k = 0; k < i; ++k) pipes[k]->request_stop();
+      for (size_t k = 0; k < i; ++k) pipes[k]->join();
+      return kExitFailed;
+    }
+  }
+  std::vector<std::unique_ptr<StatsPublisher>> stats_pubs;
+  if (!a.stats_dds.empty()) {
+    try {
+      for (const auto& m : fleet)
+        stats_pubs.push_back(std::make_unique<StatsPublisher>(
+            a.robots.empty() ? a.stats_dds : a.stats_dds + "/" + std::to_string(m.robot_id),
+            static_cast<uint32_t>(a.stats_domain), a.stats_partition));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "strainflow: --stats-dds: %s\n", e.what());
+      for (Pipeline* p : pipes) p->request_stop();
+      for (Pipeline* p : pipes) p->join();
+      return kExitUsage;
+    }
+  }
+  supervise(pipes, a, stats_pubs);
+  int code = kExitCompleted;
+  std::string json = a.robots.empty() ? "" : "{\n\"robots\": [\n";
+  for (size_t i = 0; i < pipes.size(); ++i) {
+    Pipeline& pipe = *pipes[i];
+    pipe.join();
+    if (!stats_pubs.empty()) stats_pubs[i]->publish(pipe.snapshot());
+    const RunSnapshot snap = pipe.snapshot();
+    std::string outcome;
+    const int c = outcome_of(pipe, outcome);
+    if (c == kExitFailed || code == kExitCompleted) code = c;
+    if (!a.quiet) {
+      if (!a.robots.empty()) std::printf("robot %u:\n", fleet[i].robot_id);
+      std::printf("%s", format_summary(snap).c_str());
+    }
+    if (a.robots.empty())
+      json = to_json(snap, outcome, a.graph);
+    else
+      json += "{\"robot_id\": " + std::to_string(fleet[i].robot_id) + ", \"run\": " + to_json(snap, outcome, a.graph) +
+              "}" + (i + 1 < pipes.size() ? "," : "") + "\n";
+    if (c == kExitFailed)
+      std::fprintf(stderr, "strainflow: %s%s\n", a.robots.empty() ? "" : (member_label(a, fleet[i]) + ": ").c_str(),
+                   pipe.error().c_str());
+    else if (!a.quiet)
+      std::fprintf(stderr, "strainflow: %s%s\n", a.robots.empty() ? "" : (member_label(a, fleet[i]) + ": ").c_str(),
+                   outcome.c_str());
+  }
+  if (!a.robots.empty()) json += "]}\n";
   if (!a.stats_json.empty()) {
     std::ofstream f(a.stats_json);
-    f << to_json(snap, outcome, a.graph);
+    f << json;
     if (!f) std::fprintf(stderr, "strainflow: cannot write %s\n", a.stats_json.c_str());
   }
-  if (code == kExitFailed)
-    std::fprintf(stderr, "strainflow: %s\n", pipe.error().c_str());
-  else if (!a.quiet)
-    std::fprintf(stderr, "strainflow: %s\n", outcome.c_str());
   return code;
 }
 

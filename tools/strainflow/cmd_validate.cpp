@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli.hpp"
+#include "fleet.hpp"
 #include "graph.hpp"
 
 namespace sf::cli {
@@ -11,7 +12,9 @@ int cmd_validate(int argc, char** argv) {
   std::string err;
   if (!parse_graph_args("validate", argc, argv, a, err)) return usage_error("validate", err);
   try {
-    GraphPlan plan = load_graph(a.graph, a.sets);
+    const std::vector<FleetMember> fleet = load_fleet(a);
+    if (!a.robots.empty()) std::printf("%s: --robots: %zu pipelines\n", a.graph.c_str(), fleet.size());
+    const GraphPlan& plan = *fleet[0].plan;
     std::printf("%s: ok: %zu nodes, %zu channels, block %u scans, pool %zu blocks (%.1f MiB)\n", a.graph.c_str(),
                 plan.nodes.size(), plan.column_names.size(), plan.block_size, plan.pool_blocks,
                 static_cast<double>(plan.pool_bytes) / 1048576.0);

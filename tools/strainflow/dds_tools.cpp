@@ -1,8 +1,10 @@
 #include "dds_tools.hpp"
 
 #include <strainflow/abi.h>
+#include <strainflow/plugin.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -28,6 +30,7 @@ struct ToolArgs {
   bool csv = false, quiet = false;
   unsigned long long count = 0;
   double timeout_s = 0;
+  double warmup_s = 0;  // echo: latency counted from this long after the first sample
   uint32_t domain = 0;
   std::string partition;
   std::string profile = "reliable";
@@ -43,7 +46,7 @@ bool parse(const char* cmd, int argc, char** argv, int from, bool want_topic, To
     } else if (s == "--quiet" || s == "-q") {
       a.quiet = true;
     } else if (s == "--robot" || s == "--count" || s == "--timeout" || s == "--domain" || s == "--partition" ||
-               s == "--profile") {
+               s == "--profile" || s == "--warmup") {
       if (!(v = next())) {
         err = s + " needs a value";
         return false;
@@ -65,6 +68,10 @@ bool parse(const char* cmd, int argc, char** argv, int from, bool want_topic, To
           return false;
         }
         a.domain = static_cast<uint32_t>(n);
+      }
+      if (s == "--warmup" && (!cli::option_number(s, v, a.warmup_s, err) || a.warmup_s < 0)) {
+        if (err.empty()) err = std::string("--warmup: expected seconds >= 0, found '") + v + "'";
+        return false;
       }
       if (s == "--timeout" && (!cli::option_number(s, v, a.timeout_s, err) || a.timeout_s < 0)) {
         if (err.empty()) err = std::string("--timeout: expected seconds >= 0, found '") + v + "'";
@@ -132,6 +139,19 @@ long long robot_of(dds::Topic topic, const void* sample) {
     case dds::Topic::kState: return static_cast<const strainflow_EndEffectorState*>(sample)->robot_id;
     case dds::Topic::kTips: return static_cast<const strainflow_LinkTips*>(sample)->robot_id;
     case dds::Topic::kRaw: return static_cast<const strainflow_ScanBlock*>(sample)->robot_id;
+    default: return -1;
+  }
+}
+
+// A sample's acquisition time (the newest scan's for a block; -1: none).
+int64_t t_acq_of(dds::Topic topic, const void* sample) {
+  switch (topic) {
+    case dds::Topic::kState: return static_cast<const strainflow_EndEffectorState*>(sample)->t_acq_ns;
+    case dds::Topic::kTips: return static_cast<const strainflow_LinkTips*>(sample)->t_acq_ns;
+    case dds::Topic::kRaw: {
+      const auto* b = static_cast<const strainflow_ScanBlock*>(sample);
+      return b->t_acq_ns._length && b->t_acq_ns._buffer ? b->t_acq_ns._buffer[b->t_acq_ns._length - 1] : -1;
+    }
     default: return -1;
   }
 }
@@ -205,6 +225,7 @@ int cmd_echo(int argc, char** argv) {
     std::map<uint32_t, std::set<dds_instance_handle_t>> publishers;  // per robot id
     bool idle = true;
     unsigned long long received = 0, scans = 0;
+    std::vector<int64_t> latency_us;  // receipt minus acquisition (one host's clock)
     auto last = std::chrono::steady_clock::now();
     std::chrono::steady_clock::time_point first_sample{}, last_sample{};
     constexpr int kMax = 1024;  // samples per take: a full-rate stream is drained in few calls
@@ -229,6 +250,8 @@ int cmd_echo(int argc, char** argv) {
         if (!info[k].valid_data) continue;
         if (!print_sample(topic, buf[k], a, track, scans)) continue;
         ++received;
+        const bool warm = std::chrono::duration<double>(now - first_sample).count() >= a.warmup_s;
+        if (const int64_t t = t_acq_of(topic, buf[k]); t > 0 && warm) latency_us.push_back((sf::mono_ns() - t) / 1000);
         // Two writers of one robot id mix their samples: say so, once.
         if (const long long robot = robot_of(topic, buf[k]); robot >= 0) {
           auto& pubs = publishers[static_cast<uint32_t>(robot)];
@@ -249,6 +272,14 @@ int cmd_echo(int argc, char** argv) {
       std::fprintf(stderr, "; robot %u: last seq %llu, gaps %llu (%llu scans missing), out of order or repeated %llu",
                    t.first, static_cast<unsigned long long>(t.second.last), static_cast<unsigned long long>(t.second.gaps),
                    static_cast<unsigned long long>(t.second.missing), static_cast<unsigned long long>(t.second.disorder));
+    // From acquisition to here: meaningful when the acquiring pipeline runs
+    // on this host (acquisition times are its CLOCK_MONOTONIC).
+    if (!latency_us.empty()) {
+      std::sort(latency_us.begin(), latency_us.end());
+      const auto q = [&](double f) { return static_cast<long long>(latency_us[static_cast<size_t>(f * (latency_us.size() - 1))]); };
+      std::fprintf(stderr, "; latency from acquisition (this host's clock) p50 %lld us p99 %lld us max %lld us", q(0.5),
+                   q(0.99), static_cast<long long>(latency_us.back()));
+    }
     std::fprintf(stderr, "\n");
     return 0;
   } catch (const std::exception& e) {
