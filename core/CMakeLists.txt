@@ -25,6 +25,7 @@ add_library(strainflow_core STATIC
   src/params.cpp
   src/graph_parse.cpp
   src/graph_resolve.cpp
+  src/graph_schedule.cpp
   src/graph_instantiate.cpp
   src/engine.cpp
   src/stats.cpp

@@ -2,8 +2,14 @@
 
 #include <strainflow/plugin.hpp>
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <ctime>
 #include <stdexcept>
 
@@ -22,7 +28,7 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
     auto rt = std::make_unique<Runtime>();
     rt->plan = &plan_.nodes[i];
     if (rt->plan->decimation > 1) rt->keep.resize(plan_.block_size);
-    if (rt->plan->input >= 0) {
+    if (rt->plan->input >= 0 && !rt->plan->fused) {
       auto e = std::make_unique<Edge>(rt->plan->in_depth);
       e->policy = rt->plan->in_policy;
       rt->in = e.get();
@@ -31,7 +37,17 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
     nodes_.push_back(std::move(rt));
   }
   for (size_t i = 0; i < nn; ++i)
-    for (int c : plan_.nodes[i].consumers) nodes_[i]->outs.push_back(nodes_[c]->in);
+    for (int c : plan_.nodes[i].consumers) {
+      if (plan_.nodes[c].fused) {
+        nodes_[i]->next = nodes_[c].get();  // (a fused node is its producer's only consumer)
+      } else {
+        nodes_[i]->outs.push_back(nodes_[c]->in);
+        nodes_[i]->out_nodes.push_back(nodes_[c].get());
+      }
+    }
+  // A plan not scheduled (built by hand): a worker per node.
+  if (plan_.workers.empty())
+    for (size_t i = 0; i < nn; ++i) plan_.workers.push_back(WorkerPlan{{static_cast<int>(i)}, {}, 0});
 
   n_blocks_ = plan_.pool_blocks;  // sized by the graph loader
   arena_ = std::make_unique<BlockArena>(n_blocks_, plan_.block_size, plan_.column_names.size(), plan_.n_flag_columns);
@@ -64,20 +80,66 @@ void BasicPipeline<Channel>::start() {
       throw std::runtime_error("node '" + n.plan->name + "' (plugin " + n.plan->plugin + ") failed to start: " + buf);
     }
   }
+  // lock_memory: every page of the process, the block pool among them,
+  // resident and locked before the first scan (mlockall faults them in).
+  if (plan_.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    const int e = errno;
+    for (auto& n : nodes_) {
+      char b2[256];
+      sf_error_sink e2{b2, sizeof b2};
+      n->plan->lib->desc().stop(n->plan->inst.get(), &e2);
+    }
+    throw std::runtime_error(std::string("lock_memory: mlockall failed: ") + std::strerror(e));
+  }
   start_ns_ = now_ns();
   started_ = true;
   plan_.host->attach([this] { return snapshot(); });
-  running_threads_.store(static_cast<int>(nodes_.size()), std::memory_order_release);
-  for (size_t k = 0; k < nodes_.size(); ++k) {
-    Runtime* n = nodes_[k].get();
-    n->thread = std::thread([this, n] {
-      if (n->plan->kind == SF_KIND_DRIVER)
-        driver_loop(*n);
-      else
-        consumer_loop(*n);
+  running_threads_.store(static_cast<int>(plan_.workers.size()), std::memory_order_release);
+  for (const WorkerPlan& w : plan_.workers) {
+    Runtime* head = nodes_[w.nodes[0]].get();
+    head->thread = std::thread([this, &w] {
+      worker_main(w);
       running_threads_.fetch_sub(1, std::memory_order_acq_rel);
     });
   }
+}
+
+// A worker: its CPUs and priority, then its head node's loop (which runs
+// the nodes fused behind it).
+template <class Channel>
+void BasicPipeline<Channel>::worker_main(const WorkerPlan& w) {
+  Runtime& head = *nodes_[w.nodes[0]];
+  std::string why;
+  if (!w.cpus.empty()) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    for (int c : w.cpus) CPU_SET(c, &set);
+    if (const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set); e != 0)
+      why = std::string("cpu: pthread_setaffinity_np: ") + std::strerror(e);
+  }
+  if (why.empty() && w.fifo_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = w.fifo_priority;
+    if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0)
+      why = "priority fifo:" + std::to_string(w.fifo_priority) + ": pthread_setschedparam: " + std::strerror(e);
+  }
+  if (!why.empty()) {
+    // Refused by the system after validation allowed it (limits changed):
+    // the run stops rather than running without what the graph asked for.
+    fail(head, why);
+    if (head.plan->kind == SF_KIND_DRIVER) {
+      char b2[256];
+      sf_error_sink e2{b2, sizeof b2};
+      head.plan->lib->desc().stop(head.plan->inst.get(), &e2);
+      close_outputs(head);
+      if (head.next) finish(*head.next);
+      return;
+    }
+  }
+  if (head.plan->kind == SF_KIND_DRIVER)
+    driver_loop(head);
+  else
+    consumer_loop(head);
 }
 
 template <class Channel>
@@ -154,6 +216,10 @@ void BasicPipeline<Channel>::release(Block* b) {
 
 template <class Channel>
 void BasicPipeline<Channel>::emit(Runtime& node, Block* b) {
+  if (node.next) {
+    handle(*node.next, b);  // fused: the same thread, no queue
+    return;
+  }
   if (node.outs.empty()) {
     release(b);
     return;
@@ -162,7 +228,7 @@ void BasicPipeline<Channel>::emit(Runtime& node, Block* b) {
   if (node.outs.size() > 1) b->refs.fetch_add(static_cast<int32_t>(node.outs.size() - 1), std::memory_order_relaxed);
   for (size_t k = 0; k < node.outs.size(); ++k) {
     Edge& e = *node.outs[k];
-    Runtime& consumer = *nodes_[node.plan->consumers[k]];
+    Runtime& consumer = *node.out_nodes[k];
     if (e.policy == EdgePolicy::kDrop) {
       e.ch.push_evicting(b, [&](Block* old) {
         bump(consumer.stats.dropped_scans, old->b.n);
@@ -266,6 +332,7 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
   buf[0] = '\0';
   if (d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + buf);
   close_outputs(node);
+  if (node.next) finish(*node.next);
 }
 
 template <class Channel>
@@ -294,58 +361,63 @@ void BasicPipeline<Channel>::account_sink(Runtime& node, const Block& blk, uint6
 }
 
 template <class Channel>
-void BasicPipeline<Channel>::consumer_loop(Runtime& node) {
+void BasicPipeline<Channel>::handle(Runtime& node, Block* blk) {
+  // pop() acquired the producer's push (or the producer is this thread):
+  // every column written upstream is visible now.
+  const sf_plugin_descriptor& d = node.plan->lib->desc();
+  sf_error_sink err{node.err, sizeof node.err};
+  const uint32_t n = blk->b.n;
+  bump(node.stats.scans_in, n);
+  if (node.failed) {
+    release(blk);  // keep draining so upstream never blocks on us
+    return;
+  }
+  if (node.plan->kind == SF_KIND_SINK) account_sink(node, *blk, node.last_seq, node.last_lost, node.seen);
+  const int64_t t0 = now_ns();
+  node.err[0] = '\0';
+  const int rc = d.process(node.plan->inst.get(), &blk->b, &err);
+  const int64_t t1 = now_ns();
+  bump(node.stats.busy_ns, static_cast<uint64_t>(t1 - t0));
+  if (rc < 0) {
+    node.failed = true;
+    fail(node, node.err[0] ? node.err : "process failed");
+    release(blk);
+    return;
+  }
+  bump(node.stats.blocks);
+  node.stats.latency.record(t1 - blk->b.t_ns[0]);
+  if (node.plan->decimation > 1) {
+    Block* out = decimate(node, *blk);
+    release(blk);
+    if (!out) return;  // no kept scan in this block
+    bump(node.stats.scans_out, out->b.n);
+    emit(node, out);
+    return;
+  }
+  bump(node.stats.scans_out, n);
+  emit(node, blk);
+}
+
+template <class Channel>
+void BasicPipeline<Channel>::finish(Runtime& node) {
   const sf_plugin_descriptor& d = node.plan->lib->desc();
   sf_instance* inst = node.plan->inst.get();
-  char buf[1024];
-  sf_error_sink err{buf, sizeof buf};
-  Edge& in = *node.in;
-  const bool is_sink = node.plan->kind == SF_KIND_SINK;
-  bool failed = false;
-  uint64_t last_seq = 0, last_lost = 0;
-  bool seen = false;
-  auto handle = [&](Block* blk) {
-    // pop() acquired the producer's push: every column written upstream is
-    // visible now.
-    const uint32_t n = blk->b.n;
-    bump(node.stats.scans_in, n);
-    if (failed) {
-      release(blk);  // keep draining so upstream never blocks on us
-      return;
-    }
-    if (is_sink) account_sink(node, *blk, last_seq, last_lost, seen);
-    const int64_t t0 = now_ns();
-    buf[0] = '\0';
-    const int rc = d.process(inst, &blk->b, &err);
-    const int64_t t1 = now_ns();
-    bump(node.stats.busy_ns, static_cast<uint64_t>(t1 - t0));
-    if (rc < 0) {
-      failed = true;
-      fail(node, buf[0] ? buf : "process failed");
-      release(blk);
-      return;
-    }
-    bump(node.stats.blocks);
-    node.stats.latency.record(t1 - blk->b.t_ns[0]);
-    if (node.plan->decimation > 1) {
-      Block* out = decimate(node, *blk);
-      release(blk);
-      if (!out) return;  // no kept scan in this block
-      bump(node.stats.scans_out, out->b.n);
-      emit(node, out);
-      return;
-    }
-    bump(node.stats.scans_out, n);
-    emit(node, blk);
-  };
-  for (Block* blk = nullptr; in.ch.pop(blk);) handle(blk);
-  if (is_sink && d.flush) {
-    buf[0] = '\0';
-    if (d.flush(inst, &err) != SF_OK) fail(node, std::string("flush failed: ") + buf);
+  sf_error_sink err{node.err, sizeof node.err};
+  if (node.plan->kind == SF_KIND_SINK && d.flush) {
+    node.err[0] = '\0';
+    if (d.flush(inst, &err) != SF_OK) fail(node, std::string("flush failed: ") + node.err);
   }
-  buf[0] = '\0';
-  if (d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + buf);
+  node.err[0] = '\0';
+  if (d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + node.err);
   close_outputs(node);
+  if (node.next) finish(*node.next);
+}
+
+template <class Channel>
+void BasicPipeline<Channel>::consumer_loop(Runtime& node) {
+  Edge& in = *node.in;
+  for (Block* blk = nullptr; in.ch.pop(blk);) handle(node, blk);
+  finish(node);
 }
 
 // The kept scans of `in` (sequence numbers on the grid run_first + k *
@@ -420,8 +492,12 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
     n.lat_count = st.latency.count();
     n.lat_sum_ns = st.latency.sum();
     st.latency.below_pow2(NodeSnapshot::kLatFirstPow2, n.lat_below, NodeSnapshot::kLatBuckets);
+    n.worker = rt->plan->worker < 0 ? 0 : rt->plan->worker;
+    n.fused = rt->plan->fused;
     s.nodes.push_back(n);
   }
+  s.threads = plan_.threads;
+  for (const auto& w : plan_.workers) s.workers.push_back(WorkerSnapshot{w.cpus, w.fifo_priority});
   return s;
 }
 

@@ -69,6 +69,12 @@ class BasicPipeline {
     std::thread thread;
     size_t pool_cursor = 0;      // where this allocator's next pool search starts
     std::vector<uint32_t> keep;  // decimating stages: indices of the kept scans
+    Runtime* next = nullptr;     // the node fused behind this one (same thread, no queue)
+    std::vector<Runtime*> out_nodes;  // the consumer behind each of `outs`
+    // The node's own state in handle(): only its worker touches it.
+    bool failed = false, seen = false;
+    uint64_t last_seq = 0, last_lost = 0;
+    char err[1024] = {};
   };
 
   // Any thread may allocate (the driver; decimating stages for their output).
@@ -82,6 +88,9 @@ class BasicPipeline {
   void fail(Runtime& node, const std::string& why);
   void driver_loop(Runtime& node);
   void consumer_loop(Runtime& node);
+  void handle(Runtime& node, Block* blk);  // one block through one node, then on (emit)
+  void finish(Runtime& node);              // end of input: flush, stop, close; then the fused node behind
+  void worker_main(const WorkerPlan& w);
   void account_sink(Runtime& node, const Block& b, uint64_t& last_seq, uint64_t& last_lost, bool& seen);
 
   GraphPlan& plan_;

@@ -37,6 +37,8 @@ struct GraphDesc {
   uint64_t max_memory_bytes = 0;  // 0: what the machine has
   EdgePolicy default_policy = EdgePolicy::kBlock;
   size_t default_depth = 8;
+  std::string threads = "auto";  // auto | per-node | a count
+  bool lock_memory = false;
   std::vector<NodeDesc> nodes;  // in the document's order
 
   GraphDesc() = default;
@@ -46,8 +48,14 @@ struct GraphDesc {
   const NodeDesc& node(const std::string& name) const;
 };
 
-// An edge's {policy, depth}, into `policy` and `depth`.
-void parse_edge(const Source& src, const Value& n, const std::string& path, EdgePolicy& policy, size_t& depth);
+// An edge's {policy, depth, thread}, into `policy`, `depth` and (where
+// given) `new_thread`.
+void parse_edge(const Source& src, const Value& n, const std::string& path, EdgePolicy& policy, size_t& depth,
+                bool* new_thread = nullptr);
+
+// Graph step 3's scheduling: nodes onto worker threads (graph_schedule.cpp),
+// and the real-time settings checked against what this machine allows.
+void schedule_graph(const GraphDesc& desc, GraphPlan& plan);
 
 GraphDesc parse_graph(const std::string& text, const std::string& name, const std::vector<std::string>& overrides);
 GraphPlan resolve_graph(const GraphDesc& desc);

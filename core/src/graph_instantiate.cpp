@@ -173,6 +173,7 @@ void instantiate_graph(const GraphDesc& g, GraphPlan& plan) {
   for (const auto& n : plan.nodes)
     plan.pool_blocks += 1 + (n.decimation > 1 ? 1 : 0) + (n.input >= 0 ? queue_capacity(n.in_depth) : 0);
   check_memory(g, plan);
+  schedule_graph(g, plan);
 }
 
 GraphPlan load_graph_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {

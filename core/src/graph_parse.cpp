@@ -15,7 +15,8 @@ namespace sf {
 namespace {
 
 const std::vector<std::string> kTopKeys = {"description", "robot",  "plugin_path", "block_size", "max_latency_us",
-                                           "max_memory_mb", "queue", "nodes",       "edges"};
+                                           "max_memory_mb", "queue", "nodes",       "edges",      "threads",
+                                           "lock_memory"};
 
 // A thread each: far more than any rig needs, few enough for a small machine.
 constexpr size_t kMaxNodes = 256;
@@ -69,6 +70,18 @@ void parse_settings(GraphDesc& g) {
     g.max_memory_bytes = static_cast<uint64_t>(v * 1048576.0);
   }
   if (const Value& q = root["queue"]; q.defined()) parse_edge(src, q, "queue", g.default_policy, g.default_depth);
+  if (const Value& t = root["threads"]; t.defined()) {
+    const std::string v = value_string(src, t, "threads");
+    const bool count = !v.empty() && v.size() <= 3 && v.find_first_not_of("0123456789") == std::string::npos;
+    if (!(v == "auto" || v == "per-node" || (count && std::stoi(v) >= 1 && std::stoi(v) <= 256)))
+      src.fail(t, "threads", "expected auto, per-node or a number of worker threads in [1, 256], found '" + v + "'");
+    g.threads = v;
+  }
+  if (const Value& l = root["lock_memory"]; l.defined()) {
+    const std::string v = value_string(src, l, "lock_memory");
+    if (v != "true" && v != "false") src.fail(l, "lock_memory", "expected true or false, found '" + v + "'");
+    g.lock_memory = v == "true";
+  }
 }
 
 void parse_nodes(GraphDesc& g) {
@@ -123,8 +136,17 @@ void check_cycles(const GraphDesc& g) {
 
 }  // namespace
 
-void parse_edge(const Source& src, const Value& n, const std::string& path, EdgePolicy& policy, size_t& depth) {
-  check_keys(src, n, path, {"policy", "depth"});
+void parse_edge(const Source& src, const Value& n, const std::string& path, EdgePolicy& policy, size_t& depth,
+                bool* new_thread) {
+  if (new_thread)
+    check_keys(src, n, path, {"policy", "depth", "thread"});
+  else
+    check_keys(src, n, path, {"policy", "depth"});
+  if (const Value& t = n["thread"]; new_thread && t.defined()) {
+    const std::string s = value_string(src, t, path + ".thread");
+    if (s != "new") src.fail(t, path + ".thread", "expected 'new' (a queue and a thread of its own), found '" + s + "'");
+    *new_thread = true;
+  }
   if (const Value& p = n["policy"]; p.defined()) {
     const std::string s = value_string(src, p, path + ".policy");
     if (s == "block")

@@ -24,7 +24,7 @@ std::string plugin_name(const Source& src, const Value& pn, const std::string& p
 
 void resolve_params(const Source& src, const Value& body, const std::string& np, const std::string& base, NodePlan& n) {
   const sf_plugin_descriptor& d = n.lib->desc();
-  std::vector<std::string> valid{"plugin", "input"};
+  std::vector<std::string> valid{"plugin", "input", "cpu", "priority"};  // the last two: graph_schedule.cpp
   for (uint32_t i = 0; i < d.n_params; ++i) valid.emplace_back(d.params[i].name);
   for (size_t i = 0; i < body.keys.size(); ++i) {
     const std::string& k = body.keys[i];
@@ -129,7 +129,7 @@ void resolve_edges(const GraphDesc& g, GraphPlan& plan) {
       if (std::find(valid.begin(), valid.end(), k) == valid.end())
         src.fail(edges.key_locs[i], "edges." + k, "no such edge '" + k + "'" + did_you_mean(k, valid));
       NodePlan& consumer = plan.nodes[plan.index_of(k.substr(k.find("->") + 2))];
-      parse_edge(src, edges.items[i], "edges." + k, consumer.in_policy, consumer.in_depth);
+      parse_edge(src, edges.items[i], "edges." + k, consumer.in_policy, consumer.in_depth, &consumer.new_thread);
     }
   }
   if (std::string(plan.nodes[0].lib->desc().role) != "recorded") return;

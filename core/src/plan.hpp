@@ -42,6 +42,22 @@ struct NodePlan : NodeColumns {
   std::vector<std::pair<std::string, std::string>> params;  // validated, defaults filled (text)
   std::vector<ParamValue> values;                           // the same, structured (ABI 1.3)
   uint32_t decimation = 1;  // a stage keeping one scan in N (sf_io.decimation)
+
+  // Scheduling (graph_schedule.cpp): which worker thread runs this node and
+  // whether it is fused into its producer's (no queue between them).
+  bool new_thread = false;  // its input edge says {thread: new}
+  std::vector<int> cpus;    // `cpu:` of the node: its worker's affinity ({} for any)
+  int fifo_priority = 0;    // `priority: fifo:N` of the node (0: the normal scheduler)
+  int worker = -1;
+  bool fused = false;
+};
+
+// A worker thread: the nodes it runs, the first with an input queue (or the
+// driver), the rest fused behind it, in order.
+struct WorkerPlan {
+  std::vector<int> nodes;
+  std::vector<int> cpus;  // affinity ({}: any CPU)
+  int fifo_priority = 0;  // SCHED_FIFO priority (0: SCHED_OTHER)
 };
 
 struct GraphPlan {
@@ -61,6 +77,9 @@ struct GraphPlan {
   std::string resolved_yaml;  // the graph after --set, for provenance
   std::string robot_yaml;     // the robot file's text
   std::vector<std::string> plugin_path;
+  std::string threads = "auto";    // the graph's `threads:` (auto, per-node or a count)
+  std::vector<WorkerPlan> workers;  // what it became
+  bool lock_memory = false;         // mlockall and a pre-faulted pool at start
 
   int index_of(const std::string& node) const;
 };

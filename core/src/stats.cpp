@@ -99,10 +99,43 @@ static std::string json_str(const std::string& s) {
   return o;
 }
 
+namespace {
+std::string cpus_text(const std::vector<int>& c) {
+  if (c.empty()) return "any CPU";
+  std::string o = c.size() == 1 ? "CPU " : "CPUs ";
+  for (size_t i = 0; i < c.size(); ++i) o += (i ? "," : "") + std::to_string(c[i]);
+  return o;
+}
+}  // namespace
+
+std::string format_workers(const RunSnapshot& s) {
+  std::string o = "threads: " + s.threads + ": " + std::to_string(s.workers.size()) + " worker" +
+                  (s.workers.size() == 1 ? "" : "s") + "\n";
+  for (size_t w = 0; w < s.workers.size(); ++w) {
+    o += "  worker " + std::to_string(w) + ":";
+    bool first = true;
+    for (const auto& n : s.nodes)
+      if (n.worker == static_cast<int>(w)) {
+        o += (first ? " " : " -> ") + n.name;
+        first = false;
+      }
+    o += "  [" + cpus_text(s.workers[w].cpus) + ", " +
+         (s.workers[w].fifo_priority ? "SCHED_FIFO " + std::to_string(s.workers[w].fifo_priority) : "SCHED_OTHER") +
+         "]\n";
+  }
+  return o;
+}
+
 std::string to_json(const RunSnapshot& s, const std::string& outcome, const std::string& graph) {
   std::ostringstream o;
   o << "{\n  \"graph\": " << json_str(graph) << ",\n  \"outcome\": " << json_str(outcome)
-    << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"nodes\": [\n";
+    << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"threads\": " << json_str(s.threads) << ",\n  \"workers\": [";
+  for (size_t w = 0; w < s.workers.size(); ++w) {
+    o << (w ? ", " : "") << "{\"cpus\": [";
+    for (size_t k = 0; k < s.workers[w].cpus.size(); ++k) o << (k ? ", " : "") << s.workers[w].cpus[k];
+    o << "], \"fifo_priority\": " << s.workers[w].fifo_priority << "}";
+  }
+  o << "],\n  \"nodes\": [\n";
   for (size_t i = 0; i < s.nodes.size(); ++i) {
     const auto& n = s.nodes[i];
     o << "    {\"name\": " << json_str(n.name) << ", \"plugin\": " << json_str(n.plugin) << ", \"kind\": "
@@ -112,7 +145,8 @@ std::string to_json(const RunSnapshot& s, const std::string& outcome, const std:
       << ", \"queue_capacity\": " << n.queue_capacity << ", \"busy_fraction\": " << n.busy_fraction
       << ", \"gap_scans\": " << n.gap_scans << ", \"drop_seen\": " << n.drop_seen << ", \"disorder\": " << n.disorder
       << ", \"latency_ns\": {\"p50\": " << n.lat_p50_ns << ", \"p99\": " << n.lat_p99_ns << ", \"max\": " << n.lat_max_ns
-      << ", \"count\": " << n.lat_count << "}}" << (i + 1 < s.nodes.size() ? "," : "") << "\n";
+      << ", \"count\": " << n.lat_count << "}, \"worker\": " << n.worker << ", \"fused\": " << (n.fused ? "true" : "false")
+      << "}" << (i + 1 < s.nodes.size() ? "," : "") << "\n";
   }
   o << "  ]\n}\n";
   return o.str();

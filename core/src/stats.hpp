@@ -81,12 +81,24 @@ struct NodeSnapshot {
   uint64_t lat_p50_ns, lat_p99_ns, lat_max_ns, lat_count, lat_sum_ns;
   static constexpr int kLatFirstPow2 = 10, kLatBuckets = 24;  // as sf_node_stats.lat_below
   uint64_t lat_below[kLatBuckets];
+  int worker = 0;      // the worker thread that runs it
+  bool fused = false;  // on its producer's worker, with no queue
+};
+
+struct WorkerSnapshot {
+  std::vector<int> cpus;  // affinity ({}: any)
+  int fifo_priority = 0;  // 0: SCHED_OTHER
 };
 
 struct RunSnapshot {
   double elapsed_s = 0;
   std::vector<NodeSnapshot> nodes;
+  std::string threads;  // the graph's threads: setting
+  std::vector<WorkerSnapshot> workers;
 };
+
+// Which node runs on which worker, CPU and priority: a few lines.
+std::string format_workers(const RunSnapshot& s);
 
 std::string format_summary(const RunSnapshot& s);
 std::string format_status_line(const RunSnapshot& s, double rate);

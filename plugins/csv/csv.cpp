@@ -23,6 +23,9 @@ constexpr sf_param_desc kParams[] = {
 
 class Csv : public sf::Node {
  public:
+  static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
+
+ public:
   Csv(const sf::Params& p, const sf_robot&) : path_(p.str("path")) {
     scan_ = p.str("format") == "scan";
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");

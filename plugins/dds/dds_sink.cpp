@@ -29,6 +29,9 @@ constexpr sf_param_desc kParams[] = {
 
 class DdsSink : public sf::Node {
  public:
+  static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
+
+ public:
   DdsSink(const sf::Params& p, const sf_robot& robot) {
     topic_ = sf::dds::parse_topic(p.str("topic"));
     robot_id_ = static_cast<uint32_t>(p.integer("robot_id"));

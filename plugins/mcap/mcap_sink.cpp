@@ -42,6 +42,9 @@ void put_number(std::string& o, double v) { sf::append_json_double(o, v); }
 
 class McapSink : public sf::Node {
  public:
+  static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
+
+ public:
   McapSink(const sf::Params& p, const sf_robot&)
       : path_(p.str("path")), calibration_(p.str("calibration")) {
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");

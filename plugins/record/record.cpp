@@ -20,6 +20,9 @@ constexpr sf_param_desc kParams[] = {
 
 class Record : public sf::Node {
  public:
+  static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
+
+ public:
   Record(const sf::Params& p, const sf_robot&)
       : path_(p.str("path")), sync_s_(p.num("sync_s")), calibration_(p.str("calibration")) {
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");

@@ -58,6 +58,9 @@ struct Writer {
 
 class Ros2Sink : public sf::Node {
  public:
+  static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
+
+ public:
   Ros2Sink(const sf::Params& p, const sf_robot& robot) : robot_(robot) {
     ns_ = p.str("namespace");
     if (const std::string why = sf::ros2::namespace_error(ns_); !why.empty()) throw sf::ParamError("namespace", why);

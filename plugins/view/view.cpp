@@ -71,6 +71,9 @@ std::string find_web_root() {
 
 class View : public sf::Node {
  public:
+  static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
+
+ public:
   View(const sf::Params& p, const sf_robot& robot) : robot_(robot) {
     inputs_ = {"*"};
     cfg_.port = static_cast<uint16_t>(p.integer("port"));

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <thread>
 
 #include <strainflow/plugin.hpp>
@@ -120,6 +121,159 @@ TEST_F(EngineTest, FailingStageStopsPipelineNamingNodeAndCause) {
   EXPECT_EQ(outcome, sf::Outcome::kFailed);
   EXPECT_NE(error.find("node 'bad' (plugin tgood)"), std::string::npos) << error;
   EXPECT_NE(error.find("failing on purpose after 3 blocks"), std::string::npos) << error;
+}
+
+// The scheduler (graph_schedule.cpp): the same graph under every mapping.
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST_F(EngineTest, FusedAndPerNodeMappingsWriteTheSameBytes) {
+  // Two stages, a fan-out to a csv and to a third stage with its own csv.
+  std::map<std::string, std::string> files;
+  // (s2 feeds two consumers: at least 3 workers; auto makes 5.)
+  for (const char* threads : {"per-node", "auto", "3", "4"}) {
+    const std::string a = (dir_ / (std::string("a-") + threads + ".csv")).string();
+    const std::string b = (dir_ / (std::string("b-") + threads + ".csv")).string();
+    auto g = write(std::string("threads: ") + threads + "\nblock_size: 64\nnodes:\n  src: {plugin: tcounter, count: " +
+                   std::to_string(kScans / 4) + ", skip_every: 7}\n  s1: {plugin: tgood, input: src, gain: 3}\n"
+                   "  s2: {plugin: tgood, input: s1, gain: 0.5, out: z}\n"
+                   "  fa: {plugin: csv, input: s2, format: scan, path: " + a + "}\n"
+                   "  s3: {plugin: tgood, input: s2, gain: 2, out: w, decimate: 3}\n"
+                   "  fb: {plugin: csv, input: s3, format: scan, path: " + b + "}\n");
+    sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
+    sf::Outcome outcome;
+    std::string error;
+    const auto snap = run(plan, outcome, error);
+    ASSERT_EQ(outcome, sf::Outcome::kCompleted) << threads << ": " << error;
+    files[std::string("a ") + threads] = slurp(a);
+    files[std::string("b ") + threads] = slurp(b);
+    // Statistics stay per node whatever the mapping.
+    EXPECT_EQ(node(snap, "s2").scans_in, static_cast<uint64_t>(kScans / 4)) << threads;
+    EXPECT_GT(node(snap, "fa").gap_scans, 0u) << threads;  // the board skips every 7th
+    EXPECT_GT(node(snap, "s1").lat_count, 0u) << threads;
+  }
+  EXPECT_GT(files["a per-node"].size(), 1000u);
+  for (const char* t : {"auto", "3", "4"}) {
+    EXPECT_EQ(files[std::string("a ") + t], files["a per-node"]) << t;
+    EXPECT_EQ(files[std::string("b ") + t], files["b per-node"]) << t;
+  }
+}
+
+TEST_F(EngineTest, MappingsFuseLinearRunsAndKeepQueuesWhereTheyMust) {
+  const std::string csv = (dir_ / "m.csv").string();
+  const std::string body = "block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 1000}\n"
+                           "  s1: {plugin: tgood, input: src}\n  s2: {plugin: tgood, input: s1, out: z}\n"
+                           "  s3: {plugin: tgood, input: s2, out: w}\n  n1: {plugin: null, input: s3}\n"
+                           "  f: {plugin: csv, input: s3, format: scan, path: " + csv + "}\n";
+  const auto workers = [&](const std::string& extra) {
+    sf::GraphPlan plan = sf::load_graph_text(write(extra + body), "engine.yaml");
+    std::string o;
+    for (const auto& n : plan.nodes) o += n.name + ":" + std::to_string(n.worker) + (n.fused ? "f " : " ");
+    return o;
+  };
+  // auto: the driver alone; s1..s3 fused; s3 has two consumers, so n1 and
+  // f get queues (and the csv, an "io" node, would anyway).
+  EXPECT_EQ(workers("threads: auto\n"), "src:0 s1:1 s2:1f s3:1f n1:2 f:3 ");
+  EXPECT_EQ(workers("threads: per-node\n"), "src:0 s1:1 s2:2 s3:3 n1:4 f:5 ");
+  // N: the mandatory heads (src, n1, f), then the longest run split at the driver.
+  EXPECT_EQ(workers("threads: 3\n"), "src:0 s1:0f s2:0f s3:0f n1:1 f:2 ");
+  EXPECT_EQ(workers("threads: 4\n"), "src:0 s1:1 s2:1f s3:1f n1:2 f:3 ");
+  // An explicit edge: a queue and a thread of its own.
+  EXPECT_EQ(workers("threads: auto\nedges:\n  s1->s2: {thread: new}\n"), "src:0 s1:1 s2:2 s3:2f n1:3 f:4 ");
+  try {
+    workers("threads: 2\n");
+    ADD_FAILURE() << "threads: 2 accepted for a graph that needs 3";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("needs at least 3 threads"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("n1: its input has several consumers"), std::string::npos) << e.what();
+  }
+  for (const char* bad : {"threads: 0\n", "threads: fast\n", "threads: 1000\n"}) {
+    try {
+      workers(bad);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("threads: expected auto, per-node or a number"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    workers("threads: auto\nedges:\n  s1->s2: {thread: old}\n");
+    ADD_FAILURE() << "thread: old accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("edges.s1->s2.thread"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(EngineTest, RealTimeSettingsAreCheckedAndConflictsRefused) {
+  const std::string body = "threads: auto\nblock_size: 64\nnodes:\n  src: {plugin: tcounter, count: 1000}\n"
+                           "  s1: {plugin: tgood, input: src}\n  s2: {plugin: tgood, input: s1, out: z}\n"
+                           "  n1: {plugin: null, input: s2}\n";
+  const auto refused = [&](const std::string& sets, const std::string& want) {
+    try {
+      sf::load_graph_text(write(body), "engine.yaml", {sets});
+      ADD_FAILURE() << sets << " accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << sets << ": " << e.what();
+    }
+  };
+  refused("nodes.s1.cpu=[100000]", "nodes.s1.cpu: CPU 100000 is not one this process may run on");
+  refused("nodes.s1.cpu=[-1]", "nodes.s1.cpu");
+  refused("nodes.s1.priority=rr:5", "nodes.s1.priority: expected fifo:N");
+  refused("nodes.s1.priority=fifo:1000", "nodes.s1.priority: expected fifo:N");
+  // s1 and s2 share a worker: different CPUs for them cannot both hold.
+  try {
+    sf::load_graph_text(write(body), "engine.yaml", {"nodes.s1.cpu=[0]", "nodes.s2.cpu=[0, 1]"});
+    if (std::thread::hardware_concurrency() > 1) ADD_FAILURE() << "two CPU sets on one worker accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("nodes.s2.cpu: differs from nodes.s1.cpu"), std::string::npos) << e.what();
+  }
+  // Pinned where the machine allows: the run completes on its CPU.
+  sf::GraphPlan plan = sf::load_graph_text(write(body), "engine.yaml", {"nodes.s1.cpu=[0]"});
+  ASSERT_EQ(plan.workers[1].cpus, std::vector<int>{0});
+  sf::Outcome outcome;
+  std::string error;
+  const auto snap = run(plan, outcome, error);
+  EXPECT_EQ(outcome, sf::Outcome::kCompleted) << error;
+  EXPECT_EQ(node(snap, "n1").scans_in, 1000u);
+}
+
+TEST_F(EngineTest, AFusedStageThatFailsNamesItselfAndTheRunStops) {
+  for (const char* threads : {"auto", "1"}) {
+    auto g = write(std::string("threads: ") + threads + "\nblock_size: 10\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
+                   "  ok: {plugin: tgood, input: src}\n  bad: {plugin: tgood, input: ok, fail_after: 3, out: z}\n"
+                   "  out: {plugin: null, input: bad}\n");
+    sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
+    ASSERT_TRUE(plan.nodes[plan.index_of("bad")].fused) << threads;
+    sf::Outcome outcome;
+    std::string error;
+    const auto snap = run(plan, outcome, error);
+    EXPECT_EQ(outcome, sf::Outcome::kFailed) << threads;
+    EXPECT_NE(error.find("node 'bad' (plugin tgood)"), std::string::npos) << error;
+    EXPECT_NE(error.find("failing on purpose after 3 blocks"), std::string::npos) << error;
+    EXPECT_EQ(node(snap, "out").scans_in, 30u) << threads;  // what passed before the failure, no more
+  }
+}
+
+TEST_F(EngineTest, StopDrainsEveryScanOnFusedWorkers) {
+  const std::string csv = (dir_ / "drain.csv").string();
+  auto g = write("threads: auto\nblock_size: 50\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
+                 "  s1: {plugin: tgood, input: src, gain: 2}\n  s2: {plugin: tgood, input: s1, out: z}\n"
+                 "  f: {plugin: csv, input: s2, format: scan, path: " + csv + "}\n");
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
+  sf::Outcome outcome;
+  std::string error;
+  const auto snap = run(plan, outcome, error, std::chrono::milliseconds(200));
+  EXPECT_EQ(outcome, sf::Outcome::kStopped) << error;
+  const uint64_t produced = node(snap, "src").scans_out;
+  EXPECT_GT(produced, 0u);
+  EXPECT_EQ(node(snap, "s2").scans_out, produced);
+  EXPECT_EQ(node(snap, "f").scans_in, produced);
+  std::ifstream in(csv);
+  std::string line;
+  uint64_t rows = 0;
+  for (std::getline(in, line); std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, produced) << "every scan the driver produced is in the file";
 }
 
 TEST_F(EngineTest, SilentBoardStopsPromptly) {

@@ -54,6 +54,7 @@ struct GraphArgs {
   std::string view_bind;
   unsigned long long view_port = 0;
   bool quiet = false;
+  bool verbose = false;          // run: the worker mapping at start
   std::vector<uint32_t> robots;  // --robots: one pipeline per id (fleet.hpp)
 };
 bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err);

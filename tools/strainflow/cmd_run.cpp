@@ -161,6 +161,10 @@ int cmd_run(int argc, char** argv) {
       return kExitFailed;
     }
   }
+  if (a.verbose)
+    for (size_t i = 0; i < pipes.size(); ++i)
+      std::fprintf(stderr, "%s%s", a.robots.empty() ? "" : ("robot " + std::to_string(fleet[i].robot_id) + ": ").c_str(),
+                   format_workers(pipes[i]->snapshot()).c_str());
   std::vector<std::unique_ptr<StatsPublisher>> stats_pubs;
   if (!a.stats_dds.empty()) {
     try {

@@ -19,9 +19,10 @@ int cmd_validate(int argc, char** argv) {
                 plan.nodes.size(), plan.column_names.size(), plan.block_size, plan.pool_blocks,
                 static_cast<double>(plan.pool_bytes) / 1048576.0);
     for (const auto& n : plan.nodes)
-      std::printf("  %-12s %-10s %-7s %s%s\n", n.name.c_str(), n.plugin.c_str(), kind_name(n.kind),
-                  n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "",
-                  n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
+      std::printf("  %-12s %-10s %-7s %-16s worker %d%s%s\n", n.name.c_str(), n.plugin.c_str(), kind_name(n.kind),
+                  n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "", n.worker,
+                  n.fused ? " (fused)" : "", n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
+    std::printf("  threads: %s: %zu workers\n", plan.threads.c_str(), plan.workers.size());
     return kExitCompleted;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());

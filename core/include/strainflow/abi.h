@@ -29,11 +29,12 @@ extern "C" {
 #endif
 
 #define SF_ABI_MAJOR 1
-#define SF_ABI_MINOR 4  /* 1.1: sf_binding carries the graph and robot texts;
+#define SF_ABI_MINOR 5  /* 1.1: sf_binding carries the graph and robot texts;
                            1.2: sf_io.decimation, maps as flagged strings;
                            1.3: structured values (lists, maps) through create_values,
                                 SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key;
-                           1.4: sf_binding.host: the run's per-node statistics */
+                           1.4: sf_binding.host: the run's per-node statistics;
+                           1.5: sf_plugin_descriptor.hints (scheduling) */
 
 /* The one symbol every plugin exports. */
 #define SF_DESCRIPTOR_SYMBOL "sf_get_plugin_descriptor"
@@ -302,7 +303,13 @@ typedef struct sf_plugin_descriptor {
   sf_instance* (*create_values)(const sf_kv* params, const sf_value* values, uint32_t n_params,
                                 const sf_robot* robot, sf_error_sink* err);
 
-  void* reserved[7]; /* grow here; must be NULL */
+  /* ABI >= 1.5 (NULL before: none): what the scheduler should know, a
+   * comma-separated list. "io": process() writes files or sockets and may
+   * block on them, so `threads: auto` gives the node a thread of its own
+   * rather than running it on its producer's. */
+  const char* hints;
+
+  void* reserved[6]; /* grow here; must be NULL */
 } sf_plugin_descriptor;
 
 typedef const sf_plugin_descriptor* (*sf_descriptor_fn)(void);

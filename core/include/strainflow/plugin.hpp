@@ -353,6 +353,16 @@ struct Trampolines {
   }
 };
 
+// A plugin class may declare scheduling hints (sf_plugin_descriptor.hints):
+//   static constexpr const char* kHints = "io";
+template <class T>
+constexpr const char* hints_of() {
+  if constexpr (requires { T::kHints; })
+    return T::kHints;
+  else
+    return nullptr;
+}
+
 template <class T>
 constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, const char* version,
                                                const char* role, const char* description,
@@ -377,6 +387,7 @@ constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, c
                               &Trampolines<T>::process,
                               &Trampolines<T>::flush,
                               &Trampolines<T>::create_values,
+                              hints_of<T>(),
                               {}};
 }
 
