@@ -9,6 +9,10 @@
 //     p50/p99/max.
 //  4. the sim board alone at max rate, its precomputed period cycled against
 //     computing every scan.
+//  5. the scheduler: threads: auto (linear runs fused onto few workers)
+//     against per-node (a thread per node), at 10 kHz for latency and at
+//     max rate for throughput; also auto with SCHED_FIFO and pinned CPUs
+//     where the machine allows them.
 // Medians of repeated runs; ratios lock-free / mutex. Machines are noisy:
 // read the ratios, not the third digit.
 #include <algorithm>
@@ -138,5 +142,48 @@ int main(int argc, char** argv) {
   std::printf("\n4. sim board at max rate -> null (42 channels + 14 truth)\n");
   std::printf("   precomputed period %8.2f M scans/s\n   every scan live    %8.2f M scans/s\n   ratio: %.2f\n",
               median(cycled) / 1e6, median(live) / 1e6, median(cycled) / median(live));
+
+  // 5. The scheduler, lock-free engine only; interleaved.
+  const std::vector<std::string> at10k = {"nodes.acquire.rate_hz=10000", "max_latency_us=1", "block_size=16"};
+  auto with = [](std::vector<std::string> v, std::initializer_list<const char*> more) {
+    for (const char* m : more) v.emplace_back(m);
+    return v;
+  };
+  std::vector<std::vector<std::string>> lat_sets = {with(at10k, {"threads=per-node"}), with(at10k, {"threads=auto"})};
+  std::vector<const char*> lat_names = {"per-node", "auto"};
+  // Real-time settings, if this process may use them (validation refuses otherwise).
+  const auto rt = with(at10k, {"threads=auto", "nodes.acquire.priority=fifo:80", "nodes.filter.priority=fifo:80",
+                               "nodes.acquire.cpu=0", "nodes.filter.cpu=1", "nodes.publish.cpu=1"});
+  bool rt_ok = std::thread::hardware_concurrency() > 1;
+  try {
+    if (rt_ok) sf::load_graph_text(real, "bench.yaml", rt);
+  } catch (const std::exception& e) {
+    std::printf("\n(auto with fifo:80 and pinned CPUs not run: %s)\n", e.what());
+    rt_ok = false;
+  }
+  if (rt_ok) {
+    lat_sets.push_back(rt);
+    lat_names.push_back("auto, fifo:80, pinned");
+  }
+  std::vector<std::vector<Result>> lat(lat_sets.size());
+  for (int i = 0; i < reps; ++i)
+    for (size_t k = 0; k < lat_sets.size(); ++k) lat[k].push_back(run_once<sf::Pipeline>(real, lat_sets[k], quick ? 1.0 : 4.0));
+  std::printf("\n5. scheduler: latency at 10 kHz, acquisition -> sink, the real stages (as 3.)\n");
+  std::vector<uint64_t> p99(lat.size());
+  for (size_t k = 0; k < lat.size(); ++k) {
+    std::vector<uint64_t> a50, a99, amax;
+    for (const auto& r : lat[k]) a50.push_back(r.p50), a99.push_back(r.p99), amax.push_back(r.max);
+    p99[k] = median(a99);
+    std::printf("   %-24s p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", lat_names[k], median(a50) / 1e3, p99[k] / 1e3,
+                median(amax) / 1e3);
+  }
+  std::printf("   p99 ratio auto/per-node: %.2f\n", static_cast<double>(p99[1]) / p99[0]);
+  std::vector<double> tp_node, tp_auto;
+  for (int i = 0; i < reps; ++i) {
+    tp_node.push_back(run_once<sf::Pipeline>(real, {"threads=per-node"}, quick ? 1.0 : 3.0).scans_per_s);
+    tp_auto.push_back(run_once<sf::Pipeline>(real, {"threads=auto"}, quick ? 1.0 : 3.0).scans_per_s);
+  }
+  std::printf("   throughput at max rate (as 2.): per-node %.2f M scans/s, auto %.2f M scans/s, ratio %.2f\n",
+              median(tp_node) / 1e6, median(tp_auto) / 1e6, median(tp_auto) / median(tp_node));
   return 0;
 }

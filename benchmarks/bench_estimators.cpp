@@ -47,6 +47,29 @@ struct Staged {
   void staged_pass() {
     for (size_t n = 1; n <= 3; ++n) process(n);
   }
+  // The baseline of the exact chain: lagrange and global as staged, the
+  // chain by chain_exact_reference (eq. 5.7 as 3x3 products, exp_so3,
+  // log_so3: the code before the fast form) into scratch columns.
+  std::vector<const double*> tip_cols;
+  std::vector<double> ref_out;
+  void reference_pass() {
+    namespace ch = sf::channels;
+    process(1);
+    for (uint32_t i = 0; i < kBlock; ++i) {
+      sf::est::ChainInput in;
+      in.shoulder = sh[i];
+      in.elbow = el[i];
+      const auto v = [&](int k) { return sf::est::Vec3(tip_cols[k][i], tip_cols[k + 1][i], tip_cols[k + 2][i]); };
+      in.d2 = v(0), in.r2 = v(3), in.d3 = v(ch::kTipQuantities), in.r3 = v(ch::kTipQuantities + 3);
+      const sf::est::ChainOutput o = sf::est::chain_exact_reference(geom, in);
+      for (int c = 0; c < 3; ++c) {
+        ref_out[9 * i + c] = o.p4[c];
+        ref_out[9 * i + 3 + c] = o.dp4[c];
+        ref_out[9 * i + 6 + c] = o.omega[c];
+      }
+    }
+    process(3);
+  }
   // Naive: one scan at a time, dense 6x18 products, the chain, the yaw.
   void naive_pass() {
     for (uint32_t i = 0; i < kBlock; ++i) {
@@ -102,6 +125,8 @@ int main(int argc, char** argv) {
     s.m3 = sf::est::lagrange_tip_matrix(robot.link3);
     s.geom = sf::est::ChainGeometry::from(robot);
     s.naive_out.resize(kBlock * 9);
+    s.ref_out.resize(kBlock * 9);
+    for (const auto& name : sf::channels::all_tips()) s.tip_cols.push_back(s.h.column(name));
     s.staged_pass();
     s.naive_pass();
     // The two must agree, or the ratio means nothing.
@@ -120,6 +145,7 @@ int main(int argc, char** argv) {
     };
     reg("staged/" + variant, [](Staged& x) { x.staged_pass(); });
     reg("naive/" + variant, [](Staged& x) { x.naive_pass(); });
+    if (s.exact) reg("reference/exact", [](Staged& x) { x.reference_pass(); });
     for (size_t n = 1; n <= 3; ++n)
       reg("alone/" + variant + "/" + s.h.descriptor(n).name, [n](Staged& x) { x.process(n); });
   }
@@ -132,6 +158,9 @@ int main(int argc, char** argv) {
       std::printf("  %-13s staged %6.2f M scans/s, naive scan-at-a-time %6.2f M scans/s, ratio %.2f\n", v.c_str(), a / 1e6,
                   b / 1e6, a / b);
   }
+  if (const double a = rep.rate["staged/exact"], r = rep.rate["reference/exact"]; a > 0 && r > 0)
+    std::printf("  exact against the matrix form (the code before, kept as the baseline): %.2f M scans/s against "
+                "%.2f M scans/s, ratio %.2f\n", a / 1e6, r / 1e6, a / r);
   benchmark::Shutdown();
   return 0;
 }

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -239,16 +240,26 @@ class Condition : public sf::Node {
         if (seen_ + learn == zero_scans_) offset_[k] = sum_[k] / static_cast<double>(zero_scans_);
       }
       const double off = offset_[k], g = gain_[k];
-      const bool bridge = bridge_in_[k] != 0;
-      for (uint32_t i = 0; i < b.n; ++i) {
+      // The conversion, one loop per bridge (the same arithmetic as
+      // bridge_strain, without a branch per sample, so that it vectorizes),
+      // then the flags in a loop of their own.
+      const uint32_t n = b.n;
+      const double gf = gf_, rl = rl_rg_;
+      if (bridge_in_[k] == 0) {
+        for (uint32_t i = 0; i < n; ++i) x[i] = g * ((raw[i] * scale + add) - off);
+      } else if (bridge_ == sf::cond::Bridge::kQuarter) {
+        for (uint32_t i = 0; i < n; ++i) {
+          const double v = (raw[i] * scale + add) - off;
+          x[i] = g * (-4 * v / (gf * (1 + 2 * v)) * (1 + rl));
+        }
+      } else {
+        for (uint32_t i = 0; i < n; ++i) x[i] = g * sf::cond::bridge_strain(bridge_, (raw[i] * scale + add) - off, gf, rl);
+      }
+      const double sat = saturation_ > 0 ? saturation_ : std::numeric_limits<double>::quiet_NaN(), range = range_;
+      for (uint32_t i = 0; i < n; ++i) {
         const double in = raw[i] * scale + add;
-        uint32_t f = std::isnan(in) ? SF_FLAG_NAN : 0u;
-        if (saturation_ > 0 && std::abs(raw[i]) >= saturation_) f |= SF_FLAG_SATURATED;
-        const double v = in - off;
-        const double e = g * (bridge ? sf::cond::bridge_strain(bridge_, v, gf_, rl_rg_) : v);
-        if (std::abs(e) > range_) f |= SF_FLAG_RANGE;
-        flags[i] |= f;
-        x[i] = e;
+        flags[i] |= (in != in ? SF_FLAG_NAN : 0u) | (std::abs(raw[i]) >= sat ? SF_FLAG_SATURATED : 0u) |
+                    (std::abs(x[i]) > range ? SF_FLAG_RANGE : 0u);
       }
     }
     // Mapped time, joint and actuator channels: units to SI.

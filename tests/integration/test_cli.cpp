@@ -56,7 +56,7 @@ TEST_F(CliTest, EveryShippedGraphValidates) {
 // Every subcommand takes --help: its usage on stdout, exit 0. The list of
 // subcommands here is written out, not taken from the program.
 TEST_F(CliTest, EverySubcommandHasHelp) {
-  for (const char* cmd : {"run", "validate", "plugins", "echo", "monitor", "convert", "udp-send"}) {
+  for (const char* cmd : {"run", "validate", "plugins", "echo", "monitor", "convert", "udp-send", "stress"}) {
     std::string out;
     const std::string so = (dir_ / "stdout.txt").string(), log = (dir_ / "log.txt").string();
     EXPECT_EQ(sf::test::wait_exit(sf::test::spawn(kCli, {cmd, "--help"}, log, so)), 0) << cmd;
@@ -112,12 +112,50 @@ TEST_F(CliTest, MeaninglessNumbersAreRefused) {
       {{"run", demo, "--view", "-1"}, "--view: expected a whole number >= 0, found '-1'"},
       {{"run", demo, "--view", ":80"}, "--view: expected [ADDR:]PORT, found ':80'"},
       {{"run", demo, "--view", "lab-pc:8765"}, "nodes.view.bind: plugin 'view': 'lab-pc' is not an IPv4 or IPv6 address"},
+      {{"stress", demo, "--p99-us", "-3"}, "--p99-us: expected a number > 0, found '-3'"},
+      {{"stress", demo, "--step-s", "nan"}, "--step-s: expected a finite number"},
+      {{"stress", demo, "--step-s", "7200"}, "--step-s: expected a number > 0 and at most 3600"},
+      {{"stress", (kConfigs / "replay_csv.yaml").string()}, "has none: stress a graph whose driver is paced"},
+      {{"run", demo, "--set", "threads=0"}, "threads: expected auto, per-node or a number of worker threads"},
+      {{"run", demo, "--set", "nodes.acquire.cpu=[4096]"}, "nodes.acquire.cpu: CPU 4096 is not one this process may run on"},
   };
   for (const auto& c : cases) {
     std::string out;
     EXPECT_EQ(run_cli(c.args, out), 2) << c.args[0] << " " << c.args.back() << "\n" << out;
     EXPECT_NE(out.find(c.expect), std::string::npos) << out;
   }
+}
+
+TEST_F(CliTest, StressFindsAKneeAndReportsItsTable) {
+  // demo.yaml ramped from 1 kHz; --max-rate keeps the run short (and a
+  // loose --p99-us keeps a loaded test machine from ending it early). Every
+  // step a row; rates doubling, each within 5% of what was asked.
+  std::string out;
+  ASSERT_EQ(run_cli({"stress", (kConfigs / "demo.yaml").string(), "--step-s", "0.5", "--max-rate", "8000", "--json",
+                     "--p99-us", "100000",
+                     "--set", "nodes.csv.path=" + (dir_ / "stress.csv").string()},
+                    out),
+            0)
+      << out;
+  std::vector<double> targets, rates;
+  for (size_t at = out.find("\"target_scans_per_s\": "); at != std::string::npos;
+       at = out.find("\"target_scans_per_s\": ", at + 1)) {
+    targets.push_back(std::stod(out.substr(at + 22)));
+    const size_t r = out.find("\"scans_per_s\": ", at + 22);
+    rates.push_back(std::stod(out.substr(r + 15)));
+  }
+  ASSERT_EQ(targets, (std::vector<double>{1000, 2000, 4000, 8000})) << out;
+  for (size_t k = 0; k < rates.size(); ++k) EXPECT_NEAR(rates[k], targets[k], 0.05 * targets[k]) << out;
+  EXPECT_NE(out.find("\"verdict\": \"sustained 8000 scans/s, the highest rate tried"), std::string::npos) << out;
+  // A table on stdout without --json.
+  ASSERT_EQ(run_cli({"stress", (kConfigs / "demo.yaml").string(), "--step-s", "0.3", "--max-rate", "2000", "--p99-us",
+                     "100000", "--set",
+                     "nodes.csv.path=" + (dir_ / "stress2.csv").string()},
+                    out),
+            0)
+      << out;
+  EXPECT_NE(out.find("rate_hz=2000"), std::string::npos) << out;
+  EXPECT_NE(out.find("p99 us"), std::string::npos) << out;
 }
 
 TEST_F(CliTest, ValidateReportsErrorsWithExitCode2) {

@@ -4,6 +4,7 @@ add_executable(strainflow
   cli.cpp
   cmd_run.cpp
   fleet.cpp
+  cmd_stress.cpp
   cmd_validate.cpp
   cmd_plugins.cpp
   dds_tools.cpp

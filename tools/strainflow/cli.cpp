@@ -37,6 +37,12 @@ const std::vector<Command>& commands() {
        "Checks GRAPH as run would (keys, parameters, plugins, channels, edges) and prints its nodes;\n"
        "exit 0 if it would run, 2 with the file, line, column and key of the first fault.",
        {"--set", "--robots", "--help"}, cmd_validate},
+      {"stress", "strainflow stress GRAPH [--set KEY=VALUE]... [--p99-us US] [--step-s S] [--max-rate R] [--json]",
+       "Finds the highest rate GRAPH sustains here: doubles the driver's rate_hz each step (then bisects)\n"
+       "until a scan is dropped, the p99 latency to a sink passes --p99-us (default max_latency_us +\n"
+       "1000), a queue stays full or the driver falls behind; prints rate against p50/p99/max latency\n"
+       "and the limiting node. With rate_hz: max, tries block sizes and thread mappings instead.",
+       {"--set", "--p99-us", "--step-s", "--max-rate", "--json", "--help"}, cmd_stress},
       {"plugins", "strainflow plugins [NAME]",
        "Lists every plugin on the search path (the graph's plugin_path, $STRAINFLOW_PLUGIN_PATH, the\n"
        "build's and the install's plugin folders), or NAME's parameter schema.",

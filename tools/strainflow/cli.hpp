@@ -63,5 +63,6 @@ bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& 
 int cmd_run(int argc, char** argv);
 int cmd_validate(int argc, char** argv);
 int cmd_plugins(int argc, char** argv);
+int cmd_stress(int argc, char** argv);
 
 }  // namespace sf::cli

@@ -279,6 +279,93 @@ TEST(Chain, ExactMatchesIndependentRotationComposition) {
   }
 }
 
+// Eq. 5.7 composed directly in long double with Eigen's quaternions (no
+// conjugation identity, no series): the oracle for the two double versions.
+struct LongExact {
+  Eigen::Matrix<long double, 3, 1> p2, p3, p4, omega;
+};
+LongExact long_exact(const ChainGeometry& g, const ChainInput& in) {
+  using L = long double;
+  using V = Eigen::Matrix<L, 3, 1>;
+  using Q = Eigen::Quaternion<L>;
+  const auto qz = [](L a) { return Q(Eigen::AngleAxis<L>(a, V::UnitZ())); };
+  const auto qexp = [](const Vec3& w) {
+    const V v = w.cast<L>();
+    return v.norm() > 0 ? Q(Eigen::AngleAxis<L>(v.norm(), v / v.norm())) : Q::Identity();
+  };
+  const L phi1 = in.shoulder, phi2 = L(in.shoulder) + in.elbow, phi3 = phi2 + g.ee_angle;
+  const Q r2 = qz(phi1 + in.dphi_ab);
+  const Q r3 = r2 * qexp(g.m.cwiseProduct(in.r2)) * qz(L(in.elbow) + in.dphi_de);
+  const Q r4 = r3 * qexp(in.r3) * qz(L(g.ee_angle));
+  LongExact o;
+  o.p2 = g.base.cast<L>() + r2 * (V(g.l2, 0, 0) + in.d2.cast<L>());
+  o.p3 = o.p2 + r3 * (V(g.l3, 0, 0) + in.d3.cast<L>());
+  o.p4 = o.p3 + r4 * V(g.l4, 0, 0);
+  Q rel = r4 * qz(phi3).conjugate();
+  if (rel.w() < 0) rel.coeffs() = -rel.coeffs();
+  const V v = rel.vec();
+  const L n = v.norm();
+  o.omega = n > 0 ? V(2 * std::atan2(n, rel.w()) / n * v) : V::Zero();
+  return o;
+}
+
+TEST(Chain, FastExactMatchesLongDoubleAndTheMatrixForm) {
+  // chain_exact (no matrices, series for small angles) and
+  // chain_exact_reference (eq. 5.7 as 3x3 products, exp_so3, log_so3)
+  // against the long-double oracle: strains from 1e-7 to 3e-2 (tip
+  // rotations from below a microradian past the series' range), with and
+  // without actuator turns, pinned and rigid.
+  Robot rb;
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double fast_p = 0, fast_d = 0, fast_o = 0, ref_d = 0, ref_o = 0, agree = 0;
+  for (int rigid = 0; rigid < 2; ++rigid) {
+    ChainGeometry g = rb.g;
+    g.m = rigid ? Vec3(1, 1, 1) : Vec3(1, 1, 0);
+    for (int trial = 0; trial < 4000; ++trial) {
+      const double strain = std::pow(10.0, -7 + 5.5 * (trial % 100) / 99.0);
+      ChainInput in = random_input(rng, rb, strain);
+      if (trial % 3 == 0) in.dphi_ab = 0.02 * u(rng), in.dphi_de = 0.02 * u(rng);
+      const ChainOutput f = chain_exact(g, in), r = chain_exact_reference(g, in);
+      const LongExact x = long_exact(g, in);
+      const Nominal nom = nominal(g, angles(g, in.shoulder, in.elbow));
+      // Errors relative to the quantity, with a floor at rounding (1e-15 m,
+      // 1e-15 rad): a deflection is a difference of positions of order 1 m.
+      const auto err = [](const Vec3& a, const Eigen::Matrix<long double, 3, 1>& b) {
+        return static_cast<double>((a.cast<long double>() - b).norm() / std::max<long double>(b.norm(), 1e-3L));
+      };
+      const auto derr = [&](const ChainOutput& o) {
+        const auto d = [&](const Vec3& dp, const Vec3& p0, const Eigen::Matrix<long double, 3, 1>& pl) {
+          const Eigen::Matrix<long double, 3, 1> dl = pl - p0.cast<long double>();
+          return static_cast<double>((dp.cast<long double>() - dl).norm() / (dl.norm() + 1e-3L));
+        };
+        return std::max({d(o.dp2, nom.p2, x.p2), d(o.dp3, nom.p3, x.p3), d(o.dp4, nom.p4, x.p4)});
+      };
+      const auto oerr = [&](const ChainOutput& o) {
+        return static_cast<double>((o.omega.cast<long double>() - x.omega).norm() / (x.omega.norm() + 1e-3L));
+      };
+      fast_p = std::max({fast_p, err(f.p2, x.p2), err(f.p3, x.p3), err(f.p4, x.p4)});
+      fast_d = std::max(fast_d, derr(f));
+      fast_o = std::max(fast_o, oerr(f));
+      ref_d = std::max(ref_d, derr(r));
+      ref_o = std::max(ref_o, oerr(r));
+      // And against today's matrix form directly, where the quantities are
+      // well above rounding (a deflection of 1 mm carries 1e-12 of it from
+      // rounding the positions it is the difference of): over 1 cm, 1e-3 rad.
+      if (r.dp4.norm() > 1e-2) agree = std::max(agree, (f.dp4 - r.dp4).norm() / r.dp4.norm());
+      if (r.omega.norm() > 1e-3) agree = std::max(agree, (f.omega - r.omega).norm() / r.omega.norm());
+    }
+  }
+  std::printf("exact chain against long double (error / (|x| + 1e-3)): fast: positions %.1e, deflections %.1e, "
+              "rotation %.1e; matrix form: deflections %.1e, rotation %.1e; fast vs matrix form %.1e relative\n",
+              fast_p, fast_d, fast_o, ref_d, ref_o, agree);
+  EXPECT_LT(fast_p, 1e-15);
+  EXPECT_LT(fast_d, 1e-12);
+  EXPECT_LT(fast_o, 1e-12);
+  EXPECT_LE(fast_o, ref_o * 1.01) << "the fast form is no less accurate than the matrix form";
+  EXPECT_LT(agree, 1e-12);
+}
+
 }  // namespace
 
 namespace {

@@ -152,9 +152,10 @@ STRAINFLOW_INLINE ChainOutput chain_superposition(const ChainGeometry& g, const 
   return o;
 }
 
-// Rotations composed exactly.
-// Rotations composed exactly: docs/model.md eq. 5.7.
-inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
+// Rotations composed exactly, docs/model.md eq. 5.7, as written: 3x3 matrix
+// products, exp_so3 and log_so3. The reference the fast version below is
+// tested and benchmarked against.
+inline ChainOutput chain_exact_reference(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
   const Nominal n = nominal(g, a);
   // Rotations about Z from the scan's sines and cosines (angle differences
   // by the subtraction formulas); actuator turns composed on top.
@@ -175,11 +176,107 @@ inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in, con
   return o;
 }
 
+// sin t / t and (1 - cos t) / t^2, Rodrigues' coefficients, from t^2: the
+// series where t is small (a link's tip rotations: milliradians), where
+// its first omitted term is below 1e-17.
+struct ExpCoef {
+  double a, b;
+};
+STRAINFLOW_INLINE ExpCoef exp_coef(double t2) {
+  if (t2 < 1e-3)
+    return {1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)), 0.5 - t2 / 24 * (1 - t2 / 30 * (1 - t2 / 56))};
+  const double t = std::sqrt(t2);
+  return {std::sin(t) / t, (1 - std::cos(t)) / t2};
+}
+// Exp(w) v without the matrix: v + a w x v + b w x (w x v).
+STRAINFLOW_INLINE Vec3 exp_apply(const Vec3& w, const ExpCoef& k, const Vec3& v) {
+  const Vec3 c = w.cross(v);
+  return v + k.a * c + k.b * w.cross(c);
+}
+// The unit quaternion (x y z w) of Exp(w): (sin(t/2) / t) w, cos(t/2).
+STRAINFLOW_INLINE Eigen::Vector4d quat_exp(const Vec3& w, double t2) {
+  double s, c;
+  if (t2 < 1e-3) {
+    const double u = t2 / 4;  // (t/2)^2
+    s = 0.5 * (1 - u / 6 * (1 - u / 20 * (1 - u / 42)));
+    c = 1 - u / 2 * (1 - u / 12 * (1 - u / 30 * (1 - u / 56)));
+  } else {
+    const double t = std::sqrt(t2);
+    s = std::sin(t / 2) / t;
+    c = std::cos(t / 2);
+  }
+  return {s * w.x(), s * w.y(), s * w.z(), c};
+}
+STRAINFLOW_INLINE Eigen::Vector4d quat_mul(const Eigen::Vector4d& p, const Eigen::Vector4d& q) {
+  return {p[3] * q[0] + p[0] * q[3] + p[1] * q[2] - p[2] * q[1], p[3] * q[1] - p[0] * q[2] + p[1] * q[3] + p[2] * q[0],
+          p[3] * q[2] + p[0] * q[1] - p[1] * q[0] + p[2] * q[3], p[3] * q[3] - p[0] * q[0] - p[1] * q[1] - p[2] * q[2]};
+}
+// The rotation vector of a unit quaternion (angle below pi): 2 atan2(|v|, w)
+// v / |v|, by the series of atan(u) / u where u = |v| / w is small.
+STRAINFLOW_INLINE Vec3 quat_log(Eigen::Vector4d q) {
+  if (q[3] < 0) q = -q;
+  const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
+  double f;
+  if (n2 < 1e-3 * q[3] * q[3]) {
+    const double u2 = n2 / (q[3] * q[3]);
+    f = 2 / q[3] * (1 - u2 * (1.0 / 3 - u2 * (1.0 / 5 - u2 * (1.0 / 7 - u2 * (1.0 / 9 - u2 / 11)))));
+  } else {
+    const double n = std::sqrt(n2);
+    f = 2 * std::atan2(n, q[3]) / n;
+  }
+  return {f * q[0], f * q[1], f * q[2]};
+}
+
+// Rotations composed exactly (docs/model.md eq. 5.7), without matrices or
+// trigonometry per scan. Conjugating a link's tip rotation by the turn
+// before it turns its rotation vector: Rz(phi) Exp(r) Rz(-phi) =
+// Exp(Rz(phi) r). So with phi1' = phi1 + dphi_ab, phi2' = phi2 + dphi_ab +
+// dphi_de, phi3' = phi2' + the wrist angle, rho2 = Rz(phi1') (m o r2) and
+// rho3 = Rz(phi2') r3 (the superposition's rotated vectors):
+//   R3 = Exp(rho2) Rz(phi2'),  R4 = Exp(rho2) Exp(rho3) Rz(phi3'),
+//   p2' = pB + Rz(phi1') ((L2,0,0) + d2)
+//   p3' = p2' + Exp(rho2) Rz(phi2') ((L3,0,0) + d3)
+//   p4' = p3' + Exp(rho2) Exp(rho3) L4 e(phi3')
+//   Omega4 = Log(R4 Rz(phi3)^T) = Log(Exp(rho2) Exp(rho3) Rz(dphi_ab + dphi_de))
+// Rodrigues and the quaternion logarithm by their series for small angles
+// (exact to rounding), the closed forms otherwise. Equal to
+// chain_exact_reference to 1e-12 relative (plugins/estimation/tests).
+STRAINFLOW_INLINE ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
+  const Nominal n = nominal(g, a);
+  double c1 = a.c1, s1 = a.s1, c2 = a.c2, s2 = a.s2, c3 = a.c3, s3 = a.s3;
+  const double turn = in.dphi_ab + in.dphi_de;
+  if (in.dphi_ab != 0 || in.dphi_de != 0) {  // actuator turns on top of the encoders' angles
+    const double ca = std::cos(in.dphi_ab), sa = std::sin(in.dphi_ab), ct = std::cos(turn), st = std::sin(turn);
+    const double c1o = c1, c2o = c2, c3o = c3;
+    c1 = c1o * ca - s1 * sa, s1 = s1 * ca + c1o * sa;
+    c2 = c2o * ct - s2 * st, s2 = s2 * ct + c2o * st;
+    c3 = c3o * ct - s3 * st, s3 = s3 * ct + c3o * st;
+  }
+  const Vec3 rho2 = rotz_apply(c1, s1, g.m.cwiseProduct(in.r2));
+  const Vec3 rho3 = rotz_apply(c2, s2, in.r3);
+  const double t2 = rho2.squaredNorm(), t3 = rho3.squaredNorm();
+  const ExpCoef k2 = exp_coef(t2), k3 = exp_coef(t3);
+  ChainOutput o;
+  o.p2 = g.base + rotz_apply(c1, s1, Vec3(g.l2 + in.d2.x(), in.d2.y(), in.d2.z()));
+  o.p3 = o.p2 + exp_apply(rho2, k2, rotz_apply(c2, s2, Vec3(g.l3 + in.d3.x(), in.d3.y(), in.d3.z())));
+  o.p4 = o.p3 + exp_apply(rho2, k2, exp_apply(rho3, k3, Vec3(g.l4 * c3, g.l4 * s3, 0)));
+  o.dp2 = o.p2 - n.p2;
+  o.dp3 = o.p3 - n.p3;
+  o.dp4 = o.p4 - n.p4;
+  Eigen::Vector4d q = quat_mul(quat_exp(rho2, t2), quat_exp(rho3, t3));
+  if (turn != 0) q = quat_mul(q, Eigen::Vector4d(0, 0, std::sin(turn / 2), std::cos(turn / 2)));
+  o.omega = quat_log(q);
+  return o;
+}
+
 inline ChainOutput chain_superposition(const ChainGeometry& g, const ChainInput& in) {
   return chain_superposition(g, in, angles(g, in.shoulder, in.elbow));
 }
 inline ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in) {
   return chain_exact(g, in, angles(g, in.shoulder, in.elbow));
+}
+inline ChainOutput chain_exact_reference(const ChainGeometry& g, const ChainInput& in) {
+  return chain_exact_reference(g, in, angles(g, in.shoulder, in.elbow));
 }
 
 // Right-handed rotation about +Y: p_G = Ry(yaw) p_P.
