@@ -242,24 +242,39 @@ class Condition : public sf::Node {
       const double off = offset_[k], g = gain_[k];
       // The conversion, one loop per bridge (the same arithmetic as
       // bridge_strain, without a branch per sample, so that it vectorizes),
-      // then the flags in a loop of their own.
+      // counting samples that are not a number within range (NaN fails the
+      // comparison); the flags loop runs only for a channel that has one, or
+      // when a saturation level is set.
       const uint32_t n = b.n;
-      const double gf = gf_, rl = rl_rg_;
+      const double gf = gf_, rl = rl_rg_, range = range_;
+      uint32_t suspect = 0;
       if (bridge_in_[k] == 0) {
-        for (uint32_t i = 0; i < n; ++i) x[i] = g * ((raw[i] * scale + add) - off);
+        for (uint32_t i = 0; i < n; ++i) {
+          const double e = g * ((raw[i] * scale + add) - off);
+          x[i] = e;
+          suspect += !(std::abs(e) <= range);
+        }
       } else if (bridge_ == sf::cond::Bridge::kQuarter) {
         for (uint32_t i = 0; i < n; ++i) {
           const double v = (raw[i] * scale + add) - off;
-          x[i] = g * (-4 * v / (gf * (1 + 2 * v)) * (1 + rl));
+          const double e = g * (-4 * v / (gf * (1 + 2 * v)) * (1 + rl));
+          x[i] = e;
+          suspect += !(std::abs(e) <= range);
         }
       } else {
-        for (uint32_t i = 0; i < n; ++i) x[i] = g * sf::cond::bridge_strain(bridge_, (raw[i] * scale + add) - off, gf, rl);
+        for (uint32_t i = 0; i < n; ++i) {
+          const double e = g * sf::cond::bridge_strain(bridge_, (raw[i] * scale + add) - off, gf, rl);
+          x[i] = e;
+          suspect += !(std::abs(e) <= range);
+        }
       }
-      const double sat = saturation_ > 0 ? saturation_ : std::numeric_limits<double>::quiet_NaN(), range = range_;
-      for (uint32_t i = 0; i < n; ++i) {
-        const double in = raw[i] * scale + add;
-        flags[i] |= (in != in ? SF_FLAG_NAN : 0u) | (std::abs(raw[i]) >= sat ? SF_FLAG_SATURATED : 0u) |
-                    (std::abs(x[i]) > range ? SF_FLAG_RANGE : 0u);
+      if (suspect || saturation_ > 0) {
+        const double sat = saturation_ > 0 ? saturation_ : std::numeric_limits<double>::quiet_NaN();
+        for (uint32_t i = 0; i < n; ++i) {
+          const double in = raw[i] * scale + add;
+          flags[i] |= (in != in ? SF_FLAG_NAN : 0u) | (std::abs(raw[i]) >= sat ? SF_FLAG_SATURATED : 0u) |
+                      (std::abs(x[i]) > range ? SF_FLAG_RANGE : 0u);
+        }
       }
     }
     // Mapped time, joint and actuator channels: units to SI.

@@ -46,7 +46,7 @@ struct Step {
   uint64_t p50 = 0, p99 = 0, max = 0, dropped = 0;
   std::string busiest;
   double busy = 0;
-  std::string full;  // a node whose queue was full at the end
+  std::string full;  // the last node whose input queue was full at the end
   std::string fail;  // why the step failed ("" if it held)
 };
 
@@ -124,7 +124,9 @@ Step run_step(const StressArgs& a, const std::string& text, std::vector<std::str
     }
     if (i > 0 && n.busy_fraction > st.busy) st.busy = n.busy_fraction, st.busiest = n.name;
     const NodeSnapshot& b = before_stop.nodes[i];
-    if (b.queue_capacity && b.queue_depth >= b.queue_capacity && st.full.empty()) st.full = n.name;
+    // The last full queue in the graph's order: its consumer is the bottleneck
+    // (the queues before it are full because it holds them up).
+    if (b.queue_capacity && b.queue_depth >= b.queue_capacity) st.full = n.name;
   }
   char why[160] = "";
   if (st.dropped)
@@ -139,6 +141,12 @@ Step run_step(const StressArgs& a, const std::string& text, std::vector<std::str
     std::snprintf(why, sizeof why, "the driver delivered %.0f of %.0f scans/s", st.rate, target);
   st.fail = why;
   return st;
+}
+
+std::string whole(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f", v);
+  return b;
 }
 
 void print_step(const Step& s, bool tty) {
@@ -242,8 +250,8 @@ int cmd_stress(int argc, char** argv) {
       const Step* first_bad = nullptr;
       while (!g_stop) {
         std::vector<std::string> sets = a.sets;
-        sets.push_back(key + "=" + format_number(rate));
-        const Step s = step(sets, "rate_hz=" + format_number(rate), rate);
+        sets.push_back(key + "=" + whole(rate));
+        const Step s = step(sets, "rate_hz=" + whole(rate), rate);
         if (!s.fail.empty()) {
           bad = rate;
           break;
@@ -256,8 +264,8 @@ int cmd_stress(int argc, char** argv) {
       for (int k = 0; k < 3 && bad > 0 && good > 0 && !g_stop; ++k) {
         const double mid = std::round((good + bad) / 2);
         std::vector<std::string> sets = a.sets;
-        sets.push_back(key + "=" + format_number(mid));
-        const Step s = step(sets, "rate_hz=" + format_number(mid), mid);
+        sets.push_back(key + "=" + whole(mid));
+        const Step s = step(sets, "rate_hz=" + whole(mid), mid);
         (s.fail.empty() ? good : bad) = mid;
       }
       for (const Step& s : steps)
