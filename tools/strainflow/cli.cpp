@@ -162,6 +162,16 @@ bool parse_view(const std::string& v, std::string& bind, unsigned long long& por
   return true;
 }
 
+bool graph_argument(const std::string& cmd, const std::string& s, std::string& graph, std::string& err) {
+  if (!s.empty() && s[0] == '-')
+    err = unknown_option(cmd, s);
+  else if (graph.empty())
+    graph = s;
+  else
+    err = "unexpected argument '" + s + "'";
+  return err.empty();
+}
+
 bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err) {
   const bool run = cmd == "run";
   for (int i = 2; i < argc; ++i) {
@@ -215,13 +225,7 @@ bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& 
       a.verbose = true;
     } else if (run && (s == "--quiet" || s == "-q")) {
       a.quiet = true;
-    } else if (!s.empty() && s[0] == '-') {
-      err = unknown_option(cmd, s);
-      return false;
-    } else if (a.graph.empty()) {
-      a.graph = s;
-    } else {
-      err = "unexpected argument '" + s + "'";
+    } else if (!graph_argument(cmd, s, a.graph, err)) {
       return false;
     }
   }

@@ -58,6 +58,9 @@ struct GraphArgs {
   std::vector<uint32_t> robots;  // --robots: one pipeline per id (fleet.hpp)
 };
 bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err);
+// An argument none of a GRAPH command's options took: GRAPH if none yet,
+// else an unexpected argument; an unknown option answered with the nearest.
+bool graph_argument(const std::string& cmd, const std::string& s, std::string& graph, std::string& err);
 
 // The subcommands.
 int cmd_run(int argc, char** argv);

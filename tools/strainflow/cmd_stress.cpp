@@ -73,13 +73,7 @@ bool parse(int argc, char** argv, StressArgs& a, std::string& err) {
       }
     } else if (s == "--json") {
       a.json = true;
-    } else if (!s.empty() && s[0] == '-') {
-      err = unknown_option("stress", s);
-      return false;
-    } else if (a.graph.empty()) {
-      a.graph = s;
-    } else {
-      err = "unexpected argument '" + s + "'";
+    } else if (!graph_argument("stress", s, a.graph, err)) {
       return false;
     }
   }
