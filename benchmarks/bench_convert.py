@@ -8,21 +8,16 @@ the same file in the same run. Medians of 3; MB/s of the input and scans/s.
 import os
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "..", "build", "bin", "strainflow")
-robot = os.path.join(HERE, "..", "pipeline_configs", "robots", "unlv_three_link.yaml")
+from bench_support import sim_recording, strainflow_exe
+
+exe = strainflow_exe()
 SCANS = 200000
 
 with tempfile.TemporaryDirectory() as d:
-    g = os.path.join(d, "g.yaml")
-    src = os.path.join(d, "in.sfrec")
-    open(g, "w").write(f"robot: {robot}\nnodes:\n  acquire: {{plugin: sim, rate_hz: max, motion: sine, noise: 1e-6}}\n"
-                       f"  rec: {{plugin: record, input: acquire, path: {src}, sync_s: 10}}\n")
-    subprocess.run([exe, "run", g, "--scans", str(SCANS), "--quiet"], check=True, capture_output=True)
+    src = sim_recording(exe, d, SCANS, ", noise: 1e-6")
     mb = os.path.getsize(src) / 1e6
 
     def timed(args):

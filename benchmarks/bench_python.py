@@ -9,23 +9,18 @@ import json
 import os
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 
 import strainflow
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "..", "build", "bin", "strainflow")
-robot = os.path.join(HERE, "..", "pipeline_configs", "robots", "unlv_three_link.yaml")
+from bench_support import ROBOT as robot, sim_recording, strainflow_exe
+
+exe = strainflow_exe()
 N = 200000
 
 with tempfile.TemporaryDirectory() as d:
-    rec = os.path.join(d, "rec.sfrec")
-    g = os.path.join(d, "rec.yaml")
-    open(g, "w").write(f"robot: {robot}\nnodes:\n  acquire: {{plugin: sim, rate_hz: max, motion: sine}}\n"
-                       f"  rec: {{plugin: record, input: acquire, path: {rec}, sync_s: 10}}\n")
-    subprocess.run([exe, "run", g, "--scans", str(N), "--quiet"], check=True)
+    rec = sim_recording(exe, d, N)
     est = os.path.join(d, "est.yaml")
     open(est, "w").write(f"robot: {robot}\nblock_size: 1024\nnodes:\n  src: {{plugin: replay, path: {rec}, progress: false}}\n"
                          "  filter: {plugin: condition, input: src}\n  shape: {plugin: lagrange, input: filter}\n"
@@ -42,5 +37,5 @@ with tempfile.TemporaryDirectory() as d:
         strainflow.run(est, scans)
         py.append(N / (time.perf_counter() - t0))
     c, p = statistics.median(cli), statistics.median(py)
-    print(f"strainflow run (replay, 5 threads): {c:,.0f} scans/s; strainflow.run (in process): {p:,.0f} scans/s; "
+    print(f"strainflow run (replay, threads: auto): {c:,.0f} scans/s; strainflow.run (in process): {p:,.0f} scans/s; "
           f"ratio {p / c:.2f} (medians of 3, {N} scans, the CLI's time includes reading the recording)")

@@ -67,16 +67,21 @@ template <class Channel>
 void BasicPipeline<Channel>::start() {
   char buf[1024];
   sf_error_sink err{buf, sizeof buf};
+  // A start that fails stops the nodes already started (nodes_[from..]),
+  // their own errors set aside for the one that caused it.
+  const auto stop_started = [this](size_t from) {
+    for (size_t j = from; j < nodes_.size(); ++j) {
+      char b2[256];
+      sf_error_sink e2{b2, sizeof b2};
+      nodes_[j]->plan->lib->desc().stop(nodes_[j]->plan->inst.get(), &e2);
+    }
+  };
   // Sinks first, the driver last, so nothing is produced before it can land.
   for (size_t k = nodes_.size(); k-- > 0;) {
     Runtime& n = *nodes_[k];
     buf[0] = '\0';
     if (n.plan->lib->desc().start(n.plan->inst.get(), &err) != SF_OK) {
-      for (size_t j = k + 1; j < nodes_.size(); ++j) {
-        char b2[256];
-        sf_error_sink e2{b2, sizeof b2};
-        nodes_[j]->plan->lib->desc().stop(nodes_[j]->plan->inst.get(), &e2);
-      }
+      stop_started(k + 1);
       throw std::runtime_error("node '" + n.plan->name + "' (plugin " + n.plan->plugin + ") failed to start: " + buf);
     }
   }
@@ -84,11 +89,7 @@ void BasicPipeline<Channel>::start() {
   // resident and locked before the first scan (mlockall faults them in).
   if (plan_.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     const int e = errno;
-    for (auto& n : nodes_) {
-      char b2[256];
-      sf_error_sink e2{b2, sizeof b2};
-      n->plan->lib->desc().stop(n->plan->inst.get(), &e2);
-    }
+    stop_started(0);
     throw std::runtime_error(std::string("lock_memory: mlockall failed: ") + std::strerror(e));
   }
   start_ns_ = now_ns();
@@ -123,19 +124,11 @@ void BasicPipeline<Channel>::worker_main(const WorkerPlan& w) {
     if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0)
       why = "priority fifo:" + std::to_string(w.fifo_priority) + ": pthread_setschedparam: " + std::strerror(e);
   }
-  if (!why.empty()) {
-    // Refused by the system after validation allowed it (limits changed):
-    // the run stops rather than running without what the graph asked for.
-    fail(head, why);
-    if (head.plan->kind == SF_KIND_DRIVER) {
-      char b2[256];
-      sf_error_sink e2{b2, sizeof b2};
-      head.plan->lib->desc().stop(head.plan->inst.get(), &e2);
-      close_outputs(head);
-      if (head.next) finish(*head.next);
-      return;
-    }
-  }
+  // Refused by the system after validation allowed it (limits changed):
+  // the run stops rather than running without what the graph asked for. The
+  // loop below then sees the stop at once and stops, flushes and closes as
+  // at any end.
+  if (!why.empty()) fail(head, why);
   if (head.plan->kind == SF_KIND_DRIVER)
     driver_loop(head);
   else

@@ -115,14 +115,14 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
   if (domain > kMaxDomain)
     throw std::invalid_argument("DDS domain " + std::to_string(domain) + ": expected 0.." + std::to_string(kMaxDomain));
   if (const std::string why = bad_partition(partition); !why.empty()) throw std::invalid_argument(why);
-  hold_ = std::make_unique<DomainHold>(domain, pack);
-  pp_ = check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant(domain " + std::to_string(domain) + ")");
-  try {
-    const dds_entity_t tp = check(dds_create_topic(pp_, descriptor(topic), topic_name(topic), nullptr, nullptr),
+  part_ = std::make_unique<Participant>(domain, pack);
+  const dds_entity_t pp = part_->get();
+  {
+    const dds_entity_t tp = check(dds_create_topic(pp, descriptor(topic), topic_name(topic), nullptr, nullptr),
                                   std::string("dds_create_topic(") + topic_name(topic) + ")");
     dds_qos_t* pq = dds_create_qos();
     if (!partition.empty()) dds_qset_partition1(pq, partition.c_str());
-    const dds_entity_t group = writer ? dds_create_publisher(pp_, pq, nullptr) : dds_create_subscriber(pp_, pq, nullptr);
+    const dds_entity_t group = writer ? dds_create_publisher(pp, pq, nullptr) : dds_create_subscriber(pp, pq, nullptr);
     dds_delete_qos(pq);
     check(group, writer ? "dds_create_publisher" : "dds_create_subscriber");
     dds_qos_t* qos = make_qos(q);
@@ -135,17 +135,18 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
              "dds_set_status_mask");
     // Writers that say who they are watch discovery for a twin.
     if (writer && !user_data_.empty())
-      publications_ = check(dds_create_reader(pp_, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+      publications_ = check(dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
                             "dds_create_reader(DCPSPublication)");
-  } catch (...) {
-    dds_delete(pp_);
-    throw;
-  }
+  }  // a throw above deletes part_, and with it everything created under it
 }
 
-Endpoint::~Endpoint() {
-  if (pp_ > 0) dds_delete(pp_);
+Endpoint::~Endpoint() = default;
+
+Participant::Participant(uint32_t domain, bool pack) : hold_(domain, pack) {
+  pp_ = check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant(domain " + std::to_string(domain) + ")");
 }
+
+Participant::~Participant() { dds_delete(pp_); }
 
 // Domains this process created explicitly (for write batching), with how
 // many endpoints use each: deleting a domain entity deletes every

@@ -73,6 +73,21 @@ class DomainHold {
   bool held_ = false;
 };
 
+// A participant on `domain`, holding the domain while it lives; deleting it
+// deletes every entity created under it.
+class Participant {
+ public:
+  explicit Participant(uint32_t domain, bool pack = false);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+  dds_entity_t get() const { return pp_; }
+
+ private:
+  DomainHold hold_;  // first in, last out: outlives the participant
+  dds_entity_t pp_ = 0;
+};
+
 // A participant with a publisher or subscriber in one partition. Deleting
 // the participant deletes everything under it.
 class Endpoint {
@@ -87,7 +102,7 @@ class Endpoint {
   Endpoint(const Endpoint&) = delete;
   Endpoint& operator=(const Endpoint&) = delete;
   dds_entity_t entity() const { return rw_; }
-  dds_entity_t participant() const { return pp_; }
+  dds_entity_t participant() const { return part_->get(); }
   // A new incompatible-QoS event since the last call: the policy's name, else nullptr.
   const char* incompatible_qos();
   // Waits until at least n matching endpoints exist or timeout_ms passes.
@@ -101,8 +116,8 @@ class Endpoint {
   bool writer_ = false;
   Topic topic_ = Topic::kState;
   std::string partition_, user_data_;
-  std::unique_ptr<DomainHold> hold_;  // before pp_'s deletion in the destructor body: outlives it
-  dds_entity_t pp_ = 0, rw_ = 0, publications_ = 0;
+  std::unique_ptr<Participant> part_;  // rw_ and publications_ live under it
+  dds_entity_t rw_ = 0, publications_ = 0;
 };
 
 }  // namespace sf::dds

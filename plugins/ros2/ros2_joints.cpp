@@ -59,7 +59,6 @@ class Ros2Joints : public sf::Node {
       if (names[k] == "-") continue;
       if (names[k].empty()) throw sf::ParamError("names", "an empty joint name (use '-' to keep the encoder channel)");
       joint_names_.push_back(names[k]);
-      joint_of_.push_back(k);
       inputs_.push_back(ch::kJointNames[k]);
       outputs_.push_back(ch::kJointNames[k]);  // shadows the encoder's channel
     }
@@ -76,14 +75,12 @@ class Ros2Joints : public sf::Node {
     v_.assign(kHistory * joint_names_.size(), 0.0);
     head_ = count_ = 0;
     refused_ = 0;
-    hold_ = std::make_unique<sf::dds::DomainHold>(domain_, false);
-    pp_ = sf::dds::check(dds_create_participant(domain_, nullptr, nullptr),
-                         "dds_create_participant(domain " + std::to_string(domain_) + ")");
+    pp_ = std::make_unique<sf::dds::Participant>(domain_);
     const dds_entity_t tp = sf::dds::check(
-        dds_create_topic(pp_, &sensor_msgs_msg_dds__JointState__desc, topic_.c_str(), nullptr, nullptr),
+        dds_create_topic(pp_->get(), &sensor_msgs_msg_dds__JointState__desc, topic_.c_str(), nullptr, nullptr),
         "dds_create_topic(" + topic_ + ")");
     dds_qos_t* q = sf::ros2::ros2_qos(reliable_, 1000, 0);
-    rd_ = dds_create_reader(pp_, tp, q, nullptr);
+    rd_ = dds_create_reader(pp_->get(), tp, q, nullptr);
     dds_delete_qos(q);
     sf::dds::check(rd_, "dds_create_reader(" + topic_ + ")");
     const int64_t until = sf::mono_ns() + static_cast<int64_t>(wait_ms_ * 1e6);
@@ -117,12 +114,7 @@ class Ros2Joints : public sf::Node {
     if (refused_)
       std::fprintf(stderr, "ros2_joints: %llu JointState samples on %s refused (a name missing, or stamps going back)\n",
                    static_cast<unsigned long long>(refused_), topic_.c_str());
-    if (pp_) dds_delete(pp_);
-    pp_ = 0;
-    hold_.reset();
-  }
-  ~Ros2Joints() override {
-    if (pp_) dds_delete(pp_);
+    pp_.reset();
   }
 
  private:
@@ -201,12 +193,11 @@ class Ros2Joints : public sf::Node {
   std::string topic_;
   uint32_t domain_ = 0;
   std::vector<std::string> joint_names_;
-  std::vector<int> joint_of_;
   bool reliable_ = true, epoch_ = true;
   int64_t max_age_ns_ = 0, to_epoch_ns_ = 0;
   double wait_ms_ = 0;
-  std::unique_ptr<sf::dds::DomainHold> hold_;  // declared before pp_, deleted after it
-  dds_entity_t pp_ = 0, rd_ = 0;
+  std::unique_ptr<sf::dds::Participant> pp_;  // rd_ lives under it
+  dds_entity_t rd_ = 0;
   std::vector<int64_t> t_;
   std::vector<double> v_;
   size_t head_ = 0, count_ = 0;

@@ -96,11 +96,9 @@ class Ros2Sink : public sf::Node {
 
   void start() override {
     to_epoch_ns_ = epoch_ ? sf::ros2::mono_to_epoch_ns() : 0;
-    hold_ = std::make_unique<sf::dds::DomainHold>(domain_, false);
-    pp_ = sf::dds::check(dds_create_participant(domain_, nullptr, nullptr),
-                         "dds_create_participant(domain " + std::to_string(domain_) + ")");
+    pp_ = std::make_unique<sf::dds::Participant>(domain_);
     try {
-      const dds_entity_t pub = sf::dds::check(dds_create_publisher(pp_, nullptr, nullptr), "dds_create_publisher");
+      const dds_entity_t pub = sf::dds::check(dds_create_publisher(pp_->get(), nullptr, nullptr), "dds_create_publisher");
       const std::string pre = ns_.empty() ? "rt/" : "rt/" + ns_ + "/";
       pose_ = writer(pub, pre + "ee_pose", &geometry_msgs_msg_dds__PoseStamped__desc, depth_);
       defl_ = writer(pub, pre + "ee_deflection", &geometry_msgs_msg_dds__Vector3Stamped__desc, depth_);
@@ -110,8 +108,7 @@ class Ros2Sink : public sf::Node {
       if (markers_) markw_ = writer(pub, pre + "arm_markers", &visualization_msgs_msg_dds__MarkerArray__desc, depth_);
       if (diag_period_ns_ > 0) diagw_ = writer(pub, "rt/diagnostics", &diagnostic_msgs_msg_dds__DiagnosticArray__desc, depth_);
     } catch (...) {
-      dds_delete(pp_);
-      pp_ = 0;
+      pp_.reset();
       throw;
     }
     prepare_samples();
@@ -152,14 +149,9 @@ class Ros2Sink : public sf::Node {
     if (undelivered_)
       std::fprintf(stderr, "ros2 sink: %llu samples not delivered within max_block_ms\n",
                    static_cast<unsigned long long>(undelivered_));
-    if (pp_) dds_delete(pp_);
-    pp_ = 0;
-    hold_.reset();
+    pp_.reset();
   }
 
-  ~Ros2Sink() override {
-    if (pp_) dds_delete(pp_);
-  }
 
  private:
   static int64_t period(double hz) { return hz > 0 ? static_cast<int64_t>(1e9 / hz) : 0; }
@@ -177,7 +169,7 @@ class Ros2Sink : public sf::Node {
   }
 
   Writer writer(dds_entity_t pub, const std::string& name, const dds_topic_descriptor_t* desc, int32_t depth) {
-    const dds_entity_t tp = sf::dds::check(dds_create_topic(pp_, desc, name.c_str(), nullptr, nullptr),
+    const dds_entity_t tp = sf::dds::check(dds_create_topic(pp_->get(), desc, name.c_str(), nullptr, nullptr),
                                            "dds_create_topic(" + name + ")");
     dds_qos_t* q = sf::ros2::ros2_qos(reliable_, depth, max_block_ms_);
     const dds_entity_t w = dds_create_writer(pub, tp, q, nullptr);
@@ -315,8 +307,7 @@ class Ros2Sink : public sf::Node {
   int64_t next_ns_ = 0, next_tf_ns_ = 0, next_diag_ns_ = 0, to_epoch_ns_ = 0;
   double max_block_ms_ = 100, wait_ms_ = 0;
   std::string frames_[ch::kFrames];
-  std::unique_ptr<sf::dds::DomainHold> hold_;  // declared before pp_, deleted after it
-  dds_entity_t pp_ = 0;
+  std::unique_ptr<sf::dds::Participant> pp_;  // the writers live under it
   Writer pose_, defl_, joints_, tfw_, markw_, diagw_;
   uint64_t undelivered_ = 0;
   char empty_[1] = {0};
