@@ -112,7 +112,7 @@ class Ros2Joints : public sf::Node {
 
   void stop() override {
     if (refused_)
-      std::fprintf(stderr, "ros2_joints: %llu JointState samples on %s refused (a name missing, or stamps going back)\n",
+      std::fprintf(stderr, "ros2_joints: %llu JointState samples on %s refused (a joint's name or position missing, a position not finite, or a stamp not after the one before)\n",
                    static_cast<unsigned long long>(refused_), topic_.c_str());
     pp_.reset();
   }

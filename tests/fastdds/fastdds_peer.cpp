@@ -13,9 +13,12 @@
 //     publishes the Scan CSV's rows (seq, then the channels in the file's
 //     order) as strainflow ScanBlock samples, reliably, once a reader
 //     matched, and waits until every sample is acknowledged.
-//   fastdds_peer pub-joints DOMAIN TOPIC RATE_HZ SECONDS
+//   fastdds_peer pub-joints DOMAIN TOPIC RATE_HZ SECONDS [garbage]
 //     publishes sensor_msgs/JointState (yaw, shoulder, elbow) stamped with
-//     CLOCK_REALTIME, the angles linear in the stamp (see joint_angles()).
+//     CLOCK_REALTIME, the angles linear in the stamp (see joint_angles());
+//     with `garbage`, every other sample is bad in one of four ways (a name
+//     missing, a NaN position, fewer positions than names, a stamp a second
+//     back), and the count of bad ones is printed.
 //
 // Only loopback: one UDPv4 transport on 127.0.0.1, unicast discovery to
 // the local participants (as pipeline_configs/cyclonedds-loopback.xml has
@@ -281,7 +284,7 @@ void joint_angles(double t, double out[3]) {
   out[2] = -0.60 + 0.03 * t;
 }
 
-int pub_joints(uint32_t domain, const std::string& name, double rate_hz, double seconds) {
+int pub_joints(uint32_t domain, const std::string& name, double rate_hz, double seconds, bool garbage) {
   DomainParticipant* p = participant(domain);
   TypeSupport type(new sensor_msgs::msg::dds_::JointState_PubSubType());
   Topic* t = topic(p, name, type);
@@ -294,7 +297,7 @@ int pub_joints(uint32_t domain, const std::string& name, double rate_hz, double 
   if (!w) die("create_datawriter");
   const auto period = std::chrono::duration<double>(1.0 / rate_hz);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  long n = 0;
+  long n = 0, bad = 0;
   for (auto next = std::chrono::steady_clock::now(); next < end; next += std::chrono::duration_cast<std::chrono::nanoseconds>(period)) {
     std::this_thread::sleep_until(next);
     timespec rt;
@@ -306,10 +309,19 @@ int pub_joints(uint32_t domain, const std::string& name, double rate_hz, double 
     double a[3];
     joint_angles(static_cast<double>(rt.tv_sec % 100000) + rt.tv_nsec * 1e-9, a);
     js.position({a[0], a[1], a[2]});
+    if (garbage && n % 2 == 1) {
+      switch ((n / 2) % 4) {
+        case 0: js.name({"yaw", "shoulder"}), js.position({a[0], a[1]}); break;
+        case 1: js.position({a[0], std::nan(""), a[2]}); break;
+        case 2: js.position({a[0]}); break;
+        default: js.header().stamp().sec(static_cast<int32_t>(rt.tv_sec - 1));
+      }
+      ++bad;
+    }
     w->write(&js);
     ++n;
   }
-  std::printf("fastdds_peer: %ld JointState samples on %s\n", n, name.c_str());
+  std::printf("fastdds_peer: %ld JointState samples on %s, %ld of them bad\n", n, name.c_str(), bad);
   p->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(p);
   return 0;
@@ -323,7 +335,8 @@ int main(int argc, char** argv) {
     return sub(std::stoul(a[1]), a[2], std::stol(a[3]), std::stod(a[4]), a[5], a[6], a[7], a[8]);
   if (a.size() == 6 && a[0] == "pub-scans")
     return pub_scans(std::stoul(a[1]), std::stoul(a[2]), a[3], std::stoul(a[4]), std::stod(a[5]));
-  if (a.size() == 5 && a[0] == "pub-joints") return pub_joints(std::stoul(a[1]), a[2], std::stod(a[3]), std::stod(a[4]));
+  if ((a.size() == 5 || (a.size() == 6 && a[5] == "garbage")) && a[0] == "pub-joints")
+    return pub_joints(std::stoul(a[1]), a[2], std::stod(a[3]), std::stod(a[4]), a.size() == 6);
   std::fprintf(stderr, "usage: see the comment at the top of fastdds_peer.cpp\n");
   return 2;
 }

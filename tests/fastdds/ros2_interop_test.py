@@ -18,6 +18,7 @@ loopback.
 """
 import csv
 import math
+import re
 import time
 import os
 import shutil
@@ -271,6 +272,19 @@ check(spread < 0.05, f"joint time minus scan time spreads over {spread * 1e3:.1f
 check(flagged == 0, f"{flagged} scans flagged stale while the controller published at 1 kHz")
 print(f"ros2_joints: {len(jrows)} scans, angles of one stamp to {worst:.1e} rad, time offset spread "
       f"{spread * 1e3:.2f} ms, {flagged} flagged")
+# Garbage among the samples: refused, counted, and the good ones still used.
+jpub = subprocess.Popen([peer, "pub-joints", str(domain), "rt/arm1/joint_states", "1000", "3", "garbage"], env=env,
+                        stdout=subprocess.PIPE, text=True)
+r = subprocess.run([exe, "run", jgraph, "--duration", "1.5", "--quiet"], env=env, capture_output=True, text=True)
+jout, _ = jpub.communicate(timeout=30)
+m = re.search(r"ros2_joints: (\d+) JointState samples on rt/arm1/joint_states refused", r.stderr)
+grows = rows(f"{work}/joints.csv") if os.path.exists(f"{work}/joints.csv") else []
+gworst = max((abs(float(x["shoulder"]) - (0.30 + 0.02 * (float(x["yaw"]) - 0.05) / 0.01)) for x in grows), default=1)
+check(r.returncode == 0 and m and int(m.group(1)) > 100 and grows and gworst < 1e-9,
+      f"garbage JointState: exit {r.returncode}, refused {m.group(1) if m else None}, {len(grows)} scans, "
+      f"worst {gworst:.3g}; {r.stderr[-300:]}")
+print(f"ros2_joints with garbage samples ({jout.strip()}): {m.group(1) if m else '?'} refused, the scans' angles "
+      f"still of one stamp to {gworst:.1e} rad")
 # No publisher: refused at start naming the topic; with wait_ms 0, every scan flagged.
 r = subprocess.run([exe, "run", jgraph, "--duration", "1", "--quiet", "--set", "nodes.joints.topic=nobody_here",
                     "--set", "nodes.joints.wait_ms=300"], env=env, capture_output=True, text=True)

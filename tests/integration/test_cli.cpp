@@ -105,6 +105,7 @@ TEST_F(CliTest, MeaninglessNumbersAreRefused) {
       {{"run", demo, "--stats-dds", "rig", "--stats-partition", std::string(300, 'p'), "--duration", "1"},
        "--stats-dds: a partition name of 300 characters"},
       {{"echo", "state", "--timeout", "nan"}, "--timeout: expected a finite number"},
+      {{"echo", "state", "--warmup", "-2"}, "--warmup: expected seconds >= 0, found '-2'"},
       {{"echo", "state", "--partition", std::string(66000, 'p')}, "--partition: a partition name of 66000 characters"},
       {{"udp-send", "--port", "70000"}, "--port: expected a whole number in [1, 65535], found '70000'"},
       {{"udp-send", "--loss", "2"}, "--loss: expected a number in [0, 1], found '2'"},
