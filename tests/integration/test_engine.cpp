@@ -402,8 +402,9 @@ TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
   sf::RunSnapshot final_snap;
   {
     sf::Pipeline p(plan);
-    p.start();
-    // A reader on its own thread, as a sink's server would be (TSan watches it).
+    // A reader on its own thread, as a sink's server would be (TSan watches
+    // it), reading before the run starts and all through it: the fused run
+    // of 20000 scans can be over before a thread started after it is.
     std::atomic<bool> done{false};
     std::atomic<int> reads{0};
     std::thread reader([&] {
@@ -413,14 +414,18 @@ TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
         sf::run_stats(b, r, ns);
         if (r.state == SF_RUN_ACTIVE) EXPECT_EQ(ns.size(), 3u);
         reads++;
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
       }
     });
+    while (reads.load() == 0) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    const int before = reads.load();
+    p.start();
     while (!p.finished()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     p.join();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // a read or more after the end, too
     done = true;
     reader.join();
-    EXPECT_GT(reads.load(), 0);
+    EXPECT_GT(reads.load(), before);
     final_snap = p.snapshot();
   }
   // The pipeline is gone; its final figures stay.
