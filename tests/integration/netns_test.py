@@ -6,7 +6,7 @@ pipeline_configs/cyclonedds-two-hosts.xml with each host's address and its
 peers. dds_acquire.yaml runs in one, dds_estimate.yaml in the second,
 `strainflow echo state` in the third: every sequence number arrives once
 and in order across the bridge, also with 1% of the acquisition host's
-packets lost (reliable); best effort then loses scans and both the
+packets lost (reliable); best effort with 5% lost loses scans and both the
 estimator and echo count the gaps exactly. Everything the test made is removed at
 the end (and on failure); without the right to make namespaces it exits
 77 (CTest: skipped) saying why.
@@ -96,6 +96,10 @@ def host_env(name, addr, lossiness=0):
 for name, addr in hosts.items():
     env[name] = host_env(name, addr)
 lossy_acq = host_env("acq", hosts["acq"], lossiness=10)
+# Best effort at 1% loses a sample in 300 only now and then (the packed
+# samples make about 150 data packets): 5% for the phase that counts gaps,
+# so that there are gaps to count (none in about 1 run in 5 at 1%).
+lossier_acq = host_env("acq", hosts["acq"], lossiness=50)
 
 
 def spawn(name, args, out, e=None):
@@ -166,21 +170,21 @@ if seqs != list(range(SCANS)):
     fail(f"1% loss, reliable: echo received {len(seqs)} scans, not 0..{SCANS - 1} once each in order: {report}")
 print(f"1% packet loss, reliable: all {SCANS} scans once and in order")
 
-# 3. 1% lost, best effort: samples go missing, and the gaps are counted
+# 3. 5% lost, best effort: samples go missing, and the gaps are counted
 # exactly: by the estimator (its sink's gap_scans) and by echo, both equal
 # to the sequence numbers that are really absent.
-seqs, report, st = phase("lossy-best-effort", "sensor", lossy_acq)
+seqs, report, st = phase("lossy-best-effort", "sensor", lossier_acq)
 if not seqs or seqs != sorted(set(seqs)):
-    fail(f"1% loss, best effort: {len(seqs)} scans, not increasing: {report}")
+    fail(f"5% loss, best effort: {len(seqs)} scans, not increasing: {report}")
 absent = (seqs[-1] - seqs[0] + 1) - len(seqs)
 m = re.search(r"gaps (\d+) \((\d+) scans missing\)", report)
 echo_missing = int(m.group(2)) if m else -1
 sink = [n for n in st.get("nodes", []) if n.get("name") == "publish"]
 est_gaps = sink[0]["gap_scans"] if sink else -1
 if absent == 0:
-    fail(f"1% loss, best effort: nothing was lost ({len(seqs)} scans): was the loss applied? {report}")
+    fail(f"5% loss, best effort: nothing was lost ({len(seqs)} scans): was the loss applied? {report}")
 if echo_missing != absent or est_gaps != absent:
-    fail(f"1% loss, best effort: {absent} sequence numbers absent between {seqs[0]} and {seqs[-1]}, echo counted "
+    fail(f"5% loss, best effort: {absent} sequence numbers absent between {seqs[0]} and {seqs[-1]}, echo counted "
          f"{echo_missing}, the estimator's sink {est_gaps}")
-print(f"1% packet loss, best effort: {len(seqs)} of {SCANS} scans arrived; {absent} absent between, counted "
+print(f"5% packet loss, best effort: {len(seqs)} of {SCANS} scans arrived; {absent} absent between, counted "
       f"exactly by echo and by the estimator ({est_gaps})")
