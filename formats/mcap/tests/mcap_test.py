@@ -116,7 +116,9 @@ if s["complete"]:
 if s["first"] != 0 or s["gaps"] or s["scans"] < 3000:
     fail(f"killed.mcap: scans {s['first']}..{s['last']}, {s['gaps']} missing, {s['scans']} in all (expected >= 3000 from 0)")
 c = run([exe, "convert", w("killed.mcap"), w("fixed.mcap")])
-if "without Data End" not in c.stderr:
+# The kill lands between records (no Data End) or, when a chunk's write was
+# under way (slower builds: ASan), inside one; either way convert says so.
+if "without Data End" not in c.stderr and "cut inside a record" not in c.stderr:
     fail(f"convert did not report the killed file's end: {c.stderr}")
 f = check(w("fixed.mcap"), "--expect-scans", str(s["scans"]))
 print(f"SIGKILL after 2 s: {s['scans']} scans readable, none missing; convert rewrote it with a summary ({f['chunks']} chunks)")
