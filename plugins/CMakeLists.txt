@@ -3,7 +3,7 @@ add_library(strainflow_estimation INTERFACE)
 target_include_directories(strainflow_estimation INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/estimation/include)
 target_link_libraries(strainflow_estimation INTERFACE strainflow::sdk Eigen3::Eigen)
 
-strainflow_add_plugin(condition SOURCES condition/condition.cpp)
+strainflow_add_plugin(condition SOURCES condition/condition.cpp LIBS yaml-cpp)
 strainflow_add_plugin(lagrange SOURCES lagrange/lagrange.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(ko SOURCES ko/ko.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(poly SOURCES poly/poly.cpp LIBS strainflow_estimation)

@@ -9,7 +9,7 @@ packages=(
   clang
   libeigen3-dev
   libboost-dev libboost-filesystem-dev
-  libyaml-cpp-dev
+  libyaml-cpp-dev libssl-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   libmodbus-dev

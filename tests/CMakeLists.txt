@@ -72,3 +72,9 @@ if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
     add_dependencies(fastdds_peer strainflow sf_sim sf_ros2 sf_dds_in sf_replay sf_condition sf_lagrange sf_chain sf_global sf_csv)
   endif()
 endif()
+
+# strainflow calibrate against the sim's own hardware errors (label calibrate).
+add_test(NAME calibrate_sim
+  COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/calibrate_test.py $<TARGET_FILE:strainflow>
+          ${PROJECT_SOURCE_DIR}/pipeline_configs/robots ${CMAKE_CURRENT_BINARY_DIR}/calibrate-work)
+set_tests_properties(calibrate_sim PROPERTIES LABELS "integration;calibrate" TIMEOUT 300)

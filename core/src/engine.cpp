@@ -490,6 +490,7 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
     s.nodes.push_back(n);
   }
   s.threads = plan_.threads;
+  if (!plan_.calibration.file.empty()) s.calibration = plan_.calibration.file + " (sha256 " + plan_.calibration.sha256 + ")";
   for (const auto& w : plan_.workers) s.workers.push_back(WorkerSnapshot{w.cpus, w.fifo_priority});
   return s;
 }

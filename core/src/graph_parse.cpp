@@ -16,7 +16,7 @@ namespace {
 
 const std::vector<std::string> kTopKeys = {"description", "robot",  "plugin_path", "block_size", "max_latency_us",
                                            "max_memory_mb", "queue", "nodes",       "edges",      "threads",
-                                           "lock_memory"};
+                                           "lock_memory", "calibration"};
 
 // A thread each: far more than any rig needs, few enough for a small machine.
 constexpr size_t kMaxNodes = 256;
@@ -41,6 +41,13 @@ void parse_settings(GraphDesc& g) {
   g.robot_file = fs::path(rf).is_absolute() ? rf : (fs::path(g.base) / rf).string();
   if (const std::string why = not_a_regular_file(g.robot_file); !why.empty())
     src.fail(robot, "robot", "robot file '" + g.robot_file + "' " + why);
+
+  if (const Value& cal = root["calibration"]; cal.defined()) {
+    const std::string cf = value_string(src, cal, "calibration");
+    g.calibration_file = fs::path(cf).is_absolute() ? cf : (fs::path(g.base) / cf).string();
+    if (const std::string why = not_a_regular_file(g.calibration_file); !why.empty())
+      src.fail(cal, "calibration", "calibration file '" + g.calibration_file + "' " + why);
+  }
 
   if (const Value& pp = root["plugin_path"]; pp.defined()) {
     if (pp.is_scalar()) {

@@ -64,7 +64,29 @@ void resolve_params(const Source& src, const Value& body, const std::string& np,
 
 namespace {
 
-NodePlan resolve_node(const GraphDesc& g, const NodeDesc& r, PluginRegistry& registry) {
+// A graph's calibration is the default of every node's `calibration`
+// parameter: the file for one that reads it (condition), the file's name,
+// hash and text for one that stores notes (record, mcap). A node that names
+// a calibration file of its own beside the graph's is refused: two would
+// apply one on top of the other.
+void apply_graph_calibration(const GraphDesc& g, const NodeDesc& r, const CalibrationInForce& cal, NodePlan& n) {
+  if (cal.file.empty()) return;
+  const sf_plugin_descriptor& d = n.lib->desc();
+  for (uint32_t i = 0; i < d.n_params; ++i) {
+    if (std::string(d.params[i].name) != "calibration") continue;
+    const Value& own = (*r.body)["calibration"];
+    const bool file = (d.params[i].flags & SF_PARAM_INPUT_FILE) != 0;
+    if (own.defined() && !own.is_null()) {
+      if (file)
+        g.src.fail(own, "nodes." + r.name + ".calibration",
+                   "the graph's calibration: (" + cal.file + ") applies to this node already; remove one of them");
+      return;  // notes of the user's own
+    }
+    n.params[i].second = n.values[i].text = file ? cal.file : calibration_header(cal);
+  }
+}
+
+NodePlan resolve_node(const GraphDesc& g, const NodeDesc& r, PluginRegistry& registry, const CalibrationInForce& cal) {
   const Source& src = g.src;
   NodePlan n;
   n.name = r.name;
@@ -84,6 +106,7 @@ NodePlan resolve_node(const GraphDesc& g, const NodeDesc& r, PluginRegistry& reg
   if (d.kind != SF_KIND_DRIVER && !r.has_input)
     src.fail(*r.body, np, "missing required key 'input' (plugin '" + n.plugin + "' is a " + kind_name(d.kind) + ")");
   resolve_params(src, *r.body, np, g.base, n);
+  apply_graph_calibration(g, r, cal, n);
   n.in_policy = g.default_policy;
   n.in_depth = g.default_depth;
   return n;
@@ -156,13 +179,14 @@ GraphPlan resolve_graph(const GraphDesc& g) {
   plan.file = g.src.file;
   plan.robot_file = g.robot_file;
   plan.robot = load_robot(plan.robot_file, &plan.robot_yaml);
+  if (!g.calibration_file.empty()) plan.calibration = apply_calibration(g.calibration_file, plan.robot_yaml, plan.robot);
   plan.plugin_path = g.plugin_path;
   plan.block_size = g.block_size;
   plan.max_latency_ns = g.max_latency_ns;
   plan.resolved_yaml = g.resolved_yaml;
   PluginRegistry registry(plan.plugin_path);
   std::vector<NodePlan> unordered;
-  for (const auto& r : g.nodes) unordered.push_back(resolve_node(g, r, registry));
+  for (const auto& r : g.nodes) unordered.push_back(resolve_node(g, r, registry, plan.calibration));
   for (size_t i = 0; i < g.nodes.size(); ++i) {
     const NodeDesc& r = g.nodes[i];
     if (r.input.empty()) continue;

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "calibration.hpp"
 #include "host.hpp"
 #include "loader.hpp"
 
@@ -76,6 +77,7 @@ struct GraphPlan {
   uint64_t pool_bytes = 0;  // what the engine allocates for them at start
   std::string resolved_yaml;  // the graph after --set, for provenance
   std::string robot_yaml;     // the robot file's text
+  CalibrationInForce calibration;  // the graph's `calibration:` (file "" for none)
   std::vector<std::string> plugin_path;
   std::string threads = "auto";    // the graph's `threads:` (auto, per-node or a count)
   std::vector<WorkerPlan> workers;  // what it became

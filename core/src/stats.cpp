@@ -70,6 +70,7 @@ std::string format_summary(const RunSnapshot& s) {
   }
   std::snprintf(line, sizeof line, "elapsed %.3f s\n", s.elapsed_s);
   o << line;
+  o << "calibration: " << (s.calibration.empty() ? "none" : s.calibration) << "\n";
   return o.str();
 }
 
@@ -129,7 +130,8 @@ std::string format_workers(const RunSnapshot& s) {
 std::string to_json(const RunSnapshot& s, const std::string& outcome, const std::string& graph) {
   std::ostringstream o;
   o << "{\n  \"graph\": " << json_str(graph) << ",\n  \"outcome\": " << json_str(outcome)
-    << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"threads\": " << json_str(s.threads) << ",\n  \"workers\": [";
+    << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"threads\": " << json_str(s.threads)
+    << ",\n  \"calibration\": " << json_str(s.calibration) << ",\n  \"workers\": [";
   for (size_t w = 0; w < s.workers.size(); ++w) {
     o << (w ? ", " : "") << "{\"cpus\": [";
     for (size_t k = 0; k < s.workers[w].cpus.size(); ++k) o << (k ? ", " : "") << s.workers[w].cpus[k];

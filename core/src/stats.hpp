@@ -94,6 +94,7 @@ struct RunSnapshot {
   double elapsed_s = 0;
   std::vector<NodeSnapshot> nodes;
   std::string threads;  // the graph's threads: setting
+  std::string calibration;  // the calibration in force: "file (sha256 ...)", "" for none
   std::vector<WorkerSnapshot> workers;
 };
 

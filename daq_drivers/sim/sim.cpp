@@ -21,6 +21,8 @@
 #include <cstdio>
 #include <ctime>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace {
@@ -28,10 +30,10 @@ namespace {
 constexpr sf_param_desc kParams[] = {
     sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6, "scans per second, real-time paced; 'max': as fast as possible",
                      SF_PARAM_ALLOW_MAX),
-    sf::param_enum("motion", "hold|sine|sweep|moves", "hold",
+    sf::param_enum("motion", "hold|sine|sweep|moves|poses", "hold",
                    "hold: fixed pose; sine: shoulder and elbow swing; sweep: the swing's frequency rises linearly "
                    "from `frequency` to `sweep_to` over `sweep_time`, then starts again; moves: point-to-point "
-                   "moves, then the links ring"),
+                   "moves, then the links ring; poses: each of `poses` held for `pose_time`, in turn"),
     sf::param_double("shoulder", "rad", "0", -3.2, 3.2, "shoulder angle phi1 (centre of the motion)"),
     sf::param_double("elbow", "rad", "0", -3.2, 3.2, "elbow angle phi2 - phi1 (centre of the motion)"),
     sf::param_double("yaw", "rad", "0", -7, 7, "base yaw"),
@@ -62,6 +64,17 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
     sf::param_double("offset_spread", "m/m", "0", 0, 1, "per-gage zero offsets, normal with this spread (seeded)"),
     sf::param_double("drift", "m/m/s", "0", -1, 1, "slow thermal drift of every gage's zero"),
+    sf::param_list("poses", "",
+                   "motion: poses: 'shoulder elbow [yaw [payload [payload_offset]]]' per pose (rad, kg, m; what "
+                   "is left out takes the node's own value)"),
+    sf::param_double("pose_time", "s", "1", 0.001, 1e6, "motion: poses: how long each pose is held"),
+    sf::param_map("gage_gain",
+                  "the board's hardware as it is, not as the robot file draws it: CHANNEL: gain, each gage's "
+                  "sensitivity relative to nominal (a gage factor or bonding error), e.g. l2_s1_g1: 1.03"),
+    sf::param_map("gage_offset", "CHANNEL: zero offset (m/m) of that gage, added to offset_spread's"),
+    sf::param_map("station_x",
+                  "where gage sets and rosettes really sit: l2_s2: 0.405 (set 2 of link 2), l3_r: 0.46 (link "
+                  "3's rosettes), m from the clamped end"),
     sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,
                      "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),
     sf::param_bool("precompute", "true",
@@ -147,6 +160,8 @@ class Sim : public sf::Node {
     sine_ = motion == "sine";
     sweep_ = motion == "sweep";
     moves_ = motion == "moves";
+    poses_ = motion == "poses";
+    pose_time_ = p.num("pose_time");
     move_period_ = p.num("move_period");
     move_time_ = std::min(p.num("move_time"), move_period_);
     ring_ = p.num("ring");
@@ -180,6 +195,8 @@ class Sim : public sf::Node {
     for (const char* t : sf::channels::kTruthNames) outputs_.push_back(t);
     sec_[0] = section(r.link2);
     sec_[1] = section(r.link3);
+    read_hardware(p);
+    read_poses(p);
     if (payload_offset_ != 0 && payload_ > 0)
       for (int l = 0; l < 2; ++l)
         if (sec_[l].torsion_j <= 0)
@@ -193,6 +210,7 @@ class Sim : public sf::Node {
       std::mt19937_64 orng(seed_ ^ 0x5eedull);
       for (auto& o : offsets_) o = offset_spread_ * normal_(orng);
     }
+    for (size_t c = 0; c < offsets_.size(); ++c) offsets_[c] += extra_offset_[c];
     rng_.seed(seed_);
     normal_.reset();  // (it caches a draw: a restart must begin afresh)
     produced_ = 0;
@@ -244,6 +262,96 @@ class Sim : public sf::Node {
  private:
   static constexpr size_t kMaxOutputs = 6 + 2 * (4 * SF_MAX_GAGE_SETS + sf::channels::kRosetteStrains) + 14;
 
+  // --- the hardware as it is, the poses --------------------------------------
+
+  struct Pose {
+    double shoulder, elbow, yaw, payload, payload_offset;
+  };
+
+  // gage_gain, gage_offset, station_x: what the robot file's drawing does
+  // not know about the board (what `strainflow calibrate` learns back).
+  void read_hardware(const sf::Params& p) {
+    gains_.assign(outputs_.size(), 1.0);
+    extra_offset_.assign(outputs_.size(), 0.0);
+    auto number = [](const sf::MapEntry& e, const std::string& key) {
+      const std::string* v = e.find("");
+      char* end = nullptr;
+      const double x = v ? std::strtod(v->c_str(), &end) : 0;
+      if (!v || v->empty() || *end || !std::isfinite(x))
+        throw sf::ParamError(key, "expected a number, found '" + (v ? *v : std::string("a map")) + "'");
+      return x;
+    };
+    auto channel = [&](const sf::MapEntry& e, const std::string& key) {
+      for (size_t c = 0; c < outputs_.size(); ++c)
+        if (outputs_[c] == e.name && c >= static_cast<size_t>(sf::channels::kScanFirstStrain)) return c;
+      throw sf::ParamError(key, "'" + e.name + "' is not a strain channel of the robot (l2_s1_g1 ... l3_rn_e90)");
+    };
+    for (const auto& e : p.map("gage_gain")) {
+      const std::string key = "gage_gain." + e.name;
+      const double g = number(e, key);
+      if (!(g > 0.5 && g < 2)) throw sf::ParamError(key, "a gage's gain is between 0.5 and 2, not " + std::to_string(g));
+      gains_[channel(e, key)] = g;
+    }
+    for (const auto& e : p.map("gage_offset")) {
+      const std::string key = "gage_offset." + e.name;
+      extra_offset_[channel(e, key)] = number(e, key);
+    }
+    for (int l = 0; l < 2; ++l) {
+      const sf_link_geometry& g = sf::channels::link_geometry(robot_, l);
+      station_[l].assign(g.gage_x, g.gage_x + g.n_sets);
+      station_[l].push_back(g.rosette_x);
+    }
+    for (const auto& e : p.map("station_x")) {
+      const std::string key = "station_x." + e.name;
+      const int l = e.name.rfind("l2_", 0) == 0 ? 0 : e.name.rfind("l3_", 0) == 0 ? 1 : -1;
+      const std::string rest = l < 0 ? "" : e.name.substr(3);
+      const size_t n = l < 0 ? 0 : station_[l].size() - 1;
+      size_t k = n + 1;
+      if (rest == "r") k = n;
+      else if (rest.size() >= 2 && rest[0] == 's' && rest.find_first_not_of("0123456789", 1) == std::string::npos)
+        k = static_cast<size_t>(std::stoul(rest.substr(1))) - 1;
+      if (l < 0 || k > n)
+        throw sf::ParamError(key, "'" + e.name + "' is no gage set or rosette of the robot (l2_s1 .. l2_s" +
+                                      std::to_string(n) + ", l2_r; l3_ likewise)");
+      const double x = number(e, key), len = sf::channels::link_geometry(robot_, l).length;
+      if (!(x > 0 && x <= len))
+        throw sf::ParamError(key, "must lie on the link, in (0, " + std::to_string(len) + "] m");
+      station_[l][k] = x;
+    }
+  }
+
+  void read_poses(const sf::Params& p) {
+    const std::vector<std::string> list = p.list("poses");
+    if (!poses_) {
+      if (!list.empty()) throw sf::ParamError("poses", "is read with motion: poses only");
+      return;
+    }
+    if (list.empty()) throw sf::ParamError("poses", "motion: poses needs at least one pose");
+    for (size_t k = 0; k < list.size(); ++k) {
+      std::istringstream in(list[k]);
+      std::vector<double> v;
+      std::string word;
+      while (in >> word) {
+        char* end = nullptr;
+        const double x = std::strtod(word.c_str(), &end);
+        if (*end || !std::isfinite(x))
+          throw sf::ParamError("poses." + std::to_string(k), "'" + word + "' is not a number");
+        v.push_back(x);
+      }
+      if (v.size() < 2 || v.size() > 5)
+        throw sf::ParamError("poses." + std::to_string(k),
+                             "expected 'shoulder elbow [yaw [payload [payload_offset]]]', found '" + list[k] + "'");
+      Pose ps{v[0], v[1], v.size() > 2 ? v[2] : yaw_, v.size() > 3 ? v[3] : payload_, v.size() > 4 ? v[4] : payload_offset_};
+      if (ps.payload < 0) throw sf::ParamError("poses." + std::to_string(k), "a payload is not negative");
+      if (ps.payload_offset != 0 && ps.payload > 0)
+        for (int l = 0; l < 2; ++l)
+          if (sec_[l].torsion_j <= 0)
+            throw sf::ParamError("poses." + std::to_string(k),
+                                 "payload_offset: torsion is simulated for tube sections (Bredt) only");
+      pose_list_.push_back(ps);
+    }
+  }
+
   // --- rate_hz: max ----------------------------------------------------------
 
   // The motion's period, 0 for one that never changes, < 0 for none.
@@ -251,6 +359,7 @@ class Sim : public sf::Node {
     if (sine_ && freq_ > 0) return 1 / freq_;
     if (sweep_) return sweep_time_;
     if (moves_) return 2 * move_period_;
+    if (poses_) return pose_time_ * static_cast<double>(pose_list_.size());
     return 0;
   }
 
@@ -350,20 +459,25 @@ class Sim : public sf::Node {
     const double t = static_cast<double>(k) * dt_;
     double sh, el, ring_time;
     pose(t, sh, el, ring_time);
+    double yaw = yaw_, payload = payload_, payload_offset = payload_offset_;
+    if (poses_) {
+      const Pose& ps = pose_list_[static_cast<size_t>(std::fmod(std::floor(t / pose_time_), pose_list_.size()))];
+      sh = ps.shoulder, el = ps.elbow, yaw = ps.yaw, payload = ps.payload, payload_offset = ps.payload_offset;
+    }
     drift_now_ = drift_ * t;
     const double phi1 = sh, phi2 = sh + el, phi3 = phi2 + robot_.ee_angle;
     // Weights (N, along -Y of P) and where they act.
     const double rho = robot_.density;
     const double w2 = rho * sec_[0].area * g_, w3 = rho * sec_[1].area * g_;  // N/m
     const double L3 = robot_.link3.length, L4 = robot_.ee_length;
-    const double wee = ee_mass_ * g_, wpl = payload_ * g_;
+    const double wee = ee_mass_ * g_, wpl = payload * g_;
     // Loads beyond joint 3 on link 3's tip: EE weight at L4/2, payload at L4
     // along e(phi3). Moment about joint 3 (z): r x F with F = (0, -W).
     const double m3 = -(wee * L4 / 2 + wpl * L4) * std::cos(phi3);
     const double f3 = wee + wpl;  // downward
     // The payload's offset e along +Z adds the couple (e W, 0, 0) in P
     // (e z x -W y = e W x) to every section of both links.
-    const double couple = payload_offset_ * wpl;
+    const double couple = payload_offset * wpl;
     const Load l3 = local_load(phi2, w3, f3, m3, couple);
     // Link 2's tip carries link 3, the EE and the payload.
     const double c2 = std::cos(phi2);
@@ -374,12 +488,12 @@ class Sim : public sf::Node {
     // then each link's strains, then the truth channels.
     namespace ch = sf::channels;
     cols[ch::kScanTime][i] = t;
-    const double joints[ch::kJoints] = {yaw_, sh, el};  // kJointNames' order
+    const double joints[ch::kJoints] = {yaw, sh, el};  // kJointNames' order
     for (int c = 0; c < ch::kJoints; ++c) cols[ch::kScanFirstJoint + c][i] = joints[c];
     for (int c = 0; c < ch::kActuators; ++c) cols[ch::kScanFirstActuator + c][i] = 0.0;
     const Tip t2 = write_link(cols, i, 0, robot_.link2, sec_[0], l2, ring_time);
     const Tip t3 = write_link(cols, i, 1, robot_.link3, sec_[1], l3, ring_time);
-    write_eecp_truth(cols, i, phi1, phi2, phi3, t2, t3);
+    write_eecp_truth(cols, i, yaw, phi1, phi2, phi3, t2, t3);
   }
 
   // Weight per length w and tip weight f (both downward, -Y of P), tip
@@ -397,8 +511,8 @@ class Sim : public sf::Node {
   // rotations, the joint assumptions of docs/model.md section 5): link 3 is
   // turned by link 2's tip rotation except, at a pinned joint 2, its
   // in-plane part; the rigid wrist turns with link 3's tip.
-  void write_eecp_truth(double* const* cols, size_t i, double phi1, double phi2, double phi3, const Tip& t2,
-                        const Tip& t3) {
+  void write_eecp_truth(double* const* cols, size_t i, double yaw, double phi1, double phi2, double phi3,
+                        const Tip& t2, const Tip& t3) {
     const double L2 = robot_.link2.length, L3 = robot_.link3.length, L4 = robot_.ee_length;
     const Vec3 base{robot_.base[0], robot_.base[1], robot_.base[2]};
     auto add = [](const Vec3& a, const Vec3& b) { return Vec3{a.x + b.x, a.y + b.y, a.z + b.z}; };
@@ -413,7 +527,7 @@ class Sim : public sf::Node {
     n = add(n, apply(rot_z(phi2), {L3, 0, 0}));
     n = add(n, apply(rot_z(phi3), {L4, 0, 0}));
     // In G: Ry(yaw), right-handed about +Y.
-    const double c = std::cos(yaw_), s = std::sin(yaw_);
+    const double c = std::cos(yaw), s = std::sin(yaw);
     auto in_g = [&](const Vec3& v) { return Vec3{c * v.x + s * v.z, v.y, -s * v.x + c * v.z}; };
     const Vec3 pg = in_g(p4), dg = in_g({p4.x - n.x, p4.y - n.y, p4.z - n.z});
     namespace ch = sf::channels;
@@ -472,7 +586,7 @@ class Sim : public sf::Node {
     namespace ch = sf::channels;
     const size_t first = static_cast<size_t>(ch::scan_first_strain(robot_, link));
     for (int j = 0; j < n; ++j) {
-      const double x = g.gage_x[j];
+      const double x = station_[link][static_cast<size_t>(j)];
       const double ea = axial(x), bend = curvature(x) * g.h / 2, side = wpp * g.b / 2;
       const double on_face[ch::kGagesPerSet] = {ea - bend, ea - side, ea + bend, ea + side};  // +y, +z, -y, -z
       for (int f = 0; f < ch::kGagesPerSet; ++f) {
@@ -483,7 +597,7 @@ class Sim : public sf::Node {
     // Rosettes on the +-y faces at z = 0 (neutral for out-of-plane
     // bending): elements at 0, 45 and 90 degrees from x toward z read
     // ex, (ex + ez) / 2 + gamma_xz / 2 and ez = -nu ex.
-    const double xr = g.rosette_x;
+    const double xr = station_[link].back();
     const double ea = axial(xr), bend = curvature(xr) * g.h / 2;
     const double nu = robot_.poisson;
     for (int face = 0; face < ch::kRosettes; ++face) {
@@ -517,7 +631,7 @@ class Sim : public sf::Node {
   // strain itself, or the ratio of a quarter bridge, inverting NI's
   // e = -4 vr (1 + RL/Rg) / (GF (1 + 2 vr)); in volts, times excitation.
   double reading(double e, size_t out) const {
-    e += offsets_[out] + drift_now_;
+    e = e * gains_[out] + offsets_[out] + drift_now_;
     if (strain_out_) return e;
     const double es = e / desens_;
     return volts_ * (bridge_offset_ - es * gf_ / (4 + 2 * es * gf_));
@@ -533,6 +647,11 @@ class Sim : public sf::Node {
   double move_period_ = 2, move_time_ = 0.3, ring_ = 0, ring_ratio_ = 0.3, damping_ = 0.02;
   double offset_spread_ = 0, drift_ = 0, drift_now_ = 0;
   std::vector<double> offsets_;  // per output channel
+  std::vector<double> gains_, extra_offset_;  // per output channel: gage_gain, gage_offset
+  std::vector<double> station_[2];            // per link: the gage sets' x, then the rosettes'
+  std::vector<Pose> pose_list_;
+  bool poses_ = false;
+  double pose_time_ = 1;
   std::vector<double> table_;    // rate_hz max: table_n_ scans, column-major
   size_t table_n_ = 0;
   uint64_t seed_ = 1, produced_ = 0;

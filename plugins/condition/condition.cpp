@@ -22,6 +22,8 @@
 #include <map>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "conditioning.hpp"
 
 namespace {
@@ -40,7 +42,9 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("zero_scans", "scans", "0", 0, 10000000,
                   "null each channel's offset with its mean over the first N scans (0: off)"),
     sf_param_desc{"calibration", SF_PARAM_STRING, "", "", 0, 0, nullptr,
-                  "CSV 'channel,offset,gain' (offset in the board's units after scale and unit: V/V or m/m): per-channel offsets and shunt gains",
+                  "CSV 'channel,offset,gain' (offset in the board's units after scale and unit: V/V or m/m): per-channel "
+                  "offsets and shunt gains; or a .yaml from strainflow calibrate (a graph's top-level calibration: "
+                  "sets it): strain = gain * (strain - offset) after everything else, and encoder offsets",
                   SF_PARAM_INPUT_FILE},
     sf::param_double("sample_rate_hz", "Hz", "0", 0, 1e7, "the board's scan rate; needed by the filters"),
     sf::param_double("lowpass_hz", "Hz", "0", 0, 1e7, "Butterworth low-pass cutoff (-3 dB); 0: off"),
@@ -181,14 +185,29 @@ class Condition : public sf::Node {
         others_.push_back(m);
       }
     }
+    offset_.assign(n, 0.0);
+    gain_.assign(n, p.num("gain"));
+    post_.assign(n, 0.0);
+    have_file_offset_.assign(n, false);
+    const std::string cal = p.str("calibration");
+    if (cal.size() > 5 && (cal.compare(cal.size() - 5, 5, ".yaml") == 0 || cal.compare(cal.size() - 4, 4, ".yml") == 0))
+      read_fitted_calibration(cal);
+    else if (!cal.empty())
+      read_calibration(cal);
+    for (const auto& [joint, offset] : encoder_offsets_) {
+      auto it = std::find_if(others_.begin(), others_.end(), [&](const Mapped& m) { return m.role == joint; });
+      if (it == others_.end()) {
+        Mapped m;
+        m.board = m.role = joint;
+        others_.push_back(m);
+        it = others_.end() - 1;
+      }
+      it->offset += offset;
+    }
     for (const auto& m : others_) {
       inputs_.push_back(m.board);
       outputs_.push_back(m.role);
     }
-    offset_.assign(n, 0.0);
-    gain_.assign(n, p.num("gain"));
-    have_file_offset_.assign(n, false);
-    if (!p.str("calibration").empty()) read_calibration(p.str("calibration"));
     const double fs = p.num("sample_rate_hz"), lp = p.num("lowpass_hz"), notch = p.num("notch_hz");
     if ((lp > 0 || notch > 0) && fs <= 0)
       throw sf::ParamError("sample_rate_hz", "the filters need the board's scan rate (lowpass_hz or notch_hz is set)");
@@ -239,7 +258,7 @@ class Condition : public sf::Node {
         for (uint32_t i = 0; i < learn; ++i) sum_[k] += raw[i] * scale + add;
         if (seen_ + learn == zero_scans_) offset_[k] = sum_[k] / static_cast<double>(zero_scans_);
       }
-      const double off = offset_[k], g = gain_[k];
+      const double off = offset_[k], g = gain_[k], post = post_[k];
       // The conversion, one loop per bridge (the same arithmetic as
       // bridge_strain, without a branch per sample, so that it vectorizes),
       // counting samples that are not a number within range (NaN fails the
@@ -250,20 +269,20 @@ class Condition : public sf::Node {
       uint32_t suspect = 0;
       if (bridge_in_[k] == 0) {
         for (uint32_t i = 0; i < n; ++i) {
-          const double e = g * ((raw[i] * scale + add) - off);
+          const double e = g * ((raw[i] * scale + add) - off) - post;
           x[i] = e;
           suspect += !(std::abs(e) <= range);
         }
       } else if (bridge_ == sf::cond::Bridge::kQuarter) {
         for (uint32_t i = 0; i < n; ++i) {
           const double v = (raw[i] * scale + add) - off;
-          const double e = g * (-4 * v / (gf * (1 + 2 * v)) * (1 + rl));
+          const double e = g * (-4 * v / (gf * (1 + 2 * v)) * (1 + rl)) - post;
           x[i] = e;
           suspect += !(std::abs(e) <= range);
         }
       } else {
         for (uint32_t i = 0; i < n; ++i) {
-          const double e = g * sf::cond::bridge_strain(bridge_, (raw[i] * scale + add) - off, gf, rl);
+          const double e = g * sf::cond::bridge_strain(bridge_, (raw[i] * scale + add) - off, gf, rl) - post;
           x[i] = e;
           suspect += !(std::abs(e) <= range);
         }
@@ -303,6 +322,56 @@ class Condition : public sf::Node {
   }
 
  private:
+  // A calibration from `strainflow calibrate` (the graph's loader has
+  // checked it against the robot file; a node's own is checked here for
+  // its names and numbers): each strain channel's e = gain (e - offset),
+  // after the bridge, shunt gain and any CSV calibration; encoder offsets
+  // added to the joints.
+  void read_fitted_calibration(const std::string& path) {
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(path);
+    } catch (const YAML::Exception& e) {
+      throw std::invalid_argument(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    auto where = [&](const YAML::Node& n, const std::string& key) {
+      return path + ":" + std::to_string(n.Mark().line + 1) + ":" + std::to_string(n.Mark().column + 1) + ": " + key;
+    };
+    auto number = [&](const YAML::Node& n, const std::string& key, double lo, double hi) {
+      double v = 0;
+      char* end = nullptr;
+      if (n.IsScalar()) v = std::strtod(n.Scalar().c_str(), &end);
+      if (!n.IsScalar() || n.Scalar().empty() || *end || !(v >= lo && v <= hi))
+        throw std::invalid_argument(where(n, key) + ": expected a number in [" + std::to_string(lo) + ", " +
+                                    std::to_string(hi) + "]");
+      return v;
+    };
+    if (const YAML::Node ch = root["channels"]) {
+      if (!ch.IsMap()) throw std::invalid_argument(where(ch, "channels") + ": expected a map CHANNEL: {gain, offset}");
+      for (const auto& kv : ch) {
+        const std::string name = kv.first.as<std::string>(), key = "channels." + name;
+        size_t k = 0;
+        while (k < offset_.size() && outputs_[k] != name) ++k;
+        if (k == offset_.size())
+          throw std::invalid_argument(where(kv.first, key) + ": no strain channel named '" + name + "'");
+        const double gc = kv.second["gain"] ? number(kv.second["gain"], key + ".gain", 0.5, 2) : 1.0;
+        const double oc = kv.second["offset"] ? number(kv.second["offset"], key + ".offset", -0.05, 0.05) : 0.0;
+        gain_[k] *= gc;
+        post_[k] += gc * oc;
+      }
+    }
+    if (const YAML::Node js = root["joints"]) {
+      if (!js.IsMap()) throw std::invalid_argument(where(js, "joints") + ": expected a map JOINT: {offset}");
+      for (const auto& kv : js) {
+        const std::string name = kv.first.as<std::string>(), key = "joints." + name;
+        const auto& names = sf::channels::joints();
+        if (std::find(names.begin(), names.end(), name) == names.end())
+          throw std::invalid_argument(where(kv.first, key) + ": '" + name + "' is not a joint encoder (yaw, shoulder, elbow)");
+        if (kv.second["offset"]) encoder_offsets_.emplace_back(name, number(kv.second["offset"], key + ".offset", -0.5, 0.5));
+      }
+    }
+  }
+
   void read_calibration(const std::string& path) {
     std::ifstream f(path);
     if (!f) throw sf::ParamError("calibration", "cannot open '" + path + "'");
@@ -342,6 +411,8 @@ class Condition : public sf::Node {
   double gf_ = 2, rl_rg_ = 0, scale_ = 1, saturation_ = 0, range_ = 0.05;
   uint64_t zero_scans_ = 0, seen_ = 0;
   std::vector<double> offset_, gain_, sum_;  // per strain channel
+  std::vector<double> post_;                 // per strain channel: a fitted calibration's gain * offset
+  std::vector<std::pair<std::string, double>> encoder_offsets_;  // a fitted calibration's, rad
   std::vector<double> factor_, add_;         // the channel map's unit and scale, offset
   std::vector<char> bridge_in_;              // per strain channel: a bridge ratio
   std::vector<Mapped> others_;               // mapped non-strain channels

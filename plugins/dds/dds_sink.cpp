@@ -93,6 +93,11 @@ class DdsSink : public sf::Node {
   }
 
   void stop() override {
+    // Deleting the writer discards what matched reliable readers have not
+    // yet acknowledged: the run's last samples. Wait for them, within a bound.
+    if (ep_ && dds_wait_for_acks(ep_->entity(), DDS_SECS(2)) == DDS_RETCODE_TIMEOUT)
+      std::fprintf(stderr, "dds sink: %s: the last samples were not acknowledged by every reader within 2 s\n",
+                   sf::dds::topic_name(topic_));
     if (undelivered_)
       std::fprintf(stderr, "dds sink: %s: %llu samples not delivered within max_block_ms\n", sf::dds::topic_name(topic_),
                    static_cast<unsigned long long>(undelivered_));

@@ -98,7 +98,7 @@ class Ros2Sink : public sf::Node {
     to_epoch_ns_ = epoch_ ? sf::ros2::mono_to_epoch_ns() : 0;
     pp_ = std::make_unique<sf::dds::Participant>(domain_);
     try {
-      const dds_entity_t pub = sf::dds::check(dds_create_publisher(pp_->get(), nullptr, nullptr), "dds_create_publisher");
+      const dds_entity_t pub = pub_ = sf::dds::check(dds_create_publisher(pp_->get(), nullptr, nullptr), "dds_create_publisher");
       const std::string pre = ns_.empty() ? "rt/" : "rt/" + ns_ + "/";
       pose_ = writer(pub, pre + "ee_pose", &geometry_msgs_msg_dds__PoseStamped__desc, depth_);
       defl_ = writer(pub, pre + "ee_deflection", &geometry_msgs_msg_dds__Vector3Stamped__desc, depth_);
@@ -146,6 +146,11 @@ class Ros2Sink : public sf::Node {
 
   void stop() override {
     if (diag_period_ns_ > 0 && pp_) write_diagnostics(sf::mono_ns());  // the run's last figures
+    // Deleting the participant discards what matched readers have not yet
+    // acknowledged: the run's last samples (the final diagnostics) would be
+    // lost to a slow reader. Wait for them, within a bound.
+    if (pp_ && dds_wait_for_acks(pub_, DDS_SECS(2)) == DDS_RETCODE_TIMEOUT)
+      std::fprintf(stderr, "ros2 sink: the last samples were not acknowledged by every reader within 2 s\n");
     if (undelivered_)
       std::fprintf(stderr, "ros2 sink: %llu samples not delivered within max_block_ms\n",
                    static_cast<unsigned long long>(undelivered_));
@@ -309,6 +314,7 @@ class Ros2Sink : public sf::Node {
   std::string frames_[ch::kFrames];
   std::unique_ptr<sf::dds::Participant> pp_;  // the writers live under it
   Writer pose_, defl_, joints_, tfw_, markw_, diagw_;
+  dds_entity_t pub_ = 0;
   uint64_t undelivered_ = 0;
   char empty_[1] = {0};
   std::vector<char*> names_;

@@ -9,6 +9,12 @@ add_executable(strainflow
   cmd_plugins.cpp
   dds_tools.cpp
   convert.cpp
+  cmd_calibrate.cpp
   udp_send.cpp)
-target_link_libraries(strainflow PRIVATE strainflow_core strainflow::dds strainflow::recording strainflow_formats strainflow::udp_packet)
+target_link_libraries(strainflow PRIVATE strainflow_core strainflow::dds strainflow::recording strainflow_formats strainflow::udp_packet
+                                         strainflow_estimation)
+target_compile_definitions(strainflow PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# calibrate --plot runs this beside the binary (build tree) or from the share folder (installed).
+configure_file(calibrate_plot.py ${CMAKE_BINARY_DIR}/bin/calibrate_plot.py COPYONLY)
+install(PROGRAMS calibrate_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/strainflow)
 install(TARGETS strainflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

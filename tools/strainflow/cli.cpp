@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "cmd_calibrate.hpp"
 #include "convert.hpp"
 #include "dds_common.hpp"
 #include "dds_tools.hpp"
@@ -66,6 +67,18 @@ const std::vector<Command>& commands() {
        "A damaged recording is an error naming the block; --salvage skips damaged .sfrec blocks and\n"
        "reports the sequence numbers lost. --compression: MCAP chunks (default zstd).",
        {"--salvage", "--compression", "--help"}, sf::cmd_convert},
+      {"calibrate",
+       "strainflow calibrate --robot ROBOT --recording REC --references CSV [--fit GROUPS] [--chain exact|superposition]\n"
+       "                           [--out CAL.yaml] [--report-json F] [--plot F.png] [--quiet]",
+       "Fits corrections to the robot file and the board's nominal data from reference measurements of held poses:\n"
+       "GROUPS, comma-separated, of gains, offsets (per strain channel), stations (gage sets along the links),\n"
+       "lever_arm (torsion), encoders (joint offsets); default gains,offsets. Parameters the poses do not\n"
+       "determine are named, held at nominal, with what would determine them. Prints before/after and\n"
+       "leave-one-pose-out EECP errors per pose; writes CAL.yaml (default calibration.yaml) with its\n"
+       "provenance, for a graph's top-level `calibration:`. README.md: \"Calibrating against reference measurements\".",
+       {"--robot", "--recording", "--references", "--fit", "--chain", "--out", "--report-json", "--plot", "--quiet",
+        "--help"},
+       sf::cmd_calibrate},
       {"udp-send",
        "strainflow udp-send [--host H] [--port P] [--board ID] [--channels C] [--scans-per-packet K]\n"
        "                           [--packets N] [--rate PPS] [--loss p] [--dup p] [--reorder p] [--garbage p]\n"

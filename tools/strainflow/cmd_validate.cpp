@@ -23,6 +23,11 @@ int cmd_validate(int argc, char** argv) {
                   n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "", n.worker,
                   n.fused ? " (fused)" : "", n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
     std::printf("  threads: %s: %zu workers\n", plan.threads.c_str(), plan.workers.size());
+    if (!plan.calibration.file.empty())
+      std::printf("  calibration: %s (sha256 %s, created %s): %d channels, %d encoders, %d links' geometry\n",
+                  plan.calibration.file.c_str(), plan.calibration.sha256.c_str(),
+                  plan.calibration.created.empty() ? "?" : plan.calibration.created.c_str(), plan.calibration.channels,
+                  plan.calibration.joints, plan.calibration.links);
     return kExitCompleted;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());

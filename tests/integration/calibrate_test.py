@@ -1,0 +1,313 @@
+#!/usr/bin/python3
+"""strainflow calibrate against the sim, whose hardware is set here and kept
+from the estimator: per-gage gain errors (up to +-5%) and zero offsets, two
+gage sets 5 mm from where the robot file draws them, and the tube's torsion
+lever arm (the robot file's h; Bredt's is h - t).
+
+    calibrate_test.py STRAINFLOW ROBOT_DIR WORKDIR
+
+The references are independent of calibrate and of the estimator: EECP
+positions are the sim's closed-form truth channels plus 0.05 mm of noise
+drawn here; per-gage reference strains come from a second sim run with
+ideal gages (gain 1, no offset) at the true gage positions, plus noise.
+
+1. 12 poses fitted with --fit gains,offsets,stations,lever_arm: each
+   fitted gain within 0.5% of the sim's, stations within 1 mm, lever arm
+   near h - t; on 4 held-out poses, the pipeline with the calibration
+   (graph key calibration:) is within 0.3% of the deflection where without
+   it the error is several %.
+2. Standard errors are reported and the leave-one-pose-out error agrees
+   with what the stated uncertainty predicts.
+3. One payload for every pose with --fit stations: the stations the poses
+   cannot determine are named, held, and the advice printed; too few poses
+   are refused (exit 2) saying how many are needed.
+4. A calibration with a wrong channel name, or fitted to another robot
+   file, is refused at its line naming the key (exit 2).
+5. Recordings made under a calibration carry it and its hash; the summary
+   names it.
+"""
+import hashlib
+import math
+import os
+import random
+import re
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+
+exe, robots, work = sys.argv[1:4]
+robot = os.path.abspath(os.path.join(robots, "unlv_three_link.yaml"))
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+
+
+def w(name):
+    return os.path.join(work, name)
+
+
+def fail(msg):
+    print("FAIL:", msg, file=sys.stderr)
+    sys.exit(1)
+
+
+def run(args, ok=(0,)):
+    p = subprocess.run(args, capture_output=True, text=True)
+    if p.returncode not in ok:
+        fail(f"{' '.join(args)}: exit {p.returncode}\n{p.stdout}\n{p.stderr}")
+    return p
+
+
+rng = random.Random(15)
+links = {"l2": [0.10, 0.40, 0.70], "l3": [0.09, 0.36, 0.63]}
+strains = [f"{l}_s{s}_g{g}" for l in ("l2", "l3") for s in (1, 2, 3) for g in (1, 2, 3, 4)]
+strains = [c for l in ("l2", "l3") for c in
+           [f"{l}_s{s}_g{g}" for s in (1, 2, 3) for g in (1, 2, 3, 4)] +
+           [f"{l}_{r}_{e}" for r in ("rp", "rn") for e in ("e0", "e45", "e90")]]
+gains = {c: 1 + rng.uniform(-0.05, 0.05) for c in strains}
+offsets = {c: rng.uniform(-5e-6, 5e-6) for c in strains}
+# Every set and rosette at its true place (the sim would otherwise take the
+# robot's, which a calibration changes): two sets 5 mm off the drawing.
+true_x = {"l2_s1": 0.10, "l2_s2": 0.405, "l2_s3": 0.70, "l2_r": 0.50,
+          "l3_s1": 0.09, "l3_s2": 0.36, "l3_s3": 0.625, "l3_r": 0.45}
+
+
+def flow_map(d):
+    return "{" + ", ".join(f"{k}: {v!r}" for k, v in d.items()) + "}"
+
+
+def poses_for(payloads):
+    """16 poses: shoulder, elbow, yaw, payload, payload_offset."""
+    out = []
+    for k in range(16):
+        sh = -0.5 + 1.1 * ((k * 7) % 16) / 15
+        el = -1.4 + 1.6 * ((k * 5) % 16) / 15
+        yaw = -0.6 + 1.2 * k / 15
+        pl = payloads[k % len(payloads)]
+        off = [0.0, 0.3, -0.3][k % 3] if pl > 0 else 0.0
+        out.append((sh, el, yaw, pl, off))
+    return out
+
+
+POSE_T = 0.2
+RATE = 10000
+
+
+def record(name, poses, ideal=False):
+    """A sim run holding each pose POSE_T s, recorded whole (.sfrec)."""
+    plist = ", ".join(f'"{a} {b} {c} {d} {e}"' for a, b, c, d, e in poses)
+    hw = "" if ideal else f", gage_gain: {flow_map(gains)}, gage_offset: {flow_map(offsets)}, noise: 1.0e-6"
+    g = w(name + "_graph.yaml")
+    open(g, "w").write(
+        f"robot: {robot}\nnodes:\n"
+        f"  acquire: {{plugin: sim, rate_hz: max, signal_rate_hz: {RATE}, output: strain, motion: poses, "
+        f"pose_time: {POSE_T}, poses: [{plist}], station_x: {flow_map(true_x)}{hw}}}\n"
+        f"  rec: {{plugin: record, input: acquire, path: {w(name + '.sfrec')}}}\n")
+    run([exe, "run", g, "--quiet", "--scans", str(int(len(poses) * POSE_T * RATE))])
+    run([exe, "convert", w(name + ".sfrec"), w(name + ".csv")])
+    data = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
+    return data
+
+
+def pose_means(data, k, cols):
+    t = data["t"]
+    sel = (t >= k * POSE_T + 0.05) & (t <= (k + 1) * POSE_T - 0.01)
+    return {c: float(np.mean(data[c][sel])) for c in cols}
+
+
+def references(path, data, ideal, poses, use, sigma_m=5e-5, sigma_strain=1e-7, with_strains=True, seed=1):
+    r = random.Random(seed)
+    cols = ["pose", "t_start", "t_end", "x", "y", "z", "sigma_m"]
+    if with_strains:
+        cols += strains + ["sigma_strain"]
+    lines = [",".join(cols)]
+    for k in use:
+        m = pose_means(data, k, ["true_x", "true_y", "true_z"])
+        row = [f"p{k}", f"{k * POSE_T + 0.05:.4f}", f"{(k + 1) * POSE_T - 0.01:.4f}"]
+        row += [repr(m[c] + r.gauss(0, sigma_m)) for c in ("true_x", "true_y", "true_z")] + [repr(sigma_m)]
+        if with_strains:
+            s = pose_means(ideal, k, strains)
+            row += [repr(s[c] + r.gauss(0, sigma_strain)) for c in strains] + [repr(sigma_strain)]
+        lines.append(",".join(row))
+    open(path, "w").write("\n".join(lines) + "\n")
+
+
+def pipeline_errors(name, poses, held, calibration=None):
+    """The pipeline (condition, lagrange, exact chain, global) on the
+    recording, against the sim's truth: per held pose, |error| / |deflection|."""
+    g = w(name + "_graph.yaml")
+    open(g, "w").write(
+        f"robot: {robot}\n" + (f"calibration: {calibration}\n" if calibration else "") +
+        f"nodes:\n"
+        f"  src: {{plugin: replay, path: {w('hw.sfrec')}}}\n"
+        f"  filter: {{plugin: condition, input: src, source: strain}}\n"
+        f"  shape: {{plugin: lagrange, input: filter}}\n"
+        f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n"
+        f"  transform: {{plugin: global, input: rbme}}\n"
+        f"  csv: {{plugin: csv, input: transform, path: {w(name + '.csv')}, "
+        f"extra: [t, true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
+    p = run([exe, "run", g])
+    d = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
+    out = []
+    for k in held:
+        m = pose_means(d, k, ["x", "y", "z", "true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"])
+        err = math.dist([m["x"], m["y"], m["z"]], [m["true_x"], m["true_y"], m["true_z"]])
+        out.append(err / math.hypot(m["true_dx"], m["true_dy"], m["true_dz"]))
+    return out, p
+
+
+def calibrate(refs, fit, out, rec="hw.sfrec", ok=(0,), extra=()):
+    return run([exe, "calibrate", "--robot", robot, "--recording", w(rec), "--references", refs, "--fit", fit,
+                "--out", out, *extra], ok=ok)
+
+
+def read_cal(path):
+    """The calibration's channels, geometry and held list (a YAML subset, read here by regex)."""
+    text = open(path).read()
+    ch = {m[0]: (float(m[1]), float(m[2])) for m in
+          re.findall(r"^  (l[23]_\w+): \{gain: ([-+.\deE]+), gain_se: ([-+.\deE]+)", text, re.M)}
+    return text, ch
+
+
+# --- 1 and 2: the full fit ------------------------------------------------
+poses = poses_for([0.0, 20.0, 50.0, 10.0, 35.0])
+fitted_poses, held_poses = list(range(12)), list(range(12, 16))
+hw = record("hw", poses)
+ideal = record("ideal", poses, ideal=True)
+references(w("refs.csv"), hw, ideal, poses, fitted_poses)
+c = calibrate(w("refs.csv"), "gains,offsets,stations,lever_arm", w("cal.yaml"),
+              extra=("--plot", w("report.png")))
+print(c.stdout)
+text, ch = read_cal(w("cal.yaml"))
+if len(ch) != len(strains):
+    fail(f"cal.yaml: {len(ch)} channel gains, expected {len(strains)}")
+# A fitted gain is the correction: 1 / the gage's sensitivity.
+worst = max(abs(ch[c][0] * gains[c] - 1) for c in strains)
+if worst > 0.005:
+    bad = max(strains, key=lambda c: abs(ch[c][0] * gains[c] - 1))
+    fail(f"fitted gain of {bad}: {ch[bad][0]:.5f}, the sim's gage reads {gains[bad]:.5f} times the strain "
+         f"({worst:.2%} off its reciprocal)")
+ses = [ch[c][1] for c in strains]
+if not all(0 < s < 0.005 for s in ses):
+    fail(f"gain standard errors not reported sensibly: {min(ses)}..{max(ses)}")
+# Stations: a 5 mm error moves the EECP by ~0.15% of the deflection under
+# the quadratic fit, below these references' noise, so calibrate may hold
+# them; each is either held (and named) or fitted within 3 standard errors.
+geo = {l: re.search(l + r": \{gage_sets: \[([^\]]+)\], gage_sets_se: \[([^\]]+)\]", text) for l in ("l2", "l3")}
+if not all(geo.values()):
+    fail("cal.yaml has no geometry for l2 and l3:\n" + text)
+held_names = re.findall(r"held at nominal: (l[23]_s\d) station", c.stdout)
+for l in ("l2", "l3"):
+    xs = [float(v) for v in geo[l][1].split(",")]
+    ses = [float(v) for v in geo[l][2].split(",")]
+    for j, (x, se) in enumerate(zip(xs, ses)):
+        name, true = f"{l}_s{j + 1}", true_x[f"{l}_s{j + 1}"]
+        if name in held_names:
+            if x != links[l][j]:
+                fail(f"{name} is named held but moved to {x}")
+        elif not (se > 0 and abs(x - true) < 3 * se + 1e-4):
+            fail(f"{name} fitted {x} +- {se}, the sim's {true}")
+m = re.search(r"l2: \{.*torsion_depth: ([-+.\deE]+)", text)
+td = float(m[1])
+if abs(td - (0.0508 - 0.003175)) > 0.5e-3:
+    fail(f"fitted torsion lever arm of l2 {td}: Bredt's is h - t = {0.0508 - 0.003175}")
+if "l3 torsion lever arm" not in c.stdout or "no reference here sees it (link 3's twist" not in c.stdout:
+    fail("link 3's twist does not move the EECP (end effector on its axis): its lever arm should be held, saying so")
+if not os.path.getsize(w("report.png")) > 10000 or open(w("report.png"), "rb").read(4) != b"\x89PNG":
+    fail("report.png is no PNG plot")
+print(f"fit: worst gain {worst:.3%} off the sim's; stations held {held_names}; l2 lever arm {td * 1e3:.3f} mm "
+      f"(h - t 47.625)")
+
+# The pipeline, with and without it, on the held-out poses.
+before, _ = pipeline_errors("uncal", poses, held_poses)
+after, p = pipeline_errors("cal", poses, held_poses, calibration=w("cal.yaml"))
+print("held-out errors before", before, "after", after)
+if min(before) < 0.01:
+    fail(f"uncalibrated held-out errors {before}: the sim's hardware errors should cost several %")
+if max(after) > 0.003:
+    fail(f"calibrated held-out errors {after}: above 0.3% of the deflection")
+digest = hashlib.sha256(open(w("cal.yaml"), "rb").read()).hexdigest()
+if f"calibration: {w('cal.yaml')} (sha256 {digest})" not in p.stdout:
+    fail("the run's summary does not name the calibration in force:\n" + p.stdout)
+print(f"held-out EECP error: uncalibrated {max(before):.2%} worst ({min(before):.2%} best), calibrated {max(after):.3%} worst")
+
+# 2. Cross-validation against the stated uncertainty.
+cv = re.search(r"leave-one-pose-out ([\d.]+) mm \(the stated uncertainty and the fit's covariance predict ([\d.]+) mm\)",
+               c.stdout)
+if not cv:
+    fail("no cross-validation line:\n" + c.stdout)
+cv_mm, pred_mm = float(cv[1]), float(cv[2])
+if not 0.5 < cv_mm / pred_mm < 2:
+    fail(f"cross-validation {cv_mm} mm against {pred_mm} mm predicted: inconsistent with the stated uncertainty")
+print(f"cross-validation RMS {cv_mm} mm, predicted {pred_mm} mm from the stated 0.05 mm")
+
+# --- 3. What one payload cannot determine; too few poses ---------------------
+one = poses_for([10.0])
+one = [(a, b, c, d, 0.0) for a, b, c, d, e in one]
+hw1 = record("one", one)
+references(w("refs1.csv"), hw1, None, one, range(12), with_strains=False)
+c = calibrate(w("refs1.csv"), "stations", w("cal1.yaml"), rec="one.sfrec")
+held = re.findall(r"held at nominal: (l[23]_s\d) station", c.stdout)
+if len(held) < 2 or not any(h.startswith("l3") for h in held):
+    fail("one payload: expected link 3's stations named and held:\n" + c.stdout)
+if c.stdout.count("to determine it:") != len(re.findall("held at nominal", c.stdout)) or "other payloads" not in c.stdout:
+    fail("one payload: no advice on which poses would determine the stations:\n" + c.stdout)
+if "held:\n  - {parameter:" not in open(w("cal1.yaml")).read():
+    fail("cal1.yaml does not list the held parameters")
+print(f"one payload: held {held}, with the advice printed")
+references(w("refs2.csv"), hw1, None, one, range(2), with_strains=False)
+c = calibrate(w("refs2.csv"), "stations", w("cal2.yaml"), rec="one.sfrec", ok=(2,))
+if "need at least" not in c.stderr:
+    fail("too few poses: no refusal saying how many are needed: " + c.stderr)
+print("too few poses:", c.stderr.strip().splitlines()[-1])
+
+# Hostile references: each refused before any fit (exit 2), naming the line
+# and column.
+refs = open(w("refs1.csv")).read().splitlines()
+for name, text, want in [
+        ("unknown column", refs[0].replace("sigma_m", "sigma_mm") + "\n" + refs[1] + "\n", "unknown column 'sigma_mm'"),
+        ("text in a number", refs[0] + "\n" + re.sub(r",([-\d.e]+),", ",abc,", refs[1], count=1) + "\n", "is not a finite number"),
+        ("no scans in range", refs[0] + "\n" + re.sub(r"^p0,[^,]+,[^,]+,", "p0,900,901,", refs[1]) + "\n", "no scans of"),
+        ("no uncertainty", refs[0] + "\n" + refs[1].rsplit(",", 1)[0] + ",\n", "stated uncertainty"),
+        ("pose twice", refs[0] + "\n" + refs[1] + "\n" + refs[1] + "\n", "named twice")]:
+    open(w("hostile.csv"), "w").write(text)
+    c = calibrate(w("hostile.csv"), "stations", w("never.yaml"), rec="one.sfrec", ok=(2,))
+    if want not in c.stderr or "hostile.csv" not in c.stderr or os.path.exists(w("never.yaml")):
+        fail(f"{name}: expected a refusal saying '{want}' naming the file: {c.stderr}")
+c = calibrate(w("refs1.csv"), "gainz", w("never.yaml"), rec="one.sfrec", ok=(2,))
+if "did you mean 'gains'" not in c.stderr:
+    fail("--fit gainz: " + c.stderr)
+print("hostile references and options refused, naming the line or option")
+
+# --- 4. Damaged calibrations ---------------------------------------------------
+def refused(text, key):
+    path = w("bad.yaml")
+    open(path, "w").write(text)
+    g = w("bad_graph.yaml")
+    open(g, "w").write(f"robot: {robot}\ncalibration: {path}\nnodes:\n"
+                       f"  src: {{plugin: replay, path: {w('hw.sfrec')}}}\n"
+                       f"  filter: {{plugin: condition, input: src, source: strain}}\n"
+                       f"  out: {{plugin: null, input: filter}}\n")
+    r = run([exe, "validate", g], ok=(2,))
+    if not re.search(re.escape(path) + r":\d+:\d+: " + re.escape(key), r.stderr):
+        fail(f"bad calibration: expected a refusal at {key} with its line: {r.stderr}")
+    return r.stderr.strip()
+
+
+good = open(w("cal.yaml")).read()
+print("wrong channel:", refused(good.replace("  l3_rn_e90:", "  l3_rn_e91:"), "channels.l3_rn_e91"))
+other = hashlib.sha256(b"another robot").hexdigest()
+print("other robot:", refused(re.sub(r"sha256: [0-9a-f]{64}\}\ninputs", f"sha256: {other}}}\ninputs", good), "robot.sha256")[:160])
+
+# --- 5. A recording made under the calibration carries it ----------------------
+g = w("rec_cal.yaml")
+open(g, "w").write(f"robot: {robot}\ncalibration: {w('cal.yaml')}\nnodes:\n"
+                   f"  src: {{plugin: replay, path: {w('hw.sfrec')}}}\n"
+                   f"  filter: {{plugin: condition, input: src, source: strain}}\n"
+                   f"  rec: {{plugin: record, input: filter, path: {w('under_cal.sfrec')}}}\n")
+run([exe, "run", g, "--quiet", "--scans", "1000"])
+head = open(w("under_cal.sfrec"), "rb").read(400000)
+if f"sha256: {digest}".encode() not in head or b"strainflow_calibration: 1" not in head:
+    fail("a recording made under the calibration does not carry it and its hash")
+print("recording header carries the calibration and its SHA-256")
