@@ -29,108 +29,25 @@ ideal gages (gain 1, no offset) at the true gage positions, plus noise.
 import hashlib
 import math
 import os
-import random
 import re
 import shutil
-import subprocess
 import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples"))
+import calibrate_sim as rig  # noqa: E402
+from calibrate_sim import POSE_T, gains, links, pose_means, poses_for, record, references, run, strains, true_x, w  # noqa: E402
+
 exe, robots, work = sys.argv[1:4]
 robot = os.path.abspath(os.path.join(robots, "unlv_three_link.yaml"))
 shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-
-
-def w(name):
-    return os.path.join(work, name)
+rig.setup(exe, robot, work)
 
 
 def fail(msg):
     print("FAIL:", msg, file=sys.stderr)
     sys.exit(1)
-
-
-def run(args, ok=(0,)):
-    p = subprocess.run(args, capture_output=True, text=True)
-    if p.returncode not in ok:
-        fail(f"{' '.join(args)}: exit {p.returncode}\n{p.stdout}\n{p.stderr}")
-    return p
-
-
-rng = random.Random(15)
-links = {"l2": [0.10, 0.40, 0.70], "l3": [0.09, 0.36, 0.63]}
-strains = [f"{l}_s{s}_g{g}" for l in ("l2", "l3") for s in (1, 2, 3) for g in (1, 2, 3, 4)]
-strains = [c for l in ("l2", "l3") for c in
-           [f"{l}_s{s}_g{g}" for s in (1, 2, 3) for g in (1, 2, 3, 4)] +
-           [f"{l}_{r}_{e}" for r in ("rp", "rn") for e in ("e0", "e45", "e90")]]
-gains = {c: 1 + rng.uniform(-0.05, 0.05) for c in strains}
-offsets = {c: rng.uniform(-5e-6, 5e-6) for c in strains}
-# Every set and rosette at its true place (the sim would otherwise take the
-# robot's, which a calibration changes): two sets 5 mm off the drawing.
-true_x = {"l2_s1": 0.10, "l2_s2": 0.405, "l2_s3": 0.70, "l2_r": 0.50,
-          "l3_s1": 0.09, "l3_s2": 0.36, "l3_s3": 0.625, "l3_r": 0.45}
-
-
-def flow_map(d):
-    return "{" + ", ".join(f"{k}: {v!r}" for k, v in d.items()) + "}"
-
-
-def poses_for(payloads):
-    """16 poses: shoulder, elbow, yaw, payload, payload_offset."""
-    out = []
-    for k in range(16):
-        sh = -0.5 + 1.1 * ((k * 7) % 16) / 15
-        el = -1.4 + 1.6 * ((k * 5) % 16) / 15
-        yaw = -0.6 + 1.2 * k / 15
-        pl = payloads[k % len(payloads)]
-        off = [0.0, 0.3, -0.3][k % 3] if pl > 0 else 0.0
-        out.append((sh, el, yaw, pl, off))
-    return out
-
-
-POSE_T = 0.2
-RATE = 10000
-
-
-def record(name, poses, ideal=False):
-    """A sim run holding each pose POSE_T s, recorded whole (.sfrec)."""
-    plist = ", ".join(f'"{a} {b} {c} {d} {e}"' for a, b, c, d, e in poses)
-    hw = "" if ideal else f", gage_gain: {flow_map(gains)}, gage_offset: {flow_map(offsets)}, noise: 1.0e-6"
-    g = w(name + "_graph.yaml")
-    open(g, "w").write(
-        f"robot: {robot}\nnodes:\n"
-        f"  acquire: {{plugin: sim, rate_hz: max, signal_rate_hz: {RATE}, output: strain, motion: poses, "
-        f"pose_time: {POSE_T}, poses: [{plist}], station_x: {flow_map(true_x)}{hw}}}\n"
-        f"  rec: {{plugin: record, input: acquire, path: {w(name + '.sfrec')}}}\n")
-    run([exe, "run", g, "--quiet", "--scans", str(int(len(poses) * POSE_T * RATE))])
-    run([exe, "convert", w(name + ".sfrec"), w(name + ".csv")])
-    data = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
-    return data
-
-
-def pose_means(data, k, cols):
-    t = data["t"]
-    sel = (t >= k * POSE_T + 0.05) & (t <= (k + 1) * POSE_T - 0.01)
-    return {c: float(np.mean(data[c][sel])) for c in cols}
-
-
-def references(path, data, ideal, poses, use, sigma_m=5e-5, sigma_strain=1e-7, with_strains=True, seed=1):
-    r = random.Random(seed)
-    cols = ["pose", "t_start", "t_end", "x", "y", "z", "sigma_m"]
-    if with_strains:
-        cols += strains + ["sigma_strain"]
-    lines = [",".join(cols)]
-    for k in use:
-        m = pose_means(data, k, ["true_x", "true_y", "true_z"])
-        row = [f"p{k}", f"{k * POSE_T + 0.05:.4f}", f"{(k + 1) * POSE_T - 0.01:.4f}"]
-        row += [repr(m[c] + r.gauss(0, sigma_m)) for c in ("true_x", "true_y", "true_z")] + [repr(sigma_m)]
-        if with_strains:
-            s = pose_means(ideal, k, strains)
-            row += [repr(s[c] + r.gauss(0, sigma_strain)) for c in strains] + [repr(sigma_strain)]
-        lines.append(",".join(row))
-    open(path, "w").write("\n".join(lines) + "\n")
 
 
 def pipeline_errors(name, poses, held, calibration=None):
@@ -171,8 +88,8 @@ def read_cal(path):
 
 
 # --- 1 and 2: the full fit ------------------------------------------------
-poses = poses_for([0.0, 20.0, 50.0, 10.0, 35.0])
-fitted_poses, held_poses = list(range(12)), list(range(12, 16))
+poses = poses_for(rig.PAYLOADS)
+fitted_poses, held_poses = rig.FITTED, rig.HELD
 hw = record("hw", poses)
 ideal = record("ideal", poses, ideal=True)
 references(w("refs.csv"), hw, ideal, poses, fitted_poses)
@@ -231,6 +148,16 @@ digest = hashlib.sha256(open(w("cal.yaml"), "rb").read()).hexdigest()
 if f"calibration: {w('cal.yaml')} (sha256 {digest})" not in p.stdout:
     fail("the run's summary does not name the calibration in force:\n" + p.stdout)
 print(f"held-out EECP error: uncalibrated {max(before):.2%} worst ({min(before):.2%} best), calibrated {max(after):.3%} worst")
+
+# Finer references (1 um, a laser tracker's) determine more of the stations:
+# fewer held, and a held-out error below the 0.05 mm references'.
+references(w("refs_fine.csv"), hw, ideal, poses, fitted_poses, sigma_m=1e-6)
+cf = calibrate(w("refs_fine.csv"), "gains,offsets,stations,lever_arm", w("fine.yaml"))
+held_fine = re.findall(r"held at nominal: (l[23]_s\d) station", cf.stdout)
+fine, _ = pipeline_errors("fine", poses, held_poses, calibration=w("fine.yaml"))
+if not (len(held_fine) < len(held_names) and max(fine) < 0.7 * max(after)):
+    fail(f"1 um references: stations held {held_fine} (0.05 mm: {held_names}), held-out {fine} (0.05 mm: {after})")
+print(f"1 um references: stations held {held_fine}; held-out error {max(fine):.3%} worst")
 
 # 2. Cross-validation against the stated uncertainty.
 cv = re.search(r"leave-one-pose-out ([\d.]+) mm \(the stated uncertainty and the fit's covariance predict ([\d.]+) mm\)",

@@ -3,8 +3,7 @@
 
 Top: each pose's EECP error before calibration, after it, and held out
 (fitted without that pose). Bottom: the residuals after calibration and held
-out, in % of each pose's deflection, against the band the stated
-uncertainty predicts. strainflow calibrate --plot runs it (matplotlib,
+out, in mm, against the RMS the stated uncertainty predicts. strainflow calibrate --plot runs it (matplotlib,
 Debian's python3-matplotlib)."""
 import json
 import sys
@@ -31,14 +30,15 @@ def main(report, out):
     top.set_title(f"strainflow calibrate --fit {r['fit']}: RMS {r['rms_before_mm']:.3g} mm before, "
                   f"{r['rms_after_mm']:.3g} after, {r['rms_held_out_mm']:.3g} held out")
     top.legend()
-    pct = lambda p, k: 100 * p[k] / p["deflection_mm"] if p["deflection_mm"] else 0
-    bottom.plot(list(x), [pct(p, "after_mm") for p in poses], "o", label="after", color="#4f81bd")
-    bottom.plot(list(x), [pct(p, "held_out_mm") for p in poses], "s", label="held out", color="#9bbb59")
+    bottom.plot(list(x), [p["after_mm"] for p in poses], "o", label="after", color="#4f81bd")
+    bottom.plot(list(x), [p["held_out_mm"] for p in poses], "s", mfc="none", label="held out", color="#9bbb59")
     if r["rms_predicted_mm"] is not None:
-        band = [100 * r["rms_predicted_mm"] / p["deflection_mm"] for p in poses if p["deflection_mm"]]
-        bottom.plot(list(x)[: len(band)], band, "--", color="grey", label="predicted RMS (stated uncertainty)")
-    bottom.set_ylabel("residual, % of deflection")
-    bottom.set_xticks(list(x), names, rotation=45, ha="right")
+        bottom.axhline(r["rms_predicted_mm"], ls="--", color="grey",
+                       label=f"RMS the stated uncertainty predicts ({r['rms_predicted_mm']:.3g} mm)")
+    bottom.set_ylim(bottom=0)
+    bottom.set_ylabel("residual, mm")
+    bottom.set_xticks(list(x), [f"{n}\n{p['deflection_mm']:.1f} mm" for n, p in zip(names, poses)], fontsize=8)
+    bottom.set_xlabel("pose, and its deflection")
     bottom.legend()
     fig.savefig(out, dpi=110)
 

@@ -700,8 +700,13 @@ int cmd_calibrate(int argc, char** argv) {
               rms_before, rms_after, rms_cv, pred, chi2, fit.iterations);
   for (const auto& h : held) {
     const Param& q = params[h.param];
-    std::printf("held at nominal: %s: the poses do not determine it (standard error %.3g %s, more than %.3g)%s\n",
-                param_label(q).c_str(), h.se, q.unit, q.limit, h.with.empty() ? "" : ("; confounded with " + h.with).c_str());
+    char se_text[96];
+    if (h.se > 100 * q.limit)
+      std::snprintf(se_text, sizeof se_text, "standard error over 100 times the %g %s allowed", q.limit, q.unit);
+    else
+      std::snprintf(se_text, sizeof se_text, "standard error %.3g %s, more than %g", h.se, q.unit, q.limit);
+    std::printf("held at nominal: %s: the poses do not determine it (%s)%s\n", param_label(q).c_str(), se_text,
+                h.with.empty() ? "" : ("; confounded with " + h.with).c_str());
     // Its effect: the EECP's change per unit of it, at each pose.
     double effect = 0, sigma = 0;
     for (const auto& ps : poses) {
