@@ -112,3 +112,19 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfig.cmake ${CMAKE_CURRENT
               core/cmake/StrainflowPlugin.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow)
 install(FILES ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/robots)
+
+# What the Debian package adds to the install: docs, example graphs, the
+# service (scripts/package.sh, cmake/StrainflowPackage.cmake).
+install(DIRECTORY pipeline_configs/ DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/pipeline_configs)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+install(FILES packaging/debian/copyright DESTINATION ${CMAKE_INSTALL_DOCDIR})
+find_program(STRAINFLOW_GZIP gzip REQUIRED)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/changelog.Debian.gz
+  COMMAND ${STRAINFLOW_GZIP} -9nc ${PROJECT_SOURCE_DIR}/packaging/debian/changelog > ${CMAKE_BINARY_DIR}/changelog.Debian.gz
+  DEPENDS packaging/debian/changelog)
+add_custom_target(debian_changelog ALL DEPENDS ${CMAKE_BINARY_DIR}/changelog.Debian.gz)
+install(FILES ${CMAKE_BINARY_DIR}/changelog.Debian.gz DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES packaging/systemd/strainflow@.service DESTINATION lib/systemd/system)
+install(FILES packaging/systemd/realtime.conf DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/systemd)
+include(cmake/StrainflowPackage.cmake)

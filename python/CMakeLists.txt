@@ -12,7 +12,13 @@ pybind11_add_module(strainflow_python MODULE strainflow_module.cpp)
 set_target_properties(strainflow_python PROPERTIES OUTPUT_NAME strainflow LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(strainflow_python PRIVATE strainflow_core strainflow_formats)
 add_dependencies(strainflow_python sf_condition sf_lagrange sf_ko sf_poly sf_modal sf_chain sf_global)
-set(STRAINFLOW_PYTHON_DIR lib/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages)
+# Debian's python3 reads /usr/lib/python3/dist-packages (the package) and
+# /usr/local/lib/pythonX.Y/dist-packages (a local install).
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(STRAINFLOW_PYTHON_DIR lib/python3/dist-packages)
+else()
+  set(STRAINFLOW_PYTHON_DIR lib/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages)
+endif()
 install(TARGETS strainflow_python LIBRARY DESTINATION ${STRAINFLOW_PYTHON_DIR})
 
 if(STRAINFLOW_BUILD_TESTS)

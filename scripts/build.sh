@@ -7,6 +7,8 @@ dir=${1:-build}
 shift || true
 bash scripts/install-deps.sh
 if [ ! -f "$dir/build.ninja" ]; then
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@"
+  # Prefix /usr: the paths compiled in (the plugin folder) are the Debian
+  # package's (scripts/package.sh packs this build).
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr "$@"
 fi
 cmake --build "$dir" -j2

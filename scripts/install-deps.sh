@@ -16,6 +16,7 @@ packages=(
   nlohmann-json3-dev libzstd-dev liblz4-dev libhdf5-dev python3-h5py
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   iproute2
+  debootstrap lintian systemd procps
   libfastrtps-dev fastddsgen
   chromium prometheus python3-websockets
 )

@@ -78,3 +78,12 @@ add_test(NAME calibrate_sim
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/calibrate_test.py $<TARGET_FILE:strainflow>
           ${PROJECT_SOURCE_DIR}/pipeline_configs/robots ${CMAKE_CURRENT_BINARY_DIR}/calibrate-work)
 set_tests_properties(calibrate_sim PROPERTIES LABELS "integration;calibrate" TIMEOUT 300)
+
+# The Debian package (label package, Release builds): cpack, lintian, an
+# apt-get install into a clean debootstrapped root, the installed CLI and
+# plugins as the service's user, systemd-analyze verify of the unit.
+if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
+  add_test(NAME debian_package
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/package-work)
+  set_tests_properties(debian_package PROPERTIES LABELS "package" TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()

@@ -22,7 +22,7 @@ const std::vector<Command>& commands() {
       {"run",
        "strainflow run GRAPH [--set KEY=VALUE]... [--duration S] [--scans N]\n"
        "                      [--stats-json FILE] [--stats-dds NAME [--stats-domain D] [--stats-partition P]]\n"
-       "                      [--view [ADDR:]PORT] [--robots LIST] [--verbose] [--quiet]",
+       "                      [--view [ADDR:]PORT] [--robots LIST] [--summary-every S] [--verbose] [--quiet]",
        "Validates GRAPH and runs it until the driver ends, --duration or --scans is reached, or\n"
        "SIGINT/SIGTERM (then every queue drains and every sink flushes). KEY is a dotted path into\n"
        "the graph, e.g. nodes.acquire.rate_hz=5000. --view attaches a view sink (the live page,\n"
@@ -30,9 +30,10 @@ const std::vector<Command>& commands() {
        "--robots 1-16 (or 1,3,5-8) runs one pipeline per robot id in this process: each node's robot_id\n"
        "set to the id, and {robot} in the graph and --set replaced by it ('est-{robot}.csv').\n"
        "--verbose prints which node runs on which worker thread, CPU and priority.\n"
+       "--summary-every S prints a one-line summary every S seconds (a service's journal; no terminal needed).\n"
        "Exit: 0 completed, 1 a node failed, 2 bad input (nothing ran), 128+N stopped by signal N.",
        {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--stats-domain", "--stats-partition", "--view",
-        "--robots", "--verbose", "--quiet", "--help"},
+        "--robots", "--summary-every", "--verbose", "--quiet", "--help"},
        cmd_run},
       {"validate", "strainflow validate GRAPH [--set KEY=VALUE]... [--robots LIST]",
        "Checks GRAPH as run would (keys, parameters, plugins, channels, edges) and prints its nodes;\n"
@@ -234,6 +235,12 @@ bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& 
       a.view = true;
     } else if (s == "--robots") {
       if (!(v = value()) || !parse_robot_list(v, a.robots, err)) return false;
+    } else if (run && s == "--summary-every") {
+      if (!(v = value()) || !option_number(s, v, a.summary_every, err)) return false;
+      if (!(a.summary_every >= 0.1 && a.summary_every <= 86400)) {
+        err = std::string("--summary-every: expected seconds in [0.1, 86400], found '") + v + "'";
+        return false;
+      }
     } else if (run && (s == "--verbose" || s == "-v")) {
       a.verbose = true;
     } else if (run && (s == "--quiet" || s == "-q")) {

@@ -55,6 +55,7 @@ struct GraphArgs {
   unsigned long long view_port = 0;
   bool quiet = false;
   bool verbose = false;          // run: the worker mapping at start
+  double summary_every = 0;      // run: a one-line summary every this many seconds (0: none)
   std::vector<uint32_t> robots;  // --robots: one pipeline per id (fleet.hpp)
 };
 bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& a, std::string& err);

@@ -44,7 +44,8 @@ void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
                const std::vector<std::unique_ptr<StatsPublisher>>& stats_pubs) {
   const bool tty = !a.quiet && isatty(2);
   const int64_t t0 = now_ns();
-  int64_t last_t = t0, last_print = 0, last_pub = 0;
+  int64_t last_t = t0, last_print = 0, last_pub = 0, last_summary = t0;
+  uint64_t summary_scans = 0;
   uint64_t last_scans = 0;
   double rate = 0;
   bool stop_sent = false;
@@ -63,6 +64,18 @@ void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
     if (!stats_pubs.empty() && now - last_pub >= 500'000'000) {
       for (size_t i = 0; i < pipes.size(); ++i) stats_pubs[i]->publish(pipes[i]->snapshot());
       last_pub = now;
+    }
+    // --summary-every: a line for a journal, the rate since the last one.
+    if (a.summary_every > 0 && now - last_summary >= static_cast<int64_t>(a.summary_every * 1e9)) {
+      uint64_t s = 0;
+      for (const Pipeline* p : pipes) s += p->driver_scans();
+      const double r = (s - summary_scans) / ((now - last_summary) / 1e9);
+      summary_scans = s;
+      last_summary = now;
+      for (size_t i = 0; i < pipes.size(); ++i)
+        std::fprintf(stderr, "%s%s\n", pipes.size() > 1 ? ("pipeline " + std::to_string(i) + ": ").c_str() : "",
+                     format_status_line(pipes[i]->snapshot(), pipes.size() > 1 ? 0 : r).c_str());
+      std::fflush(stderr);
     }
     if (tty && now - last_print >= 250'000'000) {
       uint64_t s = 0;

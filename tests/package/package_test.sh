@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# The Debian package as a lab's IT person installs it: built with CPack
+# from the Release build, checked by lintian (no errors), installed with
+# apt-get into a clean Debian root (debootstrap, minbase, cached as a
+# tarball), and run from the installed paths as the service's user: the
+# plugins, validate and a 2-second demo; the service unit checked by
+# systemd-analyze verify in that root.
+#
+#   package_test.sh BUILD_DIR WORK_DIR
+#
+# Exit 77 (skipped, with the reason) only where a clean root cannot be made
+# (not root, or the Debian mirror cannot be reached).
+set -euo pipefail
+build=$(cd "$1" && pwd)
+work=$2
+mkdir -p "$work"
+work=$(cd "$work" && pwd)
+root="$work/root"
+cache="$work/clean-root.tar"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+skip() { echo "SKIP: $*" >&2; exit 77; }
+
+# 1. The package.
+rm -f "$work"/*.deb
+(cd "$build" && cpack -G DEB -B "$work" > "$work/cpack.log" 2>&1) || { cat "$work/cpack.log" >&2; fail "cpack"; }
+deb=$(ls "$work"/strainflow_*.deb)
+echo "package: $(basename "$deb"), $(du -k "$deb" | cut -f1) KiB"
+dpkg-deb -f "$deb" Depends | grep -q "libddsc0" || fail "Depends lacks the DDS runtime: $(dpkg-deb -f "$deb" Depends)"
+dpkg-deb -c "$deb" > "$work/contents.txt"
+for want in usr/bin/strainflow usr/lib/x86_64-linux-gnu/strainflow/plugins/sf_sim.so usr/include/strainflow/abi.h \
+            usr/lib/x86_64-linux-gnu/cmake/strainflow/strainflowConfig.cmake usr/bin/strainflow-conformance \
+            usr/share/strainflow/pipeline_configs/demo.yaml usr/share/doc/strainflow/copyright \
+            usr/lib/systemd/system/strainflow@.service; do
+  grep -q " \./$want\$" "$work/contents.txt" || fail "the package has no /$want"
+done
+
+# 2. lintian: warnings are listed, errors fail.
+lintian --tag-display-limit 0 "$deb" > "$work/lintian.log" 2>&1 || true
+grep -v "root privileges" "$work/lintian.log" || true
+if grep -q "^E:" "$work/lintian.log"; then fail "lintian reports errors"; fi
+echo "lintian: no errors ($(grep -c '^W:' "$work/lintian.log" || true) warnings)"
+
+# 3. A clean root.
+[ "$(id -u)" -eq 0 ] || skip "a clean root needs root (debootstrap, chroot)"
+cleanup() {
+  for m in "$root/proc" "$root/dev/pts" "$root/dev"; do mountpoint -q "$m" 2> /dev/null && umount -l "$m"; done
+  true
+}
+trap cleanup EXIT
+mirror=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/debian.sources 2> /dev/null | head -1)
+mirror=${mirror:-http://deb.debian.org/debian}
+if [ ! -s "$cache" ]; then
+  rm -rf "$root.new"
+  echo "clean root: debootstrap --variant=minbase bookworm from $mirror"
+  if ! debootstrap --variant=minbase bookworm "$root.new" "$mirror" > "$work/debootstrap.log" 2>&1; then
+    tail -5 "$work/debootstrap.log" >&2
+    skip "debootstrap could not make a clean root from $mirror"
+  fi
+  tar -C "$root.new" -cf "$cache" .
+  rm -rf "$root.new"
+fi
+cleanup
+rm -rf "$root"
+mkdir -p "$root"
+tar -C "$root" -xf "$cache"
+cp /etc/resolv.conf "$root/etc/resolv.conf"
+mount -t proc proc "$root/proc"
+mount --bind /dev "$root/dev"
+cp "$deb" "$root/tmp/"
+in_root() { chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root "$@"; }
+in_root apt-get update -q > "$work/apt.log" 2>&1 || { tail -5 "$work/apt.log" >&2; skip "apt-get update in the clean root failed"; }
+# What the package says it needs, from the mirror; systemd for the unit's check.
+DEBIAN_FRONTEND=noninteractive in_root apt-get install -y -q --no-install-recommends "/tmp/$(basename "$deb")" systemd \
+  >> "$work/apt.log" 2>&1 || { tail -20 "$work/apt.log" >&2; fail "apt-get install ./$(basename "$deb") in a clean root"; }
+echo "apt-get install ./$(basename "$deb"): ok in a clean bookworm root"
+
+# 4. From the installed paths, as the service's user.
+in_root getent passwd strainflow > /dev/null || fail "postinst made no strainflow user"
+as_user() { in_root setpriv --reuid=strainflow --regid=strainflow --clear-groups "$@"; }
+as_user /usr/bin/strainflow plugins > "$work/plugins.txt" 2>&1 || { cat "$work/plugins.txt" >&2; fail "strainflow plugins"; }
+for p in sim condition lagrange chain global csv record mcap dds ros2 view; do
+  grep -q "^$p " "$work/plugins.txt" || fail "strainflow plugins does not list $p: $(cat "$work/plugins.txt")"
+done
+as_user /usr/bin/strainflow validate /usr/share/strainflow/pipeline_configs/demo.yaml || fail "validate demo.yaml"
+as_user /usr/bin/strainflow run /usr/share/strainflow/pipeline_configs/demo.yaml --duration 2 --quiet \
+  --set nodes.csv.path=/tmp/demo.csv || fail "the 2-second demo"
+rows=$(($(wc -l < "$root/tmp/demo.csv") - 1))
+[ "$rows" -ge 1500 ] || fail "the 2-second demo at 1 kHz wrote $rows scans"
+echo "installed: plugins listed, demo.yaml validated, a 2 s demo wrote $rows scans"
+
+# 5. The service unit.
+in_root mkdir -p /etc/strainflow
+in_root cp /usr/share/strainflow/pipeline_configs/demo.yaml /etc/strainflow/rig1.yaml
+in_root systemd-analyze verify strainflow@rig1.service > "$work/verify.log" 2>&1 || { cat "$work/verify.log" >&2; fail "systemd-analyze verify strainflow@rig1.service"; }
+[ ! -s "$work/verify.log" ] || { cat "$work/verify.log" >&2; fail "systemd-analyze verify has complaints"; }
+echo "systemd-analyze verify strainflow@rig1.service: clean"
