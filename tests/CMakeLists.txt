@@ -87,3 +87,9 @@ if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/package-work)
   set_tests_properties(debian_package PROPERTIES LABELS "package" TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
+
+# SIGHUP reload of a running graph: accepted, refused, a new driver; no scan lost.
+add_test(NAME reload_sighup
+  COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/reload_test.py $<TARGET_FILE:strainflow>
+          ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/reload-work)
+set_tests_properties(reload_sighup PROPERTIES LABELS "integration;reload" TIMEOUT 120)

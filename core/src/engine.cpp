@@ -70,7 +70,8 @@ void BasicPipeline<Channel>::start() {
   // A start that fails stops the nodes already started (nodes_[from..]),
   // their own errors set aside for the one that caused it.
   const auto stop_started = [this](size_t from) {
-    for (size_t j = from; j < nodes_.size(); ++j) {
+    for (size_t j = 0; j < nodes_.size(); ++j) {
+      if (j < from && !nodes_[j]->plan->carried_in) continue;  // (a carried node was started before)
       char b2[256];
       sf_error_sink e2{b2, sizeof b2};
       nodes_[j]->plan->lib->desc().stop(nodes_[j]->plan->inst.get(), &e2);
@@ -80,6 +81,7 @@ void BasicPipeline<Channel>::start() {
   for (size_t k = nodes_.size(); k-- > 0;) {
     Runtime& n = *nodes_[k];
     buf[0] = '\0';
+    if (n.plan->carried_in) continue;  // started by the run before a reload
     if (n.plan->lib->desc().start(n.plan->inst.get(), &err) != SF_OK) {
       stop_started(k + 1);
       throw std::runtime_error("node '" + n.plan->name + "' (plugin " + n.plan->plugin + ") failed to start: " + buf);
@@ -249,7 +251,7 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
   char buf[1024];
   sf_error_sink err{buf, sizeof buf};
   const int flag_col = node.plan->flag_col;
-  uint64_t produced = 0, lost_total = 0, expected = 0, run_first = 0;
+  uint64_t produced = 0, lost_total = 0, expected = 0, run_first = 0, seq_offset = 0;
   bool have_first = false, ended = false;
   const uint32_t cap = plan_.block_size;
   const size_t stride = blocks_[0].b.capacity;
@@ -292,6 +294,11 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     // Sequence bookkeeping: gaps the driver left are counted here, once, and
     // carried in the block so every sink can tell them from our drops.
     uint32_t* flags = b.flags + static_cast<size_t>(flag_col) * stride;
+    if (!have_first && b.n > 0 && limits_.continue_after_seq >= 0 &&
+        b.seq[0] <= static_cast<uint64_t>(limits_.continue_after_seq))
+      seq_offset = static_cast<uint64_t>(limits_.continue_after_seq) + 1 - b.seq[0];
+    if (seq_offset)
+      for (uint32_t i = 0; i < b.n; ++i) b.seq[i] += seq_offset;
     for (uint32_t i = 0; i < b.n; ++i) {
       if (!have_first) {
         have_first = true;
@@ -322,8 +329,9 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     node.stats.latency.record(now_ns() - b.t_ns[0]);
     emit(node, blk);
   }
+  last_seq_ = have_first ? static_cast<int64_t>(expected) - 1 : limits_.continue_after_seq;
   buf[0] = '\0';
-  if (d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + buf);
+  if (!node.plan->carry_out && d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + buf);
   close_outputs(node);
   if (node.next) finish(*node.next);
 }
@@ -401,7 +409,7 @@ void BasicPipeline<Channel>::finish(Runtime& node) {
     if (d.flush(inst, &err) != SF_OK) fail(node, std::string("flush failed: ") + node.err);
   }
   node.err[0] = '\0';
-  if (d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + node.err);
+  if (!node.plan->carry_out && d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + node.err);
   close_outputs(node);
   if (node.next) finish(*node.next);
 }

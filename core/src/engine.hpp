@@ -31,6 +31,10 @@ struct Block {
 
 struct RunLimits {
   uint64_t max_scans = 0;  // 0 = unlimited
+  // A reload's new driver: if its first sequence number is not past this
+  // one, its numbers are moved on to continue after it (sinks carried over
+  // see one sequence). < 0: no run before.
+  int64_t continue_after_seq = -1;
 };
 
 enum class Outcome { kRunning, kCompleted, kStopped, kFailed };
@@ -54,6 +58,8 @@ class BasicPipeline {
   std::string error() const;  // "node 'x' (plugin y): cause" when failed
   RunSnapshot snapshot() const;
   uint64_t driver_scans() const;
+  // The driver's last sequence number after join() (-1: none).
+  int64_t last_seq() const { return last_seq_; }
 
  private:
   struct Edge {
@@ -113,6 +119,7 @@ class BasicPipeline {
   std::atomic<int64_t> start_ns_{0};
   std::atomic<int64_t> end_ns_{0};
   bool started_ = false;
+  int64_t last_seq_ = -1;  // written by the driver's thread before it ends
 };
 
 using Pipeline = BasicPipeline<LockFreeChannel>;

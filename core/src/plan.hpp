@@ -51,6 +51,11 @@ struct NodePlan : NodeColumns {
   int fifo_priority = 0;    // `priority: fifo:N` of the node (0: the normal scheduler)
   int worker = -1;
   bool fused = false;
+
+  // Reload (SIGHUP): an instance carried from the run before, already
+  // started (its start() is not called again), and one the run leaves
+  // running for the next (flushed at the end, but not stopped).
+  bool carried_in = false, carry_out = false;
 };
 
 // A worker thread: the nodes it runs, the first with an input queue (or the

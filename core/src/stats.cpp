@@ -71,6 +71,8 @@ std::string format_summary(const RunSnapshot& s) {
   std::snprintf(line, sizeof line, "elapsed %.3f s\n", s.elapsed_s);
   o << line;
   o << "calibration: " << (s.calibration.empty() ? "none" : s.calibration) << "\n";
+  if (s.reloads || s.reloads_refused)
+    o << "reloads: " << s.reloads << " accepted, " << s.reloads_refused << " refused (these figures: since the last)\n";
   return o.str();
 }
 
@@ -131,7 +133,8 @@ std::string to_json(const RunSnapshot& s, const std::string& outcome, const std:
   std::ostringstream o;
   o << "{\n  \"graph\": " << json_str(graph) << ",\n  \"outcome\": " << json_str(outcome)
     << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"threads\": " << json_str(s.threads)
-    << ",\n  \"calibration\": " << json_str(s.calibration) << ",\n  \"workers\": [";
+    << ",\n  \"calibration\": " << json_str(s.calibration) << ",\n  \"reloads\": " << s.reloads
+    << ",\n  \"reloads_refused\": " << s.reloads_refused << ",\n  \"workers\": [";
   for (size_t w = 0; w < s.workers.size(); ++w) {
     o << (w ? ", " : "") << "{\"cpus\": [";
     for (size_t k = 0; k < s.workers[w].cpus.size(); ++k) o << (k ? ", " : "") << s.workers[w].cpus[k];

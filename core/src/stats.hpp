@@ -95,6 +95,7 @@ struct RunSnapshot {
   std::vector<NodeSnapshot> nodes;
   std::string threads;  // the graph's threads: setting
   std::string calibration;  // the calibration in force: "file (sha256 ...)", "" for none
+  int reloads = 0, reloads_refused = 0;  // SIGHUP reloads accepted and refused (strainflow run)
   std::vector<WorkerSnapshot> workers;
 };
 

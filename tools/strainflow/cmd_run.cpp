@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <thread>
 
@@ -20,6 +21,8 @@ namespace sf::cli {
 namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
+volatile std::sig_atomic_t g_reload = 0;  // SIGHUP: read the graph file again
+extern "C" void on_hangup(int) { g_reload = 1; }
 extern "C" void on_signal(int sig) {
   if (g_signal) {
     // A second signal: the user insists. Leave without draining.
@@ -36,12 +39,117 @@ void install_signals() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  struct sigaction hup {};
+  hup.sa_handler = on_hangup;
+  sigemptyset(&hup.sa_mask);
+  sigaction(SIGHUP, &hup, nullptr);
 }
+
+// SIGHUP (systemctl reload): the graph file is read and validated again.
+// Refused: the message (file:line:col) is logged and the run goes on as it
+// was. Accepted: every node that is the same in both (plugin, parameters,
+// input and columns) is carried over, running, into the new graph: the
+// driver keeps its sequence numbers (so no scan is lost or renumbered) and
+// a recording sink keeps its file. The old graph's driver pauses, every
+// queue drains, every sink flushes; nodes not carried are stopped; the new
+// graph starts. A changed driver is stopped and the new one starts its
+// own sequence: the reload is then a gap, and the log says so.
+class Reloader {
+ public:
+  Reloader(const GraphArgs& a, RunLimits limits) : a_(a), limits_(limits) {}
+
+  int reloads() const { return reloads_; }
+  int driver_changes() const { return driver_changes_; }
+  int refused() const { return refused_; }
+
+  // Replaces `pipe` (running `plan`) by the reloaded graph's; false when
+  // the run cannot go on (the old one failed, or the new one did not start).
+  bool reload(std::unique_ptr<GraphPlan>& plan, std::unique_ptr<Pipeline>& pipe) {
+    std::unique_ptr<GraphPlan> next;
+    try {
+      next = std::move(load_fleet(a_)[0].plan);
+    } catch (const std::exception& e) {
+      ++refused_;
+      std::fprintf(stderr, "strainflow: reload refused, the running graph goes on: %s\n", e.what());
+      return true;
+    }
+    std::vector<std::pair<int, int>> carry;  // (new node, old node)
+    const bool same_driver = same_node(*next, 0, *plan, 0);
+    for (size_t i = 0; i < next->nodes.size(); ++i) {
+      const int j = plan->index_of(next->nodes[i].name);
+      if (j >= 0 && same_node(*next, i, *plan, static_cast<size_t>(j))) carry.emplace_back(static_cast<int>(i), j);
+    }
+    for (const auto& [i, j] : carry) plan->nodes[j].carry_out = true;
+    pipe->request_stop();
+    pipe->join();
+    if (pipe->outcome() == Outcome::kFailed) return false;
+    if (!a_.quiet) std::printf("until reload %d:\n%s", reloads_ + 1, format_summary(pipe->snapshot()).c_str());
+    const int64_t last_seq = pipe->last_seq();
+    pipe.reset();
+    std::string kept;
+    for (const auto& [i, j] : carry) {
+      next->nodes[i].inst = std::move(plan->nodes[j].inst);
+      next->nodes[i].carried_in = true;
+      kept += (kept.empty() ? "" : ", ") + next->nodes[i].name;
+    }
+    ++reloads_;
+    // A new driver's numbers continue after the old one's last (a sink
+    // carried over sees one sequence); the pause is a gap in time only.
+    RunLimits limits = limits_;
+    limits.continue_after_seq = last_seq;
+    if (!same_driver) ++driver_changes_;
+    std::fprintf(stderr, "strainflow: reload %d: %s accepted; kept running: %s%s\n", reloads_, a_.graph.c_str(),
+                 kept.empty() ? "nothing" : kept.c_str(),
+                 same_driver ? "" : ("; the driver changed: a new one, its sequence numbers continuing after " +
+                                     std::to_string(last_seq) + ", the time it was paused a gap")
+                                        .c_str());
+    // Carried instances were bound to the old plan's columns and host: the
+    // plan stays, and its host reports the new run.
+    if (!carry.empty()) retired_.push_back(std::move(plan));
+    plan = std::move(next);
+    try {
+      pipe = std::make_unique<Pipeline>(*plan, limits);
+      pipe->start();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "strainflow: reload %d: the new graph failed to start: %s\n", reloads_, e.what());
+      return false;
+    }
+    for (const auto& old : retired_)
+      if (same_nodes(*old, *plan)) old->host->attach([p = pipe.get()] { return p->snapshot(); });
+    return true;
+  }
+
+ private:
+  // The same node: plugin, parameters, input, and every column it reads,
+  // writes or sees (its instance's binding stays true).
+  static bool same_node(const GraphPlan& a, size_t i, const GraphPlan& b, size_t j) {
+    const NodePlan &x = a.nodes[i], &y = b.nodes[j];
+    const auto input = [](const GraphPlan& p, const NodePlan& n) { return n.input < 0 ? std::string() : p.nodes[n.input].name; };
+    return x.name == y.name && x.plugin == y.plugin && x.params == y.params && input(a, x) == input(b, y) &&
+           x.in_cols == y.in_cols && x.out_cols == y.out_cols && x.flag_col == y.flag_col &&
+           x.visible_names == y.visible_names && x.visible_cols == y.visible_cols &&
+           x.visible_flag_cols == y.visible_flag_cols && a.block_size == b.block_size &&
+           x.kind == y.kind && std::string(x.lib->desc().version) == y.lib->desc().version;
+  }
+  static bool same_nodes(const GraphPlan& a, const GraphPlan& b) {
+    if (a.nodes.size() != b.nodes.size()) return false;
+    for (size_t k = 0; k < a.nodes.size(); ++k)
+      if (a.nodes[k].name != b.nodes[k].name || a.nodes[k].plugin != b.nodes[k].plugin) return false;
+    return true;
+  }
+
+  const GraphArgs& a_;
+  RunLimits limits_;
+  int reloads_ = 0, refused_ = 0, driver_changes_ = 0;
+  std::vector<std::unique_ptr<GraphPlan>> retired_;
+};
 
 // Until every pipeline finishes: the stop on a signal or --duration, the
 // statistics on DDS, the status line on a terminal (the sum over a fleet).
+// `reload` (one pipeline, not a fleet) answers SIGHUP: 1 the pipeline was
+// replaced, 0 the file was refused (nothing changed), -1 the run ends.
 void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
-               const std::vector<std::unique_ptr<StatsPublisher>>& stats_pubs) {
+               const std::vector<std::unique_ptr<StatsPublisher>>& stats_pubs, const std::function<int()>& reload) {
   const bool tty = !a.quiet && isatty(2);
   const int64_t t0 = now_ns();
   int64_t last_t = t0, last_print = 0, last_pub = 0, last_summary = t0;
@@ -56,6 +164,17 @@ void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
   };
   while (!all_finished()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (g_reload && !g_signal) {
+      g_reload = 0;
+      if (!reload) {
+        std::fprintf(stderr, "strainflow: SIGHUP: a --robots run is not reloaded; restart it to apply a changed graph\n");
+      } else {
+        if (tty) std::fprintf(stderr, "\r\033[K");
+        const int r = reload();
+        if (r < 0) break;
+        if (r > 0) last_scans = summary_scans = 0;  // the new run counts from 0
+      }
+    }
     const int64_t now = now_ns();
     if (!stop_sent && (g_signal || (a.duration > 0 && now - t0 >= static_cast<int64_t>(a.duration * 1e9)))) {
       for (Pipeline* p : pipes) p->request_stop();
@@ -192,16 +311,37 @@ int cmd_run(int argc, char** argv) {
       return kExitUsage;
     }
   }
-  supervise(pipes, a, stats_pubs);
+  Reloader reloader(a, limits);
+  std::string reload_error;
+  std::function<int()> reload;
+  if (a.robots.empty())
+    reload = [&] {
+      const int before = reloader.reloads();
+      const bool ok = reloader.reload(fleet[0].plan, owned[0]);
+      pipes[0] = owned[0].get();
+      if (!ok) {
+        reload_error = "reload " + std::to_string(reloader.reloads()) + " failed";
+        return -1;
+      }
+      if (!stats_pubs.empty()) stats_pubs[0]->publish(pipes[0]->snapshot());
+      return reloader.reloads() != before ? 1 : 0;
+    };
+  supervise(pipes, a, stats_pubs, reload);
   int code = kExitCompleted;
   std::string json = a.robots.empty() ? "" : "{\n\"robots\": [\n";
   for (size_t i = 0; i < pipes.size(); ++i) {
     Pipeline& pipe = *pipes[i];
     pipe.join();
     if (!stats_pubs.empty()) stats_pubs[i]->publish(pipe.snapshot());
-    const RunSnapshot snap = pipe.snapshot();
+    RunSnapshot snap = pipe.snapshot();
     std::string outcome;
-    const int c = outcome_of(pipe, outcome);
+    int c = outcome_of(pipe, outcome);
+    if (!reload_error.empty() && c != kExitFailed) {
+      c = kExitFailed;
+      outcome = "failed: " + reload_error;
+    }
+    snap.reloads = reloader.reloads();
+    snap.reloads_refused = reloader.refused();
     if (c == kExitFailed || code == kExitCompleted) code = c;
     if (!a.quiet) {
       if (!a.robots.empty()) std::printf("robot %u:\n", fleet[i].robot_id);
