@@ -57,6 +57,10 @@ void parse_edge(const Source& src, const Value& n, const std::string& path, Edge
 // Graph step 3's scheduling: nodes onto worker threads (graph_schedule.cpp),
 // and the real-time settings checked against what this machine allows.
 void schedule_graph(const GraphDesc& desc, GraphPlan& plan);
+// Whether schedule_graph refuses what this machine does not allow
+// (priority:, lock_memory:); `strainflow doctor` turns it off to report
+// those itself, with the fix. On by default.
+void set_machine_checks(bool on);
 
 GraphDesc parse_graph(const std::string& text, const std::string& name, const std::vector<std::string>& overrides);
 GraphPlan resolve_graph(const GraphDesc& desc);

@@ -25,6 +25,13 @@
 #include "graph.hpp"
 
 namespace sf {
+
+namespace {
+bool g_machine_checks = true;
+}  // namespace
+
+void set_machine_checks(bool on) { g_machine_checks = on; }
+
 namespace {
 
 bool has_hint(const NodePlan& n, const char* hint) {
@@ -87,7 +94,7 @@ void parse_rt_keys(const GraphDesc& g, GraphPlan& plan) {
       sched_param was{};
       const int was_policy = sched_getscheduler(0);
       sched_getparam(0, &was);
-      if (sched_setscheduler(0, SCHED_FIFO, &want) != 0) {
+      if (g_machine_checks && sched_setscheduler(0, SCHED_FIFO, &want) != 0) {
         const int e = errno;
         rlimit rl{};
         getrlimit(RLIMIT_RTPRIO, &rl);
@@ -203,7 +210,7 @@ void schedule_graph(const GraphDesc& g, GraphPlan& plan) {
     rlimit rl{};
     getrlimit(RLIMIT_MEMLOCK, &rl);
     const bool root = geteuid() == 0;
-    if (!root && rl.rlim_cur != RLIM_INFINITY && rl.rlim_cur < plan.pool_bytes + (64u << 20))
+    if (g_machine_checks && !root && rl.rlim_cur != RLIM_INFINITY && rl.rlim_cur < plan.pool_bytes + (64u << 20))
       g.src.fail(g.root["lock_memory"], "lock_memory",
                  "mlockall needs more than RLIMIT_MEMLOCK allows (ulimit -l: " + std::to_string(rl.rlim_cur / 1024) +
                      " KiB; the block pool alone is " + std::to_string(plan.pool_bytes >> 20) +

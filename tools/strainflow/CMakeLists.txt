@@ -10,6 +10,7 @@ add_executable(strainflow
   dds_tools.cpp
   convert.cpp
   cmd_calibrate.cpp
+  cmd_doctor.cpp
   udp_send.cpp)
 target_link_libraries(strainflow PRIVATE strainflow_core strainflow::dds strainflow::recording strainflow_formats strainflow::udp_packet
                                          strainflow_estimation)

@@ -39,6 +39,14 @@ const std::vector<Command>& commands() {
        "Checks GRAPH as run would (keys, parameters, plugins, channels, edges) and prints its nodes;\n"
        "exit 0 if it would run, 2 with the file, line, column and key of the first fault.",
        {"--set", "--robots", "--help"}, cmd_validate},
+      {"doctor", "strainflow doctor GRAPH [--set KEY=VALUE]...",
+       "Checks this machine for what GRAPH needs, one line a check (ok, warn, FAIL with the fix): the plugin\n"
+       "folders' ownership (the loader's rules), CPUs and their isolation against the nodes' cpu:, real-time\n"
+       "and memory-lock limits against priority: and lock_memory:, the clock source, CYCLONEDDS_URI's\n"
+       "interfaces, free disk for each recording sink at the driver's rate, and whether the board's address\n"
+       "answers (udp: the port is free; modbus: the module takes a connection).\n"
+       "Exit: 0 nothing failed, 1 a check failed, 2 the graph is refused.",
+       {"--set", "--help"}, cmd_doctor},
       {"stress", "strainflow stress GRAPH [--set KEY=VALUE]... [--p99-us US] [--step-s S] [--max-rate R] [--json]",
        "Finds the highest rate GRAPH sustains here: doubles the driver's rate_hz each step (then bisects)\n"
        "until a scan is dropped, the p99 latency to a sink passes --p99-us (default max_latency_us +\n"

@@ -66,6 +66,7 @@ bool graph_argument(const std::string& cmd, const std::string& s, std::string& g
 // The subcommands.
 int cmd_run(int argc, char** argv);
 int cmd_validate(int argc, char** argv);
+int cmd_doctor(int argc, char** argv);
 int cmd_plugins(int argc, char** argv);
 int cmd_stress(int argc, char** argv);
 

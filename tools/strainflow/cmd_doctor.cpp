@@ -1,0 +1,401 @@
+// strainflow doctor GRAPH: checks this machine for what the graph needs and
+// says what is wrong and how to fix it. Each check prints one line: "ok",
+// "warn" (works, but not as well as it could) or "FAIL" (the run would be
+// refused or would lose data), with the fix. Exit 0: nothing failed; 1: a
+// check failed; 2: the graph itself is refused (as validate).
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <pwd.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "fleet.hpp"
+#include "graph.hpp"
+#include "loader.hpp"
+#include "plugin_file.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sf::cli {
+namespace {
+
+struct Report {
+  int failed = 0, warned = 0;
+  void ok(const std::string& what) { std::printf("ok    %s\n", what.c_str()); }
+  void warn(const std::string& what, const std::string& fix) {
+    ++warned;
+    std::printf("warn  %s\n      fix: %s\n", what.c_str(), fix.c_str());
+  }
+  void fail(const std::string& what, const std::string& fix) {
+    ++failed;
+    std::printf("FAIL  %s\n      fix: %s\n", what.c_str(), fix.c_str());
+  }
+};
+
+std::string param(const NodePlan& n, const std::string& key) {
+  for (const auto& [k, v] : n.params)
+    if (k == key) return v;
+  return "";
+}
+
+std::string read_line(const std::string& path) {
+  std::ifstream f(path);
+  std::string s;
+  std::getline(f, s);
+  return s;
+}
+
+// "0-3,6" into the CPU numbers.
+std::set<int> cpu_list(const std::string& text) {
+  std::set<int> out;
+  std::stringstream ss(text);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    if (part.empty()) continue;
+    const size_t dash = part.find('-');
+    const int a = std::atoi(part.c_str()), b = dash == std::string::npos ? a : std::atoi(part.c_str() + dash + 1);
+    for (int c = a; c <= b && c - a < 4096; ++c) out.insert(c);
+  }
+  return out;
+}
+
+// The effective capability bit `bit` of this process (/proc/self/status).
+bool has_capability(int bit) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("CapEff:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> bit) & 1;
+  return false;
+}
+
+std::string bytes(double b) {
+  char s[32];
+  if (b >= 1e12) std::snprintf(s, sizeof s, "%.1f TB", b / 1e12);
+  else if (b >= 1e9) std::snprintf(s, sizeof s, "%.1f GB", b / 1e9);
+  else if (b >= 1e6) std::snprintf(s, sizeof s, "%.0f MB", b / 1e6);
+  else std::snprintf(s, sizeof s, "%.0f kB", b / 1e3);
+  return s;
+}
+
+void check_plugins(const GraphPlan& plan, Report& r) {
+  PluginRegistry reg(plan.plugin_path);
+  for (const auto& dir : reg.search_path()) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    int n = 0, bad = 0;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("sf_", 0) != 0 || e.path().extension() != ".so") continue;
+      ++n;
+      try {
+        trusted_plugin_path(e.path().string());
+      } catch (const std::exception& x) {
+        ++bad;
+        r.fail(std::string("plugin folder ") + dir + ": " + x.what(),
+               "make the file and every folder above it owned by root (or this user) and writable by no one else: "
+               "chown root: FILE; chmod go-w FILE");
+      }
+    }
+    if (n && !bad) r.ok("plugin folder " + dir + ": " + std::to_string(n) + " plugins, owned and writable as the loader requires");
+  }
+}
+
+void check_cpus(const GraphPlan& plan, Report& r) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  sched_getaffinity(0, sizeof set, &set);
+  const int allowed = CPU_COUNT(&set);
+  const std::set<int> isolated = cpu_list(read_line("/sys/devices/system/cpu/isolated"));
+  const size_t workers = plan.workers.size();
+  if (static_cast<size_t>(allowed) < workers && plan.threads != "auto")
+    r.warn("the graph runs " + std::to_string(workers) + " worker threads on " + std::to_string(allowed) + " CPUs",
+           "threads: auto fuses stages onto fewer workers; or give the process more CPUs");
+  else
+    r.ok(std::to_string(allowed) + " CPUs for " + std::to_string(workers) + " worker threads");
+  for (const auto& n : plan.nodes) {
+    const std::vector<int>& cpus = plan.workers[static_cast<size_t>(n.worker)].cpus;
+    if (cpus.empty() || n.fused) continue;
+    for (int c : cpus) {
+      if (c >= CPU_SETSIZE || !CPU_ISSET(c, &set))
+        r.fail("node " + n.name + ": cpu " + std::to_string(c) + " is not one this process may run on",
+               "change the node's cpu: to one of the process's CPUs (taskset -p " + std::to_string(getpid()) + ")");
+      else if (!isolated.count(c))
+        r.warn("node " + n.name + ": cpu " + std::to_string(c) + " is not isolated: other processes share it",
+               "boot with isolcpus=" + std::to_string(c) + " nohz_full=" + std::to_string(c) +
+                   " (kernel command line) for its latency");
+      else
+        r.ok("node " + n.name + ": cpu " + std::to_string(c) + ", isolated");
+    }
+  }
+}
+
+// What schedule_graph checks when it loads a graph (doctor loads it with
+// those checks off), said with the fix.
+void check_realtime(const GraphPlan& plan, Report& r) {
+  int prio = 0;
+  for (const auto& w : plan.workers) prio = std::max(prio, w.fifo_priority);
+  if (prio > 0) {
+    sched_param want{}, was{};
+    want.sched_priority = prio;
+    const int was_policy = sched_getscheduler(0);
+    sched_getparam(0, &was);
+    const bool allowed = sched_setscheduler(0, SCHED_FIFO, &want) == 0;
+    const int e = errno;
+    sched_setscheduler(0, was_policy, &was);
+    rlimit rl{};
+    getrlimit(RLIMIT_RTPRIO, &rl);
+    const std::string limit = rl.rlim_cur == RLIM_INFINITY ? "unlimited" : std::to_string(rl.rlim_cur);
+    if (allowed)
+      r.ok("priority fifo:" + std::to_string(prio) + ": allowed (" + (has_capability(23) ? "CAP_SYS_NICE" : "ulimit -r " + limit) + ")");
+    else
+      r.fail("priority fifo:" + std::to_string(prio) + " is not allowed: " + std::strerror(e) + " (ulimit -r " + limit +
+                 ", no CAP_SYS_NICE)",
+             "ulimit -r " + std::to_string(prio) +
+                 " (or /etc/security/limits.d); for the service, the drop-in "
+                 "/usr/share/strainflow/systemd/realtime.conf (LimitRTPRIO); a cgroup with real-time time");
+  }
+  if (plan.lock_memory) {
+    rlimit rl{};
+    getrlimit(RLIMIT_MEMLOCK, &rl);
+    const double need = static_cast<double>(plan.pool_bytes) + (64u << 20);  // the pool, the libraries, the stacks
+    if (geteuid() == 0 || has_capability(14))  // CAP_IPC_LOCK
+      r.ok("lock_memory: allowed (root or CAP_IPC_LOCK)");
+    else if (rl.rlim_cur != RLIM_INFINITY && static_cast<double>(rl.rlim_cur) < need)
+      r.fail("lock_memory: true, but ulimit -l allows " + bytes(static_cast<double>(rl.rlim_cur)) + " (the pool alone is " +
+                 bytes(static_cast<double>(plan.pool_bytes)) + ")",
+             "ulimit -l unlimited; for the service, the drop-in /usr/share/strainflow/systemd/realtime.conf "
+             "(LimitMEMLOCK)");
+    else
+      r.ok("lock_memory: ulimit -l allows it");
+  }
+}
+
+void check_clock(Report& r) {
+  const std::string cs = read_line("/sys/devices/system/clocksource/clocksource0/current_clocksource");
+  if (cs.empty())
+    r.warn("clock source: unknown (no /sys/devices/system/clocksource)", "none needed on this kernel");
+  else if (cs == "tsc" || cs == "arch_sys_counter" || cs == "kvm-clock")
+    r.ok("clock source " + cs + ": timestamps read in user space, tens of ns");
+  else
+    r.warn("clock source " + cs + ": each timestamp is a slow read (microseconds), the latency figures with it",
+           "tsc where the CPU's is stable: clocksource=tsc tsc=reliable on the kernel command line");
+}
+
+void check_dds(const GraphPlan& plan, Report& r) {
+  bool dds = false;
+  for (const auto& n : plan.nodes)
+    dds = dds || n.plugin == "dds" || n.plugin == "dds_in" || n.plugin == "ros2" || n.plugin == "ros2_joints";
+  if (!dds) return;
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (!uri || !*uri) {
+    r.warn("CYCLONEDDS_URI is not set: Cyclone DDS picks a network interface itself",
+           "on a rig with several networks, name the robot's: CYCLONEDDS_URI=file:///etc/strainflow/cyclonedds.xml "
+           "(pipeline_configs/cyclonedds-two-hosts.xml shows one)");
+    return;
+  }
+  std::string text = uri;
+  std::string file = text.rfind("file://", 0) == 0 ? text.substr(7) : (text.find('<') == std::string::npos ? text : "");
+  if (!file.empty()) {
+    std::ifstream f(file);
+    if (!f) {
+      r.fail("CYCLONEDDS_URI names " + file + ", which cannot be read", "point it at a readable Cyclone XML file");
+      return;
+    }
+    std::stringstream ss;
+    ss << f.rdbuf();
+    text = ss.str();
+  }
+  std::set<std::string> names, addrs;
+  ifaddrs* ifs = nullptr;
+  if (getifaddrs(&ifs) == 0) {
+    for (ifaddrs* i = ifs; i; i = i->ifa_next) {
+      names.insert(i->ifa_name);
+      if (i->ifa_addr && i->ifa_addr->sa_family == AF_INET) {
+        char b[INET_ADDRSTRLEN];
+        inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(i->ifa_addr)->sin_addr, b, sizeof b);
+        addrs.insert(b);
+      }
+    }
+    freeifaddrs(ifs);
+  }
+  const std::regex named(R"re(<NetworkInterface[^>]*name="([^"]+)")re"), address(R"re(<NetworkInterface[^>]*address="([^"]+)")re"),
+      old(R"(<NetworkInterfaceAddress>\s*([^<\s]+)\s*<)");
+  int seen = 0;
+  for (const auto* re : {&named, &address, &old})
+    for (std::sregex_iterator it(text.begin(), text.end(), *re), end; it != end; ++it) {
+      const std::string v = (*it)[1];
+      ++seen;
+      if (names.count(v) || addrs.count(v))
+        r.ok("CYCLONEDDS_URI: interface " + v + " is up on this machine");
+      else
+        r.fail("CYCLONEDDS_URI: interface " + v + " is not on this machine (it has: " + [&] {
+                 std::string s;
+                 for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+                 return s;
+               }() + ")",
+               "name one of this machine's interfaces in the Cyclone XML");
+    }
+  if (!seen) r.ok("CYCLONEDDS_URI is set (no interface named in it: Cyclone picks one)");
+}
+
+// Scans per second the driver makes, if its parameters say (0: unknown).
+double driver_rate(const GraphPlan& plan) {
+  const NodePlan& d = plan.nodes[0];
+  const std::string r = param(d, "rate_hz");
+  if (r.empty() || r == "max") return r == "max" ? -1 : 0;
+  return std::atof(r.c_str());
+}
+
+void check_disk(const GraphPlan& plan, Report& r) {
+  const double rate = driver_rate(plan);
+  for (const auto& n : plan.nodes) {
+    if (n.kind != SF_KIND_SINK) continue;
+    const std::string path = param(n, "path");
+    if (path.empty() || (n.plugin != "record" && n.plugin != "mcap" && n.plugin != "csv" && n.plugin != "hdf5")) continue;
+    const fs::path dir = fs::absolute(path).parent_path();
+    struct statvfs st {};
+    if (statvfs(dir.c_str(), &st) != 0) {
+      r.fail("node " + n.name + ": the folder of " + path + " cannot be read: " + std::strerror(errno),
+             "create it, writable by the user that runs strainflow");
+      continue;
+    }
+    if (access(dir.c_str(), W_OK) != 0) {
+      r.fail("node " + n.name + ": " + dir.string() + " is not writable by this user",
+             "chown the folder to the user that runs strainflow (the service's: strainflow), or write under /var/lib/strainflow");
+      continue;
+    }
+    const double free = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
+    // Bytes a scan takes: 8 per channel it sees, its sequence number, time
+    // and flags (CSV text takes about 2.5 times as much).
+    const bool everything = n.in_names.empty() || (n.in_names.size() == 1 && n.in_names[0] == "*");
+    const double channels = static_cast<double>(everything ? n.visible_names.size() : n.in_names.size());
+    const double per_scan = (8.0 * channels + 20) * (n.plugin == "csv" ? 2.5 : 1.0);
+    if (rate <= 0) {
+      r.ok("node " + n.name + ": " + bytes(free) + " free for " + path + " (the driver's rate is " +
+           (rate < 0 ? "max: as fast as it goes" : "not known") + ")");
+      continue;
+    }
+    const double hours = free / (per_scan * rate) / 3600;
+    char what[256];
+    char room[32];
+    if (hours < 1) std::snprintf(room, sizeof room, "%.1f minutes", hours * 60);
+    else std::snprintf(room, sizeof room, "%.1f hours", hours);
+    std::snprintf(what, sizeof what, "node %s: %s free for %s: %s at %g scans/s (%.0f bytes a scan)", n.name.c_str(),
+                  bytes(free).c_str(), path.c_str(), room, rate, per_scan);
+    if (hours < 1)
+      r.fail(what, "free space, or a bigger disk (mcap: max_file_mb rotates files, so old ones can be moved off)");
+    else if (hours < 24)
+      r.warn(what, "an all-day recording needs 24 hours' room: free space or another disk");
+    else
+      r.ok(what);
+  }
+}
+
+// Whether host:port takes a TCP connection within 1 s.
+std::string tcp_answers(const std::string& host, const std::string& port) {
+  addrinfo hints{}, *res = nullptr;
+  hints.ai_socktype = SOCK_STREAM;
+  if (const int e = getaddrinfo(host.c_str(), port.c_str(), &hints, &res); e != 0) return gai_strerror(e);
+  const int fd = socket(res->ai_family, SOCK_STREAM | SOCK_NONBLOCK, 0);
+  std::string why;
+  if (fd < 0) {
+    why = std::strerror(errno);
+  } else if (connect(fd, res->ai_addr, res->ai_addrlen) != 0 && errno != EINPROGRESS) {
+    why = std::strerror(errno);
+  } else {
+    pollfd p{fd, POLLOUT, 0};
+    int err = 0;
+    socklen_t len = sizeof err;
+    if (poll(&p, 1, 1000) != 1) why = "no answer within 1 s";
+    else if (getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len) == 0 && err) why = std::strerror(err);
+  }
+  if (fd >= 0) close(fd);
+  freeaddrinfo(res);
+  return why;
+}
+
+void check_devices(const GraphPlan& plan, Report& r) {
+  const NodePlan& d = plan.nodes[0];
+  if (d.plugin == "udp") {
+    const std::string bind_to = param(d, "bind"), port = param(d, "port");
+    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<uint16_t>(std::atoi(port.c_str())));
+    if (inet_pton(AF_INET, bind_to.c_str(), &a.sin_addr) != 1) {
+      r.fail("driver " + d.name + ": bind " + bind_to + " is not an IPv4 address of this machine", "name one (ip -4 addr)");
+    } else if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+      const int e = errno;
+      r.fail("driver " + d.name + ": UDP " + bind_to + ":" + port + " cannot be bound: " + std::strerror(e),
+             e == EADDRINUSE ? "another process has the port (ss -ulpn sport = :" + port + "): stop it, or change port"
+                             : "bind an address this machine has (ip -4 addr)");
+    } else {
+      r.ok("driver " + d.name + ": UDP " + bind_to + ":" + port + " is free to receive the board's packets");
+    }
+    if (fd >= 0) close(fd);
+  } else if (d.plugin == "modbus") {
+    const std::string host = param(d, "host"), port = param(d, "port");
+    const std::string why = tcp_answers(host, port);
+    if (why.empty())
+      r.ok("driver " + d.name + ": the Modbus-TCP module at " + host + ":" + port + " answers");
+    else
+      r.fail("driver " + d.name + ": the Modbus-TCP module at " + host + ":" + port + " does not answer: " + why,
+             "check its power, cable and address (ping " + host + "), and that nothing else polls it");
+  } else if (d.plugin == "replay") {
+    r.ok("driver " + d.name + ": replays " + param(d, "path"));
+  } else if (d.plugin == "sim") {
+    r.ok("driver " + d.name + ": the simulated board (no device)");
+  }
+}
+
+}  // namespace
+
+int cmd_doctor(int argc, char** argv) {
+  GraphArgs a;
+  std::string err;
+  if (!parse_graph_args("doctor", argc, argv, a, err)) return usage_error("doctor", err);
+  std::vector<FleetMember> fleet;
+  set_machine_checks(false);  // reported below, with the fix
+  try {
+    fleet = load_fleet(a);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "strainflow: %s\n", e.what());
+    return kExitUsage;
+  }
+  const GraphPlan& plan = *fleet[0].plan;
+  const passwd* pw = getpwuid(geteuid());
+  std::printf("strainflow doctor: %s (as %s)\n", a.graph.c_str(), pw ? pw->pw_name : std::to_string(geteuid()).c_str());
+  Report r;
+  check_plugins(plan, r);
+  check_cpus(plan, r);
+  check_realtime(plan, r);
+  check_clock(r);
+  check_dds(plan, r);
+  check_disk(plan, r);
+  check_devices(plan, r);
+  std::printf("%d failed, %d warnings\n", r.failed, r.warned);
+  return r.failed ? kExitFailed : kExitCompleted;
+}
+
+}  // namespace sf::cli
