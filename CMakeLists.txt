@@ -127,4 +127,5 @@ add_custom_target(debian_changelog ALL DEPENDS ${CMAKE_BINARY_DIR}/changelog.Deb
 install(FILES ${CMAKE_BINARY_DIR}/changelog.Debian.gz DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES packaging/systemd/strainflow@.service DESTINATION lib/systemd/system)
 install(FILES packaging/systemd/realtime.conf DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/systemd)
+install(FILES packaging/rig.yaml DESTINATION ${STRAINFLOW_INSTALL_DATADIR})
 include(cmake/StrainflowPackage.cmake)

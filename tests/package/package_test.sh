@@ -88,9 +88,33 @@ rows=$(($(wc -l < "$root/tmp/demo.csv") - 1))
 [ "$rows" -ge 1500 ] || fail "the 2-second demo at 1 kHz wrote $rows scans"
 echo "installed: plugins listed, demo.yaml validated, a 2 s demo wrote $rows scans"
 
-# 5. The service unit.
-in_root mkdir -p /etc/strainflow
-in_root cp /usr/share/strainflow/pipeline_configs/demo.yaml /etc/strainflow/rig1.yaml
+# 5. A rig as README.md's "Install on a lab PC" sets it up, run with the
+# unit's own command line as its user (no systemd runs in the root), its
+# cutoff changed and reloaded by SIGHUP: one recording, every scan once.
+in_root mkdir -p /etc/strainflow/robots
+in_root cp /usr/share/strainflow/robots/unlv_three_link.yaml /etc/strainflow/robots/
+in_root cp /usr/share/strainflow/rig.yaml /etc/strainflow/rig1.yaml
+as_user /usr/bin/strainflow validate /etc/strainflow/rig1.yaml > /dev/null || fail "validate /etc/strainflow/rig1.yaml"
+cmd=$(sed -n 's/^ExecStart=//p' "$root/usr/lib/systemd/system/strainflow@.service" | sed 's/%i/rig1/g; s/--summary-every 60/--summary-every 0.5/')
+(cd "$root" && chroot "$root" /usr/bin/env -i PATH=/usr/bin:/bin setpriv --reuid=strainflow --regid=strainflow --clear-groups \
+  sh -c "cd /var/lib/strainflow && exec $cmd" > "$work/service.out" 2> "$work/service.err") &
+svc=$!
+sleep 2
+sed -i 's/lowpass_hz: 200/lowpass_hz: 100/' "$root/etc/strainflow/rig1.yaml"
+pkill -HUP -f "strainflow run /etc/strainflow/rig1.yaml" || fail "no service process to reload"
+sleep 2
+pkill -TERM -f "strainflow run /etc/strainflow/rig1.yaml" || true
+rc=0
+wait $svc || rc=$?
+cat "$work/service.err"
+[ "$rc" -eq 143 ] || fail "the service's command exited $rc after SIGTERM (143 expected)"
+grep -q "reload 1: /etc/strainflow/rig1.yaml accepted; kept running: acquire, rec" "$work/service.err" || fail "no reload in the log"
+in_root /usr/bin/strainflow convert /var/lib/strainflow/rig.sfrec /tmp/rig.csv > /dev/null 2>&1 || fail "the rig's recording does not convert"
+awk -F, 'NR > 1 { if ($1 != NR - 2) { print "gap at line " NR ": seq " $1; bad = 1; exit } } END { exit bad }' \
+  "$root/tmp/rig.csv" || fail "the recording across the reload is not every scan once"
+echo "rig1: ran as strainflow, reloaded on SIGHUP, $(($(wc -l < "$root/tmp/rig.csv") - 1)) scans recorded, none missing"
+
+# 6. The service unit.
 in_root systemd-analyze verify strainflow@rig1.service > "$work/verify.log" 2>&1 || { cat "$work/verify.log" >&2; fail "systemd-analyze verify strainflow@rig1.service"; }
 [ ! -s "$work/verify.log" ] || { cat "$work/verify.log" >&2; fail "systemd-analyze verify has complaints"; }
 echo "systemd-analyze verify strainflow@rig1.service: clean"
