@@ -21,6 +21,7 @@ add_library(strainflow_core STATIC
   src/yaml_value.cpp
   src/robot.cpp
   src/calibration.cpp
+  src/reload.cpp
   src/plugin_file.cpp
   src/loader.cpp
   src/params.cpp

@@ -15,6 +15,7 @@
 
 #include "engine.hpp"
 #include "graph.hpp"
+#include "reload.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -447,6 +448,60 @@ TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
 
 // The Prometheus buckets: counts below each power of two, against counting
 // the recorded values one by one.
+// A reload: the driver and the sink carried over running, the stage between
+// them new; every scan once in the one file, the new gain from where the
+// new stage took over (also under ThreadSanitizer: the carry flags are set
+// while the old run's threads are going).
+TEST_F(EngineTest, ReloadCarriesRunningNodesAndLosesNoScan) {
+  const std::string csv = (dir_ / "reload.csv").string();
+  const auto graph = [&](int gain) {
+    return write("block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
+                 "  scale: {plugin: tgood, input: src, gain: " + std::to_string(gain) + "}\n"
+                 "  file: {plugin: csv, input: scale, format: scan, path: " + csv + "}\n");
+  };
+  sf::GraphPlan a = sf::load_graph_text(graph(3), "engine.yaml");
+  auto p1 = std::make_unique<sf::Pipeline>(a);
+  p1->start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  sf::GraphPlan b = sf::load_graph_text(graph(5), "engine.yaml");
+  sf::Carry carry = sf::mark_carry(a, b);
+  EXPECT_TRUE(carry.same_driver);
+  p1->request_stop();
+  p1->join();
+  ASSERT_EQ(p1->outcome(), sf::Outcome::kStopped) << p1->error();
+  const int64_t last = p1->last_seq();
+  ASSERT_GT(last, 0);
+  p1.reset();
+  sf::carry_instances(a, b, carry);
+  EXPECT_EQ(carry.names(), "src, file");
+  sf::RunLimits limits;
+  limits.continue_after_seq = last;
+  auto p2 = std::make_unique<sf::Pipeline>(b, limits);
+  p2->start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  p2->request_stop();
+  p2->join();
+  ASSERT_EQ(p2->outcome(), sf::Outcome::kStopped) << p2->error();
+  const int64_t end = p2->last_seq();
+  EXPECT_GT(end, last);
+  p2.reset();
+  b.nodes.clear();  // the carried instances go first: they point into a's columns
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "seq,x,y");
+  long long expect = 0, bad = 0;
+  while (std::getline(in, line)) {
+    long long seq;
+    double x, y;
+    const double gain = expect <= last ? 3.0 : 5.0;
+    if (std::sscanf(line.c_str(), "%lld,%lf,%lf", &seq, &x, &y) != 3 || seq != expect || x != seq || y != gain * seq) ++bad;
+    ++expect;
+  }
+  EXPECT_EQ(expect, end + 1);
+  EXPECT_EQ(bad, 0);
+}
+
 TEST(LatencyHistogram, CountsBelowPowersOfTwoAreExact) {
   sf::LatencyHistogram h;
   std::vector<uint64_t> values;

@@ -16,6 +16,7 @@
 #include "files.hpp"
 #include "fleet.hpp"
 #include "graph.hpp"
+#include "reload.hpp"
 
 namespace sf::cli {
 namespace {
@@ -73,25 +74,16 @@ class Reloader {
       std::fprintf(stderr, "strainflow: reload refused, the running graph goes on: %s\n", e.what());
       return true;
     }
-    std::vector<std::pair<int, int>> carry;  // (new node, old node)
-    const bool same_driver = same_node(*next, 0, *plan, 0);
-    for (size_t i = 0; i < next->nodes.size(); ++i) {
-      const int j = plan->index_of(next->nodes[i].name);
-      if (j >= 0 && same_node(*next, i, *plan, static_cast<size_t>(j))) carry.emplace_back(static_cast<int>(i), j);
-    }
-    for (const auto& [i, j] : carry) plan->nodes[j].carry_out = true;
+    Carry carry = mark_carry(*plan, *next);
+    const bool same_driver = carry.same_driver;
     pipe->request_stop();
     pipe->join();
     if (pipe->outcome() == Outcome::kFailed) return false;
     if (!a_.quiet) std::printf("until reload %d:\n%s", reloads_ + 1, format_summary(pipe->snapshot()).c_str());
     const int64_t last_seq = pipe->last_seq();
     pipe.reset();
-    std::string kept;
-    for (const auto& [i, j] : carry) {
-      next->nodes[i].inst = std::move(plan->nodes[j].inst);
-      next->nodes[i].carried_in = true;
-      kept += (kept.empty() ? "" : ", ") + next->nodes[i].name;
-    }
+    carry_instances(*plan, *next, carry);
+    const std::string kept = carry.names();
     ++reloads_;
     // A new driver's numbers continue after the old one's last (a sink
     // carried over sees one sequence); the pause is a gap in time only.
@@ -105,7 +97,7 @@ class Reloader {
                                         .c_str());
     // Carried instances were bound to the old plan's columns and host: the
     // plan stays, and its host reports the new run.
-    if (!carry.empty()) retired_.push_back(std::move(plan));
+    if (!carry.nodes.empty()) retired_.push_back(std::move(plan));
     plan = std::move(next);
     try {
       pipe = std::make_unique<Pipeline>(*plan, limits);
@@ -120,17 +112,6 @@ class Reloader {
   }
 
  private:
-  // The same node: plugin, parameters, input, and every column it reads,
-  // writes or sees (its instance's binding stays true).
-  static bool same_node(const GraphPlan& a, size_t i, const GraphPlan& b, size_t j) {
-    const NodePlan &x = a.nodes[i], &y = b.nodes[j];
-    const auto input = [](const GraphPlan& p, const NodePlan& n) { return n.input < 0 ? std::string() : p.nodes[n.input].name; };
-    return x.name == y.name && x.plugin == y.plugin && x.params == y.params && input(a, x) == input(b, y) &&
-           x.in_cols == y.in_cols && x.out_cols == y.out_cols && x.flag_col == y.flag_col &&
-           x.visible_names == y.visible_names && x.visible_cols == y.visible_cols &&
-           x.visible_flag_cols == y.visible_flag_cols && a.block_size == b.block_size &&
-           x.kind == y.kind && std::string(x.lib->desc().version) == y.lib->desc().version;
-  }
   static bool same_nodes(const GraphPlan& a, const GraphPlan& b) {
     if (a.nodes.size() != b.nodes.size()) return false;
     for (size_t k = 0; k < a.nodes.size(); ++k)

@@ -1,0 +1,40 @@
+#include "reload.hpp"
+
+namespace sf {
+
+std::string Carry::names() const {
+  std::string s;
+  for (const auto& k : kept) s += (s.empty() ? "" : ", ") + k;
+  return s;
+}
+
+bool same_node(const GraphPlan& a, size_t i, const GraphPlan& b, size_t j) {
+  const NodePlan &x = a.nodes[i], &y = b.nodes[j];
+  const auto input = [](const GraphPlan& p, const NodePlan& n) { return n.input < 0 ? std::string() : p.nodes[n.input].name; };
+  return x.name == y.name && x.plugin == y.plugin && x.kind == y.kind &&
+         std::string(x.lib->desc().version) == y.lib->desc().version && x.params == y.params &&
+         input(a, x) == input(b, y) && x.in_cols == y.in_cols && x.out_cols == y.out_cols && x.flag_col == y.flag_col &&
+         x.visible_names == y.visible_names && x.visible_cols == y.visible_cols &&
+         x.visible_flag_cols == y.visible_flag_cols && a.block_size == b.block_size;
+}
+
+Carry mark_carry(GraphPlan& old, const GraphPlan& next) {
+  Carry c;
+  c.same_driver = same_node(next, 0, old, 0);
+  for (size_t i = 0; i < next.nodes.size(); ++i) {
+    const int j = old.index_of(next.nodes[i].name);
+    if (j >= 0 && same_node(next, i, old, static_cast<size_t>(j))) c.nodes.emplace_back(static_cast<int>(i), j);
+  }
+  for (const auto& [i, j] : c.nodes) old.nodes[j].carry_out = true;
+  return c;
+}
+
+void carry_instances(GraphPlan& old, GraphPlan& next, Carry& c) {
+  for (const auto& [i, j] : c.nodes) {
+    next.nodes[i].inst = std::move(old.nodes[j].inst);
+    next.nodes[i].carried_in = true;
+    c.kept.push_back(next.nodes[i].name);
+  }
+}
+
+}  // namespace sf
