@@ -115,6 +115,12 @@ size_t Harness::add(const std::string& plugin, const std::string& params_yaml) {
 std::vector<std::string> Harness::add_graph_stages(const std::string& graph_file, const std::vector<std::string>& overrides) {
   const GraphDesc desc = parse_graph(read_config_file(graph_file, "graph file"), graph_file, overrides);
   const GraphPlan plan = resolve_graph(desc);
+  // The harness runs stages on its own robot: a calibration's geometry and
+  // the gains it gives condition would not apply. Said, not ignored.
+  if (!plan.calibration.file.empty())
+    desc.src.fail(desc.root["calibration"], "calibration",
+                  "the harness does not apply a graph's calibration (" + plan.calibration.file +
+                      "); strainflow run does");
   std::vector<std::string> names;
   std::string prev = plan.nodes.empty() ? "" : plan.nodes[0].name;
   for (const auto& n : plan.nodes) {

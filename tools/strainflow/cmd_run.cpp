@@ -81,6 +81,7 @@ class Reloader {
     if (pipe->outcome() == Outcome::kFailed) return false;
     if (!a_.quiet) std::printf("until reload %d:\n%s", reloads_ + 1, format_summary(pipe->snapshot()).c_str());
     const int64_t last_seq = pipe->last_seq();
+    done_scans_ += pipe->driver_scans();
     pipe.reset();
     carry_instances(*plan, *next, carry);
     const std::string kept = carry.names();
@@ -89,6 +90,8 @@ class Reloader {
     // carried over sees one sequence); the pause is a gap in time only.
     RunLimits limits = limits_;
     limits.continue_after_seq = last_seq;
+    // --scans counts the whole run, across reloads.
+    if (limits_.max_scans) limits.max_scans = limits_.max_scans > done_scans_ ? limits_.max_scans - done_scans_ : 1;
     if (!same_driver) ++driver_changes_;
     std::fprintf(stderr, "strainflow: reload %d: %s accepted; kept running: %s%s\n", reloads_, a_.graph.c_str(),
                  kept.empty() ? "nothing" : kept.c_str(),
@@ -122,6 +125,7 @@ class Reloader {
   const GraphArgs& a_;
   RunLimits limits_;
   int reloads_ = 0, refused_ = 0, driver_changes_ = 0;
+  uint64_t done_scans_ = 0;   // the driver's scans before the current run
   std::vector<std::unique_ptr<GraphPlan>> retired_;
 };
 
@@ -240,6 +244,7 @@ int cmd_run(int argc, char** argv) {
   std::string err;
   if (!parse_graph_args("run", argc, argv, a, err)) return usage_error("run", err);
   if (a.view && !a.robots.empty()) return usage_error("run", "--view and --robots: one view per process serves one arm");
+  install_signals();  // before loading: a reload asked for meanwhile is applied once the run is up
   std::vector<FleetMember> fleet;
   try {
     if (a.view) a.sets.push_back(view_override(a));
@@ -248,7 +253,6 @@ int cmd_run(int argc, char** argv) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());
     return kExitUsage;
   }
-  install_signals();
   RunLimits limits;
   limits.max_scans = a.scans;
   std::vector<std::unique_ptr<Pipeline>> owned;
