@@ -1,5 +1,8 @@
 #include "reload.hpp"
 
+#include <filesystem>
+#include <stdexcept>
+
 namespace sf {
 
 std::string Carry::names() const {
@@ -18,12 +21,41 @@ bool same_node(const GraphPlan& a, size_t i, const GraphPlan& b, size_t j) {
          x.visible_flag_cols == y.visible_flag_cols && a.block_size == b.block_size;
 }
 
+namespace {
+
+// The files a node writes: its output-file parameters' values.
+std::vector<std::pair<std::string, std::string>> written(const NodePlan& n) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const sf_plugin_descriptor& d = n.lib->desc();
+  for (uint32_t k = 0; k < d.n_params && k < n.params.size(); ++k)
+    if ((d.params[k].flags & SF_PARAM_OUTPUT_FILE) && !n.params[k].second.empty())
+      out.emplace_back(n.params[k].first, n.params[k].second);
+  return out;
+}
+
+}  // namespace
+
 Carry mark_carry(GraphPlan& old, const GraphPlan& next) {
   Carry c;
   c.same_driver = same_node(next, 0, old, 0);
+  std::vector<bool> carried(next.nodes.size(), false);
   for (size_t i = 0; i < next.nodes.size(); ++i) {
     const int j = old.index_of(next.nodes[i].name);
-    if (j >= 0 && same_node(next, i, old, static_cast<size_t>(j))) c.nodes.emplace_back(static_cast<int>(i), j);
+    if (j >= 0 && same_node(next, i, old, static_cast<size_t>(j))) {
+      c.nodes.emplace_back(static_cast<int>(i), j);
+      carried[i] = true;
+    }
+  }
+  for (size_t i = 0; i < next.nodes.size(); ++i) {
+    if (carried[i]) continue;
+    for (const auto& [key, file] : written(next.nodes[i]))
+      for (const auto& o : old.nodes)
+        for (const auto& [okey, ofile] : written(o))
+          if (std::filesystem::weakly_canonical(file) == std::filesystem::weakly_canonical(ofile))
+            throw std::runtime_error("nodes." + next.nodes[i].name + "." + key + ": '" + file + "' is the file node '" +
+                                     o.name + "' is writing, and '" + next.nodes[i].name +
+                                     "' changed: it would start the file afresh and lose what was written before the "
+                                     "reload (give it a new path, or leave its parameters as they are)");
   }
   for (const auto& [i, j] : c.nodes) old.nodes[j].carry_out = true;
   return c;

@@ -23,7 +23,10 @@ struct Carry {
 bool same_node(const GraphPlan& a, size_t i, const GraphPlan& b, size_t j);
 
 // Before the old pipeline stops: the nodes to carry, marked carry_out in
-// `old` (their stop() is then not called).
+// `old` (their stop() is then not called). Throws (marking nothing) when a
+// node of `next` that is not carried would write a file a node of `old`
+// is writing: it would start that file afresh, and what was recorded
+// before the reload would be lost.
 Carry mark_carry(GraphPlan& old, const GraphPlan& next);
 
 // After it stopped (joined): their instances moved into `next`, marked

@@ -202,6 +202,9 @@ for name, text, want in [
     c = calibrate(w("hostile.csv"), "stations", w("never.yaml"), rec="one.sfrec", ok=(2,))
     if want not in c.stderr or "hostile.csv" not in c.stderr or os.path.exists(w("never.yaml")):
         fail(f"{name}: expected a refusal saying '{want}' naming the file: {c.stderr}")
+c = calibrate(w("refs1.csv"), "stations", w("no/such/folder/cal.yaml"), rec="one.sfrec", ok=(2,))
+if "--out" not in c.stderr or "does not exist" not in c.stderr:
+    fail("--out into a missing folder: expected a refusal before the fit: " + c.stderr)
 c = calibrate(w("refs1.csv"), "gainz", w("never.yaml"), rec="one.sfrec", ok=(2,))
 if "did you mean 'gains'" not in c.stderr:
     fail("--fit gainz: " + c.stderr)

@@ -32,6 +32,7 @@
 #include "calibrate_model.hpp"
 #include "calibration.hpp"
 #include "cli.hpp"
+#include "files.hpp"
 #include "robot.hpp"
 #include "value.hpp"
 
@@ -579,6 +580,17 @@ int cmd_calibrate(int argc, char** argv) {
   Args a;
   std::string err;
   if (!parse_args(argc, argv, a, err)) return cli::usage_error("calibrate", err);
+  // Where it writes, checked before the fit (a FIFO, a folder, no such folder).
+  for (const auto& [flag, path] : {std::pair<const char*, std::string>{"--out", a.out}, {"--plot", a.plot}, {"--report-json", a.report_json}}) {
+    if (path.empty()) continue;
+    std::string why = not_writable_as_file(path);
+    const fs::path dir = fs::absolute(path).parent_path();
+    if (why.empty() && !fs::is_directory(dir)) why = "is in a folder that does not exist";
+    if (!why.empty()) {
+      std::fprintf(stderr, "strainflow calibrate: %s: '%s' %s\n", flag, path.c_str(), why.c_str());
+      return cli::kExitUsage;
+    }
+  }
   std::vector<Pose> poses;
   sf_robot robot{};
   std::string robot_text;

@@ -74,7 +74,14 @@ class Reloader {
       std::fprintf(stderr, "strainflow: reload refused, the running graph goes on: %s\n", e.what());
       return true;
     }
-    Carry carry = mark_carry(*plan, *next);
+    Carry carry;
+    try {
+      carry = mark_carry(*plan, *next);
+    } catch (const std::exception& e) {
+      ++refused_;
+      std::fprintf(stderr, "strainflow: reload refused, the running graph goes on: %s\n", e.what());
+      return true;
+    }
     const bool same_driver = carry.same_driver;
     pipe->request_stop();
     pipe->join();
