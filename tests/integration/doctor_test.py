@@ -7,9 +7,9 @@
 - a UDP board port another process holds: FAIL with who to ask (ss);
 - a Modbus module that does not answer: FAIL; one that does (a listening
   socket here): ok;
-- priority: fifo:10 and lock_memory: true for a user without the limits
-  (nobody, ulimit -r 0, ulimit -l 64 KiB): two FAILs with the fix (the
-  drop-in); for root: ok;
+- priority: fifo:10 and lock_memory: true without the capabilities or the
+  limits (ulimit -r 0, ulimit -l 64 KiB): two FAILs with the fix (the
+  drop-in); with root's capabilities: ok;
 - CYCLONEDDS_URI naming an interface this machine lacks: FAIL; lo: ok;
 - a recording sink on a 2 MiB tmpfs at 10 kHz: FAIL (minutes of room);
 - exit 1 when anything failed, 0 otherwise, 2 for a graph that is refused.
@@ -42,14 +42,16 @@ def check(cond, msg):
         print("FAIL:", msg, file=sys.stderr)
 
 
-def doctor(name, body, env=None, user=None, limits=(), top=""):
+def doctor(name, body, env=None, nocaps=False, limits=(), top=""):
     path = w(name + ".yaml")
     open(path, "w").write(f"robot: {robot}\n{top}nodes:\n{body}")
     os.chmod(path, 0o644)
     cmd = [exe, "doctor", path]
-    if user:
-        cmd = ["prlimit", *limits, "--", "setpriv", f"--reuid={user}", f"--regid={user}", "--clear-groups",
-               "--inh-caps=-all", *cmd]
+    if nocaps:
+        # Root without capabilities (the bounding set emptied, so the exec
+        # gains none): the limits alone then decide, as for any user, and
+        # the binary, plugins and files stay reachable wherever the tree is.
+        cmd = ["prlimit", *limits, "--", "setpriv", "--bounding-set=-all", "--inh-caps=-all", "--ambient-caps=-all", *cmd]
     r = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, **(env or {})})
     print(f"--- {name}: exit {r.returncode}\n{r.stdout}{r.stderr}")
     return r
@@ -99,11 +101,11 @@ lst.close()
 
 # Real-time priority and locked memory, for a user without them and for root.
 rt = "  acquire: {plugin: sim, priority: fifo:10}\n  out: {plugin: null, input: acquire}\n"
-r = doctor("rt_nobody", rt, user="65534", limits=("--rtprio=0:0", "--memlock=65536:65536"), top="lock_memory: true\n")
+r = doctor("rt_nocaps", rt, nocaps=True, limits=("--rtprio=0:0", "--memlock=65536:65536"), top="lock_memory: true\n")
 check(r.returncode == 1 and "priority fifo:10 is not allowed" in r.stdout and "realtime.conf (LimitRTPRIO)" in r.stdout
       and "lock_memory: true, but ulimit -l" in r.stdout, "missing real-time and memory-lock limits are not reported")
 r = doctor("rt_root", rt, top="lock_memory: true\n")
-check("ok    priority fifo:10: allowed" in r.stdout and "ok    lock_memory: allowed" in r.stdout,
+check("ok    priority fifo:10: allowed" in r.stdout and "ok    lock_memory: allowed (CAP_IPC_LOCK)" in r.stdout,
       "root's real-time priority and memory lock are not ok")
 
 # DDS interfaces.

@@ -179,8 +179,8 @@ void check_realtime(const GraphPlan& plan, Report& r) {
     rlimit rl{};
     getrlimit(RLIMIT_MEMLOCK, &rl);
     const double need = static_cast<double>(plan.pool_bytes) + (64u << 20);  // the pool, the libraries, the stacks
-    if (geteuid() == 0 || has_capability(14))  // CAP_IPC_LOCK
-      r.ok("lock_memory: allowed (root or CAP_IPC_LOCK)");
+    if (has_capability(14))  // CAP_IPC_LOCK (root without it is bound by the limit too)
+      r.ok("lock_memory: allowed (CAP_IPC_LOCK)");
     else if (rl.rlim_cur != RLIM_INFINITY && static_cast<double>(rl.rlim_cur) < need)
       r.fail("lock_memory: true, but ulimit -l allows " + bytes(static_cast<double>(rl.rlim_cur)) + " (the pool alone is " +
                  bytes(static_cast<double>(plan.pool_bytes)) + ")",
