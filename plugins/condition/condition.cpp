@@ -194,7 +194,9 @@ class Condition : public sf::Node {
       read_fitted_calibration(cal);
     else if (!cal.empty())
       read_calibration(cal);
-    for (const auto& [joint, offset] : encoder_offsets_) {
+    for (const auto& e : encoder_offsets_) {
+      const std::string& joint = e.first;
+      const double offset = e.second;
       auto it = std::find_if(others_.begin(), others_.end(), [&](const Mapped& m) { return m.role == joint; });
       if (it == others_.end()) {
         Mapped m;
