@@ -85,8 +85,8 @@ set_tests_properties(calibrate_sim PROPERTIES LABELS "integration;calibrate" TIM
 if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
   add_test(NAME debian_package
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/package-work)
-  # COST: first, so that its waits on the mirror overlap the other tests.
-  set_tests_properties(debian_package PROPERTIES LABELS "package" TIMEOUT 900 SKIP_RETURN_CODE 77 COST 10000)
+  # Alone: debootstrap and apt load the machine, and other tests measure time.
+  set_tests_properties(debian_package PROPERTIES LABELS "package" TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()
 
 # SIGHUP reload of a running graph: accepted, refused, a new driver; no scan lost.

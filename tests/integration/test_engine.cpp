@@ -423,7 +423,9 @@ TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
     p.start();
     while (!p.finished()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     p.join();
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // a read or more after the end, too
+    // A whole read or more after the start (a loaded machine may not run
+    // the reader for a while: wait for it, within a bound, not a fixed time).
+    for (int k = 0; k < 5000 && reads.load() < before + 2; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     done = true;
     reader.join();
     EXPECT_GT(reads.load(), before);
