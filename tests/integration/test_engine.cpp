@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <thread>
 
@@ -40,6 +41,27 @@ class EngineTest : public sf::test::TempDirTest {
     error = p.error();
     return p.snapshot();
   }
+  // A scan CSV of tcounter -> tgood: "seq,x,y" with seq 0, 1, ... and x =
+  // seq, y = gain(seq) * seq. The rows read, and how many were not so.
+  struct CounterRows {
+    long long rows = 0, bad = 0;
+  };
+  static CounterRows read_counter_csv(const std::string& csv, const std::function<double(long long)>& gain) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "seq,x,y");
+    CounterRows r;
+    while (std::getline(in, line)) {
+      long long seq;
+      double x, y;
+      if (std::sscanf(line.c_str(), "%lld,%lf,%lf", &seq, &x, &y) != 3 || seq != r.rows || x != seq ||
+          y != gain(r.rows) * seq)
+        ++r.bad;
+      ++r.rows;
+    }
+    return r;
+  }
   static const sf::NodeSnapshot& node(const sf::RunSnapshot& s, const std::string& name) {
     for (const auto& n : s.nodes)
       if (n.name == name) return n;
@@ -69,19 +91,9 @@ TEST_F(EngineTest, EveryScanArrivesOnceInOrderThroughStagesAndFanOut) {
     EXPECT_EQ(node(snap, sink).gap_scans, 0u);
     EXPECT_EQ(node(snap, sink).drop_seen, 0u);
   }
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "seq,x,y");
-  long long expect = 0, bad = 0;
-  while (std::getline(in, line)) {
-    long long seq;
-    double x, y;
-    if (std::sscanf(line.c_str(), "%lld,%lf,%lf", &seq, &x, &y) != 3 || seq != expect || x != seq || y != 3.0 * seq) ++bad;
-    ++expect;
-  }
-  EXPECT_EQ(expect, kScans);
-  EXPECT_EQ(bad, 0);
+  const CounterRows r = read_counter_csv(csv, [](long long) { return 3.0; });
+  EXPECT_EQ(r.rows, kScans);
+  EXPECT_EQ(r.bad, 0);
 }
 
 TEST_F(EngineTest, SinkTellsDriverGapsFromOurDrops) {
@@ -488,20 +500,9 @@ TEST_F(EngineTest, ReloadCarriesRunningNodesAndLosesNoScan) {
   EXPECT_GT(end, last);
   p2.reset();
   b.nodes.clear();  // the carried instances go first: they point into a's columns
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "seq,x,y");
-  long long expect = 0, bad = 0;
-  while (std::getline(in, line)) {
-    long long seq;
-    double x, y;
-    const double gain = expect <= last ? 3.0 : 5.0;
-    if (std::sscanf(line.c_str(), "%lld,%lf,%lf", &seq, &x, &y) != 3 || seq != expect || x != seq || y != gain * seq) ++bad;
-    ++expect;
-  }
-  EXPECT_EQ(expect, end + 1);
-  EXPECT_EQ(bad, 0);
+  const CounterRows r = read_counter_csv(csv, [last](long long seq) { return seq <= last ? 3.0 : 5.0; });
+  EXPECT_EQ(r.rows, end + 1);
+  EXPECT_EQ(r.bad, 0);
 }
 
 TEST(LatencyHistogram, CountsBelowPowersOfTwoAreExact) {
