@@ -17,6 +17,9 @@ namespace sf {
 
 // The SHA-256 of `bytes`, 64 lowercase hex digits (OpenSSL).
 std::string sha256_hex(const std::string& bytes);
+// The same of a file's bytes, read in pieces (a recording may be many GB).
+// Throws naming the file when it cannot be read.
+std::string sha256_file(const std::string& path);
 
 struct CalibrationInForce {
   std::string file;     // as resolved against the graph's folder

@@ -456,13 +456,6 @@ std::vector<Held> select_free(Problem& p) {
 
 // --- output ----------------------------------------------------------------------
 
-std::string file_sha256(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return sha256_hex(s.str());
-}
-
 std::string now_utc() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -595,6 +588,7 @@ int cmd_calibrate(int argc, char** argv) {
   sf_robot robot{};
   std::string robot_text;
   std::vector<Param> params;
+  std::string rec_sha, ref_sha;
   try {
     robot = load_robot(a.robot, &robot_text);
     if (robot.link2.n_sets != 3 || robot.link3.n_sets != 3)
@@ -604,6 +598,8 @@ int cmd_calibrate(int argc, char** argv) {
     read_poses(a.recording, a.references, robot, rows, a.quiet);
     for (auto& r : rows) poses.push_back(std::move(r.pose));
     params = make_params(robot, a.fit);
+    rec_sha = sha256_file(a.recording);  // the inputs as they were read, for the provenance
+    ref_sha = sha256_file(a.references);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strainflow calibrate: %s\n", e.what());
     return cli::kExitUsage;
@@ -749,8 +745,8 @@ int cmd_calibrate(int argc, char** argv) {
     << "tool: " << yaml_str(std::string("strainflow ") + STRAINFLOW_VERSION_STRING + " calibrate") << "\n"
     << "robot: {file: " << yaml_str(fs::absolute(a.robot).string()) << ", sha256: " << sha256_hex(robot_text) << "}\n"
     << "inputs:\n"
-    << "  recording: {file: " << yaml_str(fs::absolute(a.recording).string()) << ", sha256: " << file_sha256(a.recording) << "}\n"
-    << "  references: {file: " << yaml_str(fs::absolute(a.references).string()) << ", sha256: " << file_sha256(a.references) << "}\n"
+    << "  recording: {file: " << yaml_str(fs::absolute(a.recording).string()) << ", sha256: " << rec_sha << "}\n"
+    << "  references: {file: " << yaml_str(fs::absolute(a.references).string()) << ", sha256: " << ref_sha << "}\n"
     << "fit: [" << a.fit_text << "]\n"
     << "estimator: lagrange\n"
     << "chain: " << (a.exact ? "exact" : "superposition") << "\n"
