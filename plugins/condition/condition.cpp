@@ -13,6 +13,7 @@
 // columns or a board's AI0..AI35 feed the estimator as they are.
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
+#include <strainflow/simd.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -246,7 +247,11 @@ class Condition : public sf::Node {
     std::fill(state_.begin(), state_.end(), 0.0);
   }
 
-  int process(sf_block& b) override {
+  // The loops below run in AVX2 where the CPU has it (strainflow/simd.hpp).
+  int process(sf_block& b) override { return sf::simd::run(simd_, [&]() SF_KERNEL { return convert(b); }); }
+
+ private:
+  SF_KERNEL int convert(sf_block& b) {
     uint32_t* flags = sf::flag_column(b, binding_.flag_col);
     const uint64_t need = zero_scans_ > seen_ ? zero_scans_ - seen_ : 0;
     const uint32_t learn = static_cast<uint32_t>(std::min<uint64_t>(need, b.n));
@@ -323,7 +328,6 @@ class Condition : public sf::Node {
     return SF_OK;
   }
 
- private:
   // A calibration from `strainflow calibrate` (the graph's loader has
   // checked it against the robot file; a node's own is checked here for
   // its names and numbers): each strain channel's e = gain (e - offset),
@@ -408,6 +412,7 @@ class Condition : public sf::Node {
     }
   }
 
+  sf::simd::Level simd_ = sf::simd::detect();
   bool bridge_input_ = false;
   sf::cond::Bridge bridge_ = sf::cond::Bridge::kQuarter;
   double gf_ = 2, rl_rg_ = 0, scale_ = 1, saturation_ = 0, range_ = 0.05;

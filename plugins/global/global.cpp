@@ -3,6 +3,7 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/fastmath.hpp>
 #include <strainflow/plugin.hpp>
+#include <strainflow/simd.hpp>
 
 #include <cmath>
 #include <vector>
@@ -21,7 +22,11 @@ class Global : public sf::Node {
     outputs_ = sf::channels::global_outputs();
   }
 
-  int process(sf_block& b) override {
+  // In AVX2 where the CPU has it (strainflow/simd.hpp).
+  int process(sf_block& b) override { return sf::simd::run(simd_, [&]() SF_KERNEL { return rotate(b); }); }
+
+ private:
+  SF_KERNEL int rotate(sf_block& b) {
     namespace ch = sf::channels;
     const double* yaw = sf::column(b, in_col(kInYaw));
     // Each output vector is the chain vector channels.hpp's kGlobalFrom
@@ -52,10 +57,10 @@ class Global : public sf::Node {
     return SF_OK;
   }
 
- private:
   static constexpr int kInYaw = 0, kInChain = 1;  // positions in inputs_
   static constexpr size_t kStride = 65536 + 8;  // the graph's block_size limit, plus a line against set aliasing
   double yaw_offset_;
+  sf::simd::Level simd_ = sf::simd::detect();
   std::vector<double> trig_ = std::vector<double>(2 * kStride);  // cos, sin of the yaw, per scan
 };
 

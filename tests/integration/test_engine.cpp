@@ -13,6 +13,7 @@
 #include <thread>
 
 #include <strainflow/plugin.hpp>
+#include <strainflow/simd.hpp>
 
 #include "engine.hpp"
 #include "graph.hpp"
@@ -172,6 +173,41 @@ TEST_F(EngineTest, FusedAndPerNodeMappingsWriteTheSameBytes) {
     EXPECT_EQ(files[std::string("a ") + t], files["a per-node"]) << t;
     EXPECT_EQ(files[std::string("b ") + t], files["b per-node"]) << t;
   }
+}
+
+// The block kernels built for AVX2 (strainflow/simd.hpp) do the baseline's
+// arithmetic in wider registers: the whole chain of real stages writes the
+// same bytes under both. Bridge ratios with noise and both filters feed
+// condition; lagrange, chain (exact) and global follow.
+TEST_F(EngineTest, Avx2KernelsWriteTheBaselinesBytes) {
+#ifdef SF_SIMD_X86
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the baseline kernels run here";
+#else
+  GTEST_SKIP() << "not an x86-64 build: only the baseline kernels exist";
+#endif
+  std::map<std::string, std::string> bytes;
+  for (const char* level : {"baseline", "native"}) {
+    if (std::string(level) == "baseline")
+      setenv("STRAINFLOW_SIMD", "baseline", 1);
+    else
+      unsetenv("STRAINFLOW_SIMD");
+    const std::string csv = (dir_ / (std::string(level) + ".csv")).string();
+    auto g = write("threads: auto\nblock_size: 100\nnodes:\n"
+                   "  src: {plugin: sim, rate_hz: max, motion: sine, frequency: 3, output: bridge, noise: 2e-6, payload: 4}\n"
+                   "  cond: {plugin: condition, input: src, sample_rate_hz: 10000, lowpass_hz: 800, notch_hz: 60}\n"
+                   "  shape: {plugin: lagrange, input: cond}\n  rbme: {plugin: chain, input: shape, variant: exact}\n"
+                   "  glob: {plugin: global, input: rbme}\n"
+                   "  f: {plugin: csv, input: glob, format: scan, path: " + csv + "}\n");
+    sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
+    sf::Pipeline p(plan, sf::RunLimits{3000});
+    p.start();
+    p.join();
+    ASSERT_EQ(p.outcome(), sf::Outcome::kCompleted) << level << ": " << p.error();
+    bytes[level] = slurp(csv);
+  }
+  unsetenv("STRAINFLOW_SIMD");
+  EXPECT_GT(bytes["baseline"].size(), 100000u);
+  EXPECT_TRUE(bytes["native"] == bytes["baseline"]) << "the AVX2 kernels changed a result";
 }
 
 TEST_F(EngineTest, MappingsFuseLinearRunsAndKeepQueuesWhereTheyMust) {

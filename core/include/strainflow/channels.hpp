@@ -25,7 +25,7 @@ enum Rosette { kRosettePlusY, kRosetteMinusY, kRosettes };
 enum RosetteElement { kE0, kE45, kE90, kRosetteElements };
 inline constexpr const char* kRosetteNames[kRosettes] = {"rp", "rn"};
 inline constexpr const char* kElementNames[kRosetteElements] = {"e0", "e45", "e90"};
-inline constexpr int kRosetteStrains = kRosettes * kRosetteElements;
+inline constexpr int kRosetteStrains = static_cast<int>(kRosettes) * static_cast<int>(kRosetteElements);
 inline constexpr int gage_index(int set /*0-based*/, int face) { return kGagesPerSet * set + face; }
 inline constexpr int rosette_index(int n_sets, int rosette, int element) {
   return kGagesPerSet * n_sets + kRosetteElements * rosette + element;

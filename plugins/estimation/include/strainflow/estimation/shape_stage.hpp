@@ -8,6 +8,7 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/shape.hpp>
 #include <strainflow/plugin.hpp>
+#include <strainflow/simd.hpp>
 
 #include <cmath>
 #include <functional>
@@ -41,7 +42,11 @@ class ShapeStage : public sf::Node {
     }
   }
 
-  int process(sf_block& b) override {
+  // In AVX2 where the CPU has it (strainflow/simd.hpp).
+  int process(sf_block& b) override { return sf::simd::run(simd_, [&]() SF_KERNEL { return sums(b); }); }
+
+ private:
+  SF_KERNEL int sums(sf_block& b) {
     for (size_t r = 0; r < rows_.size(); ++r) {
       const Row& row = rows_[r];
       const double* in[kMaxTerms];
@@ -58,7 +63,6 @@ class ShapeStage : public sf::Node {
     return SF_OK;
   }
 
- private:
   static constexpr size_t kMaxTerms = 4 * SF_MAX_GAGE_SETS + 6;
   struct Term {
     int input;  // index into inputs_
@@ -71,7 +75,7 @@ class ShapeStage : public sf::Node {
   // One pass per output, all terms at once: with N fixed the inner sum
   // unrolls and the scan loop vectorizes.
   template <size_t N>
-  static void row_sum(const Row& row, const double* const* in, double* __restrict out, uint32_t n) {
+  SF_KERNEL static void row_sum(const Row& row, const double* const* in, double* __restrict out, uint32_t n) {
     double k[N];
     const double* p[N];
     for (size_t t = 0; t < N; ++t) k[t] = row.terms[t].coef, p[t] = in[t];
@@ -81,13 +85,14 @@ class ShapeStage : public sf::Node {
       out[i] = acc;
     }
   }
-  static void row_sum_any(const Row& row, const double* const* in, double* __restrict out, uint32_t n) {
+  SF_KERNEL static void row_sum_any(const Row& row, const double* const* in, double* __restrict out, uint32_t n) {
     for (uint32_t i = 0; i < n; ++i) out[i] = 0;
     for (size_t t = 0; t < row.terms.size(); ++t)
       for (uint32_t i = 0; i < n; ++i) out[i] += row.terms[t].coef * in[t][i];
   }
 
   std::vector<Row> rows_;  // 12: l2 u..tz, l3 u..tz
+  sf::simd::Level simd_ = sf::simd::detect();
 };
 
 }  // namespace sf::est

@@ -1,0 +1,70 @@
+// Block kernels compiled twice: for the x86-64 baseline every build targets
+// (SSE2), and for AVX2, which nearly every lab PC since 2013 has. The same
+// source, the same operations in the same order, only wider registers: no
+// FMA (AVX2 does not imply it, so nothing is contracted), no reassociation,
+// so both give the same bits (tests/integration checks a whole graph's CSV
+// bytes under both).
+//
+// A plugin asks once, when it is made, which one this CPU runs, and runs
+// the body of its process() through it:
+//
+//   Condition(...) : simd_(sf::simd::detect()) {}
+//   int process(sf_block& b) override {
+//     return sf::simd::run(simd_, [&]() SF_KERNEL { ... loops ... return SF_OK; });
+//   }
+//
+// SF_KERNEL (always_inline) puts the lambda's body, and the inline helpers
+// it calls, into each target's copy. Set STRAINFLOW_SIMD=baseline in the
+// environment to run the baseline on any CPU (the benchmarks' comparison,
+// and a check when a result is in doubt).
+#pragma once
+
+#include <cstdlib>
+#include <cstring>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SF_SIMD_X86 1
+#define SF_KERNEL __attribute__((always_inline))
+#else
+#define SF_KERNEL
+#endif
+
+namespace sf::simd {
+
+enum class Level { kBaseline, kAvx2 };
+
+inline const char* name(Level l) { return l == Level::kAvx2 ? "avx2" : "baseline"; }
+
+// What this CPU runs, unless STRAINFLOW_SIMD=baseline says otherwise.
+inline Level detect() {
+  const char* e = std::getenv("STRAINFLOW_SIMD");
+  if (e && std::strcmp(e, "baseline") == 0) return Level::kBaseline;
+#ifdef SF_SIMD_X86
+  if (__builtin_cpu_supports("avx2")) return Level::kAvx2;
+#endif
+  return Level::kBaseline;
+}
+
+#ifdef SF_SIMD_X86
+template <class F>
+__attribute__((target("avx2"))) auto run_avx2(F& f) {
+  return f();
+}
+#endif
+
+template <class F>
+auto run_baseline(F& f) {
+  return f();
+}
+
+template <class F>
+auto run(Level l, F&& f) {
+#ifdef SF_SIMD_X86
+  if (l == Level::kAvx2) return run_avx2(f);
+#else
+  (void)l;
+#endif
+  return run_baseline(f);
+}
+
+}  // namespace sf::simd
