@@ -12,7 +12,9 @@
 //  5. the scheduler: threads: auto (linear runs fused onto few workers)
 //     against per-node (a thread per node), at 10 kHz for latency and at
 //     max rate for throughput; also auto with SCHED_FIFO and pinned CPUs
-//     where the machine allows them.
+//     where the machine allows them; auto's throughput against per-node,
+//     against its first mapping never balanced (threads=2), and against
+//     the x86-64 baseline's kernels.
 // Medians of repeated runs; ratios lock-free / mutex. Machines are noisy:
 // read the ratios, not the third digit.
 #include <algorithm>
@@ -178,12 +180,23 @@ int main(int argc, char** argv) {
                 median(amax) / 1e3);
   }
   std::printf("   p99 ratio auto/per-node: %.2f\n", static_cast<double>(p99[1]) / p99[0]);
-  std::vector<double> tp_node, tp_auto;
+  // Throughput: auto (balanced while it runs) against per-node, against
+  // threads=2 (auto's first mapping, the sim alone and the stages fused,
+  // never moved) and against auto with the x86-64 baseline's kernels
+  // (STRAINFLOW_SIMD=baseline when the plugins are made).
+  std::vector<double> tp_node, tp_auto, tp_fixed, tp_base;
   for (int i = 0; i < reps; ++i) {
-    tp_node.push_back(run_once<sf::Pipeline>(real, {"threads=per-node"}, quick ? 1.0 : 3.0).scans_per_s);
-    tp_auto.push_back(run_once<sf::Pipeline>(real, {"threads=auto"}, quick ? 1.0 : 3.0).scans_per_s);
+    const double secs = quick ? 1.0 : 3.0;
+    tp_node.push_back(run_once<sf::Pipeline>(real, {"threads=per-node"}, secs).scans_per_s);
+    tp_auto.push_back(run_once<sf::Pipeline>(real, {"threads=auto"}, secs).scans_per_s);
+    tp_fixed.push_back(run_once<sf::Pipeline>(real, {"threads=2"}, secs).scans_per_s);
+    setenv("STRAINFLOW_SIMD", "baseline", 1);
+    tp_base.push_back(run_once<sf::Pipeline>(real, {"threads=auto"}, secs).scans_per_s);
+    unsetenv("STRAINFLOW_SIMD");
   }
-  std::printf("   throughput at max rate (as 2.): per-node %.2f M scans/s, auto %.2f M scans/s, ratio %.2f\n",
-              median(tp_node) / 1e6, median(tp_auto) / 1e6, median(tp_auto) / median(tp_node));
+  std::printf("   throughput at max rate (as 2.), M scans/s: auto %.2f, per-node %.2f (auto/per-node %.2f), "
+              "threads=2 unbalanced %.2f (auto/it %.2f), auto with baseline kernels %.2f (auto/it %.2f)\n",
+              median(tp_auto) / 1e6, median(tp_node) / 1e6, median(tp_auto) / median(tp_node), median(tp_fixed) / 1e6,
+              median(tp_auto) / median(tp_fixed), median(tp_base) / 1e6, median(tp_auto) / median(tp_base));
   return 0;
 }

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <ctime>
 #include <stdexcept>
+#include <thread>
 
 namespace sf {
 
@@ -21,6 +22,16 @@ constexpr int64_t kMinDriverWaitNs = 30'000;
 
 int64_t now_ns() { return sf::mono_ns(); }
 
+namespace {
+// The calling thread's CPU time (a system call: the balancer samples it).
+int64_t thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+constexpr uint32_t kCpuSampleEvery = 8;  // blocks
+}  // namespace
+
 template <class Channel>
 BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_(plan), limits_(limits) {
   const size_t nn = plan_.nodes.size();
@@ -28,7 +39,11 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
     auto rt = std::make_unique<Runtime>();
     rt->plan = &plan_.nodes[i];
     if (rt->plan->decimation > 1) rt->keep.resize(plan_.block_size);
-    if (rt->plan->input >= 0 && !rt->plan->fused) {
+    const bool balanced = std::find(plan_.balance_run.begin(), plan_.balance_run.end(), static_cast<int>(i)) !=
+                          plan_.balance_run.end();
+    // (A node of the balanced run keeps a queue while fused: the cut may
+    // move to it.)
+    if (rt->plan->input >= 0 && (!rt->plan->fused || balanced)) {
       auto e = std::make_unique<Edge>(rt->plan->in_depth);
       e->policy = rt->plan->in_policy;
       rt->in = e.get();
@@ -36,15 +51,35 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
     }
     nodes_.push_back(std::move(rt));
   }
-  for (size_t i = 0; i < nn; ++i)
+  for (size_t i = 0; i < nn; ++i) {
     for (int c : plan_.nodes[i].consumers) {
-      if (plan_.nodes[c].fused) {
-        nodes_[i]->next = nodes_[c].get();  // (a fused node is its producer's only consumer)
-      } else {
+      if (plan_.nodes[c].fused) nodes_[i]->next = nodes_[c].get();  // (a fused node is its producer's only consumer)
+      // A fused node's queue (the balanced run's) is used only once the
+      // cut moves there: emit() calls `next` while it is set.
+      if (nodes_[c]->in) {
         nodes_[i]->outs.push_back(nodes_[c]->in);
         nodes_[i]->out_nodes.push_back(nodes_[c].get());
       }
     }
+    nodes_[i]->worker_now.store(std::max(0, plan_.nodes[i].worker), std::memory_order_relaxed);
+    nodes_[i]->fused_now.store(plan_.nodes[i].fused, std::memory_order_relaxed);
+  }
+  if (!plan_.balance_run.empty()) {
+    balancer_ = std::make_unique<Balancer>();
+    Balancer& z = *balancer_;
+    z.seg.push_back(nodes_[0].get());
+    for (int k : plan_.balance_run) z.seg.push_back(nodes_[k].get());
+    for (size_t i = 1; i < z.seg.size(); ++i) z.seg[i]->seg_prev = z.seg[i - 1], z.seg[i - 1]->seg_next = z.seg[i];
+    z.worker_a = plan_.nodes[0].worker;
+    z.worker_b = plan_.nodes[plan_.balance_run[0]].worker;
+    z.cpu0.assign(z.seg.size(), 0);
+    z.cpu_scans0.assign(z.seg.size(), 0);
+    z.busy0.assign(z.seg.size(), 0);
+    z.per_driver_scan.assign(z.seg.size(), 1.0);
+    for (size_t i = 2; i < z.seg.size(); ++i)
+      z.per_driver_scan[i] = z.per_driver_scan[i - 1] / std::max<uint32_t>(1, z.seg[i - 1]->plan->decimation);
+    cost_scratch_.reserve(z.seg.size());
+  }
   // A plan not scheduled (built by hand): a worker per node.
   if (plan_.workers.empty())
     for (size_t i = 0; i < nn; ++i) plan_.workers.push_back(WorkerPlan{{static_cast<int>(i)}, {}, 0});
@@ -264,6 +299,8 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     std::fill(b.flags, b.flags + std::max<size_t>(1, plan_.n_flag_columns) * stride, 0u);
     int64_t first_host_ns = 0;
     uint32_t limit = cap;
+    const bool sample_cpu = balancer_ && (++node.cpu_tick % kCpuSampleEvery) == 0;
+    const int64_t cpu_start = sample_cpu ? thread_cpu_ns() : 0;
     if (limits_.max_scans) limit = static_cast<uint32_t>(std::min<uint64_t>(cap, limits_.max_scans - produced));
     while (b.n < limit) {
       const int64_t now = now_ns();
@@ -276,6 +313,14 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
       buf[0] = '\0';
       const uint32_t before = b.n;
       const int rc = d.read(inst, &b, limit - b.n, timeout, &err);
+      // The balancer's: a read that brought nothing waited (idle time); one
+      // that brought scans kept the driver's worker busy.
+      if (balancer_) {
+        if (b.n == before)
+          ++balancer_->idle_reads;
+        else
+          balancer_->read_wall_ns += static_cast<uint64_t>(now_ns() - now);
+      }
       if (rc < 0) {
         fail(node, buf[0] ? buf : "read failed");
         ended = true;
@@ -313,6 +358,10 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
       if (i == 0) blk->lost_first = lost_total;
       if (b.seq[i] >= expected) expected = b.seq[i] + 1;
     }
+    if (sample_cpu) {
+      balancer_->read_cpu_ns += static_cast<uint64_t>(thread_cpu_ns() - cpu_start);
+      balancer_->read_cpu_scans += b.n;
+    }
     blk->lost_last = lost_total;
     blk->run_first_seq = run_first;
     produced += b.n;
@@ -327,7 +376,12 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     bump(node.stats.scans_out, b.n);
     bump(node.stats.blocks);
     node.stats.latency.record(now_ns() - b.t_ns[0]);
+    const uint32_t n = b.n;
     emit(node, blk);
+    if (balancer_ && !ended) {
+      balancer_->win_scans += n;
+      balance(*balancer_);
+    }
   }
   last_seq_ = have_first ? static_cast<int64_t>(expected) - 1 : limits_.continue_after_seq;
   buf[0] = '\0';
@@ -374,11 +428,17 @@ void BasicPipeline<Channel>::handle(Runtime& node, Block* blk) {
     return;
   }
   if (node.plan->kind == SF_KIND_SINK) account_sink(node, *blk, node.last_seq, node.last_lost, node.seen);
+  const bool sample_cpu = node.seg_prev && (++node.cpu_tick % kCpuSampleEvery) == 0;  // (the balanced run's)
+  const int64_t c0 = sample_cpu ? thread_cpu_ns() : 0;
   const int64_t t0 = now_ns();
   node.err[0] = '\0';
   const int rc = d.process(node.plan->inst.get(), &blk->b, &err);
   const int64_t t1 = now_ns();
   bump(node.stats.busy_ns, static_cast<uint64_t>(t1 - t0));
+  if (sample_cpu) {
+    bump(node.cpu_ns, static_cast<uint64_t>(thread_cpu_ns() - c0));
+    bump(node.cpu_scans, n);
+  }
   if (rc < 0) {
     node.failed = true;
     fail(node, node.err[0] ? node.err : "process failed");
@@ -414,11 +474,140 @@ void BasicPipeline<Channel>::finish(Runtime& node) {
   if (node.next) finish(*node.next);
 }
 
+// A worker's loop over its head's queue. In the balanced run the head
+// changes when a marker arrives (balance() below): the producer takes the
+// head (this worker lets go of it, then goes on from the node behind it)
+// or gives this worker its own last node (whose queue comes next).
 template <class Channel>
-void BasicPipeline<Channel>::consumer_loop(Runtime& node) {
-  Edge& in = *node.in;
-  for (Block* blk = nullptr; in.ch.pop(blk);) handle(node, blk);
-  finish(node);
+void BasicPipeline<Channel>::consumer_loop(Runtime& first) {
+  Runtime* head = &first;
+  for (Block* blk = nullptr; head->in->ch.pop(blk);) {
+    if (blk == &pull_marker_) {
+      Runtime* h = head;
+      h->next = nullptr;  // on the producer's worker it emits into the queue of the node behind it
+      head = h->seg_next;
+      // Release: every write this worker made to h's state (and its plugin
+      // instance) happens-before the producer runs h.
+      moves_acked_.fetch_add(1, std::memory_order_release);
+      continue;
+    }
+    if (blk == &push_marker_) {
+      head = head->seg_prev;  // its state came with the marker (the queue's release/acquire)
+      continue;
+    }
+    handle(*head, blk);
+  }
+  finish(*head);
+}
+
+// The balancer's window: how long the costs are averaged over before a
+// move is considered, and how many windows pass after a move (its caches
+// settle) before the next.
+constexpr int64_t kBalanceWindowNs = 50'000'000;
+constexpr int kBalanceCooldown = 2;
+
+// Runs on A after each block, over windows of kBalanceWindowNs. Two
+// measures:
+// - which side is saturated: the wall time its nodes spent in process()
+//   (and A's driver in reads that brought scans) over the window, 85% or
+//   more, A's only if the driver never waited for data (a board paced at
+//   its rate, with time to spare, keeps its worker to itself). Wall time,
+//   because a worker preempted by another process is still the bottleneck.
+// - what a move would give: CPU time per driver scan, from one block in
+//   kCpuSampleEvery (the driver's reads, each node's process() per scan
+//   it sees, times the scans it sees per driver scan: decimation). CPU
+//   time, because wall time would charge a node for the preemption.
+// A node moves from the saturated side when that side's cost would fall by
+// 5% or more; with steady costs a move is therefore never undone. (Queue
+// depths are no guide: a woken producer finds a queue that drained
+// meanwhile.)
+template <class Channel>
+void BasicPipeline<Channel>::balance(Balancer& z) {
+  ++z.blocks;
+  const int64_t now = now_ns();
+  if (z.win_start == 0) z.win_start = now;
+  const int64_t wall = now - z.win_start;
+  if (wall < kBalanceWindowNs || z.blocks < 4 * kCpuSampleEvery || z.win_scans == 0) return;
+  const size_t k = z.seg.size();
+  std::vector<double>& c = cost_scratch_;
+  c.assign(k, 0.0);
+  bool measured = z.read_cpu_scans > 0;
+  if (measured) c[0] = static_cast<double>(z.read_cpu_ns) / static_cast<double>(z.read_cpu_scans);
+  double busy_a = static_cast<double>(z.read_wall_ns), busy_b = 0;
+  for (size_t i = 1; i < k; ++i) {
+    Runtime& r = *z.seg[i];
+    const uint64_t cpu = r.cpu_ns.load(std::memory_order_relaxed);
+    const uint64_t cs = r.cpu_scans.load(std::memory_order_relaxed);
+    const uint64_t busy = r.stats.busy_ns.load(std::memory_order_relaxed);
+    if (cs > z.cpu_scans0[i])
+      c[i] = static_cast<double>(cpu - z.cpu0[i]) / static_cast<double>(cs - z.cpu_scans0[i]) * z.per_driver_scan[i];
+    else
+      measured = false;  // no block of it was sampled in the window
+    (i < z.cut ? busy_a : busy_b) += static_cast<double>(busy - z.busy0[i]);
+    z.cpu0[i] = cpu, z.cpu_scans0[i] = cs, z.busy0[i] = busy;
+  }
+  const bool saturated_a = z.idle_reads == 0 && busy_a >= 0.85 * static_cast<double>(wall);
+  const bool saturated_b = busy_b >= 0.85 * static_cast<double>(wall);
+  z.win_start = now;
+  z.win_scans = z.idle_reads = z.blocks = z.read_cpu_ns = z.read_cpu_scans = z.read_wall_ns = 0;
+  if (z.cooldown > 0) {
+    --z.cooldown;
+    return;
+  }
+  if (!measured || stop_.load(std::memory_order_acquire)) return;
+  double ca = 0, cb = 0;
+  for (size_t i = 0; i < k; ++i) (i < z.cut ? ca : cb) += c[i];
+  if (saturated_b && cb > ca && z.cut + 1 < k) {
+    const double h = c[z.cut];
+    if (std::max(ca + h, cb - h) < 0.95 * cb) pull(z);
+  } else if (saturated_a && ca > cb && z.cut > 1) {
+    const double t = c[z.cut - 1];
+    if (std::max(ca - t, cb + t) < 0.95 * ca) push(z);
+  }
+}
+
+// B's head onto A: a marker into its queue, then wait until B has run
+// every block before it and let go (moves_acked_); from then on A runs it
+// fused and it emits into the queue of the node behind it, B's new head.
+template <class Channel>
+void BasicPipeline<Channel>::pull(Balancer& z) {
+  Runtime& h = *z.seg[z.cut];
+  h.in->ch.push(&pull_marker_);
+  ++z.acks_wanted;
+  // Acquire: pairs with B's release; h's state is ours from here. B drains
+  // at most a queue's worth of blocks first.
+  for (int spins = 0; moves_acked_.load(std::memory_order_acquire) < z.acks_wanted; ++spins) {
+    if (spins < 64)
+      std::this_thread::yield();
+    else
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+  }
+  z.seg[z.cut - 1]->next = &h;
+  h.worker_now.store(z.worker_a, std::memory_order_relaxed);
+  h.fused_now.store(true, std::memory_order_relaxed);
+  ++z.cut;
+  z.seg[z.cut]->fused_now.store(false, std::memory_order_relaxed);
+  moves_.fetch_add(1, std::memory_order_relaxed);
+  z.cooldown = kBalanceCooldown;
+}
+
+// A's last node onto B: it is set to run fused before B's head, then a
+// marker into B's head's queue, behind the node's last output, hands it
+// over (the push releases its state); A's new last node emits into its
+// queue. No wait: B takes the node when it reaches the marker.
+template <class Channel>
+void BasicPipeline<Channel>::push(Balancer& z) {
+  Runtime& t = *z.seg[z.cut - 1];
+  Runtime& h = *z.seg[z.cut];
+  t.next = &h;
+  t.worker_now.store(z.worker_b, std::memory_order_relaxed);
+  t.fused_now.store(false, std::memory_order_relaxed);
+  h.fused_now.store(true, std::memory_order_relaxed);
+  h.in->ch.push(&push_marker_);
+  z.seg[z.cut - 2]->next = nullptr;
+  --z.cut;
+  moves_.fetch_add(1, std::memory_order_relaxed);
+  z.cooldown = kBalanceCooldown;
 }
 
 // The kept scans of `in` (sequence numbers on the grid run_first + k *
@@ -480,8 +669,11 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
     n.dropped_scans = st.dropped_scans.load(std::memory_order_relaxed);
     n.dropped_blocks = st.dropped_blocks.load(std::memory_order_relaxed);
     n.queue_hwm = st.queue_hwm.load(std::memory_order_relaxed);
-    n.queue_capacity = rt->in ? rt->in->ch.capacity() : 0;
-    n.queue_depth = rt->in ? rt->in->ch.size() : 0;
+    n.worker = rt->worker_now.load(std::memory_order_relaxed);
+    n.fused = rt->fused_now.load(std::memory_order_relaxed);
+    const bool queued = rt->in && !n.fused;  // (a fused node of the balanced run keeps an idle queue)
+    n.queue_capacity = queued ? rt->in->ch.capacity() : 0;
+    n.queue_depth = queued ? rt->in->ch.size() : 0;
     n.gap_scans = st.gap_scans.load(std::memory_order_relaxed);
     n.drop_seen = st.drop_seen.load(std::memory_order_relaxed);
     n.disorder = st.disorder.load(std::memory_order_relaxed);
@@ -493,11 +685,10 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
     n.lat_count = st.latency.count();
     n.lat_sum_ns = st.latency.sum();
     st.latency.below_pow2(NodeSnapshot::kLatFirstPow2, n.lat_below, NodeSnapshot::kLatBuckets);
-    n.worker = rt->plan->worker < 0 ? 0 : rt->plan->worker;
-    n.fused = rt->plan->fused;
     s.nodes.push_back(n);
   }
   s.threads = plan_.threads;
+  s.balance_moves = balancer_ ? moves_.load(std::memory_order_relaxed) : -1;
   if (!plan_.calibration.file.empty()) s.calibration = plan_.calibration.file + " (sha256 " + plan_.calibration.sha256 + ")";
   for (const auto& w : plan_.workers) s.workers.push_back(WorkerSnapshot{w.cpus, w.fifo_priority});
   return s;

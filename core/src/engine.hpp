@@ -77,7 +77,20 @@ class BasicPipeline {
     std::vector<uint32_t> keep;  // decimating stages: indices of the kept scans
     Runtime* next = nullptr;     // the node fused behind this one (same thread, no queue)
     std::vector<Runtime*> out_nodes;  // the consumer behind each of `outs`
-    // The node's own state in handle(): only its worker touches it.
+    // The balanced run (plan.balance_run): its neighbours, the driver
+    // before the first. Which worker runs the node now, and whether fused
+    // (read by snapshot(); the cut moves at run time).
+    Runtime* seg_prev = nullptr;
+    Runtime* seg_next = nullptr;
+    std::atomic<int> worker_now{0};
+    std::atomic<bool> fused_now{false};
+    // Its CPU time in process() (not wall time: a worker preempted by
+    // another process costs nothing), sampled on one block in
+    // kCpuSampleEvery, and the scans of those blocks: the balancer's costs.
+    std::atomic<uint64_t> cpu_ns{0}, cpu_scans{0};
+    uint32_t cpu_tick = 0;
+    // The node's own state in handle(): only the worker running it touches
+    // it (a move hands it over with release/acquire: engine.cpp).
     bool failed = false, seen = false;
     uint64_t last_seq = 0, last_lost = 0;
     char err[1024] = {};
@@ -99,6 +112,28 @@ class BasicPipeline {
   void worker_main(const WorkerPlan& w);
   void account_sink(Runtime& node, const Block& b, uint64_t& last_seq, uint64_t& last_lost, bool& seen);
 
+  // threads: auto's balancing of the run behind the driver: the driver's
+  // worker (A) runs seg[0..cut-1], the run's worker (B) seg[cut..]. Only
+  // A's thread touches this; it moves the cut by one node at a block
+  // boundary when the costs measured over a window say the slower worker
+  // would get faster (engine.cpp, balance()).
+  struct Balancer {
+    std::vector<Runtime*> seg;  // seg[0]: the driver
+    size_t cut = 1;
+    int worker_a = 0, worker_b = 1;
+    uint64_t acks_wanted = 0;
+    int64_t win_start = 0;
+    uint64_t win_scans = 0, idle_reads = 0, blocks = 0;
+    uint64_t read_cpu_ns = 0, read_cpu_scans = 0;  // the driver's, on sampled blocks
+    uint64_t read_wall_ns = 0;                     // the driver's reads that brought scans
+    std::vector<uint64_t> cpu0, cpu_scans0, busy0;  // each node's counters at the window's start
+    std::vector<double> per_driver_scan;  // scans each node sees per driver scan (1 / decimations before it)
+    int cooldown = 0;
+  };
+  void balance(Balancer& z);
+  void pull(Balancer& z);  // B's first node onto A
+  void push(Balancer& z);  // A's last node onto B
+
   GraphPlan& plan_;
   RunLimits limits_;
   std::vector<std::unique_ptr<Edge>> edges_;
@@ -107,6 +142,14 @@ class BasicPipeline {
   std::unique_ptr<Block[]> blocks_;
   size_t n_blocks_ = 0;
   Parker pool_parker_;  // allocators waiting for a free block
+  std::unique_ptr<Balancer> balancer_;  // null: nothing to balance
+  // Markers on a queue into the balanced run (never a real block): "give
+  // your first node to the producer" and "your producer's last node is now
+  // yours". B counts the first kind it has obeyed in moves_acked_.
+  Block pull_marker_, push_marker_;
+  std::atomic<uint64_t> moves_acked_{0};
+  std::atomic<int> moves_{0};
+  std::vector<double> cost_scratch_;  // balance()'s, A's only
 
   std::atomic<bool> stop_{false};
   std::atomic<int> running_threads_{0};

@@ -10,6 +10,9 @@
 //             the "io" hint (files, sockets) on a worker of its own;
 //   N         at most N workers: the heads that must be, then the longest
 //             runs split (after the driver first) until there are N.
+// With auto, the run behind the driver's consumer is also marked for the
+// engine's balancing (engine.cpp): the cut between the driver's worker and
+// that run moves at run time by what each node is measured to cost.
 // Then the real-time settings of each worker, from its nodes' `cpu:` and
 // `priority:`, checked against what this process may do.
 #include <sched.h>
@@ -181,6 +184,23 @@ void schedule_graph(const GraphDesc& g, GraphPlan& plan) {
       plan.workers.emplace_back();
     }
     plan.workers[n.worker].nodes.push_back(static_cast<int>(i));
+  }
+  // auto: the run behind the driver, when the driver feeds one node that is
+  // a head only because it follows the driver, it has no "io" hint, and no
+  // node of it (nor the driver) is pinned or real-time: the cut may move.
+  plan.balance_run.clear();
+  if (g.threads == "auto" && nn > 2 && plan.nodes[0].consumers.size() == 1) {
+    const size_t first = static_cast<size_t>(plan.nodes[0].consumers[0]);
+    std::vector<int> run{static_cast<int>(first)};
+    for (;;) {
+      const NodePlan& last = plan.nodes[run.back()];
+      if (last.consumers.size() != 1 || head[last.consumers[0]]) break;
+      run.push_back(last.consumers[0]);
+    }
+    bool movable = must_head(plan, first).empty() && !has_hint(plan.nodes[first], "io") && run.size() >= 2 &&
+                   plan.nodes[0].cpus.empty() && plan.nodes[0].fifo_priority == 0;
+    for (int k : run) movable = movable && plan.nodes[k].cpus.empty() && plan.nodes[k].fifo_priority == 0;
+    if (movable) plan.balance_run = run;
   }
   // Each worker's settings: its nodes' must agree.
   for (auto& w : plan.workers) {

@@ -86,6 +86,10 @@ struct GraphPlan {
   std::vector<std::string> plugin_path;
   std::string threads = "auto";    // the graph's `threads:` (auto, per-node or a count)
   std::vector<WorkerPlan> workers;  // what it became
+  // threads: auto, a linear run behind the driver: its nodes (the driver's
+  // consumer first). The engine moves the cut between the driver's worker
+  // and the run's by their measured costs; empty for none.
+  std::vector<int> balance_run;
   bool lock_memory = false;         // mlockall and a pre-faulted pool at start
 
   int index_of(const std::string& node) const;

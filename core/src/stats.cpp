@@ -71,6 +71,7 @@ std::string format_summary(const RunSnapshot& s) {
   std::snprintf(line, sizeof line, "elapsed %.3f s\n", s.elapsed_s);
   o << line;
   o << "calibration: " << (s.calibration.empty() ? "none" : s.calibration) << "\n";
+  if (s.balance_moves > 0) o << format_workers(s);
   if (s.reloads || s.reloads_refused)
     o << "reloads: " << s.reloads << " accepted, " << s.reloads_refused << " refused (these figures: since the last)\n";
   return o.str();
@@ -113,7 +114,13 @@ std::string cpus_text(const std::vector<int>& c) {
 
 std::string format_workers(const RunSnapshot& s) {
   std::string o = "threads: " + s.threads + ": " + std::to_string(s.workers.size()) + " worker" +
-                  (s.workers.size() == 1 ? "" : "s") + "\n";
+                  (s.workers.size() == 1 ? "" : "s");
+  if (s.balance_moves == 0)
+    o += " (the cut behind the driver moves with the costs measured while it runs)";
+  else if (s.balance_moves > 0)
+    o += " (balanced while it ran: the cut behind the driver moved " + std::to_string(s.balance_moves) + " time" +
+         (s.balance_moves == 1 ? "" : "s") + ")";
+  o += "\n";
   for (size_t w = 0; w < s.workers.size(); ++w) {
     o += "  worker " + std::to_string(w) + ":";
     bool first = true;
@@ -134,7 +141,8 @@ std::string to_json(const RunSnapshot& s, const std::string& outcome, const std:
   o << "{\n  \"graph\": " << json_str(graph) << ",\n  \"outcome\": " << json_str(outcome)
     << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"threads\": " << json_str(s.threads)
     << ",\n  \"calibration\": " << json_str(s.calibration) << ",\n  \"reloads\": " << s.reloads
-    << ",\n  \"reloads_refused\": " << s.reloads_refused << ",\n  \"workers\": [";
+    << ",\n  \"reloads_refused\": " << s.reloads_refused << ",\n  \"balance_moves\": " << s.balance_moves
+    << ",\n  \"workers\": [";
   for (size_t w = 0; w < s.workers.size(); ++w) {
     o << (w ? ", " : "") << "{\"cpus\": [";
     for (size_t k = 0; k < s.workers[w].cpus.size(); ++k) o << (k ? ", " : "") << s.workers[w].cpus[k];

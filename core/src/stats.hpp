@@ -97,6 +97,8 @@ struct RunSnapshot {
   std::string calibration;  // the calibration in force: "file (sha256 ...)", "" for none
   int reloads = 0, reloads_refused = 0;  // SIGHUP reloads accepted and refused (strainflow run)
   std::vector<WorkerSnapshot> workers;
+  // threads: auto's moves of the cut behind the driver (-1: no run to balance).
+  int balance_moves = -1;
 };
 
 // Which node runs on which worker, CPU and priority: a few lines.

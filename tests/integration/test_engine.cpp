@@ -231,6 +231,17 @@ TEST_F(EngineTest, MappingsFuseLinearRunsAndKeepQueuesWhereTheyMust) {
   EXPECT_EQ(workers("threads: 4\n"), "src:0 s1:1 s2:1f s3:1f n1:2 f:3 ");
   // An explicit edge: a queue and a thread of its own.
   EXPECT_EQ(workers("threads: auto\nedges:\n  s1->s2: {thread: new}\n"), "src:0 s1:1 s2:2 s3:2f n1:3 f:4 ");
+  // auto balances the run behind the driver (s1..s3: s3 feeds two heads)
+  // while it runs; nothing else is balanced: not N, not per-node, not a
+  // run of one node, not a pinned one.
+  const auto balanced = [&](const std::string& extra) {
+    return sf::load_graph_text(write(extra + body), "engine.yaml").balance_run;
+  };
+  EXPECT_EQ(balanced("threads: auto\n"), (std::vector<int>{1, 2, 3}));
+  EXPECT_TRUE(balanced("threads: 4\n").empty());
+  EXPECT_TRUE(balanced("threads: per-node\n").empty());
+  EXPECT_TRUE(balanced("threads: auto\nedges:\n  s1->s2: {thread: new}\n").empty());
+  EXPECT_TRUE(sf::load_graph_text(write("threads: auto\n" + body), "engine.yaml", {"nodes.s2.cpu=[0]"}).balance_run.empty());
   try {
     workers("threads: 2\n");
     ADD_FAILURE() << "threads: 2 accepted for a graph that needs 3";
@@ -252,6 +263,108 @@ TEST_F(EngineTest, MappingsFuseLinearRunsAndKeepQueuesWhereTheyMust) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("edges.s1->s2.thread"), std::string::npos) << e.what();
   }
+}
+
+// threads: auto moves the cut between the driver's worker and the run
+// behind it by the costs it measures. The stages spin on the clock for the
+// time per scan the graph gives them, so the right mapping is known from
+// the costs alone (the engine's rule: move one node when the slower side
+// would get at least 5% faster). Every scan still arrives once, in order,
+// with its values.
+class BalanceTest : public EngineTest {
+ protected:
+  // src -> s1 -> s2 -> s3 -> csv (an "io" sink: a worker of its own). Rows
+  // seq,x,y,z,w with x = seq, y = 3x, z = x/2, w = 2x.
+  sf::RunSnapshot run_costs(const std::string& w1, const std::string& w2, const std::string& w3, long long scans,
+                            int phase_blocks, const std::string& csv,
+                            std::chrono::milliseconds stop_after = std::chrono::milliseconds(0)) {
+    auto g = write("threads: auto\nblock_size: 64\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(scans) +
+                   "}\n  s1: {plugin: tgood, input: src, gain: 3, work_ns: " + w1 +
+                   "}\n  s2: {plugin: tgood, input: s1, gain: 0.5, out: z, work_ns: " + w2 +
+                   "}\n  s3: {plugin: tgood, input: s2, gain: 2, out: w, work_ns: " + w3 +
+                   ", phase_blocks: " + std::to_string(phase_blocks) +
+                   "}\n  f: {plugin: csv, input: s3, format: scan, path: " + csv + "}\n");
+    sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
+    EXPECT_EQ(plan.balance_run, (std::vector<int>{1, 2, 3}));
+    sf::Outcome outcome;
+    std::string error;
+    const auto snap = run(plan, outcome, error, stop_after);
+    EXPECT_EQ(outcome, stop_after.count() ? sf::Outcome::kStopped : sf::Outcome::kCompleted) << error;
+    return snap;
+  }
+  static void expect_every_scan(const std::string& csv, long long scans) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    ASSERT_EQ(line, "seq,x,y,z,w");
+    long long rows = 0, bad = 0;
+    while (std::getline(in, line)) {
+      long long seq;
+      double x, y, z, w;
+      if (std::sscanf(line.c_str(), "%lld,%lf,%lf,%lf,%lf", &seq, &x, &y, &z, &w) != 5 || seq != rows || x != seq ||
+          y != 3.0 * seq || z != 0.5 * seq || w != 2.0 * seq)
+        ++bad;
+      ++rows;
+    }
+    EXPECT_EQ(rows, scans);
+    EXPECT_EQ(bad, 0);
+  }
+  static std::string mapping(const sf::RunSnapshot& s) {
+    std::string o;
+    for (const auto& n : s.nodes) o += n.name + ":" + std::to_string(n.worker) + (n.fused ? "f " : " ");
+    return o;
+  }
+};
+
+TEST_F(BalanceTest, TheCutMovesToTheCheaperSideAndNoScanIsLost) {
+  // 2 us a scan in each stage: all three on one worker cost 6 us; s1 on the
+  // driver's gives 2 against 4 (a move); s2 too would give 4 against 2 (no
+  // gain), so it stops there.
+  const std::string csv = (dir_ / "pull.csv").string();
+  const auto snap = run_costs("[2000]", "[2000]", "[2000]", 60000, 1, csv);
+  EXPECT_EQ(snap.balance_moves, 1);
+  EXPECT_EQ(mapping(snap), "src:0 s1:0f s2:1 s3:1f f:2 ");
+  EXPECT_NE(format_workers(snap).find("worker 0: src -> s1 "), std::string::npos) << format_workers(snap);
+  expect_every_scan(csv, 60000);
+}
+
+TEST_F(BalanceTest, AStopAfterAMoveDrainsEveryScan) {
+  const std::string csv = (dir_ / "stop.csv").string();
+  const auto snap = run_costs("[2000]", "[2000]", "[2000]", 100000000, 1, csv, std::chrono::milliseconds(400));
+  EXPECT_EQ(snap.balance_moves, 1);
+  const uint64_t produced = node(snap, "src").scans_out;
+  EXPECT_EQ(node(snap, "f").scans_in, produced);
+  expect_every_scan(csv, static_cast<long long>(produced));
+}
+
+TEST_F(BalanceTest, APacedBoardKeepsItsWorkerToItself) {
+  // The real stages behind the sim at 20 kHz: far from saturated, the
+  // driver waits for its next scans; nothing moves.
+  auto g = write("block_size: 16\nnodes:\n  acquire: {plugin: sim, rate_hz: 20000, motion: sine}\n"
+                 "  filter: {plugin: condition, input: acquire}\n  shape: {plugin: lagrange, input: filter}\n"
+                 "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
+                 "  sink: {plugin: null, input: transform}\n");
+  sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
+  ASSERT_EQ(plan.balance_run.size(), 5u);
+  sf::Outcome outcome;
+  std::string error;
+  const auto snap = run(plan, outcome, error, std::chrono::milliseconds(400));
+  EXPECT_EQ(outcome, sf::Outcome::kStopped) << error;
+  EXPECT_EQ(snap.balance_moves, 0);
+  EXPECT_EQ(mapping(snap), "acquire:0 filter:1 shape:1f rbme:1f transform:1f sink:1f ");
+  EXPECT_GT(node(snap, "sink").scans_in, 4000u);
+}
+
+TEST_F(BalanceTest, TheCutFollowsCostsThatChangeBothWays) {
+  // s3 costs 1, then 10, then 1 us a scan (phases of 1000 blocks); s1 and s2
+  // 5 us. Phase 1: s1 moves to the driver's worker (5 against 6). Phase 2:
+  // s2 follows (10 against 10, from 5 against 15). Phase 3: s2 goes back
+  // (5 against 6, from 10 against 1): three moves, the last one back.
+  const std::string csv = (dir_ / "both.csv").string();
+  const auto snap = run_costs("[5000]", "[5000]", "[1000, 10000, 1000]", 3 * 1000 * 64, 1000, csv);
+  EXPECT_EQ(snap.balance_moves, 3);
+  EXPECT_EQ(mapping(snap), "src:0 s1:0f s2:1 s3:1f f:2 ");
+  expect_every_scan(csv, 3 * 1000 * 64);
 }
 
 TEST_F(EngineTest, RealTimeSettingsAreCheckedAndConflictsRefused) {

@@ -5,6 +5,10 @@
 // TEST_PLUGIN selects which (see tests/CMakeLists.txt).
 #include <strainflow/plugin.hpp>
 
+#include <time.h>
+
+#include <algorithm>
+
 namespace {
 
 constexpr sf_param_desc kParams[] = {
@@ -12,6 +16,10 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("fail_after", "blocks", "0", 0, 1000000, "fail in process after this many blocks (0: never)"),
     sf::param_int("decimate", "", "1", 1, 1000, "keep one scan in N (the host decimates)"),
     sf::param_string("out", "y", "name of the output channel"),
+    sf::param_list("work_ns", "",
+                   "time spent per scan (busy, on the clock), phase by phase: [a, b, ...], each phase "
+                   "phase_blocks blocks long, the last one to the end"),
+    sf::param_int("phase_blocks", "blocks", "1000", 1, 1000000000, "blocks in each phase of work_ns"),
 };
 
 class Scale : public sf::Node {
@@ -24,9 +32,21 @@ class Scale : public sf::Node {
     // (The loader test creates it by hand with gain and fail_after only.)
     outputs_ = {p.has("out") ? p.str("out") : "y"};
     decimation_ = p.has("decimate") ? static_cast<uint32_t>(p.integer("decimate")) : 1;
+    if (p.has("work_ns"))
+      for (const auto& w : p.list("work_ns")) work_ns_.push_back(std::stoll(w));
+    phase_blocks_ = p.has("phase_blocks") ? p.integer("phase_blocks") : 1000;
   }
   int process(sf_block& b) override {
-    if (fail_after_ && ++blocks_ > fail_after_) return fail("failing on purpose after " + std::to_string(fail_after_) + " blocks");
+    ++seen_;
+    if (fail_after_ && seen_ > fail_after_) return fail("failing on purpose after " + std::to_string(fail_after_) + " blocks");
+    if (!work_ns_.empty()) {
+      // A stage that costs what the test says, in this thread's CPU time
+      // (however often other processes preempt it).
+      const size_t phase = std::min<size_t>(static_cast<size_t>((seen_ - 1) / phase_blocks_), work_ns_.size() - 1);
+      const long long until = cpu_ns() + work_ns_[phase] * b.n;
+      while (cpu_ns() < until) {
+      }
+    }
     const double* x = sf::column(b, in_col(0));
     double* y = sf::column(b, out_col(0));
     for (uint32_t i = 0; i < b.n; ++i) y[i] = gain_ * x[i];
@@ -34,8 +54,14 @@ class Scale : public sf::Node {
   }
 
  private:
+  static long long cpu_ns() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1000000000LL + ts.tv_nsec;
+  }
   double gain_;
-  long long fail_after_, blocks_ = 0;
+  long long fail_after_, seen_ = 0, phase_blocks_ = 1000;
+  std::vector<long long> work_ns_;
 };
 
 }  // namespace
