@@ -299,7 +299,8 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     std::fill(b.flags, b.flags + std::max<size_t>(1, plan_.n_flag_columns) * stride, 0u);
     int64_t first_host_ns = 0;
     uint32_t limit = cap;
-    const bool sample_cpu = balancer_ && (++node.cpu_tick % kCpuSampleEvery) == 0;
+    const bool sample_cpu =
+        balancer_ && sample_cpu_.load(std::memory_order_relaxed) && (++node.cpu_tick % kCpuSampleEvery) == 0;
     const int64_t cpu_start = sample_cpu ? thread_cpu_ns() : 0;
     if (limits_.max_scans) limit = static_cast<uint32_t>(std::min<uint64_t>(cap, limits_.max_scans - produced));
     while (b.n < limit) {
@@ -428,7 +429,8 @@ void BasicPipeline<Channel>::handle(Runtime& node, Block* blk) {
     return;
   }
   if (node.plan->kind == SF_KIND_SINK) account_sink(node, *blk, node.last_seq, node.last_lost, node.seen);
-  const bool sample_cpu = node.seg_prev && (++node.cpu_tick % kCpuSampleEvery) == 0;  // (the balanced run's)
+  const bool sample_cpu = node.seg_prev && sample_cpu_.load(std::memory_order_relaxed) &&
+                          (++node.cpu_tick % kCpuSampleEvery) == 0;  // (the balanced run's)
   const int64_t c0 = sample_cpu ? thread_cpu_ns() : 0;
   const int64_t t0 = now_ns();
   node.err[0] = '\0';
@@ -514,7 +516,8 @@ constexpr int kBalanceCooldown = 2;
 //   its rate, with time to spare, keeps its worker to itself). Wall time,
 //   because a worker preempted by another process is still the bottleneck.
 // - what a move would give: CPU time per driver scan, from one block in
-//   kCpuSampleEvery (the driver's reads, each node's process() per scan
+//   kCpuSampleEvery while a side was at least half busy in the window
+//   before (the driver's reads, each node's process() per scan
 //   it sees, times the scans it sees per driver scan: decimation). CPU
 //   time, because wall time would charge a node for the preemption.
 // A node moves from the saturated side when that side's cost would fall by
@@ -548,6 +551,7 @@ void BasicPipeline<Channel>::balance(Balancer& z) {
   }
   const bool saturated_a = z.idle_reads == 0 && busy_a >= 0.85 * static_cast<double>(wall);
   const bool saturated_b = busy_b >= 0.85 * static_cast<double>(wall);
+  sample_cpu_.store(std::max(busy_a, busy_b) >= 0.5 * static_cast<double>(wall), std::memory_order_relaxed);
   z.win_start = now;
   z.win_scans = z.idle_reads = z.blocks = z.read_cpu_ns = z.read_cpu_scans = z.read_wall_ns = 0;
   if (z.cooldown > 0) {

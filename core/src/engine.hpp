@@ -148,6 +148,10 @@ class BasicPipeline {
   // yours". B counts the first kind it has obeyed in moves_acked_.
   Block pull_marker_, push_marker_;
   std::atomic<uint64_t> moves_acked_{0};
+  // Whether the balanced run's nodes sample their CPU time: only while a
+  // side was at least half busy in the last window (a paced run at 10 kHz
+  // pays no system call for it).
+  std::atomic<bool> sample_cpu_{false};
   std::atomic<int> moves_{0};
   std::vector<double> cost_scratch_;  // balance()'s, A's only
 

@@ -17,7 +17,7 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("decimate", "", "1", 1, 1000, "keep one scan in N (the host decimates)"),
     sf::param_string("out", "y", "name of the output channel"),
     sf::param_list("work_ns", "",
-                   "time spent per scan (busy, on the clock), phase by phase: [a, b, ...], each phase "
+                   "CPU time spent per scan (busy), phase by phase: [a, b, ...], each phase "
                    "phase_blocks blocks long, the last one to the end"),
     sf::param_int("phase_blocks", "blocks", "1000", 1, 1000000000, "blocks in each phase of work_ns"),
 };
