@@ -151,8 +151,11 @@ int main(int argc, char** argv) {
     for (const char* m : more) v.emplace_back(m);
     return v;
   };
-  std::vector<std::vector<std::string>> lat_sets = {with(at10k, {"threads=per-node"}), with(at10k, {"threads=auto"})};
-  std::vector<const char*> lat_names = {"per-node", "auto"};
+  // threads=2 is auto's mapping here (the sim; the stages and the null
+  // sink fused) without the balancer: what balancing costs at 10 kHz.
+  std::vector<std::vector<std::string>> lat_sets = {with(at10k, {"threads=per-node"}), with(at10k, {"threads=auto"}),
+                                                    with(at10k, {"threads=2"})};
+  std::vector<const char*> lat_names = {"per-node", "auto", "threads=2 (unbalanced)"};
   // Real-time settings, if this process may use them (validation refuses otherwise).
   const auto rt = with(at10k, {"threads=auto", "nodes.acquire.priority=fifo:80", "nodes.filter.priority=fifo:80",
                                "nodes.acquire.cpu=0", "nodes.filter.cpu=1", "nodes.publish.cpu=1"});

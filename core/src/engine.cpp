@@ -75,6 +75,8 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
     z.cpu0.assign(z.seg.size(), 0);
     z.cpu_scans0.assign(z.seg.size(), 0);
     z.busy0.assign(z.seg.size(), 0);
+    z.pull_refused_until.assign(z.seg.size(), 0);
+    z.push_refused_until.assign(z.seg.size(), 0);
     z.per_driver_scan.assign(z.seg.size(), 1.0);
     for (size_t i = 2; i < z.seg.size(); ++i)
       z.per_driver_scan[i] = z.per_driver_scan[i - 1] / std::max<uint32_t>(1, z.seg[i - 1]->plan->decimation);
@@ -507,6 +509,7 @@ void BasicPipeline<Channel>::consumer_loop(Runtime& first) {
 // settle) before the next.
 constexpr int64_t kBalanceWindowNs = 50'000'000;
 constexpr int kBalanceCooldown = 2;
+constexpr uint64_t kBalanceRetryWindows = 20;  // 1 s
 
 // Runs on A after each block, over windows of kBalanceWindowNs. Two
 // measures:
@@ -520,9 +523,16 @@ constexpr int kBalanceCooldown = 2;
 //   before (the driver's reads, each node's process() per scan
 //   it sees, times the scans it sees per driver scan: decimation). CPU
 //   time, because wall time would charge a node for the preemption.
-// A node moves from the saturated side when that side's cost would fall by
-// 5% or more; with steady costs a move is therefore never undone. (Queue
-// depths are no guide: a woken producer finds a queue that drained
+// A node moves off the saturated side when the costs say that side would
+// get 5% cheaper. The costs only propose: they depend on the mapping (the
+// node that first touches a block from the other core pays for its cache
+// misses; memory bandwidth is shared), so every move is a trial. In the
+// first window measured after it, the slower side's cost, as measured now,
+// must be at least 2% below what it was before, or the move is undone and
+// not tried again from there for kBalanceRetryWindows windows, doubled by
+// each move undone (up to 64 times: 64 s). The cut cannot flap. (Not the
+// rate of scans: other processes on the machine move it more than a move
+// does. Nor queue depths: a woken producer finds a queue that drained
 // meanwhile.)
 template <class Channel>
 void BasicPipeline<Channel>::balance(Balancer& z) {
@@ -552,6 +562,7 @@ void BasicPipeline<Channel>::balance(Balancer& z) {
   const bool saturated_a = z.idle_reads == 0 && busy_a >= 0.85 * static_cast<double>(wall);
   const bool saturated_b = busy_b >= 0.85 * static_cast<double>(wall);
   sample_cpu_.store(std::max(busy_a, busy_b) >= 0.5 * static_cast<double>(wall), std::memory_order_relaxed);
+  ++z.window;
   z.win_start = now;
   z.win_scans = z.idle_reads = z.blocks = z.read_cpu_ns = z.read_cpu_scans = z.read_wall_ns = 0;
   if (z.cooldown > 0) {
@@ -561,13 +572,37 @@ void BasicPipeline<Channel>::balance(Balancer& z) {
   if (!measured || stop_.load(std::memory_order_acquire)) return;
   double ca = 0, cb = 0;
   for (size_t i = 0; i < k; ++i) (i < z.cut ? ca : cb) += c[i];
-  if (saturated_b && cb > ca && z.cut + 1 < k) {
-    const double h = c[z.cut];
-    if (std::max(ca + h, cb - h) < 0.95 * cb) pull(z);
-  } else if (saturated_a && ca > cb && z.cut > 1) {
-    const double t = c[z.cut - 1];
-    if (std::max(ca - t, cb + t) < 0.95 * ca) push(z);
+  if (z.trial) {
+    z.trial = false;
+    if (std::max(ca, cb) <= 0.98 * z.cost_before) return;  // kept
+    const uint64_t until = z.window + (kBalanceRetryWindows << std::min(z.undone, 6));
+    if (z.trial_pull) {
+      push(z);
+      z.pull_refused_until[z.cut] = until;
+    } else {
+      pull(z);
+      z.push_refused_until[z.cut] = until;
+    }
+    ++z.undone;
+    undone_.fetch_add(1, std::memory_order_relaxed);
+    return;
   }
+  bool move = false;
+  if (saturated_b && cb > ca && z.cut + 1 < k && z.window >= z.pull_refused_until[z.cut]) {
+    const double h = c[z.cut];
+    move = z.trial_pull = std::max(ca + h, cb - h) < 0.95 * cb;
+  } else if (saturated_a && ca > cb && z.cut > 1 && z.window >= z.push_refused_until[z.cut]) {
+    const double t = c[z.cut - 1];
+    move = std::max(ca - t, cb + t) < 0.95 * ca;
+    z.trial_pull = false;
+  }
+  if (!move) return;
+  z.trial = true;
+  z.cost_before = std::max(ca, cb);
+  if (z.trial_pull)
+    pull(z);
+  else
+    push(z);
 }
 
 // B's head onto A: a marker into its queue, then wait until B has run
@@ -693,6 +728,7 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
   }
   s.threads = plan_.threads;
   s.balance_moves = balancer_ ? moves_.load(std::memory_order_relaxed) : -1;
+  s.balance_undone = undone_.load(std::memory_order_relaxed);
   if (!plan_.calibration.file.empty()) s.calibration = plan_.calibration.file + " (sha256 " + plan_.calibration.sha256 + ")";
   for (const auto& w : plan_.workers) s.workers.push_back(WorkerSnapshot{w.cpus, w.fifo_priority});
   return s;

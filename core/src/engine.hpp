@@ -129,6 +129,14 @@ class BasicPipeline {
     std::vector<uint64_t> cpu0, cpu_scans0, busy0;  // each node's counters at the window's start
     std::vector<double> per_driver_scan;  // scans each node sees per driver scan (1 / decimations before it)
     int cooldown = 0;
+    uint64_t window = 0;  // windows measured
+    // The move on trial (kept only if the slower side got cheaper), and
+    // where moves that did not pay are refused until which window, by the
+    // cut they left.
+    bool trial = false, trial_pull = false;
+    double cost_before = 0;  // the slower side's CPU time per driver scan before it
+    int undone = 0;
+    std::vector<uint64_t> pull_refused_until, push_refused_until;
   };
   void balance(Balancer& z);
   void pull(Balancer& z);  // B's first node onto A
@@ -152,7 +160,7 @@ class BasicPipeline {
   // side was at least half busy in the last window (a paced run at 10 kHz
   // pays no system call for it).
   std::atomic<bool> sample_cpu_{false};
-  std::atomic<int> moves_{0};
+  std::atomic<int> moves_{0}, undone_{0};
   std::vector<double> cost_scratch_;  // balance()'s, A's only
 
   std::atomic<bool> stop_{false};

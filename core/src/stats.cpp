@@ -119,7 +119,10 @@ std::string format_workers(const RunSnapshot& s) {
     o += " (the cut behind the driver moves with the costs measured while it runs)";
   else if (s.balance_moves > 0)
     o += " (balanced while it ran: the cut behind the driver moved " + std::to_string(s.balance_moves) + " time" +
-         (s.balance_moves == 1 ? "" : "s") + ")";
+         (s.balance_moves == 1 ? "" : "s") +
+         (s.balance_undone ? ", " + std::to_string(s.balance_undone) + " of them back after a move that did not pay"
+                           : std::string()) +
+         ")";
   o += "\n";
   for (size_t w = 0; w < s.workers.size(); ++w) {
     o += "  worker " + std::to_string(w) + ":";
@@ -141,7 +144,7 @@ std::string to_json(const RunSnapshot& s, const std::string& outcome, const std:
   o << "{\n  \"graph\": " << json_str(graph) << ",\n  \"outcome\": " << json_str(outcome)
     << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"threads\": " << json_str(s.threads)
     << ",\n  \"calibration\": " << json_str(s.calibration) << ",\n  \"reloads\": " << s.reloads
-    << ",\n  \"reloads_refused\": " << s.reloads_refused << ",\n  \"balance_moves\": " << s.balance_moves
+    << ",\n  \"reloads_refused\": " << s.reloads_refused << ",\n  \"balance_moves\": " << s.balance_moves << ",\n  \"balance_undone\": " << s.balance_undone
     << ",\n  \"workers\": [";
   for (size_t w = 0; w < s.workers.size(); ++w) {
     o << (w ? ", " : "") << "{\"cpus\": [";

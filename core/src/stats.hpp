@@ -99,6 +99,7 @@ struct RunSnapshot {
   std::vector<WorkerSnapshot> workers;
   // threads: auto's moves of the cut behind the driver (-1: no run to balance).
   int balance_moves = -1;
+  int balance_undone = 0;  // of those, moves back after one that did not make the slower side cheaper
 };
 
 // Which node runs on which worker, CPU and priority: a few lines.

@@ -277,9 +277,10 @@ class BalanceTest : public EngineTest {
   // seq,x,y,z,w with x = seq, y = 3x, z = x/2, w = 2x.
   sf::RunSnapshot run_costs(const std::string& w1, const std::string& w2, const std::string& w3, long long scans,
                             int phase_blocks, const std::string& csv,
-                            std::chrono::milliseconds stop_after = std::chrono::milliseconds(0)) {
+                            std::chrono::milliseconds stop_after = std::chrono::milliseconds(0),
+                            const std::string& s1_more = "") {
     auto g = write("threads: auto\nblock_size: 64\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(scans) +
-                   "}\n  s1: {plugin: tgood, input: src, gain: 3, work_ns: " + w1 +
+                   "}\n  s1: {plugin: tgood, input: src, gain: 3" + s1_more + ", work_ns: " + w1 +
                    "}\n  s2: {plugin: tgood, input: s1, gain: 0.5, out: z, work_ns: " + w2 +
                    "}\n  s3: {plugin: tgood, input: s2, gain: 2, out: w, work_ns: " + w3 +
                    ", phase_blocks: " + std::to_string(phase_blocks) +
@@ -335,6 +336,22 @@ TEST_F(BalanceTest, AStopAfterAMoveDrainsEveryScan) {
   const uint64_t produced = node(snap, "src").scans_out;
   EXPECT_EQ(node(snap, "f").scans_in, produced);
   expect_every_scan(csv, static_cast<long long>(produced));
+}
+
+TEST_F(BalanceTest, AMoveThatDoesNotPayIsUndone) {
+  // The costs say s1 should move (2 against 4 us, from 6), but s1 costs 6
+  // us more on any thread but its first: the slower side costs more (8
+  // against 4) than before (6), so the move is undone, and not tried again
+  // within the run (0.7 s; it would be after 1 s).
+  const std::string csv = (dir_ / "undo.csv").string();
+  const auto snap = run_costs("[2000]", "[2000]", "[2000]", 100000000, 1, csv, std::chrono::milliseconds(700),
+                              ", elsewhere_ns: 6000");
+  EXPECT_EQ(snap.balance_moves, 2);
+  EXPECT_EQ(snap.balance_undone, 1);
+  EXPECT_EQ(mapping(snap), "src:0 s1:1 s2:1f s3:1f f:2 ");
+  EXPECT_NE(format_workers(snap).find("1 of them back after a move that did not pay"), std::string::npos)
+      << format_workers(snap);
+  expect_every_scan(csv, static_cast<long long>(node(snap, "src").scans_out));
 }
 
 TEST_F(BalanceTest, APacedBoardKeepsItsWorkerToItself) {

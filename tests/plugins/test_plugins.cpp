@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <thread>
 
 namespace {
 
@@ -20,6 +21,9 @@ constexpr sf_param_desc kParams[] = {
                    "CPU time spent per scan (busy), phase by phase: [a, b, ...], each phase "
                    "phase_blocks blocks long, the last one to the end"),
     sf::param_int("phase_blocks", "blocks", "1000", 1, 1000000000, "blocks in each phase of work_ns"),
+    sf::param_int("elsewhere_ns", "ns", "0", 0, 1000000000,
+                  "more CPU time per scan while it runs on another thread than its first block's (a stage whose "
+                  "data stayed in the other core's cache)"),
 };
 
 class Scale : public sf::Node {
@@ -35,15 +39,20 @@ class Scale : public sf::Node {
     if (p.has("work_ns"))
       for (const auto& w : p.list("work_ns")) work_ns_.push_back(std::stoll(w));
     phase_blocks_ = p.has("phase_blocks") ? p.integer("phase_blocks") : 1000;
+    elsewhere_ns_ = p.has("elsewhere_ns") ? p.integer("elsewhere_ns") : 0;
   }
   int process(sf_block& b) override {
     ++seen_;
     if (fail_after_ && seen_ > fail_after_) return fail("failing on purpose after " + std::to_string(fail_after_) + " blocks");
-    if (!work_ns_.empty()) {
+    if (seen_ == 1) first_thread_ = std::this_thread::get_id();
+    if (!work_ns_.empty() || elsewhere_ns_) {
       // A stage that costs what the test says, in this thread's CPU time
       // (however often other processes preempt it).
-      const size_t phase = std::min<size_t>(static_cast<size_t>((seen_ - 1) / phase_blocks_), work_ns_.size() - 1);
-      const long long until = cpu_ns() + work_ns_[phase] * b.n;
+      const size_t phase = std::min<size_t>(static_cast<size_t>((seen_ - 1) / phase_blocks_),
+                                            work_ns_.empty() ? 0 : work_ns_.size() - 1);
+      long long per_scan = work_ns_.empty() ? 0 : work_ns_[phase];
+      if (std::this_thread::get_id() != first_thread_) per_scan += elsewhere_ns_;
+      const long long until = cpu_ns() + per_scan * b.n;
       while (cpu_ns() < until) {
       }
     }
@@ -60,7 +69,8 @@ class Scale : public sf::Node {
     return ts.tv_sec * 1000000000LL + ts.tv_nsec;
   }
   double gain_;
-  long long fail_after_, seen_ = 0, phase_blocks_ = 1000;
+  long long fail_after_, seen_ = 0, phase_blocks_ = 1000, elsewhere_ns_ = 0;
+  std::thread::id first_thread_;
   std::vector<long long> work_ns_;
 };
 

@@ -31,7 +31,7 @@ TEST(Loader, LoadsGoodPluginAndDescribesIt) {
   EXPECT_STREQ(d.name, "tgood");
   EXPECT_STREQ(d.version, "1.2.3");
   EXPECT_EQ(d.kind, SF_KIND_STAGE);
-  ASSERT_EQ(d.n_params, 6u);  // gain, fail_after, decimate, out, work_ns, phase_blocks
+  ASSERT_EQ(d.n_params, 7u);  // gain, fail_after, decimate, out, work_ns, phase_blocks, elsewhere_ns
   EXPECT_STREQ(d.params[0].name, "gain");
   EXPECT_STREQ(d.params[0].default_value, "2");
   EXPECT_EQ(d.abi_major, static_cast<uint32_t>(SF_ABI_MAJOR));
