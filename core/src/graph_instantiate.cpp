@@ -1,6 +1,7 @@
 // Graph step 3, instantiate: each node's plugin created with its checked
 // parameters, its channels given columns in the block and bound, and the
 // block pool sized. Also load_graph(), all three steps.
+#include <strainflow/simd.hpp>
 #include <strainflow/spsc_queue.hpp>
 
 #include <unistd.h>
@@ -177,6 +178,11 @@ void instantiate_graph(const GraphDesc& g, GraphPlan& plan) {
 }
 
 GraphPlan load_graph_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+  // Which block kernels the plugins will run (strainflow/simd.hpp): a value
+  // nobody knows is refused, not taken as the default.
+  if (const char* simd = std::getenv("STRAINFLOW_SIMD"); simd && !simd::known_setting(simd))
+    throw ConfigError(std::string("STRAINFLOW_SIMD (environment): expected 'baseline' or 'native', found '") + simd +
+                      "'");
   const GraphDesc desc = parse_graph(text, name, overrides);
   GraphPlan plan = resolve_graph(desc);
   instantiate_graph(desc, plan);

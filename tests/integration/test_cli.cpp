@@ -163,6 +163,20 @@ TEST_F(CliTest, ValidateReportsErrorsWithExitCode2) {
   std::string out;
   EXPECT_EQ(run_cli({"validate", (kConfigs / "demo.yaml").string(), "--set", "nodes.acquire.rate_hz=fast"}, out), 2);
   EXPECT_NE(out.find("--set nodes.acquire.rate_hz: nodes.acquire.rate_hz: expected a number"), std::string::npos) << out;
+  // The kernels' switch (strainflow/simd.hpp): a value it does not know is
+  // refused before a node is made, never taken as the default.
+  setenv("STRAINFLOW_SIMD", "avx9", 1);
+  const int bad = run_cli({"validate", (kConfigs / "demo.yaml").string()}, out);
+  unsetenv("STRAINFLOW_SIMD");
+  EXPECT_EQ(bad, 2);
+  EXPECT_NE(out.find("STRAINFLOW_SIMD (environment): expected 'baseline' or 'native', found 'avx9'"), std::string::npos)
+      << out;
+  for (const char* ok : {"baseline", "native"}) {
+    setenv("STRAINFLOW_SIMD", ok, 1);
+    const int rc = run_cli({"validate", (kConfigs / "demo.yaml").string()}, out);
+    unsetenv("STRAINFLOW_SIMD");
+    EXPECT_EQ(rc, 0) << ok << ": " << out;
+  }
 }
 
 TEST_F(CliTest, PluginsListsAndDescribes) {

@@ -16,7 +16,7 @@
 // SF_KERNEL (always_inline) puts the lambda's body, and the inline helpers
 // it calls, into each target's copy. Set STRAINFLOW_SIMD=baseline in the
 // environment to run the baseline on any CPU (the benchmarks' comparison,
-// and a check when a result is in doubt).
+// and a check when a result is in doubt); "native" or unset: the CPU's best.
 #pragma once
 
 #include <cstdlib>
@@ -34,6 +34,10 @@ namespace sf::simd {
 enum class Level { kBaseline, kAvx2 };
 
 inline const char* name(Level l) { return l == Level::kAvx2 ? "avx2" : "baseline"; }
+
+// STRAINFLOW_SIMD's values: "baseline", or "native" (the same as unset).
+// The graph loader refuses any other before a node is made.
+inline bool known_setting(const char* v) { return std::strcmp(v, "baseline") == 0 || std::strcmp(v, "native") == 0; }
 
 // What this CPU runs, unless STRAINFLOW_SIMD=baseline says otherwise.
 inline Level detect() {
