@@ -1,6 +1,8 @@
-// The engine: a block pool allocated at start, one thread per node, bounded
-// lock-free SPSC queues between them (one per consumer), and a clean drain
-// on stop so nothing acquired is lost.
+// The engine: a block pool allocated at start, worker threads that run the
+// nodes graph_schedule.cpp gave them (fused runs with no queue between
+// their nodes), bounded lock-free SPSC queues between workers (one per
+// consumer), the run behind the driver balanced while it runs (auto), and
+// a clean drain on stop so nothing acquired is lost.
 #pragma once
 
 #include <strainflow/parker.hpp>
