@@ -31,7 +31,7 @@ for c in $configs; do
     tsan)
       [ -f build-tsan/build.ninja ] || cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DSTRAINFLOW_SANITIZER=thread -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
-      cmake --build build-tsan -j2 --target test_queue test_engine test_view_server sf_sim sf_csv sf_null
+      cmake --build build-tsan -j2 --target test_queue test_engine test_view_server
       TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --test-dir build-tsan -L tsan -j2 --timeout 900
       ;;
     asan)

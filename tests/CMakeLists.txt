@@ -14,6 +14,9 @@ strainflow_test(test_loader SOURCES unit/test_loader.cpp LABELS "unit;abi")
 strainflow_test(test_graph SOURCES unit/test_graph.cpp LABELS "unit;abi")
 strainflow_test(test_harness SOURCES unit/test_harness.cpp LABELS "unit")
 strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integration;tsan")
+# Besides the test plugins: the sim, csv and null, and the real stages (the
+# AVX2 kernels' and the balancer's tests run them).
+add_dependencies(test_engine sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv sf_null)
 strainflow_test(test_cli SOURCES integration/test_cli.cpp LABELS "integration")
 # The CLI tests run the real plugins through the real binary.
 add_dependencies(test_cli strainflow sf_sim sf_replay sf_condition sf_lagrange sf_chain sf_global sf_csv sf_null)
