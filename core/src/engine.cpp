@@ -379,12 +379,8 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     bump(node.stats.scans_out, b.n);
     bump(node.stats.blocks);
     node.stats.latency.record(now_ns() - b.t_ns[0]);
-    const uint32_t n = b.n;
     emit(node, blk);
-    if (balancer_ && !ended) {
-      balancer_->win_scans += n;
-      balance(*balancer_);
-    }
+    if (balancer_ && !ended) balance(*balancer_);  // (after a block of scans: an empty one is released above)
   }
   last_seq_ = have_first ? static_cast<int64_t>(expected) - 1 : limits_.continue_after_seq;
   buf[0] = '\0';
@@ -540,7 +536,7 @@ void BasicPipeline<Channel>::balance(Balancer& z) {
   const int64_t now = now_ns();
   if (z.win_start == 0) z.win_start = now;
   const int64_t wall = now - z.win_start;
-  if (wall < kBalanceWindowNs || z.blocks < 4 * kCpuSampleEvery || z.win_scans == 0) return;
+  if (wall < kBalanceWindowNs || z.blocks < 4 * kCpuSampleEvery) return;
   const size_t k = z.seg.size();
   std::vector<double>& c = cost_scratch_;
   c.assign(k, 0.0);
@@ -564,7 +560,7 @@ void BasicPipeline<Channel>::balance(Balancer& z) {
   sample_cpu_.store(std::max(busy_a, busy_b) >= 0.5 * static_cast<double>(wall), std::memory_order_relaxed);
   ++z.window;
   z.win_start = now;
-  z.win_scans = z.idle_reads = z.blocks = z.read_cpu_ns = z.read_cpu_scans = z.read_wall_ns = 0;
+  z.idle_reads = z.blocks = z.read_cpu_ns = z.read_cpu_scans = z.read_wall_ns = 0;
   if (z.cooldown > 0) {
     --z.cooldown;
     return;

@@ -125,7 +125,7 @@ class BasicPipeline {
     int worker_a = 0, worker_b = 1;
     uint64_t acks_wanted = 0;
     int64_t win_start = 0;
-    uint64_t win_scans = 0, idle_reads = 0, blocks = 0;
+    uint64_t idle_reads = 0, blocks = 0;  // in the window; blocks: the driver's, each with scans
     uint64_t read_cpu_ns = 0, read_cpu_scans = 0;  // the driver's, on sampled blocks
     uint64_t read_wall_ns = 0;                     // the driver's reads that brought scans
     std::vector<uint64_t> cpu0, cpu_scans0, busy0;  // each node's counters at the window's start
