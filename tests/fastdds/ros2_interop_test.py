@@ -160,14 +160,19 @@ for s, tfs in by_stamp.items():
         rot = qmul(rot, [float(t[c]) for c in ("qx", "qy", "qz", "qw")])
     worst_p = max(worst_p, max(abs(pos[i] - float(e[c])) for i, c in enumerate("xyz")))
     matched += 1
-check(matched >= SCANS * 9 // 10, f"{matched} tf messages matched an estimate row by stamp, of {SCANS}")
+# A scan's stamp is when the driver took it, so a stalled host (a loaded CI
+# machine) hands over bursts that share one: every distinct stamp of the
+# poses must have its tf message, and tf must have no stamp of its own.
+check(set(by_stamp) == set(est_by_stamp) and matched == len(est_by_stamp) > 0,
+      f"{matched} tf stamps matched an estimate row, of {len(est_by_stamp)} distinct pose stamps "
+      f"({len(set(by_stamp) - set(est_by_stamp))} tf stamps no pose has)")
 check(worst_p < 1e-12, f"the tf chain's eecp differs from the estimate's EECP by {worst_p:.3g} m")
-print(f"tf: {matched} messages, G -> eecp composed equals the EECP to {worst_p:.2e} m")
+print(f"tf: {matched} distinct stamps, G -> eecp composed equals the EECP to {worst_p:.2e} m")
 
 # Markers: a line strip per link in its root frame, ending at its deflected
 # tip: the tf translation link2 -> link2_tip (link3 -> link3_tip) of the same stamp.
 markers = rows(f"{work}/markers.csv") if os.path.exists(f"{work}/markers.csv") else []
-check(len(markers) >= 2 * matched * 9 // 10, f"{len(markers)} markers, expected two per tf message")
+check(len(markers) >= 2 * matched, f"{len(markers)} markers, expected two per tf message")
 worst_m, seen = 0.0, 0
 unique = {s for s in stamps if stamps.count(s) == 1} if len(stamps) < 5000 else set(stamps)
 for m in markers:
