@@ -12,7 +12,9 @@
 //  5. the scheduler: threads: auto (linear runs fused onto few workers)
 //     against per-node (a thread per node), at 10 kHz for latency and at
 //     max rate for throughput; also auto with SCHED_FIFO and pinned CPUs
-//     where the machine allows them; auto's throughput against per-node,
+//     where the machine allows them, and a bare thread sleeping to the
+//     same deadlines (the machine's own wake-up lateness, a floor under any
+//     run's latency); auto's throughput against per-node,
 //     against its first mapping never balanced (threads=2), and against
 //     the x86-64 baseline's kernels.
 // Medians of repeated runs; ratios lock-free / mutex. Machines are noisy:
@@ -27,6 +29,7 @@
 
 #include "engine.hpp"
 #include "graph.hpp"
+#include "machine.hpp"
 
 namespace {
 
@@ -170,19 +173,40 @@ int main(int argc, char** argv) {
     lat_sets.push_back(rt);
     lat_names.push_back("auto, fifo:80, pinned");
   }
+  // The machine alone, interleaved with the runs: a bare thread sleeping to
+  // the same 10 kHz deadlines for as long as a run (its wake-up lateness is
+  // a floor under any pipeline's latency here); with the pinned SCHED_FIFO
+  // runs, pinned to CPU 0 at fifo:80 too.
   std::vector<std::vector<Result>> lat(lat_sets.size());
-  for (int i = 0; i < reps; ++i)
+  std::vector<Result> bare, bare_rt;
+  const auto probe = [&](std::vector<Result>& into, std::vector<int> cpus, int prio) {
+    const sf::WakeupLateness w = sf::measure_wakeup_lateness(quick ? 1.0 : 4.0, 100'000, std::move(cpus), prio);
+    Result r;
+    r.p50 = w.p50_ns, r.p99 = w.p99_ns, r.max = w.max_ns;
+    into.push_back(r);
+  };
+  for (int i = 0; i < reps; ++i) {
     for (size_t k = 0; k < lat_sets.size(); ++k) lat[k].push_back(run_once<sf::Pipeline>(real, lat_sets[k], quick ? 1.0 : 4.0));
-  std::printf("\n5. scheduler: latency at 10 kHz, acquisition -> sink, the real stages (as 3.)\n");
-  std::vector<uint64_t> p99(lat.size());
-  for (size_t k = 0; k < lat.size(); ++k) {
-    std::vector<uint64_t> a50, a99, amax;
-    for (const auto& r : lat[k]) a50.push_back(r.p50), a99.push_back(r.p99), amax.push_back(r.max);
-    p99[k] = median(a99);
-    std::printf("   %-24s p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", lat_names[k], median(a50) / 1e3, p99[k] / 1e3,
-                median(amax) / 1e3);
+    probe(bare, {}, 0);
+    if (rt_ok) probe(bare_rt, {0}, 80);
   }
-  std::printf("   p99 ratio auto/per-node: %.2f\n", static_cast<double>(p99[1]) / p99[0]);
+  std::printf("\n5. scheduler: latency at 10 kHz, acquisition -> sink, the real stages (as 3.)\n");
+  // A row of medians over the runs; returns its (p99, max).
+  const auto row = [](const char* name, const std::vector<Result>& v) {
+    std::vector<uint64_t> a50, a99, amax;
+    for (const auto& r : v) a50.push_back(r.p50), a99.push_back(r.p99), amax.push_back(r.max);
+    std::printf("   %-28s p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", name, median(a50) / 1e3, median(a99) / 1e3,
+                median(amax) / 1e3);
+    return std::pair<uint64_t, uint64_t>{median(a99), median(amax)};
+  };
+  std::vector<std::pair<uint64_t, uint64_t>> q(lat.size());
+  for (size_t k = 0; k < lat.size(); ++k) q[k] = row(lat_names[k], lat[k]);
+  std::printf("   the machine alone, a thread sleeping to the same deadlines (its wake-up lateness):\n");
+  const auto floor = row("bare thread", bare);
+  if (rt_ok) row("bare thread, fifo:80, cpu 0", bare_rt);
+  std::printf("   p99 ratio auto/per-node: %.2f; max ratio auto/bare thread: %.2f\n",
+              static_cast<double>(q[1].first) / static_cast<double>(q[0].first),
+              static_cast<double>(q[1].second) / static_cast<double>(std::max<uint64_t>(floor.second, 1)));
   // Throughput: auto (balanced while it runs) against per-node, against
   // threads=2 (auto's first mapping, the sim alone and the stages fused,
   // never moved) and against auto with the x86-64 baseline's kernels

@@ -32,6 +32,7 @@ add_library(strainflow_core STATIC
   src/engine.cpp
   src/stats.cpp
   src/host.cpp
+  src/machine.cpp
   src/harness.cpp)
 add_library(strainflow::core ALIAS strainflow_core)
 set_target_properties(strainflow_core PROPERTIES EXPORT_NAME core)

@@ -2,8 +2,6 @@
 
 #include <strainflow/plugin.hpp>
 
-#include <pthread.h>
-#include <sched.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -13,6 +11,8 @@
 #include <ctime>
 #include <stdexcept>
 #include <thread>
+
+#include "machine.hpp"
 
 namespace sf {
 
@@ -149,20 +149,7 @@ void BasicPipeline<Channel>::start() {
 template <class Channel>
 void BasicPipeline<Channel>::worker_main(const WorkerPlan& w) {
   Runtime& head = *nodes_[w.nodes[0]];
-  std::string why;
-  if (!w.cpus.empty()) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    for (int c : w.cpus) CPU_SET(c, &set);
-    if (const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set); e != 0)
-      why = std::string("cpu: pthread_setaffinity_np: ") + std::strerror(e);
-  }
-  if (why.empty() && w.fifo_priority > 0) {
-    sched_param sp{};
-    sp.sched_priority = w.fifo_priority;
-    if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0)
-      why = "priority fifo:" + std::to_string(w.fifo_priority) + ": pthread_setschedparam: " + std::strerror(e);
-  }
+  const std::string why = apply_thread_settings(w.cpus, w.fifo_priority);
   // Refused by the system after validation allowed it (limits changed):
   // the run stops rather than running without what the graph asked for. The
   // loop below then sees the stop at once and stops, flushes and closes as

@@ -12,13 +12,18 @@
   drop-in); with root's capabilities: ok;
 - CYCLONEDDS_URI naming an interface this machine lacks: FAIL; lo: ok;
 - a recording sink on a 2 MiB tmpfs at 10 kHz: FAIL (minutes of room);
+- the machine's wake-up lateness, measured for a second with the driver's
+  priority: its quantiles in order, 10000 wakes, the second spent; the
+  priority named when given, and named refused when it is not allowed;
 - exit 1 when anything failed, 0 otherwise, 2 for a graph that is refused.
 """
 import os
+import re
 import shutil
 import socket
 import subprocess
 import sys
+import time
 
 exe, robot, work = sys.argv[1:4]
 if os.geteuid() != 0:
@@ -52,9 +57,27 @@ def doctor(name, body, env=None, nocaps=False, limits=(), top=""):
         # gains none): the limits alone then decide, as for any user, and
         # the binary, plugins and files stay reachable wherever the tree is.
         cmd = ["prlimit", *limits, "--", "setpriv", "--bounding-set=-all", "--inh-caps=-all", "--ambient-caps=-all", *cmd]
+    t0 = time.monotonic()
     r = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, **(env or {})})
+    r.seconds = time.monotonic() - t0
     print(f"--- {name}: exit {r.returncode}\n{r.stdout}{r.stderr}")
     return r
+
+
+def wakeup(r):
+    """The wake-up line's settings and (p50, p99, max) in us, checked."""
+    m = re.search(r"(ok|warn) +wake-up lateness of this machine, a thread sleeping to 10 kHz deadlines for 1 s "
+                  r"\(([^)]*)\): p50 ([0-9.]+) (us|ms), p99 ([0-9.]+) (us|ms), max ([0-9.]+) (us|ms) \((\d+) wakes\)",
+                  r.stdout)
+    if not m:
+        check(False, "no wake-up lateness line")
+        return "", (0, 0, 0)
+    us = lambda v, u: float(v) * (1000 if u == "ms" else 1)
+    q = (us(m[3], m[4]), us(m[5], m[6]), us(m[7], m[8]))
+    check(q[0] <= q[1] <= q[2] and int(m[9]) == 10000, f"wake-up quantiles {q} out of order, or {m[9]} wakes")
+    check(r.seconds >= 1.0, f"doctor took {r.seconds:.2f} s, less than the second of wake-ups it reports")
+    check((m[1] == "warn") == (q[2] > 1000), f"wake-up max {q[2]} us reported as {m[1]}")
+    return m[2], q
 
 
 free_port = lambda kind: (lambda s: (s.bind(("127.0.0.1", 0)), s.getsockname()[1], s.close())[1])(socket.socket(socket.AF_INET, kind))
@@ -85,6 +108,8 @@ held.close()
 r = doctor("udp_free", f"  acquire: {{plugin: udp, bind: 127.0.0.1, port: {port}, channels: [t, l2_s1_g1]}}\n"
                        f"  out: {{plugin: null, input: acquire}}\n")
 check(r.returncode == 0 and "is free to receive" in r.stdout, "a free UDP port is not ok")
+how, _ = wakeup(r)
+check(how.startswith("SCHED_OTHER,"), f"the wake-up probe of an ordinary driver ran as {how!r}")
 
 # Modbus: nobody there, then a listener.
 dead = free_port(socket.SOCK_STREAM)
@@ -107,6 +132,11 @@ check(r.returncode == 1 and "priority fifo:10 is not allowed" in r.stdout and "r
 r = doctor("rt_root", rt, top="lock_memory: true\n")
 check("ok    priority fifo:10: allowed" in r.stdout and "ok    lock_memory: allowed (CAP_IPC_LOCK)" in r.stdout,
       "root's real-time priority and memory lock are not ok")
+how, _ = wakeup(r)
+check(how.startswith("SCHED_FIFO 10,"), f"the wake-up probe of a fifo:10 driver ran as {how!r}")
+r = doctor("rt_nocaps_wakeup", rt, nocaps=True, limits=("--rtprio=0:0",))
+how, _ = wakeup(r)
+check(how.startswith("SCHED_OTHER,") and "; refused: priority fifo:10: " in how, f"a refused fifo:10 probe ran as {how!r}")
 
 # DDS interfaces.
 dds = "  acquire: {plugin: sim}\n  out: {plugin: dds, input: acquire, topic: raw, domain: 63}\n"

@@ -17,6 +17,7 @@
 
 #include "engine.hpp"
 #include "graph.hpp"
+#include "machine.hpp"
 #include "reload.hpp"
 #include "test_support.hpp"
 
@@ -415,6 +416,23 @@ TEST_F(EngineTest, RealTimeSettingsAreCheckedAndConflictsRefused) {
   const auto snap = run(plan, outcome, error);
   EXPECT_EQ(outcome, sf::Outcome::kCompleted) << error;
   EXPECT_EQ(node(snap, "n1").scans_in, 1000u);
+}
+
+// The probe doctor and bench_engine share: it sleeps to every deadline (so
+// it takes at least samples x period), its quantiles are in order, and a
+// setting the system refuses is said, the measurement made without it.
+TEST(WakeupLateness, SleepsToEachDeadlineAndSaysWhatWasRefused) {
+  const int64_t t0 = sf::mono_ns();
+  const sf::WakeupLateness l = sf::measure_wakeup_lateness(0.1, 1'000'000);
+  const int64_t took = sf::mono_ns() - t0;
+  EXPECT_EQ(l.samples, 100u);
+  EXPECT_GE(took, 100'000'000);
+  EXPECT_TRUE(l.p50_ns <= l.p99_ns && l.p99_ns <= l.max_ns) << l.p50_ns << " " << l.p99_ns << " " << l.max_ns;
+  EXPECT_EQ(l.refused, "");
+  const sf::WakeupLateness r = sf::measure_wakeup_lateness(0.01, 1'000'000, {1000});
+  EXPECT_EQ(r.refused.rfind("cpu: pthread_setaffinity_np: ", 0), 0u) << r.refused;
+  EXPECT_EQ(r.samples, 10u);
+  EXPECT_EQ(sf::measure_wakeup_lateness(0.01, 0).samples, 0u);
 }
 
 TEST_F(EngineTest, AFusedStageThatFailsNamesItselfAndTheRunStops) {

@@ -15,6 +15,7 @@
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/statvfs.h>
+#include <sys/utsname.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -33,6 +34,7 @@
 #include "fleet.hpp"
 #include "graph.hpp"
 #include "loader.hpp"
+#include "machine.hpp"
 #include "plugin_file.hpp"
 
 namespace fs = std::filesystem;
@@ -189,6 +191,43 @@ void check_realtime(const GraphPlan& plan, Report& r) {
     else
       r.ok("lock_memory: ulimit -l allows it");
   }
+}
+
+std::string micros(uint64_t ns) {
+  char s[32];
+  if (ns >= 1'000'000) std::snprintf(s, sizeof s, "%.2f ms", static_cast<double>(ns) / 1e6);
+  else std::snprintf(s, sizeof s, "%.1f us", static_cast<double>(ns) / 1e3);
+  return s;
+}
+
+// How late this machine wakes a sleeping thread, measured for a second
+// with the driver's worker's CPUs and priority: no run's worst latency can
+// be below it, whatever the graph.
+void check_wakeup(const GraphPlan& plan, Report& r) {
+  const WorkerPlan& w = plan.workers[static_cast<size_t>(plan.nodes[0].worker)];
+  constexpr int64_t kPeriod = 100'000;  // 10 kHz deadlines
+  const WakeupLateness l = measure_wakeup_lateness(1.0, kPeriod, w.cpus, w.fifo_priority);
+  utsname u{};
+  uname(&u);
+  const bool rt_kernel = read_line("/sys/kernel/realtime") == "1" || std::strstr(u.version, "PREEMPT_RT");
+  std::string how = w.fifo_priority && l.refused.empty() ? "SCHED_FIFO " + std::to_string(w.fifo_priority) : "SCHED_OTHER";
+  if (!w.cpus.empty() && l.refused.rfind("cpu:", 0) != 0) {
+    how += ", cpu";
+    for (size_t i = 0; i < w.cpus.size(); ++i) how += (i ? "," : " ") + std::to_string(w.cpus[i]);
+  }
+  how += rt_kernel ? ", PREEMPT_RT kernel" : ", kernel without PREEMPT_RT";
+  if (!l.refused.empty()) how += "; refused: " + l.refused;
+  const std::string what = "wake-up lateness of this machine, a thread sleeping to 10 kHz deadlines for 1 s (" + how + "): p50 " +
+                           micros(l.p50_ns) + ", p99 " + micros(l.p99_ns) + ", max " + micros(l.max_ns) + " (" +
+                           std::to_string(l.samples) + " wakes)";
+  if (l.max_ns > 1'000'000)
+    r.warn(what + ": no run here can promise a worst-case latency below " + micros(l.max_ns),
+           std::string(w.fifo_priority ? "" : "priority: fifo:80 on the driver (and the stages); ") +
+               "isolated CPUs for the pipeline (isolcpus= nohz_full=, then cpu: on its nodes)" +
+               (rt_kernel ? "" : "; a PREEMPT_RT kernel (linux-image-rt-amd64)") +
+               "; a machine of its own rather than a shared virtual one");
+  else
+    r.ok(what);
 }
 
 void check_clock(Report& r) {
@@ -391,6 +430,7 @@ int cmd_doctor(int argc, char** argv) {
   check_cpus(plan, r);
   check_realtime(plan, r);
   check_clock(r);
+  check_wakeup(plan, r);
   check_dds(plan, r);
   check_disk(plan, r);
   check_devices(plan, r);
