@@ -33,8 +33,12 @@ dom = lambda nodes: sum((["--set", f"nodes.{n}.domain={domain}"] for n in nodes)
 acq_g, est_g = os.path.join(configs, "fleet_acquire.yaml"), os.path.join(configs, "fleet_estimate.yaml")
 echo = subprocess.Popen([exe, "echo", "state", "--csv", "--count", str(ARMS * SCANS), "--timeout", "10", "--domain",
                          domain], env=env, stdout=open(f"{work}/echo.csv", "w"), stderr=subprocess.PIPE, text=True)
+# The estimators' state writers wait for echo's reader before the first
+# state: the state topic is volatile, so a state written before discovery
+# has matched them (slow on a loaded host) is never echo's to see.
 ests = [subprocess.Popen([exe, "run", est_g, "--robots", r, "--quiet", "--scans", str(SCANS), "--stats-dds", "fleet",
-                          "--stats-domain", domain, *dom(["acquire", "publish"])], env=env, stderr=subprocess.PIPE,
+                          "--stats-domain", domain, *dom(["acquire", "publish"]), "--set", "nodes.publish.wait_readers=1",
+                          "--set", "nodes.publish.wait_ms=20000"], env=env, stderr=subprocess.PIPE,
                          text=True) for r in ("1-2", "3-4")]
 mon = subprocess.Popen([exe, "monitor", "--domain", domain, "--timeout", "4"], env=env, stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True)
@@ -62,8 +66,9 @@ for r, seqs in sorted(per.items()):
 check("from 2 publishers" not in echo_err, f"a robot's state came from two estimators: {echo_err[-500:]}")
 for k in range(1, ARMS + 1):
     check(f"fleet/{k} " in mon_out, f"strainflow monitor does not list pipeline fleet/{k}")
-print(f"fleet: {ARMS} arms x {SCANS} scans through 2 estimators, each robot's sequence complete and in order; "
-      f"monitor lists {sum(f'fleet/{k} ' in mon_out for k in range(1, ARMS + 1))} pipelines")
+if not failures:
+    print(f"fleet: {ARMS} arms x {SCANS} scans through 2 estimators, each robot's sequence complete and in order; "
+          f"monitor lists {sum(f'fleet/{k} ' in mon_out for k in range(1, ARMS + 1))} pipelines")
 
 # Refusals, before anything runs (exit 2, naming what is wrong).
 demo = os.path.join(configs, "demo.yaml")
