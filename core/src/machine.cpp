@@ -10,6 +10,8 @@
 #include <cstring>
 #include <thread>
 
+#include "stats.hpp"
+
 namespace sf {
 
 std::string apply_thread_settings(const std::vector<int>& cpus, int fifo_priority) {
@@ -35,8 +37,8 @@ WakeupLateness measure_wakeup_lateness(double seconds, int64_t period_ns, const 
   WakeupLateness out;
   if (period_ns <= 0 || !(seconds > 0)) return out;
   const uint64_t n = static_cast<uint64_t>(std::min(seconds * 1e9 / static_cast<double>(period_ns), 1e8));
-  std::vector<uint64_t> late;
-  late.reserve(n);
+  // The histogram a run's latency goes into, so the quantiles read alike.
+  LatencyHistogram late;
   // A thread of its own, so the caller's scheduling is never changed.
   std::thread t([&] {
     out.refused = apply_thread_settings(cpus, fifo_priority);  // measured with what was allowed, and said so
@@ -46,19 +48,17 @@ WakeupLateness measure_wakeup_lateness(double seconds, int64_t period_ns, const 
       due += period_ns;
       sleep_until_ns(due);
       const int64_t now = mono_ns();
-      late.push_back(static_cast<uint64_t>(std::max<int64_t>(now - due, 0)));
+      late.record(now - due);
       // Behind by more than a period (a stall): the next deadline is from
       // now, as a driver paced by the clock would carry on.
       if (now - due > period_ns) due = now;
     }
   });
   t.join();
-  if (late.empty()) return out;
-  std::sort(late.begin(), late.end());
-  out.samples = late.size();
-  out.p50_ns = late[late.size() / 2];
-  out.p99_ns = late[std::min(late.size() - 1, late.size() * 99 / 100)];
-  out.max_ns = late.back();
+  out.samples = late.count();
+  out.p50_ns = late.percentile(0.50);
+  out.p99_ns = late.percentile(0.99);
+  out.max_ns = late.max();
   return out;
 }
 

@@ -17,6 +17,8 @@ std::string apply_thread_settings(const std::vector<int>& cpus, int fifo_priorit
 
 struct WakeupLateness {
   uint64_t samples = 0;
+  // As a run's latency reports them (LatencyHistogram: a quantile is the
+  // upper edge of its bucket, 1/16 of an octave wide, never above the max).
   uint64_t p50_ns = 0, p99_ns = 0, max_ns = 0;
   std::string refused;  // what apply_thread_settings refused (measured without it)
 };
