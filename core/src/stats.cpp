@@ -103,14 +103,16 @@ static std::string json_str(const std::string& s) {
   return o;
 }
 
-namespace {
 std::string cpus_text(const std::vector<int>& c) {
   if (c.empty()) return "any CPU";
   std::string o = c.size() == 1 ? "CPU " : "CPUs ";
   for (size_t i = 0; i < c.size(); ++i) o += (i ? "," : "") + std::to_string(c[i]);
   return o;
 }
-}  // namespace
+
+std::string policy_text(int fifo_priority) {
+  return fifo_priority ? "SCHED_FIFO " + std::to_string(fifo_priority) : "SCHED_OTHER";
+}
 
 std::string format_workers(const RunSnapshot& s) {
   std::string o = "threads: " + s.threads + ": " + std::to_string(s.workers.size()) + " worker" +
@@ -132,9 +134,7 @@ std::string format_workers(const RunSnapshot& s) {
         o += (first ? " " : " -> ") + n.name;
         first = false;
       }
-    o += "  [" + cpus_text(s.workers[w].cpus) + ", " +
-         (s.workers[w].fifo_priority ? "SCHED_FIFO " + std::to_string(s.workers[w].fifo_priority) : "SCHED_OTHER") +
-         "]\n";
+    o += "  [" + cpus_text(s.workers[w].cpus) + ", " + policy_text(s.workers[w].fifo_priority) + "]\n";
   }
   return o;
 }
@@ -144,8 +144,8 @@ std::string to_json(const RunSnapshot& s, const std::string& outcome, const std:
   o << "{\n  \"graph\": " << json_str(graph) << ",\n  \"outcome\": " << json_str(outcome)
     << ",\n  \"elapsed_s\": " << s.elapsed_s << ",\n  \"threads\": " << json_str(s.threads)
     << ",\n  \"calibration\": " << json_str(s.calibration) << ",\n  \"reloads\": " << s.reloads
-    << ",\n  \"reloads_refused\": " << s.reloads_refused << ",\n  \"balance_moves\": " << s.balance_moves << ",\n  \"balance_undone\": " << s.balance_undone
-    << ",\n  \"workers\": [";
+    << ",\n  \"reloads_refused\": " << s.reloads_refused << ",\n  \"balance_moves\": " << s.balance_moves
+    << ",\n  \"balance_undone\": " << s.balance_undone << ",\n  \"workers\": [";
   for (size_t w = 0; w < s.workers.size(); ++w) {
     o << (w ? ", " : "") << "{\"cpus\": [";
     for (size_t k = 0; k < s.workers[w].cpus.size(); ++k) o << (k ? ", " : "") << s.workers[w].cpus[k];

@@ -104,6 +104,10 @@ struct RunSnapshot {
 
 // Which node runs on which worker, CPU and priority: a few lines.
 std::string format_workers(const RunSnapshot& s);
+// A worker's settings as format_workers says them: "any CPU", "CPU 0",
+// "CPUs 0,1"; "SCHED_OTHER", "SCHED_FIFO 80".
+std::string cpus_text(const std::vector<int>& cpus);
+std::string policy_text(int fifo_priority);
 
 std::string format_summary(const RunSnapshot& s);
 std::string format_status_line(const RunSnapshot& s, double rate);

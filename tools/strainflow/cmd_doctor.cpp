@@ -36,6 +36,7 @@
 #include "loader.hpp"
 #include "machine.hpp"
 #include "plugin_file.hpp"
+#include "stats.hpp"
 
 namespace fs = std::filesystem;
 
@@ -210,11 +211,10 @@ void check_wakeup(const GraphPlan& plan, Report& r) {
   utsname u{};
   uname(&u);
   const bool rt_kernel = read_line("/sys/kernel/realtime") == "1" || std::strstr(u.version, "PREEMPT_RT");
-  std::string how = w.fifo_priority && l.refused.empty() ? "SCHED_FIFO " + std::to_string(w.fifo_priority) : "SCHED_OTHER";
-  if (!w.cpus.empty() && l.refused.rfind("cpu:", 0) != 0) {
-    how += ", cpu";
-    for (size_t i = 0; i < w.cpus.size(); ++i) how += (i ? "," : " ") + std::to_string(w.cpus[i]);
-  }
+  // What the probe ran with: a refused CPU set leaves both as they were
+  // (apply_thread_settings stops there), a refused priority the CPUs set.
+  std::string how = policy_text(l.refused.empty() ? w.fifo_priority : 0);
+  if (!w.cpus.empty() && l.refused.rfind("cpu:", 0) != 0) how += ", " + cpus_text(w.cpus);
   how += rt_kernel ? ", PREEMPT_RT kernel" : ", kernel without PREEMPT_RT";
   if (!l.refused.empty()) how += "; refused: " + l.refused;
   const std::string what = "wake-up lateness of this machine, a thread sleeping to 10 kHz deadlines for 1 s (" + how + "): p50 " +
