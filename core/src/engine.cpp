@@ -570,19 +570,19 @@ void BasicPipeline<Channel>::balance(Balancer& z) {
     undone_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  bool move = false;
+  bool to_a = false, to_b = false;
   if (saturated_b && cb > ca && z.cut + 1 < k && z.window >= z.pull_refused_until[z.cut]) {
     const double h = c[z.cut];
-    move = z.trial_pull = std::max(ca + h, cb - h) < 0.95 * cb;
+    to_a = std::max(ca + h, cb - h) < 0.95 * cb;
   } else if (saturated_a && ca > cb && z.cut > 1 && z.window >= z.push_refused_until[z.cut]) {
     const double t = c[z.cut - 1];
-    move = std::max(ca - t, cb + t) < 0.95 * ca;
-    z.trial_pull = false;
+    to_b = std::max(ca - t, cb + t) < 0.95 * ca;
   }
-  if (!move) return;
+  if (!to_a && !to_b) return;
   z.trial = true;
+  z.trial_pull = to_a;
   z.cost_before = std::max(ca, cb);
-  if (z.trial_pull)
+  if (to_a)
     pull(z);
   else
     push(z);
