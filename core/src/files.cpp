@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -37,6 +38,58 @@ std::string not_writable_as_file(const std::string& path) {
   if (::stat(path.c_str(), &st) != 0) return "";
   if (!S_ISREG(st.st_mode)) return std::string("is ") + kind_of(st.st_mode) + ", not a regular file to write";
   return "";
+}
+
+namespace {
+
+// `p` absolute, with every symlink on it resolved, a dangling one at its end
+// too (a writer opening it creates the file it points to). Bounded as the
+// kernel bounds symlink chains.
+std::string resolved_path(const std::string& p) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path cur = fs::absolute(p, ec);
+  if (ec) return p;
+  for (int hops = 0; hops < 40; ++hops) {
+    const fs::path canon = fs::weakly_canonical(cur, ec);
+    if (ec) return cur.lexically_normal().string();
+    if (!fs::is_symlink(fs::symlink_status(canon, ec))) return canon.string();
+    const fs::path target = fs::read_symlink(canon, ec);
+    if (ec) return canon.string();
+    cur = target.is_absolute() ? target : canon.parent_path() / target;
+  }
+  return cur.lexically_normal().string();
+}
+
+}  // namespace
+
+bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa {}, sb {};
+  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  return resolved_path(a) == resolved_path(b);
+}
+
+std::optional<std::pair<size_t, size_t>> find_clash(const std::vector<FileUse>& uses) {
+  for (size_t i = 0; i < uses.size(); ++i) {
+    if (!uses[i].output || uses[i].path.empty()) continue;
+    for (size_t j = 0; j < uses.size(); ++j) {
+      if (j == i || uses[j].path.empty() || (uses[j].output && j > i)) continue;
+      if (same_file(uses[i].path, uses[j].path)) return std::make_pair(i, j);
+    }
+  }
+  return std::nullopt;
+}
+
+std::string clash_message(const FileUse& out, const FileUse& other) {
+  const std::string same = out.path == other.path ? "" : " ('" + other.path + "')";
+  return "'" + out.path + "' is the file " + other.key + same +
+         (other.output ? " writes too: two writers would corrupt it" : " reads: writing it would destroy that input") +
+         "; give " + out.key + " another path";
+}
+
+std::string file_clash(const std::vector<FileUse>& uses) {
+  const auto c = find_clash(uses);
+  return c ? uses[c->first].key + ": " + clash_message(uses[c->first], uses[c->second]) : "";
 }
 
 std::string read_config_file(const std::string& path, const char* what) {

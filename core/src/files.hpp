@@ -4,7 +4,10 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sf {
 
@@ -20,5 +23,27 @@ std::string not_writable_as_file(const std::string& path);
 // kMaxConfigBytes; throws ConfigError naming it and why not.
 inline constexpr uint64_t kMaxConfigBytes = 16u << 20;
 std::string read_config_file(const std::string& path, const char* what);
+
+// A file a command reads or writes, and the key (option, parameter) that
+// names it.
+struct FileUse {
+  std::string key;
+  std::string path;
+  bool output = false;
+};
+
+// Whether two paths name one file: the same device and inode where both
+// exist (a hard link, a symlink, another spelling), else the same path once
+// resolved (every symlink followed, also a dangling one a writer would
+// create through).
+bool same_file(const std::string& a, const std::string& b);
+
+// The first output among `uses` that is also an input or an earlier output:
+// (that output's index, the other's). No output may overwrite an input.
+std::optional<std::pair<size_t, size_t>> find_clash(const std::vector<FileUse>& uses);
+// The refusal for a clash, naming both keys and paths.
+std::string clash_message(const FileUse& out, const FileUse& other);
+// find_clash and clash_message: "" when every output is safe to write.
+std::string file_clash(const std::vector<FileUse>& uses);
 
 }  // namespace sf

@@ -166,6 +166,37 @@ void resolve_edges(const GraphDesc& g, GraphPlan& plan) {
   }
 }
 
+// Every file the graph reads (itself, its robot and calibration, input-file
+// parameters) and writes (output-file parameters) into plan.files; an
+// output that is an input or another output is refused at its key.
+void check_files(const GraphDesc& g, const std::vector<NodePlan>& nodes, GraphPlan& plan) {
+  std::vector<const Value*> at;  // where each use is named (nullptr: the graph itself)
+  auto use = [&](std::string key, const std::string& path, bool output, const Value* v) {
+    if (path.empty()) return;
+    plan.files.push_back({std::move(key), path, output});
+    at.push_back(v);
+  };
+  use("the graph file", not_a_regular_file(g.src.file).empty() ? g.src.file : "", false, nullptr);
+  use("robot", g.robot_file, false, &g.root["robot"]);
+  use("calibration", g.calibration_file, false, &g.root["calibration"]);
+  for (const bool output : {false, true})
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      const sf_plugin_descriptor& d = nodes[i].lib->desc();
+      const Value& body = *g.node(nodes[i].name).body;
+      for (uint32_t k = 0; k < d.n_params && k < nodes[i].params.size(); ++k) {
+        const uint32_t flag = output ? SF_PARAM_OUTPUT_FILE : SF_PARAM_INPUT_FILE;
+        if (!(d.params[k].flags & flag)) continue;
+        const Value& v = body[d.params[k].name];
+        use("nodes." + nodes[i].name + "." + d.params[k].name, nodes[i].params[k].second, output,
+            v.defined() ? &v : &body);
+      }
+    }
+  if (const auto c = find_clash(plan.files)) {
+    const FileUse& out = plan.files[c->first];
+    g.src.fail(at[c->first] ? *at[c->first] : g.root, out.key, clash_message(out, plan.files[c->second]));
+  }
+}
+
 }  // namespace
 
 int GraphPlan::index_of(const std::string& node) const {
@@ -195,6 +226,7 @@ GraphPlan resolve_graph(const GraphDesc& g) {
       g.src.fail((*r.body)["input"], "nodes." + r.name + ".input",
                  "'" + r.input + "' is a sink (plugin '" + in.plugin + "') and produces nothing to consume");
   }
+  check_files(g, unordered, plan);
   order_nodes(g, unordered, plan);
   resolve_edges(g, plan);
   return plan;

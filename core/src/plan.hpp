@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "calibration.hpp"
+#include "files.hpp"
 #include "host.hpp"
 #include "loader.hpp"
 
@@ -91,6 +92,7 @@ struct GraphPlan {
   // and the run's by their measured costs; empty for none.
   std::vector<int> balance_run;
   bool lock_memory = false;         // mlockall and a pre-faulted pool at start
+  std::vector<FileUse> files;       // every file the graph reads and writes (none clash)
 
   int index_of(const std::string& node) const;
 };

@@ -305,7 +305,7 @@ TEST_F(RecordingTest, ConvertNeverOverwritesItsInput) {
   for (const fs::path& out : {fs::path(rec_), dir_ / "hard.csv", dir_ / "soft.csv"}) {
     std::string log;
     EXPECT_EQ(cli({"convert", rec_, out.string()}, &log), 2) << out;
-    EXPECT_NE(log.find("itself; writing it would destroy it"), std::string::npos) << log;
+    EXPECT_NE(log.find("writing it would destroy that input"), std::string::npos) << log;
   }
   EXPECT_EQ(sf::test::read_file(rec_), before);
 }

@@ -573,14 +573,27 @@ int cmd_calibrate(int argc, char** argv) {
   Args a;
   std::string err;
   if (!parse_args(argc, argv, a, err)) return cli::usage_error("calibrate", err);
-  // Where it writes, checked before the fit (a FIFO, a folder, no such folder).
-  for (const auto& [flag, path] : {std::pair<const char*, std::string>{"--out", a.out}, {"--plot", a.plot}, {"--report-json", a.report_json}}) {
-    if (path.empty()) continue;
+  // Where it writes, checked before the fit: never an input or another
+  // output (by any name), nor a FIFO, a folder or in no folder.
+  const std::vector<FileUse> files = {{"--robot", a.robot, false},
+                                      {"--recording", a.recording, false},
+                                      {"--references", a.references, false},
+                                      {"--out", a.out, true},
+                                      {"--report-json", a.report_json, true},
+                                      {"--plot", a.plot, true},
+                                      {"--plot's data (--plot + .json)",
+                                       a.report_json.empty() && !a.plot.empty() ? a.plot + ".json" : "", true}};
+  if (const std::string why = file_clash(files); !why.empty()) {
+    std::fprintf(stderr, "strainflow calibrate: %s\n", why.c_str());
+    return cli::kExitUsage;
+  }
+  for (const auto& [flag, path, output] : files) {
+    if (path.empty() || !output) continue;
     std::string why = not_writable_as_file(path);
     const fs::path dir = fs::absolute(path).parent_path();
     if (why.empty() && !fs::is_directory(dir)) why = "is in a folder that does not exist";
     if (!why.empty()) {
-      std::fprintf(stderr, "strainflow calibrate: %s: '%s' %s\n", flag, path.c_str(), why.c_str());
+      std::fprintf(stderr, "strainflow calibrate: %s: '%s' %s\n", flag.c_str(), path.c_str(), why.c_str());
       return cli::kExitUsage;
     }
   }

@@ -260,6 +260,14 @@ int cmd_run(int argc, char** argv) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());
     return kExitUsage;
   }
+  if (!a.stats_json.empty())
+    for (const auto& m : fleet) {
+      std::vector<FileUse> files = m.plan->files;
+      files.push_back({"--stats-json", a.stats_json, true});
+      std::string why = file_clash(files);
+      if (why.empty() && !(why = not_writable_as_file(a.stats_json)).empty()) why = "--stats-json: '" + a.stats_json + "' " + why;
+      if (!why.empty()) return usage_error("run", why);
+    }
   RunLimits limits;
   limits.max_scans = a.scans;
   std::vector<std::unique_ptr<Pipeline>> owned;

@@ -9,7 +9,6 @@
 #include <strainflow/recording.hpp>
 #include <strainflow/scan_csv.hpp>
 
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -136,13 +135,6 @@ uint64_t copy(rec::BlockSource& src, BlockSink& dst) {
   return scans;
 }
 
-// Whether `out` is `in` itself: the same file by another name, a hard link
-// or a symlink to it. Writing it would destroy the input.
-bool same_file(const std::string& in, const std::string& out) {
-  struct stat a {}, b {};
-  return ::stat(in.c_str(), &a) == 0 && ::stat(out.c_str(), &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
-}
-
 }  // namespace
 
 int cmd_convert(int argc, char** argv) {
@@ -167,7 +159,8 @@ int cmd_convert(int argc, char** argv) {
   if (files.size() != 2)
     return cli::usage_error("convert", files.size() < 2 ? "expected IN and OUT" : "unexpected argument '" + files[2] + "'");
   const std::string in = files[0], out = files[1];
-  if (same_file(in, out)) return cli::usage_error("convert", "OUT '" + out + "' is IN '" + in + "' itself; writing it would destroy it");
+  if (const std::string why = file_clash({{"IN", in, false}, {"OUT", out, true}}); !why.empty())
+    return cli::usage_error("convert", why);
   if (const std::string why = not_writable_as_file(out); !why.empty()) return cli::usage_error("convert", "OUT '" + out + "' " + why);
   const bool from_h5 = h5::Reader::is_hdf5(in);
   const bool from_recording = from_h5 || mcap::is_recording(in);

@@ -95,6 +95,14 @@ std::vector<FleetMember> load_fleet(const GraphArgs& a) {
               throw std::invalid_argument(a.graph + ": --robots: nodes." + fleet[0].plan->nodes[i].name +
                                           ".path is '" + v + "' for every robot: put {robot} in it ('" +
                                           "est-{robot}.csv')");
+  // One robot's output on another's input or output.
+  std::vector<FileUse> all{{"the graph file", a.graph, false}};
+  for (const auto& m : fleet)
+    for (FileUse u : m.plan->files) {
+      u.key = "robot " + std::to_string(m.robot_id) + ": " + u.key;
+      all.push_back(std::move(u));
+    }
+  if (const std::string why = file_clash(all); !why.empty()) throw std::invalid_argument(a.graph + ": --robots: " + why);
   return fleet;
 }
 
