@@ -6,6 +6,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <memory>
@@ -419,6 +420,60 @@ Reader::Reader(const std::string& path) : path_(path) {
     f_ = nullptr;
     throw std::runtime_error(path + ": no MCAP Header record after the magic");
   }
+  read_summary();
+}
+
+// The footer (29 bytes and the magic at the end), then the summary it
+// points at: CRC checked, walked for the chunk indexes and the statistics.
+// Any fault leaves complete_ false: the file is then read as a stream
+// that may have been cut.
+void Reader::read_summary() {
+  constexpr uint64_t kTail = 9 + 20 + 8;
+  if (size_ < offset_ + kTail) return;
+  const uint64_t footer_at = size_ - kTail;
+  std::string tail(kTail, '\0');
+  const long back = static_cast<long>(offset_);
+  if (std::fseek(f_, static_cast<long>(footer_at), SEEK_SET) != 0 || std::fread(tail.data(), 1, kTail, f_) != kTail) {
+    std::fseek(f_, back, SEEK_SET);
+    return;
+  }
+  In in{tail};
+  const uint64_t op = in.u(1), len = in.u(8), summary_start = in.u(8);
+  in.u(8);
+  const uint32_t crc = static_cast<uint32_t>(in.u(4));
+  const bool shaped = op == kFooter && len == 20 && std::memcmp(tail.data() + 29, kMagic, 8) == 0 &&
+                      (summary_start == 0 || (summary_start >= offset_ && summary_start < footer_at));
+  std::string summary;
+  if (shaped && summary_start) {
+    // The CRC covers the summary up to the footer's own CRC field.
+    const uint64_t n = footer_at + 25 - summary_start;
+    if (n <= (uint64_t{64} << 20)) {
+      summary.resize(n);
+      if (std::fseek(f_, static_cast<long>(summary_start), SEEK_SET) != 0 || std::fread(summary.data(), 1, n, f_) != n)
+        summary.clear();
+    }
+  }
+  std::fseek(f_, back, SEEK_SET);
+  if (!shaped || (summary_start && summary.empty())) return;
+  if (summary_start && crc != 0 && rec::crc32(summary.data(), summary.size()) != crc) return;
+  for (size_t at = 0; summary_start && at + 9 <= footer_at - summary_start;) {
+    In h{summary, at};
+    const uint8_t rop = static_cast<uint8_t>(h.u(1));
+    const uint64_t rlen = h.u(8);
+    if (rlen > footer_at - summary_start - at - 9) return;  // a summary that does not parse: not trusted
+    if (rop == kChunkIndex) {
+      In body{summary, at + 9 + 16};  // after message_start_time and message_end_time
+      chunk_starts_.push_back(body.u(8));
+    }
+    if (rop == kStatistics) {
+      In body{summary, at + 9};
+      summary_messages_ = body.u(8);
+      has_statistics_ = true;
+    }
+    at += 9 + rlen;
+  }
+  std::sort(chunk_starts_.begin(), chunk_starts_.end());
+  complete_ = true;
 }
 
 Reader::~Reader() {
@@ -431,6 +486,7 @@ void Reader::damaged(const std::string& why) const {
 }
 
 bool Reader::read_record(uint8_t& op, std::string& body) {
+  record_at_ = offset_;
   unsigned char h[9];
   const size_t got = std::fread(h, 1, 9, f_);
   if (got < 9) {
@@ -465,6 +521,8 @@ void Reader::open_chunk(const std::string& body) {
   const std::string how = in.str();
   const std::string packed = in.bytes(in.u(8));
   if (!in.ok) damaged("a chunk record shorter than its fields");
+  if (in.at != body.size())
+    damaged("a chunk record " + std::to_string(body.size() - in.at) + " bytes longer than its fields (a damaged length)");
   if (size > kMaxChunk) damaged("a chunk claims " + std::to_string(size) + " bytes uncompressed, more than this reader takes (256 MiB)");
   const std::string why = decompress(how, packed, size, chunk_);
   if (!why.empty()) damaged(why);
@@ -484,6 +542,10 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       s.encoding = in.str();
       s.data = in.str();
       if (!in.ok) damaged("a Schema record shorter than its fields");
+      if (const auto it = schemas_.find(s.id);
+          it != schemas_.end() && (it->second.name != s.name || it->second.encoding != s.encoding || it->second.data != s.data))
+        damaged("schema " + std::to_string(s.id) + " defined again, differently ('" + it->second.name + "', then '" +
+                s.name + "')");
       schemas_[s.id] = s;
       return false;
     }
@@ -495,6 +557,11 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       c.message_encoding = in.str();
       c.metadata = in.map();
       if (!in.ok) damaged("a Channel record shorter than its fields");
+      if (const auto it = channels_.find(c.id);
+          it != channels_.end() && (it->second.topic != c.topic || it->second.schema_id != c.schema_id ||
+                                    it->second.message_encoding != c.message_encoding || it->second.metadata != c.metadata))
+        damaged("channel " + std::to_string(c.id) + " defined again, differently (topic '" + it->second.topic +
+                "', then '" + c.topic + "'): its messages would be read as another channel's");
       channels_[c.id] = c;
       return false;
     }
@@ -539,6 +606,41 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
 
 Reader::Status Reader::next(Message& m) {
   for (;;) {
+    try {
+      const Status st = step(m);
+      if (st == Status::kMessage) ++messages_;
+      if (st != Status::kEnd || !complete_ || !has_statistics_ || !damage_.empty() || messages_ == summary_messages_)
+        return st;
+      const std::string why = path_ + ": its summary counts " + std::to_string(summary_messages_) +
+                              " messages, its data section holds " + std::to_string(messages_) + ": damaged";
+      if (!salvage_) throw DamageError(why);
+      damage_.push_back(why);
+      return st;
+    } catch (const DamageError& e) {
+      if (skip_damage(e)) continue;
+      if (complete_ && !salvage_) throw DamageError(std::string(e.what()) + " (--salvage reads on past it)");
+      throw;
+    }
+  }
+}
+
+bool Reader::skip_damage(const DamageError& e) {
+  if (!salvage_ || !complete_) return false;
+  const auto next_chunk = std::upper_bound(chunk_starts_.begin(), chunk_starts_.end(), record_at_);
+  in_chunk_ = false;
+  if (next_chunk == chunk_starts_.end() || *next_chunk >= size_) {
+    damage_.push_back(std::string(e.what()) + "; nothing indexed after it: the rest of the data section skipped");
+    at_end_ = true;
+    return true;
+  }
+  damage_.push_back(std::string(e.what()) + "; skipped to the next chunk, at byte " + std::to_string(*next_chunk));
+  offset_ = *next_chunk;
+  return std::fseek(f_, static_cast<long>(offset_), SEEK_SET) == 0;
+}
+
+Reader::Status Reader::step(Message& m) {
+  if (at_end_) return Status::kEnd;
+  for (;;) {
     if (in_chunk_) {
       if (chunk_at_ >= chunk_.size()) {
         in_chunk_ = false;
@@ -557,6 +659,9 @@ Reader::Status Reader::next(Message& m) {
     uint8_t op = 0;
     std::string body;
     if (!read_record(op, body)) {
+      if (complete_)
+        damaged((truncation_.empty() ? std::string("the data section ends before Data End") : truncation_) +
+                ", in a file whose footer and summary are intact: damaged, not cut");
       if (truncation_.empty())
         truncation_ = path_ + ": ends at byte " + std::to_string(offset_) + " without Data End (the writer did not finish); " +
                       std::to_string(chunks_) + " whole chunks read";

@@ -86,10 +86,19 @@ std::string decode_block(const std::string& text, const std::vector<std::string>
   out.flags.resize(n);
   out.samples.resize(n * channels.size());
   try {
+    // Refused, never converted: a fraction, a negative seq, a t_ns past
+    // int64 or flags past uint32 (nlohmann would truncate or wrap them).
     for (uint64_t i = 0; i < n; ++i) {
-      out.seq[i] = (*seq)[i].get<uint64_t>();
-      out.t_ns[i] = (*t)[i].get<int64_t>();
-      out.flags[i] = (*fl)[i].get<uint32_t>();
+      const auto &sv = (*seq)[i], &tv = (*t)[i], &fv = (*fl)[i];
+      if (!sv.is_number_unsigned())
+        return "scan " + std::to_string(i) + ": seq " + sv.dump() + " is not a whole number >= 0";
+      if (!tv.is_number_integer() || (tv.is_number_unsigned() && tv.get<uint64_t>() > uint64_t{INT64_MAX}))
+        return "scan " + std::to_string(i) + ": t_ns " + tv.dump() + " is not a whole number in int64's range";
+      if (!fv.is_number_unsigned() || fv.get<uint64_t>() > UINT32_MAX)
+        return "scan " + std::to_string(i) + ": flags " + fv.dump() + " is not a whole number in uint32's range";
+      out.seq[i] = sv.get<uint64_t>();
+      out.t_ns[i] = tv.get<int64_t>();
+      out.flags[i] = static_cast<uint32_t>(fv.get<uint64_t>());
     }
     const auto& values = j["values"];
     for (size_t c = 0; c < channels.size(); ++c) {
@@ -153,7 +162,8 @@ void ScanWriter::write(const rec::BlockData& b) {
   w_.write(scans_, sequence_++, t > 0 ? static_cast<uint64_t>(t) : 0, epoch_now_ns(), m.data(), m.size());
 }
 
-ScanReader::ScanReader(const std::string& path) : path_(path), r_(path) {
+ScanReader::ScanReader(const std::string& path, bool salvage) : path_(path), r_(path) {
+  r_.set_salvage(salvage);
   if (!read_header()) throw std::runtime_error(path + ": an MCAP file without strainflow's header (metadata '" +
                                                std::string(kHeaderMetadata) + "') before its scans");
 }
@@ -211,17 +221,41 @@ rec::ReadStatus ScanReader::next(rec::BlockData& out) {
                                          : rec::ReadStatus::kTruncated;
     }
     attach();
-    if (st != rec::ReadStatus::kBlock) return st;
+    if (st != rec::ReadStatus::kBlock) {
+      account_damage(nullptr);
+      return st;
+    }
     const auto it = r_.channels().find(m.channel);
     if (it == r_.channels().end() || it->second.topic != kScansTopic) continue;
     const std::string why = decode_block(m.data, h_.channels, out);
     if (!why.empty()) throw DamageError(path_ + ": /scans message " + std::to_string(m.sequence) + ": " + why);
+    account_damage(&out);
     return rec::ReadStatus::kBlock;
   }
 }
 
+void ScanReader::account_damage(const rec::BlockData* b) {
+  for (size_t k = damage_.size(); k < r_.damage().size(); ++k) {
+    std::string d = r_.damage()[k];
+    const bool last = k + 1 == r_.damage().size();  // the stretch the next block ends
+    if (last && b && b->n && !any_block_) {
+      d += "; the scans before sequence number " + std::to_string(b->seq[0]) + " lost";
+    } else if (last && b && b->n && b->seq[0] > last_seq_ + 1) {
+      d += "; sequence numbers " + std::to_string(last_seq_ + 1) + ".." + std::to_string(b->seq[0] - 1) + " lost";
+      lost_ += b->seq[0] - last_seq_ - 1;
+    } else if (last && !b) {
+      d += any_block_ ? "; every scan after sequence number " + std::to_string(last_seq_) + " lost" : "; every scan lost";
+    }
+    damage_.push_back(std::move(d));
+  }
+  if (b && b->n) {
+    last_seq_ = b->seq[b->n - 1];
+    any_block_ = true;
+  }
+}
+
 std::unique_ptr<rec::BlockSource> open_recording(const std::string& path, bool salvage) {
-  if (Reader::is_mcap(path)) return std::make_unique<ScanReader>(path);
+  if (Reader::is_mcap(path)) return std::make_unique<ScanReader>(path, salvage);
   return std::make_unique<rec::Reader>(path, salvage);
 }
 

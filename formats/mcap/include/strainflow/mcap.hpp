@@ -135,6 +135,14 @@ class Reader {
   const std::vector<std::pair<std::string, StringMap>>& metadata() const { return metadata_; }
   const std::map<std::string, std::string>& attachments() const { return attachments_; }
   std::string truncation() const { return truncation_; }
+  // A finished file: its footer, and its summary (CRC checked), are intact.
+  // In one, an early end or a broken length is damage, never a cut, and the
+  // messages read must be the summary's count.
+  bool complete() const { return complete_; }
+  // Salvage: a damaged stretch of a finished file is skipped to the next
+  // chunk its summary indexes (reported in damage()) instead of throwing.
+  void set_salvage(bool on) { salvage_ = on; }
+  const std::vector<std::string>& damage() const { return damage_; }
   uint64_t offset() const { return offset_; }
   uint64_t size() const { return size_; }
   uint64_t chunks_read() const { return chunks_; }
@@ -146,6 +154,9 @@ class Reader {
   bool handle(uint8_t op, const std::string& body, Message& m, bool in_chunk);  // true: a message
   void open_chunk(const std::string& body);
   [[noreturn]] void damaged(const std::string& why) const;
+  void read_summary();          // complete_, the chunk offsets and the message count, from the footer
+  bool skip_damage(const DamageError& e);  // salvage: to the next indexed chunk; false if none
+  Status step(Message& m);      // next() without salvage
 
   std::string path_;
   std::FILE* f_ = nullptr;
@@ -158,6 +169,12 @@ class Reader {
   std::vector<std::pair<std::string, StringMap>> metadata_;
   std::map<std::string, std::string> attachments_;
   std::string truncation_;
+  bool complete_ = false, salvage_ = false, at_end_ = false;
+  uint64_t record_at_ = 0;               // where the record being read began
+  std::vector<uint64_t> chunk_starts_;   // from the summary's chunk indexes, in order
+  uint64_t summary_messages_ = 0, messages_ = 0;
+  bool has_statistics_ = false;
+  std::vector<std::string> damage_;
 };
 
 }  // namespace sf::mcap

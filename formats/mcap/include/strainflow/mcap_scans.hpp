@@ -50,12 +50,14 @@ class ScanWriter {
 // The /scans of an MCAP file, as a recording reads.
 class ScanReader : public rec::BlockSource {
  public:
-  explicit ScanReader(const std::string& path);  // throws: not MCAP, no strainflow header
+  // throws: not MCAP, no strainflow header. With `salvage`, a damaged
+  // stretch of a finished file is skipped (damage(), lost_scans()).
+  explicit ScanReader(const std::string& path, bool salvage = false);
   const rec::Header& header() const override { return h_; }
   rec::ReadStatus next(rec::BlockData& out) override;
   std::string truncation() const override { return r_.truncation(); }
-  const std::vector<std::string>& damage() const override { return none_; }
-  uint64_t lost_scans() const override { return 0; }
+  const std::vector<std::string>& damage() const override { return damage_; }
+  uint64_t lost_scans() const override { return lost_; }
   uint64_t offset() const override { return r_.offset(); }
   uint64_t size() const override { return r_.size(); }
   const Reader& mcap() const { return r_; }
@@ -68,7 +70,11 @@ class ScanReader : public rec::BlockSource {
   Message pending_;
   bool has_pending_ = false;
   rec::ReadStatus pending_status_ = rec::ReadStatus::kBlock;
-  std::vector<std::string> none_;
+  // Salvage: the reader's damage, each with the sequence numbers it lost.
+  void account_damage(const rec::BlockData* next_block);
+  std::vector<std::string> damage_;
+  uint64_t lost_ = 0, last_seq_ = 0;
+  bool any_block_ = false;
 };
 
 // A recording of either kind, by its content: .sfrec (with `salvage`) or MCAP.

@@ -11,7 +11,8 @@
 namespace sf {
 
 // Throws naming the file when it is none of these, or cannot be read.
-// `salvage` applies to .sfrec recordings.
+// `salvage` applies to .sfrec recordings and to finished MCAP files (their
+// summary indexes the chunks to read on from).
 std::unique_ptr<rec::BlockSource> open_scans(const std::string& path, bool salvage = false);
 
 // A Scan CSV alone (no acquisition times or flags: they read as 0).
