@@ -511,6 +511,11 @@ std::string metrics_text(const sf_run_stats& run, const std::vector<sf_node_stat
   sample(o, "strainflow_view_batches_lost_total", "", static_cast<double>(v.batches_lost), true);
   family(o, "strainflow_view_refused_total", "counter", "Connections and frames the view refused.");
   sample(o, "strainflow_view_refused_total", "", static_cast<double>(v.refused), true);
+  family(o, "strainflow_view_open_connections", "gauge", "TCP connections open to the view now (HTTP and WebSocket).");
+  sample(o, "strainflow_view_open_connections", "", static_cast<double>(v.connections_open), true);
+  family(o, "strainflow_view_accept_waits_total", "counter",
+         "Times the view paused accepting connections because the process had no descriptor left.");
+  sample(o, "strainflow_view_accept_waits_total", "", static_cast<double>(v.accept_waits), true);
   return o;
 }
 

@@ -61,6 +61,8 @@ struct ViewCounters {
   uint64_t messages_dropped = 0;  // oldest messages dropped from slow clients' queues
   uint64_t batches_lost = 0;      // batches the sink could not hand over (server behind)
   uint64_t refused = 0;           // connections refused (too many, bad request, bad frames)
+  uint64_t connections_open = 0;  // TCP connections open now (HTTP and WebSocket)
+  uint64_t accept_waits = 0;      // times accepting paused for want of descriptors (EMFILE)
 };
 
 // The per-node statistics as the /stats channel's JSON payload.

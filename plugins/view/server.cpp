@@ -1,5 +1,7 @@
 #include "server.hpp"
 
+#include "admission.hpp"
+
 #include <strainflow/plugin.hpp>
 
 #include <utility>  // before Boost 1.74's asio, which needs std::exchange in C++20
@@ -96,6 +98,23 @@ std::string status_message(int level, const std::string& text) {
   return json{{"op", "status"}, {"level", level}, {"message", text}}.dump();
 }
 
+// One open connection, counted while it lives (moved from the HTTP session
+// to the WebSocket session it becomes). The io thread's alone.
+class Slot {
+ public:
+  explicit Slot(uint64_t& open) : open_(&open) { ++*open_; }
+  Slot(Slot&& o) noexcept : open_(std::exchange(o.open_, nullptr)) {}
+  Slot(const Slot&) = delete;
+  Slot& operator=(const Slot&) = delete;
+  Slot& operator=(Slot&&) = delete;
+  ~Slot() {
+    if (open_) --*open_;
+  }
+
+ private:
+  uint64_t* open_;
+};
+
 }  // namespace
 
 class WsSession;
@@ -103,21 +122,22 @@ class WsSession;
 struct Server::Impl {
   Impl(ServerConfig c, const Layout& l, Feed& f, const sf_binding* b)
       : cfg(std::move(c)), layout(l), feed(f), binding(b), acceptor(ioc), poll_timer(ioc), stats_timer(ioc),
-        stop_timer(ioc) {}
+        stop_timer(ioc), accept_timer(ioc) {}
 
   ServerConfig cfg;
   const Layout& layout;
   Feed& feed;
   const sf_binding* binding;
+  ViewCounters counters;  // before ioc: the sessions its handlers own count themselves out of it
   net::io_context ioc{1};
   tcp::acceptor acceptor;
-  net::steady_timer poll_timer, stats_timer, stop_timer;
+  net::steady_timer poll_timer, stats_timer, stop_timer, accept_timer;
+  std::optional<Admission> admission;  // once the port is known
   std::map<std::string, File> files;
   std::vector<std::shared_ptr<WsSession>> sessions;
   std::vector<Channel> channels;
   std::string server_info, advertise;
   std::array<int, kChannels> subscribers{};  // per channel, over every client
-  ViewCounters counters;
   Clock clock;
   bool stopping = false;
 
@@ -135,7 +155,9 @@ struct Server::Impl {
 // One WebSocket client.
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket&& s, Server::Impl& srv) : ws_(std::move(s)), srv_(srv) { sub_of_.fill(-1); }
+  WsSession(tcp::socket&& s, Slot slot, Server::Impl& srv) : ws_(std::move(s)), slot_(std::move(slot)), srv_(srv) {
+    sub_of_.fill(-1);
+  }
 
   void accept(http::request<http::string_body> req) {
     ws_.set_option(websocket::stream_base::timeout{std::chrono::seconds(10), std::chrono::seconds(60), true});
@@ -355,6 +377,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   websocket::stream<beast::tcp_stream> ws_;
+  Slot slot_;
   Server::Impl& srv_;
   beast::flat_buffer in_;
   std::deque<Out> pending_;
@@ -367,7 +390,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 // One HTTP connection: files, /metrics, or the upgrade to a WebSocket.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket&& s, Server::Impl& srv) : stream_(std::move(s)), srv_(srv) {}
+  HttpSession(tcp::socket&& s, Server::Impl& srv) : stream_(std::move(s)), slot_(srv.counters.connections_open), srv_(srv) {}
   void run() { do_read(); }
 
  private:
@@ -375,7 +398,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_.emplace();
     parser_->header_limit(8 * 1024);
     parser_->body_limit(16 * 1024);
-    stream_.expires_after(std::chrono::seconds(30));
+    // Headers that never finish, or an idle keep-alive: closed after this.
+    stream_.expires_after(std::chrono::milliseconds(srv_.cfg.request_timeout_ms));
     http::async_read(stream_, buf_, *parser_,
                      [self = shared_from_this()](beast::error_code ec, size_t) { self->on_read(ec); });
   }
@@ -388,6 +412,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return;
     }
     http::request<http::string_body> req = parser_->release();
+    if (const std::string why = srv_.admission->refuse(std::string(req[http::field::host]), std::string(req[http::field::origin]));
+        !why.empty()) {
+      srv_.counters.refused++;
+      return reply(req, http::status::forbidden, "text/plain", "strainflow view: " + why + "\n", false);
+    }
     if (websocket::is_upgrade(req)) {
       if (!offers_subprotocol(req[http::field::sec_websocket_protocol]))
         return reply(req, http::status::bad_request, "text/plain",
@@ -406,7 +435,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
                      "too many viewers (max_clients " + std::to_string(srv_.cfg.max_clients) + ")\n", false);
       }
       stream_.expires_never();
-      auto s = std::make_shared<WsSession>(stream_.release_socket(), srv_);
+      auto s = std::make_shared<WsSession>(stream_.release_socket(), std::move(slot_), srv_);
       srv_.sessions.push_back(s);
       s->accept(std::move(req));
       return;
@@ -440,6 +469,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res->keep_alive(keep);
     if (req.method() != http::verb::head) res->body() = std::move(body);
     res->prepare_payload();
+    stream_.expires_after(std::chrono::milliseconds(srv_.cfg.request_timeout_ms));  // a client that does not read
     http::async_write(stream_, *res, [self = shared_from_this(), res, keep](beast::error_code ec, size_t) {
       if (!ec && keep) return self->do_read();
       beast::error_code ignored;
@@ -448,6 +478,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   beast::tcp_stream stream_;
+  Slot slot_;
   Server::Impl& srv_;
   beast::flat_buffer buf_;
   std::optional<http::request_parser<http::string_body>> parser_;
@@ -456,7 +487,23 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 void Server::Impl::do_accept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket s) {
     if (stopping) return;
-    if (!ec) std::make_shared<HttpSession>(std::move(s), *this)->run();
+    if (ec == net::error::no_descriptors || ec.value() == ENFILE) {
+      // Out of descriptors: the connection waits in the backlog; accepting
+      // again at once would spin a core on the same error.
+      counters.accept_waits++;
+      accept_timer.expires_after(std::chrono::milliseconds(100));
+      accept_timer.async_wait([this](beast::error_code e) {
+        if (!e && !stopping) do_accept();
+      });
+      return;
+    }
+    if (!ec && counters.connections_open >= cfg.max_connections) {
+      counters.refused++;  // closed at once: every connection holds a descriptor
+      beast::error_code ignored;
+      s.close(ignored);
+    } else if (!ec) {
+      std::make_shared<HttpSession>(std::move(s), *this)->run();
+    }
     do_accept();
   });
 }
@@ -541,6 +588,7 @@ void Server::Impl::shutdown() {
   acceptor.close(ec);
   poll_timer.cancel();
   stats_timer.cancel();
+  accept_timer.cancel();
   for (auto& s : sessions) s->close();
   stop_timer.expires_after(std::chrono::milliseconds(300));
   stop_timer.async_wait([this](beast::error_code) { ioc.stop(); });
@@ -590,6 +638,7 @@ void Server::start() {
   if (!ec) s.acceptor.listen(net::socket_base::max_listen_connections, ec);
   if (ec) throw std::runtime_error("cannot listen on " + where + ": " + ec.message());
   bound_port_ = s.acceptor.local_endpoint().port();
+  s.admission.emplace(s.cfg.bind, bound_port_, s.cfg.allow_hosts, s.cfg.allow_origins);
   s.do_accept();
   s.poll();
   s.stats_tick();

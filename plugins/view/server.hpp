@@ -28,6 +28,9 @@ struct ServerConfig {
   std::string web_root;              // "" : no page (the protocol and /metrics only)
   size_t client_queue = 256;         // messages per client
   size_t max_clients = 64;
+  size_t max_connections = 256;      // TCP connections at once, HTTP and WebSocket; more are closed at once
+  int request_timeout_ms = 10000;    // a request (headers and body) or a reply must finish within this
+  std::vector<std::string> allow_hosts, allow_origins;  // besides the view's own (admission.hpp)
   size_t max_frame = 64 * 1024;      // largest frame a client may send, bytes
   int poll_ms = 5;                   // how often the feed is drained
   int stats_ms = 500;                // the /stats channel's period

@@ -19,6 +19,7 @@
 #include <memory>
 #include <thread>
 
+#include "admission.hpp"
 #include "feed.hpp"
 #include "server.hpp"
 
@@ -37,6 +38,14 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("client_queue", "", "256", 4, 65536, "messages queued per client; a slow client loses the oldest"),
     sf::param_int("max_clients", "", "64", 1, 1024, "WebSocket clients at once; more are refused (HTTP 503)"),
     sf::param_int("max_frame_kib", "KiB", "64", 1, 16384, "largest message a client may send; larger closes it (1009)"),
+    sf::param_int("max_connections", "", "256", 2, 65536,
+                  "TCP connections at once, HTTP and WebSocket (at least max_clients); more are closed at once"),
+    sf::param_double("request_timeout_s", "s", "10", 0.1, 3600,
+                     "a request's headers and body, or a reply, must pass within this; an idle keep-alive closes"),
+    sf::param_list("allow_hosts", "",
+                   "more names the view answers to in a request's Host (a rig's DNS name); its own addresses always"),
+    sf::param_list("allow_origins", "",
+                   "more page origins that may connect (https://app.foxglove.dev); the view's own page always"),
     sf::param_double("scene_scale", "", "20", 0, 1e6, "deflection magnification in the Foxglove scene (/scene)"),
     sf_param_desc{"web_root", SF_PARAM_STRING, "", "", 0, 0, nullptr,
                   "folder of the page's files; empty: the installed page", 0},
@@ -86,6 +95,17 @@ class View : public sf::Node {
     cfg_.client_queue = static_cast<size_t>(p.integer("client_queue"));
     cfg_.max_clients = static_cast<size_t>(p.integer("max_clients"));
     cfg_.max_frame = static_cast<size_t>(p.integer("max_frame_kib")) * 1024;
+    cfg_.max_connections = static_cast<size_t>(p.integer("max_connections"));
+    if (cfg_.max_connections < cfg_.max_clients)
+      throw sf::ParamError("max_connections", std::to_string(cfg_.max_connections) + " is below max_clients " +
+                                                  std::to_string(cfg_.max_clients) + ": every client is a connection");
+    // Descriptors for every connection admitted and the rest of the run,
+    // checked before it runs (a flood must not leave a sink without one).
+    if (const std::string why = sf::view::ensure_descriptors(cfg_.max_connections); !why.empty())
+      throw sf::ParamError("max_connections", why);
+    cfg_.request_timeout_ms = static_cast<int>(p.num("request_timeout_s") * 1000);
+    cfg_.allow_hosts = p.list("allow_hosts");
+    cfg_.allow_origins = p.list("allow_origins");
     cfg_.scene_scale = p.num("scene_scale");
     cfg_.web_root = p.str("web_root");
     linger_s_ = p.num("linger_s");

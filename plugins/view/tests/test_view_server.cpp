@@ -67,7 +67,7 @@ TEST(ViewServer, BatchesFromAProducerThreadReachAClientIntactAndInOrder) {
   ws.set_option(websocket::stream_base::decorator([](websocket::request_type& req) {
     req.set(beast::http::field::sec_websocket_protocol, "foxglove.websocket.v1");
   }));
-  ws.handshake("127.0.0.1", "/");
+  ws.handshake("127.0.0.1:" + std::to_string(srv.port()), "/");
   beast::flat_buffer buf;
   ws.read(buf);
   EXPECT_EQ(json::parse(beast::buffers_to_string(buf.data()))["op"], "serverInfo");
