@@ -12,6 +12,8 @@
 
 #include <sys/stat.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -65,6 +67,23 @@ py::array_t<double> to_matrix(std::vector<double>&& v, size_t rows, size_t cols)
                              heap->data(), owner);
 }
 
+// Ctrl-C while the GIL is released: Python's handler only sets a flag, so
+// the loop asks between blocks, at most every 20 ms. True once a signal's
+// handler raised (KeyboardInterrupt is then set, for the caller to throw).
+class Interrupts {
+ public:
+  bool raised() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(20)) return false;
+    last_ = now;
+    py::gil_scoped_acquire gil;
+    return PyErr_CheckSignals() != 0;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
 py::dict read_scans(const std::string& path, bool salvage, bool allow_truncated) {
   must_exist(path, "recording");
   return guarded([&] {
@@ -76,10 +95,12 @@ py::dict read_scans(const std::string& path, bool salvage, bool allow_truncated)
     std::vector<uint32_t> flags;
     std::vector<double> data;
     sf::rec::BlockData b;
-    sf::rec::ReadStatus st;
+    sf::rec::ReadStatus st = sf::rec::ReadStatus::kEnd;
+    bool interrupted = false;
     {
       py::gil_scoped_release nogil;
-      while ((st = src->next(b)) == sf::rec::ReadStatus::kBlock) {
+      Interrupts interrupts;
+      while (!(interrupted = interrupts.raised()) && (st = src->next(b)) == sf::rec::ReadStatus::kBlock) {
         if (b.channels != k) throw std::runtime_error(path + ": a block of " + std::to_string(b.channels) + " channels, the header has " + std::to_string(k));
         seq.insert(seq.end(), b.seq.begin(), b.seq.end());
         t_ns.insert(t_ns.end(), b.t_ns.begin(), b.t_ns.end());
@@ -87,6 +108,7 @@ py::dict read_scans(const std::string& path, bool salvage, bool allow_truncated)
         data.insert(data.end(), b.samples.begin(), b.samples.end());
       }
     }
+    if (interrupted) throw py::error_already_set();  // KeyboardInterrupt
     if (st == sf::rec::ReadStatus::kTruncated && !allow_truncated)
       throw std::runtime_error(src->truncation() + " (read(..., allow_truncated=True) returns the scans before the cut)");
     py::list gaps;
@@ -126,12 +148,66 @@ std::vector<std::string> overrides_of(const py::object& set) {
   return out;
 }
 
+// scans[key], when given (not absent, not None): n whole numbers in
+// [lo, hi] into `out`, from an integer array, or from a float one whose
+// every value is whole and in range. Anything else (strings, objects, NaN,
+// fractions, values out of range, the wrong length) is refused naming the
+// key and the first bad value; false when the key is absent.
+template <class T>
+bool whole_numbers(const py::dict& scans, const char* key, size_t n, double lo, double hi, std::vector<T>& out) {
+  if (!scans.contains(key) || scans[key].is_none()) return false;
+  const std::string what = std::string("scans['") + key + "']";
+  py::object obj = scans[key];
+  if (!py::isinstance<py::array>(obj)) obj = py::module_::import("numpy").attr("asarray")(obj);
+  py::array a = obj.cast<py::array>();
+  const char kind = a.dtype().kind();
+  if (kind != 'i' && kind != 'u' && kind != 'f')
+    raise(PyExc_TypeError, what + ": expected whole numbers, found dtype " + std::string(py::str(a.dtype())));
+  if (a.ndim() != 1 || static_cast<size_t>(a.shape(0)) != n)
+    raise(PyExc_ValueError, what + ": expected " + std::to_string(n) + " values, one per scan");
+  // Read through numpy's own conversion to the widest type of the kind,
+  // then checked here: nothing is wrapped, truncated or clamped.
+  auto bad = [&](size_t i, const std::string& v) {
+    raise(PyExc_ValueError, what + "[" + std::to_string(i) + "] = " + v + ": not a whole number in [" +
+                                (lo < 0 ? std::string("-2^63, 2^63-1") : std::string("0, 2^64-1")) + "]");
+  };
+  if (kind == 'f') {
+    auto f = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!f) raise(PyExc_TypeError, what + ": cannot be read as numbers");
+    for (size_t i = 0; i < n; ++i) {
+      const double x = f.data()[i];
+      if (!(x >= lo && x < hi) || x != std::trunc(x)) bad(i, std::string(py::str(py::float_(x))));
+      out[i] = static_cast<T>(x);
+    }
+  } else if (kind == 'u') {
+    auto u = py::array_t<uint64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!u) raise(PyExc_TypeError, what + ": cannot be read as numbers");
+    for (size_t i = 0; i < n; ++i) {
+      if (static_cast<long double>(u.data()[i]) > static_cast<long double>(hi)) bad(i, std::to_string(u.data()[i]));
+      out[i] = static_cast<T>(u.data()[i]);
+    }
+  } else {
+    auto s = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!s) raise(PyExc_TypeError, what + ": cannot be read as numbers");
+    for (size_t i = 0; i < n; ++i) {
+      if (static_cast<double>(s.data()[i]) < lo) bad(i, std::to_string(s.data()[i]));
+      out[i] = static_cast<T>(s.data()[i]);
+    }
+  }
+  return true;
+}
+
 py::dict run_graph(const std::string& graph, const py::dict& scans, const py::object& set) {
   must_exist(graph, "graph file");
   const std::vector<std::string> sets = overrides_of(set);
   for (const char* k : {"channels", "data"})
     if (!scans.contains(k)) raise(PyExc_ValueError, std::string("scans: needs '") + k + "' (as strainflow.read returns)");
-  const auto channels = scans["channels"].cast<std::vector<std::string>>();
+  std::vector<std::string> channels;
+  try {
+    channels = scans["channels"].cast<std::vector<std::string>>();
+  } catch (const py::cast_error&) {
+    raise(PyExc_TypeError, "scans['channels']: expected a list of channel names (str)");
+  }
   py::object data_obj = scans["data"];
   if (!py::isinstance<py::array>(data_obj)) raise(PyExc_TypeError, "scans['data']: expected a numpy array");
   py::array data_any = data_obj.cast<py::array>();
@@ -142,22 +218,13 @@ py::dict run_graph(const std::string& graph, const py::dict& scans, const py::ob
                                 ") for its " + std::to_string(channels.size()) + " channels, found " +
                                 std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(data_any.shape(), data_any.shape() + data_any.ndim()))))));
   auto data = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(data_any);
+  if (!data) raise(PyExc_TypeError, "scans['data']: cannot be read as a float64 array");
   const size_t n = static_cast<size_t>(data.shape(0)), k = channels.size();
   std::vector<uint64_t> seq(n);
   std::vector<int64_t> t_ns(n);
-  auto optional_1d = [&](const char* key, auto& out) {
-    using T = typename std::decay_t<decltype(out)>::value_type;
-    if (!scans.contains(key) || scans[key].is_none()) return false;
-    py::array a = scans[key].cast<py::array>();
-    if (a.ndim() != 1 || static_cast<size_t>(a.shape(0)) != n)
-      raise(PyExc_ValueError, std::string("scans['") + key + "']: expected " + std::to_string(n) + " values, one per scan");
-    auto typed = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(a);
-    std::memcpy(out.data(), typed.data(), n * sizeof(T));
-    return true;
-  };
-  if (!optional_1d("seq", seq))
+  if (!whole_numbers(scans, "seq", n, 0.0, 18446744073709551615.0, seq))
     for (size_t i = 0; i < n; ++i) seq[i] = i;
-  if (!optional_1d("t_ns", t_ns))
+  if (!whole_numbers(scans, "t_ns", n, -9223372036854775808.0, 9223372036854775807.0, t_ns))
     for (size_t i = 0; i < n; ++i) t_ns[i] = static_cast<int64_t>(i) * 1'000'000;
   return guarded([&] {
     const sf::GraphDesc desc = sf::parse_graph(sf::read_config_file(graph, "graph file"), graph, sets);
@@ -170,6 +237,7 @@ py::dict run_graph(const std::string& graph, const py::dict& scans, const py::ob
       for (const auto& c : h.outputs(s)) outs.push_back(c);
     std::vector<double> out(n * outs.size());
     std::vector<uint32_t> flags(n);
+    bool interrupted = false;
     {
       py::gil_scoped_release nogil;
       h.start();
@@ -177,7 +245,8 @@ py::dict run_graph(const std::string& graph, const py::dict& scans, const py::ob
       std::vector<double*> in_cols;
       for (const auto& c : channels) in_cols.push_back(h.input(c));
       const uint32_t bs = plan.block_size;
-      for (size_t at = 0; at < n; at += bs) {
+      Interrupts interrupts;
+      for (size_t at = 0; at < n && !(interrupted = interrupts.raised()); at += bs) {
         const uint32_t m = static_cast<uint32_t>(std::min<size_t>(bs, n - at));
         h.set_scans(m);
         sf_block& blk = h.block();
@@ -196,6 +265,7 @@ py::dict run_graph(const std::string& graph, const py::dict& scans, const py::ob
       }
       h.stop();
     }
+    if (interrupted) throw py::error_already_set();  // KeyboardInterrupt, set by its handler
     py::dict d;
     d["channels"] = outs;
     d["stages"] = stages;
