@@ -49,11 +49,36 @@ std::string record(uint8_t op, const std::string& body) {
   return r;
 }
 
+// Whether `s` is well-formed UTF-8 (RFC 3629: no overlong forms, no
+// surrogates, nothing past U+10FFFF), as the MCAP spec's strings must be.
+bool valid_utf8(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const size_t n = s.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned c = p[i];
+    size_t len;
+    unsigned lo = 0x80, hi = 0xBF;  // the second byte's range
+    if (c < 0x80) len = 1;
+    else if (c >= 0xC2 && c <= 0xDF) len = 2;
+    else if (c >= 0xE0 && c <= 0xEF) len = 3, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    else if (c >= 0xF0 && c <= 0xF4) len = 4, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    else return false;
+    if (n - i < len) return false;
+    for (size_t k = 1; k < len; ++k) {
+      const unsigned b = p[i + k];
+      if (k == 1 ? (b < lo || b > hi) : (b < 0x80 || b > 0xBF)) return false;
+    }
+    i += len;
+  }
+  return true;
+}
+
 // Bounds-checked reads from a record's body.
 struct In {
   const std::string& b;
   size_t at = 0;
   bool ok = true;
+  bool utf8 = true;  // every str() so far was UTF-8
   uint64_t u(int bytes) {
     if (b.size() - at < static_cast<size_t>(bytes) || at > b.size()) {
       ok = false;
@@ -73,7 +98,11 @@ struct In {
     at += n;
     return s;
   }
-  std::string str() { return bytes(u(4)); }
+  std::string str() {
+    std::string s = bytes(u(4));
+    utf8 = utf8 && valid_utf8(s);
+    return s;
+  }
   StringMap map() {
     const uint64_t len = u(4);
     StringMap m;
@@ -456,11 +485,18 @@ void Reader::read_summary() {
   std::fseek(f_, back, SEEK_SET);
   if (!shaped || (summary_start && summary.empty())) return;
   if (summary_start && crc != 0 && rec::crc32(summary.data(), summary.size()) != crc) return;
+  std::vector<std::pair<uint8_t, std::string>> summary_defs;
   for (size_t at = 0; summary_start && at + 9 <= footer_at - summary_start;) {
     In h{summary, at};
     const uint8_t rop = static_cast<uint8_t>(h.u(1));
     const uint64_t rlen = h.u(8);
     if (rlen > footer_at - summary_start - at - 9) return;  // a summary that does not parse: not trusted
+    if (rop == kSchema || rop == kChannel) {
+      // The summary's definitions first: one in the data section that
+      // differs from them (a flipped topic) is then damage, not a channel
+      // whose messages are silently not scans.
+      summary_defs.emplace_back(rop, summary.substr(at + 9, rlen));
+    }
     if (rop == kChunkIndex) {
       In body{summary, at + 9 + 16};  // after message_start_time and message_end_time
       chunk_starts_.push_back(body.u(8));
@@ -473,6 +509,8 @@ void Reader::read_summary() {
     at += 9 + rlen;
   }
   std::sort(chunk_starts_.begin(), chunk_starts_.end());
+  Message unused;
+  for (const auto& [rop, body] : summary_defs) handle(rop, body, unused, false);
   complete_ = true;
 }
 
@@ -540,8 +578,9 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       s.id = static_cast<uint16_t>(in.u(2));
       s.name = in.str();
       s.encoding = in.str();
-      s.data = in.str();
+      s.data = in.bytes(in.u(4));  // bytes, not a string
       if (!in.ok) damaged("a Schema record shorter than its fields");
+      if (!in.utf8) damaged("a Schema record whose name or encoding is not UTF-8");
       if (const auto it = schemas_.find(s.id);
           it != schemas_.end() && (it->second.name != s.name || it->second.encoding != s.encoding || it->second.data != s.data))
         damaged("schema " + std::to_string(s.id) + " defined again, differently ('" + it->second.name + "', then '" +
@@ -557,6 +596,7 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       c.message_encoding = in.str();
       c.metadata = in.map();
       if (!in.ok) damaged("a Channel record shorter than its fields");
+      if (!in.utf8) damaged("a Channel record with a string that is not UTF-8");
       if (const auto it = channels_.find(c.id);
           it != channels_.end() && (it->second.topic != c.topic || it->second.schema_id != c.schema_id ||
                                     it->second.message_encoding != c.message_encoding || it->second.metadata != c.metadata))
@@ -579,6 +619,7 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       std::string name = in.str();
       StringMap md = in.map();
       if (!in.ok) damaged("a Metadata record shorter than its fields");
+      if (!in.utf8) damaged("metadata '" + std::string(valid_utf8(name) ? name : "?") + "' with a string that is not UTF-8");
       metadata_.emplace_back(std::move(name), std::move(md));
       return false;
     }
@@ -591,6 +632,7 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       const size_t crc_at = in.at;
       const uint32_t crc = static_cast<uint32_t>(in.u(4));
       if (!in.ok) damaged("an Attachment record shorter than its fields");
+      if (!in.utf8) damaged("an Attachment record whose name or media type is not UTF-8");
       if (crc != 0 && rec::crc32(body.data(), crc_at) != crc) damaged("attachment '" + name + "' CRC mismatch");
       attachments_[name] = std::move(data);
       return false;

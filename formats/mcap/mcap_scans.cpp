@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -79,6 +80,11 @@ std::string decode_block(const std::string& text, const std::vector<std::string>
   const auto *seq = arr("seq"), *t = arr("t_ns"), *fl = arr("flags");
   if (!seq || !t || !fl) return "a /scans message whose seq, t_ns or flags is not an array of n";
   if (!j.contains("values") || !j["values"].is_object()) return "a /scans message without values";
+  // Exactly the header's channels: a damaged header (its metadata has no
+  // CRC) must not drop or rename columns silently.
+  if (j["values"].size() != channels.size())
+    return "a /scans message with " + std::to_string(j["values"].size()) + " channels, the header lists " +
+           std::to_string(channels.size());
   out.n = static_cast<uint32_t>(n);
   out.channels = static_cast<uint32_t>(channels.size());
   out.seq.resize(n);
@@ -166,6 +172,11 @@ ScanReader::ScanReader(const std::string& path, bool salvage) : path_(path), r_(
   r_.set_salvage(salvage);
   if (!read_header()) throw std::runtime_error(path + ": an MCAP file without strainflow's header (metadata '" +
                                                std::string(kHeaderMetadata) + "') before its scans");
+  // Each name once: a block's values are then exactly the header's channels.
+  std::vector<std::string> names = h_.channels;
+  std::sort(names.begin(), names.end());
+  if (const auto d = std::adjacent_find(names.begin(), names.end()); d != names.end())
+    throw DamageError(path + ": its header lists channel '" + *d + "' twice");
 }
 
 bool ScanReader::read_header() {
@@ -243,7 +254,7 @@ void ScanReader::account_damage(const rec::BlockData* b) {
     } else if (last && b && b->n && b->seq[0] > last_seq_ + 1) {
       d += "; sequence numbers " + std::to_string(last_seq_ + 1) + ".." + std::to_string(b->seq[0] - 1) + " lost";
       lost_ += b->seq[0] - last_seq_ - 1;
-    } else if (last && !b) {
+    } else if (last && !b && r_.skipped_to_end()) {
       d += any_block_ ? "; every scan after sequence number " + std::to_string(last_seq_) + " lost" : "; every scan lost";
     }
     damage_.push_back(std::move(d));

@@ -143,6 +143,7 @@ class Reader {
   // chunk its summary indexes (reported in damage()) instead of throwing.
   void set_salvage(bool on) { salvage_ = on; }
   const std::vector<std::string>& damage() const { return damage_; }
+  bool skipped_to_end() const { return at_end_; }  // salvage skipped the rest of the data section
   uint64_t offset() const { return offset_; }
   uint64_t size() const { return size_; }
   uint64_t chunks_read() const { return chunks_; }
