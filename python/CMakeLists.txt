@@ -26,6 +26,7 @@ if(STRAINFLOW_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python STRAINFLOW_CLI=$<TARGET_FILE:strainflow>
             STRAINFLOW_ROBOT=${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml
             STRAINFLOW_EXAMPLES=${PROJECT_SOURCE_DIR}/examples MPLBACKEND=Agg
+            STRAINFLOW_TEST_PLUGIN_DIR=${STRAINFLOW_TEST_PLUGIN_DIR}
             ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
             --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-work)
   set_tests_properties(python_module PROPERTIES LABELS "integration;python" TIMEOUT 600)

@@ -15,7 +15,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "files.hpp"
@@ -30,7 +32,12 @@ namespace {
 PyObject* g_error = nullptr;
 
 [[noreturn]] void raise(PyObject* type, const std::string& msg) {
-  PyErr_SetString(type, msg.c_str());
+  // (Decoded with replacement: a message may quote bytes of a damaged file.)
+  PyObject* m = PyUnicode_DecodeUTF8(msg.data(), static_cast<Py_ssize_t>(msg.size()), "replace");
+  if (m) {
+    PyErr_SetObject(type, m);
+    Py_DECREF(m);
+  }
   throw py::error_already_set();
 }
 
@@ -50,6 +57,19 @@ auto guarded(F&& f) -> decltype(f()) {
 void must_exist(const std::string& path, const char* what) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) raise(PyExc_FileNotFoundError, std::string(what) + " '" + path + "' does not exist");
+}
+
+// A file's text as str: bytes that are not UTF-8 (a crafted or damaged
+// header) become U+FFFD rather than a UnicodeDecodeError.
+py::str text(const std::string& s) {
+  PyObject* o = PyUnicode_DecodeUTF8(s.data(), static_cast<Py_ssize_t>(s.size()), "replace");
+  if (!o) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(o);
+}
+py::list texts(const std::vector<std::string>& v) {
+  py::list out;
+  for (const auto& s : v) out.append(text(s));
+  return out;
 }
 
 template <class T>
@@ -116,18 +136,18 @@ py::dict read_scans(const std::string& path, bool salvage, bool allow_truncated)
       if (seq[i] > seq[i - 1] + 1) gaps.append(py::make_tuple(seq[i - 1], seq[i] - seq[i - 1] - 1));
     const size_t n = seq.size();
     py::dict d;
-    d["channels"] = h.channels;
-    d["units"] = h.units;
+    d["channels"] = texts(h.channels);
+    d["units"] = texts(h.units);
     d["data"] = to_matrix(std::move(data), n, k);
     d["seq"] = to_array(std::move(seq));
     d["t_ns"] = to_array(std::move(t_ns));
     d["flags"] = to_array(std::move(flags));
-    d["calibration"] = h.calibration;
-    d["robot"] = h.robot;
-    d["graph"] = h.graph;
+    d["calibration"] = text(h.calibration);
+    d["robot"] = text(h.robot);
+    d["graph"] = text(h.graph);
     d["gaps"] = gaps;
-    d["damage"] = src->damage();
-    d["truncated"] = st == sf::rec::ReadStatus::kTruncated ? py::object(py::str(src->truncation())) : py::object(py::none());
+    d["damage"] = texts(src->damage());
+    d["truncated"] = st == sf::rec::ReadStatus::kTruncated ? py::object(text(src->truncation())) : py::object(py::none());
     return d;
   });
 }
@@ -148,13 +168,15 @@ std::vector<std::string> overrides_of(const py::object& set) {
   return out;
 }
 
-// scans[key], when given (not absent, not None): n whole numbers in
-// [lo, hi] into `out`, from an integer array, or from a float one whose
-// every value is whole and in range. Anything else (strings, objects, NaN,
+// scans[key], when given (not absent, not None): n whole numbers in T's
+// range into `out`, from an integer array, or from a float one whose every
+// value is whole and in range. Anything else (strings, objects, NaN,
 // fractions, values out of range, the wrong length) is refused naming the
 // key and the first bad value; false when the key is absent.
 template <class T>
-bool whole_numbers(const py::dict& scans, const char* key, size_t n, double lo, double hi, std::vector<T>& out) {
+bool whole_numbers(const py::dict& scans, const char* key, size_t n, std::vector<T>& out) {
+  static_assert(std::is_same_v<T, uint64_t> || std::is_same_v<T, int64_t>);
+  constexpr bool is_unsigned = std::is_unsigned_v<T>;
   if (!scans.contains(key) || scans[key].is_none()) return false;
   const std::string what = std::string("scans['") + key + "']";
   py::object obj = scans[key];
@@ -165,33 +187,37 @@ bool whole_numbers(const py::dict& scans, const char* key, size_t n, double lo, 
     raise(PyExc_TypeError, what + ": expected whole numbers, found dtype " + std::string(py::str(a.dtype())));
   if (a.ndim() != 1 || static_cast<size_t>(a.shape(0)) != n)
     raise(PyExc_ValueError, what + ": expected " + std::to_string(n) + " values, one per scan");
-  // Read through numpy's own conversion to the widest type of the kind,
-  // then checked here: nothing is wrapped, truncated or clamped.
   auto bad = [&](size_t i, const std::string& v) {
     raise(PyExc_ValueError, what + "[" + std::to_string(i) + "] = " + v + ": not a whole number in [" +
-                                (lo < 0 ? std::string("-2^63, 2^63-1") : std::string("0, 2^64-1")) + "]");
+                                (is_unsigned ? "0, 2^64-1" : "-2^63, 2^63-1") + "]");
+  };
+  // Read through numpy's conversion to the widest type of the kind, then
+  // checked here: nothing is wrapped, truncated or clamped.
+  auto read = [&](auto tag) {
+    using W = decltype(tag);
+    auto w = py::array_t<W, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!w) raise(PyExc_TypeError, what + ": cannot be read as numbers");
+    return w;
   };
   if (kind == 'f') {
-    auto f = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-    if (!f) raise(PyExc_TypeError, what + ": cannot be read as numbers");
+    const auto f = read(double{});
+    const double lo = is_unsigned ? 0.0 : -9223372036854775808.0, hi = is_unsigned ? 18446744073709551616.0 : 9223372036854775808.0;
     for (size_t i = 0; i < n; ++i) {
       const double x = f.data()[i];
       if (!(x >= lo && x < hi) || x != std::trunc(x)) bad(i, std::string(py::str(py::float_(x))));
       out[i] = static_cast<T>(x);
     }
   } else if (kind == 'u') {
-    auto u = py::array_t<uint64_t, py::array::c_style | py::array::forcecast>::ensure(a);
-    if (!u) raise(PyExc_TypeError, what + ": cannot be read as numbers");
+    const auto u = read(uint64_t{});
     for (size_t i = 0; i < n; ++i) {
-      if (static_cast<long double>(u.data()[i]) > static_cast<long double>(hi)) bad(i, std::to_string(u.data()[i]));
+      if (u.data()[i] > static_cast<uint64_t>(std::numeric_limits<T>::max())) bad(i, std::to_string(u.data()[i]));
       out[i] = static_cast<T>(u.data()[i]);
     }
   } else {
-    auto s = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
-    if (!s) raise(PyExc_TypeError, what + ": cannot be read as numbers");
+    const auto v = read(int64_t{});
     for (size_t i = 0; i < n; ++i) {
-      if (static_cast<double>(s.data()[i]) < lo) bad(i, std::to_string(s.data()[i]));
-      out[i] = static_cast<T>(s.data()[i]);
+      if (is_unsigned && v.data()[i] < 0) bad(i, std::to_string(v.data()[i]));
+      out[i] = static_cast<T>(v.data()[i]);
     }
   }
   return true;
@@ -222,9 +248,9 @@ py::dict run_graph(const std::string& graph, const py::dict& scans, const py::ob
   const size_t n = static_cast<size_t>(data.shape(0)), k = channels.size();
   std::vector<uint64_t> seq(n);
   std::vector<int64_t> t_ns(n);
-  if (!whole_numbers(scans, "seq", n, 0.0, 18446744073709551615.0, seq))
+  if (!whole_numbers(scans, "seq", n, seq))
     for (size_t i = 0; i < n; ++i) seq[i] = i;
-  if (!whole_numbers(scans, "t_ns", n, -9223372036854775808.0, 9223372036854775807.0, t_ns))
+  if (!whole_numbers(scans, "t_ns", n, t_ns))
     for (size_t i = 0; i < n; ++i) t_ns[i] = static_cast<int64_t>(i) * 1'000'000;
   return guarded([&] {
     const sf::GraphDesc desc = sf::parse_graph(sf::read_config_file(graph, "graph file"), graph, sets);
