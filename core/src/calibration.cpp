@@ -103,8 +103,7 @@ CalibrationInForce apply_calibration(const std::string& path, const std::string&
   const YamlDocument doc = parse_yaml(c.text, path);
   const Source& src = doc.src;
   const Value& root = doc.root;
-  if (!root.is_map()) src.fail(root, "", "expected a calibration written by strainflow calibrate, found " + describe(root));
-  check_keys(src, root, "",
+  check_document(src, root, "calibration written by strainflow calibrate",
              {"strainflow_calibration", "created", "tool", "robot", "inputs", "fit", "estimator", "chain", "held",
               "residuals", "geometry", "channels", "joints"});
   const Value& version = root["strainflow_calibration"];

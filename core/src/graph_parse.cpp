@@ -14,8 +14,8 @@ namespace fs = std::filesystem;
 namespace sf {
 namespace {
 
-const std::vector<std::string> kTopKeys = {"description", "robot",  "plugin_path", "block_size", "max_latency_us",
-                                           "max_memory_mb", "queue", "nodes",       "edges",      "threads",
+const std::vector<std::string> kTopKeys = {"robot", "nodes", "description", "plugin_path", "block_size", "max_latency_us",
+                                           "max_memory_mb", "queue", "edges",      "threads",
                                            "lock_memory", "calibration"};
 
 // A thread each: far more than any rig needs, few enough for a small machine.
@@ -183,9 +183,7 @@ GraphDesc parse_graph(const std::string& text, const std::string& name, const st
   g.root = std::move(doc.root);
   g.resolved_yaml = std::move(doc.resolved_yaml);
   g.base = fs::path(name).parent_path().string();
-  if (!g.root.is_map())
-    throw ConfigError(name + ": expected a map with 'robot' and 'nodes', found " + describe(g.root));
-  check_keys(g.src, g.root, "", kTopKeys);
+  check_document(g.src, g.root, "graph", kTopKeys);
   parse_settings(g);
   parse_nodes(g);
   check_cycles(g);

@@ -110,8 +110,8 @@ sf_robot parse_robot(const Value& root, const Source& src) {
   sf_robot r;
   std::memset(&r, 0, sizeof r);
   r.struct_size = sizeof(sf_robot);
-  check_keys(src, root, "",
-             {"name", "description", "base", "joint2", "links", "end_effector", "material", "actuators", "frames"});
+  check_document(src, root, "robot file",
+                 {"links", "base", "end_effector", "material", "name", "description", "joint2", "actuators", "frames"});
   const Value& base = required(src, root, "", "base");
   check_keys(src, base, "base", {"position"});
   const Value& pos = required(src, base, "base", "position");

@@ -66,6 +66,11 @@ long long value_integer(const Source& src, const Value& v, const std::string& pa
 std::string value_string(const Source& src, const Value& v, const std::string& path);
 // Refuses any key of `map` not in `valid`, suggesting the nearest.
 void check_keys(const Source& src, const Value& map, const std::string& path, const std::vector<std::string>& valid);
+// A file's top level: a map with at least one of `valid`'s keys, then
+// check_keys. Else the file is not a `what` at all, and the refusal names
+// the file and says so without quoting a word of it (it may be any file:
+// --set robot=/etc/shadow).
+void check_document(const Source& src, const Value& root, const std::string& what, const std::vector<std::string>& valid);
 
 // The candidate nearest to `word` by edit distance, or "" if none is close.
 std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
