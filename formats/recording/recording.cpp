@@ -359,7 +359,13 @@ Reader::Status Reader::next(BlockData& out) {
       return Status::kEnd;
     }
     std::string why;
-    const Check c = check_block(offset_, why);
+    Check c = check_block(offset_, why);
+    // Version 1 has no block header CRC: a damaged scan count reads as a
+    // block running past the end. A whole block after it makes it damage.
+    if (c == Check::kCut && version_ < 2 && resync(offset_ + 1) < size_) {
+      c = Check::kDamaged;
+      why += ", yet whole blocks follow: a damaged scan count";
+    }
     if (c == Check::kCut || (c == Check::kDamaged && version_ < 2 && why == "CRC mismatch" &&
                              offset_ + buf_.size() == size_)) {
       // (Version 1 could not tell a damaged last block from a cut.)

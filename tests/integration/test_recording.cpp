@@ -38,12 +38,16 @@ class RecordingTest : public sf::test::TempDirTest {
     std::string out;
     ASSERT_EQ(cli({"run", g, "--scans", std::to_string(scans), "--quiet"}, &out), 0) << out;
   }
+
+ public:
   // Offsets of every block of a recording, and each block's sequence numbers.
   struct Layout {
     uint64_t header_end = 0;
     std::vector<uint64_t> starts;
     std::vector<std::vector<uint64_t>> seqs;
   };
+
+ protected:
   static Layout layout(const std::string& path) {
     Layout l;
     sf::rec::Reader r(path);
@@ -338,11 +342,11 @@ TEST_F(RecordingTest, RefusedRecordingsLeakNoFileDescriptor) {
   EXPECT_LE(open_fds(), before + 1);
 }
 
-// Version 1 recordings (no block header CRC) are still read.
-TEST_F(RecordingTest, Version1RecordingsStillRead) {
-  make_recording(1000);
-  const Layout l = layout(rec_);
-  std::string b = sf::test::read_file(rec_);
+// rec_ rewritten as version 1 wrote it: magic ...\1, a zero where the
+// block header CRC is, each block's CRC and the file header's CRC
+// recomputed. Returns its bytes; `l` is rec_'s layout.
+std::string as_version1(const std::string& rec, const RecordingTest::Layout& l) {
+  std::string b = sf::test::read_file(rec);
   // Rewrite it as version 1 did: magic ...\1, a zero where the block
   // header CRC is, each block's CRC and the file header's CRC recomputed.
   b[7] = 1;
@@ -354,10 +358,51 @@ TEST_F(RecordingTest, Version1RecordingsStillRead) {
     const uint32_t crc = sf::rec::crc32(b.data() + at, end - at - 4);
     std::memcpy(&b[end - 4], &crc, 4);
   }
+  return b;
+}
+
+// Version 1 recordings (no block header CRC) are still read.
+TEST_F(RecordingTest, Version1RecordingsStillRead) {
+  make_recording(1000);
+  const Layout l = layout(rec_);
   const std::string v1 = (dir_ / "v1.sfrec").string();
-  std::ofstream(v1, std::ios::binary) << b;
+  std::ofstream(v1, std::ios::binary) << as_version1(rec_, l);
   const Layout l1 = layout(v1);
   EXPECT_EQ(l1.seqs, l.seqs);
+}
+
+// Version 1 has no block header CRC: a damaged scan count made a block run
+// past the end of the file, and the reader called that a cut (exit 0,
+// every block after it lost). Whole blocks after it make it damage.
+TEST_F(RecordingTest, Version1DamagedScanCountIsDamageWhenBlocksFollow) {
+  make_recording(2000);
+  const Layout l = layout(rec_);
+  ASSERT_GE(l.starts.size(), 4u);
+  std::string b = as_version1(rec_, l);
+  b[l.starts[1] + 4 + 2] = static_cast<char>(b[l.starts[1] + 4 + 2] ^ 0x40);  // n += 2^22 scans
+  const std::string bad = (dir_ / "v1bad.sfrec").string();
+  std::ofstream(bad, std::ios::binary) << b;
+  const std::string why = damage_of(bad);
+  EXPECT_NE(why.find("a partial block of"), std::string::npos) << why;
+  EXPECT_NE(why.find("yet whole blocks follow: a damaged scan count"), std::string::npos) << why;
+  std::string log;
+  EXPECT_EQ(cli({"convert", bad, (dir_ / "v1bad.csv").string()}, &log), 1) << log;
+  // Salvage reads on at block 2, and says which scans block 1 held.
+  sf::rec::Reader r(bad, true);
+  sf::rec::BlockData blk;
+  std::vector<uint64_t> seqs;
+  while (r.next(blk) == sf::rec::Reader::Status::kBlock) seqs.insert(seqs.end(), blk.seq.begin(), blk.seq.end());
+  ASSERT_EQ(r.damage().size(), 1u);
+  EXPECT_EQ(r.lost_scans(), l.seqs[1].size());
+  EXPECT_EQ(seqs.size(), 2000u - l.seqs[1].size());
+  // A cut in the last block (nothing whole after it) is still a cut.
+  const std::string cut = (dir_ / "v1cut.sfrec").string();
+  const std::string whole = as_version1(rec_, l);
+  std::ofstream(cut, std::ios::binary) << whole.substr(0, whole.size() - 100);
+  sf::rec::Reader c(cut);
+  while (c.next(blk) == sf::rec::Reader::Status::kBlock) {
+  }
+  EXPECT_NE(c.truncation().find("truncated"), std::string::npos);
 }
 
 }  // namespace
