@@ -5,6 +5,7 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -35,7 +36,15 @@ class Csv : public sf::Node {
       inputs_ = {"t"};
       for (auto& c : sf::channels::estimate_columns()) inputs_.push_back(c);
       n_estimate_ = inputs_.size();
-      for (auto& c : p.list("extra")) inputs_.push_back(c);
+      // A column twice would give the file two columns of one name.
+      for (auto& c : p.list("extra")) {
+        const auto own_end = inputs_.begin() + static_cast<long>(n_estimate_);  // (inputs_ grows)
+        const bool own = c == "seq" || c == "flags" || std::find(inputs_.begin(), own_end, c) != own_end;
+        if (own || std::find(inputs_.begin(), inputs_.end(), c) != inputs_.end())
+          throw sf::ParamError("extra", "'" + c + "' is a column of the CSV already (" +
+                                            (own ? "one of the Estimate CSV's own" : "named twice in extra") + ")");
+        inputs_.push_back(c);
+      }
     }
   }
 

@@ -63,7 +63,7 @@ def pipeline_errors(name, poses, held, calibration=None):
         f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n"
         f"  transform: {{plugin: global, input: rbme}}\n"
         f"  csv: {{plugin: csv, input: transform, path: {w(name + '.csv')}, "
-        f"extra: [t, true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
+        f"extra: [true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
     p = run([exe, "run", g])
     d = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
     out = []

@@ -127,7 +127,7 @@ TEST_F(ConditionStage, ChannelMapReadsALoggersOwnNamesAndUnits) {
                     << kEstimate << "  csv: {plugin: csv, input: transform, path: " << e_si << "}\n";
   std::ofstream(g2) << "robot: " << sf::test::kRobot << "\nnodes:\n  acquire: {plugin: replay, path: " << logger
                     << "}\n  filter:\n    plugin: condition\n    input: acquire\n" << map << kEstimate
-                    << "  csv: {plugin: csv, input: transform, path: " << e_map << ", extra: [t, shoulder]}\n";
+                    << "  csv: {plugin: csv, input: transform, path: " << e_map << ", extra: [shoulder]}\n";
   ASSERT_EQ(run_cli({"run", g1, "--quiet"}, log), 0) << sf::test::read_file(log);
   ASSERT_EQ(run_cli({"run", g2, "--quiet"}, log), 0) << sf::test::read_file(log);
   const Table a = read_table(e_si), b = read_table(e_map);
