@@ -76,6 +76,22 @@ std::vector<std::string> split_csv(const std::string& line) {
   return out;
 }
 
+// The range a references column may hold, and how to say it.
+struct Range {
+  double lo, hi;
+  const char* what;
+};
+Range reference_range(const std::string& column, const std::vector<std::string>& strains) {
+  if (column == "pose") return {-INFINITY, INFINITY, ""};
+  if (column == "t_start" || column == "t_end") return {-1e9, 1e9, "+-1e9 s"};
+  if (column == "seq_start" || column == "seq_end") return {0, 9007199254740992.0, "0..2^53"};
+  if (column == "sigma_m") return {1e-9, 1.0, "1 nm..1 m"};
+  if (column == "sigma_strain") return {1e-12, 0.01, "1e-12..0.01 m/m"};
+  if (std::find(strains.begin(), strains.end(), column) != strains.end())
+    return {-0.1, 0.1, "+-0.1 m/m (10% strain; a gage fails long before)"};
+  return {-100.0, 100.0, "+-100 m (no arm reaches further)"};
+}
+
 std::vector<RefRow> read_references(const std::string& path, const std::vector<std::string>& strains) {
   std::ifstream f(path);
   if (!f) refuse(path + ": cannot open the references: " + std::strerror(errno));
@@ -130,6 +146,12 @@ std::vector<RefRow> read_references(const std::string& path, const std::vector<s
       if (!parse_number(cells[it->second], v))
         refuse(path + ":" + std::to_string(no) + ": column '" + name + "': '" + cells[it->second] +
                "' is not a finite number");
+      // What a reference can be (a unit slip, or 1e308, would otherwise
+      // reach the solver and fail it without a word about why).
+      const auto [lo, hi, what] = reference_range(name, strains);
+      if (!(v >= lo && v <= hi))
+        refuse(path + ":" + std::to_string(no) + ": column '" + name + "': " + cells[it->second] + " is outside " +
+               what + ": a unit slip?");
       return v;
     };
     RefRow r;
@@ -643,7 +665,26 @@ int cmd_calibrate(int argc, char** argv) {
     std::fprintf(stderr, "strainflow calibrate: the poses determine none of the parameters of --fit %s\n", a.fit_text.c_str());
   const FitResult fit = solve(p, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nfree)));
   if (fit.status < 0 || !std::isfinite(fit.cost)) {
-    std::fprintf(stderr, "strainflow calibrate: the solver failed (status %d)\n", fit.status);
+    // The free parameter that ran furthest, in its own scale, is where to look.
+    const std::vector<double> at = p.values(fit.z);
+    size_t worst = nfree;
+    double far = -1;
+    for (size_t k = 0; k < nfree; ++k) {
+      const Param& q = params[p.free[k]];
+      const double d = std::isfinite(at[p.free[k]]) ? std::abs(at[p.free[k]] - q.nominal) / q.scale : INFINITY;
+      if (d > far) far = d, worst = k;
+    }
+    std::string which = "no parameter was free";
+    if (worst < nfree) {
+      const Param& q = params[p.free[worst]];
+      which = "the parameter furthest from its nominal value is " + q.name + " (" + q.unit + "): " +
+              (std::isfinite(at[p.free[worst]]) ? num(at[p.free[worst]]) : std::string("not finite")) + " against " +
+              num(q.nominal);
+    }
+    std::fprintf(stderr,
+                 "strainflow calibrate: the solver failed (status %d, cost %s); %s: check the references and poses "
+                 "that move it, or leave it out of --fit\n",
+                 fit.status, num(fit.cost).c_str(), which.c_str());
     return cli::kExitFailed;
   }
   const std::vector<double> fitted = p.values(fit.z);
