@@ -26,6 +26,8 @@ add_dependencies(test_dds strainflow sf_sim sf_dds sf_dds_in sf_condition sf_lag
 set_tests_properties(test_dds PROPERTIES
   ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/pipeline_configs/cyclonedds-loopback.xml"
   RUN_SERIAL TRUE)
+strainflow_test(test_hostile SOURCES integration/test_hostile.cpp LABELS "integration")
+add_dependencies(test_hostile strainflow sf_sim sf_record sf_replay sf_csv sf_condition sf_lagrange sf_chain sf_global)
 strainflow_test(test_recording SOURCES integration/test_recording.cpp LABELS "integration")
 target_link_libraries(test_recording PRIVATE strainflow_recording)
 add_dependencies(test_recording strainflow sf_sim sf_record sf_replay sf_csv)

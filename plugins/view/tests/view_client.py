@@ -412,6 +412,110 @@ async def slow_clients(run):
           f"for the stuck one, which was told so ({told['message']}); every node took all {want} scans, none dropped")
 
 
+def raw_request(port, head):
+    """One HTTP request by hand; the status line and the body."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=5)
+    s.sendall(head.encode())
+    answer = b""
+    try:
+        while True:
+            chunk = s.recv(65536)
+            if not chunk:
+                break
+            answer += chunk
+            if b"\r\n\r\n" in answer and b"Content-Length" in answer:
+                head_end = answer.index(b"\r\n\r\n") + 4
+                n = int(re.search(rb"Content-Length: (\d+)", answer).group(1))
+                if len(answer) >= head_end + n:
+                    break
+    finally:
+        s.close()
+    return answer.split(b"\r\n", 1)[0].decode(), answer.split(b"\r\n\r\n", 1)[-1].decode()
+
+
+def cpu_seconds(pid):
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+async def admission(run):
+    port = run.port
+    upgrade = ("GET / HTTP/1.1\r\nHost: {host}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n{origin}"
+               "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+               f"Sec-WebSocket-Protocol: {SUBPROTOCOL}\r\n\r\n")
+    # DNS rebinding: a name that resolves here, but is not the view's.
+    for req in [f"GET / HTTP/1.1\r\nHost: rebind.example:{port}\r\n\r\n",
+                f"GET /stats.json HTTP/1.1\r\nHost: rebind.example:{port}\r\n\r\n",
+                upgrade.format(host=f"rebind.example:{port}", origin="")]:
+        status, body = raw_request(port, req)
+        check(status == "HTTP/1.1 403 Forbidden" and f"Host 'rebind.example:{port}' is not this view's address" in body,
+              f"Host rebind.example: {status} {body!r}")
+    # A page on another site.
+    status, body = raw_request(port, upgrade.format(host=f"127.0.0.1:{port}", origin="Origin: http://evil.example\r\n"))
+    check(status == "HTTP/1.1 403 Forbidden" and "Origin 'http://evil.example' is not this view's page" in body,
+          f"Origin evil.example: {status} {body!r}")
+    # The view's own page, a lab's allowed origin, localhost by name, no Origin (a script): served.
+    for origin in [f"http://127.0.0.1:{port}", f"http://localhost:{port}", "https://lab.example"]:
+        async with websockets.connect(run.ws, subprotocols=[SUBPROTOCOL], origin=origin) as ws:
+            check((await recv_json(ws))["op"] == "serverInfo", f"origin {origin}: no serverInfo")
+    status, _ = raw_request(port, f"GET /metrics HTTP/1.1\r\nHost: localhost:{port}\r\nConnection: close\r\n\r\n")
+    check(status == "HTTP/1.1 200 OK", f"Host localhost: {status}")
+    print("admission: foreign Host (DNS rebinding) and Origin refused with 403; own page, allowed origin served")
+
+
+def flood(run, n=1000):
+    """n idle TCP connections at once, against max_connections 80 and a 1 s
+    request timeout: the accept loop must not spin, the run must go on."""
+    import resource
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if soft < n + 64:
+        resource.setrlimit(resource.RLIMIT_NOFILE, (min(hard, n + 256), hard))
+    socks = []
+    cpu0, t0 = cpu_seconds(run.p.pid), time.monotonic()
+    for _ in range(n):
+        s = socket.socket()
+        s.setblocking(False)
+        try:
+            s.connect(("127.0.0.1", run.port))
+        except BlockingIOError:
+            pass
+        socks.append(s)
+    time.sleep(2.0)
+    busy = (cpu_seconds(run.p.pid) - cpu0) / (time.monotonic() - t0)
+    for s in socks:
+        s.close()
+    check(busy < 0.6, f"strainflow used {busy:.2f} of a core while {n} idle connections were open (a spinning accept?)")
+    time.sleep(0.5)
+    status, body = raw_request(run.port, f"GET /metrics HTTP/1.1\r\nHost: 127.0.0.1:{run.port}\r\n"
+                                         "Connection: close\r\n\r\n")
+    check(status == "HTTP/1.1 200 OK", f"/metrics after the flood: {status}")
+    refused = float(re.search(r"^strainflow_view_refused_total (\S+)$", body, re.M).group(1))
+    open_now = float(re.search(r"^strainflow_view_open_connections (\S+)$", body, re.M).group(1))
+    check(refused >= n - 80, f"{refused:.0f} connections refused of {n} against a cap of 80")
+    check(open_now <= 80, f"{open_now:.0f} connections open, above max_connections 80")
+    stats = run.wait()
+    want = stats["nodes"][0]["scans_out"]
+    for node in stats["nodes"][1:]:
+        check(node["scans_in"] == want and node["dropped_scans"] == 0, f"{node['name']}: scans lost during the flood")
+    print(f"flood: {n} idle connections, {busy:.2f} of a core, {refused:.0f} refused at the cap, "
+          f"every one of {want} scans through every node")
+
+
+def descriptor_limit(exe, robot, work):
+    """A view whose cap the descriptor limit cannot cover is refused before the run."""
+    import resource
+    d = os.path.join(work, "nofile")
+    os.makedirs(d, exist_ok=True)
+    g = os.path.join(d, "g.yaml")
+    open(g, "w").write(f"robot: {robot}\nnodes:\n  acquire: {{plugin: sim}}\n"
+                       "  view: {plugin: view, input: acquire, port: 0, max_connections: 2000}\n")
+    p = subprocess.run([exe, "validate", g], capture_output=True, text=True,
+                       preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_NOFILE, (256, 256)))
+    check(p.returncode == 2 and "may open 256 descriptors" in p.stderr and "LimitNOFILE=" in p.stderr,
+          f"max_connections 2000 under ulimit -n 256: exit {p.returncode}: {p.stderr}")
+    print(f"descriptors: {p.stderr.strip()}")
+
+
 def main():
     scenario, exe, robot, work = sys.argv[1:5]
     if scenario == "protocol":
@@ -428,6 +532,12 @@ def main():
     elif scenario == "slow":
         run = Run(exe, robot, work, "slow", view="client_queue: 16", sim="rate_hz: 2000", args=["--scans", "30000"])
         asyncio.run(slow_clients(run))
+    elif scenario == "flood":
+        descriptor_limit(exe, robot, work)
+        run = Run(exe, robot, work, "flood", args=["--duration", "7"],
+                  view="max_clients: 8, max_connections: 80, request_timeout_s: 1, allow_origins: [https://lab.example]")
+        asyncio.run(admission(run))
+        flood(run)
     else:
         fail(f"unknown scenario {scenario}")
 

@@ -1,0 +1,179 @@
+// Outputs never overwrite inputs (by any name: a path, a hard link, a
+// symlink, a dangling symlink), and configuration files that are hostile
+// or wrong are refused naming the file and the key, never quoting a line
+// of a file that is not what it was given as.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kCli = STRAINFLOW_CLI;
+
+class HostileTest : public sf::test::TempDirTest {
+ protected:
+  int cli(const std::vector<std::string>& args, std::string* out = nullptr) {
+    const std::string log = (dir_ / "cli.log").string();
+    const int rc = sf::test::wait_exit(sf::test::spawn(kCli, args, log));
+    if (out) *out = sf::test::read_file(log);
+    return rc;
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  // A short recording at rec.sfrec.
+  void record() {
+    const std::string g = path("rec.yaml");
+    std::ofstream(g) << "robot: " << sf::test::kRobot
+                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n  rec: {plugin: record, input: acquire, path: "
+                     << path("rec.sfrec") << "}\n";
+    std::string out;
+    ASSERT_EQ(cli({"run", g, "--scans", "500", "--quiet"}, &out), 0) << out;
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+};
+
+// A graph that replays rec.sfrec and writes `sink` to `out`.
+std::string replay_graph(const std::string& rec, const std::string& sinks) {
+  return "robot: " + sf::test::kRobot + "\nnodes:\n  src: {plugin: replay, path: " + rec + "}\n" + sinks;
+}
+
+TEST_F(HostileTest, ARecordSinkOnTheReplayedFileIsRefusedByAnyName) {
+  record();
+  const std::string rec = path("rec.sfrec"), before = sf::test::read_file(rec);
+  fs::create_hard_link(rec, path("hard.sfrec"));
+  fs::create_symlink(rec, path("soft.sfrec"));
+  for (const std::string& out : {rec, path("hard.sfrec"), path("soft.sfrec"), path("./sub/../rec.sfrec")}) {
+    fs::create_directories(dir_ / "sub");
+    const std::string g = write("g.yaml", replay_graph(rec, "  rec: {plugin: record, input: src, path: " + out + "}\n"));
+    for (const char* cmd : {"validate", "run"}) {
+      std::string log;
+      EXPECT_EQ(cli({cmd, g}, &log), 2) << out << "\n" << log;
+      EXPECT_NE(log.find("g.yaml:4:"), std::string::npos) << log;
+      EXPECT_NE(log.find("nodes.rec.path: '" + out + "' is the file nodes.src.path"), std::string::npos) << log;
+      EXPECT_NE(log.find("writing it would destroy that input"), std::string::npos) << log;
+    }
+  }
+  EXPECT_EQ(sf::test::read_file(rec), before);
+}
+
+TEST_F(HostileTest, OutputsOnTheGraphRobotOrEachOtherAreRefused) {
+  record();
+  const std::string rec = path("rec.sfrec");
+  // A csv sink on the graph file itself.
+  std::string g = write("g.yaml", "");
+  g = write("g.yaml", replay_graph(rec, "  out: {plugin: csv, input: src, format: scan, path: " + g + "}\n"));
+  const std::string graph_text = sf::test::read_file(g);
+  std::string log;
+  EXPECT_EQ(cli({"run", g}, &log), 2) << log;
+  EXPECT_NE(log.find("nodes.out.path: '" + g + "' is the file the graph file reads"), std::string::npos) << log;
+  EXPECT_EQ(sf::test::read_file(g), graph_text);
+  // Two record sinks on one file, the second through a dangling symlink.
+  fs::create_symlink(path("new.sfrec"), path("alias.sfrec"));
+  g = write("g2.yaml", replay_graph(rec, "  a: {plugin: record, input: src, path: " + path("new.sfrec") +
+                                               "}\n  b: {plugin: record, input: src, path: " + path("alias.sfrec") + "}\n"));
+  EXPECT_EQ(cli({"validate", g}, &log), 2) << log;
+  EXPECT_NE(log.find("nodes.b.path: '" + path("alias.sfrec") + "' is the file nodes.a.path ('" + path("new.sfrec") +
+                     "') writes too: two writers would corrupt it"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(fs::exists(path("new.sfrec")));
+  // --stats-json on the graph, on the robot (a copy beside it, by hard link) or on a sink's file.
+  const std::string robot = path("robot.yaml");
+  fs::copy_file(sf::test::kRobot, robot);
+  fs::create_hard_link(robot, path("robot_link.json"));
+  g = write("g3.yaml", "robot: " + robot + "\nnodes:\n  src: {plugin: replay, path: " + rec +
+                           "}\n  out: {plugin: csv, input: src, format: scan, path: " + path("out.csv") + "}\n");
+  for (const auto& [target, key] : std::vector<std::pair<std::string, std::string>>{
+           {g, "the graph file reads"},
+           {path("robot_link.json"), "robot ('" + robot + "') reads"},
+           {path("out.csv"), "nodes.out.path writes too"}}) {
+    EXPECT_EQ(cli({"run", g, "--stats-json", target}, &log), 2) << target << "\n" << log;
+    EXPECT_NE(log.find("--stats-json: '" + target + "' is the file " + key), std::string::npos) << log;
+  }
+  EXPECT_EQ(sf::test::read_file(robot), sf::test::read_file(sf::test::kRobot));
+  EXPECT_FALSE(fs::exists(path("out.csv")));  // nothing ran
+  // And a run whose outputs are all its own still runs.
+  EXPECT_EQ(cli({"run", g, "--stats-json", path("stats.json"), "--quiet"}, &log), 0) << log;
+}
+
+TEST_F(HostileTest, CalibrateNeverWritesOverItsInputs) {
+  const std::string robot = path("robot.yaml"), recording = write("rec.sfrec", "recording"),
+                    refs = write("refs.csv", "pose,t_start,t_end,x,y,z,sigma_m\n");
+  fs::copy_file(sf::test::kRobot, robot);
+  fs::create_symlink(refs, path("refs_link.json"));
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--out", recording}, "--out: '" + recording + "' is the file --recording reads"},
+      {{"--report-json", path("refs_link.json")}, "--report-json: '" + path("refs_link.json") + "' is the file --references"},
+      {{"--plot", robot}, "--plot: '" + robot + "' is the file --robot reads"},
+      {{"--plot", path("p.png"), "--out", path("p.png.json")}, "'" + path("p.png.json") + "' is the file --out writes too"},
+  };
+  for (const auto& [extra, want] : cases) {
+    std::vector<std::string> args = {"calibrate", "--robot", robot, "--recording", recording, "--references", refs};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::string log;
+    EXPECT_EQ(cli(args, &log), 2) << log;
+    EXPECT_NE(log.find(want), std::string::npos) << want << "\n" << log;
+  }
+  EXPECT_EQ(sf::test::read_file(recording), "recording");
+  EXPECT_EQ(sf::test::read_file(refs), "pose,t_start,t_end,x,y,z,sigma_m\n");
+  EXPECT_EQ(sf::test::read_file(robot), sf::test::read_file(sf::test::kRobot));
+}
+
+// A reference of 1e308 reached the solver, which failed with "status 4".
+TEST_F(HostileTest, CalibrateRefusesReferencesOutOfRangeAtTheirLine) {
+  const std::string recording = write("rec.sfrec", "x");
+  for (const auto& [row, want] : std::vector<std::pair<std::string, std::string>>{
+           {"p1,0,1,1e308,0,0,1e-4", "refs.csv:3: column 'x': 1e308 is outside +-100 m"},
+           {"p1,0,1,1,0,0,5", "refs.csv:3: column 'sigma_m': 5 is outside 1 nm..1 m"},
+           {"p1,0,1e300,1,0,0,1e-4", "refs.csv:3: column 't_end': 1e300 is outside +-1e9 s"}}) {
+    const std::string refs = write("refs.csv", "pose,t_start,t_end,x,y,z,sigma_m\n# a comment\n" + row + "\n");
+    std::string log;
+    EXPECT_EQ(cli({"calibrate", "--robot", sf::test::kRobot, "--recording", recording, "--references", refs}, &log), 2)
+        << log;
+    EXPECT_NE(log.find(want), std::string::npos) << want << "\n" << log;
+  }
+}
+
+// --set robot=/etc/shadow quoted the file's first line in the error.
+TEST_F(HostileTest, AFileThatIsNotARobotIsNamedNotQuoted) {
+  const std::string secret = "root:$6$s3cr3t$hash:20228:0:99999:7:::";
+  const std::string graph = (fs::path(STRAINFLOW_SOURCE_DIR) / "pipeline_configs/demo.yaml").string();
+  for (const std::string& text : {secret + "\n", "a: '" + secret + "'\n", "- " + secret + "\n", secret + ": 1\n"}) {
+    const std::string f = write("notes.txt", text);
+    std::string log;
+    EXPECT_EQ(cli({"validate", graph, "--set", "robot=" + f}, &log), 2) << log;
+    EXPECT_NE(log.find(f + ": not a robot file (a YAML map with keys such as links"), std::string::npos) << log;
+    EXPECT_EQ(log.find("s3cr3t"), std::string::npos) << log;
+    EXPECT_EQ(cli({"validate", f}, &log), 2) << log;
+    EXPECT_NE(log.find(f + ": not a graph"), std::string::npos) << log;
+    EXPECT_EQ(log.find("s3cr3t"), std::string::npos) << log;
+  }
+  // A robot file with one wrong key is still a robot file: the key is named.
+  const std::string robot = write_robot("material:", "materal:");
+  std::string log;
+  EXPECT_EQ(cli({"validate", graph, "--set", "robot=" + robot}, &log), 2) << log;
+  EXPECT_NE(log.find("unknown key 'materal'"), std::string::npos) << log;
+}
+
+// extra: [t] gave the Estimate CSV a second column t.
+TEST_F(HostileTest, CsvRefusesAColumnTwice) {
+  const std::string graph = (fs::path(STRAINFLOW_SOURCE_DIR) / "pipeline_configs/demo.yaml").string();
+  for (const auto& [extra, want] : std::vector<std::pair<std::string, std::string>>{
+           {"[t]", "'t' is a column of the CSV already (one of the Estimate CSV's own)"},
+           {"[flags]", "'flags' is a column of the CSV already (one of the Estimate CSV's own)"},
+           {"[true_x, true_x]", "'true_x' is a column of the CSV already (named twice in extra)"}}) {
+    std::string log;
+    EXPECT_EQ(cli({"validate", graph, "--set", "nodes.csv.extra=" + extra}, &log), 2) << log;
+    EXPECT_NE(log.find(want), std::string::npos) << want << "\n" << log;
+  }
+}
+
+}  // namespace
