@@ -609,7 +609,9 @@ TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
       std::vector<sf_node_stats> ns;
       while (!done.load()) {
         sf::run_stats(b, r, ns);
-        if (r.state == SF_RUN_ACTIVE) EXPECT_EQ(ns.size(), 3u);
+        if (r.state == SF_RUN_ACTIVE) {
+          EXPECT_EQ(ns.size(), 3u);
+        }
         reads++;
         std::this_thread::sleep_for(std::chrono::microseconds(100));
       }
