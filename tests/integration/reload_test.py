@@ -12,11 +12,13 @@ A 2 kHz sim records every raw scan (record) and writes conditioned strains
    file:line:col, the run goes on untouched;
 3. the recorder's own parameters change, on the same file: refused (it
    would start the recording afresh);
+3b. the CSV's path becomes the graph file itself: refused (an output may
+   not be an input), the graph file untouched;
 4. the driver's own parameters change: a new driver, its sequence
    continuing after the old one's;
 then SIGTERM. Every scan is in the one recording and the one CSV, each
 sequence number once, none missing; the summary and --stats-json count 2
-reloads and 2 refusals; --summary-every printed its lines.
+reloads and 3 refusals; --summary-every printed its lines.
 """
 import json
 import os
@@ -44,20 +46,21 @@ def fail(msg):
     sys.exit(1)
 
 
-def graph(cutoff, amplitude=0.3, sync=1):
+def graph(cutoff, amplitude=0.3, sync=1, csv=None):
     open(w("rig.yaml"), "w").write(
         f"robot: {robot}\nnodes:\n"
         f"  acquire: {{plugin: sim, rate_hz: 2000, motion: sine, amplitude: {amplitude}}}\n"
         f"  rec: {{plugin: record, input: acquire, path: {w('all.sfrec')}, sync_s: {sync}}}\n"
         f"  filter: {{plugin: condition, input: acquire, sample_rate_hz: 2000, lowpass_hz: {cutoff}}}\n"
         f"  shape: {{plugin: lagrange, input: filter}}\n"
-        f"  csv: {{plugin: csv, input: shape, format: scan, path: {w('strains.csv')}}}\n")
+        f"  csv: {{plugin: csv, input: shape, format: scan, path: {csv or w('strains.csv')}}}\n")
 
 
 graph(100)
 p = subprocess.Popen([exe, "run", w("rig.yaml"), "--stats-json", w("stats.json"), "--summary-every", "0.5"],
                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-steps = [lambda: graph(50), lambda: graph("5e9"), lambda: graph(50, sync=2), lambda: graph(50, amplitude=0.2)]
+steps = [lambda: graph(50), lambda: graph("5e9"), lambda: graph(50, sync=2), lambda: graph(50, csv=w("rig.yaml")),
+         lambda: graph(50, amplitude=0.2)]
 for step in steps:
     time.sleep(1.2)
     step()
@@ -75,14 +78,17 @@ if not re.search(re.escape(w("rig.yaml")) + r":\d+:\d+: nodes\.filter\.lowpass_h
     fail("the broken graph: expected a refusal naming file:line:col and the key")
 if not re.search(r"reload refused, the running graph goes on: nodes\.rec\.path: .*would start the file afresh", err):
     fail("a changed recorder on the running recording's file: expected the reload refused")
+if not re.search(r"reload refused, the running graph goes on: " + re.escape(w("rig.yaml")) +
+                 r":\d+:\d+: nodes\.csv\.path: '" + re.escape(w("rig.yaml")) + "' is the file the graph file reads", err):
+    fail("a CSV on the graph file itself: expected the reload refused at its key")
 if not re.search(r"reload 2: .* kept running: rec, filter, shape, csv; the driver changed", err):
     fail("reload 2 (the driver's amplitude): expected a new driver and everything else kept")
 if len(re.findall(r"^t=.*scans/s", err, re.M)) < 4 and len(re.findall(r"scans", err)) < 4:
     fail("--summary-every 0.5 printed no periodic lines")
 stats = json.load(open(w("stats.json")))
-if stats["reloads"] != 2 or stats["reloads_refused"] != 2:
-    fail(f"--stats-json reloads {stats['reloads']}, refused {stats['reloads_refused']}: expected 2 and 2")
-if "reloads: 2 accepted, 2 refused" not in out or out.count("until reload") != 2:
+if stats["reloads"] != 2 or stats["reloads_refused"] != 3:
+    fail(f"--stats-json reloads {stats['reloads']}, refused {stats['reloads_refused']}: expected 2 and 3")
+if "reloads: 2 accepted, 3 refused" not in out or out.count("until reload") != 2:
     fail("the summary does not count the reloads:\n" + out)
 
 subprocess.run([exe, "convert", w("all.sfrec"), w("all.csv")], check=True, capture_output=True)
