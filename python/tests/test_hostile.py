@@ -148,6 +148,16 @@ def test_h5_filter_it_does_not_read_is_refused(rec):
     refused(path, "uses HDF5 filter 32000", rec / "o.csv")
 
 
+def test_h5_that_crashes_libhdf5_is_refused_not_a_crash(rec):
+    """A file fuzzing found (fuzz/corpus/hdf5): libhdf5 1.10 copies 2^60
+    bytes from its global heap reading an attribute. The library runs in
+    the reader's child process, so the reader refuses the file instead."""
+    corpus = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(ROBOT))), "fuzz", "corpus", "hdf5")
+    path = rec / "segv.h5"
+    path.write_bytes(open(os.path.join(corpus, "libhdf5_segv_global_heap.h5"), "rb").read())
+    refused(path, "the HDF5 library was killed by signal", rec / "o.csv")
+
+
 def test_h5_whole_file_still_reads(rec):
     a = strainflow.read(str(rec / "rec.h5"))
     b = strainflow.read(str(rec / "rec.sfrec"))

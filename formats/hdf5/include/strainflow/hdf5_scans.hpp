@@ -38,10 +38,14 @@ class Writer {
   std::unique_ptr<Impl> impl_;
 };
 
-// The scans of a .h5 written by Writer, as a recording reads.
+// The scans of a .h5 written by Writer, as a recording reads. The HDF5
+// library runs in a child process (it is not safe on crafted files): a
+// child that crashes, or sends nothing for `timeout_ms`, is a refused file.
 class Reader : public rec::BlockSource {
  public:
-  explicit Reader(const std::string& path);  // throws: not HDF5, not strainflow's layout
+  static constexpr int kTimeoutMs = 20000;
+  // throws: not HDF5, not strainflow's layout, refused as hostile
+  explicit Reader(const std::string& path, int timeout_ms = kTimeoutMs);
   ~Reader() override;
   const rec::Header& header() const override;
   rec::ReadStatus next(rec::BlockData& out) override;
