@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # fuzz/run.sh [SECONDS] [TARGET...]: runs the fuzz targets longer than CI
-# does (default 1800 s each, all five, two at a time), from their corpora in
+# does (default 1800 s each, every fuzz/fuzz_*.cpp target, two at a time), from their corpora in
 # build-fuzz/corpus (kept between runs) and fuzz/corpus. A crash is written
 # to build-fuzz/long/TARGET-crash-*: fix it, then add the input to
 # fuzz/corpus/TARGET/ so that CI runs it from then on.
@@ -8,7 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-1800}
 shift || true
-targets=${*:-graph recording scan_csv calibration udp_packet}
+all=$(ls fuzz/fuzz_*.cpp | sed 's|fuzz/fuzz_||; s|\.cpp$||')
+targets=${*:-$all}
 STRAINFLOW_TEST_CONFIGS=fuzz STRAINFLOW_FUZZ_SECONDS=1 bash scripts/test.sh > /dev/null
 mkdir -p build-fuzz/long
 run() {
