@@ -14,16 +14,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kCli = STRAINFLOW_CLI;
-
 class HostileTest : public sf::test::TempDirTest {
  protected:
-  int cli(const std::vector<std::string>& args, std::string* out = nullptr) {
-    const std::string log = (dir_ / "cli.log").string();
-    const int rc = sf::test::wait_exit(sf::test::spawn(kCli, args, log));
-    if (out) *out = sf::test::read_file(log);
-    return rc;
-  }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   // A short recording at rec.sfrec.
   void record() {

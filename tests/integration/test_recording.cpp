@@ -15,16 +15,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kCli = STRAINFLOW_CLI;
-
 class RecordingTest : public sf::test::TempDirTest {
  protected:
-  int cli(const std::vector<std::string>& args, std::string* out = nullptr) {
-    const std::string log = (dir_ / "cli.log").string();
-    const int rc = sf::test::wait_exit(sf::test::spawn(kCli, args, log));
-    if (out) *out = sf::test::read_file(log);
-    return rc;
-  }
   // sim -> {record, Scan CSV} over `scans` scans; blocks of 333 so the
   // recording's blocks are odd-sized (the padding path).
   void make_recording(int scans) {

@@ -92,6 +92,15 @@ class TempDirTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
+  // strainflow ARGS...: its exit code (128+N for a signal), and what it
+  // printed (stdout and stderr) in `out`.
+  int cli(const std::vector<std::string>& args, std::string* out = nullptr) {
+    const std::string log = (dir_ / "cli.log").string();
+    const int rc = wait_exit(spawn(STRAINFLOW_CLI, args, log));
+    if (out) *out = read_file(log);
+    return rc;
+  }
+
   // A graph on the default robot (or `robot`) with the test plugins on its
   // path: line 1 is robot:, line 2 plugin_path:, the body starts on line 3.
   static std::string graph_text(const std::string& body, const std::string& robot = kRobot) {
