@@ -71,6 +71,9 @@ if(STRAINFLOW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(tests/cmake/StrainflowTest.cmake)
+  # What only the tests need from outside (npm packages): built by
+  # scripts/test.sh, never by a plain build.
+  add_custom_target(strainflow_test_deps)
 endif()
 
 # The floors, each using only those before it: core (the engine and the

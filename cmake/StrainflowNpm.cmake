@@ -1,13 +1,16 @@
-# strainflow_npm_ci(NAME SOURCE_DIR DEST_DIR [COPY from to ...])
+# strainflow_npm_ci(NAME SOURCE_DIR DEST_DIR [TEST] [COPY from to ...])
 # Runs `npm ci` against SOURCE_DIR's package.json and committed
 # package-lock.json in DEST_DIR (in the build), again only when the lock
 # changes; then copies files out of DEST_DIR/node_modules (COPY pairs,
 # `from` relative to node_modules). Defines the target NAME and sets
 # NAME_NODE_MODULES. Without npm, warns and defines nothing.
+# TEST: packages only tests use. NAME is then not part of a plain build
+# (scripts/demo.sh fetches none of them) but of the target
+# strainflow_test_deps, which scripts/test.sh builds before running ctest.
 find_program(STRAINFLOW_NPM npm)
 find_program(STRAINFLOW_NODE node)
 function(strainflow_npm_ci name src dest)
-  cmake_parse_arguments(ARG "" "" "COPY" ${ARGN})
+  cmake_parse_arguments(ARG "TEST" "" "COPY" ${ARGN})
   if(NOT STRAINFLOW_NPM OR NOT STRAINFLOW_NODE)
     message(WARNING "npm or node not found: ${name} is not installed, and the tests that need it are skipped")
     return()
@@ -35,6 +38,11 @@ function(strainflow_npm_ci name src dest)
     ${copies}
     DEPENDS ${src}/package.json ${src}/package-lock.json
     COMMENT "${name}: npm ci (${src}/package-lock.json)")
-  add_custom_target(${name} ALL DEPENDS ${outputs})
+  if(ARG_TEST)
+    add_custom_target(${name} DEPENDS ${outputs})
+    add_dependencies(strainflow_test_deps ${name})
+  else()
+    add_custom_target(${name} ALL DEPENDS ${outputs})
+  endif()
   set(${name}_NODE_MODULES ${dest}/node_modules PARENT_SCOPE)
 endfunction()

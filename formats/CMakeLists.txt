@@ -70,7 +70,7 @@ install(TARGETS strainflow_mcap EXPORT strainflowTargets ARCHIVE DESTINATION ${C
 
 # The MCAP files checked by an independent reader (Foxglove's @mcap/core, npm).
 if(STRAINFLOW_BUILD_TESTS)
-  strainflow_npm_ci(mcap_npm ${CMAKE_CURRENT_SOURCE_DIR}/mcap/tests ${CMAKE_BINARY_DIR}/mcap-npm)
+  strainflow_npm_ci(mcap_npm ${CMAKE_CURRENT_SOURCE_DIR}/mcap/tests ${CMAKE_BINARY_DIR}/mcap-npm TEST)
   if(mcap_npm_NODE_MODULES)
     configure_file(mcap/tests/mcap_check.mjs ${CMAKE_BINARY_DIR}/mcap-npm/mcap_check.mjs COPYONLY)
     find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -19,6 +19,7 @@ for c in $configs; do
   case "$c" in
     release)
       bash scripts/build.sh build
+      cmake --build build -j2 --target strainflow_test_deps  # test-only npm packages
       ctest --test-dir build -j2 --timeout 600
       # The SDK as a user gets it: install, then build the template driver
       # out of tree against the installed package and run its conformance test.
@@ -38,6 +39,7 @@ for c in $configs; do
       [ -f build-asan/build.ninja ] || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DSTRAINFLOW_SANITIZER=address -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
       cmake --build build-asan -j2
+      cmake --build build-asan -j2 --target strainflow_test_deps
       ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
         ctest --test-dir build-asan -j2 --timeout 900
       ;;

@@ -11,12 +11,15 @@ foreach(scenario protocol metrics slow flood)
   set_tests_properties(view_${scenario} PROPERTIES LABELS "view;integration" TIMEOUT 180)
 endforeach()
 
+# The browser test's driver (playwright-core, its own package.json and
+# lock here: a test-only package, never fetched by a plain build).
+strainflow_npm_ci(view_test_npm ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/view-test-npm TEST)
 find_program(STRAINFLOW_NODE node)
-if(STRAINFLOW_NODE AND STRAINFLOW_VIEW_NODE_MODULES)
+if(STRAINFLOW_NODE AND view_test_npm_NODE_MODULES AND STRAINFLOW_VIEW_NODE_MODULES)
   # Beside node_modules, so that `import "playwright-core"` finds it.
-  configure_file(view_browser.mjs ${CMAKE_BINARY_DIR}/view-npm/view_browser.mjs COPYONLY)
+  configure_file(view_browser.mjs ${CMAKE_BINARY_DIR}/view-test-npm/view_browser.mjs COPYONLY)
   add_test(NAME view_browser
-    COMMAND ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/view-npm/view_browser.mjs $<TARGET_FILE:strainflow> ${robot}
+    COMMAND ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/view-test-npm/view_browser.mjs $<TARGET_FILE:strainflow> ${robot}
             ${CMAKE_CURRENT_BINARY_DIR}/work-browser ${CMAKE_BINARY_DIR}/view-screenshot.png)
   set_tests_properties(view_browser PROPERTIES LABELS "view;integration;browser" TIMEOUT 180)
 endif()
