@@ -53,10 +53,15 @@ os.makedirs(work)
 br = f"{tag}-br"
 try:
     sh("ip", "netns", "add", br)
+    made.append(br)
+    # `ip netns exec` remounts / (mount --make-rslave) and /sys: a root
+    # without those rights (a container, a chroot) can add a namespace but
+    # not run anything in it.
+    sh("ip", "netns", "exec", br, "true")
 except RuntimeError as e:
-    print(f"SKIP: cannot create network namespaces here ({e}); this test needs root and CAP_SYS_ADMIN")
+    print(f"SKIP: cannot create or enter network namespaces here ({e}); this test needs root with CAP_SYS_ADMIN "
+          "and a / it may remount")
     sys.exit(77)
-made.append(br)
 sh("ip", "-n", br, "link", "add", "br0", "type", "bridge")
 sh("ip", "-n", br, "link", "set", "br0", "up")
 for name, addr in hosts.items():
