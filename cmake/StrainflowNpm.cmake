@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # strainflow_npm_ci(NAME SOURCE_DIR DEST_DIR [TEST] [COPY from to ...])
 # Runs `npm ci` against SOURCE_DIR's package.json and committed
 # package-lock.json in DEST_DIR (in the build), again only when the lock

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The Debian package, by CPack's DEB generator: `cpack -G DEB` in a build
 # configured with CMAKE_INSTALL_PREFIX=/usr (scripts/package.sh). One
 # package: the CLI and the conformance tool, the plugins under
@@ -6,6 +7,7 @@
 # /usr/share/strainflow, the docs, and the systemd service strainflow@.
 # dpkg-shlibdeps computes Depends from the binaries and plugins.
 set(CPACK_GENERATOR DEB)
+set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)  # Apache-2.0 (packaging/debian/copyright)
 set(CPACK_PACKAGE_NAME strainflow)
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGE_VENDOR "strainflow")

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # strainflow_add_plugin(NAME SOURCES src... [LIBS lib...] [DEFINITIONS d...]
 #                       [OUTPUT_DIRECTORY dir] [NO_INSTALL])
 # Builds sf_NAME.so (into the build's plugin folder unless OUTPUT_DIRECTORY
