@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.22)
 project(strainflow VERSION 0.1.0 LANGUAGES C CXX)
 

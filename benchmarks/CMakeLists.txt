@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Benchmarks: beside the tests, not among them (speed is measured, never
 # asserted). Each prints medians and ratios against a baseline run in the
 # same process.

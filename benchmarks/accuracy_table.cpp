@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Accuracy of the shape estimators on the default robot's link 2 (three
 // gage sets at 0.1, 0.4, 0.7 m of 1 m): tip deflection error for static
 // loads and for a link vibrating in its first two modes, from strains

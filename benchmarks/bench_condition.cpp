@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Condition-stage throughput on one core (Google Benchmark): 36 channels of
 // quarter-bridge ratios converted to strain and low-passed (4th-order
 // Butterworth), next to the same stage passing strains through untouched

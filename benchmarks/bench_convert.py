@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """convert's speed: a recording (.sfrec, 200000 scans of the sim's 56
 channels) to .mcap (zstd), .mcap (lz4), .h5 and a Scan CSV, against `cp` of
 the same file in the same run. Medians of 3; MB/s of the input and scans/s.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // DDS benchmark, on loopback: scans/s that reach a subscriber in another
 // process (`strainflow echo`), one sample per scan (the state topic) and
 // batched (raw scan blocks), next to ddsperf's figures for samples of the

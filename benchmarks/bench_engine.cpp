@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Engine benchmark: the lock-free engine against the same engine built on a
 // std::mutex + condition_variable channel, in the same process.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Estimator benchmark (Google Benchmark): lagrange + chain + global on one
 // core, as the plugins run them (whole blocks, channels contiguous across
 // scans), next to a naive scan-at-a-time version (gather a scan, dense 6x18

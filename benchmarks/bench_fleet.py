@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Fleet benchmark: N simulated arms at 1 kHz each (one acquisition process,
 fleet_acquire.yaml --robots 1-N), estimated by E processes
 (fleet_estimate.yaml, N/E arms each), every arm's state received by one

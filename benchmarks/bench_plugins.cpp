@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Benchmark plugins: an in-memory source that fills whole blocks with no
 // work per scan beyond sequence and timestamp, and a trivial pass-through
 // stage. With them a run measures the engine itself: handover, queues,

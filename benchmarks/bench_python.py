@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """strainflow.run (in process, no threads) against `strainflow run` (replay
 of the same recording through the same stages, threads and queues) on the
 same 200000 scans: scans/s, medians of 3, and their ratio.

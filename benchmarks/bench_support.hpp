@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the single-core stage benchmarks share: the default robot and a
 // Google Benchmark reporter that keeps the medians for the closing ratios.
 // The plugins run in the plugin harness (strainflow/testing/harness.hpp):

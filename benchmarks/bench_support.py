@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """What the Python benchmarks share: the strainflow binary and a sim
 recording to work on."""
 import os

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """View benchmark: throughput.yaml (the sim as fast as it goes through every
 stage) without a view, and with a view sink and 3 clients subscribed to
 every channel, interleaved in one session; medians of the driver's scans/s

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 configure_file(include/strainflow/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/strainflow/version.h @ONLY)
 
 # The SDK: headers only, what a plugin compiles against.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 strainflow_add_plugin(sim SOURCES sim/sim.cpp)
 strainflow_add_plugin(replay SOURCES replay/replay.cpp LIBS strainflow::mcap)
 strainflow_add_plugin(dds_in SOURCES dds/dds_driver.cpp LIBS strainflow::dds)

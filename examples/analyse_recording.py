@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Notebook-style: a recording, two estimators, one figure.
 
     /usr/bin/python3 examples/analyse_recording.py RECORDING GRAPH OUT.png

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """A calibration rig on the sim: recordings of held poses of an arm whose
 hardware is not what its robot file draws, and the reference measurements
 a lab would take of them. What README.md's calibration walkthrough runs,

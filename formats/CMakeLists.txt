@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # What several plugins, drivers and tools share on the wire or on disk.
 # Each library here is installed and exported by the CMake package, so a
 # plugin built out of tree can use it the way the in-tree ones do.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # libFuzzer targets (clang, -DSTRAINFLOW_FUZZ=ON: everything is built with
 # ASan, UBSan and coverage for the fuzzer). Each is a CTest test that runs
 # from its committed seed corpus (fuzz/corpus/NAME: seeds, and every input

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The condition stage's calibration file, in the plugin harness: any file
 // is accepted (finite offsets and gains of known channels) or refused
 // naming its line.

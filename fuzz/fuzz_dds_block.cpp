@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A received DDS ScanBlock into the dds_in driver's scans: whatever counts
 // and sequence lengths a publisher sends (the first bytes), the block is
 // taken whole and consistent, or refused with a message; never read past

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Graph and robot files: any text is parsed into a description or refused
 // with a ConfigError; anything else (a crash, an abort, another exception,
 // a hang, unbounded memory) is a finding.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The HDF5 reader under convert, replay and strainflow.read: any file is
 // read as scans or refused (std::runtime_error); never a crash or a hang of
 // the reader's process, a read of another file (external storage, external

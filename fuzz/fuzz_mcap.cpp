@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The MCAP reader under strainflow's scans: any bytes are read as scans, a
 // cut, or refused (std::runtime_error, DamageError); never a crash, a hang
 // or an allocation the file merely claims.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Single-bit flips in a finished MCAP file the product wrote (the sim
 // through the mcap sink, fuzz/data/product.mcap): each input names the bits
 // to flip (4 bytes each, little-endian, taken modulo the file's bits). The

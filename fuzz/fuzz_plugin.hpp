@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the fuzz targets that run a plugin in the harness share.
 #pragma once
 

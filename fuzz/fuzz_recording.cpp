@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The recording reader: any bytes are read as whole blocks, a cut, or
 // refused (std::runtime_error, DamageError); with salvage (the first
 // byte's low bit) damaged stretches are skipped.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The replay driver reading a Scan CSV, in the plugin harness: any file is
 // read to its end, or refused at create or read with a message.
 #include <strainflow/testing/harness.hpp>

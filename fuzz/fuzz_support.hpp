@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the fuzz targets that read a file share: the input written to a
 // file of this process's own.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The UDP scan packet: any datagram is a well-formed packet whose samples
 // lie inside it, or malformed. (The first byte picks the board's channel
 // count, the rest is the datagram.)

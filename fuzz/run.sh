@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # fuzz/run.sh [SECONDS] [TARGET...]: runs the fuzz targets longer than CI
 # does (default 1800 s each, every fuzz/fuzz_*.cpp target, two at a time), from their corpora in
 # build-fuzz/corpus (kept between runs) and fuzz/corpus. A crash is written

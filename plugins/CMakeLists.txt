@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Estimator math shared by the stage plugins, the tests and the benchmarks.
 add_library(strainflow_estimation INTERFACE)
 target_include_directories(strainflow_estimation INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/estimation/include)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The Python module `strainflow` (pybind11), built against Debian's
 # /usr/bin/python3 and its numpy (a python3 earlier on PATH may be another
 # interpreter without Debian's packages). In the build: build/python;

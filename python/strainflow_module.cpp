@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The strainflow Python module (pybind11): recordings as numpy arrays, a
 // graph's stages run over numpy arrays in process (the same plugin .so
 // files, loaded and checked the same way as strainflow run does), and the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # scripts/build.sh [DIR] [extra cmake args...]: configure (once) and build.
 # Incremental and ccache-friendly: rerunning only rebuilds what changed.
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The demo: install, build (Release, into build/), and run the demo graph:
 # the simulated arm swinging with a 5 kg payload, estimated through every
 # stage into estimate.csv, for 5 seconds, with the live view on

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs every Debian package strainflow needs to build, test and run.
 # Idempotent: packages already present are skipped, so a warm machine pays
 # only one dpkg query.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The Debian package: builds build/ (Release, prefix /usr) and packs it with
 # CPack's DEB generator into build/package/strainflow_VERSION-1_ARCH.deb.
 # Install it with: apt-get install ./build/package/strainflow_*.deb

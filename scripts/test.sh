@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The whole test suite, in four CTest configurations, each its own build
 # folder (all incremental):
 #   build/       Release: every test, then the template driver built out of

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Test plugins: separate shared objects the loader and the engine tests load
 # on purpose (good, wrong ABI, throwing create, no symbol, a counter driver,
 # a slow sink, structured parameters, an ABI 1.2 plugin). Kept out of the

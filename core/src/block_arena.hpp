@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Blocks laid out as the engine lays them out: column-major, each channel
 // contiguous across scans, with a stride padded off powers of two. The
 // engine's pool and the plugin harness both take their blocks from here.

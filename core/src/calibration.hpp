@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Calibration files, as `strainflow calibrate` writes them: corrections to
 // what the robot file and the board's nominal data assume, learned from
 // reference measurements (README.md, "Calibrating against reference

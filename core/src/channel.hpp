@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // An edge of the pipeline: a bounded queue of blocks between one producer
 // and one consumer, with the waiting that goes with it. The engine is a
 // template on this type so the benchmark can run the very same engine with

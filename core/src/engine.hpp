@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The engine: a block pool allocated at start, worker threads that run the
 // nodes graph_schedule.cpp gave them (fused runs with no queue between
 // their nodes), bounded lock-free SPSC queues between workers (one per

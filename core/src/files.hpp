@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Files named in configuration: a path where a regular file is expected
 // may be a FIFO (open blocks forever), a device or a folder. These checks
 // run before anything is opened.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // YAML graphs into the plan the engine runs, in three steps:
 //   parse        the text and --set into a GraphDesc: plain data in which
 //                every node and key keeps its file, line and column

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Graph step 3, instantiate: each node's plugin created with its checked
 // parameters, its channels given columns in the block and bound, and the
 // block pool sized. Also load_graph(), all three steps.

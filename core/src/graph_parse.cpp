@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Graph step 1, parse: the text and --set into a GraphDesc. Checks what
 // needs no plugin: the top-level keys and settings, node names, inputs
 // that name a node, cycles.

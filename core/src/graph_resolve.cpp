@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Graph step 2, resolve: each node's plugin found and its parameters
 // checked against the plugin's schema; the driver, the order, the edges.
 // No plugin instance exists yet.

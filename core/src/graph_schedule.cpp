@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Graph step 3's scheduling: which worker thread runs each node.
 //
 // A node gets an input queue and starts a worker of its own (a "head") when

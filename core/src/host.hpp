@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The services the host offers every node through sf_binding.host (ABI
 // 1.4): the run's statistics. One per plan; a pipeline attaches itself for
 // the run and leaves its final figures behind when it ends, so a sink can

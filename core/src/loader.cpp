@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #define BOOST_DLL_USE_STD_FS 1
 #include "loader.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Plugin loading: finds sf_<name>.so on the search path, checks its
 // descriptor against the host's ABI, and hands out instances whose deleter
 // keeps the library loaded until the last instance is gone.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What a thread of this machine is given: the CPUs and real-time priority a
 // worker asks for, and how late the machine wakes a sleeping thread (the
 // floor under any latency a run can have; `strainflow doctor` and

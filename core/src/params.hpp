@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A node's parameters checked against its plugin's schema (type, range,
 // choices, structure) and turned into what the plugin receives.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The plan the engine runs: every node's plugin instance, its channels'
 // columns in the block and its queue, resolved from a graph before any
 // thread starts. Plain data: no YAML here (graph.hpp builds it).

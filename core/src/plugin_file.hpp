@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Before a plugin file is opened: may it be trusted, and is it a whole
 // shared object for this machine? A plugin runs with the host's privileges,
 // and dlopen of a truncated file dies of SIGBUS, so both are checked first.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reloading a running graph (docs/architecture.md, "Reload"): which nodes
 // of the new plan are the same as the old one's, and carrying their running
 // instances across. strainflow run's SIGHUP and the engine's tests use it.

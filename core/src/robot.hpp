@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Robot geometry files (docs/model.md sections 1, 5 and 7): parsed and
 // validated into the sf_robot that every plugin receives.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-node statistics. Every counter has a single writer (the node's own
 // thread, or the producer of its input edge for drops), so writers use
 // relaxed load+store rather than read-modify-write; readers (the status

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A configuration document as plain data: every value with where it came
 // from, so that any later step can say "file:line:col: key.path: what".
 // The graph and robot parsers build these from YAML (yaml_value.cpp, the

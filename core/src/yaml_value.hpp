@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // YAML text into a Value tree: the one place yaml-cpp is included.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // dds driver: subscribes to raw scan blocks (the dds sink's `topic: raw`)
 // and feeds them into a pipeline with their sequence numbers and
 // timestamps, so acquisition runs on the machine wired to the board and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // modbus: polls a Modbus-TCP acquisition module with libmodbus at rate_hz.
 // The register map is contiguous: the robot's scan channels after t (yaw,
 // shoulder, elbow, act_ab, act_de, then the strains), or the module's own

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // replay: reads a Scan CSV (docs/model.md section 6: a header of channel
 // names, one scan a row) or a strainflow recording (.sfrec, written by the
 // record sink; told apart by its magic) and feeds it to the pipeline at the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // sim: the default robot as a loaded structure, read through quarter
 // bridges. Each flexible link is a cantilever from its clamped end, loaded
 // by its own weight and by everything beyond it (the next link, the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Builds in the strainflow tree, or on its own against an installed
 # strainflow:
 #   cmake -S daq_drivers/template -B build-driver -DCMAKE_PREFIX_PATH=/usr/local

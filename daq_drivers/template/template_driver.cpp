@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A working driver to copy: a "function generator" board that produces the
 // robot's scan channels (t, joints, actuators, strains) with a test sine on
 // every strain, paced at rate_hz. Replace the body of take_scans() with

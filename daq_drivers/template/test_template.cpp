@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The template driver alone in the plugin harness (strainflow::core): a
 // unit test a driver's author can copy. The expected values come from the
 // test signal's definition, a sine of the scan's time, not from the driver.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // udp: scans from a networked ADC that streams the packets of
 // udp_packet.hpp. Lost packets become sequence gaps (counted by every sink
 // as the board's gaps); duplicated packets are dropped and counted;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the dds sink, the dds driver and `strainflow echo` share: topics,
 // QoS from parameters, and error handling. Every dds_* return is checked;
 // a failure becomes an exception whose message has dds_strretcode's text

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The DDS parameters the dds sink and the dds driver share.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include <strainflow/hdf5_scans.hpp>
 #include <strainflow/version.h>
 

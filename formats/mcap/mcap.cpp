@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include <strainflow/mcap.hpp>
 #include <strainflow/recording.hpp>  // rec::crc32: the same CRC-32 as MCAP's
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The strainflow UDP scan packet: what a networked ADC sends to the `udp`
 // driver (and `strainflow udp-send` emulates). Little-endian.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // chain: rigid-body motion effects along the arm (docs/model.md section
 // 5, eqs. 5.1-5.8). Link tip values and encoder angles to deflected joint 2, joint 3 and
 // EECP positions and the EECP rotation, in the arm plane P.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // condition: the filter stage. Per strain channel: the board's value (a
 // strain, or a bridge ratio in V/V) nulled by its mean over the first
 // zero_scans scans or by a calibration file's offset, converted to strain

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Strain-gage conditioning math: bridge conversion (the NI-DAQmx formulas),
 // Butterworth low-pass and notch biquads (RBJ forms via the bilinear
 // transform). Header-only; the condition stage and its tests share it.

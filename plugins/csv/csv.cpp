@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // csv sink: the Estimate CSV of docs/model.md section 6 (format: estimate)
 // or every channel its input carries (format: scan, the Scan CSV that the
 // replay driver reads). Numbers are written shortest-round-trip

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // dds sink: publishes the end-effector state, the link tips or raw scan
 // blocks over Cyclone DDS (issue 5). Per-topic QoS from the graph. A
 // reliable writer blocks at most max_block_ms for slow readers; past that

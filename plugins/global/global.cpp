@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // global: arm plane P to the global frame G by the base yaw,
 // p_G = Ry(yaw) p_P (docs/model.md, eqs. 1.1 and 5.8).
 #include <strainflow/channels.hpp>

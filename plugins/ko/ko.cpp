@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ko: the Ko displacement theory (NASA), the classic cross-check of strain
 // based shape sensing: strain linear between gage stations, integrated
 // exactly, over any number of stations. Known bias: a uniform load over n

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // lagrange: strains to local link tip values by the quadratic Lagrange fit
 // of the paper (docs/model.md sections 3-4). Three gage sets per link.
 #include <strainflow/estimation/lagrange.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // mcap sink: the run into MCAP files (formats/mcap), for Foxglove,
 // Lichtblick, PlotJuggler and any MCAP reader: /scans (every visible
 // channel, a block per message), /eecp and /tips (one message per scan, at

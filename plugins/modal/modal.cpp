@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // modal: modal strain-to-displacement for vibrating links. The bending
 // curvatures at the gage stations are fitted (least squares) with the
 // curvatures of the clamped-free Euler-Bernoulli modes of the link plus a

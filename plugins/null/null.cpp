@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // null sink: consumes blocks and keeps nothing. For throughput runs; the
 // engine still counts scans, gaps, drops and latency for it like any sink.
 #include <strainflow/plugin.hpp>

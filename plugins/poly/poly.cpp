@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // poly: least-squares polynomial strain fit of a chosen degree through the
 // gage stations of each link, integrated exactly; for links with more than
 // three gage sets (degree < sets: the fit also averages gage noise).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // record sink: raw scans to a strainflow recording (.sfrec, format in
 // core/include/strainflow/recording.hpp): a header with the channel map,
 // units, calibration, the robot and the graph that produced it; then one

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The ros2 sink: ROS 2 messages over Cyclone DDS (formats/dds/ros2_types.idl),
 # with no ROS installed. Its tests need a second DDS implementation (Fast DDS)
 # and live in tests/ros2.

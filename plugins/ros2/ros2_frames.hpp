@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The arm's tf tree from one scan, as docs/model.md's exact chain (eq. 5.7)
 // composes it: each transform a translation and a unit quaternion in its
 // parent's frame. Pure functions, shared by the ros2 sink and its test.

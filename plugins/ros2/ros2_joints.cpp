@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ros2_joints stage: the joint angles from a ROS 2 sensor_msgs/JointState
 // topic (what robot controllers publish) instead of the board's encoder
 // channels (issue 13). It replaces yaw, shoulder and elbow in every scan

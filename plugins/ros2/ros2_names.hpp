@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the ros2 sink and the ros2_joints stage share: ROS 2 names, QoS and
 // time stamps, and the diagnostics of one node.
 #pragma once

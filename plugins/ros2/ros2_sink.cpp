@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ros2 sink: the estimate as standard ROS 2 messages on the DDS wire, with
 // no ROS installed (issue 13). ROS 2's conventions: topics rt/<namespace>/
 // <name>, type names <pkg>::msg::dds_::<Type>_ (formats/dds/ros2_types.idl),

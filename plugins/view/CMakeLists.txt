@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The view sink: Boost.Beast HTTP + WebSocket (foxglove.websocket.v1),
 # nlohmann-json, and the page with its libraries from npm (package-lock.json),
 # staged into share/strainflow/view beside the build's plugin folder.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Who may talk to the view, decided before a request is served: the Host a
 // request names must be one of the view's own addresses (a DNS-rebinding
 // page names its own host), an Origin it carries must be the view's own

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The view's messages: every channel's JSON payload and JSON schema, the
 // arm's geometry (shared by the page's /arm channel and Foxglove's
 // SceneUpdate), the Foxglove binary frame header, and the Prometheus text.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the view sink hands its server: batches of kept scans, through two
 // lock-free single-producer/single-consumer rings of slot indices (ready
 // and free), so the pipeline's thread never waits for a viewer.

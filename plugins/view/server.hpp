@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The view's HTTP + WebSocket server (Boost.Beast), one port, one thread:
 //   GET /            the page and its files (read into memory at start)
 //   GET /metrics     Prometheus text exposition

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // view sink: the arm live in a browser, and the same stream for Foxglove,
 // Lichtblick and PlotJuggler (foxglove.websocket.v1), with Prometheus
 // /metrics, from one port. The pipeline's thread only copies the scans it

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Hostile recordings and arrays, through the command line and the module:
 crafted HDF5 files (made with h5py, an independent writer), MCAP files
 damaged or written by hand from the specification, and wrong numpy arrays.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The Python module against the command line: run() on the same scans as
 `strainflow run` gives the same numbers to the last bit; read() of every
 format gives the same arrays; bad input raises, naming the cause."""

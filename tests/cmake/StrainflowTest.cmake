@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # strainflow_test(NAME SOURCES src... LABELS l...): a GoogleTest program and
 # its CTest test, for tests/ and for the tests in a plugin's own folder
 # (plugins/NAME/tests). Every test may load the test plugins (tests/plugins)

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """strainflow and a second DDS implementation (eProsima Fast DDS, through
 tests/fastdds/fastdds_peer.cpp) on one domain of this test's own, on
 loopback.

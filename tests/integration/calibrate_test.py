@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """strainflow calibrate against the sim, whose hardware is set here and kept
 from the estimator: per-gage gain errors (up to +-5%) and zero offsets, two
 gage sets 5 mm from where the robot file draws them, and the tube's torsion

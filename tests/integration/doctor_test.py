@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """strainflow doctor against machines made wrong on purpose:
 
     doctor_test.py STRAINFLOW ROBOT WORKDIR

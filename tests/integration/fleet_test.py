@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """A fleet on one DDS domain of this test's own, on loopback: four
 simulated arms in one process (fleet_acquire.yaml --robots 1-4), two
 estimator processes for arms 1-2 and 3-4 (fleet_estimate.yaml, each arm

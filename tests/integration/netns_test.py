@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Acquisition, estimation and a subscriber on three separate network
 stacks: network namespaces of this test's own, each joined by a veth pair
 to a bridge in a fourth, on a private subnet; Cyclone DDS configured from

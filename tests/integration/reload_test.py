@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """SIGHUP reload of a running graph (what `systemctl reload strainflow@rig`
 sends), from outside:
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The command line as a user runs it: every shipped graph validates, a
 // SIGINT loses nothing, replay_csv turns a Scan CSV into an Estimate CSV.
 #include <gtest/gtest.h>

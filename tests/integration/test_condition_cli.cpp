@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The condition stage end to end through the CLI: the sim's bridge output
 // back to strain, a logger's names and units through the channel map,
 // mistakes in the map reported at their line, decimation beside a raw

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Publishing over Cyclone DDS, on loopback (CYCLONEDDS_URI is set to
 // pipeline_configs/cyclonedds-loopback.xml for this test): two pipeline
 // processes and `strainflow echo`, as a lab would run them on two machines.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The engine end to end, in process, with real test plugins: lossless
 // delivery, gaps told from drops, failures, prompt stop of a silent board.
 // Also run under ThreadSanitizer (label tsan).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Outputs never overwrite inputs (by any name: a path, a hard link, a
 // symlink, a dangling symlink), and configuration files that are hostile
 // or wrong are refused naming the file and the key, never quoting a line

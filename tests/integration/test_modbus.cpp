@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The modbus driver against a libmodbus server started by the test on
 // loopback, restarted in the middle: values arrive scaled as mapped, the
 // driver reconnects, and the polls lost while the server was down show as

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Recording and replay: record -> convert and record -> replay reproduce
 // every scan bit for bit; a file cut at any byte replays up to its last
 // whole block and reports the cut; a corrupted block is refused by name.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The sim board as a physical system, checked against numbers it does not
 // compute itself: Bredt's torsion against the paper's lever-arm formula
 // (their ratio is (h - t) / h exactly), the swept sine's cycle count and

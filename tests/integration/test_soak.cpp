@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Soak: the real pipeline at 10 kHz for STRAINFLOW_SOAK_SECONDS (20 in CI,
 // 600 for the full soak: STRAINFLOW_SOAK_SECONDS=600 ctest -L soak), its
 // resident memory sampled every second. After the first quarter (pools

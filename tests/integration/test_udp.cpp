@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The udp driver against `strainflow udp-send` on loopback, with loss,
 // duplication, reordering and garbage injected: the driver's counts equal
 // what the sender injected, every delivered scan is right and in order,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A link ringing in its first two modes after point-to-point moves (the
 // sim's `moves` motion): the paper's quadratic fit misses part of the
 // vibration, the modal estimator follows it, both against the sim's truth.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The Debian package as a lab's IT person installs it: built with CPack
 # from the Release build, checked by lintian (no errors), installed with
 # apt-get into a clean Debian root (debootstrap, minbase, cached as a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test plugins for the loader, built as separate shared objects: one good,
 // one for another ABI, one whose create throws, one that fails in process,
 // a counter driver, a slow sink, one with structured parameters (ABI 1.3)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What several test files share: a per-test temporary folder, reading a
 // file (or a CSV) whole, and the default robot with one line of it changed.
 #pragma once

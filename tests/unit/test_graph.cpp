@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The graph validator: one test per error class, each checking that the
 // message names the file, line and column, and the key path.
 #include <gtest/gtest.h>

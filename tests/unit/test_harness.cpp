@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The plugin harness: a plugin alone on one block, its parameters checked
 // as in a graph, the block stamped by the harness's own clock.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The loader against real test plugins: good, built for another ABI, one
 // whose create throws, one without the descriptor symbol; and the files it
 // must refuse before anything of them runs: writable or owned by another

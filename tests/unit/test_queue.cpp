@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SPSC queue and the parker, as rigtorp/SPSCQueue tests its queue: two
 // threads, every item once, in order, with a sum check. Also built and run
 // under ThreadSanitizer (label tsan).

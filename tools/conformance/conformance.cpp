@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow-conformance: checks a driver plugin against what the engine
 // expects of every driver. Run by CTest for each driver in the tree and,
 // through the installed CMake package, for drivers built out of tree.

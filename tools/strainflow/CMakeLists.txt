@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The strainflow CLI: main.cpp dispatches, each subcommand in a file of its own.
 add_executable(strainflow
   main.cpp

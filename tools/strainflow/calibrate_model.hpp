@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow calibrate's model: what the pipeline (condition -> lagrange ->
 // chain -> global) computes from one held pose's mean readings, as a
 // function of the parameters a calibration corrects: each strain channel's

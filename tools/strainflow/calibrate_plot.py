@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """The plot of a `strainflow calibrate` report: calibrate_plot.py REPORT.json OUT.png.
 
 Top: each pose's EECP error before calibration, after it, and held out

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What every subcommand of the strainflow CLI shares: exit codes, the
 // usage table, --help, and unknown names answered with the nearest known.
 #pragma once

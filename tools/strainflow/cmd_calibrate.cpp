@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow calibrate: corrections to the robot file's and the board's
 // nominal data (gains, offsets, gage stations, torsion lever arms, encoder
 // offsets) fitted by Levenberg-Marquardt (Eigen's unsupported module, a

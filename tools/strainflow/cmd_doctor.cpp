@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow doctor GRAPH: checks this machine for what the graph needs and
 // says what is wrong and how to fix it. Each check prints one line: "ok",
 // "warn" (works, but not as well as it could) or "FAIL" (the run would be

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow plugins [NAME]: the search path's plugins, or one's schema.
 #include <cstdio>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow run GRAPH: validates, runs with a live status line, drains on
 // SIGINT/SIGTERM, prints the summary and says how the run ended.
 #include <unistd.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow stress GRAPH: the highest rate the graph sustains on this
 // machine, through the public run path (load_graph, the engine, the same
 // plugins). It doubles the driver's rate_hz each step, then bisects

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow validate GRAPH [--set KEY=VALUE]...
 #include <cstdio>
 

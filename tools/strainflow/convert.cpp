@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow convert: between a recording (.sfrec), an MCAP file, an HDF5
 // file and a Scan CSV, any way round. Every reader is a rec::BlockSource and every writer a
 // BlockSink below, so each conversion is the same loop.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The CLI's DDS side: `strainflow echo`, `strainflow monitor`, and the
 // statistics publisher behind `strainflow run --stats-dds NAME`.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // --robots: one pipeline per robot id, in one process (a fleet of arms).
 // Each copy of the graph has every node's robot_id parameter set to its id
 // and every "{robot}" in the graph and in --set replaced by it (a file path

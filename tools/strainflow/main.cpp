@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow command line: dispatches to the subcommands (cli.cpp lists
 // them). `strainflow COMMAND --help` prints a command's usage and exits 0.
 #include <strainflow/abi.h>

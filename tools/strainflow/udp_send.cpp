@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow udp-send: emulates a networked ADC streaming the packets of
 // daq_drivers/udp/udp_packet.hpp, with faults injected on purpose (lost,
 // duplicated, reordered packets and garbage datagrams), and prints exactly

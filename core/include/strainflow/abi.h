@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 /* strainflow plugin ABI.
  *
  * This is the only contract between the host and a plugin shared object. It is

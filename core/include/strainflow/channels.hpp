@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Channel names and their order (docs/model.md sections 2 and 6): the one
 // definition the drivers, the estimator stages and the sinks derive theirs
 // from. Every position a plugin needs into one of these lists is a named

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // JSON pieces the host's --stats-json and the plugins that write JSON (the
 // view and mcap sinks, the MCAP scan format) share.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Spin briefly, then park: how a pipeline thread waits for work without
 // burning a core of a 2-core machine while idle.
 //

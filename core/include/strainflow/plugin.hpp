@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow plugin SDK: a plugin is one class plus STRAINFLOW_PLUGIN(...).
 //
 // The class derives from sf::Node and overrides what its kind needs

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Block kernels compiled twice: for the x86-64 baseline every build targets
 // (SSE2), and for AVX2, which nearly every lab PC since 2013 has. The same
 // source, the same operations in the same order, only wider registers: no

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Bounded lock-free single-producer/single-consumer queue (after
 // rigtorp/SPSCQueue), with one addition: the producer may evict the oldest
 // element (the `drop` edge policy of a live board).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The replay driver's Scan CSV reader: sequence numbers are whole numbers
 // (refused at their row and column otherwise), a UTF-8 byte-order mark is
 // no part of the first name, and scans that go backwards or repeat are

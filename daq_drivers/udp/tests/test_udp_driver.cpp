@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The udp driver alone in the plugin harness, fed packets built here by
 // hand: ranges that overlap, and sequence numbers at the top of 64 bits.
 #include <arpa/inet.h>

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """HDF5 from outside: strainflow writes .h5, h5py (Debian's python3-h5py)
 reads it back.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // An independent reader of the MCAP files strainflow writes: Foxglove's
 // @mcap/core, its indexed reader (through the summary) and its stream
 // reader (front to back, CRCs checked), with zstd (fzstd) and lz4 (lz4js).

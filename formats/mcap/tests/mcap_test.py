@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """MCAP end to end, from outside: strainflow writes, Foxglove's @mcap/core
 (mcap_check.mjs, node) reads independently; convert and replay read back.
 

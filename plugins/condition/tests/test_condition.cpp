@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The condition stage alone: bridge formulas against hand-computed values,
 // the Butterworth filter's -3 dB at cutoff and the notch's attenuation
 // measured by filtering sines; and the plugin in the plugin harness:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The estimator math against closed-form beam theory and hand-worked
 // geometry. Strains are generated here from internal forces (M/EI, N/EA,
 // twist rate), never from the code under test.

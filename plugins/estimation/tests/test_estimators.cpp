@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ko, poly and modal against closed forms computed here: cantilever load
 // cases (M/EI integrated by hand) and textbook clamped-free mode shapes.
 #include <gtest/gtest.h>

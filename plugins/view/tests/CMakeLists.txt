@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The view's tests, from outside: a protocol client that shares no code with
 # the page (python3-websockets), promtool on /metrics, slow and vanishing
 # clients, and the page in headless Chromium (playwright-core from npm).

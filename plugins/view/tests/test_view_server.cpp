@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The view's server in process: a producer thread (as the sink's) hands
 // batches through the Feed's lock-free rings while the server's thread
 // drains, encodes and sends them to a WebSocket client. Every value that

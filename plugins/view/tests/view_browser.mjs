@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The view page in a real browser (Debian's Chromium, headless, driven by
 // playwright-core): against a running sim graph, the page must receive at
 // least 100 messages, show the EECP numbers the same run wrote to its CSV

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Tests of the view sink from outside, as a client that shares no code with
 the page: the Foxglove WebSocket protocol (python3-websockets), HTTP, the
 Prometheus text (promtool), and slow and vanishing clients.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The strainflow view page: a foxglove.websocket.v1 client of the view
 // sink, drawing the arm (three.js, or a 2-D canvas where WebGL is missing),
 // strip charts (uPlot) and the per-node statistics. Plain ES modules, no

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The plugin harness: one plugin, or a short chain of them, on one block,
 // without the engine's threads (after GStreamer's GstHarness). A test or a
 // benchmark loads plugins by name with parameters and a robot, fills the

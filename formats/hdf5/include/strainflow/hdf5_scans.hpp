@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow's scans in HDF5 (.h5), for h5py, MATLAB's h5read and any
 // HDF5 reader. One dataset per group of channels, each chunked (4096 scans)
 // and compressed (shuffle + deflate), rows are scans:

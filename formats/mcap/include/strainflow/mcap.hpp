@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // MCAP (mcap.dev, format version "0"): a writer and a sequential reader,
 // written from the public specification; no MCAP library is packaged.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // strainflow's scans in MCAP: what the mcap sink writes, convert and replay
 // read. Every message is JSON with a JSON schema (Foxglove, Lichtblick and
 // PlotJuggler decode it with no plugin):

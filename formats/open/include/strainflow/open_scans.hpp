@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Scans from any file strainflow reads: a recording (.sfrec), an MCAP file,
 // an HDF5 file (.h5), each known by its content, or a Scan CSV (by its
 // .csv name). What convert and the Python module read through.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The strainflow recording format (.sfrec): raw scans, append-only.
 //
 //   file   = file header, then blocks

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What every reader of a Scan CSV (docs/model.md section 6) must do alike:
 // the replay driver and `strainflow convert` both use these.
 #pragma once

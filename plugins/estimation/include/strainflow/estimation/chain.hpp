@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Rigid-body motion effects along the chain (docs/model.md section 5):
 // link tip values to joint 2, joint 3 and EECP positions and the EECP
 // rotation, in the arm plane P.

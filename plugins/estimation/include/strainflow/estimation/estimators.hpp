@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Estimators beyond the paper's quadratic Lagrange fit, each as station
 // weights (see shape.hpp): the field through the gage stations, integrated
 // from the clamped root to x.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // sin and cos together, inline and branch-free so that a loop over a block
 // of joint angles vectorizes (glibc's sin and cos are calls, ~20 ns each).
 // fdlibm's method: Cody-Waite reduction by pi/2 in three parts, then its

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The paper's fit: quadratic Lagrange interpolation through three gage
 // stations, integrated in closed form (docs/model.md eqs. 4.1-4.3; the
 // paper's printed integrals are corrected there, section 8).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shape integration, whatever the strain fit (docs/model.md sections 3-4).
 //
 // Every estimator here fits a field through values at the gage stations and

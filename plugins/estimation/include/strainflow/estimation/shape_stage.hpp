@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The stage every shape estimator plugin is: per link, a tip matrix built
 // once from the robot geometry by the estimator's station weights, then per
 // block one pass over the scans for each of the 12 outputs. Each output is
