@@ -21,7 +21,7 @@ target_link_libraries(bench_estimators PRIVATE strainflow_core strainflow_estima
 target_compile_definitions(bench_estimators PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_estimators sf_sim sf_lagrange sf_chain sf_global sf_null)
 
-# Not a benchmark of speed: the estimators' accuracy table of README.md.
+# Not a benchmark of speed: the estimators' accuracy table of docs/estimators.md.
 add_executable(accuracy_table accuracy_table.cpp)
 target_link_libraries(accuracy_table PRIVATE strainflow_core strainflow_estimation)
 target_compile_definitions(accuracy_table PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

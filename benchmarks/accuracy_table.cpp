@@ -2,7 +2,7 @@
 // Accuracy of the shape estimators on the default robot's link 2 (three
 // gage sets at 0.1, 0.4, 0.7 m of 1 m): tip deflection error for static
 // loads and for a link vibrating in its first two modes, from strains
-// computed here by beam theory. Prints a Markdown table (in README.md).
+// computed here by beam theory. Prints a Markdown table (in docs/estimators.md).
 #include <strainflow/estimation/estimators.hpp>
 #include <strainflow/estimation/lagrange.hpp>
 

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """A calibration rig on the sim: recordings of held poses of an arm whose
 hardware is not what its robot file draws, and the reference measurements
-a lab would take of them. What README.md's calibration walkthrough runs,
+a lab would take of them. What docs/calibration.md's walkthrough runs,
 and what tests/integration/calibrate_test.py builds on.
 
     /usr/bin/python3 examples/calibrate_sim.py STRAINFLOW ROBOT.yaml WORKDIR

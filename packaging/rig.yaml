@@ -1,6 +1,5 @@
 # A rig for the strainflow@ service: copy it to /etc/strainflow/RIG.yaml,
-# with the robot file beside it under robots/ (README.md, "Install on a lab
-# PC"). Every raw scan is recorded; the estimate goes to a CSV. The
+# with the robot file beside it under robots/ (docs/deployment.md). Every raw scan is recorded; the estimate goes to a CSV. The
 # service's user may write under /var/lib/strainflow only.
 description: sim -> record (every raw scan); condition -> lagrange -> chain -> global -> csv
 robot: robots/unlv_three_link.yaml

@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Calibration files, as `strainflow calibrate` writes them: corrections to
 // what the robot file and the board's nominal data assume, learned from
-// reference measurements (README.md, "Calibrating against reference
-// measurements"). A graph applies one with its top-level `calibration:`
+// reference measurements (docs/calibration.md). A graph applies one with its top-level `calibration:`
 // key: the file is checked against the graph's robot file (by SHA-256), its
 // geometry corrections reach every plugin through the robot, and its
 // per-channel gains, offsets and encoder offsets go to each node with a

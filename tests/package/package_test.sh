@@ -89,7 +89,7 @@ rows=$(($(wc -l < "$root/tmp/demo.csv") - 1))
 [ "$rows" -ge 1500 ] || fail "the 2-second demo at 1 kHz wrote $rows scans"
 echo "installed: plugins listed, demo.yaml validated, a 2 s demo wrote $rows scans"
 
-# 5. A rig as README.md's "Install on a lab PC" sets it up, run with the
+# 5. A rig as docs/deployment.md sets it up, run with the
 # unit's own command line as its user (no systemd runs in the root), its
 # cutoff changed and reloaded by SIGHUP: one recording, every scan once.
 in_root mkdir -p /etc/strainflow/robots

@@ -85,7 +85,7 @@ const std::vector<Command>& commands() {
        "lever_arm (torsion), encoders (joint offsets); default gains,offsets. Parameters the poses do not\n"
        "determine are named, held at nominal, with what would determine them. Prints before/after and\n"
        "leave-one-pose-out EECP errors per pose; writes CAL.yaml (default calibration.yaml) with its\n"
-       "provenance, for a graph's top-level `calibration:`. README.md: \"Calibrating against reference measurements\".",
+       "provenance, for a graph's top-level `calibration:`. docs/calibration.md.",
        {"--robot", "--recording", "--references", "--fit", "--chain", "--out", "--report-json", "--plot", "--quiet",
         "--help"},
        sf::cmd_calibrate},

@@ -18,7 +18,7 @@
 //          Euler-Bernoulli modes plus a constant-curvature static term,
 //          evaluated as displacement and slope. Exact for motion in the
 //          fitted modes (a vibrating link) and for a tip moment; other
-//          static loads within 0.3% (accuracy table in README.md).
+//          static loads within 0.3% (accuracy table in docs/estimators.md).
 #pragma once
 
 #include <strainflow/estimation/shape.hpp>
