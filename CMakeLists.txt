@@ -27,8 +27,12 @@ endif()
 
 # One set of flags for every target, host and plugins alike: Eigen's
 # alignment assumptions must agree on both sides (docs/architecture.md).
-# -Wno-restrict: GCC 12 false positives in std::string concatenation.
-add_compile_options(-Wall -Wextra -Wno-missing-field-initializers -Wno-restrict)
+# -Wno-restrict: GCC 12 false positives in std::string concatenation
+# (clang has no such warning, and would warn of the unknown option).
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-restrict)
+endif()
 if(STRAINFLOW_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -22,8 +22,6 @@ namespace {
 constexpr const char* kFrameG = "strainflow_G";
 constexpr const char* kFrameWorld = "world";
 
-void append(std::string& out, const char* s) { out += s; }
-
 void append_int(std::string& out, uint64_t v) {
   char b[24];
   const int n = std::snprintf(b, sizeof b, "%llu", static_cast<unsigned long long>(v));

@@ -125,7 +125,7 @@ TEST(ConditionPlugin, MistakesAreRefusedNamingTheirKey) {
 // naming the file and line.
 TEST(ConditionPlugin, CalibrationValuesMustBeFinite) {
   const std::string cal = (std::filesystem::temp_directory_path() / ("sf_cal_" + std::to_string(::getpid()) + ".csv")).string();
-  for (const std::string& row : {"l2_s1_g1,nan,1", "l2_s1_g1,0,inf", "l2_s1_g1,1e999,1", "l2_s1_g1,0.001,x"}) {
+  for (const char* row : {"l2_s1_g1,nan,1", "l2_s1_g1,0,inf", "l2_s1_g1,1e999,1", "l2_s1_g1,0.001,x"}) {
     std::ofstream(cal) << "channel,offset,gain\nl2_s1_g2,0.001,1\n" << row << "\n";
     const std::string m = refusal("{calibration: " + cal + "}");
     EXPECT_NE(m.find(cal + ":3: "), std::string::npos) << row << ": " << m;
