@@ -14,6 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 configs=${STRAINFLOW_TEST_CONFIGS:-release tsan asan fuzz}
 bash scripts/install-deps.sh
+bash scripts/format.sh --check  # one format (.clang-format), before any build
 export CTEST_OUTPUT_ON_FAILURE=1
 for c in $configs; do
   echo "=== strainflow tests: $c"
