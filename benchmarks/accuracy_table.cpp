@@ -21,7 +21,7 @@ namespace {
 struct Case {
   std::string name;
   std::function<double(double)> curvature;  // 1/m along the link
-  double tip;                                // true tip deflection v(L), m
+  double tip;                               // true tip deflection v(L), m
 };
 
 // Textbook clamped-free mode (the estimator uses a rearranged stable form).
@@ -38,7 +38,8 @@ struct Est {
   StationWeights w;
 };
 
-void print_table(const std::vector<Case>& cases, const std::vector<double>& xs, const std::vector<Est>& ests, double L) {
+void print_table(const std::vector<Case>& cases, const std::vector<double>& xs, const std::vector<Est>& ests,
+                 double L) {
   std::printf("| case |");
   for (const auto& e : ests) std::printf(" %s |", e.name.c_str());
   std::printf("\n|---|");
@@ -58,7 +59,8 @@ void print_table(const std::vector<Case>& cases, const std::vector<double>& xs, 
 }  // namespace
 
 int main() {
-  const sf_robot robot = sf::load_robot(std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml");
+  const sf_robot robot =
+      sf::load_robot(std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml");
   const sf_link_geometry g = robot.link2;
   const double L = g.length, EI = 2.0e4;
   const double P = 100, M = 50, q = 200;
@@ -66,7 +68,8 @@ int main() {
       {"tip force", [&](double x) { return P * (L - x) / EI; }, P * L * L * L / (3 * EI)},
       {"tip moment", [&](double) { return M / EI; }, M * L * L / (2 * EI)},
       {"uniform load", [&](double x) { return q * (L - x) * (L - x) / (2 * EI); }, q * L * L * L * L / (8 * EI)},
-      {"triangular load", [&](double x) { return q * std::pow(L - x, 3) / (6 * L * EI); }, q * L * L * L * L / (30 * EI)},
+      {"triangular load", [&](double x) { return q * std::pow(L - x, 3) / (6 * L * EI); },
+       q * L * L * L * L / (30 * EI)},
       {"mode 1", [&](double x) { return 1e-3 * mode(0, L, x, 2); }, 1e-3 * mode(0, L, L, 0)},
       {"mode 2", [&](double x) { return 1e-3 * mode(1, L, x, 2); }, 1e-3 * mode(1, L, L, 0)},
       // Two modes ringing: mode 2 at 30% of mode 1's tip amplitude, in phase
@@ -81,8 +84,10 @@ int main() {
                                  {"ko", ko_weights(xs, L)},
                                  {"modal (modes 1-2 + static, default)", modal_weights(xs, L, 2, true, L)},
                                  {"modal (modes 1-3)", modal_weights(xs, L, 3, false, L)}};
-  std::printf("Tip deflection error of link 2 (L = %.2f m, gage sets at %.2f, %.2f, %.2f m): %% of the deflection / %% of L\n\n",
-              L, xs[0], xs[1], xs[2]);
+  std::printf(
+      "Tip deflection error of link 2 (L = %.2f m, gage sets at %.2f, %.2f, %.2f m): %% of the deflection / %% of "
+      "L\n\n",
+      L, xs[0], xs[1], xs[2]);
   print_table(cases, xs, ests, L);
   // A link with five gage sets, where poly has room to least-squares.
   sf_link_geometry g5 = g;

@@ -82,9 +82,9 @@ double ddsperf(const std::string& size, int seconds) {
 double strainflow_rate(const std::string& graph, const std::string& topic, int seconds) {
   const std::string log = "/tmp/sf_bench_echo_" + std::to_string(getpid()) + ".log";
   const pid_t echo = spawn({kCli, "echo", topic, "--quiet", "--timeout", "2"}, log);
-  const pid_t pub = spawn({kCli, "run", graph, "--quiet", "--duration", std::to_string(seconds), "--set",
-                           "nodes.publish.wait_readers=1"},
-                          "/dev/null");
+  const pid_t pub = spawn(
+      {kCli, "run", graph, "--quiet", "--duration", std::to_string(seconds), "--set", "nodes.publish.wait_readers=1"},
+      "/dev/null");
   wait_for(pub);
   wait_for(echo);
   const std::string e = slurp(log);
@@ -93,7 +93,8 @@ double strainflow_rate(const std::string& graph, const std::string& topic, int s
   double span = 0;
   const size_t base = e.find("strainflow echo: ");
   const size_t at = base == std::string::npos ? base : e.find(": ", base + 17);  // after the topic name
-  if (at == std::string::npos || std::sscanf(e.c_str() + at + 2, "%llu samples (%llu scans) over %lf s", &samples, &scans, &span) != 3 ||
+  if (at == std::string::npos ||
+      std::sscanf(e.c_str() + at + 2, "%llu samples (%llu scans) over %lf s", &samples, &scans, &span) != 3 ||
       span <= 0) {
     std::fprintf(stderr, "bench_dds: no rate from echo: %s\n", e.c_str());
     return 0;
@@ -117,9 +118,10 @@ int main(int argc, char** argv) {
                                 "  shape: {plugin: lagrange, input: acquire}\n  rbme: {plugin: chain, input: shape}\n"
                                 "  transform: {plugin: global, input: rbme}\n"
                                 "  publish: {plugin: dds, input: transform, topic: state, profile: reliable}\n";
-  std::ofstream(raw_graph) << "robot: " << robot
-                           << "\nblock_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n"
-                              "  publish: {plugin: dds, input: acquire, topic: raw, profile: reliable, scans_per_sample: 1024}\n";
+  std::ofstream(raw_graph)
+      << "robot: " << robot
+      << "\nblock_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n"
+         "  publish: {plugin: dds, input: acquire, topic: raw, profile: reliable, scans_per_sample: 1024}\n";
   // Serialized sizes: the state sample is 156 bytes; a raw block of 1024
   // scans of 42 channels is 1024 * (42 + 2) * 8 bytes plus a header.
   std::vector<double> s1, s2, d1, d2;
@@ -132,9 +134,11 @@ int main(int argc, char** argv) {
   fs::remove_all(dir);
   const double a = median(s1), b = median(d1), c = median(s2), d = median(d2);
   std::printf("DDS on loopback, publisher and subscriber in separate processes, reliable, medians of %d runs\n", reps);
-  std::printf("  one sample per scan (state, 156 B): strainflow %9.0f scans/s   ddsperf %9.0f samples/s   ratio %.2f\n", a, b,
-              b > 0 ? a / b : 0);
-  std::printf("  batched (raw, 1024 scans = 360 kB): strainflow %9.0f scans/s   ddsperf %9.0f samples/s = %9.0f scans/s   ratio %.2f\n",
-              c, d, d * 1024, d > 0 ? c / (d * 1024) : 0);
+  std::printf("  one sample per scan (state, 156 B): strainflow %9.0f scans/s   ddsperf %9.0f samples/s   ratio %.2f\n",
+              a, b, b > 0 ? a / b : 0);
+  std::printf(
+      "  batched (raw, 1024 scans = 360 kB): strainflow %9.0f scans/s   ddsperf %9.0f samples/s = %9.0f scans/s   "
+      "ratio %.2f\n",
+      c, d, d * 1024, d > 0 ? c / (d * 1024) : 0);
   return 0;
 }

@@ -104,11 +104,10 @@ int main(int argc, char** argv) {
               std::thread::hardware_concurrency(), reps);
 
   const std::string trivial = graph_text(
-      "block_size: 1024\nqueue: {depth: 8}\nnodes:\n  acquire: {plugin: bsource, count: " +
-                     std::to_string(scans) +
-                     "}\n  filter: {plugin: bpass, input: acquire}\n  shape: {plugin: bpass, input: filter}\n"
-                     "  rbme: {plugin: bpass, input: shape}\n  transform: {plugin: bpass, input: rbme}\n"
-                     "  publish: {plugin: null, input: transform}\n");
+      "block_size: 1024\nqueue: {depth: 8}\nnodes:\n  acquire: {plugin: bsource, count: " + std::to_string(scans) +
+      "}\n  filter: {plugin: bpass, input: acquire}\n  shape: {plugin: bpass, input: filter}\n"
+      "  rbme: {plugin: bpass, input: shape}\n  transform: {plugin: bpass, input: rbme}\n"
+      "  publish: {plugin: null, input: transform}\n");
   Pair t = compare(trivial, {}, 0, reps);
   std::printf("1. six nodes, trivial stages, block 1024, in-memory source -> null\n");
   std::printf("   lock-free  %8.1f M scans/s   %6.2f ns per scan per stage\n", t.lockfree.scans_per_s / 1e6,
@@ -119,16 +118,18 @@ int main(int argc, char** argv) {
 
   const std::string real = graph_text(
       "block_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine}\n"
-              "  filter: {plugin: condition, input: acquire}\n  shape: {plugin: lagrange, input: filter}\n"
-              "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
-              "  publish: {plugin: null, input: transform}\n");
+      "  filter: {plugin: condition, input: acquire}\n  shape: {plugin: lagrange, input: filter}\n"
+      "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
+      "  publish: {plugin: null, input: transform}\n");
   Pair r = compare(real, {}, quick ? 1.0 : 3.0, reps);
   std::printf("2. real stages (sim at max rate -> condition -> lagrange -> chain -> global -> null)\n");
   std::printf("   lock-free  %8.2f M scans/s\n   mutex+cv   %8.2f M scans/s\n   ratio: %.2f\n\n",
               r.lockfree.scans_per_s / 1e6, r.mutex.scans_per_s / 1e6, r.lockfree.scans_per_s / r.mutex.scans_per_s);
 
   Pair l = compare(real, {"nodes.acquire.rate_hz=10000", "max_latency_us=1", "block_size=16"}, quick ? 1.0 : 4.0, reps);
-  std::printf("3. latency at 10 kHz, acquisition -> sink through the real stages (max_latency_us 1: every scan passed on at once)\n");
+  std::printf(
+      "3. latency at 10 kHz, acquisition -> sink through the real stages (max_latency_us 1: every scan passed on at "
+      "once)\n");
   std::printf("   lock-free  p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", l.lockfree.p50 / 1e3, l.lockfree.p99 / 1e3,
               l.lockfree.max / 1e3);
   std::printf("   mutex+cv   p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", l.mutex.p50 / 1e3, l.mutex.p99 / 1e3,
@@ -139,7 +140,7 @@ int main(int argc, char** argv) {
   // against computing every scan (the baseline), interleaved.
   const std::string gen = graph_text(
       "block_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 5}\n"
-             "  publish: {plugin: null, input: acquire}\n");
+      "  publish: {plugin: null, input: acquire}\n");
   std::vector<double> cycled, live;
   for (int i = 0; i < reps; ++i) {
     cycled.push_back(run_once<sf::Pipeline>(gen, {}, quick ? 1.0 : 2.0).scans_per_s);
@@ -187,7 +188,8 @@ int main(int argc, char** argv) {
     into.push_back(r);
   };
   for (int i = 0; i < reps; ++i) {
-    for (size_t k = 0; k < lat_sets.size(); ++k) lat[k].push_back(run_once<sf::Pipeline>(real, lat_sets[k], quick ? 1.0 : 4.0));
+    for (size_t k = 0; k < lat_sets.size(); ++k)
+      lat[k].push_back(run_once<sf::Pipeline>(real, lat_sets[k], quick ? 1.0 : 4.0));
     probe(bare, {}, 0);
     if (rt_ok) probe(bare_rt, {0}, 80);
   }
@@ -222,9 +224,10 @@ int main(int argc, char** argv) {
     tp_base.push_back(run_once<sf::Pipeline>(real, {"threads=auto"}, secs).scans_per_s);
     unsetenv("STRAINFLOW_SIMD");
   }
-  std::printf("   throughput at max rate (as 2.), M scans/s: auto %.2f, per-node %.2f (auto/per-node %.2f), "
-              "threads=2 unbalanced %.2f (auto/it %.2f), auto with baseline kernels %.2f (auto/it %.2f)\n",
-              median(tp_auto) / 1e6, median(tp_node) / 1e6, median(tp_auto) / median(tp_node), median(tp_fixed) / 1e6,
-              median(tp_auto) / median(tp_fixed), median(tp_base) / 1e6, median(tp_auto) / median(tp_base));
+  std::printf(
+      "   throughput at max rate (as 2.), M scans/s: auto %.2f, per-node %.2f (auto/per-node %.2f), "
+      "threads=2 unbalanced %.2f (auto/it %.2f), auto with baseline kernels %.2f (auto/it %.2f)\n",
+      median(tp_auto) / 1e6, median(tp_node) / 1e6, median(tp_auto) / median(tp_node), median(tp_fixed) / 1e6,
+      median(tp_auto) / median(tp_fixed), median(tp_base) / 1e6, median(tp_auto) / median(tp_base));
   return 0;
 }

@@ -114,7 +114,10 @@ int main(int argc, char** argv) {
     for (const std::string& name : s.h.outputs(0)) {
       double* c = s.h.input(name);
       for (uint32_t i = 0; i < kBlock; ++i)
-        c[i] = name == "shoulder" ? 0.3 + 1e-3 * i : name == "elbow" ? -0.5 + 1e-3 * i : name == "yaw" ? 0.2 + 1e-4 * i : 1e-4 * u(rng);
+        c[i] = name == "shoulder" ? 0.3 + 1e-3 * i
+               : name == "elbow"  ? -0.5 + 1e-3 * i
+               : name == "yaw"    ? 0.2 + 1e-4 * i
+                                  : 1e-4 * u(rng);
     }
     s.sh = s.h.column("shoulder");
     s.el = s.h.column("elbow");
@@ -139,10 +142,14 @@ int main(int argc, char** argv) {
       return 1;
     }
     auto reg = [&](const std::string& name, auto fn) {
-      benchmark::RegisterBenchmark(name.c_str(), [fn, &s](benchmark::State& st) {
-        for (auto _ : st) fn(s);
-        st.SetItemsProcessed(st.iterations() * kBlock);
-      })->Repetitions(5)->ReportAggregatesOnly(true)->MinTime(0.2);
+      benchmark::RegisterBenchmark(name.c_str(),
+                                   [fn, &s](benchmark::State& st) {
+                                     for (auto _ : st) fn(s);
+                                     st.SetItemsProcessed(st.iterations() * kBlock);
+                                   })
+          ->Repetitions(5)
+          ->ReportAggregatesOnly(true)
+          ->MinTime(0.2);
     };
     reg("staged/" + variant, [](Staged& x) { x.staged_pass(); });
     reg("naive/" + variant, [](Staged& x) { x.naive_pass(); });
@@ -156,12 +163,14 @@ int main(int argc, char** argv) {
   for (const auto& v : variants) {
     const double a = rep.rate["staged/" + v], b = rep.rate["naive/" + v];
     if (a > 0 && b > 0)
-      std::printf("  %-13s staged %6.2f M scans/s, naive scan-at-a-time %6.2f M scans/s, ratio %.2f\n", v.c_str(), a / 1e6,
-                  b / 1e6, a / b);
+      std::printf("  %-13s staged %6.2f M scans/s, naive scan-at-a-time %6.2f M scans/s, ratio %.2f\n", v.c_str(),
+                  a / 1e6, b / 1e6, a / b);
   }
   if (const double a = rep.rate["staged/exact"], r = rep.rate["reference/exact"]; a > 0 && r > 0)
-    std::printf("  exact against the matrix form (the code before, kept as the baseline): %.2f M scans/s against "
-                "%.2f M scans/s, ratio %.2f\n", a / 1e6, r / 1e6, a / r);
+    std::printf(
+        "  exact against the matrix form (the code before, kept as the baseline): %.2f M scans/s against "
+        "%.2f M scans/s, ratio %.2f\n",
+        a / 1e6, r / 1e6, a / r);
   benchmark::Shutdown();
   return 0;
 }

@@ -15,9 +15,7 @@ constexpr sf_param_desc kParams[] = {
 };
 class Source : public sf::Node {
  public:
-  Source(const sf::Params& p, const sf_robot&) : count_(static_cast<uint64_t>(p.integer("count"))) {
-    outputs_ = {"x"};
-  }
+  Source(const sf::Params& p, const sf_robot&) : count_(static_cast<uint64_t>(p.integer("count"))) { outputs_ = {"x"}; }
   void start() override { seq_ = 0; }
   int read(sf_block& b, uint32_t max, int64_t) override {
     timespec ts;

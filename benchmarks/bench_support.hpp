@@ -12,7 +12,6 @@
 #include <string>
 #include <vector>
 
-
 namespace sf::bench {
 
 inline const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";

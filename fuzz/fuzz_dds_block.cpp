@@ -31,7 +31,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   s.channel_count = h.channel_count;
   s.seq = dds_sequence_unsigned_long_long{static_cast<uint32_t>(seq.size()), static_cast<uint32_t>(seq.size()),
                                           seq.data(), false};
-  s.t_acq_ns = dds_sequence_long_long{static_cast<uint32_t>(t.size()), static_cast<uint32_t>(t.size()), t.data(), false};
+  s.t_acq_ns =
+      dds_sequence_long_long{static_cast<uint32_t>(t.size()), static_cast<uint32_t>(t.size()), t.data(), false};
   s.samples = dds_sequence_double{static_cast<uint32_t>(samples.size()), static_cast<uint32_t>(samples.size()),
                                   samples.data(), false};
   std::vector<uint64_t> oseq;

@@ -52,8 +52,8 @@ const std::string& base() {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const Scans truth = [] {
-    const std::string p = sf::fuzz::write_input("mcap_flip_base", reinterpret_cast<const uint8_t*>(base().data()),
-                                                base().size());
+    const std::string p =
+        sf::fuzz::write_input("mcap_flip_base", reinterpret_cast<const uint8_t*>(base().data()), base().size());
     return read_all(p, false);
   }();
   std::string bytes = base();
@@ -64,7 +64,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const uint64_t bit = v % bits;
     bytes[bit / 8] = static_cast<char>(bytes[bit / 8] ^ (1u << (bit % 8)));
   }
-  const std::string path = sf::fuzz::write_input("mcap_flip", reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+  const std::string path =
+      sf::fuzz::write_input("mcap_flip", reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
   if (path.empty()) return 0;
   try {
     const Scans got = read_all(path, false);

@@ -7,9 +7,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <strainflow/version.h>
 #include <strainflow/open_scans.hpp>
 #include <strainflow/testing/harness.hpp>
-#include <strainflow/version.h>
 
 #include <sys/stat.h>
 
@@ -57,7 +57,8 @@ auto guarded(F&& f) -> decltype(f()) {
 
 void must_exist(const std::string& path, const char* what) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) raise(PyExc_FileNotFoundError, std::string(what) + " '" + path + "' does not exist");
+  if (::stat(path.c_str(), &st) != 0)
+    raise(PyExc_FileNotFoundError, std::string(what) + " '" + path + "' does not exist");
 }
 
 // A file's text as str: bytes that are not UTF-8 (a crafted or damaged
@@ -77,15 +78,16 @@ template <class T>
 py::array_t<T> to_array(std::vector<T>&& v) {
   auto* heap = new std::vector<T>(std::move(v));
   py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
-  return py::array_t<T>({static_cast<py::ssize_t>(heap->size())}, {static_cast<py::ssize_t>(sizeof(T))}, heap->data(), owner);
+  return py::array_t<T>({static_cast<py::ssize_t>(heap->size())}, {static_cast<py::ssize_t>(sizeof(T))}, heap->data(),
+                        owner);
 }
 
 py::array_t<double> to_matrix(std::vector<double>&& v, size_t rows, size_t cols) {
   auto* heap = new std::vector<double>(std::move(v));
   py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<double>*>(p); });
-  return py::array_t<double>({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)},
-                             {static_cast<py::ssize_t>(cols * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
-                             heap->data(), owner);
+  return py::array_t<double>(
+      {static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)},
+      {static_cast<py::ssize_t>(cols * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))}, heap->data(), owner);
 }
 
 // Ctrl-C while the GIL is released: Python's handler only sets a flag, so
@@ -122,7 +124,9 @@ py::dict read_scans(const std::string& path, bool salvage, bool allow_truncated)
       py::gil_scoped_release nogil;
       Interrupts interrupts;
       while (!(interrupted = interrupts.raised()) && (st = src->next(b)) == sf::rec::ReadStatus::kBlock) {
-        if (b.channels != k) throw std::runtime_error(path + ": a block of " + std::to_string(b.channels) + " channels, the header has " + std::to_string(k));
+        if (b.channels != k)
+          throw std::runtime_error(path + ": a block of " + std::to_string(b.channels) + " channels, the header has " +
+                                   std::to_string(k));
         seq.insert(seq.end(), b.seq.begin(), b.seq.end());
         t_ns.insert(t_ns.end(), b.t_ns.begin(), b.t_ns.end());
         flags.insert(flags.end(), b.flags.begin(), b.flags.end());
@@ -131,7 +135,8 @@ py::dict read_scans(const std::string& path, bool salvage, bool allow_truncated)
     }
     if (interrupted) throw py::error_already_set();  // KeyboardInterrupt
     if (st == sf::rec::ReadStatus::kTruncated && !allow_truncated)
-      throw std::runtime_error(src->truncation() + " (read(..., allow_truncated=True) returns the scans before the cut)");
+      throw std::runtime_error(src->truncation() +
+                               " (read(..., allow_truncated=True) returns the scans before the cut)");
     py::list gaps;
     for (size_t i = 1; i < seq.size(); ++i)
       if (seq[i] > seq[i - 1] + 1) gaps.append(py::make_tuple(seq[i - 1], seq[i] - seq[i - 1] - 1));
@@ -148,7 +153,8 @@ py::dict read_scans(const std::string& path, bool salvage, bool allow_truncated)
     d["graph"] = text(h.graph);
     d["gaps"] = gaps;
     d["damage"] = texts(src->damage());
-    d["truncated"] = st == sf::rec::ReadStatus::kTruncated ? py::object(text(src->truncation())) : py::object(py::none());
+    d["truncated"] =
+        st == sf::rec::ReadStatus::kTruncated ? py::object(text(src->truncation())) : py::object(py::none());
     return d;
   });
 }
@@ -202,7 +208,8 @@ bool whole_numbers(const py::dict& scans, const char* key, size_t n, std::vector
   };
   if (kind == 'f') {
     const auto f = read(double{});
-    const double lo = is_unsigned ? 0.0 : -9223372036854775808.0, hi = is_unsigned ? 18446744073709551616.0 : 9223372036854775808.0;
+    const double lo = is_unsigned ? 0.0 : -9223372036854775808.0,
+                 hi = is_unsigned ? 18446744073709551616.0 : 9223372036854775808.0;
     for (size_t i = 0; i < n; ++i) {
       const double x = f.data()[i];
       if (!(x >= lo && x < hi) || x != std::trunc(x)) bad(i, std::string(py::str(py::float_(x))));
@@ -228,7 +235,8 @@ py::dict run_graph(const std::string& graph, const py::dict& scans, const py::ob
   must_exist(graph, "graph file");
   const std::vector<std::string> sets = overrides_of(set);
   for (const char* k : {"channels", "data"})
-    if (!scans.contains(k)) raise(PyExc_ValueError, std::string("scans: needs '") + k + "' (as strainflow.read returns)");
+    if (!scans.contains(k))
+      raise(PyExc_ValueError, std::string("scans: needs '") + k + "' (as strainflow.read returns)");
   std::vector<std::string> channels;
   try {
     channels = scans["channels"].cast<std::vector<std::string>>();
@@ -241,9 +249,10 @@ py::dict run_graph(const std::string& graph, const py::dict& scans, const py::ob
   if (data_any.dtype().kind() != 'f' || data_any.itemsize() != 8)
     raise(PyExc_TypeError, "scans['data']: expected float64, found " + std::string(py::str(data_any.dtype())));
   if (data_any.ndim() != 2 || static_cast<size_t>(data_any.shape(1)) != channels.size())
-    raise(PyExc_ValueError, "scans['data']: expected shape (n, " + std::to_string(channels.size()) +
-                                ") for its " + std::to_string(channels.size()) + " channels, found " +
-                                std::string(py::str(py::tuple(py::cast(std::vector<py::ssize_t>(data_any.shape(), data_any.shape() + data_any.ndim()))))));
+    raise(PyExc_ValueError, "scans['data']: expected shape (n, " + std::to_string(channels.size()) + ") for its " +
+                                std::to_string(channels.size()) + " channels, found " +
+                                std::string(py::str(py::tuple(py::cast(
+                                    std::vector<py::ssize_t>(data_any.shape(), data_any.shape() + data_any.ndim()))))));
   auto data = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(data_any);
   if (!data) raise(PyExc_TypeError, "scans['data']: cannot be read as a float64 array");
   const size_t n = static_cast<size_t>(data.shape(0)), k = channels.size();
@@ -389,9 +398,12 @@ graph.)");
       "file, abi and params (each name, type, unit, default, required, range, doc); a plugin that failed to load "
       "appears as {file, error}.");
   m.def(
-      "plugin", [](const std::string& name) { return guarded([&] {
-        sf::PluginRegistry reg;
-        return describe(*reg.find(name));
-      }); },
+      "plugin",
+      [](const std::string& name) {
+        return guarded([&] {
+          sf::PluginRegistry reg;
+          return describe(*reg.find(name));
+        });
+      },
       py::arg("name"), "One plugin's description and parameter schema, as strainflow plugins NAME prints it.");
 }

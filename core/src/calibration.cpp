@@ -6,10 +6,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <vector>
 #include <cstdio>
+#include <cstring>
 #include <strainflow/channels.hpp>
+#include <vector>
 
 #include "files.hpp"
 #include "value.hpp"
@@ -62,8 +62,9 @@ namespace {
 double bounded(const Source& src, const Value& v, const std::string& path, double lo, double hi, const char* what) {
   const double x = value_number(src, v, path);
   if (!(x >= lo && x <= hi))
-    src.fail(v, path, std::string("expected ") + what + " in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                          "], found " + v.text);
+    src.fail(v, path,
+             std::string("expected ") + what + " in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], found " +
+                 v.text);
   return x;
 }
 
@@ -105,8 +106,8 @@ CalibrationInForce apply_calibration(const std::string& path, const std::string&
   const Source& src = doc.src;
   const Value& root = doc.root;
   check_document(src, root, "calibration written by strainflow calibrate",
-             {"strainflow_calibration", "created", "tool", "robot", "inputs", "fit", "estimator", "chain", "held",
-              "residuals", "geometry", "channels", "joints"});
+                 {"strainflow_calibration", "created", "tool", "robot", "inputs", "fit", "estimator", "chain", "held",
+                  "residuals", "geometry", "channels", "joints"});
   const Value& version = root["strainflow_calibration"];
   if (!version.defined()) src.fail(root, "", "missing required key 'strainflow_calibration' (the format's version, 1)");
   if (value_integer(src, version, "strainflow_calibration") != 1)
@@ -115,15 +116,17 @@ CalibrationInForce apply_calibration(const std::string& path, const std::string&
   // The robot it was fitted to: geometry corrections, gains and offsets
   // belong to that robot's gages and no other's.
   const Value& rb = root["robot"];
-  if (!rb.is_map()) src.fail(rb.defined() ? rb.loc : root.loc, "robot", "missing the robot file it was fitted to (robot: {file, sha256})");
+  if (!rb.is_map())
+    src.fail(rb.defined() ? rb.loc : root.loc, "robot",
+             "missing the robot file it was fitted to (robot: {file, sha256})");
   check_keys(src, rb, "robot", {"file", "sha256", "name"});
   const Value& sha = rb["sha256"];
   if (!sha.defined()) src.fail(rb, "robot", "missing required key 'sha256' (the robot file's SHA-256)");
   const std::string want = value_string(src, sha, "robot.sha256"), have = sha256_hex(robot_yaml);
   if (want != have)
     src.fail(sha, "robot.sha256",
-             "fitted to a robot file with SHA-256 " + want + (rb["file"].defined() ? " (" + rb["file"].text + ")" : "") +
-                 "; the graph's robot file has " + have +
+             "fitted to a robot file with SHA-256 " + want +
+                 (rb["file"].defined() ? " (" + rb["file"].text + ")" : "") + "; the graph's robot file has " + have +
                  ": use the robot file it was fitted to, or calibrate again against this one");
   if (const Value& geo = root["geometry"]; geo.defined()) apply_geometry(src, geo, robot, c.links);
   const std::vector<std::string> strains = channels::all_strains(robot);
@@ -150,7 +153,8 @@ CalibrationInForce apply_calibration(const std::string& path, const std::string&
       if (std::find(names.begin(), names.end(), k) == names.end())
         src.fail(js.key_locs[i], kp, "'" + k + "' is not a joint encoder" + did_you_mean(k, names));
       check_keys(src, js.items[i], kp, {"offset", "se"});
-      if (js.items[i]["offset"].defined()) bounded(src, js.items[i]["offset"], kp + ".offset", -0.5, 0.5, "an encoder offset (rad)");
+      if (js.items[i]["offset"].defined())
+        bounded(src, js.items[i]["offset"], kp + ".offset", -0.5, 0.5, "an encoder offset (rad)");
       ++c.joints;
     }
   }

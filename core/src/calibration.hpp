@@ -22,10 +22,10 @@ std::string sha256_hex(const std::string& bytes);
 std::string sha256_file(const std::string& path);
 
 struct CalibrationInForce {
-  std::string file;     // as resolved against the graph's folder
-  std::string sha256;   // of the file's bytes
-  std::string text;     // the file itself
-  std::string created;  // its `created:` stamp
+  std::string file;                         // as resolved against the graph's folder
+  std::string sha256;                       // of the file's bytes
+  std::string text;                         // the file itself
+  std::string created;                      // its `created:` stamp
   int channels = 0, joints = 0, links = 0;  // how many entries each section corrects
 };
 

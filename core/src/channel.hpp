@@ -69,9 +69,7 @@ class LockFreeChannel {
 // variables. Same capacity rounding as the lock-free one, for a fair ratio.
 class MutexChannel {
  public:
-  explicit MutexChannel(size_t depth) {
-    ring_.resize(queue_capacity(depth));
-  }
+  explicit MutexChannel(size_t depth) { ring_.resize(queue_capacity(depth)); }
   size_t capacity() const { return ring_.size(); }
   size_t size() const {
     std::lock_guard<std::mutex> g(m_);

@@ -40,8 +40,8 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
     auto rt = std::make_unique<Runtime>();
     rt->plan = &plan_.nodes[i];
     if (rt->plan->decimation > 1) rt->keep.resize(plan_.block_size);
-    const bool balanced = std::find(plan_.balance_run.begin(), plan_.balance_run.end(), static_cast<int>(i)) !=
-                          plan_.balance_run.end();
+    const bool balanced =
+        std::find(plan_.balance_run.begin(), plan_.balance_run.end(), static_cast<int>(i)) != plan_.balance_run.end();
     // (A node of the balanced run keeps a queue while fused: the cut may
     // move to it.)
     if (rt->plan->input >= 0 && (!rt->plan->fused || balanced)) {
@@ -378,7 +378,8 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
 }
 
 template <class Channel>
-void BasicPipeline<Channel>::account_sink(Runtime& node, const Block& blk, uint64_t& last_seq, uint64_t& last_lost, bool& seen) {
+void BasicPipeline<Channel>::account_sink(Runtime& node, const Block& blk, uint64_t& last_seq, uint64_t& last_lost,
+                                          bool& seen) {
   const sf_block& b = blk.b;
   if (b.n == 0) return;
   const uint64_t first = b.seq[0];
@@ -391,7 +392,7 @@ void BasicPipeline<Channel>::account_sink(Runtime& node, const Block& blk, uint6
   if (first < expected) {
     bump(node.stats.disorder, 1);
   } else {
-    const uint64_t missing = (first - expected) / stride;  // scans this sink would have had
+    const uint64_t missing = (first - expected) / stride;      // scans this sink would have had
     const uint64_t lost_between = blk.lost_first - last_lost;  // what the driver itself lost in the jump
     bump(node.stats.gap_scans, lost_between);
     if (missing > lost_between) bump(node.stats.drop_seen, missing - lost_between);
@@ -672,7 +673,9 @@ Block* BasicPipeline<Channel>::decimate(Runtime& node, const Block& in) {
 }
 
 template <class Channel>
-uint64_t BasicPipeline<Channel>::driver_scans() const { return nodes_.empty() ? 0 : nodes_[0]->stats.scans_out.load(std::memory_order_relaxed); }
+uint64_t BasicPipeline<Channel>::driver_scans() const {
+  return nodes_.empty() ? 0 : nodes_[0]->stats.scans_out.load(std::memory_order_relaxed);
+}
 
 template <class Channel>
 RunSnapshot BasicPipeline<Channel>::snapshot() const {
@@ -713,7 +716,8 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
   s.threads = plan_.threads;
   s.balance_moves = balancer_ ? moves_.load(std::memory_order_relaxed) : -1;
   s.balance_undone = undone_.load(std::memory_order_relaxed);
-  if (!plan_.calibration.file.empty()) s.calibration = plan_.calibration.file + " (sha256 " + plan_.calibration.sha256 + ")";
+  if (!plan_.calibration.file.empty())
+    s.calibration = plan_.calibration.file + " (sha256 " + plan_.calibration.sha256 + ")";
   for (const auto& w : plan_.workers) s.workers.push_back(WorkerSnapshot{w.cpus, w.fifo_priority});
   return s;
 }

@@ -76,9 +76,9 @@ class BasicPipeline {
     std::vector<Edge*> outs;
     NodeStats stats;
     std::thread thread;
-    size_t pool_cursor = 0;      // where this allocator's next pool search starts
-    std::vector<uint32_t> keep;  // decimating stages: indices of the kept scans
-    Runtime* next = nullptr;     // the node fused behind this one (same thread, no queue)
+    size_t pool_cursor = 0;           // where this allocator's next pool search starts
+    std::vector<uint32_t> keep;       // decimating stages: indices of the kept scans
+    Runtime* next = nullptr;          // the node fused behind this one (same thread, no queue)
     std::vector<Runtime*> out_nodes;  // the consumer behind each of `outs`
     // The balanced run (plan.balance_run): its neighbours, the driver
     // before the first. Which worker runs the node now, and whether fused
@@ -126,11 +126,11 @@ class BasicPipeline {
     int worker_a = 0, worker_b = 1;
     uint64_t acks_wanted = 0;
     int64_t win_start = 0;
-    uint64_t idle_reads = 0, blocks = 0;  // in the window; blocks: the driver's, each with scans
-    uint64_t read_cpu_ns = 0, read_cpu_scans = 0;  // the driver's, on sampled blocks
-    uint64_t read_wall_ns = 0;                     // the driver's reads that brought scans
+    uint64_t idle_reads = 0, blocks = 0;            // in the window; blocks: the driver's, each with scans
+    uint64_t read_cpu_ns = 0, read_cpu_scans = 0;   // the driver's, on sampled blocks
+    uint64_t read_wall_ns = 0;                      // the driver's reads that brought scans
     std::vector<uint64_t> cpu0, cpu_scans0, busy0;  // each node's counters at the window's start
-    std::vector<double> per_driver_scan;  // scans each node sees per driver scan (1 / decimations before it)
+    std::vector<double> per_driver_scan;            // scans each node sees per driver scan (1 / decimations before it)
     int cooldown = 0;
     uint64_t window = 0;  // windows measured
     // The move on trial (kept only if the slower side got cheaper), and
@@ -152,7 +152,7 @@ class BasicPipeline {
   std::unique_ptr<BlockArena> arena_;
   std::unique_ptr<Block[]> blocks_;
   size_t n_blocks_ = 0;
-  Parker pool_parker_;  // allocators waiting for a free block
+  Parker pool_parker_;                  // allocators waiting for a free block
   std::unique_ptr<Balancer> balancer_;  // null: nothing to balance
   // Markers on a queue into the balanced run (never a real block): "give
   // your first node to the producer" and "your producer's last node is now

@@ -27,7 +27,8 @@ const char* kind_of(mode_t m) {
 
 std::string not_a_regular_file(const std::string& path, uint64_t max_bytes) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return errno == ENOENT ? "does not exist" : std::string("cannot stat: ") + std::strerror(errno);
+  if (::stat(path.c_str(), &st) != 0)
+    return errno == ENOENT ? "does not exist" : std::string("cannot stat: ") + std::strerror(errno);
   if (!S_ISREG(st.st_mode)) return std::string("is ") + kind_of(st.st_mode) + ", not a regular file";
   if (static_cast<uint64_t>(st.st_size) > max_bytes)
     return "is " + std::to_string(st.st_size) + " bytes, more than the " + std::to_string(max_bytes) + " expected here";
@@ -65,8 +66,10 @@ std::string resolved_path(const std::string& p) {
 }  // namespace
 
 bool same_file(const std::string& a, const std::string& b) {
-  struct stat sa {}, sb {};
-  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  struct stat sa {
+  }, sb{};
+  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0)
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
   return resolved_path(a) == resolved_path(b);
 }
 

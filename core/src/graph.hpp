@@ -28,10 +28,10 @@ struct NodeDesc {
 
 struct GraphDesc {
   Source src;
-  Value root;                  // the document after --set
-  std::string resolved_yaml;   // the same, as YAML text (provenance)
-  std::string base;            // folder that relative paths are resolved against
-  std::string robot_file;      // resolved against `base`
+  Value root;                    // the document after --set
+  std::string resolved_yaml;     // the same, as YAML text (provenance)
+  std::string base;              // folder that relative paths are resolved against
+  std::string robot_file;        // resolved against `base`
   std::string calibration_file;  // the graph's `calibration:`, resolved ("" for none)
   std::vector<std::string> plugin_path;
   uint32_t block_size = 256;

@@ -141,7 +141,8 @@ void instantiate_node(const GraphDesc& g, GraphPlan& plan, size_t i, std::vector
   if (n.lib->desc().io(n.inst.get(), &io, &err) != SF_OK)
     g.src.fail(body, np, std::string("plugin '") + n.plugin + "' failed to describe its channels: " + buf);
   if (io.decimation > 1) {
-    if (n.kind != SF_KIND_STAGE) g.src.fail(body, np, "plugin '" + n.plugin + "' asks to decimate, but only a stage can");
+    if (n.kind != SF_KIND_STAGE)
+      g.src.fail(body, np, "plugin '" + n.plugin + "' asks to decimate, but only a stage can");
     n.decimation = io.decimation;
   }
   const Visible upstream = n.input >= 0 ? visible[n.input] : Visible{};
@@ -165,9 +166,10 @@ void instantiate_graph(const GraphDesc& g, GraphPlan& plan) {
   for (size_t i = 0; i < plan.nodes.size(); ++i) instantiate_node(g, plan, i, visible);
   for (const auto& n : plan.nodes)
     if (n.kind == SF_KIND_STAGE && n.consumers.empty())
-      g.src.fail(*g.node(n.name).body, "nodes." + n.name,
-                 "stage '" + n.name +
-                     "' has no consumer: its results would be computed and thrown away (add a sink, e.g. plugin: null)");
+      g.src.fail(
+          *g.node(n.name).body, "nodes." + n.name,
+          "stage '" + n.name +
+              "' has no consumer: its results would be computed and thrown away (add a sink, e.g. plugin: null)");
   // Every queue full while every node holds one block: the driver only waits
   // for the pool when a `block` edge is full, never on a `drop` path.
   // A decimating stage holds a second block (its output) while it fills it.

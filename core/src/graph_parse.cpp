@@ -15,9 +15,9 @@ namespace fs = std::filesystem;
 namespace sf {
 namespace {
 
-const std::vector<std::string> kTopKeys = {"robot", "nodes", "description", "plugin_path", "block_size", "max_latency_us",
-                                           "max_memory_mb", "queue", "edges",      "threads",
-                                           "lock_memory", "calibration"};
+const std::vector<std::string> kTopKeys = {"robot",      "nodes",          "description",   "plugin_path",
+                                           "block_size", "max_latency_us", "max_memory_mb", "queue",
+                                           "edges",      "threads",        "lock_memory",   "calibration"};
 
 // A thread each: far more than any rig needs, few enough for a small machine.
 constexpr size_t kMaxNodes = 256;
@@ -100,8 +100,9 @@ void parse_nodes(GraphDesc& g) {
     src.fail(nodes, "nodes", "expected a map of named nodes, found " + describe(nodes));
   const std::vector<std::string>& names = nodes.keys;
   if (nodes.size() > kMaxNodes)
-    src.fail(nodes, "nodes", std::to_string(nodes.size()) + " nodes, more than the " + std::to_string(kMaxNodes) +
-                                 " a graph may have (each runs a thread of its own)");
+    src.fail(nodes, "nodes",
+             std::to_string(nodes.size()) + " nodes, more than the " + std::to_string(kMaxNodes) +
+                 " a graph may have (each runs a thread of its own)");
   for (size_t i = 0; i < nodes.size(); ++i) {
     NodeDesc r;
     r.name = names[i];
@@ -152,7 +153,8 @@ void parse_edge(const Source& src, const Value& n, const std::string& path, Edge
     check_keys(src, n, path, {"policy", "depth"});
   if (const Value& t = n["thread"]; new_thread && t.defined()) {
     const std::string s = value_string(src, t, path + ".thread");
-    if (s != "new") src.fail(t, path + ".thread", "expected 'new' (a queue and a thread of its own), found '" + s + "'");
+    if (s != "new")
+      src.fail(t, path + ".thread", "expected 'new' (a queue and a thread of its own), found '" + s + "'");
     *new_thread = true;
   }
   if (const Value& p = n["policy"]; p.defined()) {

@@ -41,8 +41,9 @@ void resolve_params(const Source& src, const Value& body, const std::string& np,
     ParamValue value;
     if (!v.defined() || v.is_null()) {
       if (!p.default_value || (p.flags & SF_PARAM_REQUIRED))
-        src.fail(body, np, std::string("missing required parameter '") + p.name + "' (" + param_type_name(p) + ": " +
-                                  (p.doc ? p.doc : "") + ")");
+        src.fail(body, np,
+                 std::string("missing required parameter '") + p.name + "' (" + param_type_name(p) + ": " +
+                     (p.doc ? p.doc : "") + ")");
       value = default_param(p);
     } else {
       value = check_param(src, v, kp, p);
@@ -119,7 +120,8 @@ void order_nodes(const GraphDesc& g, std::vector<NodePlan>& unordered, GraphPlan
   for (const auto& n : unordered)
     if (n.kind == SF_KIND_DRIVER) drivers.push_back(n.name);
   const Value& nodes = g.root["nodes"];
-  if (drivers.empty()) g.src.fail(nodes, "nodes", "no driver node (a node whose plugin is a driver, such as sim or replay)");
+  if (drivers.empty())
+    g.src.fail(nodes, "nodes", "no driver node (a node whose plugin is a driver, such as sim or replay)");
   if (drivers.size() > 1)
     g.src.fail(nodes[drivers[1]], "nodes." + drivers[1], "a graph has one driver; '" + drivers[0] + "' is already one");
   std::vector<std::string> order{drivers[0]};
@@ -211,7 +213,8 @@ GraphPlan resolve_graph(const GraphDesc& g) {
   plan.file = g.src.file;
   plan.robot_file = g.robot_file;
   plan.robot = load_robot(plan.robot_file, &plan.robot_yaml);
-  if (!g.calibration_file.empty()) plan.calibration = apply_calibration(g.calibration_file, plan.robot_yaml, plan.robot);
+  if (!g.calibration_file.empty())
+    plan.calibration = apply_calibration(g.calibration_file, plan.robot_yaml, plan.robot);
   plan.plugin_path = g.plugin_path;
   plan.block_size = g.block_size;
   plan.max_latency_ns = g.max_latency_ns;
@@ -222,7 +225,8 @@ GraphPlan resolve_graph(const GraphDesc& g) {
   for (size_t i = 0; i < g.nodes.size(); ++i) {
     const NodeDesc& r = g.nodes[i];
     if (r.input.empty()) continue;
-    const auto& in = *std::find_if(unordered.begin(), unordered.end(), [&](const NodePlan& x) { return x.name == r.input; });
+    const auto& in =
+        *std::find_if(unordered.begin(), unordered.end(), [&](const NodePlan& x) { return x.name == r.input; });
     if (in.kind == SF_KIND_SINK)
       g.src.fail((*r.body)["input"], "nodes." + r.name + ".input",
                  "'" + r.input + "' is a sink (plugin '" + in.plugin + "') and produces nothing to consume");

@@ -90,8 +90,9 @@ void parse_rt_keys(const GraphDesc& g, GraphPlan& plan) {
       const int lo = sched_get_priority_min(SCHED_FIFO), hi = sched_get_priority_max(SCHED_FIFO);
       long long prio = 0;
       if (v.rfind("fifo:", 0) != 0 || !parse_integer(v.substr(5), prio) || prio < lo || prio > hi)
-        src.fail(p, np + ".priority",
-                 "expected fifo:N with N in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], found '" + v + "'");
+        src.fail(
+            p, np + ".priority",
+            "expected fifo:N with N in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], found '" + v + "'");
       // Whether this process may: try it on this thread, and put it back.
       sched_param want{};
       want.sched_priority = static_cast<int>(prio);
@@ -149,8 +150,9 @@ void schedule_graph(const GraphDesc& g, GraphPlan& plan) {
       std::string why;
       for (size_t i = 0; i < nn; ++i)
         if (head[i]) why += (why.empty() ? "" : "; ") + plan.nodes[i].name + ": " + must_head(plan, i);
-      g.src.fail(g.root["threads"], "threads",
-                 "this graph needs at least " + std::to_string(heads) + " threads, not " + g.threads + " (" + why + ")");
+      g.src.fail(
+          g.root["threads"], "threads",
+          "this graph needs at least " + std::to_string(heads) + " threads, not " + g.threads + " (" + why + ")");
     }
     // A head's run: it and the nodes fused behind it, in order.
     const auto run_of = [&](size_t i) {
@@ -213,8 +215,10 @@ void schedule_graph(const GraphDesc& g, GraphPlan& plan) {
       if (!n.cpus.empty()) {
         if (cpu_from && cpu_from->cpus != n.cpus)
           g.src.fail(body["cpu"], "nodes." + n.name + ".cpu",
-                     "differs from nodes." + cpu_from->name + ".cpu, which runs on the same thread (give them the "
-                     "same CPUs, or put {thread: new} on the edge into " + n.name + ")");
+                     "differs from nodes." + cpu_from->name +
+                         ".cpu, which runs on the same thread (give them the "
+                         "same CPUs, or put {thread: new} on the edge into " +
+                         n.name + ")");
         cpu_from = &n;
         w.cpus = n.cpus;
       }

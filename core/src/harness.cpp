@@ -6,9 +6,9 @@
 #include <stdexcept>
 
 #include "block_arena.hpp"
+#include "files.hpp"
 #include "graph.hpp"
 #include "robot.hpp"
-#include "files.hpp"
 #include "yaml_value.hpp"
 
 namespace sf::testing {
@@ -110,18 +110,20 @@ size_t Harness::add(const std::string& plugin, const std::string& params_yaml) {
   const YamlDocument doc = parse_yaml(params_yaml, plugin + " parameters");
   if (!doc.root.is_map() && !doc.root.is_null())
     throw ConfigError(plugin + " parameters: expected a YAML map, found " + describe(doc.root));
-  return add_node(*impl_, plugin, plugin, doc.src, doc.root.is_map() ? doc.root : Value{Value::Kind::kMap}, plugin, ".");
+  return add_node(*impl_, plugin, plugin, doc.src, doc.root.is_map() ? doc.root : Value{Value::Kind::kMap}, plugin,
+                  ".");
 }
 
-std::vector<std::string> Harness::add_graph_stages(const std::string& graph_file, const std::vector<std::string>& overrides) {
+std::vector<std::string> Harness::add_graph_stages(const std::string& graph_file,
+                                                   const std::vector<std::string>& overrides) {
   const GraphDesc desc = parse_graph(read_config_file(graph_file, "graph file"), graph_file, overrides);
   const GraphPlan plan = resolve_graph(desc);
   // The harness runs stages on its own robot: a calibration's geometry and
   // the gains it gives condition would not apply. Said, not ignored.
   if (!plan.calibration.file.empty())
-    desc.src.fail(desc.root["calibration"], "calibration",
-                  "the harness does not apply a graph's calibration (" + plan.calibration.file +
-                      "); strainflow run does");
+    desc.src.fail(
+        desc.root["calibration"], "calibration",
+        "the harness does not apply a graph's calibration (" + plan.calibration.file + "); strainflow run does");
   std::vector<std::string> names;
   std::string prev = plan.nodes.empty() ? "" : plan.nodes[0].name;
   for (const auto& n : plan.nodes) {
@@ -129,11 +131,12 @@ std::vector<std::string> Harness::add_graph_stages(const std::string& graph_file
     const NodeDesc& nd = desc.node(n.name);
     if (nd.input != prev)
       desc.src.fail(*nd.body, "nodes." + n.name + ".input",
-                    "the harness runs one chain of stages, and '" + n.name + "' reads '" + nd.input + "', not '" + prev +
-                        "' (the stage before it)");
+                    "the harness runs one chain of stages, and '" + n.name + "' reads '" + nd.input + "', not '" +
+                        prev + "' (the stage before it)");
     const size_t k = add_node(*impl_, n.plugin, n.name, desc.src, *nd.body, "nodes." + n.name, desc.base);
     if (impl_->nodes[k]->decimation > 1)
-      desc.src.fail(*nd.body, "nodes." + n.name, "'" + n.name + "' decimates, which the harness does not do (strainflow run does)");
+      desc.src.fail(*nd.body, "nodes." + n.name,
+                    "'" + n.name + "' decimates, which the harness does not do (strainflow run does)");
     names.push_back(n.name);
     prev = n.name;
   }
@@ -171,8 +174,9 @@ sf_block& Harness::block() {
 void Harness::set_scans(uint32_t n) {
   Impl& h = *impl_;
   h.seal();
-  if (n > h.block_size) throw std::invalid_argument("harness: " + std::to_string(n) + " scans in a block of " +
-                                                    std::to_string(h.block_size));
+  if (n > h.block_size)
+    throw std::invalid_argument("harness: " + std::to_string(n) + " scans in a block of " +
+                                std::to_string(h.block_size));
   h.blk.n = n;
   for (uint32_t i = 0; i < n; ++i) {
     h.blk.seq[i] = h.next_seq;

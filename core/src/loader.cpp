@@ -28,22 +28,32 @@ void InstanceDeleter::operator()(sf_instance* p) const {
 
 const char* kind_name(sf_kind k) {
   switch (k) {
-    case SF_KIND_DRIVER: return "driver";
-    case SF_KIND_STAGE: return "stage";
-    case SF_KIND_SINK: return "sink";
+    case SF_KIND_DRIVER:
+      return "driver";
+    case SF_KIND_STAGE:
+      return "stage";
+    case SF_KIND_SINK:
+      return "sink";
   }
   return "unknown";
 }
 
 std::string param_type_name(const sf_param_desc& p) {
   switch (p.type) {
-    case SF_PARAM_BOOL: return "bool";
-    case SF_PARAM_INT: return "int";
-    case SF_PARAM_DOUBLE: return "double";
-    case SF_PARAM_STRING: return (p.flags & SF_PARAM_MAP_V12) ? "map" : "string";
-    case SF_PARAM_ENUM: return std::string("enum(") + (p.choices ? p.choices : "") + ")";
-    case SF_PARAM_LIST: return "list";
-    case SF_PARAM_MAP: return "map";
+    case SF_PARAM_BOOL:
+      return "bool";
+    case SF_PARAM_INT:
+      return "int";
+    case SF_PARAM_DOUBLE:
+      return "double";
+    case SF_PARAM_STRING:
+      return (p.flags & SF_PARAM_MAP_V12) ? "map" : "string";
+    case SF_PARAM_ENUM:
+      return std::string("enum(") + (p.choices ? p.choices : "") + ")";
+    case SF_PARAM_LIST:
+      return "list";
+    case SF_PARAM_MAP:
+      return "map";
   }
   return "unknown";
 }
@@ -70,8 +80,7 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
     throw LoadError(path + ": cannot load: " + e.what());
   }
   if (!self->impl_->lib.has(SF_DESCRIPTOR_SYMBOL))
-    throw LoadError(path + ": not a strainflow plugin: symbol '" SF_DESCRIPTOR_SYMBOL
-                    "' not found (expected ABI " +
+    throw LoadError(path + ": not a strainflow plugin: symbol '" SF_DESCRIPTOR_SYMBOL "' not found (expected ABI " +
                     std::to_string(SF_ABI_MAJOR) + "." + std::to_string(SF_ABI_MINOR) +
                     "; build it with STRAINFLOW_PLUGIN(...))");
   auto fn = self->impl_->lib.get<const sf_plugin_descriptor*()>(SF_DESCRIPTOR_SYMBOL);
@@ -146,8 +155,8 @@ class ValueTables {
         items_.push_back(scalar(f.second));
         keys_.push_back(f.first.c_str());
       }
-      entries.push_back(sf_value{SF_VALUE_MAP, "", static_cast<uint32_t>(e.fields.size()), items_.data() + fi,
-                                 keys_.data() + fk});
+      entries.push_back(
+          sf_value{SF_VALUE_MAP, "", static_cast<uint32_t>(e.fields.size()), items_.data() + fi, keys_.data() + fk});
     }
     const size_t first = items_.size(), fk = keys_.size();
     for (size_t k = 0; k < entries.size(); ++k) {
@@ -182,8 +191,8 @@ Instance PluginLibrary::create(const std::vector<std::pair<std::string, std::str
   }
   if (!inst) {
     const std::string reason = buf[0] ? buf : "no reason given";
-    throw CreateError(std::string("plugin '") + desc_->name + "' (" + path_ + ") failed to create: " +
-                          (key[0] ? std::string(key) + ": " : "") + reason,
+    throw CreateError(std::string("plugin '") + desc_->name + "' (" + path_ +
+                          ") failed to create: " + (key[0] ? std::string(key) + ": " : "") + reason,
                       key, reason);
   }
   return Instance(inst, InstanceDeleter{shared_from_this()});
@@ -229,8 +238,8 @@ std::shared_ptr<PluginLibrary> PluginRegistry::find(const std::string& name) {
   }
   std::string searched;
   for (const auto& d : path_) searched += "\n  " + d;
-  throw LoadError("unknown plugin '" + name + "'" + did_you_mean(name, known_names()) +
-                  "\nsearched for sf_" + name + ".so in:" + searched);
+  throw LoadError("unknown plugin '" + name + "'" + did_you_mean(name, known_names()) + "\nsearched for sf_" + name +
+                  ".so in:" + searched);
 }
 
 std::vector<std::string> PluginRegistry::known_names() {

@@ -32,7 +32,8 @@ ParamValue check_map(const Source& src, const Value& value, const std::string& p
   if (!value.is_map()) src.fail(value, path, "expected a map of named entries, found " + describe(value));
   auto clean = [&](const Value& n, const std::string& where) {
     if (!n.is_scalar()) src.fail(n, where, "expected a single value, found " + describe(n));
-    if (n.text.find_first_of("\t\n") != std::string::npos) src.fail(n, where, "tabs and line breaks are not allowed here");
+    if (n.text.find_first_of("\t\n") != std::string::npos)
+      src.fail(n, where, "tabs and line breaks are not allowed here");
     return n.text;
   };
   ParamValue out{SF_VALUE_MAP, "", {}, {}};
@@ -112,7 +113,8 @@ std::string check_scalar(const Source& src, const Value& value, const std::strin
         src.fail(value, path, "expected a number" + range + ", found " + text);
       return fmt_num(v);
     }
-    case SF_PARAM_STRING: return text;
+    case SF_PARAM_STRING:
+      return text;
     case SF_PARAM_ENUM: {
       const std::vector<std::string> choices = split_keep_empty(p.choices ? p.choices : "", '|');
       if (std::find(choices.begin(), choices.end(), text) == choices.end()) {
@@ -123,7 +125,8 @@ std::string check_scalar(const Source& src, const Value& value, const std::strin
       }
       return text;
     }
-    default: break;
+    default:
+      break;
   }
   src.fail(value, path, "parameter has an unknown type in the plugin's schema");
 }

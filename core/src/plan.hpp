@@ -41,10 +41,10 @@ struct NodePlan : NodeColumns {
   int input = -1;              // index into GraphPlan::nodes, -1 for the driver
   std::vector<int> consumers;  // nodes whose input is this one
   EdgePolicy in_policy = EdgePolicy::kBlock;
-  size_t in_depth = 8;  // blocks queued on the edge into this node
+  size_t in_depth = 8;                                      // blocks queued on the edge into this node
   std::vector<std::pair<std::string, std::string>> params;  // validated, defaults filled (text)
   std::vector<ParamValue> values;                           // the same, structured (ABI 1.3)
-  uint32_t decimation = 1;  // a stage keeping one scan in N (sf_io.decimation)
+  uint32_t decimation = 1;                                  // a stage keeping one scan in N (sf_io.decimation)
 
   // Scheduling (graph_schedule.cpp): which worker thread runs this node and
   // whether it is fused into its producer's (no queue between them).
@@ -81,19 +81,19 @@ struct GraphPlan {
   uint32_t block_size = 256;
   int64_t max_latency_ns = 2'000'000;
   size_t pool_blocks = 0;
-  uint64_t pool_bytes = 0;  // what the engine allocates for them at start
-  std::string resolved_yaml;  // the graph after --set, for provenance
-  std::string robot_yaml;     // the robot file's text
+  uint64_t pool_bytes = 0;         // what the engine allocates for them at start
+  std::string resolved_yaml;       // the graph after --set, for provenance
+  std::string robot_yaml;          // the robot file's text
   CalibrationInForce calibration;  // the graph's `calibration:` (file "" for none)
   std::vector<std::string> plugin_path;
-  std::string threads = "auto";    // the graph's `threads:` (auto, per-node or a count)
+  std::string threads = "auto";     // the graph's `threads:` (auto, per-node or a count)
   std::vector<WorkerPlan> workers;  // what it became
   // threads: auto, a linear run behind the driver: its nodes (the driver's
   // consumer first). The engine moves the cut between the driver's worker
   // and the run's by their measured costs; empty for none.
   std::vector<int> balance_run;
-  bool lock_memory = false;         // mlockall and a pre-faulted pool at start
-  std::vector<FileUse> files;       // every file the graph reads and writes (none clash)
+  bool lock_memory = false;    // mlockall and a pre-faulted pool at start
+  std::vector<FileUse> files;  // every file the graph reads and writes (none clash)
 
   int index_of(const std::string& node) const;
 };

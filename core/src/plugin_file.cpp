@@ -33,8 +33,7 @@ std::string unsafe(const std::string& what, const struct stat& st, bool folder) 
   const bool sticky = folder && (st.st_mode & S_ISVTX);
   if ((st.st_mode & S_IWOTH) && !sticky)
     return what + " is writable by other users (mode " + mode_text(st.st_mode) + ")";
-  if ((st.st_mode & S_IWGRP) && !sticky)
-    return what + " is writable by its group (mode " + mode_text(st.st_mode) + ")";
+  if ((st.st_mode & S_IWGRP) && !sticky) return what + " is writable by its group (mode " + mode_text(st.st_mode) + ")";
   return "";
 }
 
@@ -90,7 +89,8 @@ void check_elf(const std::string& path) {
   if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0) throw LoadError(path + ": not a shared object (no ELF magic)");
   if (eh.e_ident[EI_CLASS] != ELFCLASS64 || eh.e_ident[EI_DATA] != ELFDATA2LSB)
     throw LoadError(path + ": an ELF file for another kind of machine (not 64-bit little-endian)");
-  if (eh.e_type != ET_DYN) throw LoadError(path + ": an ELF file but not a shared object (e_type " + std::to_string(eh.e_type) + ")");
+  if (eh.e_type != ET_DYN)
+    throw LoadError(path + ": an ELF file but not a shared object (e_type " + std::to_string(eh.e_type) + ")");
   if (kMachine != EM_NONE && eh.e_machine != kMachine)
     throw LoadError(path + ": a shared object for another processor (e_machine " + std::to_string(eh.e_machine) + ")");
   auto within = [&](uint64_t off, uint64_t count, uint64_t each, const char* what) {

@@ -14,7 +14,9 @@ std::string Carry::names() const {
 
 bool same_node(const GraphPlan& a, size_t i, const GraphPlan& b, size_t j) {
   const NodePlan &x = a.nodes[i], &y = b.nodes[j];
-  const auto input = [](const GraphPlan& p, const NodePlan& n) { return n.input < 0 ? std::string() : p.nodes[n.input].name; };
+  const auto input = [](const GraphPlan& p, const NodePlan& n) {
+    return n.input < 0 ? std::string() : p.nodes[n.input].name;
+  };
   return x.name == y.name && x.plugin == y.plugin && x.kind == y.kind &&
          std::string(x.lib->desc().version) == y.lib->desc().version && x.params == y.params &&
          input(a, x) == input(b, y) && x.in_cols == y.in_cols && x.out_cols == y.out_cols && x.flag_col == y.flag_col &&

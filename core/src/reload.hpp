@@ -15,7 +15,7 @@ namespace sf {
 struct Carry {
   std::vector<std::pair<int, int>> nodes;  // (node in the new plan, node in the old)
   bool same_driver = false;
-  std::string names() const;               // "acquire, rec, csv" (set by carry_instances)
+  std::string names() const;  // "acquire, rec, csv" (set by carry_instances)
   std::vector<std::string> kept;
 };
 

@@ -2,9 +2,9 @@
 #include "robot.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
-#include <cstring>
 #include <vector>
 
 #include <strainflow/channels.hpp>
@@ -41,14 +41,19 @@ double positive(const Source& src, const Value& map, const std::string& path, co
   const std::string p = join(path, key);
   const Value& n = required(src, map, path, key);
   const double v = value_number(src, n, p);
-  if (!(v > 0)) src.fail(n, p, std::string("expected a positive ") + (at_most == kNoBound ? "value" : "length in m") + ", found " + n.text);
-  if (v > at_most) src.fail(n, p, "expected a length of at most " + std::to_string(static_cast<int>(at_most)) + " m, found " + n.text);
+  if (!(v > 0))
+    src.fail(
+        n, p,
+        std::string("expected a positive ") + (at_most == kNoBound ? "value" : "length in m") + ", found " + n.text);
+  if (v > at_most)
+    src.fail(n, p, "expected a length of at most " + std::to_string(static_cast<int>(at_most)) + " m, found " + n.text);
   return v;
 }
 
 double section_side(const Source& src, const Value& map, const std::string& path, const char* key) {
   const double v = positive(src, map, path, key, 10);
-  if (v < kMinSection) src.fail(map[key], join(path, key), "a section side of at least 0.1 mm, found " + map[key].text + " m");
+  if (v < kMinSection)
+    src.fail(map[key], join(path, key), "a section side of at least 0.1 mm, found " + map[key].text + " m");
   return v;
 }
 
@@ -67,17 +72,17 @@ void parse_link(const Source& src, const Value& n, const std::string& path, sf_l
     const std::string ep = sp + "[" + std::to_string(j) + "]";
     g.gage_x[j] = value_number(src, sets[j], ep);
     if (j == 0 && !(g.gage_x[0] > 0))
-      src.fail(sets[j], ep, "the first gage set must lie beyond the clamped end (x > 0), found " +
-                                sets[j].text);
+      src.fail(sets[j], ep, "the first gage set must lie beyond the clamped end (x > 0), found " + sets[j].text);
     if (j > 0 && !(g.gage_x[j] > g.gage_x[j - 1]))
-      src.fail(sets[j], ep, "gage sets must be strictly increasing, found " + sets[j].text + " after " +
-                                sets[j - 1].text);
+      src.fail(sets[j], ep,
+               "gage sets must be strictly increasing, found " + sets[j].text + " after " + sets[j - 1].text);
     if (g.gage_x[j] > g.length)
       src.fail(sets[j], ep, "gage set lies beyond the link's length " + n["length"].text + " m");
     if (j > 0 && g.gage_x[j] - g.gage_x[j - 1] < kMinSpacing * g.length)
       src.fail(sets[j], ep,
-               "gage sets at " + sets[j - 1].text + " and " + sets[j].text + " m are closer than 1% of the link's length (" +
-                   n["length"].text + " m): the strain fit through them would be ill-conditioned, amplifying gage noise");
+               "gage sets at " + sets[j - 1].text + " and " + sets[j].text +
+                   " m are closer than 1% of the link's length (" + n["length"].text +
+                   " m): the strain fit through them would be ill-conditioned, amplifying gage noise");
   }
   const std::string rp = join(path, "rosette_x");
   g.rosette_x = positive(src, n, path, "rosette_x");

@@ -65,8 +65,8 @@ std::string format_summary(const RunSnapshot& s) {
     std::snprintf(line, sizeof line, "%-12s %-10s %12llu %12llu %10llu %9s %5.1f%% %9s %9s %9s %9s\n", n.name.c_str(),
                   n.plugin.c_str(), static_cast<unsigned long long>(n.scans_in),
                   static_cast<unsigned long long>(n.scans_out), static_cast<unsigned long long>(n.dropped_scans), q,
-                  100.0 * n.busy_fraction, us(n.lat_p50_ns).c_str(), us(n.lat_p99_ns).c_str(),
-                  us(n.lat_max_ns).c_str(), gaps);
+                  100.0 * n.busy_fraction, us(n.lat_p50_ns).c_str(), us(n.lat_p99_ns).c_str(), us(n.lat_max_ns).c_str(),
+                  gaps);
     o << line;
   }
   std::snprintf(line, sizeof line, "elapsed %.3f s\n", s.elapsed_s);
@@ -155,15 +155,15 @@ std::string to_json(const RunSnapshot& s, const std::string& outcome, const std:
   o << "],\n  \"nodes\": [\n";
   for (size_t i = 0; i < s.nodes.size(); ++i) {
     const auto& n = s.nodes[i];
-    o << "    {\"name\": " << json_str(n.name) << ", \"plugin\": " << json_str(n.plugin) << ", \"kind\": "
-      << json_str(n.kind) << ", \"scans_in\": " << n.scans_in << ", \"scans_out\": " << n.scans_out
+    o << "    {\"name\": " << json_str(n.name) << ", \"plugin\": " << json_str(n.plugin)
+      << ", \"kind\": " << json_str(n.kind) << ", \"scans_in\": " << n.scans_in << ", \"scans_out\": " << n.scans_out
       << ", \"blocks\": " << n.blocks << ", \"dropped_scans\": " << n.dropped_scans
       << ", \"dropped_blocks\": " << n.dropped_blocks << ", \"queue_hwm\": " << n.queue_hwm
       << ", \"queue_capacity\": " << n.queue_capacity << ", \"busy_fraction\": " << n.busy_fraction
       << ", \"gap_scans\": " << n.gap_scans << ", \"drop_seen\": " << n.drop_seen << ", \"disorder\": " << n.disorder
-      << ", \"latency_ns\": {\"p50\": " << n.lat_p50_ns << ", \"p99\": " << n.lat_p99_ns << ", \"max\": " << n.lat_max_ns
-      << ", \"count\": " << n.lat_count << "}, \"worker\": " << n.worker << ", \"fused\": " << (n.fused ? "true" : "false")
-      << "}" << (i + 1 < s.nodes.size() ? "," : "") << "\n";
+      << ", \"latency_ns\": {\"p50\": " << n.lat_p50_ns << ", \"p99\": " << n.lat_p99_ns
+      << ", \"max\": " << n.lat_max_ns << ", \"count\": " << n.lat_count << "}, \"worker\": " << n.worker
+      << ", \"fused\": " << (n.fused ? "true" : "false") << "}" << (i + 1 < s.nodes.size() ? "," : "") << "\n";
   }
   o << "  ]\n}\n";
   return o.str();

@@ -66,10 +66,10 @@ struct NodeStats {
   std::atomic<uint64_t> busy_ns{0};
   std::atomic<uint64_t> dropped_scans{0}, dropped_blocks{0};  // evicted from this node's input edge
   std::atomic<uint64_t> queue_hwm{0};                         // of this node's input edge, blocks
-  std::atomic<uint64_t> gap_scans{0};    // sinks: scans the driver lost (sequence gaps it saw)
-  std::atomic<uint64_t> drop_seen{0};    // sinks: scans missing because we dropped them
-  std::atomic<uint64_t> disorder{0};     // sinks: scans whose sequence went backwards
-  LatencyHistogram latency;              // acquisition -> done at this node, oldest scan of each block
+  std::atomic<uint64_t> gap_scans{0};                         // sinks: scans the driver lost (sequence gaps it saw)
+  std::atomic<uint64_t> drop_seen{0};                         // sinks: scans missing because we dropped them
+  std::atomic<uint64_t> disorder{0};                          // sinks: scans whose sequence went backwards
+  LatencyHistogram latency;  // acquisition -> done at this node, oldest scan of each block
 };
 
 struct NodeSnapshot {
@@ -94,8 +94,8 @@ struct WorkerSnapshot {
 struct RunSnapshot {
   double elapsed_s = 0;
   std::vector<NodeSnapshot> nodes;
-  std::string threads;  // the graph's threads: setting
-  std::string calibration;  // the calibration in force: "file (sha256 ...)", "" for none
+  std::string threads;                   // the graph's threads: setting
+  std::string calibration;               // the calibration in force: "file (sha256 ...)", "" for none
   int reloads = 0, reloads_refused = 0;  // SIGHUP reloads accepted and refused (strainflow run)
   std::vector<WorkerSnapshot> workers;
   // threads: auto's moves of the cut behind the driver (-1: no run to balance).

@@ -34,10 +34,14 @@ Loc Value::key_loc(const std::string& key) const {
 std::string describe(const Value& v) {
   switch (v.kind) {
     case Value::Kind::kUndefined:
-    case Value::Kind::kNull: return "nothing";
-    case Value::Kind::kMap: return "a map";
-    case Value::Kind::kList: return "a list";
-    case Value::Kind::kScalar: break;
+    case Value::Kind::kNull:
+      return "nothing";
+    case Value::Kind::kMap:
+      return "a map";
+    case Value::Kind::kList:
+      return "a list";
+    case Value::Kind::kScalar:
+      break;
   }
   // Not a file's whole line: a value is quoted to 80 characters at most.
   return "'" + (v.text.size() > 80 ? v.text.substr(0, 77) + "..." : v.text) + "'";
@@ -81,14 +85,15 @@ void check_keys(const Source& src, const Value& map, const std::string& path, co
   }
 }
 
-void check_document(const Source& src, const Value& root, const std::string& what, const std::vector<std::string>& valid) {
+void check_document(const Source& src, const Value& root, const std::string& what,
+                    const std::vector<std::string>& valid) {
   bool known = false;
   for (const auto& k : root.keys) known |= std::find(valid.begin(), valid.end(), k) != valid.end();
   if (!root.is_map() || !known) {
     std::string keys;
     for (size_t i = 0; i < valid.size() && i < 4; ++i) keys += (i ? ", " : "") + valid[i];
     const std::string found = root.is_map() ? "a map none of whose " + std::to_string(root.keys.size()) + " keys is one"
-                              : root.is_list() ? "a list"
+                              : root.is_list()   ? "a list"
                               : root.is_scalar() ? "text"
                                                  : "nothing";
     throw ConfigError(src.file + ": not a " + what + " (a YAML map with keys such as " + keys + "); found " + found);

@@ -25,11 +25,11 @@ struct Loc {
 struct Value {
   enum class Kind { kUndefined, kNull, kScalar, kList, kMap };
   Kind kind = Kind::kUndefined;
-  std::string text;  // a scalar's text; for a null, the token it was written as ("", "~", "null")
-  Loc loc;           // where the value starts
-  std::vector<Value> items;          // list items, or map values
-  std::vector<std::string> keys;     // map keys, parallel to items, in document order
-  std::vector<Loc> key_locs;         // where each key stands
+  std::string text;               // a scalar's text; for a null, the token it was written as ("", "~", "null")
+  Loc loc;                        // where the value starts
+  std::vector<Value> items;       // list items, or map values
+  std::vector<std::string> keys;  // map keys, parallel to items, in document order
+  std::vector<Loc> key_locs;      // where each key stands
 
   bool defined() const { return kind != Kind::kUndefined; }
   bool is_null() const { return kind == Kind::kNull; }
@@ -71,7 +71,8 @@ void check_keys(const Source& src, const Value& map, const std::string& path, co
 // check_keys. Else the file is not a `what` at all, and the refusal names
 // the file and says so without quoting a word of it (it may be any file:
 // --set robot=/etc/shadow).
-void check_document(const Source& src, const Value& root, const std::string& what, const std::vector<std::string>& valid);
+void check_document(const Source& src, const Value& root, const std::string& what,
+                    const std::vector<std::string>& valid);
 
 // The candidate nearest to `word` by edit distance, or "" if none is close.
 std::string nearest(const std::string& word, const std::vector<std::string>& candidates);

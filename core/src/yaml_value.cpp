@@ -44,7 +44,9 @@ struct Converter {
     if (++values > kMaxValues)
       fail(v.loc, path, "more than " + std::to_string(kMaxValues) + " values (with aliases expanded)");
     switch (n.Type()) {
-      case YAML::NodeType::Undefined: v.kind = Value::Kind::kUndefined; break;
+      case YAML::NodeType::Undefined:
+        v.kind = Value::Kind::kUndefined;
+        break;
       case YAML::NodeType::Null:
         v.kind = Value::Kind::kNull;
         v.text = raw_token(n, text);
@@ -85,7 +87,8 @@ struct Converter {
 void apply_override(YAML::Node& root, const std::string& assignment, std::set<std::string>& overridden) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError("--set " + assignment + ": expected KEY=VALUE with KEY a dotted path such as nodes.acquire.rate_hz");
+    throw ConfigError("--set " + assignment +
+                      ": expected KEY=VALUE with KEY a dotted path such as nodes.acquire.rate_hz");
   const std::string key = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
   const std::vector<std::string> parts = split_keep_empty(key, '.');

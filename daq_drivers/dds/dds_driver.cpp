@@ -20,8 +20,6 @@ constexpr sf_param_desc kParams[] = {
                    "stamp scans with the time they arrive here (for latency across hosts, whose clocks differ)"),
 };
 
-
-
 class DdsDriver : public sf::Node {
  public:
   DdsDriver(const sf::Params& p, const sf_robot& robot) {

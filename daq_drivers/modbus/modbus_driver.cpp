@@ -26,16 +26,16 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("rate_hz", "Hz", "100", 0.1, 10000, "polls per second (one scan each)"),
     sf::param_enum("register_type", "holding|input", "holding", "function 3 (holding) or 4 (input registers)"),
     sf::param_int("first_register", "", "0", 0, 65535, "address of the first mapped channel"),
-    sf::param_enum("format", "int16|uint16|float32", "int16", "register format (float32: two registers, high word first)"),
+    sf::param_enum("format", "int16|uint16|float32", "int16",
+                   "register format (float32: two registers, high word first)"),
     sf::param_double("scale", "", "1e-6", -1e12, 1e12, "value = raw * scale + offset (1e-6: microstrain registers)"),
     sf::param_double("offset", "", "0", -1e12, 1e12, "added after scaling"),
     sf::param_list("channels", "",
-                     "the module's channel names in register order (default: the robot's scan channels after t; "
-                     "name them with condition's channel_map)"),
+                   "the module's channel names in register order (default: the robot's scan channels after t; "
+                   "name them with condition's channel_map)"),
     sf::param_list("extra", "", "channels mapped after those (comma-separated)"),
     sf::param_double("response_timeout_ms", "ms", "200", 1, 60000, "how long a poll waits for the module"),
 };
-
 
 class Modbus : public sf::Node {
  public:
@@ -53,7 +53,8 @@ class Modbus : public sf::Node {
     outputs_ = sf::channels::board_channels(robot, p.list("channels"), p.list("extra"), "t");
     width_ = fmt_ == "float32" ? 2 : 1;
     nregs_ = static_cast<int>(outputs_.size() - 1) * width_;  // all but t
-    if (nregs_ > 125 * 8) throw std::invalid_argument("the map needs " + std::to_string(nregs_) + " registers; at most 1000");
+    if (nregs_ > 125 * 8)
+      throw std::invalid_argument("the map needs " + std::to_string(nregs_) + " registers; at most 1000");
     if (first_ + nregs_ > 65536) throw sf::ParamError("first_register", "the map runs past register 65535");
   }
 
@@ -68,8 +69,8 @@ class Modbus : public sf::Node {
 
   void stop() override {
     disconnect();
-    std::fprintf(stderr, "modbus %s:%d unit %d: %llu polls, %llu failed, %llu reconnects\n", host_.c_str(), port_, unit_,
-                 static_cast<unsigned long long>(polls_), static_cast<unsigned long long>(failed_),
+    std::fprintf(stderr, "modbus %s:%d unit %d: %llu polls, %llu failed, %llu reconnects\n", host_.c_str(), port_,
+                 unit_, static_cast<unsigned long long>(polls_), static_cast<unsigned long long>(failed_),
                  static_cast<unsigned long long>(reconnects_));
   }
   ~Modbus() override { disconnect(); }

@@ -8,11 +8,11 @@
 // from the file. A recording keeps its sequence numbers and quality flags;
 // a truncated recording is replayed up to its last whole block and the cut
 // reported.
-#include <strainflow/plugin.hpp>
+#include <unistd.h>
 #include <strainflow/mcap_scans.hpp>
+#include <strainflow/plugin.hpp>
 #include <strainflow/recording.hpp>
 #include <strainflow/scan_csv.hpp>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -33,10 +33,10 @@ constexpr sf_param_desc kParams[] = {
                      "pace: 1 = as recorded (from channel t), N = N times faster, 0 = as fast as possible"),
     sf::param_bool("loop", "false", "start again at the end of the file (stress runs)"),
     sf::param_bool("progress", "true", "show a progress bar on a terminal"),
-    sf::param_bool("salvage", "false",
-                   "a recording's damaged blocks are skipped and the sequence numbers lost reported (default: an error)"),
+    sf::param_bool(
+        "salvage", "false",
+        "a recording's damaged blocks are skipped and the sequence numbers lost reported (default: an error)"),
 };
-
 
 class Replay : public sf::Node {
  public:
@@ -202,7 +202,8 @@ class Replay : public sf::Node {
   // the lost scans as the board's gaps).
   void report_damage() {
     const auto& d = reader_->damage();
-    for (; damage_reported_ < d.size(); ++damage_reported_) std::fprintf(stderr, "replay: %s\n", d[damage_reported_].c_str());
+    for (; damage_reported_ < d.size(); ++damage_reported_)
+      std::fprintf(stderr, "replay: %s\n", d[damage_reported_].c_str());
   }
 
   bool next_line() {
@@ -282,8 +283,8 @@ class Replay : public sf::Node {
       frac = static_cast<double>(std::ftell(file_)) / static_cast<double>(size_);
     }
     const int w = 30, fill = static_cast<int>(frac * w);
-    std::fprintf(stderr, "\r\033[Kreplay [%.*s%*s] %3.0f%% %llu scans", fill, "##############################", w - fill,
-                 "", 100 * frac, static_cast<unsigned long long>(row_));
+    std::fprintf(stderr, "\r\033[Kreplay [%.*s%*s] %3.0f%% %llu scans", fill, "##############################",
+                 w - fill, "", 100 * frac, static_cast<unsigned long long>(row_));
     std::fflush(stderr);
   }
   void done_progress() {
@@ -321,6 +322,7 @@ class Replay : public sf::Node {
 
 // Role "recorded": the graph refuses `drop` edges behind it (recorded data
 // is never thrown away; the replay just waits).
-STRAINFLOW_PLUGIN(Replay, SF_KIND_DRIVER, "replay", "1.1", "recorded",
-                  "replays a Scan CSV or a .sfrec or .mcap recording at the recorded pace, N times faster, or as fast as possible",
-                  kParams)
+STRAINFLOW_PLUGIN(
+    Replay, SF_KIND_DRIVER, "replay", "1.1", "recorded",
+    "replays a Scan CSV or a .sfrec or .mcap recording at the recorded pace, N times faster, or as fast as possible",
+    kParams)

@@ -14,9 +14,9 @@
 // (local tip values, the EECP position and deflection in G) come from the
 // closed-form cantilever formulas and this file's own rotation algebra, so
 // a run of sim -> condition -> lagrange -> chain is a real check.
+#include <sys/prctl.h>
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
-#include <sys/prctl.h>
 
 #include <cmath>
 #include <cstdio>
@@ -29,8 +29,8 @@
 namespace {
 
 constexpr sf_param_desc kParams[] = {
-    sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6, "scans per second, real-time paced; 'max': as fast as possible",
-                     SF_PARAM_ALLOW_MAX),
+    sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6,
+                     "scans per second, real-time paced; 'max': as fast as possible", SF_PARAM_ALLOW_MAX),
     sf::param_enum("motion", "hold|sine|sweep|moves|poses", "hold",
                    "hold: fixed pose; sine: shoulder and elbow swing; sweep: the swing's frequency rises linearly "
                    "from `frequency` to `sweep_to` over `sweep_time`, then starts again; moves: point-to-point "
@@ -201,8 +201,9 @@ class Sim : public sf::Node {
     if (payload_offset_ != 0 && payload_ > 0)
       for (int l = 0; l < 2; ++l)
         if (sec_[l].torsion_j <= 0)
-          throw std::invalid_argument(std::string("payload_offset: torsion is simulated for tube sections (Bredt); link ") +
-                                      (l ? "l3" : "l2") + " is solid (section.wall: 0)");
+          throw std::invalid_argument(
+              std::string("payload_offset: torsion is simulated for tube sections (Bredt); link ") + (l ? "l3" : "l2") +
+              " is solid (section.wall: 0)");
   }
 
   void start() override {
@@ -290,7 +291,8 @@ class Sim : public sf::Node {
     for (const auto& e : p.map("gage_gain")) {
       const std::string key = "gage_gain." + e.name;
       const double g = number(e, key);
-      if (!(g > 0.5 && g < 2)) throw sf::ParamError(key, "a gage's gain is between 0.5 and 2, not " + std::to_string(g));
+      if (!(g > 0.5 && g < 2))
+        throw sf::ParamError(key, "a gage's gain is between 0.5 and 2, not " + std::to_string(g));
       gains_[channel(e, key)] = g;
     }
     for (const auto& e : p.map("gage_offset")) {
@@ -308,7 +310,8 @@ class Sim : public sf::Node {
       const std::string rest = l < 0 ? "" : e.name.substr(3);
       const size_t n = l < 0 ? 0 : station_[l].size() - 1;
       size_t k = n + 1;
-      if (rest == "r") k = n;
+      if (rest == "r")
+        k = n;
       else if (rest.size() >= 2 && rest[0] == 's' && rest.find_first_not_of("0123456789", 1) == std::string::npos)
         k = static_cast<size_t>(std::stoul(rest.substr(1))) - 1;
       if (l < 0 || k > n)
@@ -342,7 +345,8 @@ class Sim : public sf::Node {
       if (v.size() < 2 || v.size() > 5)
         throw sf::ParamError("poses." + std::to_string(k),
                              "expected 'shoulder elbow [yaw [payload [payload_offset]]]', found '" + list[k] + "'");
-      Pose ps{v[0], v[1], v.size() > 2 ? v[2] : yaw_, v.size() > 3 ? v[3] : payload_, v.size() > 4 ? v[4] : payload_offset_};
+      Pose ps{v[0], v[1], v.size() > 2 ? v[2] : yaw_, v.size() > 3 ? v[3] : payload_,
+              v.size() > 4 ? v[4] : payload_offset_};
       if (ps.payload < 0) throw sf::ParamError("poses." + std::to_string(k), "a payload is not negative");
       if (ps.payload_offset != 0 && ps.payload > 0)
         for (int l = 0; l < 2; ++l)
@@ -423,8 +427,8 @@ class Sim : public sf::Node {
   };
 
   struct Tip {
-    double u, v, w;    // local tip deflection
-    double tx, ty, tz; // local tip rotation (twist, -dw/dx, dv/dx)
+    double u, v, w;     // local tip deflection
+    double tx, ty, tz;  // local tip rotation (twist, -dw/dx, dv/dx)
   };
 
   // Joint angles at signal time t; ring_time: seconds since the last move
@@ -512,8 +516,8 @@ class Sim : public sf::Node {
   // rotations, the joint assumptions of docs/model.md section 5): link 3 is
   // turned by link 2's tip rotation except, at a pinned joint 2, its
   // in-plane part; the rigid wrist turns with link 3's tip.
-  void write_eecp_truth(double* const* cols, size_t i, double yaw, double phi1, double phi2, double phi3,
-                        const Tip& t2, const Tip& t3) {
+  void write_eecp_truth(double* const* cols, size_t i, double yaw, double phi1, double phi2, double phi3, const Tip& t2,
+                        const Tip& t3) {
     const double L2 = robot_.link2.length, L3 = robot_.link3.length, L4 = robot_.ee_length;
     const Vec3 base{robot_.base[0], robot_.base[1], robot_.base[2]};
     auto add = [](const Vec3& a, const Vec3& b) { return Vec3{a.x + b.x, a.y + b.y, a.z + b.z}; };
@@ -546,9 +550,12 @@ class Sim : public sf::Node {
     const double sg = (std::cosh(bl) + std::cos(bl)) / (std::sinh(bl) + std::sin(bl));
     const double tip = std::cosh(bl) - std::cos(bl) - sg * (std::sinh(bl) - std::sin(bl));
     double v;
-    if (d == 0) v = std::cosh(z) - std::cos(z) - sg * (std::sinh(z) - std::sin(z));
-    else if (d == 1) v = b * (std::sinh(z) + std::sin(z) - sg * (std::cosh(z) - std::cos(z)));
-    else v = b * b * (std::cosh(z) + std::cos(z) - sg * (std::sinh(z) + std::sin(z)));
+    if (d == 0)
+      v = std::cosh(z) - std::cos(z) - sg * (std::sinh(z) - std::sin(z));
+    else if (d == 1)
+      v = b * (std::sinh(z) + std::sin(z) - sg * (std::cosh(z) - std::cos(z)));
+    else
+      v = b * b * (std::cosh(z) + std::cos(z) - sg * (std::sinh(z) + std::sin(z)));
     return v / tip;
   }
 
@@ -647,13 +654,13 @@ class Sim : public sf::Node {
   double gf_ = 2, volts_ = 1, desens_ = 1, bridge_offset_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
   double move_period_ = 2, move_time_ = 0.3, ring_ = 0, ring_ratio_ = 0.3, damping_ = 0.02;
   double offset_spread_ = 0, drift_ = 0, drift_now_ = 0;
-  std::vector<double> offsets_;  // per output channel
+  std::vector<double> offsets_;               // per output channel
   std::vector<double> gains_, extra_offset_;  // per output channel: gage_gain, gage_offset
   std::vector<double> station_[2];            // per link: the gage sets' x, then the rosettes'
   std::vector<Pose> pose_list_;
   bool poses_ = false;
   double pose_time_ = 1;
-  std::vector<double> table_;    // rate_hz max: table_n_ scans, column-major
+  std::vector<double> table_;  // rate_hz max: table_n_ scans, column-major
   size_t table_n_ = 0;
   uint64_t seed_ = 1, produced_ = 0;
   int64_t t0_ns_ = 0;

@@ -33,7 +33,6 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("frequency", "Hz", "5", 0, 1e5, "frequency of the test sine"),
 };
 
-
 class TemplateDriver : public sf::Node {
  public:
   TemplateDriver(const sf::Params& p, const sf_robot& robot)

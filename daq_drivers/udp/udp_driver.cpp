@@ -8,10 +8,10 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
-#include <strainflow/channels.hpp>
-#include <strainflow/plugin.hpp>
 #include <sys/socket.h>
 #include <unistd.h>
+#include <strainflow/channels.hpp>
+#include <strainflow/plugin.hpp>
 
 #include <cerrno>
 #include <cstring>
@@ -27,15 +27,13 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("port", "", "5600", 1, 65535, "UDP port"),
     sf::param_int("board_id", "", "0", 0, 4294967295.0, "accept packets of this board only"),
     sf::param_list("channels", "",
-                     "the board's channel names in packet order (default: the robot's scan channels; name them "
-                     "with condition's channel_map)"),
+                   "the board's channel names in packet order (default: the robot's scan channels; name them "
+                   "with condition's channel_map)"),
     sf::param_list("extra", "", "channels after those, in packet order"),
     sf::param_int("reorder_window", "packets", "8", 0, 4096,
                   "packets held while waiting for a missing one before it is declared lost"),
     sf::param_int("receive_buffer", "bytes", "8388608", 65536, 1073741824, "socket receive buffer (SO_RCVBUF)"),
 };
-
-
 
 class Udp : public sf::Node {
  public:
@@ -46,7 +44,8 @@ class Udp : public sf::Node {
     window_ = static_cast<size_t>(p.integer("reorder_window"));
     rcvbuf_ = static_cast<int>(p.integer("receive_buffer"));
     in_addr a{};
-    if (inet_pton(AF_INET, bind_.c_str(), &a) != 1) throw sf::ParamError("bind", "'" + bind_ + "' is not an IPv4 address");
+    if (inet_pton(AF_INET, bind_.c_str(), &a) != 1)
+      throw sf::ParamError("bind", "'" + bind_ + "' is not an IPv4 address");
     outputs_ = sf::channels::board_channels(robot, p.list("channels"), p.list("extra"));
   }
 
@@ -84,8 +83,7 @@ class Udp : public sf::Node {
                  bind_.c_str(), port_, board_, static_cast<unsigned long long>(received_),
                  static_cast<unsigned long long>(lost_), static_cast<unsigned long long>(duplicated_),
                  static_cast<unsigned long long>(reordered_), static_cast<unsigned long long>(too_late_),
-                 static_cast<unsigned long long>(overlapping_),
-                 static_cast<unsigned long long>(malformed_),
+                 static_cast<unsigned long long>(overlapping_), static_cast<unsigned long long>(malformed_),
                  held_.size());
   }
   ~Udp() override {
@@ -210,8 +208,8 @@ class Udp : public sf::Node {
   std::vector<double> cur_samples_;
   uint32_t cur_i_ = 0;
   uint64_t received_ = 0, duplicated_ = 0, reordered_ = 0, malformed_ = 0, lost_ = 0, too_late_ = 0, overlapping_ = 0;
-  uint64_t highest_end_ = 0;          // end of the highest packet received
-  std::set<uint64_t> delivered_;      // recent packets delivered, by first sequence number
+  uint64_t highest_end_ = 0;      // end of the highest packet received
+  std::set<uint64_t> delivered_;  // recent packets delivered, by first sequence number
 };
 
 }  // namespace

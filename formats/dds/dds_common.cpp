@@ -22,27 +22,33 @@ Topic parse_topic(const std::string& n) {
 
 const char* topic_name(Topic t) {
   switch (t) {
-    case Topic::kState: return "strainflow_end_effector_state";
-    case Topic::kTips: return "strainflow_link_tips";
-    case Topic::kRaw: return "strainflow_scan_blocks";
-    case Topic::kStats: return "strainflow_pipeline_stats";
+    case Topic::kState:
+      return "strainflow_end_effector_state";
+    case Topic::kTips:
+      return "strainflow_link_tips";
+    case Topic::kRaw:
+      return "strainflow_scan_blocks";
+    case Topic::kStats:
+      return "strainflow_pipeline_stats";
   }
   return "";
 }
 
 const dds_topic_descriptor_t* descriptor(Topic t) {
   switch (t) {
-    case Topic::kState: return &strainflow_EndEffectorState_desc;
-    case Topic::kTips: return &strainflow_LinkTips_desc;
-    case Topic::kRaw: return &strainflow_ScanBlock_desc;
-    case Topic::kStats: return &strainflow_NodeStats_desc;
+    case Topic::kState:
+      return &strainflow_EndEffectorState_desc;
+    case Topic::kTips:
+      return &strainflow_LinkTips_desc;
+    case Topic::kRaw:
+      return &strainflow_ScanBlock_desc;
+    case Topic::kStats:
+      return &strainflow_NodeStats_desc;
   }
   return nullptr;
 }
 
-void fail(const std::string& what, dds_return_t rc) {
-  throw std::runtime_error(what + ": " + dds_strretcode(rc));
-}
+void fail(const std::string& what, dds_return_t rc) { throw std::runtime_error(what + ": " + dds_strretcode(rc)); }
 
 dds_qos_t* make_qos(const QosSpec& q) {
   dds_qos_t* qos = dds_create_qos();
@@ -58,7 +64,8 @@ dds_qos_t* make_qos(const QosSpec& q) {
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 16);
   else
     dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
-  dds_qset_durability(qos, q.durability == "transient_local" ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(qos,
+                      q.durability == "transient_local" ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   if (q.deadline_ms > 0) dds_qset_deadline(qos, DDS_USECS(static_cast<int64_t>(q.deadline_ms * 1000)));
   if (!q.user_data.empty()) dds_qset_userdata(qos, q.user_data.data(), q.user_data.size());
   return qos;
@@ -66,20 +73,34 @@ dds_qos_t* make_qos(const QosSpec& q) {
 
 const char* policy_name(uint32_t id) {
   switch (static_cast<dds_qos_policy_id_t>(id)) {
-    case DDS_DURABILITY_QOS_POLICY_ID: return "DURABILITY";
-    case DDS_PRESENTATION_QOS_POLICY_ID: return "PRESENTATION";
-    case DDS_DEADLINE_QOS_POLICY_ID: return "DEADLINE";
-    case DDS_LATENCYBUDGET_QOS_POLICY_ID: return "LATENCY_BUDGET";
-    case DDS_OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
-    case DDS_LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
-    case DDS_PARTITION_QOS_POLICY_ID: return "PARTITION";
-    case DDS_RELIABILITY_QOS_POLICY_ID: return "RELIABILITY";
-    case DDS_DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
-    case DDS_HISTORY_QOS_POLICY_ID: return "HISTORY";
-    case DDS_RESOURCELIMITS_QOS_POLICY_ID: return "RESOURCE_LIMITS";
-    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID: return "DATA_REPRESENTATION";
-    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID: return "TYPE_CONSISTENCY_ENFORCEMENT";
-    default: return "UNKNOWN_POLICY";
+    case DDS_DURABILITY_QOS_POLICY_ID:
+      return "DURABILITY";
+    case DDS_PRESENTATION_QOS_POLICY_ID:
+      return "PRESENTATION";
+    case DDS_DEADLINE_QOS_POLICY_ID:
+      return "DEADLINE";
+    case DDS_LATENCYBUDGET_QOS_POLICY_ID:
+      return "LATENCY_BUDGET";
+    case DDS_OWNERSHIP_QOS_POLICY_ID:
+      return "OWNERSHIP";
+    case DDS_LIVELINESS_QOS_POLICY_ID:
+      return "LIVELINESS";
+    case DDS_PARTITION_QOS_POLICY_ID:
+      return "PARTITION";
+    case DDS_RELIABILITY_QOS_POLICY_ID:
+      return "RELIABILITY";
+    case DDS_DESTINATIONORDER_QOS_POLICY_ID:
+      return "DESTINATION_ORDER";
+    case DDS_HISTORY_QOS_POLICY_ID:
+      return "HISTORY";
+    case DDS_RESOURCELIMITS_QOS_POLICY_ID:
+      return "RESOURCE_LIMITS";
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID:
+      return "DATA_REPRESENTATION";
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID:
+      return "TYPE_CONSISTENCY_ENFORCEMENT";
+    default:
+      return "UNKNOWN_POLICY";
   }
 }
 
@@ -92,9 +113,9 @@ std::string take_scan_block(const strainflow_ScanBlock& s, size_t channels, std:
            " (the publisher's channels and extra must match this node's)";
   if (s.seq._length != n || s.t_acq_ns._length != n || s.samples._length != n * channels ||
       (n && (!s.seq._buffer || !s.t_acq_ns._buffer || (channels && !s.samples._buffer))))
-    return "a ScanBlock of robot " + std::to_string(s.robot_id) + " says " + std::to_string(n) +
-           " scans but carries " + std::to_string(s.seq._length) + " sequence numbers, " +
-           std::to_string(s.t_acq_ns._length) + " times and " + std::to_string(s.samples._length) + " samples";
+    return "a ScanBlock of robot " + std::to_string(s.robot_id) + " says " + std::to_string(n) + " scans but carries " +
+           std::to_string(s.seq._length) + " sequence numbers, " + std::to_string(s.t_acq_ns._length) + " times and " +
+           std::to_string(s.samples._length) + " samples";
   seq.assign(s.seq._buffer, s.seq._buffer + n);
   t.assign(s.t_acq_ns._buffer, s.t_acq_ns._buffer + n);
   samples.assign(s.samples._buffer, s.samples._buffer + s.samples._length);
@@ -110,8 +131,7 @@ std::string bad_partition(const std::string& partition) {
   return "";
 }
 
-Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& q, bool writer,
-                   bool pack)
+Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, const QosSpec& q, bool writer, bool pack)
     : writer_(writer), topic_(topic), partition_(partition), user_data_(q.user_data) {
   if (domain > kMaxDomain)
     throw std::invalid_argument("DDS domain " + std::to_string(domain) + ": expected 0.." + std::to_string(kMaxDomain));
@@ -131,8 +151,8 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
     dds_delete_qos(qos);
     check(rw_, std::string(writer ? "dds_create_writer(" : "dds_create_reader(") + topic_name(topic) + ")");
     check_rc(dds_set_status_mask(rw_, writer ? (DDS_OFFERED_INCOMPATIBLE_QOS_STATUS | DDS_PUBLICATION_MATCHED_STATUS)
-                                             : (DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS |
-                                                DDS_DATA_AVAILABLE_STATUS)),
+                                             : (DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS |
+                                                DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_DATA_AVAILABLE_STATUS)),
              "dds_set_status_mask");
     // Writers that say who they are watch discovery for a twin.
     if (writer && !user_data_.empty())
@@ -144,7 +164,8 @@ Endpoint::Endpoint(uint32_t domain, const std::string& partition, Topic topic, c
 Endpoint::~Endpoint() = default;
 
 Participant::Participant(uint32_t domain, bool pack) : hold_(domain, pack) {
-  pp_ = check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant(domain " + std::to_string(domain) + ")");
+  pp_ = check(dds_create_participant(domain, nullptr, nullptr),
+              "dds_create_participant(domain " + std::to_string(domain) + ")");
 }
 
 Participant::~Participant() { dds_delete(pp_); }
@@ -164,8 +185,8 @@ DomainHold::DomainHold(uint32_t domain, bool pack) : domain_(domain) {
   if (it == g_domains.end() && pack) {
     // The user's configuration (CYCLONEDDS_URI), then write batching.
     const char* uri = std::getenv("CYCLONEDDS_URI");
-    const std::string cfg = std::string(uri && *uri ? std::string(uri) + "," : "") +
-                            "<Internal><WriteBatch>true</WriteBatch></Internal>";
+    const std::string cfg =
+        std::string(uri && *uri ? std::string(uri) + "," : "") + "<Internal><WriteBatch>true</WriteBatch></Internal>";
     const dds_entity_t d = dds_create_domain(domain, cfg.c_str());
     if (d <= 0) return;  // the domain exists already in this process (implicitly): its settings hold
     it = g_domains.emplace(domain, std::make_pair(d, 0)).first;
@@ -195,7 +216,8 @@ std::string Endpoint::twin_writer() {
   for (dds_return_t k = 0; k < n; ++k) {
     if (!info[k].valid_data || !found.empty()) continue;
     const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(buf[k]);
-    if (std::memcmp(&e->key, &mine, sizeof mine) == 0 || !e->topic_name || std::strcmp(e->topic_name, topic_name(topic_)))
+    if (std::memcmp(&e->key, &mine, sizeof mine) == 0 || !e->topic_name ||
+        std::strcmp(e->topic_name, topic_name(topic_)))
       continue;
     void* ud = nullptr;
     size_t sz = 0;
@@ -215,9 +237,9 @@ std::string Endpoint::twin_writer() {
     }
     if (same && in_partition) {
       char guid[40];
-      std::snprintf(guid, sizeof guid, "%02x%02x%02x%02x%02x%02x%02x%02x", e->participant_key.v[0], e->participant_key.v[1],
-                    e->participant_key.v[2], e->participant_key.v[3], e->participant_key.v[4], e->participant_key.v[5],
-                    e->participant_key.v[6], e->participant_key.v[7]);
+      std::snprintf(guid, sizeof guid, "%02x%02x%02x%02x%02x%02x%02x%02x", e->participant_key.v[0],
+                    e->participant_key.v[1], e->participant_key.v[2], e->participant_key.v[3], e->participant_key.v[4],
+                    e->participant_key.v[5], e->participant_key.v[6], e->participant_key.v[7]);
       found = std::string("another writer (participant ") + guid + "...) publishes " + user_data_ + " on " +
               topic_name(topic_) + (partition_.empty() ? "" : " in partition " + partition_) +
               ": its samples and these mix (give each its own robot_id, partition or domain)";

@@ -26,10 +26,10 @@ const dds_topic_descriptor_t* descriptor(Topic t);
 struct QosSpec {
   std::string profile = "reliable";  // sensor: best effort, keep last; reliable: reliable, keep all
   std::string reliability = "default", durability = "volatile";
-  long long depth = 0;        // history depth (0: the profile's)
-  double deadline_ms = 0;     // 0: none
-  double max_block_ms = 1000; // reliable writers: longest a write may wait for readers
-  std::string user_data;      // writers: what discovery tells others of this writer ("" for none)
+  long long depth = 0;         // history depth (0: the profile's)
+  double deadline_ms = 0;      // 0: none
+  double max_block_ms = 1000;  // reliable writers: longest a write may wait for readers
+  std::string user_data;       // writers: what discovery tells others of this writer ("" for none)
 };
 dds_qos_t* make_qos(const QosSpec& q);  // caller dds_delete_qos()es it
 

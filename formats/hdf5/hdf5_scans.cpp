@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-#include <strainflow/hdf5_scans.hpp>
 #include <strainflow/version.h>
+#include <strainflow/hdf5_scans.hpp>
 
 #include <fcntl.h>
 #include <hdf5.h>
@@ -22,7 +22,6 @@ namespace {
 constexpr hsize_t kChunkRows = 4096;
 constexpr const char* kFormat = "strainflow-hdf5 1";
 const char* const kGroups[] = {"time", "strains", "joints", "estimates", "other"};
-
 
 bool starts(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
 
@@ -101,7 +100,8 @@ void rows_io(hid_t d, hid_t mem_type, hsize_t at, hsize_t rows, hsize_t cols, co
   const hsize_t start[2] = {at, 0}, count[2] = {rows, cols};
   H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
   const hid_t ms = H5Screate_simple(rank, count, nullptr);
-  const herr_t rc = in ? H5Dwrite(d, mem_type, ms, fs, H5P_DEFAULT, in) : H5Dread(d, mem_type, ms, fs, H5P_DEFAULT, out);
+  const herr_t rc =
+      in ? H5Dwrite(d, mem_type, ms, fs, H5P_DEFAULT, in) : H5Dread(d, mem_type, ms, fs, H5P_DEFAULT, out);
   H5Sclose(ms);
   H5Sclose(fs);
   if (rc < 0) throw std::runtime_error(in ? "HDF5: write failed" : "HDF5: read failed");
@@ -127,11 +127,11 @@ struct Quiet {
 
 std::string group_of(const std::string& c) {
   if (c == "t") return "time";
-  if ((starts(c, "l2_") || starts(c, "l3_")) &&
-      (c.find("_s") == 2 || c.find("_rp_") == 2 || c.find("_rn_") == 2))
+  if ((starts(c, "l2_") || starts(c, "l3_")) && (c.find("_s") == 2 || c.find("_rp_") == 2 || c.find("_rn_") == 2))
     return "strains";
   if (c == "yaw" || c == "shoulder" || c == "elbow" || c == "act_ab" || c == "act_de") return "joints";
-  static const char* const est_prefix[] = {"p2_", "p3_", "p4_", "dp2_", "dp3_", "dp4_", "om_", "j2_", "j3_", "l2_", "l3_"};
+  static const char* const est_prefix[] = {"p2_", "p3_", "p4_", "dp2_", "dp3_", "dp4_",
+                                           "om_", "j2_", "j3_", "l2_",  "l3_"};
   static const char* const est_exact[] = {"x", "y", "z", "dx", "dy", "dz", "rx", "ry", "rz"};
   for (const char* e : est_exact)
     if (c == e) return "estimates";
@@ -201,7 +201,8 @@ void Writer::write(const rec::BlockData& b) {
     const auto& cols = m.cols[g];
     m.buf.resize(static_cast<size_t>(b.n) * cols.size());
     for (uint32_t i = 0; i < b.n; ++i)
-      for (size_t k = 0; k < cols.size(); ++k) m.buf[i * cols.size() + k] = b.samples[static_cast<size_t>(i) * b.channels + cols[k]];
+      for (size_t k = 0; k < cols.size(); ++k)
+        m.buf[i * cols.size() + k] = b.samples[static_cast<size_t>(i) * b.channels + cols[k]];
     append(d, H5T_NATIVE_DOUBLE, m.rows, b.n, cols.size(), m.buf.data());
   }
   m.rows += b.n;
@@ -246,13 +247,20 @@ H5T_conv_ret_t refuse_conversion(H5T_conv_except_t e, hid_t, hid_t, void*, void*
 
 const char* conversion_text(H5T_conv_except_t e) {
   switch (e) {
-    case H5T_CONV_EXCEPT_RANGE_HI: return "a value above the type's range";
-    case H5T_CONV_EXCEPT_RANGE_LOW: return "a value below the type's range (negative?)";
-    case H5T_CONV_EXCEPT_TRUNCATE: return "a value that is not a whole number (a fraction or NaN)";
-    case H5T_CONV_EXCEPT_PRECISION: return "a value that loses precision";
-    case H5T_CONV_EXCEPT_PINF: return "+infinity";
-    case H5T_CONV_EXCEPT_NINF: return "-infinity";
-    case H5T_CONV_EXCEPT_NAN: return "NaN";
+    case H5T_CONV_EXCEPT_RANGE_HI:
+      return "a value above the type's range";
+    case H5T_CONV_EXCEPT_RANGE_LOW:
+      return "a value below the type's range (negative?)";
+    case H5T_CONV_EXCEPT_TRUNCATE:
+      return "a value that is not a whole number (a fraction or NaN)";
+    case H5T_CONV_EXCEPT_PRECISION:
+      return "a value that loses precision";
+    case H5T_CONV_EXCEPT_PINF:
+      return "+infinity";
+    case H5T_CONV_EXCEPT_NINF:
+      return "-infinity";
+    case H5T_CONV_EXCEPT_NAN:
+      return "NaN";
   }
   return "a value out of range";
 }
@@ -320,7 +328,8 @@ hid_t Parser::open_checked(const std::string& name, int rank, hsize_t dims[2], b
     if (H5Pget_external_count(dcpl.id) != 0) refuse(name, "keeps its data in external files: refused");
     const H5D_layout_t layout = H5Pget_layout(dcpl.id);
     if (layout == H5D_VIRTUAL) refuse(name, "is a virtual dataset (its data is in other files): refused");
-    if (layout != H5D_CHUNKED && layout != H5D_CONTIGUOUS && layout != H5D_COMPACT) refuse(name, "has an unknown layout");
+    if (layout != H5D_CHUNKED && layout != H5D_CONTIGUOUS && layout != H5D_COMPACT)
+      refuse(name, "has an unknown layout");
     bool inflates = false;
     const int nf = H5Pget_nfilters(dcpl.id);
     if (nf < 0) refuse(name, "has an unreadable filter pipeline");
@@ -328,10 +337,13 @@ hid_t Parser::open_checked(const std::string& name, int rank, hsize_t dims[2], b
       unsigned fl = 0, cfg = 0;
       size_t nelem = 0;
       char fname[64] = {};
-      const H5Z_filter_t f = H5Pget_filter2(dcpl.id, static_cast<unsigned>(i), &fl, &nelem, nullptr, sizeof fname, fname, &cfg);
-      if (f == H5Z_FILTER_DEFLATE) inflates = true;
+      const H5Z_filter_t f =
+          H5Pget_filter2(dcpl.id, static_cast<unsigned>(i), &fl, &nelem, nullptr, sizeof fname, fname, &cfg);
+      if (f == H5Z_FILTER_DEFLATE)
+        inflates = true;
       else if (f != H5Z_FILTER_SHUFFLE && f != H5Z_FILTER_FLETCHER32)
-        refuse(name, "uses HDF5 filter " + std::to_string(f) + " ('" + std::string(fname, strnlen(fname, sizeof fname)) +
+        refuse(name, "uses HDF5 filter " + std::to_string(f) + " ('" +
+                         std::string(fname, strnlen(fname, sizeof fname)) +
                          "'); strainflow reads deflate, shuffle and fletcher32 only");
     }
     const hid_t space = H5Dget_space(d);
@@ -352,9 +364,10 @@ hid_t Parser::open_checked(const std::string& name, int rank, hsize_t dims[2], b
     // What it claims against what the file can hold.
     const double claimed = static_cast<double>(dims[0]) * static_cast<double>(dims[1]) * static_cast<double>(elem);
     const double stored = static_cast<double>(H5Dget_storage_size(d));
-    const std::string claim = "claims " + std::to_string(dims[0]) + (rank == 2 ? " x " + std::to_string(dims[1]) : "") +
-                              " values";
-    if (stored > static_cast<double>(file_bytes)) refuse(name, "claims more storage than the file's " + std::to_string(file_bytes) + " bytes");
+    const std::string claim =
+        "claims " + std::to_string(dims[0]) + (rank == 2 ? " x " + std::to_string(dims[1]) : "") + " values";
+    if (stored > static_cast<double>(file_bytes))
+      refuse(name, "claims more storage than the file's " + std::to_string(file_bytes) + " bytes");
     if (claimed > 0 && claimed > stored * (inflates ? kMaxInflate : 1.0))
       refuse(name, claim + " but stores " + std::to_string(static_cast<uint64_t>(stored)) +
                        " bytes: the file cannot hold them (a damaged or crafted size)");
@@ -365,15 +378,16 @@ hid_t Parser::open_checked(const std::string& name, int rank, hsize_t dims[2], b
     }
     if (layout == H5D_CHUNKED && claimed > 0) {
       hsize_t chunk[2] = {1, 1}, have = 0;
-      if (H5Pget_chunk(dcpl.id, rank, chunk) != rank || chunk[0] == 0 || chunk[1] == 0) refuse(name, "has no valid chunk shape");
+      if (H5Pget_chunk(dcpl.id, rank, chunk) != rank || chunk[0] == 0 || chunk[1] == 0)
+        refuse(name, "has no valid chunk shape");
       hsize_t need = (dims[0] + chunk[0] - 1) / chunk[0];
       if (rank == 2) need *= (dims[1] + chunk[1] - 1) / chunk[1];
       const hid_t fs = H5Dget_space(d);  // (1.10 takes no H5S_ALL here)
       const herr_t rc = fs < 0 ? -1 : H5Dget_num_chunks(d, fs, &have);
       if (fs >= 0) H5Sclose(fs);
       if (rc < 0 || have < need)
-        refuse(name, claim + " but holds " + std::to_string(have) + " of the " + std::to_string(need) +
-                         " chunks they need");
+        refuse(name,
+               claim + " but holds " + std::to_string(have) + " of the " + std::to_string(need) + " chunks they need");
     }
   } catch (...) {
     H5Dclose(d);
@@ -396,7 +410,8 @@ void Parser::read_exact(hid_t d, const char* name, hid_t mem_type, hsize_t n, vo
   if (check.hit)
     refuse(name, std::string("rows ") + std::to_string(at) + ".." + std::to_string(at + n - 1) + ": " +
                      conversion_text(check.what) + ": refused, not clamped");
-  if (rc < 0) refuse(name, "rows " + std::to_string(at) + ".." + std::to_string(at + n - 1) + ": read failed (damaged?)");
+  if (rc < 0)
+    refuse(name, "rows " + std::to_string(at) + ".." + std::to_string(at + n - 1) + ": read failed (damaged?)");
 }
 
 bool Reader::is_hdf5(const std::string& path) {
@@ -412,13 +427,15 @@ Parser::Parser(const std::string& p) {
   Parser& m = *this;
   m.path = p;
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) throw std::runtime_error("'" + path + "' is not a regular file");
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode))
+    throw std::runtime_error("'" + path + "' is not a regular file");
   m.file_bytes = static_cast<uint64_t>(st.st_size);
   m.file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (m.file < 0) throw std::runtime_error("cannot open '" + path + "' as HDF5");
   try {
     if (get_attr(m.file, "format") != kFormat)
-      throw std::runtime_error(path + ": an HDF5 file, but not strainflow's (no attribute format = \"" + kFormat + "\")");
+      throw std::runtime_error(path + ": an HDF5 file, but not strainflow's (no attribute format = \"" + kFormat +
+                               "\")");
     m.h.channels = rec::split_list(get_attr(m.file, "channels"));
     m.h.units = rec::split_list(get_attr(m.file, "units"));
     m.h.calibration = get_attr(m.file, "calibration");
@@ -446,7 +463,8 @@ Parser::Parser(const std::string& p) {
         size_t k = 0;
         while (k < m.h.channels.size() && m.h.channels[k] != n) ++k;
         if (k == m.h.channels.size() || covered[k])
-          throw std::runtime_error(path + ": " + name + " has channel '" + n + "', not in the file's channels or twice");
+          throw std::runtime_error(path + ": " + name + " has channel '" + n +
+                                   "', not in the file's channels or twice");
         covered[k] = true;
         m.sets.back().second.push_back(k);
       }
@@ -608,7 +626,8 @@ struct Reader::Impl {
     if (!read_all(head, 9)) failed_child();
     uint64_t n;
     std::memcpy(&n, head + 1, 8);
-    if (n > kMaxFrame) throw std::runtime_error(path + ": the HDF5 reader sent a frame of " + std::to_string(n) + " bytes");
+    if (n > kMaxFrame)
+      throw std::runtime_error(path + ": the HDF5 reader sent a frame of " + std::to_string(n) + " bytes");
     f.data.resize(n);
     f.at = 0;
     f.ok = true;
@@ -626,7 +645,8 @@ struct Reader::Impl {
         ::kill(pid, SIGKILL);
         reap();
         throw std::runtime_error(path + ": the HDF5 library sent nothing for " + std::to_string(timeout_ms / 1000.0) +
-                                 " s reading it after " + std::to_string(at) + " rows (stuck on a damaged or crafted "
+                                 " s reading it after " + std::to_string(at) +
+                                 " rows (stuck on a damaged or crafted "
                                  "file): refused");
       }
       const ssize_t r = ::read(fd, p, n);
@@ -648,9 +668,9 @@ struct Reader::Impl {
   }
   [[noreturn]] void failed_child() {
     const int st = reap();
-    const std::string how = WIFSIGNALED(st) ? "was killed by signal " + std::to_string(WTERMSIG(st)) + " (" +
-                                                  strsignal(WTERMSIG(st)) + ")"
-                                            : "ended early (exit " + std::to_string(WEXITSTATUS(st)) + ")";
+    const std::string how =
+        WIFSIGNALED(st) ? "was killed by signal " + std::to_string(WTERMSIG(st)) + " (" + strsignal(WTERMSIG(st)) + ")"
+                        : "ended early (exit " + std::to_string(WEXITSTATUS(st)) + ")";
     throw std::runtime_error(path + ": the HDF5 library " + how + " reading it after " + std::to_string(at) +
                              " rows: a damaged or crafted file, refused");
   }

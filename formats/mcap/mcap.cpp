@@ -16,7 +16,8 @@ namespace sf::mcap {
 
 namespace {
 
-constexpr uint64_t kMaxChunk = uint64_t{256} << 20;  // a reader refuses chunks that claim more (the writer's chunk_kib limit)
+constexpr uint64_t kMaxChunk = uint64_t{256}
+                               << 20;  // a reader refuses chunks that claim more (the writer's chunk_kib limit)
 
 void put8(std::string& b, uint8_t v) { b.push_back(static_cast<char>(v)); }
 void put16(std::string& b, uint16_t v) {
@@ -59,11 +60,16 @@ bool valid_utf8(const std::string& s) {
     const unsigned c = p[i];
     size_t len;
     unsigned lo = 0x80, hi = 0xBF;  // the second byte's range
-    if (c < 0x80) len = 1;
-    else if (c >= 0xC2 && c <= 0xDF) len = 2;
-    else if (c >= 0xE0 && c <= 0xEF) len = 3, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
-    else if (c >= 0xF0 && c <= 0xF4) len = 4, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
-    else return false;
+    if (c < 0x80)
+      len = 1;
+    else if (c >= 0xC2 && c <= 0xDF)
+      len = 2;
+    else if (c >= 0xE0 && c <= 0xEF)
+      len = 3, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    else if (c >= 0xF0 && c <= 0xF4)
+      len = 4, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    else
+      return false;
     if (n - i < len) return false;
     for (size_t k = 1; k < len; ++k) {
       const unsigned b = p[i + k];
@@ -142,7 +148,8 @@ std::string compress(const std::string& how, const std::string& in) {
 // "" on success, else why.
 std::string decompress(const std::string& how, const std::string& in, uint64_t size, std::string& out) {
   if (how.empty()) {
-    if (in.size() != size) return "uncompressed chunk of " + std::to_string(in.size()) + " bytes, header says " + std::to_string(size);
+    if (in.size() != size)
+      return "uncompressed chunk of " + std::to_string(in.size()) + " bytes, header says " + std::to_string(size);
     out = in;
     return "";
   }
@@ -150,7 +157,8 @@ std::string decompress(const std::string& how, const std::string& in, uint64_t s
   if (how == "zstd") {
     const size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
     if (ZSTD_isError(n)) return std::string("zstd: ") + ZSTD_getErrorName(n);
-    if (n != size) return "zstd chunk decompressed to " + std::to_string(n) + " bytes, header says " + std::to_string(size);
+    if (n != size)
+      return "zstd chunk decompressed to " + std::to_string(n) + " bytes, header says " + std::to_string(size);
     return "";
   }
   if (how == "lz4") {
@@ -167,7 +175,8 @@ std::string decompress(const std::string& how, const std::string& in, uint64_t s
       if (r == 0) break;
       if (src_n == 0 && dst_n == 0) return "lz4: frame does not fit the chunk's size";
     }
-    if (dst_at != size) return "lz4 chunk decompressed to " + std::to_string(dst_at) + " bytes, header says " + std::to_string(size);
+    if (dst_at != size)
+      return "lz4 chunk decompressed to " + std::to_string(dst_at) + " bytes, header says " + std::to_string(size);
     return "";
   }
   return "unknown compression '" + how + "'";
@@ -538,8 +547,7 @@ bool Reader::read_record(uint8_t& op, std::string& body) {
   if (op == 0) damaged("record opcode 0");
   if (len > size_ - offset_ - 9) {
     truncation_ = path_ + ": cut inside a record (opcode " + std::to_string(op) + ", " + std::to_string(len) +
-                  " bytes) at byte " + std::to_string(offset_) + "; " + std::to_string(chunks_) +
-                  " whole chunks read";
+                  " bytes) at byte " + std::to_string(offset_) + "; " + std::to_string(chunks_) + " whole chunks read";
     return false;
   }
   body.resize(len);
@@ -561,8 +569,10 @@ void Reader::open_chunk(const std::string& body) {
   const std::string packed = in.bytes(in.u(8));
   if (!in.ok) damaged("a chunk record shorter than its fields");
   if (in.at != body.size())
-    damaged("a chunk record " + std::to_string(body.size() - in.at) + " bytes longer than its fields (a damaged length)");
-  if (size > kMaxChunk) damaged("a chunk claims " + std::to_string(size) + " bytes uncompressed, more than this reader takes (256 MiB)");
+    damaged("a chunk record " + std::to_string(body.size() - in.at) +
+            " bytes longer than its fields (a damaged length)");
+  if (size > kMaxChunk)
+    damaged("a chunk claims " + std::to_string(size) + " bytes uncompressed, more than this reader takes (256 MiB)");
   const std::string why = decompress(how, packed, size, chunk_);
   if (!why.empty()) damaged(why);
   if (crc != 0 && rec::crc32(chunk_.data(), chunk_.size()) != crc) damaged("chunk CRC mismatch");
@@ -583,7 +593,8 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       if (!in.ok) damaged("a Schema record shorter than its fields");
       if (!in.utf8) damaged("a Schema record whose name or encoding is not UTF-8");
       if (const auto it = schemas_.find(s.id);
-          it != schemas_.end() && (it->second.name != s.name || it->second.encoding != s.encoding || it->second.data != s.data))
+          it != schemas_.end() &&
+          (it->second.name != s.name || it->second.encoding != s.encoding || it->second.data != s.data))
         damaged("schema " + std::to_string(s.id) + " defined again, differently ('" + it->second.name + "', then '" +
                 s.name + "')");
       schemas_[s.id] = s;
@@ -599,8 +610,9 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       if (!in.ok) damaged("a Channel record shorter than its fields");
       if (!in.utf8) damaged("a Channel record with a string that is not UTF-8");
       if (const auto it = channels_.find(c.id);
-          it != channels_.end() && (it->second.topic != c.topic || it->second.schema_id != c.schema_id ||
-                                    it->second.message_encoding != c.message_encoding || it->second.metadata != c.metadata))
+          it != channels_.end() &&
+          (it->second.topic != c.topic || it->second.schema_id != c.schema_id ||
+           it->second.message_encoding != c.message_encoding || it->second.metadata != c.metadata))
         damaged("channel " + std::to_string(c.id) + " defined again, differently (topic '" + it->second.topic +
                 "', then '" + c.topic + "'): its messages would be read as another channel's");
       channels_[c.id] = c;
@@ -620,7 +632,8 @@ bool Reader::handle(uint8_t op, const std::string& body, Message& m, bool in_chu
       std::string name = in.str();
       StringMap md = in.map();
       if (!in.ok) damaged("a Metadata record shorter than its fields");
-      if (!in.utf8) damaged("metadata '" + std::string(valid_utf8(name) ? name : "?") + "' with a string that is not UTF-8");
+      if (!in.utf8)
+        damaged("metadata '" + std::string(valid_utf8(name) ? name : "?") + "' with a string that is not UTF-8");
       metadata_.emplace_back(std::move(name), std::move(md));
       return false;
     }
@@ -692,7 +705,8 @@ Reader::Status Reader::step(Message& m) {
       if (chunk_.size() - chunk_at_ < 9) damaged("a chunk's records end inside a record header");
       const uint8_t op = static_cast<uint8_t>(chunk_[chunk_at_]);
       uint64_t len = 0;
-      for (int i = 0; i < 8; ++i) len |= static_cast<uint64_t>(static_cast<unsigned char>(chunk_[chunk_at_ + 1 + i])) << (8 * i);
+      for (int i = 0; i < 8; ++i)
+        len |= static_cast<uint64_t>(static_cast<unsigned char>(chunk_[chunk_at_ + 1 + i])) << (8 * i);
       if (len > chunk_.size() - chunk_at_ - 9) damaged("a record runs past the end of its chunk");
       const std::string body = chunk_.substr(chunk_at_ + 9, len);
       chunk_at_ += 9 + len;
@@ -706,8 +720,9 @@ Reader::Status Reader::step(Message& m) {
         damaged((truncation_.empty() ? std::string("the data section ends before Data End") : truncation_) +
                 ", in a file whose footer and summary are intact: damaged, not cut");
       if (truncation_.empty())
-        truncation_ = path_ + ": ends at byte " + std::to_string(offset_) + " without Data End (the writer did not finish); " +
-                      std::to_string(chunks_) + " whole chunks read";
+        truncation_ = path_ + ": ends at byte " + std::to_string(offset_) +
+                      " without Data End (the writer did not finish); " + std::to_string(chunks_) +
+                      " whole chunks read";
       return Status::kTruncated;
     }
     if (op == kDataEnd) return Status::kEnd;

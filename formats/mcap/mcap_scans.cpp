@@ -20,11 +20,10 @@ void put_int(std::string& o, T v) {
   o.append(b, std::to_chars(b, b + sizeof b, v).ptr);
 }
 
-
-
 uint64_t epoch_now_ns() {
   return static_cast<uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
 }
 
 }  // namespace
@@ -142,7 +141,8 @@ std::string scans_schema(const std::vector<std::string>& channels, const std::ve
   }
   return "{\"title\":\"strainflow.ScanBlock\",\"type\":\"object\",\"description\":\"one pipeline block of raw scans, "
          "channel-major\",\"properties\":{\"n\":{\"type\":\"integer\"},\"seq\":{\"type\":\"array\",\"items\":{\"type\":"
-         "\"integer\"}},\"t_ns\":{\"type\":\"array\",\"items\":{\"type\":\"integer\"},\"description\":\"acquisition time, "
+         "\"integer\"}},\"t_ns\":{\"type\":\"array\",\"items\":{\"type\":\"integer\"},\"description\":\"acquisition "
+         "time, "
          "ns, CLOCK_MONOTONIC\"},\"flags\":{\"type\":\"array\",\"items\":{\"type\":\"integer\"}},\"values\":{\"type\":"
          "\"object\",\"properties\":{" +
          props + "}}}}";
@@ -151,10 +151,10 @@ std::string scans_schema(const std::vector<std::string>& channels, const std::ve
 ScanWriter::ScanWriter(const std::string& path, const rec::Header& h, WriterOptions opts, int64_t mono_to_epoch_ns)
     : h_(h), w_(path, std::move(opts)), offset_ns_(mono_to_epoch_ns) {
   w_.add_metadata(kHeaderMetadata, {{"format", "1"},
-                                     {"channels", rec::join_list(h.channels)},
-                                     {"units", rec::join_list(h.units)},
-                                     {"calibration", h.calibration},
-                                     {"mono_to_epoch_ns", std::to_string(mono_to_epoch_ns)}});
+                                    {"channels", rec::join_list(h.channels)},
+                                    {"units", rec::join_list(h.units)},
+                                    {"calibration", h.calibration},
+                                    {"mono_to_epoch_ns", std::to_string(mono_to_epoch_ns)}});
   const uint64_t now = epoch_now_ns();
   if (!h.robot.empty()) w_.add_attachment("robot.yaml", "application/yaml", h.robot, now);
   if (!h.graph.empty()) w_.add_attachment("graph.yaml", "application/yaml", h.graph, now);
@@ -171,8 +171,9 @@ void ScanWriter::write(const rec::BlockData& b) {
 
 ScanReader::ScanReader(const std::string& path, bool salvage) : path_(path), r_(path) {
   r_.set_salvage(salvage);
-  if (!read_header()) throw std::runtime_error(path + ": an MCAP file without strainflow's header (metadata '" +
-                                               std::string(kHeaderMetadata) + "') before its scans");
+  if (!read_header())
+    throw std::runtime_error(path + ": an MCAP file without strainflow's header (metadata '" +
+                             std::string(kHeaderMetadata) + "') before its scans");
   // Each name once: a block's values are then exactly the header's channels.
   std::vector<std::string> names = h_.channels;
   std::sort(names.begin(), names.end());
@@ -256,7 +257,8 @@ void ScanReader::account_damage(const rec::BlockData* b) {
       d += "; sequence numbers " + std::to_string(last_seq_ + 1) + ".." + std::to_string(b->seq[0] - 1) + " lost";
       lost_ += b->seq[0] - last_seq_ - 1;
     } else if (last && !b && r_.skipped_to_end()) {
-      d += any_block_ ? "; every scan after sequence number " + std::to_string(last_seq_) + " lost" : "; every scan lost";
+      d += any_block_ ? "; every scan after sequence number " + std::to_string(last_seq_) + " lost"
+                      : "; every scan lost";
     }
     damage_.push_back(std::move(d));
   }

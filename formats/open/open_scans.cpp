@@ -4,12 +4,12 @@
 #include <strainflow/open_scans.hpp>
 #include <strainflow/scan_csv.hpp>
 
+#include <sys/stat.h>
 #include <algorithm>
 #include <charconv>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <sys/stat.h>
 
 namespace sf {
 
@@ -71,12 +71,14 @@ class ScanCsvReader : public rec::BlockSource {
         } else {
           double v = 0;
           const auto r = std::from_chars(p, end, v);
-          if (r.ec != std::errc()) throw std::runtime_error(where + ": column " + std::to_string(c + 1) + ": not a number");
+          if (r.ec != std::errc())
+            throw std::runtime_error(where + ": column " + std::to_string(c + 1) + ": not a number");
           b.samples.push_back(v);
           p = r.ptr;
         }
         if (c + 1 < cols_) {
-          if (p == end || *p != ',') throw std::runtime_error(where + ": expected " + std::to_string(cols_) + " columns");
+          if (p == end || *p != ',')
+            throw std::runtime_error(where + ": expected " + std::to_string(cols_) + " columns");
           ++p;
         } else if (p != end) {
           // A value beyond the header's columns would be dropped unseen.
@@ -101,14 +103,15 @@ class ScanCsvReader : public rec::BlockSource {
   std::vector<std::string> none_;
 };
 
-
 bool ends_with(const std::string& s, const std::string& e) {
   return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
 }
 
 }  // namespace
 
-std::unique_ptr<rec::BlockSource> open_scan_csv(const std::string& path) { return std::make_unique<ScanCsvReader>(path); }
+std::unique_ptr<rec::BlockSource> open_scan_csv(const std::string& path) {
+  return std::make_unique<ScanCsvReader>(path);
+}
 
 std::unique_ptr<rec::BlockSource> open_scans(const std::string& path, bool salvage) {
   struct stat st {};

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-#include <strainflow/recording.hpp>
 #include <unistd.h>
+#include <strainflow/recording.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -39,7 +39,6 @@ void put_str(std::vector<unsigned char>& b, const std::string& s) {
   put(b, static_cast<uint32_t>(s.size()));
   put_bytes(b, s.data(), s.size());
 }
-
 
 // A block's bytes without its trailing CRC (64-bit: n and c are a file's
 // words, and 2^32 x 2^32 must not wrap).
@@ -133,14 +132,17 @@ Writer::Writer(const std::string& path, const Header& h, double sync_s) : path_(
   std::vector<unsigned char> b;
   put_bytes(b, kMagic, 8);
   put(b, static_cast<uint32_t>(5));
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"channels", join_list(h.channels)}, {"units", join_list(h.units)}, {"calibration", h.calibration},
-           {"robot", h.robot}, {"graph", h.graph}}) {
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{{"channels", join_list(h.channels)},
+                                                                             {"units", join_list(h.units)},
+                                                                             {"calibration", h.calibration},
+                                                                             {"robot", h.robot},
+                                                                             {"graph", h.graph}}) {
     put_str(b, k);
     put_str(b, v);
   }
   put(b, crc32(b.data(), b.size()));
-  std::string e = std::fwrite(b.data(), 1, b.size(), f_) != b.size() ? "writing '" + path + "': " + std::strerror(errno) : sync();
+  std::string e =
+      std::fwrite(b.data(), 1, b.size(), f_) != b.size() ? "writing '" + path + "': " + std::strerror(errno) : sync();
   if (!e.empty()) {  // no destructor runs after a throwing constructor: close here
     std::fclose(f_);
     f_ = nullptr;
@@ -217,7 +219,8 @@ void Reader::read_header() {
     const size_t have = all.size();
     all.resize(have + n);
     if (std::fread(all.data() + have, 1, n, f_) != n)
-      throw std::runtime_error(path + ": not a complete strainflow recording header (file is " + std::to_string(size_) + " bytes)");
+      throw std::runtime_error(path + ": not a complete strainflow recording header (file is " + std::to_string(size_) +
+                               " bytes)");
     return all.data() + have;
   };
   auto u32 = [&] {
@@ -367,15 +370,16 @@ Reader::Status Reader::next(BlockData& out) {
       c = Check::kDamaged;
       why += ", yet whole blocks follow: a damaged scan count";
     }
-    if (c == Check::kCut || (c == Check::kDamaged && version_ < 2 && why == "CRC mismatch" &&
-                             offset_ + buf_.size() == size_)) {
+    if (c == Check::kCut ||
+        (c == Check::kDamaged && version_ < 2 && why == "CRC mismatch" && offset_ + buf_.size() == size_)) {
       // (Version 1 could not tell a damaged last block from a cut.)
       truncation_ = path_ + ": truncated at byte " + std::to_string(offset_) + " after " + std::to_string(blocks_) +
                     " whole blocks: " + why + " (" + std::to_string(size_ - offset_) + " bytes ignored)";
       return Status::kTruncated;
     }
     if (c == Check::kDamaged) {
-      const std::string after = have_last_seq_ ? "after sequence number " + std::to_string(last_seq_) : "from the first scan";
+      const std::string after =
+          have_last_seq_ ? "after sequence number " + std::to_string(last_seq_) : "from the first scan";
       if (!salvage_)
         throw DamageError(path_ + ": corrupt block " + std::to_string(blocks_) + " at byte " + std::to_string(offset_) +
                           " (" + why + "): " + std::to_string(size_ - offset_) +

@@ -41,9 +41,7 @@ struct Header {
 };
 static_assert(sizeof(Header) == kHeaderBytes, "packed as documented");
 
-inline size_t packet_bytes(uint32_t scans, uint32_t channels) {
-  return kHeaderBytes + 8ull * scans * channels;
-}
+inline size_t packet_bytes(uint32_t scans, uint32_t channels) { return kHeaderBytes + 8ull * scans * channels; }
 
 // A datagram of `n` bytes from a board of `channels` channels: its header
 // into `h` if it is a well-formed packet (magic, version, header size,

@@ -103,7 +103,7 @@ class Chain : public sf::Node {
   // Positions in inputs_, as the constructor lists them.
   static constexpr int kInShoulder = 0, kInElbow = 1, kInTips = 2;
   static constexpr int kInActuators = kInTips + sf::channels::kTipChannels;
-  static constexpr size_t kMaxBlock = 65536;      // the graph's block_size limit
+  static constexpr size_t kMaxBlock = 65536;        // the graph's block_size limit
   static constexpr size_t kStride = kMaxBlock + 8;  // not a power of two: no cache-set aliasing
   sf::est::ChainGeometry geom_;
   std::vector<double> trig_;  // cos, sin of phi1 and phi2 for a block
@@ -112,6 +112,7 @@ class Chain : public sf::Node {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(Chain, SF_KIND_STAGE, "chain", "1.0", "kinematics",
-                  "rigid-body motion effects: link tip values to joint and EECP positions and rotation in P (docs/model.md 5)",
-                  kParams)
+STRAINFLOW_PLUGIN(
+    Chain, SF_KIND_STAGE, "chain", "1.0", "kinematics",
+    "rigid-body motion effects: link tip values to joint and EECP positions and rotation in P (docs/model.md 5)",
+    kParams)

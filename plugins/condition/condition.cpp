@@ -18,9 +18,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -38,22 +38,28 @@ constexpr sf_param_desc kParams[] = {
     sf::param_enum("bridge", "quarter|half|full", "quarter", "bridge type, for source: bridge (NI-DAQmx formulas)"),
     sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor"),
     sf::param_double("gage_resistance", "ohm", "350", 1, 1e6, "nominal gage resistance"),
-    sf::param_double("lead_resistance", "ohm", "0", 0, 1e4, "lead-wire resistance (desensitizes quarter and half bridges)"),
-    sf::param_double("scale", "", "1", -1e9, 1e9, "multiplies every input first (1e-6 for a logger writing microstrain)"),
-    sf::param_double("gain", "", "1", -1e3, 1e3, "shunt-calibration gain on every channel (a calibration file may set it per channel)"),
+    sf::param_double("lead_resistance", "ohm", "0", 0, 1e4,
+                     "lead-wire resistance (desensitizes quarter and half bridges)"),
+    sf::param_double("scale", "", "1", -1e9, 1e9,
+                     "multiplies every input first (1e-6 for a logger writing microstrain)"),
+    sf::param_double("gain", "", "1", -1e3, 1e3,
+                     "shunt-calibration gain on every channel (a calibration file may set it per channel)"),
     sf::param_int("zero_scans", "scans", "0", 0, 10000000,
                   "null each channel's offset with its mean over the first N scans (0: off)"),
-    sf_param_desc{"calibration", SF_PARAM_STRING, "", "", 0, 0, nullptr,
-                  "CSV 'channel,offset,gain' (offset in the board's units after scale and unit: V/V or m/m): per-channel "
-                  "offsets and shunt gains; or a .yaml from strainflow calibrate (a graph's top-level calibration: "
-                  "sets it): strain = gain * (strain - offset) after everything else, and encoder offsets",
-                  SF_PARAM_INPUT_FILE},
+    sf_param_desc{
+        "calibration", SF_PARAM_STRING, "", "", 0, 0, nullptr,
+        "CSV 'channel,offset,gain' (offset in the board's units after scale and unit: V/V or m/m): per-channel "
+        "offsets and shunt gains; or a .yaml from strainflow calibrate (a graph's top-level calibration: "
+        "sets it): strain = gain * (strain - offset) after everything else, and encoder offsets",
+        SF_PARAM_INPUT_FILE},
     sf::param_double("sample_rate_hz", "Hz", "0", 0, 1e7, "the board's scan rate; needed by the filters"),
     sf::param_double("lowpass_hz", "Hz", "0", 0, 1e7, "Butterworth low-pass cutoff (-3 dB); 0: off"),
     sf::param_int("lowpass_order", "", "4", 2, 12, "Butterworth order (even)"),
     sf::param_double("notch_hz", "Hz", "0", 0, 1e7, "notch frequency (50 or 60 for mains); 0: off"),
     sf::param_double("notch_q", "", "30", 0.5, 1000, "notch quality factor (bandwidth = f / Q)"),
-    sf::param_double("saturation", "", "0", 0, 1e9, "|board value| (its own units, before scale or map) at or above this flags the scan saturated (0: off)"),
+    sf::param_double(
+        "saturation", "", "0", 0, 1e9,
+        "|board value| (its own units, before scale or map) at or above this flags the scan saturated (0: off)"),
     sf::param_double("range", "m/m", "0.05", 0, 1e9, "a |strain| above this flags the scan out of range"),
     sf::param_int("decimate", "", "1", 1, 100000,
                   "keep one scan in N after the filters (needs lowpass_hz below the new Nyquist frequency)"),
@@ -69,11 +75,11 @@ struct Unit {
   double factor;
 };
 constexpr Unit kUnits[] = {
-    {"m/m", "strain", 1},       {"strain", "strain", 1}, {"ue", "strain", 1e-6}, {"microstrain", "strain", 1e-6},
-    {"um/m", "strain", 1e-6},   {"V/V", "bridge", 1},    {"mV/V", "bridge", 1e-3}, {"rad", "angle", 1},
-    {"mrad", "angle", 1e-3},    {"deg", "angle", M_PI / 180}, {"s", "time", 1},     {"ms", "time", 1e-3},
-    {"us", "time", 1e-6},       {"ns", "time", 1e-9},    {"m", "length", 1},     {"mm", "length", 1e-3},
-    {"V", "volts", 1},          {"mV", "volts", 1e-3},
+    {"m/m", "strain", 1},     {"strain", "strain", 1},      {"ue", "strain", 1e-6},   {"microstrain", "strain", 1e-6},
+    {"um/m", "strain", 1e-6}, {"V/V", "bridge", 1},         {"mV/V", "bridge", 1e-3}, {"rad", "angle", 1},
+    {"mrad", "angle", 1e-3},  {"deg", "angle", M_PI / 180}, {"s", "time", 1},         {"ms", "time", 1e-3},
+    {"us", "time", 1e-6},     {"ns", "time", 1e-9},         {"m", "length", 1},       {"mm", "length", 1e-3},
+    {"V", "volts", 1},        {"mV", "volts", 1e-3},
 };
 
 // What a map entry turns its board channel into.
@@ -109,7 +115,8 @@ std::vector<Mapped> parse_channel_map(const std::vector<sf::MapEntry>& entries, 
       auto number = [&] {
         char* end = nullptr;
         const double v = std::strtod(value.c_str(), &end);
-        if (value.empty() || *end || !std::isfinite(v)) throw sf::ParamError(kp, "expected a number, found '" + value + "'");
+        if (value.empty() || *end || !std::isfinite(v))
+          throw sf::ParamError(kp, "expected a number, found '" + value + "'");
         return v;
       };
       if (key.empty() || key == "role") {
@@ -125,9 +132,10 @@ std::vector<Mapped> parse_channel_map(const std::vector<sf::MapEntry>& entries, 
     }
     const std::string kind = role_kind(m.role, strains);
     if (kind.empty())
-      throw sf::ParamError(at + (e.find("role") ? ".role" : ""), "'" + m.role +
-                                  "' is not a channel of the robot (a strain such as l2_s1_g1, t, yaw, shoulder, "
-                                  "elbow, act_ab or act_de)");
+      throw sf::ParamError(at + (e.find("role") ? ".role" : ""),
+                           "'" + m.role +
+                               "' is not a channel of the robot (a strain such as l2_s1_g1, t, yaw, shoulder, "
+                               "elbow, act_ab or act_de)");
     if (const std::string* u = e.find("unit")) {
       const Unit* unit = nullptr;
       for (const auto& c : kUnits)
@@ -141,7 +149,7 @@ std::vector<Mapped> parse_channel_map(const std::vector<sf::MapEntry>& entries, 
       const bool bridge_unit = uk == "bridge" || uk == "volts";
       if (uk != kind && !(kind == "strain" && bridge_unit))
         throw sf::ParamError(at + ".unit", "'" + *u + "' is a" + (uk == "angle" ? "n " : " ") + uk + " unit, but '" +
-                                    m.role + "' is a" + (kind == "angle" ? "n " : " ") + kind);
+                                               m.role + "' is a" + (kind == "angle" ? "n " : " ") + kind);
       m.factor *= unit->factor / (uk == "volts" ? excitation : 1.0);
       if (kind == "strain") m.bridge = bridge_unit ? 1 : 0;
     }
@@ -217,7 +225,8 @@ class Condition : public sf::Node {
       throw sf::ParamError("sample_rate_hz", "the filters need the board's scan rate (lowpass_hz or notch_hz is set)");
     const long long dec = p.integer("decimate");
     if (dec > 1) {
-      if (fs <= 0) throw sf::ParamError("decimate", "needs sample_rate_hz (the board's scan rate) for its anti-alias check");
+      if (fs <= 0)
+        throw sf::ParamError("decimate", "needs sample_rate_hz (the board's scan rate) for its anti-alias check");
       const double nyquist = fs / static_cast<double>(dec) / 2;
       if (!(lp > 0 && lp < nyquist)) {
         char why[256];
@@ -249,7 +258,9 @@ class Condition : public sf::Node {
   }
 
   // The loops below run in AVX2 where the CPU has it (strainflow/simd.hpp).
-  int process(sf_block& b) override { return sf::simd::run(simd_, [&]() SF_KERNEL { return convert(b); }); }
+  int process(sf_block& b) override {
+    return sf::simd::run(simd_, [&]() SF_KERNEL { return convert(b); });
+  }
 
  private:
   SF_KERNEL int convert(sf_block& b) {
@@ -373,8 +384,10 @@ class Condition : public sf::Node {
         const std::string name = kv.first.as<std::string>(), key = "joints." + name;
         const auto& names = sf::channels::joints();
         if (std::find(names.begin(), names.end(), name) == names.end())
-          throw std::invalid_argument(where(kv.first, key) + ": '" + name + "' is not a joint encoder (yaw, shoulder, elbow)");
-        if (kv.second["offset"]) encoder_offsets_.emplace_back(name, number(kv.second["offset"], key + ".offset", -0.5, 0.5));
+          throw std::invalid_argument(where(kv.first, key) + ": '" + name +
+                                      "' is not a joint encoder (yaw, shoulder, elbow)");
+        if (kv.second["offset"])
+          encoder_offsets_.emplace_back(name, number(kv.second["offset"], key + ".offset", -0.5, 0.5));
       }
     }
   }
@@ -421,9 +434,9 @@ class Condition : public sf::Node {
   std::vector<double> offset_, gain_, sum_;  // per strain channel
   std::vector<double> post_;                 // per strain channel: a fitted calibration's gain * offset
   std::vector<std::pair<std::string, double>> encoder_offsets_;  // a fitted calibration's, rad
-  std::vector<double> factor_, add_;         // the channel map's unit and scale, offset
-  std::vector<char> bridge_in_;              // per strain channel: a bridge ratio
-  std::vector<Mapped> others_;               // mapped non-strain channels
+  std::vector<double> factor_, add_;                             // the channel map's unit and scale, offset
+  std::vector<char> bridge_in_;                                  // per strain channel: a bridge ratio
+  std::vector<Mapped> others_;                                   // mapped non-strain channels
   std::vector<bool> have_file_offset_;
   std::vector<sf::cond::Biquad> sections_;  // the same filter for every channel
   std::vector<double> state_;               // per section, per channel: z1, z2

@@ -29,9 +29,12 @@ inline Bridge parse_bridge(const std::string& s) {
 // quarter and half bridges by rl/rg.
 inline double bridge_strain(Bridge b, double vr, double gage_factor, double rl_over_rg) {
   switch (b) {
-    case Bridge::kQuarter: return -4 * vr / (gage_factor * (1 + 2 * vr)) * (1 + rl_over_rg);
-    case Bridge::kHalf: return -2 * vr / gage_factor * (1 + rl_over_rg);
-    case Bridge::kFull: return -vr / gage_factor;
+    case Bridge::kQuarter:
+      return -4 * vr / (gage_factor * (1 + 2 * vr)) * (1 + rl_over_rg);
+    case Bridge::kHalf:
+      return -2 * vr / gage_factor * (1 + rl_over_rg);
+    case Bridge::kFull:
+      return -vr / gage_factor;
   }
   return NAN;
 }

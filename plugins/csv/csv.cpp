@@ -18,8 +18,9 @@ namespace {
 constexpr sf_param_desc kParams[] = {
     sf_param_desc{"path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr, "file to write (created or truncated at start)",
                   SF_PARAM_REQUIRED | SF_PARAM_OUTPUT_FILE},
-    sf::param_enum("format", "estimate|scan", "estimate",
-                   "estimate: seq, t, EECP pose, link tips, flags (docs/model.md 6); scan: seq and every input channel"),
+    sf::param_enum(
+        "format", "estimate|scan", "estimate",
+        "estimate: seq, t, EECP pose, link tips, flags (docs/model.md 6); scan: seq and every input channel"),
     sf::param_list("extra", "", "more channels to append after flags (estimate format), comma-separated or a list"),
 };
 
@@ -87,7 +88,8 @@ class Csv : public sf::Node {
         p = std::to_chars(p, end, sf::column(b, cols_[k])[i]).ptr;
         if (!scan_ && k + 1 == n_estimate_) {
           uint32_t fl = 0;
-          for (uint32_t f = 0; f < binding_.n_visible_flags; ++f) fl |= sf::flag_column(b, binding_.visible_flag_cols[f])[i];
+          for (uint32_t f = 0; f < binding_.n_visible_flags; ++f)
+            fl |= sf::flag_column(b, binding_.visible_flag_cols[f])[i];
           *p++ = ',';
           p = std::to_chars(p, end, fl).ptr;
         }

@@ -27,7 +27,6 @@ constexpr sf_param_desc kParams[] = {
                    "pack the samples of one pipeline block into few network messages, flushed at the block's end"),
 };
 
-
 class DdsSink : public sf::Node {
  public:
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
@@ -50,7 +49,9 @@ class DdsSink : public sf::Node {
         inputs_ = {"t"};
         for (auto& c : sf::channels::global_outputs()) inputs_.push_back(c);
         break;
-      case sf::dds::Topic::kTips: inputs_ = sf::channels::all_tips(); break;
+      case sf::dds::Topic::kTips:
+        inputs_ = sf::channels::all_tips();
+        break;
       default:
         inputs_ = sf::channels::robot_scan(robot);
         for (auto& c : p.list("extra")) inputs_.push_back(c);
@@ -81,13 +82,19 @@ class DdsSink : public sf::Node {
     // Discovery news, at most every half second: a twin writer of this robot.
     if (const int64_t now = sf::mono_ns(); now - last_twin_check_ns_ > 500'000'000) {
       last_twin_check_ns_ = now;
-      if (const std::string twin = ep_->twin_writer(); !twin.empty()) std::fprintf(stderr, "dds sink: %s\n", twin.c_str());
+      if (const std::string twin = ep_->twin_writer(); !twin.empty())
+        std::fprintf(stderr, "dds sink: %s\n", twin.c_str());
     }
     int rc = SF_OK;
     switch (topic_) {
-      case sf::dds::Topic::kState: rc = write_state(b); break;
-      case sf::dds::Topic::kTips: rc = write_tips(b); break;
-      default: rc = write_raw(b);
+      case sf::dds::Topic::kState:
+        rc = write_state(b);
+        break;
+      case sf::dds::Topic::kTips:
+        rc = write_tips(b);
+        break;
+      default:
+        rc = write_raw(b);
     }
     if (pack_) dds_write_flush(ep_->entity());  // returns nothing in Cyclone 0.10
     return rc;
@@ -100,8 +107,8 @@ class DdsSink : public sf::Node {
       std::fprintf(stderr, "dds sink: %s: the last samples were not acknowledged by every reader within 2 s\n",
                    sf::dds::topic_name(topic_));
     if (undelivered_)
-      std::fprintf(stderr, "dds sink: %s: %llu samples not delivered within max_block_ms\n", sf::dds::topic_name(topic_),
-                   static_cast<unsigned long long>(undelivered_));
+      std::fprintf(stderr, "dds sink: %s: %llu samples not delivered within max_block_ms\n",
+                   sf::dds::topic_name(topic_), static_cast<unsigned long long>(undelivered_));
     ep_.reset();
   }
 
@@ -131,9 +138,11 @@ class DdsSink : public sf::Node {
       s.seq = b.seq[i];
       s.t_acq_ns = b.t_ns[i];
       s.t = t[i];
-      for (int k = 0; k < ch::kGlobalVectors; ++k) *v[k] = strainflow_Vec3{c[3 * k][i], c[3 * k + 1][i], c[3 * k + 2][i]};
+      for (int k = 0; k < ch::kGlobalVectors; ++k)
+        *v[k] = strainflow_Vec3{c[3 * k][i], c[3 * k + 1][i], c[3 * k + 2][i]};
       uint32_t fl = 0;
-      for (uint32_t f = 0; f < binding_.n_visible_flags; ++f) fl |= sf::flag_column(b, binding_.visible_flag_cols[f])[i];
+      for (uint32_t f = 0; f < binding_.n_visible_flags; ++f)
+        fl |= sf::flag_column(b, binding_.visible_flag_cols[f])[i];
       s.flags = fl;
       if (const int rc = write(&s); rc < 0) return rc;
     }
@@ -173,7 +182,8 @@ class DdsSink : public sf::Node {
       s.channel_count = static_cast<uint32_t>(nch);
       s.seq = dds_sequence_unsigned_long_long{n, n, seq_.data(), false};
       s.t_acq_ns = dds_sequence_long_long{n, n, t_.data(), false};
-      s.samples = dds_sequence_double{static_cast<uint32_t>(n * nch), static_cast<uint32_t>(n * nch), samples_.data(), false};
+      s.samples =
+          dds_sequence_double{static_cast<uint32_t>(n * nch), static_cast<uint32_t>(n * nch), samples_.data(), false};
       if (const int rc = write(&s); rc < 0) return rc;
     }
     return SF_OK;

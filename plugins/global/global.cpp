@@ -24,7 +24,9 @@ class Global : public sf::Node {
   }
 
   // In AVX2 where the CPU has it (strainflow/simd.hpp).
-  int process(sf_block& b) override { return sf::simd::run(simd_, [&]() SF_KERNEL { return rotate(b); }); }
+  int process(sf_block& b) override {
+    return sf::simd::run(simd_, [&]() SF_KERNEL { return rotate(b); });
+  }
 
  private:
   SF_KERNEL int rotate(sf_block& b) {
@@ -59,7 +61,7 @@ class Global : public sf::Node {
   }
 
   static constexpr int kInYaw = 0, kInChain = 1;  // positions in inputs_
-  static constexpr size_t kStride = 65536 + 8;  // the graph's block_size limit, plus a line against set aliasing
+  static constexpr size_t kStride = 65536 + 8;    // the graph's block_size limit, plus a line against set aliasing
   double yaw_offset_;
   sf::simd::Level simd_ = sf::simd::detect();
   std::vector<double> trig_ = std::vector<double>(2 * kStride);  // cos, sin of the yaw, per scan
@@ -67,6 +69,6 @@ class Global : public sf::Node {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(Global, SF_KIND_STAGE, "global", "1.0", "transform",
-                  "arm plane to global frame by the base yaw: EECP position, deflection and rotation in G (docs/model.md 5)",
-                  kParams)
+STRAINFLOW_PLUGIN(
+    Global, SF_KIND_STAGE, "global", "1.0", "transform",
+    "arm plane to global frame by the base yaw: EECP position, deflection and rotation in G (docs/model.md 5)", kParams)

@@ -17,5 +17,6 @@ class Lagrange : public sf::est::ShapeStage {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN_NO_PARAMS(Lagrange, SF_KIND_STAGE, "lagrange", "1.1", "shape",
-                            "quadratic Lagrange strain fit, integrated twice: strains to link tip values (docs/model.md 3-4)")
+STRAINFLOW_PLUGIN_NO_PARAMS(
+    Lagrange, SF_KIND_STAGE, "lagrange", "1.1", "shape",
+    "quadratic Lagrange strain fit, integrated twice: strains to link tip values (docs/model.md 3-4)")

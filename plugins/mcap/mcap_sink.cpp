@@ -21,13 +21,15 @@
 namespace {
 
 constexpr sf_param_desc kParams[] = {
-    sf_param_desc{"path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr,
-                  "MCAP file to write (created or truncated at start); with rotation, NAME_0000.mcap, NAME_0001.mcap, ...",
-                  SF_PARAM_REQUIRED | SF_PARAM_OUTPUT_FILE},
+    sf_param_desc{
+        "path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr,
+        "MCAP file to write (created or truncated at start); with rotation, NAME_0000.mcap, NAME_0001.mcap, ...",
+        SF_PARAM_REQUIRED | SF_PARAM_OUTPUT_FILE},
     sf_param_desc{"compression", SF_PARAM_ENUM, "", "zstd", 0, 0, "zstd|lz4|none", "chunk compression", 0},
     sf::param_int("chunk_kib", "KiB", "1024", 1, 262144, "a chunk closes when its records reach this size"),
     sf::param_double("chunk_s", "s", "1", 0.01, 3600, "... or when it is this old: what a SIGKILL can lose at most"),
-    sf::param_double("state_rate_hz", "Hz", "100", 0, 1e7, "/eecp and /tips messages per second at most (0: every scan)"),
+    sf::param_double("state_rate_hz", "Hz", "100", 0, 1e7,
+                     "/eecp and /tips messages per second at most (0: every scan)"),
     sf::param_double("max_file_mb", "MB", "0", 0, 1e7, "start the next file past this size (0: never)"),
     sf::param_double("max_file_s", "s", "0", 0, 1e9, "start the next file after this long (0: never)"),
     sf::param_string("calibration", "", "calibration notes stored with the recording (free text)"),
@@ -46,8 +48,7 @@ class McapSink : public sf::Node {
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
 
  public:
-  McapSink(const sf::Params& p, const sf_robot&)
-      : path_(p.str("path")), calibration_(p.str("calibration")) {
+  McapSink(const sf::Params& p, const sf_robot&) : path_(p.str("path")), calibration_(p.str("calibration")) {
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");
     inputs_ = {"*"};
     opts_.compression = p.str("compression") == "none" ? "" : p.str("compression");
@@ -148,8 +149,9 @@ class McapSink : public sf::Node {
   }
 
   static std::string state_schema(const std::string& title, const std::vector<std::string>& names) {
-    std::string p = "\"seq\":{\"type\":\"integer\"},\"t\":{\"type\":\"number\",\"description\":\"acquisition time, s\"},"
-                    "\"flags\":{\"type\":\"integer\"}";
+    std::string p =
+        "\"seq\":{\"type\":\"integer\"},\"t\":{\"type\":\"number\",\"description\":\"acquisition time, s\"},"
+        "\"flags\":{\"type\":\"integer\"}";
     for (const auto& n : names) {
       p += ',';
       sf::append_json_string(p, n);
@@ -163,11 +165,13 @@ class McapSink : public sf::Node {
     w_ = std::make_unique<sf::mcap::ScanWriter>(file_name(), header_, opts_, epoch_ns_);
     auto& w = w_->writer();
     if (!eecp_.names.empty())
-      eecp_.channel = w.add_channel(w.add_schema("strainflow.EecpState", "jsonschema", state_schema("strainflow.EecpState", eecp_.names)),
-                                    "/eecp", "json");
+      eecp_.channel = w.add_channel(
+          w.add_schema("strainflow.EecpState", "jsonschema", state_schema("strainflow.EecpState", eecp_.names)),
+          "/eecp", "json");
     if (!tips_.names.empty())
-      tips_.channel = w.add_channel(w.add_schema("strainflow.LinkTips", "jsonschema", state_schema("strainflow.LinkTips", tips_.names)),
-                                    "/tips", "json");
+      tips_.channel = w.add_channel(
+          w.add_schema("strainflow.LinkTips", "jsonschema", state_schema("strainflow.LinkTips", tips_.names)), "/tips",
+          "json");
     stats_channel_ = w.add_channel(
         w.add_schema("strainflow.NodeStats", "jsonschema",
                      "{\"title\":\"strainflow.NodeStats\",\"type\":\"object\",\"properties\":{\"elapsed_s\":{\"type\":"

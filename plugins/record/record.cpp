@@ -15,7 +15,8 @@ namespace {
 constexpr sf_param_desc kParams[] = {
     sf_param_desc{"path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr,
                   "recording to write (created or truncated at start)", SF_PARAM_REQUIRED | SF_PARAM_OUTPUT_FILE},
-    sf::param_double("sync_s", "s", "1", 0, 3600, "fdatasync at most this long after a block was written (0: every block)"),
+    sf::param_double("sync_s", "s", "1", 0, 3600,
+                     "fdatasync at most this long after a block was written (0: every block)"),
     sf::param_string("calibration", "", "calibration notes stored in the header (free text)"),
 };
 

@@ -64,8 +64,8 @@ inline std::array<Transform, sf::channels::kFrames - 1> arm_transforms(const sf_
 // Points along a link in its root frame: the cantilever shape of
 // docs/model.md (the tip deflection d times (3 s^2 - s^3) / 2 at s = x / L).
 inline constexpr int kLinkSegments = 16;
-inline std::array<Eigen::Vector3d, kLinkSegments + 1> link_shape(const std::array<double, sf::channels::kTipQuantities>& v,
-                                                                  double length) {
+inline std::array<Eigen::Vector3d, kLinkSegments + 1> link_shape(
+    const std::array<double, sf::channels::kTipQuantities>& v, double length) {
   namespace ch = sf::channels;
   std::array<Eigen::Vector3d, kLinkSegments + 1> out;
   for (int j = 0; j <= kLinkSegments; ++j) {

@@ -54,8 +54,8 @@ class Ros2Joints : public sf::Node {
     domain_ = static_cast<uint32_t>(p.integer("domain"));
     const std::vector<std::string> names = p.list("names");
     if (names.size() != ch::kJoints)
-      throw sf::ParamError("names", "expected " + std::to_string(ch::kJoints) + " names (yaw, shoulder, elbow), found " +
-                                        std::to_string(names.size()));
+      throw sf::ParamError("names", "expected " + std::to_string(ch::kJoints) +
+                                        " names (yaw, shoulder, elbow), found " + std::to_string(names.size()));
     for (int k = 0; k < ch::kJoints; ++k) {
       if (names[k] == "-") continue;
       if (names[k].empty()) throw sf::ParamError("names", "an empty joint name (use '-' to keep the encoder channel)");
@@ -113,7 +113,9 @@ class Ros2Joints : public sf::Node {
 
   void stop() override {
     if (refused_)
-      std::fprintf(stderr, "ros2_joints: %llu JointState samples on %s refused (a joint's name or position missing, a position not finite, or a stamp not after the one before)\n",
+      std::fprintf(stderr,
+                   "ros2_joints: %llu JointState samples on %s refused (a joint's name or position missing, a position "
+                   "not finite, or a stamp not after the one before)\n",
                    static_cast<unsigned long long>(refused_), topic_.c_str());
     pp_.reset();
   }

@@ -75,8 +75,9 @@ class NodeDiagnostic {
     const bool lost = s.dropped_scans || s.gap_scans || s.drop_seen;
     level_ = lost ? 1 : 0;  // OK, WARN
     message_ = lost ? "scans dropped or lost" : "ok";
-    const char* keys[kValues] = {"plugin", "kind", "scans_in", "scans_out", "dropped_scans", "gap_scans",
-                                 "queue_hwm", "busy_fraction", "latency_p50_us", "latency_p99_us", "latency_max_us"};
+    const char* keys[kValues] = {"plugin",         "kind",           "scans_in",      "scans_out",
+                                 "dropped_scans",  "gap_scans",      "queue_hwm",     "busy_fraction",
+                                 "latency_p50_us", "latency_p99_us", "latency_max_us"};
     set(0, s.plugin ? s.plugin : "");
     set(1, s.kind ? s.kind : "");
     num(2, "%llu", s.scans_in);

@@ -14,9 +14,9 @@
 // Writes never wait longer than max_block_ms; a sample not delivered in
 // that time is counted and reported at stop.
 #include <dds/dds.h>
+#include <yaml-cpp/yaml.h>
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <cstdio>
 #include <memory>
@@ -99,7 +99,8 @@ class Ros2Sink : public sf::Node {
     to_epoch_ns_ = epoch_ ? sf::ros2::mono_to_epoch_ns() : 0;
     pp_ = std::make_unique<sf::dds::Participant>(domain_);
     try {
-      const dds_entity_t pub = pub_ = sf::dds::check(dds_create_publisher(pp_->get(), nullptr, nullptr), "dds_create_publisher");
+      const dds_entity_t pub = pub_ =
+          sf::dds::check(dds_create_publisher(pp_->get(), nullptr, nullptr), "dds_create_publisher");
       const std::string pre = ns_.empty() ? "rt/" : "rt/" + ns_ + "/";
       pose_ = writer(pub, pre + "ee_pose", &geometry_msgs_msg_dds__PoseStamped__desc, depth_);
       defl_ = writer(pub, pre + "ee_deflection", &geometry_msgs_msg_dds__Vector3Stamped__desc, depth_);
@@ -107,7 +108,8 @@ class Ros2Sink : public sf::Node {
       // tf2's broadcaster: keep last 100.
       if (tf_) tfw_ = writer(pub, "rt/tf", &tf2_msgs_msg_dds__TFMessage__desc, std::max(depth_, 100));
       if (markers_) markw_ = writer(pub, pre + "arm_markers", &visualization_msgs_msg_dds__MarkerArray__desc, depth_);
-      if (diag_period_ns_ > 0) diagw_ = writer(pub, "rt/diagnostics", &diagnostic_msgs_msg_dds__DiagnosticArray__desc, depth_);
+      if (diag_period_ns_ > 0)
+        diagw_ = writer(pub, "rt/diagnostics", &diagnostic_msgs_msg_dds__DiagnosticArray__desc, depth_);
     } catch (...) {
       pp_.reset();
       throw;
@@ -157,7 +159,6 @@ class Ros2Sink : public sf::Node {
                    static_cast<unsigned long long>(undelivered_));
     pp_.reset();
   }
-
 
  private:
   static int64_t period(double hz) { return hz > 0 ? static_cast<int64_t>(1e9 / hz) : 0; }
@@ -277,7 +278,8 @@ class Ros2Sink : public sf::Node {
     }
     if (markers_) {
       for (int l = 0; l < ch::kFlexLinks; ++l) {
-        const auto shape = sf::ros2::link_shape(l == 0 ? s.l2 : s.l3, l == 0 ? robot_.link2.length : robot_.link3.length);
+        const auto shape =
+            sf::ros2::link_shape(l == 0 ? s.l2 : s.l3, l == 0 ? robot_.link2.length : robot_.link3.length);
         for (size_t j = 0; j < shape.size(); ++j) points_[l][j] = {shape[j].x(), shape[j].y(), shape[j].z()};
         markers_v_[l].header.stamp = stamp;
       }
@@ -330,6 +332,6 @@ class Ros2Sink : public sf::Node {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(Ros2Sink, SF_KIND_SINK, "ros2", "1.0", "sink",
-                  "publishes the estimate as ROS 2 messages (PoseStamped, JointState, tf, markers, diagnostics) over DDS",
-                  kParams)
+STRAINFLOW_PLUGIN(
+    Ros2Sink, SF_KIND_SINK, "ros2", "1.0", "sink",
+    "publishes the estimate as ROS 2 messages (PoseStamped, JointState, tf, markers, diagnostics) over DDS", kParams)

@@ -11,10 +11,9 @@
 namespace sf::view {
 
 const ChannelInfo kChannelInfo[kChannels] = {
-    {"/eecp", "strainflow.EecpState"},    {"/tips", "strainflow.LinkTips"},
-    {"/joints", "strainflow.Joints"},     {"/strains", "strainflow.Strains"},
-    {"/arm", "strainflow.ArmGeometry"},   {"/scene", "foxglove.SceneUpdate"},
-    {"/tf", "foxglove.FrameTransform"},   {"/stats", "strainflow.NodeStats"},
+    {"/eecp", "strainflow.EecpState"},  {"/tips", "strainflow.LinkTips"},   {"/joints", "strainflow.Joints"},
+    {"/strains", "strainflow.Strains"}, {"/arm", "strainflow.ArmGeometry"}, {"/scene", "foxglove.SceneUpdate"},
+    {"/tf", "foxglove.FrameTransform"}, {"/stats", "strainflow.NodeStats"},
 };
 
 namespace {
@@ -43,11 +42,16 @@ void append_time(std::string& out, int64_t epoch_ns) {
 const std::vector<int>& fields_of(Channel c, const Layout& l) {
   static const std::vector<int> none;
   switch (c) {
-    case kEecp: return l.eecp;
-    case kTips: return l.tips;
-    case kJoints: return l.joints;
-    case kStrains: return l.strains;
-    default: return none;
+    case kEecp:
+      return l.eecp;
+    case kTips:
+      return l.tips;
+    case kJoints:
+      return l.joints;
+    case kStrains:
+      return l.strains;
+    default:
+      return none;
   }
 }
 
@@ -143,7 +147,8 @@ void append_vec3(std::string& out, const double* p) {
   out += '}';
 }
 
-const char* kIdentityPose = "{\"position\":{\"x\":0,\"y\":0,\"z\":0},\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}}";
+const char* kIdentityPose =
+    "{\"position\":{\"x\":0,\"y\":0,\"z\":0},\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}}";
 
 void append_color(std::string& out, double r, double g, double b, double a) {
   char buf[96];
@@ -153,8 +158,8 @@ void append_color(std::string& out, double r, double g, double b, double a) {
 
 // A foxglove.LinePrimitive (LINE_STRIP) through the points, deflections
 // magnified by `k`.
-void append_line(std::string& out, const std::vector<P6>& pts, double k, double thickness, double r, double g,
-                 double b, double a) {
+void append_line(std::string& out, const std::vector<P6>& pts, double k, double thickness, double r, double g, double b,
+                 double a) {
   out += "{\"type\":0,\"pose\":";
   out += kIdentityPose;
   out += ",\"thickness\":";
@@ -243,9 +248,10 @@ std::string schema_for(Channel c, const Layout& l) {
     case kTips:
     case kJoints:
     case kStrains: {
-      std::string fields = "\"seq\":{\"type\":\"integer\",\"description\":\"scan sequence number\"},"
-                           "\"t\":{\"type\":\"number\",\"description\":\"acquisition time, s (CLOCK_MONOTONIC)\"},"
-                           "\"flags\":{\"type\":\"integer\",\"description\":\"quality flags (OR over the path)\"}";
+      std::string fields =
+          "\"seq\":{\"type\":\"integer\",\"description\":\"scan sequence number\"},"
+          "\"t\":{\"type\":\"number\",\"description\":\"acquisition time, s (CLOCK_MONOTONIC)\"},"
+          "\"flags\":{\"type\":\"integer\",\"description\":\"quality flags (OR over the path)\"}";
       for (int f : fields_of(c, l)) {
         fields += ',';
         append_string(fields, l.names[f]);
@@ -331,12 +337,13 @@ std::string encode(Channel c, const Layout& l, const Batch& b, const Clock& clk,
       append_time(out, stamp);
       out += ",\"frame_id\":\"";
       out += kFrameG;
-      out += "\",\"id\":\"arm\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,\"metadata\":[{\"key\":"
-             "\"deflection_scale\",\"value\":\"";
+      out +=
+          "\",\"id\":\"arm\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,\"metadata\":[{\"key\":"
+          "\"deflection_scale\",\"value\":\"";
       append_number(out, scene_scale);
       out += "\"}],\"arrows\":[],\"cubes\":[],\"cylinders\":[],\"triangles\":[],\"texts\":[],\"models\":[],";
       out += "\"lines\":[";
-      append_line(out, arm, 0.0, 0.01, 0.6, 0.6, 0.6, 0.5);           // the undeflected arm, a ghost
+      append_line(out, arm, 0.0, 0.01, 0.6, 0.6, 0.6, 0.5);  // the undeflected arm, a ghost
       out += ',';
       append_line(out, arm, scene_scale, 0.03, 0.15, 0.45, 0.9, 1.0);  // the deflected arm
       out += "],\"spheres\":[";
@@ -377,9 +384,7 @@ std::array<uint8_t, 13> message_header(uint32_t subscription, uint64_t t_ns) {
 }
 
 namespace {
-const char* state_name(sf_run_state s) {
-  return s == SF_RUN_ACTIVE ? "active" : s == SF_RUN_ENDED ? "ended" : "idle";
-}
+const char* state_name(sf_run_state s) { return s == SF_RUN_ACTIVE ? "active" : s == SF_RUN_ENDED ? "ended" : "idle"; }
 }  // namespace
 
 std::string stats_json(const sf_run_stats& run, const std::vector<sf_node_stats>& nodes, const ViewCounters& v,
@@ -409,10 +414,14 @@ namespace {
 std::string label_value(const char* s) {
   std::string o;
   for (const char* p = s ? s : ""; *p; ++p) {
-    if (*p == '\\') o += "\\\\";
-    else if (*p == '"') o += "\\\"";
-    else if (*p == '\n') o += "\\n";
-    else o += *p;
+    if (*p == '\\')
+      o += "\\\\";
+    else if (*p == '"')
+      o += "\\\"";
+    else if (*p == '\n')
+      o += "\\n";
+    else
+      o += *p;
   }
   return o;
 }
@@ -455,21 +464,33 @@ std::string metrics_text(const sf_run_stats& run, const std::vector<sf_node_stat
     const char* extra;  // more labels
   };
   const Counter counters[] = {
-      {"strainflow_scans_in_total", "counter", "Scans a node has taken from its input edge.", &sf_node_stats::scans_in, ""},
-      {"strainflow_scans_out_total", "counter", "Scans a node has passed on (the driver: acquired).", &sf_node_stats::scans_out, ""},
-      {"strainflow_dropped_scans_total", "counter", "Scans evicted from a node's full input edge (policy drop), by reason.", &sf_node_stats::dropped_scans, ",reason=\"queue_full\""},
-      {"strainflow_dropped_blocks_total", "counter", "Blocks evicted from a node's full input edge, by reason.", &sf_node_stats::dropped_blocks, ",reason=\"queue_full\""},
-      {"strainflow_gap_scans_total", "counter", "Scans the board lost before the pipeline, as a sink counted them.", &sf_node_stats::gap_scans, ""},
-      {"strainflow_missing_scans_total", "counter", "Scans a sink did not see because an edge upstream dropped them.", &sf_node_stats::drop_seen, ",reason=\"dropped_upstream\""},
-      {"strainflow_disorder_scans_total", "counter", "Scans whose sequence number went backwards at a sink.", &sf_node_stats::disorder, ""},
-      {"strainflow_queue_depth_blocks", "gauge", "Blocks waiting on a node's input edge now.", &sf_node_stats::queue_depth, ""},
-      {"strainflow_queue_capacity_blocks", "gauge", "Capacity of a node's input edge, blocks.", &sf_node_stats::queue_capacity, ""},
-      {"strainflow_queue_high_water_blocks", "gauge", "Most blocks ever waiting on a node's input edge.", &sf_node_stats::queue_hwm, ""},
+      {"strainflow_scans_in_total", "counter", "Scans a node has taken from its input edge.", &sf_node_stats::scans_in,
+       ""},
+      {"strainflow_scans_out_total", "counter", "Scans a node has passed on (the driver: acquired).",
+       &sf_node_stats::scans_out, ""},
+      {"strainflow_dropped_scans_total", "counter",
+       "Scans evicted from a node's full input edge (policy drop), by reason.", &sf_node_stats::dropped_scans,
+       ",reason=\"queue_full\""},
+      {"strainflow_dropped_blocks_total", "counter", "Blocks evicted from a node's full input edge, by reason.",
+       &sf_node_stats::dropped_blocks, ",reason=\"queue_full\""},
+      {"strainflow_gap_scans_total", "counter", "Scans the board lost before the pipeline, as a sink counted them.",
+       &sf_node_stats::gap_scans, ""},
+      {"strainflow_missing_scans_total", "counter", "Scans a sink did not see because an edge upstream dropped them.",
+       &sf_node_stats::drop_seen, ",reason=\"dropped_upstream\""},
+      {"strainflow_disorder_scans_total", "counter", "Scans whose sequence number went backwards at a sink.",
+       &sf_node_stats::disorder, ""},
+      {"strainflow_queue_depth_blocks", "gauge", "Blocks waiting on a node's input edge now.",
+       &sf_node_stats::queue_depth, ""},
+      {"strainflow_queue_capacity_blocks", "gauge", "Capacity of a node's input edge, blocks.",
+       &sf_node_stats::queue_capacity, ""},
+      {"strainflow_queue_high_water_blocks", "gauge", "Most blocks ever waiting on a node's input edge.",
+       &sf_node_stats::queue_hwm, ""},
   };
   for (const auto& c : counters) {
     family(o, c.name, c.type, c.help);
     for (size_t i = 0; i < nodes.size(); ++i) {
-      const bool sink_only = std::strstr(c.name, "gap_") || std::strstr(c.name, "missing_") || std::strstr(c.name, "disorder_");
+      const bool sink_only =
+          std::strstr(c.name, "gap_") || std::strstr(c.name, "missing_") || std::strstr(c.name, "disorder_");
       if (sink_only && std::strcmp(nodes[i].kind ? nodes[i].kind : "", "sink") != 0) continue;
       sample(o, c.name, labels[i] + c.extra, static_cast<double>(nodes[i].*c.field), true);
     }
@@ -478,7 +499,8 @@ std::string metrics_text(const sf_run_stats& run, const std::vector<sf_node_stat
   for (size_t i = 0; i < nodes.size(); ++i)
     sample(o, "strainflow_busy_seconds_total", labels[i], static_cast<double>(nodes[i].busy_ns) * 1e-9, false);
   family(o, "strainflow_busy_ratio", "gauge", "Fraction of the run a node spent in its plugin.");
-  for (size_t i = 0; i < nodes.size(); ++i) sample(o, "strainflow_busy_ratio", labels[i], nodes[i].busy_fraction, false);
+  for (size_t i = 0; i < nodes.size(); ++i)
+    sample(o, "strainflow_busy_ratio", labels[i], nodes[i].busy_fraction, false);
   family(o, "strainflow_latency_seconds", "histogram",
          "From acquisition to done at a node, the oldest scan of each block.");
   for (size_t i = 0; i < nodes.size(); ++i) {
@@ -487,7 +509,8 @@ std::string metrics_text(const sf_run_stats& run, const std::vector<sf_node_stat
       char le[40];
       // lat_below[k] counts latencies < 2^(10+k) ns, that is <= 2^(10+k) - 1 ns.
       std::snprintf(le, sizeof le, "%.9g", static_cast<double>((uint64_t{1} << (10 + k)) - 1) * 1e-9);
-      sample(o, "strainflow_latency_seconds_bucket", labels[i] + ",le=\"" + le + "\"", static_cast<double>(n.lat_below[k]), true);
+      sample(o, "strainflow_latency_seconds_bucket", labels[i] + ",le=\"" + le + "\"",
+             static_cast<double>(n.lat_below[k]), true);
     }
     sample(o, "strainflow_latency_seconds_bucket", labels[i] + ",le=\"+Inf\"", static_cast<double>(n.lat_count), true);
     sample(o, "strainflow_latency_seconds_sum", labels[i], static_cast<double>(n.lat_sum_ns) * 1e-9, false);
@@ -505,8 +528,10 @@ std::string metrics_text(const sf_run_stats& run, const std::vector<sf_node_stat
   sample(o, "strainflow_view_messages_sent_total", "", static_cast<double>(v.messages_sent), true);
   family(o, "strainflow_view_messages_dropped_total", "counter",
          "Messages dropped from slow clients' send queues (the oldest first), by reason.");
-  sample(o, "strainflow_view_messages_dropped_total", "reason=\"client_slow\"", static_cast<double>(v.messages_dropped), true);
-  family(o, "strainflow_view_batches_lost_total", "counter", "Batches of scans the view sink could not hand to its server.");
+  sample(o, "strainflow_view_messages_dropped_total", "reason=\"client_slow\"", static_cast<double>(v.messages_dropped),
+         true);
+  family(o, "strainflow_view_batches_lost_total", "counter",
+         "Batches of scans the view sink could not hand to its server.");
   sample(o, "strainflow_view_batches_lost_total", "", static_cast<double>(v.batches_lost), true);
   family(o, "strainflow_view_refused_total", "counter", "Connections and frames the view refused.");
   sample(o, "strainflow_view_refused_total", "", static_cast<double>(v.refused), true);

@@ -122,8 +122,15 @@ class WsSession;
 
 struct Server::Impl {
   Impl(ServerConfig c, const Layout& l, Feed& f, const sf_binding* b)
-      : cfg(std::move(c)), layout(l), feed(f), binding(b), acceptor(ioc), poll_timer(ioc), stats_timer(ioc),
-        stop_timer(ioc), accept_timer(ioc) {}
+      : cfg(std::move(c)),
+        layout(l),
+        feed(f),
+        binding(b),
+        acceptor(ioc),
+        poll_timer(ioc),
+        stats_timer(ioc),
+        stop_timer(ioc),
+        accept_timer(ioc) {}
 
   ServerConfig cfg;
   const Layout& layout;
@@ -295,9 +302,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         send_text(status_message(2, "strainflow: each subscription needs an 'id' and a 'channelId', whole numbers"));
         continue;
       }
-      const bool known = ch >= 1 && ch <= kChannels &&
-                         std::find(srv_.channels.begin(), srv_.channels.end(), static_cast<Channel>(ch - 1)) !=
-                             srv_.channels.end();
+      const bool known =
+          ch >= 1 && ch <= kChannels &&
+          std::find(srv_.channels.begin(), srv_.channels.end(), static_cast<Channel>(ch - 1)) != srv_.channels.end();
       if (!known) {
         send_text(status_message(2, "strainflow: no channel " + std::to_string(ch)));
         continue;
@@ -357,7 +364,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (inflight_.binary) {
       ws_.binary(true);
       const std::array<net::const_buffer, 2> bufs{net::buffer(inflight_.header),
-                                                   net::buffer(inflight_.payload->data(), inflight_.payload->size())};
+                                                  net::buffer(inflight_.payload->data(), inflight_.payload->size())};
       ws_.async_write(bufs, std::move(done));
     } else {
       ws_.text(true);
@@ -391,7 +398,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 // One HTTP connection: files, /metrics, or the upgrade to a WebSocket.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket&& s, Server::Impl& srv) : stream_(std::move(s)), slot_(srv.counters.connections_open), srv_(srv) {}
+  HttpSession(tcp::socket&& s, Server::Impl& srv)
+      : stream_(std::move(s)), slot_(srv.counters.connections_open), srv_(srv) {}
   void run() { do_read(); }
 
  private:
@@ -413,7 +421,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return;
     }
     http::request<http::string_body> req = parser_->release();
-    if (const std::string why = srv_.admission->refuse(std::string(req[http::field::host]), std::string(req[http::field::origin]));
+    if (const std::string why =
+            srv_.admission->refuse(std::string(req[http::field::host]), std::string(req[http::field::origin]));
         !why.empty()) {
       srv_.counters.refused++;
       return reply(req, http::status::forbidden, "text/plain", "strainflow view: " + why + "\n", false);
@@ -446,8 +455,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     std::string path(req.target());
     const size_t q = path.find('?');
     if (q != std::string::npos) path.resize(q);
-    if (path == "/metrics") return reply(req, http::status::ok, "text/plain; version=0.0.4; charset=utf-8", srv_.metrics(), req.keep_alive());
-    if (path == "/stats.json") return reply(req, http::status::ok, "application/json", srv_.stats_payload(), req.keep_alive());
+    if (path == "/metrics")
+      return reply(req, http::status::ok, "text/plain; version=0.0.4; charset=utf-8", srv_.metrics(), req.keep_alive());
+    if (path == "/stats.json")
+      return reply(req, http::status::ok, "application/json", srv_.stats_payload(), req.keep_alive());
     if (path == "/") path = "/index.html";
     auto it = srv_.files.find(path);
     if (it == srv_.files.end()) {
@@ -610,10 +621,13 @@ void Server::start() {
   Impl& s = *impl_;
   s.files = load_files(s.cfg.web_root);
   s.clock.mono_to_epoch_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count() -
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count() -
       sf::mono_ns();
   s.channels = available_channels(s.layout);
-  json info{{"op", "serverInfo"}, {"name", s.cfg.name}, {"capabilities", json::array()},
+  json info{{"op", "serverInfo"},
+            {"name", s.cfg.name},
+            {"capabilities", json::array()},
             {"sessionId", std::to_string(s.clock.mono_to_epoch_ns + sf::mono_ns())}};
   info["metadata"] = json::object();
   for (const auto& [k, v] : s.cfg.metadata) info["metadata"][k] = v;

@@ -26,15 +26,15 @@ namespace sf::view {
 struct ServerConfig {
   std::string bind = "127.0.0.1";
   uint16_t port = 8765;
-  std::string web_root;              // "" : no page (the protocol and /metrics only)
-  size_t client_queue = 256;         // messages per client
+  std::string web_root;       // "" : no page (the protocol and /metrics only)
+  size_t client_queue = 256;  // messages per client
   size_t max_clients = 64;
-  size_t max_connections = 256;      // TCP connections at once, HTTP and WebSocket; more are closed at once
-  int request_timeout_ms = 10000;    // a request (headers and body) or a reply must finish within this
+  size_t max_connections = 256;    // TCP connections at once, HTTP and WebSocket; more are closed at once
+  int request_timeout_ms = 10000;  // a request (headers and body) or a reply must finish within this
   std::vector<std::string> allow_hosts, allow_origins;  // besides the view's own (admission.hpp)
-  size_t max_frame = 64 * 1024;      // largest frame a client may send, bytes
-  int poll_ms = 5;                   // how often the feed is drained
-  int stats_ms = 500;                // the /stats channel's period
+  size_t max_frame = 64 * 1024;                         // largest frame a client may send, bytes
+  int poll_ms = 5;                                      // how often the feed is drained
+  int stats_ms = 500;                                   // the /stats channel's period
   double scene_scale = 20;
   std::string name = "strainflow";
   std::map<std::string, std::string> metadata;  // serverInfo's

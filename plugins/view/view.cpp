@@ -4,13 +4,13 @@
 // /metrics, from one port. The pipeline's thread only copies the scans it
 // keeps into a batch and hands full batches to the server's thread through
 // a lock-free ring: it never waits for a viewer.
-#include <dlfcn.h>
 #include <arpa/inet.h>
+#include <dlfcn.h>
 #include <unistd.h>
 
+#include <strainflow/version.h>
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
-#include <strainflow/version.h>
 
 #include <algorithm>
 #include <chrono>
@@ -219,6 +219,6 @@ class View : public sf::Node {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(View, SF_KIND_SINK, "view", "1.0", "sink",
-                  "live view: a page with the arm in 3-D, Foxglove WebSocket channels and Prometheus /metrics on one port",
-                  kParams)
+STRAINFLOW_PLUGIN(
+    View, SF_KIND_SINK, "view", "1.0", "sink",
+    "live view: a page with the arm in 3-D, Foxglove WebSocket channels and Prometheus /metrics on one port", kParams)

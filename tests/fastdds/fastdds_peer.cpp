@@ -24,6 +24,8 @@
 // Only loopback: one UDPv4 transport on 127.0.0.1, unicast discovery to
 // the local participants (as pipeline_configs/cyclonedds-loopback.xml has
 // Cyclone), no shared memory. Exits 0 on success, 1 on failure or timeout.
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -32,8 +34,6 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include <chrono>
 #include <cstdio>
@@ -129,9 +129,9 @@ int sub(uint32_t domain, const std::string& ns, long count, double timeout_s, co
       any = true;
       ++poses;
       po << m.header().stamp().sec() << ',' << m.header().stamp().nanosec() << ',' << m.header().frame_id();
-      for (double v : {m.pose().position().x(), m.pose().position().y(), m.pose().position().z(),
-                       m.pose().orientation().x(), m.pose().orientation().y(), m.pose().orientation().z(),
-                       m.pose().orientation().w()}) {
+      for (double v :
+           {m.pose().position().x(), m.pose().position().y(), m.pose().position().z(), m.pose().orientation().x(),
+            m.pose().orientation().y(), m.pose().orientation().z(), m.pose().orientation().w()}) {
         po << ',';
         put(po, v);
       }
@@ -299,7 +299,8 @@ int pub_joints(uint32_t domain, const std::string& name, double rate_hz, double 
   const auto period = std::chrono::duration<double>(1.0 / rate_hz);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   long n = 0, bad = 0;
-  for (auto next = std::chrono::steady_clock::now(); next < end; next += std::chrono::duration_cast<std::chrono::nanoseconds>(period)) {
+  for (auto next = std::chrono::steady_clock::now(); next < end;
+       next += std::chrono::duration_cast<std::chrono::nanoseconds>(period)) {
     std::this_thread::sleep_until(next);
     timespec rt;
     clock_gettime(CLOCK_REALTIME, &rt);
@@ -312,10 +313,17 @@ int pub_joints(uint32_t domain, const std::string& name, double rate_hz, double 
     js.position({a[0], a[1], a[2]});
     if (garbage && n % 2 == 1) {
       switch ((n / 2) % 4) {
-        case 0: js.name({"yaw", "shoulder"}), js.position({a[0], a[1]}); break;
-        case 1: js.position({a[0], std::nan(""), a[2]}); break;
-        case 2: js.position({a[0]}); break;
-        default: js.header().stamp().sec(static_cast<int32_t>(rt.tv_sec - 1));
+        case 0:
+          js.name({"yaw", "shoulder"}), js.position({a[0], a[1]});
+          break;
+        case 1:
+          js.position({a[0], std::nan(""), a[2]});
+          break;
+        case 2:
+          js.position({a[0]});
+          break;
+        default:
+          js.header().stamp().sec(static_cast<int32_t>(rt.tv_sec - 1));
       }
       ++bad;
     }

@@ -62,7 +62,8 @@ TEST_F(CliTest, EverySubcommandHasHelp) {
     const std::string so = (dir_ / "stdout.txt").string(), log = (dir_ / "log.txt").string();
     EXPECT_EQ(sf::test::wait_exit(sf::test::spawn(kCli, {cmd, "--help"}, log, so)), 0) << cmd;
     EXPECT_NE(sf::test::read_file(so).find(std::string("usage: strainflow ") + cmd), std::string::npos)
-        << cmd << "\n" << sf::test::read_file(so);
+        << cmd << "\n"
+        << sf::test::read_file(so);
   }
   std::string out;
   EXPECT_EQ(run_cli({"--help"}, out), 0);
@@ -113,13 +114,15 @@ TEST_F(CliTest, MeaninglessNumbersAreRefused) {
       {{"run", demo, "--view", "70000"}, "--view: port 70000 is above 65535"},
       {{"run", demo, "--view", "-1"}, "--view: expected a whole number >= 0, found '-1'"},
       {{"run", demo, "--view", ":80"}, "--view: expected [ADDR:]PORT, found ':80'"},
-      {{"run", demo, "--view", "lab-pc:8765"}, "nodes.view.bind: plugin 'view': 'lab-pc' is not an IPv4 or IPv6 address"},
+      {{"run", demo, "--view", "lab-pc:8765"},
+       "nodes.view.bind: plugin 'view': 'lab-pc' is not an IPv4 or IPv6 address"},
       {{"stress", demo, "--p99-us", "-3"}, "--p99-us: expected a number > 0, found '-3'"},
       {{"stress", demo, "--step-s", "nan"}, "--step-s: expected a finite number"},
       {{"stress", demo, "--step-s", "7200"}, "--step-s: expected a number > 0 and at most 3600"},
       {{"stress", (kConfigs / "replay_csv.yaml").string()}, "has none: stress a graph whose driver is paced"},
       {{"run", demo, "--set", "threads=0"}, "threads: expected auto, per-node or a number of worker threads"},
-      {{"run", demo, "--set", "nodes.acquire.cpu=[4096]"}, "nodes.acquire.cpu: CPU 4096 is not one this process may run on"},
+      {{"run", demo, "--set", "nodes.acquire.cpu=[4096]"},
+       "nodes.acquire.cpu: CPU 4096 is not one this process may run on"},
   };
   for (const auto& c : cases) {
     std::string out;
@@ -134,8 +137,7 @@ TEST_F(CliTest, StressFindsAKneeAndReportsItsTable) {
   // step a row; rates doubling, each within 5% of what was asked.
   std::string out;
   ASSERT_EQ(run_cli({"stress", (kConfigs / "demo.yaml").string(), "--step-s", "0.5", "--max-rate", "8000", "--json",
-                     "--p99-us", "100000",
-                     "--set", "nodes.csv.path=" + (dir_ / "stress.csv").string()},
+                     "--p99-us", "100000", "--set", "nodes.csv.path=" + (dir_ / "stress.csv").string()},
                     out),
             0)
       << out;
@@ -151,8 +153,7 @@ TEST_F(CliTest, StressFindsAKneeAndReportsItsTable) {
   EXPECT_NE(out.find("\"verdict\": \"sustained 8000 scans/s, the highest rate tried"), std::string::npos) << out;
   // A table on stdout without --json.
   ASSERT_EQ(run_cli({"stress", (kConfigs / "demo.yaml").string(), "--step-s", "0.3", "--max-rate", "2000", "--p99-us",
-                     "100000", "--set",
-                     "nodes.csv.path=" + (dir_ / "stress2.csv").string()},
+                     "100000", "--set", "nodes.csv.path=" + (dir_ / "stress2.csv").string()},
                     out),
             0)
       << out;
@@ -163,7 +164,8 @@ TEST_F(CliTest, StressFindsAKneeAndReportsItsTable) {
 TEST_F(CliTest, ValidateReportsErrorsWithExitCode2) {
   std::string out;
   EXPECT_EQ(run_cli({"validate", (kConfigs / "demo.yaml").string(), "--set", "nodes.acquire.rate_hz=fast"}, out), 2);
-  EXPECT_NE(out.find("--set nodes.acquire.rate_hz: nodes.acquire.rate_hz: expected a number"), std::string::npos) << out;
+  EXPECT_NE(out.find("--set nodes.acquire.rate_hz: nodes.acquire.rate_hz: expected a number"), std::string::npos)
+      << out;
   // The kernels' switch (strainflow/simd.hpp): a value it does not know is
   // refused before a node is made, never taken as the default.
   setenv("STRAINFLOW_SIMD", "avx9", 1);
@@ -206,7 +208,8 @@ TEST_F(CliTest, SigintDrainsEveryAcquiredScan) {
   for (size_t i = 0; i < c.rows.size(); ++i) ASSERT_EQ(c.rows[i][seq], static_cast<double>(i));
   const std::string j = sf::test::read_file(stats);
   EXPECT_NE(j.find("\"outcome\": \"stopped by SIGINT\""), std::string::npos) << j;
-  const std::string key = "\"name\": \"acquire\", \"plugin\": \"sim\", \"kind\": \"driver\", \"scans_in\": 0, \"scans_out\": ";
+  const std::string key =
+      "\"name\": \"acquire\", \"plugin\": \"sim\", \"kind\": \"driver\", \"scans_in\": 0, \"scans_out\": ";
   const size_t at = j.find(key);
   ASSERT_NE(at, std::string::npos) << j;
   EXPECT_EQ(std::stoull(j.substr(at + key.size())), c.rows.size());
@@ -238,10 +241,11 @@ TEST_F(CliTest, FailingNodeExitsNonZeroNamingIt) {
 // closed-form tip deflections.
 TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
   const fs::path scans = dir_ / "scans.csv", est = dir_ / "est.csv", rec = dir_ / "rec.yaml";
-  std::ofstream(rec) << "robot: " << (kConfigs / "robots/unlv_three_link.yaml").string()
-                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: strain, motion: sine, payload: 3, shoulder: 0.4,"
-                        " elbow: -0.8, yaw: 0.7}\n  raw: {plugin: csv, input: acquire, format: scan, path: "
-                     << scans.string() << "}\n";
+  std::ofstream(rec)
+      << "robot: " << (kConfigs / "robots/unlv_three_link.yaml").string()
+      << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: strain, motion: sine, payload: 3, shoulder: 0.4,"
+         " elbow: -0.8, yaw: 0.7}\n  raw: {plugin: csv, input: acquire, format: scan, path: "
+      << scans.string() << "}\n";
   std::string out;
   ASSERT_EQ(run_cli({"run", rec.string(), "--scans", "2000", "--quiet"}, out), 0) << out;
   for (const char* variant : {"superposition", "exact"}) {
@@ -252,9 +256,9 @@ TEST_F(CliTest, ReplayCsvProducesTheEstimateCsv) {
               0)
         << out;
     const Csv c = read_csv(est);
-    const std::vector<std::string> want = {"seq", "t", "x", "y", "z", "dx", "dy", "dz", "rx", "ry", "rz",
-                                           "l2_u", "l2_v", "l2_w", "l2_tx", "l2_ty", "l2_tz",
-                                           "l3_u", "l3_v", "l3_w", "l3_tx", "l3_ty", "l3_tz", "flags"};
+    const std::vector<std::string> want = {"seq",   "t",    "x",    "y",    "z",     "dx",    "dy",    "dz",
+                                           "rx",    "ry",   "rz",   "l2_u", "l2_v",  "l2_w",  "l2_tx", "l2_ty",
+                                           "l2_tz", "l3_u", "l3_v", "l3_w", "l3_tx", "l3_ty", "l3_tz", "flags"};
     ASSERT_GE(c.head.size(), want.size());
     EXPECT_EQ(std::vector<std::string>(c.head.begin(), c.head.begin() + want.size()), want);
     ASSERT_EQ(c.rows.size(), 2000u);
@@ -284,17 +288,18 @@ TEST_F(CliTest, SimAccuracyStaticPosesWithinOnePercent) {
   struct Pose {
     const char *shoulder, *elbow, *yaw, *payload, *offset;  // offset: the payload's, out of the arm plane
   };
-  for (const Pose& p : {Pose{"0", "0", "0", "0", "0"}, Pose{"0.3", "-0.6", "0.4", "10", "0"},
-                        Pose{"-0.2", "1.4", "2.0", "25", "0"}, Pose{"0.9", "-1.8", "-1.0", "5", "0"},
-                        Pose{"0.3", "-0.6", "0.4", "10", "0.15"}}) {
+  for (const Pose& p :
+       {Pose{"0", "0", "0", "0", "0"}, Pose{"0.3", "-0.6", "0.4", "10", "0"}, Pose{"-0.2", "1.4", "2.0", "25", "0"},
+        Pose{"0.9", "-1.8", "-1.0", "5", "0"}, Pose{"0.3", "-0.6", "0.4", "10", "0.15"}}) {
     std::string out;
-    ASSERT_EQ(run_cli({"run", (kConfigs / "sim_accuracy.yaml").string(), "--scans", "50", "--quiet", "--set",
-                       "nodes.csv.path=" + est.string(), "--set", std::string("nodes.acquire.shoulder=") + p.shoulder,
-                       "--set", std::string("nodes.acquire.elbow=") + p.elbow, "--set",
-                       std::string("nodes.acquire.yaw=") + p.yaw, "--set", std::string("nodes.acquire.payload=") + p.payload,
-                       "--set", std::string("nodes.acquire.payload_offset=") + p.offset},
-                      out),
-              0)
+    ASSERT_EQ(
+        run_cli({"run", (kConfigs / "sim_accuracy.yaml").string(), "--scans", "50", "--quiet", "--set",
+                 "nodes.csv.path=" + est.string(), "--set", std::string("nodes.acquire.shoulder=") + p.shoulder,
+                 "--set", std::string("nodes.acquire.elbow=") + p.elbow, "--set",
+                 std::string("nodes.acquire.yaw=") + p.yaw, "--set", std::string("nodes.acquire.payload=") + p.payload,
+                 "--set", std::string("nodes.acquire.payload_offset=") + p.offset},
+                out),
+        0)
         << out;
     const Csv c = read_csv(est);
     ASSERT_EQ(c.rows.size(), 50u);
@@ -331,8 +336,9 @@ TEST_F(CliTest, SimAccuracyStaticPosesWithinOnePercent) {
     ++n;
   }
   const double rms = std::sqrt(sum2 / n), deflection = mag / n;
-  std::printf("sim_accuracy with 2e-6 noise and a 10 Hz low-pass: EECP deflection error rms %.3g m = %.2f%% of %.3g m\n",
-              rms, 100 * rms / deflection, deflection);
+  std::printf(
+      "sim_accuracy with 2e-6 noise and a 10 Hz low-pass: EECP deflection error rms %.3g m = %.2f%% of %.3g m\n", rms,
+      100 * rms / deflection, deflection);
   EXPECT_LT(rms, 0.05 * deflection);
 }
 
@@ -341,7 +347,8 @@ TEST_F(CliTest, SimAccuracyStaticPosesWithinOnePercent) {
 // each link). Five gage sets for poly; lagrange refuses them by name.
 TEST_F(CliTest, ShapeEstimatorPluginsAgainstSimTruth) {
   std::string robot5 = sf::test::read_file(kConfigs / "robots/unlv_three_link.yaml");
-  for (const std::string& from : {std::string("gage_sets: [0.10, 0.40, 0.70]"), std::string("gage_sets: [0.09, 0.36, 0.63]")}) {
+  for (const std::string& from :
+       {std::string("gage_sets: [0.10, 0.40, 0.70]"), std::string("gage_sets: [0.09, 0.36, 0.63]")}) {
     const size_t at = robot5.find(from);
     ASSERT_NE(at, std::string::npos);
     robot5.replace(at, from.size(), "gage_sets: [0.05, 0.2, 0.35, 0.5, 0.65]");
@@ -360,12 +367,14 @@ TEST_F(CliTest, ShapeEstimatorPluginsAgainstSimTruth) {
   };
   for (const auto& r : runs) {
     const fs::path g = dir_ / "g.yaml";
-    std::ofstream(g) << "robot: " << r.robot
-                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: strain, motion: sine, payload: 4, shoulder: 0.2}\n"
-                        "  shape: {" << r.shape << ", input: acquire}\n"
-                     << "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
-                        "  csv: {plugin: csv, input: transform, path: "
-                     << est.string() << ", extra: [true_l2_v, true_l3_v]}\n";
+    std::ofstream(g)
+        << "robot: " << r.robot
+        << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: strain, motion: sine, payload: 4, shoulder: 0.2}\n"
+           "  shape: {"
+        << r.shape << ", input: acquire}\n"
+        << "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
+           "  csv: {plugin: csv, input: transform, path: "
+        << est.string() << ", extra: [true_l2_v, true_l3_v]}\n";
     std::string out;
     ASSERT_EQ(run_cli({"run", g.string(), "--scans", "500", "--quiet"}, out), 0) << r.shape << "\n" << out;
     const Csv c = read_csv(est);

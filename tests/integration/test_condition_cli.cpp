@@ -35,14 +35,18 @@ TEST_F(ConditionStage, BridgeRatiosBackToStrainEndToEnd) {
     }
   }
   const std::string csv = (dir_ / "est.csv").string(), g = (dir_ / "g.yaml").string();
-  std::ofstream(g) << "robot: " << sf::test::kRobot
-                   << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: bridge, gage_factor: 2.1, bridge_offset: 0.0015,"
-                      " payload: 3, shoulder: 0.3}\n"
-                      "  filter: {plugin: condition, input: acquire, source: bridge, bridge: quarter, gage_factor: 2.1,"
-                      " calibration: " << cal << "}\n"
-                      "  shape: {plugin: lagrange, input: filter}\n  rbme: {plugin: chain, input: shape}\n"
-                      "  transform: {plugin: global, input: rbme}\n"
-                      "  csv: {plugin: csv, input: transform, path: " << csv << ", extra: [true_l2_v, true_l3_v]}\n";
+  std::ofstream(g)
+      << "robot: " << sf::test::kRobot
+      << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: bridge, gage_factor: 2.1, bridge_offset: 0.0015,"
+         " payload: 3, shoulder: 0.3}\n"
+         "  filter: {plugin: condition, input: acquire, source: bridge, bridge: quarter, gage_factor: 2.1,"
+         " calibration: "
+      << cal
+      << "}\n"
+         "  shape: {plugin: lagrange, input: filter}\n  rbme: {plugin: chain, input: shape}\n"
+         "  transform: {plugin: global, input: rbme}\n"
+         "  csv: {plugin: csv, input: transform, path: "
+      << csv << ", extra: [true_l2_v, true_l3_v]}\n";
   const std::string log = (dir_ / "run.log").string();
   ASSERT_EQ(sf::test::wait_exit(sf::test::spawn(STRAINFLOW_CLI, {"run", g, "--scans", "200", "--quiet"}, log)), 0)
       << sf::test::read_file(log);
@@ -84,7 +88,8 @@ TEST_F(ConditionStage, ChannelMapReadsALoggersOwnNamesAndUnits) {
   std::ofstream(g0) << "robot: " << sf::test::kRobot
                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max, output: strain, motion: sine, amplitude: 0.4,"
                        " frequency: 50, payload: 4, shoulder: 0.4, elbow: -0.6}\n"
-                       "  raw: {plugin: csv, input: acquire, format: scan, path: " << si << "}\n";
+                       "  raw: {plugin: csv, input: acquire, format: scan, path: "
+                    << si << "}\n";
   const std::string log = (dir_ / "run.log").string();
   ASSERT_EQ(run_cli({"run", g0, "--scans", "300", "--quiet"}, log), 0) << sf::test::read_file(log);
   const Table t = read_table(si);
@@ -102,8 +107,9 @@ TEST_F(ConditionStage, ChannelMapReadsALoggersOwnNamesAndUnits) {
   rename["shoulder"] = {"ENC_SH", 180 / M_PI};
   rename["elbow"] = {"ENC_EL", 180 / M_PI};
   rename["t"] = {"TIME", 1e3};
-  map += "      ENC_SH: {role: shoulder, unit: deg}\n      ENC_EL: {role: elbow, unit: deg}\n"
-         "      TIME: {role: t, unit: ms}\n";
+  map +=
+      "      ENC_SH: {role: shoulder, unit: deg}\n      ENC_EL: {role: elbow, unit: deg}\n"
+      "      TIME: {role: t, unit: ms}\n";
   {
     std::ofstream out(logger);
     std::vector<double> mult;
@@ -127,8 +133,9 @@ TEST_F(ConditionStage, ChannelMapReadsALoggersOwnNamesAndUnits) {
   std::ofstream(g1) << "robot: " << sf::test::kRobot << "\nnodes:\n  filter: {plugin: replay, path: " << si << "}\n"
                     << kEstimate << "  csv: {plugin: csv, input: transform, path: " << e_si << "}\n";
   std::ofstream(g2) << "robot: " << sf::test::kRobot << "\nnodes:\n  acquire: {plugin: replay, path: " << logger
-                    << "}\n  filter:\n    plugin: condition\n    input: acquire\n" << map << kEstimate
-                    << "  csv: {plugin: csv, input: transform, path: " << e_map << ", extra: [shoulder]}\n";
+                    << "}\n  filter:\n    plugin: condition\n    input: acquire\n"
+                    << map << kEstimate << "  csv: {plugin: csv, input: transform, path: " << e_map
+                    << ", extra: [shoulder]}\n";
   ASSERT_EQ(run_cli({"run", g1, "--quiet"}, log), 0) << sf::test::read_file(log);
   ASSERT_EQ(run_cli({"run", g2, "--quiet"}, log), 0) << sf::test::read_file(log);
   const Table a = read_table(e_si), b = read_table(e_map);
@@ -160,11 +167,17 @@ TEST_F(ConditionStage, ChannelMapMistakesNameTheirLineAndKey) {
   struct Case {
     std::string entry, expect;
   } cases[] = {
-      {"      AI1: {role: l2_s1_g2, unit: deg}", ":9:35: nodes.filter.channel_map.AI1.unit: plugin 'condition': 'deg' is an angle unit, but 'l2_s1_g2' is a strain"},
-      {"      AI1: {role: l2_s1_g9}", ":9:19: nodes.filter.channel_map.AI1.role: plugin 'condition': 'l2_s1_g9' is not a channel of the robot"},
-      {"      AI1: {role: l2_s1_g1}", ":9:12: nodes.filter.channel_map.AI1: plugin 'condition': 'AI1' and 'AI0' both have role 'l2_s1_g1'"},
-      {"      AI1: {role: l2_s1_g2, unit: furlong}", ":9:35: nodes.filter.channel_map.AI1.unit: plugin 'condition': unknown unit 'furlong'"},
-      {"      AI1: {role: l2_s1_g2, gain: 2}", ":9:35: nodes.filter.channel_map.AI1.gain: plugin 'condition': unknown field 'gain'"},
+      {"      AI1: {role: l2_s1_g2, unit: deg}",
+       ":9:35: nodes.filter.channel_map.AI1.unit: plugin 'condition': 'deg' is an angle unit, but 'l2_s1_g2' is a "
+       "strain"},
+      {"      AI1: {role: l2_s1_g9}",
+       ":9:19: nodes.filter.channel_map.AI1.role: plugin 'condition': 'l2_s1_g9' is not a channel of the robot"},
+      {"      AI1: {role: l2_s1_g1}",
+       ":9:12: nodes.filter.channel_map.AI1: plugin 'condition': 'AI1' and 'AI0' both have role 'l2_s1_g1'"},
+      {"      AI1: {role: l2_s1_g2, unit: furlong}",
+       ":9:35: nodes.filter.channel_map.AI1.unit: plugin 'condition': unknown unit 'furlong'"},
+      {"      AI1: {role: l2_s1_g2, gain: 2}",
+       ":9:35: nodes.filter.channel_map.AI1.gain: plugin 'condition': unknown field 'gain'"},
       {"      AI1: [l2_s1_g2]", ":9:12: nodes.filter.channel_map.AI1: expected a single value"},
   };
   for (const auto& c : cases) {
@@ -182,7 +195,9 @@ TEST_F(ConditionStage, DecimatesAfterTheAntiAliasFilter) {
   const std::string g = (dir_ / "g.yaml").string();
   std::ofstream(g) << "robot: " << sf::test::kRobot
                    << "\nblock_size: 64\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, frequency: 2}\n"
-                      "  raw: {plugin: csv, input: acquire, format: scan, path: " << raw << "}\n"
+                      "  raw: {plugin: csv, input: acquire, format: scan, path: "
+                   << raw
+                   << "}\n"
                       "  filter: {plugin: condition, input: acquire, source: bridge, sample_rate_hz: 1000,"
                       " lowpass_hz: 40, decimate: 10}\n"
                    << kEstimate << "  csv: {plugin: csv, input: transform, path: " << dec << "}\n";
@@ -196,10 +211,11 @@ TEST_F(ConditionStage, DecimatesAfterTheAntiAliasFilter) {
   const std::string stats = sf::test::read_file(dir_ / "s.json");
   EXPECT_EQ(stats.find("\"drop_seen\": 1"), std::string::npos) << stats;
   // Without a low-pass below the new Nyquist frequency it is refused.
-  std::ofstream(g) << "robot: " << sf::test::kRobot
-                   << "\nnodes:\n  acquire: {plugin: sim}\n"
-                      "  filter: {plugin: condition, input: acquire, sample_rate_hz: 1000, lowpass_hz: 100, decimate: 10}\n"
-                      "  out: {plugin: null, input: filter}\n";
+  std::ofstream(g)
+      << "robot: " << sf::test::kRobot
+      << "\nnodes:\n  acquire: {plugin: sim}\n"
+         "  filter: {plugin: condition, input: acquire, sample_rate_hz: 1000, lowpass_hz: 100, decimate: 10}\n"
+         "  out: {plugin: null, input: filter}\n";
   EXPECT_EQ(run_cli({"validate", g}, log), 2);
   EXPECT_NE(sf::test::read_file(log).find("decimate: plugin 'condition': keeping 1 in 10 of 1000 Hz leaves 100 Hz; "
                                           "set lowpass_hz below its Nyquist frequency, 50 Hz"),

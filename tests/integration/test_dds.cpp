@@ -6,12 +6,12 @@
 // two runs on one host (or a demo beside CI) never see each other.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 #include "test_support.hpp"
 
@@ -38,7 +38,8 @@ class DdsTest : public sf::test::TempDirTest {
     return args;
   }
   std::vector<std::string> tool(std::vector<std::string> args) {
-    for (const std::string& a : {std::string("--domain"), domain_, std::string("--partition"), partition_}) args.push_back(a);
+    for (const std::string& a : {std::string("--domain"), domain_, std::string("--partition"), partition_})
+      args.push_back(a);
     return args;
   }
   // The sequence numbers in an echo --csv file of the state topic.
@@ -61,17 +62,17 @@ TEST_F(DdsTest, ReliableProfileDeliversEverySequenceOnceInOrder) {
       sf::test::spawn(kCli, tool({"echo", "state", "--csv", "--count", "3000", "--timeout", "20"}), log("echo"), csv);
   // The estimator waits for echo; the board waits for the estimator.
   const pid_t est = sf::test::spawn(kCli,
-                                    graph({"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration", "30",
-                                           "--set", "nodes.publish.wait_readers=1"},
+                                    graph({"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration",
+                                           "30", "--set", "nodes.publish.wait_readers=1"},
                                           {"acquire", "publish"}),
                                     log("estimate"));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const int acq = sf::test::wait_exit(sf::test::spawn(
-      kCli,
-      graph({"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--scans", "3000", "--set",
-             "nodes.acquire.rate_hz=3000", "--set", "nodes.publish.wait_readers=1"},
-            {"publish"}),
-      log("acquire")));
+  const int acq = sf::test::wait_exit(
+      sf::test::spawn(kCli,
+                      graph({"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--scans", "3000", "--set",
+                             "nodes.acquire.rate_hz=3000", "--set", "nodes.publish.wait_readers=1"},
+                            {"publish"}),
+                      log("acquire")));
   EXPECT_EQ(acq, 0) << sf::test::read_file(log("acquire"));
   EXPECT_EQ(sf::test::wait_exit(echo), 0) << sf::test::read_file(log("echo"));
   kill(est, SIGINT);
@@ -79,7 +80,8 @@ TEST_F(DdsTest, ReliableProfileDeliversEverySequenceOnceInOrder) {
   const auto s = seqs(csv);
   ASSERT_EQ(s.size(), 3000u) << sf::test::read_file(log("echo")) << sf::test::read_file(log("estimate"));
   for (size_t i = 0; i < s.size(); ++i) ASSERT_EQ(s[i], static_cast<long long>(i));
-  EXPECT_NE(sf::test::read_file(log("echo")).find("gaps 0 (0 scans missing), out of order or repeated 0"), std::string::npos)
+  EXPECT_NE(sf::test::read_file(log("echo")).find("gaps 0 (0 scans missing), out of order or repeated 0"),
+            std::string::npos)
       << sf::test::read_file(log("echo"));
 }
 
@@ -89,11 +91,12 @@ TEST_F(DdsTest, AcquisitionSurvivesEstimatorRestartAndTheGapIsReported) {
   const std::vector<std::string> est_args =
       graph({"run", (kConfigs / "dds_estimate.yaml").string(), "--quiet", "--duration", "30"}, {"acquire", "publish"});
   pid_t est = sf::test::spawn(kCli, est_args, log("estimate1"));
-  const pid_t acq = sf::test::spawn(kCli,
-                                    graph({"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--duration", "6",
-                                           "--set", "nodes.publish.wait_readers=1", "--set", "nodes.publish.max_block_ms=50"},
-                                          {"publish"}),
-                                    log("acquire"));
+  const pid_t acq =
+      sf::test::spawn(kCli,
+                      graph({"run", (kConfigs / "dds_acquire.yaml").string(), "--quiet", "--duration", "6", "--set",
+                             "nodes.publish.wait_readers=1", "--set", "nodes.publish.max_block_ms=50"},
+                            {"publish"}),
+                      log("acquire"));
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   kill(est, SIGKILL);  // the estimation machine loses power
   sf::test::wait_exit(est);
@@ -132,10 +135,12 @@ TEST_F(DdsTest, IncompatibleQosIsReportedByName) {
                       "  publish: {plugin: dds, input: transform, topic: state, profile: sensor, robot_id: 9}\n";
   const pid_t echo =
       sf::test::spawn(kCli, tool({"echo", "state", "--profile", "reliable", "--timeout", "3", "--quiet"}), log("echo"));
-  const int rc = sf::test::wait_exit(sf::test::spawn(kCli, graph({"run", g, "--quiet", "--duration", "2"}, {"publish"}), log("run")));
+  const int rc = sf::test::wait_exit(
+      sf::test::spawn(kCli, graph({"run", g, "--quiet", "--duration", "2"}, {"publish"}), log("run")));
   EXPECT_EQ(rc, 0) << sf::test::read_file(log("run"));
   sf::test::wait_exit(echo);
-  EXPECT_NE(sf::test::read_file(log("echo")).find("offers QoS incompatible with this reader (--profile reliable): RELIABILITY"),
+  EXPECT_NE(sf::test::read_file(log("echo"))
+                .find("offers QoS incompatible with this reader (--profile reliable): RELIABILITY"),
             std::string::npos)
       << sf::test::read_file(log("echo"));
   EXPECT_NE(sf::test::read_file(log("run")).find("a reader requested QoS incompatible with this writer: RELIABILITY"),
@@ -146,8 +151,9 @@ TEST_F(DdsTest, IncompatibleQosIsReportedByName) {
 TEST_F(DdsTest, MonitorShowsEveryPipelineOnTheDomain) {
   const pid_t mon = sf::test::spawn(kCli, tool({"monitor", "--timeout", "3"}), log("monitor"));
   const int rc = sf::test::wait_exit(sf::test::spawn(
-      kCli, {"run", (kConfigs / "demo.yaml").string(), "--quiet", "--duration", "2", "--stats-dds", "rig-7", "--stats-domain",
-             domain_, "--stats-partition", partition_, "--set", "nodes.csv.path=" + (dir_ / "est.csv").string()},
+      kCli,
+      {"run", (kConfigs / "demo.yaml").string(), "--quiet", "--duration", "2", "--stats-dds", "rig-7", "--stats-domain",
+       domain_, "--stats-partition", partition_, "--set", "nodes.csv.path=" + (dir_ / "est.csv").string()},
       log("run")));
   EXPECT_EQ(rc, 0) << sf::test::read_file(log("run"));
   sf::test::wait_exit(mon);
@@ -176,9 +182,11 @@ TEST_F(DdsTest, ASecondPublisherOfTheSameRobotIdIsReported) {
   // And each sink, from discovery, of the other.
   for (const char* r : {"run1", "run2"})
     EXPECT_NE(sf::test::read_file(log(r)).find("another writer (participant "), std::string::npos)
-        << r << "\n" << sf::test::read_file(log(r));
-  EXPECT_NE(sf::test::read_file(log("run1")).find("publishes robot 4 on strainflow_scan_blocks in partition " + partition_),
-            std::string::npos)
+        << r << "\n"
+        << sf::test::read_file(log(r));
+  EXPECT_NE(
+      sf::test::read_file(log("run1")).find("publishes robot 4 on strainflow_scan_blocks in partition " + partition_),
+      std::string::npos)
       << sf::test::read_file(log("run1"));
 }
 

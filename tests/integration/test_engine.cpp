@@ -82,8 +82,8 @@ TEST_F(EngineTest, EveryScanArrivesOnceInOrderThroughStagesAndFanOut) {
   const std::string csv = (dir_ / "out.csv").string();
   auto g = write("block_size: 100\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(kScans) +
                  "}\n  scale: {plugin: tgood, input: src, gain: 3}\n"
-                 "  file: {plugin: csv, input: scale, format: scan, path: " + csv +
-                 "}\n  other: {plugin: null, input: scale, require: y}\n  early: {plugin: null, input: src}\n");
+                 "  file: {plugin: csv, input: scale, format: scan, path: " +
+                 csv + "}\n  other: {plugin: null, input: scale, require: y}\n  early: {plugin: null, input: src}\n");
   sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
@@ -128,8 +128,9 @@ TEST_F(EngineTest, SinkTellsDriverGapsFromOurDrops) {
 }
 
 TEST_F(EngineTest, FailingStageStopsPipelineNamingNodeAndCause) {
-  auto g = write("block_size: 10\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
-                 "  bad: {plugin: tgood, input: src, fail_after: 3}\n  out: {plugin: null, input: bad}\n");
+  auto g = write(
+      "block_size: 10\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
+      "  bad: {plugin: tgood, input: src, fail_after: 3}\n  out: {plugin: null, input: bad}\n");
   sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
@@ -152,12 +153,16 @@ TEST_F(EngineTest, FusedAndPerNodeMappingsWriteTheSameBytes) {
   for (const char* threads : {"per-node", "auto", "3", "4"}) {
     const std::string a = (dir_ / (std::string("a-") + threads + ".csv")).string();
     const std::string b = (dir_ / (std::string("b-") + threads + ".csv")).string();
-    auto g = write(std::string("threads: ") + threads + "\nblock_size: 64\nnodes:\n  src: {plugin: tcounter, count: " +
-                   std::to_string(kScans / 4) + ", skip_every: 7}\n  s1: {plugin: tgood, input: src, gain: 3}\n"
+    auto g = write(std::string("threads: ") + threads +
+                   "\nblock_size: 64\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(kScans / 4) +
+                   ", skip_every: 7}\n  s1: {plugin: tgood, input: src, gain: 3}\n"
                    "  s2: {plugin: tgood, input: s1, gain: 0.5, out: z}\n"
-                   "  fa: {plugin: csv, input: s2, format: scan, path: " + a + "}\n"
+                   "  fa: {plugin: csv, input: s2, format: scan, path: " +
+                   a +
+                   "}\n"
                    "  s3: {plugin: tgood, input: s2, gain: 2, out: w, decimate: 3}\n"
-                   "  fb: {plugin: csv, input: s3, format: scan, path: " + b + "}\n");
+                   "  fb: {plugin: csv, input: s3, format: scan, path: " +
+                   b + "}\n");
     sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
     sf::Outcome outcome;
     std::string error;
@@ -194,12 +199,14 @@ TEST_F(EngineTest, Avx2KernelsWriteTheBaselinesBytes) {
     else
       unsetenv("STRAINFLOW_SIMD");
     const std::string csv = (dir_ / (std::string(level) + ".csv")).string();
-    auto g = write("threads: auto\nblock_size: 100\nnodes:\n"
-                   "  src: {plugin: sim, rate_hz: max, motion: sine, frequency: 3, output: bridge, noise: 2e-6, payload: 4}\n"
-                   "  cond: {plugin: condition, input: src, sample_rate_hz: 10000, lowpass_hz: 800, notch_hz: 60}\n"
-                   "  shape: {plugin: lagrange, input: cond}\n  rbme: {plugin: chain, input: shape, variant: exact}\n"
-                   "  glob: {plugin: global, input: rbme}\n"
-                   "  f: {plugin: csv, input: glob, format: scan, path: " + csv + "}\n");
+    auto g = write(
+        "threads: auto\nblock_size: 100\nnodes:\n"
+        "  src: {plugin: sim, rate_hz: max, motion: sine, frequency: 3, output: bridge, noise: 2e-6, payload: 4}\n"
+        "  cond: {plugin: condition, input: src, sample_rate_hz: 10000, lowpass_hz: 800, notch_hz: 60}\n"
+        "  shape: {plugin: lagrange, input: cond}\n  rbme: {plugin: chain, input: shape, variant: exact}\n"
+        "  glob: {plugin: global, input: rbme}\n"
+        "  f: {plugin: csv, input: glob, format: scan, path: " +
+        csv + "}\n");
     sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
     sf::Pipeline p(plan, sf::RunLimits{3000});
     p.start();
@@ -214,10 +221,12 @@ TEST_F(EngineTest, Avx2KernelsWriteTheBaselinesBytes) {
 
 TEST_F(EngineTest, MappingsFuseLinearRunsAndKeepQueuesWhereTheyMust) {
   const std::string csv = (dir_ / "m.csv").string();
-  const std::string body = "block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 1000}\n"
-                           "  s1: {plugin: tgood, input: src}\n  s2: {plugin: tgood, input: s1, out: z}\n"
-                           "  s3: {plugin: tgood, input: s2, out: w}\n  n1: {plugin: null, input: s3}\n"
-                           "  f: {plugin: csv, input: s3, format: scan, path: " + csv + "}\n";
+  const std::string body =
+      "block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 1000}\n"
+      "  s1: {plugin: tgood, input: src}\n  s2: {plugin: tgood, input: s1, out: z}\n"
+      "  s3: {plugin: tgood, input: s2, out: w}\n  n1: {plugin: null, input: s3}\n"
+      "  f: {plugin: csv, input: s3, format: scan, path: " +
+      csv + "}\n";
   const auto workers = [&](const std::string& extra) {
     sf::GraphPlan plan = sf::load_graph_text(write(extra + body), "engine.yaml");
     std::string o;
@@ -243,7 +252,8 @@ TEST_F(EngineTest, MappingsFuseLinearRunsAndKeepQueuesWhereTheyMust) {
   EXPECT_TRUE(balanced("threads: 4\n").empty());
   EXPECT_TRUE(balanced("threads: per-node\n").empty());
   EXPECT_TRUE(balanced("threads: auto\nedges:\n  s1->s2: {thread: new}\n").empty());
-  EXPECT_TRUE(sf::load_graph_text(write("threads: auto\n" + body), "engine.yaml", {"nodes.s2.cpu=[0]"}).balance_run.empty());
+  EXPECT_TRUE(
+      sf::load_graph_text(write("threads: auto\n" + body), "engine.yaml", {"nodes.s2.cpu=[0]"}).balance_run.empty());
   try {
     workers("threads: 2\n");
     ADD_FAILURE() << "threads: 2 accepted for a graph that needs 3";
@@ -256,7 +266,8 @@ TEST_F(EngineTest, MappingsFuseLinearRunsAndKeepQueuesWhereTheyMust) {
       workers(bad);
       ADD_FAILURE() << bad << " accepted";
     } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find("threads: expected auto, per-node or a number"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("threads: expected auto, per-node or a number"), std::string::npos)
+          << e.what();
     }
   }
   try {
@@ -359,10 +370,11 @@ TEST_F(BalanceTest, AMoveThatDoesNotPayIsUndone) {
 TEST_F(BalanceTest, APacedBoardKeepsItsWorkerToItself) {
   // The real stages behind the sim at 20 kHz: far from saturated, the
   // driver waits for its next scans; nothing moves.
-  auto g = write("block_size: 16\nnodes:\n  acquire: {plugin: sim, rate_hz: 20000, motion: sine}\n"
-                 "  filter: {plugin: condition, input: acquire}\n  shape: {plugin: lagrange, input: filter}\n"
-                 "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
-                 "  sink: {plugin: null, input: transform}\n");
+  auto g = write(
+      "block_size: 16\nnodes:\n  acquire: {plugin: sim, rate_hz: 20000, motion: sine}\n"
+      "  filter: {plugin: condition, input: acquire}\n  shape: {plugin: lagrange, input: filter}\n"
+      "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
+      "  sink: {plugin: null, input: transform}\n");
   sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   ASSERT_EQ(plan.balance_run.size(), 5u);
   sf::Outcome outcome;
@@ -387,9 +399,10 @@ TEST_F(BalanceTest, TheCutFollowsCostsThatChangeBothWays) {
 }
 
 TEST_F(EngineTest, RealTimeSettingsAreCheckedAndConflictsRefused) {
-  const std::string body = "threads: auto\nblock_size: 64\nnodes:\n  src: {plugin: tcounter, count: 1000}\n"
-                           "  s1: {plugin: tgood, input: src}\n  s2: {plugin: tgood, input: s1, out: z}\n"
-                           "  n1: {plugin: null, input: s2}\n";
+  const std::string body =
+      "threads: auto\nblock_size: 64\nnodes:\n  src: {plugin: tcounter, count: 1000}\n"
+      "  s1: {plugin: tgood, input: src}\n  s2: {plugin: tgood, input: s1, out: z}\n"
+      "  n1: {plugin: null, input: s2}\n";
   const auto refused = [&](const std::string& sets, const std::string& want) {
     try {
       sf::load_graph_text(write(body), "engine.yaml", {sets});
@@ -438,7 +451,8 @@ TEST(WakeupLateness, SleepsToEachDeadlineAndSaysWhatWasRefused) {
 
 TEST_F(EngineTest, AFusedStageThatFailsNamesItselfAndTheRunStops) {
   for (const char* threads : {"auto", "1"}) {
-    auto g = write(std::string("threads: ") + threads + "\nblock_size: 10\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
+    auto g = write(std::string("threads: ") + threads +
+                   "\nblock_size: 10\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
                    "  ok: {plugin: tgood, input: src}\n  bad: {plugin: tgood, input: ok, fail_after: 3, out: z}\n"
                    "  out: {plugin: null, input: bad}\n");
     sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
@@ -455,9 +469,11 @@ TEST_F(EngineTest, AFusedStageThatFailsNamesItselfAndTheRunStops) {
 
 TEST_F(EngineTest, StopDrainsEveryScanOnFusedWorkers) {
   const std::string csv = (dir_ / "drain.csv").string();
-  auto g = write("threads: auto\nblock_size: 50\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
-                 "  s1: {plugin: tgood, input: src, gain: 2}\n  s2: {plugin: tgood, input: s1, out: z}\n"
-                 "  f: {plugin: csv, input: s2, format: scan, path: " + csv + "}\n");
+  auto g = write(
+      "threads: auto\nblock_size: 50\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
+      "  s1: {plugin: tgood, input: src, gain: 2}\n  s2: {plugin: tgood, input: s1, out: z}\n"
+      "  f: {plugin: csv, input: s2, format: scan, path: " +
+      csv + "}\n");
   sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
@@ -490,8 +506,9 @@ TEST_F(EngineTest, SilentBoardStopsPromptly) {
 TEST_F(EngineTest, PartialBlocksFlushAfterMaxLatency) {
   // A 100 Hz-like trickle into 1024-scan blocks: scans still arrive within
   // about max_latency, not when a block fills.
-  auto g = write("block_size: 1024\nmax_latency_us: 5000\nnodes:\n  src: {plugin: sim, rate_hz: 200}\n"
-                 "  out: {plugin: null, input: src}\n");
+  auto g = write(
+      "block_size: 1024\nmax_latency_us: 5000\nnodes:\n  src: {plugin: sim, rate_hz: 200}\n"
+      "  out: {plugin: null, input: src}\n");
   sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
@@ -518,9 +535,12 @@ TEST_F(EngineTest, DecimatingStagesKeepOneScanInNWithoutShorteningSharedBlocks) 
   auto g = write("block_size: 100\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(kScans) +
                  "}\n  full: {plugin: null, input: src}\n"
                  "  by4: {plugin: tgood, input: src, gain: 3, decimate: 4}\n"
-                 "  f4: {plugin: csv, input: by4, format: scan, path: " + d4 + "}\n"
+                 "  f4: {plugin: csv, input: by4, format: scan, path: " +
+                 d4 +
+                 "}\n"
                  "  by12: {plugin: tgood, input: by4, gain: 5, decimate: 3, out: z}\n"
-                 "  f12: {plugin: csv, input: by12, format: scan, path: " + d12 + "}\n");
+                 "  f12: {plugin: csv, input: by12, format: scan, path: " +
+                 d12 + "}\n");
   sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
@@ -558,7 +578,8 @@ TEST_F(EngineTest, DecimationKeepsBoardTimeGridAcrossBoardGaps) {
   const std::string d4 = (dir_ / "d4.csv").string();
   auto g = write("block_size: 64\nnodes:\n  src: {plugin: tcounter, count: " + std::to_string(count) +
                  ", skip_every: 5}\n  by4: {plugin: tgood, input: src, decimate: 4}\n"
-                 "  f4: {plugin: csv, input: by4, format: scan, path: " + d4 + "}\n");
+                 "  f4: {plugin: csv, input: by4, format: scan, path: " +
+                 d4 + "}\n");
   sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   sf::Outcome outcome;
   std::string error;
@@ -586,8 +607,9 @@ namespace {
 // ABI 1.4: what a sink reads through binding.host, from another thread
 // while the run is on and after it ended, against the pipeline's own figures.
 TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
-  auto g = write("block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 20000}\n"
-                 "  scale: {plugin: tgood, input: src, gain: 3}\n  out: {plugin: null, input: scale}\n");
+  auto g = write(
+      "block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 20000}\n"
+      "  scale: {plugin: tgood, input: src, gain: 3}\n  out: {plugin: null, input: scale}\n");
   sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
   const sf_binding& b = plan.nodes.back().binding;
   ASSERT_NE(b.host, nullptr);
@@ -624,7 +646,8 @@ TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
     p.join();
     // A whole read or more after the start (a loaded machine may not run
     // the reader for a while: wait for it, within a bound, not a fixed time).
-    for (int k = 0; k < 5000 && reads.load() < before + 2; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    for (int k = 0; k < 5000 && reads.load() < before + 2; ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     done = true;
     reader.join();
     EXPECT_GT(reads.load(), before);
@@ -656,9 +679,13 @@ TEST_F(EngineTest, HostStatsThroughTheBindingMatchTheRunAndStayAfterIt) {
 TEST_F(EngineTest, ReloadCarriesRunningNodesAndLosesNoScan) {
   const std::string csv = (dir_ / "reload.csv").string();
   const auto graph = [&](int gain) {
-    return write("block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
-                 "  scale: {plugin: tgood, input: src, gain: " + std::to_string(gain) + "}\n"
-                 "  file: {plugin: csv, input: scale, format: scan, path: " + csv + "}\n");
+    return write(
+        "block_size: 64\nnodes:\n  src: {plugin: tcounter, count: 100000000}\n"
+        "  scale: {plugin: tgood, input: src, gain: " +
+        std::to_string(gain) +
+        "}\n"
+        "  file: {plugin: csv, input: scale, format: scan, path: " +
+        csv + "}\n");
   };
   sf::GraphPlan a = sf::load_graph_text(graph(3), "engine.yaml");
   auto p1 = std::make_unique<sf::Pipeline>(a);
@@ -709,7 +736,8 @@ TEST(LatencyHistogram, CountsBelowPowersOfTwoAreExact) {
   EXPECT_EQ(h.sum(), sum);
   for (int k = 0; k < 24; ++k) {
     const uint64_t edge = uint64_t{1} << (10 + k);
-    const auto want = static_cast<uint64_t>(std::count_if(values.begin(), values.end(), [&](uint64_t v) { return v < edge; }));
+    const auto want =
+        static_cast<uint64_t>(std::count_if(values.begin(), values.end(), [&](uint64_t v) { return v < edge; }));
     EXPECT_EQ(below[k], want) << "below 2^" << 10 + k;
   }
 }

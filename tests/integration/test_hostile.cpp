@@ -21,9 +21,10 @@ class HostileTest : public sf::test::TempDirTest {
   // A short recording at rec.sfrec.
   void record() {
     const std::string g = path("rec.yaml");
-    std::ofstream(g) << "robot: " << sf::test::kRobot
-                     << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n  rec: {plugin: record, input: acquire, path: "
-                     << path("rec.sfrec") << "}\n";
+    std::ofstream(g)
+        << "robot: " << sf::test::kRobot
+        << "\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n  rec: {plugin: record, input: acquire, path: "
+        << path("rec.sfrec") << "}\n";
     std::string out;
     ASSERT_EQ(cli({"run", g, "--scans", "500", "--quiet"}, &out), 0) << out;
   }
@@ -45,7 +46,8 @@ TEST_F(HostileTest, ARecordSinkOnTheReplayedFileIsRefusedByAnyName) {
   fs::create_symlink(rec, path("soft.sfrec"));
   for (const std::string& out : {rec, path("hard.sfrec"), path("soft.sfrec"), path("./sub/../rec.sfrec")}) {
     fs::create_directories(dir_ / "sub");
-    const std::string g = write("g.yaml", replay_graph(rec, "  rec: {plugin: record, input: src, path: " + out + "}\n"));
+    const std::string g =
+        write("g.yaml", replay_graph(rec, "  rec: {plugin: record, input: src, path: " + out + "}\n"));
     for (const char* cmd : {"validate", "run"}) {
       std::string log;
       EXPECT_EQ(cli({cmd, g}, &log), 2) << out << "\n" << log;
@@ -70,8 +72,9 @@ TEST_F(HostileTest, OutputsOnTheGraphRobotOrEachOtherAreRefused) {
   EXPECT_EQ(sf::test::read_file(g), graph_text);
   // Two record sinks on one file, the second through a dangling symlink.
   fs::create_symlink(path("new.sfrec"), path("alias.sfrec"));
-  g = write("g2.yaml", replay_graph(rec, "  a: {plugin: record, input: src, path: " + path("new.sfrec") +
-                                               "}\n  b: {plugin: record, input: src, path: " + path("alias.sfrec") + "}\n"));
+  g = write("g2.yaml",
+            replay_graph(rec, "  a: {plugin: record, input: src, path: " + path("new.sfrec") +
+                                  "}\n  b: {plugin: record, input: src, path: " + path("alias.sfrec") + "}\n"));
   EXPECT_EQ(cli({"validate", g}, &log), 2) << log;
   EXPECT_NE(log.find("nodes.b.path: '" + path("alias.sfrec") + "' is the file nodes.a.path ('" + path("new.sfrec") +
                      "') writes too: two writers would corrupt it"),
@@ -84,10 +87,10 @@ TEST_F(HostileTest, OutputsOnTheGraphRobotOrEachOtherAreRefused) {
   fs::create_hard_link(robot, path("robot_link.json"));
   g = write("g3.yaml", "robot: " + robot + "\nnodes:\n  src: {plugin: replay, path: " + rec +
                            "}\n  out: {plugin: csv, input: src, format: scan, path: " + path("out.csv") + "}\n");
-  for (const auto& [target, key] : std::vector<std::pair<std::string, std::string>>{
-           {g, "the graph file reads"},
-           {path("robot_link.json"), "robot ('" + robot + "') reads"},
-           {path("out.csv"), "nodes.out.path writes too"}}) {
+  for (const auto& [target, key] :
+       std::vector<std::pair<std::string, std::string>>{{g, "the graph file reads"},
+                                                        {path("robot_link.json"), "robot ('" + robot + "') reads"},
+                                                        {path("out.csv"), "nodes.out.path writes too"}}) {
     EXPECT_EQ(cli({"run", g, "--stats-json", target}, &log), 2) << target << "\n" << log;
     EXPECT_NE(log.find("--stats-json: '" + target + "' is the file " + key), std::string::npos) << log;
   }
@@ -104,9 +107,11 @@ TEST_F(HostileTest, CalibrateNeverWritesOverItsInputs) {
   fs::create_symlink(refs, path("refs_link.json"));
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--out", recording}, "--out: '" + recording + "' is the file --recording reads"},
-      {{"--report-json", path("refs_link.json")}, "--report-json: '" + path("refs_link.json") + "' is the file --references"},
+      {{"--report-json", path("refs_link.json")},
+       "--report-json: '" + path("refs_link.json") + "' is the file --references"},
       {{"--plot", robot}, "--plot: '" + robot + "' is the file --robot reads"},
-      {{"--plot", path("p.png"), "--out", path("p.png.json")}, "'" + path("p.png.json") + "' is the file --out writes too"},
+      {{"--plot", path("p.png"), "--out", path("p.png.json")},
+       "'" + path("p.png.json") + "' is the file --out writes too"},
   };
   for (const auto& [extra, want] : cases) {
     std::vector<std::string> args = {"calibrate", "--robot", robot, "--recording", recording, "--references", refs};

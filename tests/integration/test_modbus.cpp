@@ -150,8 +150,9 @@ TEST_F(ModbusTest, AModulesOwnChannelNamesFromAnyRegister) {
                    << "  acquire: {plugin: modbus, port: " << port << ", channels: [t, AI0]}\n"
                    << "  csv: {plugin: csv, input: acquire, format: scan, path: " << csv << "}\n";
   EXPECT_EQ(sf::test::wait_exit(sf::test::spawn(kCli, {"validate", g}, log)), 2);
-  EXPECT_NE(sf::test::read_file(log).find("channels: plugin 'modbus': 't' appears twice (the driver writes 't' itself)"),
-            std::string::npos)
+  EXPECT_NE(
+      sf::test::read_file(log).find("channels: plugin 'modbus': 't' appears twice (the driver writes 't' itself)"),
+      std::string::npos)
       << sf::test::read_file(log);
 }
 

@@ -26,8 +26,8 @@ class RecordingTest : public sf::test::TempDirTest {
     const std::string g = (dir_ / "rec.yaml").string();
     std::ofstream(g) << "robot: " << sf::test::kRobot
                      << "\nblock_size: 333\nnodes:\n  acquire: {plugin: sim, rate_hz: max, motion: sine, noise: 1e-6}\n"
-                        "  rec: {plugin: record, input: acquire, path: " << rec_
-                     << "}\n  csv: {plugin: csv, input: acquire, format: scan, path: " << csv_ << "}\n";
+                        "  rec: {plugin: record, input: acquire, path: "
+                     << rec_ << "}\n  csv: {plugin: csv, input: acquire, format: scan, path: " << csv_ << "}\n";
     std::string out;
     ASSERT_EQ(cli({"run", g, "--scans", std::to_string(scans), "--quiet"}, &out), 0) << out;
   }
@@ -164,7 +164,7 @@ TEST_F(RecordingTest, TruncatedRecordingReplaysUpToTheCutAndSaysSo) {
   ASSERT_EQ(cli({"run", g, "--quiet"}, &out), 0) << out;
   EXPECT_NE(out.find("replay: " + cut + ": truncated at byte"), std::string::npos) << out;
   const std::string replayed = sf::test::read_file(out_csv);
-  EXPECT_EQ(replayed, sf::test::read_file(csv_).substr(0, replayed.size()));  // a prefix, to the byte
+  EXPECT_EQ(replayed, sf::test::read_file(csv_).substr(0, replayed.size()));   // a prefix, to the byte
   EXPECT_EQ(std::count(replayed.begin(), replayed.end(), '\n') - 1, 333 * 6);  // whole blocks only
 }
 
@@ -201,8 +201,9 @@ TEST_F(RecordingTest, AFlippedScanCountIsDamageNotACut) {
   make_recording(3000);
   const Layout l = layout(rec_);
   const std::string bad = damaged(sf::test::read_file(rec_), l.starts[2] + 4, 0x04);
-  EXPECT_NE(damage_of(bad).find("corrupt block 2 at byte " + std::to_string(l.starts[2]) + " (block header CRC mismatch)"),
-            std::string::npos)
+  EXPECT_NE(
+      damage_of(bad).find("corrupt block 2 at byte " + std::to_string(l.starts[2]) + " (block header CRC mismatch)"),
+      std::string::npos)
       << damage_of(bad);
   EXPECT_NE(damage_of(bad).find("after sequence number " + std::to_string(l.seqs[1].back())), std::string::npos);
   std::string out;

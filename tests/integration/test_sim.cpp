@@ -26,13 +26,15 @@ class SimBoard : public sf::test::TempDirTest {
   // csv with the truth channels; returns the Estimate CSV.
   Table estimate(const std::string& sim, const std::string& filter, const std::string& robot, int scans) {
     const std::string csv = (dir_ / "est.csv").string(), g = (dir_ / "g.yaml").string();
-    std::ofstream(g) << "robot: " << robot << "\nnodes:\n  acquire: {plugin: sim, " << sim
-                     << "}\n  filter: {plugin: condition, input: acquire" << filter
-                     << "}\n  shape: {plugin: lagrange, input: filter}\n"
-                        "  rbme: {plugin: chain, input: shape, variant: exact}\n  transform: {plugin: global, input: rbme}\n"
-                        "  csv: {plugin: csv, input: transform, path: " << csv
-                     << ", extra: [true_dx, true_dy, true_dz, true_l2_v, true_l3_v, true_l2_w, true_l3_w, true_l2_tx, "
-                        "true_l3_tx]}\n";
+    std::ofstream(g)
+        << "robot: " << robot << "\nnodes:\n  acquire: {plugin: sim, " << sim
+        << "}\n  filter: {plugin: condition, input: acquire" << filter
+        << "}\n  shape: {plugin: lagrange, input: filter}\n"
+           "  rbme: {plugin: chain, input: shape, variant: exact}\n  transform: {plugin: global, input: rbme}\n"
+           "  csv: {plugin: csv, input: transform, path: "
+        << csv
+        << ", extra: [true_dx, true_dy, true_dz, true_l2_v, true_l3_v, true_l2_w, true_l3_w, true_l2_tx, "
+           "true_l3_tx]}\n";
     run(g, scans);
     return read_table(csv);
   }
@@ -46,7 +48,9 @@ class SimBoard : public sf::test::TempDirTest {
   }
   void run(const std::string& g, int n) {
     const std::string log = (dir_ / "run.log").string();
-    ASSERT_EQ(sf::test::wait_exit(sf::test::spawn(STRAINFLOW_CLI, {"run", g, "--scans", std::to_string(n), "--quiet"}, log)), 0)
+    ASSERT_EQ(
+        sf::test::wait_exit(sf::test::spawn(STRAINFLOW_CLI, {"run", g, "--scans", std::to_string(n), "--quiet"}, log)),
+        0)
         << sf::test::read_file(log);
   }
   // The default robot with torsion_depth (0.0508 = h on both links) set.
@@ -107,9 +111,10 @@ TEST_F(SimBoard, SweepRisesLinearlyFromStartToEndFrequency) {
   // 1 Hz to 5 Hz over 4 s, sampled at 1 kHz of signal time: the phase is
   // 2 pi (f0 t + (f1 - f0) t^2 / (2 T)), so a sweep holds (f0 + f1) T / 2 =
   // 12 cycles and the instantaneous frequency at t is f0 + (f1 - f0) t / T.
-  const Table s = scans("rate_hz: max, signal_rate_hz: 1000, motion: sweep, frequency: 1, sweep_to: 5, sweep_time: 4,"
-                        " amplitude: 0.2, shoulder: 0.1",
-                        4000);
+  const Table s = scans(
+      "rate_hz: max, signal_rate_hz: 1000, motion: sweep, frequency: 1, sweep_to: 5, sweep_time: 4,"
+      " amplitude: 0.2, shoulder: 0.1",
+      4000);
   ASSERT_EQ(s.rows.size(), 4000u);
   std::vector<double> up;  // upward zero crossings of shoulder - centre, interpolated
   for (size_t r = 1; r < s.rows.size(); ++r) {
@@ -162,8 +167,9 @@ TEST_F(SimBoard, VoltsThroughLeadWiresBackToStrain) {
   // Quarter bridges at 5 V through 1.5 ohm leads on 120 ohm gages with a
   // 0.4 mV/V unstrained output: NI's formula undoes it, nulled from the
   // first 50 scans (the sim's offset is the same on every bridge).
-  const std::string sim = "rate_hz: max, output: volts, excitation: 5, gage_resistance: 120, lead_resistance: 1.5,"
-                          " bridge_offset: 0.0004, gage_factor: 2.05, payload: 8, shoulder: 0.2, elbow: -0.9";
+  const std::string sim =
+      "rate_hz: max, output: volts, excitation: 5, gage_resistance: 120, lead_resistance: 1.5,"
+      " bridge_offset: 0.0004, gage_factor: 2.05, payload: 8, shoulder: 0.2, elbow: -0.9";
   const Table raw = scans(sim, 5);
   // Unstrained reading: 5 V x 0.4 mV/V = 2 mV plus the strain's part.
   EXPECT_NEAR(raw.at(0, "l2_s1_g1"), 0.002, 5e-4);
@@ -174,10 +180,12 @@ TEST_F(SimBoard, VoltsThroughLeadWiresBackToStrain) {
     for (const auto& h : raw.head)
       if (h.rfind("l2_", 0) == 0 || h.rfind("l3_", 0) == 0) c << h << ",0.0004,1\n";
   }
-  const Table e = estimate(sim,
-                           ", source: volts, excitation: 5, gage_resistance: 120, lead_resistance: 1.5, gage_factor: 2.05,"
-                           " calibration: " + cal,
-                           sf::test::kRobot, 20);
+  const Table e =
+      estimate(sim,
+               ", source: volts, excitation: 5, gage_resistance: 120, lead_resistance: 1.5, gage_factor: 2.05,"
+               " calibration: " +
+                   cal,
+               sf::test::kRobot, 20);
   for (size_t r = 0; r < e.rows.size(); ++r)
     for (const char* l : {"l2_v", "l3_v"})
       EXPECT_NEAR(e.at(r, l), e.at(r, std::string("true_") + l), 1e-9 * std::abs(e.at(r, std::string("true_") + l)));

@@ -38,9 +38,8 @@ TEST_F(SoakTest, TenKilohertzHoldsMemoryFlatAndLosesNothing) {
                       "  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: rbme}\n"
                       "  out: {plugin: null, input: transform}\n";
   const std::string log = (dir_ / "run.log").string();
-  const pid_t pid = sf::test::spawn(STRAINFLOW_CLI, {"run", g, "--quiet", "--duration", std::to_string(seconds),
-                                                     "--stats-json", stats},
-                                    log);
+  const pid_t pid = sf::test::spawn(
+      STRAINFLOW_CLI, {"run", g, "--quiet", "--duration", std::to_string(seconds), "--stats-json", stats}, log);
   std::vector<long> rss;
   for (int s = 0; s < seconds; ++s) {
     std::this_thread::sleep_for(std::chrono::seconds(1));

@@ -37,16 +37,17 @@ TEST_F(UdpTest, FaultsAreCountedExactlyAndDataArrivesInOrder) {
   const int port = 20000 + ::getpid() % 20000;
   const std::string csv = (dir_ / "udp.csv").string(), g = (dir_ / "udp.yaml").string(),
                     stats = (dir_ / "stats.json").string();
-  std::ofstream(g) << "robot: " << sf::test::kRobot << "\nblock_size: 64\nnodes:\n  acquire: {plugin: udp, port: " << port
+  std::ofstream(g) << "robot: " << sf::test::kRobot
+                   << "\nblock_size: 64\nnodes:\n  acquire: {plugin: udp, port: " << port
                    << "}\n  csv: {plugin: csv, input: acquire, format: scan, path: " << csv << "}\n";
   const std::string drv_log = (dir_ / "driver.log").string(), send_log = (dir_ / "send.log").string();
   const pid_t drv = sf::test::spawn(kCli, {"run", g, "--quiet", "--duration", "4", "--stats-json", stats}, drv_log);
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
-  ASSERT_EQ(sf::test::wait_exit(sf::test::spawn(kCli,
-                                                {"udp-send", "--port", std::to_string(port), "--packets", "3000", "--rate",
-                                                 "3000", "--loss", "0.03", "--dup", "0.03", "--reorder", "0.05",
-                                                 "--garbage", "0.03", "--seed", "11", "--first-seq", "1000"},
-                                                send_log)),
+  ASSERT_EQ(sf::test::wait_exit(sf::test::spawn(
+                kCli,
+                {"udp-send", "--port", std::to_string(port), "--packets", "3000", "--rate", "3000", "--loss", "0.03",
+                 "--dup", "0.03", "--reorder", "0.05", "--garbage", "0.03", "--seed", "11", "--first-seq", "1000"},
+                send_log)),
             0);
   EXPECT_EQ(sf::test::wait_exit(drv), 0) << sf::test::read_file(drv_log);
   const std::string sent = sf::test::read_file(send_log), got = sf::test::read_file(drv_log);

@@ -40,10 +40,12 @@ class Vibration : public sf::test::TempDirTest {};
 
 TEST_F(Vibration, ModalFollowsTwoModeRingingWhereLagrangeIsOffByPercents) {
   const double ring = 2e-3;
-  const std::string lag = (dir_ / "lag.csv").string(), mod = (dir_ / "modal.csv").string(), g = (dir_ / "g.yaml").string();
+  const std::string lag = (dir_ / "lag.csv").string(), mod = (dir_ / "modal.csv").string(),
+                    g = (dir_ / "g.yaml").string();
   std::ofstream(g) << "robot: " << sf::test::kRobot << "\nnodes:\n"
                    << "  acquire: {plugin: sim, rate_hz: 5000, motion: moves, amplitude: 0.2, move_period: 0.6,"
-                      " move_time: 0.2, ring: " << ring << ", ring_ratio: 0.3, damping: 0.01}\n"
+                      " move_time: 0.2, ring: "
+                   << ring << ", ring_ratio: 0.3, damping: 0.01}\n"
                    << "  filter: {plugin: condition, input: acquire}\n"
                    << "  lag: {plugin: lagrange, input: filter}\n"
                    << "  lag_csv: {plugin: csv, input: lag, format: scan, path: " << lag << "}\n"
@@ -61,10 +63,11 @@ TEST_F(Vibration, ModalFollowsTwoModeRingingWhereLagrangeIsOffByPercents) {
     return e;
   };
   const double e_lag = max_error(lag), e_modal = max_error(mod);
-  std::printf("link 2 tip deflection, ringing %.0e m after moves: worst error lagrange %.3g m (%.2f%% of the ring),"
-              " modal %.3g m (%.3f%%)\n",
-              ring, e_lag, 100 * e_lag / ring, e_modal, 100 * e_modal / ring);
-  EXPECT_GT(e_lag, 0.01 * ring);    // the paper's fit: percents of the vibration
+  std::printf(
+      "link 2 tip deflection, ringing %.0e m after moves: worst error lagrange %.3g m (%.2f%% of the ring),"
+      " modal %.3g m (%.3f%%)\n",
+      ring, e_lag, 100 * e_lag / ring, e_modal, 100 * e_modal / ring);
+  EXPECT_GT(e_lag, 0.01 * ring);     // the paper's fit: percents of the vibration
   EXPECT_LT(e_modal, 0.005 * ring);  // the target for modal: under 0.5%
 }
 

@@ -44,7 +44,8 @@ class Scale : public sf::Node {
   }
   int process(sf_block& b) override {
     ++seen_;
-    if (fail_after_ && seen_ > fail_after_) return fail("failing on purpose after " + std::to_string(fail_after_) + " blocks");
+    if (fail_after_ && seen_ > fail_after_)
+      return fail("failing on purpose after " + std::to_string(fail_after_) + " blocks");
     if (seen_ == 1) first_thread_ = std::this_thread::get_id();
     if (!work_ns_.empty() || elsewhere_ns_) {
       // A stage that costs what the test says, in this thread's CPU time
@@ -82,8 +83,8 @@ STRAINFLOW_PLUGIN(Scale, SF_KIND_STAGE, "tgood", "1.2.3", "filter", "test: y = g
 #elif TEST_PLUGIN == 2
 // Built as if for a future ABI major.
 STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {
-  static sf_plugin_descriptor d = sf::detail::make_descriptor<Scale>(SF_KIND_STAGE, "twrongabi", "1.0", "filter",
-                                                                     "test: wrong ABI", kParams, 2);
+  static sf_plugin_descriptor d =
+      sf::detail::make_descriptor<Scale>(SF_KIND_STAGE, "twrongabi", "1.0", "filter", "test: wrong ABI", kParams, 2);
   d.abi_major = SF_ABI_MAJOR + 1;
   d.abi_minor = 7;
   return &d;
@@ -119,7 +120,8 @@ class Counter : public sf::Node {
     }
     double* x = sf::column(b, out_col(0));
     for (uint32_t k = 0; k < max && made_ < count_; ++k) {
-      if (skip_ && seq_ % static_cast<uint64_t>(skip_) == static_cast<uint64_t>(skip_ - 1)) ++seq_;  // the board lost this one
+      if (skip_ && seq_ % static_cast<uint64_t>(skip_) == static_cast<uint64_t>(skip_ - 1))
+        ++seq_;  // the board lost this one
       const uint32_t i = b.n++;
       b.seq[i] = seq_;
       timespec now;
@@ -230,10 +232,28 @@ int legacy_bind(sf_instance*, const sf_binding*, sf_error_sink*) { return SF_OK;
 int legacy_process(sf_instance*, sf_block*, sf_error_sink*) { return SF_OK; }
 }  // namespace
 STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {
-  static const sf_plugin_descriptor d = {1, 2, static_cast<uint32_t>(sizeof(sf_plugin_descriptor)),  // 1.2 had the same size (reserved[8])
-                                         SF_KIND_STAGE, "tlegacy", "1.0", "filter", "test: an ABI 1.2 plugin",
-                                         kLegacyParams, 3, legacy_create, legacy_destroy, legacy_io, legacy_bind,
-                                         legacy_ok, legacy_ok, nullptr, legacy_process, nullptr, nullptr, {}};
+  static const sf_plugin_descriptor d = {
+      1,
+      2,
+      static_cast<uint32_t>(sizeof(sf_plugin_descriptor)),  // 1.2 had the same size (reserved[8])
+      SF_KIND_STAGE,
+      "tlegacy",
+      "1.0",
+      "filter",
+      "test: an ABI 1.2 plugin",
+      kLegacyParams,
+      3,
+      legacy_create,
+      legacy_destroy,
+      legacy_io,
+      legacy_bind,
+      legacy_ok,
+      legacy_ok,
+      nullptr,
+      legacy_process,
+      nullptr,
+      nullptr,
+      {}};
   return &d;
 }
 #endif

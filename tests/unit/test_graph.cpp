@@ -115,7 +115,8 @@ TEST_F(GraphTest, UnknownPluginSuggestsName) {
 TEST_F(GraphTest, MissingChannelNamesChannelAndInput) {
   // csv in estimate format needs 't' and the pose channels; tcounter has x.
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: csv, input: src, path: x.csv}\n");
-  EXPECT_HAS(error_of(p), p + ":5:29: nodes.out.input: plugin 'csv' needs channel 't', which its input 'src' does not carry");
+  EXPECT_HAS(error_of(p),
+             p + ":5:29: nodes.out.input: plugin 'csv' needs channel 't', which its input 'src' does not carry");
 }
 
 TEST_F(GraphTest, BadEnumSuggestsChoice) {
@@ -123,14 +124,16 @@ TEST_F(GraphTest, BadEnumSuggestsChoice) {
       "nodes:\n  src: {plugin: sim}\n"
       "  shape: {plugin: lagrange, input: src}\n  rbme: {plugin: chain, input: shape, variant: exakt}\n"
       "  out: {plugin: null, input: rbme}\n");
-  EXPECT_HAS(error_of(p), "nodes.rbme.variant: expected one of superposition|exact, found 'exakt' (did you mean 'exact'?)");
+  EXPECT_HAS(error_of(p),
+             "nodes.rbme.variant: expected one of superposition|exact, found 'exakt' (did you mean 'exact'?)");
 }
 
 TEST_F(GraphTest, RobotGeometryErrorsNameTheRobotFile) {
   int line = 0;
   const std::string robot = write_robot("gage_sets: [0.10, 0.40, 0.70]", "gage_sets: [0.10, 0.05, 0.70]", &line);
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
-  EXPECT_HAS(error_of(p), robot + ":" + std::to_string(line) + ":23: links.l2.gage_sets[1]: gage sets must be strictly increasing");
+  EXPECT_HAS(error_of(p),
+             robot + ":" + std::to_string(line) + ":23: links.l2.gage_sets[1]: gage sets must be strictly increasing");
 }
 
 TEST_F(GraphTest, RobotGageSetBeyondLength) {
@@ -140,7 +143,8 @@ TEST_F(GraphTest, RobotGageSetBeyondLength) {
 }
 
 TEST_F(GraphTest, OverrideSetsAnyKeyAndIsBlamedWhenWrong) {
-  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  scale: {plugin: tgood, input: src}\n  out: {plugin: null, input: scale}\n");
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n  scale: {plugin: tgood, input: src}\n  out: {plugin: null, input: scale}\n");
   sf::GraphPlan plan = load(p, {"nodes.scale.gain=-3.5"});
   EXPECT_EQ(plan.nodes[1].params[0].second, "-3.5");
   EXPECT_HAS(error_of(p, {"nodes.scale.gain=loud"}), "--set nodes.scale.gain: nodes.scale.gain: expected a number");
@@ -148,12 +152,14 @@ TEST_F(GraphTest, OverrideSetsAnyKeyAndIsBlamedWhenWrong) {
 }
 
 TEST_F(GraphTest, EdgePolicyOnUnknownEdge) {
-  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\nedges:\n  src->ot: {policy: drop}\n");
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\nedges:\n  src->ot: {policy: drop}\n");
   EXPECT_HAS(error_of(p), p + ":7:3: edges.src->ot: no such edge 'src->ot' (did you mean 'src->out'?)");
 }
 
 TEST_F(GraphTest, EdgePolicyValue) {
-  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\nedges:\n  src->out: {policy: lossy}\n");
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\nedges:\n  src->out: {policy: lossy}\n");
   EXPECT_HAS(error_of(p), p + ":7:22: edges.src->out.policy: expected 'block' (lossless) or 'drop'");
 }
 
@@ -162,7 +168,8 @@ TEST_F(GraphTest, RecordedDataRefusesDropEdges) {
   std::ofstream(csv) << "seq,t,x\n0,0,1\n";
   const auto p = write("nodes:\n  src: {plugin: replay, path: " + csv +
                        "}\n  out: {plugin: null, input: src}\nedges:\n  src->out: {policy: drop}\n");
-  EXPECT_HAS(error_of(p), p + ":7:13: edges.src->out: edge src->out drops, but driver 'src' (plugin replay) replays recorded data");
+  EXPECT_HAS(error_of(p),
+             p + ":7:13: edges.src->out: edge src->out drops, but driver 'src' (plugin replay) replays recorded data");
 }
 
 TEST_F(GraphTest, RobotZeroDepth) {
@@ -177,8 +184,9 @@ TEST_F(GraphTest, RobotGeometryThatBreaksTheFitIsRefused) {
   int line = 0;
   std::string robot = write_robot("gage_sets: [0.10, 0.40, 0.70]", "gage_sets: [0.10, 0.40, 0.4001]", &line);
   auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
-  EXPECT_HAS(error_of(p), robot + ":" + std::to_string(line) + ":29: links.l2.gage_sets[2]: gage sets at 0.40 and 0.4001 m "
-                                                               "are closer than 1% of the link's length");
+  EXPECT_HAS(error_of(p), robot + ":" + std::to_string(line) +
+                              ":29: links.l2.gage_sets[2]: gage sets at 0.40 and 0.4001 m "
+                              "are closer than 1% of the link's length");
   robot = write_robot("section: {h: 0.0508", "section: {h: 1e-9");
   EXPECT_HAS(error_of(write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot)),
              "links.l2.section.h: a section side of at least 0.1 mm, found 1e-9 m");
@@ -198,7 +206,8 @@ TEST_F(GraphTest, DriverWithInputAndTwoDrivers) {
 }
 
 TEST_F(GraphTest, CreateFailureNamesNodeAndCause) {
-  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  bad: {plugin: tthrows, input: src}\n  out: {plugin: null, input: bad}\n");
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n  bad: {plugin: tthrows, input: src}\n  out: {plugin: null, input: bad}\n");
   EXPECT_HAS(error_of(p), p + ":5:8: nodes.bad: plugin 'tthrows'");
   EXPECT_HAS(error_of(p), "sensor calibration file missing");
 }
@@ -236,12 +245,10 @@ TEST_F(GraphTest, PluginsBuiltForAbi12StillGetText) {
       "nodes:\n  src: {plugin: tcounter}\n"
       "  old: {plugin: tlegacy, input: src, names: [a, b], table: {AI0: {role: x, unit: ue}, AI1: y}}\n"
       "  out: {plugin: null, input: old}\n");
-  EXPECT_EQ(load(p).column_names,
-            (std::vector<std::string>{"x", "names:a,b", "table:AI0|role=x|unit=ue;AI1|=y;"}));
+  EXPECT_EQ(load(p).column_names, (std::vector<std::string>{"x", "names:a,b", "table:AI0|role=x|unit=ue;AI1|=y;"}));
   EXPECT_EQ(load(p).nodes[1].lib->desc().abi_minor, 2u);
   // Its refusal has no key field: reported at the node, in its own words.
-  EXPECT_HAS(error_of(p, {"nodes.old.refuse=true"}),
-             p + ":5:8: nodes.old: plugin 'tlegacy'");
+  EXPECT_HAS(error_of(p, {"nodes.old.refuse=true"}), p + ":5:8: nodes.old: plugin 'tlegacy'");
   EXPECT_HAS(error_of(p, {"nodes.old.refuse=true"}), "failed to create: table: refused in prose, the 1.2 way");
 }
 
@@ -295,14 +302,16 @@ TEST_F(GraphTest, FifosAndFoldersWhereAFileIsExpectedAreRefused) {
   EXPECT_HAS(error_of(p), "nodes.out.path: '" + dir_.string() + "' is a folder, not a regular file to write");
   p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: csv, input: src, format: scan, path: /dev/null}\n");
   EXPECT_HAS(error_of(p), "nodes.out.path: '/dev/null' is a character device");
-  EXPECT_HAS([&] {
-    try {
-      sf::load_graph(fifo);
-    } catch (const std::exception& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  }(), fifo + ": graph file is a FIFO, not a regular file");
+  EXPECT_HAS(
+      [&] {
+        try {
+          sf::load_graph(fifo);
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      fifo + ": graph file is a FIFO, not a regular file");
 }
 
 // The block pool is allocated whole at start: a graph whose pool cannot
@@ -318,14 +327,17 @@ TEST_F(GraphTest, APoolBeyondTheMemoryIsRefusedBeforeTheRun) {
   // 2 + 1 + 5 x (1 + 4096) = 20488 blocks, each 65544 scans (the padded
   // stride) x (5 columns x 8 + seq 8 + time 8 + 5 flag columns x 4) bytes:
   // 102057775872 bytes, 97330 MiB.
-  EXPECT_HAS(error_of(p), p + ":3:13: block_size: the block pool needs 97330 MiB (20488 blocks of 65536 scans x 5 channels)");
+  EXPECT_HAS(error_of(p),
+             p + ":3:13: block_size: the block pool needs 97330 MiB (20488 blocks of 65536 scans x 5 channels)");
   EXPECT_HAS(error_of(p), "more than this machine's memory");
   p = write("max_memory_mb: 1\nnodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n");
   // 2 + 1 + (1 + 8) = 12 blocks of 264 scans x (8 + 8 + 8 + 4) bytes = 88704 bytes: fits in 1 MiB.
   EXPECT_NO_THROW(load(p));
-  p = write("max_memory_mb: 1\nblock_size: 8192\nnodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n");
+  p = write(
+      "max_memory_mb: 1\nblock_size: 8192\nnodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n");
   // 12 blocks of 8200 scans x 28 bytes = 2755200 bytes, 3 MiB rounded up.
-  EXPECT_HAS(error_of(p), p + ":3:16: max_memory_mb: the block pool needs 3 MiB (12 blocks of 8192 scans x 1 channels)");
+  EXPECT_HAS(error_of(p),
+             p + ":3:16: max_memory_mb: the block pool needs 3 MiB (12 blocks of 8192 scans x 1 channels)");
 }
 
 TEST_F(GraphTest, NodeNamesAndCountsAreBounded) {

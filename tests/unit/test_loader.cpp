@@ -61,7 +61,7 @@ TEST(Loader, InstanceWorksAndOutlivesRegistry) {
   uint32_t flags[4] = {};
   sf_block blk{4, 4, data, seq, t, flags, {}};
   ASSERT_EQ(d.process(inst.get(), &blk, &err), SF_OK);
-  EXPECT_EQ(data[4], 3.0);   // y = 3 x
+  EXPECT_EQ(data[4], 3.0);  // y = 3 x
   EXPECT_EQ(data[7], 12.0);
 }
 
@@ -106,8 +106,8 @@ TEST(Loader, CreateThatThrowsBecomesAnErrorWithItsMessage) {
 TEST(Loader, RefusesWorldWritablePluginFile) {
   const fs::path dir = fs::temp_directory_path() / ("sf_loader_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  fs::permissions(dir, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                           fs::perms::others_read | fs::perms::others_exec);
+  fs::permissions(dir, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                           fs::perms::others_exec);
   const fs::path copy = dir / "sf_tgood.so";
   fs::copy_file(plugin("tgood"), copy, fs::copy_options::overwrite_existing);
   ::chmod(copy.c_str(), 0666);
@@ -155,9 +155,9 @@ class TrustTest : public ::testing::Test {
   fs::path root_;
 };
 
-#define EXPECT_REFUSED(file, part)                                               \
-  do {                                                                           \
-    const std::string m_ = refusal(file);                                        \
+#define EXPECT_REFUSED(file, part)                                            \
+  do {                                                                        \
+    const std::string m_ = refusal(file);                                     \
     EXPECT_NE(m_.find(part), std::string::npos) << "message: '" << m_ << "'"; \
   } while (0)
 
@@ -220,7 +220,8 @@ TEST_F(TrustTest, TruncatedOrForeignFilesAreRefusedByName) {
   const auto size = fs::file_size(whole);
   // Cut at the header, in the program headers, and part-way through the
   // loadable segments: each a refusal naming the file, never a signal.
-  for (const uintmax_t at : {uintmax_t{0}, uintmax_t{10}, uintmax_t{63}, uintmax_t{100}, size / 4, size / 2, size - 1}) {
+  for (const uintmax_t at :
+       {uintmax_t{0}, uintmax_t{10}, uintmax_t{63}, uintmax_t{100}, size / 4, size / 2, size - 1}) {
     const fs::path cut = copy_into(dir, "sf_cut.so");
     fs::resize_file(cut, at);
     const std::string m = refusal(cut);

@@ -40,9 +40,7 @@ void check(bool ok, const std::string& what) {
   if (!ok) ++failures;
 }
 
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 struct Args {
   std::string plugin, robot;
@@ -70,7 +68,8 @@ struct Graph {
 void check_bad_parameters(const sf_plugin_descriptor& d, const Graph& g) {
   for (uint32_t k = 0; k < d.n_params; ++k) {
     const sf_param_desc& p = d.params[k];
-    if (p.type != SF_PARAM_INT && p.type != SF_PARAM_DOUBLE && p.type != SF_PARAM_BOOL && p.type != SF_PARAM_ENUM) continue;
+    if (p.type != SF_PARAM_INT && p.type != SF_PARAM_DOUBLE && p.type != SF_PARAM_BOOL && p.type != SF_PARAM_ENUM)
+      continue;
     const std::string bad = p.type == SF_PARAM_BOOL || p.type == SF_PARAM_ENUM ? "no-such-value" : "not-a-number";
     for (const std::string& value : {bad, (p.flags & SF_PARAM_HAS_RANGE) ? std::to_string(p.max * 2 + 1) : bad}) {
       try {
@@ -156,7 +155,8 @@ void check_pipeline(const Graph& g) {
     const double s0 = now_s();
     pipe.request_stop();
     pipe.join();
-    check(pipe.outcome() != sf::Outcome::kFailed, "runs in a pipeline" + (pipe.error().empty() ? "" : ": " + pipe.error()));
+    check(pipe.outcome() != sf::Outcome::kFailed,
+          "runs in a pipeline" + (pipe.error().empty() ? "" : ": " + pipe.error()));
     check(now_s() - s0 < 1.0, "a pipeline with it stops within 1 s of the request");
   } catch (const std::exception& e) {
     check(false, std::string("runs in a pipeline: ") + e.what());
@@ -166,11 +166,16 @@ void check_pipeline(const Graph& g) {
 bool parse_args(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
-    if (s == "--robot" && i + 1 < argc) a.robot = argv[++i];
-    else if (s == "--set" && i + 1 < argc) a.sets.push_back(argv[++i]);
-    else if (s == "--silent-ok") a.silent_ok = true;
-    else if (a.plugin.empty() && s[0] != '-') a.plugin = s;
-    else return false;
+    if (s == "--robot" && i + 1 < argc)
+      a.robot = argv[++i];
+    else if (s == "--set" && i + 1 < argc)
+      a.sets.push_back(argv[++i]);
+    else if (s == "--silent-ok")
+      a.silent_ok = true;
+    else if (a.plugin.empty() && s[0] != '-')
+      a.plugin = s;
+    else
+      return false;
   }
   return !a.plugin.empty() && !a.robot.empty();
 }

@@ -24,11 +24,16 @@ namespace sf::calib {
 enum class Group { kGain, kOffset, kStation, kLeverArm, kEncoder };
 inline const char* group_name(Group g) {
   switch (g) {
-    case Group::kGain: return "gains";
-    case Group::kOffset: return "offsets";
-    case Group::kStation: return "stations";
-    case Group::kLeverArm: return "lever_arm";
-    case Group::kEncoder: return "encoders";
+    case Group::kGain:
+      return "gains";
+    case Group::kOffset:
+      return "offsets";
+    case Group::kStation:
+      return "stations";
+    case Group::kLeverArm:
+      return "lever_arm";
+    case Group::kEncoder:
+      return "encoders";
   }
   return "?";
 }
@@ -40,8 +45,8 @@ struct Param {
   std::string name;  // l2_s1_g1, l2_s2 (a station), l2 (lever arm), shoulder (encoder)
   Group group;
   double nominal, scale;
-  int index;          // the channel (kGain, kOffset), link (kStation: link * 8 + set; kLeverArm), joint
-  double limit;       // a standard error above this: not determined by the poses (held)
+  int index;     // the channel (kGain, kOffset), link (kStation: link * 8 + set; kLeverArm), joint
+  double limit;  // a standard error above this: not determined by the poses (held)
   const char* unit;
 };
 
@@ -49,7 +54,7 @@ struct Param {
 // reference measurements for it (NaN where not measured).
 struct Pose {
   std::string name;
-  int line = 0;            // in the references file
+  int line = 0;  // in the references file
   size_t scans = 0;
   std::vector<double> strain;  // all_strains(robot) order, m/m
   double yaw = 0, shoulder = 0, elbow = 0;
@@ -59,9 +64,9 @@ struct Pose {
 };
 
 struct Prediction {
-  Eigen::Vector3d pos, defl;  // EECP in G, deflection in G
-  double tip[6];              // l2 (u, v, w), l3 (u, v, w), link frames
-  std::vector<double> strain; // calibrated strains
+  Eigen::Vector3d pos, defl;   // EECP in G, deflection in G
+  double tip[6];               // l2 (u, v, w), l3 (u, v, w), link frames
+  std::vector<double> strain;  // calibrated strains
 };
 
 class Model {
@@ -80,18 +85,29 @@ class Model {
     for (size_t k = 0; k < params.size(); ++k) {
       const Param& q = params[k];
       switch (q.group) {
-        case Group::kGain: gain[q.index] = v[k]; break;
-        case Group::kOffset: offset[q.index] = v[k]; break;
-        case Group::kStation: (q.index / 8 ? r.link3 : r.link2).gage_x[q.index % 8] = v[k]; break;
-        case Group::kLeverArm: (q.index ? r.link3 : r.link2).torsion_depth = v[k]; break;
-        case Group::kEncoder: enc[q.index] = v[k]; break;
+        case Group::kGain:
+          gain[q.index] = v[k];
+          break;
+        case Group::kOffset:
+          offset[q.index] = v[k];
+          break;
+        case Group::kStation:
+          (q.index / 8 ? r.link3 : r.link2).gage_x[q.index % 8] = v[k];
+          break;
+        case Group::kLeverArm:
+          (q.index ? r.link3 : r.link2).torsion_depth = v[k];
+          break;
+        case Group::kEncoder:
+          enc[q.index] = v[k];
+          break;
       }
     }
     Prediction out;
     out.strain.resize(p.strain.size());
     for (size_t c = 0; c < p.strain.size(); ++c) out.strain[c] = gain[c] * (p.strain[c] - offset[c]);
     const Eigen::Map<const Eigen::VectorXd> s2(out.strain.data(), n2_);
-    const Eigen::Map<const Eigen::VectorXd> s3(out.strain.data() + n2_, static_cast<Eigen::Index>(out.strain.size()) - n2_);
+    const Eigen::Map<const Eigen::VectorXd> s3(out.strain.data() + n2_,
+                                               static_cast<Eigen::Index>(out.strain.size()) - n2_);
     const est::Tip t2 = est::lagrange_tip_matrix(r.link2) * s2, t3 = est::lagrange_tip_matrix(r.link3) * s3;
     est::ChainInput in;
     in.shoulder = p.shoulder + enc[1];

@@ -33,31 +33,39 @@ const std::vector<Command>& commands() {
        "--verbose prints which node runs on which worker thread, CPU and priority.\n"
        "--summary-every S prints a one-line summary every S seconds (a service's journal; no terminal needed).\n"
        "Exit: 0 completed, 1 a node failed, 2 bad input (nothing ran), 128+N stopped by signal N.",
-       {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--stats-domain", "--stats-partition", "--view",
-        "--robots", "--summary-every", "--verbose", "--quiet", "--help"},
+       {"--set", "--duration", "--scans", "--stats-json", "--stats-dds", "--stats-domain", "--stats-partition",
+        "--view", "--robots", "--summary-every", "--verbose", "--quiet", "--help"},
        cmd_run},
-      {"validate", "strainflow validate GRAPH [--set KEY=VALUE]... [--robots LIST]",
+      {"validate",
+       "strainflow validate GRAPH [--set KEY=VALUE]... [--robots LIST]",
        "Checks GRAPH as run would (keys, parameters, plugins, channels, edges) and prints its nodes;\n"
        "exit 0 if it would run, 2 with the file, line, column and key of the first fault.",
-       {"--set", "--robots", "--help"}, cmd_validate},
-      {"doctor", "strainflow doctor GRAPH [--set KEY=VALUE]...",
+       {"--set", "--robots", "--help"},
+       cmd_validate},
+      {"doctor",
+       "strainflow doctor GRAPH [--set KEY=VALUE]...",
        "Checks this machine for what GRAPH needs, one line a check (ok, warn, FAIL with the fix): the plugin\n"
        "folders' ownership (the loader's rules), CPUs and their isolation against the nodes' cpu:, real-time\n"
        "and memory-lock limits against priority: and lock_memory:, the clock source, CYCLONEDDS_URI's\n"
        "interfaces, free disk for each recording sink at the driver's rate, and whether the board's address\n"
        "answers (udp: the port is free; modbus: the module takes a connection).\n"
        "Exit: 0 nothing failed, 1 a check failed, 2 the graph is refused.",
-       {"--set", "--help"}, cmd_doctor},
-      {"stress", "strainflow stress GRAPH [--set KEY=VALUE]... [--p99-us US] [--step-s S] [--max-rate R] [--json]",
+       {"--set", "--help"},
+       cmd_doctor},
+      {"stress",
+       "strainflow stress GRAPH [--set KEY=VALUE]... [--p99-us US] [--step-s S] [--max-rate R] [--json]",
        "Finds the highest rate GRAPH sustains here: doubles the driver's rate_hz each step (then bisects)\n"
        "until a scan is dropped, the p99 latency to a sink passes --p99-us (default max_latency_us +\n"
        "1000), a queue stays full or the driver falls behind; prints rate against p50/p99/max latency\n"
        "and the limiting node. With rate_hz: max, tries block sizes and thread mappings instead.",
-       {"--set", "--p99-us", "--step-s", "--max-rate", "--json", "--help"}, cmd_stress},
-      {"plugins", "strainflow plugins [NAME]",
+       {"--set", "--p99-us", "--step-s", "--max-rate", "--json", "--help"},
+       cmd_stress},
+      {"plugins",
+       "strainflow plugins [NAME]",
        "Lists every plugin on the search path (the graph's plugin_path, $STRAINFLOW_PLUGIN_PATH, the\n"
        "build's and the install's plugin folders), or NAME's parameter schema.",
-       {"--help"}, cmd_plugins},
+       {"--help"},
+       cmd_plugins},
       {"echo",
        "strainflow echo TOPIC [--robot ID] [--csv] [--count N] [--timeout S] [--domain D]\n"
        "                       [--partition P] [--profile sensor|reliable] [--warmup S] [--quiet]",
@@ -66,19 +74,24 @@ const std::vector<Command>& commands() {
        {"--robot", "--csv", "--count", "--timeout", "--domain", "--partition", "--profile", "--warmup", "--quiet",
         "--help"},
        sf::cmd_echo},
-      {"monitor", "strainflow monitor [--domain D] [--partition P] [--timeout S]",
+      {"monitor",
+       "strainflow monitor [--domain D] [--partition P] [--timeout S]",
        "Shows every pipeline on the domain that runs with --stats-dds.",
-       {"--domain", "--partition", "--timeout", "--help"}, sf::cmd_monitor},
-      {"convert", "strainflow convert [--salvage] [--compression zstd|lz4|none] IN OUT",
+       {"--domain", "--partition", "--timeout", "--help"},
+       sf::cmd_monitor},
+      {"convert",
+       "strainflow convert [--salvage] [--compression zstd|lz4|none] IN OUT",
        "Between a .sfrec recording, an .mcap file, an HDF5 file (.h5) and a Scan CSV (.csv), each way,\n"
        "by OUT's extension; "
        "an .mcap to an .mcap rewrites it with its summary (a file left by a killed run). IN is known by\n"
        "its content. OUT is written whole (through a temporary file) or not at all, and may not be IN.\n"
        "A damaged recording is an error naming the block; --salvage skips damaged .sfrec blocks and\n"
        "reports the sequence numbers lost. --compression: MCAP chunks (default zstd).",
-       {"--salvage", "--compression", "--help"}, sf::cmd_convert},
+       {"--salvage", "--compression", "--help"},
+       sf::cmd_convert},
       {"calibrate",
-       "strainflow calibrate --robot ROBOT --recording REC --references CSV [--fit GROUPS] [--chain exact|superposition]\n"
+       "strainflow calibrate --robot ROBOT --recording REC --references CSV [--fit GROUPS] [--chain "
+       "exact|superposition]\n"
        "                           [--out CAL.yaml] [--report-json F] [--plot F.png] [--quiet]",
        "Fits corrections to the robot file and the board's nominal data from reference measurements of held poses:\n"
        "GROUPS, comma-separated, of gains, offsets (per strain channel), stations (gage sets along the links),\n"
@@ -233,7 +246,8 @@ bool parse_graph_args(const std::string& cmd, int argc, char** argv, GraphArgs& 
     } else if (run && s == "--stats-domain") {
       if (!(v = value()) || !option_count(s, v, a.stats_domain, err)) return false;
       if (a.stats_domain > dds::kMaxDomain) {
-        err = "--stats-domain: expected a DDS domain id in [0, " + std::to_string(dds::kMaxDomain) + "], found '" + v + "'";
+        err = "--stats-domain: expected a DDS domain id in [0, " + std::to_string(dds::kMaxDomain) + "], found '" + v +
+              "'";
         return false;
       }
     } else if (run && s == "--stats-partition") {

@@ -27,7 +27,7 @@ struct Command {
 const std::vector<Command>& commands();
 const Command* find_command(const std::string& name);
 
-void print_overview(std::FILE* f);            // every command's usage
+void print_overview(std::FILE* f);  // every command's usage
 void print_help(std::FILE* f, const Command& c);
 // "strainflow CMD: ERR" and the command's usage on stderr; returns kExitUsage.
 int usage_error(const std::string& cmd, const std::string& err);
@@ -48,7 +48,7 @@ struct GraphArgs {
   double duration = 0;
   unsigned long long scans = 0;
   std::string stats_json;
-  std::string stats_dds;  // publish statistics on DDS under this pipeline name
+  std::string stats_dds;                // publish statistics on DDS under this pipeline name
   unsigned long long stats_domain = 0;  // ... on this domain
   std::string stats_partition;          // ... and partition
   bool view = false;                    // --view [ADDR:]PORT

@@ -8,13 +8,12 @@
 // provenance (calibrate_model.hpp is the model).
 #include "cmd_calibrate.hpp"
 
-#include <strainflow/open_scans.hpp>
 #include <strainflow/version.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <strainflow/open_scans.hpp>
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/NonLinearOptimization>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -28,6 +27,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <unsupported/Eigen/NonLinearOptimization>
 #include <vector>
 
 #include "calibrate_model.hpp"
@@ -125,7 +125,8 @@ std::vector<RefRow> read_references(const std::string& path, const std::vector<s
     refuse(path + ":" + std::to_string(no) +
            ": the header needs 'pose' and either t_start,t_end (s, the recording's channel t) or seq_start,seq_end");
   for (const auto* group : {&pos, &defl}) {
-    const size_t n = std::count_if(group->begin(), group->end(), [&](const std::string& s) { return at.count(s) != 0; });
+    const size_t n =
+        std::count_if(group->begin(), group->end(), [&](const std::string& s) { return at.count(s) != 0; });
     if (n != 0 && n != 3)
       refuse(path + ":" + std::to_string(no) + ": give all of " + (*group)[0] + "," + (*group)[1] + "," + (*group)[2] +
              " or none");
@@ -200,7 +201,8 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
   const std::vector<std::string> strains = channels::all_strains(robot);
   auto column = [&](const std::string& ch) {
     const auto it = std::find(names.begin(), names.end(), ch);
-    if (it == names.end()) refuse(path + ": the recording has no channel '" + ch + "' (it has " + std::to_string(names.size()) + ")");
+    if (it == names.end())
+      refuse(path + ": the recording has no channel '" + ch + "' (it has " + std::to_string(names.size()) + ")");
     return static_cast<size_t>(it - names.begin());
   };
   std::vector<size_t> sc;
@@ -234,9 +236,11 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
     }
   }
   if (st == rec::ReadStatus::kTruncated)
-    std::fprintf(stderr, "strainflow calibrate: %s: %s; using the scans before it\n", path.c_str(), src->truncation().c_str());
+    std::fprintf(stderr, "strainflow calibrate: %s: %s; using the scans before it\n", path.c_str(),
+                 src->truncation().c_str());
   if (flagged)
-    std::fprintf(stderr, "strainflow calibrate: %llu scans in the poses' ranges carry a quality flag and are left out\n",
+    std::fprintf(stderr,
+                 "strainflow calibrate: %llu scans in the poses' ranges carry a quality flag and are left out\n",
                  static_cast<unsigned long long>(flagged));
   for (auto& r : rows) {
     if (r.pose.scans == 0) {
@@ -255,10 +259,14 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
                " of " + path + " is not finite over its range");
   }
   if (!quiet)
-    std::fprintf(stderr, "strainflow calibrate: %s: %llu scans, %zu poses (%zu..%zu scans each)\n", path.c_str(),
-                 static_cast<unsigned long long>(total), rows.size(),
-                 std::min_element(rows.begin(), rows.end(), [](auto& a, auto& b) { return a.pose.scans < b.pose.scans; })->pose.scans,
-                 std::max_element(rows.begin(), rows.end(), [](auto& a, auto& b) { return a.pose.scans < b.pose.scans; })->pose.scans);
+    std::fprintf(
+        stderr, "strainflow calibrate: %s: %llu scans, %zu poses (%zu..%zu scans each)\n", path.c_str(),
+        static_cast<unsigned long long>(total), rows.size(),
+        std::min_element(rows.begin(), rows.end(), [](auto& a, auto& b) { return a.pose.scans < b.pose.scans; })
+            ->pose.scans,
+        std::max_element(rows.begin(), rows.end(), [](auto& a, auto& b) {
+          return a.pose.scans < b.pose.scans;
+        })->pose.scans);
 }
 
 // --- the parameters --------------------------------------------------------------
@@ -269,7 +277,8 @@ std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit
   if (fit.count(Group::kGain))
     for (size_t c = 0; c < strains.size(); ++c) p.push_back({strains[c], Group::kGain, 1.0, 0.01, int(c), 0.02, ""});
   if (fit.count(Group::kOffset))
-    for (size_t c = 0; c < strains.size(); ++c) p.push_back({strains[c], Group::kOffset, 0.0, 1e-5, int(c), 2e-4, "m/m"});
+    for (size_t c = 0; c < strains.size(); ++c)
+      p.push_back({strains[c], Group::kOffset, 0.0, 1e-5, int(c), 2e-4, "m/m"});
   for (int l = 0; l < 2; ++l) {
     const sf_link_geometry& g = channels::link_geometry(robot, l);
     const std::string ln = l ? "l3" : "l2";
@@ -285,11 +294,16 @@ std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit
 
 std::string param_label(const Param& q) {
   switch (q.group) {
-    case Group::kGain: return q.name + " gain";
-    case Group::kOffset: return q.name + " offset";
-    case Group::kStation: return q.name + " station";
-    case Group::kLeverArm: return q.name + " torsion lever arm";
-    case Group::kEncoder: return q.name + " encoder offset";
+    case Group::kGain:
+      return q.name + " gain";
+    case Group::kOffset:
+      return q.name + " offset";
+    case Group::kStation:
+      return q.name + " station";
+    case Group::kLeverArm:
+      return q.name + " torsion lever arm";
+    case Group::kEncoder:
+      return q.name + " encoder offset";
   }
   return q.name;
 }
@@ -299,8 +313,8 @@ std::string param_label(const Param& q) {
 // pose's EECP; `sigma_mm`, the references' stated uncertainty.
 std::string advice(const Param& q, bool has_strain_ref, double effect_mm, double sigma_mm, const std::string& with) {
   char moves[160], sig[32];
-  std::snprintf(moves, sizeof moves, "at these poses a change of %g %s moves the EECP by at most %.3g mm", q.limit, q.unit,
-                effect_mm);
+  std::snprintf(moves, sizeof moves, "at these poses a change of %g %s moves the EECP by at most %.3g mm", q.limit,
+                q.unit, effect_mm);
   std::snprintf(sig, sizeof sig, "%.3g", sigma_mm);
   const std::string link = q.name.substr(1, 1);
   if ((q.group == Group::kGain || q.group == Group::kOffset) && !has_strain_ref && effect_mm < sigma_mm)
@@ -309,7 +323,8 @@ std::string advice(const Param& q, bool has_strain_ref, double effect_mm, double
   if (effect_mm < 0.05 * sigma_mm)
     return std::string(moves) + ", far below the references' +-" + sig + " mm: no reference here sees it" +
            (q.group == Group::kLeverArm
-                ? " (link " + link + "'s twist moves the EECP only as far as the end effector lies off that link's axis)"
+                ? " (link " + link +
+                      "'s twist moves the EECP only as far as the end effector lies off that link's axis)"
                 : std::string());
   if (!with.empty())
     return std::string(moves) + ", as some combination of " + with +
@@ -323,10 +338,10 @@ std::string advice(const Param& q, bool has_strain_ref, double effect_mm, double
 struct Problem {
   const calib::Model* model;
   const std::vector<Pose>* poses;
-  std::vector<Param> all;       // every parameter of the chosen groups
-  std::vector<int> free;        // indices into all that the solver moves
-  std::vector<int> use;         // poses in the fit
-  std::vector<double> base;     // every parameter's value when not free
+  std::vector<Param> all;    // every parameter of the chosen groups
+  std::vector<int> free;     // indices into all that the solver moves
+  std::vector<int> use;      // poses in the fit
+  std::vector<double> base;  // every parameter's value when not free
 
   std::vector<double> values(const Eigen::VectorXd& z) const {
     std::vector<double> v = base;
@@ -429,7 +444,7 @@ Eigen::MatrixXd covariance(const Eigen::MatrixXd& j) {
 
 struct Held {
   int param;
-  double se;  // what its standard error would have been
+  double se;         // what its standard error would have been
   std::string with;  // the parameters it is confounded with
 };
 
@@ -523,8 +538,9 @@ bool write_text(const std::string& path, const std::string& text) {
 std::string plot_script() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (const fs::path& p : {exe.parent_path() / "calibrate_plot.py", exe.parent_path() / "../share/strainflow/calibrate_plot.py",
-                            fs::path(STRAINFLOW_SOURCE_DIR) / "tools/strainflow/calibrate_plot.py"})
+  for (const fs::path& p :
+       {exe.parent_path() / "calibrate_plot.py", exe.parent_path() / "../share/strainflow/calibrate_plot.py",
+        fs::path(STRAINFLOW_SOURCE_DIR) / "tools/strainflow/calibrate_plot.py"})
     if (fs::exists(p, ec)) return p.string();
   return "";
 }
@@ -543,7 +559,8 @@ int run_plot(const std::string& json, const std::string& png) {
   }
   int st = 0;
   if (pid < 0 || waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-    std::fprintf(stderr, "strainflow calibrate: --plot: %s %s failed (python3-matplotlib installed?)\n", py, script.c_str());
+    std::fprintf(stderr, "strainflow calibrate: --plot: %s %s failed (python3-matplotlib installed?)\n", py,
+                 script.c_str());
     return 1;
   }
   return 0;
@@ -557,13 +574,20 @@ bool parse_args(int argc, char** argv, Args& a, std::string& err) {
       out = argv[++i];
       return true;
     };
-    if (o == "--robot") { if (!value(a.robot)) return false; }
-    else if (o == "--recording") { if (!value(a.recording)) return false; }
-    else if (o == "--references") { if (!value(a.references)) return false; }
-    else if (o == "--out") { if (!value(a.out)) return false; }
-    else if (o == "--report-json") { if (!value(a.report_json)) return false; }
-    else if (o == "--plot") { if (!value(a.plot)) return false; }
-    else if (o == "--quiet") a.quiet = true;
+    if (o == "--robot") {
+      if (!value(a.robot)) return false;
+    } else if (o == "--recording") {
+      if (!value(a.recording)) return false;
+    } else if (o == "--references") {
+      if (!value(a.references)) return false;
+    } else if (o == "--out") {
+      if (!value(a.out)) return false;
+    } else if (o == "--report-json") {
+      if (!value(a.report_json)) return false;
+    } else if (o == "--plot") {
+      if (!value(a.plot)) return false;
+    } else if (o == "--quiet")
+      a.quiet = true;
     else if (o == "--chain") {
       std::string c;
       if (!value(c)) return false;
@@ -598,14 +622,14 @@ int cmd_calibrate(int argc, char** argv) {
   if (!parse_args(argc, argv, a, err)) return cli::usage_error("calibrate", err);
   // Where it writes, checked before the fit: never an input or another
   // output (by any name), nor a FIFO, a folder or in no folder.
-  const std::vector<FileUse> files = {{"--robot", a.robot, false},
-                                      {"--recording", a.recording, false},
-                                      {"--references", a.references, false},
-                                      {"--out", a.out, true},
-                                      {"--report-json", a.report_json, true},
-                                      {"--plot", a.plot, true},
-                                      {"--plot's data (--plot + .json)",
-                                       a.report_json.empty() && !a.plot.empty() ? a.plot + ".json" : "", true}};
+  const std::vector<FileUse> files = {
+      {"--robot", a.robot, false},
+      {"--recording", a.recording, false},
+      {"--references", a.references, false},
+      {"--out", a.out, true},
+      {"--report-json", a.report_json, true},
+      {"--plot", a.plot, true},
+      {"--plot's data (--plot + .json)", a.report_json.empty() && !a.plot.empty() ? a.plot + ".json" : "", true}};
   if (const std::string why = file_clash(files); !why.empty()) {
     std::fprintf(stderr, "strainflow calibrate: %s\n", why.c_str());
     return cli::kExitUsage;
@@ -648,7 +672,8 @@ int cmd_calibrate(int argc, char** argv) {
   // Enough poses for the parameters chosen: each pose gives m measurements.
   const size_t m = p.count();
   const double per_pose = static_cast<double>(m) / static_cast<double>(poses.size());
-  const size_t need = std::max<size_t>(3, static_cast<size_t>(std::ceil((static_cast<double>(params.size()) + 1) / per_pose)));
+  const size_t need =
+      std::max<size_t>(3, static_cast<size_t>(std::ceil((static_cast<double>(params.size()) + 1) / per_pose)));
   if (poses.size() < need) {
     std::fprintf(stderr,
                  "strainflow calibrate: --fit %s: %zu parameters need at least %zu poses (each of these gives %.0f "
@@ -663,7 +688,8 @@ int cmd_calibrate(int argc, char** argv) {
   const std::vector<Held> held = select_free(p);
   const size_t nfree = p.free.size();
   if (nfree == 0)
-    std::fprintf(stderr, "strainflow calibrate: the poses determine none of the parameters of --fit %s\n", a.fit_text.c_str());
+    std::fprintf(stderr, "strainflow calibrate: the poses determine none of the parameters of --fit %s\n",
+                 a.fit_text.c_str());
   const FitResult fit = solve(p, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nfree)));
   if (fit.status < 0 || !std::isfinite(fit.cost)) {
     // The free parameter that ran furthest, in its own scale, is where to look.
@@ -678,9 +704,9 @@ int cmd_calibrate(int argc, char** argv) {
     std::string which = "no parameter was free";
     if (worst < nfree) {
       const Param& q = params[p.free[worst]];
-      which = "the parameter furthest from its nominal value is " + q.name + " (" + q.unit + "): " +
-              (std::isfinite(at[p.free[worst]]) ? num(at[p.free[worst]]) : std::string("not finite")) + " against " +
-              num(q.nominal);
+      which = "the parameter furthest from its nominal value is " + q.name + " (" + q.unit +
+              "): " + (std::isfinite(at[p.free[worst]]) ? num(at[p.free[worst]]) : std::string("not finite")) +
+              " against " + num(q.nominal);
     }
     std::fprintf(stderr,
                  "strainflow calibrate: the solver failed (status %d, cost %s); %s: check the references and poses "
@@ -692,7 +718,8 @@ int cmd_calibrate(int argc, char** argv) {
   const Eigen::MatrixXd cov = nfree ? covariance(jacobian(p, fit.z)) : Eigen::MatrixXd();
   std::vector<double> se(params.size(), 0.0);
   for (size_t k = 0; k < nfree; ++k)
-    se[p.free[k]] = std::sqrt(cov(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k))) * params[p.free[k]].scale;
+    se[p.free[k]] =
+        std::sqrt(cov(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k))) * params[p.free[k]].scale;
   const double dof = static_cast<double>(fit.m) - static_cast<double>(nfree);
   const double chi2 = dof > 0 ? fit.cost / dof : kNaN;
 
@@ -713,9 +740,12 @@ int cmd_calibrate(int argc, char** argv) {
     Eigen::Vector3d d;
     bool have = true;
     for (int k = 0; k < 3; ++k) {
-      if (!std::isnan(poses[i].defl[k])) d[k] = poses[i].defl[k];
-      else if (!std::isnan(poses[i].pos[k])) d[k] = poses[i].pos[k] - (after.pos[k] - after.defl[k]);
-      else have = false;
+      if (!std::isnan(poses[i].defl[k]))
+        d[k] = poses[i].defl[k];
+      else if (!std::isnan(poses[i].pos[k]))
+        d[k] = poses[i].pos[k] - (after.pos[k] - after.defl[k]);
+      else
+        have = false;
     }
     if (have) r.deflection_mm = d.norm() * 1e3;
     if (!std::isnan(r.before_mm)) {
@@ -756,11 +786,12 @@ int cmd_calibrate(int argc, char** argv) {
   std::printf("%-14s %12s %12s %12s %12s %9s %9s\n", "pose", "deflection", "before mm", "after mm", "held-out mm",
               "before %", "after %");
   for (const auto& r : report)
-    std::printf("%-14s %12.3f %12.4f %12.4f %12.4f %9.3f %9.3f\n", r.name.c_str(), r.deflection_mm, r.before_mm, r.after_mm,
-                r.cv_mm, 100 * r.before_mm / r.deflection_mm, 100 * r.after_mm / r.deflection_mm);
-  std::printf("EECP error RMS: before %.4f mm, after %.4f mm, leave-one-pose-out %.4f mm (the stated uncertainty "
-              "and the fit's covariance predict %.4f mm); chi2/dof %.3f; %d solver iterations\n",
-              rms_before, rms_after, rms_cv, pred, chi2, fit.iterations);
+    std::printf("%-14s %12.3f %12.4f %12.4f %12.4f %9.3f %9.3f\n", r.name.c_str(), r.deflection_mm, r.before_mm,
+                r.after_mm, r.cv_mm, 100 * r.before_mm / r.deflection_mm, 100 * r.after_mm / r.deflection_mm);
+  std::printf(
+      "EECP error RMS: before %.4f mm, after %.4f mm, leave-one-pose-out %.4f mm (the stated uncertainty "
+      "and the fit's covariance predict %.4f mm); chi2/dof %.3f; %d solver iterations\n",
+      rms_before, rms_after, rms_cv, pred, chi2, fit.iterations);
   for (const auto& h : held) {
     const Param& q = params[h.param];
     char se_text[96];
@@ -820,13 +851,15 @@ int cmd_calibrate(int argc, char** argv) {
         sets += (sets.empty() ? "" : ", ") + num(fitted[k]);
         sets_se += (sets_se.empty() ? "" : ", ") + num(se[k]);
       }
-      if (q.group == Group::kLeverArm && q.index == l) td = "torsion_depth: " + num(fitted[k]) + ", torsion_depth_se: " + num(se[k]);
+      if (q.group == Group::kLeverArm && q.index == l)
+        td = "torsion_depth: " + num(fitted[k]) + ", torsion_depth_se: " + num(se[k]);
     }
     if (sets.empty() && td.empty()) continue;
     if (!geo) y << "geometry:\n";
     geo = true;
     y << "  " << (l ? "l3" : "l2") << ": {";
-    if (!sets.empty()) y << "gage_sets: [" << sets << "], gage_sets_se: [" << sets_se << "]" << (td.empty() ? "" : ", ");
+    if (!sets.empty())
+      y << "gage_sets: [" << sets << "], gage_sets_se: [" << sets_se << "]" << (td.empty() ? "" : ", ");
     y << td << "}\n";
   }
   if (a.fit.count(Group::kGain) || a.fit.count(Group::kOffset)) {
@@ -863,22 +896,24 @@ int cmd_calibrate(int argc, char** argv) {
   if (!json_path.empty()) {
     std::ostringstream j;
     auto jnum = [](double v) { return std::isfinite(v) ? num(v) : std::string("null"); };
-    j << "{\"fit\": \"" << a.fit_text << "\", \"calibration\": " << yaml_str(a.out) << ", \"rms_before_mm\": "
-      << jnum(rms_before) << ", \"rms_after_mm\": " << jnum(rms_after) << ", \"rms_held_out_mm\": " << jnum(rms_cv)
-      << ", \"rms_predicted_mm\": " << jnum(pred) << ", \"chi2_per_dof\": " << jnum(chi2) << ",\n \"poses\": [\n";
+    j << "{\"fit\": \"" << a.fit_text << "\", \"calibration\": " << yaml_str(a.out)
+      << ", \"rms_before_mm\": " << jnum(rms_before) << ", \"rms_after_mm\": " << jnum(rms_after)
+      << ", \"rms_held_out_mm\": " << jnum(rms_cv) << ", \"rms_predicted_mm\": " << jnum(pred)
+      << ", \"chi2_per_dof\": " << jnum(chi2) << ",\n \"poses\": [\n";
     for (size_t i = 0; i < report.size(); ++i) {
       const auto& r = report[i];
-      j << "  {\"name\": " << yaml_str(r.name) << ", \"deflection_mm\": " << jnum(r.deflection_mm) << ", \"before_mm\": "
-        << jnum(r.before_mm) << ", \"after_mm\": " << jnum(r.after_mm) << ", \"held_out_mm\": " << jnum(r.cv_mm) << "}"
-        << (i + 1 < report.size() ? "," : "") << "\n";
+      j << "  {\"name\": " << yaml_str(r.name) << ", \"deflection_mm\": " << jnum(r.deflection_mm)
+        << ", \"before_mm\": " << jnum(r.before_mm) << ", \"after_mm\": " << jnum(r.after_mm)
+        << ", \"held_out_mm\": " << jnum(r.cv_mm) << "}" << (i + 1 < report.size() ? "," : "") << "\n";
     }
     j << " ],\n \"parameters\": [\n";
     for (size_t k = 0; k < params.size(); ++k) {
-      const bool is_held = std::any_of(held.begin(), held.end(), [&](const Held& h) { return h.param == static_cast<int>(k); });
-      j << "  {\"name\": " << yaml_str(param_label(params[k])) << ", \"group\": \"" << calib::group_name(params[k].group)
-        << "\", \"nominal\": " << jnum(params[k].nominal) << ", \"value\": " << jnum(fitted[k]) << ", \"se\": "
-        << jnum(is_held ? kNaN : se[k]) << ", \"held\": " << (is_held ? "true" : "false") << "}"
-        << (k + 1 < params.size() ? "," : "") << "\n";
+      const bool is_held =
+          std::any_of(held.begin(), held.end(), [&](const Held& h) { return h.param == static_cast<int>(k); });
+      j << "  {\"name\": " << yaml_str(param_label(params[k])) << ", \"group\": \""
+        << calib::group_name(params[k].group) << "\", \"nominal\": " << jnum(params[k].nominal)
+        << ", \"value\": " << jnum(fitted[k]) << ", \"se\": " << jnum(is_held ? kNaN : se[k])
+        << ", \"held\": " << (is_held ? "true" : "false") << "}" << (k + 1 < params.size() ? "," : "") << "\n";
     }
     j << " ]}\n";
     if (!write_text(json_path, j.str())) {

@@ -95,10 +95,14 @@ bool has_capability(int bit) {
 
 std::string bytes(double b) {
   char s[32];
-  if (b >= 1e12) std::snprintf(s, sizeof s, "%.1f TB", b / 1e12);
-  else if (b >= 1e9) std::snprintf(s, sizeof s, "%.1f GB", b / 1e9);
-  else if (b >= 1e6) std::snprintf(s, sizeof s, "%.0f MB", b / 1e6);
-  else std::snprintf(s, sizeof s, "%.0f kB", b / 1e3);
+  if (b >= 1e12)
+    std::snprintf(s, sizeof s, "%.1f TB", b / 1e12);
+  else if (b >= 1e9)
+    std::snprintf(s, sizeof s, "%.1f GB", b / 1e9);
+  else if (b >= 1e6)
+    std::snprintf(s, sizeof s, "%.0f MB", b / 1e6);
+  else
+    std::snprintf(s, sizeof s, "%.0f kB", b / 1e3);
   return s;
 }
 
@@ -121,7 +125,8 @@ void check_plugins(const GraphPlan& plan, Report& r) {
                "chown root: FILE; chmod go-w FILE");
       }
     }
-    if (n && !bad) r.ok("plugin folder " + dir + ": " + std::to_string(n) + " plugins, owned and writable as the loader requires");
+    if (n && !bad)
+      r.ok("plugin folder " + dir + ": " + std::to_string(n) + " plugins, owned and writable as the loader requires");
   }
 }
 
@@ -171,7 +176,8 @@ void check_realtime(const GraphPlan& plan, Report& r) {
     getrlimit(RLIMIT_RTPRIO, &rl);
     const std::string limit = rl.rlim_cur == RLIM_INFINITY ? "unlimited" : std::to_string(rl.rlim_cur);
     if (allowed)
-      r.ok("priority fifo:" + std::to_string(prio) + ": allowed (" + (has_capability(23) ? "CAP_SYS_NICE" : "ulimit -r " + limit) + ")");
+      r.ok("priority fifo:" + std::to_string(prio) + ": allowed (" +
+           (has_capability(23) ? "CAP_SYS_NICE" : "ulimit -r " + limit) + ")");
     else
       r.fail("priority fifo:" + std::to_string(prio) + " is not allowed: " + std::strerror(e) + " (ulimit -r " + limit +
                  ", no CAP_SYS_NICE)",
@@ -186,8 +192,8 @@ void check_realtime(const GraphPlan& plan, Report& r) {
     if (has_capability(14))  // CAP_IPC_LOCK (root without it is bound by the limit too)
       r.ok("lock_memory: allowed (CAP_IPC_LOCK)");
     else if (rl.rlim_cur != RLIM_INFINITY && static_cast<double>(rl.rlim_cur) < need)
-      r.fail("lock_memory: true, but ulimit -l allows " + bytes(static_cast<double>(rl.rlim_cur)) + " (the pool alone is " +
-                 bytes(static_cast<double>(plan.pool_bytes)) + ")",
+      r.fail("lock_memory: true, but ulimit -l allows " + bytes(static_cast<double>(rl.rlim_cur)) +
+                 " (the pool alone is " + bytes(static_cast<double>(plan.pool_bytes)) + ")",
              "ulimit -l unlimited; for the service, the drop-in /usr/share/strainflow/systemd/realtime.conf "
              "(LimitMEMLOCK)");
     else
@@ -197,8 +203,10 @@ void check_realtime(const GraphPlan& plan, Report& r) {
 
 std::string micros(uint64_t ns) {
   char s[32];
-  if (ns >= 1'000'000) std::snprintf(s, sizeof s, "%.2f ms", static_cast<double>(ns) / 1e6);
-  else std::snprintf(s, sizeof s, "%.1f us", static_cast<double>(ns) / 1e3);
+  if (ns >= 1'000'000)
+    std::snprintf(s, sizeof s, "%.2f ms", static_cast<double>(ns) / 1e6);
+  else
+    std::snprintf(s, sizeof s, "%.1f us", static_cast<double>(ns) / 1e3);
   return s;
 }
 
@@ -218,9 +226,9 @@ void check_wakeup(const GraphPlan& plan, Report& r) {
   if (!w.cpus.empty() && l.refused.rfind("cpu:", 0) != 0) how += ", " + cpus_text(w.cpus);
   how += rt_kernel ? ", PREEMPT_RT kernel" : ", kernel without PREEMPT_RT";
   if (!l.refused.empty()) how += "; refused: " + l.refused;
-  const std::string what = "wake-up lateness of this machine, a thread sleeping to 10 kHz deadlines for 1 s (" + how + "): p50 " +
-                           micros(l.p50_ns) + ", p99 " + micros(l.p99_ns) + ", max " + micros(l.max_ns) + " (" +
-                           std::to_string(l.samples) + " wakes)";
+  const std::string what = "wake-up lateness of this machine, a thread sleeping to 10 kHz deadlines for 1 s (" + how +
+                           "): p50 " + micros(l.p50_ns) + ", p99 " + micros(l.p99_ns) + ", max " + micros(l.max_ns) +
+                           " (" + std::to_string(l.samples) + " wakes)";
   if (l.max_ns > 1'000'000)
     r.warn(what + ": no run here can promise a worst-case latency below " + micros(l.max_ns),
            std::string(w.fifo_priority ? "" : "priority: fifo:80 on the driver (and the stages); ") +
@@ -279,8 +287,8 @@ void check_dds(const GraphPlan& plan, Report& r) {
     }
     freeifaddrs(ifs);
   }
-  const std::regex named(R"re(<NetworkInterface[^>]*name="([^"]+)")re"), address(R"re(<NetworkInterface[^>]*address="([^"]+)")re"),
-      old(R"(<NetworkInterfaceAddress>\s*([^<\s]+)\s*<)");
+  const std::regex named(R"re(<NetworkInterface[^>]*name="([^"]+)")re"),
+      address(R"re(<NetworkInterface[^>]*address="([^"]+)")re"), old(R"(<NetworkInterfaceAddress>\s*([^<\s]+)\s*<)");
   int seen = 0;
   for (const auto* re : {&named, &address, &old})
     for (std::sregex_iterator it(text.begin(), text.end(), *re), end; it != end; ++it) {
@@ -289,12 +297,15 @@ void check_dds(const GraphPlan& plan, Report& r) {
       if (names.count(v) || addrs.count(v))
         r.ok("CYCLONEDDS_URI: interface " + v + " is up on this machine");
       else
-        r.fail("CYCLONEDDS_URI: interface " + v + " is not on this machine (it has: " + [&] {
-                 std::string s;
-                 for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-                 return s;
-               }() + ")",
-               "name one of this machine's interfaces in the Cyclone XML");
+        r.fail(
+            "CYCLONEDDS_URI: interface " + v + " is not on this machine (it has: " +
+                [&] {
+                  std::string s;
+                  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+                  return s;
+                }() +
+                ")",
+            "name one of this machine's interfaces in the Cyclone XML");
     }
   if (!seen) r.ok("CYCLONEDDS_URI is set (no interface named in it: Cyclone picks one)");
 }
@@ -312,7 +323,8 @@ void check_disk(const GraphPlan& plan, Report& r) {
   for (const auto& n : plan.nodes) {
     if (n.kind != SF_KIND_SINK) continue;
     const std::string path = param(n, "path");
-    if (path.empty() || (n.plugin != "record" && n.plugin != "mcap" && n.plugin != "csv" && n.plugin != "hdf5")) continue;
+    if (path.empty() || (n.plugin != "record" && n.plugin != "mcap" && n.plugin != "csv" && n.plugin != "hdf5"))
+      continue;
     const fs::path dir = fs::absolute(path).parent_path();
     struct statvfs st {};
     if (statvfs(dir.c_str(), &st) != 0) {
@@ -322,7 +334,8 @@ void check_disk(const GraphPlan& plan, Report& r) {
     }
     if (access(dir.c_str(), W_OK) != 0) {
       r.fail("node " + n.name + ": " + dir.string() + " is not writable by this user",
-             "chown the folder to the user that runs strainflow (the service's: strainflow), or write under /var/lib/strainflow");
+             "chown the folder to the user that runs strainflow (the service's: strainflow), or write under "
+             "/var/lib/strainflow");
       continue;
     }
     const double free = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
@@ -339,8 +352,10 @@ void check_disk(const GraphPlan& plan, Report& r) {
     const double hours = free / (per_scan * rate) / 3600;
     char what[256];
     char room[32];
-    if (hours < 1) std::snprintf(room, sizeof room, "%.1f minutes", hours * 60);
-    else std::snprintf(room, sizeof room, "%.1f hours", hours);
+    if (hours < 1)
+      std::snprintf(room, sizeof room, "%.1f minutes", hours * 60);
+    else
+      std::snprintf(room, sizeof room, "%.1f hours", hours);
     std::snprintf(what, sizeof what, "node %s: %s free for %s: %s at %g scans/s (%.0f bytes a scan)", n.name.c_str(),
                   bytes(free).c_str(), path.c_str(), room, rate, per_scan);
     if (hours < 1)
@@ -367,8 +382,10 @@ std::string tcp_answers(const std::string& host, const std::string& port) {
     pollfd p{fd, POLLOUT, 0};
     int err = 0;
     socklen_t len = sizeof err;
-    if (poll(&p, 1, 1000) != 1) why = "no answer within 1 s";
-    else if (getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len) == 0 && err) why = std::strerror(err);
+    if (poll(&p, 1, 1000) != 1)
+      why = "no answer within 1 s";
+    else if (getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len) == 0 && err)
+      why = std::strerror(err);
   }
   if (fd >= 0) close(fd);
   freeaddrinfo(res);
@@ -384,7 +401,8 @@ void check_devices(const GraphPlan& plan, Report& r) {
     a.sin_family = AF_INET;
     a.sin_port = htons(static_cast<uint16_t>(std::atoi(port.c_str())));
     if (inet_pton(AF_INET, bind_to.c_str(), &a.sin_addr) != 1) {
-      r.fail("driver " + d.name + ": bind " + bind_to + " is not an IPv4 address of this machine", "name one (ip -4 addr)");
+      r.fail("driver " + d.name + ": bind " + bind_to + " is not an IPv4 address of this machine",
+             "name one (ip -4 addr)");
     } else if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
       const int e = errno;
       r.fail("driver " + d.name + ": UDP " + bind_to + ":" + port + " cannot be bound: " + std::strerror(e),

@@ -103,9 +103,10 @@ class Reloader {
     if (!same_driver) ++driver_changes_;
     std::fprintf(stderr, "strainflow: reload %d: %s accepted; kept running: %s%s\n", reloads_, a_.graph.c_str(),
                  kept.empty() ? "nothing" : kept.c_str(),
-                 same_driver ? "" : ("; the driver changed: a new one, its sequence numbers continuing after " +
-                                     std::to_string(last_seq) + ", the time it was paused a gap")
-                                        .c_str());
+                 same_driver ? ""
+                             : ("; the driver changed: a new one, its sequence numbers continuing after " +
+                                std::to_string(last_seq) + ", the time it was paused a gap")
+                                   .c_str());
     // Carried instances were bound to the old plan's columns and host: the
     // plan stays, and its host reports the new run.
     if (!carry.nodes.empty()) retired_.push_back(std::move(plan));
@@ -133,7 +134,7 @@ class Reloader {
   const GraphArgs& a_;
   RunLimits limits_;
   int reloads_ = 0, refused_ = 0, driver_changes_ = 0;
-  uint64_t done_scans_ = 0;   // the driver's scans before the current run
+  uint64_t done_scans_ = 0;  // the driver's scans before the current run
   std::vector<std::unique_ptr<GraphPlan>> retired_;
 };
 
@@ -160,7 +161,8 @@ void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
     if (g_reload && !g_signal) {
       g_reload = 0;
       if (!reload) {
-        std::fprintf(stderr, "strainflow: SIGHUP: a --robots run is not reloaded; restart it to apply a changed graph\n");
+        std::fprintf(stderr,
+                     "strainflow: SIGHUP: a --robots run is not reloaded; restart it to apply a changed graph\n");
       } else {
         if (tty) std::fprintf(stderr, "\r\033[K");
         const int r = reload();
@@ -199,8 +201,8 @@ void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
       if (pipes.size() == 1)
         std::fprintf(stderr, "\r\033[K%s", format_status_line(pipes[0]->snapshot(), rate).c_str());
       else
-        std::fprintf(stderr, "\r\033[Kt=%.1fs  %zu pipelines  scans %llu  %.0f scans/s", (now - t0) / 1e9,
-                     pipes.size(), static_cast<unsigned long long>(s), rate);
+        std::fprintf(stderr, "\r\033[Kt=%.1fs  %zu pipelines  scans %llu  %.0f scans/s", (now - t0) / 1e9, pipes.size(),
+                     static_cast<unsigned long long>(s), rate);
       std::fflush(stderr);
     }
   }
@@ -210,9 +212,14 @@ void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
 // The outcome's word and exit code.
 int outcome_of(const Pipeline& pipe, std::string& outcome) {
   switch (pipe.outcome()) {
-    case Outcome::kFailed: outcome = "failed"; return kExitFailed;
-    case Outcome::kCompleted: outcome = "completed"; return kExitCompleted;
-    default: break;
+    case Outcome::kFailed:
+      outcome = "failed";
+      return kExitFailed;
+    case Outcome::kCompleted:
+      outcome = "completed";
+      return kExitCompleted;
+    default:
+      break;
   }
   if (!g_signal) {
     outcome = "completed";  // --duration
@@ -251,7 +258,8 @@ int cmd_run(int argc, char** argv) {
   GraphArgs a;
   std::string err;
   if (!parse_graph_args("run", argc, argv, a, err)) return usage_error("run", err);
-  if (a.view && !a.robots.empty()) return usage_error("run", "--view and --robots: one view per process serves one arm");
+  if (a.view && !a.robots.empty())
+    return usage_error("run", "--view and --robots: one view per process serves one arm");
   install_signals();  // before loading: a reload asked for meanwhile is applied once the run is up
   std::vector<FleetMember> fleet;
   try {
@@ -266,7 +274,8 @@ int cmd_run(int argc, char** argv) {
       std::vector<FileUse> files = m.plan->files;
       files.push_back({"--stats-json", a.stats_json, true});
       std::string why = file_clash(files);
-      if (why.empty() && !(why = not_writable_as_file(a.stats_json)).empty()) why = "--stats-json: '" + a.stats_json + "' " + why;
+      if (why.empty() && !(why = not_writable_as_file(a.stats_json)).empty())
+        why = "--stats-json: '" + a.stats_json + "' " + why;
       if (!why.empty()) return usage_error("run", why);
     }
   RunLimits limits;
@@ -296,7 +305,8 @@ int cmd_run(int argc, char** argv) {
   }
   if (a.verbose)
     for (size_t i = 0; i < pipes.size(); ++i)
-      std::fprintf(stderr, "%s%s", a.robots.empty() ? "" : ("robot " + std::to_string(fleet[i].robot_id) + ": ").c_str(),
+      std::fprintf(stderr, "%s%s",
+                   a.robots.empty() ? "" : ("robot " + std::to_string(fleet[i].robot_id) + ": ").c_str(),
                    format_workers(pipes[i]->snapshot()).c_str());
   std::vector<std::unique_ptr<StatsPublisher>> stats_pubs;
   if (!a.stats_dds.empty()) {

@@ -267,9 +267,11 @@ int cmd_stress(int argc, char** argv) {
         if (!s.fail.empty() && s.target == bad) first_bad = &s;
       char b[512];
       if (good == 0)
-        std::snprintf(b, sizeof b, "not even the first step held: %s", steps.empty() ? "stopped" : steps[0].fail.c_str());
+        std::snprintf(b, sizeof b, "not even the first step held: %s",
+                      steps.empty() ? "stopped" : steps[0].fail.c_str());
       else if (!first_bad)
-        std::snprintf(b, sizeof b, "sustained %.0f scans/s, the highest rate tried (--max-rate or rate_hz's bound)", good);
+        std::snprintf(b, sizeof b, "sustained %.0f scans/s, the highest rate tried (--max-rate or rate_hz's bound)",
+                      good);
       else if (!first_bad->full.empty())
         std::snprintf(b, sizeof b, "sustained %.0f scans/s; at %.0f: %s; limiting node: %s, its queue full", good, bad,
                       first_bad->fail.c_str(), first_bad->full.c_str());

@@ -21,14 +21,15 @@ int cmd_validate(int argc, char** argv) {
                 static_cast<double>(plan.pool_bytes) / 1048576.0);
     for (const auto& n : plan.nodes)
       std::printf("  %-12s %-10s %-7s %-16s worker %d%s%s\n", n.name.c_str(), n.plugin.c_str(), kind_name(n.kind),
-                  n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "", n.worker,
-                  n.fused ? " (fused)" : "", n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
+                  n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "", n.worker, n.fused ? " (fused)" : "",
+                  n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
     std::printf("  threads: %s: %zu workers\n", plan.threads.c_str(), plan.workers.size());
     if (!plan.balance_run.empty())
-      std::printf("  balanced while it runs: %s to %s may move onto worker %d, one node at a time, by their measured "
-                  "costs\n",
-                  plan.nodes[plan.balance_run[0]].name.c_str(),
-                  plan.nodes[plan.balance_run[plan.balance_run.size() - 2]].name.c_str(), plan.nodes[0].worker);
+      std::printf(
+          "  balanced while it runs: %s to %s may move onto worker %d, one node at a time, by their measured "
+          "costs\n",
+          plan.nodes[plan.balance_run[0]].name.c_str(),
+          plan.nodes[plan.balance_run[plan.balance_run.size() - 2]].name.c_str(), plan.nodes[0].worker);
     if (!plan.calibration.file.empty())
       std::printf("  calibration: %s (sha256 %s, created %s): %d channels, %d encoders, %d links' geometry\n",
                   plan.calibration.file.c_str(), plan.calibration.sha256.c_str(),

@@ -15,8 +15,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -158,11 +158,13 @@ int cmd_convert(int argc, char** argv) {
     }
   }
   if (files.size() != 2)
-    return cli::usage_error("convert", files.size() < 2 ? "expected IN and OUT" : "unexpected argument '" + files[2] + "'");
+    return cli::usage_error("convert",
+                            files.size() < 2 ? "expected IN and OUT" : "unexpected argument '" + files[2] + "'");
   const std::string in = files[0], out = files[1];
   if (const std::string why = file_clash({{"IN", in, false}, {"OUT", out, true}}); !why.empty())
     return cli::usage_error("convert", why);
-  if (const std::string why = not_writable_as_file(out); !why.empty()) return cli::usage_error("convert", "OUT '" + out + "' " + why);
+  if (const std::string why = not_writable_as_file(out); !why.empty())
+    return cli::usage_error("convert", "OUT '" + out + "' " + why);
   const bool from_h5 = h5::Reader::is_hdf5(in);
   const bool from_recording = from_h5 || mcap::is_recording(in);
   if (!from_recording && !ends_with(in, ".csv")) {
@@ -173,7 +175,8 @@ int cmd_convert(int argc, char** argv) {
   const bool to_csv = ends_with(out, ".csv"), to_rec = ends_with(out, ".sfrec"), to_mcap = ends_with(out, ".mcap"),
              to_h5 = ends_with(out, ".h5");
   if (!to_csv && !to_rec && !to_mcap && !to_h5) {
-    std::fprintf(stderr, "strainflow convert: OUT '%s': expected a name ending .csv, .sfrec, .mcap or .h5\n", out.c_str());
+    std::fprintf(stderr, "strainflow convert: OUT '%s': expected a name ending .csv, .sfrec, .mcap or .h5\n",
+                 out.c_str());
     return cli::kExitUsage;
   }
   // Written beside OUT and renamed at the end: OUT is whole or untouched.

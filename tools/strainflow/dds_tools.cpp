@@ -2,8 +2,8 @@
 #include "dds_tools.hpp"
 
 #include <strainflow/abi.h>
-#include <strainflow/plugin.hpp>
 #include <unistd.h>
+#include <strainflow/plugin.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -129,7 +129,8 @@ struct SeqTrack {
 
 void print_csv_header(dds::Topic topic) {
   if (topic == dds::Topic::kState) std::printf("robot_id,seq,t,x,y,z,dx,dy,dz,rx,ry,rz,flags\n");
-  if (topic == dds::Topic::kTips) std::printf("robot_id,seq,l2_u,l2_v,l2_w,l2_tx,l2_ty,l2_tz,l3_u,l3_v,l3_w,l3_tx,l3_ty,l3_tz\n");
+  if (topic == dds::Topic::kTips)
+    std::printf("robot_id,seq,l2_u,l2_v,l2_w,l2_tx,l2_ty,l2_tz,l3_u,l3_v,l3_w,l3_tx,l3_ty,l3_tz\n");
   if (topic == dds::Topic::kRaw) std::printf("robot_id,first_seq,count,channel_count\n");
   if (topic == dds::Topic::kStats) std::printf("pipeline,node,plugin,scans_in,scans_out,dropped,gaps,p50_ns,p99_ns\n");
 }
@@ -137,30 +138,37 @@ void print_csv_header(dds::Topic topic) {
 // A sample's robot id (-1: statistics, which have none).
 long long robot_of(dds::Topic topic, const void* sample) {
   switch (topic) {
-    case dds::Topic::kState: return static_cast<const strainflow_EndEffectorState*>(sample)->robot_id;
-    case dds::Topic::kTips: return static_cast<const strainflow_LinkTips*>(sample)->robot_id;
-    case dds::Topic::kRaw: return static_cast<const strainflow_ScanBlock*>(sample)->robot_id;
-    default: return -1;
+    case dds::Topic::kState:
+      return static_cast<const strainflow_EndEffectorState*>(sample)->robot_id;
+    case dds::Topic::kTips:
+      return static_cast<const strainflow_LinkTips*>(sample)->robot_id;
+    case dds::Topic::kRaw:
+      return static_cast<const strainflow_ScanBlock*>(sample)->robot_id;
+    default:
+      return -1;
   }
 }
 
 // A sample's acquisition time (the newest scan's for a block; -1: none).
 int64_t t_acq_of(dds::Topic topic, const void* sample) {
   switch (topic) {
-    case dds::Topic::kState: return static_cast<const strainflow_EndEffectorState*>(sample)->t_acq_ns;
-    case dds::Topic::kTips: return static_cast<const strainflow_LinkTips*>(sample)->t_acq_ns;
+    case dds::Topic::kState:
+      return static_cast<const strainflow_EndEffectorState*>(sample)->t_acq_ns;
+    case dds::Topic::kTips:
+      return static_cast<const strainflow_LinkTips*>(sample)->t_acq_ns;
     case dds::Topic::kRaw: {
       const auto* b = static_cast<const strainflow_ScanBlock*>(sample);
       return b->t_acq_ns._length && b->t_acq_ns._buffer ? b->t_acq_ns._buffer[b->t_acq_ns._length - 1] : -1;
     }
-    default: return -1;
+    default:
+      return -1;
   }
 }
 
 // One sample: counted in `track` and `scans` and printed, unless --robot
 // filters it out (then false).
 bool print_sample(dds::Topic topic, const void* sample, const ToolArgs& a, std::map<uint32_t, SeqTrack>& track,
-                unsigned long long& scans) {
+                  unsigned long long& scans) {
   if (topic == dds::Topic::kState) {
     const auto* s = static_cast<const strainflow_EndEffectorState*>(sample);
     if (a.robot >= 0 && s->robot_id != a.robot) return false;
@@ -168,7 +176,8 @@ bool print_sample(dds::Topic topic, const void* sample, const ToolArgs& a, std::
     ++scans;
     if (!a.quiet)
       std::printf(a.csv ? "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u\n"
-                        : "robot %u seq %llu t %.6f  EECP %.6f %.6f %.6f  deflection %.3e %.3e %.3e  rotation %.3e %.3e %.3e  flags %u\n",
+                        : "robot %u seq %llu t %.6f  EECP %.6f %.6f %.6f  deflection %.3e %.3e %.3e  rotation %.3e "
+                          "%.3e %.3e  flags %u\n",
                   s->robot_id, static_cast<unsigned long long>(s->seq), s->t, s->position.x, s->position.y,
                   s->position.z, s->deflection.x, s->deflection.y, s->deflection.z, s->rotation.x, s->rotation.y,
                   s->rotation.z, s->flags);
@@ -235,7 +244,8 @@ int cmd_echo(int argc, char** argv) {
     while (!g_stop && (a.count == 0 || received < a.count)) {
       if (idle) dds::check_rc(dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100)), "dds_waitset_wait");
       if (const char* bad = ep.incompatible_qos())
-        std::fprintf(stderr, "strainflow echo: a writer of %s offers QoS incompatible with this reader (--profile %s): %s\n",
+        std::fprintf(stderr,
+                     "strainflow echo: a writer of %s offers QoS incompatible with this reader (--profile %s): %s\n",
                      dds::topic_name(topic), a.profile.c_str(), bad);
       for (auto& b : buf) b = nullptr;
       const dds_return_t n = dds_take(cond, buf, info, kMax, kMax);
@@ -271,13 +281,16 @@ int cmd_echo(int argc, char** argv) {
                  scans, span);
     for (const auto& t : track)
       std::fprintf(stderr, "; robot %u: last seq %llu, gaps %llu (%llu scans missing), out of order or repeated %llu",
-                   t.first, static_cast<unsigned long long>(t.second.last), static_cast<unsigned long long>(t.second.gaps),
-                   static_cast<unsigned long long>(t.second.missing), static_cast<unsigned long long>(t.second.disorder));
+                   t.first, static_cast<unsigned long long>(t.second.last),
+                   static_cast<unsigned long long>(t.second.gaps), static_cast<unsigned long long>(t.second.missing),
+                   static_cast<unsigned long long>(t.second.disorder));
     // From acquisition to here: meaningful when the acquiring pipeline runs
     // on this host (acquisition times are its CLOCK_MONOTONIC).
     if (!latency_us.empty()) {
       std::sort(latency_us.begin(), latency_us.end());
-      const auto q = [&](double f) { return static_cast<long long>(latency_us[static_cast<size_t>(f * (latency_us.size() - 1))]); };
+      const auto q = [&](double f) {
+        return static_cast<long long>(latency_us[static_cast<size_t>(f * (latency_us.size() - 1))]);
+      };
       std::fprintf(stderr, "; latency from acquisition (this host's clock) p50 %lld us p99 %lld us max %lld us", q(0.5),
                    q(0.99), static_cast<long long>(latency_us.back()));
     }
@@ -299,13 +312,16 @@ int cmd_monitor(int argc, char** argv) {
     dds::QosSpec q;
     q.profile = "sensor";
     dds::Endpoint ep(a.domain, a.partition, dds::Topic::kStats, q, false);
-    const dds_entity_t cond = dds::check(dds_create_readcondition(ep.entity(), DDS_ANY_STATE), "dds_create_readcondition");
+    const dds_entity_t cond =
+        dds::check(dds_create_readcondition(ep.entity(), DDS_ANY_STATE), "dds_create_readcondition");
     std::map<std::pair<std::string, std::string>, strainflow_NodeStats> latest;
     std::map<std::pair<std::string, std::string>, std::pair<uint64_t, double>> prev;  // scans_out, elapsed
     const bool tty = isatty(1);
     const auto t0 = std::chrono::steady_clock::now();
     while (!g_stop) {
-      struct timespec ts {0, 500'000'000};
+      struct timespec ts {
+        0, 500'000'000
+      };
       nanosleep(&ts, nullptr);
       constexpr int kMax = 256;
       void* buf[kMax] = {};
@@ -319,20 +335,21 @@ int cmd_monitor(int argc, char** argv) {
         }
       if (n > 0) dds::check_rc(dds_return_loan(cond, buf, n), "dds_return_loan");
       if (tty) std::printf("\033[H\033[2J");
-      std::printf("%-16s %-12s %-10s %12s %12s %10s %10s %9s %9s %9s\n", "pipeline", "node", "plugin", "scans/s", "scans out",
-                  "dropped", "gaps", "queue", "p50 us", "p99 us");
+      std::printf("%-16s %-12s %-10s %12s %12s %10s %10s %9s %9s %9s\n", "pipeline", "node", "plugin", "scans/s",
+                  "scans out", "dropped", "gaps", "queue", "p50 us", "p99 us");
       for (const auto& [key, s] : latest) {
         auto& p = prev[key];
         const double dt = s.elapsed_s - p.second;
         const double rate = dt > 0 ? (s.scans_out - p.first) / dt : 0;
         p = {s.scans_out, s.elapsed_s};
-        std::printf("%-16s %-12s %-10s %12.0f %12llu %10llu %10llu %4u/%-4u %9.1f %9.1f\n", s.pipeline, s.node, s.plugin,
-                    rate, static_cast<unsigned long long>(s.scans_out), static_cast<unsigned long long>(s.dropped_scans),
-                    static_cast<unsigned long long>(s.gap_scans), s.queue_hwm, s.queue_capacity, s.latency_p50_ns / 1e3,
-                    s.latency_p99_ns / 1e3);
+        std::printf("%-16s %-12s %-10s %12.0f %12llu %10llu %10llu %4u/%-4u %9.1f %9.1f\n", s.pipeline, s.node,
+                    s.plugin, rate, static_cast<unsigned long long>(s.scans_out),
+                    static_cast<unsigned long long>(s.dropped_scans), static_cast<unsigned long long>(s.gap_scans),
+                    s.queue_hwm, s.queue_capacity, s.latency_p50_ns / 1e3, s.latency_p99_ns / 1e3);
       }
       std::fflush(stdout);
-      if (a.timeout_s > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > a.timeout_s) break;
+      if (a.timeout_s > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > a.timeout_s)
+        break;
     }
     return 0;
   } catch (const std::exception& e) {

@@ -36,8 +36,9 @@ bool parse_robot_list(const std::string& text, std::vector<uint32_t>& out, std::
     const std::string item = text.substr(from, comma - from);
     const size_t dash = item.find('-');
     uint64_t lo = 0, hi = 0;
-    const bool ok = dash == std::string::npos ? parse_id(item, lo) && (hi = lo, true)
-                                              : parse_id(item.substr(0, dash), lo) && parse_id(item.substr(dash + 1), hi);
+    const bool ok = dash == std::string::npos
+                        ? parse_id(item, lo) && (hi = lo, true)
+                        : parse_id(item.substr(0, dash), lo) && parse_id(item.substr(dash + 1), hi);
     if (!ok || hi < lo) {
       err = "--robots: expected robot ids like 1-16 or 1,3,5-8 (each in [0, 4294967295]), found '" + item + "'";
       return false;
@@ -78,13 +79,14 @@ std::vector<FleetMember> load_fleet(const GraphArgs& a) {
     for (const auto& [k, v] : n.params)
       if (k == "robot_id") keyed.push_back(n.name);
   if (keyed.empty())
-    throw std::invalid_argument(a.graph + ": --robots: no node has a robot_id parameter (dds, dds_in, ...): every "
+    throw std::invalid_argument(a.graph +
+                                ": --robots: no node has a robot_id parameter (dds, dds_in, ...): every "
                                 "copy would be the same robot");
   for (const uint32_t id : a.robots) {
     std::vector<std::string> sets = sets_for(id);
     for (const auto& n : keyed) sets.push_back("nodes." + n + ".robot_id=" + std::to_string(id));
-    fleet.push_back({id, std::make_unique<GraphPlan>(
-                             load_graph_text(substitute(text, id), a.graph + " (robot " + std::to_string(id) + ")", sets))});
+    fleet.push_back({id, std::make_unique<GraphPlan>(load_graph_text(
+                             substitute(text, id), a.graph + " (robot " + std::to_string(id) + ")", sets))});
   }
   // Copies that would write one file: a `path` without {robot}.
   if (fleet.size() > 1)
@@ -93,9 +95,8 @@ std::vector<FleetMember> load_fleet(const GraphArgs& a) {
         if (k == "path" && !v.empty())
           for (const auto& [k1, v1] : fleet[1].plan->nodes[i].params)
             if (k1 == k && v1 == v)
-              throw std::invalid_argument(a.graph + ": --robots: nodes." + fleet[0].plan->nodes[i].name +
-                                          ".path is '" + v + "' for every robot: put {robot} in it ('" +
-                                          "est-{robot}.csv')");
+              throw std::invalid_argument(a.graph + ": --robots: nodes." + fleet[0].plan->nodes[i].name + ".path is '" +
+                                          v + "' for every robot: put {robot} in it ('" + "est-{robot}.csv')");
   // One robot's output on another's input or output.
   std::vector<FileUse> all{{"the graph file", a.graph, false}};
   for (const auto& m : fleet)
@@ -103,7 +104,8 @@ std::vector<FleetMember> load_fleet(const GraphArgs& a) {
       u.key = "robot " + std::to_string(m.robot_id) + ": " + u.key;
       all.push_back(std::move(u));
     }
-  if (const std::string why = file_clash(all); !why.empty()) throw std::invalid_argument(a.graph + ": --robots: " + why);
+  if (const std::string why = file_clash(all); !why.empty())
+    throw std::invalid_argument(a.graph + ": --robots: " + why);
   return fleet;
 }
 

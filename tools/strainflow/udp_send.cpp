@@ -39,16 +39,19 @@ bool parse_options(int argc, char** argv, Options& o, std::string& err) {
     const char* flag;
     unsigned long long* v;
     unsigned long long lo, hi;
-  } counts[] = {{"--port", &o.port, 1, 65535},       {"--board", &o.board, 0, 4294967295ull},
-                {"--channels", &o.channels, 1, 8000}, {"--scans-per-packet", &o.per, 1, 65535},
+  } counts[] = {{"--port", &o.port, 1, 65535},          {"--board", &o.board, 0, 4294967295ull},
+                {"--channels", &o.channels, 1, 8000},   {"--scans-per-packet", &o.per, 1, 65535},
                 {"--packets", &o.packets, 1, 1u << 31}, {"--window", &o.window, 0, 1u << 20},
-                {"--seed", &o.seed, 0, ~0ull},         {"--first-seq", &o.first, 0, 1ull << 62}};
+                {"--seed", &o.seed, 0, ~0ull},          {"--first-seq", &o.first, 0, 1ull << 62}};
   struct Number {
     const char* flag;
     double* v;
     double lo, hi;
-  } numbers[] = {{"--rate", &o.rate, 0, 1e7},   {"--loss", &o.loss, 0, 1},       {"--dup", &o.dup, 0, 1},
-                 {"--reorder", &o.reorder, 0, 1}, {"--garbage", &o.garbage, 0, 1}};
+  } numbers[] = {{"--rate", &o.rate, 0, 1e7},
+                 {"--loss", &o.loss, 0, 1},
+                 {"--dup", &o.dup, 0, 1},
+                 {"--reorder", &o.reorder, 0, 1},
+                 {"--garbage", &o.garbage, 0, 1}};
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (!cli::is_flag("udp-send", a)) {
@@ -63,12 +66,16 @@ bool parse_options(int argc, char** argv, Options& o, std::string& err) {
     if (a == "--host") o.host = v;
     for (auto& c : counts)
       if (a == c.flag && (!cli::option_count(a, v, *c.v, err) || *c.v < c.lo || *c.v > c.hi)) {
-        if (err.empty()) err = a + ": expected a whole number in [" + std::to_string(c.lo) + ", " + std::to_string(c.hi) + "], found '" + v + "'";
+        if (err.empty())
+          err = a + ": expected a whole number in [" + std::to_string(c.lo) + ", " + std::to_string(c.hi) +
+                "], found '" + v + "'";
         return false;
       }
     for (auto& n : numbers)
       if (a == n.flag && (!cli::option_number(a, v, *n.v, err) || *n.v < n.lo || *n.v > n.hi)) {
-        if (err.empty()) err = a + ": expected a number in [" + cli::format_number(n.lo) + ", " + cli::format_number(n.hi) + "], found '" + v + "'";
+        if (err.empty())
+          err = a + ": expected a number in [" + cli::format_number(n.lo) + ", " + cli::format_number(n.hi) +
+                "], found '" + v + "'";
         return false;
       }
   }
@@ -175,8 +182,10 @@ int cmd_udp_send(int argc, char** argv) {
     }
   }
   ::close(fd);
-  std::printf("udp-send: %llu packets of %llu scans, %llu sent, lost %llu (%llu scans), duplicated %llu, reordered %llu, garbage %llu\n",
-              o.packets, o.per, sent, lost, lost * o.per, dups, swaps, junk);
+  std::printf(
+      "udp-send: %llu packets of %llu scans, %llu sent, lost %llu (%llu scans), duplicated %llu, reordered %llu, "
+      "garbage %llu\n",
+      o.packets, o.per, sent, lost, lost * o.per, dups, swaps, junk);
   return 0;
 }
 

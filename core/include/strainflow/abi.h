@@ -30,12 +30,13 @@ extern "C" {
 #endif
 
 #define SF_ABI_MAJOR 1
-#define SF_ABI_MINOR 5  /* 1.1: sf_binding carries the graph and robot texts;
-                           1.2: sf_io.decimation, maps as flagged strings;
-                           1.3: structured values (lists, maps) through create_values,
-                                SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key;
-                           1.4: sf_binding.host: the run's per-node statistics;
-                           1.5: sf_plugin_descriptor.hints (scheduling) */
+#define SF_ABI_MINOR                                                 \
+  5 /* 1.1: sf_binding carries the graph and robot texts;            \
+       1.2: sf_io.decimation, maps as flagged strings;               \
+       1.3: structured values (lists, maps) through create_values,   \
+            SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key; \
+       1.4: sf_binding.host: the run's per-node statistics;          \
+       1.5: sf_plugin_descriptor.hints (scheduling) */
 
 /* The one symbol every plugin exports. */
 #define SF_DESCRIPTOR_SYMBOL "sf_get_plugin_descriptor"
@@ -43,8 +44,8 @@ extern "C" {
 /* Status codes returned by every hot-path call. Negative is failure. */
 enum {
   SF_OK = 0,
-  SF_END = 1,          /* driver: no more data (end of file, --scans reached) */
-  SF_ERROR = -1,       /* failure; the message is in sf_error_sink */
+  SF_END = 1,    /* driver: no more data (end of file, --scans reached) */
+  SF_ERROR = -1, /* failure; the message is in sf_error_sink */
   SF_EINVAL = -2,
 };
 
@@ -70,18 +71,21 @@ typedef enum sf_param_type {
 #define SF_PARAM_REQUIRED 0x1u
 #define SF_PARAM_HAS_RANGE 0x2u /* min/max are meaningful */
 #define SF_PARAM_ALLOW_MAX 0x4u /* numeric parameter also accepts "max" */
-#define SF_PARAM_INPUT_FILE 0x8u /* string naming a file to read: a relative path in
-                                    the graph file is resolved against the graph's
-                                    folder (from --set, against the working folder);
-                                    the host refuses one that is not a regular file */
-#define SF_PARAM_OUTPUT_FILE 0x20u /* ABI >= 1.3, string naming a file to create or
-                                      truncate: the host refuses a path that exists
-                                      and is not a regular file (a FIFO, a folder) */
-#define SF_PARAM_MAP_V12 0x10u /* ABI 1.2's map, a flag on SF_PARAM_STRING: the graph gives
-                                  a map as for SF_PARAM_MAP, and create() receives it as
-                                  text, one line per entry, "name\tkey=value\tkey=value"
-                                  (a scalar entry: "name\t=value"). Still accepted from
-                                  plugins built for 1.2; new plugins use SF_PARAM_MAP. */
+#define SF_PARAM_INPUT_FILE                                \
+  0x8u /* string naming a file to read: a relative path in \
+          the graph file is resolved against the graph's   \
+          folder (from --set, against the working folder); \
+          the host refuses one that is not a regular file */
+#define SF_PARAM_OUTPUT_FILE                             \
+  0x20u /* ABI >= 1.3, string naming a file to create or \
+           truncate: the host refuses a path that exists \
+           and is not a regular file (a FIFO, a folder) */
+#define SF_PARAM_MAP_V12                                             \
+  0x10u /* ABI 1.2's map, a flag on SF_PARAM_STRING: the graph gives \
+           a map as for SF_PARAM_MAP, and create() receives it as    \
+           text, one line per entry, "name\tkey=value\tkey=value"    \
+           (a scalar entry: "name\t=value"). Still accepted from     \
+           plugins built for 1.2; new plugins use SF_PARAM_MAP. */
 
 typedef struct sf_param_desc {
   const char* name;
@@ -112,10 +116,10 @@ typedef enum sf_value_kind {
 
 typedef struct sf_value {
   sf_value_kind kind;
-  const char* text;              /* SF_VALUE_SCALAR; "" otherwise */
-  uint32_t n;                    /* SF_VALUE_LIST, SF_VALUE_MAP: item count */
-  const struct sf_value* items;  /* the items */
-  const char* const* keys;       /* SF_VALUE_MAP: each item's key */
+  const char* text;             /* SF_VALUE_SCALAR; "" otherwise */
+  uint32_t n;                   /* SF_VALUE_LIST, SF_VALUE_MAP: item count */
+  const struct sf_value* items; /* the items */
+  const char* const* keys;      /* SF_VALUE_MAP: each item's key */
 } sf_value;
 
 /* Robot geometry (docs/model.md sections 1, 5 and 7), parsed and validated
@@ -123,19 +127,19 @@ typedef struct sf_value {
 #define SF_MAX_GAGE_SETS 8
 
 typedef struct sf_link_geometry {
-  double length;          /* L, m */
-  uint32_t n_sets;        /* gage sets of four on the link: 3 (docs/model.md) up to SF_MAX_GAGE_SETS */
+  double length;                   /* L, m */
+  uint32_t n_sets;                 /* gage sets of four on the link: 3 (docs/model.md) up to SF_MAX_GAGE_SETS */
   double gage_x[SF_MAX_GAGE_SETS]; /* 0 < x1 < ... < xn <= L, m from the clamped end */
-  double rosette_x;       /* m */
-  double h, b;            /* section depth (+-y faces) and width (+-z), m */
-  double torsion_depth;   /* lever arm for twist, m */
-  double wall;            /* tube wall thickness (simulation only), m; 0 = solid */
+  double rosette_x;                /* m */
+  double h, b;                     /* section depth (+-y faces) and width (+-z), m */
+  double torsion_depth;            /* lever arm for twist, m */
+  double wall;                     /* tube wall thickness (simulation only), m; 0 = solid */
 } sf_link_geometry;
 
 typedef struct sf_actuator_geometry {
-  double a, b;   /* attachment distances from the joint, m */
-  double psi0;   /* included angle at zero joint angle, rad */
-  double sign;   /* +1: extending turns the link toward +Z; -1 toward -Z */
+  double a, b; /* attachment distances from the joint, m */
+  double psi0; /* included angle at zero joint angle, rad */
+  double sign; /* +1: extending turns the link toward +Z; -1 toward -Z */
 } sf_actuator_geometry;
 
 typedef struct sf_robot {
@@ -147,7 +151,7 @@ typedef struct sf_robot {
   int32_t joint2_rigid; /* 0: pinned in the arm plane (default), 1: rigid */
   sf_actuator_geometry act_ab, act_de;
   double youngs_modulus, shear_modulus, poisson; /* simulation only */
-  double density;       /* kg/m^3, simulation only */
+  double density;                                /* kg/m^3, simulation only */
   double reserved[16];
 } sf_robot;
 
@@ -157,12 +161,12 @@ typedef struct sf_robot {
  * a node ORs its quality bits into flags[flag_col * capacity + i]; what a
  * scan "carries" is the OR of the flag columns on its path. */
 typedef struct sf_block {
-  uint32_t n;          /* scans filled */
-  uint32_t capacity;   /* column stride in scans (>= the graph's block_size) */
-  double* data;        /* n_columns * capacity */
-  uint64_t* seq;       /* per scan sequence number */
-  int64_t* t_ns;       /* per scan acquisition time, CLOCK_MONOTONIC ns */
-  uint32_t* flags;     /* n_flag_columns * capacity */
+  uint32_t n;        /* scans filled */
+  uint32_t capacity; /* column stride in scans (>= the graph's block_size) */
+  double* data;      /* n_columns * capacity */
+  uint64_t* seq;     /* per scan sequence number */
+  int64_t* t_ns;     /* per scan acquisition time, CLOCK_MONOTONIC ns */
+  uint32_t* flags;   /* n_flag_columns * capacity */
   void* reserved[4];
 } sf_block;
 
@@ -175,19 +179,20 @@ typedef struct sf_block {
 /* ABI >= 1.4: the run's statistics, per node, as the summary table and
  * --stats-json report them, for a sink that shows or exports them (the
  * view sink's table and /metrics). */
-#define SF_LAT_BUCKETS 24 /* lat_below[k]: scans with latency < 2^(10+k) ns, k = 0..23
-                             (1.024 us .. 8.6 s), cumulative, exact */
+#define SF_LAT_BUCKETS                                            \
+  24 /* lat_below[k]: scans with latency < 2^(10+k) ns, k = 0..23 \
+        (1.024 us .. 8.6 s), cumulative, exact */
 
 typedef struct sf_node_stats {
   const char* name;   /* the node's name in the graph; valid until destroy() */
   const char* plugin; /* its plugin */
   const char* kind;   /* "driver", "stage" or "sink" */
   uint64_t scans_in, scans_out, blocks;
-  uint64_t dropped_scans, dropped_blocks; /* evicted from a full `drop` input edge */
+  uint64_t dropped_scans, dropped_blocks;          /* evicted from a full `drop` input edge */
   uint64_t queue_depth, queue_hwm, queue_capacity; /* the input edge, in blocks (0 for the driver) */
-  uint64_t gap_scans;  /* sinks: scans the driver lost before they reached the pipeline */
-  uint64_t drop_seen;  /* sinks: scans missing because an edge upstream dropped them */
-  uint64_t disorder;   /* sinks: scans whose sequence number went backwards */
+  uint64_t gap_scans;                              /* sinks: scans the driver lost before they reached the pipeline */
+  uint64_t drop_seen;                              /* sinks: scans missing because an edge upstream dropped them */
+  uint64_t disorder;                               /* sinks: scans whose sequence number went backwards */
   double busy_fraction;
   uint64_t busy_ns;
   uint64_t lat_count, lat_sum_ns, lat_p50_ns, lat_p99_ns, lat_max_ns; /* from acquisition to done here */
@@ -196,9 +201,9 @@ typedef struct sf_node_stats {
 } sf_node_stats;
 
 typedef enum sf_run_state {
-  SF_RUN_IDLE = 0,    /* no run yet (validate, the plugin harness) */
-  SF_RUN_ACTIVE = 1,  /* threads running: counters move */
-  SF_RUN_ENDED = 2    /* every node has finished: the counters are final */
+  SF_RUN_IDLE = 0,   /* no run yet (validate, the plugin harness) */
+  SF_RUN_ACTIVE = 1, /* threads running: counters move */
+  SF_RUN_ENDED = 2   /* every node has finished: the counters are final */
 } sf_run_state;
 
 typedef struct sf_run_stats {
@@ -224,19 +229,19 @@ typedef struct sf_host {
 /* Where a node's channels live in the block, set once by bind(). */
 typedef struct sf_binding {
   uint32_t n_inputs;
-  const int32_t* input_cols;   /* for each name io() listed as input */
+  const int32_t* input_cols; /* for each name io() listed as input */
   uint32_t n_outputs;
-  const int32_t* output_cols;  /* for each name io() listed as output */
-  int32_t flag_col;            /* this node's own flag column (-1 for sinks) */
-  uint32_t n_visible;          /* every channel upstream of this node */
+  const int32_t* output_cols; /* for each name io() listed as output */
+  int32_t flag_col;           /* this node's own flag column (-1 for sinks) */
+  uint32_t n_visible;         /* every channel upstream of this node */
   const char* const* visible_names;
   const int32_t* visible_cols;
-  uint32_t n_visible_flags;    /* flag columns on the path, for sinks */
+  uint32_t n_visible_flags; /* flag columns on the path, for sinks */
   const int32_t* visible_flag_cols;
-  const char* graph_yaml;      /* ABI >= 1.1: the graph after --set (provenance for recorders);
-                                  like robot_yaml, valid during bind(): copy what you keep */
-  const char* robot_yaml;      /* ABI >= 1.1: the robot file's text */
-  const sf_host* host;         /* ABI >= 1.4: the host's services; valid until destroy() */
+  const char* graph_yaml; /* ABI >= 1.1: the graph after --set (provenance for recorders);
+                             like robot_yaml, valid during bind(): copy what you keep */
+  const char* robot_yaml; /* ABI >= 1.1: the robot file's text */
+  const sf_host* host;    /* ABI >= 1.4: the host's services; valid until destroy() */
   void* reserved[1];
 } sf_binding;
 
@@ -282,8 +287,7 @@ typedef struct sf_plugin_descriptor {
   const sf_param_desc* params;
   uint32_t n_params;
 
-  sf_instance* (*create)(const sf_kv* params, uint32_t n_params, const sf_robot* robot,
-                         sf_error_sink* err);
+  sf_instance* (*create)(const sf_kv* params, uint32_t n_params, const sf_robot* robot, sf_error_sink* err);
   void (*destroy)(sf_instance*);
   int (*io)(sf_instance*, sf_io* out, sf_error_sink* err);
   int (*bind)(sf_instance*, const sf_binding*, sf_error_sink* err);
@@ -301,8 +305,8 @@ typedef struct sf_plugin_descriptor {
   /* ABI >= 1.3 (NULL before): create() with every parameter also as a
    * structured value (values[i] belongs to params[i]); the host calls it
    * instead of create() when it is set, with err->key for the key path. */
-  sf_instance* (*create_values)(const sf_kv* params, const sf_value* values, uint32_t n_params,
-                                const sf_robot* robot, sf_error_sink* err);
+  sf_instance* (*create_values)(const sf_kv* params, const sf_value* values, uint32_t n_params, const sf_robot* robot,
+                                sf_error_sink* err);
 
   /* ABI >= 1.5 (NULL before: none): what the scheduler should know, a
    * comma-separated list. "io": process() writes files or sockets and may

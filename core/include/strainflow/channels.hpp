@@ -15,7 +15,7 @@
 
 namespace sf::channels {
 
-inline constexpr int kFlexLinks = 2;            // links 2 and 3
+inline constexpr int kFlexLinks = 2;  // links 2 and 3
 inline constexpr const char* kLinkPrefix[kFlexLinks] = {"l2_", "l3_"};
 
 // One link's strains, in the order the tip matrices use: set j's four
@@ -104,7 +104,7 @@ inline std::vector<std::string> board_channels(const sf_robot& r, const std::vec
     for (size_t j = 0; j < i; ++j)
       if (out[i] == out[j])
         throw sf::ParamError("channels", "'" + out[i] + "' appears twice" +
-                                    (out[i] == own ? " (the driver writes '" + own + "' itself)" : ""));
+                                             (out[i] == own ? " (the driver writes '" + own + "' itself)" : ""));
   return out;
 }
 
@@ -157,13 +157,25 @@ inline std::vector<std::string> global_outputs() {
 // The sim's truth channels, each the sim's own closed-form value: local tip
 // displacements, the EECP position and deflection in G, the links' twist.
 enum Truth {
-  kTrueL2U, kTrueL2V, kTrueL2W, kTrueL3U, kTrueL3V, kTrueL3W,
-  kTrueX, kTrueY, kTrueZ, kTrueDx, kTrueDy, kTrueDz,
-  kTrueL2Tx, kTrueL3Tx, kTruths
+  kTrueL2U,
+  kTrueL2V,
+  kTrueL2W,
+  kTrueL3U,
+  kTrueL3V,
+  kTrueL3W,
+  kTrueX,
+  kTrueY,
+  kTrueZ,
+  kTrueDx,
+  kTrueDy,
+  kTrueDz,
+  kTrueL2Tx,
+  kTrueL3Tx,
+  kTruths
 };
-inline constexpr const char* kTruthNames[kTruths] = {
-    "true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x",
-    "true_y",    "true_z",    "true_dx",   "true_dy",   "true_dz",   "true_l2_tx", "true_l3_tx"};
+inline constexpr const char* kTruthNames[kTruths] = {"true_l2_u", "true_l2_v", "true_l2_w",  "true_l3_u", "true_l3_v",
+                                                     "true_l3_w", "true_x",    "true_y",     "true_z",    "true_dx",
+                                                     "true_dy",   "true_dz",   "true_l2_tx", "true_l3_tx"};
 
 // The Estimate CSV's value columns after seq and t (docs/model.md section
 // 6): the EECP's position, deflection and rotation, then both links' tips;
@@ -179,12 +191,21 @@ inline std::vector<std::string> estimate_columns() {
 // map, docs/model.md section 1): world (z up) -> G (y up) -> base (the arm
 // plane P, turned by the yaw) -> link2 (link 2's root at B) -> link2_tip
 // (its deflected tip) -> link3 (turned by the elbow) -> link3_tip -> eecp.
-enum Frame { kFrameWorld, kFrameGlobal, kFrameBase, kFrameLink2, kFrameLink2Tip, kFrameLink3, kFrameLink3Tip,
-             kFrameEecp, kFrames };
-inline constexpr const char* kFrameKeys[kFrames] = {"world", "global", "base", "link2",
-                                                     "link2_tip", "link3", "link3_tip", "eecp"};
-inline constexpr const char* kFrameDefaults[kFrames] = {"world", "strainflow_G", "base_link", "link2",
-                                                         "link2_tip", "link3", "link3_tip", "eecp"};
+enum Frame {
+  kFrameWorld,
+  kFrameGlobal,
+  kFrameBase,
+  kFrameLink2,
+  kFrameLink2Tip,
+  kFrameLink3,
+  kFrameLink3Tip,
+  kFrameEecp,
+  kFrames
+};
+inline constexpr const char* kFrameKeys[kFrames] = {"world",     "global", "base",      "link2",
+                                                    "link2_tip", "link3",  "link3_tip", "eecp"};
+inline constexpr const char* kFrameDefaults[kFrames] = {"world",     "strainflow_G", "base_link", "link2",
+                                                        "link2_tip", "link3",        "link3_tip", "eecp"};
 // A ROS 2 frame id as tf2 accepts it: not empty, no leading '/', letters,
 // digits, '_', '/' and '.' only. "" if fine, else why not.
 inline std::string frame_id_error(const std::string& id) {

@@ -186,12 +186,8 @@ inline void sleep_until_ns(int64_t t_ns) {
 
 // Column access: channel `col` of a block is contiguous across its scans.
 inline double* column(sf_block& b, int32_t col) { return b.data + static_cast<size_t>(col) * b.capacity; }
-inline const double* column(const sf_block& b, int32_t col) {
-  return b.data + static_cast<size_t>(col) * b.capacity;
-}
-inline uint32_t* flag_column(sf_block& b, int32_t col) {
-  return b.flags + static_cast<size_t>(col) * b.capacity;
-}
+inline const double* column(const sf_block& b, int32_t col) { return b.data + static_cast<size_t>(col) * b.capacity; }
+inline uint32_t* flag_column(sf_block& b, int32_t col) { return b.flags + static_cast<size_t>(col) * b.capacity; }
 
 // ABI >= 1.4: the run's per-node statistics through the binding's host
 // (sf_host.node_stats), into `nodes`; false when the host offers none. Not
@@ -217,9 +213,7 @@ class Node {
   virtual void start() {}
   virtual void stop() {}
   // Drivers.
-  virtual int read(sf_block&, uint32_t /*max*/, int64_t /*timeout_ns*/) {
-    return fail("this plugin is not a driver");
-  }
+  virtual int read(sf_block&, uint32_t /*max*/, int64_t /*timeout_ns*/) { return fail("this plugin is not a driver"); }
   // Stages and sinks.
   virtual int process(sf_block&) { return fail("this plugin does not process blocks"); }
   virtual void flush() {}
@@ -230,8 +224,8 @@ class Node {
     out_ptrs_.clear();
     for (auto& s : inputs_) in_ptrs_.push_back(s.c_str());
     for (auto& s : outputs_) out_ptrs_.push_back(s.c_str());
-    return sf_io{static_cast<uint32_t>(in_ptrs_.size()), in_ptrs_.data(),
-                 static_cast<uint32_t>(out_ptrs_.size()), out_ptrs_.data(), decimation_};
+    return sf_io{static_cast<uint32_t>(in_ptrs_.size()), in_ptrs_.data(), static_cast<uint32_t>(out_ptrs_.size()),
+                 out_ptrs_.data(), decimation_};
   }
   const std::string& last_error() const { return error_; }
 
@@ -365,9 +359,9 @@ constexpr const char* hints_of() {
 }
 
 template <class T>
-constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, const char* version,
-                                               const char* role, const char* description,
-                                               const sf_param_desc* params, uint32_t n_params) {
+constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, const char* version, const char* role,
+                                               const char* description, const sf_param_desc* params,
+                                               uint32_t n_params) {
   return sf_plugin_descriptor{SF_ABI_MAJOR,
                               SF_ABI_MINOR,
                               static_cast<uint32_t>(sizeof(sf_plugin_descriptor)),
@@ -398,19 +392,19 @@ constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, c
 #define STRAINFLOW_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
 
 // Declares the plugin. PARAMS is a static array of sf_param_desc.
-#define STRAINFLOW_PLUGIN(CLASS, KIND, NAME, VERSION, ROLE, DESCRIPTION, PARAMS)                      \
-  STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {                   \
-    static const sf_plugin_descriptor d = ::sf::detail::make_descriptor<CLASS>(                          \
+#define STRAINFLOW_PLUGIN(CLASS, KIND, NAME, VERSION, ROLE, DESCRIPTION, PARAMS)                                      \
+  STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {                               \
+    static const sf_plugin_descriptor d = ::sf::detail::make_descriptor<CLASS>(                                       \
         KIND, NAME, VERSION, ROLE, DESCRIPTION, PARAMS, static_cast<uint32_t>(sizeof(PARAMS) / sizeof((PARAMS)[0]))); \
-    return &d;                                                                                           \
+    return &d;                                                                                                        \
   }
 
 // The same, for a plugin without parameters.
-#define STRAINFLOW_PLUGIN_NO_PARAMS(CLASS, KIND, NAME, VERSION, ROLE, DESCRIPTION)                       \
-  STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {                   \
-    static const sf_plugin_descriptor d =                                                                \
-        ::sf::detail::make_descriptor<CLASS>(KIND, NAME, VERSION, ROLE, DESCRIPTION, nullptr, 0);        \
-    return &d;                                                                                           \
+#define STRAINFLOW_PLUGIN_NO_PARAMS(CLASS, KIND, NAME, VERSION, ROLE, DESCRIPTION)                \
+  STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {           \
+    static const sf_plugin_descriptor d =                                                         \
+        ::sf::detail::make_descriptor<CLASS>(KIND, NAME, VERSION, ROLE, DESCRIPTION, nullptr, 0); \
+    return &d;                                                                                    \
   }
 
 // Convenience constructors for schema entries.

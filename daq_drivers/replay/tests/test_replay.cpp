@@ -59,10 +59,10 @@ TEST_F(ReplayTest, AByteOrderMarkIsNotPartOfTheFirstName) {
 TEST_F(ReplayTest, BackwardsAndRepeatedScansAreCountedOneByOne) {
   // 0 1 2 2 1 3 5: the second 2 and the 1 go back (2), 4 is missing (1).
   const std::string p = csv("seq,t,x\n0,0,0\n1,0,0\n2,0,0\n2,0,0\n1,0,0\n3,0,0\n5,0,0\n");
-  sf::GraphPlan plan = sf::load_graph_text(
-      "robot: " + sf::test::kRobot + "\nnodes:\n  src: {plugin: replay, path: " + p +
-          ", speed: 0}\n  out: {plugin: null, input: src}\n",
-      "replay.yaml");
+  sf::GraphPlan plan =
+      sf::load_graph_text("robot: " + sf::test::kRobot + "\nnodes:\n  src: {plugin: replay, path: " + p +
+                              ", speed: 0}\n  out: {plugin: null, input: src}\n",
+                          "replay.yaml");
   sf::Pipeline pipe(plan);
   pipe.start();
   while (!pipe.finished()) std::this_thread::sleep_for(std::chrono::milliseconds(2));

@@ -4,9 +4,9 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
-#include <strainflow/testing/harness.hpp>
 #include <sys/socket.h>
 #include <unistd.h>
+#include <strainflow/testing/harness.hpp>
 
 #include <cstring>
 #include <vector>

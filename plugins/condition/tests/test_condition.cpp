@@ -8,8 +8,8 @@
 #include <strainflow/plugin.hpp>
 #include <strainflow/testing/harness.hpp>
 
-#include <algorithm>
 #include <unistd.h>
+#include <algorithm>
 
 #include <cmath>
 #include <filesystem>
@@ -115,8 +115,10 @@ TEST(ConditionPlugin, MistakesAreRefusedNamingTheirKey) {
                 .find("decimate: keeping 1 in 10 of 1000 Hz leaves 100 Hz; set lowpass_hz below its Nyquist "
                       "frequency, 50 Hz"),
             std::string::npos);
-  EXPECT_NE(refusal("{lowpass_hz: 10}").find("sample_rate_hz: the filters need the board's scan rate"), std::string::npos);
-  EXPECT_NE(refusal("{bridge: diagonal}").find("condition.bridge: expected one of quarter|half|full"), std::string::npos)
+  EXPECT_NE(refusal("{lowpass_hz: 10}").find("sample_rate_hz: the filters need the board's scan rate"),
+            std::string::npos);
+  EXPECT_NE(refusal("{bridge: diagonal}").find("condition.bridge: expected one of quarter|half|full"),
+            std::string::npos)
       << refusal("{bridge: diagonal}");
   EXPECT_EQ(refusal("{source: strain, lowpass_hz: 10, sample_rate_hz: 1000}"), "");
 }
@@ -124,7 +126,8 @@ TEST(ConditionPlugin, MistakesAreRefusedNamingTheirKey) {
 // A calibration file's offsets and gains are finite numbers, or refused
 // naming the file and line.
 TEST(ConditionPlugin, CalibrationValuesMustBeFinite) {
-  const std::string cal = (std::filesystem::temp_directory_path() / ("sf_cal_" + std::to_string(::getpid()) + ".csv")).string();
+  const std::string cal =
+      (std::filesystem::temp_directory_path() / ("sf_cal_" + std::to_string(::getpid()) + ".csv")).string();
   for (const char* row : {"l2_s1_g1,nan,1", "l2_s1_g1,0,inf", "l2_s1_g1,1e999,1", "l2_s1_g1,0.001,x"}) {
     std::ofstream(cal) << "channel,offset,gain\nl2_s1_g2,0.001,1\n" << row << "\n";
     const std::string m = refusal("{calibration: " + cal + "}");

@@ -78,8 +78,8 @@ TEST(Lagrange, TipMoment) {
 TEST(Lagrange, UniformLoad) {
   Beam b;
   const double q = -420, L = b.L();  // N/m, downward in local y
-  const Tip t =
-      lagrange_tip_matrix(b.g) * b.strains([&](double x) { return q * (L - x) * (L - x) / 2; }, [](double) { return 0.0; });
+  const Tip t = lagrange_tip_matrix(b.g) *
+                b.strains([&](double x) { return q * (L - x) * (L - x) / 2; }, [](double) { return 0.0; });
   expect_rel(t(kV), q * L * L * L * L / (8 * b.EI), 1e-9, "v = q L^4 / 8EI");
   expect_rel(t(kTz), q * L * L * L / (6 * b.EI), 1e-9, "thz = q L^3 / 6EI");
 }
@@ -116,10 +116,9 @@ TEST(Lagrange, AxialLoad) {
 TEST(Lagrange, PureTorque) {
   Beam b;
   const double T = 40, GJ = 9.0e3, L = b.L();
-  const double rate = T / GJ;                     // twist per length
+  const double rate = T / GJ;                         // twist per length
   const double gamma = rate * b.g.torsion_depth / 2;  // surface shear at the lever arm
-  const Tip t =
-      lagrange_tip_matrix(b.g) * b.strains([](double) { return 0.0; }, [](double) { return 0.0; }, 0, gamma);
+  const Tip t = lagrange_tip_matrix(b.g) * b.strains([](double) { return 0.0; }, [](double) { return 0.0; }, 0, gamma);
   expect_rel(t(kTx), T * L / GJ, 1e-9, "thx = T L / GJ");
   EXPECT_NEAR(t(kV), 0, 1e-15);
 }
@@ -357,9 +356,10 @@ TEST(Chain, FastExactMatchesLongDoubleAndTheMatrixForm) {
       if (r.omega.norm() > 1e-3) agree = std::max(agree, (f.omega - r.omega).norm() / r.omega.norm());
     }
   }
-  std::printf("exact chain against long double (error / (|x| + 1e-3)): fast: positions %.1e, deflections %.1e, "
-              "rotation %.1e; matrix form: deflections %.1e, rotation %.1e; fast vs matrix form %.1e relative\n",
-              fast_p, fast_d, fast_o, ref_d, ref_o, agree);
+  std::printf(
+      "exact chain against long double (error / (|x| + 1e-3)): fast: positions %.1e, deflections %.1e, "
+      "rotation %.1e; matrix form: deflections %.1e, rotation %.1e; fast vs matrix form %.1e relative\n",
+      fast_p, fast_d, fast_o, ref_d, ref_o, agree);
   EXPECT_LT(fast_p, 1e-15);
   EXPECT_LT(fast_d, 1e-12);
   EXPECT_LT(fast_o, 1e-12);

@@ -7,10 +7,10 @@
 // Runs under ThreadSanitizer (label tsan).
 #include <utility>  // before Boost 1.74's asio (std::exchange in C++20)
 
+#include <gtest/gtest.h>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <strainflow/plugin.hpp>
@@ -78,7 +78,8 @@ TEST(ViewServer, BatchesFromAProducerThreadReachAClientIntactAndInOrder) {
   buf.consume(buf.size());
   ASSERT_EQ(adv["op"], "advertise");
   ASSERT_EQ(adv["channels"][0]["topic"], "/eecp");
-  ws.write(net::buffer(json{{"op", "subscribe"}, {"subscriptions", {{{"id", 5}, {"channelId", adv["channels"][0]["id"]}}}}}.dump()));
+  ws.write(net::buffer(
+      json{{"op", "subscribe"}, {"subscriptions", {{{"id", 5}, {"channelId", adv["channels"][0]["id"]}}}}}.dump()));
 
   int64_t last = -1;
   int messages = 0, scans = 0;

@@ -65,9 +65,9 @@ class Harness {
   // fills: where a test writes the board's values. A stage's output of the
   // same name (a filter's conditioned strains) gets a column of its own.
   double* input(const std::string& channel);
-  double* column(const std::string& channel);  // the column of the channel's latest producer
+  double* column(const std::string& channel);             // the column of the channel's latest producer
   std::vector<std::string> outputs(size_t plugin) const;  // the channels a plugin writes
-  uint32_t flags(uint32_t scan) const;  // the OR of every flag column
+  uint32_t flags(uint32_t scan) const;                    // the OR of every flag column
   const sf_robot& robot() const;
   const sf_plugin_descriptor& descriptor(size_t plugin) const;
   sf_instance* instance(size_t plugin) const;
@@ -82,7 +82,7 @@ class Harness {
 
   void set_clock(int64_t t0_ns, int64_t period_ns);
 
- struct Impl;  // opaque
+  struct Impl;  // opaque
 
  private:
   std::unique_ptr<Impl> impl_;

@@ -29,9 +29,21 @@ namespace sf::mcap {
 inline constexpr unsigned char kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 
 enum Op : uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kAttachment = 0x09, kAttachmentIndex = 0x0A, kStatistics = 0x0B,
-  kMetadata = 0x0C, kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kAttachment = 0x09,
+  kAttachmentIndex = 0x0A,
+  kStatistics = 0x0B,
+  kMetadata = 0x0C,
+  kMetadataIndex = 0x0D,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F
 };
 
 using StringMap = std::vector<std::pair<std::string, std::string>>;  // in the order given
@@ -152,13 +164,13 @@ class Reader {
   static bool is_mcap(const std::string& path);
 
  private:
-  bool read_record(uint8_t& op, std::string& body);  // false: cut
+  bool read_record(uint8_t& op, std::string& body);                             // false: cut
   bool handle(uint8_t op, const std::string& body, Message& m, bool in_chunk);  // true: a message
   void open_chunk(const std::string& body);
   [[noreturn]] void damaged(const std::string& why) const;
-  void read_summary();          // complete_, the chunk offsets and the message count, from the footer
+  void read_summary();                     // complete_, the chunk offsets and the message count, from the footer
   bool skip_damage(const DamageError& e);  // salvage: to the next indexed chunk; false if none
-  Status step(Message& m);      // next() without salvage
+  Status step(Message& m);                 // next() without salvage
 
   std::string path_;
   std::FILE* f_ = nullptr;
@@ -172,8 +184,8 @@ class Reader {
   std::map<std::string, std::string> attachments_;
   std::string truncation_;
   bool complete_ = false, salvage_ = false, at_end_ = false;
-  uint64_t record_at_ = 0;               // where the record being read began
-  std::vector<uint64_t> chunk_starts_;   // from the summary's chunk indexes, in order
+  uint64_t record_at_ = 0;              // where the record being read began
+  std::vector<uint64_t> chunk_starts_;  // from the summary's chunk indexes, in order
   uint64_t summary_messages_ = 0, messages_ = 0;
   bool has_statistics_ = false;
   std::vector<std::string> damage_;

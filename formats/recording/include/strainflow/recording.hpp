@@ -156,7 +156,7 @@ class Reader : public BlockSource {
   void read_header();
   enum class Check { kGood, kCut, kDamaged };
   Check check_block(uint64_t at, std::string& why);  // reads the block at `at` into buf_
-  uint64_t resync(uint64_t from);                     // the next good block's offset, or size_
+  uint64_t resync(uint64_t from);                    // the next good block's offset, or size_
   void decode(BlockData& out);
 
   std::string path_;
@@ -166,7 +166,7 @@ class Reader : public BlockSource {
   bool salvage_ = false;
   uint64_t offset_ = 0, size_ = 0, blocks_ = 0;
   bool have_last_seq_ = false;
-  uint64_t last_seq_ = 0;  // of the last good block, for damage reports
+  uint64_t last_seq_ = 0;           // of the last good block, for damage reports
   uint64_t pending_damage_at_ = 0;  // salvage: where a skipped stretch began (0: none)
   std::string truncation_;
   std::vector<std::string> damage_;

@@ -127,7 +127,9 @@ STRAINFLOW_INLINE Nominal nominal(const ChainGeometry& g, const Angles& a) {
 }
 
 // R(phi) v, for R(phi) about +Z given its cosine and sine.
-STRAINFLOW_INLINE Vec3 rotz_apply(double c, double s, const Vec3& v) { return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()); }
+STRAINFLOW_INLINE Vec3 rotz_apply(double c, double s, const Vec3& v) {
+  return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
+}
 // z_hat x r, for r in the arm plane.
 STRAINFLOW_INLINE Vec3 zcross(const Vec3& r) { return Vec3(-r.y(), r.x(), 0); }
 
@@ -184,8 +186,7 @@ struct ExpCoef {
   double a, b;
 };
 STRAINFLOW_INLINE ExpCoef exp_coef(double t2) {
-  if (t2 < 1e-3)
-    return {1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)), 0.5 - t2 / 24 * (1 - t2 / 30 * (1 - t2 / 56))};
+  if (t2 < 1e-3) return {1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)), 0.5 - t2 / 24 * (1 - t2 / 30 * (1 - t2 / 56))};
   const double t = std::sqrt(t2);
   return {std::sin(t) / t, (1 - std::cos(t)) / t2};
 }

@@ -51,7 +51,8 @@ inline TipMatrixX tip_matrix(const sf_link_geometry& g, const StationWeights& be
   for (int k = 0; k < static_cast<int>(g.n_sets); ++k) {
     const int g1 = ch::gage_index(k, ch::kFacePlusY), g2 = ch::gage_index(k, ch::kFacePlusZ);
     const int g3 = ch::gage_index(k, ch::kFaceMinusY), g4 = ch::gage_index(k, ch::kFaceMinusZ);
-    for (int f = 0; f < ch::kGagesPerSet; ++f) m(kU, ch::gage_index(k, f)) = axial.i1[k] / static_cast<double>(ch::kGagesPerSet);
+    for (int f = 0; f < ch::kGagesPerSet; ++f)
+      m(kU, ch::gage_index(k, f)) = axial.i1[k] / static_cast<double>(ch::kGagesPerSet);
     // (2/h) * (g3 - g1)/2 = (g3 - g1)/h
     m(kV, g3) = bending.i2[k] / g.h;
     m(kV, g1) = -bending.i2[k] / g.h;

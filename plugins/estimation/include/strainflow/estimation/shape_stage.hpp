@@ -44,7 +44,9 @@ class ShapeStage : public sf::Node {
   }
 
   // In AVX2 where the CPU has it (strainflow/simd.hpp).
-  int process(sf_block& b) override { return sf::simd::run(simd_, [&]() SF_KERNEL { return sums(b); }); }
+  int process(sf_block& b) override {
+    return sf::simd::run(simd_, [&]() SF_KERNEL { return sums(b); });
+  }
 
  private:
   SF_KERNEL int sums(sf_block& b) {
@@ -54,11 +56,20 @@ class ShapeStage : public sf::Node {
       for (size_t t = 0; t < row.terms.size(); ++t) in[t] = sf::column(b, in_col(row.terms[t].input));
       double* out = sf::column(b, out_col(r));
       switch (row.terms.size()) {  // 2n or 4n terms for n gage sets, 6 for twist
-        case 6: row_sum<6>(row, in, out, b.n); break;
-        case 12: row_sum<12>(row, in, out, b.n); break;
-        case 8: row_sum<8>(row, in, out, b.n); break;
-        case 16: row_sum<16>(row, in, out, b.n); break;
-        default: row_sum_any(row, in, out, b.n);
+        case 6:
+          row_sum<6>(row, in, out, b.n);
+          break;
+        case 12:
+          row_sum<12>(row, in, out, b.n);
+          break;
+        case 8:
+          row_sum<8>(row, in, out, b.n);
+          break;
+        case 16:
+          row_sum<16>(row, in, out, b.n);
+          break;
+        default:
+          row_sum_any(row, in, out, b.n);
       }
     }
     return SF_OK;
