@@ -10,6 +10,9 @@ if(NOT pybind11_FOUND)
   return()
 endif()
 pybind11_add_module(strainflow_python MODULE strainflow_module.cpp)
+# pybind11 links with -flto; =auto lets GCC run its LTRANS jobs in parallel
+# instead of warning that it runs them one after another.
+target_link_options(strainflow_python PRIVATE -flto=auto)
 set_target_properties(strainflow_python PROPERTIES OUTPUT_NAME strainflow LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(strainflow_python PRIVATE strainflow_core strainflow_formats)
 add_dependencies(strainflow_python sf_condition sf_lagrange sf_ko sf_poly sf_modal sf_chain sf_global)
