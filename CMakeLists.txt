@@ -36,6 +36,12 @@ endif()
 if(STRAINFLOW_WERROR)
   add_compile_options(-Werror)
 endif()
+# GCC's -Wmaybe-uninitialized is unreliable on code the sanitizers
+# instrument at -O1 (std::regex's std::function in libstdc++ 12 is flagged
+# under ASan); the Release build keeps the warning.
+if(NOT STRAINFLOW_SANITIZER STREQUAL "" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 if(STRAINFLOW_SANITIZER STREQUAL "thread")
   add_compile_options(-fsanitize=thread -g -O1)
   add_link_options(-fsanitize=thread)

@@ -16,10 +16,23 @@ configs=${STRAINFLOW_TEST_CONFIGS:-release tsan asan fuzz}
 bash scripts/install-deps.sh
 bash scripts/format.sh --check  # one format (.clang-format), before any build
 export CTEST_OUTPUT_ON_FAILURE=1
+# Every configuration builds with warnings as errors: the first
+# configuration of a folder gets its arguments, an existing folder (the
+# demo's build/, say) is switched to -Werror.
+configure() {
+  local dir=$1
+  shift
+  if [ -f "$dir/build.ninja" ]; then
+    cmake -S . -B "$dir" -DSTRAINFLOW_WERROR=ON > /dev/null
+  else
+    cmake -S . -B "$dir" -G Ninja -DSTRAINFLOW_WERROR=ON "$@"
+  fi
+}
 for c in $configs; do
   echo "=== strainflow tests: $c"
   case "$c" in
     release)
+      configure build -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr  # as scripts/build.sh does
       bash scripts/build.sh build
       cmake --build build -j2 --target strainflow_test_deps  # test-only npm packages
       ctest --test-dir build -j2 --timeout 600
@@ -32,22 +45,20 @@ for c in $configs; do
       ctest --test-dir build/template-out-of-tree --timeout 120
       ;;
     tsan)
-      [ -f build-tsan/build.ninja ] || cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DSTRAINFLOW_SANITIZER=thread -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
+      configure build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTRAINFLOW_SANITIZER=thread -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
       cmake --build build-tsan -j2 --target test_queue test_engine test_view_server
       TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --test-dir build-tsan -L tsan -j2 --timeout 900
       ;;
     asan)
-      [ -f build-asan/build.ninja ] || cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DSTRAINFLOW_SANITIZER=address -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
+      configure build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTRAINFLOW_SANITIZER=address -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
       cmake --build build-asan -j2
       cmake --build build-asan -j2 --target strainflow_test_deps
       ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
         ctest --test-dir build-asan -j2 --timeout 900
       ;;
     fuzz)
-      [ -f build-fuzz/build.ninja ] || CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DSTRAINFLOW_FUZZ=ON -DSTRAINFLOW_BUILD_TESTS=OFF -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
+      CC=clang CXX=clang++ configure build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTRAINFLOW_FUZZ=ON \
+        -DSTRAINFLOW_BUILD_TESTS=OFF -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
       cmake -S . -B build-fuzz -DSTRAINFLOW_FUZZ_SECONDS="${STRAINFLOW_FUZZ_SECONDS:-10}" > /dev/null
       cmake --build build-fuzz -j2 --target fuzzers
       ctest --test-dir build-fuzz -L fuzz --timeout 900
