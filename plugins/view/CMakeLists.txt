@@ -9,6 +9,12 @@ add_library(strainflow_view_server STATIC server.cpp encode.cpp admission.cpp)
 target_link_libraries(strainflow_view_server PUBLIC strainflow::sdk Boost::headers nlohmann_json::nlohmann_json
                                              Threads::Threads)
 set_target_properties(strainflow_view_server PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+# Boost.Asio's own atomic_thread_fence, which ThreadSanitizer cannot model
+# (GCC says so under -fsanitize=thread, -Wtsan); strainflow's code has no
+# fence. The view's TSan test covers its hand-off, which uses none.
+if(STRAINFLOW_SANITIZER STREQUAL "thread" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(strainflow_view_server PUBLIC -Wno-tsan)
+endif()
 
 set(STRAINFLOW_VIEW_INSTALL_ROOT ${CMAKE_INSTALL_FULL_DATADIR}/strainflow/view)
 strainflow_add_plugin(view SOURCES view.cpp
