@@ -42,6 +42,9 @@ class Writer {
 // The scans of a .h5 written by Writer, as a recording reads. The HDF5
 // library runs in a child process (it is not safe on crafted files): a
 // child that crashes, or sends nothing for `timeout_ms`, is a refused file.
+// The child dies with the thread that constructed the Reader
+// (PR_SET_PDEATHSIG, so that it never outlives a killed parent): construct
+// it on a thread that lives as long as the Reader does.
 class Reader : public rec::BlockSource {
  public:
   static constexpr int kTimeoutMs = 20000;
