@@ -96,6 +96,15 @@ std::string file_clash(const std::vector<FileUse>& uses) {
   return c ? uses[c->first].key + ": " + clash_message(uses[c->first], uses[c->second]) : "";
 }
 
+std::string output_refusal(const std::vector<FileUse>& uses) {
+  if (std::string why = file_clash(uses); !why.empty()) return why;
+  for (const auto& u : uses)
+    if (u.output && !u.path.empty())
+      if (const std::string why = not_writable_as_file(u.path); !why.empty())
+        return u.key + ": '" + u.path + "' " + why;
+  return "";
+}
+
 std::string read_config_file(const std::string& path, const char* what) {
   if (const std::string why = not_a_regular_file(path, kMaxConfigBytes); !why.empty())
     throw ConfigError(path + ": " + what + " " + why);

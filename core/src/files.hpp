@@ -46,5 +46,9 @@ std::optional<std::pair<size_t, size_t>> find_clash(const std::vector<FileUse>& 
 std::string clash_message(const FileUse& out, const FileUse& other);
 // find_clash and clash_message: "" when every output is safe to write.
 std::string file_clash(const std::vector<FileUse>& uses);
+// file_clash, then every output checked by not_writable_as_file
+// ("KEY: 'PATH' is a folder, ..."): "" when all may be written. What the
+// command-line writers (run's --stats-json, calibrate, convert) check.
+std::string output_refusal(const std::vector<FileUse>& uses);
 
 }  // namespace sf

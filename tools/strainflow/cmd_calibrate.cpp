@@ -630,19 +630,15 @@ int cmd_calibrate(int argc, char** argv) {
       {"--report-json", a.report_json, true},
       {"--plot", a.plot, true},
       {"--plot's data (--plot + .json)", a.report_json.empty() && !a.plot.empty() ? a.plot + ".json" : "", true}};
-  if (const std::string why = file_clash(files); !why.empty()) {
+  if (const std::string why = output_refusal(files); !why.empty()) {
     std::fprintf(stderr, "strainflow calibrate: %s\n", why.c_str());
     return cli::kExitUsage;
   }
   for (const auto& [flag, path, output] : files) {
-    if (path.empty() || !output) continue;
-    std::string why = not_writable_as_file(path);
-    const fs::path dir = fs::absolute(path).parent_path();
-    if (why.empty() && !fs::is_directory(dir)) why = "is in a folder that does not exist";
-    if (!why.empty()) {
-      std::fprintf(stderr, "strainflow calibrate: %s: '%s' %s\n", flag.c_str(), path.c_str(), why.c_str());
-      return cli::kExitUsage;
-    }
+    if (path.empty() || !output || fs::is_directory(fs::absolute(path).parent_path())) continue;
+    std::fprintf(stderr, "strainflow calibrate: %s: '%s' is in a folder that does not exist\n", flag.c_str(),
+                 path.c_str());
+    return cli::kExitUsage;
   }
   std::vector<Pose> poses;
   sf_robot robot{};

@@ -273,10 +273,7 @@ int cmd_run(int argc, char** argv) {
     for (const auto& m : fleet) {
       std::vector<FileUse> files = m.plan->files;
       files.push_back({"--stats-json", a.stats_json, true});
-      std::string why = file_clash(files);
-      if (why.empty() && !(why = not_writable_as_file(a.stats_json)).empty())
-        why = "--stats-json: '" + a.stats_json + "' " + why;
-      if (!why.empty()) return usage_error("run", why);
+      if (const std::string why = output_refusal(files); !why.empty()) return usage_error("run", why);
     }
   RunLimits limits;
   limits.max_scans = a.scans;

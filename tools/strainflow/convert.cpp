@@ -161,10 +161,8 @@ int cmd_convert(int argc, char** argv) {
     return cli::usage_error("convert",
                             files.size() < 2 ? "expected IN and OUT" : "unexpected argument '" + files[2] + "'");
   const std::string in = files[0], out = files[1];
-  if (const std::string why = file_clash({{"IN", in, false}, {"OUT", out, true}}); !why.empty())
+  if (const std::string why = output_refusal({{"IN", in, false}, {"OUT", out, true}}); !why.empty())
     return cli::usage_error("convert", why);
-  if (const std::string why = not_writable_as_file(out); !why.empty())
-    return cli::usage_error("convert", "OUT '" + out + "' " + why);
   const bool from_h5 = h5::Reader::is_hdf5(in);
   const bool from_recording = from_h5 || mcap::is_recording(in);
   if (!from_recording && !ends_with(in, ".csv")) {
