@@ -30,6 +30,7 @@ add_library(strainflow_core STATIC
   src/graph_resolve.cpp
   src/graph_schedule.cpp
   src/graph_instantiate.cpp
+  src/balancer.cpp
   src/engine.cpp
   src/stats.cpp
   src/host.cpp

@@ -30,7 +30,6 @@ int64_t thread_cpu_ns() {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
-constexpr uint32_t kCpuSampleEvery = 8;  // blocks
 }  // namespace
 
 template <class Channel>
@@ -66,22 +65,15 @@ BasicPipeline<Channel>::BasicPipeline(GraphPlan& plan, RunLimits limits) : plan_
     nodes_[i]->fused_now.store(plan_.nodes[i].fused, std::memory_order_relaxed);
   }
   if (!plan_.balance_run.empty()) {
-    balancer_ = std::make_unique<Balancer>();
-    Balancer& z = *balancer_;
-    z.seg.push_back(nodes_[0].get());
-    for (int k : plan_.balance_run) z.seg.push_back(nodes_[k].get());
-    for (size_t i = 1; i < z.seg.size(); ++i) z.seg[i]->seg_prev = z.seg[i - 1], z.seg[i - 1]->seg_next = z.seg[i];
-    z.worker_a = plan_.nodes[0].worker;
-    z.worker_b = plan_.nodes[plan_.balance_run[0]].worker;
-    z.cpu0.assign(z.seg.size(), 0);
-    z.cpu_scans0.assign(z.seg.size(), 0);
-    z.busy0.assign(z.seg.size(), 0);
-    z.pull_refused_until.assign(z.seg.size(), 0);
-    z.push_refused_until.assign(z.seg.size(), 0);
-    z.per_driver_scan.assign(z.seg.size(), 1.0);
-    for (size_t i = 2; i < z.seg.size(); ++i)
-      z.per_driver_scan[i] = z.per_driver_scan[i - 1] / std::max<uint32_t>(1, z.seg[i - 1]->plan->decimation);
-    cost_scratch_.reserve(z.seg.size());
+    seg_.push_back(nodes_[0].get());
+    for (int k : plan_.balance_run) seg_.push_back(nodes_[k].get());
+    std::vector<uint32_t> decimations;
+    for (size_t i = 1; i < seg_.size(); ++i) seg_[i]->seg_prev = seg_[i - 1], seg_[i - 1]->seg_next = seg_[i];
+    for (const Runtime* r : seg_) decimations.push_back(r->plan->decimation);
+    worker_a_ = plan_.nodes[0].worker;
+    worker_b_ = plan_.nodes[plan_.balance_run[0]].worker;
+    balancer_ = std::make_unique<Balancer>(decimations);
+    counters_.resize(seg_.size());
   }
   // A plan not scheduled (built by hand): a worker per node.
   if (plan_.workers.empty())
@@ -269,15 +261,75 @@ void BasicPipeline<Channel>::close_outputs(Runtime& node) {
   for (Edge* e : node.outs) e->ch.close();
 }
 
+// Reads into `b` until it holds `limit` scans, its first scan is
+// max_latency old, the driver ends or a stop is requested.
 template <class Channel>
-void BasicPipeline<Channel>::driver_loop(Runtime& node) {
+bool BasicPipeline<Channel>::fill_block(Runtime& node, sf_block& b, uint32_t limit) {
   const sf_plugin_descriptor& d = node.plan->lib->desc();
-  sf_instance* inst = node.plan->inst.get();
   char buf[1024];
   sf_error_sink err{buf, sizeof buf};
-  const int flag_col = node.plan->flag_col;
-  uint64_t produced = 0, lost_total = 0, expected = 0, run_first = 0, seq_offset = 0;
-  bool have_first = false, ended = false;
+  int64_t first_host_ns = 0;
+  while (b.n < limit) {
+    const int64_t now = now_ns();
+    int64_t timeout = 5'000'000;  // bound the wait so a stop is seen promptly
+    if (b.n > 0) timeout = std::min<int64_t>(timeout, first_host_ns + plan_.max_latency_ns - now);
+    // A wait shorter than the OS can sleep would overshoot the deadline:
+    // pass the partial block on now instead.
+    if (b.n > 0 && timeout < kMinDriverWaitNs) break;
+    if (timeout < 0) timeout = 0;
+    buf[0] = '\0';
+    const uint32_t before = b.n;
+    const int rc = d.read(node.plan->inst.get(), &b, limit - b.n, timeout, &err);
+    if (balancer_) balancer_->read_done(b.n != before, now_ns() - now);
+    if (rc < 0) {
+      fail(node, buf[0] ? buf : "read failed");
+      return false;
+    }
+    if (b.n > limit) b.n = limit;  // a driver that overfills is clamped
+    if (before == 0 && b.n > 0) first_host_ns = now_ns();
+    if (rc == SF_END) {
+      driver_ended_.store(true, std::memory_order_release);
+      return false;
+    }
+    if (stop_.load(std::memory_order_acquire)) break;
+    if (b.n > 0 && now_ns() - first_host_ns >= plan_.max_latency_ns) break;
+  }
+  return true;
+}
+
+// Sequence bookkeeping: gaps the driver left are counted here, once, and
+// carried in the block so every sink can tell them from our drops.
+template <class Channel>
+void BasicPipeline<Channel>::number_block(Runtime& node, Block& blk, DriverSeq& s) {
+  sf_block& b = blk.b;
+  uint32_t* flags = b.flags + static_cast<size_t>(node.plan->flag_col) * b.capacity;
+  if (!s.have_first && b.n > 0 && limits_.continue_after_seq >= 0 &&
+      b.seq[0] <= static_cast<uint64_t>(limits_.continue_after_seq))
+    s.seq_offset = static_cast<uint64_t>(limits_.continue_after_seq) + 1 - b.seq[0];
+  if (s.seq_offset)
+    for (uint32_t i = 0; i < b.n; ++i) b.seq[i] += s.seq_offset;
+  for (uint32_t i = 0; i < b.n; ++i) {
+    if (!s.have_first) {
+      s.have_first = true;
+      s.run_first = s.expected = b.seq[i];
+    }
+    if (b.seq[i] > s.expected) {
+      s.lost_total += b.seq[i] - s.expected;
+      flags[i] |= SF_FLAG_GAP_BEFORE;
+    } else if (b.seq[i] < s.expected) {
+      bump(node.stats.disorder, 1);  // backwards or repeated: counted per scan, at the source
+    }
+    if (i == 0) blk.lost_first = s.lost_total;
+    if (b.seq[i] >= s.expected) s.expected = b.seq[i] + 1;
+  }
+  blk.lost_last = s.lost_total;
+  blk.run_first_seq = s.run_first;
+}
+
+template <class Channel>
+void BasicPipeline<Channel>::driver_loop(Runtime& node) {
+  DriverSeq seq;
+  bool ended = false;
   const uint32_t cap = plan_.block_size;
   const size_t stride = blocks_[0].b.capacity;
   while (!ended && !stop_.load(std::memory_order_acquire)) {
@@ -287,76 +339,15 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     sf_block& b = blk->b;
     b.n = 0;
     std::fill(b.flags, b.flags + std::max<size_t>(1, plan_.n_flag_columns) * stride, 0u);
-    int64_t first_host_ns = 0;
     uint32_t limit = cap;
-    const bool sample_cpu =
-        balancer_ && sample_cpu_.load(std::memory_order_relaxed) && (++node.cpu_tick % kCpuSampleEvery) == 0;
+    const bool sample_cpu = balancer_ && balancer_->sample_cpu() && (++node.cpu_tick % kCpuSampleEvery) == 0;
     const int64_t cpu_start = sample_cpu ? thread_cpu_ns() : 0;
-    if (limits_.max_scans) limit = static_cast<uint32_t>(std::min<uint64_t>(cap, limits_.max_scans - produced));
-    while (b.n < limit) {
-      const int64_t now = now_ns();
-      int64_t timeout = 5'000'000;  // bound the wait so a stop is seen promptly
-      if (b.n > 0) timeout = std::min<int64_t>(timeout, first_host_ns + plan_.max_latency_ns - now);
-      // A wait shorter than the OS can sleep would overshoot the deadline:
-      // pass the partial block on now instead.
-      if (b.n > 0 && timeout < kMinDriverWaitNs) break;
-      if (timeout < 0) timeout = 0;
-      buf[0] = '\0';
-      const uint32_t before = b.n;
-      const int rc = d.read(inst, &b, limit - b.n, timeout, &err);
-      // The balancer's: a read that brought nothing waited (idle time); one
-      // that brought scans kept the driver's worker busy.
-      if (balancer_) {
-        if (b.n == before)
-          ++balancer_->idle_reads;
-        else
-          balancer_->read_wall_ns += static_cast<uint64_t>(now_ns() - now);
-      }
-      if (rc < 0) {
-        fail(node, buf[0] ? buf : "read failed");
-        ended = true;
-        break;
-      }
-      if (b.n > limit) b.n = limit;  // a driver that overfills is clamped
-      if (before == 0 && b.n > 0) first_host_ns = now_ns();
-      if (rc == SF_END) {
-        ended = true;
-        driver_ended_.store(true, std::memory_order_release);
-        break;
-      }
-      if (stop_.load(std::memory_order_acquire)) break;
-      if (b.n > 0 && now_ns() - first_host_ns >= plan_.max_latency_ns) break;
-    }
-    // Sequence bookkeeping: gaps the driver left are counted here, once, and
-    // carried in the block so every sink can tell them from our drops.
-    uint32_t* flags = b.flags + static_cast<size_t>(flag_col) * stride;
-    if (!have_first && b.n > 0 && limits_.continue_after_seq >= 0 &&
-        b.seq[0] <= static_cast<uint64_t>(limits_.continue_after_seq))
-      seq_offset = static_cast<uint64_t>(limits_.continue_after_seq) + 1 - b.seq[0];
-    if (seq_offset)
-      for (uint32_t i = 0; i < b.n; ++i) b.seq[i] += seq_offset;
-    for (uint32_t i = 0; i < b.n; ++i) {
-      if (!have_first) {
-        have_first = true;
-        run_first = expected = b.seq[i];
-      }
-      if (b.seq[i] > expected) {
-        lost_total += b.seq[i] - expected;
-        flags[i] |= SF_FLAG_GAP_BEFORE;
-      } else if (b.seq[i] < expected) {
-        bump(node.stats.disorder, 1);  // backwards or repeated: counted per scan, at the source
-      }
-      if (i == 0) blk->lost_first = lost_total;
-      if (b.seq[i] >= expected) expected = b.seq[i] + 1;
-    }
-    if (sample_cpu) {
-      balancer_->read_cpu_ns += static_cast<uint64_t>(thread_cpu_ns() - cpu_start);
-      balancer_->read_cpu_scans += b.n;
-    }
-    blk->lost_last = lost_total;
-    blk->run_first_seq = run_first;
-    produced += b.n;
-    if (limits_.max_scans && produced >= limits_.max_scans) {
+    if (limits_.max_scans) limit = static_cast<uint32_t>(std::min<uint64_t>(cap, limits_.max_scans - seq.produced));
+    ended = !fill_block(node, b, limit);
+    number_block(node, *blk, seq);
+    if (sample_cpu) balancer_->read_cpu(static_cast<uint64_t>(thread_cpu_ns() - cpu_start), b.n);
+    seq.produced += b.n;
+    if (limits_.max_scans && seq.produced >= limits_.max_scans) {
       ended = true;
       driver_ended_.store(true, std::memory_order_release);
     }
@@ -368,11 +359,13 @@ void BasicPipeline<Channel>::driver_loop(Runtime& node) {
     bump(node.stats.blocks);
     node.stats.latency.record(now_ns() - b.t_ns[0]);
     emit(node, blk);
-    if (balancer_ && !ended) balance(*balancer_);  // (after a block of scans: an empty one is released above)
+    if (balancer_ && !ended) rebalance();  // (after a block of scans: an empty one is released above)
   }
-  last_seq_ = have_first ? static_cast<int64_t>(expected) - 1 : limits_.continue_after_seq;
-  buf[0] = '\0';
-  if (!node.plan->carry_out && d.stop(inst, &err) != SF_OK) fail(node, std::string("stop failed: ") + buf);
+  last_seq_ = seq.have_first ? static_cast<int64_t>(seq.expected) - 1 : limits_.continue_after_seq;
+  char buf[1024] = "";
+  sf_error_sink err{buf, sizeof buf};
+  if (!node.plan->carry_out && node.plan->lib->desc().stop(node.plan->inst.get(), &err) != SF_OK)
+    fail(node, std::string("stop failed: ") + buf);
   close_outputs(node);
   if (node.next) finish(*node.next);
 }
@@ -416,8 +409,8 @@ void BasicPipeline<Channel>::handle(Runtime& node, Block* blk) {
     return;
   }
   if (node.plan->kind == SF_KIND_SINK) account_sink(node, *blk, node.last_seq, node.last_lost, node.seen);
-  const bool sample_cpu = node.seg_prev && sample_cpu_.load(std::memory_order_relaxed) &&
-                          (++node.cpu_tick % kCpuSampleEvery) == 0;  // (the balanced run's)
+  const bool sample_cpu =
+      node.seg_prev && balancer_->sample_cpu() && (++node.cpu_tick % kCpuSampleEvery) == 0;  // (the balanced run's)
   const int64_t c0 = sample_cpu ? thread_cpu_ns() : 0;
   const int64_t t0 = now_ns();
   node.err[0] = '\0';
@@ -489,130 +482,48 @@ void BasicPipeline<Channel>::consumer_loop(Runtime& first) {
   finish(*head);
 }
 
-// The balancer's window: how long the costs are averaged over before a
-// move is considered, and how many windows pass after a move (its caches
-// settle) before the next.
-constexpr int64_t kBalanceWindowNs = 50'000'000;
-constexpr int kBalanceCooldown = 2;
-constexpr uint64_t kBalanceRetryWindows = 20;  // 1 s
-
-// Runs on A after each block, over windows of kBalanceWindowNs. Two
-// measures:
-// - which side is saturated: the wall time its nodes spent in process()
-//   (and A's driver in reads that brought scans) over the window, 85% or
-//   more, A's only if the driver never waited for data (a board paced at
-//   its rate, with time to spare, keeps its worker to itself). Wall time,
-//   because a worker preempted by another process is still the bottleneck.
-// - what a move would give: CPU time per driver scan, from one block in
-//   kCpuSampleEvery while a side was at least half busy in the window
-//   before (the driver's reads, each node's process() per scan
-//   it sees, times the scans it sees per driver scan: decimation). CPU
-//   time, because wall time would charge a node for the preemption.
-// A node moves off the saturated side when the costs say that side would
-// get 5% cheaper. The costs only propose: they depend on the mapping (the
-// node that first touches a block from the other core pays for its cache
-// misses; memory bandwidth is shared), so every move is a trial. In the
-// first window measured after it, the slower side's cost, as measured now,
-// must be at least 2% below what it was before, or the move is undone and
-// not tried again from there for kBalanceRetryWindows windows, doubled by
-// each move undone (up to 64 times: 64 s). The cut cannot flap. (Not the
-// rate of scans: other processes on the machine move it more than a move
-// does. Nor queue depths: a woken producer finds a queue that drained
-// meanwhile.)
+// At a block boundary, on A: at a window's end the balanced run's
+// counters go to the balancer, and the move it decides is made.
 template <class Channel>
-void BasicPipeline<Channel>::balance(Balancer& z) {
-  ++z.blocks;
+void BasicPipeline<Channel>::rebalance() {
+  Balancer& z = *balancer_;
   const int64_t now = now_ns();
-  if (z.win_start == 0) z.win_start = now;
-  const int64_t wall = now - z.win_start;
-  if (wall < kBalanceWindowNs || z.blocks < 4 * kCpuSampleEvery) return;
-  const size_t k = z.seg.size();
-  std::vector<double>& c = cost_scratch_;
-  c.assign(k, 0.0);
-  bool measured = z.read_cpu_scans > 0;
-  if (measured) c[0] = static_cast<double>(z.read_cpu_ns) / static_cast<double>(z.read_cpu_scans);
-  double busy_a = static_cast<double>(z.read_wall_ns), busy_b = 0;
-  for (size_t i = 1; i < k; ++i) {
-    Runtime& r = *z.seg[i];
-    const uint64_t cpu = r.cpu_ns.load(std::memory_order_relaxed);
-    const uint64_t cs = r.cpu_scans.load(std::memory_order_relaxed);
-    const uint64_t busy = r.stats.busy_ns.load(std::memory_order_relaxed);
-    if (cs > z.cpu_scans0[i])
-      c[i] = static_cast<double>(cpu - z.cpu0[i]) / static_cast<double>(cs - z.cpu_scans0[i]) * z.per_driver_scan[i];
-    else
-      measured = false;  // no block of it was sampled in the window
-    (i < z.cut ? busy_a : busy_b) += static_cast<double>(busy - z.busy0[i]);
-    z.cpu0[i] = cpu, z.cpu_scans0[i] = cs, z.busy0[i] = busy;
+  if (!z.window_due(now)) return;
+  for (size_t i = 1; i < seg_.size(); ++i) {
+    const Runtime& r = *seg_[i];
+    counters_[i] =
+        Balancer::Counters{r.cpu_ns.load(std::memory_order_relaxed), r.cpu_scans.load(std::memory_order_relaxed),
+                           r.stats.busy_ns.load(std::memory_order_relaxed)};
   }
-  const bool saturated_a = z.idle_reads == 0 && busy_a >= 0.85 * static_cast<double>(wall);
-  const bool saturated_b = busy_b >= 0.85 * static_cast<double>(wall);
-  sample_cpu_.store(std::max(busy_a, busy_b) >= 0.5 * static_cast<double>(wall), std::memory_order_relaxed);
-  ++z.window;
-  z.win_start = now;
-  z.idle_reads = z.blocks = z.read_cpu_ns = z.read_cpu_scans = z.read_wall_ns = 0;
-  if (z.cooldown > 0) {
-    --z.cooldown;
-    return;
-  }
-  if (!measured || stop_.load(std::memory_order_acquire)) return;
-  double ca = 0, cb = 0;
-  for (size_t i = 0; i < k; ++i) (i < z.cut ? ca : cb) += c[i];
-  if (z.trial) {
-    z.trial = false;
-    if (std::max(ca, cb) <= 0.98 * z.cost_before) return;  // kept
-    const uint64_t until = z.window + (kBalanceRetryWindows << std::min(z.undone, 6));
-    if (z.trial_pull) {
-      push(z);
-      z.pull_refused_until[z.cut] = until;
-    } else {
-      pull(z);
-      z.push_refused_until[z.cut] = until;
-    }
-    ++z.undone;
-    undone_.fetch_add(1, std::memory_order_relaxed);
-    return;
-  }
-  bool to_a = false, to_b = false;
-  if (saturated_b && cb > ca && z.cut + 1 < k && z.window >= z.pull_refused_until[z.cut]) {
-    const double h = c[z.cut];
-    to_a = std::max(ca + h, cb - h) < 0.95 * cb;
-  } else if (saturated_a && ca > cb && z.cut > 1 && z.window >= z.push_refused_until[z.cut]) {
-    const double t = c[z.cut - 1];
-    to_b = std::max(ca - t, cb + t) < 0.95 * ca;
-  }
-  if (!to_a && !to_b) return;
-  z.trial = true;
-  z.trial_pull = to_a;
-  z.cost_before = std::max(ca, cb);
-  if (to_a)
-    pull(z);
-  else
-    push(z);
+  const Balancer::Move m = z.decide(now, counters_, stop_.load(std::memory_order_acquire));
+  if (m == Balancer::Move::kPull)
+    pull();
+  else if (m == Balancer::Move::kPush)
+    push();
+  z.moved(m);
 }
 
 // B's head onto A: a marker into its queue, then wait until B has run
 // every block before it and let go (moves_acked_); from then on A runs it
 // fused and it emits into the queue of the node behind it, B's new head.
 template <class Channel>
-void BasicPipeline<Channel>::pull(Balancer& z) {
-  Runtime& h = *z.seg[z.cut];
+void BasicPipeline<Channel>::pull() {
+  const size_t cut = balancer_->cut();
+  Runtime& h = *seg_[cut];
   h.in->ch.push(&pull_marker_);
-  ++z.acks_wanted;
+  ++acks_wanted_;
   // Acquire: pairs with B's release; h's state is ours from here. B drains
   // at most a queue's worth of blocks first.
-  for (int spins = 0; moves_acked_.load(std::memory_order_acquire) < z.acks_wanted; ++spins) {
+  for (int spins = 0; moves_acked_.load(std::memory_order_acquire) < acks_wanted_; ++spins) {
     if (spins < 64)
       std::this_thread::yield();
     else
       std::this_thread::sleep_for(std::chrono::microseconds(20));
   }
-  z.seg[z.cut - 1]->next = &h;
-  h.worker_now.store(z.worker_a, std::memory_order_relaxed);
+  seg_[cut - 1]->next = &h;
+  h.worker_now.store(worker_a_, std::memory_order_relaxed);
   h.fused_now.store(true, std::memory_order_relaxed);
-  ++z.cut;
-  z.seg[z.cut]->fused_now.store(false, std::memory_order_relaxed);
-  moves_.fetch_add(1, std::memory_order_relaxed);
-  z.cooldown = kBalanceCooldown;
+  seg_[cut + 1]->fused_now.store(false, std::memory_order_relaxed);
 }
 
 // A's last node onto B: it is set to run fused before B's head, then a
@@ -620,18 +531,16 @@ void BasicPipeline<Channel>::pull(Balancer& z) {
 // over (the push releases its state); A's new last node emits into its
 // queue. No wait: B takes the node when it reaches the marker.
 template <class Channel>
-void BasicPipeline<Channel>::push(Balancer& z) {
-  Runtime& t = *z.seg[z.cut - 1];
-  Runtime& h = *z.seg[z.cut];
+void BasicPipeline<Channel>::push() {
+  const size_t cut = balancer_->cut();
+  Runtime& t = *seg_[cut - 1];
+  Runtime& h = *seg_[cut];
   t.next = &h;
-  t.worker_now.store(z.worker_b, std::memory_order_relaxed);
+  t.worker_now.store(worker_b_, std::memory_order_relaxed);
   t.fused_now.store(false, std::memory_order_relaxed);
   h.fused_now.store(true, std::memory_order_relaxed);
   h.in->ch.push(&push_marker_);
-  z.seg[z.cut - 2]->next = nullptr;
-  --z.cut;
-  moves_.fetch_add(1, std::memory_order_relaxed);
-  z.cooldown = kBalanceCooldown;
+  seg_[cut - 2]->next = nullptr;
 }
 
 // The kept scans of `in` (sequence numbers on the grid run_first + k *
@@ -714,8 +623,8 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
     s.nodes.push_back(n);
   }
   s.threads = plan_.threads;
-  s.balance_moves = balancer_ ? moves_.load(std::memory_order_relaxed) : -1;
-  s.balance_undone = undone_.load(std::memory_order_relaxed);
+  s.balance_moves = balancer_ ? balancer_->moves() : -1;
+  s.balance_undone = balancer_ ? balancer_->undone() : 0;
   if (!plan_.calibration.file.empty())
     s.calibration = plan_.calibration.file + " (sha256 " + plan_.calibration.sha256 + ")";
   for (const auto& w : plan_.workers) s.workers.push_back(WorkerSnapshot{w.cpus, w.fifo_priority});

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "balancer.hpp"
 #include "block_arena.hpp"
 #include "channel.hpp"
 #include "plan.hpp"
@@ -108,42 +109,28 @@ class BasicPipeline {
   void emit(Runtime& node, Block* b);
   void close_outputs(Runtime& node);
   void fail(Runtime& node, const std::string& why);
+  // The driver's sequence numbers across blocks: gaps it left, and the
+  // offset a reload's new driver continues after.
+  struct DriverSeq {
+    uint64_t produced = 0, lost_total = 0, expected = 0, run_first = 0, seq_offset = 0;
+    bool have_first = false;
+  };
   void driver_loop(Runtime& node);
+  bool fill_block(Runtime& node, sf_block& b, uint32_t limit);  // false: the driver ended or failed
+  void number_block(Runtime& node, Block& blk, DriverSeq& s);
   void consumer_loop(Runtime& node);
   void handle(Runtime& node, Block* blk);  // one block through one node, then on (emit)
   void finish(Runtime& node);              // end of input: flush, stop, close; then the fused node behind
   void worker_main(const WorkerPlan& w);
   void account_sink(Runtime& node, const Block& b, uint64_t& last_seq, uint64_t& last_lost, bool& seen);
 
-  // threads: auto's balancing of the run behind the driver: the driver's
-  // worker (A) runs seg[0..cut-1], the run's worker (B) seg[cut..]. Only
-  // A's thread touches this; it moves the cut by one node at a block
-  // boundary when the costs measured over a window say the slower worker
-  // would get faster (engine.cpp, balance()).
-  struct Balancer {
-    std::vector<Runtime*> seg;  // seg[0]: the driver
-    size_t cut = 1;
-    int worker_a = 0, worker_b = 1;
-    uint64_t acks_wanted = 0;
-    int64_t win_start = 0;
-    uint64_t idle_reads = 0, blocks = 0;            // in the window; blocks: the driver's, each with scans
-    uint64_t read_cpu_ns = 0, read_cpu_scans = 0;   // the driver's, on sampled blocks
-    uint64_t read_wall_ns = 0;                      // the driver's reads that brought scans
-    std::vector<uint64_t> cpu0, cpu_scans0, busy0;  // each node's counters at the window's start
-    std::vector<double> per_driver_scan;            // scans each node sees per driver scan (1 / decimations before it)
-    int cooldown = 0;
-    uint64_t window = 0;  // windows measured
-    // The move on trial (kept only if the slower side got cheaper), and
-    // where moves that did not pay are refused until which window, by the
-    // cut they left.
-    bool trial = false, trial_pull = false;
-    double cost_before = 0;  // the slower side's CPU time per driver scan before it
-    int undone = 0;
-    std::vector<uint64_t> pull_refused_until, push_refused_until;
-  };
-  void balance(Balancer& z);
-  void pull(Balancer& z);  // B's first node onto A
-  void push(Balancer& z);  // A's last node onto B
+  // threads: auto's balancing of the run behind the driver (balancer.hpp
+  // decides; rebalance(), pull() and push() move the cut). Only the
+  // driver's worker (A) touches these: it runs seg_[0..cut-1], the run's
+  // worker (B) seg_[cut..].
+  void rebalance();
+  void pull();  // B's first node onto A
+  void push();  // A's last node onto B
 
   GraphPlan& plan_;
   RunLimits limits_;
@@ -154,17 +141,15 @@ class BasicPipeline {
   size_t n_blocks_ = 0;
   Parker pool_parker_;                  // allocators waiting for a free block
   std::unique_ptr<Balancer> balancer_;  // null: nothing to balance
+  std::vector<Runtime*> seg_;           // the balanced run, the driver first
+  int worker_a_ = 0, worker_b_ = 1;
+  uint64_t acks_wanted_ = 0;
+  std::vector<Balancer::Counters> counters_;  // rebalance()'s
   // Markers on a queue into the balanced run (never a real block): "give
   // your first node to the producer" and "your producer's last node is now
   // yours". B counts the first kind it has obeyed in moves_acked_.
   Block pull_marker_, push_marker_;
   std::atomic<uint64_t> moves_acked_{0};
-  // Whether the balanced run's nodes sample their CPU time: only while a
-  // side was at least half busy in the last window (a paced run at 10 kHz
-  // pays no system call for it).
-  std::atomic<bool> sample_cpu_{false};
-  std::atomic<int> moves_{0}, undone_{0};
-  std::vector<double> cost_scratch_;  // balance()'s, A's only
 
   std::atomic<bool> stop_{false};
   std::atomic<int> running_threads_{0};
