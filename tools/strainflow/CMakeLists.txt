@@ -11,6 +11,8 @@ add_executable(strainflow
   dds_tools.cpp
   convert.cpp
   cmd_calibrate.cpp
+  calibrate_input.cpp
+  calibrate_fit.cpp
   cmd_doctor.cpp
   udp_send.cpp)
 target_link_libraries(strainflow PRIVATE strainflow_core strainflow::dds strainflow::recording strainflow_formats strainflow::udp_packet

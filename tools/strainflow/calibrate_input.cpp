@@ -1,0 +1,251 @@
+// SPDX-License-Identifier: Apache-2.0
+// strainflow calibrate's inputs: the references CSV and each pose's mean
+// readings over its range of the recording.
+#include <strainflow/open_scans.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "calibrate_fit.hpp"
+#include "files.hpp"
+#include "robot.hpp"
+#include "value.hpp"
+
+namespace sf::calib {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+[[noreturn]] void refuse(const std::string& why) { throw ConfigError(why); }
+
+struct RefRow {
+  Pose pose;
+  double from = kNaN, to = kNaN;  // t (s) or seq
+  bool by_seq = false;
+};
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::stringstream ss(line);
+  while (std::getline(ss, cell, ',')) {
+    while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\r')) cell.pop_back();
+    while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
+    out.push_back(cell);
+  }
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+// The range a references column may hold, and how to say it.
+struct Range {
+  double lo, hi;
+  const char* what;
+};
+Range reference_range(const std::string& column, const std::vector<std::string>& strains) {
+  if (column == "pose") return {-INFINITY, INFINITY, ""};
+  if (column == "t_start" || column == "t_end") return {-1e9, 1e9, "+-1e9 s"};
+  if (column == "seq_start" || column == "seq_end") return {0, 9007199254740992.0, "0..2^53"};
+  if (column == "sigma_m") return {1e-9, 1.0, "1 nm..1 m"};
+  if (column == "sigma_strain") return {1e-12, 0.01, "1e-12..0.01 m/m"};
+  if (std::find(strains.begin(), strains.end(), column) != strains.end())
+    return {-0.1, 0.1, "+-0.1 m/m (10% strain; a gage fails long before)"};
+  return {-100.0, 100.0, "+-100 m (no arm reaches further)"};
+}
+
+std::vector<RefRow> read_references(const std::string& path, const std::vector<std::string>& strains) {
+  std::ifstream f(path);
+  if (!f) refuse(path + ": cannot open the references: " + std::strerror(errno));
+  const std::vector<std::string> pos = {"x", "y", "z"}, defl = {"dx", "dy", "dz"},
+                                 tips = {"l2_u", "l2_v", "l2_w", "l3_u", "l3_v", "l3_w"};
+  std::vector<std::string> known = {"pose", "t_start", "t_end", "seq_start", "seq_end", "sigma_m", "sigma_strain"};
+  for (const auto* v : {&pos, &defl, &tips})
+    for (const auto& s : *v) known.push_back(s);
+  for (const auto& s : strains) known.push_back(s);
+  std::string line;
+  int no = 0;
+  std::vector<std::string> cols;
+  while (std::getline(f, line)) {
+    ++no;
+    if (line.empty() || line[0] == '#') continue;
+    cols = split_csv(line);
+    break;
+  }
+  if (cols.empty()) refuse(path + ": no header line (pose,t_start,t_end,x,y,z,sigma_m,...)");
+  std::map<std::string, size_t> at;
+  for (size_t c = 0; c < cols.size(); ++c) {
+    if (std::find(known.begin(), known.end(), cols[c]) == known.end())
+      refuse(path + ":" + std::to_string(no) + ": column " + std::to_string(c + 1) + ": unknown column '" + cols[c] +
+             "'" + did_you_mean(cols[c], known));
+    if (at.count(cols[c])) refuse(path + ":" + std::to_string(no) + ": column '" + cols[c] + "' appears twice");
+    at[cols[c]] = c;
+  }
+  const bool by_t = at.count("t_start") && at.count("t_end"), by_seq = at.count("seq_start") && at.count("seq_end");
+  if (!at.count("pose") || by_t == by_seq)
+    refuse(path + ":" + std::to_string(no) +
+           ": the header needs 'pose' and either t_start,t_end (s, the recording's channel t) or seq_start,seq_end");
+  for (const auto* group : {&pos, &defl}) {
+    const size_t n =
+        std::count_if(group->begin(), group->end(), [&](const std::string& s) { return at.count(s) != 0; });
+    if (n != 0 && n != 3)
+      refuse(path + ":" + std::to_string(no) + ": give all of " + (*group)[0] + "," + (*group)[1] + "," + (*group)[2] +
+             " or none");
+  }
+  std::vector<RefRow> rows;
+  std::set<std::string> names;
+  while (std::getline(f, line)) {
+    ++no;
+    if (line.empty() || line[0] == '#') continue;
+    if (rows.size() >= 10000) refuse(path + ": more than 10000 poses");
+    const std::vector<std::string> cells = split_csv(line);
+    if (cells.size() != cols.size())
+      refuse(path + ":" + std::to_string(no) + ": " + std::to_string(cells.size()) + " cells, the header has " +
+             std::to_string(cols.size()));
+    auto cell = [&](const std::string& name) -> double {
+      const auto it = at.find(name);
+      if (it == at.end() || cells[it->second].empty()) return kNaN;
+      double v = 0;
+      if (!parse_number(cells[it->second], v))
+        refuse(path + ":" + std::to_string(no) + ": column '" + name + "': '" + cells[it->second] +
+               "' is not a finite number");
+      // What a reference can be (a unit slip, or 1e308, would otherwise
+      // reach the solver and fail it without a word about why).
+      const auto [lo, hi, what] = reference_range(name, strains);
+      if (!(v >= lo && v <= hi))
+        refuse(path + ":" + std::to_string(no) + ": column '" + name + "': " + cells[it->second] + " is outside " +
+               what + ": a unit slip?");
+      return v;
+    };
+    RefRow r;
+    r.pose.name = cells[at["pose"]];
+    r.pose.line = no;
+    const std::string where = path + ":" + std::to_string(no) + ": pose '" + r.pose.name + "'";
+    if (r.pose.name.empty()) refuse(path + ":" + std::to_string(no) + ": column 'pose': a pose needs a name");
+    if (!names.insert(r.pose.name).second) refuse(where + ": named twice");
+    r.by_seq = by_seq;
+    r.from = cell(by_seq ? "seq_start" : "t_start");
+    r.to = cell(by_seq ? "seq_end" : "t_end");
+    if (std::isnan(r.from) || std::isnan(r.to) || !(r.to > r.from))
+      refuse(where + ": its range needs a start below its end");
+    for (int k = 0; k < 3; ++k) r.pose.pos[k] = cell(pos[k]), r.pose.defl[k] = cell(defl[k]);
+    for (int k = 0; k < 6; ++k) r.pose.tip[k] = cell(tips[k]);
+    r.pose.sigma_m = cell("sigma_m");
+    r.pose.sigma_strain = cell("sigma_strain");
+    r.pose.ref_strain.assign(strains.size(), kNaN);
+    bool any_m = false, any_strain = false;
+    for (int k = 0; k < 3; ++k) any_m |= !std::isnan(r.pose.pos[k]) || !std::isnan(r.pose.defl[k]);
+    for (int k = 0; k < 6; ++k) any_m |= !std::isnan(r.pose.tip[k]);
+    for (size_t c = 0; c < strains.size(); ++c) {
+      r.pose.ref_strain[c] = cell(strains[c]);
+      any_strain |= !std::isnan(r.pose.ref_strain[c]);
+    }
+    if (!any_m && !any_strain) refuse(where + ": no reference measurement in it");
+    if (any_m && !(r.pose.sigma_m > 0))
+      refuse(where + ": column 'sigma_m': positions and deflections need their stated uncertainty (m, > 0)");
+    if (any_strain && !(r.pose.sigma_strain > 0))
+      refuse(where + ": column 'sigma_strain': reference strains need their stated uncertainty (m/m, > 0)");
+    rows.push_back(std::move(r));
+  }
+  if (rows.empty()) refuse(path + ": no poses after the header");
+  return rows;
+}
+
+// Each pose's mean readings over its range. Scans that carry a quality flag
+// are left out and counted; a pose left without scans is refused.
+void read_poses(const std::string& path, const std::string& refs, const sf_robot& robot, std::vector<RefRow>& rows,
+                bool quiet) {
+  std::unique_ptr<rec::BlockSource> src = open_scans(path);
+  const std::vector<std::string>& names = src->header().channels;
+  const std::vector<std::string> strains = channels::all_strains(robot);
+  auto column = [&](const std::string& ch) {
+    const auto it = std::find(names.begin(), names.end(), ch);
+    if (it == names.end())
+      refuse(path + ": the recording has no channel '" + ch + "' (it has " + std::to_string(names.size()) + ")");
+    return static_cast<size_t>(it - names.begin());
+  };
+  std::vector<size_t> sc;
+  for (const auto& s : strains) sc.push_back(column(s));
+  const size_t yaw = column("yaw"), sh = column("shoulder"), el = column("elbow");
+  const size_t t = rows[0].by_seq ? 0 : column("t");
+  for (auto& r : rows) {
+    r.pose.strain.assign(strains.size(), 0.0);
+  }
+  uint64_t flagged = 0, total = 0;
+  double first = kNaN, last = kNaN;
+  rec::BlockData b;
+  rec::ReadStatus st;
+  while ((st = src->next(b)) == rec::ReadStatus::kBlock) {
+    for (uint32_t i = 0; i < b.n; ++i) {
+      const double* s = b.samples.data() + static_cast<size_t>(i) * b.channels;
+      const double key = rows[0].by_seq ? static_cast<double>(b.seq[i]) : s[t];
+      if (std::isnan(first)) first = key;
+      last = key;
+      ++total;
+      for (auto& r : rows) {
+        if (key < r.from || key > r.to) continue;
+        if (!b.flags.empty() && b.flags[i] != 0) {
+          ++flagged;
+          continue;
+        }
+        for (size_t c = 0; c < sc.size(); ++c) r.pose.strain[c] += s[sc[c]];
+        r.pose.yaw += s[yaw], r.pose.shoulder += s[sh], r.pose.elbow += s[el];
+        ++r.pose.scans;
+      }
+    }
+  }
+  if (st == rec::ReadStatus::kTruncated)
+    std::fprintf(stderr, "strainflow calibrate: %s: %s; using the scans before it\n", path.c_str(),
+                 src->truncation().c_str());
+  if (flagged)
+    std::fprintf(stderr,
+                 "strainflow calibrate: %llu scans in the poses' ranges carry a quality flag and are left out\n",
+                 static_cast<unsigned long long>(flagged));
+  for (auto& r : rows) {
+    if (r.pose.scans == 0) {
+      char range[160];
+      std::snprintf(range, sizeof range, "%s %g..%g; the recording's %llu scans cover %g..%g", r.by_seq ? "seq" : "t",
+                    r.from, r.to, static_cast<unsigned long long>(total), first, last);
+      refuse(refs + ":" + std::to_string(r.pose.line) + ": pose '" + r.pose.name + "': no scans of " + path + " in " +
+             range);
+    }
+    const double n = static_cast<double>(r.pose.scans);
+    for (auto& v : r.pose.strain) v /= n;
+    r.pose.yaw /= n, r.pose.shoulder /= n, r.pose.elbow /= n;
+    for (size_t c = 0; c < r.pose.strain.size(); ++c)
+      if (!std::isfinite(r.pose.strain[c]))
+        refuse(refs + ":" + std::to_string(r.pose.line) + ": pose '" + r.pose.name + "': channel " + strains[c] +
+               " of " + path + " is not finite over its range");
+  }
+  if (!quiet)
+    std::fprintf(
+        stderr, "strainflow calibrate: %s: %llu scans, %zu poses (%zu..%zu scans each)\n", path.c_str(),
+        static_cast<unsigned long long>(total), rows.size(),
+        std::min_element(rows.begin(), rows.end(), [](auto& a, auto& b) { return a.pose.scans < b.pose.scans; })
+            ->pose.scans,
+        std::max_element(rows.begin(), rows.end(), [](auto& a, auto& b) {
+          return a.pose.scans < b.pose.scans;
+        })->pose.scans);
+}
+
+}  // namespace
+
+std::vector<Pose> read_calibration_poses(const std::string& references, const std::string& recording,
+                                         const sf_robot& robot, bool quiet) {
+  std::vector<RefRow> rows = read_references(references, channels::all_strains(robot));
+  read_poses(recording, references, robot, rows, quiet);
+  std::vector<Pose> poses;
+  for (auto& r : rows) poses.push_back(std::move(r.pose));
+  return poses;
+}
+
+}  // namespace sf::calib
