@@ -60,12 +60,12 @@ class Balancer {
  private:
   size_t cut_ = 1;
   int64_t win_start_ = 0;
-  uint64_t idle_reads_ = 0, blocks_ = 0;            // in the window; blocks: the driver's, each with scans
-  uint64_t read_cpu_ns_ = 0, read_cpu_scans_ = 0;   // the driver's, on sampled blocks
-  uint64_t read_wall_ns_ = 0;                       // the driver's reads that brought scans
+  uint64_t idle_reads_ = 0, blocks_ = 0;             // in the window; blocks: the driver's, each with scans
+  uint64_t read_cpu_ns_ = 0, read_cpu_scans_ = 0;    // the driver's, on sampled blocks
+  uint64_t read_wall_ns_ = 0;                        // the driver's reads that brought scans
   std::vector<uint64_t> cpu0_, cpu_scans0_, busy0_;  // each node's counters at the window's start
-  std::vector<double> per_driver_scan_;             // scans each node sees per driver scan (1 / decimations before it)
-  std::vector<double> cost_;                        // decide()'s: CPU time per driver scan, by node
+  std::vector<double> per_driver_scan_;              // scans each node sees per driver scan (1 / decimations before it)
+  std::vector<double> cost_;                         // decide()'s: CPU time per driver scan, by node
   int cooldown_ = 0;
   uint64_t window_ = 0;  // windows measured
   // The move on trial (kept only if the slower side got cheaper), and where

@@ -74,7 +74,7 @@ TEST(Balancer, NothingMovesUnlessASideIsSaturatedOrWhenStopping) {
 
 TEST(Balancer, AMoveThatDidNotPayIsUndoneAndRefusedForLongerEachTime) {
   Rig r({1, 1, 1});
-  const std::vector<double> worse{100, 600, 300};  // after the pull: n1 costs twice as much on A
+  const std::vector<double> worse{100, 600, 300};            // after the pull: n1 costs twice as much on A
   ASSERT_EQ(r.window(kLopsided, kBSaturated), Move::kPull);  // window 1
   EXPECT_EQ(r.window(worse, kBSaturated), Move::kNone);      // 2, 3: cooldown
   EXPECT_EQ(r.window(worse, kBSaturated), Move::kNone);

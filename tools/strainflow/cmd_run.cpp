@@ -252,6 +252,95 @@ std::string member_label(const GraphArgs& a, const FleetMember& m) {
   return a.robots.empty() ? a.graph : a.graph + " (robot " + std::to_string(m.robot_id) + ")";
 }
 
+// The fleet's pipelines, allocated and started; on failure those started
+// are stopped again. kExitCompleted: all running.
+int start_fleet(const GraphArgs& a, std::vector<FleetMember>& fleet, const RunLimits& limits,
+                std::vector<std::unique_ptr<Pipeline>>& owned, std::vector<Pipeline*>& pipes) {
+  for (auto& m : fleet) {
+    try {
+      owned.push_back(std::make_unique<Pipeline>(*m.plan, limits));
+      pipes.push_back(owned.back().get());
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "strainflow: %s: cannot allocate the block pool (%.1f MiB); nothing ran\n",
+                   member_label(a, m).c_str(), static_cast<double>(m.plan->pool_bytes) / 1048576.0);
+      return kExitUsage;
+    }
+  }
+  for (size_t i = 0; i < pipes.size(); ++i) {
+    try {
+      pipes[i]->start();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "strainflow: %s%s\n", a.robots.empty() ? "" : (member_label(a, fleet[i]) + ": ").c_str(),
+                   e.what());
+      for (size_t k = 0; k < i; ++k) pipes[k]->request_stop();
+      for (size_t k = 0; k < i; ++k) pipes[k]->join();
+      return kExitFailed;
+    }
+  }
+  if (a.verbose)
+    for (size_t i = 0; i < pipes.size(); ++i)
+      std::fprintf(stderr, "%s%s",
+                   a.robots.empty() ? "" : ("robot " + std::to_string(fleet[i].robot_id) + ": ").c_str(),
+                   format_workers(pipes[i]->snapshot()).c_str());
+  return kExitCompleted;
+}
+
+// --stats-dds: one publisher per pipeline. Throws as StatsPublisher does.
+std::vector<std::unique_ptr<StatsPublisher>> open_stats(const GraphArgs& a, const std::vector<FleetMember>& fleet) {
+  std::vector<std::unique_ptr<StatsPublisher>> pubs;
+  if (a.stats_dds.empty()) return pubs;
+  for (const auto& m : fleet)
+    pubs.push_back(std::make_unique<StatsPublisher>(
+        a.robots.empty() ? a.stats_dds : a.stats_dds + "/" + std::to_string(m.robot_id),
+        static_cast<uint32_t>(a.stats_domain), a.stats_partition));
+  return pubs;
+}
+
+// After the run: each pipeline joined, its summary printed and its
+// statistics in --stats-json. The exit code: failed if any failed.
+int finish_fleet(const GraphArgs& a, const std::vector<FleetMember>& fleet, const std::vector<Pipeline*>& pipes,
+                 const std::vector<std::unique_ptr<StatsPublisher>>& stats_pubs, const Reloader& reloader,
+                 const std::string& reload_error) {
+  int code = kExitCompleted;
+  std::string json = a.robots.empty() ? "" : "{\n\"robots\": [\n";
+  for (size_t i = 0; i < pipes.size(); ++i) {
+    Pipeline& pipe = *pipes[i];
+    pipe.join();
+    if (!stats_pubs.empty()) stats_pubs[i]->publish(pipe.snapshot());
+    RunSnapshot snap = pipe.snapshot();
+    std::string outcome;
+    int c = outcome_of(pipe, outcome);
+    if (!reload_error.empty() && c != kExitFailed) {
+      c = kExitFailed;
+      outcome = "failed: " + reload_error;
+    }
+    snap.reloads = reloader.reloads();
+    snap.reloads_refused = reloader.refused();
+    if (c == kExitFailed || code == kExitCompleted) code = c;
+    if (!a.quiet) {
+      if (!a.robots.empty()) std::printf("robot %u:\n", fleet[i].robot_id);
+      std::printf("%s", format_summary(snap).c_str());
+    }
+    if (a.robots.empty())
+      json = to_json(snap, outcome, a.graph);
+    else
+      json += "{\"robot_id\": " + std::to_string(fleet[i].robot_id) + ", \"run\": " + to_json(snap, outcome, a.graph) +
+              "}" + (i + 1 < pipes.size() ? "," : "") + "\n";
+    const std::string who = a.robots.empty() ? "" : member_label(a, fleet[i]) + ": ";
+    if (c == kExitFailed)
+      std::fprintf(stderr, "strainflow: %s%s\n", who.c_str(), pipe.error().c_str());
+    else if (!a.quiet)
+      std::fprintf(stderr, "strainflow: %s%s\n", who.c_str(), outcome.c_str());
+  }
+  if (!a.robots.empty()) json += "]}\n";
+  if (!a.stats_json.empty()) {
+    std::ofstream f(a.stats_json);
+    f << json;
+    if (!f) std::fprintf(stderr, "strainflow: cannot write %s\n", a.stats_json.c_str());
+  }
+  return code;
+}
+
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
@@ -279,45 +368,15 @@ int cmd_run(int argc, char** argv) {
   limits.max_scans = a.scans;
   std::vector<std::unique_ptr<Pipeline>> owned;
   std::vector<Pipeline*> pipes;
-  for (auto& m : fleet) {
-    try {
-      owned.push_back(std::make_unique<Pipeline>(*m.plan, limits));
-      pipes.push_back(owned.back().get());
-    } catch (const std::bad_alloc&) {
-      std::fprintf(stderr, "strainflow: %s: cannot allocate the block pool (%.1f MiB); nothing ran\n",
-                   member_label(a, m).c_str(), static_cast<double>(m.plan->pool_bytes) / 1048576.0);
-      return kExitUsage;
-    }
-  }
-  for (size_t i = 0; i < pipes.size(); ++i) {
-    try {
-      pipes[i]->start();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "strainflow: %s%s\n", a.robots.empty() ? "" : (member_label(a, fleet[i]) + ": ").c_str(),
-                   e.what());
-      for (size_t k = 0; k < i; ++k) pipes[k]->request_stop();
-      for (size_t k = 0; k < i; ++k) pipes[k]->join();
-      return kExitFailed;
-    }
-  }
-  if (a.verbose)
-    for (size_t i = 0; i < pipes.size(); ++i)
-      std::fprintf(stderr, "%s%s",
-                   a.robots.empty() ? "" : ("robot " + std::to_string(fleet[i].robot_id) + ": ").c_str(),
-                   format_workers(pipes[i]->snapshot()).c_str());
+  if (const int c = start_fleet(a, fleet, limits, owned, pipes); c != kExitCompleted) return c;
   std::vector<std::unique_ptr<StatsPublisher>> stats_pubs;
-  if (!a.stats_dds.empty()) {
-    try {
-      for (const auto& m : fleet)
-        stats_pubs.push_back(std::make_unique<StatsPublisher>(
-            a.robots.empty() ? a.stats_dds : a.stats_dds + "/" + std::to_string(m.robot_id),
-            static_cast<uint32_t>(a.stats_domain), a.stats_partition));
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "strainflow: --stats-dds: %s\n", e.what());
-      for (Pipeline* p : pipes) p->request_stop();
-      for (Pipeline* p : pipes) p->join();
-      return kExitUsage;
-    }
+  try {
+    stats_pubs = open_stats(a, fleet);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "strainflow: --stats-dds: %s\n", e.what());
+    for (Pipeline* p : pipes) p->request_stop();
+    for (Pipeline* p : pipes) p->join();
+    return kExitUsage;
   }
   Reloader reloader(a, limits);
   std::string reload_error;
@@ -335,45 +394,7 @@ int cmd_run(int argc, char** argv) {
       return reloader.reloads() != before ? 1 : 0;
     };
   supervise(pipes, a, stats_pubs, reload);
-  int code = kExitCompleted;
-  std::string json = a.robots.empty() ? "" : "{\n\"robots\": [\n";
-  for (size_t i = 0; i < pipes.size(); ++i) {
-    Pipeline& pipe = *pipes[i];
-    pipe.join();
-    if (!stats_pubs.empty()) stats_pubs[i]->publish(pipe.snapshot());
-    RunSnapshot snap = pipe.snapshot();
-    std::string outcome;
-    int c = outcome_of(pipe, outcome);
-    if (!reload_error.empty() && c != kExitFailed) {
-      c = kExitFailed;
-      outcome = "failed: " + reload_error;
-    }
-    snap.reloads = reloader.reloads();
-    snap.reloads_refused = reloader.refused();
-    if (c == kExitFailed || code == kExitCompleted) code = c;
-    if (!a.quiet) {
-      if (!a.robots.empty()) std::printf("robot %u:\n", fleet[i].robot_id);
-      std::printf("%s", format_summary(snap).c_str());
-    }
-    if (a.robots.empty())
-      json = to_json(snap, outcome, a.graph);
-    else
-      json += "{\"robot_id\": " + std::to_string(fleet[i].robot_id) + ", \"run\": " + to_json(snap, outcome, a.graph) +
-              "}" + (i + 1 < pipes.size() ? "," : "") + "\n";
-    if (c == kExitFailed)
-      std::fprintf(stderr, "strainflow: %s%s\n", a.robots.empty() ? "" : (member_label(a, fleet[i]) + ": ").c_str(),
-                   pipe.error().c_str());
-    else if (!a.quiet)
-      std::fprintf(stderr, "strainflow: %s%s\n", a.robots.empty() ? "" : (member_label(a, fleet[i]) + ": ").c_str(),
-                   outcome.c_str());
-  }
-  if (!a.robots.empty()) json += "]}\n";
-  if (!a.stats_json.empty()) {
-    std::ofstream f(a.stats_json);
-    f << json;
-    if (!f) std::fprintf(stderr, "strainflow: cannot write %s\n", a.stats_json.c_str());
-  }
-  return code;
+  return finish_fleet(a, fleet, pipes, stats_pubs, reloader, reload_error);
 }
 
 }  // namespace sf::cli

@@ -163,6 +163,113 @@ std::string json_step(const Step& s) {
   return b;
 }
 
+// What the ramp moves: the driver's rate_hz (its text in the graph, its
+// bounds in the plugin's schema) and the latency bound.
+struct Ramp {
+  std::string key;  // nodes.<driver>.rate_hz
+  double lo = 0, hi = 0, p99_bound_ns = 0;
+  bool max_rate = false;  // rate_hz: max: block sizes and thread mappings instead
+};
+
+Ramp plan_ramp(const StressArgs& a, const GraphPlan& probe) {
+  const NodePlan& drv = probe.nodes[0];
+  Ramp r;
+  std::string rate_text;
+  for (const auto& [k, v] : drv.params)
+    if (k == "rate_hz") rate_text = v;
+  const sf_plugin_descriptor& d = drv.lib->desc();
+  for (uint32_t i = 0; i < d.n_params; ++i)
+    if (std::string(d.params[i].name) == "rate_hz") r.lo = d.params[i].min, r.hi = d.params[i].max;
+  if (rate_text.empty())
+    throw ConfigError(a.graph + ": stress ramps the driver's rate_hz, and driver '" + drv.name + "' (plugin " +
+                      drv.plugin + ") has none: stress a graph whose driver is paced (sim, or a board with rate_hz)");
+  r.max_rate = rate_text == "max";
+  r.p99_bound_ns = a.p99_us > 0 ? a.p99_us * 1e3 : probe.max_latency_ns + 1e6;
+  if (a.max_rate > 0) r.hi = std::min(r.hi, a.max_rate);
+  r.key = "nodes." + drv.name + ".rate_hz";
+  return r;
+}
+
+// The steps run so far, each printed as it ends.
+struct Stepper {
+  const StressArgs& a;
+  const std::string& text;
+  const Ramp& ramp;
+  bool tty;
+  std::vector<Step> steps;
+
+  Step step(std::vector<std::string> sets, const std::string& label, double target) {
+    if (tty) std::fprintf(stderr, "\r\033[K[step %zu] %s ...", steps.size() + 1, label.c_str()), std::fflush(stderr);
+    Step s = run_step(a, text, std::move(sets), target, ramp.p99_bound_ns);
+    s.label = label;
+    if (!a.json) print_step(s, tty);
+    steps.push_back(s);
+    return s;
+  }
+};
+
+// rate_hz: max: each block size under each thread mapping; the fastest.
+std::string sweep_configs(Stepper& st) {
+  for (const char* threads : {"auto", "per-node"})
+    for (int bs : {256, 1024, 4096}) {
+      if (g_stop) break;
+      std::vector<std::string> sets = st.a.sets;
+      sets.push_back("block_size=" + std::to_string(bs));
+      sets.push_back(std::string("threads=") + threads);
+      st.step(sets, "block_size=" + std::to_string(bs) + " threads=" + threads, 0);
+    }
+  const Step* best = nullptr;
+  for (const Step& s : st.steps)
+    if (s.fail.empty() && (!best || s.rate > best->rate)) best = &s;
+  char b[256];
+  if (best)
+    std::snprintf(b, sizeof b, "fastest: %s, %.0f scans/s (busiest: %s, %.0f%%)", best->label.c_str(), best->rate,
+                  best->busiest.c_str(), 100 * best->busy);
+  else
+    std::snprintf(b, sizeof b, "no configuration held (see the table)");
+  return b;
+}
+
+// A paced driver: double the rate until a step fails, then bisect the knee.
+std::string ramp_rate(Stepper& st) {
+  const Ramp& r = st.ramp;
+  double rate = std::max(r.lo, std::min(r.hi, 1000.0)), good = 0, bad = 0;
+  const auto at = [&](double hz) {
+    std::vector<std::string> sets = st.a.sets;
+    sets.push_back(r.key + "=" + whole(hz));
+    return st.step(sets, "rate_hz=" + whole(hz), hz);
+  };
+  while (!g_stop) {
+    if (!at(rate).fail.empty()) {
+      bad = rate;
+      break;
+    }
+    good = rate;
+    if (rate >= r.hi) break;
+    rate = std::min(r.hi, rate * 2);
+  }
+  for (int k = 0; k < 3 && bad > 0 && good > 0 && !g_stop; ++k) {
+    const double mid = std::round((good + bad) / 2);
+    (at(mid).fail.empty() ? good : bad) = mid;
+  }
+  const Step* first_bad = nullptr;
+  for (const Step& s : st.steps)
+    if (!s.fail.empty() && s.target == bad) first_bad = &s;
+  char b[512];
+  if (good == 0)
+    std::snprintf(b, sizeof b, "not even the first step held: %s",
+                  st.steps.empty() ? "stopped" : st.steps[0].fail.c_str());
+  else if (!first_bad)
+    std::snprintf(b, sizeof b, "sustained %.0f scans/s, the highest rate tried (--max-rate or rate_hz's bound)", good);
+  else if (!first_bad->full.empty())
+    std::snprintf(b, sizeof b, "sustained %.0f scans/s; at %.0f: %s; limiting node: %s, its queue full", good, bad,
+                  first_bad->fail.c_str(), first_bad->full.c_str());
+  else
+    std::snprintf(b, sizeof b, "sustained %.0f scans/s; at %.0f: %s; busiest node: %s (busy %.0f%%)", good, bad,
+                  first_bad->fail.c_str(), first_bad->busiest.c_str(), 100 * first_bad->busy);
+  return b;
+}
+
 }  // namespace
 
 int cmd_stress(int argc, char** argv) {
@@ -170,128 +277,37 @@ int cmd_stress(int argc, char** argv) {
   std::string err;
   if (!parse(argc, argv, a, err)) return usage_error("stress", err);
   std::string text;
-  std::unique_ptr<GraphPlan> probe;
+  Ramp ramp;
   try {
     text = read_config_file(a.graph, "graph file");
-    probe = std::make_unique<GraphPlan>(load_graph_text(text, a.graph, a.sets));
+    ramp = plan_ramp(a, load_graph_text(text, a.graph, a.sets));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());
     return kExitUsage;
   }
-  const NodePlan& drv = probe->nodes[0];
-  std::string rate_text;
-  double hi = 0, lo = 0;
-  for (const auto& [k, v] : drv.params)
-    if (k == "rate_hz") rate_text = v;
-  const sf_plugin_descriptor& d = drv.lib->desc();
-  for (uint32_t i = 0; i < d.n_params; ++i)
-    if (std::string(d.params[i].name) == "rate_hz") lo = d.params[i].min, hi = d.params[i].max;
-  if (rate_text.empty()) {
-    std::fprintf(stderr,
-                 "strainflow: %s: stress ramps the driver's rate_hz, and driver '%s' (plugin %s) has none: stress a "
-                 "graph whose driver is paced (sim, or a board with rate_hz)\n",
-                 a.graph.c_str(), drv.name.c_str(), drv.plugin.c_str());
-    return kExitUsage;
-  }
-  const bool max_rate = rate_text == "max";
-  const double p99_bound_ns = a.p99_us > 0 ? a.p99_us * 1e3 : probe->max_latency_ns + 1e6;
-  if (a.max_rate > 0) hi = std::min(hi, a.max_rate);
-  const std::string key = "nodes." + drv.name + ".rate_hz";
-  probe.reset();
   std::signal(SIGINT, on_stress_stop);
-  const bool tty = isatty(2) && !a.json;
+  Stepper st{a, text, ramp, isatty(2) && !a.json, {}};
   if (!a.json) {
     std::printf("stress %s: %s, %.3g s a step, p99 bound %.0f us\n", a.graph.c_str(),
-                max_rate ? "rate_hz max: block sizes and thread mappings" : ("ramping " + key).c_str(), a.step_s,
-                p99_bound_ns / 1e3);
+                ramp.max_rate ? "rate_hz max: block sizes and thread mappings" : ("ramping " + ramp.key).c_str(),
+                a.step_s, ramp.p99_bound_ns / 1e3);
     std::printf("%-34s %12s %9s %9s %9s %8s  %-12s %6s  %s\n", "step", "scans/s", "p50 us", "p99 us", "max us",
                 "dropped", "busiest", "busy", "");
   }
-  std::vector<Step> steps;
-  const auto progress = [&](const std::string& label) {
-    if (tty) std::fprintf(stderr, "\r\033[K[step %zu] %s ...", steps.size() + 1, label.c_str()), std::fflush(stderr);
-  };
-  const auto step = [&](std::vector<std::string> sets, const std::string& label, double target) {
-    progress(label);
-    Step s = run_step(a, text, std::move(sets), target, p99_bound_ns);
-    s.label = label;
-    if (!a.json) print_step(s, tty);
-    steps.push_back(s);
-    return s;
-  };
   try {
-    std::string verdict;
-    if (max_rate) {
-      const Step* best = nullptr;
-      for (const char* threads : {"auto", "per-node"})
-        for (int bs : {256, 1024, 4096}) {
-          if (g_stop) break;
-          std::vector<std::string> sets = a.sets;
-          sets.push_back("block_size=" + std::to_string(bs));
-          sets.push_back(std::string("threads=") + threads);
-          step(sets, "block_size=" + std::to_string(bs) + " threads=" + threads, 0);
-        }
-      for (const Step& s : steps)
-        if (s.fail.empty() && (!best || s.rate > best->rate)) best = &s;
-      char b[256];
-      if (best)
-        std::snprintf(b, sizeof b, "fastest: %s, %.0f scans/s (busiest: %s, %.0f%%)", best->label.c_str(), best->rate,
-                      best->busiest.c_str(), 100 * best->busy);
-      else
-        std::snprintf(b, sizeof b, "no configuration held (see the table)");
-      verdict = b;
-    } else {
-      double rate = std::max(lo, std::min(hi, 1000.0)), good = 0, bad = 0;
-      const Step* first_bad = nullptr;
-      while (!g_stop) {
-        std::vector<std::string> sets = a.sets;
-        sets.push_back(key + "=" + whole(rate));
-        const Step s = step(sets, "rate_hz=" + whole(rate), rate);
-        if (!s.fail.empty()) {
-          bad = rate;
-          break;
-        }
-        good = rate;
-        if (rate >= hi) break;
-        rate = std::min(hi, rate * 2);
-      }
-      // Bisect the knee: three more steps.
-      for (int k = 0; k < 3 && bad > 0 && good > 0 && !g_stop; ++k) {
-        const double mid = std::round((good + bad) / 2);
-        std::vector<std::string> sets = a.sets;
-        sets.push_back(key + "=" + whole(mid));
-        const Step s = step(sets, "rate_hz=" + whole(mid), mid);
-        (s.fail.empty() ? good : bad) = mid;
-      }
-      for (const Step& s : steps)
-        if (!s.fail.empty() && s.target == bad) first_bad = &s;
-      char b[512];
-      if (good == 0)
-        std::snprintf(b, sizeof b, "not even the first step held: %s",
-                      steps.empty() ? "stopped" : steps[0].fail.c_str());
-      else if (!first_bad)
-        std::snprintf(b, sizeof b, "sustained %.0f scans/s, the highest rate tried (--max-rate or rate_hz's bound)",
-                      good);
-      else if (!first_bad->full.empty())
-        std::snprintf(b, sizeof b, "sustained %.0f scans/s; at %.0f: %s; limiting node: %s, its queue full", good, bad,
-                      first_bad->fail.c_str(), first_bad->full.c_str());
-      else
-        std::snprintf(b, sizeof b, "sustained %.0f scans/s; at %.0f: %s; busiest node: %s (busy %.0f%%)", good, bad,
-                      first_bad->fail.c_str(), first_bad->busiest.c_str(), 100 * first_bad->busy);
-      verdict = b;
-    }
-    if (tty) std::fprintf(stderr, "\r\033[K");
+    const std::string verdict = ramp.max_rate ? sweep_configs(st) : ramp_rate(st);
+    if (st.tty) std::fprintf(stderr, "\r\033[K");
     if (a.json) {
       std::printf("{\"graph\": \"%s\", \"ramp\": \"%s\", \"p99_bound_us\": %.0f, \"steps\": [", a.graph.c_str(),
-                  max_rate ? "block_size,threads" : key.c_str(), p99_bound_ns / 1e3);
-      for (size_t i = 0; i < steps.size(); ++i) std::printf("%s%s", i ? ", " : "", json_step(steps[i]).c_str());
+                  ramp.max_rate ? "block_size,threads" : ramp.key.c_str(), ramp.p99_bound_ns / 1e3);
+      for (size_t i = 0; i < st.steps.size(); ++i) std::printf("%s%s", i ? ", " : "", json_step(st.steps[i]).c_str());
       std::printf("], \"verdict\": \"%s\"}\n", verdict.c_str());
     } else {
       std::printf("%s\n", verdict.c_str());
     }
     return g_stop ? kExitSignal + SIGINT : kExitCompleted;
   } catch (const std::exception& e) {
-    if (tty) std::fprintf(stderr, "\r\033[K");
+    if (st.tty) std::fprintf(stderr, "\r\033[K");
     std::fprintf(stderr, "strainflow stress: %s\n", e.what());
     return kExitFailed;
   }
