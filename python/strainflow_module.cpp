@@ -30,7 +30,15 @@ namespace py = pybind11;
 namespace {
 
 // strainflow.Error: every refusal of strainflow's, with the CLI's message.
-PyObject* g_error = nullptr;
+// Made once, when the module is imported (under the GIL), and never changed.
+PyObject* error_type() {
+  static PyObject* const type =
+      PyErr_NewExceptionWithDoc("strainflow.Error",
+                                "A refusal of strainflow's: a bad graph, robot or recording, with the message "
+                                "strainflow's command line gives (file, line, key).",
+                                PyExc_RuntimeError, nullptr);
+  return type;
+}
 
 [[noreturn]] void raise(PyObject* type, const std::string& msg) {
   // (Decoded with replacement: a message may quote bytes of a damaged file.)
@@ -51,7 +59,7 @@ auto guarded(F&& f) -> decltype(f()) {
   } catch (const py::builtin_exception&) {
     throw;
   } catch (const std::exception& e) {
-    raise(g_error, e.what());
+    raise(error_type(), e.what());
   }
 }
 
@@ -346,11 +354,8 @@ PYBIND11_MODULE(strainflow, m) {
       "strainflow: recordings as numpy arrays, a graph's stages over numpy arrays (the same plugins as "
       "strainflow run, the same numbers to the last bit), and the plugins' schemas.";
   m.attr("__version__") = STRAINFLOW_VERSION_STRING;
-  g_error = PyErr_NewExceptionWithDoc("strainflow.Error",
-                                      "A refusal of strainflow's: a bad graph, robot or recording, with the message "
-                                      "strainflow's command line gives (file, line, key).",
-                                      PyExc_RuntimeError, nullptr);
-  m.attr("Error") = py::handle(g_error);
+  if (!error_type()) throw py::error_already_set();
+  m.attr("Error") = py::handle(error_type());
   m.def("read", &read_scans, py::arg("path"), py::arg("salvage") = false, py::arg("allow_truncated") = false,
         R"(Reads the scans of a recording: .sfrec, .mcap, .h5 (by content) or a Scan CSV (.csv).
 

@@ -622,7 +622,7 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
     st.latency.below_pow2(NodeSnapshot::kLatFirstPow2, n.lat_below, NodeSnapshot::kLatBuckets);
     s.nodes.push_back(n);
   }
-  s.threads = plan_.threads;
+  s.threads = plan_.threads.text();
   s.balance_moves = balancer_ ? balancer_->moves() : -1;
   s.balance_undone = balancer_ ? balancer_->undone() : 0;
   if (!plan_.calibration.file.empty())

@@ -39,7 +39,7 @@ struct GraphDesc {
   uint64_t max_memory_bytes = 0;  // 0: what the machine has
   EdgePolicy default_policy = EdgePolicy::kBlock;
   size_t default_depth = 8;
-  std::string threads = "auto";  // auto | per-node | a count
+  Threads threads;
   bool lock_memory = false;
   std::vector<NodeDesc> nodes;  // in the document's order
 
@@ -55,22 +55,26 @@ struct GraphDesc {
 void parse_edge(const Source& src, const Value& n, const std::string& path, EdgePolicy& policy, size_t& depth,
                 bool* new_thread = nullptr);
 
+// How a graph is loaded.
+struct LoadOptions {
+  // Whether scheduling refuses what this machine does not allow
+  // (priority:, lock_memory:); `strainflow doctor` turns it off to report
+  // those itself, with the fix.
+  bool machine_checks = true;
+};
+
 // Graph step 3's scheduling: nodes onto worker threads (graph_schedule.cpp),
 // and the real-time settings checked against what this machine allows.
-void schedule_graph(const GraphDesc& desc, GraphPlan& plan);
-// Whether schedule_graph refuses what this machine does not allow
-// (priority:, lock_memory:); `strainflow doctor` turns it off to report
-// those itself, with the fix. On by default.
-void set_machine_checks(bool on);
+void schedule_graph(const GraphDesc& desc, GraphPlan& plan, const LoadOptions& opts);
 
 GraphDesc parse_graph(const std::string& text, const std::string& name, const std::vector<std::string>& overrides);
 GraphPlan resolve_graph(const GraphDesc& desc);
-void instantiate_graph(const GraphDesc& desc, GraphPlan& plan);
+void instantiate_graph(const GraphDesc& desc, GraphPlan& plan, const LoadOptions& opts = {});
 
 // All three. `name` is what messages call the text; relative paths in it
 // are resolved against name's folder.
 GraphPlan load_graph_text(const std::string& text, const std::string& name,
-                          const std::vector<std::string>& overrides = {});
+                          const std::vector<std::string>& overrides = {}, const LoadOptions& opts = {});
 GraphPlan load_graph(const std::string& path, const std::vector<std::string>& overrides = {});
 
 // A node's parameters (`body`, at key path `np`) checked against its

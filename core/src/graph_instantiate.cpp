@@ -161,7 +161,7 @@ void instantiate_node(const GraphDesc& g, GraphPlan& plan, size_t i, std::vector
 
 }  // namespace
 
-void instantiate_graph(const GraphDesc& g, GraphPlan& plan) {
+void instantiate_graph(const GraphDesc& g, GraphPlan& plan, const LoadOptions& opts) {
   std::vector<Visible> visible(plan.nodes.size());
   for (size_t i = 0; i < plan.nodes.size(); ++i) instantiate_node(g, plan, i, visible);
   for (const auto& n : plan.nodes)
@@ -177,10 +177,11 @@ void instantiate_graph(const GraphDesc& g, GraphPlan& plan) {
   for (const auto& n : plan.nodes)
     plan.pool_blocks += 1 + (n.decimation > 1 ? 1 : 0) + (n.input >= 0 ? queue_capacity(n.in_depth) : 0);
   check_memory(g, plan);
-  schedule_graph(g, plan);
+  schedule_graph(g, plan, opts);
 }
 
-GraphPlan load_graph_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+GraphPlan load_graph_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides,
+                          const LoadOptions& opts) {
   // Which block kernels the plugins will run (strainflow/simd.hpp): a value
   // nobody knows is refused, not taken as the default.
   if (const char* simd = std::getenv("STRAINFLOW_SIMD"); simd && !simd::known_setting(simd))
@@ -188,7 +189,7 @@ GraphPlan load_graph_text(const std::string& text, const std::string& name, cons
                       "'");
   const GraphDesc desc = parse_graph(text, name, overrides);
   GraphPlan plan = resolve_graph(desc);
-  instantiate_graph(desc, plan);
+  instantiate_graph(desc, plan, opts);
   return plan;
 }
 

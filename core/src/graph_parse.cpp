@@ -83,7 +83,10 @@ void parse_settings(GraphDesc& g) {
     const bool count = !v.empty() && v.size() <= 3 && v.find_first_not_of("0123456789") == std::string::npos;
     if (!(v == "auto" || v == "per-node" || (count && std::stoi(v) >= 1 && std::stoi(v) <= 256)))
       src.fail(t, "threads", "expected auto, per-node or a number of worker threads in [1, 256], found '" + v + "'");
-    g.threads = v;
+    if (v == "per-node")
+      g.threads.mode = Threads::Mode::kPerNode;
+    else if (count)
+      g.threads = Threads{Threads::Mode::kCount, std::stoi(v)};
   }
   if (const Value& l = root["lock_memory"]; l.defined()) {
     const std::string v = value_string(src, l, "lock_memory");

@@ -31,12 +31,6 @@
 namespace sf {
 
 namespace {
-bool g_machine_checks = true;
-}  // namespace
-
-void set_machine_checks(bool on) { g_machine_checks = on; }
-
-namespace {
 
 bool has_hint(const NodePlan& n, const char* hint) {
   const char* h = n.lib ? n.lib->desc().hints : nullptr;
@@ -62,7 +56,7 @@ std::string cpu_list(const std::set<int>& s) {
   return o;
 }
 
-void parse_rt_keys(const GraphDesc& g, GraphPlan& plan) {
+void parse_rt_keys(const GraphDesc& g, GraphPlan& plan, bool machine_checks) {
   const Source& src = g.src;
   const std::set<int> allowed = allowed_cpus();
   for (auto& n : plan.nodes) {
@@ -99,7 +93,7 @@ void parse_rt_keys(const GraphDesc& g, GraphPlan& plan) {
       sched_param was{};
       const int was_policy = sched_getscheduler(0);
       sched_getparam(0, &was);
-      if (g_machine_checks && sched_setscheduler(0, SCHED_FIFO, &want) != 0) {
+      if (machine_checks && sched_setscheduler(0, SCHED_FIFO, &want) != 0) {
         const int e = errno;
         rlimit rl{};
         getrlimit(RLIMIT_RTPRIO, &rl);
@@ -127,32 +121,33 @@ std::string must_head(const GraphPlan& plan, size_t i) {
 
 }  // namespace
 
-void schedule_graph(const GraphDesc& g, GraphPlan& plan) {
+void schedule_graph(const GraphDesc& g, GraphPlan& plan, const LoadOptions& opts) {
+  using Mode = Threads::Mode;
   plan.threads = g.threads;
   plan.lock_memory = g.lock_memory;
-  parse_rt_keys(g, plan);
+  parse_rt_keys(g, plan, opts.machine_checks);
   const size_t nn = plan.nodes.size();
   std::vector<bool> head(nn, false);
   size_t heads = 0;
   for (size_t i = 0; i < nn; ++i) {
     const bool must = !must_head(plan, i).empty();
-    if (g.threads == "per-node")
+    if (g.threads.is(Mode::kPerNode))
       head[i] = true;
-    else if (g.threads == "auto")
+    else if (g.threads.is(Mode::kAuto))
       head[i] = must || plan.nodes[i].input == 0 || has_hint(plan.nodes[i], "io");
     else
       head[i] = must;
     heads += head[i];
   }
-  if (g.threads != "auto" && g.threads != "per-node") {
-    const size_t want = static_cast<size_t>(std::stoi(g.threads));
+  if (g.threads.is(Mode::kCount)) {
+    const size_t want = static_cast<size_t>(g.threads.count);
     if (heads > want) {
       std::string why;
       for (size_t i = 0; i < nn; ++i)
         if (head[i]) why += (why.empty() ? "" : "; ") + plan.nodes[i].name + ": " + must_head(plan, i);
-      g.src.fail(
-          g.root["threads"], "threads",
-          "this graph needs at least " + std::to_string(heads) + " threads, not " + g.threads + " (" + why + ")");
+      g.src.fail(g.root["threads"], "threads",
+                 "this graph needs at least " + std::to_string(heads) + " threads, not " + g.threads.text() + " (" +
+                     why + ")");
     }
     // A head's run: it and the nodes fused behind it, in order.
     const auto run_of = [&](size_t i) {
@@ -192,7 +187,7 @@ void schedule_graph(const GraphDesc& g, GraphPlan& plan) {
   // a head only because it follows the driver, it has no "io" hint, and no
   // node of it (nor the driver) is pinned or real-time: the cut may move.
   plan.balance_run.clear();
-  if (g.threads == "auto" && nn > 2 && plan.nodes[0].consumers.size() == 1) {
+  if (g.threads.is(Mode::kAuto) && nn > 2 && plan.nodes[0].consumers.size() == 1) {
     const size_t first = static_cast<size_t>(plan.nodes[0].consumers[0]);
     std::vector<int> run{static_cast<int>(first)};
     for (;;) {
@@ -235,7 +230,7 @@ void schedule_graph(const GraphDesc& g, GraphPlan& plan) {
     rlimit rl{};
     getrlimit(RLIMIT_MEMLOCK, &rl);
     const bool root = geteuid() == 0;
-    if (g_machine_checks && !root && rl.rlim_cur != RLIM_INFINITY && rl.rlim_cur < plan.pool_bytes + (64u << 20))
+    if (opts.machine_checks && !root && rl.rlim_cur != RLIM_INFINITY && rl.rlim_cur < plan.pool_bytes + (64u << 20))
       g.src.fail(g.root["lock_memory"], "lock_memory",
                  "mlockall needs more than RLIMIT_MEMLOCK allows (ulimit -l: " + std::to_string(rl.rlim_cur / 1024) +
                      " KiB; the block pool alone is " + std::to_string(plan.pool_bytes >> 20) +

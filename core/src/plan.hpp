@@ -20,6 +20,17 @@ namespace sf {
 
 enum class EdgePolicy { kBlock, kDrop };
 
+// The graph's `threads:`: auto, per-node, or at most `count` workers.
+struct Threads {
+  enum class Mode { kAuto, kPerNode, kCount };
+  Mode mode = Mode::kAuto;
+  int count = 0;  // kCount's, in [1, 256]
+  bool is(Mode m) const { return mode == m; }
+  std::string text() const {
+    return mode == Mode::kAuto ? "auto" : mode == Mode::kPerNode ? "per-node" : std::to_string(count);
+  }
+};
+
 // Where a node's channels live: computed from what is visible upstream and
 // what the node's io() lists (graph instantiation and the plugin harness).
 struct NodeColumns {
@@ -86,7 +97,7 @@ struct GraphPlan {
   std::string robot_yaml;          // the robot file's text
   CalibrationInForce calibration;  // the graph's `calibration:` (file "" for none)
   std::vector<std::string> plugin_path;
-  std::string threads = "auto";     // the graph's `threads:` (auto, per-node or a count)
+  Threads threads;                  // the graph's `threads:`
   std::vector<WorkerPlan> workers;  // what it became
   // threads: auto, a linear run behind the driver: its nodes (the driver's
   // consumer first). The engine moves the cut between the driver's worker

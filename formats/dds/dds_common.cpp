@@ -175,34 +175,42 @@ Participant::~Participant() { dds_delete(pp_); }
 // participant in it, so the last endpoint out deletes it, never the first
 // (several pipelines in one process: --robots, the Python module).
 namespace {
-std::mutex g_domains_mu;
-std::map<uint32_t, std::pair<dds_entity_t, int>> g_domains;
+struct Domains {
+  std::mutex mu;
+  std::map<uint32_t, std::pair<dds_entity_t, int>> held;  // the domain entity, its endpoints
+};
+Domains& domains() {
+  static Domains d;
+  return d;
+}
 }  // namespace
 
 DomainHold::DomainHold(uint32_t domain, bool pack) : domain_(domain) {
-  std::lock_guard<std::mutex> lock(g_domains_mu);
-  auto it = g_domains.find(domain);
-  if (it == g_domains.end() && pack) {
+  Domains& ds = domains();
+  std::lock_guard<std::mutex> lock(ds.mu);
+  auto it = ds.held.find(domain);
+  if (it == ds.held.end() && pack) {
     // The user's configuration (CYCLONEDDS_URI), then write batching.
     const char* uri = std::getenv("CYCLONEDDS_URI");
     const std::string cfg =
         std::string(uri && *uri ? std::string(uri) + "," : "") + "<Internal><WriteBatch>true</WriteBatch></Internal>";
     const dds_entity_t d = dds_create_domain(domain, cfg.c_str());
     if (d <= 0) return;  // the domain exists already in this process (implicitly): its settings hold
-    it = g_domains.emplace(domain, std::make_pair(d, 0)).first;
+    it = ds.held.emplace(domain, std::make_pair(d, 0)).first;
   }
-  if (it == g_domains.end()) return;
+  if (it == ds.held.end()) return;
   ++it->second.second;
   held_ = true;
 }
 
 DomainHold::~DomainHold() {
   if (!held_) return;
-  std::lock_guard<std::mutex> lock(g_domains_mu);
-  auto it = g_domains.find(domain_);
-  if (it == g_domains.end() || --it->second.second > 0) return;
+  Domains& ds = domains();
+  std::lock_guard<std::mutex> lock(ds.mu);
+  auto it = ds.held.find(domain_);
+  if (it == ds.held.end() || --it->second.second > 0) return;
   dds_delete(it->second.first);
-  g_domains.erase(it);
+  ds.held.erase(it);
 }
 
 std::string Endpoint::twin_writer() {

@@ -147,7 +147,7 @@ void append_vec3(std::string& out, const double* p) {
   out += '}';
 }
 
-const char* kIdentityPose =
+constexpr const char* kIdentityPose =
     "{\"position\":{\"x\":0,\"y\":0,\"z\":0},\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}}";
 
 void append_color(std::string& out, double r, double g, double b, double a) {

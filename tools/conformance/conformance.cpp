@@ -34,11 +34,14 @@ namespace {
 constexpr const char* kUsage =
     "usage: strainflow-conformance PLUGIN.so --robot ROBOT.yaml [--set KEY=VALUE]... [--silent-ok]\n";
 
-int failures = 0;
-void check(bool ok, const std::string& what) {
-  std::printf("%s %s\n", ok ? "  ok  " : "  FAIL", what.c_str());
-  if (!ok) ++failures;
-}
+// Each check printed as it is made, and the failures counted.
+struct Tally {
+  int failures = 0;
+  void operator()(bool ok, const std::string& what) {
+    std::printf("%s %s\n", ok ? "  ok  " : "  FAIL", what.c_str());
+    if (!ok) ++failures;
+  }
+};
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -65,7 +68,7 @@ struct Graph {
 
 // An out-of-range or ill-typed value of each numeric, bool or enum
 // parameter is refused at validation, naming the key.
-void check_bad_parameters(const sf_plugin_descriptor& d, const Graph& g) {
+void check_bad_parameters(const sf_plugin_descriptor& d, const Graph& g, Tally& check) {
   for (uint32_t k = 0; k < d.n_params; ++k) {
     const sf_param_desc& p = d.params[k];
     if (p.type != SF_PARAM_INT && p.type != SF_PARAM_DOUBLE && p.type != SF_PARAM_BOOL && p.type != SF_PARAM_ENUM)
@@ -96,7 +99,7 @@ std::string params_yaml(const Args& a) {
 // start -> read -> stop, twice, on one instance in the plugin harness:
 // sequence numbers increase, timestamps never decrease, read() and stop()
 // return promptly.
-void check_lifecycle(const Args& a, const std::string& name) {
+void check_lifecycle(const Args& a, const std::string& name, Tally& check) {
   sf::testing::Harness h(a.robot, 64, {fs::absolute(a.plugin).parent_path().string()});
   h.add(name, params_yaml(a));
   const sf_plugin_descriptor& d = h.descriptor(0);
@@ -146,7 +149,7 @@ void check_lifecycle(const Args& a, const std::string& name) {
 }
 
 // Through the engine: a run of a few hundred milliseconds stops cleanly.
-void check_pipeline(const Graph& g) {
+void check_pipeline(const Graph& g, Tally& check) {
   try {
     sf::GraphPlan p2 = g.load();
     sf::Pipeline pipe(p2);
@@ -194,6 +197,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("conformance of %s\n", a.plugin.c_str());
+  Tally check;
   std::shared_ptr<sf::PluginLibrary> lib;
   try {
     lib = sf::PluginLibrary::open(fs::absolute(a.plugin).string());
@@ -217,13 +221,13 @@ int main(int argc, char** argv) {
     check(false, std::string("creates: ") + e.what());
     return 1;
   }
-  check_bad_parameters(d, g);
+  check_bad_parameters(d, g, check);
   try {
-    check_lifecycle(a, d.name);
+    check_lifecycle(a, d.name, check);
   } catch (const std::exception& e) {
     check(false, std::string("runs in the plugin harness: ") + e.what());
   }
-  check_pipeline(g);
-  std::printf("%s: %d failed\n", failures ? "FAILED" : "PASSED", failures);
-  return failures ? 1 : 0;
+  check_pipeline(g, check);
+  std::printf("%s: %d failed\n", check.failures ? "FAILED" : "PASSED", check.failures);
+  return check.failures ? 1 : 0;
 }

@@ -14,6 +14,7 @@ add_executable(strainflow
   calibrate_input.cpp
   calibrate_fit.cpp
   cmd_doctor.cpp
+  signals.cpp
   udp_send.cpp)
 target_link_libraries(strainflow PRIVATE strainflow_core strainflow::dds strainflow::recording strainflow_formats strainflow::udp_packet
                                          strainflow_estimation)

@@ -137,7 +137,7 @@ void check_cpus(const GraphPlan& plan, Report& r) {
   const int allowed = CPU_COUNT(&set);
   const std::set<int> isolated = cpu_list(read_line("/sys/devices/system/cpu/isolated"));
   const size_t workers = plan.workers.size();
-  if (static_cast<size_t>(allowed) < workers && plan.threads != "auto")
+  if (static_cast<size_t>(allowed) < workers && !plan.threads.is(Threads::Mode::kAuto))
     r.warn("the graph runs " + std::to_string(workers) + " worker threads on " + std::to_string(allowed) + " CPUs",
            "threads: auto fuses stages onto fewer workers; or give the process more CPUs");
   else
@@ -434,9 +434,8 @@ int cmd_doctor(int argc, char** argv) {
   std::string err;
   if (!parse_graph_args("doctor", argc, argv, a, err)) return usage_error("doctor", err);
   std::vector<FleetMember> fleet;
-  set_machine_checks(false);  // reported below, with the fix
   try {
-    fleet = load_fleet(a);
+    fleet = load_fleet(a, LoadOptions{.machine_checks = false});  // reported below, with the fix
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());
     return kExitUsage;

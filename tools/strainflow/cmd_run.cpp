@@ -18,34 +18,10 @@
 #include "fleet.hpp"
 #include "graph.hpp"
 #include "reload.hpp"
+#include "signals.hpp"
 
 namespace sf::cli {
 namespace {
-
-volatile std::sig_atomic_t g_signal = 0;
-volatile std::sig_atomic_t g_reload = 0;  // SIGHUP: read the graph file again
-extern "C" void on_hangup(int) { g_reload = 1; }
-extern "C" void on_signal(int sig) {
-  if (g_signal) {
-    // A second signal: the user insists. Leave without draining.
-    const char msg[] = "\nstrainflow: second signal, exiting without drain\n";
-    (void)!write(2, msg, sizeof msg - 1);
-    _exit(kExitSignal + sig);
-  }
-  g_signal = sig;
-}
-
-void install_signals() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  struct sigaction hup {};
-  hup.sa_handler = on_hangup;
-  sigemptyset(&hup.sa_mask);
-  sigaction(SIGHUP, &hup, nullptr);
-}
 
 // SIGHUP (systemctl reload): the graph file is read and validated again.
 // Refused: the message (file:line:col) is logged and the run goes on as it
@@ -158,8 +134,7 @@ void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
   };
   while (!all_finished()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (g_reload && !g_signal) {
-      g_reload = 0;
+    if (!stop_signal() && take_reload()) {
       if (!reload) {
         std::fprintf(stderr,
                      "strainflow: SIGHUP: a --robots run is not reloaded; restart it to apply a changed graph\n");
@@ -171,7 +146,7 @@ void supervise(const std::vector<Pipeline*>& pipes, const GraphArgs& a,
       }
     }
     const int64_t now = now_ns();
-    if (!stop_sent && (g_signal || (a.duration > 0 && now - t0 >= static_cast<int64_t>(a.duration * 1e9)))) {
+    if (!stop_sent && (stop_signal() || (a.duration > 0 && now - t0 >= static_cast<int64_t>(a.duration * 1e9)))) {
       for (Pipeline* p : pipes) p->request_stop();
       stop_sent = true;
     }
@@ -221,12 +196,13 @@ int outcome_of(const Pipeline& pipe, std::string& outcome) {
     default:
       break;
   }
-  if (!g_signal) {
+  const int sig = stop_signal();
+  if (!sig) {
     outcome = "completed";  // --duration
     return kExitCompleted;
   }
-  outcome = std::string("stopped by ") + (g_signal == SIGINT ? "SIGINT" : g_signal == SIGTERM ? "SIGTERM" : "signal");
-  return kExitSignal + g_signal;
+  outcome = std::string("stopped by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal");
+  return kExitSignal + sig;
 }
 
 // --view: a view node fed by the graph's last stage (the driver if it has
@@ -349,7 +325,7 @@ int cmd_run(int argc, char** argv) {
   if (!parse_graph_args("run", argc, argv, a, err)) return usage_error("run", err);
   if (a.view && !a.robots.empty())
     return usage_error("run", "--view and --robots: one view per process serves one arm");
-  install_signals();  // before loading: a reload asked for meanwhile is applied once the run is up
+  install_signals(true);  // before loading: a reload asked for meanwhile is applied once the run is up
   std::vector<FleetMember> fleet;
   try {
     if (a.view) a.sets.push_back(view_override(a));

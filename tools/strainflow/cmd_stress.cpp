@@ -24,12 +24,10 @@
 #include "engine.hpp"
 #include "files.hpp"
 #include "graph.hpp"
+#include "signals.hpp"
 
 namespace sf::cli {
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stress_stop(int) { g_stop = 1; }
 
 struct StressArgs {
   std::string graph;
@@ -95,7 +93,7 @@ Step run_step(const StressArgs& a, const std::string& text, std::vector<std::str
   // The rate over the step's last 80%: the start-up is not the board's pace.
   const auto t0 = std::chrono::steady_clock::now();
   const auto wait_until = [&](double f) {
-    while (!pipe.finished() && !g_stop &&
+    while (!pipe.finished() && !stop_signal() &&
            std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(f * a.step_s))
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
   };
@@ -212,7 +210,7 @@ struct Stepper {
 std::string sweep_configs(Stepper& st) {
   for (const char* threads : {"auto", "per-node"})
     for (int bs : {256, 1024, 4096}) {
-      if (g_stop) break;
+      if (stop_signal()) break;
       std::vector<std::string> sets = st.a.sets;
       sets.push_back("block_size=" + std::to_string(bs));
       sets.push_back(std::string("threads=") + threads);
@@ -239,7 +237,7 @@ std::string ramp_rate(Stepper& st) {
     sets.push_back(r.key + "=" + whole(hz));
     return st.step(sets, "rate_hz=" + whole(hz), hz);
   };
-  while (!g_stop) {
+  while (!stop_signal()) {
     if (!at(rate).fail.empty()) {
       bad = rate;
       break;
@@ -248,7 +246,7 @@ std::string ramp_rate(Stepper& st) {
     if (rate >= r.hi) break;
     rate = std::min(r.hi, rate * 2);
   }
-  for (int k = 0; k < 3 && bad > 0 && good > 0 && !g_stop; ++k) {
+  for (int k = 0; k < 3 && bad > 0 && good > 0 && !stop_signal(); ++k) {
     const double mid = std::round((good + bad) / 2);
     (at(mid).fail.empty() ? good : bad) = mid;
   }
@@ -285,7 +283,7 @@ int cmd_stress(int argc, char** argv) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());
     return kExitUsage;
   }
-  std::signal(SIGINT, on_stress_stop);
+  install_signals();
   Stepper st{a, text, ramp, isatty(2) && !a.json, {}};
   if (!a.json) {
     std::printf("stress %s: %s, %.3g s a step, p99 bound %.0f us\n", a.graph.c_str(),
@@ -305,7 +303,7 @@ int cmd_stress(int argc, char** argv) {
     } else {
       std::printf("%s\n", verdict.c_str());
     }
-    return g_stop ? kExitSignal + SIGINT : kExitCompleted;
+    return stop_signal() ? kExitSignal + stop_signal() : kExitCompleted;
   } catch (const std::exception& e) {
     if (st.tty) std::fprintf(stderr, "\r\033[K");
     std::fprintf(stderr, "strainflow stress: %s\n", e.what());

@@ -23,7 +23,7 @@ int cmd_validate(int argc, char** argv) {
       std::printf("  %-12s %-10s %-7s %-16s worker %d%s%s\n", n.name.c_str(), n.plugin.c_str(), kind_name(n.kind),
                   n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "", n.worker, n.fused ? " (fused)" : "",
                   n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
-    std::printf("  threads: %s: %zu workers\n", plan.threads.c_str(), plan.workers.size());
+    std::printf("  threads: %s: %zu workers\n", plan.threads.text().c_str(), plan.workers.size());
     if (!plan.balance_run.empty())
       std::printf(
           "  balanced while it runs: %s to %s may move onto worker %d, one node at a time, by their measured "

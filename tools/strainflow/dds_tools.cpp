@@ -17,13 +17,11 @@
 
 #include "cli.hpp"
 #include "dds_common.hpp"
+#include "signals.hpp"
 
 namespace sf {
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop(int) { g_stop = 1; }
 
 struct ToolArgs {
   std::string topic;
@@ -219,8 +217,7 @@ int cmd_echo(int argc, char** argv) {
   ToolArgs a;
   std::string err;
   if (!parse("echo", argc, argv, 2, true, a, err)) return cli::usage_error("echo", err);
-  std::signal(SIGINT, on_stop);
-  std::signal(SIGTERM, on_stop);
+  cli::install_signals();
   try {
     const dds::Topic topic = dds::parse_topic(a.topic);
     dds::QosSpec q;
@@ -241,7 +238,7 @@ int cmd_echo(int argc, char** argv) {
     constexpr int kMax = 1024;  // samples per take: a full-rate stream is drained in few calls
     static void* buf[kMax];
     static dds_sample_info_t info[kMax];
-    while (!g_stop && (a.count == 0 || received < a.count)) {
+    while (!cli::stop_signal() && (a.count == 0 || received < a.count)) {
       if (idle) dds::check_rc(dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100)), "dds_waitset_wait");
       if (const char* bad = ep.incompatible_qos())
         std::fprintf(stderr,
@@ -306,8 +303,7 @@ int cmd_monitor(int argc, char** argv) {
   ToolArgs a;
   std::string err;
   if (!parse("monitor", argc, argv, 2, false, a, err)) return cli::usage_error("monitor", err);
-  std::signal(SIGINT, on_stop);
-  std::signal(SIGTERM, on_stop);
+  cli::install_signals();
   try {
     dds::QosSpec q;
     q.profile = "sensor";
@@ -318,7 +314,7 @@ int cmd_monitor(int argc, char** argv) {
     std::map<std::pair<std::string, std::string>, std::pair<uint64_t, double>> prev;  // scans_out, elapsed
     const bool tty = isatty(1);
     const auto t0 = std::chrono::steady_clock::now();
-    while (!g_stop) {
+    while (!cli::stop_signal()) {
       struct timespec ts {
         0, 500'000'000
       };

@@ -60,11 +60,11 @@ bool parse_robot_list(const std::string& text, std::vector<uint32_t>& out, std::
   return true;
 }
 
-std::vector<FleetMember> load_fleet(const GraphArgs& a) {
+std::vector<FleetMember> load_fleet(const GraphArgs& a, const LoadOptions& opts) {
   const std::string text = read_config_file(a.graph, "graph file");
   std::vector<FleetMember> fleet;
   if (a.robots.empty()) {
-    fleet.push_back({0, std::make_unique<GraphPlan>(load_graph_text(text, a.graph, a.sets))});
+    fleet.push_back({0, std::make_unique<GraphPlan>(load_graph_text(text, a.graph, a.sets, opts))});
     return fleet;
   }
   // Which nodes take a robot id: resolved (plugins' parameter lists), not instantiated.
@@ -86,7 +86,7 @@ std::vector<FleetMember> load_fleet(const GraphArgs& a) {
     std::vector<std::string> sets = sets_for(id);
     for (const auto& n : keyed) sets.push_back("nodes." + n + ".robot_id=" + std::to_string(id));
     fleet.push_back({id, std::make_unique<GraphPlan>(load_graph_text(
-                             substitute(text, id), a.graph + " (robot " + std::to_string(id) + ")", sets))});
+                             substitute(text, id), a.graph + " (robot " + std::to_string(id) + ")", sets, opts))});
   }
   // Copies that would write one file: a `path` without {robot}.
   if (fleet.size() > 1)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "graph.hpp"
 #include "plan.hpp"
 
 namespace sf::cli {
@@ -27,6 +28,6 @@ struct FleetMember {
 // The plans: one per --robots id, or the graph alone without --robots.
 // Throws what load_graph throws, and refuses a graph whose copies would
 // share a file (a `path` without {robot}) or that has no robot_id to set.
-std::vector<FleetMember> load_fleet(const GraphArgs& a);
+std::vector<FleetMember> load_fleet(const GraphArgs& a, const LoadOptions& opts = {});
 
 }  // namespace sf::cli
