@@ -59,8 +59,9 @@ void resolve_params(const Source& src, const Value& body, const std::string& np,
         if (const std::string why = not_writable_as_file(value.text); !why.empty())
           src.fail(v, kp, "'" + value.text + "' " + why);
     }
-    n.params.emplace_back(p.name, value.text);
-    n.values.push_back(std::move(value));
+    value.key = p.name;
+    set_typed(value, p);
+    n.params.push_back(std::move(value));
   }
 }
 
@@ -84,7 +85,7 @@ void apply_graph_calibration(const GraphDesc& g, const NodeDesc& r, const Calibr
                    "the graph's calibration: (" + cal.file + ") applies to this node already; remove one of them");
       return;  // notes of the user's own
     }
-    n.params[i].second = n.values[i].text = file ? cal.file : calibration_header(cal);
+    n.params[i].text = file ? cal.file : calibration_header(cal);
   }
 }
 
@@ -190,7 +191,7 @@ void check_files(const GraphDesc& g, const std::vector<NodePlan>& nodes, GraphPl
         const uint32_t flag = output ? SF_PARAM_OUTPUT_FILE : SF_PARAM_INPUT_FILE;
         if (!(d.params[k].flags & flag)) continue;
         const Value& v = body[d.params[k].name];
-        use("nodes." + nodes[i].name + "." + d.params[k].name, nodes[i].params[k].second, output,
+        use("nodes." + nodes[i].name + "." + d.params[k].name, nodes[i].params[k].text, output,
             v.defined() ? &v : &body);
       }
     }

@@ -87,7 +87,7 @@ size_t add_node(Harness::Impl& h, const std::string& plugin, const std::string& 
   if (n->kind == SF_KIND_DRIVER && (!h.nodes.empty() || h.has_source))
     throw std::invalid_argument("harness: driver '" + plugin + "' must be the first plugin, without source()");
   resolve_params(src, body, np, base, *n);
-  n->inst = n->lib->create(n->params, h.robot, n->values);
+  n->inst = n->lib->create(n->params, h.robot);
   char buf[1024] = "";
   sf_error_sink err{buf, sizeof buf};
   sf_io io{};

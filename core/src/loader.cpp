@@ -171,23 +171,28 @@ class ValueTables {
 
 }  // namespace
 
-Instance PluginLibrary::create(const std::vector<std::pair<std::string, std::string>>& params, const sf_robot& robot,
-                               const std::vector<ParamValue>& values) const {
+Instance PluginLibrary::create(const std::vector<ParamValue>& params, const sf_robot& robot) const {
   std::vector<sf_kv> kv;
   kv.reserve(params.size());
-  for (const auto& p : params) kv.push_back({p.first.c_str(), p.second.c_str()});
+  for (const auto& p : params) kv.push_back({p.key.c_str(), p.text.c_str()});
+  const auto n = static_cast<uint32_t>(kv.size());
   char buf[1024] = "", key[256] = "";
   sf_error_sink err{buf, sizeof buf, key, sizeof key};
   sf_instance* inst = nullptr;
-  if (desc_->abi_minor >= 3 && desc_->create_values) {
-    std::vector<ParamValue> texts;  // without structured values, each value is its text
-    if (values.size() != params.size())
-      for (const auto& p : params) texts.push_back(ParamValue{SF_VALUE_SCALAR, p.second, {}, {}});
-    const ValueTables tables(values.size() == params.size() ? values : texts);
-    inst = desc_->create_values(kv.data(), tables.data(), static_cast<uint32_t>(kv.size()), &robot, &err);
+  if (desc_->abi_minor >= 6 && desc_->create_typed) {
+    const ValueTables tables(params);
+    std::vector<sf_param> typed;
+    typed.reserve(params.size());
+    for (size_t i = 0; i < params.size(); ++i)
+      typed.push_back(
+          sf_param{kv[i].key, kv[i].value, tables.data()[i], params[i].flags, params[i].number, params[i].integer});
+    inst = desc_->create_typed(typed.data(), n, &robot, &err);
+  } else if (desc_->abi_minor >= 3 && desc_->create_values) {
+    const ValueTables tables(params);
+    inst = desc_->create_values(kv.data(), tables.data(), n, &robot, &err);
   } else {
     sf_error_sink legacy{buf, sizeof buf};  // plugins before 1.3 know no key field
-    inst = desc_->create(kv.data(), static_cast<uint32_t>(kv.size()), &robot, &legacy);
+    inst = desc_->create(kv.data(), n, &robot, &legacy);
   }
   if (!inst) {
     const std::string reason = buf[0] ? buf : "no reason given";

@@ -32,11 +32,16 @@ class CreateError : public LoadError {
   std::string key_, reason_;
 };
 
-// A validated parameter value as the host hands it over: its text (what
-// every ABI minor receives) and, for ABI 1.3 plugins, its structure.
+// A validated parameter as the host hands it over: its text (what every
+// ABI minor receives), for ABI 1.3 plugins its structure, for 1.6 its
+// typed value (abi.h, sf_param).
 struct ParamValue {
+  std::string key;
   sf_value_kind kind = SF_VALUE_SCALAR;
-  std::string text;               // the scalar, or the list/map flattened (abi.h, sf_kv)
+  std::string text;    // the scalar, or the list/map flattened (abi.h, sf_kv)
+  uint32_t flags = 0;  // SF_TYPED_*: which of number and integer hold the value
+  double number = 0;
+  int64_t integer = 0;
   std::vector<std::string> list;  // SF_VALUE_LIST
   struct Entry {
     std::string name;
@@ -45,7 +50,18 @@ struct ParamValue {
     std::vector<std::pair<std::string, std::string>> fields;
   };
   std::vector<Entry> map;  // SF_VALUE_MAP
+
+  // Same key and value (the text holds all of it: the rest is derived).
+  bool operator==(const ParamValue& o) const { return key == o.key && kind == o.kind && text == o.text; }
 };
+
+// A parameter given as text only, as a 1.0 plugin would see it.
+inline ParamValue text_param(std::string key, std::string text) {
+  ParamValue v;
+  v.key = std::move(key);
+  v.text = std::move(text);
+  return v;
+}
 
 class PluginLibrary;
 
@@ -68,10 +84,9 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   const std::string& path() const { return path_; }
 
   // Throws CreateError with the plugin's own message if create fails.
-  // `values` (parallel to `params`) reach a plugin of ABI 1.3 or later;
-  // without them each structured value is its text.
-  Instance create(const std::vector<std::pair<std::string, std::string>>& params, const sf_robot& robot,
-                  const std::vector<ParamValue>& values = {}) const;
+  // A plugin of ABI 1.6 or later receives the typed values, 1.3 to 1.5
+  // the text and structure, before 1.3 the text.
+  Instance create(const std::vector<ParamValue>& params, const sf_robot& robot) const;
 
  private:
   PluginLibrary() = default;

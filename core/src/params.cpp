@@ -4,7 +4,9 @@
 #include <strainflow/plugin.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 
 namespace sf {
 namespace {
@@ -18,10 +20,21 @@ std::string fmt_num(double v) {
   return b;
 }
 
-ParamValue scalar(std::string text) { return ParamValue{SF_VALUE_SCALAR, std::move(text), {}, {}}; }
+ParamValue of_kind(sf_value_kind kind) {
+  ParamValue v;
+  v.kind = kind;
+  return v;
+}
+
+ParamValue scalar(std::string text) {
+  ParamValue v;
+  v.text = std::move(text);
+  return v;
+}
 
 ParamValue make_list(std::vector<std::string> items) {
-  ParamValue v{SF_VALUE_LIST, "", std::move(items), {}};
+  ParamValue v = of_kind(SF_VALUE_LIST);
+  v.list = std::move(items);
   for (const auto& s : v.list) v.text += (v.text.empty() ? "" : ",") + s;
   return v;
 }
@@ -36,7 +49,7 @@ ParamValue check_map(const Source& src, const Value& value, const std::string& p
       src.fail(n, where, "tabs and line breaks are not allowed here");
     return n.text;
   };
-  ParamValue out{SF_VALUE_MAP, "", {}, {}};
+  ParamValue out = of_kind(SF_VALUE_MAP);
   for (size_t i = 0; i < value.keys.size(); ++i) {
     ParamValue::Entry e;
     e.name = value.keys[i];
@@ -153,8 +166,31 @@ ParamValue check_param(const Source& src, const Value& value, const std::string&
 ParamValue default_param(const sf_param_desc& p) {
   const std::string def = p.default_value ? p.default_value : "";
   if (p.type == SF_PARAM_LIST) return make_list(split_nonempty(def));
-  if (p.type == SF_PARAM_MAP) return ParamValue{SF_VALUE_MAP, "", {}, {}};
+  if (p.type == SF_PARAM_MAP) return of_kind(SF_VALUE_MAP);
   return scalar(def);
+}
+
+void set_typed(ParamValue& v, const sf_param_desc& p) {
+  v.flags = 0;
+  if (v.kind != SF_VALUE_SCALAR) return;
+  const std::string& t = v.text;
+  if ((p.flags & SF_PARAM_ALLOW_MAX) && t == "max") {
+    v.flags = SF_TYPED_MAX;
+    return;
+  }
+  if (p.type == SF_PARAM_BOOL) {
+    if (t == "true" || t == "1" || t == "yes" || t == "on") v.flags = SF_TYPED_BOOL, v.integer = 1;
+    if (t == "false" || t == "0" || t == "no" || t == "off") v.flags = SF_TYPED_BOOL, v.integer = 0;
+    return;
+  }
+  if (p.type != SF_PARAM_INT && p.type != SF_PARAM_DOUBLE) return;
+  // Whole-string strtod and strtoll, as Params::num and Params::integer.
+  char* end = nullptr;
+  const double d = std::strtod(t.c_str(), &end);
+  if (end != t.c_str() && *end == '\0') v.flags |= SF_TYPED_NUMBER, v.number = d;
+  errno = 0;
+  const long long i = std::strtoll(t.c_str(), &end, 10);
+  if (end != t.c_str() && *end == '\0' && errno != ERANGE) v.flags |= SF_TYPED_INTEGER, v.integer = i;
 }
 
 }  // namespace sf

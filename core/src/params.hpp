@@ -19,4 +19,9 @@ ParamValue check_param(const Source& src, const Value& value, const std::string&
 // The schema's default, as check_param would have returned it.
 ParamValue default_param(const sf_param_desc& p);
 
+// A checked (or default) value's typed fields (ABI 1.6) from its text, by
+// the rules the SDK's Params applies to text (plugin.hpp), so that a plugin
+// reading typed values and one reading text see the same value.
+void set_typed(ParamValue& v, const sf_param_desc& p);
+
 }  // namespace sf

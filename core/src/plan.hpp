@@ -52,10 +52,9 @@ struct NodePlan : NodeColumns {
   int input = -1;              // index into GraphPlan::nodes, -1 for the driver
   std::vector<int> consumers;  // nodes whose input is this one
   EdgePolicy in_policy = EdgePolicy::kBlock;
-  size_t in_depth = 8;                                      // blocks queued on the edge into this node
-  std::vector<std::pair<std::string, std::string>> params;  // validated, defaults filled (text)
-  std::vector<ParamValue> values;                           // the same, structured (ABI 1.3)
-  uint32_t decimation = 1;                                  // a stage keeping one scan in N (sf_io.decimation)
+  size_t in_depth = 8;             // blocks queued on the edge into this node
+  std::vector<ParamValue> params;  // in the schema's order: validated, typed, defaults filled
+  uint32_t decimation = 1;         // a stage keeping one scan in N (sf_io.decimation)
 
   // Scheduling (graph_schedule.cpp): which worker thread runs this node and
   // whether it is fused into its producer's (no queue between them).
@@ -69,6 +68,13 @@ struct NodePlan : NodeColumns {
   // started (its start() is not called again), and one the run leaves
   // running for the next (flushed at the end, but not stopped).
   bool carried_in = false, carry_out = false;
+
+  // A parameter of the plugin's schema, or nullptr.
+  const ParamValue* find_param(const std::string& key) const {
+    for (const auto& p : params)
+      if (p.key == key) return &p;
+    return nullptr;
+  }
 };
 
 // A worker thread: the nodes it runs, the first with an input queue (or the

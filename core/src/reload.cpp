@@ -31,8 +31,8 @@ std::vector<std::pair<std::string, std::string>> written(const NodePlan& n) {
   std::vector<std::pair<std::string, std::string>> out;
   const sf_plugin_descriptor& d = n.lib->desc();
   for (uint32_t k = 0; k < d.n_params && k < n.params.size(); ++k)
-    if ((d.params[k].flags & SF_PARAM_OUTPUT_FILE) && !n.params[k].second.empty())
-      out.emplace_back(n.params[k].first, n.params[k].second);
+    if ((d.params[k].flags & SF_PARAM_OUTPUT_FILE) && !n.params[k].text.empty())
+      out.emplace_back(n.params[k].key, n.params[k].text);
   return out;
 }
 

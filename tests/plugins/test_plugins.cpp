@@ -169,7 +169,7 @@ constexpr sf_param_desc kStructParams[] = {
     sf::param_list("names", "", "each name becomes an output channel"),
     sf::param_map("table", "each entry becomes an output channel 'name.key=value'; a field 'reject' is refused"),
 };
-// ABI 1.3: a list and a map arrive structured. Its outputs spell out what
+// ABI 1.3-1.5: a list and a map arrive structured. Its outputs spell out what
 // it received, so a test reads them from the plan's column names.
 class Struct : public sf::Node {
  public:
@@ -186,7 +186,18 @@ class Struct : public sf::Node {
   int process(sf_block&) override { return SF_OK; }
 };
 }  // namespace
-STRAINFLOW_PLUGIN(Struct, SF_KIND_STAGE, "tstruct", "1.0", "filter", "test: structured parameters", kStructParams)
+// Built as ABI 1.5 had it: create_values, no create_typed, so the host's
+// 1.3-1.5 path (text and structure) stays tested.
+STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(void) {
+  static const sf_plugin_descriptor d = [] {
+    sf_plugin_descriptor x = sf::detail::make_descriptor<Struct>(
+        SF_KIND_STAGE, "tstruct", "1.0", "filter", "test: structured parameters (ABI 1.5)", kStructParams, 2);
+    x.abi_minor = 5;
+    x.create_typed = nullptr;
+    return x;
+  }();
+  return &d;
+}
 #elif TEST_PLUGIN == 8
 // A plugin as ABI 1.2 built them, by hand: the abi.h of 1.2 in effect
 // (no create_values, a map as a string with flag 0x10, a list as a

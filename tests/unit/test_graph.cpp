@@ -60,8 +60,35 @@ TEST_F(GraphTest, ValidGraphResolvesChannels) {
   ASSERT_EQ(plan.nodes.size(), 3u);
   EXPECT_EQ(plan.nodes[0].name, "src");
   EXPECT_EQ(plan.column_names, (std::vector<std::string>{"x", "y"}));
-  EXPECT_EQ(plan.nodes[1].params[0], (std::pair<std::string, std::string>{"gain", "4"}));
-  EXPECT_EQ(plan.nodes[1].params[1].second, "0");  // default filled in
+  EXPECT_EQ(plan.nodes[1].params[0].key, "gain");
+  EXPECT_EQ(plan.nodes[1].params[0].text, "4");
+  EXPECT_EQ(plan.nodes[1].params[1].text, "0");  // default filled in
+}
+
+// ABI 1.6: each number typed once, by the host, from the value it checked.
+TEST_F(GraphTest, ParametersAreTypedOnceByTheHost) {
+  const auto p = write(
+      "nodes:\n"
+      "  src: {plugin: tcounter, count: 1000, silent: yes}\n"
+      "  scale: {plugin: tgood, input: src, gain: -2.5}\n"
+      "  out: {plugin: null, input: scale}\n");
+  const sf::GraphPlan plan = load(p);
+  const sf::ParamValue* count = plan.nodes[0].find_param("count");
+  ASSERT_NE(count, nullptr);
+  EXPECT_EQ(count->text, "1000");
+  EXPECT_EQ(count->flags, SF_TYPED_NUMBER | SF_TYPED_INTEGER);
+  EXPECT_EQ(count->integer, 1000);
+  EXPECT_EQ(count->number, 1000.0);
+  const sf::ParamValue* silent = plan.nodes[0].find_param("silent");
+  EXPECT_EQ(silent->flags, SF_TYPED_BOOL);
+  EXPECT_EQ(silent->integer, 1);
+  const sf::ParamValue* gain = plan.nodes[1].find_param("gain");
+  EXPECT_EQ(gain->flags, SF_TYPED_NUMBER);  // not an integer
+  EXPECT_EQ(gain->number, -2.5);
+  const sf::ParamValue* out = plan.nodes[1].find_param("out");  // a string: text only
+  EXPECT_EQ(out->flags, 0u);
+  EXPECT_EQ(out->text, "y");
+  EXPECT_EQ(plan.nodes[1].find_param("no such"), nullptr);
 }
 
 TEST_F(GraphTest, UnknownTopLevelKeySuggestsNearest) {
@@ -146,7 +173,8 @@ TEST_F(GraphTest, OverrideSetsAnyKeyAndIsBlamedWhenWrong) {
   const auto p = write(
       "nodes:\n  src: {plugin: tcounter}\n  scale: {plugin: tgood, input: src}\n  out: {plugin: null, input: scale}\n");
   sf::GraphPlan plan = load(p, {"nodes.scale.gain=-3.5"});
-  EXPECT_EQ(plan.nodes[1].params[0].second, "-3.5");
+  EXPECT_EQ(plan.nodes[1].params[0].text, "-3.5");
+  EXPECT_EQ(plan.nodes[1].params[0].number, -3.5);
   EXPECT_HAS(error_of(p, {"nodes.scale.gain=loud"}), "--set nodes.scale.gain: nodes.scale.gain: expected a number");
   EXPECT_HAS(error_of(p, {"nodes.scale"}), "expected KEY=VALUE");
 }

@@ -42,7 +42,7 @@ TEST(Loader, InstanceWorksAndOutlivesRegistry) {
   sf::Instance inst;
   {
     auto lib = sf::PluginLibrary::open(plugin("tgood"));
-    inst = lib->create({{"gain", "3"}, {"fail_after", "0"}}, no_robot());
+    inst = lib->create({sf::text_param("gain", "3"), sf::text_param("fail_after", "0")}, no_robot());
   }  // the library stays loaded while inst holds it
   ASSERT_TRUE(inst);
   const auto& d = inst.get_deleter().lib->desc();
@@ -63,6 +63,45 @@ TEST(Loader, InstanceWorksAndOutlivesRegistry) {
   ASSERT_EQ(d.process(inst.get(), &blk, &err), SF_OK);
   EXPECT_EQ(data[4], 3.0);  // y = 3 x
   EXPECT_EQ(data[7], 12.0);
+}
+
+// ABI 1.6: a plugin built with the SDK takes the host's typed value; the
+// text beside it is for messages and never parsed again. Here the text is
+// not a number at all, so only the typed path can give y = 3 x (and the
+// text path, given the same text alone, refuses it).
+TEST(Loader, ASdkPluginReadsTheHostsTypedNumberNotTheText) {
+  auto lib = sf::PluginLibrary::open(plugin("tgood"));
+  ASSERT_NE(lib->desc().create_typed, nullptr);
+  sf::ParamValue gain = sf::text_param("gain", "three");
+  gain.flags = SF_TYPED_NUMBER;
+  gain.number = 3;
+  sf::ParamValue fail_after = sf::text_param("fail_after", "none");
+  fail_after.flags = SF_TYPED_NUMBER | SF_TYPED_INTEGER;
+  fail_after.integer = 0;
+  const sf::Instance inst = lib->create({gain, fail_after}, no_robot());
+  const auto& d = lib->desc();
+  sf_io io{};
+  char buf[256];
+  sf_error_sink err{buf, sizeof buf};
+  ASSERT_EQ(d.io(inst.get(), &io, &err), SF_OK);
+  int32_t in = 0, out = 1;
+  sf_binding b{1, &in, 1, &out, 0, 0, nullptr, nullptr, 0, nullptr, nullptr, nullptr, {}};
+  ASSERT_EQ(d.bind(inst.get(), &b, &err), SF_OK);
+  double data[2 * 2] = {1, 5, 0, 0};
+  uint64_t seq[2] = {};
+  int64_t t[2] = {};
+  uint32_t flags[2] = {};
+  sf_block blk{2, 2, data, seq, t, flags, {}};
+  ASSERT_EQ(d.process(inst.get(), &blk, &err), SF_OK);
+  EXPECT_EQ(data[2], 3.0);
+  EXPECT_EQ(data[3], 15.0);
+  try {
+    lib->create({sf::text_param("gain", "three"), sf::text_param("fail_after", "0")}, no_robot());
+    FAIL() << "a text that is no number was read as one";
+  } catch (const sf::CreateError& e) {
+    EXPECT_EQ(e.key(), "gain");
+    EXPECT_NE(std::string(e.what()).find("expected a number, found 'three'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Loader, RefusesWrongAbiNamingFileSymbolAndVersions) {
@@ -94,7 +133,7 @@ TEST(Loader, RefusesLibraryWithoutSymbol) {
 TEST(Loader, CreateThatThrowsBecomesAnErrorWithItsMessage) {
   auto lib = sf::PluginLibrary::open(plugin("tthrows"));
   try {
-    lib->create({{"gain", "1"}, {"fail_after", "0"}}, no_robot());
+    lib->create({sf::text_param("gain", "1"), sf::text_param("fail_after", "0")}, no_robot());
     FAIL() << "create should have failed";
   } catch (const sf::LoadError& e) {
     const std::string m = e.what();

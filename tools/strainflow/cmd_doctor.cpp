@@ -58,9 +58,8 @@ struct Report {
 };
 
 std::string param(const NodePlan& n, const std::string& key) {
-  for (const auto& [k, v] : n.params)
-    if (k == key) return v;
-  return "";
+  const ParamValue* p = n.find_param(key);
+  return p ? p->text : "";
 }
 
 std::string read_line(const std::string& path) {

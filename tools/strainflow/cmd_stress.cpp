@@ -172,16 +172,14 @@ struct Ramp {
 Ramp plan_ramp(const StressArgs& a, const GraphPlan& probe) {
   const NodePlan& drv = probe.nodes[0];
   Ramp r;
-  std::string rate_text;
-  for (const auto& [k, v] : drv.params)
-    if (k == "rate_hz") rate_text = v;
+  const ParamValue* rate = drv.find_param("rate_hz");
   const sf_plugin_descriptor& d = drv.lib->desc();
   for (uint32_t i = 0; i < d.n_params; ++i)
     if (std::string(d.params[i].name) == "rate_hz") r.lo = d.params[i].min, r.hi = d.params[i].max;
-  if (rate_text.empty())
+  if (!rate)
     throw ConfigError(a.graph + ": stress ramps the driver's rate_hz, and driver '" + drv.name + "' (plugin " +
                       drv.plugin + ") has none: stress a graph whose driver is paced (sim, or a board with rate_hz)");
-  r.max_rate = rate_text == "max";
+  r.max_rate = (rate->flags & SF_TYPED_MAX) != 0;
   r.p99_bound_ns = a.p99_us > 0 ? a.p99_us * 1e3 : probe.max_latency_ns + 1e6;
   if (a.max_rate > 0) r.hi = std::min(r.hi, a.max_rate);
   r.key = "nodes." + drv.name + ".rate_hz";

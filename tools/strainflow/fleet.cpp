@@ -76,8 +76,7 @@ std::vector<FleetMember> load_fleet(const GraphArgs& a, const LoadOptions& opts)
   const GraphPlan probe = resolve_graph(parse_graph(substitute(text, a.robots[0]), a.graph, sets_for(a.robots[0])));
   std::vector<std::string> keyed;
   for (const auto& n : probe.nodes)
-    for (const auto& [k, v] : n.params)
-      if (k == "robot_id") keyed.push_back(n.name);
+    if (n.find_param("robot_id")) keyed.push_back(n.name);
   if (keyed.empty())
     throw std::invalid_argument(a.graph +
                                 ": --robots: no node has a robot_id parameter (dds, dds_in, ...): every "
@@ -90,13 +89,13 @@ std::vector<FleetMember> load_fleet(const GraphArgs& a, const LoadOptions& opts)
   }
   // Copies that would write one file: a `path` without {robot}.
   if (fleet.size() > 1)
-    for (size_t i = 0; i < fleet[0].plan->nodes.size(); ++i)
-      for (const auto& [k, v] : fleet[0].plan->nodes[i].params)
-        if (k == "path" && !v.empty())
-          for (const auto& [k1, v1] : fleet[1].plan->nodes[i].params)
-            if (k1 == k && v1 == v)
-              throw std::invalid_argument(a.graph + ": --robots: nodes." + fleet[0].plan->nodes[i].name + ".path is '" +
-                                          v + "' for every robot: put {robot} in it ('" + "est-{robot}.csv')");
+    for (size_t i = 0; i < fleet[0].plan->nodes.size(); ++i) {
+      const ParamValue* p0 = fleet[0].plan->nodes[i].find_param("path");
+      const ParamValue* p1 = fleet[1].plan->nodes[i].find_param("path");
+      if (p0 && p1 && !p0->text.empty() && p0->text == p1->text)
+        throw std::invalid_argument(a.graph + ": --robots: nodes." + fleet[0].plan->nodes[i].name + ".path is '" +
+                                    p0->text + "' for every robot: put {robot} in it ('" + "est-{robot}.csv')");
+    }
   // One robot's output on another's input or output.
   std::vector<FileUse> all{{"the graph file", a.graph, false}};
   for (const auto& m : fleet)

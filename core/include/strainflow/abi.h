@@ -31,12 +31,13 @@ extern "C" {
 
 #define SF_ABI_MAJOR 1
 #define SF_ABI_MINOR                                                 \
-  5 /* 1.1: sf_binding carries the graph and robot texts;            \
+  6 /* 1.1: sf_binding carries the graph and robot texts;            \
        1.2: sf_io.decimation, maps as flagged strings;               \
        1.3: structured values (lists, maps) through create_values,   \
             SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key; \
        1.4: sf_binding.host: the run's per-node statistics;          \
-       1.5: sf_plugin_descriptor.hints (scheduling) */
+       1.5: sf_plugin_descriptor.hints (scheduling);                 \
+       1.6: typed parameters (sf_param) through create_typed */
 
 /* The one symbol every plugin exports. */
 #define SF_DESCRIPTOR_SYMBOL "sf_get_plugin_descriptor"
@@ -121,6 +122,25 @@ typedef struct sf_value {
   const struct sf_value* items; /* the items */
   const char* const* keys;      /* SF_VALUE_MAP: each item's key */
 } sf_value;
+
+/* ABI >= 1.6: a parameter as the host parsed and checked it, handed to
+ * create_typed(): a number as the number the host read (the text is for
+ * messages), so a plugin never parses it again. The typed fields hold the
+ * value where `flags` says so; elsewhere only the text does (a string
+ * parameter, or "max"). Valid during the call: copy what you keep. */
+#define SF_TYPED_NUMBER 0x1u  /* `number` holds it (SF_PARAM_DOUBLE, SF_PARAM_INT) */
+#define SF_TYPED_INTEGER 0x2u /* `integer` holds it (SF_PARAM_INT, or a double with an integer's text) */
+#define SF_TYPED_BOOL 0x4u    /* `integer` holds it, 0 or 1 (SF_PARAM_BOOL) */
+#define SF_TYPED_MAX 0x8u     /* the graph said "max" (SF_PARAM_ALLOW_MAX) */
+
+typedef struct sf_param {
+  const char* key;
+  const char* text; /* the value as create() receives it: normalised, validated */
+  sf_value value;   /* its structure, as create_values() receives it */
+  uint32_t flags;   /* SF_TYPED_* */
+  double number;
+  int64_t integer;
+} sf_param;
 
 /* Robot geometry (docs/model.md sections 1, 5 and 7), parsed and validated
  * by the host from the graph's robot file. Plain doubles, SI units. */
@@ -314,7 +334,12 @@ typedef struct sf_plugin_descriptor {
    * rather than running it on its producer's. */
   const char* hints;
 
-  void* reserved[6]; /* grow here; must be NULL */
+  /* ABI >= 1.6 (NULL before): create() from typed parameters, in the
+   * schema's order; the host calls it instead of create_values() and
+   * create() when it is set, with err->key for the key path. */
+  sf_instance* (*create_typed)(const sf_param* params, uint32_t n_params, const sf_robot* robot, sf_error_sink* err);
+
+  void* reserved[5]; /* grow here; must be NULL */
 } sf_plugin_descriptor;
 
 typedef const sf_plugin_descriptor* (*sf_descriptor_fn)(void);

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: Apache-2.0
+// strainflow plugin SDK: sf::Node, the base of every plugin class.
+#pragma once
+
+#include <strainflow/abi.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sf {
+
+// Base of every plugin class. Constructors declare the channels in inputs_
+// and outputs_; bind() receives where they live.
+class Node {
+ public:
+  virtual ~Node() = default;
+
+  virtual void bind(const sf_binding& b) { binding_ = b; }
+  virtual void start() {}
+  virtual void stop() {}
+  // Drivers.
+  virtual int read(sf_block&, uint32_t /*max*/, int64_t /*timeout_ns*/) { return fail("this plugin is not a driver"); }
+  // Stages and sinks.
+  virtual int process(sf_block&) { return fail("this plugin does not process blocks"); }
+  virtual void flush() {}
+
+  // For the trampolines.
+  sf_io io_table() {
+    in_ptrs_.clear();
+    out_ptrs_.clear();
+    for (auto& s : inputs_) in_ptrs_.push_back(s.c_str());
+    for (auto& s : outputs_) out_ptrs_.push_back(s.c_str());
+    return sf_io{static_cast<uint32_t>(in_ptrs_.size()), in_ptrs_.data(), static_cast<uint32_t>(out_ptrs_.size()),
+                 out_ptrs_.data(), decimation_};
+  }
+  const std::string& last_error() const { return error_; }
+
+ protected:
+  // Hot-path failure: remember why, return SF_ERROR. (Allocation here is
+  // acceptable: the pipeline is stopping.)
+  int fail(const std::string& why) {
+    error_ = why;
+    return SF_ERROR;
+  }
+  int32_t in_col(size_t i) const { return binding_.input_cols[i]; }
+  int32_t out_col(size_t i) const { return binding_.output_cols[i]; }
+
+  std::vector<std::string> inputs_;
+  std::vector<std::string> outputs_;
+  uint32_t decimation_ = 0;  // stages: keep one scan in N (the host does the copying); 0 or 1: all
+  sf_binding binding_{};
+
+ private:
+  std::string error_;
+  std::vector<const char*> in_ptrs_, out_ptrs_;
+};
+
+}  // namespace sf
