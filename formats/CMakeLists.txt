@@ -85,7 +85,7 @@ endif()
 
 # HDF5 (.h5): convert writes and reads it; h5py and MATLAB read it.
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(strainflow_hdf5 STATIC hdf5/hdf5_scans.cpp)
+add_library(strainflow_hdf5 STATIC hdf5/hdf5_common.cpp hdf5/hdf5_write.cpp hdf5/hdf5_parse.cpp hdf5/hdf5_scans.cpp)
 add_library(strainflow::hdf5 ALIAS strainflow_hdf5)
 target_include_directories(strainflow_hdf5 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/hdf5/include>
                                            PRIVATE ${HDF5_INCLUDE_DIRS})
