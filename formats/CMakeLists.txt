@@ -58,7 +58,7 @@ install(TARGETS strainflow_recording strainflow_udp_packet strainflow_dds EXPORT
 # the installed package then names no target a user's project lacks.)
 pkg_check_modules(ZSTD REQUIRED libzstd)
 pkg_check_modules(LZ4 REQUIRED liblz4)
-add_library(strainflow_mcap STATIC mcap/mcap.cpp mcap/mcap_scans.cpp)
+add_library(strainflow_mcap STATIC mcap/mcap_records.cpp mcap/mcap_writer.cpp mcap/mcap_reader.cpp mcap/mcap_scans.cpp)
 add_library(strainflow::mcap ALIAS strainflow_mcap)
 set_target_properties(strainflow_mcap PROPERTIES EXPORT_NAME mcap)
 target_include_directories(strainflow_mcap PUBLIC

@@ -6,8 +6,6 @@
 
 namespace sf::h5 {
 
-
-
 // A variable-length UTF-8 string attribute.
 void put_attr(hid_t obj, const char* name, const std::string& value) {
   const hid_t type = H5Tcopy(H5T_C_S1);

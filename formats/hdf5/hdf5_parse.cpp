@@ -66,7 +66,6 @@ struct Plist {
 
 }  // namespace
 
-
 hid_t Parser::open_checked(const std::string& name, int rank, hsize_t dims[2], bool required) {
   if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) {
     if (required) refuse("", "has no dataset " + name);
@@ -173,7 +172,6 @@ void Parser::read_exact(hid_t d, const char* name, hid_t mem_type, hsize_t n, vo
   if (rc < 0)
     refuse(name, "rows " + std::to_string(at) + ".." + std::to_string(at + n - 1) + ": read failed (damaged?)");
 }
-
 
 Parser::Parser(const std::string& p) {
   static Quiet quiet;
