@@ -26,7 +26,23 @@
 #include <string>
 #include <vector>
 
+#include "sim_beam.hpp"
+
 namespace {
+
+using sf::sim::apply;
+using sf::sim::kBetaL;
+using sf::sim::Load;
+using sf::sim::local_load;
+using sf::sim::Mat3;
+using sf::sim::mode;
+using sf::sim::mul;
+using sf::sim::rot_vec;
+using sf::sim::rot_z;
+using sf::sim::section;
+using sf::sim::Section;
+using sf::sim::Tip;
+using sf::sim::Vec3;
 
 constexpr sf_param_desc kParams[] = {
     sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6,
@@ -88,69 +104,6 @@ constexpr sf_param_desc kParams[] = {
 // of at most kTableMax scans (the table stays under 2 kNoisyTableMin scans,
 // about 60 MB for the default robot).
 constexpr size_t kTableMin = 4096, kNoisyTableMin = 65536, kTableMax = 131072;
-
-// beta_r L of the first two clamped-free bending modes.
-constexpr double kBetaL[2] = {1.875104068711961, 4.694091132974175};
-
-// Section properties. In-plane bending is about local z (depth h along y),
-// out-of-plane about local y; torsion by Bredt's thin-walled formulas.
-struct Section {
-  double area = 0, inertia_z = 0, inertia_y = 0;  // m^2, m^4
-  double torsion_j = 0;                           // m^4 (0: a solid section, torsion not simulated)
-  double shear_per_torque = 0;                    // surface shear strain on the +-y faces per N m, times G
-};
-
-Section section(const sf_link_geometry& g) {
-  Section s;
-  const double t = g.wall;
-  const double bi = t > 0 ? g.b - 2 * t : 0, hi = t > 0 ? g.h - 2 * t : 0;
-  s.area = g.b * g.h - bi * hi;
-  s.inertia_z = (g.b * g.h * g.h * g.h - bi * hi * hi * hi) / 12;
-  s.inertia_y = (g.h * g.b * g.b * g.b - hi * bi * bi * bi) / 12;
-  if (t > 0) {
-    // Bredt: mean-line enclosed area A_m, perimeter p_m; shear flow T / (2 A_m).
-    const double am = (g.b - t) * (g.h - t), pm = 2 * ((g.b - t) + (g.h - t));
-    s.torsion_j = 4 * am * am * t / pm;
-    s.shear_per_torque = 1 / (2 * am * t);
-  }
-  return s;
-}
-
-// 3x3 rotations, this file's own (row-major).
-struct Mat3 {
-  double m[3][3];
-};
-struct Vec3 {
-  double x, y, z;
-};
-Mat3 mul(const Mat3& a, const Mat3& b) {
-  Mat3 r{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r.m[i][j] = a.m[i][0] * b.m[0][j] + a.m[i][1] * b.m[1][j] + a.m[i][2] * b.m[2][j];
-  return r;
-}
-Vec3 apply(const Mat3& a, const Vec3& v) {
-  return {a.m[0][0] * v.x + a.m[0][1] * v.y + a.m[0][2] * v.z, a.m[1][0] * v.x + a.m[1][1] * v.y + a.m[1][2] * v.z,
-          a.m[2][0] * v.x + a.m[2][1] * v.y + a.m[2][2] * v.z};
-}
-Mat3 rot_z(double a) {
-  const double c = std::cos(a), s = std::sin(a);
-  return {{{c, -s, 0}, {s, c, 0}, {0, 0, 1}}};
-}
-// Rodrigues: the rotation by |v| about v.
-Mat3 rot_vec(const Vec3& v) {
-  const double th = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-  const double a = th > 1e-12 ? std::sin(th) / th : 1.0, b = th > 1e-12 ? (1 - std::cos(th)) / (th * th) : 0.5;
-  const double k[3][3] = {{0, -v.z, v.y}, {v.z, 0, -v.x}, {-v.y, v.x, 0}};
-  Mat3 r{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      double k2 = 0;
-      for (int l = 0; l < 3; ++l) k2 += k[i][l] * k[l][j];
-      r.m[i][j] = (i == j ? 1.0 : 0.0) + a * k[i][j] + b * k2;
-    }
-  return r;
-}
 
 class Sim : public sf::Node {
  public:
@@ -419,18 +372,6 @@ class Sim : public sf::Node {
 
   // --- the structure ---------------------------------------------------------
 
-  // Loads on a cantilever, local frame: uniform q (x: axial, y: transverse),
-  // at the tip a force (px, py) and moment mz in the plane; a torque tx and
-  // an out-of-plane moment my, constant along the link.
-  struct Load {
-    double qx, qy, px, py, mz, tx, my;
-  };
-
-  struct Tip {
-    double u, v, w;     // local tip deflection
-    double tx, ty, tz;  // local tip rotation (twist, -dw/dx, dv/dx)
-  };
-
   // Joint angles at signal time t; ring_time: seconds since the last move
   // ended (< 0: none yet).
   void pose(double t, double& sh, double& el, double& ring_time) const {
@@ -501,17 +442,6 @@ class Sim : public sf::Node {
     write_eecp_truth(cols, i, yaw, phi1, phi2, phi3, t2, t3);
   }
 
-  // Weight per length w and tip weight f (both downward, -Y of P), tip
-  // moment mz, and a couple (C, 0, 0) in P, for a link at absolute angle
-  // phi: components in its local frame (x along the link, y 90 deg
-  // counter-clockwise, z = +Z).
-  static Load local_load(double phi, double w, double f, double mz, double couple) {
-    const double c = std::cos(phi), s = std::sin(phi);
-    // Gravity (0, -1) in local coordinates: x = -s, y = -c; the couple's
-    // x is (c, s, 0) . (C, 0, 0), its y is (-s, c, 0) . (C, 0, 0).
-    return {-w * s, -w * c, -f * s, -f * c, mz, couple * c, -couple * s};
-  }
-
   // The EECP, deflected, by this simulator's own rotation algebra (exact
   // rotations, the joint assumptions of docs/model.md section 5): link 3 is
   // turned by link 2's tip rotation except, at a pinned joint 2, its
@@ -540,23 +470,6 @@ class Sim : public sf::Node {
     for (int k = 0; k < 6; ++k) cols[truth_col_ + ch::kTrueX + k][i] = out[k];
     cols[truth_col_ + ch::kTrueL2Tx][i] = t2.tx;
     cols[truth_col_ + ch::kTrueL3Tx][i] = t3.tx;
-  }
-
-  // Clamped-free mode r of a link of length L, in the textbook form:
-  // phi = cosh bx - cos bx - sigma (sinh bx - sin bx), normalised so that
-  // phi(L) = 1 (its tip deflection); d = 0, 1, 2 for phi, phi', phi''.
-  static double mode(int r, double L, double x, int d) {
-    const double bl = kBetaL[r], b = bl / L, z = b * x;
-    const double sg = (std::cosh(bl) + std::cos(bl)) / (std::sinh(bl) + std::sin(bl));
-    const double tip = std::cosh(bl) - std::cos(bl) - sg * (std::sinh(bl) - std::sin(bl));
-    double v;
-    if (d == 0)
-      v = std::cosh(z) - std::cos(z) - sg * (std::sinh(z) - std::sin(z));
-    else if (d == 1)
-      v = b * (std::sinh(z) + std::sin(z) - sg * (std::cosh(z) - std::cos(z)));
-    else
-      v = b * b * (std::cosh(z) + std::cos(z) - sg * (std::sinh(z) + std::sin(z)));
-    return v / tip;
   }
 
   // Modal tip amplitudes of a link ringing after a move: mode 1 starts at

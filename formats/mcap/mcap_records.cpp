@@ -8,7 +8,6 @@
 
 namespace sf::mcap {
 
-
 void put8(std::string& b, uint8_t v) { b.push_back(static_cast<char>(v)); }
 void put16(std::string& b, uint16_t v) {
   for (int i = 0; i < 2; ++i) b.push_back(static_cast<char>(v >> (8 * i)));
@@ -69,7 +68,6 @@ bool valid_utf8(const std::string& s) {
   }
   return true;
 }
-
 
 std::string compress(const std::string& how, const std::string& in) {
   if (how.empty()) return in;
