@@ -32,6 +32,7 @@ add_library(strainflow_core STATIC
   src/graph_instantiate.cpp
   src/balancer.cpp
   src/engine.cpp
+  src/engine_report.cpp
   src/stats.cpp
   src/host.cpp
   src/machine.cpp
