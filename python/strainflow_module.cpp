@@ -32,7 +32,8 @@ namespace {
 // strainflow.Error: every refusal of strainflow's, with the CLI's message.
 // Made once, when the module is imported (under the GIL), and never changed.
 PyObject* error_type() {
-  static PyObject* const type =
+  // (Non-const PyObject: the C API takes it so. The pointer never changes.)
+  static PyObject* const type =  // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
       PyErr_NewExceptionWithDoc("strainflow.Error",
                                 "A refusal of strainflow's: a bad graph, robot or recording, with the message "
                                 "strainflow's command line gives (file, line, key).",

@@ -7,7 +7,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config
-  clang clang-format
+  clang clang-format clang-tidy
   libeigen3-dev
   libboost-dev libboost-filesystem-dev
   libyaml-cpp-dev libssl-dev

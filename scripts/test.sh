@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 # The whole test suite, in four CTest configurations, each its own build
 # folder (all incremental):
-#   build/       Release: every test, then the template driver built out of
-#                tree against the installed package, with its conformance test
+#   build/       Release: the house rules (scripts/tidy.sh), every test, then
+#                the template driver built out of tree against the installed
+#                package, with its conformance test
 #   build-tsan/  ThreadSanitizer: the lock-free queue, the engine and the view's
 #                hand-off to its server (label tsan)
 #   build-asan/  AddressSanitizer + UBSan: every test
@@ -34,6 +35,7 @@ for c in $configs; do
     release)
       configure build -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr  # as scripts/build.sh does
       bash scripts/build.sh build
+      bash scripts/tidy.sh build  # no file over 600 lines, and .clang-tidy's checks (functions, globals, ...)
       cmake --build build -j2 --target strainflow_test_deps  # test-only npm packages
       ctest --test-dir build -j2 --timeout 600
       # The SDK as a user gets it: install, then build the template driver

@@ -119,13 +119,11 @@ std::string must_head(const GraphPlan& plan, size_t i) {
   return "";
 }
 
-}  // namespace
-
-void schedule_graph(const GraphDesc& g, GraphPlan& plan, const LoadOptions& opts) {
+// Which nodes head a worker of their own: those that must, and what
+// `threads:` adds (auto: the driver's consumer and "io" nodes; N: the
+// longest runs split until there are N workers).
+std::vector<bool> choose_heads(const GraphDesc& g, const GraphPlan& plan) {
   using Mode = Threads::Mode;
-  plan.threads = g.threads;
-  plan.lock_memory = g.lock_memory;
-  parse_rt_keys(g, plan, opts.machine_checks);
   const size_t nn = plan.nodes.size();
   std::vector<bool> head(nn, false);
   size_t heads = 0;
@@ -139,68 +137,59 @@ void schedule_graph(const GraphDesc& g, GraphPlan& plan, const LoadOptions& opts
       head[i] = must;
     heads += head[i];
   }
-  if (g.threads.is(Mode::kCount)) {
-    const size_t want = static_cast<size_t>(g.threads.count);
-    if (heads > want) {
-      std::string why;
-      for (size_t i = 0; i < nn; ++i)
-        if (head[i]) why += (why.empty() ? "" : "; ") + plan.nodes[i].name + ": " + must_head(plan, i);
-      g.src.fail(g.root["threads"], "threads",
-                 "this graph needs at least " + std::to_string(heads) + " threads, not " + g.threads.text() + " (" +
-                     why + ")");
-    }
-    // A head's run: it and the nodes fused behind it, in order.
-    const auto run_of = [&](size_t i) {
-      std::vector<size_t> run{i};
-      for (;;) {
-        const NodePlan& last = plan.nodes[run.back()];
-        if (last.consumers.size() != 1 || head[last.consumers[0]]) return run;
-        run.push_back(static_cast<size_t>(last.consumers[0]));
-      }
-    };
-    // Split the longest run (the driver's at the driver) until N.
-    while (heads < want) {
-      std::vector<size_t> best;
-      for (size_t i = 0; i < nn; ++i)
-        if (head[i])
-          if (const auto r = run_of(i); r.size() > std::max<size_t>(1, best.size())) best = r;
-      if (best.empty()) break;  // every run is one node: fewer nodes than threads
-      head[best[plan.nodes[best[0]].input < 0 ? 1 : best.size() / 2]] = true;
-      ++heads;
-    }
+  if (!g.threads.is(Mode::kCount)) return head;
+  const size_t want = static_cast<size_t>(g.threads.count);
+  if (heads > want) {
+    std::string why;
+    for (size_t i = 0; i < nn; ++i)
+      if (head[i]) why += (why.empty() ? "" : "; ") + plan.nodes[i].name + ": " + must_head(plan, i);
+    g.src.fail(
+        g.root["threads"], "threads",
+        "this graph needs at least " + std::to_string(heads) + " threads, not " + g.threads.text() + " (" + why + ")");
   }
-  // Fused nodes follow their producer directly in the topological order
-  // (a single consumer is visited right after it, breadth first).
-  plan.workers.clear();
-  for (size_t i = 0; i < nn; ++i) {
-    NodePlan& n = plan.nodes[i];
-    n.fused = !head[i];
-    if (n.fused) {
-      n.worker = plan.nodes[n.input].worker;
-    } else {
-      n.worker = static_cast<int>(plan.workers.size());
-      plan.workers.emplace_back();
-    }
-    plan.workers[n.worker].nodes.push_back(static_cast<int>(i));
-  }
-  // auto: the run behind the driver, when the driver feeds one node that is
-  // a head only because it follows the driver, it has no "io" hint, and no
-  // node of it (nor the driver) is pinned or real-time: the cut may move.
-  plan.balance_run.clear();
-  if (g.threads.is(Mode::kAuto) && nn > 2 && plan.nodes[0].consumers.size() == 1) {
-    const size_t first = static_cast<size_t>(plan.nodes[0].consumers[0]);
-    std::vector<int> run{static_cast<int>(first)};
+  // A head's run: it and the nodes fused behind it, in order.
+  const auto run_of = [&](size_t i) {
+    std::vector<size_t> run{i};
     for (;;) {
       const NodePlan& last = plan.nodes[run.back()];
-      if (last.consumers.size() != 1 || head[last.consumers[0]]) break;
-      run.push_back(last.consumers[0]);
+      if (last.consumers.size() != 1 || head[last.consumers[0]]) return run;
+      run.push_back(static_cast<size_t>(last.consumers[0]));
     }
-    bool movable = must_head(plan, first).empty() && !has_hint(plan.nodes[first], "io") && run.size() >= 2 &&
-                   plan.nodes[0].cpus.empty() && plan.nodes[0].fifo_priority == 0;
-    for (int k : run) movable = movable && plan.nodes[k].cpus.empty() && plan.nodes[k].fifo_priority == 0;
-    if (movable) plan.balance_run = run;
+  };
+  // Split the longest run (the driver's at the driver) until N.
+  while (heads < want) {
+    std::vector<size_t> best;
+    for (size_t i = 0; i < nn; ++i)
+      if (head[i])
+        if (const auto r = run_of(i); r.size() > std::max<size_t>(1, best.size())) best = r;
+    if (best.empty()) break;  // every run is one node: fewer nodes than threads
+    head[best[plan.nodes[best[0]].input < 0 ? 1 : best.size() / 2]] = true;
+    ++heads;
   }
-  // Each worker's settings: its nodes' must agree.
+  return head;
+}
+
+// auto: the run behind the driver, when the driver feeds one node that is
+// a head only because it follows the driver, it has no "io" hint, and no
+// node of it (nor the driver) is pinned or real-time: the cut may move.
+std::vector<int> balance_run(const GraphPlan& plan, const std::vector<bool>& head) {
+  const size_t nn = plan.nodes.size();
+  if (nn <= 2 || plan.nodes[0].consumers.size() != 1) return {};
+  const size_t first = static_cast<size_t>(plan.nodes[0].consumers[0]);
+  std::vector<int> run{static_cast<int>(first)};
+  for (;;) {
+    const NodePlan& last = plan.nodes[run.back()];
+    if (last.consumers.size() != 1 || head[last.consumers[0]]) break;
+    run.push_back(last.consumers[0]);
+  }
+  bool movable = must_head(plan, first).empty() && !has_hint(plan.nodes[first], "io") && run.size() >= 2 &&
+                 plan.nodes[0].cpus.empty() && plan.nodes[0].fifo_priority == 0;
+  for (int k : run) movable = movable && plan.nodes[k].cpus.empty() && plan.nodes[k].fifo_priority == 0;
+  return movable ? run : std::vector<int>{};
+}
+
+// Each worker's settings: its nodes' must agree.
+void worker_settings(const GraphDesc& g, GraphPlan& plan) {
   for (auto& w : plan.workers) {
     const NodePlan* cpu_from = nullptr;
     const NodePlan* prio_from = nullptr;
@@ -226,6 +215,31 @@ void schedule_graph(const GraphDesc& g, GraphPlan& plan, const LoadOptions& opts
       }
     }
   }
+}
+
+}  // namespace
+
+void schedule_graph(const GraphDesc& g, GraphPlan& plan, const LoadOptions& opts) {
+  plan.threads = g.threads;
+  plan.lock_memory = g.lock_memory;
+  parse_rt_keys(g, plan, opts.machine_checks);
+  const std::vector<bool> head = choose_heads(g, plan);
+  // Fused nodes follow their producer directly in the topological order
+  // (a single consumer is visited right after it, breadth first).
+  plan.workers.clear();
+  for (size_t i = 0; i < plan.nodes.size(); ++i) {
+    NodePlan& n = plan.nodes[i];
+    n.fused = !head[i];
+    if (n.fused) {
+      n.worker = plan.nodes[n.input].worker;
+    } else {
+      n.worker = static_cast<int>(plan.workers.size());
+      plan.workers.emplace_back();
+    }
+    plan.workers[n.worker].nodes.push_back(static_cast<int>(i));
+  }
+  plan.balance_run = g.threads.is(Threads::Mode::kAuto) ? balance_run(plan, head) : std::vector<int>{};
+  worker_settings(g, plan);
   if (plan.lock_memory) {
     rlimit rl{};
     getrlimit(RLIMIT_MEMLOCK, &rl);

@@ -225,7 +225,7 @@ std::string Endpoint::twin_writer() {
     if (!info[k].valid_data || !found.empty()) continue;
     const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(buf[k]);
     if (std::memcmp(&e->key, &mine, sizeof mine) == 0 || !e->topic_name ||
-        std::strcmp(e->topic_name, topic_name(topic_)))
+        std::strcmp(e->topic_name, topic_name(topic_)) != 0)
       continue;
     void* ud = nullptr;
     size_t sz = 0;

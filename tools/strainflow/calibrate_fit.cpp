@@ -165,7 +165,7 @@ Eigen::MatrixXd jacobian(const Problem& p, const Eigen::VectorXd& z) {
 
 Eigen::MatrixXd covariance(const Eigen::MatrixXd& j) {
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeThinV);
-  const Eigen::VectorXd s = svd.singularValues();
+  const Eigen::VectorXd& s = svd.singularValues();
   const double floor = std::max(s.size() ? s[0] : 1.0, 1e-300) * 1e-12;
   Eigen::VectorXd inv(s.size());
   for (Eigen::Index k = 0; k < s.size(); ++k) inv[k] = 1 / std::pow(std::max(s[k], floor), 2);

@@ -12,8 +12,9 @@ namespace {
 
 // The one mutable state of the process at namespace scope: written by the
 // handlers (async-signal-safe: a sig_atomic_t store), read by the commands.
-volatile std::sig_atomic_t g_stop_signal = 0;
-volatile std::sig_atomic_t g_reload = 0;
+// A signal handler can reach nothing else (hence the NOLINTs).
+volatile std::sig_atomic_t g_stop_signal = 0;  // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
+volatile std::sig_atomic_t g_reload = 0;       // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
 
 extern "C" void on_hangup(int) { g_reload = 1; }
 extern "C" void on_stop(int sig) {
