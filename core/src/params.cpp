@@ -179,8 +179,12 @@ void set_typed(ParamValue& v, const sf_param_desc& p) {
     return;
   }
   if (p.type == SF_PARAM_BOOL) {
-    if (t == "true" || t == "1" || t == "yes" || t == "on") v.flags = SF_TYPED_BOOL, v.integer = 1;
-    if (t == "false" || t == "0" || t == "no" || t == "off") v.flags = SF_TYPED_BOOL, v.integer = 0;
+    // The words check_scalar accepts, as they are (Params::flag does not fold case).
+    const auto is = [&](const std::vector<std::string>& words) {
+      return std::find(words.begin(), words.end(), t) != words.end();
+    };
+    if (is(kBoolTrue)) v.flags = SF_TYPED_BOOL, v.integer = 1;
+    if (is(kBoolFalse)) v.flags = SF_TYPED_BOOL, v.integer = 0;
     return;
   }
   if (p.type != SF_PARAM_INT && p.type != SF_PARAM_DOUBLE) return;
