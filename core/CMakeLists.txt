@@ -21,6 +21,8 @@ add_library(strainflow_core STATIC
   src/files.cpp
   src/yaml_value.cpp
   src/robot.cpp
+  src/robot_model.cpp
+  src/robot_urdf.cpp
   src/calibration.cpp
   src/reload.cpp
   src/plugin_file.cpp
@@ -41,7 +43,7 @@ add_library(strainflow::core ALIAS strainflow_core)
 set_target_properties(strainflow_core PROPERTIES EXPORT_NAME core)
 target_include_directories(strainflow_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 target_link_libraries(strainflow_core PUBLIC strainflow::sdk Threads::Threads ${CMAKE_DL_LIBS}
-                                      PRIVATE yaml-cpp Boost::headers OpenSSL::Crypto)
+                                      PRIVATE yaml-cpp Boost::headers OpenSSL::Crypto PkgConfig::URDFDOM)
 target_compile_definitions(strainflow_core PRIVATE
   STRAINFLOW_BUILD_PLUGIN_DIR="${STRAINFLOW_BUILD_PLUGIN_DIR}"
   STRAINFLOW_INSTALL_PLUGIN_DIR="${STRAINFLOW_INSTALL_PLUGIN_DIR}")

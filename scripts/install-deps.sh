@@ -13,7 +13,7 @@ packages=(
   libyaml-cpp-dev libssl-dev
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
-  libmodbus-dev
+  libmodbus-dev liburdfdom-dev
   nlohmann-json3-dev libzstd-dev liblz4-dev libhdf5-dev python3-h5py
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   iproute2

@@ -15,6 +15,7 @@ strainflow_test(test_loader SOURCES unit/test_loader.cpp LABELS "unit;abi")
 strainflow_test(test_graph SOURCES unit/test_graph.cpp LABELS "unit;abi")
 strainflow_test(test_harness SOURCES unit/test_harness.cpp LABELS "unit")
 strainflow_test(test_balancer SOURCES unit/test_balancer.cpp LABELS "unit")
+strainflow_test(test_robot SOURCES unit/test_robot.cpp LABELS "unit")
 strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integration;tsan")
 # Besides the test plugins: the sim, csv and null, and the real stages (the
 # AVX2 kernels' and the balancer's tests run them).

@@ -213,7 +213,8 @@ GraphPlan resolve_graph(const GraphDesc& g) {
   GraphPlan plan;
   plan.file = g.src.file;
   plan.robot_file = g.robot_file;
-  plan.robot = load_robot(plan.robot_file, &plan.robot_yaml);
+  plan.robot_model = load_robot_model(plan.robot_file, &plan.robot_yaml);
+  plan.robot = abi1_robot(plan.robot_model, plan.robot_file);
   if (!g.calibration_file.empty())
     plan.calibration = apply_calibration(g.calibration_file, plan.robot_yaml, plan.robot);
   plan.plugin_path = g.plugin_path;

@@ -15,6 +15,7 @@
 #include "files.hpp"
 #include "host.hpp"
 #include "loader.hpp"
+#include "robot_model.hpp"
 
 namespace sf {
 
@@ -88,7 +89,8 @@ struct WorkerPlan {
 struct GraphPlan {
   std::string file;
   std::string robot_file;
-  sf_robot robot{};
+  RobotModel robot_model;  // the robot as data (docs/robots.md)
+  sf_robot robot{};        // as plugins of ABI 1.x receive it
   // What every node's binding.host points at: stable while the plan moves,
   // and declared before `nodes` so that it outlives their plugins.
   std::unique_ptr<HostServices> host = std::make_unique<HostServices>();

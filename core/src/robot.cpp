@@ -1,18 +1,25 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "robot.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
 #include <strainflow/channels.hpp>
 
+#include "calibration.hpp"
 #include "files.hpp"
+#include "robot_urdf.hpp"
 #include "yaml_value.hpp"
 
 namespace sf {
+namespace fs = std::filesystem;
 namespace {
 
 const Value& required(const Source& src, const Value& map, const std::string& path, const char* key) {
@@ -36,6 +43,12 @@ constexpr double kMinSpacing = 0.01;
 
 constexpr double kNoBound = 1e300;  // material constants: any positive finite value
 
+std::string fmt_length(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
 double positive(const Source& src, const Value& map, const std::string& path, const char* key,
                 double at_most = kMaxLength) {
   const std::string p = join(path, key);
@@ -57,9 +70,16 @@ double section_side(const Source& src, const Value& map, const std::string& path
   return v;
 }
 
-void parse_link(const Source& src, const Value& n, const std::string& path, sf_link_geometry& g) {
-  check_keys(src, n, path, {"length", "gage_sets", "rosette_x", "section"});
-  g.length = positive(src, n, path, "length");
+// One flexible link's geometry; its length is `default_length` where the
+// map gives none and that is positive (a sidecar's link: the distance to
+// the next joint), else required.
+void parse_link(const Source& src, const Value& n, const std::string& path, sf_link_geometry& g,
+                const std::vector<std::string>& keys, double default_length = 0) {
+  check_keys(src, n, path, keys);
+  g.length = n["length"].defined() || !(default_length > 0) ? positive(src, n, path, "length") : default_length;
+  if (g.length > kMaxLength)
+    src.fail(n, join(path, "length"), "a link longer than " + std::to_string(static_cast<int>(kMaxLength)) + " m");
+  const std::string len_text = n["length"].defined() ? n["length"].text : fmt_length(g.length);
   const std::string sp = join(path, "gage_sets");
   const Value& sets = required(src, n, path, "gage_sets");
   if (!sets.is_list() || sets.size() < 3 || sets.size() > SF_MAX_GAGE_SETS)
@@ -76,12 +96,11 @@ void parse_link(const Source& src, const Value& n, const std::string& path, sf_l
     if (j > 0 && !(g.gage_x[j] > g.gage_x[j - 1]))
       src.fail(sets[j], ep,
                "gage sets must be strictly increasing, found " + sets[j].text + " after " + sets[j - 1].text);
-    if (g.gage_x[j] > g.length)
-      src.fail(sets[j], ep, "gage set lies beyond the link's length " + n["length"].text + " m");
+    if (g.gage_x[j] > g.length) src.fail(sets[j], ep, "gage set lies beyond the link's length " + len_text + " m");
     if (j > 0 && g.gage_x[j] - g.gage_x[j - 1] < kMinSpacing * g.length)
       src.fail(sets[j], ep,
                "gage sets at " + sets[j - 1].text + " and " + sets[j].text +
-                   " m are closer than 1% of the link's length (" + n["length"].text +
+                   " m are closer than 1% of the link's length (" + len_text +
                    " m): the strain fit through them would be ill-conditioned, amplifying gage noise");
   }
   const std::string rp = join(path, "rosette_x");
@@ -110,6 +129,33 @@ void parse_actuator(const Source& src, const Value& n, const std::string& path, 
   if (a.sign != 1.0 && a.sign != -1.0) src.fail(n["sign"], join(path, "sign"), "expected 1 or -1");
 }
 
+// A material map over `m` (what it leaves out keeps m's value).
+void parse_material(const Source& src, const Value& v, const std::string& path, Material& m) {
+  if (!v.defined()) return;
+  check_keys(src, v, path, {"E", "G", "poisson", "density"});
+  if (v["E"].defined()) m.youngs_modulus = positive(src, v, path, "E", kNoBound);
+  if (v["G"].defined()) m.shear_modulus = positive(src, v, path, "G", kNoBound);
+  if (v["poisson"].defined()) {
+    m.poisson = value_number(src, v["poisson"], join(path, "poisson"));
+    if (!(m.poisson > -1 && m.poisson < 0.5))
+      src.fail(v["poisson"], join(path, "poisson"), "expected a Poisson ratio between -1 and 0.5");
+  }
+  if (v["density"].defined()) m.density = positive(src, v, path, "density", kNoBound);
+}
+
+// The optional `frames:` map: read by the ros2 sink from the robot's
+// text, checked here, at load.
+void check_frames(const Source& src, const Value& f) {
+  if (!f.defined()) return;
+  namespace ch = sf::channels;
+  check_keys(src, f, "frames", std::vector<std::string>(std::begin(ch::kFrameKeys), std::end(ch::kFrameKeys)));
+  for (const char* k : ch::kFrameKeys)
+    if (const Value& v = f[k]; v.defined()) {
+      const std::string why = ch::frame_id_error(value_string(src, v, join("frames", k)));
+      if (!why.empty()) src.fail(v, join("frames", k), why);
+    }
+}
+
 }  // namespace
 
 sf_robot parse_robot(const Value& root, const Source& src) {
@@ -135,8 +181,9 @@ sf_robot parse_robot(const Value& root, const Source& src) {
   }
   const Value& links = required(src, root, "", "links");
   check_keys(src, links, "links", {"l2", "l3"});
-  parse_link(src, required(src, links, "links", "l2"), "links.l2", r.link2);
-  parse_link(src, required(src, links, "links", "l3"), "links.l3", r.link3);
+  const std::vector<std::string> keys = {"length", "gage_sets", "rosette_x", "section"};
+  parse_link(src, required(src, links, "links", "l2"), "links.l2", r.link2, keys);
+  parse_link(src, required(src, links, "links", "l3"), "links.l3", r.link3, keys);
 
   const Value& ee = required(src, root, "", "end_effector");
   check_keys(src, ee, "end_effector", {"length", "angle"});
@@ -145,41 +192,235 @@ sf_robot parse_robot(const Value& root, const Source& src) {
   r.ee_angle = ee["angle"].defined() ? value_number(src, ee["angle"], "end_effector.angle") : 0.0;
 
   // Steel unless said otherwise; used by the simulator only.
-  r.youngs_modulus = 200e9;
-  r.shear_modulus = 77e9;
-  r.poisson = 0.30;
-  r.density = 7850;
-  if (const Value& m = root["material"]; m.defined()) {
-    check_keys(src, m, "material", {"E", "G", "poisson", "density"});
-    if (m["E"].defined()) r.youngs_modulus = positive(src, m, "material", "E", kNoBound);
-    if (m["G"].defined()) r.shear_modulus = positive(src, m, "material", "G", kNoBound);
-    if (m["poisson"].defined()) r.poisson = value_number(src, m["poisson"], "material.poisson");
-    if (m["density"].defined()) r.density = positive(src, m, "material", "density", kNoBound);
-  }
+  Material mat;
+  parse_material(src, root["material"], "material", mat);
+  r.youngs_modulus = mat.youngs_modulus;
+  r.shear_modulus = mat.shear_modulus;
+  r.poisson = mat.poisson;
+  r.density = mat.density;
   if (const Value& a = root["actuators"]; a.defined()) {
     check_keys(src, a, "actuators", {"ab", "de"});
     if (a["ab"].defined()) parse_actuator(src, a["ab"], "actuators.ab", r.act_ab);
     if (a["de"].defined()) parse_actuator(src, a["de"], "actuators.de", r.act_de);
   }
-  if (const Value& f = root["frames"]; f.defined()) {
-    // Read by the ros2 sink from the robot's text; checked here, at load.
-    namespace ch = sf::channels;
-    check_keys(src, f, "frames", std::vector<std::string>(std::begin(ch::kFrameKeys), std::end(ch::kFrameKeys)));
-    for (const char* k : ch::kFrameKeys)
-      if (const Value& v = f[k]; v.defined()) {
-        const std::string why = ch::frame_id_error(value_string(src, v, join("frames", k)));
-        if (!why.empty()) src.fail(v, join("frames", k), why);
-      }
+  check_frames(src, root["frames"]);
+  return r;
+}
+
+namespace {
+
+// Channel names and prefixes: what a CSV header, an HDF5 dataset and a
+// Python key all take as they are.
+bool identifier(const std::string& s) {
+  if (s.empty() || s.size() > 64 || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  for (const char c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
+  return true;
+}
+
+void check_identifier(const Source& src, const Value& at, const std::string& path, const std::string& s,
+                      const std::string& what) {
+  if (!identifier(s))
+    src.fail(at, path,
+             what + " '" + s +
+                 "' is not a channel name (letters, digits and '_', not starting with a digit, at most 64); "
+                 "give one with `channel`");
+}
+
+std::string chain_text(const RobotModel& m) {
+  std::string s = m.base_link;
+  for (const auto& j : m.chain) s += " -> " + j.child;
+  return s;
+}
+
+std::vector<RobotJoint> sidecar_chain(const Source& src, const Value& root, const UrdfTree& t, RobotModel& m) {
+  const Value& eecp = required(src, root, "", "eecp");
+  check_keys(src, eecp, "eecp", {"link", "offset"});
+  m.eecp_link = value_string(src, required(src, eecp, "eecp", "link"), "eecp.link");
+  std::vector<std::string> names;
+  for (const auto& [n, line] : t.links) names.push_back(n);
+  if (!t.links.count(m.eecp_link))
+    src.fail(eecp["link"], "eecp.link",
+             "no link '" + m.eecp_link + "' in " + t.file + did_you_mean(m.eecp_link, names));
+  if (const Value& off = eecp["offset"]; off.defined()) {
+    if (!off.is_list() || off.size() != 3) src.fail(off, "eecp.offset", "expected [x, y, z] in m");
+    for (size_t i = 0; i < 3; ++i) {
+      m.eecp_offset[i] = value_number(src, off[i], "eecp.offset[" + std::to_string(i) + "]");
+      if (std::fabs(m.eecp_offset[i]) > kMaxLength)
+        src.fail(off[i], "eecp.offset[" + std::to_string(i) + "]", "an offset of more than 100 m");
+    }
   }
+  m.base_link = t.root;
+  if (const Value& b = root["base_link"]; b.defined()) {
+    m.base_link = value_string(src, b, "base_link");
+    if (!t.links.count(m.base_link))
+      src.fail(b, "base_link", "no link '" + m.base_link + "' in " + t.file + did_you_mean(m.base_link, names));
+  }
+  try {
+    return urdf_chain(t, m.base_link, m.eecp_link);
+  } catch (const ConfigError& e) {
+    src.fail(eecp["link"], "eecp.link", e.what());
+  }
+}
+
+// Each moving joint's channel: its name, or `joints: {NAME: {channel: C}}`.
+void bind_joints(const Source& src, const Value& root, RobotModel& m) {
+  const Value& js = root["joints"];
+  std::vector<std::string> moving;
+  for (const auto& j : m.chain)
+    if (j.type != JointType::kFixed) moving.push_back(j.name);
+  if (js.defined()) {
+    if (!js.is_map()) src.fail(js, "joints", "expected a map of joint name to {channel: NAME}");
+    for (size_t i = 0; i < js.size(); ++i)
+      if (std::find(moving.begin(), moving.end(), js.keys[i]) == moving.end())
+        src.fail(js.key_loc(js.keys[i]), "joints." + js.keys[i],
+                 "not a moving joint on the chain " + chain_text(m) + did_you_mean(js.keys[i], moving));
+  }
+  for (auto& j : m.chain) {
+    if (j.type == JointType::kFixed) continue;
+    const std::string path = "joints." + j.name;
+    j.channel = j.name;
+    const Value& b = js[j.name];
+    if (b.defined()) {
+      check_keys(src, b, path, {"channel"});
+      j.channel = value_string(src, required(src, b, path, "channel"), join(path, "channel"));
+    }
+    check_identifier(src, b.defined() ? b : root, path, j.channel, "joint '" + j.name + "''s channel");
+  }
+}
+
+void parse_flexible(const Source& src, const Value& root, const UrdfTree& t, RobotModel& m) {
+  const Value& fl = root["flexible"];
+  if (!fl.defined()) return;  // a rigid arm
+  if (!fl.is_map()) src.fail(fl, "flexible", "expected a map of URDF link name to its gages");
+  for (size_t i = 0; i < fl.size(); ++i) {
+    const std::string& name = fl.keys[i];
+    const std::string path = "flexible." + name;
+    const Value& v = fl.items[i];
+    size_t k = 0;
+    while (k < m.chain.size() && m.chain[k].child != name) ++k;
+    if (k == m.chain.size()) {
+      std::vector<std::string> on;
+      for (const auto& j : m.chain) on.push_back(j.child);
+      src.fail(
+          fl.key_loc(name), path,
+          (t.links.count(name) ? "link '" + name + "' is not on the chain " : "no link '" + name + "' on the chain ") +
+              chain_text(m) + did_you_mean(name, on));
+    }
+    FlexibleLink f;
+    f.link = name;
+    f.joint = k;
+    // The beam ends at the next joint on the chain, or at the EECP.
+    const double* tip = k + 1 < m.chain.size() ? m.chain[k + 1].xyz : m.eecp_offset;
+    const double dist = std::sqrt(tip[0] * tip[0] + tip[1] * tip[1] + tip[2] * tip[2]);
+    parse_link(src, v, path, f.geometry,
+               {"length", "gage_sets", "rosette_x", "section", "material", "next_joint", "channel"},
+               tip[1] == 0 && tip[2] == 0 ? tip[0] : dist);
+    f.material = m.material;
+    parse_material(src, v["material"], join(path, "material"), f.material);
+    const bool next_revolute = k + 1 < m.chain.size() && m.chain[k + 1].type == JointType::kRevolute;
+    f.pinned = next_revolute;
+    if (const Value& nj = v["next_joint"]; nj.defined()) {
+      const std::string s = value_string(src, nj, join(path, "next_joint"));
+      if (s != "pinned" && s != "rigid") src.fail(nj, join(path, "next_joint"), "expected 'pinned' or 'rigid'");
+      if (s == "pinned" && !next_revolute)
+        src.fail(nj, join(path, "next_joint"), "pinned needs a revolute joint at the link's tip");
+      f.pinned = s == "pinned";
+    }
+    f.prefix = v["channel"].defined() ? value_string(src, v["channel"], join(path, "channel")) : name;
+    check_identifier(src, v, path, f.prefix, "link '" + name + "''s channel prefix");
+    m.flexible.push_back(f);
+  }
+  std::sort(m.flexible.begin(), m.flexible.end(),
+            [](const FlexibleLink& a, const FlexibleLink& b) { return a.joint < b.joint; });
+}
+
+void parse_actuators(const Source& src, const Value& root, RobotModel& m) {
+  const Value& as = root["actuators"];
+  if (!as.defined()) return;
+  if (!as.is_map()) src.fail(as, "actuators", "expected a map of actuator name to {joint, a, b, psi0, sign}");
+  for (size_t i = 0; i < as.size(); ++i) {
+    const std::string path = "actuators." + as.keys[i];
+    const Value& v = as.items[i];
+    check_identifier(src, v, path, "act_" + as.keys[i], "actuator '" + as.keys[i] + "''s channel");
+    RobotActuator a;
+    a.name = as.keys[i];
+    if (!v.is_map()) src.fail(v, path, "expected {joint, a, b, psi0, sign}");
+    a.joint = value_string(src, required(src, v, path, "joint"), join(path, "joint"));
+    const auto j = std::find_if(m.chain.begin(), m.chain.end(), [&](const RobotJoint& c) { return c.name == a.joint; });
+    if (j == m.chain.end() || j->type != JointType::kRevolute)
+      src.fail(v["joint"], join(path, "joint"),
+               "an actuator turns a revolute joint on the chain; '" + a.joint + "' is not one");
+    Value rest = v;  // the geometry without `joint`
+    for (size_t k = 0; k < rest.keys.size(); ++k)
+      if (rest.keys[k] == "joint") {
+        rest.keys.erase(rest.keys.begin() + static_cast<long>(k));
+        rest.items.erase(rest.items.begin() + static_cast<long>(k));
+        rest.key_locs.erase(rest.key_locs.begin() + static_cast<long>(k));
+        break;
+      }
+    parse_actuator(src, rest, path, a.geometry);
+    m.actuators.push_back(a);
+  }
+}
+
+}  // namespace
+
+RobotModel parse_sidecar(const Value& root, const Source& src) {
+  check_document(
+      src, root, "robot file",
+      {"urdf", "name", "description", "base_link", "eecp", "flexible", "material", "joints", "actuators", "frames"});
+  RobotModel m;
+  const Value& u = required(src, root, "", "urdf");
+  const std::string rel = value_string(src, u, "urdf");
+  const fs::path up = fs::path(rel).is_absolute() ? fs::path(rel) : fs::path(src.file).parent_path() / rel;
+  m.urdf_file = up.string();
+  if (const std::string why = not_a_regular_file(m.urdf_file); !why.empty())
+    src.fail(u, "urdf", "URDF file '" + m.urdf_file + "' " + why);
+  const UrdfTree t = read_urdf(m.urdf_file);
+  m.name = root["name"].defined() ? value_string(src, root["name"], "name") : t.name;
+  parse_material(src, root["material"], "material", m.material);
+  m.chain = sidecar_chain(src, root, t, m);
+  m.ignored = urdf_off_chain(t, m.chain, m.base_link);
+  bind_joints(src, root, m);
+  parse_flexible(src, root, t, m);
+  parse_actuators(src, root, m);
+  check_frames(src, root["frames"]);
+  std::vector<std::string> seen;
+  for (const auto& c : scan_layout(m)) {
+    if (std::find(seen.begin(), seen.end(), c) != seen.end())
+      src.fail(root, "", "two of the robot's channels are both named '" + c + "'; rename one with `channel`");
+    seen.push_back(c);
+  }
+  return m;
+}
+
+RobotModel load_robot_model(const std::string& path, std::string* text) {
+  const std::string body = read_config_file(path, "robot file");
+  const YamlDocument doc = parse_yaml(body, path);
+  if (doc.root.is_map() && doc.root["urdf"].defined()) {
+    RobotModel m = parse_sidecar(doc.root, doc.src);
+    // The robot's identity (what a calibration file's sha256 is of) is
+    // both files: the URDF's digest follows the sidecar as a comment.
+    if (text) *text = body + "\n# urdf sha256: " + sha256_hex(read_config_file(m.urdf_file, "URDF file")) + "\n";
+    return m;
+  }
+  RobotModel m = model_of_paper_robot(parse_robot(doc.root, doc.src));
+  if (const Value& n = doc.root["name"]; n.defined()) m.name = value_string(doc.src, n, "name");
+  if (text) *text = body;
+  return m;
+}
+
+sf_robot abi1_robot(const RobotModel& m, const std::string& path) {
+  sf_robot r;
+  if (const std::string why = paper_robot_of_model(m, r); !why.empty())
+    throw ConfigError(path + ": this arm is not the shape of the paper's (yaw, shoulder, elbow, fixed wrist; links " +
+                      "2 and 3 flexible), which is all plugins of ABI 1.x can take: " + why);
   return r;
 }
 
 sf_robot load_robot(const std::string& path, std::string* text) {
-  const std::string body = read_config_file(path, "robot file");
-  const YamlDocument doc = parse_yaml(body, path);
-  const sf_robot r = parse_robot(doc.root, doc.src);
-  if (text) *text = body;
-  return r;
+  return abi1_robot(load_robot_model(path, text), path);
 }
 
 }  // namespace sf

@@ -54,6 +54,33 @@ TEST_F(CliTest, EveryShippedGraphValidates) {
   EXPECT_GE(graphs, 3);
 }
 
+// The paper's arm described by its URDF and sidecar runs the demo to the
+// same Estimate CSV, byte for byte, as its own YAML form; an arm of
+// another shape is refused before the run, naming why (plugins of ABI 1.x
+// take the paper's shape only); `validate` describes a robot file.
+TEST_F(CliTest, PaperArmFromItsUrdfRunsToTheSameEstimates) {
+  std::string out;
+  std::vector<std::string> csv;
+  for (const char* robot : {"unlv_three_link.yaml", "unlv_three_link_urdf.yaml"}) {
+    csv.push_back((dir_ / (std::string(robot) + ".csv")).string());
+    ASSERT_EQ(run_cli({"run", (kConfigs / "demo.yaml").string(), "--set", std::string("robot=robots/") + robot, "--set",
+                       "nodes.acquire.rate_hz=max", "--set", "nodes.csv.path=" + csv.back(), "--scans", "3000"},
+                      out),
+              0)
+        << out;
+  }
+  const std::string a = sf::test::read_file(csv[0]);
+  EXPECT_GT(a.size(), 3000u * 100);
+  EXPECT_TRUE(a == sf::test::read_file(csv[1]));
+  EXPECT_EQ(run_cli({"run", (kConfigs / "demo.yaml").string(), "--set", "robot=robots/planar_two_link.yaml"}, out), 2);
+  EXPECT_NE(out.find("planar_two_link.yaml: this arm is not the shape of the paper's"), std::string::npos) << out;
+  EXPECT_NE(out.find("its chain has 3 joints, not 4"), std::string::npos) << out;
+  EXPECT_EQ(run_cli({"validate", (kConfigs / "robots" / "excavator_boom.yaml").string()}, out), 0) << out;
+  EXPECT_NE(out.find("left out (not on the chain to the EECP): mast"), std::string::npos) << out;
+  EXPECT_NE(out.find("channels (47): t swing boom stick bucket act_boom act_stick boom_s1_g1"), std::string::npos)
+      << out;
+}
+
 // Every subcommand takes --help: its usage on stdout, exit 0. The list of
 // subcommands here is written out, not taken from the program.
 TEST_F(CliTest, EverySubcommandHasHelp) {

@@ -3,16 +3,45 @@
 #include <cstdio>
 
 #include "cli.hpp"
+#include "files.hpp"
 #include "fleet.hpp"
 #include "graph.hpp"
+#include "robot.hpp"
+#include "yaml_value.hpp"
 
 namespace sf::cli {
+
+namespace {
+
+// A robot file rather than a graph: its top level names a URDF, or has
+// the paper's form's `links`.
+bool is_robot_file(const GraphArgs& a) {
+  if (!a.sets.empty() || !a.robots.empty()) return false;
+  try {
+    const YamlDocument doc = parse_yaml(read_config_file(a.graph, "graph file"), a.graph);
+    return doc.root.is_map() && (doc.root["urdf"].defined() || doc.root["links"].defined()) &&
+           !doc.root["nodes"].defined();
+  } catch (const std::exception&) {
+    return false;  // the graph's own load says what is wrong
+  }
+}
+
+}  // namespace
 
 int cmd_validate(int argc, char** argv) {
   GraphArgs a;
   std::string err;
   if (!parse_graph_args("validate", argc, argv, a, err)) return usage_error("validate", err);
   try {
+    if (is_robot_file(a)) {
+      const RobotModel m = load_robot_model(a.graph);
+      sf_robot r;
+      const std::string why = paper_robot_of_model(m, r);
+      std::printf("%s: ok: %s", a.graph.c_str(), describe_robot(m).c_str());
+      std::printf("  plugins of ABI 1.x: %s\n",
+                  why.empty() ? "take it (the paper's shape)" : ("cannot take it: " + why).c_str());
+      return kExitCompleted;
+    }
     const std::vector<FleetMember> fleet = load_fleet(a);
     if (!a.robots.empty()) std::printf("%s: --robots: %zu pipelines\n", a.graph.c_str(), fleet.size());
     const GraphPlan& plan = *fleet[0].plan;
@@ -24,6 +53,7 @@ int cmd_validate(int argc, char** argv) {
                   n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "", n.worker, n.fused ? " (fused)" : "",
                   n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
     std::printf("  threads: %s: %zu workers\n", plan.threads.text().c_str(), plan.workers.size());
+    std::printf("  %s", describe_robot(plan.robot_model).c_str());
     if (!plan.balance_run.empty())
       std::printf(
           "  balanced while it runs: %s to %s may move onto worker %d, one node at a time, by their measured "

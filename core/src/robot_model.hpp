@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: Apache-2.0
+// A robot as data (docs/robots.md): the serial chain from a base link to
+// the end-effector centre point (EECP), read from a URDF, and the flexible
+// links on it with their gages, read from the sidecar YAML that names the
+// URDF. Any number of revolute, prismatic and fixed joints about any axis;
+// any subset of the links flexible (none: a rigid arm).
+#pragma once
+
+#include <strainflow/abi.h>
+
+#include <string>
+#include <vector>
+
+namespace sf {
+
+enum class JointType { kFixed, kRevolute, kPrismatic };
+
+struct RobotJoint {
+  std::string name;            // the URDF joint's name
+  std::string parent, child;   // link names
+  JointType type = JointType::kFixed;
+  double xyz[3] = {0, 0, 0};   // origin in the parent link's frame, m
+  double rpy[3] = {0, 0, 0};   // rad, URDF order: R = Rz(y) Ry(p) Rx(r)
+  double axis[3] = {1, 0, 0};  // unit, in the joint's frame (not fixed joints)
+  std::string channel;         // the scan channel of its position ("" for a fixed joint)
+  int line = 0;                // in the URDF
+};
+
+struct Material {
+  double youngs_modulus = 200e9, shear_modulus = 77e9, poisson = 0.30, density = 7850;  // steel
+};
+
+// A flexible link: a beam along its frame's +x from the joint that carries
+// it (the clamped end) for `geometry.length`; the gage faces +y and +z are
+// the frame's. The next joint on the chain is carried by the beam's tip.
+struct FlexibleLink {
+  std::string link;     // the URDF link
+  std::string prefix;   // its channels' prefix (the link's name unless the sidecar says)
+  size_t joint = 0;     // index in the chain of the joint whose child it is
+  sf_link_geometry geometry{};
+  Material material;
+  bool pinned = false;  // the next joint takes none of the tip's rotation about its own axis
+};
+
+// A hydraulic cylinder turning a revolute joint (docs/model.md eq. 5.2);
+// its stroke is the channel act_<name>.
+struct RobotActuator {
+  std::string name, joint;
+  sf_actuator_geometry geometry{};
+};
+
+struct RobotModel {
+  std::string name;
+  std::string urdf_file;  // "" for a robot file in the paper's own form
+  std::string base_link, eecp_link;
+  double eecp_offset[3] = {0, 0, 0};  // in the EECP link's frame, m
+  std::vector<RobotJoint> chain;      // base to EECP, in order
+  std::vector<FlexibleLink> flexible; // in chain order
+  std::vector<RobotActuator> actuators;
+  std::vector<std::string> ignored;   // URDF links off the chain (branches)
+  Material material;
+};
+
+// The robot's scan, as a driver for it produces one: "t", each moving
+// joint's channel in chain order, each actuator's act_<name>, then each
+// flexible link's strains (<prefix>_s<k>_g<f>, <prefix>_rp_e0, ...).
+std::vector<std::string> scan_layout(const RobotModel& r);
+
+// A readable account of the robot for `strainflow validate`: its chain,
+// flexible links, branches left out and channel layout.
+std::string describe_robot(const RobotModel& r);
+
+// The paper's arm (docs/model.md section 1) in the general form: a yaw
+// about +Y of G, a shoulder and an elbow about +Z of P, a fixed wrist.
+RobotModel model_of_paper_robot(const sf_robot& r);
+
+// The sf_robot that plugins of ABI 1.x receive, when `m` has the paper's
+// shape (the form model_of_paper_robot() gives); otherwise "" is not
+// returned but the reason it has not.
+std::string paper_robot_of_model(const RobotModel& m, sf_robot& out);
+
+}  // namespace sf

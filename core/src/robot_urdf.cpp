@@ -1,0 +1,225 @@
+// SPDX-License-Identifier: Apache-2.0
+// URDF files through urdfdom (Debian's liburdfdom-dev): urdfdom decides
+// what a valid URDF is and builds the tree; the numbers of each joint are
+// read from the same TinyXML document urdfdom reads, as written (urdfdom
+// keeps an origin's rpy only as a quaternion, and turning it back would
+// not give the file's angle to the last bit), with the line of each
+// element for messages.
+#include "robot_urdf.hpp"
+
+#include <console_bridge/console.h>
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "files.hpp"
+#include "value.hpp"
+
+namespace sf {
+namespace {
+
+// TinyXML parses recursively: a file of a million nested elements would
+// exhaust the stack. A URDF nests five deep; refuse anything past this
+// before either parser sees it.
+constexpr int kMaxNesting = 64;
+
+int nesting_depth(const std::string& s) {
+  int depth = 0, deepest = 0;
+  size_t i = 0;
+  auto skip_to = [&](const char* end) {
+    const size_t at = s.find(end, i);
+    i = at == std::string::npos ? s.size() : at + std::char_traits<char>::length(end);
+  };
+  while (i < s.size()) {
+    if (s[i] != '<') {
+      ++i;
+      continue;
+    }
+    if (s.compare(i, 4, "<!--") == 0) {
+      skip_to("-->");
+    } else if (s.compare(i, 9, "<![CDATA[") == 0) {
+      skip_to("]]>");
+    } else if (i + 1 < s.size() && (s[i + 1] == '?' || s[i + 1] == '!')) {
+      skip_to(">");
+    } else if (i + 1 < s.size() && s[i + 1] == '/') {
+      depth = depth > 0 ? depth - 1 : 0;
+      skip_to(">");
+    } else {
+      // An opening tag: to its '>' outside quotes; "/>" closes it at once.
+      char quote = 0;
+      size_t j = i + 1;
+      for (; j < s.size(); ++j) {
+        if (quote) {
+          if (s[j] == quote) quote = 0;
+        } else if (s[j] == '"' || s[j] == '\'') {
+          quote = s[j];
+        } else if (s[j] == '>') {
+          break;
+        }
+      }
+      const bool empty = j < s.size() && j > i + 1 && s[j - 1] == '/';
+      if (!empty) deepest = std::max(deepest, ++depth);
+      i = j + 1;
+    }
+  }
+  return deepest;
+}
+
+// urdfdom reports through console_bridge; its messages are kept for the
+// refusal instead of going to stderr. The handler is process-wide, so
+// parses take turns.
+class Capture : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN && first_.empty()) first_ = text;
+  }
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string first_;
+};
+
+std::mutex& parse_turn() {
+  static std::mutex m;
+  return m;
+}
+
+// Three numbers from an attribute written as URDF writes them ("0 0 1"),
+// or `dflt` when it is absent.
+void triple(const Source& src, const TiXmlElement* e, const char* attr, const std::string& path, double out[3],
+            const double dflt[3]) {
+  const char* a = e ? e->Attribute(attr) : nullptr;
+  if (!a) {
+    for (int k = 0; k < 3; ++k) out[k] = dflt[k];
+    return;
+  }
+  std::istringstream in(a);
+  std::string w;
+  int k = 0;
+  while (in >> w) {
+    if (k == 3 || !parse_number(w, out[k]))
+      src.fail(Loc{e->Row(), e->Column()}, path,
+               std::string(attr) + "=\"" + a + "\": expected three finite numbers");
+    ++k;
+  }
+  if (k != 3)
+    src.fail(Loc{e->Row(), e->Column()}, path, std::string(attr) + "=\"" + a + "\": expected three finite numbers");
+}
+
+RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Joint& uj) {
+  RobotJoint j;
+  j.name = uj.name;
+  j.parent = uj.parent_link_name;
+  j.child = uj.child_link_name;
+  j.line = e->Row();
+  const std::string path = "joint '" + j.name + "'";
+  const Loc at{e->Row(), e->Column()};
+  switch (uj.type) {
+    case urdf::Joint::REVOLUTE:
+    case urdf::Joint::CONTINUOUS:
+      j.type = JointType::kRevolute;
+      break;
+    case urdf::Joint::PRISMATIC:
+      j.type = JointType::kPrismatic;
+      break;
+    case urdf::Joint::FIXED:
+      j.type = JointType::kFixed;
+      break;
+    default:
+      src.fail(at, path,
+               "a floating or planar joint has more than one degree of freedom, which no encoder channel "
+               "can give; describe it as revolute, prismatic or fixed joints");
+  }
+  static constexpr double kZero[3] = {0, 0, 0}, kX[3] = {1, 0, 0};
+  const TiXmlElement* origin = e->FirstChildElement("origin");
+  triple(src, origin, "xyz", path + ".origin", j.xyz, kZero);
+  triple(src, origin, "rpy", path + ".origin", j.rpy, kZero);
+  const TiXmlElement* axis = e->FirstChildElement("axis");
+  triple(src, axis, "xyz", path + ".axis", j.axis, kX);
+  if (j.type != JointType::kFixed) {
+    const double n = std::sqrt(j.axis[0] * j.axis[0] + j.axis[1] * j.axis[1] + j.axis[2] * j.axis[2]);
+    if (!(n > 1e-9))
+      src.fail(axis ? Loc{axis->Row(), axis->Column()} : at, path + ".axis", "an axis of zero length");
+    if (n != 1.0)
+      for (double& c : j.axis) c /= n;
+  }
+  return j;
+}
+
+}  // namespace
+
+UrdfTree read_urdf(const std::string& path) {
+  UrdfTree t;
+  t.file = path;
+  t.text = read_config_file(path, "URDF file");
+  const Source src{path, {}};
+  if (nesting_depth(t.text) > kMaxNesting)
+    src.fail(Loc{}, "", "elements nested more than " + std::to_string(kMaxNesting) + " deep: not a URDF");
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    const std::lock_guard<std::mutex> turn(parse_turn());
+    Capture capture;
+    console_bridge::useOutputHandler(&capture);
+    try {
+      model = urdf::parseURDF(t.text);
+    } catch (const std::exception& e) {  // urdfdom throws on some malformed numbers
+      console_bridge::restorePreviousOutputHandler();
+      src.fail(Loc{}, "", std::string("urdfdom refuses it: ") + e.what());
+    }
+    console_bridge::restorePreviousOutputHandler();
+    if (!model)
+      src.fail(Loc{}, "",
+               "urdfdom refuses it: " + (capture.first().empty() ? std::string("not a URDF") : capture.first()));
+  }
+  TiXmlDocument doc;
+  doc.Parse(t.text.c_str(), nullptr, TIXML_ENCODING_UTF8);
+  const TiXmlElement* robot = doc.RootElement();
+  if (doc.Error() || !robot) src.fail(Loc{}, "", "not a URDF (urdfdom read it, TinyXML does not)");
+  t.name = model->getName();
+  t.root = model->getRoot() ? model->getRoot()->name : "";
+  std::set<std::string> seen;
+  for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link"))
+    if (const char* n = e->Attribute("name")) t.links.emplace(n, e->Row());
+  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
+    const char* n = e->Attribute("name");
+    if (!n || !seen.insert(n).second) continue;  // urdfdom refuses both; kept safe regardless
+    const urdf::JointConstSharedPtr uj = model->getJoint(n);
+    if (!uj) continue;
+    t.joints.push_back(read_joint(src, e, *uj));
+  }
+  return t;
+}
+
+std::vector<RobotJoint> urdf_chain(const UrdfTree& t, const std::string& base, const std::string& tip) {
+  std::vector<RobotJoint> chain;
+  std::string at = tip;
+  // Each step goes to a parent; urdfdom has refused a link with two
+  // parents and a tree without a root, so this ends within joints.size().
+  while (at != base) {
+    const RobotJoint* up = nullptr;
+    for (const auto& j : t.joints)
+      if (j.child == at) up = &j;
+    if (!up || chain.size() > t.joints.size())
+      throw ConfigError(t.file + ": link '" + tip + "' does not descend from the base link '" + base +
+                        "': no serial chain joins them");
+    chain.push_back(*up);
+    at = up->parent;
+  }
+  return {chain.rbegin(), chain.rend()};
+}
+
+std::vector<std::string> urdf_off_chain(const UrdfTree& t, const std::vector<RobotJoint>& chain,
+                                        const std::string& base) {
+  std::set<std::string> on{base};
+  for (const auto& j : chain) on.insert(j.child);
+  std::vector<std::string> out;
+  for (const auto& [name, line] : t.links)
+    if (!on.count(name)) out.push_back(name);
+  return out;
+}
+
+}  // namespace sf

@@ -1,0 +1,26 @@
+# SPDX-License-Identifier: Apache-2.0
+# The paper's arm from its URDF: the same robot as unlv_three_link.yaml,
+# number for number, in the form any arm is described in (docs/robots.md).
+# A graph naming this file gives the estimates that one gives, bit for bit.
+name: unlv_three_link
+urdf: unlv_three_link.urdf
+eecp: {link: end_effector, offset: [0.150, 0.0, 0.0]}
+flexible:
+  l2:                          # length: 1.000 m, the distance to the elbow
+    gage_sets: [0.10, 0.40, 0.70]
+    rosette_x: 0.50
+    section: {h: 0.0508, b: 0.0508, torsion_depth: 0.0508, wall: 0.003175}  # 2 in square steel tube, 1/8 in wall
+    next_joint: pinned         # the tip rotation thz of link 2 does not turn link 3
+  l3:                          # 0.900 m, to the wrist
+    gage_sets: [0.09, 0.36, 0.63]
+    rosette_x: 0.45
+    section: {h: 0.0508, b: 0.0508, torsion_depth: 0.0508, wall: 0.003175}
+material:
+  E: 200.0e9                   # Pa
+  G: 77.0e9                    # Pa
+  poisson: 0.30
+  density: 7850                # kg/m^3
+# Hydraulic actuators, used only when a chain node sets actuators: true.
+actuators:
+  ab: {joint: shoulder, a: 0.30, b: 0.45, psi0: 1.20, sign: 1}
+  de: {joint: elbow, a: 0.25, b: 0.40, psi0: 1.40, sign: 1}

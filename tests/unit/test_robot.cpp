@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: Apache-2.0
+// Robots as data: a URDF and its sidecar (docs/robots.md). The paper's arm
+// from its URDF is the robot of its own YAML form to the bit; any serial
+// chain gives the channel layout written out here by hand; a bad robot is
+// refused at the file, line and element at fault.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+
+#include "robot.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+
+#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
+
+namespace {
+
+const fs::path kRobots = fs::path(STRAINFLOW_SOURCE_DIR) / "pipeline_configs" / "robots";
+
+// A planar arm of two flexible links, shoulder and elbow about +Z: the
+// URDF's line numbers are those the comments give.
+const char* const kPlanarUrdf = R"(<?xml version="1.0"?>
+<robot name="planar">
+  <link name="base"/>
+  <link name="upper"/>
+  <link name="fore"/>
+  <link name="camera"/>
+  <joint name="shoulder" type="continuous">
+    <parent link="base"/><child link="upper"/>
+    <axis xyz="0 0 2"/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <parent link="upper"/><child link="fore"/>
+    <origin xyz="0.8 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="camera_mount" type="fixed">
+    <parent link="base"/><child link="camera"/>
+  </joint>
+</robot>
+)";
+
+const char* const kPlanarSidecar = R"(urdf: planar.urdf
+eecp: {link: fore, offset: [0.6, 0, 0]}
+flexible:
+  upper:
+    gage_sets: [0.1, 0.3, 0.5]
+    rosette_x: 0.4
+    section: {h: 0.04, b: 0.03}
+  fore:
+    gage_sets: [0.1, 0.2, 0.3, 0.4]
+    rosette_x: 0.25
+    section: {h: 0.03, b: 0.03}
+    material: {E: 70.0e9}
+material: {E: 200.0e9, G: 77.0e9}
+)";
+
+class RobotTest : public sf::test::TempDirTest {
+ protected:
+  // Writes planar.urdf and robot.yaml (each with `from` replaced by `to`
+  // where given) and loads the robot.
+  std::string write(const std::string& urdf, const std::string& sidecar) {
+    std::ofstream(dir_ / "planar.urdf") << urdf;
+    std::ofstream(dir_ / "robot.yaml") << sidecar;
+    return (dir_ / "robot.yaml").string();
+  }
+  static std::string edit(std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    if (at == std::string::npos) throw std::logic_error("no '" + from + "'");
+    return text.replace(at, from.size(), to);
+  }
+  std::string error_of(const std::string& urdf, const std::string& sidecar) {
+    try {
+      sf::load_robot_model(write(urdf, sidecar));
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "robot loaded but should not have";
+    return "";
+  }
+};
+
+TEST_F(RobotTest, PaperArmFromItsUrdfIsTheRobotOfItsYamlToTheBit) {
+  std::string yaml_text, urdf_text;
+  const sf_robot a = sf::load_robot((kRobots / "unlv_three_link.yaml").string(), &yaml_text);
+  const sf_robot b = sf::load_robot((kRobots / "unlv_three_link_urdf.yaml").string(), &urdf_text);
+  EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0);
+  // Hand-checked fields, so that equal garbage would not pass.
+  EXPECT_EQ(b.link2.length, 1.0);
+  EXPECT_EQ(b.link3.length, 0.9);
+  EXPECT_EQ(b.base[1], 0.6);
+  EXPECT_EQ(b.ee_length, 0.15);
+  EXPECT_EQ(b.link3.n_sets, 3u);
+  EXPECT_EQ(b.link3.gage_x[2], 0.63);
+  EXPECT_EQ(b.joint2_rigid, 0);
+  EXPECT_EQ(b.act_de.psi0, 1.40);
+  // The identity a calibration is tied to covers the URDF too.
+  EXPECT_HAS(urdf_text, "# urdf sha256: ");
+}
+
+TEST_F(RobotTest, AnyChainGivesItsLayout) {
+  const sf::RobotModel m = sf::load_robot_model(write(kPlanarUrdf, kPlanarSidecar));
+  ASSERT_EQ(m.chain.size(), 2u);
+  EXPECT_EQ(m.chain[0].axis[2], 1.0);  // "0 0 2", made a unit vector
+  EXPECT_EQ(m.flexible[0].geometry.length, 0.8);  // the distance to the elbow
+  EXPECT_EQ(m.flexible[1].geometry.length, 0.6);  // to the EECP
+  EXPECT_TRUE(m.flexible[0].pinned);              // a revolute joint at its tip
+  EXPECT_EQ(m.flexible[1].material.youngs_modulus, 70e9);
+  EXPECT_EQ(m.flexible[1].material.shear_modulus, 77e9);  // the robot's, where the link says nothing
+  std::vector<std::string> want = {"t", "shoulder", "elbow"};
+  for (const char* l : {"upper", "fore"}) {
+    const int sets = std::string(l) == "upper" ? 3 : 4;
+    for (int s = 1; s <= sets; ++s)
+      for (int g = 1; g <= 4; ++g) want.push_back(std::string(l) + "_s" + std::to_string(s) + "_g" + std::to_string(g));
+    for (const char* r : {"rp", "rn"})
+      for (const char* e : {"e0", "e45", "e90"}) want.push_back(std::string(l) + "_" + r + "_" + e);
+  }
+  EXPECT_EQ(sf::scan_layout(m), want);
+  EXPECT_EQ(m.ignored, std::vector<std::string>{"camera"});
+  EXPECT_HAS(sf::describe_robot(m), "left out (not on the chain to the EECP): camera");
+  sf_robot r;
+  EXPECT_HAS(sf::paper_robot_of_model(m, r), "2 joints, not 4");
+}
+
+TEST_F(RobotTest, ARigidArmIsARobot) {
+  const sf::RobotModel m = sf::load_robot_model(write(kPlanarUrdf, "urdf: planar.urdf\neecp: {link: fore}\n"));
+  EXPECT_TRUE(m.flexible.empty());
+  EXPECT_EQ(sf::scan_layout(m), (std::vector<std::string>{"t", "shoulder", "elbow"}));
+}
+
+TEST_F(RobotTest, BadRobotsAreRefusedWhereTheyAreWrong) {
+  const std::string side = (dir_ / "robot.yaml").string(), urdf = (dir_ / "planar.urdf").string();
+  // The sidecar, at line:column and key path.
+  EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "  fore:\n", "  camera:\n")),
+             side + ":8:3: flexible.camera: link 'camera' is not on the chain base -> upper -> fore");
+  EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "[0.1, 0.3, 0.5]", "[0.1, 0.3, 0.9]")),
+             side + ":5:27: flexible.upper.gage_sets[2]: gage set lies beyond the link's length 0.8 m");
+  EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "link: fore", "link: forearm")),
+             side + ":2:14: eecp.link: no link 'forearm' in " + urdf + "; valid: base, camera, fore, upper");
+  EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "material: {E: 70.0e9}", "nextjoint: rigid")),
+             side + ":12:5: flexible.fore.nextjoint: unknown key 'nextjoint' (did you mean 'next_joint'?)");
+  EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "material: {E: 70.0e9}", "next_joint: pinned")),
+             "flexible.fore.next_joint: pinned needs a revolute joint at the link's tip");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "name=\"elbow\"", "name=\"elbow-2\""), kPlanarSidecar),
+             "joints.elbow-2: joint 'elbow-2''s channel 'elbow-2' is not a channel name");
+  EXPECT_HAS(error_of(kPlanarUrdf, kPlanarSidecar + std::string("joints: {elbow: {channel: shoulder}}\n")),
+             "two of the robot's channels are both named 'shoulder'");
+  // The URDF, at the element's line.
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>"), kPlanarSidecar),
+             urdf + ":14:");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>"), kPlanarSidecar),
+             "joint 'elbow'.axis: an axis of zero length");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "type=\"continuous\"", "type=\"floating\""), kPlanarSidecar),
+             urdf + ":7:3: joint 'shoulder': a floating or planar joint");
+  // What urdfdom refuses, in its words: a cycle (a link with two parents),
+  // a joint to a link that does not exist, not XML at all.
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<child link=\"camera\"/>", "<child link=\"upper\"/>"), kPlanarSidecar),
+             urdf + ": urdfdom refuses it: ");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<child link=\"fore\"/>", "<child link=\"wrist\"/>"), kPlanarSidecar),
+             urdf + ": urdfdom refuses it: ");
+  EXPECT_HAS(error_of("<robot", kPlanarSidecar), urdf + ": urdfdom refuses it: ");
+  // Deep enough to exhaust a recursive parser's stack.
+  std::string deep = "<robot name=\"x\">";
+  for (int i = 0; i < 200000; ++i) deep += "<a>";
+  EXPECT_HAS(error_of(deep, kPlanarSidecar), urdf + ": elements nested more than 64 deep");
+  EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "planar.urdf", "missing.urdf")), "robot.yaml:1:7: urdf: ");
+}
+
+TEST_F(RobotTest, EveryShippedRobotLoads) {
+  int robots = 0;
+  for (const auto& e : fs::directory_iterator(kRobots)) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(sf::load_robot_model(e.path().string())) << e.path();
+    ++robots;
+  }
+  EXPECT_GE(robots, 3);
+}
+
+}  // namespace
