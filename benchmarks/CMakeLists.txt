@@ -34,3 +34,8 @@ add_executable(bench_condition bench_condition.cpp)
 target_link_libraries(bench_condition PRIVATE strainflow_core benchmark::benchmark)
 target_compile_definitions(bench_condition PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_condition sf_sim sf_condition sf_null)
+
+# The chain for any arm against the paper's hand-written one, and its
+# scaling with the number of flexible links.
+add_executable(bench_kinematics bench_kinematics.cpp)
+target_link_libraries(bench_kinematics PRIVATE strainflow_estimation)

@@ -56,8 +56,8 @@ std::vector<std::string> scan_layout(const RobotModel& r) {
 
 std::string describe_robot(const RobotModel& r) {
   std::string s = "robot '" + r.name + "'" + (r.urdf_file.empty() ? "" : " from " + r.urdf_file) + ": " +
-                  std::to_string(r.chain.size()) + " joints from '" + r.base_link + "' to the EECP on '" +
-                  r.eecp_link + "' at " + vec(r.eecp_offset) + "\n";
+                  std::to_string(r.chain.size()) + " joints from '" + r.base_link + "' to the EECP on '" + r.eecp_link +
+                  "' at " + vec(r.eecp_offset) + "\n";
   for (const auto& j : r.chain) {
     char line[512];
     std::snprintf(line, sizeof line, "    %-14s %-9s %s -> %s, origin %s rpy %s", j.name.c_str(), type_name(j.type),
@@ -76,7 +76,8 @@ std::string describe_robot(const RobotModel& r) {
       s += ", " + std::string(f.pinned ? "pinned" : "rigid") + " at " + r.chain[f.joint + 1].name;
     s += ", channels " + f.prefix + "_*\n";
   }
-  for (const auto& a : r.actuators) s += "  actuator " + a.name + " turns " + a.joint + ": channel act_" + a.name + "\n";
+  for (const auto& a : r.actuators)
+    s += "  actuator " + a.name + " turns " + a.joint + ": channel act_" + a.name + "\n";
   if (!r.ignored.empty()) {
     s += "  left out (not on the chain to the EECP):";
     for (const auto& l : r.ignored) s += " " + l;

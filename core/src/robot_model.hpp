@@ -16,8 +16,8 @@ namespace sf {
 enum class JointType { kFixed, kRevolute, kPrismatic };
 
 struct RobotJoint {
-  std::string name;            // the URDF joint's name
-  std::string parent, child;   // link names
+  std::string name;           // the URDF joint's name
+  std::string parent, child;  // link names
   JointType type = JointType::kFixed;
   double xyz[3] = {0, 0, 0};   // origin in the parent link's frame, m
   double rpy[3] = {0, 0, 0};   // rad, URDF order: R = Rz(y) Ry(p) Rx(r)
@@ -34,9 +34,9 @@ struct Material {
 // it (the clamped end) for `geometry.length`; the gage faces +y and +z are
 // the frame's. The next joint on the chain is carried by the beam's tip.
 struct FlexibleLink {
-  std::string link;     // the URDF link
-  std::string prefix;   // its channels' prefix (the link's name unless the sidecar says)
-  size_t joint = 0;     // index in the chain of the joint whose child it is
+  std::string link;    // the URDF link
+  std::string prefix;  // its channels' prefix (the link's name unless the sidecar says)
+  size_t joint = 0;    // index in the chain of the joint whose child it is
   sf_link_geometry geometry{};
   Material material;
   bool pinned = false;  // the next joint takes none of the tip's rotation about its own axis
@@ -53,11 +53,11 @@ struct RobotModel {
   std::string name;
   std::string urdf_file;  // "" for a robot file in the paper's own form
   std::string base_link, eecp_link;
-  double eecp_offset[3] = {0, 0, 0};  // in the EECP link's frame, m
-  std::vector<RobotJoint> chain;      // base to EECP, in order
-  std::vector<FlexibleLink> flexible; // in chain order
+  double eecp_offset[3] = {0, 0, 0};   // in the EECP link's frame, m
+  std::vector<RobotJoint> chain;       // base to EECP, in order
+  std::vector<FlexibleLink> flexible;  // in chain order
   std::vector<RobotActuator> actuators;
-  std::vector<std::string> ignored;   // URDF links off the chain (branches)
+  std::vector<std::string> ignored;  // URDF links off the chain (branches)
   Material material;
 };
 

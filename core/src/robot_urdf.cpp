@@ -102,8 +102,7 @@ void triple(const Source& src, const TiXmlElement* e, const char* attr, const st
   int k = 0;
   while (in >> w) {
     if (k == 3 || !parse_number(w, out[k]))
-      src.fail(Loc{e->Row(), e->Column()}, path,
-               std::string(attr) + "=\"" + a + "\": expected three finite numbers");
+      src.fail(Loc{e->Row(), e->Column()}, path, std::string(attr) + "=\"" + a + "\": expected three finite numbers");
     ++k;
   }
   if (k != 3)
@@ -142,8 +141,7 @@ RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Join
   triple(src, axis, "xyz", path + ".axis", j.axis, kX);
   if (j.type != JointType::kFixed) {
     const double n = std::sqrt(j.axis[0] * j.axis[0] + j.axis[1] * j.axis[1] + j.axis[2] * j.axis[2]);
-    if (!(n > 1e-9))
-      src.fail(axis ? Loc{axis->Row(), axis->Column()} : at, path + ".axis", "an axis of zero length");
+    if (!(n > 1e-9)) src.fail(axis ? Loc{axis->Row(), axis->Column()} : at, path + ".axis", "an axis of zero length");
     if (n != 1.0)
       for (double& c : j.axis) c /= n;
   }

@@ -104,7 +104,7 @@ TEST_F(RobotTest, PaperArmFromItsUrdfIsTheRobotOfItsYamlToTheBit) {
 TEST_F(RobotTest, AnyChainGivesItsLayout) {
   const sf::RobotModel m = sf::load_robot_model(write(kPlanarUrdf, kPlanarSidecar));
   ASSERT_EQ(m.chain.size(), 2u);
-  EXPECT_EQ(m.chain[0].axis[2], 1.0);  // "0 0 2", made a unit vector
+  EXPECT_EQ(m.chain[0].axis[2], 1.0);             // "0 0 2", made a unit vector
   EXPECT_EQ(m.flexible[0].geometry.length, 0.8);  // the distance to the elbow
   EXPECT_EQ(m.flexible[1].geometry.length, 0.6);  // to the EECP
   EXPECT_TRUE(m.flexible[0].pinned);              // a revolute joint at its tip

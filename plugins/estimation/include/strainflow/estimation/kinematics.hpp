@@ -1,0 +1,197 @@
+// SPDX-License-Identifier: Apache-2.0
+// Rigid-body motion along any serial chain (docs/robots.md, "The chain"):
+// joint transforms as a URDF gives them, composed with each flexible
+// link's tip deflection and rotation, to the deflected joint positions,
+// the EECP's position, its deflection and its rotation vector, in the base
+// link's frame. chain.hpp is the same for the paper's arm, written out for
+// its shape (and faster for it); this one takes any arm.
+//
+// A flexible link is a beam along its frame's +x from its joint, of length
+// L; its tip values (u, v, w) and (tx, ty, tz) are in that frame. The next
+// joint's origin (or the EECP) is fixed to the tip: at o in the link's
+// frame, it moves to (L,0,0) + d + Exp(r) (o - (L,0,0)), and the joint's
+// frame turns by Exp(r'), where r' = r unless the joint is pinned, when
+// the component of r about the joint's own axis is dropped (a pin passes
+// no moment about it: docs/model.md eq. 5.1, m = (1, 1, 0), generalised).
+#pragma once
+
+#include <strainflow/estimation/chain.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <vector>
+
+namespace sf::est {
+
+struct KinJoint {
+  enum Type { kFixed, kRevolute, kPrismatic } type = kFixed;
+  Mat3 r0 = Mat3::Identity();  // origin rotation: parent link frame -> joint frame (URDF rpy)
+  Vec3 p0 = Vec3::Zero();      // origin, in the parent link's frame
+  Vec3 axis = Vec3::UnitX();   // unit, in the joint frame
+  int on_flex = -1;            // the flexible link whose tip carries it (its parent), else -1
+  Vec3 drop = Vec3::Zero();    // pinned: the axis (in that link's frame) whose rotation component it drops
+};
+
+struct KinFlex {
+  double length = 0;
+};
+
+// URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll).
+inline Mat3 rpy_matrix(double r, double p, double y) {
+  return (Eigen::AngleAxisd(y, Vec3::UnitZ()) * Eigen::AngleAxisd(p, Vec3::UnitY()) *
+          Eigen::AngleAxisd(r, Vec3::UnitX()))
+      .toRotationMatrix();
+}
+
+// Rotation by q about unit axis a (Rodrigues).
+inline Mat3 axis_rotation(const Vec3& a, double q) {
+  double s, c;
+  sincos_fast(q, s, c);
+  Mat3 k;
+  k << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  return Mat3::Identity() + s * k + (1 - c) * (k * k);
+}
+
+class KinChain {
+ public:
+  // Appends a joint (in chain order). `on_flex`: the index (in add_flexible
+  // order) of the flexible link that is this joint's parent, or -1.
+  void add_joint(KinJoint::Type type, const double xyz[3], const double rpy[3], const double axis[3], int on_flex,
+                 bool pinned) {
+    KinJoint j;
+    j.type = type;
+    j.r0 = rpy_matrix(rpy[0], rpy[1], rpy[2]);
+    j.p0 = Vec3(xyz[0], xyz[1], xyz[2]);
+    j.axis = Vec3(axis[0], axis[1], axis[2]);
+    j.on_flex = on_flex;
+    if (pinned) j.drop = j.r0 * j.axis;  // the joint's axis in the flexible link's frame
+    if (type != KinJoint::kFixed) ++moving_;
+    joints_.push_back(j);
+  }
+  // Appends a flexible link; returns its index.
+  int add_flexible(double length) {
+    flex_.push_back({length});
+    return static_cast<int>(flex_.size()) - 1;
+  }
+  // The EECP: `offset` in the last joint's child link, which is flexible
+  // link `on_flex` (or -1).
+  void set_eecp(const double offset[3], int on_flex) {
+    eecp_ = Vec3(offset[0], offset[1], offset[2]);
+    eecp_flex_ = on_flex;
+  }
+
+  size_t joints() const { return joints_.size(); }
+  size_t moving() const { return moving_; }
+  size_t flexible() const { return flex_.size(); }
+
+  struct Input {
+    const double* q;  // moving joints' values, in chain order (rad, m)
+    const Vec3* d;    // per flexible link: tip displacement (u, v, w), link frame
+    const Vec3* r;    // per flexible link: tip rotation (tx, ty, tz), link frame
+  };
+  struct Output {
+    std::vector<Vec3> joint;  // each joint's deflected origin
+    Vec3 eecp, deflection, rotation;
+  };
+
+  // Rotations composed exactly.
+  void exact(const Input& in, Output& out) const { compose(in, out); }
+
+  // First order in the tip values (the paper's superposition, eqs.
+  // 5.3-5.6, for any chain): the nominal chain, then each flexible link's
+  // displacement and rotation carried to every point beyond it.
+  void superposition(const Input& in, Output& out) const {
+    // The nominal frames, again, with what each flexible link adds: a
+    // point P beyond link f moves by D_f + rf x (j_f - tip_f) + rp x (P - j_f),
+    // with j_f the point its tip carries (the next joint or the EECP). Sums
+    // of A = D + rf x (j - tip) - rp x j and B = rp make it A + B x P.
+    Vec3 a = Vec3::Zero(), b = Vec3::Zero();
+    Mat3 rot = Mat3::Identity();
+    Vec3 pos = Vec3::Zero();
+    size_t qi = 0;
+    out.joint.resize(joints_.size());
+    auto carry = [&](int f, const Vec3& local, const Vec3& drop) {
+      const Vec3 tip = pos + rot * Vec3(flex_[static_cast<size_t>(f)].length, 0, 0);
+      const Vec3 j = pos + rot * local;
+      const Vec3 d = rot * in.d[f], rf = rot * in.r[f];
+      const Vec3 rp = drop.isZero() ? rf : Vec3(rot * (in.r[f] - in.r[f].dot(drop) * drop));
+      a += d + rf.cross(j - tip) - rp.cross(j);
+      b += rp;
+    };
+    for (size_t k = 0; k < joints_.size(); ++k) {
+      const KinJoint& jt = joints_[k];
+      if (jt.on_flex >= 0) carry(jt.on_flex, jt.p0, jt.drop);
+      pos = pos + rot * jt.p0;
+      rot = rot * jt.r0;
+      out.joint[k] = pos + a + b.cross(pos);
+      move(jt, in.q, qi, rot, pos);
+    }
+    if (eecp_flex_ >= 0) carry(eecp_flex_, eecp_, Vec3::Zero());
+    const Vec3 p = pos + rot * eecp_;
+    out.deflection = a + b.cross(p);
+    out.eecp = p + out.deflection;
+    out.rotation = b;
+  }
+
+ private:
+  static void move(const KinJoint& jt, const double* q, size_t& qi, Mat3& rot, Vec3& pos) {
+    if (jt.type == KinJoint::kRevolute)
+      rot = rot * axis_rotation(jt.axis, q[qi++]);
+    else if (jt.type == KinJoint::kPrismatic)
+      pos = pos + rot * (jt.axis * q[qi++]);
+  }
+
+  // The deflected chain's frames to the EECP, and the nominal chain's
+  // beside them for the EECP's deflection and rotation.
+  void compose(const Input& in, Output& out) const {
+    Mat3 rot = Mat3::Identity(), nrot = Mat3::Identity();
+    Vec3 pos = Vec3::Zero(), npos = Vec3::Zero();
+    size_t qi = 0, nqi = 0;
+    out.joint.resize(joints_.size());
+    // The tip of flexible link f carries `local` (a joint's origin, or the
+    // EECP): its deflected place, and the frame's turn beyond it.
+    auto tip_carry = [&](int f, const Vec3& local, const Vec3& drop, Mat3& turn) {
+      const Vec3 tip(flex_[static_cast<size_t>(f)].length, 0, 0);
+      const Vec3& r = in.r[f];
+      const Vec3 at = tip + in.d[f] + exp_so3(r) * (local - tip);
+      turn = drop.isZero() ? exp_so3(r) : exp_so3(r - r.dot(drop) * drop);
+      return at;
+    };
+    for (size_t k = 0; k < joints_.size(); ++k) {
+      const KinJoint& jt = joints_[k];
+      if (jt.on_flex >= 0) {
+        Mat3 turn;
+        pos = pos + rot * tip_carry(jt.on_flex, jt.p0, jt.drop, turn);
+        rot = rot * turn * jt.r0;
+      } else {
+        pos = pos + rot * jt.p0;
+        rot = rot * jt.r0;
+      }
+      npos = npos + nrot * jt.p0;
+      nrot = nrot * jt.r0;
+      out.joint[k] = pos;
+      move(jt, in.q, qi, rot, pos);
+      move(jt, in.q, nqi, nrot, npos);
+    }
+    Vec3 p = pos + rot * eecp_;
+    Mat3 re = rot;
+    if (eecp_flex_ >= 0) {
+      Mat3 turn;
+      p = pos + rot * tip_carry(eecp_flex_, eecp_, Vec3::Zero(), turn);
+      re = rot * turn;
+    }
+    const Vec3 np = npos + nrot * eecp_;
+    out.eecp = p;
+    out.deflection = p - np;
+    out.rotation = log_so3(re * nrot.transpose());
+  }
+
+  std::vector<KinJoint> joints_;
+  std::vector<KinFlex> flex_;
+  Vec3 eecp_ = Vec3::Zero();
+  int eecp_flex_ = -1;
+  size_t moving_ = 0;
+};
+
+}  // namespace sf::est

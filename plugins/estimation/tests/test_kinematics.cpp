@@ -1,0 +1,248 @@
+// SPDX-License-Identifier: Apache-2.0
+// The chain for any arm (kinematics.hpp) against the paper's arm's own
+// chain, a planar two-link frame's closed-form tip deflection under a tip
+// load, an independent composition of Eigen isometries written out here
+// from the URDF's definitions, and hand-worked rigid motions.
+#include <gtest/gtest.h>
+#include <strainflow/estimation/chain.hpp>
+#include <strainflow/estimation/kinematics.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "robot.hpp"
+#include "test_support.hpp"
+
+using namespace sf::est;
+
+namespace {
+
+const std::string kRobots = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/";
+
+// The general chain of a robot model: each joint as the URDF gives it, the
+// flexible links where the sidecar says.
+KinChain chain_of(const sf::RobotModel& m) {
+  KinChain c;
+  std::vector<int> flex_of_link(m.chain.size(), -1);  // by joint index: the flexible link it carries, if any
+  for (const auto& f : m.flexible) flex_of_link[f.joint] = c.add_flexible(f.geometry.length);
+  for (size_t k = 0; k < m.chain.size(); ++k) {
+    const sf::RobotJoint& j = m.chain[k];
+    const auto type = j.type == sf::JointType::kRevolute    ? KinJoint::kRevolute
+                      : j.type == sf::JointType::kPrismatic ? KinJoint::kPrismatic
+                                                            : KinJoint::kFixed;
+    const int on = k > 0 ? flex_of_link[k - 1] : -1;
+    bool pinned = false;
+    for (const auto& f : m.flexible)
+      if (on >= 0 && f.joint == k - 1) pinned = f.pinned;
+    c.add_joint(type, j.xyz, j.rpy, j.axis, on, pinned);
+  }
+  c.set_eecp(m.eecp_offset, flex_of_link.back());
+  return c;
+}
+
+void expect_vec(const Vec3& got, const Vec3& want, double tol, const std::string& what) {
+  EXPECT_LE((got - want).norm(), tol) << what << ": got " << got.transpose() << ", want " << want.transpose();
+}
+
+TEST(Kinematics, PaperArmFromItsUrdfIsThePapersChain) {
+  const sf::RobotModel m = sf::load_robot_model(kRobots + "unlv_three_link_urdf.yaml");
+  const sf_robot robot = sf::load_robot(kRobots + "unlv_three_link_urdf.yaml");
+  const KinChain c = chain_of(m);
+  const ChainGeometry g = ChainGeometry::from(robot);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ang(-1.5, 1.5), small(-0.02, 0.02);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double yaw = ang(rng);
+    ChainInput in;
+    in.shoulder = ang(rng);
+    in.elbow = ang(rng);
+    in.d2 = {small(rng), small(rng), small(rng)}, in.r2 = {small(rng), small(rng), small(rng)};
+    in.d3 = {small(rng), small(rng), small(rng)}, in.r3 = {small(rng), small(rng), small(rng)};
+    const double q[3] = {yaw, in.shoulder, in.elbow};
+    const Vec3 d[2] = {in.d2, in.d3}, r[2] = {in.r2, in.r3};
+    const Mat3 ry = rot_y(yaw);  // the paper's chain is in P; this one in G
+    KinChain::Output o;
+    c.exact({q, d, r}, o);
+    const ChainOutput e = chain_exact(g, in);
+    expect_vec(o.eecp, ry * e.p4, 1e-12, "exact EECP");
+    expect_vec(o.deflection, ry * e.dp4, 1e-12, "exact deflection");
+    expect_vec(o.rotation, ry * e.omega, 1e-12, "exact rotation");
+    expect_vec(o.joint[2], ry * e.p2, 1e-12, "exact elbow");
+    expect_vec(o.joint[3], ry * e.p3, 1e-12, "exact wrist");
+    c.superposition({q, d, r}, o);
+    const ChainOutput s = chain_superposition(g, in);
+    expect_vec(o.eecp, ry * s.p4, 1e-12, "superposition EECP");
+    expect_vec(o.deflection, ry * s.dp4, 1e-12, "superposition deflection");
+    expect_vec(o.rotation, ry * s.omega, 1e-12, "superposition rotation");
+    expect_vec(o.joint[3], ry * s.p3, 1e-12, "superposition wrist");
+  }
+}
+
+// A planar frame of two cantilevers, straight out along +x, a tip load F
+// toward -y at the second's end. Beam theory: link 2 is a cantilever,
+// v2 = -F L2^3 / 3EI2, th2 = -F L2^2 / 2EI2; link 1 carries the shear F
+// and the moment F L2 at its tip, v1 = -F L1^3 / 3EI1 - F L2 L1^2 / 2EI1,
+// th1 = -F L1^2 / 2EI1 - F L2 L1 / EI1. The tip moves by v1 + th1 L2 + v2
+// when the elbow passes link 1's tip rotation on (rigid), by v1 + v2 when
+// it is a pin about z (which is what `pinned` models: its encoder then
+// reads link 2 against the base's frame, not against link 1's tip).
+TEST(Kinematics, PlanarTwoLinkTipLoadIsTheFramesClosedForm) {
+  const double L1 = 0.6, L2 = 0.45, EI1 = 1.2e3, EI2 = 0.8e3, F = 20;
+  const double v2 = -F * L2 * L2 * L2 / (3 * EI2), th2 = -F * L2 * L2 / (2 * EI2);
+  const double v1 = -F * L1 * L1 * L1 / (3 * EI1) - F * L2 * L1 * L1 / (2 * EI1);
+  const double th1 = -F * L1 * L1 / (2 * EI1) - F * L2 * L1 / EI1;
+  for (const bool pinned : {false, true}) {
+    KinChain c;
+    const double zero[3] = {0, 0, 0}, z[3] = {0, 0, 1}, elbow[3] = {L1, 0, 0}, tip[3] = {L2, 0, 0};
+    const int f1 = c.add_flexible(L1), f2 = c.add_flexible(L2);
+    c.add_joint(KinJoint::kRevolute, zero, zero, z, -1, false);
+    c.add_joint(KinJoint::kRevolute, elbow, zero, z, f1, pinned);
+    c.set_eecp(tip, f2);
+    const double q[2] = {0, 0};
+    const Vec3 d[2] = {Vec3(0, v1, 0), Vec3(0, v2, 0)}, r[2] = {Vec3(0, 0, th1), Vec3(0, 0, th2)};
+    KinChain::Output s, e;
+    c.superposition({q, d, r}, s);
+    const double want = v1 + (pinned ? 0 : th1 * L2) + v2;
+    EXPECT_NEAR(s.deflection.y(), want, 1e-15) << (pinned ? "pinned" : "rigid");
+    EXPECT_NEAR(s.deflection.x(), 0, 1e-15);
+    EXPECT_NEAR(s.rotation.z(), (pinned ? 0 : th1) + th2, 1e-15);
+    // Exact: the same to first order; the rest is second order (|th| ~
+    // 0.06 here, so within th^2 L).
+    c.exact({q, d, r}, e);
+    EXPECT_NEAR(e.deflection.y(), want, 0.5 * th1 * th1 * (L1 + L2));
+    EXPECT_LT(std::abs(e.deflection.x()), 2 * th1 * th1 * (L1 + L2));
+  }
+}
+
+// The URDF's definitions, composed with Eigen isometries: origin =
+// translate(xyz) rotate(rpy), revolute = rotate(axis, q), prismatic =
+// translate(axis q), a flexible link's tip = translate((L,0,0) + d)
+// rotate(Exp r) translate(-(L,0,0)), the pin dropping r's part along the
+// joint's axis from the frame's turn.
+Eigen::Isometry3d compose_isometries(const sf::RobotModel& m, const std::vector<double>& q, const Vec3* d,
+                                     const Vec3* r, Eigen::Isometry3d* nominal) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity(), n = Eigen::Isometry3d::Identity();
+  size_t qi = 0;
+  auto flex_at = [&](size_t link_joint) -> int {
+    for (size_t f = 0; f < m.flexible.size(); ++f)
+      if (m.flexible[f].joint == link_joint) return static_cast<int>(f);
+    return -1;
+  };
+  auto rotation = [](const Vec3& w) {
+    return w.norm() == 0 ? Mat3::Identity().eval() : Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  };
+  auto origin = [](const sf::RobotJoint& j) {
+    Eigen::Isometry3d o = Eigen::Isometry3d::Identity();
+    o.translate(Vec3(j.xyz[0], j.xyz[1], j.xyz[2]));
+    o.rotate(Eigen::AngleAxisd(j.rpy[2], Vec3::UnitZ()) * Eigen::AngleAxisd(j.rpy[1], Vec3::UnitY()) *
+             Eigen::AngleAxisd(j.rpy[0], Vec3::UnitX()));
+    return o;
+  };
+  // The transform a flexible link's tip adds before `local_next` (the next
+  // joint's origin or the EECP), as a pose applied in the link's frame.
+  auto bent = [&](int f, const Vec3& local, const Vec3* drop) {
+    const Vec3 tip(m.flexible[static_cast<size_t>(f)].geometry.length, 0, 0);
+    const Vec3 at = tip + d[f] + rotation(r[f]) * (local - tip);
+    Vec3 w = r[f];
+    if (drop) w -= w.dot(*drop) * *drop;
+    Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
+    b.translate(at);
+    b.rotate(rotation(w));
+    return b;
+  };
+  for (size_t k = 0; k < m.chain.size(); ++k) {
+    const sf::RobotJoint& j = m.chain[k];
+    const Eigen::Isometry3d o = origin(j);
+    const int f = k > 0 ? flex_at(k - 1) : -1;
+    if (f >= 0) {
+      const Vec3 axis_in_link = o.linear() * Vec3(j.axis[0], j.axis[1], j.axis[2]);
+      Eigen::Isometry3d rot_only = o;
+      rot_only.translation().setZero();
+      t = t * bent(f, o.translation(), m.flexible[static_cast<size_t>(f)].pinned ? &axis_in_link : nullptr) * rot_only;
+    } else {
+      t = t * o;
+    }
+    n = n * o;
+    Eigen::Isometry3d mv = Eigen::Isometry3d::Identity();
+    if (j.type == sf::JointType::kRevolute) mv.rotate(Eigen::AngleAxisd(q[qi++], Vec3(j.axis[0], j.axis[1], j.axis[2])));
+    if (j.type == sf::JointType::kPrismatic) mv.translate(Vec3(j.axis[0], j.axis[1], j.axis[2]) * q[qi++]);
+    t = t * mv;
+    n = n * mv;
+  }
+  const Vec3 off(m.eecp_offset[0], m.eecp_offset[1], m.eecp_offset[2]);
+  const int fe = flex_at(m.chain.size() - 1);
+  if (fe >= 0)
+    t = t * bent(fe, off, nullptr);
+  else
+    t.translate(off);
+  n.translate(off);
+  *nominal = n;
+  return t;
+}
+
+TEST(Kinematics, AnyArmIsTheCompositionOfItsUrdfTransforms) {
+  for (const char* name : {"excavator_boom.yaml", "planar_two_link.yaml", "unlv_three_link_urdf.yaml", "offset"}) {
+    const bool offset = std::string(name) == "offset";
+    sf::RobotModel m = sf::load_robot_model(kRobots + (offset ? "excavator_boom.yaml" : name));
+    if (offset) {
+      // The stick's pin off the boom's axis, and the EECP on the flexible
+      // stick itself, 0.2 m beside its tip: the rigid offsets turn with
+      // the tips.
+      m.chain[2].xyz[1] = 0.05, m.chain[2].xyz[2] = 0.10;
+      m.chain.resize(3);
+      m.eecp_link = m.chain[2].child;
+      m.eecp_offset[0] = 1.3, m.eecp_offset[1] = 0.2, m.eecp_offset[2] = 0;
+    }
+    const KinChain c = chain_of(m);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> ang(-1.2, 1.2), small(-0.03, 0.03);
+    for (int trial = 0; trial < 100; ++trial) {
+      std::vector<double> q(c.moving());
+      for (double& v : q) v = ang(rng);
+      std::vector<Vec3> d(c.flexible()), r(c.flexible());
+      for (size_t f = 0; f < c.flexible(); ++f) {
+        d[f] = {small(rng), small(rng), small(rng)};
+        r[f] = {small(rng), small(rng), small(rng)};
+      }
+      Eigen::Isometry3d nominal;
+      const Eigen::Isometry3d t = compose_isometries(m, q, d.data(), r.data(), &nominal);
+      KinChain::Output o;
+      c.exact({q.data(), d.data(), r.data()}, o);
+      expect_vec(o.eecp, t.translation(), 1e-12, std::string(name) + " EECP");
+      expect_vec(o.deflection, t.translation() - nominal.translation(), 1e-12, std::string(name) + " deflection");
+      const Eigen::AngleAxisd turn(t.linear() * nominal.linear().transpose());
+      expect_vec(o.rotation, turn.angle() * turn.axis(), 1e-12, std::string(name) + " rotation");
+      // First order agrees with exact to second order in the tip values:
+      // halving them quarters the difference.
+      KinChain::Output s, e2, s2;
+      c.superposition({q.data(), d.data(), r.data()}, s);
+      std::vector<Vec3> dh(d), rh(r);
+      for (size_t f = 0; f < c.flexible(); ++f) dh[f] /= 2, rh[f] /= 2;
+      c.exact({q.data(), dh.data(), rh.data()}, e2);
+      c.superposition({q.data(), dh.data(), rh.data()}, s2);
+      const double err = (s.deflection - o.deflection).norm(), err2 = (s2.deflection - e2.deflection).norm();
+      if (err > 1e-9) {
+        EXPECT_GT(err / err2, 3.5) << name;
+        EXPECT_LT(err / err2, 4.5) << name;
+      }
+    }
+  }
+}
+
+// Rigid motions by hand: a prismatic joint moves the EECP along its axis;
+// a revolute one about +Z by 90 degrees turns (1, 0, 0) into (0, 1, 0).
+TEST(Kinematics, RigidArmsMoveAsTheirJointsSay) {
+  KinChain c;
+  const double zero[3] = {0, 0, 0}, up[3] = {0, 0, 1}, at[3] = {0, 0, 0.5}, off[3] = {1, 0, 0};
+  c.add_joint(KinJoint::kPrismatic, zero, zero, up, -1, false);
+  c.add_joint(KinJoint::kRevolute, at, zero, up, -1, false);
+  c.set_eecp(off, -1);
+  const double q[2] = {0.25, M_PI / 2};
+  KinChain::Output o;
+  c.exact({q, nullptr, nullptr}, o);
+  expect_vec(o.eecp, Vec3(0, 1, 0.75), 1e-15, "EECP");
+  expect_vec(o.deflection, Vec3::Zero(), 0, "deflection");
+  expect_vec(o.joint[1], Vec3(0, 0, 0.75), 1e-15, "revolute joint");
+}
+
+}  // namespace
