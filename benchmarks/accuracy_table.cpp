@@ -59,8 +59,8 @@ void print_table(const std::vector<Case>& cases, const std::vector<double>& xs, 
 }  // namespace
 
 int main() {
-  const sf_robot robot =
-      sf::load_robot(std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml");
+  const sf_paper_arm robot =
+      sf::load_paper_arm(std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml");
   const sf_link_geometry g = robot.link2;
   const double L = g.length, EI = 2.0e4;
   const double P = 100, M = 50, q = 200;

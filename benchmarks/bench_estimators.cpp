@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
     s.sh = s.h.column("shoulder");
     s.el = s.h.column("elbow");
     s.yaw = s.h.column("yaw");
-    const sf_robot& robot = s.h.robot();
+    const sf_paper_arm robot = sf::paper_arm(s.h.robot());
     for (const auto& name : sf::channels::all_strains(robot)) s.strain_cols.push_back(s.h.column(name));
     s.exact = variant == "exact";
     s.m2 = sf::est::lagrange_tip_matrix(robot.link2);

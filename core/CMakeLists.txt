@@ -22,6 +22,7 @@ add_library(strainflow_core STATIC
   src/yaml_value.cpp
   src/robot.cpp
   src/robot_model.cpp
+  src/robot_abi.cpp
   src/robot_urdf.cpp
   src/calibration.cpp
   src/reload.cpp

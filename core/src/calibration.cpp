@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <strainflow/channels.hpp>
 #include <vector>
 
 #include "files.hpp"
@@ -68,14 +67,16 @@ double bounded(const Source& src, const Value& v, const std::string& path, doubl
   return x;
 }
 
-void apply_geometry(const Source& src, const Value& geo, sf_robot& robot, int& links) {
-  check_keys(src, geo, "geometry", {"l2", "l3"});
-  for (int l = 0; l < 2; ++l) {
-    const std::string name = l ? "l3" : "l2", lp = "geometry." + name;
-    const Value& link = geo[name];
+void apply_geometry(const Source& src, const Value& geo, RobotModel& robot, int& links) {
+  std::vector<std::string> names;
+  for (const auto& f : robot.flexible) names.push_back(f.link);
+  check_keys(src, geo, "geometry", names);
+  for (auto& f : robot.flexible) {
+    const std::string lp = "geometry." + f.link;
+    const Value& link = geo[f.link];
     if (!link.defined()) continue;
     ++links;
-    sf_link_geometry& g = l ? robot.link3 : robot.link2;
+    sf_link_geometry& g = f.geometry;
     check_keys(src, link, lp, {"gage_sets", "torsion_depth", "gage_sets_se", "torsion_depth_se"});
     if (const Value& sets = link["gage_sets"]; sets.defined()) {
       if (!sets.is_list() || sets.size() != g.n_sets)
@@ -97,7 +98,7 @@ void apply_geometry(const Source& src, const Value& geo, sf_robot& robot, int& l
 
 }  // namespace
 
-CalibrationInForce apply_calibration(const std::string& path, const std::string& robot_yaml, sf_robot& robot) {
+CalibrationInForce apply_calibration(const std::string& path, const std::string& robot_yaml, RobotModel& robot) {
   CalibrationInForce c;
   c.file = path;
   c.text = read_config_file(path, "calibration");
@@ -129,7 +130,7 @@ CalibrationInForce apply_calibration(const std::string& path, const std::string&
                  (rb["file"].defined() ? " (" + rb["file"].text + ")" : "") + "; the graph's robot file has " + have +
                  ": use the robot file it was fitted to, or calibrate again against this one");
   if (const Value& geo = root["geometry"]; geo.defined()) apply_geometry(src, geo, robot, c.links);
-  const std::vector<std::string> strains = channels::all_strains(robot);
+  const std::vector<std::string> strains = strain_channels(robot);
   if (const Value& ch = root["channels"]; ch.defined()) {
     if (!ch.is_map()) src.fail(ch, "channels", "expected a map CHANNEL: {gain, offset}, found " + describe(ch));
     for (size_t i = 0; i < ch.keys.size(); ++i) {
@@ -146,7 +147,9 @@ CalibrationInForce apply_calibration(const std::string& path, const std::string&
   }
   if (const Value& js = root["joints"]; js.defined()) {
     if (!js.is_map()) src.fail(js, "joints", "expected a map JOINT: {offset}, found " + describe(js));
-    const auto& names = channels::joints();
+    std::vector<std::string> names;
+    for (const auto& j : robot.chain)
+      if (j.type != JointType::kFixed) names.push_back(j.channel);
     for (size_t i = 0; i < js.keys.size(); ++i) {
       const std::string& k = js.keys[i];
       const std::string kp = "joints." + k;

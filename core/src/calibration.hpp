@@ -11,6 +11,8 @@
 
 #include <strainflow/abi.h>
 
+#include "robot_model.hpp"
+
 #include <string>
 
 namespace sf {
@@ -31,8 +33,9 @@ struct CalibrationInForce {
 
 // Loads `path`, refuses it (ConfigError naming file:line:col and the key)
 // unless every entry is well formed and its robot.sha256 is that of
-// `robot_yaml`, and applies its geometry section to `robot`.
-CalibrationInForce apply_calibration(const std::string& path, const std::string& robot_yaml, sf_robot& robot);
+// `robot_yaml`, and applies its geometry section to `robot`'s flexible
+// links (keyed by their URDF link names: l2 and l3 on the paper's arm).
+CalibrationInForce apply_calibration(const std::string& path, const std::string& robot_yaml, RobotModel& robot);
 
 // What record and mcap store in their header's calibration field.
 std::string calibration_header(const CalibrationInForce& c);

@@ -131,7 +131,7 @@ void instantiate_node(const GraphDesc& g, GraphPlan& plan, size_t i, std::vector
   const Value& body = *g.node(n.name).body;
   const std::string np = "nodes." + n.name;
   try {
-    n.inst = n.lib->create(n.params, plan.robot);
+    n.inst = n.lib->create(n.params, *plan.robot, plan.robot_file);
   } catch (const CreateError& e) {
     fail_create(g.src, body, np, n.plugin, e);
   }

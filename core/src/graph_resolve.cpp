@@ -213,10 +213,9 @@ GraphPlan resolve_graph(const GraphDesc& g) {
   GraphPlan plan;
   plan.file = g.src.file;
   plan.robot_file = g.robot_file;
-  plan.robot_model = load_robot_model(plan.robot_file, &plan.robot_yaml);
-  plan.robot = abi1_robot(plan.robot_model, plan.robot_file);
-  if (!g.calibration_file.empty())
-    plan.calibration = apply_calibration(g.calibration_file, plan.robot_yaml, plan.robot);
+  RobotModel robot = load_robot_model(plan.robot_file, &plan.robot_yaml);
+  if (!g.calibration_file.empty()) plan.calibration = apply_calibration(g.calibration_file, plan.robot_yaml, robot);
+  plan.robot = std::make_shared<const RobotAbi>(std::move(robot));
   plan.plugin_path = g.plugin_path;
   plan.block_size = g.block_size;
   plan.max_latency_ns = g.max_latency_ns;

@@ -14,8 +14,8 @@
 namespace sf::testing {
 
 struct Harness::Impl {
-  sf_robot robot{};
-  std::string robot_yaml;
+  std::unique_ptr<RobotAbi> robot;
+  std::string robot_file, robot_yaml;
   uint32_t block_size = 256;
   PluginRegistry registry;
   HostServices host;  // before the nodes: it outlives their plugins (no run: its stats are empty)
@@ -46,7 +46,8 @@ struct Harness::Impl {
 
 Harness::Harness(const std::string& robot_file, uint32_t block_size, const std::vector<std::string>& plugin_path)
     : impl_(std::make_unique<Impl>(plugin_path)) {
-  impl_->robot = load_robot(robot_file, &impl_->robot_yaml);
+  impl_->robot = std::make_unique<RobotAbi>(load_robot_model(robot_file, &impl_->robot_yaml));
+  impl_->robot_file = robot_file;
   if (block_size == 0) throw std::invalid_argument("harness: block_size must be at least 1");
   impl_->block_size = block_size;
 }
@@ -87,7 +88,7 @@ size_t add_node(Harness::Impl& h, const std::string& plugin, const std::string& 
   if (n->kind == SF_KIND_DRIVER && (!h.nodes.empty() || h.has_source))
     throw std::invalid_argument("harness: driver '" + plugin + "' must be the first plugin, without source()");
   resolve_params(src, body, np, base, *n);
-  n->inst = n->lib->create(n->params, h.robot);
+  n->inst = n->lib->create(n->params, *h.robot, h.robot_file);
   char buf[1024] = "";
   sf_error_sink err{buf, sizeof buf};
   sf_io io{};
@@ -211,7 +212,7 @@ uint32_t Harness::flags(uint32_t scan) const {
   return f;
 }
 
-const sf_robot& Harness::robot() const { return impl_->robot; }
+const sf_robot& Harness::robot() const { return impl_->robot->robot(); }
 const sf_plugin_descriptor& Harness::descriptor(size_t plugin) const { return impl_->nodes.at(plugin)->lib->desc(); }
 sf_instance* Harness::instance(size_t plugin) const { return impl_->nodes.at(plugin)->inst.get(); }
 

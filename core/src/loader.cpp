@@ -12,6 +12,7 @@
 #include <set>
 
 #include "plugin_file.hpp"
+#include "robot.hpp"
 #include "value.hpp"
 
 namespace fs = std::filesystem;
@@ -58,6 +59,13 @@ std::string param_type_name(const sf_param_desc& p) {
   return "unknown";
 }
 
+// 1.6 was the last minor of major 1.
+constexpr uint32_t kLastAbi1Minor = 6;
+
+bool abi_at_least(const sf_plugin_descriptor& d, uint32_t major, uint32_t minor) {
+  return d.abi_major > major || (d.abi_major == major && d.abi_minor >= minor);
+}
+
 bool is_map_param(const sf_param_desc& p) {
   return p.type == SF_PARAM_MAP || (p.type == SF_PARAM_STRING && (p.flags & SF_PARAM_MAP_V12));
 }
@@ -88,10 +96,14 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
   const std::string expected = std::to_string(SF_ABI_MAJOR) + "." + std::to_string(SF_ABI_MINOR);
   if (!d) throw LoadError(path + ": symbol '" SF_DESCRIPTOR_SYMBOL "' returned no descriptor");
   const std::string found = std::to_string(d->abi_major) + "." + std::to_string(d->abi_minor);
-  if (d->abi_major != SF_ABI_MAJOR || d->abi_minor > SF_ABI_MINOR)
+  // Major 1 (minor <= 6: its last) still loads: it knows only the paper's
+  // arm, which create() hands it or refuses.
+  const bool v1 = d->abi_major == 1 && d->abi_minor <= kLastAbi1Minor;
+  if (!v1 && (d->abi_major != SF_ABI_MAJOR || d->abi_minor > SF_ABI_MINOR))
     throw LoadError(path + ": symbol '" SF_DESCRIPTOR_SYMBOL "': plugin built for ABI " + found +
                     ", this strainflow " STRAINFLOW_VERSION_STRING " expects ABI " + expected +
-                    " (same major, minor <= " + std::to_string(SF_ABI_MINOR) + "); rebuild the plugin");
+                    " (same major, minor <= " + std::to_string(SF_ABI_MINOR) + "; or 1.0-1." +
+                    std::to_string(kLastAbi1Minor) + "); rebuild the plugin");
   if (d->struct_size < offsetof(sf_plugin_descriptor, reserved))
     throw LoadError(path + ": descriptor is " + std::to_string(d->struct_size) + " bytes, ABI " + found +
                     " needs at least " + std::to_string(offsetof(sf_plugin_descriptor, reserved)));
@@ -171,7 +183,21 @@ class ValueTables {
 
 }  // namespace
 
-Instance PluginLibrary::create(const std::vector<ParamValue>& params, const sf_robot& robot) const {
+Instance PluginLibrary::create(const std::vector<ParamValue>& params, const RobotAbi& robot_abi,
+                               const std::string& robot_file) const {
+  // A 1.x plugin was built with 1.x's sf_robot: the paper's arm.
+  const sf_robot* robot_ptr = &robot_abi.robot();
+  if (desc_->abi_major == 1) {
+    if (!robot_abi.paper())
+      throw CreateError(std::string("plugin '") + desc_->name + "' (" + path_ + ") is built for ABI " +
+                            std::to_string(desc_->abi_major) + "." + std::to_string(desc_->abi_minor) + ": " +
+                            abi1_refusal(robot_file, robot_abi.why_not_paper()) +
+                            ". Rebuild it against strainflow " STRAINFLOW_VERSION_STRING
+                            "'s SDK (ABI 2.0, docs/writing-a-driver.md) to take any arm",
+                        "", "built for ABI 1.x");
+    robot_ptr = reinterpret_cast<const sf_robot*>(robot_abi.paper());
+  }
+  const sf_robot& robot = *robot_ptr;
   std::vector<sf_kv> kv;
   kv.reserve(params.size());
   for (const auto& p : params) kv.push_back({p.key.c_str(), p.text.c_str()});
@@ -179,7 +205,7 @@ Instance PluginLibrary::create(const std::vector<ParamValue>& params, const sf_r
   char buf[1024] = "", key[256] = "";
   sf_error_sink err{buf, sizeof buf, key, sizeof key};
   sf_instance* inst = nullptr;
-  if (desc_->abi_minor >= 6 && desc_->create_typed) {
+  if (abi_at_least(*desc_, 1, 6) && desc_->create_typed) {
     const ValueTables tables(params);
     std::vector<sf_param> typed;
     typed.reserve(params.size());
@@ -187,7 +213,7 @@ Instance PluginLibrary::create(const std::vector<ParamValue>& params, const sf_r
       typed.push_back(
           sf_param{kv[i].key, kv[i].value, tables.data()[i], params[i].flags, params[i].number, params[i].integer});
     inst = desc_->create_typed(typed.data(), n, &robot, &err);
-  } else if (desc_->abi_minor >= 3 && desc_->create_values) {
+  } else if (abi_at_least(*desc_, 1, 3) && desc_->create_values) {
     const ValueTables tables(params);
     inst = desc_->create_values(kv.data(), tables.data(), n, &robot, &err);
   } else {

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "robot_abi.hpp"
+
 namespace sf {
 
 class LoadError : public std::runtime_error {
@@ -86,7 +88,9 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   // Throws CreateError with the plugin's own message if create fails.
   // A plugin of ABI 1.6 or later receives the typed values, 1.3 to 1.5
   // the text and structure, before 1.3 the text.
-  Instance create(const std::vector<ParamValue>& params, const sf_robot& robot) const;
+  // `robot`: the 2.0 robot, or for a 1.x plugin its paper's arm (refused,
+  // naming `robot_file` and what to rebuild, when the arm has another shape).
+  Instance create(const std::vector<ParamValue>& params, const RobotAbi& robot, const std::string& robot_file) const;
 
  private:
   PluginLibrary() = default;

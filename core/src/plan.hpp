@@ -15,7 +15,7 @@
 #include "files.hpp"
 #include "host.hpp"
 #include "loader.hpp"
-#include "robot_model.hpp"
+#include "robot_abi.hpp"
 
 namespace sf {
 
@@ -89,8 +89,7 @@ struct WorkerPlan {
 struct GraphPlan {
   std::string file;
   std::string robot_file;
-  RobotModel robot_model;  // the robot as data (docs/robots.md)
-  sf_robot robot{};        // as plugins of ABI 1.x receive it
+  std::shared_ptr<const RobotAbi> robot;  // the robot as data (docs/robots.md), as plugins receive it
   // What every node's binding.host points at: stable while the plan moves,
   // and declared before `nodes` so that it outlives their plugins.
   std::unique_ptr<HostServices> host = std::make_unique<HostServices>();

@@ -15,6 +15,7 @@
 
 #include "calibration.hpp"
 #include "files.hpp"
+#include "robot_abi.hpp"
 #include "robot_urdf.hpp"
 #include "yaml_value.hpp"
 
@@ -158,10 +159,10 @@ void check_frames(const Source& src, const Value& f) {
 
 }  // namespace
 
-sf_robot parse_robot(const Value& root, const Source& src) {
-  sf_robot r;
+sf_paper_arm parse_robot(const Value& root, const Source& src) {
+  sf_paper_arm r;
   std::memset(&r, 0, sizeof r);
-  r.struct_size = sizeof(sf_robot);
+  r.struct_size = sizeof(sf_paper_arm);
   check_document(src, root, "robot file",
                  {"links", "base", "end_effector", "material", "name", "description", "joint2", "actuators", "frames"});
   const Value& base = required(src, root, "", "base");
@@ -411,16 +412,15 @@ RobotModel load_robot_model(const std::string& path, std::string* text) {
   return m;
 }
 
-sf_robot abi1_robot(const RobotModel& m, const std::string& path) {
-  sf_robot r;
-  if (const std::string why = paper_robot_of_model(m, r); !why.empty())
-    throw ConfigError(path + ": this arm is not the shape of the paper's (yaw, shoulder, elbow, fixed wrist; links " +
-                      "2 and 3 flexible), which is all plugins of ABI 1.x can take: " + why);
-  return r;
+std::string abi1_refusal(const std::string& robot_file, const std::string& why) {
+  return robot_file + ": this arm is not the shape of the paper's (yaw, shoulder, elbow, fixed wrist; links 2 and 3 " +
+         "flexible), which is all plugins of ABI 1.x know: " + why;
 }
 
-sf_robot load_robot(const std::string& path, std::string* text) {
-  return abi1_robot(load_robot_model(path, text), path);
+sf_paper_arm load_paper_arm(const std::string& path, std::string* text) {
+  const RobotAbi r(load_robot_model(path, text));
+  if (!r.paper()) throw ConfigError(abi1_refusal(path, r.why_not_paper()));
+  return *r.paper();
 }
 
 }  // namespace sf

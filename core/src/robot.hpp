@@ -4,6 +4,7 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/paper_arm.h>
 
 #include <string>
 
@@ -19,11 +20,12 @@ namespace sf {
 // `text` receives the robot's identity: the file's text, and for a
 // sidecar the URDF's sha256 after it, as a YAML comment.
 RobotModel load_robot_model(const std::string& path, std::string* text = nullptr);
-// The robot as plugins of ABI 1.x receive it: refused unless the arm has
-// the paper's shape.
-sf_robot load_robot(const std::string& path, std::string* text = nullptr);
-sf_robot abi1_robot(const RobotModel& m, const std::string& path);
-sf_robot parse_robot(const Value& root, const Source& src);
+// The paper's arm (the robot plugins of ABI 1.x receive): refused unless
+// the arm has that shape.
+sf_paper_arm load_paper_arm(const std::string& path, std::string* text = nullptr);
+// What says a robot is not the paper's arm: `why`, after the file.
+std::string abi1_refusal(const std::string& robot_file, const std::string& why);
+sf_paper_arm parse_robot(const Value& root, const Source& src);
 RobotModel parse_sidecar(const Value& root, const Source& src);
 
 }  // namespace sf

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/paper_arm.h>
 
 #include <string>
 #include <vector>
@@ -65,6 +66,8 @@ struct RobotModel {
 // joint's channel in chain order, each actuator's act_<name>, then each
 // flexible link's strains (<prefix>_s<k>_g<f>, <prefix>_rp_e0, ...).
 std::vector<std::string> scan_layout(const RobotModel& r);
+// The strain channels alone, the layout's tail.
+std::vector<std::string> strain_channels(const RobotModel& r);
 
 // A readable account of the robot for `strainflow validate`: its chain,
 // flexible links, branches left out and channel layout.
@@ -72,11 +75,8 @@ std::string describe_robot(const RobotModel& r);
 
 // The paper's arm (docs/model.md section 1) in the general form: a yaw
 // about +Y of G, a shoulder and an elbow about +Z of P, a fixed wrist.
-RobotModel model_of_paper_robot(const sf_robot& r);
-
-// The sf_robot that plugins of ABI 1.x receive, when `m` has the paper's
-// shape (the form model_of_paper_robot() gives); otherwise "" is not
-// returned but the reason it has not.
-std::string paper_robot_of_model(const RobotModel& m, sf_robot& out);
+// Actuators ab and de always (their channels are in every 1.x scan), with
+// zero geometry where the robot file gives none.
+RobotModel model_of_paper_robot(const sf_paper_arm& r);
 
 }  // namespace sf

@@ -107,7 +107,8 @@ constexpr size_t kTableMin = 4096, kNoisyTableMin = 65536, kTableMax = 131072;
 
 class Sim : public sf::Node {
  public:
-  Sim(const sf::Params& p, const sf_robot& r) : robot_(r) {
+  Sim(const sf::Params& p, const sf_robot& arm) : Sim(p, sf::paper_arm(arm)) {}
+  Sim(const sf::Params& p, const sf_paper_arm& r) : robot_(r) {
     max_rate_ = p.is_max("rate_hz");
     rate_ = max_rate_ ? 0 : p.num("rate_hz");
     const std::string motion = p.str("motion");
@@ -558,7 +559,7 @@ class Sim : public sf::Node {
     return volts_ * (bridge_offset_ - es * gf_ / (4 + 2 * es * gf_));
   }
 
-  sf_robot robot_;
+  sf_paper_arm robot_;    // the sim builds the paper's arm (docs/robots.md: any arm is to come)
   size_t truth_col_ = 0;  // first truth channel in outputs_
   Section sec_[2];
   bool max_rate_ = false, sine_ = false, sweep_ = false, moves_ = false, strain_out_ = false, precompute_ = true;

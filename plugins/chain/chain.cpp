@@ -19,7 +19,8 @@ constexpr sf_param_desc kParams[] = {
 
 class Chain : public sf::Node {
  public:
-  Chain(const sf::Params& p, const sf_robot& robot) : geom_(sf::est::ChainGeometry::from(robot)) {
+  Chain(const sf::Params& p, const sf_robot& r) : Chain(p, sf::paper_arm(r)) {}
+  Chain(const sf::Params& p, const sf_paper_arm& robot) : geom_(sf::est::ChainGeometry::from(robot)) {
     exact_ = p.str("variant") == "exact";
     actuators_ = p.flag("actuators");
     if (actuators_ && (robot.act_ab.a <= 0 || robot.act_de.a <= 0))

@@ -30,7 +30,7 @@ struct ArmState {
 // order: world -> G -> base -> link2 -> link2_tip -> link3 -> link3_tip ->
 // eecp). Actuator compliance (chain: {actuators: true}) is not in it: the
 // joints are the encoders' angles.
-inline std::array<Transform, sf::channels::kFrames - 1> arm_transforms(const sf_robot& r, const ArmState& s) {
+inline std::array<Transform, sf::channels::kFrames - 1> arm_transforms(const sf_paper_arm& r, const ArmState& s) {
   using Eigen::AngleAxisd;
   using Eigen::Quaterniond;
   using Eigen::Vector3d;

@@ -62,7 +62,7 @@ class Ros2Sink : public sf::Node {
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
 
  public:
-  Ros2Sink(const sf::Params& p, const sf_robot& robot) : robot_(robot) {
+  Ros2Sink(const sf::Params& p, const sf_robot& robot) : robot_(sf::paper_arm(robot)) {
     ns_ = p.str("namespace");
     if (const std::string why = sf::ros2::namespace_error(ns_); !why.empty()) throw sf::ParamError("namespace", why);
     domain_ = static_cast<uint32_t>(p.integer("domain"));
@@ -306,7 +306,7 @@ class Ros2Sink : public sf::Node {
     return write(diagw_, &a);
   }
 
-  sf_robot robot_;
+  sf_paper_arm robot_;  // the tf tree is the paper arm's (docs/dds-and-ros2.md)
   std::string ns_;
   uint32_t domain_ = 0, wait_readers_ = 0;
   bool reliable_ = true, tf_ = true, markers_ = true, epoch_ = true;

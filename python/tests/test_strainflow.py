@@ -98,7 +98,7 @@ def test_plugins_and_their_schemas():
     for n in ["sim", "lagrange", "chain", "global", "view", "mcap"]:
         assert n in names
     lag = strainflow.plugin("condition")
-    assert lag["kind"] == "stage" and lag["abi"].startswith("1.")
+    assert lag["kind"] == "stage" and lag["abi"].startswith("2.")
     p = {q["name"]: q for q in lag["params"]}
     assert "lowpass_hz" in p and p["lowpass_hz"]["unit"] == "Hz"
     with pytest.raises(strainflow.Error, match="did you mean 'lagrange'"):

@@ -56,8 +56,8 @@ TEST_F(CliTest, EveryShippedGraphValidates) {
 
 // The paper's arm described by its URDF and sidecar runs the demo to the
 // same Estimate CSV, byte for byte, as its own YAML form; an arm of
-// another shape is refused before the run, naming why (plugins of ABI 1.x
-// take the paper's shape only); `validate` describes a robot file.
+// another shape is refused before the run by a plugin that knows only the
+// paper's (the sim, for now), naming why; `validate` describes a robot file.
 TEST_F(CliTest, PaperArmFromItsUrdfRunsToTheSameEstimates) {
   std::string out;
   std::vector<std::string> csv;
@@ -73,7 +73,8 @@ TEST_F(CliTest, PaperArmFromItsUrdfRunsToTheSameEstimates) {
   EXPECT_GT(a.size(), 3000u * 100);
   EXPECT_TRUE(a == sf::test::read_file(csv[1]));
   EXPECT_EQ(run_cli({"run", (kConfigs / "demo.yaml").string(), "--set", "robot=robots/planar_two_link.yaml"}, out), 2);
-  EXPECT_NE(out.find("planar_two_link.yaml: this arm is not the shape of the paper's"), std::string::npos) << out;
+  EXPECT_NE(out.find("plugin 'sim'"), std::string::npos) << out;
+  EXPECT_NE(out.find("this plugin knows only the paper's arm"), std::string::npos) << out;
   EXPECT_NE(out.find("its chain has 3 joints, not 4"), std::string::npos) << out;
   EXPECT_EQ(run_cli({"validate", (kConfigs / "robots" / "excavator_boom.yaml").string()}, out), 0) << out;
   EXPECT_NE(out.find("left out (not on the chain to the EECP): mast"), std::string::npos) << out;
@@ -100,7 +101,7 @@ TEST_F(CliTest, EverySubcommandHasHelp) {
 TEST_F(CliTest, VersionNamesTheAbi) {
   std::string out;
   EXPECT_EQ(run_cli({"--version"}, out), 0);
-  EXPECT_NE(out.find("(plugin ABI 1.6)"), std::string::npos) << out;
+  EXPECT_NE(out.find("(plugin ABI 2.0)"), std::string::npos) << out;
 }
 
 TEST_F(CliTest, UnknownCommandsAndFlagsSuggestTheNearest) {

@@ -4,6 +4,7 @@
 // a counter driver, a slow sink, one with structured parameters (ABI 1.3)
 // and one written as ABI 1.2 plugins were.
 // TEST_PLUGIN selects which (see tests/CMakeLists.txt).
+#include <strainflow/paper_arm.h>
 #include <strainflow/plugin.hpp>
 
 #include <time.h>
@@ -192,6 +193,7 @@ STRAINFLOW_PLUGIN_EXPORT const sf_plugin_descriptor* sf_get_plugin_descriptor(vo
   static const sf_plugin_descriptor d = [] {
     sf_plugin_descriptor x = sf::detail::make_descriptor<Struct>(
         SF_KIND_STAGE, "tstruct", "1.0", "filter", "test: structured parameters (ABI 1.5)", kStructParams, 2);
+    x.abi_major = 1;
     x.abi_minor = 5;
     x.create_typed = nullptr;
     return x;
@@ -216,7 +218,12 @@ struct Legacy {
   std::vector<const char*> ptrs;
   const char* in = "x";
 };
-sf_instance* legacy_create(const sf_kv* kv, uint32_t n, const sf_robot*, sf_error_sink* err) {
+sf_instance* legacy_create(const sf_kv* kv, uint32_t n, const sf_robot* robot, sf_error_sink* err) {
+  // A 1.x plugin's robot is 1.x's: the paper's arm, of that struct's size.
+  if (!robot || reinterpret_cast<const sf_paper_arm*>(robot)->struct_size != sizeof(sf_paper_arm)) {
+    std::snprintf(err->buf, err->size, "not handed the 1.x robot");
+    return nullptr;
+  }
   auto* l = new Legacy;
   for (uint32_t i = 0; i < n; ++i) {
     std::string v = kv[i].value;

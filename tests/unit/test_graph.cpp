@@ -280,6 +280,22 @@ TEST_F(GraphTest, PluginsBuiltForAbi12StillGetText) {
   EXPECT_HAS(error_of(p, {"nodes.old.refuse=true"}), "failed to create: table: refused in prose, the 1.2 way");
 }
 
+// A plugin of ABI 1.x knows only the paper's arm: on another arm it is
+// refused at its node, naming the ABI, the robot file, why the arm is not
+// the paper's and what to rebuild; plugins of 2.0 (tcounter, null) take it.
+TEST_F(GraphTest, Abi1PluginsAreRefusedOnAnotherArm) {
+  const std::string planar = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/planar_two_link.yaml";
+  const auto p = write(
+      "nodes:\n  src: {plugin: tcounter}\n  old: {plugin: tlegacy, input: src}\n  out: {plugin: null, input: old}\n",
+      planar);
+  const std::string e = error_of(p);
+  EXPECT_HAS(e, p + ":5:8: nodes.old: plugin 'tlegacy'");
+  EXPECT_HAS(e, "is built for ABI 1.2: " + planar + ": this arm is not the shape of the paper's");
+  EXPECT_HAS(e, "its chain has 3 joints, not 4");
+  EXPECT_HAS(e, "Rebuild it against strainflow");
+  EXPECT_NO_THROW(load(write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", planar)));
+}
+
 // load_graph_text resolves relative paths against the folder of the name.
 TEST_F(GraphTest, TextResolvesRelativePathsAgainstItsName) {
   fs::create_directories(dir_ / "robots");

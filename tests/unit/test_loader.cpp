@@ -12,6 +12,8 @@
 #include <fstream>
 
 #include "loader.hpp"
+#include "robot.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,9 +22,9 @@ namespace {
 const std::string kDir = STRAINFLOW_TEST_PLUGIN_DIR;
 std::string plugin(const std::string& name) { return kDir + "/sf_" + name + ".so"; }
 
-sf_robot no_robot() {
-  sf_robot r{};
-  r.struct_size = sizeof r;
+// The default robot, as the host hands it to plugins.
+const sf::RobotAbi& paper_robot() {
+  static const sf::RobotAbi r(sf::load_robot_model(sf::test::kRobot));
   return r;
 }
 
@@ -42,7 +44,8 @@ TEST(Loader, InstanceWorksAndOutlivesRegistry) {
   sf::Instance inst;
   {
     auto lib = sf::PluginLibrary::open(plugin("tgood"));
-    inst = lib->create({sf::text_param("gain", "3"), sf::text_param("fail_after", "0")}, no_robot());
+    inst =
+        lib->create({sf::text_param("gain", "3"), sf::text_param("fail_after", "0")}, paper_robot(), sf::test::kRobot);
   }  // the library stays loaded while inst holds it
   ASSERT_TRUE(inst);
   const auto& d = inst.get_deleter().lib->desc();
@@ -78,7 +81,7 @@ TEST(Loader, ASdkPluginReadsTheHostsTypedNumberNotTheText) {
   sf::ParamValue fail_after = sf::text_param("fail_after", "none");
   fail_after.flags = SF_TYPED_NUMBER | SF_TYPED_INTEGER;
   fail_after.integer = 0;
-  const sf::Instance inst = lib->create({gain, fail_after}, no_robot());
+  const sf::Instance inst = lib->create({gain, fail_after}, paper_robot(), sf::test::kRobot);
   const auto& d = lib->desc();
   sf_io io{};
   char buf[256];
@@ -96,7 +99,7 @@ TEST(Loader, ASdkPluginReadsTheHostsTypedNumberNotTheText) {
   EXPECT_EQ(data[2], 3.0);
   EXPECT_EQ(data[3], 15.0);
   try {
-    lib->create({sf::text_param("gain", "three"), sf::text_param("fail_after", "0")}, no_robot());
+    lib->create({sf::text_param("gain", "three"), sf::text_param("fail_after", "0")}, paper_robot(), sf::test::kRobot);
     FAIL() << "a text that is no number was read as one";
   } catch (const sf::CreateError& e) {
     EXPECT_EQ(e.key(), "gain");
@@ -133,7 +136,7 @@ TEST(Loader, RefusesLibraryWithoutSymbol) {
 TEST(Loader, CreateThatThrowsBecomesAnErrorWithItsMessage) {
   auto lib = sf::PluginLibrary::open(plugin("tthrows"));
   try {
-    lib->create({sf::text_param("gain", "1"), sf::text_param("fail_after", "0")}, no_robot());
+    lib->create({sf::text_param("gain", "1"), sf::text_param("fail_after", "0")}, paper_robot(), sf::test::kRobot);
     FAIL() << "create should have failed";
   } catch (const sf::LoadError& e) {
     const std::string m = e.what();

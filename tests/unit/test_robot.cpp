@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "robot.hpp"
+#include "robot_abi.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -85,8 +86,8 @@ class RobotTest : public sf::test::TempDirTest {
 
 TEST_F(RobotTest, PaperArmFromItsUrdfIsTheRobotOfItsYamlToTheBit) {
   std::string yaml_text, urdf_text;
-  const sf_robot a = sf::load_robot((kRobots / "unlv_three_link.yaml").string(), &yaml_text);
-  const sf_robot b = sf::load_robot((kRobots / "unlv_three_link_urdf.yaml").string(), &urdf_text);
+  const sf_paper_arm a = sf::load_paper_arm((kRobots / "unlv_three_link.yaml").string(), &yaml_text);
+  const sf_paper_arm b = sf::load_paper_arm((kRobots / "unlv_three_link_urdf.yaml").string(), &urdf_text);
   EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0);
   // Hand-checked fields, so that equal garbage would not pass.
   EXPECT_EQ(b.link2.length, 1.0);
@@ -121,8 +122,21 @@ TEST_F(RobotTest, AnyChainGivesItsLayout) {
   EXPECT_EQ(sf::scan_layout(m), want);
   EXPECT_EQ(m.ignored, std::vector<std::string>{"camera"});
   EXPECT_HAS(sf::describe_robot(m), "left out (not on the chain to the EECP): camera");
-  sf_robot r;
-  EXPECT_HAS(sf::paper_robot_of_model(m, r), "2 joints, not 4");
+  const sf::RobotAbi abi(m);
+  EXPECT_EQ(abi.paper(), nullptr);
+  EXPECT_HAS(abi.why_not_paper(), "2 joints, not 4");
+  // What plugins of 2.0 receive: the same, as abi.h's sf_robot.
+  const sf_robot& r = abi.robot();
+  ASSERT_EQ(r.n_joints, 2u);
+  EXPECT_STREQ(sf_robot_joint(&r, 1)->channel, "elbow");
+  EXPECT_EQ(sf_robot_joint(&r, 1)->on_flexible, 0);  // carried by the upper arm's tip
+  EXPECT_EQ(sf_robot_joint(&r, 1)->pinned, 1);
+  EXPECT_EQ(r.eecp_on_flexible, 1);
+  ASSERT_EQ(r.n_flexible, 2u);
+  EXPECT_STREQ(sf_robot_flexible(&r, 1)->prefix, "fore");
+  EXPECT_EQ(sf_robot_flexible(&r, 1)->geometry.n_sets, 4u);
+  EXPECT_EQ(r.n_channels, want.size());
+  EXPECT_STREQ(r.channels[r.n_channels - 1], "fore_rn_e90");
 }
 
 TEST_F(RobotTest, ARigidArmIsARobot) {

@@ -15,7 +15,7 @@
 
 namespace sf::calib {
 
-std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit) {
+std::vector<Param> make_params(const sf_paper_arm& robot, const std::set<Group>& fit) {
   std::vector<Param> p;
   const std::vector<std::string> strains = channels::all_strains(robot);
   if (fit.count(Group::kGain))

@@ -162,7 +162,7 @@ std::vector<RefRow> read_references(const std::string& path, const std::vector<s
 
 // Each pose's mean readings over its range. Scans that carry a quality flag
 // are left out and counted; a pose left without scans is refused.
-void read_poses(const std::string& path, const std::string& refs, const sf_robot& robot, std::vector<RefRow>& rows,
+void read_poses(const std::string& path, const std::string& refs, const sf_paper_arm& robot, std::vector<RefRow>& rows,
                 bool quiet) {
   std::unique_ptr<rec::BlockSource> src = open_scans(path);
   const std::vector<std::string>& names = src->header().channels;
@@ -240,7 +240,7 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
 }  // namespace
 
 std::vector<Pose> read_calibration_poses(const std::string& references, const std::string& recording,
-                                         const sf_robot& robot, bool quiet) {
+                                         const sf_paper_arm& robot, bool quiet) {
   std::vector<RefRow> rows = read_references(references, channels::all_strains(robot));
   read_poses(recording, references, robot, rows, quiet);
   std::vector<Pose> poses;

@@ -71,7 +71,7 @@ struct Prediction {
 
 class Model {
  public:
-  Model(const sf_robot& robot, bool exact_chain) : robot_(robot), exact_(exact_chain) {
+  Model(const sf_paper_arm& robot, bool exact_chain) : robot_(robot), exact_(exact_chain) {
     geo_ = est::ChainGeometry::from(robot);
     n2_ = channels::strains_per_link(robot.link2);
   }
@@ -79,7 +79,7 @@ class Model {
   // The pipeline's outputs for pose `p` with parameter values `v` (one per
   // params entry, already nominal + scale z).
   Prediction predict(const Pose& p, const std::vector<Param>& params, const std::vector<double>& v) const {
-    sf_robot r = robot_;
+    sf_paper_arm r = robot_;
     std::vector<double> gain(p.strain.size(), 1.0), offset(p.strain.size(), 0.0);
     double enc[3] = {0, 0, 0};
     for (size_t k = 0; k < params.size(); ++k) {
@@ -153,7 +153,7 @@ class Model {
   }
 
  private:
-  sf_robot robot_;
+  sf_paper_arm robot_;
   bool exact_;
   est::ChainGeometry geo_;
   Eigen::Index n2_ = 0;

@@ -198,7 +198,7 @@ std::string output_problem(const Args& a) {
 
 // The inputs as they were read: the fit's, and the provenance's.
 struct Inputs {
-  sf_robot robot{};
+  sf_paper_arm robot{};
   std::string robot_text, rec_sha, ref_sha;
   std::vector<Pose> poses;
   std::vector<Param> params;
@@ -207,7 +207,7 @@ struct Inputs {
 
 Inputs load_inputs(const Args& a) {
   Inputs in;
-  in.robot = load_robot(a.robot, &in.robot_text);
+  in.robot = load_paper_arm(a.robot, &in.robot_text);
   if (in.robot.link2.n_sets != 3 || in.robot.link3.n_sets != 3)
     refuse(a.robot + ": calibrate fits the lagrange estimator, which takes 3 gage sets per link");
   in.poses = calib::read_calibration_poses(a.references, a.recording, in.robot, a.quiet);

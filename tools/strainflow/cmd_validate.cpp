@@ -34,10 +34,9 @@ int cmd_validate(int argc, char** argv) {
   if (!parse_graph_args("validate", argc, argv, a, err)) return usage_error("validate", err);
   try {
     if (is_robot_file(a)) {
-      const RobotModel m = load_robot_model(a.graph);
-      sf_robot r;
-      const std::string why = paper_robot_of_model(m, r);
-      std::printf("%s: ok: %s", a.graph.c_str(), describe_robot(m).c_str());
+      const RobotAbi r(load_robot_model(a.graph));
+      const std::string& why = r.why_not_paper();
+      std::printf("%s: ok: %s", a.graph.c_str(), describe_robot(r.model()).c_str());
       std::printf("  plugins of ABI 1.x: %s\n",
                   why.empty() ? "take it (the paper's shape)" : ("cannot take it: " + why).c_str());
       return kExitCompleted;
@@ -53,7 +52,7 @@ int cmd_validate(int argc, char** argv) {
                   n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "", n.worker, n.fused ? " (fused)" : "",
                   n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
     std::printf("  threads: %s: %zu workers\n", plan.threads.text().c_str(), plan.workers.size());
-    std::printf("  %s", describe_robot(plan.robot_model).c_str());
+    std::printf("  %s", describe_robot(plan.robot->model()).c_str());
     if (!plan.balance_run.empty())
       std::printf(
           "  balanced while it runs: %s to %s may move onto worker %d, one node at a time, by their measured "

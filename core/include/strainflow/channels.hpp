@@ -6,6 +6,7 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/arm.hpp>
 #include <strainflow/plugin.hpp>
 
 #include <iterator>
@@ -33,28 +34,53 @@ inline constexpr int rosette_index(int n_sets, int rosette, int element) {
 }
 inline constexpr int strains_per_link(int n_sets) { return kGagesPerSet * n_sets + kRosetteStrains; }
 
-inline const sf_link_geometry& link_geometry(const sf_robot& r, int link) { return link == 0 ? r.link2 : r.link3; }
+// Flexible link `link` (its index in the robot's list: 0 is l2 on the
+// paper's arm) and its channels' prefix with the '_' ("l2_").
+inline const sf_link_geometry& link_geometry(const sf_robot& r, int link) {
+  return sf_robot_flexible(&r, static_cast<uint32_t>(link))->geometry;
+}
+inline std::string link_prefix(const sf_robot& r, int link) {
+  return std::string(sf_robot_flexible(&r, static_cast<uint32_t>(link))->prefix) + "_";
+}
+inline int flexible_count(const sf_robot& r) { return static_cast<int>(r.n_flexible); }
 inline int strains_per_link(const sf_link_geometry& g) { return strains_per_link(static_cast<int>(g.n_sets)); }
 
 // The strain channels of one link, in that order: s1_g1..g4, ...,
-// sN_g1..g4, rp_e0, rp_e45, rp_e90, rn_e0, rn_e45, rn_e90 (18 for three sets).
-inline std::vector<std::string> link_strains(int link /*0: l2, 1: l3*/, int n_sets = 3) {
+// sN_g1..g4, rp_e0, rp_e45, rp_e90, rn_e0, rn_e45, rn_e90 (18 for three
+// sets), each after `prefix` ("l2_").
+inline std::vector<std::string> link_strains(const std::string& p, int n_sets) {
   std::vector<std::string> out;
-  const std::string p = kLinkPrefix[link];
   for (int s = 1; s <= n_sets; ++s)
     for (int g = 1; g <= kGagesPerSet; ++g) out.push_back(p + "s" + std::to_string(s) + "_g" + std::to_string(g));
   for (const char* r : kRosetteNames)
     for (const char* e : kElementNames) out.push_back(p + r + "_" + e);
   return out;
 }
+// The paper's arm's links (0: l2, 1: l3).
+inline std::vector<std::string> link_strains(int link, int n_sets = 3) {
+  return link_strains(kLinkPrefix[link], n_sets);
+}
+inline std::vector<std::string> link_strains(const sf_robot& r, int link) {
+  return link_strains(link_prefix(r, link), static_cast<int>(link_geometry(r, link).n_sets));
+}
 
-inline std::vector<std::string> all_strains(const sf_robot& r) {
+// The paper's arm (the 1.x robot): the same for its links l2 and l3.
+inline const sf_link_geometry& link_geometry(const sf_paper_arm& r, int link) { return link == 0 ? r.link2 : r.link3; }
+inline std::vector<std::string> all_strains(const sf_paper_arm& r) {
   std::vector<std::string> out = link_strains(0, static_cast<int>(r.link2.n_sets));
   for (auto& s : link_strains(1, static_cast<int>(r.link3.n_sets))) out.push_back(s);
   return out;
 }
 
-// Joint and time channels.
+// Every flexible link's strains, in the robot's order.
+inline std::vector<std::string> all_strains(const sf_robot& r) {
+  std::vector<std::string> out;
+  for (int l = 0; l < flexible_count(r); ++l)
+    for (auto& s : link_strains(r, l)) out.push_back(s);
+  return out;
+}
+
+// The paper's arm's joint and time channels.
 inline constexpr const char* kJointNames[] = {"yaw", "shoulder", "elbow"};
 inline constexpr const char* kActuatorNames[] = {"act_ab", "act_de"};
 inline constexpr int kJoints = 3, kActuators = 2;
@@ -67,24 +93,35 @@ inline const std::vector<std::string>& actuators() {
   return v;
 }
 
-// Positions in robot_scan(): t, the joints, the actuators, then the strains.
+// Positions in the paper's arm's robot_scan(): t, the joints, the
+// actuators, then the strains.
 inline constexpr int kScanTime = 0;
 inline constexpr int kScanFirstJoint = 1;
 inline constexpr int kScanFirstActuator = kScanFirstJoint + kJoints;
 inline constexpr int kScanFirstStrain = kScanFirstActuator + kActuators;
-// Where link `link`'s strains start in robot_scan().
-inline int scan_first_strain(const sf_robot& r, int link) {
-  return kScanFirstStrain + (link == 0 ? 0 : strains_per_link(r.link2));
-}
+// A robot's full scan (its layout): t, each moving joint, each actuator's
+// stroke, then every flexible link's strains (42 channels for the default
+// robot: t, 3 joints, 2 actuators, 36 strains).
+inline std::vector<std::string> robot_scan(const sf_robot& r) { return {r.channels, r.channels + r.n_channels}; }
 
-// A robot's full scan: t, 3 joints, 2 actuators, then the strains (36 for
-// the default robot: 42 channels in all).
-inline std::vector<std::string> robot_scan(const sf_robot& r) {
+// The paper's arm's scan: t, 3 joints, 2 actuators, then the strains.
+inline std::vector<std::string> robot_scan(const sf_paper_arm& r) {
   std::vector<std::string> out = {"t"};
   for (auto& j : joints()) out.push_back(j);
   for (auto& a : actuators()) out.push_back(a);
   for (auto& s : all_strains(r)) out.push_back(s);
   return out;
+}
+inline int scan_first_strain(const sf_paper_arm& r, int link) {
+  return kScanFirstStrain + (link == 0 ? 0 : strains_per_link(r.link2));
+}
+
+// Where flexible link `link`'s strains start in robot_scan().
+inline int scan_first_strain(const sf_robot& r, int link) {
+  int first = static_cast<int>(r.n_channels);
+  for (int l = 0; l < flexible_count(r); ++l) first -= strains_per_link(link_geometry(r, l));
+  for (int l = 0; l < link; ++l) first += strains_per_link(link_geometry(r, l));
+  return first;
 }
 
 // What a networked board's driver outputs: the board's own channel names
@@ -113,9 +150,17 @@ inline std::vector<std::string> board_channels(const sf_robot& r, const std::vec
 enum TipQuantity { kTipU, kTipV, kTipW, kTipTx, kTipTy, kTipTz, kTipQuantities };
 inline constexpr const char* kTipNames[kTipQuantities] = {"u", "v", "w", "tx", "ty", "tz"};
 inline constexpr int kTipChannels = kFlexLinks * kTipQuantities;  // both links, l2 first
-inline std::vector<std::string> link_tip(int link) {
+inline std::vector<std::string> link_tip(const std::string& prefix) {
   std::vector<std::string> out;
-  for (const char* q : kTipNames) out.push_back(std::string(kLinkPrefix[link]) + q);
+  for (const char* q : kTipNames) out.push_back(prefix + q);
+  return out;
+}
+inline std::vector<std::string> link_tip(int link) { return link_tip(std::string(kLinkPrefix[link])); }
+// Every flexible link's tip channels, in the robot's order.
+inline std::vector<std::string> all_tips(const sf_robot& r) {
+  std::vector<std::string> out;
+  for (int l = 0; l < flexible_count(r); ++l)
+    for (auto& c : link_tip(link_prefix(r, l))) out.push_back(c);
   return out;
 }
 inline std::vector<std::string> all_tips() {

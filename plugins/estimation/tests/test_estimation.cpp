@@ -24,7 +24,7 @@ struct Beam {
   sf_link_geometry g;
   double EI = 2.0e4, EA = 1.0e8;  // N m^2, N
   Beam() {
-    sf_robot r = sf::load_robot(kRobot);
+    sf_paper_arm r = sf::load_paper_arm(kRobot);
     g = r.link2;
   }
   double L() const { return g.length; }
@@ -139,7 +139,7 @@ TEST(Lagrange, RosettePairRejectsThermalOffsetAndTransverseShear) {
 // --- the chain, by hand -----------------------------------------------------
 
 struct Robot {
-  sf_robot r = sf::load_robot(kRobot);
+  sf_paper_arm r = sf::load_paper_arm(kRobot);
   ChainGeometry g = ChainGeometry::from(r);
 };
 

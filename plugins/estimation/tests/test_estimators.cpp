@@ -41,7 +41,7 @@ double mode(int r, double L, double x, bool curvature) {
 const double kL = 1.0, kEI = 2.0e4;
 
 TEST(Ko, ExactForTipForceAndMomentOnTheDefaultLink) {
-  const sf_robot r = sf::load_robot(kRobot);
+  const sf_paper_arm r = sf::load_paper_arm(kRobot);
   const auto xs = stations(r.link2);
   const StationWeights w = ko_weights(xs, kL);
   const double P = 120, M = -40;
@@ -89,7 +89,7 @@ TEST(Poly, LeastSquaresAveragesNoise) {
 }
 
 TEST(Poly, DegreeTwoOnThreeSetsIsLagrange) {
-  const sf_robot r = sf::load_robot(kRobot);
+  const sf_paper_arm r = sf::load_paper_arm(kRobot);
   const auto p = poly_weights(stations(r.link3), r.link3.length, 2, r.link3.length);
   const auto l = lagrange_weights(r.link3, r.link3.length);
   for (int k = 0; k < 3; ++k) {
@@ -117,7 +117,7 @@ TEST(Modal, ModeShapesAreTheTextbookOnes) {
 }
 
 TEST(Modal, TwoModeVibrationExactWhereLagrangeIsOffByPercents) {
-  const sf_robot r = sf::load_robot(kRobot);
+  const sf_paper_arm r = sf::load_paper_arm(kRobot);
   const sf_link_geometry& g = r.link2;
   const auto xs = stations(g);
   const StationWeights modal = modal_weights(xs, g.length, 2, true, g.length);
@@ -133,7 +133,7 @@ TEST(Modal, TwoModeVibrationExactWhereLagrangeIsOffByPercents) {
 }
 
 TEST(Modal, StaticLoadsWithinOnePercent) {
-  const sf_robot r = sf::load_robot(kRobot);
+  const sf_paper_arm r = sf::load_paper_arm(kRobot);
   const sf_link_geometry& g = r.link2;
   const auto xs = stations(g);
   const StationWeights w = modal_weights(xs, g.length, 2, true, g.length);

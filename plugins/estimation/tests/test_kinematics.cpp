@@ -46,7 +46,7 @@ void expect_vec(const Vec3& got, const Vec3& want, double tol, const std::string
 
 TEST(Kinematics, PaperArmFromItsUrdfIsThePapersChain) {
   const sf::RobotModel m = sf::load_robot_model(kRobots + "unlv_three_link_urdf.yaml");
-  const sf_robot robot = sf::load_robot(kRobots + "unlv_three_link_urdf.yaml");
+  const sf_paper_arm robot = sf::load_paper_arm(kRobots + "unlv_three_link_urdf.yaml");
   const KinChain c = chain_of(m);
   const ChainGeometry g = ChainGeometry::from(robot);
   std::mt19937 rng(7);
@@ -164,7 +164,8 @@ Eigen::Isometry3d compose_isometries(const sf::RobotModel& m, const std::vector<
     }
     n = n * o;
     Eigen::Isometry3d mv = Eigen::Isometry3d::Identity();
-    if (j.type == sf::JointType::kRevolute) mv.rotate(Eigen::AngleAxisd(q[qi++], Vec3(j.axis[0], j.axis[1], j.axis[2])));
+    if (j.type == sf::JointType::kRevolute)
+      mv.rotate(Eigen::AngleAxisd(q[qi++], Vec3(j.axis[0], j.axis[1], j.axis[2])));
     if (j.type == sf::JointType::kPrismatic) mv.translate(Vec3(j.axis[0], j.axis[1], j.axis[2]) * q[qi++]);
     t = t * mv;
     n = n * mv;

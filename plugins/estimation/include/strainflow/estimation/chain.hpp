@@ -5,6 +5,7 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/paper_arm.h>
 #include <strainflow/estimation/fastmath.hpp>
 
 #include <Eigen/Core>
@@ -25,7 +26,7 @@ struct ChainGeometry {
   Vec3 m = Vec3(1, 1, 0);  // which link-2 tip rotations reach link 3: (1,1,0) pinned, (1,1,1) rigid
   sf_actuator_geometry ab{}, de{};
 
-  static ChainGeometry from(const sf_robot& r) {
+  static ChainGeometry from(const sf_paper_arm& r) {
     ChainGeometry g;
     g.base = Vec3(r.base[0], r.base[1], r.base[2]);
     g.l2 = r.link2.length;

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "robot_abi.hpp"
+
+#include <strainflow/arm.hpp>
+
+#include <algorithm>
+#include <cstring>
+
+namespace sf {
+namespace {
+
+sf_material material_of(const Material& m) {
+  return {m.youngs_modulus, m.shear_modulus, m.poisson, m.density};
+}
+
+int flexible_child_of(const RobotModel& m, size_t joint) {
+  for (size_t f = 0; f < m.flexible.size(); ++f)
+    if (m.flexible[f].joint == joint) return static_cast<int>(f);
+  return -1;
+}
+
+}  // namespace
+
+RobotAbi::RobotAbi(RobotModel model) : model_(std::move(model)) {
+  const RobotModel& m = model_;
+  layout_ = scan_layout(m);
+  for (const auto& c : layout_) layout_ptrs_.push_back(c.c_str());
+  for (size_t k = 0; k < m.chain.size(); ++k) {
+    const RobotJoint& j = m.chain[k];
+    sf_joint s{};
+    s.name = j.name.c_str();
+    s.parent = j.parent.c_str();
+    s.child = j.child.c_str();
+    s.type = j.type == JointType::kRevolute    ? SF_JOINT_REVOLUTE
+             : j.type == JointType::kPrismatic ? SF_JOINT_PRISMATIC
+                                               : SF_JOINT_FIXED;
+    std::copy(j.xyz, j.xyz + 3, s.xyz);
+    std::copy(j.rpy, j.rpy + 3, s.rpy);
+    std::copy(j.axis, j.axis + 3, s.axis);
+    s.channel = j.channel.c_str();
+    s.on_flexible = k > 0 ? flexible_child_of(m, k - 1) : -1;
+    s.pinned = s.on_flexible >= 0 && m.flexible[static_cast<size_t>(s.on_flexible)].pinned ? 1 : 0;
+    joints_.push_back(s);
+  }
+  for (const auto& f : m.flexible)
+    flexible_.push_back({f.link.c_str(), f.prefix.c_str(), static_cast<uint32_t>(f.joint), f.geometry,
+                         material_of(f.material)});
+  for (const auto& a : m.actuators) {
+    uint32_t j = 0;
+    while (j < m.chain.size() && m.chain[j].name != a.joint) ++j;
+    actuators_.push_back({a.name.c_str(), j, a.geometry});
+  }
+  robot_.struct_size = sizeof(sf_robot);
+  robot_.name = m.name.c_str();
+  robot_.base_link = m.base_link.c_str();
+  robot_.eecp_link = m.eecp_link.c_str();
+  std::copy(m.eecp_offset, m.eecp_offset + 3, robot_.eecp_offset);
+  robot_.eecp_on_flexible = m.chain.empty() ? -1 : flexible_child_of(m, m.chain.size() - 1);
+  robot_.material = material_of(m.material);
+  robot_.n_joints = static_cast<uint32_t>(joints_.size());
+  robot_.joint_stride = sizeof(sf_joint);
+  robot_.joints = joints_.data();
+  robot_.n_flexible = static_cast<uint32_t>(flexible_.size());
+  robot_.flexible_stride = sizeof(sf_flexible_link);
+  robot_.flexible = flexible_.data();
+  robot_.n_actuators = static_cast<uint32_t>(actuators_.size());
+  robot_.actuator_stride = sizeof(sf_actuator);
+  robot_.actuators = actuators_.data();
+  robot_.n_channels = static_cast<uint32_t>(layout_ptrs_.size());
+  robot_.channels = layout_ptrs_.data();
+  why_not_paper_ = paper_arm_of(robot_, paper_);
+}
+
+}  // namespace sf

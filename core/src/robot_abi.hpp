@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: Apache-2.0
+// A robot model as plugins receive it: the sf_robot of ABI 2.0 (with the
+// strings and arrays it points into), and for plugins of ABI 1.x the
+// paper's arm, when the robot has that shape.
+#pragma once
+
+#include <strainflow/abi.h>
+#include <strainflow/paper_arm.h>
+
+#include <string>
+#include <vector>
+
+#include "robot_model.hpp"
+
+namespace sf {
+
+class RobotAbi {
+ public:
+  explicit RobotAbi(RobotModel model);
+  RobotAbi(const RobotAbi&) = delete;
+  RobotAbi& operator=(const RobotAbi&) = delete;
+
+  const RobotModel& model() const { return model_; }
+  const sf_robot& robot() const { return robot_; }
+  // The 1.x robot, or nullptr when the arm is not the paper's shape.
+  const sf_paper_arm* paper() const { return why_not_paper_.empty() ? &paper_ : nullptr; }
+  const std::string& why_not_paper() const { return why_not_paper_; }
+
+ private:
+  RobotModel model_;
+  std::vector<std::string> layout_;
+  std::vector<const char*> layout_ptrs_;
+  std::vector<sf_joint> joints_;
+  std::vector<sf_flexible_link> flexible_;
+  std::vector<sf_actuator> actuators_;
+  sf_robot robot_{};
+  sf_paper_arm paper_{};
+  std::string why_not_paper_;
+};
+
+}  // namespace sf
