@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 strainflow_add_plugin(sim SOURCES sim/sim.cpp)
+strainflow_add_plugin(sim_arm SOURCES sim/sim_arm.cpp LIBS Eigen3::Eigen)
 strainflow_add_plugin(replay SOURCES replay/replay.cpp LIBS strainflow::mcap)
 strainflow_add_plugin(dds_in SOURCES dds/dds_driver.cpp LIBS strainflow::dds)
 strainflow_add_plugin(udp SOURCES udp/udp_driver.cpp LIBS strainflow::udp_packet)
@@ -9,6 +10,7 @@ add_subdirectory(template)
 # Every driver in the tree passes the conformance suite.
 if(STRAINFLOW_BUILD_TESTS)
   strainflow_add_conformance_test(conformance_sim sf_sim)
+  strainflow_add_conformance_test(conformance_sim_arm sf_sim_arm)
   strainflow_add_conformance_test(conformance_replay sf_replay
     ARGS --set path=${PROJECT_SOURCE_DIR}/pipeline_configs/data/sample_scans.csv)
   strainflow_add_conformance_test(conformance_udp sf_udp ARGS --set port=5699 --silent-ok)

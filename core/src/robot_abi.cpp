@@ -9,9 +9,7 @@
 namespace sf {
 namespace {
 
-sf_material material_of(const Material& m) {
-  return {m.youngs_modulus, m.shear_modulus, m.poisson, m.density};
-}
+sf_material material_of(const Material& m) { return {m.youngs_modulus, m.shear_modulus, m.poisson, m.density}; }
 
 int flexible_child_of(const RobotModel& m, size_t joint) {
   for (size_t f = 0; f < m.flexible.size(); ++f)
@@ -43,8 +41,8 @@ RobotAbi::RobotAbi(RobotModel model) : model_(std::move(model)) {
     joints_.push_back(s);
   }
   for (const auto& f : m.flexible)
-    flexible_.push_back({f.link.c_str(), f.prefix.c_str(), static_cast<uint32_t>(f.joint), f.geometry,
-                         material_of(f.material)});
+    flexible_.push_back(
+        {f.link.c_str(), f.prefix.c_str(), static_cast<uint32_t>(f.joint), f.geometry, material_of(f.material)});
   for (const auto& a : m.actuators) {
     uint32_t j = 0;
     while (j < m.chain.size() && m.chain[j].name != a.joint) ++j;

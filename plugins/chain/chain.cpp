@@ -4,8 +4,10 @@
 // EECP positions and the EECP rotation, in the arm plane P.
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/chain.hpp>
+#include <strainflow/estimation/kinematics.hpp>
 #include <strainflow/plugin.hpp>
 
+#include <memory>
 #include <vector>
 
 namespace {
@@ -17,12 +19,80 @@ constexpr sf_param_desc kParams[] = {
                    "add the rotations of actuator stroke changes act_ab, act_de (off: the encoders see them)"),
 };
 
+// Any other arm (docs/robots.md): the chain of its URDF composed with its
+// flexible links' tips (kinematics.hpp), straight into the base link's
+// frame: the EECP's position, deflection and rotation (x .. rz, the names
+// `global` gives the paper's arm) and each joint's deflected origin
+// (p_<joint>_x ..).
+class GeneralChain {
+ public:
+  GeneralChain(const sf_robot& r, bool exact) : chain_(sf::est::KinChain::of(r)), exact_(exact) {
+    for (const sf_joint* j : sf::joints(r)) names_.push_back(j->name);
+    q_.resize(chain_.moving());
+    d_.resize(chain_.flexible());
+    r_.resize(chain_.flexible());
+  }
+  std::vector<std::string> inputs(const sf_robot& r) const {
+    std::vector<std::string> in = sf::joint_channels(r);
+    for (auto& c : sf::channels::all_tips(r)) in.push_back(c);
+    return in;
+  }
+  std::vector<std::string> outputs() const {
+    std::vector<std::string> out = sf::channels::global_outputs();
+    out.resize(3 * sf::channels::kJoint2);  // x .. rz
+    for (const auto& n : names_)
+      for (auto& c : sf::channels::xyz("p_" + n + "_")) out.push_back(c);
+    return out;
+  }
+  // `in`, `out`: the columns in the order inputs() and outputs() list them.
+  void run(uint32_t n, const double* const* in, double* const* out) {
+    namespace ch = sf::channels;
+    const size_t nq = q_.size(), nf = d_.size();
+    for (uint32_t i = 0; i < n; ++i) {
+      for (size_t k = 0; k < nq; ++k) q_[k] = in[k][i];
+      for (size_t f = 0; f < nf; ++f) {
+        const double* const* t = in + nq + ch::kTipQuantities * f;
+        d_[f] = {t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
+        r_[f] = {t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
+      }
+      const sf::est::KinChain::Input ki{q_.data(), d_.data(), r_.data()};
+      exact_ ? chain_.exact(ki, o_) : chain_.superposition(ki, o_);
+      const sf::est::Vec3* v[3] = {&o_.eecp, &o_.deflection, &o_.rotation};
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) out[3 * k + c][i] = (*v[k])[c];
+      for (size_t j = 0; j < o_.joint.size(); ++j)
+        for (int c = 0; c < 3; ++c) out[9 + 3 * j + static_cast<size_t>(c)][i] = o_.joint[j][c];
+    }
+  }
+
+ private:
+  sf::est::KinChain chain_;
+  bool exact_;
+  std::vector<std::string> names_;
+  std::vector<double> q_;
+  std::vector<sf::est::Vec3> d_, r_;
+  sf::est::KinChain::Output o_;
+};
+
+bool paper_shaped(const sf_robot& r) {
+  sf_paper_arm a;
+  return sf::paper_arm_of(r, a).empty();
+}
+
 class Chain : public sf::Node {
  public:
-  Chain(const sf::Params& p, const sf_robot& r) : Chain(p, sf::paper_arm(r)) {}
+  Chain(const sf::Params& p, const sf_robot& r) : Chain(p, paper_shaped(r) ? sf::paper_arm(r) : sf_paper_arm{}) {
+    if (paper_shaped(r)) return;
+    if (actuators_)
+      throw sf::ParamError("actuators", "true takes the paper's arm only, so far; this arm's encoders must see them");
+    general_ = std::make_unique<GeneralChain>(r, exact_);
+    inputs_ = general_->inputs(r);
+    outputs_ = general_->outputs();
+  }
   Chain(const sf::Params& p, const sf_paper_arm& robot) : geom_(sf::est::ChainGeometry::from(robot)) {
     exact_ = p.str("variant") == "exact";
     actuators_ = p.flag("actuators");
+    if (robot.struct_size == 0) return;  // not the paper's arm: the general chain, above
     if (actuators_ && (robot.act_ab.a <= 0 || robot.act_de.a <= 0))
       throw sf::ParamError("actuators", "true needs actuators.ab and actuators.de in the robot file");
     inputs_ = {"shoulder", "elbow"};
@@ -34,10 +104,18 @@ class Chain : public sf::Node {
 
   void bind(const sf_binding& b) override {
     Node::bind(b);
-    trig_.resize(4 * kStride);  // scratch, allocated before start
+    if (!general_) trig_.resize(4 * kStride);  // scratch, allocated before start
+    in_.resize(inputs_.size());
+    out_.resize(outputs_.size());
   }
 
   int process(sf_block& b) override {
+    if (general_) {
+      for (size_t k = 0; k < in_.size(); ++k) in_[k] = sf::column(b, in_col(k));
+      for (size_t k = 0; k < out_.size(); ++k) out_[k] = sf::column(b, out_col(k));
+      general_->run(b.n, in_.data(), out_.data());
+      return SF_OK;
+    }
     // One loop per variant, so that each inlines into straight-line code.
     if (exact_) return actuators_ ? run<true, true>(b) : run<true, false>(b);
     return actuators_ ? run<false, true>(b) : run<false, false>(b);
@@ -107,7 +185,10 @@ class Chain : public sf::Node {
   static constexpr size_t kMaxBlock = 65536;        // the graph's block_size limit
   static constexpr size_t kStride = kMaxBlock + 8;  // not a power of two: no cache-set aliasing
   sf::est::ChainGeometry geom_;
-  std::vector<double> trig_;  // cos, sin of phi1 and phi2 for a block
+  std::vector<double> trig_;               // cos, sin of phi1 and phi2 for a block
+  std::unique_ptr<GeneralChain> general_;  // an arm not of the paper's shape
+  std::vector<const double*> in_;
+  std::vector<double*> out_;
   bool exact_ = false, actuators_ = false;
 };
 

@@ -89,18 +89,27 @@ struct Mapped {
   int bridge = -1;                // strain roles: 1 a bridge ratio, 0 a strain, -1 as `source` says
 };
 
-// The role's kind: strain for the robot's strain channels, else by name.
-std::string role_kind(const std::string& role, const std::vector<std::string>& strains) {
-  if (std::find(strains.begin(), strains.end(), role) != strains.end()) return "strain";
+// The robot's channels by kind.
+struct RobotChannels {
+  std::vector<std::string> strains, joints, actuators;
+};
+
+bool has(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+// The role's kind: strain for the robot's strain channels, else by name:
+// its joints' channels are angles (or, prismatic, lengths: the map's
+// units say which it takes), its actuators' strokes lengths.
+std::string role_kind(const std::string& role, const RobotChannels& rc) {
+  if (has(rc.strains, role)) return "strain";
   if (role == "t") return "time";
-  for (const auto& a : sf::channels::actuators())
-    if (role == a) return "length";
-  for (const auto& j : sf::channels::joints())
-    if (role == j) return "angle";
+  if (has(rc.actuators, role)) return "length";
+  if (has(rc.joints, role)) return "angle";
   return "";
 }
 
-std::vector<Mapped> parse_channel_map(const std::vector<sf::MapEntry>& entries, const std::vector<std::string>& strains,
+std::vector<Mapped> parse_channel_map(const std::vector<sf::MapEntry>& entries, const RobotChannels& rc,
                                       double excitation) {
   std::vector<Mapped> out;
   for (const auto& e : entries) {
@@ -130,7 +139,7 @@ std::vector<Mapped> parse_channel_map(const std::vector<sf::MapEntry>& entries, 
         throw sf::ParamError(kp, "unknown field '" + key + "' (role, unit, scale, offset)");
       }
     }
-    const std::string kind = role_kind(m.role, strains);
+    const std::string kind = role_kind(m.role, rc);
     if (kind.empty())
       throw sf::ParamError(at + (e.find("role") ? ".role" : ""),
                            "'" + m.role +
@@ -177,8 +186,10 @@ class Condition : public sf::Node {
     // then the mapped time, joint and actuator channels. A strain the map
     // does not name is read under its own name.
     outputs_ = sf::channels::all_strains(robot);
+    joints_ = sf::joint_channels(robot);
     const size_t n = outputs_.size();
-    const std::vector<Mapped> map = parse_channel_map(p.map("channel_map"), outputs_, p.num("excitation"));
+    const std::vector<Mapped> map =
+        parse_channel_map(p.map("channel_map"), {outputs_, joints_, sf::actuator_channels(robot)}, p.num("excitation"));
     inputs_ = outputs_;
     factor_.assign(n, 1.0);
     add_.assign(n, 0.0);
@@ -382,10 +393,11 @@ class Condition : public sf::Node {
       if (!js.IsMap()) throw std::invalid_argument(where(js, "joints") + ": expected a map JOINT: {offset}");
       for (const auto& kv : js) {
         const std::string name = kv.first.as<std::string>(), key = "joints." + name;
-        const auto& names = sf::channels::joints();
-        if (std::find(names.begin(), names.end(), name) == names.end())
-          throw std::invalid_argument(where(kv.first, key) + ": '" + name +
-                                      "' is not a joint encoder (yaw, shoulder, elbow)");
+        if (!has(joints_, name)) {
+          std::string list;
+          for (const auto& j : joints_) list += (list.empty() ? "" : ", ") + j;
+          throw std::invalid_argument(where(kv.first, key) + ": '" + name + "' is not a joint encoder (" + list + ")");
+        }
         if (kv.second["offset"])
           encoder_offsets_.emplace_back(name, number(kv.second["offset"], key + ".offset", -0.5, 0.5));
       }
@@ -434,6 +446,7 @@ class Condition : public sf::Node {
   std::vector<double> offset_, gain_, sum_;  // per strain channel
   std::vector<double> post_;                 // per strain channel: a fitted calibration's gain * offset
   std::vector<std::pair<std::string, double>> encoder_offsets_;  // a fitted calibration's, rad
+  std::vector<std::string> joints_;                              // the robot's joint channels
   std::vector<double> factor_, add_;                             // the channel map's unit and scale, offset
   std::vector<char> bridge_in_;                                  // per strain channel: a bridge ratio
   std::vector<Mapped> others_;                                   // mapped non-strain channels

@@ -29,14 +29,14 @@ class Csv : public sf::Node {
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
 
  public:
-  Csv(const sf::Params& p, const sf_robot&) : path_(p.str("path")) {
+  Csv(const sf::Params& p, const sf_robot& robot) : path_(p.str("path")) {
     scan_ = p.str("format") == "scan";
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");
     if (scan_) {
       inputs_ = {"*"};
     } else {
       inputs_ = {"t"};
-      for (auto& c : sf::channels::estimate_columns()) inputs_.push_back(c);
+      for (auto& c : sf::channels::estimate_columns(robot)) inputs_.push_back(c);
       n_estimate_ = inputs_.size();
       // A column twice would give the file two columns of one name.
       for (auto& c : p.list("extra")) {

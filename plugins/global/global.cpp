@@ -17,7 +17,12 @@ constexpr sf_param_desc kParams[] = {
 
 class Global : public sf::Node {
  public:
-  Global(const sf::Params& p, const sf_robot&) : yaw_offset_(p.num("yaw_offset")) {
+  Global(const sf::Params& p, const sf_robot& r) : yaw_offset_(p.num("yaw_offset")) {
+    sf_paper_arm a;
+    if (const std::string why = sf::paper_arm_of(r, a); !why.empty())
+      throw std::runtime_error(
+          "this robot is not the paper's arm (" + why +
+          "): its chain node gives the EECP in the base link's frame already (x .. rz); leave out the global node");
     inputs_ = {"yaw"};
     for (auto& c : sf::channels::chain_outputs()) inputs_.push_back(c);
     outputs_ = sf::channels::global_outputs();

@@ -48,7 +48,8 @@ class McapSink : public sf::Node {
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
 
  public:
-  McapSink(const sf::Params& p, const sf_robot&) : path_(p.str("path")), calibration_(p.str("calibration")) {
+  McapSink(const sf::Params& p, const sf_robot& robot)
+      : path_(p.str("path")), calibration_(p.str("calibration")), tip_names_(sf::channels::all_tips(robot)) {
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");
     inputs_ = {"*"};
     opts_.compression = p.str("compression") == "none" ? "" : p.str("compression");
@@ -79,7 +80,7 @@ class McapSink : public sf::Node {
     std::vector<std::string> eecp = ch::global_outputs();
     eecp.resize(3 * ch::kJoint2);
     group(eecp, eecp_);
-    group(ch::all_tips(), tips_);
+    group(tip_names_, tips_);
   }
 
   void start() override {
@@ -215,6 +216,7 @@ class McapSink : public sf::Node {
   }
 
   std::string path_, calibration_;
+  std::vector<std::string> tip_names_;  // every flexible link's tips, the robot's order
   sf::mcap::WriterOptions opts_;
   int64_t chunk_ns_ = 1'000'000'000, state_period_ns_ = 10'000'000, max_ns_ = 0;
   uint64_t max_bytes_ = 0;

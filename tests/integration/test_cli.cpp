@@ -423,7 +423,7 @@ TEST_F(CliTest, ShapeEstimatorPluginsAgainstSimTruth) {
   std::string out;
   EXPECT_EQ(run_cli({"validate", g.string()}, out), 2);
   EXPECT_NE(out.find("nodes.shape: plugin 'lagrange'"), std::string::npos) << out;
-  EXPECT_NE(out.find("links.l2: the quadratic Lagrange fit takes exactly 3 gage sets per link, found 5"),
+  EXPECT_NE(out.find("flexible link 'l2': the quadratic Lagrange fit takes exactly 3 gage sets per link, found 5"),
             std::string::npos)
       << out;
 }

@@ -118,9 +118,10 @@ inline std::string paper_arm_of(const sf_robot& r, sf_paper_arm& out) {
 inline sf_paper_arm paper_arm(const sf_robot& r) {
   sf_paper_arm a;
   if (const std::string why = paper_arm_of(r, a); !why.empty())
-    throw std::runtime_error("this plugin knows only the paper's arm (yaw, shoulder, elbow, fixed wrist; links 2 and "
-                             "3 flexible), and this robot is not of its shape: " +
-                             why);
+    throw std::runtime_error(
+        "this plugin knows only the paper's arm (yaw, shoulder, elbow, fixed wrist; links 2 and "
+        "3 flexible), and this robot is not of its shape: " +
+        why);
   return a;
 }
 

@@ -223,12 +223,12 @@ inline constexpr const char* kTruthNames[kTruths] = {"true_l2_u", "true_l2_v", "
                                                      "true_dy",   "true_dz",   "true_l2_tx", "true_l3_tx"};
 
 // The Estimate CSV's value columns after seq and t (docs/model.md section
-// 6): the EECP's position, deflection and rotation, then both links' tips;
-// flags follow them.
-inline std::vector<std::string> estimate_columns() {
+// 6): the EECP's position, deflection and rotation, then every flexible
+// link's tips; flags follow them.
+inline std::vector<std::string> estimate_columns(const sf_robot& r) {
   std::vector<std::string> out = global_outputs();
   out.resize(3 * kJoint2);
-  for (auto& c : all_tips()) out.push_back(c);
+  for (auto& c : all_tips(r)) out.push_back(c);
   return out;
 }
 

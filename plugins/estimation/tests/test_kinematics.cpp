@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // The chain for any arm (kinematics.hpp) against the paper's arm's own
 // chain, a planar two-link frame's closed-form tip deflection under a tip
-// load, an independent composition of Eigen isometries written out here
-// from the URDF's definitions, and hand-worked rigid motions.
+// load, the simulator's independent composition of Eigen isometries from
+// the URDF's definitions (sim_arm_chain.hpp), and hand-worked rigid motions.
 #include <gtest/gtest.h>
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/estimation/kinematics.hpp>
@@ -11,6 +11,8 @@
 #include <random>
 
 #include "robot.hpp"
+#include "robot_abi.hpp"
+#include "sim_arm_chain.hpp"
 #include "test_support.hpp"
 
 using namespace sf::est;
@@ -19,26 +21,8 @@ namespace {
 
 const std::string kRobots = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/";
 
-// The general chain of a robot model: each joint as the URDF gives it, the
-// flexible links where the sidecar says.
-KinChain chain_of(const sf::RobotModel& m) {
-  KinChain c;
-  std::vector<int> flex_of_link(m.chain.size(), -1);  // by joint index: the flexible link it carries, if any
-  for (const auto& f : m.flexible) flex_of_link[f.joint] = c.add_flexible(f.geometry.length);
-  for (size_t k = 0; k < m.chain.size(); ++k) {
-    const sf::RobotJoint& j = m.chain[k];
-    const auto type = j.type == sf::JointType::kRevolute    ? KinJoint::kRevolute
-                      : j.type == sf::JointType::kPrismatic ? KinJoint::kPrismatic
-                                                            : KinJoint::kFixed;
-    const int on = k > 0 ? flex_of_link[k - 1] : -1;
-    bool pinned = false;
-    for (const auto& f : m.flexible)
-      if (on >= 0 && f.joint == k - 1) pinned = f.pinned;
-    c.add_joint(type, j.xyz, j.rpy, j.axis, on, pinned);
-  }
-  c.set_eecp(m.eecp_offset, flex_of_link.back());
-  return c;
-}
+// The general chain of a robot, from its description as plugins get it.
+KinChain chain_of(const sf::RobotModel& m) { return KinChain::of(sf::RobotAbi(m).robot()); }
 
 void expect_vec(const Vec3& got, const Vec3& want, double tol, const std::string& what) {
   EXPECT_LE((got - want).norm(), tol) << what << ": got " << got.transpose() << ", want " << want.transpose();
@@ -114,73 +98,6 @@ TEST(Kinematics, PlanarTwoLinkTipLoadIsTheFramesClosedForm) {
   }
 }
 
-// The URDF's definitions, composed with Eigen isometries: origin =
-// translate(xyz) rotate(rpy), revolute = rotate(axis, q), prismatic =
-// translate(axis q), a flexible link's tip = translate((L,0,0) + d)
-// rotate(Exp r) translate(-(L,0,0)), the pin dropping r's part along the
-// joint's axis from the frame's turn.
-Eigen::Isometry3d compose_isometries(const sf::RobotModel& m, const std::vector<double>& q, const Vec3* d,
-                                     const Vec3* r, Eigen::Isometry3d* nominal) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity(), n = Eigen::Isometry3d::Identity();
-  size_t qi = 0;
-  auto flex_at = [&](size_t link_joint) -> int {
-    for (size_t f = 0; f < m.flexible.size(); ++f)
-      if (m.flexible[f].joint == link_joint) return static_cast<int>(f);
-    return -1;
-  };
-  auto rotation = [](const Vec3& w) {
-    return w.norm() == 0 ? Mat3::Identity().eval() : Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
-  };
-  auto origin = [](const sf::RobotJoint& j) {
-    Eigen::Isometry3d o = Eigen::Isometry3d::Identity();
-    o.translate(Vec3(j.xyz[0], j.xyz[1], j.xyz[2]));
-    o.rotate(Eigen::AngleAxisd(j.rpy[2], Vec3::UnitZ()) * Eigen::AngleAxisd(j.rpy[1], Vec3::UnitY()) *
-             Eigen::AngleAxisd(j.rpy[0], Vec3::UnitX()));
-    return o;
-  };
-  // The transform a flexible link's tip adds before `local_next` (the next
-  // joint's origin or the EECP), as a pose applied in the link's frame.
-  auto bent = [&](int f, const Vec3& local, const Vec3* drop) {
-    const Vec3 tip(m.flexible[static_cast<size_t>(f)].geometry.length, 0, 0);
-    const Vec3 at = tip + d[f] + rotation(r[f]) * (local - tip);
-    Vec3 w = r[f];
-    if (drop) w -= w.dot(*drop) * *drop;
-    Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
-    b.translate(at);
-    b.rotate(rotation(w));
-    return b;
-  };
-  for (size_t k = 0; k < m.chain.size(); ++k) {
-    const sf::RobotJoint& j = m.chain[k];
-    const Eigen::Isometry3d o = origin(j);
-    const int f = k > 0 ? flex_at(k - 1) : -1;
-    if (f >= 0) {
-      const Vec3 axis_in_link = o.linear() * Vec3(j.axis[0], j.axis[1], j.axis[2]);
-      Eigen::Isometry3d rot_only = o;
-      rot_only.translation().setZero();
-      t = t * bent(f, o.translation(), m.flexible[static_cast<size_t>(f)].pinned ? &axis_in_link : nullptr) * rot_only;
-    } else {
-      t = t * o;
-    }
-    n = n * o;
-    Eigen::Isometry3d mv = Eigen::Isometry3d::Identity();
-    if (j.type == sf::JointType::kRevolute)
-      mv.rotate(Eigen::AngleAxisd(q[qi++], Vec3(j.axis[0], j.axis[1], j.axis[2])));
-    if (j.type == sf::JointType::kPrismatic) mv.translate(Vec3(j.axis[0], j.axis[1], j.axis[2]) * q[qi++]);
-    t = t * mv;
-    n = n * mv;
-  }
-  const Vec3 off(m.eecp_offset[0], m.eecp_offset[1], m.eecp_offset[2]);
-  const int fe = flex_at(m.chain.size() - 1);
-  if (fe >= 0)
-    t = t * bent(fe, off, nullptr);
-  else
-    t.translate(off);
-  n.translate(off);
-  *nominal = n;
-  return t;
-}
-
 TEST(Kinematics, AnyArmIsTheCompositionOfItsUrdfTransforms) {
   for (const char* name : {"excavator_boom.yaml", "planar_two_link.yaml", "unlv_three_link_urdf.yaml", "offset"}) {
     const bool offset = std::string(name) == "offset";
@@ -205,8 +122,11 @@ TEST(Kinematics, AnyArmIsTheCompositionOfItsUrdfTransforms) {
         d[f] = {small(rng), small(rng), small(rng)};
         r[f] = {small(rng), small(rng), small(rng)};
       }
-      Eigen::Isometry3d nominal;
-      const Eigen::Isometry3d t = compose_isometries(m, q, d.data(), r.data(), &nominal);
+      // The simulator's own composition of the URDF's transforms
+      // (sim_arm_chain.hpp), deflected and nominal.
+      const sf::RobotAbi abi(m);
+      const Eigen::Isometry3d t = sf::sim::compose_arm(abi.robot(), q, d.data(), r.data()).eecp;
+      const Eigen::Isometry3d nominal = sf::sim::compose_arm(abi.robot(), q, nullptr, nullptr).eecp;
       KinChain::Output o;
       c.exact({q.data(), d.data(), r.data()}, o);
       expect_vec(o.eecp, t.translation(), 1e-12, std::string(name) + " EECP");

@@ -15,6 +15,8 @@
 // no moment about it: docs/model.md eq. 5.1, m = (1, 1, 0), generalised).
 #pragma once
 
+#include <strainflow/abi.h>
+#include <strainflow/arm.hpp>
 #include <strainflow/estimation/chain.hpp>
 
 #include <Eigen/Core>
@@ -55,6 +57,21 @@ inline Mat3 axis_rotation(const Vec3& a, double q) {
 
 class KinChain {
  public:
+  // A robot's chain (ABI 2.0's description): its joints as its URDF gives
+  // them, its flexible links, its EECP.
+  static KinChain of(const sf_robot& r) {
+    KinChain c;
+    for (const sf_flexible_link* f : sf::flexible_links(r)) c.add_flexible(f->geometry.length);
+    for (const sf_joint* j : sf::joints(r)) {
+      const auto type = j->type == SF_JOINT_REVOLUTE    ? KinJoint::kRevolute
+                        : j->type == SF_JOINT_PRISMATIC ? KinJoint::kPrismatic
+                                                        : KinJoint::kFixed;
+      c.add_joint(type, j->xyz, j->rpy, j->axis, j->on_flexible, j->pinned != 0);
+    }
+    c.set_eecp(r.eecp_offset, r.eecp_on_flexible);
+    return c;
+  }
+
   // Appends a joint (in chain order). `on_flex`: the index (in add_flexible
   // order) of the flexible link that is this joint's parent, or -1.
   void add_joint(KinJoint::Type type, const double xyz[3], const double rpy[3], const double axis[3], int on_flex,

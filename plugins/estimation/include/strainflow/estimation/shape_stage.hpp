@@ -21,17 +21,22 @@ using WeightsFn = std::function<std::pair<StationWeights, StationWeights>(const 
 
 class ShapeStage : public sf::Node {
  public:
+  // Every flexible link of the robot, in its order: <prefix>_s1_g1 ... in,
+  // <prefix>_u ... <prefix>_tz out.
   ShapeStage(const sf_robot& robot, const WeightsFn& weights) {
-    for (int l = 0; l < sf::channels::kFlexLinks; ++l) {
+    if (robot.n_flexible == 0)
+      throw std::invalid_argument("the robot has no flexible link: a rigid arm needs no shape stage");
+    for (int l = 0; l < sf::channels::flexible_count(robot); ++l) {
       const sf_link_geometry& g = sf::channels::link_geometry(robot, l);
       const int first = static_cast<int>(inputs_.size());
-      for (auto& s : sf::channels::link_strains(l, static_cast<int>(g.n_sets))) inputs_.push_back(s);
-      for (auto& s : sf::channels::link_tip(l)) outputs_.push_back(s);
+      for (auto& s : sf::channels::link_strains(robot, l)) inputs_.push_back(s);
+      for (auto& s : sf::channels::link_tip(sf::channels::link_prefix(robot, l))) outputs_.push_back(s);
       std::pair<StationWeights, StationWeights> w;
       try {
         w = weights(g, g.length);
       } catch (const std::exception& e) {
-        throw std::invalid_argument(std::string("links.") + (l == 0 ? "l2" : "l3") + ": " + e.what());
+        throw std::invalid_argument(std::string("flexible link '") +
+                                    sf_robot_flexible(&robot, static_cast<uint32_t>(l))->link + "': " + e.what());
       }
       const TipMatrixX m = tip_matrix(g, w.first, w.second, g.length);
       for (int r = 0; r < 6; ++r) {

@@ -1,0 +1,314 @@
+// SPDX-License-Identifier: Apache-2.0
+// sim_arm: any described arm (docs/robots.md) as a loaded structure, read
+// through its gages. The joints move (hold, a sine on every joint, or a
+// list of poses); each flexible link is a cantilever from its joint,
+// loaded by its own weight and by everything beyond its tip (the flexible
+// links after it, at their centres of mass, and a payload at the EECP,
+// which may sit off it): internal forces from statics in the pose the
+// joints give, strains from beam theory at the gages (axial force, bending
+// about both axes, Bredt torsion of a tube on the rosettes), plus noise.
+//
+// Independent of the estimators: the truth channels are the closed-form
+// cantilever tip values of those loads and the EECP composed by this
+// driver's own kinematics (sim_arm_chain.hpp), in the base link's frame.
+// Quasi-static: the links do not ring (the paper's arm's `sim` does).
+#include <strainflow/arm.hpp>
+#include <strainflow/channels.hpp>
+#include <strainflow/plugin.hpp>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sim_arm_chain.hpp"
+#include "sim_beam.hpp"
+
+namespace {
+
+using sf::sim::V3;
+
+constexpr sf_param_desc kParams[] = {
+    sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6,
+                     "scans per second, real-time paced; 'max': as fast as possible", SF_PARAM_ALLOW_MAX),
+    sf::param_enum("motion", "hold|sine|poses", "hold",
+                   "hold: the joints at `joints`; sine: every moving joint swings about it by `amplitude`, each a "
+                   "quarter period after the one before; poses: each of `poses` held for `pose_time`, in turn"),
+    sf::param_map("joints", "JOINT: its value (rad, or m for a prismatic joint) at rest; the others at 0"),
+    sf::param_double("amplitude", "rad", "0.3", 0, 3.2, "sine: swing amplitude (m for a prismatic joint)"),
+    sf::param_double("frequency", "Hz", "0.2", 0, 1000, "sine: frequency"),
+    sf::param_list("poses", "",
+                   "motion: poses: 'q1 q2 ... [payload]' per pose, a value per moving joint in chain order (rad, "
+                   "m), then the payload (kg) if it changes"),
+    sf::param_double("pose_time", "s", "1", 0.001, 1e6, "motion: poses: how long each pose is held"),
+    sf::param_double("payload", "kg", "0", 0, 1000, "mass at the EECP"),
+    sf::param_list("payload_offset", "0,0,0",
+                   "where the payload sits from the EECP, in the EECP link's frame (m): off the beams' axes it "
+                   "twists them (torsion, simulated for tube sections)"),
+    sf::param_list("gravity", "0,0,-9.81", "gravity in the base link's frame, m/s^2 (URDF: z up)"),
+    sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),
+    sf::param_int("seed", "", "1", 0, 4294967295.0, "noise seed (runs are deterministic)"),
+    sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,
+                     "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),
+};
+
+V3 vector_param(const sf::Params& p, const char* key) {
+  const std::vector<std::string> v = p.list(key);
+  if (v.size() != 3) throw sf::ParamError(key, "expected three numbers [x, y, z], found " + std::to_string(v.size()));
+  V3 out;
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    out[k] = std::strtod(v[static_cast<size_t>(k)].c_str(), &end);
+    if (v[static_cast<size_t>(k)].empty() || *end || !std::isfinite(out[k]) || std::fabs(out[k]) > 1000)
+      throw sf::ParamError(key, "expected a finite number of at most 1000, found '" + v[static_cast<size_t>(k)] + "'");
+  }
+  return out;
+}
+
+// One flexible link's loads, in its frame: the weight per length q along
+// it, and at its tip the force and moment of everything beyond.
+struct LinkLoad {
+  V3 q, force, moment;
+};
+
+class SimArm : public sf::Node {
+ public:
+  SimArm(const sf::Params& p, const sf_robot& r) : robot_(r) {
+    max_rate_ = p.is_max("rate_hz");
+    rate_ = max_rate_ ? 0 : p.num("rate_hz");
+    const std::string motion = p.str("motion");
+    sine_ = motion == "sine";
+    poses_ = motion == "poses";
+    amp_ = p.num("amplitude");
+    freq_ = p.num("frequency");
+    pose_time_ = p.num("pose_time");
+    payload_ = p.num("payload");
+    payload_offset_ = vector_param(p, "payload_offset");
+    gravity_ = vector_param(p, "gravity");
+    noise_ = p.num("noise");
+    seed_ = static_cast<uint64_t>(p.integer("seed"));
+    signal_rate_ = p.num("signal_rate_hz");
+    const std::vector<std::string> moving = sf::joint_channels(r);
+    rest_.assign(moving.size(), 0.0);
+    size_t qi = 0;
+    for (const sf_joint* j : sf::joints(r))
+      if (j->type != SF_JOINT_FIXED) names_.push_back(j->name), ++qi;
+    for (const auto& e : p.map("joints")) {
+      size_t k = 0;
+      while (k < names_.size() && names_[k] != e.name) ++k;
+      if (k == names_.size())
+        throw sf::ParamError("joints." + e.name, "not a moving joint of the robot");
+      const std::string* v = e.find("");
+      char* end = nullptr;
+      rest_[k] = v ? std::strtod(v->c_str(), &end) : NAN;
+      if (!v || v->empty() || *end || !std::isfinite(rest_[k]) || std::fabs(rest_[k]) > 100)
+        throw sf::ParamError("joints." + e.name, "expected a number (rad or m), found '" + (v ? *v : "a map") + "'");
+    }
+    read_poses(p.list("poses"));
+    for (const sf_flexible_link* f : sf::flexible_links(r)) sections_.push_back(sf::sim::section(f->geometry));
+    outputs_ = sf::channels::robot_scan(r);
+    truth_col_ = outputs_.size();
+    for (const sf_flexible_link* f : sf::flexible_links(r))
+      for (const char* q : sf::channels::kTipNames) outputs_.push_back(std::string("true_") + f->prefix + "_" + q);
+    for (const char* t : {"true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"}) outputs_.push_back(t);
+  }
+
+  void start() override {
+    rng_.seed(seed_);
+    normal_.reset();
+    produced_ = 0;
+    t0_ns_ = 0;
+    dt_ = max_rate_ ? 1 / signal_rate_ : 1 / rate_;
+    cols_.resize(outputs_.size());
+  }
+
+  int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
+    const int64_t now = sf::mono_ns();
+    if (t0_ns_ == 0) t0_ns_ = now;
+    uint64_t due = max;
+    if (!max_rate_) {
+      const uint64_t total = static_cast<uint64_t>(static_cast<double>(now - t0_ns_) * 1e-9 * rate_) + 1;
+      due = total > produced_ ? std::min<uint64_t>(total - produced_, max) : 0;
+      if (due == 0) {
+        const int64_t next = t0_ns_ + static_cast<int64_t>(static_cast<double>(produced_) / rate_ * 1e9);
+        const int64_t until = std::min(next, now + timeout_ns);
+        if (until > now) sf::sleep_until_ns(until);
+        return SF_OK;
+      }
+    }
+    const int64_t taken = sf::mono_ns();
+    const uint32_t first = b.n;
+    for (size_t c = 0; c < outputs_.size(); ++c) cols_[c] = sf::column(b, out_col(c));
+    for (uint64_t k = 0; k < due; ++k) {
+      write_scan(first + static_cast<uint32_t>(k), produced_ + k);
+      b.seq[first + k] = produced_ + k;
+      b.t_ns[first + k] = taken;
+    }
+    produced_ += due;
+    b.n = first + static_cast<uint32_t>(due);
+    return SF_OK;
+  }
+
+ private:
+  void read_poses(const std::vector<std::string>& list) {
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string key = "poses[" + std::to_string(i) + "]";
+      std::vector<double> v;
+      const char* s = list[i].c_str();
+      char* end = nullptr;
+      for (double x = std::strtod(s, &end); end != s; x = std::strtod(s, &end)) {
+        if (!std::isfinite(x) || std::fabs(x) > 1000) throw sf::ParamError(key, "a value out of range: '" + list[i] + "'");
+        v.push_back(x);
+        s = end;
+      }
+      while (*s == ' ') ++s;
+      if (*s || (v.size() != rest_.size() && v.size() != rest_.size() + 1))
+        throw sf::ParamError(key, "expected " + std::to_string(rest_.size()) + " joint values (then a payload), found '" +
+                                      list[i] + "'");
+      if (v.size() > rest_.size() && !(v.back() >= 0)) throw sf::ParamError(key, "a payload is a mass >= 0 kg");
+      if (v.size() == rest_.size()) v.push_back(-1);  // the node's payload
+      poses_list_.push_back(v);
+    }
+    if (poses_ && poses_list_.empty()) throw sf::ParamError("poses", "motion: poses needs at least one pose");
+  }
+
+  // The joints and payload at time t.
+  void pose(double t, std::vector<double>& q, double& payload) const {
+    q = rest_;
+    payload = payload_;
+    if (sine_)
+      for (size_t k = 0; k < q.size(); ++k)
+        q[k] += amp_ * std::sin(2 * M_PI * freq_ * t - static_cast<double>(k) * M_PI / 2);
+    if (poses_) {
+      const auto& ps = poses_list_[static_cast<size_t>(std::fmod(std::floor(t / pose_time_), poses_list_.size()))];
+      std::copy(ps.begin(), ps.end() - 1, q.begin());
+      if (ps.back() >= 0) payload = ps.back();
+    }
+  }
+
+  // Statics in the nominal pose: each flexible link's loads in its frame.
+  std::vector<LinkLoad> loads(const sf::sim::ArmPose& pose, double payload) const {
+    struct Mass {
+      V3 at;
+      double kg;
+    };
+    std::vector<Mass> masses;  // beyond each link: every later link's and the payload
+    std::vector<double> mass_of;
+    for (uint32_t f = 0; f < robot_.n_flexible; ++f) {
+      const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
+      mass_of.push_back(fl.material.density * sections_[f].area);  // kg/m
+      const double L = fl.geometry.length;
+      masses.push_back({pose.link[fl.joint] * V3(L / 2, 0, 0), mass_of.back() * L});
+    }
+    const V3 payload_at = pose.eecp * payload_offset_;
+    std::vector<LinkLoad> out;
+    for (uint32_t f = 0; f < robot_.n_flexible; ++f) {
+      const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
+      const sf::sim::Iso& frame = pose.link[fl.joint];
+      const V3 tip = frame * V3(fl.geometry.length, 0, 0);
+      V3 force = payload * gravity_, moment = (payload_at - tip).cross(payload * gravity_);
+      for (uint32_t g = f + 1; g < robot_.n_flexible; ++g) {
+        force += masses[g].kg * gravity_;
+        moment += (masses[g].at - tip).cross(masses[g].kg * gravity_);
+      }
+      const Eigen::Matrix3d to_local = frame.linear().transpose();
+      out.push_back({to_local * (mass_of[f] * gravity_), to_local * force, to_local * moment});
+    }
+    return out;
+  }
+
+  // One flexible link's gages from its loads (docs/model.md section 2's
+  // faces and rosettes), and its closed-form tip values (u v w tx ty tz).
+  void write_link(uint32_t f, const LinkLoad& ld, size_t i, V3& d, V3& r) {
+    const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
+    const sf_link_geometry& g = fl.geometry;
+    const sf::sim::Section& sec = sections_[f];
+    const double E = fl.material.youngs_modulus, G = fl.material.shear_modulus, nu = fl.material.poisson;
+    const double L = g.length, EIz = E * sec.inertia_z, EIy = E * sec.inertia_y, EA = E * sec.area;
+    // At x from the clamped end, with a = L - x: Mz = mz + a Fy + a^2 qy / 2,
+    // My = my - a Fz - a^2 qz / 2 (e_x x F), N = Fx + a qx, T = mx.
+    auto kv = [&](double x) {
+      const double a = L - x;
+      return (ld.moment.z() + a * ld.force.y() + a * a * ld.q.y() / 2) / EIz;
+    };
+    auto kw = [&](double x) {
+      const double a = L - x;
+      return -(ld.moment.y() - a * ld.force.z() - a * a * ld.q.z() / 2) / EIy;
+    };
+    auto axial = [&](double x) { return (ld.force.x() + (L - x) * ld.q.x()) / EA; };
+    const double gamma = sec.torsion_j > 0 ? ld.moment.x() * sec.shear_per_torque / G : 0.0;
+    namespace ch = sf::channels;
+    const size_t first = static_cast<size_t>(ch::scan_first_strain(robot_, static_cast<int>(f)));
+    const int n = static_cast<int>(g.n_sets);
+    for (int j = 0; j < n; ++j) {
+      const double x = g.gage_x[j], ea = axial(x), bend = kv(x) * g.h / 2, side = kw(x) * g.b / 2;
+      const double on_face[ch::kGagesPerSet] = {ea - bend, ea - side, ea + bend, ea + side};  // +y, +z, -y, -z
+      for (int k = 0; k < ch::kGagesPerSet; ++k) cols_[first + static_cast<size_t>(ch::gage_index(j, k))][i] = on_face[k] + gauss();
+    }
+    const double ea = axial(g.rosette_x), bend = kv(g.rosette_x) * g.h / 2;
+    for (int face = 0; face < ch::kRosettes; ++face) {
+      const double ex = face == ch::kRosettePlusY ? ea - bend : ea + bend;
+      const double ez = -nu * ex, gxz = face == ch::kRosettePlusY ? gamma : -gamma;
+      const double element[ch::kRosetteElements] = {ex, (ex + ez) / 2 + gxz / 2, ez};
+      for (int e = 0; e < ch::kRosetteElements; ++e)
+        cols_[first + static_cast<size_t>(ch::rosette_index(n, face, e))][i] = element[e] + gauss();
+    }
+    // Tip values: v = int kv (L - x), tz = int kv; w = int kw (L - x), ty = -int kw.
+    const double L2 = L * L, L3 = L2 * L, L4 = L3 * L;
+    d.x() = (ld.force.x() * L + ld.q.x() * L2 / 2) / EA;
+    d.y() = (ld.moment.z() * L2 / 2 + ld.force.y() * L3 / 3 + ld.q.y() * L4 / 8) / EIz;
+    d.z() = (-ld.moment.y() * L2 / 2 + ld.force.z() * L3 / 3 + ld.q.z() * L4 / 8) / EIy;
+    r.x() = sec.torsion_j > 0 ? ld.moment.x() * L / (G * sec.torsion_j) : 0.0;
+    r.y() = -(-ld.moment.y() * L + ld.force.z() * L2 / 2 + ld.q.z() * L3 / 6) / EIy;
+    r.z() = (ld.moment.z() * L + ld.force.y() * L2 / 2 + ld.q.y() * L3 / 6) / EIz;
+    const double tip[6] = {d.x(), d.y(), d.z(), r.x(), r.y(), r.z()};
+    for (int k = 0; k < 6; ++k) cols_[truth_col_ + 6 * f + static_cast<size_t>(k)][i] = tip[k];
+  }
+
+  void write_scan(uint32_t i, uint64_t k) {
+    const double t = static_cast<double>(k) * dt_;
+    double payload;
+    pose(t, q_, payload);
+    const sf::sim::ArmPose nominal = sf::sim::compose_arm(robot_, q_, nullptr, nullptr);
+    const std::vector<LinkLoad> ld = loads(nominal, payload);
+    cols_[0][i] = t;
+    for (size_t c = 0; c < q_.size(); ++c) cols_[1 + c][i] = q_[c];
+    const size_t n_act = robot_.n_actuators;
+    for (size_t c = 0; c < n_act; ++c) cols_[1 + q_.size() + c][i] = 0.0;  // strokes: not simulated
+    d_.resize(robot_.n_flexible);
+    r_.resize(robot_.n_flexible);
+    for (uint32_t f = 0; f < robot_.n_flexible; ++f) write_link(f, ld[f], i, d_[f], r_[f]);
+    const V3 p = sf::sim::compose_arm(robot_, q_, d_.data(), r_.data()).eecp.translation();
+    const V3 dp = p - nominal.eecp.translation();
+    const size_t tc = truth_col_ + 6 * robot_.n_flexible;
+    for (int c = 0; c < 3; ++c) {
+      cols_[tc + static_cast<size_t>(c)][i] = p[c];
+      cols_[tc + 3 + static_cast<size_t>(c)][i] = dp[c];
+    }
+  }
+
+  double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
+
+  sf_robot robot_;  // valid until destroy(): the host keeps what it points into
+  bool max_rate_ = false, sine_ = false, poses_ = false;
+  double rate_ = 0, amp_ = 0, freq_ = 0, pose_time_ = 1, payload_ = 0, noise_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
+  V3 payload_offset_, gravity_;
+  uint64_t seed_ = 1, produced_ = 0;
+  int64_t t0_ns_ = 0;
+  std::vector<double> rest_, q_;
+  std::vector<std::string> names_;
+  std::vector<std::vector<double>> poses_list_;
+  std::vector<sf::sim::Section> sections_;
+  std::vector<V3> d_, r_;
+  std::vector<double*> cols_;
+  size_t truth_col_ = 0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_;
+};
+
+}  // namespace
+
+STRAINFLOW_PLUGIN(SimArm, SF_KIND_DRIVER, "sim_arm", "1.0", "simulation",
+                  "any described arm as a loaded structure under gravity and a payload: gage strains and closed-form "
+                  "truth (docs/robots.md)",
+                  kParams)

@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: Apache-2.0
+// Arms other than the paper's, from their URDFs, through the real binary:
+// sim_arm -> lagrange or poly -> chain -> csv. The planar two-link arm
+// under its payload and its own weight against the frame's closed form,
+// worked out here from beam theory; both example arms' estimates against
+// the simulator's truth with gage noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kConfigs = fs::path(STRAINFLOW_SOURCE_DIR) / "pipeline_configs";
+
+using ArmTest = sf::test::TempDirTest;
+
+// The planar arm straight out along +x, gravity -z: both links bend down,
+// out of the arm's plane, about their y axes (EI = E h b^3 / 12, b the
+// side along z). Fore (L2 = 0.45 m) carries the payload P at e = 0.05 m
+// beyond its tip (the gripper) and its own weight q2; upper (L1 = 0.6 m)
+// carries all of that at its tip and its own weight q1. Cantilever
+// formulas: w = -(F L^3/3 + M L^2/2 + q L^4/8) / EI, slope
+// th = -(F L^2/2 + M L + q L^3/6) / EI; to first order the EECP drops by
+// w1 + th1 (L2 + e) + w2 + th2 e.
+TEST_F(ArmTest, PlanarTwoLinkSagsAsTheFramesClosedFormSays) {
+  const double E = 69.0e9, rho = 2700, P = 2, g = 9.81;
+  const double L1 = 0.60, L2 = 0.45, e = 0.05;
+  const double h1 = 0.030, b1 = 0.012, h2 = 0.025, b2 = 0.010;
+  const double EI1 = E * h1 * b1 * b1 * b1 / 12, EI2 = E * h2 * b2 * b2 * b2 / 12;
+  const double q1 = rho * h1 * b1 * g, q2 = rho * h2 * b2 * g;
+  const double F2 = P * g, M2 = P * g * e;
+  const double w2 = -(F2 * L2 * L2 * L2 / 3 + M2 * L2 * L2 / 2 + q2 * L2 * L2 * L2 * L2 / 8) / EI2;
+  const double th2 = -(F2 * L2 * L2 / 2 + M2 * L2 + q2 * L2 * L2 * L2 / 6) / EI2;
+  const double F1 = F2 + q2 * L2, M1 = F2 * (L2 + e) + q2 * L2 * L2 / 2;
+  const double w1 = -(F1 * L1 * L1 * L1 / 3 + M1 * L1 * L1 / 2 + q1 * L1 * L1 * L1 * L1 / 8) / EI1;
+  const double th1 = -(F1 * L1 * L1 / 2 + M1 * L1 + q1 * L1 * L1 * L1 / 6) / EI1;
+  const double dz = w1 + th1 * (L2 + e) + w2 + th2 * e;
+  const std::string csv = (dir_ / "planar.csv").string();
+  std::string out;
+  ASSERT_EQ(cli({"run", (kConfigs / "planar_two_link.yaml").string(), "--set", "nodes.acquire.motion=hold", "--set",
+                 "nodes.acquire.rate_hz=max", "--set", "nodes.rbme.variant=superposition", "--set",
+                 "nodes.csv.path=" + csv, "--set",
+                 "nodes.csv.extra=[true_upper_w, true_upper_ty, true_fore_w, true_dz]", "--scans", "100"},
+                &out),
+            0)
+      << out;
+  const sf::test::Table t = sf::test::read_table(csv);
+  ASSERT_EQ(t.rows.size(), 100u);
+  // The simulator's tips are the cantilever formulas (ty = -dw/dx).
+  EXPECT_NEAR(t.at(0, "true_upper_w"), w1, 1e-12 * std::abs(w1));
+  EXPECT_NEAR(t.at(0, "true_upper_ty"), -th1, 1e-12 * std::abs(th1));
+  EXPECT_NEAR(t.at(0, "true_fore_w"), w2, 1e-12 * std::abs(w2));
+  // lagrange recovers them (the moments are quadratic along each link),
+  // and the first-order chain adds them up as the closed form does.
+  EXPECT_NEAR(t.at(0, "upper_w"), w1, 1e-9 * std::abs(w1));
+  EXPECT_NEAR(t.at(0, "dz"), dz, 1e-9 * std::abs(dz));
+  EXPECT_NEAR(t.at(0, "dx"), 0, 1e-9 * std::abs(dz));
+  // The simulator's EECP composes rotations exactly: the same to first
+  // order (|th| ~ 0.05 here, the rest within th^2 (L1 + L2)).
+  EXPECT_NEAR(t.at(0, "true_dz"), dz, th1 * th1 * (L1 + L2 + e));
+  EXPECT_GT(std::abs(dz), 0.02);  // a deflection worth measuring: 3.6 cm
+}
+
+// Both example arms, swinging, with gage noise: the EECP estimate against
+// the simulator's truth, as the paper's arm's accuracy tests do. Without
+// noise the static loads' moments are polynomials the fits take exactly;
+// with it the error grows with the lever arms over the strains: the
+// excavator's stiff boom (3.5 m of reach, a few tens of microstrain) needs
+// a quieter board than the bench arm for the same 2.5%.
+TEST_F(ArmTest, ExampleArmsTrackTheirTruthThroughNoise) {
+  for (const auto& [arm, noise] : {std::pair{"planar_two_link", "2e-6"}, std::pair{"excavator_boom", "2e-7"}}) {
+    for (const char* n : {"0", noise}) {
+    const std::string csv = (dir_ / (std::string(arm) + ".csv")).string();
+    std::string out;
+    ASSERT_EQ(cli({"run", (kConfigs / (std::string(arm) + ".yaml")).string(), "--set", "nodes.acquire.rate_hz=max",
+                   "--set", std::string("nodes.acquire.noise=") + n, "--set", "nodes.acquire.signal_rate_hz=100", "--set",
+                   "nodes.csv.path=" + csv, "--scans", "2000"},
+                  &out),
+              0)
+        << arm << ": " << out;
+    const sf::test::Table t = sf::test::read_table(csv);
+    ASSERT_EQ(t.rows.size(), 2000u) << arm;
+    double worst = 0, biggest = 0, moved = 0;
+    for (size_t r = 0; r < t.rows.size(); ++r) {
+      double err2 = 0, d2 = 0;
+      for (const char* c : {"x", "y", "z"}) {
+        const double d = t.at(r, c) - t.at(r, std::string("true_") + c);
+        err2 += d * d;
+      }
+      d2 = t.at(r, "true_dz") * t.at(r, "true_dz");
+      worst = std::max(worst, std::sqrt(err2));
+      biggest = std::max(biggest, std::sqrt(d2));
+      moved = std::max(moved, std::abs(t.at(r, "x") - t.at(0, "x")));
+    }
+    EXPECT_GT(moved, 0.05) << arm << ": the arm swings";
+    EXPECT_GT(biggest, 1e-3) << arm << ": it sags measurably";
+    EXPECT_LT(worst, std::string(n) == "0" ? 1e-12 : 0.025 * biggest)
+        << arm << " with noise " << n << ": worst EECP error " << worst << " m of a sag of " << biggest << " m";
+    }
+  }
+}
+
+}  // namespace
