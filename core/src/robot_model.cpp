@@ -122,7 +122,7 @@ RobotModel model_of_paper_robot(const sf_paper_arm& r) {
     const std::string name = ch::kLinkPrefix[l];
     f.link = name.substr(0, 2);  // "l2_" -> "l2"
     f.prefix = f.link;
-    f.joint = static_cast<size_t>(l + 1);
+    f.joint = static_cast<size_t>(l) + 1;
     f.geometry = l == 0 ? r.link2 : r.link3;
     f.material = m.material;
     f.pinned = l == 0 && !r.joint2_rigid;

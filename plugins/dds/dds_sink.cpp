@@ -46,10 +46,12 @@ class DdsSink : public sf::Node {
     pack_ = p.flag("pack");
     switch (topic_) {
       case sf::dds::Topic::kState:
+        (void)sf::paper_arm(robot);  // the State type's fields are the paper's arm's (docs/robots.md)
         inputs_ = {"t"};
         for (auto& c : sf::channels::global_outputs()) inputs_.push_back(c);
         break;
       case sf::dds::Topic::kTips:
+        (void)sf::paper_arm(robot);  // Tips has l2 and l3
         inputs_ = sf::channels::all_tips();
         break;
       default:

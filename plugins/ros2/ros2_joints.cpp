@@ -34,8 +34,9 @@ namespace ch = sf::channels;
 constexpr sf_param_desc kParams[] = {
     sf::param_string("topic", "joint_states", "the JointState topic's ROS 2 name (DDS topic rt/<topic>)"),
     sf::param_int("domain", "", "0", 0, 230, "DDS domain id (ROS_DOMAIN_ID)"),
-    sf::param_list("names", "yaw,shoulder,elbow",
-                   "the JointState names of yaw, shoulder and elbow, in that order ('-': keep that encoder channel)"),
+    sf::param_list("names", "",
+                   "the JointState names of the robot's moving joints, in chain order ('-': keep that encoder "
+                   "channel); default: the URDF's joint names (yaw, shoulder, elbow on the paper's arm)"),
     sf::param_enum("reliability", "reliable|best_effort", "reliable", "the reader's (ROS 2's default is reliable)"),
     sf::param_double("max_age_ms", "ms", "50", 0, 60000, "a scan farther than this from every sample is flagged"),
     sf::param_double("wait_ms", "ms", "5000", 0, 600000, "at start, wait this long for the first JointState"),
@@ -46,22 +47,32 @@ constexpr size_t kHistory = 4096;  // JointState samples kept (4 s at 1 kHz)
 
 class Ros2Joints : public sf::Node {
  public:
-  Ros2Joints(const sf::Params& p, const sf_robot&) {
+  Ros2Joints(const sf::Params& p, const sf_robot& robot) {
     const std::string t = p.str("topic");
     if (const std::string why = sf::ros2::namespace_error(t); !why.empty() || t.empty())
       throw sf::ParamError("topic", t.empty() ? "an empty topic name" : why);
     topic_ = "rt/" + t;
     domain_ = static_cast<uint32_t>(p.integer("domain"));
-    const std::vector<std::string> names = p.list("names");
-    if (names.size() != ch::kJoints)
-      throw sf::ParamError("names", "expected " + std::to_string(ch::kJoints) +
-                                        " names (yaw, shoulder, elbow), found " + std::to_string(names.size()));
-    for (int k = 0; k < ch::kJoints; ++k) {
+    // One name per moving joint of the robot, in chain order; by default
+    // the URDF's own joint names, which a JointState publisher for the
+    // same URDF uses.
+    std::vector<std::string> names = p.list("names"), urdf;
+    const std::vector<std::string> channels = sf::joint_channels(robot);
+    for (const sf_joint* j : sf::joints(robot))
+      if (j->type != SF_JOINT_FIXED) urdf.push_back(j->name);
+    if (names.empty()) names = urdf;
+    if (names.size() != channels.size()) {
+      std::string list;
+      for (const auto& c : channels) list += (list.empty() ? "" : ", ") + c;
+      throw sf::ParamError("names", "expected " + std::to_string(channels.size()) + " names (" + list + "), found " +
+                                        std::to_string(names.size()));
+    }
+    for (size_t k = 0; k < names.size(); ++k) {
       if (names[k] == "-") continue;
       if (names[k].empty()) throw sf::ParamError("names", "an empty joint name (use '-' to keep the encoder channel)");
       joint_names_.push_back(names[k]);
-      inputs_.push_back(ch::kJointNames[k]);
-      outputs_.push_back(ch::kJointNames[k]);  // shadows the encoder's channel
+      inputs_.push_back(channels[k]);
+      outputs_.push_back(channels[k]);  // shadows the encoder's channel
     }
     if (joint_names_.empty()) throw sf::ParamError("names", "every joint is '-': nothing to replace");
     reliable_ = p.str("reliability") == "reliable";

@@ -85,6 +85,7 @@ class View : public sf::Node {
 
  public:
   View(const sf::Params& p, const sf_robot& robot) : robot_(robot) {
+    (void)sf::paper_arm(robot);  // the page draws the paper's arm (docs/robots.md)
     inputs_ = {"*"};
     cfg_.port = static_cast<uint16_t>(p.integer("port"));
     cfg_.bind = p.str("bind");
