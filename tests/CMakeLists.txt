@@ -33,7 +33,7 @@ strainflow_test(test_hostile SOURCES integration/test_hostile.cpp LABELS "integr
 add_dependencies(test_hostile strainflow sf_sim sf_record sf_replay sf_csv sf_condition sf_lagrange sf_chain sf_global)
 strainflow_test(test_recording SOURCES integration/test_recording.cpp LABELS "integration")
 target_link_libraries(test_recording PRIVATE strainflow_recording)
-add_dependencies(test_recording strainflow sf_sim sf_record sf_replay sf_csv)
+add_dependencies(test_recording strainflow sf_sim sf_sim_arm sf_lagrange sf_chain sf_record sf_replay sf_csv)
 strainflow_test(test_condition_cli SOURCES integration/test_condition_cli.cpp LABELS "integration")
 add_dependencies(test_condition_cli strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)
 strainflow_test(test_udp SOURCES integration/test_udp.cpp LABELS "integration")

@@ -12,6 +12,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -67,6 +68,27 @@ int nesting_depth(const std::string& s) {
     }
   }
   return deepest;
+}
+
+// TinyXML (2.6) steps over a UTF-8 sequence by its lead byte's length,
+// past the end of the text when the sequence is cut short or the byte
+// lies: a crafted file reads out of bounds. Only whole, valid UTF-8
+// without NUL reaches it. "" if so, else what is wrong and where.
+std::string utf8_error(const std::string& s, Loc& at) {
+  at = {1, 1};
+  size_t line_start = 0;
+  for (size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    at.col = static_cast<int>(i - line_start) + 1;
+    if (c == '\n') ++at.line, line_start = i + 1;
+    if (c == 0) return "a NUL byte";
+    size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return "bytes that are not UTF-8";
+    for (size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return "bytes that are not UTF-8";
+    i += n;
+  }
+  return "";
 }
 
 // urdfdom reports through console_bridge; its messages are kept for the
@@ -148,6 +170,52 @@ RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Join
   return j;
 }
 
+// A joint from a link to itself, a link with two parents, or joints that
+// lead back to where they start: refused here, at the joint's line, before
+// urdfdom (whose tree of shared pointers would then hold itself and never
+// be freed). Each link is walked up once: linear in the joints.
+void refuse_cycles(const Source& src, const TiXmlElement* robot) {
+  struct Up {
+    std::string parent;
+    const TiXmlElement* joint;
+  };
+  std::map<std::string, Up> parent;  // child link -> its joint
+  auto name_of = [](const TiXmlElement* e) {
+    return std::string("joint '") + (e->Attribute("name") ? e->Attribute("name") : "?") + "'";
+  };
+  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
+    const TiXmlElement* pe = e->FirstChildElement("parent");
+    const TiXmlElement* ce = e->FirstChildElement("child");
+    const char* p = pe ? pe->Attribute("link") : nullptr;
+    const char* c = ce ? ce->Attribute("link") : nullptr;
+    if (!p || !c) continue;  // urdfdom says what is missing
+    const Loc at{e->Row(), e->Column()};
+    if (std::string(p) == c) src.fail(at, name_of(e), std::string("joins link '") + c + "' to itself");
+    const auto [it, fresh] = parent.emplace(c, Up{p, e});
+    if (!fresh)
+      src.fail(at, name_of(e),
+               std::string("link '") + c + "' is already the child of " + name_of(it->second.joint) + " (line " +
+                   std::to_string(it->second.joint->Row()) + "): a link has one parent");
+  }
+  std::map<std::string, int> state;  // 1: on the walk now, 2: known to reach a root
+  for (const auto& [start, up] : parent) {
+    std::vector<std::string> walk;
+    std::string at = start;
+    while (parent.count(at) && state[at] == 0) {
+      state[at] = 1;
+      walk.push_back(at);
+      at = parent.at(at).parent;
+    }
+    if (parent.count(at) && state[at] == 1) {
+      std::string trail = at;
+      for (auto w = walk.rbegin(); w != walk.rend() && *w != at; ++w) trail = *w + " -> " + trail;
+      const TiXmlElement* e = parent.at(at).joint;
+      src.fail(Loc{e->Row(), e->Column()}, name_of(e), "the joints form a cycle: " + at + " -> " + trail);
+    }
+    for (const auto& w : walk) state[w] = 2;
+  }
+}
+
 }  // namespace
 
 UrdfTree read_urdf(const std::string& path) {
@@ -155,8 +223,17 @@ UrdfTree read_urdf(const std::string& path) {
   t.file = path;
   t.text = read_config_file(path, "URDF file");
   const Source src{path, {}};
+  Loc bad;
+  if (const std::string why = utf8_error(t.text, bad); !why.empty()) src.fail(bad, "", why + ": not a URDF");
   if (nesting_depth(t.text) > kMaxNesting)
     src.fail(Loc{}, "", "elements nested more than " + std::to_string(kMaxNesting) + " deep: not a URDF");
+  TiXmlDocument doc;
+  doc.Parse(t.text.c_str(), nullptr, TIXML_ENCODING_UTF8);
+  const TiXmlElement* robot = doc.FirstChildElement("robot");  // what urdfdom reads
+  if (doc.Error() || !robot)
+    src.fail(Loc{doc.ErrorRow(), doc.ErrorCol()}, "",
+             std::string("not XML: ") + (doc.Error() ? doc.ErrorDesc() : "empty"));
+  refuse_cycles(src, robot);
   urdf::ModelInterfaceSharedPtr model;
   {
     const std::lock_guard<std::mutex> turn(parse_turn());
@@ -173,10 +250,6 @@ UrdfTree read_urdf(const std::string& path) {
       src.fail(Loc{}, "",
                "urdfdom refuses it: " + (capture.first().empty() ? std::string("not a URDF") : capture.first()));
   }
-  TiXmlDocument doc;
-  doc.Parse(t.text.c_str(), nullptr, TIXML_ENCODING_UTF8);
-  const TiXmlElement* robot = doc.RootElement();
-  if (doc.Error() || !robot) src.fail(Loc{}, "", "not a URDF (urdfdom read it, TinyXML does not)");
   t.name = model->getName();
   t.root = model->getRoot() ? model->getRoot()->name : "";
   std::set<std::string> seen;

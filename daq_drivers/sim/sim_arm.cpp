@@ -96,8 +96,7 @@ class SimArm : public sf::Node {
     for (const auto& e : p.map("joints")) {
       size_t k = 0;
       while (k < names_.size() && names_[k] != e.name) ++k;
-      if (k == names_.size())
-        throw sf::ParamError("joints." + e.name, "not a moving joint of the robot");
+      if (k == names_.size()) throw sf::ParamError("joints." + e.name, "not a moving joint of the robot");
       const std::string* v = e.find("");
       char* end = nullptr;
       rest_[k] = v ? std::strtod(v->c_str(), &end) : NAN;
@@ -157,14 +156,15 @@ class SimArm : public sf::Node {
       const char* s = list[i].c_str();
       char* end = nullptr;
       for (double x = std::strtod(s, &end); end != s; x = std::strtod(s, &end)) {
-        if (!std::isfinite(x) || std::fabs(x) > 1000) throw sf::ParamError(key, "a value out of range: '" + list[i] + "'");
+        if (!std::isfinite(x) || std::fabs(x) > 1000)
+          throw sf::ParamError(key, "a value out of range: '" + list[i] + "'");
         v.push_back(x);
         s = end;
       }
       while (*s == ' ') ++s;
       if (*s || (v.size() != rest_.size() && v.size() != rest_.size() + 1))
-        throw sf::ParamError(key, "expected " + std::to_string(rest_.size()) + " joint values (then a payload), found '" +
-                                      list[i] + "'");
+        throw sf::ParamError(key, "expected " + std::to_string(rest_.size()) +
+                                      " joint values (then a payload), found '" + list[i] + "'");
       if (v.size() > rest_.size() && !(v.back() >= 0)) throw sf::ParamError(key, "a payload is a mass >= 0 kg");
       if (v.size() == rest_.size()) v.push_back(-1);  // the node's payload
       poses_list_.push_back(v);
@@ -243,7 +243,8 @@ class SimArm : public sf::Node {
     for (int j = 0; j < n; ++j) {
       const double x = g.gage_x[j], ea = axial(x), bend = kv(x) * g.h / 2, side = kw(x) * g.b / 2;
       const double on_face[ch::kGagesPerSet] = {ea - bend, ea - side, ea + bend, ea + side};  // +y, +z, -y, -z
-      for (int k = 0; k < ch::kGagesPerSet; ++k) cols_[first + static_cast<size_t>(ch::gage_index(j, k))][i] = on_face[k] + gauss();
+      for (int k = 0; k < ch::kGagesPerSet; ++k)
+        cols_[first + static_cast<size_t>(ch::gage_index(j, k))][i] = on_face[k] + gauss();
     }
     const double ea = axial(g.rosette_x), bend = kv(g.rosette_x) * g.h / 2;
     for (int face = 0; face < ch::kRosettes; ++face) {

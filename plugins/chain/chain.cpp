@@ -74,32 +74,21 @@ class GeneralChain {
   sf::est::KinChain::Output o_;
 };
 
-bool paper_shaped(const sf_robot& r) {
-  sf_paper_arm a;
-  return sf::paper_arm_of(r, a).empty();
-}
-
 class Chain : public sf::Node {
  public:
-  Chain(const sf::Params& p, const sf_robot& r) : Chain(p, paper_shaped(r) ? sf::paper_arm(r) : sf_paper_arm{}) {
-    if (paper_shaped(r)) return;
+  Chain(const sf::Params& p, const sf_robot& r) {
+    exact_ = p.str("variant") == "exact";
+    actuators_ = p.flag("actuators");
+    sf_paper_arm arm;
+    if (sf::paper_arm_of(r, arm).empty()) {
+      paper_arm(arm);
+      return;
+    }
     if (actuators_)
       throw sf::ParamError("actuators", "true takes the paper's arm only, so far; this arm's encoders must see them");
     general_ = std::make_unique<GeneralChain>(r, exact_);
     inputs_ = general_->inputs(r);
     outputs_ = general_->outputs();
-  }
-  Chain(const sf::Params& p, const sf_paper_arm& robot) : geom_(sf::est::ChainGeometry::from(robot)) {
-    exact_ = p.str("variant") == "exact";
-    actuators_ = p.flag("actuators");
-    if (robot.struct_size == 0) return;  // not the paper's arm: the general chain, above
-    if (actuators_ && (robot.act_ab.a <= 0 || robot.act_de.a <= 0))
-      throw sf::ParamError("actuators", "true needs actuators.ab and actuators.de in the robot file");
-    inputs_ = {"shoulder", "elbow"};
-    for (auto& s : sf::channels::all_tips()) inputs_.push_back(s);
-    if (actuators_)
-      for (auto& s : sf::channels::actuators()) inputs_.push_back(s);
-    outputs_ = sf::channels::chain_outputs();
   }
 
   void bind(const sf_binding& b) override {
@@ -122,6 +111,18 @@ class Chain : public sf::Node {
   }
 
  private:
+  // The paper's arm: its own chain (chain.hpp), in the arm plane P.
+  void paper_arm(const sf_paper_arm& robot) {
+    geom_ = sf::est::ChainGeometry::from(robot);
+    if (actuators_ && (robot.act_ab.a <= 0 || robot.act_de.a <= 0))
+      throw sf::ParamError("actuators", "true needs actuators.ab and actuators.de in the robot file");
+    inputs_ = {"shoulder", "elbow"};
+    for (auto& s : sf::channels::all_tips()) inputs_.push_back(s);
+    if (actuators_)
+      for (auto& s : sf::channels::actuators()) inputs_.push_back(s);
+    outputs_ = sf::channels::chain_outputs();
+  }
+
   template <bool Exact, bool Actuators>
   int run(sf_block& b) {
     namespace ch = sf::channels;

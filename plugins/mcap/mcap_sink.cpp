@@ -49,7 +49,10 @@ class McapSink : public sf::Node {
 
  public:
   McapSink(const sf::Params& p, const sf_robot& robot)
-      : path_(p.str("path")), calibration_(p.str("calibration")), tip_names_(sf::channels::all_tips(robot)) {
+      : robot_(robot),
+        path_(p.str("path")),
+        calibration_(p.str("calibration")),
+        tip_names_(sf::channels::all_tips(robot)) {
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");
     inputs_ = {"*"};
     opts_.compression = p.str("compression") == "none" ? "" : p.str("compression");
@@ -64,7 +67,7 @@ class McapSink : public sf::Node {
   void bind(const sf_binding& b) override {
     namespace ch = sf::channels;
     Node::bind(b);
-    sf::rec::header_from_binding(b, calibration_, header_, cols_);
+    sf::rec::header_from_binding(b, calibration_, header_, cols_, &robot_);
     auto col_of = [&](const std::string& n) -> int32_t {
       for (uint32_t i = 0; i < b.n_visible; ++i)
         if (n == b.visible_names[i]) return b.visible_cols[i];
@@ -215,6 +218,7 @@ class McapSink : public sf::Node {
     w_->writer().write(stats_channel_, stats_sequence_++, t, t, o.data(), o.size());
   }
 
+  sf_robot robot_;  // valid until destroy(): for the joints' units
   std::string path_, calibration_;
   std::vector<std::string> tip_names_;  // every flexible link's tips, the robot's order
   sf::mcap::WriterOptions opts_;

@@ -25,15 +25,15 @@ class Record : public sf::Node {
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
 
  public:
-  Record(const sf::Params& p, const sf_robot&)
-      : path_(p.str("path")), sync_s_(p.num("sync_s")), calibration_(p.str("calibration")) {
+  Record(const sf::Params& p, const sf_robot& robot)
+      : robot_(robot), path_(p.str("path")), sync_s_(p.num("sync_s")), calibration_(p.str("calibration")) {
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");
     inputs_ = {"*"};
   }
 
   void bind(const sf_binding& b) override {
     Node::bind(b);
-    sf::rec::header_from_binding(b, calibration_, header_, cols_);
+    sf::rec::header_from_binding(b, calibration_, header_, cols_, &robot_);
   }
 
   void start() override {
@@ -56,6 +56,7 @@ class Record : public sf::Node {
   void stop() override { w_.reset(); }
 
  private:
+  sf_robot robot_;  // valid until destroy(): for the joints' units
   std::string path_;
   double sync_s_;
   std::string calibration_;

@@ -42,12 +42,12 @@ TEST_F(ArmTest, PlanarTwoLinkSagsAsTheFramesClosedFormSays) {
   const double dz = w1 + th1 * (L2 + e) + w2 + th2 * e;
   const std::string csv = (dir_ / "planar.csv").string();
   std::string out;
-  ASSERT_EQ(cli({"run", (kConfigs / "planar_two_link.yaml").string(), "--set", "nodes.acquire.motion=hold", "--set",
-                 "nodes.acquire.rate_hz=max", "--set", "nodes.rbme.variant=superposition", "--set",
-                 "nodes.csv.path=" + csv, "--set",
-                 "nodes.csv.extra=[true_upper_w, true_upper_ty, true_fore_w, true_dz]", "--scans", "100"},
-                &out),
-            0)
+  ASSERT_EQ(
+      cli({"run", (kConfigs / "planar_two_link.yaml").string(), "--set", "nodes.acquire.motion=hold", "--set",
+           "nodes.acquire.rate_hz=max", "--set", "nodes.rbme.variant=superposition", "--set", "nodes.csv.path=" + csv,
+           "--set", "nodes.csv.extra=[true_upper_w, true_upper_ty, true_fore_w, true_dz]", "--scans", "100"},
+          &out),
+      0)
       << out;
   const sf::test::Table t = sf::test::read_table(csv);
   ASSERT_EQ(t.rows.size(), 100u);
@@ -75,32 +75,32 @@ TEST_F(ArmTest, PlanarTwoLinkSagsAsTheFramesClosedFormSays) {
 TEST_F(ArmTest, ExampleArmsTrackTheirTruthThroughNoise) {
   for (const auto& [arm, noise] : {std::pair{"planar_two_link", "2e-6"}, std::pair{"excavator_boom", "2e-7"}}) {
     for (const char* n : {"0", noise}) {
-    const std::string csv = (dir_ / (std::string(arm) + ".csv")).string();
-    std::string out;
-    ASSERT_EQ(cli({"run", (kConfigs / (std::string(arm) + ".yaml")).string(), "--set", "nodes.acquire.rate_hz=max",
-                   "--set", std::string("nodes.acquire.noise=") + n, "--set", "nodes.acquire.signal_rate_hz=100", "--set",
-                   "nodes.csv.path=" + csv, "--scans", "2000"},
-                  &out),
-              0)
-        << arm << ": " << out;
-    const sf::test::Table t = sf::test::read_table(csv);
-    ASSERT_EQ(t.rows.size(), 2000u) << arm;
-    double worst = 0, biggest = 0, moved = 0;
-    for (size_t r = 0; r < t.rows.size(); ++r) {
-      double err2 = 0, d2 = 0;
-      for (const char* c : {"x", "y", "z"}) {
-        const double d = t.at(r, c) - t.at(r, std::string("true_") + c);
-        err2 += d * d;
+      const std::string csv = (dir_ / (std::string(arm) + ".csv")).string();
+      std::string out;
+      ASSERT_EQ(cli({"run", (kConfigs / (std::string(arm) + ".yaml")).string(), "--set", "nodes.acquire.rate_hz=max",
+                     "--set", std::string("nodes.acquire.noise=") + n, "--set", "nodes.acquire.signal_rate_hz=100",
+                     "--set", "nodes.csv.path=" + csv, "--scans", "2000"},
+                    &out),
+                0)
+          << arm << ": " << out;
+      const sf::test::Table t = sf::test::read_table(csv);
+      ASSERT_EQ(t.rows.size(), 2000u) << arm;
+      double worst = 0, biggest = 0, moved = 0;
+      for (size_t r = 0; r < t.rows.size(); ++r) {
+        double err2 = 0, d2 = 0;
+        for (const char* c : {"x", "y", "z"}) {
+          const double d = t.at(r, c) - t.at(r, std::string("true_") + c);
+          err2 += d * d;
+        }
+        d2 = t.at(r, "true_dz") * t.at(r, "true_dz");
+        worst = std::max(worst, std::sqrt(err2));
+        biggest = std::max(biggest, std::sqrt(d2));
+        moved = std::max(moved, std::abs(t.at(r, "x") - t.at(0, "x")));
       }
-      d2 = t.at(r, "true_dz") * t.at(r, "true_dz");
-      worst = std::max(worst, std::sqrt(err2));
-      biggest = std::max(biggest, std::sqrt(d2));
-      moved = std::max(moved, std::abs(t.at(r, "x") - t.at(0, "x")));
-    }
-    EXPECT_GT(moved, 0.05) << arm << ": the arm swings";
-    EXPECT_GT(biggest, 1e-3) << arm << ": it sags measurably";
-    EXPECT_LT(worst, std::string(n) == "0" ? 1e-12 : 0.025 * biggest)
-        << arm << " with noise " << n << ": worst EECP error " << worst << " m of a sag of " << biggest << " m";
+      EXPECT_GT(moved, 0.05) << arm << ": the arm swings";
+      EXPECT_GT(biggest, 1e-3) << arm << ": it sags measurably";
+      EXPECT_LT(worst, std::string(n) == "0" ? 1e-12 : 0.025 * biggest)
+          << arm << " with noise " << n << ": worst EECP error " << worst << " m of a sag of " << biggest << " m";
     }
   }
 }

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "test_support.hpp"
@@ -106,6 +107,31 @@ TEST_F(RecordingTest, HeaderCarriesChannelsUnitsRobotAndGraph) {
   EXPECT_EQ(h.units[6], "m/m");  // l2_s1_g1
   EXPECT_NE(h.robot.find("unlv_three_link"), std::string::npos);
   EXPECT_NE(h.graph.find("plugin: record"), std::string::npos);
+}
+
+// Another arm's recording (docs/robots.md): units by the robot, strains
+// by the pattern of their names whatever the link is called.
+TEST_F(RecordingTest, AnyArmsChannelsGetTheirUnits) {
+  const std::string rec = (dir_ / "planar.sfrec").string();
+  std::string out;
+  ASSERT_EQ(cli({"run", std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/planar_two_link.yaml", "--set",
+                 "nodes.acquire.rate_hz=max", "--set", "nodes.rec={plugin: record, input: acquire, path: " + rec + "}",
+                 "--set", "nodes.csv.path=" + (dir_ / "e.csv").string(), "--scans", "10"},
+                &out),
+            0)
+      << out;
+  const sf::rec::Reader reader(rec);
+  const sf::rec::Header& h = reader.header();
+  std::map<std::string, std::string> unit;
+  for (size_t c = 0; c < h.channels.size(); ++c) unit[h.channels[c]] = h.units[c];
+  EXPECT_EQ(unit["shoulder"], "rad");
+  EXPECT_EQ(unit["elbow"], "rad");
+  EXPECT_EQ(unit["upper_s3_g4"], "m/m");
+  EXPECT_EQ(unit["fore_rn_e45"], "m/m");
+  EXPECT_EQ(unit["true_fore_w"], "m");
+  EXPECT_TRUE(sf::rec::is_strain_channel("boom_s12_g1"));
+  for (const char* no : {"boom_s_g1", "boom_s1_g5", "boom_rp_e30", "_s1_g1", "s1_g1", "boom_rn_e", "shoulder"})
+    EXPECT_FALSE(sf::rec::is_strain_channel(no)) << no;
 }
 
 TEST_F(RecordingTest, CutAtAnyByteReadsWholeBlocksAndReportsTheCut) {

@@ -169,13 +169,32 @@ TEST_F(RobotTest, BadRobotsAreRefusedWhereTheyAreWrong) {
              "joint 'elbow'.axis: an axis of zero length");
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "type=\"continuous\"", "type=\"floating\""), kPlanarSidecar),
              urdf + ":7:3: joint 'shoulder': a floating or planar joint");
-  // What urdfdom refuses, in its words: a cycle (a link with two parents),
-  // a joint to a link that does not exist, not XML at all.
+  // A link with two parents, a cycle, a joint from a link to itself: at
+  // the joint.
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "<child link=\"camera\"/>", "<child link=\"upper\"/>"), kPlanarSidecar),
-             urdf + ": urdfdom refuses it: ");
+             urdf + ":17:3: joint 'camera_mount': link 'upper' is already the child of joint 'shoulder' (line 7)");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<parent link=\"base\"/><child link=\"upper\"/>",
+                           "<parent link=\"fore\"/><child link=\"upper\"/>"),
+                      kPlanarSidecar),
+             "the joints form a cycle: ");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<parent link=\"upper\"/><child link=\"fore\"/>",
+                           "<parent link=\"fore\"/><child link=\"fore\"/>"),
+                      kPlanarSidecar),
+             urdf + ":11:3: joint 'elbow': joins link 'fore' to itself");
+  // What urdfdom refuses, in its words: a joint to a link that does not
+  // exist, a joint without limits; and what is not XML at all.
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "<child link=\"fore\"/>", "<child link=\"wrist\"/>"), kPlanarSidecar),
              urdf + ": urdfdom refuses it: ");
-  EXPECT_HAS(error_of("<robot", kPlanarSidecar), urdf + ": urdfdom refuses it: ");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "    <limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/>\n", ""),
+                      kPlanarSidecar),
+             urdf + ": urdfdom refuses it: ");
+  EXPECT_HAS(error_of("<robot", kPlanarSidecar), urdf + ":1:2: not XML: ");
+  // What TinyXML would read past the end of: cut or false UTF-8, a NUL.
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<link name=\"fore\"/>", "<link name=\"f\xde\"/>"), kPlanarSidecar),
+             urdf + ":5:16: bytes that are not UTF-8: not a URDF");
+  EXPECT_HAS(error_of(std::string(kPlanarUrdf) + std::string(1, '\0'), kPlanarSidecar), "a NUL byte");
+  EXPECT_NO_THROW(sf::load_robot_model(
+      write(edit(kPlanarUrdf, "<robot name=\"planar\">", "<robot name=\"planar\"><!-- \u00e9 -->"), kPlanarSidecar)));
   // Deep enough to exhaust a recursive parser's stack.
   std::string deep = "<robot name=\"x\">";
   for (int i = 0; i < 200000; ++i) deep += "<a>";

@@ -68,6 +68,6 @@ class Reader : public rec::BlockSource {
 };
 
 // The group a channel's dataset is (strains, joints, time, estimates, other).
-std::string group_of(const std::string& channel);
+std::string group_of(const std::string& channel, const std::string& unit);
 
 }  // namespace sf::h5

@@ -55,8 +55,15 @@ struct Header {
   std::string calibration, robot, graph;
 };
 
-// The SI unit of a channel of docs/model.md section 2, by its name.
-std::string unit_of(const std::string& channel);
+// A strain channel of any robot, by the pattern its name follows
+// (docs/robots.md): <link>_s<k>_g<1-4>, <link>_r{p,n}_e{0,45,90}.
+bool is_strain_channel(const std::string& channel);
+// A moving joint's position: a channel of the robot (`robot` may be null:
+// then the paper's arm's yaw, shoulder and elbow); "rad", "m" or "".
+std::string joint_unit(const std::string& channel, const sf_robot* robot);
+// The SI unit of a channel of docs/model.md section 2, by its name (and
+// the robot's joints, where given).
+std::string unit_of(const std::string& channel, const sf_robot* robot = nullptr);
 
 // A header's lists as text and back: comma-separated, an empty item kept
 // ("a,,b" is three items; "" none).
@@ -73,7 +80,9 @@ struct BlockData {
 
 // For a sink that records every channel it sees (record, mcap): the
 // header (names, units, the graph and robot texts) and the columns.
-void header_from_binding(const sf_binding& b, const std::string& calibration, Header& h, std::vector<int32_t>& cols);
+// `robot`: the sink's, for its joints' units.
+void header_from_binding(const sf_binding& b, const std::string& calibration, Header& h, std::vector<int32_t>& cols,
+                         const sf_robot* robot = nullptr);
 // A pipeline block into `d`: seq, t_ns, the OR of the path's flags, and the
 // columns `cols` scan-major.
 void from_block(const sf_block& b, const sf_binding& binding, const std::vector<int32_t>& cols, BlockData& d);
