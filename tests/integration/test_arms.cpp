@@ -105,4 +105,31 @@ TEST_F(ArmTest, ExampleArmsTrackTheirTruthThroughNoise) {
   }
 }
 
+// sim_arm's own parameters, refused before the run (exit 2) at the key.
+TEST_F(ArmTest, SimArmRefusesWhatMeansNothing) {
+  const std::string graph = (kConfigs / "planar_two_link.yaml").string();
+  struct Case {
+    std::string set, key, why;
+  };
+  const std::vector<Case> cases = {
+      {"nodes.acquire.joints={wrist: 0.1}", "nodes.acquire.joints.wrist", "not a moving joint of the robot"},
+      {"nodes.acquire.joints={elbow: nan}", "nodes.acquire.joints.elbow", "expected a number (rad or m), found 'nan'"},
+      {"nodes.acquire.gravity=[0, 0]", "nodes.acquire.gravity", "expected three numbers [x, y, z], found 2"},
+      {"nodes.acquire.gravity=[0, 0, 1e9]", "nodes.acquire.gravity", "a finite number of at most 1000, found '1e9'"},
+      {"nodes.acquire.payload_offset=[a, 0, 0]", "nodes.acquire.payload_offset", "a finite number of at most 1000"},
+      {"nodes.acquire.poses=['0.1']", "poses[0]", "expected 2 joint values (then a payload), found '0.1'"},
+      {"nodes.acquire.poses=['0.1 0.2 -3']", "poses[0]", "a payload is a mass >= 0 kg"},
+      {"nodes.acquire.poses=['0.1 x']", "poses[0]", "expected 2 joint values (then a payload), found '0.1 x'"},
+      {"nodes.acquire.motion=poses", "poses", "motion: poses needs at least one pose"},
+      {"nodes.rbme.actuators=true", "nodes.rbme.actuators", "true takes the paper's arm only"},
+      {"nodes.g={plugin: global, input: rbme}", "nodes.g", "leave out the global node"},
+  };
+  for (const auto& c : cases) {
+    std::string out;
+    EXPECT_EQ(cli({"validate", graph, "--set", c.set}, &out), 2) << c.set << "\n" << out;
+    EXPECT_NE(out.find(c.key + ": "), std::string::npos) << c.set << "\n" << out;
+    EXPECT_NE(out.find(c.why), std::string::npos) << c.set << "\n" << out;
+  }
+}
+
 }  // namespace
