@@ -14,7 +14,6 @@
 // (local tip values, the EECP position and deflection in G) come from the
 // closed-form cantilever formulas and this file's own rotation algebra, so
 // a run of sim -> condition -> lagrange -> chain is a real check.
-#include <sys/prctl.h>
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 
@@ -27,6 +26,7 @@
 #include <vector>
 
 #include "sim_beam.hpp"
+#include "sim_pacing.hpp"
 
 namespace {
 
@@ -170,30 +170,15 @@ class Sim : public sf::Node {
     rng_.seed(seed_);
     normal_.reset();  // (it caches a draw: a restart must begin afresh)
     produced_ = 0;
-    t0_ns_ = 0;
+    pacer_ = sf::sim::Pacer(rate_);
     dt_ = max_rate_ ? 1 / signal_rate_ : 1 / rate_;
     table_n_ = 0;
     if (max_rate_) plan_table();
   }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
-    const int64_t now = sf::mono_ns();
-    if (t0_ns_ == 0) {
-      prctl(PR_SET_TIMERSLACK, 1UL);  // sub-100 us sleeps at 10 kHz
-      t0_ns_ = now;
-    }
-    uint64_t due = max;
-    if (!max_rate_) {
-      const uint64_t total = static_cast<uint64_t>(static_cast<double>(now - t0_ns_) * 1e-9 * rate_) + 1;
-      due = total > produced_ ? total - produced_ : 0;
-      if (due == 0) {
-        const int64_t next = t0_ns_ + static_cast<int64_t>(static_cast<double>(produced_) / rate_ * 1e9);
-        const int64_t until = std::min(next, now + timeout_ns);
-        if (until > now) sf::sleep_until_ns(until);
-        return SF_OK;
-      }
-      if (due > max) due = max;
-    }
+    const uint64_t due = pacer_.due(produced_, max, timeout_ns);
+    if (due == 0) return SF_OK;
     // The acquisition timestamp is when the scan is taken from the board,
     // as a real driver stamps a sample when it reads it (the signal itself
     // is evaluated at the scan's nominal time, t = k dt).
@@ -577,7 +562,7 @@ class Sim : public sf::Node {
   std::vector<double> table_;  // rate_hz max: table_n_ scans, column-major
   size_t table_n_ = 0;
   uint64_t seed_ = 1, produced_ = 0;
-  int64_t t0_ns_ = 0;
+  sf::sim::Pacer pacer_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };

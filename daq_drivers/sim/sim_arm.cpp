@@ -23,6 +23,7 @@
 
 #include "sim_arm_chain.hpp"
 #include "sim_beam.hpp"
+#include "sim_pacing.hpp"
 
 namespace {
 
@@ -116,25 +117,14 @@ class SimArm : public sf::Node {
     rng_.seed(seed_);
     normal_.reset();
     produced_ = 0;
-    t0_ns_ = 0;
+    pacer_ = sf::sim::Pacer(rate_);
     dt_ = max_rate_ ? 1 / signal_rate_ : 1 / rate_;
     cols_.resize(outputs_.size());
   }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
-    const int64_t now = sf::mono_ns();
-    if (t0_ns_ == 0) t0_ns_ = now;
-    uint64_t due = max;
-    if (!max_rate_) {
-      const uint64_t total = static_cast<uint64_t>(static_cast<double>(now - t0_ns_) * 1e-9 * rate_) + 1;
-      due = total > produced_ ? std::min<uint64_t>(total - produced_, max) : 0;
-      if (due == 0) {
-        const int64_t next = t0_ns_ + static_cast<int64_t>(static_cast<double>(produced_) / rate_ * 1e9);
-        const int64_t until = std::min(next, now + timeout_ns);
-        if (until > now) sf::sleep_until_ns(until);
-        return SF_OK;
-      }
-    }
+    const uint64_t due = pacer_.due(produced_, max, timeout_ns);
+    if (due == 0) return SF_OK;
     const int64_t taken = sf::mono_ns();
     const uint32_t first = b.n;
     for (size_t c = 0; c < outputs_.size(); ++c) cols_[c] = sf::column(b, out_col(c));
@@ -295,7 +285,7 @@ class SimArm : public sf::Node {
   double rate_ = 0, amp_ = 0, freq_ = 0, pose_time_ = 1, payload_ = 0, noise_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
   V3 payload_offset_, gravity_;
   uint64_t seed_ = 1, produced_ = 0;
-  int64_t t0_ns_ = 0;
+  sf::sim::Pacer pacer_;
   std::vector<double> rest_, q_;
   std::vector<std::string> names_;
   std::vector<std::vector<double>> poses_list_;
