@@ -223,8 +223,8 @@ void check_identifier(const Source& src, const Value& at, const std::string& pat
                       const std::string& what) {
   if (!identifier(s))
     src.fail(at, path,
-             what + " '" + s +
-                 "' is not a channel name (letters, digits and '_', not starting with a digit, at most 64); "
+             what + ", '" + s +
+                 "', is not a channel name (letters, digits and '_', not starting with a digit, at most 64); "
                  "give one with `channel`");
 }
 
@@ -286,7 +286,7 @@ void bind_joints(const Source& src, const Value& root, RobotModel& m) {
       check_keys(src, b, path, {"channel"});
       j.channel = value_string(src, required(src, b, path, "channel"), join(path, "channel"));
     }
-    check_identifier(src, b.defined() ? b : root, path, j.channel, "joint '" + j.name + "''s channel");
+    check_identifier(src, b.defined() ? b : root, path, j.channel, "the channel of joint '" + j.name + "'");
   }
 }
 
@@ -329,7 +329,7 @@ void parse_flexible(const Source& src, const Value& root, const UrdfTree& t, Rob
       f.pinned = s == "pinned";
     }
     f.prefix = v["channel"].defined() ? value_string(src, v["channel"], join(path, "channel")) : name;
-    check_identifier(src, v, path, f.prefix, "link '" + name + "''s channel prefix");
+    check_identifier(src, v, path, f.prefix, "the channel prefix of link '" + name + "'");
     m.flexible.push_back(f);
   }
   std::sort(m.flexible.begin(), m.flexible.end(),
@@ -343,7 +343,7 @@ void parse_actuators(const Source& src, const Value& root, RobotModel& m) {
   for (size_t i = 0; i < as.size(); ++i) {
     const std::string path = "actuators." + as.keys[i];
     const Value& v = as.items[i];
-    check_identifier(src, v, path, "act_" + as.keys[i], "actuator '" + as.keys[i] + "''s channel");
+    check_identifier(src, v, path, "act_" + as.keys[i], "the channel of actuator '" + as.keys[i] + "'");
     RobotActuator a;
     a.name = as.keys[i];
     if (!v.is_map()) src.fail(v, path, "expected {joint, a, b, psi0, sign}");

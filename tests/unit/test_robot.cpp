@@ -159,7 +159,7 @@ TEST_F(RobotTest, BadRobotsAreRefusedWhereTheyAreWrong) {
   EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "material: {E: 70.0e9}", "next_joint: pinned")),
              "flexible.fore.next_joint: pinned needs a revolute joint at the link's tip");
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "name=\"elbow\"", "name=\"elbow-2\""), kPlanarSidecar),
-             "joints.elbow-2: joint 'elbow-2''s channel 'elbow-2' is not a channel name");
+             "joints.elbow-2: the channel of joint 'elbow-2', 'elbow-2', is not a channel name");
   EXPECT_HAS(error_of(kPlanarUrdf, kPlanarSidecar + std::string("joints: {elbow: {channel: shoulder}}\n")),
              "two of the robot's channels are both named 'shoulder'");
   // The URDF, at the element's line.
