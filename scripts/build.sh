@@ -9,7 +9,10 @@ shift || true
 bash scripts/install-deps.sh
 if [ ! -f "$dir/build.ninja" ]; then
   # Prefix /usr: the paths compiled in (the plugin folder) are the Debian
-  # package's (scripts/package.sh packs this build).
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr "$@"
+  # package's (scripts/package.sh packs this build). No tests or
+  # benchmarks: their packages are the tests' (scripts/test.sh turns them
+  # on in this folder).
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr -DSTRAINFLOW_BUILD_TESTS=OFF \
+    -DSTRAINFLOW_BUILD_BENCHMARKS=OFF "$@"
 fi
 cmake --build "$dir" -j2

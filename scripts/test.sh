@@ -14,7 +14,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 configs=${STRAINFLOW_TEST_CONFIGS:-release tsan asan fuzz}
-bash scripts/install-deps.sh
+bash scripts/install-deps.sh --test
 bash scripts/format.sh --check  # one format (.clang-format), before any build
 export CTEST_OUTPUT_ON_FAILURE=1
 # Every configuration builds with warnings as errors: the first
@@ -34,6 +34,8 @@ for c in $configs; do
   case "$c" in
     release)
       configure build -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr  # as scripts/build.sh does
+      # The demo's build/ has no tests or benchmarks: this one needs them.
+      cmake -S . -B build -DSTRAINFLOW_BUILD_TESTS=ON -DSTRAINFLOW_BUILD_BENCHMARKS=ON > /dev/null
       bash scripts/build.sh build
       bash scripts/tidy.sh build  # no file over 600 lines, and .clang-tidy's checks (functions, globals, ...)
       cmake --build build -j2 --target strainflow_test_deps  # test-only npm packages
