@@ -33,6 +33,7 @@ struct KinJoint {
   Vec3 axis = Vec3::UnitX();   // unit, in the joint frame
   int on_flex = -1;            // the flexible link whose tip carries it (its parent), else -1
   Vec3 drop = Vec3::Zero();    // pinned: the axis (in that link's frame) whose rotation component it drops
+  bool turned = false;         // r0 is not the identity
 };
 
 struct KinFlex {
@@ -46,13 +47,29 @@ inline Mat3 rpy_matrix(double r, double p, double y) {
       .toRotationMatrix();
 }
 
-// Rotation by q about unit axis a (Rodrigues).
+// Rotation by q about unit axis a (Rodrigues: c I + s [a]x + (1 - c) a a^T).
 inline Mat3 axis_rotation(const Vec3& a, double q) {
   double s, c;
   sincos_fast(q, s, c);
-  Mat3 k;
-  k << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return Mat3::Identity() + s * k + (1 - c) * (k * k);
+  const double v = 1 - c;
+  Mat3 r;
+  r << c + v * a.x() * a.x(), v * a.x() * a.y() - s * a.z(), v * a.x() * a.z() + s * a.y(),  //
+      v * a.x() * a.y() + s * a.z(), c + v * a.y() * a.y(), v * a.y() * a.z() - s * a.x(),   //
+      v * a.x() * a.z() - s * a.y(), v * a.y() * a.z() + s * a.x(), c + v * a.z() * a.z();
+  return r;
+}
+
+// Exp(w) as a matrix, Rodrigues' coefficients by their series where the
+// angle is small (a tip's rotation: milliradians), as chain.hpp's.
+inline Mat3 exp_matrix(const Vec3& w) {
+  const ExpCoef k = exp_coef(w.squaredNorm());
+  Mat3 r;
+  const double xx = w.x() * w.x(), yy = w.y() * w.y(), zz = w.z() * w.z();
+  const double xy = w.x() * w.y(), xz = w.x() * w.z(), yz = w.y() * w.z();
+  r << 1 - k.b * (yy + zz), k.b * xy - k.a * w.z(), k.b * xz + k.a * w.y(),  //
+      k.b * xy + k.a * w.z(), 1 - k.b * (xx + zz), k.b * yz - k.a * w.x(),   //
+      k.b * xz - k.a * w.y(), k.b * yz + k.a * w.x(), 1 - k.b * (xx + yy);
+  return r;
 }
 
 class KinChain {
@@ -79,6 +96,7 @@ class KinChain {
     KinJoint j;
     j.type = type;
     j.r0 = rpy_matrix(rpy[0], rpy[1], rpy[2]);
+    j.turned = !(rpy[0] == 0 && rpy[1] == 0 && rpy[2] == 0);
     j.p0 = Vec3(xyz[0], xyz[1], xyz[2]);
     j.axis = Vec3(axis[0], axis[1], axis[2]);
     j.on_flex = on_flex;
@@ -140,7 +158,7 @@ class KinChain {
       const KinJoint& jt = joints_[k];
       if (jt.on_flex >= 0) carry(jt.on_flex, jt.p0, jt.drop);
       pos = pos + rot * jt.p0;
-      rot = rot * jt.r0;
+      if (jt.turned) rot = rot * jt.r0;
       out.joint[k] = pos + a + b.cross(pos);
       move(jt, in.q, qi, rot, pos);
     }
@@ -171,8 +189,10 @@ class KinChain {
     auto tip_carry = [&](int f, const Vec3& local, const Vec3& drop, Mat3& turn) {
       const Vec3 tip(flex_[static_cast<size_t>(f)].length, 0, 0);
       const Vec3& r = in.r[f];
-      const Vec3 at = tip + in.d[f] + exp_so3(r) * (local - tip);
-      turn = drop.isZero() ? exp_so3(r) : exp_so3(r - r.dot(drop) * drop);
+      const Mat3 full = exp_matrix(r);
+      const Vec3 off = local - tip;
+      const Vec3 at = off.isZero() ? Vec3(tip + in.d[f]) : Vec3(tip + in.d[f] + full * off);
+      turn = drop.isZero() ? full : exp_matrix(r - r.dot(drop) * drop);
       return at;
     };
     for (size_t k = 0; k < joints_.size(); ++k) {
@@ -180,13 +200,13 @@ class KinChain {
       if (jt.on_flex >= 0) {
         Mat3 turn;
         pos = pos + rot * tip_carry(jt.on_flex, jt.p0, jt.drop, turn);
-        rot = rot * turn * jt.r0;
+        rot = jt.turned ? Mat3(rot * turn * jt.r0) : Mat3(rot * turn);
       } else {
         pos = pos + rot * jt.p0;
-        rot = rot * jt.r0;
+        if (jt.turned) rot = rot * jt.r0;
       }
       npos = npos + nrot * jt.p0;
-      nrot = nrot * jt.r0;
+      if (jt.turned) nrot = nrot * jt.r0;
       out.joint[k] = pos;
       move(jt, in.q, qi, rot, pos);
       move(jt, in.q, nqi, nrot, npos);
