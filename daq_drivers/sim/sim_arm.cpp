@@ -89,11 +89,9 @@ class SimArm : public sf::Node {
     noise_ = p.num("noise");
     seed_ = static_cast<uint64_t>(p.integer("seed"));
     signal_rate_ = p.num("signal_rate_hz");
-    const std::vector<std::string> moving = sf::joint_channels(r);
-    rest_.assign(moving.size(), 0.0);
-    size_t qi = 0;
     for (const sf_joint* j : sf::joints(r))
-      if (j->type != SF_JOINT_FIXED) names_.push_back(j->name), ++qi;
+      if (j->type != SF_JOINT_FIXED) names_.push_back(j->name);
+    rest_.assign(names_.size(), 0.0);
     for (const auto& e : p.map("joints")) {
       size_t k = 0;
       while (k < names_.size() && names_[k] != e.name) ++k;
