@@ -21,12 +21,12 @@
 #include <cstdio>
 #include <ctime>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "sim_beam.hpp"
 #include "sim_pacing.hpp"
+#include "sim_params.hpp"
 
 namespace {
 
@@ -271,16 +271,7 @@ class Sim : public sf::Node {
     }
     if (list.empty()) throw sf::ParamError("poses", "motion: poses needs at least one pose");
     for (size_t k = 0; k < list.size(); ++k) {
-      std::istringstream in(list[k]);
-      std::vector<double> v;
-      std::string word;
-      while (in >> word) {
-        char* end = nullptr;
-        const double x = std::strtod(word.c_str(), &end);
-        if (*end || !std::isfinite(x))
-          throw sf::ParamError("poses." + std::to_string(k), "'" + word + "' is not a number");
-        v.push_back(x);
-      }
+      const std::vector<double> v = sf::sim::pose_numbers(list[k], "poses." + std::to_string(k));
       if (v.size() < 2 || v.size() > 5)
         throw sf::ParamError("poses." + std::to_string(k),
                              "expected 'shoulder elbow [yaw [payload [payload_offset]]]', found '" + list[k] + "'");
@@ -494,23 +485,17 @@ class Sim : public sf::Node {
     const size_t first = static_cast<size_t>(ch::scan_first_strain(robot_, link));
     for (int j = 0; j < n; ++j) {
       const double x = station_[link][static_cast<size_t>(j)];
-      const double ea = axial(x), bend = curvature(x) * g.h / 2, side = wpp * g.b / 2;
-      const double on_face[ch::kGagesPerSet] = {ea - bend, ea - side, ea + bend, ea + side};  // +y, +z, -y, -z
+      const auto on_face = sf::sim::gage_set_strains(axial(x), curvature(x) * g.h / 2, wpp * g.b / 2);
       for (int f = 0; f < ch::kGagesPerSet; ++f) {
         const size_t o = first + static_cast<size_t>(ch::gage_index(j, f));
         cols[o][i] = reading(on_face[f] + gauss(), o);
       }
     }
-    // Rosettes on the +-y faces at z = 0 (neutral for out-of-plane
-    // bending): elements at 0, 45 and 90 degrees from x toward z read
-    // ex, (ex + ez) / 2 + gamma_xz / 2 and ez = -nu ex.
+    // Rosettes on the +-y faces (sim_beam.hpp).
     const double xr = station_[link].back();
     const double ea = axial(xr), bend = curvature(xr) * g.h / 2;
-    const double nu = robot_.poisson;
     for (int face = 0; face < ch::kRosettes; ++face) {
-      const double ex = face == ch::kRosettePlusY ? ea - bend : ea + bend;
-      const double ez = -nu * ex, gxz = face == ch::kRosettePlusY ? gamma : -gamma;
-      const double element[ch::kRosetteElements] = {ex, (ex + ez) / 2 + gxz / 2, ez};  // 0, 45, 90 degrees
+      const auto element = sf::sim::rosette_strains(face == ch::kRosettePlusY, ea, bend, robot_.poisson, gamma);
       for (int e = 0; e < ch::kRosetteElements; ++e) {
         const size_t o = first + static_cast<size_t>(ch::rosette_index(n, face, e));
         cols[o][i] = reading(element[e] + gauss(), o);

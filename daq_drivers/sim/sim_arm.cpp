@@ -24,6 +24,7 @@
 #include "sim_arm_chain.hpp"
 #include "sim_beam.hpp"
 #include "sim_pacing.hpp"
+#include "sim_params.hpp"
 
 namespace {
 
@@ -103,7 +104,18 @@ class SimArm : public sf::Node {
         throw sf::ParamError("joints." + e.name, "expected a number (rad or m), found '" + (v ? *v : "a map") + "'");
     }
     read_poses(p.list("poses"));
-    for (const sf_flexible_link* f : sf::flexible_links(r)) sections_.push_back(sf::sim::section(f->geometry));
+    for (const sf_flexible_link* f : sf::flexible_links(r)) {
+      sections_.push_back(sf::sim::section(f->geometry));
+      kg_per_m_.push_back(f->material.density * sections_.back().area);
+    }
+    // Per-scan scratch, sized once.
+    centre_.resize(r.n_flexible);
+    loads_.resize(r.n_flexible);
+    d_.resize(r.n_flexible);
+    r_.resize(r.n_flexible);
+    nominal_.link.reserve(r.n_joints);
+    deflected_.link.reserve(r.n_joints);
+    q_.reserve(rest_.size());
     outputs_ = sf::channels::robot_scan(r);
     truth_col_ = outputs_.size();
     for (const sf_flexible_link* f : sf::flexible_links(r))
@@ -139,18 +151,11 @@ class SimArm : public sf::Node {
  private:
   void read_poses(const std::vector<std::string>& list) {
     for (size_t i = 0; i < list.size(); ++i) {
-      const std::string key = "poses[" + std::to_string(i) + "]";
-      std::vector<double> v;
-      const char* s = list[i].c_str();
-      char* end = nullptr;
-      for (double x = std::strtod(s, &end); end != s; x = std::strtod(s, &end)) {
-        if (!std::isfinite(x) || std::fabs(x) > 1000)
-          throw sf::ParamError(key, "a value out of range: '" + list[i] + "'");
-        v.push_back(x);
-        s = end;
-      }
-      while (*s == ' ') ++s;
-      if (*s || (v.size() != rest_.size() && v.size() != rest_.size() + 1))
+      const std::string key = "poses." + std::to_string(i);
+      std::vector<double> v = sf::sim::pose_numbers(list[i], key);
+      for (const double x : v)
+        if (std::fabs(x) > 1000) throw sf::ParamError(key, "a value out of range: '" + list[i] + "'");
+      if (v.size() != rest_.size() && v.size() != rest_.size() + 1)
         throw sf::ParamError(key, "expected " + std::to_string(rest_.size()) +
                                       " joint values (then a payload), found '" + list[i] + "'");
       if (v.size() > rest_.size() && !(v.back() >= 0)) throw sf::ParamError(key, "a payload is a mass >= 0 kg");
@@ -174,35 +179,29 @@ class SimArm : public sf::Node {
     }
   }
 
-  // Statics in the nominal pose: each flexible link's loads in its frame.
-  std::vector<LinkLoad> loads(const sf::sim::ArmPose& pose, double payload) const {
-    struct Mass {
-      V3 at;
-      double kg;
-    };
-    std::vector<Mass> masses;  // beyond each link: every later link's and the payload
-    std::vector<double> mass_of;
-    for (uint32_t f = 0; f < robot_.n_flexible; ++f) {
-      const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
-      mass_of.push_back(fl.material.density * sections_[f].area);  // kg/m
-      const double L = fl.geometry.length;
-      masses.push_back({pose.link[fl.joint] * V3(L / 2, 0, 0), mass_of.back() * L});
+  // Statics in the nominal pose: each flexible link's loads in its frame,
+  // into loads_ (sized at creation: read() allocates nothing).
+  void compute_loads(const sf::sim::ArmPose& pose, double payload) {
+    const uint32_t nf = robot_.n_flexible;
+    for (uint32_t f = 0; f < nf; ++f) {
+      const double L = sf_robot_flexible(&robot_, f)->geometry.length;
+      centre_[f] = pose.link[sf_robot_flexible(&robot_, f)->joint] * V3(L / 2, 0, 0);
     }
     const V3 payload_at = pose.eecp * payload_offset_;
-    std::vector<LinkLoad> out;
-    for (uint32_t f = 0; f < robot_.n_flexible; ++f) {
+    for (uint32_t f = 0; f < nf; ++f) {
       const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
       const sf::sim::Iso& frame = pose.link[fl.joint];
       const V3 tip = frame * V3(fl.geometry.length, 0, 0);
+      // Everything beyond the tip: the payload, every later link at its centre.
       V3 force = payload * gravity_, moment = (payload_at - tip).cross(payload * gravity_);
-      for (uint32_t g = f + 1; g < robot_.n_flexible; ++g) {
-        force += masses[g].kg * gravity_;
-        moment += (masses[g].at - tip).cross(masses[g].kg * gravity_);
+      for (uint32_t g = f + 1; g < nf; ++g) {
+        const V3 weight = kg_per_m_[g] * sf_robot_flexible(&robot_, g)->geometry.length * gravity_;
+        force += weight;
+        moment += (centre_[g] - tip).cross(weight);
       }
       const Eigen::Matrix3d to_local = frame.linear().transpose();
-      out.push_back({to_local * (mass_of[f] * gravity_), to_local * force, to_local * moment});
+      loads_[f] = {to_local * (kg_per_m_[f] * gravity_), to_local * force, to_local * moment};
     }
-    return out;
   }
 
   // One flexible link's gages from its loads (docs/model.md section 2's
@@ -229,16 +228,14 @@ class SimArm : public sf::Node {
     const size_t first = static_cast<size_t>(ch::scan_first_strain(robot_, static_cast<int>(f)));
     const int n = static_cast<int>(g.n_sets);
     for (int j = 0; j < n; ++j) {
-      const double x = g.gage_x[j], ea = axial(x), bend = kv(x) * g.h / 2, side = kw(x) * g.b / 2;
-      const double on_face[ch::kGagesPerSet] = {ea - bend, ea - side, ea + bend, ea + side};  // +y, +z, -y, -z
+      const double x = g.gage_x[j];
+      const auto on_face = sf::sim::gage_set_strains(axial(x), kv(x) * g.h / 2, kw(x) * g.b / 2);
       for (int k = 0; k < ch::kGagesPerSet; ++k)
         cols_[first + static_cast<size_t>(ch::gage_index(j, k))][i] = on_face[k] + gauss();
     }
     const double ea = axial(g.rosette_x), bend = kv(g.rosette_x) * g.h / 2;
     for (int face = 0; face < ch::kRosettes; ++face) {
-      const double ex = face == ch::kRosettePlusY ? ea - bend : ea + bend;
-      const double ez = -nu * ex, gxz = face == ch::kRosettePlusY ? gamma : -gamma;
-      const double element[ch::kRosetteElements] = {ex, (ex + ez) / 2 + gxz / 2, ez};
+      const auto element = sf::sim::rosette_strains(face == ch::kRosettePlusY, ea, bend, nu, gamma);
       for (int e = 0; e < ch::kRosetteElements; ++e)
         cols_[first + static_cast<size_t>(ch::rosette_index(n, face, e))][i] = element[e] + gauss();
     }
@@ -258,17 +255,16 @@ class SimArm : public sf::Node {
     const double t = static_cast<double>(k) * dt_;
     double payload;
     pose(t, q_, payload);
-    const sf::sim::ArmPose nominal = sf::sim::compose_arm(robot_, q_, nullptr, nullptr);
-    const std::vector<LinkLoad> ld = loads(nominal, payload);
+    sf::sim::compose_arm(robot_, q_, nullptr, nullptr, nominal_);
+    compute_loads(nominal_, payload);
     cols_[0][i] = t;
     for (size_t c = 0; c < q_.size(); ++c) cols_[1 + c][i] = q_[c];
     const size_t n_act = robot_.n_actuators;
     for (size_t c = 0; c < n_act; ++c) cols_[1 + q_.size() + c][i] = 0.0;  // strokes: not simulated
-    d_.resize(robot_.n_flexible);
-    r_.resize(robot_.n_flexible);
-    for (uint32_t f = 0; f < robot_.n_flexible; ++f) write_link(f, ld[f], i, d_[f], r_[f]);
-    const V3 p = sf::sim::compose_arm(robot_, q_, d_.data(), r_.data()).eecp.translation();
-    const V3 dp = p - nominal.eecp.translation();
+    for (uint32_t f = 0; f < robot_.n_flexible; ++f) write_link(f, loads_[f], i, d_[f], r_[f]);
+    sf::sim::compose_arm(robot_, q_, d_.data(), r_.data(), deflected_);
+    const V3 p = deflected_.eecp.translation();
+    const V3 dp = p - nominal_.eecp.translation();
     const size_t tc = truth_col_ + 6 * robot_.n_flexible;
     for (int c = 0; c < 3; ++c) {
       cols_[tc + static_cast<size_t>(c)][i] = p[c];
@@ -288,7 +284,10 @@ class SimArm : public sf::Node {
   std::vector<std::string> names_;
   std::vector<std::vector<double>> poses_list_;
   std::vector<sf::sim::Section> sections_;
-  std::vector<V3> d_, r_;
+  std::vector<double> kg_per_m_;    // each flexible link's mass per length
+  std::vector<V3> centre_, d_, r_;  // per scan: links' centres of mass, tip values
+  std::vector<LinkLoad> loads_;
+  sf::sim::ArmPose nominal_, deflected_;
   std::vector<double*> cols_;
   size_t truth_col_ = 0;
   std::mt19937_64 rng_;

@@ -48,11 +48,12 @@ struct ArmPose {
   Iso eecp;               // the EECP's frame (the last link's, moved to the EECP)
 };
 
-// The chain at joint values `q` (moving joints, in chain order). With `d`
-// and `r` (tip values per flexible link, in its frame) the deflected
-// chain; with nullptr the nominal one.
-inline ArmPose compose_arm(const sf_robot& robot, const std::vector<double>& q, const V3* d, const V3* r) {
-  ArmPose out;
+// The chain at joint values `q` (moving joints, in chain order) into
+// `out` (its vector reused: no allocation once it has held this robot's
+// links). With `d` and `r` (tip values per flexible link, in its frame)
+// the deflected chain; with nullptr the nominal one.
+inline void compose_arm(const sf_robot& robot, const std::vector<double>& q, const V3* d, const V3* r, ArmPose& out) {
+  out.link.clear();
   Iso t = Iso::Identity();
   size_t qi = 0;
   // A flexible link's tip carrying `local`: the pose it adds in the link's frame.
@@ -85,6 +86,11 @@ inline ArmPose compose_arm(const sf_robot& robot, const std::vector<double>& q, 
     out.eecp = t * bent(robot.eecp_on_flexible, off, nullptr);
   else
     out.eecp = t * Iso(Eigen::Translation3d(off));
+}
+
+inline ArmPose compose_arm(const sf_robot& robot, const std::vector<double>& q, const V3* d, const V3* r) {
+  ArmPose out;
+  compose_arm(robot, q, d, r, out);
   return out;
 }
 

@@ -6,6 +6,7 @@
 
 #include <strainflow/abi.h>
 
+#include <array>
 #include <cmath>
 
 namespace sf::sim {
@@ -35,6 +36,24 @@ inline Section section(const sf_link_geometry& g) {
     s.shear_per_torque = 1 / (2 * am * t);
   }
   return s;
+}
+
+// What a set of four gages reads on the +y, +z, -y, -z faces (docs/model.md
+// section 2): the axial strain ea, less or plus the bending strain on the
+// +-y faces (bend: in-plane curvature times h/2) and on the +-z faces
+// (side: out-of-plane curvature times b/2).
+inline std::array<double, 4> gage_set_strains(double ea, double bend, double side) {
+  return {ea - bend, ea - side, ea + bend, ea + side};
+}
+
+// A rosette on the +y face (or the -y face), at z = 0, neutral for
+// out-of-plane bending: its elements at 0, 45 and 90 degrees from x toward
+// z read ex, (ex + ez) / 2 + gamma_xz / 2 and ez = -nu ex, where gamma is
+// the twist's surface shear on +y (the -y face: minus).
+inline std::array<double, 3> rosette_strains(bool plus_y, double ea, double bend, double nu, double gamma) {
+  const double ex = plus_y ? ea - bend : ea + bend;
+  const double ez = -nu * ex, gxz = plus_y ? gamma : -gamma;
+  return {ex, (ex + ez) / 2 + gxz / 2, ez};
 }
 
 // 3x3 rotations, this file's own (row-major).
