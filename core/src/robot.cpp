@@ -44,12 +44,6 @@ constexpr double kMinSpacing = 0.01;
 
 constexpr double kNoBound = 1e300;  // material constants: any positive finite value
 
-std::string fmt_length(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
 double positive(const Source& src, const Value& map, const std::string& path, const char* key,
                 double at_most = kMaxLength) {
   const std::string p = join(path, key);
@@ -80,7 +74,7 @@ void parse_link(const Source& src, const Value& n, const std::string& path, sf_l
   g.length = n["length"].defined() || !(default_length > 0) ? positive(src, n, path, "length") : default_length;
   if (g.length > kMaxLength)
     src.fail(n, join(path, "length"), "a link longer than " + std::to_string(static_cast<int>(kMaxLength)) + " m");
-  const std::string len_text = n["length"].defined() ? n["length"].text : fmt_length(g.length);
+  const std::string len_text = n["length"].defined() ? n["length"].text : short_number(g.length);
   const std::string sp = join(path, "gage_sets");
   const Value& sets = required(src, n, path, "gage_sets");
   if (!sets.is_list() || sets.size() < 3 || sets.size() > SF_MAX_GAGE_SETS)
@@ -121,8 +115,10 @@ void parse_link(const Source& src, const Value& n, const std::string& path, sf_l
   }
 }
 
-void parse_actuator(const Source& src, const Value& n, const std::string& path, sf_actuator_geometry& a) {
-  check_keys(src, n, path, {"a", "b", "psi0", "sign"});
+// `keys`: what the map may hold (a sidecar's actuator also names its joint).
+void parse_actuator(const Source& src, const Value& n, const std::string& path, sf_actuator_geometry& a,
+                    const std::vector<std::string>& keys = {"a", "b", "psi0", "sign"}) {
+  check_keys(src, n, path, keys);
   a.a = positive(src, n, path, "a");
   a.b = positive(src, n, path, "b");
   a.psi0 = value_number(src, required(src, n, path, "psi0"), join(path, "psi0"));
@@ -352,15 +348,7 @@ void parse_actuators(const Source& src, const Value& root, RobotModel& m) {
     if (j == m.chain.end() || j->type != JointType::kRevolute)
       src.fail(v["joint"], join(path, "joint"),
                "an actuator turns a revolute joint on the chain; '" + a.joint + "' is not one");
-    Value rest = v;  // the geometry without `joint`
-    for (size_t k = 0; k < rest.keys.size(); ++k)
-      if (rest.keys[k] == "joint") {
-        rest.keys.erase(rest.keys.begin() + static_cast<long>(k));
-        rest.items.erase(rest.items.begin() + static_cast<long>(k));
-        rest.key_locs.erase(rest.key_locs.begin() + static_cast<long>(k));
-        break;
-      }
-    parse_actuator(src, rest, path, a.geometry);
+    parse_actuator(src, v, path, a.geometry, {"joint", "a", "b", "psi0", "sign"});
     m.actuators.push_back(a);
   }
 }
@@ -379,6 +367,7 @@ RobotModel parse_sidecar(const Value& root, const Source& src) {
   if (const std::string why = not_a_regular_file(m.urdf_file); !why.empty())
     src.fail(u, "urdf", "URDF file '" + m.urdf_file + "' " + why);
   const UrdfTree t = read_urdf(m.urdf_file);
+  m.urdf_sha256 = sha256_hex(t.text);  // of the text read, not of the file read again
   m.name = root["name"].defined() ? value_string(src, root["name"], "name") : t.name;
   parse_material(src, root["material"], "material", m.material);
   m.chain = sidecar_chain(src, root, t, m);
@@ -403,7 +392,7 @@ RobotModel load_robot_model(const std::string& path, std::string* text) {
     RobotModel m = parse_sidecar(doc.root, doc.src);
     // The robot's identity (what a calibration file's sha256 is of) is
     // both files: the URDF's digest follows the sidecar as a comment.
-    if (text) *text = body + "\n# urdf sha256: " + sha256_hex(read_config_file(m.urdf_file, "URDF file")) + "\n";
+    if (text) *text = body + "\n# urdf sha256: " + m.urdf_sha256 + "\n";
     return m;
   }
   RobotModel m = model_of_paper_robot(parse_robot(doc.root, doc.src));

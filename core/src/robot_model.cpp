@@ -11,13 +11,9 @@ namespace {
 
 namespace ch = sf::channels;
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
+std::string vec(const double v[3]) {
+  return "[" + short_number(v[0]) + ", " + short_number(v[1]) + ", " + short_number(v[2]) + "]";
 }
-
-std::string vec(const double v[3]) { return "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + "]"; }
 
 const char* type_name(JointType t) {
   switch (t) {
@@ -32,6 +28,12 @@ const char* type_name(JointType t) {
 
 }  // namespace
 
+std::string short_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
 std::vector<std::string> scan_layout(const RobotModel& r) {
   std::vector<std::string> out = {"t"};
   for (const auto& j : r.chain)
@@ -43,13 +45,8 @@ std::vector<std::string> scan_layout(const RobotModel& r) {
 
 std::vector<std::string> strain_channels(const RobotModel& r) {
   std::vector<std::string> out;
-  for (const auto& f : r.flexible) {
-    const std::string p = f.prefix + "_";
-    for (uint32_t s = 1; s <= f.geometry.n_sets; ++s)
-      for (int g = 1; g <= ch::kGagesPerSet; ++g) out.push_back(p + "s" + std::to_string(s) + "_g" + std::to_string(g));
-    for (const char* ro : ch::kRosetteNames)
-      for (const char* e : ch::kElementNames) out.push_back(p + ro + "_" + e);
-  }
+  for (const auto& f : r.flexible)
+    for (auto& c : ch::link_strains(f.prefix + "_", static_cast<int>(f.geometry.n_sets))) out.push_back(std::move(c));
   return out;
 }
 
@@ -68,9 +65,10 @@ std::string describe_robot(const RobotModel& r) {
   if (r.flexible.empty()) s += "  no flexible links: a rigid arm\n";
   for (const auto& f : r.flexible) {
     const auto& g = f.geometry;
-    s += "  flexible " + f.link + ": " + num(g.length) + " m, " + std::to_string(g.n_sets) + " gage sets at [";
-    for (uint32_t k = 0; k < g.n_sets; ++k) s += (k ? ", " : "") + num(g.gage_x[k]);
-    s += "], rosettes at " + num(g.rosette_x) + ", section " + num(g.h) + " x " + num(g.b) + " m";
+    s += "  flexible " + f.link + ": " + short_number(g.length) + " m, " + std::to_string(g.n_sets) + " gage sets at [";
+    for (uint32_t k = 0; k < g.n_sets; ++k) s += (k ? ", " : "") + short_number(g.gage_x[k]);
+    s += "], rosettes at " + short_number(g.rosette_x) + ", section " + short_number(g.h) + " x " + short_number(g.b) +
+         " m";
     if (f.joint + 1 < r.chain.size())
       s += ", " + std::string(f.pinned ? "pinned" : "rigid") + " at " + r.chain[f.joint + 1].name;
     s += ", channels " + f.prefix + "_*\n";

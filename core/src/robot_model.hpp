@@ -52,7 +52,8 @@ struct RobotActuator {
 
 struct RobotModel {
   std::string name;
-  std::string urdf_file;  // "" for a robot file in the paper's own form
+  std::string urdf_file;    // "" for a robot file in the paper's own form
+  std::string urdf_sha256;  // of the URDF's text as read
   std::string base_link, eecp_link;
   double eecp_offset[3] = {0, 0, 0};   // in the EECP link's frame, m
   std::vector<RobotJoint> chain;       // base to EECP, in order
@@ -68,6 +69,9 @@ struct RobotModel {
 std::vector<std::string> scan_layout(const RobotModel& r);
 // The strain channels alone, the layout's tail.
 std::vector<std::string> strain_channels(const RobotModel& r);
+
+// A number as messages and descriptions give it: six significant digits.
+std::string short_number(double v);
 
 // A readable account of the robot for `strainflow validate`: its chain,
 // flexible links, branches left out and channel layout.

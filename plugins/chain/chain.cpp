@@ -38,8 +38,7 @@ class GeneralChain {
     return in;
   }
   std::vector<std::string> outputs() const {
-    std::vector<std::string> out = sf::channels::global_outputs();
-    out.resize(3 * sf::channels::kJoint2);  // x .. rz
+    std::vector<std::string> out = sf::channels::eecp_outputs();
     for (const auto& n : names_)
       for (auto& c : sf::channels::xyz("p_" + n + "_")) out.push_back(c);
     return out;

@@ -80,9 +80,7 @@ class McapSink : public sf::Node {
       g.names = names;
       for (const auto& n : names) g.cols.push_back(col_of(n));
     };
-    std::vector<std::string> eecp = ch::global_outputs();
-    eecp.resize(3 * ch::kJoint2);
-    group(eecp, eecp_);
+    group(ch::eecp_outputs(), eecp_);
     group(tip_names_, tips_);
   }
 

@@ -143,9 +143,7 @@ class View : public sf::Node {
         if (col_of(n) < 0) return;
       for (const auto& n : names) out.push_back(keep(n));
     };
-    std::vector<std::string> eecp = ch::global_outputs();
-    eecp.resize(3 * ch::kJoint2);
-    group(eecp, layout_.eecp);
+    group(ch::eecp_outputs(), layout_.eecp);
     group(ch::all_tips(), layout_.tips);
     group(ch::joints(), layout_.joints);
     group(ch::chain_outputs(), layout_.chain);

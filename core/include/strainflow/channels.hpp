@@ -222,12 +222,20 @@ inline constexpr const char* kTruthNames[kTruths] = {"true_l2_u", "true_l2_v", "
                                                      "true_l3_w", "true_x",    "true_y",     "true_z",    "true_dx",
                                                      "true_dy",   "true_dz",   "true_l2_tx", "true_l3_tx"};
 
+// The EECP's position, deflection and rotation vector: x, y, z, dx .. rz
+// (global_outputs()' first three vectors; the chain's own outputs on an
+// arm that needs no global node).
+inline std::vector<std::string> eecp_outputs() {
+  std::vector<std::string> out = global_outputs();
+  out.resize(3 * kJoint2);
+  return out;
+}
+
 // The Estimate CSV's value columns after seq and t (docs/model.md section
 // 6): the EECP's position, deflection and rotation, then every flexible
 // link's tips; flags follow them.
 inline std::vector<std::string> estimate_columns(const sf_robot& r) {
-  std::vector<std::string> out = global_outputs();
-  out.resize(3 * kJoint2);
+  std::vector<std::string> out = eecp_outputs();
   for (auto& c : all_tips(r)) out.push_back(c);
   return out;
 }
