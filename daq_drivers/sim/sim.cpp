@@ -191,12 +191,7 @@ class Sim : public sf::Node {
       for (size_t c = 0; c < outputs_.size(); ++c) cols[c] = sf::column(b, out_col(c));
       for (uint64_t k = 0; k < due; ++k) write_scan(cols, first + k, produced_ + k);
     }
-    for (uint32_t i = 0; i < due; ++i) {
-      b.seq[first + i] = produced_ + i;
-      b.t_ns[first + i] = taken;
-    }
-    produced_ += due;
-    b.n = first + static_cast<uint32_t>(due);
+    sf::sim::hand_over(b, first, due, produced_, taken);
     return SF_OK;
   }
 

@@ -138,13 +138,8 @@ class SimArm : public sf::Node {
     const int64_t taken = sf::mono_ns();
     const uint32_t first = b.n;
     for (size_t c = 0; c < outputs_.size(); ++c) cols_[c] = sf::column(b, out_col(c));
-    for (uint64_t k = 0; k < due; ++k) {
-      write_scan(first + static_cast<uint32_t>(k), produced_ + k);
-      b.seq[first + k] = produced_ + k;
-      b.t_ns[first + k] = taken;
-    }
-    produced_ += due;
-    b.n = first + static_cast<uint32_t>(due);
+    for (uint64_t k = 0; k < due; ++k) write_scan(first + static_cast<uint32_t>(k), produced_ + k);
+    sf::sim::hand_over(b, first, due, produced_, taken);
     return SF_OK;
   }
 

@@ -3,6 +3,7 @@
 // per second from the first read, or as fast as asked (rate 0: max).
 #pragma once
 
+#include <strainflow/abi.h>
 #include <sys/prctl.h>
 #include <strainflow/clock.hpp>
 
@@ -39,5 +40,18 @@ class Pacer {
   double rate_;
   int64_t t0_ns_ = 0;
 };
+
+// The `due` scans written into `b` from `first` on, handed over: sequence
+// numbers from `produced` on, all stamped `taken` (when they were taken
+// from the board, as a real driver stamps them); advances `produced` and
+// the block's count.
+inline void hand_over(sf_block& b, uint32_t first, uint64_t due, uint64_t& produced, int64_t taken) {
+  for (uint64_t k = 0; k < due; ++k) {
+    b.seq[first + k] = produced + k;
+    b.t_ns[first + k] = taken;
+  }
+  produced += due;
+  b.n = first + static_cast<uint32_t>(due);
+}
 
 }  // namespace sf::sim
