@@ -42,7 +42,7 @@ strainflow_test(test_modbus SOURCES integration/test_modbus.cpp LABELS "integrat
 target_link_libraries(test_modbus PRIVATE PkgConfig::LIBMODBUS)
 add_dependencies(test_modbus strainflow sf_modbus sf_csv)
 strainflow_test(test_arms SOURCES integration/test_arms.cpp LABELS "integration")
-add_dependencies(test_arms strainflow sf_sim_arm sf_lagrange sf_poly sf_chain sf_csv)
+add_dependencies(test_arms strainflow sf_sim_arm sf_lagrange sf_poly sf_chain sf_csv sf_ros2_joints)
 strainflow_test(test_sim SOURCES integration/test_sim.cpp LABELS "integration")
 add_dependencies(test_sim strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)
 strainflow_test(test_vibration SOURCES integration/test_vibration.cpp LABELS "integration")

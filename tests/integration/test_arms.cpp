@@ -133,4 +133,24 @@ TEST_F(ArmTest, SimArmRefusesWhatMeansNothing) {
   }
 }
 
+// ros2_joints takes one JointState name per moving joint of the robot:
+// by default the URDF's; a list of another length, an empty name or
+// nothing to replace is refused by validate at the key.
+TEST_F(ArmTest, JointStateNamesFollowTheRobot) {
+  const std::string graph = (kConfigs / "planar_two_link.yaml").string();
+  const std::string node = "nodes.js={plugin: ros2_joints, input: acquire, domain: 7";
+  std::string out;
+  EXPECT_EQ(cli({"validate", graph, "--set", node + "}", "--set", "nodes.shape.input=js"}, &out), 0) << out;
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {", names: [a, b, c]}", "expected 2 names (shoulder, elbow), found 3"},
+      {", names: [a, '']}", "an empty joint name"},
+      {", names: ['-', '-']}", "every joint is '-': nothing to replace"},
+  };
+  for (const auto& [names, why] : bad) {
+    EXPECT_EQ(cli({"validate", graph, "--set", node + names, "--set", "nodes.shape.input=js"}, &out), 2) << names;
+    EXPECT_NE(out.find("nodes.js.names: "), std::string::npos) << names << "\n" << out;
+    EXPECT_NE(out.find(why), std::string::npos) << names << "\n" << out;
+  }
+}
+
 }  // namespace
