@@ -90,10 +90,13 @@ if(STRAINFLOW_BUILD_TESTS)
   add_custom_target(strainflow_test_deps)
 endif()
 
-# The floors, each using only those before it: core (the engine and the
-# plugin SDK), formats (what plugins, drivers and tools share on the wire
-# or on disk), plugins and daq_drivers, tools (the executables).
+# The floors, each using only those before it: core (the engine, which
+# knows no robot), model (what a robot is: its description, channels,
+# calibration, the estimation math, the plugin SDK's robot half and the
+# harness), formats (what plugins, drivers and tools share on the wire or
+# on disk), plugins and daq_drivers, tools (the executables).
 add_subdirectory(core)
+add_subdirectory(model)
 add_subdirectory(formats)
 add_subdirectory(plugins)
 add_subdirectory(daq_drivers)

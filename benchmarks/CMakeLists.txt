@@ -11,19 +11,19 @@ foreach(name bsource bpass)
 endforeach()
 
 add_executable(bench_engine bench_engine.cpp)
-target_link_libraries(bench_engine PRIVATE strainflow_core)
+target_link_libraries(bench_engine PRIVATE strainflow_model)
 target_compile_definitions(bench_engine PRIVATE
   STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STRAINFLOW_BENCH_PLUGIN_DIR="${STRAINFLOW_BENCH_PLUGIN_DIR}")
 add_dependencies(bench_engine sf_bsource sf_bpass sf_sim sf_condition sf_lagrange sf_chain sf_global sf_null)
 
 add_executable(bench_estimators bench_estimators.cpp)
-target_link_libraries(bench_estimators PRIVATE strainflow_core strainflow_estimation benchmark::benchmark)
+target_link_libraries(bench_estimators PRIVATE strainflow_model strainflow_estimation benchmark::benchmark)
 target_compile_definitions(bench_estimators PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_estimators sf_sim sf_lagrange sf_chain sf_global sf_null)
 
 # Not a benchmark of speed: the estimators' accuracy table of docs/estimators.md.
 add_executable(accuracy_table accuracy_table.cpp)
-target_link_libraries(accuracy_table PRIVATE strainflow_core strainflow_estimation)
+target_link_libraries(accuracy_table PRIVATE strainflow_model strainflow_estimation)
 target_compile_definitions(accuracy_table PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_dds bench_dds.cpp)
@@ -31,7 +31,7 @@ target_compile_definitions(bench_dds PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SO
 add_dependencies(bench_dds strainflow sf_sim sf_dds sf_lagrange sf_chain sf_global)
 
 add_executable(bench_condition bench_condition.cpp)
-target_link_libraries(bench_condition PRIVATE strainflow_core benchmark::benchmark)
+target_link_libraries(bench_condition PRIVATE strainflow_model benchmark::benchmark)
 target_compile_definitions(bench_condition PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_condition sf_sim sf_condition sf_null)
 

@@ -29,7 +29,7 @@
 #include <vector>
 
 #include "engine.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "machine.hpp"
 
 namespace {

@@ -1,30 +1,27 @@
 # SPDX-License-Identifier: Apache-2.0
 configure_file(include/strainflow/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/strainflow/version.h @ONLY)
 
-# The SDK: headers only, what a plugin compiles against.
-add_library(strainflow_sdk INTERFACE)
-add_library(strainflow::sdk ALIAS strainflow_sdk)
-set_target_properties(strainflow_sdk PROPERTIES EXPORT_NAME sdk)
-target_compile_features(strainflow_sdk INTERFACE cxx_std_20)
-target_include_directories(strainflow_sdk INTERFACE
+# The engine's half of the plugin SDK: the ABI, blocks, parameters, the
+# plugin macros (headers only). The domain floor (model/) adds the robot's
+# half and makes the two strainflow::sdk, what a plugin compiles against.
+add_library(strainflow_engine_sdk INTERFACE)
+add_library(strainflow::engine_sdk ALIAS strainflow_engine_sdk)
+set_target_properties(strainflow_engine_sdk PROPERTIES EXPORT_NAME engine_sdk)
+target_compile_features(strainflow_engine_sdk INTERFACE cxx_std_20)
+target_include_directories(strainflow_engine_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# The engine: values and graphs (parse, resolve, instantiate), robots, the
-# plugin loader, the engine and its statistics, and the plugin harness
-# (strainflow/testing/harness.hpp). Its own headers (src/) serve this tree;
-# the harness is the part a plugin built out of tree uses, so the library
-# is installed and exported as strainflow::core.
+# The engine: values and graphs (parse, resolve, instantiate), the plugin
+# loader, the engine and its statistics. It knows no robot: a graph's robot
+# file is read by a RobotSource it is given (src/robot_source.hpp). Its own
+# headers (src/) serve this tree; the plugin harness (model/) builds on it,
+# so it is installed and exported as strainflow::core.
 add_library(strainflow_core STATIC
   src/value.cpp
   src/files.cpp
   src/yaml_value.cpp
-  src/robot.cpp
-  src/robot_model.cpp
-  src/robot_abi.cpp
-  src/robot_urdf.cpp
-  src/calibration.cpp
   src/reload.cpp
   src/plugin_file.cpp
   src/loader.cpp
@@ -38,17 +35,16 @@ add_library(strainflow_core STATIC
   src/engine_report.cpp
   src/stats.cpp
   src/host.cpp
-  src/machine.cpp
-  src/harness.cpp)
+  src/machine.cpp)
 add_library(strainflow::core ALIAS strainflow_core)
 set_target_properties(strainflow_core PROPERTIES EXPORT_NAME core)
 target_include_directories(strainflow_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
-target_link_libraries(strainflow_core PUBLIC strainflow::sdk Threads::Threads ${CMAKE_DL_LIBS}
-                                      PRIVATE yaml-cpp Boost::headers OpenSSL::Crypto PkgConfig::URDFDOM)
+target_link_libraries(strainflow_core PUBLIC strainflow::engine_sdk Threads::Threads ${CMAKE_DL_LIBS}
+                                      PRIVATE yaml-cpp Boost::headers OpenSSL::Crypto)
 target_compile_definitions(strainflow_core PRIVATE
   STRAINFLOW_BUILD_PLUGIN_DIR="${STRAINFLOW_BUILD_PLUGIN_DIR}"
   STRAINFLOW_INSTALL_PLUGIN_DIR="${STRAINFLOW_INSTALL_PLUGIN_DIR}")
 
 install(DIRECTORY include/strainflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/strainflow/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)
-install(TARGETS strainflow_sdk strainflow_core EXPORT strainflowTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS strainflow_engine_sdk strainflow_core EXPORT strainflowTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

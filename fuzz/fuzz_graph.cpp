@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "robot.hpp"
 #include "yaml_value.hpp"
 

@@ -1,10 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-# Estimator math shared by the stage plugins, the tests and the benchmarks.
-add_library(strainflow_estimation INTERFACE)
-target_include_directories(strainflow_estimation INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/estimation/include)
-target_link_libraries(strainflow_estimation INTERFACE strainflow::sdk Eigen3::Eigen)
-
-strainflow_add_plugin(condition SOURCES condition/condition.cpp LIBS yaml-cpp)
+# condition reads calibration files with the model's one reader.
+strainflow_add_plugin(condition SOURCES condition/condition.cpp LIBS strainflow_model)
 strainflow_add_plugin(lagrange SOURCES lagrange/lagrange.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(ko SOURCES ko/ko.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(poly SOURCES poly/poly.cpp LIBS strainflow_estimation)
@@ -22,6 +18,5 @@ add_subdirectory(view)
 
 # Each plugin's own tests, in its folder: unit tests in the plugin harness.
 if(STRAINFLOW_BUILD_TESTS)
-  add_subdirectory(estimation/tests)
   add_subdirectory(condition/tests)
 endif()

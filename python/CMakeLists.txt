@@ -14,7 +14,7 @@ pybind11_add_module(strainflow_python MODULE strainflow_module.cpp)
 # instead of warning that it runs them one after another.
 target_link_options(strainflow_python PRIVATE -flto=auto)
 set_target_properties(strainflow_python PROPERTIES OUTPUT_NAME strainflow LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-target_link_libraries(strainflow_python PRIVATE strainflow_core strainflow_formats)
+target_link_libraries(strainflow_python PRIVATE strainflow_model strainflow_formats)
 add_dependencies(strainflow_python sf_condition sf_lagrange sf_ko sf_poly sf_modal sf_chain sf_global)
 # Debian's python3 reads /usr/lib/python3/dist-packages (the package) and
 # /usr/local/lib/pythonX.Y/dist-packages (a local install).

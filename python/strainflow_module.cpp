@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "files.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "loader.hpp"
 
 namespace py = pybind11;

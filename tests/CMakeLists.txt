@@ -16,6 +16,10 @@ strainflow_test(test_graph SOURCES unit/test_graph.cpp LABELS "unit;abi")
 strainflow_test(test_harness SOURCES unit/test_harness.cpp LABELS "unit")
 strainflow_test(test_balancer SOURCES unit/test_balancer.cpp LABELS "unit")
 strainflow_test(test_robot SOURCES unit/test_robot.cpp LABELS "unit")
+strainflow_test(test_kinematics SOURCES unit/test_kinematics.cpp LABELS "unit")
+# The simulator's own kinematics is what the chain for any arm is checked against.
+target_include_directories(test_kinematics PRIVATE ${PROJECT_SOURCE_DIR}/daq_drivers/sim)
+target_link_libraries(test_kinematics PRIVATE Eigen3::Eigen)
 strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integration;tsan")
 # Besides the test plugins: the sim, csv and null, and the real stages (the
 # AVX2 kernels' and the balancer's tests run them).

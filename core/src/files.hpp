@@ -51,4 +51,10 @@ std::string file_clash(const std::vector<FileUse>& uses);
 // command-line writers (run's --stats-json, calibrate, convert) check.
 std::string output_refusal(const std::vector<FileUse>& uses);
 
+// The SHA-256 of `bytes`, 64 lowercase hex digits (OpenSSL).
+std::string sha256_hex(const std::string& bytes);
+// The same of a file's bytes, read in pieces (a recording may be many GB).
+// Throws naming the file when it cannot be read.
+std::string sha256_file(const std::string& path);
+
 }  // namespace sf

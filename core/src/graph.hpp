@@ -68,14 +68,17 @@ struct LoadOptions {
 void schedule_graph(const GraphDesc& desc, GraphPlan& plan, const LoadOptions& opts);
 
 GraphDesc parse_graph(const std::string& text, const std::string& name, const std::vector<std::string>& overrides);
-GraphPlan resolve_graph(const GraphDesc& desc);
+// `robots` reads the graph's robot and calibration files (robot_source.hpp):
+// strainflow's own is the domain floor's (model/src/graphs.hpp, which also
+// has these functions without it).
+GraphPlan resolve_graph(const RobotSource& robots, const GraphDesc& desc);
 void instantiate_graph(const GraphDesc& desc, GraphPlan& plan, const LoadOptions& opts = {});
 
 // All three. `name` is what messages call the text; relative paths in it
 // are resolved against name's folder.
-GraphPlan load_graph_text(const std::string& text, const std::string& name,
-                          const std::vector<std::string>& overrides = {}, const LoadOptions& opts = {});
-GraphPlan load_graph(const std::string& path, const std::vector<std::string>& overrides = {});
+GraphPlan load_graph_text(const RobotSource& robots, const std::string& text, const std::string& name,
+                          const std::vector<std::string>& overrides, const LoadOptions& opts);
+GraphPlan load_graph(const RobotSource& robots, const std::string& path, const std::vector<std::string>& overrides);
 
 // A node's parameters (`body`, at key path `np`) checked against its
 // plugin's schema into n.params and n.values, defaults filled; a relative

@@ -36,7 +36,7 @@ Visible assign_columns(NodeColumns& n, const sf_io& io, const Visible& upstream,
   for (uint32_t k = 0; k < io.n_outputs; ++k) {
     const std::string c = io.outputs[k];
     // An output may shadow one of the node's own inputs (a filter's
-    // conditioned strains keep their names): it gets a fresh column, so
+    // outputs keep their inputs' names): it gets a fresh column, so
     // nodes upstream of this one still see the raw values.
     const bool shadows = std::find(n.in_names.begin(), n.in_names.end(), c) != n.in_names.end();
     if (upstream.cols.count(c) && !shadows)
@@ -131,7 +131,7 @@ void instantiate_node(const GraphDesc& g, GraphPlan& plan, size_t i, std::vector
   const Value& body = *g.node(n.name).body;
   const std::string np = "nodes." + n.name;
   try {
-    n.inst = n.lib->create(n.params, *plan.robot, plan.robot_file);
+    n.inst = n.lib->create(n.params, *plan.robot);
   } catch (const CreateError& e) {
     fail_create(g.src, body, np, n.plugin, e);
   }
@@ -180,21 +180,21 @@ void instantiate_graph(const GraphDesc& g, GraphPlan& plan, const LoadOptions& o
   schedule_graph(g, plan, opts);
 }
 
-GraphPlan load_graph_text(const std::string& text, const std::string& name, const std::vector<std::string>& overrides,
-                          const LoadOptions& opts) {
+GraphPlan load_graph_text(const RobotSource& robots, const std::string& text, const std::string& name,
+                          const std::vector<std::string>& overrides, const LoadOptions& opts) {
   // Which block kernels the plugins will run (strainflow/simd.hpp): a value
   // nobody knows is refused, not taken as the default.
   if (const char* simd = std::getenv("STRAINFLOW_SIMD"); simd && !simd::known_setting(simd))
     throw ConfigError(std::string("STRAINFLOW_SIMD (environment): expected 'baseline' or 'native', found '") + simd +
                       "'");
   const GraphDesc desc = parse_graph(text, name, overrides);
-  GraphPlan plan = resolve_graph(desc);
+  GraphPlan plan = resolve_graph(robots, desc);
   instantiate_graph(desc, plan, opts);
   return plan;
 }
 
-GraphPlan load_graph(const std::string& path, const std::vector<std::string>& overrides) {
-  return load_graph_text(read_config_file(path, "graph file"), path, overrides);
+GraphPlan load_graph(const RobotSource& robots, const std::string& path, const std::vector<std::string>& overrides) {
+  return load_graph_text(robots, read_config_file(path, "graph file"), path, overrides, {});
 }
 
 }  // namespace sf

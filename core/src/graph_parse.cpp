@@ -36,8 +36,7 @@ void parse_settings(GraphDesc& g) {
   const Source& src = g.src;
   const Value& root = g.root;
   const Value& robot = root["robot"];
-  if (!robot.defined())
-    src.fail(root, "", "missing required key 'robot' (a robot geometry file, e.g. robots/unlv_three_link.yaml)");
+  if (!robot.defined()) src.fail(root, "", "missing required key 'robot' (the robot file, docs/robots.md)");
   const std::string rf = value_string(src, robot, "robot");
   g.robot_file = fs::path(rf).is_absolute() ? rf : (fs::path(g.base) / rf).string();
   if (const std::string why = not_a_regular_file(g.robot_file); !why.empty())

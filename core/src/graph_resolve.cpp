@@ -8,7 +8,6 @@
 #include "files.hpp"
 #include "graph.hpp"
 #include "params.hpp"
-#include "robot.hpp"
 
 namespace fs = std::filesystem;
 
@@ -72,6 +71,11 @@ namespace {
 // hash and text for one that stores notes (record, mcap). A node that names
 // a calibration file of its own beside the graph's is refused: two would
 // apply one on top of the other.
+// What record and mcap store in their header's calibration field.
+std::string calibration_header(const CalibrationInForce& c) {
+  return "file: " + c.file + "\nsha256: " + c.sha256 + "\n---\n" + c.text;
+}
+
 void apply_graph_calibration(const GraphDesc& g, const NodeDesc& r, const CalibrationInForce& cal, NodePlan& n) {
   if (cal.file.empty()) return;
   const sf_plugin_descriptor& d = n.lib->desc();
@@ -209,13 +213,14 @@ int GraphPlan::index_of(const std::string& node) const {
   return -1;
 }
 
-GraphPlan resolve_graph(const GraphDesc& g) {
+GraphPlan resolve_graph(const RobotSource& robots, const GraphDesc& g) {
   GraphPlan plan;
   plan.file = g.src.file;
   plan.robot_file = g.robot_file;
-  RobotModel robot = load_robot_model(plan.robot_file, &plan.robot_yaml);
-  if (!g.calibration_file.empty()) plan.calibration = apply_calibration(g.calibration_file, plan.robot_yaml, robot);
-  plan.robot = std::make_shared<const RobotAbi>(std::move(robot));
+  RobotInForce r = robots.load(g.robot_file, g.calibration_file);
+  plan.robot = std::move(r.robot);
+  plan.robot_yaml = std::move(r.text);
+  plan.calibration = std::move(r.calibration);
   plan.plugin_path = g.plugin_path;
   plan.block_size = g.block_size;
   plan.max_latency_ns = g.max_latency_ns;

@@ -12,7 +12,6 @@
 #include <set>
 
 #include "plugin_file.hpp"
-#include "robot.hpp"
 #include "value.hpp"
 
 namespace fs = std::filesystem;
@@ -96,8 +95,8 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
   const std::string expected = std::to_string(SF_ABI_MAJOR) + "." + std::to_string(SF_ABI_MINOR);
   if (!d) throw LoadError(path + ": symbol '" SF_DESCRIPTOR_SYMBOL "' returned no descriptor");
   const std::string found = std::to_string(d->abi_major) + "." + std::to_string(d->abi_minor);
-  // Major 1 (minor <= 6: its last) still loads: it knows only the paper's
-  // arm, which create() hands it or refuses.
+  // Major 1 (minor <= 6: its last) still loads: create() hands it the
+  // robot's 1.x form, or refuses it where the robot has none.
   const bool v1 = d->abi_major == 1 && d->abi_minor <= kLastAbi1Minor;
   if (!v1 && (d->abi_major != SF_ABI_MAJOR || d->abi_minor > SF_ABI_MINOR))
     throw LoadError(path + ": symbol '" SF_DESCRIPTOR_SYMBOL "': plugin built for ABI " + found +
@@ -183,20 +182,17 @@ class ValueTables {
 
 }  // namespace
 
-Instance PluginLibrary::create(const std::vector<ParamValue>& params, const RobotAbi& robot_abi,
-                               const std::string& robot_file) const {
-  // A 1.x plugin was built with 1.x's sf_robot: the paper's arm.
-  const sf_robot* robot_ptr = &robot_abi.robot();
-  if (desc_->abi_major == 1) {
-    if (!robot_abi.paper())
-      throw CreateError(std::string("plugin '") + desc_->name + "' (" + path_ + ") is built for ABI " +
-                            std::to_string(desc_->abi_major) + "." + std::to_string(desc_->abi_minor) + ": " +
-                            abi1_refusal(robot_file, robot_abi.why_not_paper()) +
-                            ". Rebuild it against strainflow " STRAINFLOW_VERSION_STRING
-                            "'s SDK (ABI 2.0, docs/writing-a-driver.md) to take any arm",
-                        "", "built for ABI 1.x");
-    robot_ptr = reinterpret_cast<const sf_robot*>(robot_abi.paper());
-  }
+Instance PluginLibrary::create(const std::vector<ParamValue>& params, const LoadedRobot& loaded) const {
+  // A 1.x plugin was built with 1.x's sf_robot, which the robot may not have.
+  std::string refusal;
+  const sf_robot* robot_ptr = loaded.for_abi(desc_->abi_major, refusal);
+  if (!robot_ptr)
+    throw CreateError(std::string("plugin '") + desc_->name + "' (" + path_ + ") is built for ABI " +
+                          std::to_string(desc_->abi_major) + "." + std::to_string(desc_->abi_minor) + ": " + refusal +
+                          ". Rebuild it against strainflow " STRAINFLOW_VERSION_STRING "'s SDK (ABI " +
+                          std::to_string(SF_ABI_MAJOR) + "." + std::to_string(SF_ABI_MINOR) +
+                          ", docs/writing-a-driver.md) to take any robot",
+                      "", "built for ABI " + std::to_string(desc_->abi_major) + ".x");
   const sf_robot& robot = *robot_ptr;
   std::vector<sf_kv> kv;
   kv.reserve(params.size());

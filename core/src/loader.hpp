@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "robot_abi.hpp"
+#include "robot_source.hpp"
 
 namespace sf {
 
@@ -88,9 +88,9 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   // Throws CreateError with the plugin's own message if create fails.
   // A plugin of ABI 1.6 or later receives the typed values, 1.3 to 1.5
   // the text and structure, before 1.3 the text.
-  // `robot`: the 2.0 robot, or for a 1.x plugin its paper's arm (refused,
-  // naming `robot_file` and what to rebuild, when the arm has another shape).
-  Instance create(const std::vector<ParamValue>& params, const RobotAbi& robot, const std::string& robot_file) const;
+  // `robot`: in the form the plugin's ABI major knows (refused, saying why
+  // and what to rebuild, when it has none).
+  Instance create(const std::vector<ParamValue>& params, const LoadedRobot& robot) const;
 
  private:
   PluginLibrary() = default;

@@ -11,11 +11,10 @@
 #include <utility>
 #include <vector>
 
-#include "calibration.hpp"
 #include "files.hpp"
 #include "host.hpp"
 #include "loader.hpp"
-#include "robot_abi.hpp"
+#include "robot_source.hpp"
 
 namespace sf {
 
@@ -89,7 +88,7 @@ struct WorkerPlan {
 struct GraphPlan {
   std::string file;
   std::string robot_file;
-  std::shared_ptr<const RobotAbi> robot;  // the robot as data (docs/robots.md), as plugins receive it
+  std::shared_ptr<const LoadedRobot> robot;  // what the graph's plugins receive (robot_source.hpp)
   // What every node's binding.host points at: stable while the plan moves,
   // and declared before `nodes` so that it outlives their plugins.
   std::unique_ptr<HostServices> host = std::make_unique<HostServices>();

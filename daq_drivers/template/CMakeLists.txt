@@ -15,8 +15,8 @@ strainflow_add_plugin(template SOURCES template_driver.cpp)
 # The conformance suite: start/stop/restart, bad parameters refused,
 # sequence numbers and timestamps monotonic, prompt stop.
 strainflow_add_conformance_test(template_conformance sf_template)
-# A unit test of the driver alone, in the plugin harness (strainflow::core).
+# A unit test of the driver alone, in the plugin harness (strainflow::model).
 add_executable(test_template test_template.cpp)
-target_link_libraries(test_template PRIVATE strainflow::core)
+target_link_libraries(test_template PRIVATE strainflow::model)
 add_dependencies(test_template sf_template)
 add_test(NAME template_harness COMMAND test_template ${STRAINFLOW_DEFAULT_ROBOT} $<TARGET_FILE_DIR:sf_template>)

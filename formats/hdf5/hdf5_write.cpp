@@ -3,6 +3,8 @@
 #include <strainflow/version.h>
 #include <strainflow/hdf5_scans.hpp>
 
+#include <strainflow/channel_roles.hpp>
+
 #include <hdf5.h>
 
 #include <map>
@@ -11,30 +13,6 @@
 #include "hdf5_common.hpp"
 
 namespace sf::h5 {
-
-// A recording's channel by its name (docs/robots.md): a joint is what
-// the recording's header gives an angle or a length (`unit`; an actuator's
-// stroke too, the truth channels aside), a tip any
-// link's <link>_u .. _tz, a chain output p_<joint>_x ... The paper's arm's
-// chain outputs in its plane keep their names (p2_x ...).
-std::string group_of(const std::string& c, const std::string& unit) {
-  if (c == "t") return "time";
-  if (starts(c, "true_")) return "other";
-  if (rec::is_strain_channel(c)) return "strains";
-  if (starts(c, "act_") || unit == "rad" || unit == "m") return "joints";
-  static const char* const est_prefix[] = {"p2_", "p3_", "p4_", "dp2_", "dp3_", "dp4_", "om_", "j2_", "j3_", "p_"};
-  static const char* const est_exact[] = {"x", "y", "z", "dx", "dy", "dz", "rx", "ry", "rz"};
-  static const char* const tip_suffix[] = {"_u", "_v", "_w", "_tx", "_ty", "_tz"};
-  for (const char* e : est_exact)
-    if (c == e) return "estimates";
-  for (const char* p : est_prefix)
-    if (starts(c, p)) return "estimates";
-  for (const char* t : tip_suffix) {
-    const size_t n = std::char_traits<char>::length(t);
-    if (c.size() > n && c.compare(c.size() - n, n, t) == 0) return "estimates";
-  }
-  return "other";
-}
 
 struct Writer::Impl {
   std::string path;
@@ -64,7 +42,7 @@ Writer::Writer(const std::string& path, const rec::Header& h) : impl_(std::make_
   m.tns = make_dataset(m.file, "/acquisition_time_ns", H5T_STD_I64LE, 0);
   m.flags = make_dataset(m.file, "/flags", H5T_STD_U32LE, 0);
   for (size_t c = 0; c < h.channels.size(); ++c)
-    m.cols[group_of(h.channels[c], c < h.units.size() ? h.units[c] : "")].push_back(c);
+    m.cols[channels::group_of(h.channels[c], c < h.units.size() ? h.units[c] : "")].push_back(c);
   for (const char* g : kGroups) {
     auto it = m.cols.find(g);
     if (it == m.cols.end()) continue;

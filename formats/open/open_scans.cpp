@@ -2,6 +2,8 @@
 #include <strainflow/hdf5_scans.hpp>
 #include <strainflow/mcap_scans.hpp>
 #include <strainflow/open_scans.hpp>
+
+#include <strainflow/channel_roles.hpp>
 #include <strainflow/scan_csv.hpp>
 
 #include <sys/stat.h>
@@ -42,7 +44,7 @@ class ScanCsvReader : public rec::BlockSource {
         continue;
       }
       h_.channels.push_back(name);
-      h_.units.push_back(rec::unit_of(name));
+      h_.units.push_back(channels::unit_of(name));  // a Scan CSV names no robot: no joint units
     }
     h_.calibration = "converted from " + in;
   }

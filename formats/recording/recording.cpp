@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <unistd.h>
+#include <strainflow/channel_roles.hpp>
 #include <strainflow/recording.hpp>
 
 #include <algorithm>
@@ -72,7 +73,7 @@ void header_from_binding(const sf_binding& b, const std::string& calibration, He
   cols.clear();
   for (uint32_t k = 0; k < b.n_visible; ++k) {
     h.channels.push_back(b.visible_names[k]);
-    h.units.push_back(unit_of(b.visible_names[k], robot));
+    h.units.push_back(channels::unit_of(b.visible_names[k], robot));
     cols.push_back(b.visible_cols[k]);
   }
   h.calibration = calibration;
@@ -113,47 +114,6 @@ uint32_t crc32(const void* data, size_t n, uint32_t crc) {
   crc = ~crc;
   for (size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
   return ~crc;
-}
-
-bool is_strain_channel(const std::string& ch) {
-  auto digits = [&](size_t from, size_t to) {
-    if (from >= to) return false;
-    for (size_t i = from; i < to; ++i)
-      if (ch[i] < '0' || ch[i] > '9') return false;
-    return true;
-  };
-  // ..._s<k>_g<f>
-  const size_t g = ch.rfind("_g");
-  if (g != std::string::npos && g + 3 == ch.size() && ch[g + 2] >= '1' && ch[g + 2] <= '4') {
-    const size_t s = ch.rfind("_s", g);
-    if (s != std::string::npos && s > 0 && digits(s + 2, g)) return true;
-  }
-  // ..._rp_e45
-  for (const char* r : {"_rp_e", "_rn_e"}) {
-    const size_t at = ch.rfind(r);
-    if (at == std::string::npos || at == 0) continue;
-    const std::string e = ch.substr(at + 5);
-    if (e == "0" || e == "45" || e == "90") return true;
-  }
-  return false;
-}
-
-std::string joint_unit(const std::string& ch, const sf_robot* robot) {
-  if (!robot) return ch == "yaw" || ch == "shoulder" || ch == "elbow" ? "rad" : "";
-  for (uint32_t k = 0; k < robot->n_joints; ++k) {
-    const sf_joint& j = *sf_robot_joint(robot, k);
-    if (j.type != SF_JOINT_FIXED && ch == j.channel) return j.type == SF_JOINT_PRISMATIC ? "m" : "rad";
-  }
-  return "";
-}
-
-std::string unit_of(const std::string& ch, const sf_robot* robot) {
-  if (ch == "t") return "s";
-  if (const std::string j = joint_unit(ch, robot); !j.empty()) return j;
-  if (ch.rfind("act_", 0) == 0) return "m";
-  if (ch.rfind("true_", 0) == 0) return "m";
-  if (is_strain_channel(ch)) return "m/m";
-  return "";
 }
 
 Writer::Writer(const std::string& path, const Header& h, double sync_s) : path_(path), sync_s_(sync_s) {

@@ -24,9 +24,9 @@
 #include <map>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
-
+#include "calibration.hpp"
 #include "conditioning.hpp"
+#include "files.hpp"
 
 namespace {
 
@@ -357,51 +357,17 @@ class Condition : public sf::Node {
   // after the bridge, shunt gain and any CSV calibration; encoder offsets
   // added to the joints.
   void read_fitted_calibration(const std::string& path) {
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(path);
-    } catch (const YAML::Exception& e) {
-      throw std::invalid_argument(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    const sf::CalibrationFile c = sf::parse_calibration(sf::read_config_file(path, "calibration"), path);
+    const std::vector<std::string> strains(outputs_.begin(), outputs_.begin() + static_cast<long>(offset_.size()));
+    sf::check_calibration_names(c, strains, joints_);
+    for (const auto& e : c.channels) {
+      const size_t k = static_cast<size_t>(std::find(strains.begin(), strains.end(), e.name) - strains.begin());
+      const double gc = e.gain.value_or(1.0), oc = e.offset.value_or(0.0);
+      gain_[k] *= gc;
+      post_[k] += gc * oc;
     }
-    auto where = [&](const YAML::Node& n, const std::string& key) {
-      return path + ":" + std::to_string(n.Mark().line + 1) + ":" + std::to_string(n.Mark().column + 1) + ": " + key;
-    };
-    auto number = [&](const YAML::Node& n, const std::string& key, double lo, double hi) {
-      double v = 0;
-      char* end = nullptr;
-      if (n.IsScalar()) v = std::strtod(n.Scalar().c_str(), &end);
-      if (!n.IsScalar() || n.Scalar().empty() || *end || !(v >= lo && v <= hi))
-        throw std::invalid_argument(where(n, key) + ": expected a number in [" + std::to_string(lo) + ", " +
-                                    std::to_string(hi) + "]");
-      return v;
-    };
-    if (const YAML::Node ch = root["channels"]) {
-      if (!ch.IsMap()) throw std::invalid_argument(where(ch, "channels") + ": expected a map CHANNEL: {gain, offset}");
-      for (const auto& kv : ch) {
-        const std::string name = kv.first.as<std::string>(), key = "channels." + name;
-        size_t k = 0;
-        while (k < offset_.size() && outputs_[k] != name) ++k;
-        if (k == offset_.size())
-          throw std::invalid_argument(where(kv.first, key) + ": no strain channel named '" + name + "'");
-        const double gc = kv.second["gain"] ? number(kv.second["gain"], key + ".gain", 0.5, 2) : 1.0;
-        const double oc = kv.second["offset"] ? number(kv.second["offset"], key + ".offset", -0.05, 0.05) : 0.0;
-        gain_[k] *= gc;
-        post_[k] += gc * oc;
-      }
-    }
-    if (const YAML::Node js = root["joints"]) {
-      if (!js.IsMap()) throw std::invalid_argument(where(js, "joints") + ": expected a map JOINT: {offset}");
-      for (const auto& kv : js) {
-        const std::string name = kv.first.as<std::string>(), key = "joints." + name;
-        if (!has(joints_, name)) {
-          std::string list;
-          for (const auto& j : joints_) list += (list.empty() ? "" : ", ") + j;
-          throw std::invalid_argument(where(kv.first, key) + ": '" + name + "' is not a joint encoder (" + list + ")");
-        }
-        if (kv.second["offset"])
-          encoder_offsets_.emplace_back(name, number(kv.second["offset"], key + ".offset", -0.5, 0.5));
-      }
-    }
+    for (const auto& j : c.joints)
+      if (j.offset) encoder_offsets_.emplace_back(j.name, *j.offset);
   }
 
   void read_calibration(const std::string& path) {

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // record sink: raw scans to a strainflow recording (.sfrec, format in
-// core/include/strainflow/recording.hpp): a header with the channel map,
+// formats/recording/include/strainflow/recording.hpp): a header with the channel map,
 // units, calibration, the robot and the graph that produced it; then one
 // CRC-checked block per pipeline block, append-only, fdatasync'd every
 // sync_s, so a crash loses at most the last unsynced interval and a cut
 // tail is detected on replay, never misread.
+#include <strainflow/robot.h>
 #include <strainflow/plugin.hpp>
 #include <strainflow/recording.hpp>
 

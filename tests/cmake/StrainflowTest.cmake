@@ -9,7 +9,7 @@ set(STRAINFLOW_TEST_PLUGINS tgood twrongabi tthrows tnosym tcounter tslow tstruc
 function(strainflow_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE strainflow_core strainflow_estimation GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE strainflow_model strainflow_estimation GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE
     STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

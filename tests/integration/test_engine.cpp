@@ -17,7 +17,7 @@
 #include <strainflow/simd.hpp>
 
 #include "engine.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "machine.hpp"
 #include "reload.hpp"
 #include "test_support.hpp"

@@ -3,6 +3,7 @@
 // every scan bit for bit; a file cut at any byte replays up to its last
 // whole block and reports the cut; a corrupted block is refused by name.
 #include <gtest/gtest.h>
+#include <strainflow/channel_roles.hpp>
 #include <strainflow/recording.hpp>
 
 #include <cstring>
@@ -129,9 +130,9 @@ TEST_F(RecordingTest, AnyArmsChannelsGetTheirUnits) {
   EXPECT_EQ(unit["upper_s3_g4"], "m/m");
   EXPECT_EQ(unit["fore_rn_e45"], "m/m");
   EXPECT_EQ(unit["true_fore_w"], "m");
-  EXPECT_TRUE(sf::rec::is_strain_channel("boom_s12_g1"));
+  EXPECT_TRUE(sf::channels::is_strain("boom_s12_g1"));
   for (const char* no : {"boom_s_g1", "boom_s1_g5", "boom_rp_e30", "_s1_g1", "s1_g1", "boom_rn_e", "shoulder"})
-    EXPECT_FALSE(sf::rec::is_strain_channel(no)) << no;
+    EXPECT_FALSE(sf::channels::is_strain(no)) << no;
 }
 
 TEST_F(RecordingTest, CutAtAnyByteReadsWholeBlocksAndReportsTheCut) {

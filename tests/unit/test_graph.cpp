@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

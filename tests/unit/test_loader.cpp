@@ -13,6 +13,7 @@
 
 #include "loader.hpp"
 #include "robot.hpp"
+#include "robot_abi.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -24,7 +25,7 @@ std::string plugin(const std::string& name) { return kDir + "/sf_" + name + ".so
 
 // The default robot, as the host hands it to plugins.
 const sf::RobotAbi& paper_robot() {
-  static const sf::RobotAbi r(sf::load_robot_model(sf::test::kRobot));
+  static const sf::RobotAbi r(sf::load_robot_model(sf::test::kRobot), sf::test::kRobot);
   return r;
 }
 
@@ -44,8 +45,7 @@ TEST(Loader, InstanceWorksAndOutlivesRegistry) {
   sf::Instance inst;
   {
     auto lib = sf::PluginLibrary::open(plugin("tgood"));
-    inst =
-        lib->create({sf::text_param("gain", "3"), sf::text_param("fail_after", "0")}, paper_robot(), sf::test::kRobot);
+    inst = lib->create({sf::text_param("gain", "3"), sf::text_param("fail_after", "0")}, paper_robot());
   }  // the library stays loaded while inst holds it
   ASSERT_TRUE(inst);
   const auto& d = inst.get_deleter().lib->desc();
@@ -81,7 +81,7 @@ TEST(Loader, ASdkPluginReadsTheHostsTypedNumberNotTheText) {
   sf::ParamValue fail_after = sf::text_param("fail_after", "none");
   fail_after.flags = SF_TYPED_NUMBER | SF_TYPED_INTEGER;
   fail_after.integer = 0;
-  const sf::Instance inst = lib->create({gain, fail_after}, paper_robot(), sf::test::kRobot);
+  const sf::Instance inst = lib->create({gain, fail_after}, paper_robot());
   const auto& d = lib->desc();
   sf_io io{};
   char buf[256];
@@ -99,7 +99,7 @@ TEST(Loader, ASdkPluginReadsTheHostsTypedNumberNotTheText) {
   EXPECT_EQ(data[2], 3.0);
   EXPECT_EQ(data[3], 15.0);
   try {
-    lib->create({sf::text_param("gain", "three"), sf::text_param("fail_after", "0")}, paper_robot(), sf::test::kRobot);
+    lib->create({sf::text_param("gain", "three"), sf::text_param("fail_after", "0")}, paper_robot());
     FAIL() << "a text that is no number was read as one";
   } catch (const sf::CreateError& e) {
     EXPECT_EQ(e.key(), "gain");
@@ -136,7 +136,7 @@ TEST(Loader, RefusesLibraryWithoutSymbol) {
 TEST(Loader, CreateThatThrowsBecomesAnErrorWithItsMessage) {
   auto lib = sf::PluginLibrary::open(plugin("tthrows"));
   try {
-    lib->create({sf::text_param("gain", "1"), sf::text_param("fail_after", "0")}, paper_robot(), sf::test::kRobot);
+    lib->create({sf::text_param("gain", "1"), sf::text_param("fail_after", "0")}, paper_robot());
     FAIL() << "create should have failed";
   } catch (const sf::LoadError& e) {
     const std::string m = e.what();

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "engine.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "loader.hpp"
 
 namespace fs = std::filesystem;

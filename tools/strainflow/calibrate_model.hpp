@@ -4,7 +4,7 @@
 // function of the parameters a calibration corrects: each strain channel's
 // gain and offset, the gage stations along each link, each link's torsion
 // lever arm and the joint encoders' offsets. The math is the estimators'
-// own (plugins/estimation), so that a calibration fitted here is exact for
+// own (model/estimation), so that a calibration fitted here is exact for
 // the pipeline that applies it.
 #pragma once
 

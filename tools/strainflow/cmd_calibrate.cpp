@@ -403,76 +403,62 @@ void print_report(const Args& a, const Problem& p, const Outcome& o, const Input
   }
 }
 
-// The calibration file's geometry: each link's fitted stations and lever arm.
-void geometry_yaml(std::ostringstream& y, const std::vector<Param>& params, const Outcome& o) {
-  bool geo = false;
+// The calibration file: provenance, what was held, each link's fitted
+// stations and lever arm, each strain channel's gain and offset, each
+// encoder's offset (model/src/calibration.hpp writes it).
+std::string calibration_yaml(const Args& a, const Inputs& in, const Outcome& o) {
+  const std::vector<Param>& params = in.params;
+  CalibrationFile c;
+  c.created = now_utc();
+  c.tool = std::string("strainflow ") + STRAINFLOW_VERSION_STRING + " calibrate";
+  c.robot_file = fs::absolute(a.robot).string();
+  c.robot_sha256 = sha256_hex(in.robot_text);
+  c.recording = {fs::absolute(a.recording).string(), in.rec_sha};
+  c.references = {fs::absolute(a.references).string(), in.ref_sha};
+  for (const auto& f : split_keep_empty(a.fit_text, ',')) c.fit.push_back(f);
+  c.estimator = "lagrange";
+  c.chain = a.exact ? "exact" : "superposition";
+  c.residuals = {{"poses", static_cast<double>(in.poses.size())},
+                 {"eecp_rms_mm_before", o.rms_before},
+                 {"eecp_rms_mm_after", o.rms_after},
+                 {"eecp_rms_mm_held_out", o.rms_cv},
+                 {"eecp_rms_mm_predicted", o.predicted},
+                 {"chi2_per_dof", o.chi2}};
+  for (const auto& h : o.held) c.held.push_back({calib::param_label(params[h.param]), h.se});
   for (int l = 0; l < 2; ++l) {
-    std::string sets, sets_se, td;
+    CalibrationFile::Link g;
+    g.link = l ? "l3" : "l2";
     for (size_t k = 0; k < params.size(); ++k) {
       const Param& q = params[k];
       if (q.group == Group::kStation && q.index / 8 == l) {
-        sets += (sets.empty() ? "" : ", ") + num(o.fitted[k]);
-        sets_se += (sets_se.empty() ? "" : ", ") + num(o.se[k]);
+        g.gage_sets.push_back(o.fitted[k]);
+        g.gage_sets_se.push_back(o.se[k]);
       }
-      if (q.group == Group::kLeverArm && q.index == l)
-        td = "torsion_depth: " + num(o.fitted[k]) + ", torsion_depth_se: " + num(o.se[k]);
+      if (q.group == Group::kLeverArm && q.index == l) {
+        g.torsion_depth = o.fitted[k];
+        g.torsion_depth_se = o.se[k];
+      }
     }
-    if (sets.empty() && td.empty()) continue;
-    if (!geo) y << "geometry:\n";
-    geo = true;
-    y << "  " << (l ? "l3" : "l2") << ": {";
-    if (!sets.empty())
-      y << "gage_sets: [" << sets << "], gage_sets_se: [" << sets_se << "]" << (td.empty() ? "" : ", ");
-    y << td << "}\n";
+    if (!g.gage_sets.empty() || g.torsion_depth) c.geometry.push_back(std::move(g));
   }
-}
-
-std::string calibration_yaml(const Args& a, const Inputs& in, const Outcome& o) {
-  const std::vector<Param>& params = in.params;
-  std::ostringstream y;
-  y << "# strainflow calibration: apply it with the graph's top-level `calibration:` key.\n"
-    << "strainflow_calibration: 1\n"
-    << "created: " << now_utc() << "\n"
-    << "tool: " << yaml_str(std::string("strainflow ") + STRAINFLOW_VERSION_STRING + " calibrate") << "\n"
-    << "robot: {file: " << yaml_str(fs::absolute(a.robot).string()) << ", sha256: " << sha256_hex(in.robot_text)
-    << "}\n"
-    << "inputs:\n"
-    << "  recording: {file: " << yaml_str(fs::absolute(a.recording).string()) << ", sha256: " << in.rec_sha << "}\n"
-    << "  references: {file: " << yaml_str(fs::absolute(a.references).string()) << ", sha256: " << in.ref_sha << "}\n"
-    << "fit: [" << a.fit_text << "]\n"
-    << "estimator: lagrange\n"
-    << "chain: " << (a.exact ? "exact" : "superposition") << "\n"
-    << "residuals: {poses: " << in.poses.size() << ", eecp_rms_mm_before: " << num(o.rms_before)
-    << ", eecp_rms_mm_after: " << num(o.rms_after) << ", eecp_rms_mm_held_out: " << num(o.rms_cv)
-    << ", eecp_rms_mm_predicted: " << num(o.predicted) << ", chi2_per_dof: " << num(o.chi2) << "}\n";
-  y << "held:" << (o.held.empty() ? " []\n" : "\n");
-  for (const auto& h : o.held)
-    y << "  - {parameter: " << yaml_str(calib::param_label(params[h.param])) << ", standard_error: " << num(h.se)
-      << "}\n";
-  geometry_yaml(y, params, o);
   if (a.fit.count(Group::kGain) || a.fit.count(Group::kOffset)) {
-    y << "channels:\n";
     const std::vector<std::string> strains = channels::all_strains(in.robot);
-    for (size_t c = 0; c < strains.size(); ++c) {
-      y << "  " << strains[c] << ": {";
-      std::string sep;
+    for (size_t ch = 0; ch < strains.size(); ++ch) {
+      CalibrationFile::Channel e;
+      e.name = strains[ch];
       for (size_t k = 0; k < params.size(); ++k) {
         const Param& q = params[k];
-        if (q.index != static_cast<int>(c) || (q.group != Group::kGain && q.group != Group::kOffset)) continue;
-        const char* n = q.group == Group::kGain ? "gain" : "offset";
-        y << sep << n << ": " << num(o.fitted[k]) << ", " << n << "_se: " << num(o.se[k]);
-        sep = ", ";
+        if (q.index != static_cast<int>(ch)) continue;
+        if (q.group == Group::kGain) e.gain = o.fitted[k], e.gain_se = o.se[k];
+        if (q.group == Group::kOffset) e.offset = o.fitted[k], e.offset_se = o.se[k];
       }
-      y << "}\n";
+      c.channels.push_back(std::move(e));
     }
   }
-  if (a.fit.count(Group::kEncoder)) {
-    y << "joints:\n";
+  if (a.fit.count(Group::kEncoder))
     for (size_t k = 0; k < params.size(); ++k)
-      if (params[k].group == Group::kEncoder)
-        y << "  " << params[k].name << ": {offset: " << num(o.fitted[k]) << ", se: " << num(o.se[k]) << "}\n";
-  }
-  return y.str();
+      if (params[k].group == Group::kEncoder) c.joints.push_back({params[k].name, "", o.fitted[k], o.se[k]});
+  return write_calibration(c);
 }
 
 // The report's data (--report-json, and what --plot draws).
@@ -504,7 +490,16 @@ std::string report_json(const Args& a, const std::vector<Param>& params, const O
 
 // The calibration file, then the report's data and its plot.
 int write_outputs(const Args& a, const Inputs& in, const Outcome& o) {
-  if (!write_text(a.out, calibration_yaml(a, in, o))) {
+  std::string text;
+  try {
+    text = calibration_yaml(a, in, o);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr,
+                 "strainflow calibrate: the fit is not a calibration strainflow can apply, %s not written: %s\n",
+                 a.out.c_str(), e.what());
+    return cli::kExitFailed;
+  }
+  if (!write_text(a.out, text)) {
     std::fprintf(stderr, "strainflow calibrate: cannot write %s: %s\n", a.out.c_str(), std::strerror(errno));
     return cli::kExitFailed;
   }

@@ -33,7 +33,7 @@
 
 #include "cli.hpp"
 #include "fleet.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "loader.hpp"
 #include "machine.hpp"
 #include "plugin_file.hpp"

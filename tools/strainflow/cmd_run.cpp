@@ -16,7 +16,7 @@
 #include "engine.hpp"
 #include "files.hpp"
 #include "fleet.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "reload.hpp"
 #include "signals.hpp"
 

@@ -23,7 +23,7 @@
 #include "cli.hpp"
 #include "engine.hpp"
 #include "files.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "signals.hpp"
 
 namespace sf::cli {

@@ -5,8 +5,9 @@
 #include "cli.hpp"
 #include "files.hpp"
 #include "fleet.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "robot.hpp"
+#include "robot_abi.hpp"
 #include "yaml_value.hpp"
 
 namespace sf::cli {
@@ -52,7 +53,7 @@ int cmd_validate(int argc, char** argv) {
                   n.input >= 0 ? ("<- " + plan.nodes[n.input].name).c_str() : "", n.worker, n.fused ? " (fused)" : "",
                   n.in_policy == EdgePolicy::kDrop ? " (drop)" : "");
     std::printf("  threads: %s: %zu workers\n", plan.threads.text().c_str(), plan.workers.size());
-    std::printf("  %s", describe_robot(plan.robot->model()).c_str());
+    std::printf("  %s", plan.robot->describe().c_str());
     if (!plan.balance_run.empty())
       std::printf(
           "  balanced while it runs: %s to %s may move onto worker %d, one node at a time, by their measured "
@@ -60,10 +61,10 @@ int cmd_validate(int argc, char** argv) {
           plan.nodes[plan.balance_run[0]].name.c_str(),
           plan.nodes[plan.balance_run[plan.balance_run.size() - 2]].name.c_str(), plan.nodes[0].worker);
     if (!plan.calibration.file.empty())
-      std::printf("  calibration: %s (sha256 %s, created %s): %d channels, %d encoders, %d links' geometry\n",
-                  plan.calibration.file.c_str(), plan.calibration.sha256.c_str(),
-                  plan.calibration.created.empty() ? "?" : plan.calibration.created.c_str(), plan.calibration.channels,
-                  plan.calibration.joints, plan.calibration.links);
+      std::printf("  calibration: %s (sha256 %s, created %s): %s\n", plan.calibration.file.c_str(),
+                  plan.calibration.sha256.c_str(),
+                  plan.calibration.created.empty() ? "?" : plan.calibration.created.c_str(),
+                  plan.calibration.corrects.c_str());
     return kExitCompleted;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strainflow: %s\n", e.what());

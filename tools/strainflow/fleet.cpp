@@ -8,7 +8,7 @@
 #include <stdexcept>
 
 #include "files.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 
 namespace sf::cli {
 namespace {

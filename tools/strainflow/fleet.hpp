@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "plan.hpp"
 
 namespace sf::cli {

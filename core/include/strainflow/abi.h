@@ -8,7 +8,7 @@
  *
  * Versioning (GStreamer-style): the host accepts a plugin whose abi_major
  * equals SF_ABI_MAJOR and whose abi_minor is <= SF_ABI_MINOR, and plugins
- * of major 1 (minor <= 6) on robots of the paper's shape. Minor versions
+ * of major 1 (minor <= 6) where the robot has a 1.x form. Minor versions
  * only append fields (the descriptor's struct_size tells the host how much
  * of it the plugin knows about) or use reserved slots, so a plugin built for
  * an older minor keeps loading. docs/architecture.md lists what each minor
@@ -39,11 +39,10 @@ extern "C" {
        1.4: sf_binding.host: the run's per-node statistics;          \
        1.5: sf_plugin_descriptor.hints (scheduling);                 \
        1.6: typed parameters (sf_param) through create_typed;        \
-       2.0: the robot as data (sf_robot: joints, flexible links,     \
-            actuators, channel layout) for any serial arm. The host  \
-            still loads 1.x plugins, handing them the 1.x robot      \
-            (strainflow/paper_arm.h) where the arm has the paper's   \
-            shape, and refuses them with what to rebuild where not. */
+       2.0: the robot as data (<strainflow/robot.h>) for any serial  \
+            arm. The host still loads 1.x plugins, handing them the  \
+            1.x robot where the arm has one, and refuses them with   \
+            what to rebuild where not. */
 /* The oldest major the host still loads (see SF_ABI_MAJOR's 2.0). */
 #define SF_ABI_MAJOR_OLDEST 1
 
@@ -150,98 +149,10 @@ typedef struct sf_param {
   int64_t integer;
 } sf_param;
 
-/* The robot (docs/robots.md): the serial chain from the base link to the
- * end-effector centre point (EECP) as its URDF gives it, the flexible
- * links on it as the robot's sidecar file describes them, and the channel
- * layout that follows. Parsed and validated by the host; plain doubles, SI
- * units. Valid from create() to destroy().
- *
- * Growth: each array's elements are `*_stride` bytes apart, so a later
- * 2.x may append fields to an element (and sf_robot its own fields before
- * `reserved`); index the arrays with sf_robot_joint(),
- * sf_robot_flexible() and sf_robot_actuator(), never with [] alone. */
-#define SF_MAX_GAGE_SETS 8
-
-/* A flexible link's beam: along its frame's +x from the joint that
- * carries it (the clamped end); gage faces +y and +z are the frame's. */
-typedef struct sf_link_geometry {
-  double length;                   /* L, m */
-  uint32_t n_sets;                 /* gage sets of four on the link: 3 (docs/model.md) up to SF_MAX_GAGE_SETS */
-  double gage_x[SF_MAX_GAGE_SETS]; /* 0 < x1 < ... < xn <= L, m from the clamped end */
-  double rosette_x;                /* m */
-  double h, b;                     /* section depth (+-y faces) and width (+-z), m */
-  double torsion_depth;            /* lever arm for twist, m */
-  double wall;                     /* tube wall thickness (simulation only), m; 0 = solid */
-} sf_link_geometry;
-
-typedef struct sf_actuator_geometry {
-  double a, b; /* attachment distances from the joint, m */
-  double psi0; /* included angle at zero joint angle, rad */
-  double sign; /* +1: extending turns the link toward +Z; -1 toward -Z */
-} sf_actuator_geometry;
-
-typedef struct sf_material {
-  double youngs_modulus, shear_modulus, poisson; /* Pa, Pa, 1 */
-  double density;                                /* kg/m^3 */
-} sf_material;
-
-typedef enum sf_joint_type { SF_JOINT_FIXED = 0, SF_JOINT_REVOLUTE = 1, SF_JOINT_PRISMATIC = 2 } sf_joint_type;
-
-typedef struct sf_joint {
-  const char* name;   /* the URDF joint's name */
-  const char* parent; /* its parent and child links */
-  const char* child;
-  uint32_t type;       /* sf_joint_type */
-  double xyz[3];       /* origin in the parent link's frame, m */
-  double rpy[3];       /* rad, URDF order: R = Rz(y) Ry(p) Rx(r) */
-  double axis[3];      /* unit, in the joint's frame */
-  const char* channel; /* its position's channel ("" for a fixed joint) */
-  int32_t on_flexible; /* the flexible link (index) whose tip carries it: its parent; -1 if rigid */
-  int32_t pinned;      /* 1: it takes none of that tip's rotation about its own axis */
-} sf_joint;
-
-typedef struct sf_flexible_link {
-  const char* link;   /* the URDF link */
-  const char* prefix; /* its channels: <prefix>_s1_g1 .. <prefix>_rn_e90, tips <prefix>_u .. */
-  uint32_t joint;     /* index of the joint whose child it is */
-  sf_link_geometry geometry;
-  sf_material material;
-} sf_flexible_link;
-
-typedef struct sf_actuator {
-  const char* name; /* its stroke is the channel act_<name> */
-  uint32_t joint;   /* index of the revolute joint it turns */
-  sf_actuator_geometry geometry;
-} sf_actuator;
-
-typedef struct sf_robot {
-  uint32_t struct_size; /* sizeof(sf_robot) as the host knows it */
-  const char* name;
-  const char* base_link;
-  const char* eecp_link;
-  double eecp_offset[3];    /* in the EECP link's frame, m */
-  int32_t eecp_on_flexible; /* the flexible link the EECP is on (the last joint's child), or -1 */
-  sf_material material;     /* the robot's; each flexible link has its own copy */
-  uint32_t n_joints, joint_stride;
-  const sf_joint* joints; /* base to EECP, in order */
-  uint32_t n_flexible, flexible_stride;
-  const sf_flexible_link* flexible; /* in chain order */
-  uint32_t n_actuators, actuator_stride;
-  const sf_actuator* actuators;
-  uint32_t n_channels;
-  const char* const* channels; /* the layout: "t", joints, act_*, each flexible link's strains */
-  void* reserved[8];
-} sf_robot;
-
-static inline const sf_joint* sf_robot_joint(const sf_robot* r, uint32_t i) {
-  return (const sf_joint*)((const char*)r->joints + (size_t)i * r->joint_stride);
-}
-static inline const sf_flexible_link* sf_robot_flexible(const sf_robot* r, uint32_t i) {
-  return (const sf_flexible_link*)((const char*)r->flexible + (size_t)i * r->flexible_stride);
-}
-static inline const sf_actuator* sf_robot_actuator(const sf_robot* r, uint32_t i) {
-  return (const sf_actuator*)((const char*)r->actuators + (size_t)i * r->actuator_stride);
-}
+/* The robot every plugin's create() receives. What it holds is the domain
+ * floor's business, not the engine's: <strainflow/robot.h> defines it
+ * (ABI 2.x); the engine only carries the pointer. */
+typedef struct sf_robot sf_robot;
 
 /* A block of scans. Column-major: channel c of scan i is
  * data[c * capacity + i], so one channel is contiguous across scans.

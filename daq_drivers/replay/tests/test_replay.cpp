@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "engine.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -55,15 +55,7 @@ struct Header {
   std::string calibration, robot, graph;
 };
 
-// A strain channel of any robot, by the pattern its name follows
-// (docs/robots.md): <link>_s<k>_g<1-4>, <link>_r{p,n}_e{0,45,90}.
-bool is_strain_channel(const std::string& channel);
-// A moving joint's position: a channel of the robot (`robot` may be null:
-// then the paper's arm's yaw, shoulder and elbow); "rad", "m" or "".
-std::string joint_unit(const std::string& channel, const sf_robot* robot);
-// The SI unit of a channel of docs/model.md section 2, by its name (and
-// the robot's joints, where given).
-std::string unit_of(const std::string& channel, const sf_robot* robot = nullptr);
+// A channel's unit: sf::channels::unit_of (<strainflow/channel_roles.hpp>).
 
 // A header's lists as text and back: comma-separated, an empty item kept
 // ("a,,b" is three items; "" none).

@@ -7,15 +7,16 @@
 
 #include "block_arena.hpp"
 #include "files.hpp"
-#include "graph.hpp"
+#include "graphs.hpp"
 #include "robot.hpp"
+#include "robot_abi.hpp"
 #include "yaml_value.hpp"
 
 namespace sf::testing {
 
 struct Harness::Impl {
   std::unique_ptr<RobotAbi> robot;
-  std::string robot_file, robot_yaml;
+  std::string robot_yaml;
   uint32_t block_size = 256;
   PluginRegistry registry;
   HostServices host;  // before the nodes: it outlives their plugins (no run: its stats are empty)
@@ -46,8 +47,7 @@ struct Harness::Impl {
 
 Harness::Harness(const std::string& robot_file, uint32_t block_size, const std::vector<std::string>& plugin_path)
     : impl_(std::make_unique<Impl>(plugin_path)) {
-  impl_->robot = std::make_unique<RobotAbi>(load_robot_model(robot_file, &impl_->robot_yaml));
-  impl_->robot_file = robot_file;
+  impl_->robot = std::make_unique<RobotAbi>(load_robot_model(robot_file, &impl_->robot_yaml), robot_file);
   if (block_size == 0) throw std::invalid_argument("harness: block_size must be at least 1");
   impl_->block_size = block_size;
 }
@@ -88,7 +88,7 @@ size_t add_node(Harness::Impl& h, const std::string& plugin, const std::string& 
   if (n->kind == SF_KIND_DRIVER && (!h.nodes.empty() || h.has_source))
     throw std::invalid_argument("harness: driver '" + plugin + "' must be the first plugin, without source()");
   resolve_params(src, body, np, base, *n);
-  n->inst = n->lib->create(n->params, *h.robot, h.robot_file);
+  n->inst = n->lib->create(n->params, *h.robot);
   char buf[1024] = "";
   sf_error_sink err{buf, sizeof buf};
   sf_io io{};

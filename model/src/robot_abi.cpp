@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "robot_abi.hpp"
 
+#include "robot.hpp"
+
 #include <strainflow/arm.hpp>
 
 #include <algorithm>
@@ -19,7 +21,7 @@ int flexible_child_of(const RobotModel& m, size_t joint) {
 
 }  // namespace
 
-RobotAbi::RobotAbi(RobotModel model) : model_(std::move(model)) {
+RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)), file_(std::move(file)) {
   const RobotModel& m = model_;
   layout_ = scan_layout(m);
   for (const auto& c : layout_) layout_ptrs_.push_back(c.c_str());
@@ -67,6 +69,13 @@ RobotAbi::RobotAbi(RobotModel model) : model_(std::move(model)) {
   robot_.n_channels = static_cast<uint32_t>(layout_ptrs_.size());
   robot_.channels = layout_ptrs_.data();
   why_not_paper_ = paper_arm_of(robot_, paper_);
+}
+
+const sf_robot* RobotAbi::for_abi(uint32_t abi_major, std::string& refusal) const {
+  if (abi_major == SF_ABI_MAJOR) return &robot_;
+  if (abi_major == 1 && paper()) return reinterpret_cast<const sf_robot*>(&paper_);
+  refusal = abi_major == 1 ? abi1_refusal(file_, why_not_paper_) : "ABI " + std::to_string(abi_major) + ".x is unknown";
+  return nullptr;
 }
 
 }  // namespace sf

@@ -8,7 +8,7 @@
 #ifndef STRAINFLOW_PAPER_ARM_H
 #define STRAINFLOW_PAPER_ARM_H
 
-#include <strainflow/abi.h>
+#include <strainflow/robot.h>
 
 #ifdef __cplusplus
 extern "C" {

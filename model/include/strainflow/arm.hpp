@@ -6,8 +6,8 @@
 // asks for with sf::paper_arm().
 #pragma once
 
-#include <strainflow/abi.h>
 #include <strainflow/paper_arm.h>
+#include <strainflow/robot.h>
 
 #include <cstring>
 #include <stdexcept>

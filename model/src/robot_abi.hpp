@@ -4,19 +4,22 @@
 // paper's arm, when the robot has that shape.
 #pragma once
 
-#include <strainflow/abi.h>
 #include <strainflow/paper_arm.h>
+#include <strainflow/robot.h>
 
 #include <string>
 #include <vector>
 
 #include "robot_model.hpp"
+#include "robot_source.hpp"
 
 namespace sf {
 
-class RobotAbi {
+// What the engine carries to plugins (robot_source.hpp): `file` is what a
+// refusal names.
+class RobotAbi final : public LoadedRobot {
  public:
-  explicit RobotAbi(RobotModel model);
+  explicit RobotAbi(RobotModel model, std::string file = "the robot");
   RobotAbi(const RobotAbi&) = delete;
   RobotAbi& operator=(const RobotAbi&) = delete;
 
@@ -26,8 +29,13 @@ class RobotAbi {
   const sf_paper_arm* paper() const { return why_not_paper_.empty() ? &paper_ : nullptr; }
   const std::string& why_not_paper() const { return why_not_paper_; }
 
+  // ABI 2: robot(); ABI 1: paper(), or nullptr and abi1_refusal().
+  const sf_robot* for_abi(uint32_t abi_major, std::string& refusal) const override;
+  std::string describe() const override { return describe_robot(model_); }
+
  private:
   RobotModel model_;
+  std::string file_;
   std::vector<std::string> layout_;
   std::vector<const char*> layout_ptrs_;
   std::vector<sf_joint> joints_;

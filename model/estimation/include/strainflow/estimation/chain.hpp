@@ -243,7 +243,7 @@ STRAINFLOW_INLINE Vec3 quat_log(Eigen::Vector4d q) {
 //   Omega4 = Log(R4 Rz(phi3)^T) = Log(Exp(rho2) Exp(rho3) Rz(dphi_ab + dphi_de))
 // Rodrigues and the quaternion logarithm by their series for small angles
 // (exact to rounding), the closed forms otherwise. Equal to
-// chain_exact_reference to 1e-12 relative (plugins/estimation/tests).
+// chain_exact_reference to 1e-12 relative (model/tests).
 STRAINFLOW_INLINE ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
   const Nominal n = nominal(g, a);
   double c1 = a.c1, s1 = a.s1, c2 = a.c2, s2 = a.s2, c3 = a.c3, s3 = a.s3;
