@@ -37,6 +37,7 @@ target_compile_definitions(fuzz_mcap_flip PRIVATE STRAINFLOW_FUZZ_DATA="${CMAKE_
 strainflow_fuzzer(hdf5 LIBS strainflow::hdf5)
 strainflow_fuzzer(scan_csv LIBS strainflow_model PLUGINS sf_replay)
 strainflow_fuzzer(calibration LIBS strainflow_model PLUGINS sf_condition)
+strainflow_fuzzer(calibration_file LIBS strainflow_model)
 strainflow_fuzzer(udp_packet LIBS strainflow::udp_packet)
 strainflow_fuzzer(urdf LIBS strainflow_model strainflow_estimation)
 strainflow_fuzzer(dds_block LIBS strainflow::dds)

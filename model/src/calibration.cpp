@@ -2,6 +2,8 @@
 #include "calibration.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -198,25 +200,43 @@ void parse_joints(const Source& src, const Value& js, CalibrationFile& c) {
   }
 }
 
-// What the writer writes: shortest text that reads back to the same double
-// where ten digits do, as calibrate has always written.
+// The shortest text that reads back to the same double: what is written
+// is what is read, to the bit.
 std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
+  char b[64];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
 }
 
+// A YAML double-quoted string: '"' and '\\' escaped, control bytes as \xNN.
 std::string quoted(const std::string& s) {
   std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') {
-      o += "\\n";
-      continue;
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02x", u);
+      o += b;
+    } else {
+      o += c;
     }
-    o += c;
   }
   return o + "\"";
+}
+
+// A map key as written: bare when it is an identifier YAML reads as text
+// (every robot's channel, link and joint name), else quoted.
+std::string key(const std::string& s) {
+  static const char* const kWords[] = {"null", "true", "false", "yes", "no", "on", "off", "y", "n"};
+  bool plain = !s.empty() && !(s[0] >= '0' && s[0] <= '9');
+  for (const char c : s) plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  std::string lower;
+  for (const char c : s) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* w : kWords) plain = plain && lower != w;
+  return plain ? s : quoted(s);
 }
 
 void check_written(const std::string& what, std::optional<double> v, double lo, double hi) {
@@ -263,6 +283,11 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& pa
 }
 
 std::string write_calibration(const CalibrationFile& c) {
+  if (!is_sha256(c.robot_sha256))
+    throw std::invalid_argument("robot.sha256 is not a SHA-256: '" + c.robot_sha256 + "'");
+  for (const auto* in : {&c.recording, &c.references})
+    if (!in->sha256.empty() && !is_sha256(in->sha256))
+      throw std::invalid_argument("an input's sha256 is not a SHA-256: '" + in->sha256 + "'");
   for (const auto& l : c.geometry) {
     check_written("geometry." + l.link + ".torsion_depth", l.torsion_depth, B::kLeverMin, B::kLeverMax);
     for (double x : l.gage_sets) check_finite("geometry." + l.link + ".gage_sets", x);
@@ -282,20 +307,26 @@ std::string write_calibration(const CalibrationFile& c) {
   std::ostringstream y;
   y << "# strainflow calibration: apply it with the graph's top-level `calibration:` key.\n"
     << "strainflow_calibration: " << CalibrationFile::kVersion << "\n"
-    << "created: " << c.created << "\n"
+    << "created: " << quoted(c.created) << "\n"
     << "tool: " << quoted(c.tool) << "\n"
-    << "robot: {file: " << quoted(c.robot_file) << ", sha256: " << c.robot_sha256 << "}\n"
-    << "inputs:\n"
-    << "  recording: {file: " << quoted(c.recording.file) << ", sha256: " << c.recording.sha256 << "}\n"
-    << "  references: {file: " << quoted(c.references.file) << ", sha256: " << c.references.sha256 << "}\n";
+    << "robot: {file: " << quoted(c.robot_file) << ", sha256: " << c.robot_sha256 << "}\n";
+  auto input = [](const char* name, const CalibrationFile::Input& in) {
+    std::string f;
+    if (!in.file.empty()) f = "file: " + quoted(in.file);
+    if (!in.sha256.empty()) f += (f.empty() ? "" : ", ") + std::string("sha256: ") + in.sha256;
+    return "  " + std::string(name) + ": {" + f + "}\n";
+  };
+  if (!c.recording.file.empty() || !c.recording.sha256.empty() || !c.references.file.empty() ||
+      !c.references.sha256.empty())
+    y << "inputs:\n" << input("recording", c.recording) << input("references", c.references);
   std::string fit;
-  for (const auto& f : c.fit) fit += (fit.empty() ? "" : ", ") + f;
+  for (const auto& f : c.fit) fit += (fit.empty() ? "" : ", ") + quoted(f);
   y << "fit: [" << fit << "]\n"
-    << "estimator: " << c.estimator << "\n"
-    << "chain: " << c.chain << "\n";
+    << "estimator: " << quoted(c.estimator) << "\n"
+    << "chain: " << quoted(c.chain) << "\n";
   std::string res;
   for (const auto& [k, v] : c.residuals)  // one not computed (NaN) is left out: a reader takes numbers only
-    if (std::isfinite(v)) res += (res.empty() ? "" : ", ") + k + ": " + num(v);
+    if (std::isfinite(v)) res += (res.empty() ? "" : ", ") + key(k) + ": " + num(v);
   y << "residuals: {" << res << "}\n";
   y << "held:" << (c.held.empty() ? " []\n" : "\n");
   for (const auto& h : c.held) {
@@ -308,14 +339,15 @@ std::string write_calibration(const CalibrationFile& c) {
     if (!l.gage_sets.empty()) s = "gage_sets: " + list(l.gage_sets) + ", gage_sets_se: " + list(l.gage_sets_se);
     const std::string td = fields({{"torsion_depth", l.torsion_depth}, {"torsion_depth_se", l.torsion_depth_se}});
     if (td.size() > 2) s += (s.empty() ? "" : ", ") + td.substr(1, td.size() - 2);
-    y << "  " << l.link << ": {" << s << "}\n";
+    y << "  " << key(l.link) << ": {" << s << "}\n";
   }
   if (!c.channels.empty()) y << "channels:\n";
   for (const auto& k : c.channels)
-    y << "  " << k.name << ": "
+    y << "  " << key(k.name) << ": "
       << fields({{"gain", k.gain}, {"gain_se", k.gain_se}, {"offset", k.offset}, {"offset_se", k.offset_se}}) << "\n";
   if (!c.joints.empty()) y << "joints:\n";
-  for (const auto& j : c.joints) y << "  " << j.name << ": " << fields({{"offset", j.offset}, {"se", j.se}}) << "\n";
+  for (const auto& j : c.joints)
+    y << "  " << key(j.name) << ": " << fields({{"offset", j.offset}, {"se", j.se}}) << "\n";
   return y.str();
 }
 

@@ -63,10 +63,10 @@ std::string with(const std::string& from, const std::string& to) {
 
 TEST(CalibrationFile, WhatIsWrittenReadsBackToTheSameNumbers) {
   const std::string text = sf::write_calibration(sample());
-  EXPECT_HAS(text, "strainflow_calibration: 1\n");
+  EXPECT_HAS(text, "strainflow_calibration: 1\ncreated: \"2026-12-18T07:00:00Z\"\n");
   EXPECT_HAS(text, "  l2_s1_g1: {gain: 1.01, gain_se: 0.002, offset: -1e-05, offset_se: 3e-06}\n");
   EXPECT_HAS(text, "  l2: {gage_sets: [0.1, 0.45, 0.8], gage_sets_se: [0.001, 0.002, 0.003], torsion_depth: 0.0205}\n");
-  EXPECT_HAS(text, "  elbow: {offset: 0.004, se: 0.0005}\n");
+  EXPECT_HAS(text, "  elbow: {offset: 0.004, se: 5e-04}\n");
   const sf::CalibrationFile c = sf::parse_calibration(text, "cal.yaml");
   EXPECT_EQ(c.created, "2026-12-18T07:00:00Z");
   EXPECT_EQ(c.robot_sha256, std::string(64, 'a'));
@@ -87,6 +87,20 @@ TEST(CalibrationFile, WhatIsWrittenReadsBackToTheSameNumbers) {
   EXPECT_EQ(*c.channels[1].offset, 2e-5);
   EXPECT_EQ(c.channels[1].where, "cal.yaml:19:3");  // the key's line in the text above
   EXPECT_EQ(*c.joints[0].offset, 0.004);
+}
+
+// Numbers to the bit, and names that are not identifiers quoted.
+TEST(CalibrationFile, AnyNameAndNumberReadsBackAsWritten) {
+  sf::CalibrationFile c = sample();
+  c.channels[1].name = "a: b # c";
+  c.channels[1].gain = std::nextafter(1.0, 2.0);  // 1.0000000000000002
+  c.joints[0].name = "true";
+  c.tool = "tab\there \"quoted\" back\\slash";
+  const sf::CalibrationFile r = sf::parse_calibration(sf::write_calibration(c), "cal.yaml");
+  EXPECT_EQ(r.channels[1].name, "a: b # c");
+  EXPECT_EQ(*r.channels[1].gain, std::nextafter(1.0, 2.0));
+  EXPECT_EQ(r.joints[0].name, "true");
+  EXPECT_EQ(r.tool, c.tool);
 }
 
 TEST(CalibrationFile, TheWriterRefusesWhatNoReaderWouldTake) {
@@ -121,7 +135,7 @@ TEST(CalibrationFile, TheReaderRefusesAtTheLineAndKey) {
       {with("gage_sets: [0.1, 0.45", "gage_sets: [0.5, 0.45"), "geometry.l2.gage_sets[1]: gage sets must be strictly"},
       {with("strainflow_calibration: 1", "strainflow_calibration: 2"), "reads version 1, found 2"},
       {with("sha256: " + std::string(64, 'a'), "sha256: abc"), "robot.sha256: expected a SHA-256"},
-      {with("chain: exact", "chian: exact"), "chian"},
+      {with("chain: \"exact\"", "chian: \"exact\""), "chian"},
       {with("  elbow: {offset", "  elbow: {ofset"), "cal.yaml:21:11: joints.elbow.ofset: unknown key 'ofset'"},
       {"just: words\n", "not a calibration written by strainflow calibrate"},
   };

@@ -1,0 +1,2 @@
+strainflow_calibration: 1
+robot: {sha256: 0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef}
