@@ -26,8 +26,8 @@ constexpr sf_param_desc kParams[] = {
 // (p_<joint>_x ..).
 class GeneralChain {
  public:
-  GeneralChain(const sf_robot& r, bool exact) : chain_(sf::est::KinChain::of(r)), exact_(exact) {
-    for (const sf_joint* j : sf::joints(r)) names_.push_back(j->name);
+  GeneralChain(const sf_robot& r, bool exact)
+      : chain_(sf::est::KinChain::of(r)), exact_(exact), positions_(sf::channels::joint_positions(r)) {
     q_.resize(chain_.moving());
     d_.resize(chain_.flexible());
     r_.resize(chain_.flexible());
@@ -39,8 +39,7 @@ class GeneralChain {
   }
   std::vector<std::string> outputs() const {
     std::vector<std::string> out = sf::channels::eecp_outputs();
-    for (const auto& n : names_)
-      for (auto& c : sf::channels::xyz("p_" + n + "_")) out.push_back(c);
+    out.insert(out.end(), positions_.begin(), positions_.end());
     return out;
   }
   // `in`, `out`: the columns in the order inputs() and outputs() list them.
@@ -67,7 +66,7 @@ class GeneralChain {
  private:
   sf::est::KinChain chain_;
   bool exact_;
-  std::vector<std::string> names_;
+  std::vector<std::string> positions_;  // p_<joint>_x .. for every joint
   std::vector<double> q_;
   std::vector<sf::est::Vec3> d_, r_;
   sf::est::KinChain::Output o_;

@@ -30,6 +30,7 @@ constexpr sf_param_desc kParams[] = {
 class DdsSink : public sf::Node {
  public:
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
+  static constexpr size_t kMaxJoints = 64, kMaxTips = 384;  // the IDL's sequence bounds
 
  public:
   DdsSink(const sf::Params& p, const sf_robot& robot) {
@@ -45,14 +46,30 @@ class DdsSink : public sf::Node {
     wait_ms_ = p.num("wait_ms");
     pack_ = p.flag("pack");
     switch (topic_) {
-      case sf::dds::Topic::kState:
-        (void)sf::paper_arm(robot);  // the State type's fields are the paper's arm's (docs/robots.md)
+      case sf::dds::Topic::kState: {
+        // The EECP and the deflected joints: for the paper's arm global's
+        // (in G: x .. rz, j2_, j3_), for any other the chain's (in the base
+        // link's frame: x .. rz, p_<joint>_ for every joint).
+        sf_paper_arm paper;
+        const bool is_paper = sf::paper_arm_of(robot, paper).empty();
         inputs_ = {"t"};
-        for (auto& c : sf::channels::global_outputs()) inputs_.push_back(c);
+        for (auto& c : is_paper ? sf::channels::global_outputs() : sf::channels::eecp_outputs()) inputs_.push_back(c);
+        if (!is_paper)
+          for (auto& c : sf::channels::joint_positions(robot)) inputs_.push_back(c);
+        joints_.resize((inputs_.size() - 1) / 3 - sf::channels::kJoint2);
+        if (joints_.size() > kMaxJoints)
+          throw sf::ParamError("topic", "state carries at most " + std::to_string(kMaxJoints) +
+                                            " joints (strainflow_types.idl); this arm has " +
+                                            std::to_string(joints_.size()));
         break;
+      }
       case sf::dds::Topic::kTips:
-        (void)sf::paper_arm(robot);  // Tips has l2 and l3
-        inputs_ = sf::channels::all_tips();
+        inputs_ = sf::channels::all_tips(robot);
+        tips_.resize(inputs_.size());
+        if (tips_.size() > kMaxTips)
+          throw sf::ParamError("topic", "tips carries at most " + std::to_string(kMaxTips / 6) +
+                                            " flexible links (strainflow_types.idl); this arm has " +
+                                            std::to_string(tips_.size() / 6));
         break;
       default:
         inputs_ = sf::channels::robot_scan(robot);
@@ -127,21 +144,26 @@ class DdsSink : public sf::Node {
 
   int write_state(sf_block& b) {
     namespace ch = sf::channels;
-    // inputs_: t, then the global outputs, three components per vector.
-    const double* t = sf::column(b, in_col(0));  // inputs_ starts with t (the constructor)
-    const double* c[ch::kGlobalOutputs];
-    for (int k = 0; k < ch::kGlobalOutputs; ++k) c[k] = sf::column(b, in_col(1 + k));
+    // inputs_: t, the EECP's three vectors, then the joints', three
+    // components each (the constructor).
+    const double* t = sf::column(b, in_col(0));
+    auto vec = [&](size_t v, uint32_t i) {
+      return strainflow_Vec3{sf::column(b, in_col(1 + 3 * v))[i], sf::column(b, in_col(2 + 3 * v))[i],
+                             sf::column(b, in_col(3 + 3 * v))[i]};
+    };
     strainflow_EndEffectorState s{};
     s.robot_id = robot_id_;
-    strainflow_Vec3* v[ch::kGlobalVectors];
-    v[ch::kPosition] = &s.position, v[ch::kDeflection] = &s.deflection, v[ch::kRotation] = &s.rotation;
-    v[ch::kJoint2] = &s.joint2, v[ch::kJoint3] = &s.joint3;
+    s.joints._buffer = joints_.data();
+    s.joints._length = s.joints._maximum = static_cast<uint32_t>(joints_.size());
+    s.joints._release = false;
     for (uint32_t i = 0; i < b.n; ++i) {
       s.seq = b.seq[i];
       s.t_acq_ns = b.t_ns[i];
       s.t = t[i];
-      for (int k = 0; k < ch::kGlobalVectors; ++k)
-        *v[k] = strainflow_Vec3{c[3 * k][i], c[3 * k + 1][i], c[3 * k + 2][i]};
+      s.position = vec(ch::kPosition, i);
+      s.deflection = vec(ch::kDeflection, i);
+      s.rotation = vec(ch::kRotation, i);
+      for (size_t j = 0; j < joints_.size(); ++j) joints_[j] = vec(ch::kJoint2 + j, i);
       uint32_t fl = 0;
       for (uint32_t f = 0; f < binding_.n_visible_flags; ++f)
         fl |= sf::flag_column(b, binding_.visible_flag_cols[f])[i];
@@ -154,13 +176,13 @@ class DdsSink : public sf::Node {
   int write_tips(sf_block& b) {
     strainflow_LinkTips s{};
     s.robot_id = robot_id_;
+    s.tips._buffer = tips_.data();
+    s.tips._length = s.tips._maximum = static_cast<uint32_t>(tips_.size());
+    s.tips._release = false;
     for (uint32_t i = 0; i < b.n; ++i) {
       s.seq = b.seq[i];
       s.t_acq_ns = b.t_ns[i];
-      for (int k = 0; k < sf::channels::kTipQuantities; ++k) {
-        s.l2[k] = sf::column(b, in_col(k))[i];
-        s.l3[k] = sf::column(b, in_col(sf::channels::kTipQuantities + k))[i];
-      }
+      for (size_t k = 0; k < tips_.size(); ++k) tips_[k] = sf::column(b, in_col(k))[i];
       if (const int rc = write(&s); rc < 0) return rc;
     }
     return SF_OK;
@@ -201,6 +223,8 @@ class DdsSink : public sf::Node {
   std::vector<uint64_t> seq_;
   std::vector<int64_t> t_;
   std::vector<double> samples_;
+  std::vector<strainflow_Vec3> joints_;  // a State sample's joints, filled in place
+  std::vector<double> tips_;             // a Tips sample's values, filled in place
   uint64_t undelivered_ = 0;
   int64_t last_twin_check_ns_ = 0;
 };

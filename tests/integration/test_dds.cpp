@@ -85,6 +85,46 @@ TEST_F(DdsTest, ReliableProfileDeliversEverySequenceOnceInOrder) {
       << sf::test::read_file(log("echo"));
 }
 
+// Another arm's state and tips (docs/robots.md): the planar two-link arm
+// has three joints (shoulder, elbow, the fixed tool mount) and two flexible
+// links; the samples carry each, equal to the CSV of the same run, and the
+// shoulder's origin where its URDF puts it (0, 0, 0.1), undeflected.
+TEST_F(DdsTest, AnyArmsStateAndTipsCarryItsJointsAndLinks) {
+  const std::string state = (dir_ / "state.csv").string(), tips = (dir_ / "tips.csv").string();
+  const std::string est = (dir_ / "e.csv").string();
+  const pid_t echo_state =
+      sf::test::spawn(kCli, tool({"echo", "state", "--csv", "--count", "300", "--timeout", "20"}), log("es"), state);
+  const pid_t echo_tips =
+      sf::test::spawn(kCli, tool({"echo", "tips", "--csv", "--count", "300", "--timeout", "20"}), log("et"), tips);
+  const std::string pub = "{plugin: dds, input: rbme, profile: reliable, wait_readers: 1, domain: " + domain_ +
+                          ", partition: " + partition_ + ", topic: ";
+  const int rc = sf::test::wait_exit(
+      sf::test::spawn(kCli,
+                      {"run", (kConfigs / "planar_two_link.yaml").string(), "--quiet", "--scans", "300", "--set",
+                       "nodes.acquire.rate_hz=3000", "--set", "nodes.csv.path=" + est, "--set",
+                       "nodes.state=" + pub + "state}", "--set", "nodes.tips=" + pub + "tips}"},
+                      log("run")));
+  ASSERT_EQ(rc, 0) << sf::test::read_file(log("run"));
+  ASSERT_EQ(sf::test::wait_exit(echo_state), 0) << sf::test::read_file(log("es"));
+  ASSERT_EQ(sf::test::wait_exit(echo_tips), 0) << sf::test::read_file(log("et"));
+  const sf::test::Table e = sf::test::read_table(est), s = sf::test::read_table(state), t = sf::test::read_table(tips);
+  ASSERT_EQ(s.rows.size(), 300u);
+  ASSERT_EQ(t.rows.size(), 300u);
+  EXPECT_EQ(s.head.back(), "j3_z");      // three joints
+  EXPECT_EQ(t.head.back(), "link2_tz");  // two flexible links
+  for (size_t r = 0; r < 300; ++r) {
+    const size_t k = static_cast<size_t>(s.at(r, "seq"));  // the CSV holds every scan, in order
+    ASSERT_LT(k, e.rows.size());
+    for (const char* c : {"x", "y", "z", "dz", "rx"}) EXPECT_EQ(s.at(r, c), e.at(k, c)) << c << " at seq " << k;
+    EXPECT_EQ(s.at(r, "j1_x"), 0.0);
+    EXPECT_EQ(s.at(r, "j1_y"), 0.0);
+    EXPECT_EQ(s.at(r, "j1_z"), 0.1);
+    const size_t kt = static_cast<size_t>(t.at(r, "seq"));
+    EXPECT_EQ(t.at(r, "link1_w"), e.at(kt, "upper_w"));
+    EXPECT_EQ(t.at(r, "link2_ty"), e.at(kt, "fore_ty"));
+  }
+}
+
 TEST_F(DdsTest, AcquisitionSurvivesEstimatorRestartAndTheGapIsReported) {
   const std::string csv = (dir_ / "echo.csv").string();
   const pid_t echo = sf::test::spawn(kCli, tool({"echo", "state", "--csv", "--timeout", "4"}), log("echo"), csv);

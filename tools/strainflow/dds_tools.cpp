@@ -125,10 +125,22 @@ struct SeqTrack {
   }
 };
 
-void print_csv_header(dds::Topic topic) {
-  if (topic == dds::Topic::kState) std::printf("robot_id,seq,t,x,y,z,dx,dy,dz,rx,ry,rz,flags\n");
-  if (topic == dds::Topic::kTips)
-    std::printf("robot_id,seq,l2_u,l2_v,l2_w,l2_tx,l2_ty,l2_tz,l3_u,l3_v,l3_w,l3_tx,l3_ty,l3_tz\n");
+// The header of echo --csv. State and tips say how many joints and links
+// the arm has only in a sample: their header waits for the first.
+void print_csv_header(dds::Topic topic, const void* first) {
+  if (topic == dds::Topic::kState) {
+    std::printf("robot_id,seq,t,x,y,z,dx,dy,dz,rx,ry,rz,flags");
+    const auto* s = static_cast<const strainflow_EndEffectorState*>(first);
+    for (uint32_t j = 1; j <= s->joints._length; ++j) std::printf(",j%u_x,j%u_y,j%u_z", j, j, j);
+    std::printf("\n");
+  }
+  if (topic == dds::Topic::kTips) {
+    std::printf("robot_id,seq");
+    const auto* s = static_cast<const strainflow_LinkTips*>(first);
+    for (uint32_t l = 1; l <= s->tips._length / 6; ++l)
+      for (const char* q : {"u", "v", "w", "tx", "ty", "tz"}) std::printf(",link%u_%s", l, q);
+    std::printf("\n");
+  }
   if (topic == dds::Topic::kRaw) std::printf("robot_id,first_seq,count,channel_count\n");
   if (topic == dds::Topic::kStats) std::printf("pipeline,node,plugin,scans_in,scans_out,dropped,gaps,p50_ns,p99_ns\n");
 }
@@ -172,13 +184,19 @@ bool print_sample(dds::Topic topic, const void* sample, const ToolArgs& a, std::
     if (a.robot >= 0 && s->robot_id != a.robot) return false;
     track[s->robot_id].see(s->seq, s->seq);
     ++scans;
-    if (!a.quiet)
-      std::printf(a.csv ? "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u\n"
+    if (!a.quiet) {
+      std::printf(a.csv ? "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u"
                         : "robot %u seq %llu t %.6f  EECP %.6f %.6f %.6f  deflection %.3e %.3e %.3e  rotation %.3e "
-                          "%.3e %.3e  flags %u\n",
+                          "%.3e %.3e  flags %u  joints",
                   s->robot_id, static_cast<unsigned long long>(s->seq), s->t, s->position.x, s->position.y,
                   s->position.z, s->deflection.x, s->deflection.y, s->deflection.z, s->rotation.x, s->rotation.y,
                   s->rotation.z, s->flags);
+      for (uint32_t j = 0; j < s->joints._length; ++j) {
+        const strainflow_Vec3& v = s->joints._buffer[j];
+        std::printf(a.csv ? ",%.17g,%.17g,%.17g" : " (%.4f %.4f %.4f)", v.x, v.y, v.z);
+      }
+      std::printf("\n");
+    }
   } else if (topic == dds::Topic::kTips) {
     const auto* s = static_cast<const strainflow_LinkTips*>(sample);
     if (a.robot >= 0 && s->robot_id != a.robot) return false;
@@ -186,8 +204,7 @@ bool print_sample(dds::Topic topic, const void* sample, const ToolArgs& a, std::
     ++scans;
     if (!a.quiet) {
       std::printf("%u%s%llu", s->robot_id, a.csv ? "," : " seq ", static_cast<unsigned long long>(s->seq));
-      for (double v : s->l2) std::printf(a.csv ? ",%.17g" : " %.4e", v);
-      for (double v : s->l3) std::printf(a.csv ? ",%.17g" : " %.4e", v);
+      for (uint32_t k = 0; k < s->tips._length; ++k) std::printf(a.csv ? ",%.17g" : " %.4e", s->tips._buffer[k]);
       std::printf("\n");
     }
   } else if (topic == dds::Topic::kRaw) {
@@ -227,7 +244,12 @@ int cmd_echo(int argc, char** argv) {
     const dds_entity_t ws = dds::check(dds_create_waitset(ep.participant()), "dds_create_waitset");
     const dds_entity_t cond = dds::check(dds_create_readcondition(rd, DDS_ANY_STATE), "dds_create_readcondition");
     dds::check_rc(dds_waitset_attach(ws, cond, 0), "dds_waitset_attach");
-    if (a.csv) print_csv_header(topic);
+    // State and tips print theirs at the first sample (print_csv_header).
+    bool header = !a.csv;
+    if (!header && topic != dds::Topic::kState && topic != dds::Topic::kTips) {
+      print_csv_header(topic, nullptr);
+      header = true;
+    }
     std::map<uint32_t, SeqTrack> track;
     std::map<uint32_t, std::set<dds_instance_handle_t>> publishers;  // per robot id
     bool idle = true;
@@ -256,6 +278,10 @@ int cmd_echo(int argc, char** argv) {
       if (n == 0 && a.timeout_s > 0 && std::chrono::duration<double>(now - last).count() > a.timeout_s) break;
       for (int k = 0; k < n && (a.count == 0 || received < a.count); ++k) {
         if (!info[k].valid_data) continue;
+        if (!header) {
+          print_csv_header(topic, buf[k]);
+          header = true;
+        }
         if (!print_sample(topic, buf[k], a, track, scans)) continue;
         ++received;
         const bool warm = std::chrono::duration<double>(now - first_sample).count() >= a.warmup_s;

@@ -231,6 +231,16 @@ inline std::vector<std::string> eecp_outputs() {
   return out;
 }
 
+// The general chain's joint positions (any arm but the paper's,
+// docs/robots.md): each joint's deflected origin, p_<joint>_x .. _z, base
+// to EECP, in the base link's frame.
+inline std::vector<std::string> joint_positions(const sf_robot& r) {
+  std::vector<std::string> out;
+  for (const sf_joint* j : sf::joints(r))
+    for (auto& c : xyz(std::string("p_") + j->name + "_")) out.push_back(c);
+  return out;
+}
+
 // The Estimate CSV's value columns after seq and t (docs/model.md section
 // 6): the EECP's position, deflection and rotation, then every flexible
 // link's tips; flags follow them.
