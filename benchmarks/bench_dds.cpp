@@ -122,19 +122,20 @@ int main(int argc, char** argv) {
       << "robot: " << robot
       << "\nblock_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n"
          "  publish: {plugin: dds, input: acquire, topic: raw, profile: reliable, scans_per_sample: 1024}\n";
-  // Serialized sizes: the state sample is 156 bytes; a raw block of 1024
-  // scans of 42 channels is 1024 * (42 + 2) * 8 bytes plus a header.
+  // Serialized sizes (XCDR1): the state sample of the paper's arm (two
+  // joints) is 164 bytes; a raw block of 1024 scans of 42 channels is
+  // 1024 * (42 + 2) * 8 bytes plus a header.
   std::vector<double> s1, s2, d1, d2;
   for (int r = 0; r < reps; ++r) {
     s1.push_back(strainflow_rate(state_graph, "state", secs));
-    d1.push_back(ddsperf("156", secs));
+    d1.push_back(ddsperf("164", secs));
     s2.push_back(strainflow_rate(raw_graph, "raw", secs));
     d2.push_back(ddsperf("360k", secs));
   }
   fs::remove_all(dir);
   const double a = median(s1), b = median(d1), c = median(s2), d = median(d2);
   std::printf("DDS on loopback, publisher and subscriber in separate processes, reliable, medians of %d runs\n", reps);
-  std::printf("  one sample per scan (state, 156 B): strainflow %9.0f scans/s   ddsperf %9.0f samples/s   ratio %.2f\n",
+  std::printf("  one sample per scan (state, 164 B): strainflow %9.0f scans/s   ddsperf %9.0f samples/s   ratio %.2f\n",
               a, b, b > 0 ? a / b : 0);
   std::printf(
       "  batched (raw, 1024 scans = 360 kB): strainflow %9.0f scans/s   ddsperf %9.0f samples/s = %9.0f scans/s   "

@@ -66,16 +66,16 @@ void resolve_params(const Source& src, const Value& body, const std::string& np,
 
 namespace {
 
-// A graph's calibration is the default of every node's `calibration`
-// parameter: the file for one that reads it (condition), the file's name,
-// hash and text for one that stores notes (record, mcap). A node that names
-// a calibration file of its own beside the graph's is refused: two would
-// apply one on top of the other.
 // What record and mcap store in their header's calibration field.
 std::string calibration_header(const CalibrationInForce& c) {
   return "file: " + c.file + "\nsha256: " + c.sha256 + "\n---\n" + c.text;
 }
 
+// A graph's calibration is the default of every node's `calibration`
+// parameter: the file for one that reads it (condition), the file's name,
+// hash and text for one that stores notes (record, mcap). A node that names
+// a calibration file of its own beside the graph's is refused: two would
+// apply one on top of the other.
 void apply_graph_calibration(const GraphDesc& g, const NodeDesc& r, const CalibrationInForce& cal, NodePlan& n) {
   if (cal.file.empty()) return;
   const sf_plugin_descriptor& d = n.lib->desc();

@@ -98,7 +98,10 @@ const char* policy_name(uint32_t id) {
     case DDS_DATA_REPRESENTATION_QOS_POLICY_ID:
       return "DATA_REPRESENTATION";
     case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID:
-      return "TYPE_CONSISTENCY_ENFORCEMENT";
+      // What an old subscriber of state or tips meets (their types became
+      // sequences): say so, not only the policy's name.
+      return "TYPE_CONSISTENCY_ENFORCEMENT (the two sides' types differ: one was built from another "
+             "strainflow_types.idl or ros2_types.idl; rebuild it against this strainflow's)";
     default:
       return "UNKNOWN_POLICY";
   }

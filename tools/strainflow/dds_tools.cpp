@@ -258,7 +258,14 @@ int cmd_echo(int argc, char** argv) {
     auto last = std::chrono::steady_clock::now();
     std::chrono::steady_clock::time_point first_sample{}, last_sample{};
     constexpr int kMax = 1024;  // samples per take: a full-rate stream is drained in few calls
+    // Samples of echo's own, read into take after take: Cyclone keeps a
+    // sequence's buffer where it is large enough, so a warm reader
+    // allocates nothing per sample (a loan's would, for every state's
+    // joints and every tips' values).
+    const dds_topic_descriptor_t* desc = dds::descriptor(topic);
+    std::vector<char> store(static_cast<size_t>(kMax) * desc->m_size);
     static void* buf[kMax];
+    for (int k = 0; k < kMax; ++k) buf[k] = store.data() + static_cast<size_t>(k) * desc->m_size;
     static dds_sample_info_t info[kMax];
     while (!cli::stop_signal() && (a.count == 0 || received < a.count)) {
       if (idle) dds::check_rc(dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100)), "dds_waitset_wait");
@@ -266,7 +273,6 @@ int cmd_echo(int argc, char** argv) {
         std::fprintf(stderr,
                      "strainflow echo: a writer of %s offers QoS incompatible with this reader (--profile %s): %s\n",
                      dds::topic_name(topic), a.profile.c_str(), bad);
-      for (auto& b : buf) b = nullptr;
       const dds_return_t n = dds_take(cond, buf, info, kMax, kMax);
       if (n < 0) dds::fail("dds_take", n);
       idle = n < kMax;  // a full take: more is waiting, take again without waiting
@@ -296,9 +302,9 @@ int cmd_echo(int argc, char** argv) {
                          robot, dds::topic_name(topic));
         }
       }
-      if (n > 0) dds::check_rc(dds_return_loan(cond, buf, n), "dds_return_loan");
       if (!a.quiet) std::fflush(stdout);
     }
+    for (void* b : buf) dds_sample_free(b, desc, DDS_FREE_CONTENTS);
     const double span = received ? std::chrono::duration<double>(last_sample - first_sample).count() : 0;
     std::fprintf(stderr, "strainflow echo: %s: %llu samples (%llu scans) over %.3f s", dds::topic_name(topic), received,
                  scans, span);
