@@ -77,7 +77,12 @@ def wakeup(r):
     q = (us(m[3], m[4]), us(m[5], m[6]), us(m[7], m[8]))
     check(q[0] <= q[1] <= q[2] and int(m[9]) == 10000, f"wake-up quantiles {q} out of order, or {m[9]} wakes")
     check(r.seconds >= 1.0, f"doctor took {r.seconds:.2f} s, less than the second of wake-ups it reports")
-    check((m[1] == "warn") == (q[2] > 1000), f"wake-up max {q[2]} us reported as {m[1]}")
+    # Warn above 1 ms: the printed max is rounded ("1.00 ms" is 995-1005 us),
+    # so within half its last digit of 1 ms either answer is right.
+    digits = len(m[7].split(".")[1]) if "." in m[7] else 0
+    half = 0.5 * 10 ** -digits * (1000 if m[8] == "ms" else 1)
+    if abs(q[2] - 1000) > half:
+        check((m[1] == "warn") == (q[2] > 1000), f"wake-up max {q[2]} us reported as {m[1]}")
     return m[2], q
 
 
