@@ -67,9 +67,10 @@ class DdsSink : public sf::Node {
         inputs_ = sf::channels::all_tips(robot);
         tips_.resize(inputs_.size());
         if (tips_.size() > kMaxTips)
-          throw sf::ParamError("topic", "tips carries at most " + std::to_string(kMaxTips / 6) +
+          throw sf::ParamError("topic", "tips carries at most " +
+                                            std::to_string(kMaxTips / sf::channels::kTipQuantities) +
                                             " flexible links (strainflow_types.idl); this arm has " +
-                                            std::to_string(tips_.size() / 6));
+                                            std::to_string(tips_.size() / sf::channels::kTipQuantities));
         break;
       default:
         inputs_ = sf::channels::robot_scan(robot);

@@ -3,6 +3,7 @@
 
 #include <strainflow/abi.h>
 #include <unistd.h>
+#include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 
 #include <algorithm>
@@ -137,8 +138,8 @@ void print_csv_header(dds::Topic topic, const void* first) {
   if (topic == dds::Topic::kTips) {
     std::printf("robot_id,seq");
     const auto* s = static_cast<const strainflow_LinkTips*>(first);
-    for (uint32_t l = 1; l <= s->tips._length / 6; ++l)
-      for (const char* q : {"u", "v", "w", "tx", "ty", "tz"}) std::printf(",link%u_%s", l, q);
+    for (uint32_t l = 1; l <= s->tips._length / channels::kTipQuantities; ++l)
+      for (const char* q : channels::kTipNames) std::printf(",link%u_%s", l, q);
     std::printf("\n");
   }
   if (topic == dds::Topic::kRaw) std::printf("robot_id,first_seq,count,channel_count\n");
