@@ -24,6 +24,9 @@ strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integrat
 # Besides the test plugins: the sim, csv and null, and the real stages (the
 # AVX2 kernels' and the balancer's tests run them).
 add_dependencies(test_engine sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv sf_null)
+# Alone: its balancer cases decide moves from measured stage costs, which
+# a test running beside them on the other core can turn (two moves for one).
+set_tests_properties(test_engine PROPERTIES RUN_SERIAL TRUE)
 strainflow_test(test_cli SOURCES integration/test_cli.cpp LABELS "integration")
 # The CLI tests run the real plugins through the real binary.
 add_dependencies(test_cli strainflow sf_sim sf_replay sf_condition sf_lagrange sf_chain sf_global sf_csv sf_null)
