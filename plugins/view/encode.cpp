@@ -18,7 +18,6 @@ const ChannelInfo kChannelInfo[kChannels] = {
 
 namespace {
 
-constexpr const char* kFrameG = "strainflow_G";
 constexpr const char* kFrameWorld = "world";
 
 void append_int(std::string& out, uint64_t v) {
@@ -57,10 +56,18 @@ const std::vector<int>& fields_of(Channel c, const Layout& l) {
 
 // Strains travel in microstrain, everything else in SI.
 double wire_scale(Channel c) { return c == kStrains ? 1e6 : 1.0; }
-const char* unit_of(Channel c, const std::string& name) {
+std::string unit_of(Channel c, const Layout& l, int field) {
+  const std::string& name = l.names[field];
   if (c == kStrains) return "microstrain";
-  if (c == kJoints) return "rad";
-  if (c == kTips) return name.size() > 3 && name[3] == 't' ? "rad" : "m";
+  if (c == kJoints) {
+    for (size_t k = 0; k < l.joints.size(); ++k)
+      if (l.joints[k] == field && k < l.joint_units.size()) return l.joint_units[k];
+    return "rad";
+  }
+  if (c == kTips) {  // <prefix>_u, _v, _w in m; _tx, _ty, _tz in rad
+    const size_t us = name.rfind('_');
+    return us != std::string::npos && name.compare(us, 2, "_t") == 0 ? "rad" : "m";
+  }
   if (c == kEecp) return name[0] == 'r' ? "rad (rotation vector)" : "m";
   return "";
 }
@@ -106,13 +113,15 @@ P6 joint_point(const Layout& l, const double* row, int pos, int defl, double psi
 }
 
 // A link from a to b: the chord of the undeflected link, and the
-// deflection going from a's to b's along the shape of a cantilever under a
-// tip load, (3 s^2 - s^3) / 2 (docs/model.md's beam, closed form).
-std::vector<P6> link_points(const P6& a, const P6& b) {
+// deflection going from a's to b's; along a flexible link, along the shape
+// of a cantilever under a tip load, (3 s^2 - s^3) / 2 (docs/model.md's
+// beam, closed form); a rigid link stays straight.
+std::vector<P6> link_points(const P6& a, const P6& b, bool flexible = true) {
   std::vector<P6> out;
-  for (int j = 0; j <= kLinkSegments; ++j) {
-    const double s = static_cast<double>(j) / kLinkSegments;
-    const double h = (3 * s * s - s * s * s) / 2;
+  const int n = flexible ? kLinkSegments : 1;
+  for (int j = 0; j <= n; ++j) {
+    const double s = static_cast<double>(j) / n;
+    const double h = flexible ? (3 * s * s - s * s * s) / 2 : s;
     P6 p;
     for (int c = 0; c < 3; ++c) {
       p[c] = a[c] + s * (b[c] - a[c]);
@@ -188,10 +197,63 @@ void append_sphere(std::string& out, const P6& p, double k, double size, double 
 }
 
 std::vector<P6> whole_arm(const ArmGeometry& g) {
-  std::vector<P6> all = g.base;
-  all.insert(all.end(), g.link2.begin() + 1, g.link2.end());
-  all.insert(all.end(), g.link3.begin() + 1, g.link3.end());
+  std::vector<P6> all;
+  for (const ArmLink& k : g.links) all.insert(all.end(), k.points.begin() + (all.empty() ? 0 : 1), k.points.end());
   return all;
+}
+
+// The paper's arm, from its chain's vectors in P, turned into G.
+ArmGeometry paper_arm_geometry(const Layout& l, const double* row) {
+  namespace ch = sf::channels;
+  // P -> G: the rotation that takes the EECP from the chain's P to the
+  // global stage's G (G = P when no global stage is upstream).
+  double psi = 0;
+  if (!l.eecp.empty()) {
+    const double xp = row[l.chain[3 * ch::kP4]], zp = row[l.chain[3 * ch::kP4 + 2]];
+    const double xg = row[l.eecp[0]], zg = row[l.eecp[2]];
+    if (std::hypot(xp, zp) > 0 && std::hypot(xg, zg) > 0) psi = std::atan2(zp, xp) - std::atan2(zg, xg);
+  }
+  const P6 j2 = joint_point(l, row, ch::kP2, ch::kDp2, psi);
+  const P6 j3 = joint_point(l, row, ch::kP3, ch::kDp3, psi);
+  const P6 ee = joint_point(l, row, ch::kP4, ch::kDp4, psi);
+  ArmGeometry g;
+  g.links.push_back({"base", false, {P6{0, 0, 0, 0, 0, 0}, P6{0, j2[1], 0, 0, 0, 0}, j2}});
+  g.links.push_back({"link2", true, link_points(j2, j3)});
+  g.links.push_back({"link3", true, link_points(j3, ee)});
+  return g;
+}
+
+// Any other arm: through every joint's origin, base to EECP, in the base
+// link's frame; the undeflected origins from the chain at the scan's joint
+// values with no tip values, the deflections the difference. A link of
+// no length (two joints at one origin) is left out.
+ArmGeometry any_arm_geometry(const Layout& l, const double* row) {
+  using sf::est::Vec3;
+  const ArmShape& s = *l.shape;
+  std::vector<double> q(l.joints.size());
+  for (size_t k = 0; k < q.size(); ++k) q[k] = row[l.joints[k]];
+  const std::vector<Vec3> none(s.chain.flexible(), Vec3::Zero());
+  sf::est::KinChain::Output nominal;
+  s.chain.exact({q.data(), none.data(), none.data()}, nominal);
+  ArmGeometry g;
+  P6 prev{0, 0, 0, 0, 0, 0};
+  auto reach = [&](const Vec3& at, const int* cols, size_t k) {
+    P6 p;
+    for (int c = 0; c < 3; ++c) p[c] = at[c], p[3 + c] = row[cols[c]] - at[c];
+    if ((Vec3(p[0], p[1], p[2]) - Vec3(prev[0], prev[1], prev[2])).norm() > 1e-9)
+      g.links.push_back({s.link[k], s.flexible[k] != 0, link_points(prev, p, s.flexible[k] != 0)});
+    prev = p;
+  };
+  for (size_t j = 0; j < s.chain.joints(); ++j) reach(nominal.joint[j], &l.chain[3 * j], j);
+  reach(nominal.eecp, l.eecp.data(), s.chain.joints());
+  return g;
+}
+
+bool draws_arm(const Layout& l) {
+  if (l.chain.empty()) return false;
+  if (!l.shape) return true;
+  return l.eecp.size() >= 3 && l.joints.size() == l.shape->chain.moving() &&
+         l.chain.size() == 3 * l.shape->chain.joints();
 }
 
 }  // namespace
@@ -212,7 +274,7 @@ std::vector<Channel> available_channels(const Layout& l) {
   if (!l.tips.empty()) out.push_back(kTips);
   if (!l.joints.empty()) out.push_back(kJoints);
   if (!l.strains.empty()) out.push_back(kStrains);
-  if (!l.chain.empty()) {
+  if (draws_arm(l)) {
     out.push_back(kArm);
     out.push_back(kScene);
     out.push_back(kFrame);
@@ -221,24 +283,20 @@ std::vector<Channel> available_channels(const Layout& l) {
   return out;
 }
 
-ArmGeometry arm_geometry(const Layout& l, const double* row) {
-  namespace ch = sf::channels;
-  ArmGeometry g;
-  if (l.chain.empty()) return g;
-  // P -> G: the rotation that takes the EECP from the chain's P to the
-  // global stage's G (G = P when no global stage is upstream).
-  if (!l.eecp.empty()) {
-    const double xp = row[l.chain[3 * ch::kP4]], zp = row[l.chain[3 * ch::kP4 + 2]];
-    const double xg = row[l.eecp[0]], zg = row[l.eecp[2]];
-    if (std::hypot(xp, zp) > 0 && std::hypot(xg, zg) > 0) g.psi = std::atan2(zp, xp) - std::atan2(zg, xg);
+ArmShape ArmShape::of(const sf_robot& r) {
+  ArmShape s{sf::est::KinChain::of(r), {}, {}};
+  for (const sf_joint* j : sf::joints(r)) {
+    s.link.push_back(j->parent);
+    s.flexible.push_back(j->on_flexible >= 0);
   }
-  const P6 j2 = joint_point(l, row, ch::kP2, ch::kDp2, g.psi);
-  const P6 j3 = joint_point(l, row, ch::kP3, ch::kDp3, g.psi);
-  const P6 ee = joint_point(l, row, ch::kP4, ch::kDp4, g.psi);
-  g.base = {P6{0, 0, 0, 0, 0, 0}, P6{0, j2[1], 0, 0, 0, 0}, j2};
-  g.link2 = link_points(j2, j3);
-  g.link3 = link_points(j3, ee);
-  return g;
+  s.link.push_back(r.eecp_link);
+  s.flexible.push_back(r.eecp_on_flexible >= 0);
+  return s;
+}
+
+ArmGeometry arm_geometry(const Layout& l, const double* row) {
+  if (!draws_arm(l)) return {};
+  return l.shape ? any_arm_geometry(l, row) : paper_arm_geometry(l, row);
 }
 
 std::string schema_for(Channel c, const Layout& l) {
@@ -256,7 +314,7 @@ std::string schema_for(Channel c, const Layout& l) {
         fields += ',';
         append_string(fields, l.names[f]);
         fields += ":{\"type\":[\"number\",\"null\"],\"description\":";
-        append_string(fields, unit_of(c, l.names[f]));
+        append_string(fields, unit_of(c, l, f));
         fields += '}';
       }
       s = "{\"type\":\"object\",\"description\":\"the newest scan of the batch at the top level, every kept scan in "
@@ -268,10 +326,12 @@ std::string schema_for(Channel c, const Layout& l) {
       return s;
     }
     case kArm:
-      return "{\"type\":\"object\",\"description\":\"the arm in G (y up), m: polylines of [x0,y0,z0,dx,dy,dz], the "
-             "undeflected point and its deflection\",\"properties\":{\"seq\":{\"type\":\"integer\"},\"t\":{\"type\":"
-             "\"number\"},\"psi\":{\"type\":\"number\"},\"base\":{\"type\":\"array\"},\"link2\":{\"type\":\"array\"},"
-             "\"link3\":{\"type\":\"array\"}}}";
+      return "{\"type\":\"object\",\"description\":\"the arm, m, in frame (up: its vertical axis): one polyline per "
+             "link, base to EECP, of points [x0,y0,z0,dx,dy,dz], the undeflected point and its deflection\","
+             "\"properties\":{\"seq\":{\"type\":\"integer\"},\"t\":{\"type\":\"number\"},\"frame\":{\"type\":"
+             "\"string\"},\"up\":{\"type\":\"string\",\"enum\":[\"y\",\"z\"]},\"links\":{\"type\":\"array\",\"items\":{"
+             "\"type\":\"object\",\"properties\":{\"name\":{\"type\":\"string\"},\"flexible\":{\"type\":\"boolean\"},"
+             "\"points\":{\"type\":\"array\"}}}}}}";
     case kScene:
       return R"({"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array","items":{"type":"object","properties":{"timestamp":{"$ref":"#/$defs/time"},"type":{"type":"integer"},"id":{"type":"string"}}}},"entities":{"type":"array","items":{"type":"object","properties":{"timestamp":{"$ref":"#/$defs/time"},"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":{"$ref":"#/$defs/duration"},"frame_locked":{"type":"boolean"},"metadata":{"type":"array"},"arrows":{"type":"array"},"cubes":{"type":"array"},"spheres":{"type":"array","items":{"type":"object","properties":{"pose":{"$ref":"#/$defs/pose"},"size":{"$ref":"#/$defs/vector3"},"color":{"$ref":"#/$defs/color"}}}},"cylinders":{"type":"array"},"lines":{"type":"array","items":{"type":"object","properties":{"type":{"type":"integer"},"pose":{"$ref":"#/$defs/pose"},"thickness":{"type":"number"},"scale_invariant":{"type":"boolean"},"points":{"type":"array","items":{"$ref":"#/$defs/vector3"}},"color":{"$ref":"#/$defs/color"},"colors":{"type":"array"},"indices":{"type":"array"}}}},"triangles":{"type":"array"},"texts":{"type":"array"},"models":{"type":"array"}}}}},"$defs":{"time":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"duration":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"vector3":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}},"quaternion":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}},"pose":{"type":"object","properties":{"position":{"$ref":"#/$defs/vector3"},"orientation":{"$ref":"#/$defs/quaternion"}}},"color":{"type":"object","properties":{"r":{"type":"number"},"g":{"type":"number"},"b":{"type":"number"},"a":{"type":"number"}}}}})";
     case kFrame:
@@ -319,15 +379,20 @@ std::string encode(Channel c, const Layout& l, const Batch& b, const Clock& clk,
       append_number(out, static_cast<double>(b.t_ns[last]) * 1e-9);
       out += ",\"timestamp\":";
       append_time(out, stamp);
-      out += ",\"psi\":";
-      append_number(out, g.psi);
-      out += ",\"base\":";
-      append_points(out, g.base);
-      out += ",\"link2\":";
-      append_points(out, g.link2);
-      out += ",\"link3\":";
-      append_points(out, g.link3);
-      out += '}';
+      out += ",\"frame\":";
+      append_string(out, l.frame);
+      out += l.z_up ? ",\"up\":\"z\"" : ",\"up\":\"y\"";
+      out += ",\"links\":[";
+      for (size_t k = 0; k < g.links.size(); ++k) {
+        if (k) out += ',';
+        out += "{\"name\":";
+        append_string(out, g.links[k].name);
+        out += g.links[k].flexible ? ",\"flexible\":true" : ",\"flexible\":false";
+        out += ",\"points\":";
+        append_points(out, g.links[k].points);
+        out += '}';
+      }
+      out += "]}";
       return out;
     }
     case kScene: {
@@ -335,10 +400,10 @@ std::string encode(Channel c, const Layout& l, const Batch& b, const Clock& clk,
       const std::vector<P6> arm = whole_arm(g);
       out += "{\"deletions\":[],\"entities\":[{\"timestamp\":";
       append_time(out, stamp);
-      out += ",\"frame_id\":\"";
-      out += kFrameG;
+      out += ",\"frame_id\":";
+      append_string(out, l.frame);
       out +=
-          "\",\"id\":\"arm\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,\"metadata\":[{\"key\":"
+          ",\"id\":\"arm\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,\"metadata\":[{\"key\":"
           "\"deflection_scale\",\"value\":\"";
       append_number(out, scene_scale);
       out += "\"}],\"arrows\":[],\"cubes\":[],\"cylinders\":[],\"triangles\":[],\"texts\":[],\"models\":[],";
@@ -347,26 +412,28 @@ std::string encode(Channel c, const Layout& l, const Batch& b, const Clock& clk,
       out += ',';
       append_line(out, arm, scene_scale, 0.03, 0.15, 0.45, 0.9, 1.0);  // the deflected arm
       out += "],\"spheres\":[";
-      append_sphere(out, g.link2.front(), scene_scale, 0.08, 0.2, 0.2, 0.2);
-      out += ',';
-      append_sphere(out, g.link3.front(), scene_scale, 0.08, 0.2, 0.2, 0.2);
-      out += ',';
-      append_sphere(out, g.link3.back(), scene_scale, 0.1, 0.9, 0.2, 0.1);
+      for (size_t k = 1; k < g.links.size(); ++k) {  // the joints between links
+        append_sphere(out, g.links[k].points.front(), scene_scale, 0.08, 0.2, 0.2, 0.2);
+        out += ',';
+      }
+      if (!arm.empty()) append_sphere(out, arm.back(), scene_scale, 0.1, 0.9, 0.2, 0.1);  // the EECP
       out += "]}]}";
       return out;
     }
     case kFrame: {
-      // G has y up; Foxglove's world z up: G is world turned +90 degrees about x.
+      // G has y up; Foxglove's world z up: G is world turned +90 degrees
+      // about x. A URDF's base link has z up already: world is it.
+      const double turn = l.z_up ? 0.0 : std::sqrt(0.5);
       out += "{\"timestamp\":";
       append_time(out, stamp);
       out += ",\"parent_frame_id\":\"";
       out += kFrameWorld;
-      out += "\",\"child_frame_id\":\"";
-      out += kFrameG;
-      out += "\",\"translation\":{\"x\":0,\"y\":0,\"z\":0},\"rotation\":{\"x\":";
-      append_number(out, std::sqrt(0.5));
+      out += "\",\"child_frame_id\":";
+      append_string(out, l.frame);
+      out += ",\"translation\":{\"x\":0,\"y\":0,\"z\":0},\"rotation\":{\"x\":";
+      append_number(out, turn);
       out += ",\"y\":0,\"z\":0,\"w\":";
-      append_number(out, std::sqrt(0.5));
+      append_number(out, l.z_up ? 1.0 : turn);
       out += "}}";
       return out;
     }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/estimation/kinematics.hpp>
 
 #include <array>
 #include <cstdint>
@@ -39,14 +40,30 @@ struct Clock {
 // batch has no scans. `scene_scale` magnifies deflections in the scene.
 std::string encode(Channel c, const Layout& l, const Batch& b, const Clock& clk, double scene_scale);
 
-// The arm as polylines in G: each point its undeflected position and its
-// deflection (x0 y0 z0 dx dy dz). From one row (one scan) of the batch.
+// An arm other than the paper's, as the view draws it: its chain (the
+// joints' undeflected origins at the scan's joint values), and for each
+// joint and then the EECP, the link that ends there (its parent) and
+// whether that link is flexible.
+struct ArmShape {
+  sf::est::KinChain chain;
+  std::vector<std::string> link;
+  std::vector<char> flexible;
+  static ArmShape of(const sf_robot& r);
+};
+
+// The arm as polylines, one per link from the base to the EECP: each
+// point its undeflected position and its deflection (x0 y0 z0 dx dy dz),
+// in the layout's frame. From one row (one scan) of the batch.
+struct ArmLink {
+  std::string name;
+  bool flexible = false;
+  std::vector<std::array<double, 6>> points;
+};
 struct ArmGeometry {
-  std::vector<std::array<double, 6>> base, link2, link3;
-  double psi = 0;  // rotation P -> G about y, rad
+  std::vector<ArmLink> links;
 };
 ArmGeometry arm_geometry(const Layout& l, const double* row);
-inline constexpr int kLinkSegments = 16;
+inline constexpr int kLinkSegments = 16;  // a flexible link's polyline: 17 points
 
 // Foxglove "Message Data" frame header: opcode 1, subscription id, ns.
 std::array<uint8_t, 13> message_header(uint32_t subscription, uint64_t t_ns);

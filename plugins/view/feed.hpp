@@ -9,23 +9,33 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace sf::view {
 
+struct ArmShape;  // encode.hpp: what draws an arm other than the paper's
+
 // The columns the view shows, picked at bind from what is visible. Each
 // group lists positions into `names` (the batch's row layout); a group is
 // empty when its channels are not all visible.
 struct Layout {
-  std::vector<std::string> names;  // kept channels, in row order
-  std::vector<int32_t> cols;       // their block columns
-  std::vector<int> eecp;           // x y z dx dy dz rx ry rz (in G)
-  std::vector<int> tips;           // l2_u .. l3_tz
-  std::vector<int> joints;         // yaw shoulder elbow
-  std::vector<int> strains;        // every strain channel of the robot that is visible
-  std::vector<int> chain;          // p2_ p3_ p4_ dp2_ dp3_ dp4_ om_ (x y z each, in P)
-  std::vector<int32_t> flag_cols;  // the flag columns on the path
+  std::vector<std::string> names;        // kept channels, in row order
+  std::vector<int32_t> cols;             // their block columns
+  std::vector<int> eecp;                 // x y z dx dy dz rx ry rz (in `frame`)
+  std::vector<int> tips;                 // every flexible link's <prefix>_u .. _tz
+  std::vector<int> joints;               // every moving joint's channel, in chain order
+  std::vector<std::string> joint_units;  // each joint's unit (rad, m)
+  std::vector<int> strains;              // every strain channel of the robot that is visible
+  // The paper's arm: p2_ p3_ p4_ dp2_ dp3_ dp4_ om_ (x y z each, in P);
+  // any other arm: every joint's deflected origin p_<joint>_x .. (in the
+  // base link's frame), drawn with `shape`.
+  std::vector<int> chain;
+  std::shared_ptr<const ArmShape> shape;  // null for the paper's arm
+  std::string frame = "strainflow_G";     // the frame of /eecp, /arm and /scene
+  bool z_up = false;                      // G has y up; a URDF's base link z
+  std::vector<int32_t> flag_cols;         // the flag columns on the path
   size_t width() const { return names.size(); }
 };
 

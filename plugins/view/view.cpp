@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <strainflow/version.h>
+#include <strainflow/channel_roles.hpp>
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 
@@ -21,6 +22,7 @@
 #include <thread>
 
 #include "admission.hpp"
+#include "encode.hpp"
 #include "feed.hpp"
 #include "server.hpp"
 
@@ -85,7 +87,9 @@ class View : public sf::Node {
 
  public:
   View(const sf::Params& p, const sf_robot& robot) : robot_(robot) {
-    (void)sf::paper_arm(robot);  // the page draws the paper's arm (docs/robots.md)
+    sf_paper_arm arm;
+    if (!sf::paper_arm_of(robot, arm).empty())
+      shape_ = std::make_shared<sf::view::ArmShape>(sf::view::ArmShape::of(robot));
     inputs_ = {"*"};
     cfg_.port = static_cast<uint16_t>(p.integer("port"));
     cfg_.bind = p.str("bind");
@@ -144,9 +148,20 @@ class View : public sf::Node {
       for (const auto& n : names) out.push_back(keep(n));
     };
     group(ch::eecp_outputs(), layout_.eecp);
-    group(ch::all_tips(), layout_.tips);
-    group(ch::joints(), layout_.joints);
-    group(ch::chain_outputs(), layout_.chain);
+    group(ch::all_tips(robot_), layout_.tips);
+    const std::vector<std::string> joints = shape_ ? sf::joint_channels(robot_) : ch::joints();
+    group(joints, layout_.joints);
+    if (!layout_.joints.empty())
+      for (const auto& j : joints) layout_.joint_units.push_back(ch::joint_unit(j, &robot_));
+    if (shape_) {
+      // Any other arm: its chain's joint positions, in the base link's frame (z up).
+      group(ch::joint_positions(robot_), layout_.chain);
+      layout_.shape = shape_;
+      layout_.frame = robot_.base_link;
+      layout_.z_up = true;
+    } else {
+      group(ch::chain_outputs(), layout_.chain);
+    }
     for (const auto& s : ch::all_strains(robot_))
       if (col_of(s) >= 0) layout_.strains.push_back(keep(s));
     layout_.flag_cols.assign(b.visible_flag_cols, b.visible_flag_cols + b.n_visible_flags);
@@ -205,6 +220,7 @@ class View : public sf::Node {
 
  private:
   sf_robot robot_;
+  std::shared_ptr<const sf::view::ArmShape> shape_;  // an arm not of the paper's shape
   sf::view::ServerConfig cfg_;
   double rate_hz_ = 50, linger_s_ = 0;
   size_t per_message_ = 10;

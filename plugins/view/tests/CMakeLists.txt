@@ -5,7 +5,7 @@
 find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 set(view_env "")
 set(robot ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml)
-foreach(scenario protocol metrics slow flood)
+foreach(scenario protocol any_arm metrics slow flood)
   add_test(NAME view_${scenario}
     COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/view_client.py ${scenario}
             $<TARGET_FILE:strainflow> ${robot} ${CMAKE_CURRENT_BINARY_DIR}/work-${scenario})
@@ -23,6 +23,11 @@ if(STRAINFLOW_NODE AND view_test_npm_NODE_MODULES AND STRAINFLOW_VIEW_NODE_MODUL
     COMMAND ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/view-test-npm/view_browser.mjs $<TARGET_FILE:strainflow> ${robot}
             ${CMAKE_CURRENT_BINARY_DIR}/work-browser ${CMAKE_BINARY_DIR}/view-screenshot.png)
   set_tests_properties(view_browser PROPERTIES LABELS "view;integration;browser" TIMEOUT 180)
+  add_test(NAME view_browser_any_arm
+    COMMAND ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/view-test-npm/view_browser.mjs $<TARGET_FILE:strainflow>
+            ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/planar_two_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/work-browser-any
+            ${CMAKE_BINARY_DIR}/view-screenshot-any-arm.png any)
+  set_tests_properties(view_browser_any_arm PROPERTIES LABELS "view;integration;browser" TIMEOUT 180)
 endif()
 
 # In process, under ThreadSanitizer too: a producer thread handing batches

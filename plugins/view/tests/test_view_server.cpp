@@ -16,10 +16,13 @@
 #include <strainflow/plugin.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <thread>
 
 #include "encode.hpp"
 #include "feed.hpp"
+#include "robot.hpp"
+#include "robot_abi.hpp"
 #include "server.hpp"
 
 namespace {
@@ -110,6 +113,113 @@ TEST(ViewServer, BatchesFromAProducerThreadReachAClientIntactAndInOrder) {
   srv.stop();
   EXPECT_EQ(scans % kPerBatch, 0);
   EXPECT_GE(scans, 200 * kPerBatch);
+}
+
+// An arm other than the paper's, drawn through its joints: the planar
+// two-link arm of pipeline_configs/robots (its URDF: the shoulder 0.10 m
+// up the bench's z, the elbow 0.60 m along the upper link's x, the tool
+// mount 0.45 m along the forearm's, the EECP 0.05 m past it; both joints
+// about z). Its undeflected origins by hand, the deflections given.
+TEST(ViewArm, AnyArmIsDrawnThroughItsJointsWhereItsUrdfPutsThem) {
+  const sf::RobotAbi abi(
+      sf::load_robot_model(std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/planar_two_link.yaml"));
+  sf::view::Layout l;
+  l.shape = std::make_shared<sf::view::ArmShape>(sf::view::ArmShape::of(abi.robot()));
+  l.frame = "bench";
+  l.z_up = true;
+  const char* names[] = {"x",
+                         "y",
+                         "z",
+                         "dx",
+                         "dy",
+                         "dz",
+                         "rx",
+                         "ry",
+                         "rz",
+                         "p_shoulder_x",
+                         "p_shoulder_y",
+                         "p_shoulder_z",
+                         "p_elbow_x",
+                         "p_elbow_y",
+                         "p_elbow_z",
+                         "p_tool_mount_x",
+                         "p_tool_mount_y",
+                         "p_tool_mount_z",
+                         "shoulder",
+                         "elbow"};
+  for (int c = 0; c < 20; ++c) {
+    l.names.push_back(names[c]);
+    l.cols.push_back(c);
+    if (c < 9) l.eecp.push_back(c);
+    if (c >= 9 && c < 18) l.chain.push_back(c);
+  }
+  l.joints = {18, 19};
+  const double q1 = 0.4, q2 = -0.7, c1 = std::cos(q1), s1 = std::sin(q1), c12 = std::cos(q1 + q2),
+               s12 = std::sin(q1 + q2);
+  // Undeflected, by hand: bench origin, shoulder, elbow, tool mount, EECP.
+  const double at[5][3] = {{0, 0, 0},
+                           {0, 0, 0.10},
+                           {0.60 * c1, 0.60 * s1, 0.10},
+                           {0.60 * c1 + 0.45 * c12, 0.60 * s1 + 0.45 * s12, 0.10},
+                           {0.60 * c1 + 0.50 * c12, 0.60 * s1 + 0.50 * s12, 0.10}};
+  const double defl[5][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, -0.002}, {1e-4, 3e-4, -0.005}, {1e-4, 3.2e-4, -0.0055}};
+  sf::view::Batch b;
+  b.n = 1;
+  b.seq = {42};
+  b.t_ns = {1'000'000'000};
+  b.flags = {0};
+  b.v.assign(20, 0.0);
+  for (int c = 0; c < 3; ++c) {
+    b.v[c] = at[4][c] + defl[4][c];
+    b.v[3 + c] = defl[4][c];
+    for (int j = 0; j < 3; ++j) b.v[9 + 3 * j + c] = at[1 + j][c] + defl[1 + j][c];
+  }
+  b.v[18] = q1, b.v[19] = q2;
+
+  const json arm = json::parse(sf::view::encode(sf::view::kArm, l, b, {}, 1));
+  EXPECT_EQ(arm["frame"], "bench");
+  EXPECT_EQ(arm["up"], "z");
+  const auto& links = arm["links"];
+  ASSERT_EQ(links.size(), 4u);
+  const char* link_names[] = {"bench", "upper", "fore", "tool"};
+  const bool flexible[] = {false, true, true, false};
+  for (int k = 0; k < 4; ++k) {
+    SCOPED_TRACE(link_names[k]);
+    EXPECT_EQ(links[k]["name"], link_names[k]);
+    EXPECT_EQ(links[k]["flexible"].get<bool>(), flexible[k]);
+    const auto& pts = links[k]["points"];
+    ASSERT_EQ(pts.size(), flexible[k] ? 17u : 2u);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(pts.front()[c].get<double>(), at[k][c], 1e-12);
+      EXPECT_NEAR(pts.front()[3 + c].get<double>(), defl[k][c], 1e-12);
+      EXPECT_NEAR(pts.back()[c].get<double>(), at[k + 1][c], 1e-12);
+      EXPECT_NEAR(pts.back()[3 + c].get<double>(), defl[k + 1][c], 1e-12);
+    }
+    if (flexible[k]) {
+      // Half way: the chord's midpoint, and (3/4 - 1/8) / 2 = 5/16 of the
+      // way from one end's deflection to the other's (a cantilever).
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(pts[8][c].get<double>(), (at[k][c] + at[k + 1][c]) / 2, 1e-12);
+        EXPECT_NEAR(pts[8][3 + c].get<double>(), defl[k][c] + 5.0 / 16 * (defl[k + 1][c] - defl[k][c]), 1e-12);
+      }
+    }
+  }
+  // The Foxglove scene: one polyline through all, the joints between
+  // links and the EECP as spheres, magnified 10 times; world is the
+  // bench's frame (both z up).
+  const json scene = json::parse(sf::view::encode(sf::view::kScene, l, b, {}, 10));
+  const auto& ent = scene["entities"][0];
+  EXPECT_EQ(ent["frame_id"], "bench");
+  ASSERT_EQ(ent["lines"][1]["points"].size(), 2u + 16 + 16 + 1);
+  ASSERT_EQ(ent["spheres"].size(), 4u);
+  EXPECT_NEAR(ent["spheres"][3]["pose"]["position"]["z"].get<double>(), 0.10 + 10 * defl[4][2], 1e-12);
+  const json tf = json::parse(sf::view::encode(sf::view::kFrame, l, b, {}, 1));
+  EXPECT_EQ(tf["child_frame_id"], "bench");
+  EXPECT_EQ(tf["rotation"]["w"].get<double>(), 1.0);
+  // Not every joint visible: no arm to draw, and no /arm channel.
+  l.joints.pop_back();
+  EXPECT_EQ(sf::view::arm_geometry(l, b.v.data()).links.size(), 0u);
+  for (auto c : sf::view::available_channels(l)) EXPECT_NE(c, sf::view::kArm);
 }
 
 }  // namespace

@@ -3,15 +3,17 @@
 // playwright-core): against a running sim graph, the page must receive at
 // least 100 messages, show the EECP numbers the same run wrote to its CSV
 // (same sequence number), draw the arm (non-blank canvas) and list every
-// node in its statistics table. Saves a screenshot.
+// node in its statistics table. Saves a screenshot. With ARM `any`, ROBOT
+// is an arm other than the paper's, simulated by sim_arm: the page must
+// name its frame and chart its own joints.
 //
-//   node view_browser.mjs STRAINFLOW ROBOT WORKDIR SCREENSHOT.png
+//   node view_browser.mjs STRAINFLOW ROBOT WORKDIR SCREENSHOT.png [paper|any]
 import { spawn } from "node:child_process";
 import fs from "node:fs";
 import path from "node:path";
 import { chromium } from "playwright-core";
 
-const [exe, robot, work, shot] = process.argv.slice(2);
+const [exe, robot, work, shot, arm = "paper"] = process.argv.slice(2);
 const fail = (msg) => { console.error("FAIL:", msg); process.exit(1); };
 const browserPath = ["/usr/bin/chromium", "/usr/bin/chromium-headless-shell"].find((p) => fs.existsSync(p))
   || fail("no Chromium (Debian package chromium)");
@@ -20,8 +22,7 @@ fs.rmSync(work, { recursive: true, force: true });
 fs.mkdirSync(work, { recursive: true });
 const csvPath = path.join(work, "estimate.csv"), urlFile = path.join(work, "url");
 const graph = path.join(work, "graph.yaml");
-fs.writeFileSync(graph, `robot: ${robot}
-nodes:
+const paperNodes = `
   acquire:   {plugin: sim, rate_hz: 1000, motion: sine, shoulder: 0.3, elbow: -0.6, payload: 5}
   filter:    {plugin: condition, input: acquire}
   shape:     {plugin: lagrange, input: filter}
@@ -29,7 +30,17 @@ nodes:
   transform: {plugin: global, input: rbme}
   csv:       {plugin: csv, input: transform, path: ${csvPath}}
   view:      {plugin: view, input: transform, port: 0, url_file: ${urlFile}}
-`);
+`;
+const anyNodes = `
+  acquire:   {plugin: sim_arm, rate_hz: 1000, motion: sine, amplitude: 0.6, frequency: 0.25, payload: 2}
+  shape:     {plugin: lagrange, input: acquire}
+  rbme:      {plugin: chain, input: shape, variant: exact}
+  csv:       {plugin: csv, input: rbme, path: ${csvPath}}
+  view:      {plugin: view, input: rbme, port: 0, url_file: ${urlFile}}
+`;
+const nodeNames = arm === "any" ? ["acquire", "shape", "rbme", "csv", "view"]
+  : ["acquire", "filter", "shape", "rbme", "transform", "csv", "view"];
+fs.writeFileSync(graph, `robot: ${robot}\nnodes:${arm === "any" ? anyNodes : paperNodes}`);
 const log = [];
 const run = spawn(exe, ["run", graph, "--quiet", "--duration", "25"], { stdio: ["ignore", "pipe", "pipe"] });
 run.stdout.on("data", (d) => log.push(String(d)));
@@ -74,7 +85,8 @@ try {
     return {
       seq: Number(text("eecp-seq")), x: text("eecp-x"), y: text("eecp-y"), z: text("eecp-z"),
       dx: text("eecp-dx"), dy: text("eecp-dy"), dz: text("eecp-dz"),
-      messages: window.strainflowView.messages, renderer: text("renderer"),
+      messages: window.strainflowView.messages, renderer: text("renderer"), frame: text("eecp-frame"),
+      joints: window.strainflowView.joints.map((j) => j.name),
       canvas: { w: t.width, h: t.height, differ },
       nodes: [...document.querySelectorAll("#stats tbody tr")].map((r) => [...r.children].map((td) => td.textContent)),
     };
@@ -99,11 +111,14 @@ for (const [k, scale, digits] of [["x", 1, 6], ["y", 1, 6], ["z", 1, 6], ["dx", 
   if (!(Math.abs(got - want) <= 0.5 * 10 ** -digits + 1e-12)) fail(`seq ${seen.seq} ${k}: page ${seen[k]}, CSV ${want}`);
 }
 const names = seen.nodes.map((r) => r[0]);
-for (const n of ["acquire", "filter", "shape", "rbme", "transform", "csv", "view"])
+for (const n of nodeNames)
   if (!names.includes(n)) fail(`node ${n} missing from the page's table (${names})`);
+const wantFrame = arm === "any" ? "bench" : "G", wantJoints = arm === "any" ? "shoulder,elbow" : "yaw,shoulder,elbow";
+if (seen.frame !== wantFrame) fail(`the EECP panel names frame ${seen.frame}, expected ${wantFrame}`);
+if (String(seen.joints) !== wantJoints) fail(`the joints chart shows ${seen.joints}, expected ${wantJoints}`);
 const acq = seen.nodes.find((r) => r[0] === "acquire");
 if (!(Number(acq[4]) > 0)) fail(`the table shows no scans out for acquire: ${acq}`);
 const share = seen.canvas.differ / (seen.canvas.w * seen.canvas.h);
 if (seen.canvas.w < 100 || share < 0.002) fail(`the arm canvas looks blank: ${JSON.stringify(seen.canvas)}`);
-console.log(`browser: ${seen.messages} messages; seq ${seen.seq} shown as in the CSV (x ${seen.x} m); ` +
+console.log(`browser (${arm} arm): ${seen.messages} messages; seq ${seen.seq} shown as in the CSV (x ${seen.x} m); ` +
   `${(100 * share).toFixed(1)}% of the canvas drawn (${seen.renderer}); ${names.length} nodes in the table; ${shot}`);

@@ -12,6 +12,7 @@ client sees against what the same run wrote to its CSV and --stats-json."""
 import asyncio
 import csv
 import json
+import math
 import os
 import re
 import shutil
@@ -41,7 +42,7 @@ def check(cond, msg):
 class Run:
     """strainflow run GRAPH in the background, with a view node."""
 
-    def __init__(self, exe, robot, work, name, view="", sim="rate_hz: 1000", args=()):
+    def __init__(self, exe, robot, work, name, view="", sim="rate_hz: 1000", args=(), nodes=None):
         self.work = os.path.join(work, name)
         shutil.rmtree(self.work, ignore_errors=True)
         os.makedirs(self.work)
@@ -49,17 +50,17 @@ class Run:
         self.csv = os.path.join(self.work, "estimate.csv")
         self.stats = os.path.join(self.work, "stats.json")
         graph = os.path.join(self.work, "graph.yaml")
-        with open(graph, "w") as f:
-            f.write(f"""robot: {robot}
-nodes:
-  acquire:   {{plugin: sim, {sim}, motion: sine, shoulder: 0.3, elbow: -0.6, payload: 5}}
+        view_node = f"{{plugin: view, port: 0, url_file: {self.url_file}{', ' + view if view else ''}"
+        nodes = nodes or f"""  acquire:   {{plugin: sim, {sim}, motion: sine, shoulder: 0.3, elbow: -0.6, payload: 5}}
   filter:    {{plugin: condition, input: acquire}}
   shape:     {{plugin: lagrange, input: filter}}
   rbme:      {{plugin: chain, input: shape}}
   transform: {{plugin: global, input: rbme}}
-  csv:       {{plugin: csv, input: transform, path: {self.csv}}}
-  view:      {{plugin: view, input: transform, port: 0, url_file: {self.url_file}{', ' + view if view else ''}}}
-""")
+  csv:       {{plugin: csv, input: transform, path: {{csv}}}}
+  view:      {{view, input: transform}}
+"""
+        with open(graph, "w") as f:
+            f.write(f"robot: {robot}\nnodes:\n" + nodes.replace("{csv}", self.csv).replace("{view", view_node))
         self.log = open(os.path.join(self.work, "log"), "w+")
         self.p = subprocess.Popen([exe, "run", graph, "--quiet", "--stats-json", self.stats, *args],
                                   stdout=self.log, stderr=subprocess.STDOUT)
@@ -210,6 +211,71 @@ async def protocol(run):
             received.append(frame(m)[2])
     await ws2.close()
     return eecp + received
+
+
+async def any_arm(run, q_names):
+    """An arm other than the paper's (the planar two-link arm): its own
+    channels, and /arm through its joints where its URDF puts them."""
+    ws, ch = await handshake(run.ws)
+    for topic in ["/eecp", "/tips", "/joints", "/strains", "/arm", "/scene", "/tf", "/stats"]:
+        check(topic in ch, f"any arm: channel {topic} not advertised (got {sorted(ch)})")
+    props = {t: json.loads(ch[t]["schema"])["properties"] for t in ["/joints", "/tips", "/strains"]}
+    check(all(q in props["/joints"] and props["/joints"][q]["description"] == "rad" for q in q_names),
+          f"any arm: /joints schema {sorted(props['/joints'])}")
+    check("upper_u" in props["/tips"] and props["/tips"]["fore_tz"]["description"] == "rad", "any arm: /tips schema")
+    check("upper_s1_g1" in props["/strains"] and "l2_s1_g1" not in props["/strains"], "any arm: /strains schema")
+    await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+        {"id": 1, "channelId": ch["/arm"]["id"]}, {"id": 2, "channelId": ch["/tf"]["id"]}]}))
+    arms, tfs = [], []
+    t0 = time.time()
+    while time.time() - t0 < 2.5:
+        m = await asyncio.wait_for(ws.recv(), 5)
+        if isinstance(m, bytes):
+            sub, _, payload = frame(m)
+            (arms if sub == 1 else tfs).append(payload)
+    await ws.close()
+    check(len(arms) >= 20 and tfs, f"any arm: {len(arms)} /arm and {len(tfs)} /tf messages in 2.5 s")
+    check(tfs[-1]["child_frame_id"] == "bench" and tfs[-1]["rotation"]["w"] == 1, f"any arm: /tf {tfs[-1]}")
+    return arms
+
+
+def check_any_arm_against_csv(run, arms):
+    """Each /arm message against the CSV row of its scan: the EECP where the
+    chain put it, and the undeflected joints where the planar arm's URDF
+    puts them at the scan's joint values (by hand: the shoulder 0.10 m up
+    the bench, the elbow 0.60 m along the upper link, the tool mount 0.45 m
+    along the forearm, the EECP 0.05 m past it, both joints about z)."""
+    rows = {}
+    with open(run.csv) as f:
+        for r in csv.DictReader(f):
+            rows[int(r["seq"])] = r
+    n = 0
+    for a in arms:
+        r = rows.get(a["seq"])
+        check(r is not None, f"/arm scan {a['seq']} is not in the CSV")
+        check(a["frame"] == "bench" and a["up"] == "z", f"/arm frame {a['frame']}, up {a['up']}")
+        names = [k["name"] for k in a["links"]]
+        check(names == ["bench", "upper", "fore", "tool"], f"/arm links {names}")
+        check([len(k["points"]) for k in a["links"]] == [2, 17, 17, 2], "/arm: 16 segments per flexible link")
+        for k0, k1 in zip(a["links"], a["links"][1:]):
+            check(k0["points"][-1] == k1["points"][0], f"/arm: {k0['name']} does not end where {k1['name']} starts")
+        q1, q2 = float(r["shoulder"]), float(r["elbow"])
+        c1, s1, c12, s12 = math.cos(q1), math.sin(q1), math.cos(q1 + q2), math.sin(q1 + q2)
+        at = [(0, 0, 0.10), (0.60 * c1, 0.60 * s1, 0.10), (0.60 * c1 + 0.45 * c12, 0.60 * s1 + 0.45 * s12, 0.10),
+              (0.60 * c1 + 0.50 * c12, 0.60 * s1 + 0.50 * s12, 0.10)]
+        got = [k["points"][0] for k in a["links"][1:]] + [a["links"][-1]["points"][-1]]
+        deflected = [[float(r[f"p_{j}_{c}"]) for c in "xyz"] for j in ["shoulder", "elbow", "tool_mount"]]
+        deflected.append([float(r[c]) for c in "xyz"])
+        for j, (p, want, d) in enumerate(zip(got, at, deflected)):
+            for c in range(3):
+                check(abs(p[c] - want[c]) < 1e-12, f"seq {a['seq']} point {j} axis {c}: {p[c]!r}, by hand {want[c]!r}")
+                check(abs(p[c] + p[3 + c] - d[c]) < 1e-12, f"seq {a['seq']} point {j}: not the chain's {d}")
+        ee = got[-1]
+        for c, k in enumerate(["dx", "dy", "dz"]):
+            check(abs(ee[3 + c] - float(r[k])) < 1e-9, f"seq {a['seq']} EECP {k}: /arm {ee[3 + c]}, CSV {r[k]}")
+        n += 1
+    check(n >= 20, f"only {n} /arm messages compared")
+    print(f"any arm: {n} /arm messages through the joints where the URDF puts them, ending at the CSV's EECP")
 
 
 def check_against_csv(run, messages):
@@ -526,6 +592,18 @@ def main():
         http_checks(run)
         run.wait()
         check_against_csv(run, messages)
+    elif scenario == "any_arm":
+        planar = os.path.join(os.path.dirname(robot), "planar_two_link.yaml")
+        run = Run(exe, planar, work, "any_arm", args=["--duration", "5"], nodes="""  acquire: {plugin: sim_arm, rate_hz: 1000, motion: sine, amplitude: 0.6, frequency: 0.25, payload: 2}
+  shape:   {plugin: lagrange, input: acquire}
+  rbme:    {plugin: chain, input: shape, variant: exact}
+  csv:     {plugin: csv, input: rbme, path: {csv}, extra: [shoulder, elbow, p_shoulder_x, p_shoulder_y, p_shoulder_z,
+            p_elbow_x, p_elbow_y, p_elbow_z, p_tool_mount_x, p_tool_mount_y, p_tool_mount_z]}
+  view:    {view, input: rbme}
+""")
+        arms = asyncio.run(any_arm(run, ["shoulder", "elbow"]))
+        run.wait()
+        check_any_arm_against_csv(run, arms)
     elif scenario == "metrics":
         promtool = shutil.which("promtool") or fail("promtool not found (Debian package prometheus)")
         run = Run(exe, robot, work, "metrics", view="linger_s: 4", args=["--scans", "3000"])

@@ -8,7 +8,8 @@ import uPlot from "uplot";
 const $ = (id) => document.getElementById(id);
 const state = {
   messages: 0, drops: 0, channels: new Map(), subs: new Map(), arm: null, eecp: null,
-  trail: [], strainNames: [], series: { strain: [], defl: [], joints: [] }, lastStats: null, rates: new Map(),
+  trail: [], strainNames: [], joints: [], series: { strain: [], defl: [], joints: [] }, lastStats: null,
+  rates: new Map(),
 };
 window.strainflowView = state;  // for tests and the curious: what the page has received
 
@@ -46,6 +47,7 @@ function onText(ws, m) {
       state.subs.set(id, c.topic);
       subscriptions.push({ id, channelId: c.id });
       if (c.topic === "/strains") setStrainNames(JSON.parse(c.schema));
+      if (c.topic === "/joints") setJoints(JSON.parse(c.schema));
     }
     ws.send(JSON.stringify({ op: "subscribe", subscriptions }));
   } else if (m.op === "status") {
@@ -56,9 +58,9 @@ function onText(ws, m) {
 
 function onMessage(topic, m) {
   if (topic === "/eecp") onEecp(m);
-  else if (topic === "/arm") state.arm = m;
+  else if (topic === "/arm") onArm(m);
   else if (topic === "/strains") pushSeries("strain", m, (s) => state.strainNames.map((n) => s[n]));
-  else if (topic === "/joints") pushSeries("joints", m, (s) => [s.yaw, s.shoulder, s.elbow].map((r) => (r * 180) / Math.PI));
+  else if (topic === "/joints") pushSeries("joints", m, (s) => state.joints.map((j) => (s[j.name] ?? null) * j.scale));
   else if (topic === "/stats") onStats(m);
 }
 
@@ -123,8 +125,25 @@ function pushSeries(key, m, values) {
   while (cut < data[0].length && data[0][cut] < t0) cut++;
   if (cut) data.forEach((a) => a.splice(0, cut));
 }
+const fieldsOf = (schema) =>
+  Object.keys(schema.properties).filter((k) => !["seq", "t", "flags", "timestamp", "scans"].includes(k));
+// The arm's own joints, from the channel's schema: revolute in degrees, prismatic in mm.
+function setJoints(schema) {
+  state.joints = fieldsOf(schema).map((name) => {
+    const m = schema.properties[name].description === "m";
+    return { name, scale: m ? 1e3 : 180 / Math.PI, label: `${name}${m ? ", mm" : ""}` };
+  });
+  const angles = state.joints.some((j) => j.scale !== 1e3);
+  makeChart("joints", $("chart-joints"), "joints", state.joints.map((j) => j.label), angles ? "deg" : "mm");
+}
+function onArm(m) {
+  state.arm = m;
+  if (!state.scaleSet) autoScale(m);
+  const h = $("eecp-frame"), name = m.frame === "strainflow_G" ? "G" : m.frame;
+  if (h.textContent !== name) h.textContent = name;
+}
 function setStrainNames(schema) {
-  const names = Object.keys(schema.properties).filter((k) => !["seq", "t", "flags", "timestamp", "scans"].includes(k));
+  const names = fieldsOf(schema);
   const pick = $("strain-pick");
   pick.innerHTML = names.map((n, i) => `<option ${i < 4 ? "selected" : ""}>${n}</option>`).join("");
   pick.onchange = () => pickStrains();
@@ -135,14 +154,26 @@ function pickStrains() {
   makeChart("strain", $("chart-strain"), "strains", state.strainNames, "microstrain");
 }
 makeChart("defl", $("chart-defl"), "EECP deflection", ["dx", "dy", "dz"], "mm");
-makeChart("joints", $("chart-joints"), "joint angles", ["yaw", "shoulder", "elbow"], "deg");
+
 
 // ---- the arm ------------------------------------------------------------
 const canvas = $("arm");
 const scaleOf = () => Number($("scale").value);
-$("scale").oninput = () => ($("scale-out").textContent = $("scale").value);
+$("scale").oninput = () => { state.scaleSet = true; $("scale-out").textContent = $("scale").value; };
+// Until the slider is moved: deflections magnified to a tenth of the arm's reach.
+function autoScale(a) {
+  const pts = armPoints(a);
+  const reach = Math.max(...pts.map((p) => Math.hypot(p[0], p[1], p[2])));
+  const defl = Math.max(...pts.map((p) => Math.hypot(p[3], p[4], p[5])));
+  if (!(defl > 0) || !(reach > 0)) return;
+  const k = Math.round(Math.min(2000, Math.max(1, (0.1 * reach) / defl)));
+  if (Math.abs(k - scaleOf()) > 0.2 * k) { $("scale").value = k; $("scale-out").textContent = $("scale").value; }
+}
 const point = (p, k) => [p[0] + k * p[3], p[1] + k * p[4], p[2] + k * p[5]];
-const armPoints = (a) => [...a.base, ...a.link2.slice(1), ...a.link3.slice(1)];
+// Every link's points in turn, each after the first without its first (the joint it shares).
+const armPoints = (a) => a.links.flatMap((l, i) => (i ? l.points.slice(1) : l.points));
+// The joints between links, then the EECP.
+const armJoints = (a) => [...a.links.slice(1).map((l) => l.points[0]), ...armPoints(a).slice(-1)];
 
 let draw = null;
 async function initThree() {
@@ -150,24 +181,27 @@ async function initThree() {
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
   renderer.setClearColor(0xfbfbfd);
   const scene = new THREE.Scene();
-  const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 100);
+  const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1000);
   scene.add(new THREE.GridHelper(6, 12, 0xbbbbbb, 0xdddddd));
-  scene.add(new THREE.AxesHelper(0.5));
+  // The arm's frame: three.js has y up; a frame with z up is turned -90 degrees about x.
+  const frame = new THREE.Group();
+  scene.add(frame);
+  frame.add(new THREE.AxesHelper(0.5));
   const mkLine = (color, opacity) => {
     const l = new THREE.Line(new THREE.BufferGeometry(),
       new THREE.LineBasicMaterial({ color, transparent: opacity < 1, opacity }));
-    scene.add(l);
+    frame.add(l);
     return l;
   };
   const ghost = mkLine(0x999999, 0.6), arm = mkLine(0x2266dd, 1);
   const trail = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ vertexColors: true }));
-  scene.add(trail);
+  frame.add(trail);
   const ball = (r, color) => {
     const m = new THREE.Mesh(new THREE.SphereGeometry(r, 16, 12), new THREE.MeshBasicMaterial({ color }));
-    scene.add(m);
+    frame.add(m);
     return m;
   };
-  const joints = [ball(0.04, 0x333333), ball(0.04, 0x333333)], eecp = ball(0.05, 0xdd3311);
+  const joints = [], eecp = ball(0.05, 0xdd3311);
   // A fresh geometry per frame, the old one disposed (its GPU buffers with it).
   const setLine = (line, pts) => {
     line.geometry.dispose();
@@ -183,18 +217,24 @@ async function initThree() {
       setLine(arm, pts.map((p) => point(p, k)));
       setLine(ghost, pts.map((p) => point(p, 0)));
       ghost.visible = $("show-ghost").checked;
-      joints[0].position.set(...point(a.link2[0], k));
-      joints[1].position.set(...point(a.link3[0], k));
-      eecp.position.set(...point(a.link3[a.link3.length - 1], k));
+      frame.rotation.x = a.up === "z" ? -Math.PI / 2 : 0;
+      const js = armJoints(a);
+      while (joints.length < js.length - 1) joints.push(ball(0.04, 0x333333));
+      joints.forEach((j, i) => { j.visible = i < js.length - 1; if (j.visible) j.position.set(...point(js[i], k)); });
+      eecp.position.set(...point(js[js.length - 1], k));
       const tr = state.trail.map((p) => point(p, k));
       setLine(trail, tr);
       const colors = new Float32Array(tr.length * 3);
       tr.forEach((_, i) => { const f = i / Math.max(1, tr.length - 1); colors.set([0.98 - 0.1 * f, 0.98 - 0.78 * f, 0.99 - 0.9 * f], 3 * i); });
       trail.geometry.setAttribute("color", new THREE.BufferAttribute(colors, 3));
       trail.visible = $("show-trail").checked;
-      const c = point(a.link2[a.link2.length - 1], 0);
-      camera.position.set(c[0] + 1.2, c[1] + 2.2, c[2] + 4.5);
-      camera.lookAt(c[0], c[1] * 0.7, c[2]);
+      // The camera on the undeflected arm's bounds, in the scene's frame.
+      frame.updateMatrixWorld();
+      const box = new THREE.Box3().setFromPoints(pts.map((p) => new THREE.Vector3(...point(p, 0)).applyMatrix4(frame.matrixWorld)));
+      const c = box.getCenter(new THREE.Vector3()), r = Math.max(0.5, box.getSize(new THREE.Vector3()).length());
+      camera.position.set(c.x + 0.6 * r, c.y + 0.9 * r, c.z + 1.8 * r);
+      camera.lookAt(c.x, c.y * 0.7, c.z);
+      for (const b of [...joints, eecp]) b.scale.setScalar(r / 2.7);  // the balls' sizes as on the paper's arm
     }
     renderer.render(scene, camera);
   };
@@ -209,8 +249,12 @@ function init2d() {
     ctx.fillStyle = "#fbfbfd"; ctx.fillRect(0, 0, w, h);
     const a = state.arm;
     if (!a) return;
-    const s = Math.min(w, h) / 3.2, ox = w * 0.15, oy = h * 0.85;
-    const xy = (p) => [ox + s * Math.hypot(p[0], p[2]), oy - s * p[1]];
+    // From the side: the distance from the vertical axis across, the height up.
+    const side = a.up === "z" ? (p) => [Math.hypot(p[0], p[1]), p[2]] : (p) => [Math.hypot(p[0], p[2]), p[1]];
+    const all = armPoints(a).map((p) => side(point(p, 0)));
+    const reach = Math.max(0.5, ...all.map((p) => Math.hypot(p[0], p[1])));
+    const s = Math.min(w, h) / (1.25 * reach), ox = w * 0.15, oy = h * 0.85;
+    const xy = (p) => { const q = side(p); return [ox + s * q[0], oy - s * q[1]]; };
     const path = (pts, color, width) => {
       ctx.strokeStyle = color; ctx.lineWidth = width; ctx.beginPath();
       pts.forEach((p, i) => (i ? ctx.lineTo(...xy(p)) : ctx.moveTo(...xy(p)))); ctx.stroke();
@@ -219,7 +263,7 @@ function init2d() {
     if ($("show-ghost").checked) path(pts.map((p) => point(p, 0)), "#999", 2);
     if ($("show-trail").checked) path(state.trail.map((p) => point(p, k)), "#f90", 1);
     path(pts.map((p) => point(p, k)), "#2266dd", 4);
-    const e = xy(point(a.link3[a.link3.length - 1], k));
+    const e = xy(point(pts[pts.length - 1], k));
     ctx.fillStyle = "#dd3311"; ctx.beginPath(); ctx.arc(e[0], e[1], 6, 0, 7); ctx.fill();
   };
 }
