@@ -86,7 +86,7 @@ if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
               $<TARGET_FILE:strainflow> $<TARGET_FILE:fastdds_peer> ${PROJECT_SOURCE_DIR}/pipeline_configs
               ${CMAKE_CURRENT_BINARY_DIR}/ros2-work 61)
     set_tests_properties(ros2_fastdds_interop PROPERTIES LABELS "integration;dds;ros2" TIMEOUT 240 RUN_SERIAL TRUE)
-    add_dependencies(fastdds_peer strainflow sf_sim sf_ros2 sf_dds_in sf_replay sf_condition sf_lagrange sf_chain sf_global sf_csv)
+    add_dependencies(fastdds_peer strainflow sf_sim sf_sim_arm sf_ros2 sf_dds_in sf_replay sf_condition sf_lagrange sf_chain sf_global sf_csv)
   endif()
 endif()
 

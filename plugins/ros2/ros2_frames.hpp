@@ -7,10 +7,14 @@
 #include <strainflow/abi.h>
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/chain.hpp>
+#include <strainflow/estimation/kinematics.hpp>
 
 #include <Eigen/Geometry>
 
 #include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace sf::ros2 {
 
@@ -79,5 +83,129 @@ inline std::array<Eigen::Vector3d, kLinkSegments + 1> link_shape(
 inline Eigen::Quaterniond quaternion_of(double rx, double ry, double rz) {
   return Eigen::Quaterniond(sf::est::exp_so3(Eigen::Vector3d(rx, ry, rz))).normalized();
 }
+
+// Any arm other than the paper's: its tf tree as robot_state_publisher
+// names a URDF's (each link a frame of its own name), with each flexible
+// link's deflected tip between it and the next link, "<link>_tip", and the
+// EECP, composed as the exact chain composes them (kinematics.hpp): world
+// -> base link (both z up, the identity); a joint's parent -> child link,
+// or a flexible parent -> its tip (at (L,0,0) + d, turned by Exp(r)) ->
+// the child (the joint's origin less the tip, turned by the joint, less
+// the tip's turn about the joint's axis when it is pinned); the EECP's
+// link (or its tip) -> eecp.
+class AnyArmTf {
+ public:
+  struct Edge {
+    std::string parent, child;
+  };
+  // `world`, `eecp`: those frames' ids. Refused: a link whose name is no
+  // tf frame id, or a tip or EECP frame that is also a link's name.
+  AnyArmTf(const sf_robot& r, const std::string& world, const std::string& eecp) {
+    for (const sf_flexible_link* f : sf::flexible_links(r)) length_.push_back(f->geometry.length);
+    std::vector<std::string> links = {r.base_link};
+    for (const sf_joint* j : sf::joints(r)) links.push_back(j->child);
+    auto link_frame = [&](const std::string& name) {
+      if (const std::string why = sf::channels::frame_id_error(name); !why.empty())
+        throw std::invalid_argument("the URDF link '" + name + "' is " + why + ": no tf frame can have its name");
+      return name;
+    };
+    auto new_frame = [&](const std::string& name, const std::string& what) {
+      for (const auto& l : links)
+        if (l == name) throw std::invalid_argument(what + " would be '" + name + "', a URDF link's name already");
+      return name;
+    };
+    edges_.push_back({world, link_frame(r.base_link)});
+    for (const sf_joint* j : sf::joints(r)) {
+      Joint k;
+      k.type = j->type;
+      k.r0 = sf::est::rpy_matrix(j->rpy[0], j->rpy[1], j->rpy[2]);
+      k.p0 = Eigen::Vector3d(j->xyz[0], j->xyz[1], j->xyz[2]);
+      k.axis = Eigen::Vector3d(j->axis[0], j->axis[1], j->axis[2]);
+      k.flex = j->on_flexible;
+      if (j->pinned) k.drop = k.r0 * k.axis;
+      if (k.flex >= 0) {
+        const std::string tip =
+            new_frame(std::string(j->parent) + "_tip", std::string("the deflected tip's frame of ") + j->parent);
+        edges_.push_back({link_frame(j->parent), tip});
+        edges_.push_back({tip, link_frame(j->child)});
+      } else {
+        edges_.push_back({link_frame(j->parent), link_frame(j->child)});
+      }
+      joints_.push_back(k);
+    }
+    eecp_ = Eigen::Vector3d(r.eecp_offset[0], r.eecp_offset[1], r.eecp_offset[2]);
+    eecp_flex_ = r.eecp_on_flexible;
+    const std::string end = new_frame(eecp, "the EECP's frame");
+    if (eecp_flex_ >= 0) {
+      const std::string tip =
+          new_frame(std::string(r.eecp_link) + "_tip", std::string("the deflected tip's frame of ") + r.eecp_link);
+      edges_.push_back({link_frame(r.eecp_link), tip});
+      edges_.push_back({tip, end});
+    } else {
+      edges_.push_back({link_frame(r.eecp_link), end});
+    }
+  }
+
+  const std::vector<Edge>& edges() const { return edges_; }
+  size_t flexible() const { return length_.size(); }
+
+  // One transform per edge, in edges()' order. `q`: each moving joint's
+  // value (chain order); `tips`: each flexible link's u v w tx ty tz.
+  void transforms(const double* q, const std::array<double, sf::channels::kTipQuantities>* tips,
+                  std::vector<Transform>& out) const {
+    using Eigen::Matrix3d;
+    using Eigen::Quaterniond;
+    using Eigen::Vector3d;
+    namespace ch = sf::channels;
+    out.clear();
+    out.push_back({Vector3d::Zero(), Quaterniond::Identity()});
+    size_t qi = 0;
+    // A flexible link's tip: its edge, and its turn Exp(r).
+    auto tip = [&](int f, Matrix3d& full) {
+      const auto& v = tips[f];
+      const Vector3d r(v[ch::kTipTx], v[ch::kTipTy], v[ch::kTipTz]);
+      full = sf::est::exp_matrix(r);
+      out.push_back({Vector3d(length_[static_cast<size_t>(f)] + v[ch::kTipU], v[ch::kTipV], v[ch::kTipW]),
+                     Quaterniond(full).normalized()});
+      return r;
+    };
+    for (const Joint& j : joints_) {
+      Matrix3d m = j.r0;  // the joint's frame, in the frame the edge starts from
+      Vector3d t = j.p0;
+      if (j.flex >= 0) {
+        Matrix3d full;
+        const Vector3d r = tip(j.flex, full);
+        const Matrix3d turn = j.drop.isZero() ? full : sf::est::exp_matrix(r - r.dot(j.drop) * j.drop);
+        m = full.transpose() * turn * j.r0;
+        t = j.p0 - Vector3d(length_[static_cast<size_t>(j.flex)], 0, 0);
+      }
+      if (j.type == SF_JOINT_REVOLUTE)
+        m = m * sf::est::axis_rotation(j.axis, q[qi++]);
+      else if (j.type == SF_JOINT_PRISMATIC)
+        t += m * j.axis * q[qi++];
+      out.push_back({t, Quaterniond(m).normalized()});
+    }
+    Vector3d t = eecp_;
+    if (eecp_flex_ >= 0) {
+      Matrix3d full;
+      tip(eecp_flex_, full);
+      t = eecp_ - Vector3d(length_[static_cast<size_t>(eecp_flex_)], 0, 0);
+    }
+    out.push_back({t, Quaterniond::Identity()});
+  }
+
+ private:
+  struct Joint {
+    int type = SF_JOINT_FIXED;
+    Eigen::Matrix3d r0 = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitX(), drop = Eigen::Vector3d::Zero();
+    int flex = -1;
+  };
+  std::vector<Edge> edges_;
+  std::vector<Joint> joints_;
+  std::vector<double> length_;
+  Eigen::Vector3d eecp_ = Eigen::Vector3d::Zero();
+  int eecp_flex_ = -1;
+};
 
 }  // namespace sf::ros2

@@ -10,6 +10,8 @@
 //   rt/<ns>/joint_states   sensor_msgs/JointState       yaw, shoulder, elbow
 //   rt/tf                  tf2_msgs/TFMessage           world -> G -> base -> link2 -> ... -> eecp
 //   rt/<ns>/arm_markers    visualization_msgs/MarkerArray  the deflected links as line strips
+// Any other arm (docs/robots.md): the same in its base link's frame, its
+// URDF joints' names, and tf through its URDF links (ros2_frames.hpp).
 //   rt/diagnostics         diagnostic_msgs/DiagnosticArray the per-node statistics
 // Writes never wait longer than max_block_ms; a sample not delivered in
 // that time is counted and reported at stop.
@@ -62,7 +64,13 @@ class Ros2Sink : public sf::Node {
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
 
  public:
-  Ros2Sink(const sf::Params& p, const sf_robot& robot) : robot_(sf::paper_arm(robot)) {
+  Ros2Sink(const sf::Params& p, const sf_robot& robot) : robot_abi_(robot) {
+    paper_ = sf::paper_arm_of(robot, robot_).empty();
+    // Any other arm: its links' names must make a tf tree (checked again
+    // at bind with the robot file's world and eecp frame names).
+    if (!paper_)
+      any_ = std::make_unique<sf::ros2::AnyArmTf>(robot, ch::kFrameDefaults[ch::kFrameWorld],
+                                                  ch::kFrameDefaults[ch::kFrameEecp]);
     ns_ = p.str("namespace");
     if (const std::string why = sf::ros2::namespace_error(ns_); !why.empty()) throw sf::ParamError("namespace", why);
     domain_ = static_cast<uint32_t>(p.integer("domain"));
@@ -78,9 +86,12 @@ class Ros2Sink : public sf::Node {
     max_block_ms_ = p.num("max_block_ms");
     wait_readers_ = static_cast<uint32_t>(p.integer("wait_readers"));
     wait_ms_ = p.num("wait_ms");
-    for (auto& c : ch::global_outputs()) inputs_.push_back(c);
-    for (auto& c : ch::joints()) inputs_.push_back(c);
-    for (auto& c : ch::all_tips()) inputs_.push_back(c);
+    inputs_ = ch::eecp_outputs();
+    joint_names_ = paper_ ? ch::joints() : std::vector<std::string>{};
+    for (const sf_joint* j : sf::joints(robot))
+      if (!paper_ && j->type != SF_JOINT_FIXED) joint_names_.push_back(j->name);
+    for (auto& c : paper_ ? ch::joints() : sf::joint_channels(robot)) inputs_.push_back(c);
+    for (auto& c : ch::all_tips(robot)) inputs_.push_back(c);
     for (int k = 0; k < ch::kFrames; ++k) frames_[k] = ch::kFrameDefaults[k];
   }
 
@@ -92,6 +103,11 @@ class Ros2Sink : public sf::Node {
       if (const YAML::Node f = root["frames"]; f && f.IsMap())
         for (int k = 0; k < ch::kFrames; ++k)
           if (f[ch::kFrameKeys[k]]) frames_[k] = f[ch::kFrameKeys[k]].as<std::string>();
+    }
+    if (!paper_) {
+      // The arm's frames: its URDF links', world and eecp by the robot file.
+      any_ = std::make_unique<sf::ros2::AnyArmTf>(robot_abi_, frames_[ch::kFrameWorld], frames_[ch::kFrameEecp]);
+      frames_[ch::kFrameGlobal] = robot_abi_.base_link;  // what ee_pose is in
     }
   }
 
@@ -195,38 +211,55 @@ class Ros2Sink : public sf::Node {
     return SF_OK;
   }
 
-  // Column k of the inputs (global outputs, then joints, then tips).
+  // Column k of the inputs (the EECP's x .. rz, then the joints, then the tips).
   double in(const sf_block& b, size_t k, uint32_t i) const { return sf::column(b, in_col(k))[i]; }
-  static constexpr size_t kJointsAt = ch::kGlobalOutputs, kTipsAt = kJointsAt + ch::kJoints;
+  static constexpr size_t kJointsAt = 3 * ch::kJoint2;
+  size_t tips_at() const { return kJointsAt + joint_names_.size(); }
 
-  sf::ros2::ArmState arm_state(const sf_block& b, uint32_t i) const {
+  // One scan's flexible links' tip values, the robot's order.
+  void read_tips(const sf_block& b, uint32_t i) {
+    for (size_t f = 0; f < tips_.size(); ++f)
+      for (int k = 0; k < ch::kTipQuantities; ++k) tips_[f][k] = in(b, tips_at() + ch::kTipQuantities * f + k, i);
+  }
+
+  sf::ros2::ArmState arm_state() const {
     sf::ros2::ArmState s;
-    s.yaw = in(b, kJointsAt, i);
-    s.shoulder = in(b, kJointsAt + 1, i);
-    s.elbow = in(b, kJointsAt + 2, i);
-    for (int k = 0; k < ch::kTipQuantities; ++k) {
-      s.l2[k] = in(b, kTipsAt + k, i);
-      s.l3[k] = in(b, kTipsAt + ch::kTipQuantities + k, i);
-    }
+    s.yaw = q_[0], s.shoulder = q_[1], s.elbow = q_[2];
+    s.l2 = tips_[0], s.l3 = tips_[1];
     return s;
   }
 
   void prepare_samples() {
-    names_ = {const_cast<char*>(ch::kJointNames[0]), const_cast<char*>(ch::kJointNames[1]),
-              const_cast<char*>(ch::kJointNames[2])};
-    tfs_.assign(ch::kFrames - 1, geometry_msgs_msg_dds__TransformStamped_{});
-    for (int k = 0; k + 1 < ch::kFrames; ++k) {
-      tfs_[k].header.frame_id = const_cast<char*>(frames_[k].c_str());
-      tfs_[k].child_frame_id = const_cast<char*>(frames_[k + 1].c_str());
+    names_.clear();
+    for (const auto& n : joint_names_) names_.push_back(const_cast<char*>(n.c_str()));
+    q_.assign(joint_names_.size(), 0.0);
+    tips_.assign(static_cast<size_t>(ch::flexible_count(robot_abi_)), {});
+    // The tf tree's edges: the paper's chain of frames, or any arm's tree.
+    edges_.clear();
+    if (paper_) {
+      for (int k = 0; k + 1 < ch::kFrames; ++k) edges_.push_back({frames_[k], frames_[k + 1]});
+    } else {
+      edges_ = any_->edges();
     }
+    tfs_.assign(edges_.size(), geometry_msgs_msg_dds__TransformStamped_{});
+    for (size_t k = 0; k < edges_.size(); ++k) {
+      tfs_[k].header.frame_id = const_cast<char*>(edges_[k].parent.c_str());
+      tfs_[k].child_frame_id = const_cast<char*>(edges_[k].child.c_str());
+    }
+    // A marker per flexible link, in the link's own frame.
+    marker_frames_.clear();
+    for (int l = 0; l < ch::flexible_count(robot_abi_); ++l)
+      marker_frames_.push_back(paper_ ? frames_[l == 0 ? ch::kFrameLink2 : ch::kFrameLink3]
+                                      : std::string(sf_robot_flexible(&robot_abi_, static_cast<uint32_t>(l))->link));
+    const size_t nf = marker_frames_.size();
     marker_ns_ = ns_.empty() ? "strainflow" : ns_;
-    markers_v_.assign(ch::kFlexLinks, visualization_msgs_msg_dds__Marker_{});
-    points_.assign(ch::kFlexLinks, std::vector<geometry_msgs_msg_dds__Point_>(sf::ros2::kLinkSegments + 1));
-    for (int l = 0; l < ch::kFlexLinks; ++l) {
+    markers_v_.assign(nf, visualization_msgs_msg_dds__Marker_{});
+    points_.assign(nf, std::vector<geometry_msgs_msg_dds__Point_>(sf::ros2::kLinkSegments + 1));
+    for (size_t l = 0; l < nf; ++l) {
       auto& m = markers_v_[l];
-      m.header.frame_id = const_cast<char*>(frames_[l == 0 ? ch::kFrameLink2 : ch::kFrameLink3].c_str());
+      m.header.frame_id = const_cast<char*>(marker_frames_[l].c_str());
       m.ns = const_cast<char*>(marker_ns_.c_str());
-      m.id = l + 2;
+      m.id = static_cast<int32_t>(l) + 2;
       m.type = 4;    // LINE_STRIP
       m.action = 0;  // ADD
       m.pose.orientation.w = 1;
@@ -257,16 +290,24 @@ class Ros2Sink : public sf::Node {
     sensor_msgs_msg_dds__JointState_ js{};
     js.header = pose.header;
     js.header.frame_id = empty_;
-    double pos[ch::kJoints] = {in(b, kJointsAt, i), in(b, kJointsAt + 1, i), in(b, kJointsAt + 2, i)};
-    js.name = {ch::kJoints, ch::kJoints, names_.data(), false};
-    js.position = {ch::kJoints, ch::kJoints, pos, false};
+    for (size_t k = 0; k < q_.size(); ++k) q_[k] = in(b, kJointsAt + k, i);
+    const auto nq = static_cast<uint32_t>(q_.size());
+    js.name = {nq, nq, names_.data(), false};
+    js.position = {nq, nq, q_.data(), false};
     return write(joints_, &js);
   }
 
   int write_tf(const sf_block& b, uint32_t i, const Time& stamp) {
-    const sf::ros2::ArmState s = arm_state(b, i);
+    for (size_t k = 0; k < q_.size(); ++k) q_[k] = in(b, kJointsAt + k, i);
+    read_tips(b, i);
     if (tf_) {
-      const auto tr = sf::ros2::arm_transforms(robot_, s);
+      if (paper_) {
+        const auto tr = sf::ros2::arm_transforms(robot_, arm_state());
+        transforms_.assign(tr.begin(), tr.end());
+      } else {
+        any_->transforms(q_.data(), tips_.data(), transforms_);
+      }
+      const auto& tr = transforms_;
       for (size_t k = 0; k < tr.size(); ++k) {
         tfs_[k].header.stamp = stamp;
         tfs_[k].transform.translation = {tr[k].t.x(), tr[k].t.y(), tr[k].t.z()};
@@ -277,9 +318,8 @@ class Ros2Sink : public sf::Node {
       if (const int rc = write(tfw_, &m); rc < 0) return rc;
     }
     if (markers_) {
-      for (int l = 0; l < ch::kFlexLinks; ++l) {
-        const auto shape =
-            sf::ros2::link_shape(l == 0 ? s.l2 : s.l3, l == 0 ? robot_.link2.length : robot_.link3.length);
+      for (size_t l = 0; l < markers_v_.size(); ++l) {
+        const auto shape = sf::ros2::link_shape(tips_[l], ch::link_geometry(robot_abi_, static_cast<int>(l)).length);
         for (size_t j = 0; j < shape.size(); ++j) points_[l][j] = {shape[j].x(), shape[j].y(), shape[j].z()};
         markers_v_[l].header.stamp = stamp;
       }
@@ -306,7 +346,11 @@ class Ros2Sink : public sf::Node {
     return write(diagw_, &a);
   }
 
-  sf_paper_arm robot_;  // the tf tree is the paper arm's (docs/dds-and-ros2.md)
+  sf_robot robot_abi_;
+  sf_paper_arm robot_{};  // the paper's arm's own tf tree (docs/dds-and-ros2.md), when it is that arm
+  bool paper_ = true;
+  std::unique_ptr<sf::ros2::AnyArmTf> any_;  // any other arm's
+  std::vector<std::string> joint_names_;     // JointState names, one per moving joint
   std::string ns_;
   uint32_t domain_ = 0, wait_readers_ = 0;
   bool reliable_ = true, tf_ = true, markers_ = true, epoch_ = true;
@@ -321,6 +365,11 @@ class Ros2Sink : public sf::Node {
   uint64_t undelivered_ = 0;
   char empty_[1] = {0};
   std::vector<char*> names_;
+  std::vector<double> q_;
+  std::vector<std::array<double, ch::kTipQuantities>> tips_;
+  std::vector<sf::ros2::AnyArmTf::Edge> edges_;
+  std::vector<sf::ros2::Transform> transforms_;
+  std::vector<std::string> marker_frames_;
   std::vector<geometry_msgs_msg_dds__TransformStamped_> tfs_;
   std::string marker_ns_;
   std::vector<visualization_msgs_msg_dds__Marker_> markers_v_;

@@ -120,10 +120,10 @@ int sub(uint32_t domain, const std::string& ns, long count, double timeout_s, co
   const double until = now_s() + timeout_s;
   std::printf("fastdds_peer: subscribed\n");
   std::fflush(stdout);
-  // After the last pose, a second more: the run's final diagnostics (its
+  // After the last pose, three seconds more: the run's final diagnostics (its
   // counts at the end) and tf come after its last pose, not before.
   double done_at = 0;
-  while (now_s() < until && (poses < count || now_s() < done_at + 1.0)) {
+  while (now_s() < until && (poses < count || now_s() < done_at + 3.0)) {
     if (poses >= count && done_at == 0) done_at = now_s();
     bool any = false;
     geometry_msgs::msg::dds_::PoseStamped_ m;

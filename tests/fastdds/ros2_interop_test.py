@@ -200,6 +200,78 @@ check(kv.get("scans_out") == str(SCANS) and last_acq[-1]["hardware_id"] == "arm1
       f"the last diagnostics of acquire: {last_acq[-1] if last_acq else None}")
 print(f"diagnostics: {len(diag)} statuses of {len(names)} nodes; acquire's last scans_out {kv.get('scans_out')}")
 
+# --- 1b. Any other arm: the planar two-link arm's own tf tree -----------------
+# Its URDF (robots/planar_two_link.urdf): bench -> shoulder (0, 0, 0.10),
+# about z -> upper (0.60 m, flexible, rigid elbow) -> elbow about z -> fore
+# (0.45 m, flexible) -> tool_mount (fixed) -> tool; the EECP 0.05 m along
+# the tool's x. Composed here from the tf the Fast DDS peer received, base
+# to EECP, it must land on the chain's EECP; its first edges are checked
+# against those numbers by hand.
+planar = os.path.join(configs, "robots", "planar_two_link.yaml")
+graph_any = write("ros2_any.yaml", f"""robot: {planar}
+block_size: 50
+nodes:
+  acquire: {{plugin: sim_arm, rate_hz: 2000, motion: sine, amplitude: 0.6, frequency: 0.5, payload: 2}}
+  shape:   {{plugin: lagrange, input: acquire}}
+  rbme:    {{plugin: chain, input: shape, variant: exact}}
+  csv:     {{plugin: csv, input: rbme, path: {work}/any_est.csv, extra: [shoulder, elbow]}}
+  ros:     {{plugin: ros2, input: rbme, domain: {domain}, namespace: arm2, tf_rate_hz: 0, depth: 100000,
+             wait_readers: 1, wait_ms: 20000, diagnostics_hz: 0}}
+""")
+ANY = 1000
+sub = subprocess.Popen([peer, "sub", str(domain), "arm2", str(ANY), "60", f"{work}/any_pose.csv", f"{work}/any_tf.csv",
+                        f"{work}/any_markers.csv", f"{work}/any_diag.csv"], env=env, stdout=subprocess.PIPE, text=True)
+check(sub.stdout.readline().strip() == "fastdds_peer: subscribed", "the Fast DDS subscriber started (any arm)")
+run = subprocess.run([exe, "run", graph_any, "--scans", str(ANY), "--quiet"], env=env, capture_output=True, text=True)
+check(run.returncode == 0, f"strainflow run (ros2 sink, any arm) exited {run.returncode}: {run.stderr[-2000:]}")
+sub.communicate(timeout=90)
+aest = rows(f"{work}/any_est.csv")
+aposes = rows(f"{work}/any_pose.csv") if os.path.exists(f"{work}/any_pose.csv") else []
+check(len(aposes) == ANY == len(aest), f"any arm: {len(aposes)} poses, {len(aest)} estimate rows, expected {ANY}")
+check(all(p["frame_id"] == "bench" and all(float(p[c]) == float(e[c]) for c in "xyz") for p, e in zip(aposes, aest)),
+      "any arm: a pose not in frame bench, or not the chain's EECP")
+astamps = [int(p["sec"]) * 10**9 + int(p["nanosec"]) for p in aposes]
+aby_stamp = {}
+for r in (rows(f"{work}/any_tf.csv") if os.path.exists(f"{work}/any_tf.csv") else []):
+    aby_stamp.setdefault(int(r["sec"]) * 10**9 + int(r["nanosec"]), {})[r["child"]] = r
+achain = ["world", "bench", "upper", "upper_tip", "fore", "fore_tip", "tool", "eecp"]
+matched, worst_p, worst_h = 0, 0.0, 0.0
+for s, e in zip(astamps, aest):
+    tfs = aby_stamp.get(s)
+    if tfs is None or astamps.count(s) > 1:
+        continue
+    pos, rot = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)
+    for parent, child in zip(achain, achain[1:]):
+        t = tfs.get(child)
+        if t is None or t["parent"] != parent:
+            check(False, f"any arm: tf at {s} has no {parent} -> {child}")
+            break
+        off = qrot(rot, (float(t["x"]), float(t["y"]), float(t["z"])))
+        pos = tuple(a + b for a, b in zip(pos, off))
+        rot = qmul(rot, [float(t[c]) for c in ("qx", "qy", "qz", "qw")])
+    worst_p = max(worst_p, max(abs(pos[i] - float(e[c])) for i, c in enumerate("xyz")))
+    # By hand: bench -> upper is (0, 0, 0.10) turned by the shoulder about z;
+    # tool -> eecp is (0.05, 0, 0).
+    q1 = float(e["shoulder"])
+    up, ee = tfs["upper"], tfs["eecp"]
+    want = {"x": 0, "y": 0, "z": 0.10, "qx": 0, "qy": 0, "qz": math.sin(q1 / 2), "qw": math.cos(q1 / 2)}
+    worst_h = max(worst_h, max(abs(float(up[k]) - v) for k, v in want.items()),
+                  abs(float(ee["x"]) - 0.05), abs(float(ee["y"])), abs(float(ee["z"])))
+    matched += 1
+check(matched > 100, f"any arm: {matched} tf stamps compared")
+check(worst_p < 1e-12, f"any arm: the tf tree's eecp differs from the chain's EECP by {worst_p:.3g} m")
+check(worst_h < 1e-12, f"any arm: bench -> upper or tool -> eecp differs from the URDF's numbers by {worst_h:.3g}")
+amarkers = rows(f"{work}/any_markers.csv") if os.path.exists(f"{work}/any_markers.csv") else []
+check(amarkers and {m["frame_id"] for m in amarkers} == {"upper", "fore"},
+      f"any arm: markers in frames {sorted({m['frame_id'] for m in amarkers})}, expected upper and fore")
+aunique = {s for s in astamps if astamps.count(s) == 1} & set(aby_stamp)  # scans of one stamp each
+worst_m = max((max(abs(float(m[c + "_last"]) - float(aby_stamp[int(m["sec"]) * 10**9 + int(m["nanosec"])]
+                                                  [m["frame_id"] + "_tip"][c])) for c in "xyz")
+               for m in amarkers if int(m["sec"]) * 10**9 + int(m["nanosec"]) in aunique), default=1)
+check(worst_m < 1e-12, f"any arm: marker tips differ from the tf tips by {worst_m:.3g} m")
+print(f"any arm: {len(aposes)} poses in bench; tf {' -> '.join(achain)} composed equals the chain's EECP to "
+      f"{worst_p:.2e} m ({matched} stamps), the URDF's numbers to {worst_h:.2e}; {len(amarkers)} markers")
+
 # --- 2. Fast DDS raw scans in, dds_in -------------------------------------
 extras = ["true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x", "true_y",
           "true_z", "true_dx", "true_dy", "true_dz", "true_l2_tx", "true_l3_tx"]
@@ -311,6 +383,16 @@ check(r.returncode == 2 and "frames.link2" in r.stderr, f"a frame id with a spac
 r = subprocess.run([exe, "validate", graph, "--set", "nodes.ros.namespace=1arm"], env=env, capture_output=True,
                    text=True)
 check(r.returncode == 2 and "namespace" in r.stderr, f"namespace 1arm: exit {r.returncode}, {r.stderr.strip()[-300:]}")
+
+# Any arm whose links cannot make a tf tree: a link named as another's tip frame.
+with open(os.path.join(configs, "robots", "planar_two_link.urdf")) as f:
+    write("clash.urdf", f.read().replace('"fore"', '"upper_tip"'))
+with open(planar) as f:
+    write("clash.yaml", f.read().replace("\n  fore:", "\n  upper_tip:").replace("planar_two_link.urdf", "clash.urdf"))
+r = subprocess.run([exe, "validate", graph_any, "--set", f"robot={work}/clash.yaml"], env=env, capture_output=True,
+                   text=True)
+check(r.returncode == 2 and "nodes.ros" in r.stderr and "'upper_tip', a URDF link's name" in r.stderr,
+      f"a link named as a tip frame: exit {r.returncode}, {r.stderr.strip()[-300:]}")
 
 if failures:
     print(f"{len(failures)} failure(s)", file=sys.stderr)
