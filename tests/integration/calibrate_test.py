@@ -30,6 +30,7 @@ ideal gages (gain 1, no offset) at the true gage positions, plus noise.
 import hashlib
 import math
 import os
+import random
 import re
 import shutil
 import sys
@@ -130,7 +131,7 @@ m = re.search(r"l2: \{.*torsion_depth: ([-+.\deE]+)", text)
 td = float(m[1])
 if abs(td - (0.0508 - 0.003175)) > 0.5e-3:
     fail(f"fitted torsion lever arm of l2 {td}: Bredt's is h - t = {0.0508 - 0.003175}")
-if "l3 torsion lever arm" not in c.stdout or "no reference here sees it (link 3's twist" not in c.stdout:
+if "l3 torsion lever arm" not in c.stdout or "no reference here sees it (the twist of l3" not in c.stdout:
     fail("link 3's twist does not move the EECP (end effector on its axis): its lever arm should be held, saying so")
 if not os.path.getsize(w("report.png")) > 10000 or open(w("report.png"), "rb").read(4) != b"\x89PNG":
     fail("report.png is no PNG plot")
@@ -242,3 +243,98 @@ head = open(w("under_cal.sfrec"), "rb").read(400000)
 if f"sha256: {digest}".encode() not in head or b"strainflow_calibration: 1" not in head:
     fail("a recording made under the calibration does not carry it and its hash")
 print("recording header carries the calibration and its SHA-256")
+
+# --- 6. Any arm: the planar two-link arm from its URDF ---------------------------
+# sim_arm holds 16 poses; the board's hardware is made here from its ideal
+# scans: every gage's gain off by up to +-5% and a zero offset, and the two
+# encoders reading 4 and -6 mrad off. References: the sim's closed-form EECP
+# plus 0.05 mm of noise, and the ideal strains plus 0.1 microstrain.
+planar = os.path.abspath(os.path.join(robots, "planar_two_link.yaml"))
+prng = random.Random(22)
+APOSE_T, ARATE, NPOSES = 0.1, 10000, 16
+aposes = [f"{prng.uniform(-0.8, 0.8):.4f} {prng.uniform(-1.2, 1.2):.4f} {prng.choice([1, 3, 5])}"
+          for _ in range(NPOSES)]
+g = w("any_sim.yaml")
+open(g, "w").write(f"robot: {planar}\nnodes:\n"
+                   f"  acquire: {{plugin: sim_arm, rate_hz: {ARATE}, motion: poses, pose_time: {APOSE_T}, "
+                   f"poses: [{', '.join(repr(p) for p in aposes)}], payload_offset: [0, 0.05, 0], noise: 1.0e-7}}\n"
+                   f"  csv: {{plugin: csv, input: acquire, format: scan, path: {w('any_ideal.csv')}}}\n")
+run([exe, "run", g, "--quiet", "--scans", str(int(NPOSES * APOSE_T * ARATE))])
+lines = open(w("any_ideal.csv")).read().splitlines()
+head = lines[0].split(",")
+astrains = [c for c in head if re.fullmatch(r"(upper|fore)_(s\d_g\d|r[pn]_e\d+)", c)]
+again = {c: 1 + prng.uniform(-0.05, 0.05) for c in astrains}
+aoffset = {c: prng.uniform(-5e-6, 5e-6) for c in astrains}
+enc = {"shoulder": 0.004, "elbow": -0.006}
+col = {c: k for k, c in enumerate(head)}
+rows_ideal = [[float(v) for v in l.split(",")] for l in lines[1:]]
+with open(w("any_hw.csv"), "w") as f:
+    f.write(lines[0] + "\n")
+    for r in rows_ideal:
+        h = list(r)
+        for c in astrains:
+            h[col[c]] = again[c] * r[col[c]] + aoffset[c]
+        for j, e in enc.items():
+            h[col[j]] = r[col[j]] + e
+        f.write(",".join([str(int(h[0]))] + [repr(v) for v in h[1:]]) + "\n")
+arr = np.array(rows_ideal)
+
+
+def amean(k, c):
+    t = arr[:, col["t"]]
+    sel = (t >= k * APOSE_T + 0.01) & (t <= (k + 1) * APOSE_T - 0.01)
+    return float(np.mean(arr[sel, col[c]]))
+
+
+ar = random.Random(3)
+with open(w("any_refs.csv"), "w") as f:
+    f.write(",".join(["pose", "t_start", "t_end", "x", "y", "z", "sigma_m"] + astrains + ["sigma_strain"]) + "\n")
+    for k in range(12):
+        cells = [f"p{k}", repr(k * APOSE_T + 0.01), repr((k + 1) * APOSE_T - 0.01)]
+        cells += [repr(amean(k, "true_" + c) + ar.gauss(0, 5e-5)) for c in "xyz"] + ["5e-05"]
+        cells += [repr(amean(k, c) + ar.gauss(0, 1e-7)) for c in astrains] + ["1e-07"]
+        f.write(",".join(cells) + "\n")
+c = run([exe, "calibrate", "--robot", planar, "--recording", w("any_hw.csv"), "--references", w("any_refs.csv"),
+         "--fit", "gains,offsets,encoders", "--out", w("any_cal.yaml")])
+text = open(w("any_cal.yaml")).read()
+held_gains = set(re.findall(r"held at nominal: (\S+) gain", c.stdout))
+fitted = {m[0]: float(m[1]) for m in re.findall(r"^  ((?:upper|fore)_\w+): \{gain: ([-+.\deE]+)", text, re.M)}
+signal = [s for s in astrains if max(abs(amean(k, s)) for k in range(NPOSES)) > 1e-5]
+if not signal or any(s in held_gains for s in signal):
+    fail(f"any arm: gages with signal held: {sorted(held_gains & set(signal))}\n{c.stdout}")
+worst = max(abs(fitted[s] * again[s] - 1) for s in signal)
+if worst > 0.005:
+    fail(f"any arm: a fitted gain {worst:.3%} off the reciprocal of the gage's")
+for j, e in enc.items():
+    m = re.search(rf"^  {j}: \{{offset: ([-+.\deE]+), se: ([-+.\deE]+)", text, re.M)
+    if not m or abs(float(m[1]) + e) > 3 * float(m[2]) + 2e-5:
+        fail(f"any arm: encoder {j} read {e} rad off; fitted {m[1] if m else None} +- {m[2] if m else None}\n{text}")
+
+
+def any_errors(name, calibration=None):
+    g = w(name + "_graph.yaml")
+    open(g, "w").write(
+        f"robot: {planar}\n" + (f"calibration: {calibration}\n" if calibration else "") +
+        f"nodes:\n  src: {{plugin: replay, path: {w('any_hw.csv')}}}\n"
+        f"  filter: {{plugin: condition, input: src, source: strain}}\n"
+        f"  shape: {{plugin: lagrange, input: filter}}\n"
+        f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n"
+        f"  csv: {{plugin: csv, input: rbme, path: {w(name + '.csv')}, "
+        f"extra: [true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
+    run([exe, "run", g, "--quiet"])
+    d = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
+    out = []
+    for k in range(12, NPOSES):
+        sel = (d["t"] >= k * APOSE_T + 0.01) & (d["t"] <= (k + 1) * APOSE_T - 0.01)
+        m = {c: float(np.mean(d[c][sel])) for c in ["x", "y", "z", "true_x", "true_y", "true_z", "true_dx",
+                                                    "true_dy", "true_dz"]}
+        out.append(math.dist([m["x"], m["y"], m["z"]], [m["true_x"], m["true_y"], m["true_z"]]) /
+                   math.hypot(m["true_dx"], m["true_dy"], m["true_dz"]))
+    return out
+
+
+abefore, aafter = any_errors("any_uncal"), any_errors("any_cal", w("any_cal.yaml"))
+if min(abefore) < 0.01 or max(aafter) > 0.003:
+    fail(f"any arm: held-out errors uncalibrated {abefore}, calibrated {aafter} (of the deflection)")
+print(f"any arm: {len(signal)} gages with signal, worst gain {worst:.3%} off; encoders found; held-out EECP error "
+      f"uncalibrated {min(abefore):.2%}..{max(abefore):.2%}, calibrated {max(aafter):.3%} worst")

@@ -10,12 +10,14 @@
 #include <utility>
 #include <vector>
 
+#include <strainflow/channel_roles.hpp>
+
 #include "calibrate_fit.hpp"
 #include "robot.hpp"
 
 namespace sf::calib {
 
-std::vector<Param> make_params(const sf_paper_arm& robot, const std::set<Group>& fit) {
+std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit) {
   std::vector<Param> p;
   const std::vector<std::string> strains = channels::all_strains(robot);
   if (fit.count(Group::kGain))
@@ -23,16 +25,21 @@ std::vector<Param> make_params(const sf_paper_arm& robot, const std::set<Group>&
   if (fit.count(Group::kOffset))
     for (size_t c = 0; c < strains.size(); ++c)
       p.push_back({strains[c], Group::kOffset, 0.0, 1e-5, int(c), 2e-4, "m/m"});
-  for (int l = 0; l < 2; ++l) {
+  for (int l = 0; l < channels::flexible_count(robot); ++l) {
     const sf_link_geometry& g = channels::link_geometry(robot, l);
-    const std::string ln = l ? "l3" : "l2";
+    const std::string ln = sf_robot_flexible(&robot, static_cast<uint32_t>(l))->link;
     if (fit.count(Group::kStation))
       for (uint32_t j = 0; j < g.n_sets; ++j)
-        p.push_back({ln + "_s" + std::to_string(j + 1), Group::kStation, g.gage_x[j], 1e-3, l * 8 + int(j), 0.01, "m"});
+        p.push_back({ln + "_s" + std::to_string(j + 1), Group::kStation, g.gage_x[j], 1e-3,
+                     l * SF_MAX_GAGE_SETS + int(j), 0.01, "m"});
     if (fit.count(Group::kLeverArm)) p.push_back({ln, Group::kLeverArm, g.torsion_depth, 1e-3, l, 0.005, "m"});
   }
-  if (fit.count(Group::kEncoder))
-    for (int j = 0; j < 3; ++j) p.push_back({channels::kJointNames[j], Group::kEncoder, 0.0, 1e-3, j, 0.02, "rad"});
+  if (fit.count(Group::kEncoder)) {
+    const std::vector<std::string> joints = joint_channels(robot);
+    for (size_t j = 0; j < joints.size(); ++j)
+      p.push_back({joints[j], Group::kEncoder, 0.0, 1e-3, int(j), 0.02,
+                   channels::joint_unit(joints[j], &robot) == "m" ? "m" : "rad"});
+  }
   return p;
 }
 
@@ -60,15 +67,14 @@ std::string advice(const Param& q, bool has_strain_ref, double effect_mm, double
   std::snprintf(moves, sizeof moves, "at these poses a change of %g %s moves the EECP by at most %.3g mm", q.limit,
                 q.unit, effect_mm);
   std::snprintf(sig, sizeof sig, "%.3g", sigma_mm);
-  const std::string link = q.name.substr(1, 1);
   if ((q.group == Group::kGain || q.group == Group::kOffset) && !has_strain_ref && effect_mm < sigma_mm)
     return std::string(moves) + ": a reference strain for " + q.name + " (a column '" + q.name +
            "' in the references) at poses that strain it by different amounts";
   if (effect_mm < 0.05 * sigma_mm)
     return std::string(moves) + ", far below the references' +-" + sig + " mm: no reference here sees it" +
            (q.group == Group::kLeverArm
-                ? " (link " + link +
-                      "'s twist moves the EECP only as far as the end effector lies off that link's axis)"
+                ? " (the twist of " + q.name +
+                      " moves the EECP only as far as the end effector lies off that link's axis)"
                 : std::string());
   if (!with.empty())
     return std::string(moves) + ", as some combination of " + with +

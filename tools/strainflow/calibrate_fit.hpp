@@ -16,10 +16,10 @@ namespace sf::calib {
 // Each pose of the references (CSV) with its mean readings over its range
 // of the recording. Throws ConfigError naming the file, line and column.
 std::vector<Pose> read_calibration_poses(const std::string& references, const std::string& recording,
-                                         const sf_paper_arm& robot, bool quiet);
+                                         const sf_robot& robot, bool quiet);
 
 // The parameters of the chosen groups, at their nominal values.
-std::vector<Param> make_params(const sf_paper_arm& robot, const std::set<Group>& fit);
+std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit);
 std::string param_label(const Param& q);
 // What would determine a parameter the poses leave open (calibrate_fit.cpp).
 std::string advice(const Param& q, bool has_strain_ref, double effect_mm, double sigma_mm, const std::string& with);

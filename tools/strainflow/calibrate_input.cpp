@@ -63,11 +63,17 @@ Range reference_range(const std::string& column, const std::vector<std::string>&
   return {-100.0, 100.0, "+-100 m (no arm reaches further)"};
 }
 
-std::vector<RefRow> read_references(const std::string& path, const std::vector<std::string>& strains) {
+std::vector<RefRow> read_references(const std::string& path, const sf_robot& robot) {
   std::ifstream f(path);
   if (!f) refuse(path + ": cannot open the references: " + std::strerror(errno));
-  const std::vector<std::string> pos = {"x", "y", "z"}, defl = {"dx", "dy", "dz"},
-                                 tips = {"l2_u", "l2_v", "l2_w", "l3_u", "l3_v", "l3_w"};
+  const std::vector<std::string> strains = channels::all_strains(robot);
+  const std::vector<std::string> pos = {"x", "y", "z"}, defl = {"dx", "dy", "dz"};
+  const std::vector<std::string> tips = [&] {  // each flexible link's <prefix>_u, _v, _w
+    std::vector<std::string> t;
+    for (int l = 0; l < channels::flexible_count(robot); ++l)
+      for (const char* c : {"u", "v", "w"}) t.push_back(channels::link_prefix(robot, l) + c);
+    return t;
+  }();
   std::vector<std::string> known = {"pose", "t_start", "t_end", "seq_start", "seq_end", "sigma_m", "sigma_strain"};
   for (const auto* v : {&pos, &defl, &tips})
     for (const auto& s : *v) known.push_back(s);
@@ -138,13 +144,13 @@ std::vector<RefRow> read_references(const std::string& path, const std::vector<s
     if (std::isnan(r.from) || std::isnan(r.to) || !(r.to > r.from))
       refuse(where + ": its range needs a start below its end");
     for (int k = 0; k < 3; ++k) r.pose.pos[k] = cell(pos[k]), r.pose.defl[k] = cell(defl[k]);
-    for (int k = 0; k < 6; ++k) r.pose.tip[k] = cell(tips[k]);
+    for (const auto& c : tips) r.pose.tip.push_back(cell(c));
     r.pose.sigma_m = cell("sigma_m");
     r.pose.sigma_strain = cell("sigma_strain");
     r.pose.ref_strain.assign(strains.size(), kNaN);
     bool any_m = false, any_strain = false;
     for (int k = 0; k < 3; ++k) any_m |= !std::isnan(r.pose.pos[k]) || !std::isnan(r.pose.defl[k]);
-    for (int k = 0; k < 6; ++k) any_m |= !std::isnan(r.pose.tip[k]);
+    for (double v : r.pose.tip) any_m |= !std::isnan(v);
     for (size_t c = 0; c < strains.size(); ++c) {
       r.pose.ref_strain[c] = cell(strains[c]);
       any_strain |= !std::isnan(r.pose.ref_strain[c]);
@@ -162,7 +168,7 @@ std::vector<RefRow> read_references(const std::string& path, const std::vector<s
 
 // Each pose's mean readings over its range. Scans that carry a quality flag
 // are left out and counted; a pose left without scans is refused.
-void read_poses(const std::string& path, const std::string& refs, const sf_paper_arm& robot, std::vector<RefRow>& rows,
+void read_poses(const std::string& path, const std::string& refs, const sf_robot& robot, std::vector<RefRow>& rows,
                 bool quiet) {
   std::unique_ptr<rec::BlockSource> src = open_scans(path);
   const std::vector<std::string>& names = src->header().channels;
@@ -175,10 +181,12 @@ void read_poses(const std::string& path, const std::string& refs, const sf_paper
   };
   std::vector<size_t> sc;
   for (const auto& s : strains) sc.push_back(column(s));
-  const size_t yaw = column("yaw"), sh = column("shoulder"), el = column("elbow");
+  std::vector<size_t> qc;
+  for (const auto& j : joint_channels(robot)) qc.push_back(column(j));
   const size_t t = rows[0].by_seq ? 0 : column("t");
   for (auto& r : rows) {
     r.pose.strain.assign(strains.size(), 0.0);
+    r.pose.q.assign(qc.size(), 0.0);
   }
   uint64_t flagged = 0, total = 0;
   double first = kNaN, last = kNaN;
@@ -198,7 +206,7 @@ void read_poses(const std::string& path, const std::string& refs, const sf_paper
           continue;
         }
         for (size_t c = 0; c < sc.size(); ++c) r.pose.strain[c] += s[sc[c]];
-        r.pose.yaw += s[yaw], r.pose.shoulder += s[sh], r.pose.elbow += s[el];
+        for (size_t j = 0; j < qc.size(); ++j) r.pose.q[j] += s[qc[j]];
         ++r.pose.scans;
       }
     }
@@ -220,7 +228,7 @@ void read_poses(const std::string& path, const std::string& refs, const sf_paper
     }
     const double n = static_cast<double>(r.pose.scans);
     for (auto& v : r.pose.strain) v /= n;
-    r.pose.yaw /= n, r.pose.shoulder /= n, r.pose.elbow /= n;
+    for (auto& v : r.pose.q) v /= n;
     for (size_t c = 0; c < r.pose.strain.size(); ++c)
       if (!std::isfinite(r.pose.strain[c]))
         refuse(refs + ":" + std::to_string(r.pose.line) + ": pose '" + r.pose.name + "': channel " + strains[c] +
@@ -240,8 +248,8 @@ void read_poses(const std::string& path, const std::string& refs, const sf_paper
 }  // namespace
 
 std::vector<Pose> read_calibration_poses(const std::string& references, const std::string& recording,
-                                         const sf_paper_arm& robot, bool quiet) {
-  std::vector<RefRow> rows = read_references(references, channels::all_strains(robot));
+                                         const sf_robot& robot, bool quiet) {
+  std::vector<RefRow> rows = read_references(references, robot);
   read_poses(recording, references, robot, rows, quiet);
   std::vector<Pose> poses;
   for (auto& r : rows) poses.push_back(std::move(r.pose));

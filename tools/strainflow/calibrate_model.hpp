@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // strainflow calibrate's model: what the pipeline (condition -> lagrange ->
-// chain -> global) computes from one held pose's mean readings, as a
+// chain, and global on the paper's arm) computes from one held pose's mean readings, as a
 // function of the parameters a calibration corrects: each strain channel's
 // gain and offset, the gage stations along each link, each link's torsion
 // lever arm and the joint encoders' offsets. The math is the estimators'
@@ -8,9 +8,9 @@
 // the pipeline that applies it.
 #pragma once
 
-#include <strainflow/abi.h>
+#include <strainflow/robot.h>
 #include <strainflow/channels.hpp>
-#include <strainflow/estimation/chain.hpp>
+#include <strainflow/estimation/kinematics.hpp>
 #include <strainflow/estimation/lagrange.hpp>
 
 #include <Eigen/Core>
@@ -45,7 +45,8 @@ struct Param {
   std::string name;  // l2_s1_g1, l2_s2 (a station), l2 (lever arm), shoulder (encoder)
   Group group;
   double nominal, scale;
-  int index;     // the channel (kGain, kOffset), link (kStation: link * 8 + set; kLeverArm), joint
+  int index;     // the channel (kGain, kOffset), flexible link (kStation: link * SF_MAX_GAGE_SETS + set; kLeverArm),
+                 // moving joint
   double limit;  // a standard error above this: not determined by the poses (held)
   const char* unit;
 };
@@ -57,70 +58,72 @@ struct Pose {
   int line = 0;  // in the references file
   size_t scans = 0;
   std::vector<double> strain;  // all_strains(robot) order, m/m
-  double yaw = 0, shoulder = 0, elbow = 0;
-  double pos[3], defl[3], tip[6], sigma_m = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> q;       // each moving joint's reading, chain order (rad, m)
+  double pos[3], defl[3], sigma_m = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> tip;         // each flexible link's u, v, w (link frame)
   std::vector<double> ref_strain;  // NaN where not measured
   double sigma_strain = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Prediction {
-  Eigen::Vector3d pos, defl;   // EECP in G, deflection in G
-  double tip[6];               // l2 (u, v, w), l3 (u, v, w), link frames
+  Eigen::Vector3d pos, defl;   // EECP and its deflection, in the base link's frame (G on the paper's arm)
+  std::vector<double> tip;     // each flexible link's u, v, w (link frames)
   std::vector<double> strain;  // calibrated strains
 };
 
 class Model {
  public:
-  Model(const sf_paper_arm& robot, bool exact_chain) : robot_(robot), exact_(exact_chain) {
-    geo_ = est::ChainGeometry::from(robot);
-    n2_ = channels::strains_per_link(robot.link2);
+  // Any arm: its flexible links' Lagrange tip matrices and its chain
+  // (kinematics.hpp, which on the paper's arm is its chain and global in
+  // one, to 1e-12 m).
+  Model(const sf_robot& robot, bool exact_chain) : exact_(exact_chain), chain_(est::KinChain::of(robot)) {
+    for (int l = 0; l < channels::flexible_count(robot); ++l) {
+      links_.push_back(channels::link_geometry(robot, l));
+      first_.push_back(l ? first_.back() + channels::strains_per_link(links_[l - 1]) : 0);
+    }
   }
 
   // The pipeline's outputs for pose `p` with parameter values `v` (one per
   // params entry, already nominal + scale z).
   Prediction predict(const Pose& p, const std::vector<Param>& params, const std::vector<double>& v) const {
-    sf_paper_arm r = robot_;
-    std::vector<double> gain(p.strain.size(), 1.0), offset(p.strain.size(), 0.0);
-    double enc[3] = {0, 0, 0};
+    std::vector<sf_link_geometry> links = links_;
+    std::vector<double> gain(p.strain.size(), 1.0), offset(p.strain.size(), 0.0), q = p.q;
     for (size_t k = 0; k < params.size(); ++k) {
-      const Param& q = params[k];
-      switch (q.group) {
+      const Param& a = params[k];
+      switch (a.group) {
         case Group::kGain:
-          gain[q.index] = v[k];
+          gain[a.index] = v[k];
           break;
         case Group::kOffset:
-          offset[q.index] = v[k];
+          offset[a.index] = v[k];
           break;
         case Group::kStation:
-          (q.index / 8 ? r.link3 : r.link2).gage_x[q.index % 8] = v[k];
+          links[a.index / SF_MAX_GAGE_SETS].gage_x[a.index % SF_MAX_GAGE_SETS] = v[k];
           break;
         case Group::kLeverArm:
-          (q.index ? r.link3 : r.link2).torsion_depth = v[k];
+          links[a.index].torsion_depth = v[k];
           break;
         case Group::kEncoder:
-          enc[q.index] = v[k];
+          q[a.index] += v[k];
           break;
       }
     }
     Prediction out;
     out.strain.resize(p.strain.size());
     for (size_t c = 0; c < p.strain.size(); ++c) out.strain[c] = gain[c] * (p.strain[c] - offset[c]);
-    const Eigen::Map<const Eigen::VectorXd> s2(out.strain.data(), n2_);
-    const Eigen::Map<const Eigen::VectorXd> s3(out.strain.data() + n2_,
-                                               static_cast<Eigen::Index>(out.strain.size()) - n2_);
-    const est::Tip t2 = est::lagrange_tip_matrix(r.link2) * s2, t3 = est::lagrange_tip_matrix(r.link3) * s3;
-    est::ChainInput in;
-    in.shoulder = p.shoulder + enc[1];
-    in.elbow = p.elbow + enc[2];
-    in.d2 = t2.head<3>();
-    in.r2 = t2.tail<3>();
-    in.d3 = t3.head<3>();
-    in.r3 = t3.tail<3>();
-    const est::ChainOutput o = exact_ ? est::chain_exact(geo_, in) : est::chain_superposition(geo_, in);
-    const est::Mat3 ry = est::rot_y(p.yaw + enc[0]);
-    out.pos = ry * o.p4;
-    out.defl = ry * o.dp4;
-    for (int k = 0; k < 3; ++k) out.tip[k] = t2[k], out.tip[3 + k] = t3[k];
+    std::vector<est::Vec3> d(links.size()), r(links.size());
+    for (size_t l = 0; l < links.size(); ++l) {
+      const Eigen::Map<const Eigen::VectorXd> s(out.strain.data() + first_[l], channels::strains_per_link(links[l]));
+      const est::Tip t = est::lagrange_tip_matrix(links[l]) * s;
+      d[l] = t.head<3>();
+      r[l] = t.tail<3>();
+      for (int k = 0; k < 3; ++k) out.tip.push_back(t[k]);
+    }
+    est::KinChain::Output o;
+    const est::KinChain::Input in{q.data(), d.data(), r.data()};
+    exact_ ? chain_.exact(in, o) : chain_.superposition(in, o);
+    out.pos = o.eecp;
+    out.defl = o.deflection;
     return out;
   }
 
@@ -131,7 +134,7 @@ class Model {
       if (!std::isnan(p.pos[k])) r.push_back((y.pos[k] - p.pos[k]) / p.sigma_m);
     for (int k = 0; k < 3; ++k)
       if (!std::isnan(p.defl[k])) r.push_back((y.defl[k] - p.defl[k]) / p.sigma_m);
-    for (int k = 0; k < 6; ++k)
+    for (size_t k = 0; k < p.tip.size(); ++k)
       if (!std::isnan(p.tip[k])) r.push_back((y.tip[k] - p.tip[k]) / p.sigma_m);
     for (size_t c = 0; c < p.ref_strain.size(); ++c)
       if (!std::isnan(p.ref_strain[c])) r.push_back((y.strain[c] - p.ref_strain[c]) / p.sigma_strain);
@@ -153,10 +156,10 @@ class Model {
   }
 
  private:
-  sf_paper_arm robot_;
   bool exact_;
-  est::ChainGeometry geo_;
-  Eigen::Index n2_ = 0;
+  est::KinChain chain_;
+  std::vector<sf_link_geometry> links_;
+  std::vector<Eigen::Index> first_;  // where each link's strains start
 };
 
 }  // namespace sf::calib

@@ -33,6 +33,7 @@
 #include "cli.hpp"
 #include "files.hpp"
 #include "robot.hpp"
+#include "robot_abi.hpp"
 #include "value.hpp"
 
 namespace fs = std::filesystem;
@@ -198,7 +199,8 @@ std::string output_problem(const Args& a) {
 
 // The inputs as they were read: the fit's, and the provenance's.
 struct Inputs {
-  sf_paper_arm robot{};
+  std::shared_ptr<const RobotAbi> abi;  // owns what `robot` points into
+  sf_robot robot{};
   std::string robot_text, rec_sha, ref_sha;
   std::vector<Pose> poses;
   std::vector<Param> params;
@@ -207,9 +209,12 @@ struct Inputs {
 
 Inputs load_inputs(const Args& a) {
   Inputs in;
-  in.robot = load_paper_arm(a.robot, &in.robot_text);
-  if (in.robot.link2.n_sets != 3 || in.robot.link3.n_sets != 3)
-    refuse(a.robot + ": calibrate fits the lagrange estimator, which takes 3 gage sets per link");
+  in.abi = std::make_shared<const RobotAbi>(load_robot_model(a.robot, &in.robot_text), a.robot);
+  in.robot = in.abi->robot();
+  for (const sf_flexible_link* f : flexible_links(in.robot))
+    if (f->geometry.n_sets != 3)
+      refuse(a.robot + ": flexible." + f->link + ": " + std::to_string(f->geometry.n_sets) +
+             " gage sets; calibrate fits the lagrange estimator, which takes 3 per link");
   in.poses = calib::read_calibration_poses(a.references, a.recording, in.robot, a.quiet);
   in.params = calib::make_params(in.robot, a.fit);
   in.rec_sha = sha256_file(a.recording);
@@ -425,12 +430,12 @@ std::string calibration_yaml(const Args& a, const Inputs& in, const Outcome& o) 
                  {"eecp_rms_mm_predicted", o.predicted},
                  {"chi2_per_dof", o.chi2}};
   for (const auto& h : o.held) c.held.push_back({calib::param_label(params[h.param]), h.se});
-  for (int l = 0; l < 2; ++l) {
+  for (int l = 0; l < channels::flexible_count(in.robot); ++l) {
     CalibrationFile::Link g;
-    g.link = l ? "l3" : "l2";
+    g.link = sf_robot_flexible(&in.robot, static_cast<uint32_t>(l))->link;
     for (size_t k = 0; k < params.size(); ++k) {
       const Param& q = params[k];
-      if (q.group == Group::kStation && q.index / 8 == l) {
+      if (q.group == Group::kStation && q.index / SF_MAX_GAGE_SETS == l) {
         g.gage_sets.push_back(o.fitted[k]);
         g.gage_sets_se.push_back(o.se[k]);
       }
