@@ -11,7 +11,9 @@
 // Independent of the estimators: the truth channels are the closed-form
 // cantilever tip values of those loads and the EECP composed by this
 // driver's own kinematics (sim_arm_chain.hpp), in the base link's frame.
-// Quasi-static: the links do not ring (the paper's arm's `sim` does).
+// Quasi-static, but for vibration: after each pose change every flexible
+// link rings in its first two clamped-free bending modes (`ring`), each at
+// its own natural frequency in each bending plane, on top of the statics.
 #include <strainflow/arm.hpp>
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
@@ -52,6 +54,12 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("seed", "", "1", 0, 4294967295.0, "noise seed (runs are deterministic)"),
     sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,
                      "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),
+    sf::param_double("ring", "m", "0", 0, 1,
+                     "motion: poses: each flexible link's mode-1 tip amplitude along its y (bending about its z) "
+                     "when a pose begins (0: no ringing)"),
+    sf::param_double("ring_w", "m", "0", 0, 1, "the same along the link's z (bending about its y)"),
+    sf::param_double("ring_ratio", "", "0.3", -10, 10, "mode 2's tip amplitude relative to mode 1's"),
+    sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
 };
 
 V3 vector_param(const sf::Params& p, const char* key) {
@@ -90,6 +98,12 @@ class SimArm : public sf::Node {
     noise_ = p.num("noise");
     seed_ = static_cast<uint64_t>(p.integer("seed"));
     signal_rate_ = p.num("signal_rate_hz");
+    ring_[0] = p.num("ring");
+    ring_[1] = p.num("ring_w");
+    ring_ratio_ = p.num("ring_ratio");
+    damping_ = p.num("damping");
+    if ((ring_[0] > 0 || ring_[1] > 0) && !poses_)
+      throw sf::ParamError(ring_[0] > 0 ? "ring" : "ring_w", "the links ring after a pose change: motion: poses");
     for (const sf_joint* j : sf::joints(r))
       if (j->type != SF_JOINT_FIXED) names_.push_back(j->name);
     rest_.assign(names_.size(), 0.0);
@@ -160,8 +174,9 @@ class SimArm : public sf::Node {
     if (poses_ && poses_list_.empty()) throw sf::ParamError("poses", "motion: poses needs at least one pose");
   }
 
-  // The joints and payload at time t.
-  void pose(double t, std::vector<double>& q, double& payload) const {
+  // The joints and payload at time t; since: seconds into the pose (poses).
+  void pose(double t, std::vector<double>& q, double& payload, double& since) const {
+    since = poses_ ? t - std::floor(t / pose_time_) * pose_time_ : -1;
     q = rest_;
     payload = payload_;
     if (sine_)
@@ -199,23 +214,50 @@ class SimArm : public sf::Node {
     }
   }
 
+  // Modal tip amplitudes of flexible link f ringing `since` seconds into a
+  // pose, in its y (plane 0: about z, EIz) and z (plane 1: EIy): mode r
+  // starts at ring (times ring_ratio for mode 2) and decays at its own
+  // natural frequency, omega_r = (beta_r L)^2 sqrt(EI / (rho A)) / L^2.
+  void modal_amplitudes(uint32_t f, double since, double q[2][2]) const {
+    const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
+    const double L = fl.geometry.length, E = fl.material.youngs_modulus;
+    const double inertia[2] = {sections_[f].inertia_z, sections_[f].inertia_y};
+    for (int plane = 0; plane < 2; ++plane)
+      for (int r = 0; r < 2; ++r) {
+        q[plane][r] = 0;
+        if (since < 0 || ring_[plane] == 0) continue;
+        const double w =
+            sf::sim::kBetaL[r] * sf::sim::kBetaL[r] * std::sqrt(E * inertia[plane] / kg_per_m_[f]) / (L * L);
+        const double wd = w * std::sqrt(1 - damping_ * damping_);
+        q[plane][r] = ring_[plane] * (r ? ring_ratio_ : 1.0) * std::exp(-damping_ * w * since) * std::cos(wd * since);
+      }
+  }
+
   // One flexible link's gages from its loads (docs/model.md section 2's
-  // faces and rosettes), and its closed-form tip values (u v w tx ty tz).
-  void write_link(uint32_t f, const LinkLoad& ld, size_t i, V3& d, V3& r) {
+  // faces and rosettes), and its closed-form tip values (u v w tx ty tz),
+  // with the modes' shapes added where it rings.
+  void write_link(uint32_t f, const LinkLoad& ld, double since, size_t i, V3& d, V3& r) {
     const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
     const sf_link_geometry& g = fl.geometry;
     const sf::sim::Section& sec = sections_[f];
     const double E = fl.material.youngs_modulus, G = fl.material.shear_modulus, nu = fl.material.poisson;
     const double L = g.length, EIz = E * sec.inertia_z, EIy = E * sec.inertia_y, EA = E * sec.area;
+    double q[2][2];
+    modal_amplitudes(f, since, q);
+    // The modes' sum of derivative n at x in plane p (v'' or w'' for n = 2).
+    auto modes = [&](int p, double x, int n) {
+      return q[p][0] == 0 && q[p][1] == 0 ? 0.0
+                                          : q[p][0] * sf::sim::mode(0, L, x, n) + q[p][1] * sf::sim::mode(1, L, x, n);
+    };
     // At x from the clamped end, with a = L - x: Mz = mz + a Fy + a^2 qy / 2,
     // My = my - a Fz - a^2 qz / 2 (e_x x F), N = Fx + a qx, T = mx.
     auto kv = [&](double x) {
       const double a = L - x;
-      return (ld.moment.z() + a * ld.force.y() + a * a * ld.q.y() / 2) / EIz;
+      return (ld.moment.z() + a * ld.force.y() + a * a * ld.q.y() / 2) / EIz + modes(0, x, 2);
     };
     auto kw = [&](double x) {
       const double a = L - x;
-      return -(ld.moment.y() - a * ld.force.z() - a * a * ld.q.z() / 2) / EIy;
+      return -(ld.moment.y() - a * ld.force.z() - a * a * ld.q.z() / 2) / EIy + modes(1, x, 2);
     };
     auto axial = [&](double x) { return (ld.force.x() + (L - x) * ld.q.x()) / EA; };
     const double gamma = sec.torsion_j > 0 ? ld.moment.x() * sec.shear_per_torque / G : 0.0;
@@ -237,26 +279,27 @@ class SimArm : public sf::Node {
     // Tip values: v = int kv (L - x), tz = int kv; w = int kw (L - x), ty = -int kw.
     const double L2 = L * L, L3 = L2 * L, L4 = L3 * L;
     d.x() = (ld.force.x() * L + ld.q.x() * L2 / 2) / EA;
-    d.y() = (ld.moment.z() * L2 / 2 + ld.force.y() * L3 / 3 + ld.q.y() * L4 / 8) / EIz;
-    d.z() = (-ld.moment.y() * L2 / 2 + ld.force.z() * L3 / 3 + ld.q.z() * L4 / 8) / EIy;
+    // Each mode is 1 at the tip (sim_beam.hpp's normalisation).
+    d.y() = (ld.moment.z() * L2 / 2 + ld.force.y() * L3 / 3 + ld.q.y() * L4 / 8) / EIz + q[0][0] + q[0][1];
+    d.z() = (-ld.moment.y() * L2 / 2 + ld.force.z() * L3 / 3 + ld.q.z() * L4 / 8) / EIy + q[1][0] + q[1][1];
     r.x() = sec.torsion_j > 0 ? ld.moment.x() * L / (G * sec.torsion_j) : 0.0;
-    r.y() = -(-ld.moment.y() * L + ld.force.z() * L2 / 2 + ld.q.z() * L3 / 6) / EIy;
-    r.z() = (ld.moment.z() * L + ld.force.y() * L2 / 2 + ld.q.y() * L3 / 6) / EIz;
+    r.y() = -(-ld.moment.y() * L + ld.force.z() * L2 / 2 + ld.q.z() * L3 / 6) / EIy - modes(1, L, 1);
+    r.z() = (ld.moment.z() * L + ld.force.y() * L2 / 2 + ld.q.y() * L3 / 6) / EIz + modes(0, L, 1);
     const double tip[6] = {d.x(), d.y(), d.z(), r.x(), r.y(), r.z()};
     for (int k = 0; k < 6; ++k) cols_[truth_col_ + 6 * f + static_cast<size_t>(k)][i] = tip[k];
   }
 
   void write_scan(uint32_t i, uint64_t k) {
     const double t = static_cast<double>(k) * dt_;
-    double payload;
-    pose(t, q_, payload);
+    double payload, since;
+    pose(t, q_, payload, since);
     sf::sim::compose_arm(robot_, q_, nullptr, nullptr, nominal_);
     compute_loads(nominal_, payload);
     cols_[0][i] = t;
     for (size_t c = 0; c < q_.size(); ++c) cols_[1 + c][i] = q_[c];
     const size_t n_act = robot_.n_actuators;
     for (size_t c = 0; c < n_act; ++c) cols_[1 + q_.size() + c][i] = 0.0;  // strokes: not simulated
-    for (uint32_t f = 0; f < robot_.n_flexible; ++f) write_link(f, loads_[f], i, d_[f], r_[f]);
+    for (uint32_t f = 0; f < robot_.n_flexible; ++f) write_link(f, loads_[f], since, i, d_[f], r_[f]);
     sf::sim::compose_arm(robot_, q_, d_.data(), r_.data(), deflected_);
     const V3 p = deflected_.eecp.translation();
     const V3 dp = p - nominal_.eecp.translation();
@@ -272,6 +315,7 @@ class SimArm : public sf::Node {
   sf_robot robot_;  // valid until destroy(): the host keeps what it points into
   bool max_rate_ = false, sine_ = false, poses_ = false;
   double rate_ = 0, amp_ = 0, freq_ = 0, pose_time_ = 1, payload_ = 0, noise_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
+  double ring_[2] = {0, 0}, ring_ratio_ = 0.3, damping_ = 0.02;
   V3 payload_offset_, gravity_;
   uint64_t seed_ = 1, produced_ = 0;
   sf::sim::Pacer pacer_;
