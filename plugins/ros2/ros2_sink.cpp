@@ -10,9 +10,9 @@
 //   rt/<ns>/joint_states   sensor_msgs/JointState       yaw, shoulder, elbow
 //   rt/tf                  tf2_msgs/TFMessage           world -> G -> base -> link2 -> ... -> eecp
 //   rt/<ns>/arm_markers    visualization_msgs/MarkerArray  the deflected links as line strips
+//   rt/diagnostics         diagnostic_msgs/DiagnosticArray the per-node statistics
 // Any other arm (docs/robots.md): the same in its base link's frame, its
 // URDF joints' names, and tf through its URDF links (ros2_frames.hpp).
-//   rt/diagnostics         diagnostic_msgs/DiagnosticArray the per-node statistics
 // Writes never wait longer than max_block_ms; a sample not delivered in
 // that time is counted and reported at stop.
 #include <dds/dds.h>
