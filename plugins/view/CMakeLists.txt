@@ -5,7 +5,8 @@
 find_package(nlohmann_json 3.10 REQUIRED)
 
 # The server and the encoders, shared by the plugin and its in-process test.
-add_library(strainflow_view_server STATIC server.cpp http_session.cpp ws_session.cpp encode.cpp admission.cpp)
+add_library(strainflow_view_server STATIC server.cpp http_session.cpp ws_session.cpp encode.cpp arm_geometry.cpp
+                                            admission.cpp)
 target_link_libraries(strainflow_view_server PUBLIC strainflow::sdk strainflow_estimation Boost::headers nlohmann_json::nlohmann_json
                                              Threads::Threads)
 set_target_properties(strainflow_view_server PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "encode.hpp"
 
-#include <strainflow/channels.hpp>
 #include <strainflow/json.hpp>
 
 #include <cmath>
@@ -18,6 +17,7 @@ const ChannelInfo kChannelInfo[kChannels] = {
 
 namespace {
 
+using P6 = ArmPoint;
 constexpr const char* kFrameWorld = "world";
 
 void append_int(std::string& out, uint64_t v) {
@@ -89,49 +89,6 @@ void append_fields(std::string& out, Channel c, const Layout& l, const Batch& b,
   }
 }
 
-using P6 = std::array<double, 6>;
-
-void rotate_y(double psi, const double* p, double* o) {
-  const double c = std::cos(psi), s = std::sin(psi);
-  o[0] = c * p[0] + s * p[2];
-  o[1] = p[1];
-  o[2] = -s * p[0] + c * p[2];
-}
-
-// One chain vector (x y z in P) rotated into G.
-void chain_vec(const Layout& l, const double* row, int v, double psi, double* out) {
-  const double p[3] = {row[l.chain[3 * v]], row[l.chain[3 * v + 1]], row[l.chain[3 * v + 2]]};
-  rotate_y(psi, p, out);
-}
-
-// A joint's undeflected position and deflection, in G.
-P6 joint_point(const Layout& l, const double* row, int pos, int defl, double psi) {
-  double p[3], d[3];
-  chain_vec(l, row, pos, psi, p);
-  chain_vec(l, row, defl, psi, d);
-  return {p[0] - d[0], p[1] - d[1], p[2] - d[2], d[0], d[1], d[2]};
-}
-
-// A link from a to b: the chord of the undeflected link, and the
-// deflection going from a's to b's; along a flexible link, along the shape
-// of a cantilever under a tip load, (3 s^2 - s^3) / 2 (docs/model.md's
-// beam, closed form); a rigid link stays straight.
-std::vector<P6> link_points(const P6& a, const P6& b, bool flexible = true) {
-  std::vector<P6> out;
-  const int n = flexible ? kLinkSegments : 1;
-  for (int j = 0; j <= n; ++j) {
-    const double s = static_cast<double>(j) / n;
-    const double h = flexible ? (3 * s * s - s * s * s) / 2 : s;
-    P6 p;
-    for (int c = 0; c < 3; ++c) {
-      p[c] = a[c] + s * (b[c] - a[c]);
-      p[3 + c] = a[3 + c] + h * (b[3 + c] - a[3 + c]);
-    }
-    out.push_back(p);
-  }
-  return out;
-}
-
 void append_points(std::string& out, const std::vector<P6>& pts) {
   out += '[';
   for (size_t i = 0; i < pts.size(); ++i) {
@@ -196,66 +153,6 @@ void append_sphere(std::string& out, const P6& p, double k, double size, double 
   out += '}';
 }
 
-std::vector<P6> whole_arm(const ArmGeometry& g) {
-  std::vector<P6> all;
-  for (const ArmLink& k : g.links) all.insert(all.end(), k.points.begin() + (all.empty() ? 0 : 1), k.points.end());
-  return all;
-}
-
-// The paper's arm, from its chain's vectors in P, turned into G.
-ArmGeometry paper_arm_geometry(const Layout& l, const double* row) {
-  namespace ch = sf::channels;
-  // P -> G: the rotation that takes the EECP from the chain's P to the
-  // global stage's G (G = P when no global stage is upstream).
-  double psi = 0;
-  if (!l.eecp.empty()) {
-    const double xp = row[l.chain[3 * ch::kP4]], zp = row[l.chain[3 * ch::kP4 + 2]];
-    const double xg = row[l.eecp[0]], zg = row[l.eecp[2]];
-    if (std::hypot(xp, zp) > 0 && std::hypot(xg, zg) > 0) psi = std::atan2(zp, xp) - std::atan2(zg, xg);
-  }
-  const P6 j2 = joint_point(l, row, ch::kP2, ch::kDp2, psi);
-  const P6 j3 = joint_point(l, row, ch::kP3, ch::kDp3, psi);
-  const P6 ee = joint_point(l, row, ch::kP4, ch::kDp4, psi);
-  ArmGeometry g;
-  g.links.push_back({"base", false, {P6{0, 0, 0, 0, 0, 0}, P6{0, j2[1], 0, 0, 0, 0}, j2}});
-  g.links.push_back({"link2", true, link_points(j2, j3)});
-  g.links.push_back({"link3", true, link_points(j3, ee)});
-  return g;
-}
-
-// Any other arm: through every joint's origin, base to EECP, in the base
-// link's frame; the undeflected origins from the chain at the scan's joint
-// values with no tip values, the deflections the difference. A link of
-// no length (two joints at one origin) is left out.
-ArmGeometry any_arm_geometry(const Layout& l, const double* row) {
-  using sf::est::Vec3;
-  const ArmShape& s = *l.shape;
-  std::vector<double> q(l.joints.size());
-  for (size_t k = 0; k < q.size(); ++k) q[k] = row[l.joints[k]];
-  const std::vector<Vec3> none(s.chain.flexible(), Vec3::Zero());
-  sf::est::KinChain::Output nominal;
-  s.chain.exact({q.data(), none.data(), none.data()}, nominal);
-  ArmGeometry g;
-  P6 prev{0, 0, 0, 0, 0, 0};
-  auto reach = [&](const Vec3& at, const int* cols, size_t k) {
-    P6 p;
-    for (int c = 0; c < 3; ++c) p[c] = at[c], p[3 + c] = row[cols[c]] - at[c];
-    if ((Vec3(p[0], p[1], p[2]) - Vec3(prev[0], prev[1], prev[2])).norm() > 1e-9)
-      g.links.push_back({s.link[k], s.flexible[k] != 0, link_points(prev, p, s.flexible[k] != 0)});
-    prev = p;
-  };
-  for (size_t j = 0; j < s.chain.joints(); ++j) reach(nominal.joint[j], &l.chain[3 * j], j);
-  reach(nominal.eecp, l.eecp.data(), s.chain.joints());
-  return g;
-}
-
-bool draws_arm(const Layout& l) {
-  if (l.chain.empty()) return false;
-  if (!l.shape) return true;
-  return l.eecp.size() >= 3 && l.joints.size() == l.shape->chain.moving() &&
-         l.chain.size() == 3 * l.shape->chain.joints();
-}
-
 }  // namespace
 
 void append_number(std::string& out, double v) {
@@ -281,22 +178,6 @@ std::vector<Channel> available_channels(const Layout& l) {
   }
   out.push_back(kStats);
   return out;
-}
-
-ArmShape ArmShape::of(const sf_robot& r) {
-  ArmShape s{sf::est::KinChain::of(r), {}, {}};
-  for (const sf_joint* j : sf::joints(r)) {
-    s.link.push_back(j->parent);
-    s.flexible.push_back(j->on_flexible >= 0);
-  }
-  s.link.push_back(r.eecp_link);
-  s.flexible.push_back(r.eecp_on_flexible >= 0);
-  return s;
-}
-
-ArmGeometry arm_geometry(const Layout& l, const double* row) {
-  if (!draws_arm(l)) return {};
-  return l.shape ? any_arm_geometry(l, row) : paper_arm_geometry(l, row);
 }
 
 std::string schema_for(Channel c, const Layout& l) {

@@ -57,12 +57,17 @@ struct ArmShape {
 struct ArmLink {
   std::string name;
   bool flexible = false;
-  std::vector<std::array<double, 6>> points;
+  std::vector<std::array<double, 6>> points;  // x0 y0 z0 dx dy dz
 };
 struct ArmGeometry {
   std::vector<ArmLink> links;
 };
+using ArmPoint = std::array<double, 6>;
+// Whether the layout has what drawing its arm needs (else no /arm, /scene).
+bool draws_arm(const Layout& l);
 ArmGeometry arm_geometry(const Layout& l, const double* row);
+// Every link's points in turn, each after the first without the joint it shares.
+std::vector<ArmPoint> whole_arm(const ArmGeometry& g);
 inline constexpr int kLinkSegments = 16;  // a flexible link's polyline: 17 points
 
 // Foxglove "Message Data" frame header: opcode 1, subscription id, ns.

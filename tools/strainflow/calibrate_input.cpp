@@ -63,23 +63,26 @@ Range reference_range(const std::string& column, const std::vector<std::string>&
   return {-100.0, 100.0, "+-100 m (no arm reaches further)"};
 }
 
-std::vector<RefRow> read_references(const std::string& path, const sf_robot& robot) {
-  std::ifstream f(path);
-  if (!f) refuse(path + ": cannot open the references: " + std::strerror(errno));
-  const std::vector<std::string> strains = channels::all_strains(robot);
-  const std::vector<std::string> pos = {"x", "y", "z"}, defl = {"dx", "dy", "dz"};
-  const std::vector<std::string> tips = [&] {  // each flexible link's <prefix>_u, _v, _w
-    std::vector<std::string> t;
-    for (int l = 0; l < channels::flexible_count(robot); ++l)
-      for (const char* c : {"u", "v", "w"}) t.push_back(channels::link_prefix(robot, l) + c);
-    return t;
-  }();
+// The references' columns: what each is, from the header line.
+struct RefColumns {
+  std::vector<std::string> strains, pos = {"x", "y", "z"}, defl = {"dx", "dy", "dz"};
+  std::vector<std::string> tips;  // each flexible link's <prefix>_u, _v, _w
+  std::map<std::string, size_t> at;
+  size_t count = 0;
+  bool by_seq = false;
+};
+
+// The header line (comments and blank lines before it skipped); `no`
+// counts the lines read.
+RefColumns read_ref_header(std::istream& f, const std::string& path, const sf_robot& robot, int& no) {
+  RefColumns rc;
+  rc.strains = channels::all_strains(robot);
+  for (int l = 0; l < channels::flexible_count(robot); ++l)
+    for (const char* c : {"u", "v", "w"}) rc.tips.push_back(channels::link_prefix(robot, l) + c);
   std::vector<std::string> known = {"pose", "t_start", "t_end", "seq_start", "seq_end", "sigma_m", "sigma_strain"};
-  for (const auto* v : {&pos, &defl, &tips})
+  for (const auto* v : {&rc.pos, &rc.defl, &rc.tips, &rc.strains})
     for (const auto& s : *v) known.push_back(s);
-  for (const auto& s : strains) known.push_back(s);
   std::string line;
-  int no = 0;
   std::vector<std::string> cols;
   while (std::getline(f, line)) {
     ++no;
@@ -88,78 +91,93 @@ std::vector<RefRow> read_references(const std::string& path, const sf_robot& rob
     break;
   }
   if (cols.empty()) refuse(path + ": no header line (pose,t_start,t_end,x,y,z,sigma_m,...)");
-  std::map<std::string, size_t> at;
+  const std::string here = path + ":" + std::to_string(no);
   for (size_t c = 0; c < cols.size(); ++c) {
     if (std::find(known.begin(), known.end(), cols[c]) == known.end())
-      refuse(path + ":" + std::to_string(no) + ": column " + std::to_string(c + 1) + ": unknown column '" + cols[c] +
-             "'" + did_you_mean(cols[c], known));
-    if (at.count(cols[c])) refuse(path + ":" + std::to_string(no) + ": column '" + cols[c] + "' appears twice");
-    at[cols[c]] = c;
+      refuse(here + ": column " + std::to_string(c + 1) + ": unknown column '" + cols[c] + "'" +
+             did_you_mean(cols[c], known));
+    if (rc.at.count(cols[c])) refuse(here + ": column '" + cols[c] + "' appears twice");
+    rc.at[cols[c]] = c;
   }
-  const bool by_t = at.count("t_start") && at.count("t_end"), by_seq = at.count("seq_start") && at.count("seq_end");
-  if (!at.count("pose") || by_t == by_seq)
-    refuse(path + ":" + std::to_string(no) +
-           ": the header needs 'pose' and either t_start,t_end (s, the recording's channel t) or seq_start,seq_end");
-  for (const auto* group : {&pos, &defl}) {
+  rc.count = cols.size();
+  const bool by_t = rc.at.count("t_start") && rc.at.count("t_end");
+  rc.by_seq = rc.at.count("seq_start") && rc.at.count("seq_end");
+  if (!rc.at.count("pose") || by_t == rc.by_seq)
+    refuse(here +
+           ": the header needs 'pose' and either t_start,t_end (s, the recording's channel t) or "
+           "seq_start,seq_end");
+  for (const auto* group : {&rc.pos, &rc.defl}) {
     const size_t n =
-        std::count_if(group->begin(), group->end(), [&](const std::string& s) { return at.count(s) != 0; });
+        std::count_if(group->begin(), group->end(), [&](const std::string& s) { return rc.at.count(s) != 0; });
     if (n != 0 && n != 3)
-      refuse(path + ":" + std::to_string(no) + ": give all of " + (*group)[0] + "," + (*group)[1] + "," + (*group)[2] +
-             " or none");
+      refuse(here + ": give all of " + (*group)[0] + "," + (*group)[1] + "," + (*group)[2] + " or none");
   }
+  return rc;
+}
+
+// One pose's row (line `no`), its cells checked.
+RefRow read_ref_row(const RefColumns& rc, const std::vector<std::string>& cells, const std::string& path, int no) {
+  const std::string here = path + ":" + std::to_string(no);
+  if (cells.size() != rc.count)
+    refuse(here + ": " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(rc.count));
+  auto cell = [&](const std::string& name) -> double {
+    const auto it = rc.at.find(name);
+    if (it == rc.at.end() || cells[it->second].empty()) return kNaN;
+    double v = 0;
+    if (!parse_number(cells[it->second], v))
+      refuse(here + ": column '" + name + "': '" + cells[it->second] + "' is not a finite number");
+    // What a reference can be (a unit slip, or 1e308, would otherwise
+    // reach the solver and fail it without a word about why).
+    const auto [lo, hi, what] = reference_range(name, rc.strains);
+    if (!(v >= lo && v <= hi))
+      refuse(here + ": column '" + name + "': " + cells[it->second] + " is outside " + what + ": a unit slip?");
+    return v;
+  };
+  RefRow r;
+  r.pose.name = cells[rc.at.at("pose")];
+  r.pose.line = no;
+  const std::string where = here + ": pose '" + r.pose.name + "'";
+  if (r.pose.name.empty()) refuse(here + ": column 'pose': a pose needs a name");
+  r.by_seq = rc.by_seq;
+  r.from = cell(rc.by_seq ? "seq_start" : "t_start");
+  r.to = cell(rc.by_seq ? "seq_end" : "t_end");
+  if (std::isnan(r.from) || std::isnan(r.to) || !(r.to > r.from))
+    refuse(where + ": its range needs a start below its end");
+  for (int k = 0; k < 3; ++k) r.pose.pos[k] = cell(rc.pos[k]), r.pose.defl[k] = cell(rc.defl[k]);
+  for (const auto& c : rc.tips) r.pose.tip.push_back(cell(c));
+  r.pose.sigma_m = cell("sigma_m");
+  r.pose.sigma_strain = cell("sigma_strain");
+  r.pose.ref_strain.assign(rc.strains.size(), kNaN);
+  bool any_m = false, any_strain = false;
+  for (int k = 0; k < 3; ++k) any_m |= !std::isnan(r.pose.pos[k]) || !std::isnan(r.pose.defl[k]);
+  for (double v : r.pose.tip) any_m |= !std::isnan(v);
+  for (size_t c = 0; c < rc.strains.size(); ++c) {
+    r.pose.ref_strain[c] = cell(rc.strains[c]);
+    any_strain |= !std::isnan(r.pose.ref_strain[c]);
+  }
+  if (!any_m && !any_strain) refuse(where + ": no reference measurement in it");
+  if (any_m && !(r.pose.sigma_m > 0))
+    refuse(where + ": column 'sigma_m': positions and deflections need their stated uncertainty (m, > 0)");
+  if (any_strain && !(r.pose.sigma_strain > 0))
+    refuse(where + ": column 'sigma_strain': reference strains need their stated uncertainty (m/m, > 0)");
+  return r;
+}
+
+std::vector<RefRow> read_references(const std::string& path, const sf_robot& robot) {
+  std::ifstream f(path);
+  if (!f) refuse(path + ": cannot open the references: " + std::strerror(errno));
+  int no = 0;
+  const RefColumns rc = read_ref_header(f, path, robot, no);
   std::vector<RefRow> rows;
   std::set<std::string> names;
+  std::string line;
   while (std::getline(f, line)) {
     ++no;
     if (line.empty() || line[0] == '#') continue;
     if (rows.size() >= 10000) refuse(path + ": more than 10000 poses");
-    const std::vector<std::string> cells = split_csv(line);
-    if (cells.size() != cols.size())
-      refuse(path + ":" + std::to_string(no) + ": " + std::to_string(cells.size()) + " cells, the header has " +
-             std::to_string(cols.size()));
-    auto cell = [&](const std::string& name) -> double {
-      const auto it = at.find(name);
-      if (it == at.end() || cells[it->second].empty()) return kNaN;
-      double v = 0;
-      if (!parse_number(cells[it->second], v))
-        refuse(path + ":" + std::to_string(no) + ": column '" + name + "': '" + cells[it->second] +
-               "' is not a finite number");
-      // What a reference can be (a unit slip, or 1e308, would otherwise
-      // reach the solver and fail it without a word about why).
-      const auto [lo, hi, what] = reference_range(name, strains);
-      if (!(v >= lo && v <= hi))
-        refuse(path + ":" + std::to_string(no) + ": column '" + name + "': " + cells[it->second] + " is outside " +
-               what + ": a unit slip?");
-      return v;
-    };
-    RefRow r;
-    r.pose.name = cells[at["pose"]];
-    r.pose.line = no;
-    const std::string where = path + ":" + std::to_string(no) + ": pose '" + r.pose.name + "'";
-    if (r.pose.name.empty()) refuse(path + ":" + std::to_string(no) + ": column 'pose': a pose needs a name");
-    if (!names.insert(r.pose.name).second) refuse(where + ": named twice");
-    r.by_seq = by_seq;
-    r.from = cell(by_seq ? "seq_start" : "t_start");
-    r.to = cell(by_seq ? "seq_end" : "t_end");
-    if (std::isnan(r.from) || std::isnan(r.to) || !(r.to > r.from))
-      refuse(where + ": its range needs a start below its end");
-    for (int k = 0; k < 3; ++k) r.pose.pos[k] = cell(pos[k]), r.pose.defl[k] = cell(defl[k]);
-    for (const auto& c : tips) r.pose.tip.push_back(cell(c));
-    r.pose.sigma_m = cell("sigma_m");
-    r.pose.sigma_strain = cell("sigma_strain");
-    r.pose.ref_strain.assign(strains.size(), kNaN);
-    bool any_m = false, any_strain = false;
-    for (int k = 0; k < 3; ++k) any_m |= !std::isnan(r.pose.pos[k]) || !std::isnan(r.pose.defl[k]);
-    for (double v : r.pose.tip) any_m |= !std::isnan(v);
-    for (size_t c = 0; c < strains.size(); ++c) {
-      r.pose.ref_strain[c] = cell(strains[c]);
-      any_strain |= !std::isnan(r.pose.ref_strain[c]);
-    }
-    if (!any_m && !any_strain) refuse(where + ": no reference measurement in it");
-    if (any_m && !(r.pose.sigma_m > 0))
-      refuse(where + ": column 'sigma_m': positions and deflections need their stated uncertainty (m, > 0)");
-    if (any_strain && !(r.pose.sigma_strain > 0))
-      refuse(where + ": column 'sigma_strain': reference strains need their stated uncertainty (m/m, > 0)");
+    RefRow r = read_ref_row(rc, split_csv(line), path, no);
+    if (!names.insert(r.pose.name).second)
+      refuse(path + ":" + std::to_string(no) + ": pose '" + r.pose.name + "': named twice");
     rows.push_back(std::move(r));
   }
   if (rows.empty()) refuse(path + ": no poses after the header");
