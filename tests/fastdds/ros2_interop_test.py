@@ -132,6 +132,21 @@ def qrot(q, v):
     return (x, y, z)
 
 
+def compose(tfs, names, where):
+    """The last frame's origin in the first's, through the tf edges of one
+    stamp (child -> its row) along `names`; NaN where an edge is missing."""
+    pos, rot = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)
+    for parent, child in zip(names, names[1:]):
+        t = tfs.get(child)
+        if t is None or t["parent"] != parent:
+            check(False, f"{where}: no {parent} -> {child}")
+            return (math.nan,) * 3
+        off = qrot(rot, (float(t["x"]), float(t["y"]), float(t["z"])))
+        pos = tuple(a + b for a, b in zip(pos, off))
+        rot = qmul(rot, [float(t[c]) for c in ("qx", "qy", "qz", "qw")])
+    return pos
+
+
 tf_rows = rows(f"{work}/tf.csv") if os.path.exists(f"{work}/tf.csv") else []
 chain = ["global", "base", "link2", "link2_tip", "link3", "link3_tip", "eecp"]
 by_stamp = {}
@@ -150,15 +165,7 @@ for s, tfs in by_stamp.items():
     # world z up, G y up: G's +y is world's +z.
     up = qrot([float(w[c]) for c in ("qx", "qy", "qz", "qw")], (0.0, 1.0, 0.0))
     check(max(abs(a - b) for a, b in zip(up, (0, 0, 1))) < 1e-12, "world -> G turns G's y up to world's z")
-    pos, rot = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)  # of the current frame in G
-    for parent, child in zip(chain, chain[1:]):
-        t = tfs.get(frames[child])
-        if t is None or t["parent"] != frames[parent]:
-            check(False, f"tf at {s}: no {frames[parent]} -> {frames[child]}")
-            break
-        off = qrot(rot, (float(t["x"]), float(t["y"]), float(t["z"])))
-        pos = tuple(a + b for a, b in zip(pos, off))
-        rot = qmul(rot, [float(t[c]) for c in ("qx", "qy", "qz", "qw")])
+    pos = compose(tfs, [frames[c] for c in chain], f"tf at {s}")
     worst_p = max(worst_p, max(abs(pos[i] - float(e[c])) for i, c in enumerate("xyz")))
     matched += 1
 # A scan's stamp is when the driver took it, so a stalled host (a loaded CI
@@ -240,15 +247,7 @@ for s, e in zip(astamps, aest):
     tfs = aby_stamp.get(s)
     if tfs is None or astamps.count(s) > 1:
         continue
-    pos, rot = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)
-    for parent, child in zip(achain, achain[1:]):
-        t = tfs.get(child)
-        if t is None or t["parent"] != parent:
-            check(False, f"any arm: tf at {s} has no {parent} -> {child}")
-            break
-        off = qrot(rot, (float(t["x"]), float(t["y"]), float(t["z"])))
-        pos = tuple(a + b for a, b in zip(pos, off))
-        rot = qmul(rot, [float(t[c]) for c in ("qx", "qy", "qz", "qw")])
+    pos = compose(tfs, achain, f"any arm: tf at {s}")
     worst_p = max(worst_p, max(abs(pos[i] - float(e[c])) for i, c in enumerate("xyz")))
     # By hand: bench -> upper is (0, 0, 0.10) turned by the shoulder about z;
     # tool -> eecp is (0.05, 0, 0).

@@ -52,25 +52,27 @@ def fail(msg):
     sys.exit(1)
 
 
-def pipeline_errors(name, poses, held, calibration=None):
-    """The pipeline (condition, lagrange, exact chain, global) on the
-    recording, against the sim's truth: per held pose, |error| / |deflection|."""
+def pipeline_errors(name, poses, held, calibration=None, robot_file=None, recording=None, means=None):
+    """The pipeline (condition, lagrange, exact chain, and global on the
+    paper's arm) on the recording, against the sim's truth: per held pose,
+    |error| / |deflection|. `means(data, k, cols)`: pose k's means."""
+    paper = robot_file is None
     g = w(name + "_graph.yaml")
     open(g, "w").write(
-        f"robot: {robot}\n" + (f"calibration: {calibration}\n" if calibration else "") +
+        f"robot: {robot_file or robot}\n" + (f"calibration: {calibration}\n" if calibration else "") +
         f"nodes:\n"
-        f"  src: {{plugin: replay, path: {w('hw.sfrec')}}}\n"
+        f"  src: {{plugin: replay, path: {recording or w('hw.sfrec')}}}\n"
         f"  filter: {{plugin: condition, input: src, source: strain}}\n"
         f"  shape: {{plugin: lagrange, input: filter}}\n"
-        f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n"
-        f"  transform: {{plugin: global, input: rbme}}\n"
-        f"  csv: {{plugin: csv, input: transform, path: {w(name + '.csv')}, "
+        f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n" +
+        (f"  transform: {{plugin: global, input: rbme}}\n" if paper else "") +
+        f"  csv: {{plugin: csv, input: {'transform' if paper else 'rbme'}, path: {w(name + '.csv')}, "
         f"extra: [true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
     p = run([exe, "run", g])
     d = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
     out = []
     for k in held:
-        m = pose_means(d, k, ["x", "y", "z", "true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"])
+        m = (means or pose_means)(d, k, ["x", "y", "z", "true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"])
         err = math.dist([m["x"], m["y"], m["z"]], [m["true_x"], m["true_y"], m["true_z"]])
         out.append(err / math.hypot(m["true_dx"], m["true_dy"], m["true_dz"]))
     return out, p
@@ -311,26 +313,14 @@ for j, e in enc.items():
         fail(f"any arm: encoder {j} read {e} rad off; fitted {m[1] if m else None} +- {m[2] if m else None}\n{text}")
 
 
+def any_means(data, k, cols):
+    t = data["t"]
+    sel = (t >= k * APOSE_T + 0.01) & (t <= (k + 1) * APOSE_T - 0.01)
+    return {c: float(np.mean(data[c][sel])) for c in cols}
+
+
 def any_errors(name, calibration=None):
-    g = w(name + "_graph.yaml")
-    open(g, "w").write(
-        f"robot: {planar}\n" + (f"calibration: {calibration}\n" if calibration else "") +
-        f"nodes:\n  src: {{plugin: replay, path: {w('any_hw.csv')}}}\n"
-        f"  filter: {{plugin: condition, input: src, source: strain}}\n"
-        f"  shape: {{plugin: lagrange, input: filter}}\n"
-        f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n"
-        f"  csv: {{plugin: csv, input: rbme, path: {w(name + '.csv')}, "
-        f"extra: [true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
-    run([exe, "run", g, "--quiet"])
-    d = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
-    out = []
-    for k in range(12, NPOSES):
-        sel = (d["t"] >= k * APOSE_T + 0.01) & (d["t"] <= (k + 1) * APOSE_T - 0.01)
-        m = {c: float(np.mean(d[c][sel])) for c in ["x", "y", "z", "true_x", "true_y", "true_z", "true_dx",
-                                                    "true_dy", "true_dz"]}
-        out.append(math.dist([m["x"], m["y"], m["z"]], [m["true_x"], m["true_y"], m["true_z"]]) /
-                   math.hypot(m["true_dx"], m["true_dy"], m["true_dz"]))
-    return out
+    return pipeline_errors(name, None, range(12, NPOSES), calibration, planar, w("any_hw.csv"), any_means)[0]
 
 
 abefore, aafter = any_errors("any_uncal"), any_errors("any_cal", w("any_cal.yaml"))

@@ -87,6 +87,11 @@ class Run:
         check(rc == 0, f"strainflow exited {rc}: {self.output()}")
         return json.load(open(self.stats))
 
+    def rows(self):
+        """The run's CSV rows by seq."""
+        with open(self.csv) as f:
+            return {int(r["seq"]): r for r in csv.DictReader(f)}
+
     def http(self, path, method="GET"):
         req = urllib.request.Request(self.url.rstrip("/") + path, method=method)
         try:
@@ -245,10 +250,7 @@ def check_any_arm_against_csv(run, arms):
     puts them at the scan's joint values (by hand: the shoulder 0.10 m up
     the bench, the elbow 0.60 m along the upper link, the tool mount 0.45 m
     along the forearm, the EECP 0.05 m past it, both joints about z)."""
-    rows = {}
-    with open(run.csv) as f:
-        for r in csv.DictReader(f):
-            rows[int(r["seq"])] = r
+    rows = run.rows()
     n = 0
     for a in arms:
         r = rows.get(a["seq"])
@@ -279,10 +281,7 @@ def check_any_arm_against_csv(run, arms):
 
 
 def check_against_csv(run, messages):
-    rows = {}
-    with open(run.csv) as f:
-        for r in csv.DictReader(f):
-            rows[int(r["seq"])] = r
+    rows = run.rows()
     n = 0
     for m in messages:
         for s in m["scans"]:
