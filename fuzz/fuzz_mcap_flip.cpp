@@ -7,6 +7,7 @@
 // cut, and no error, is a finding (abort). With salvage it must not crash.
 #include <strainflow/mcap_scans.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -17,6 +18,8 @@
 #include "fuzz_support.hpp"
 
 namespace {
+
+constexpr size_t kTail = 9 + 20 + 8;  // the footer record and the magic after it
 
 struct Scans {
   std::vector<uint64_t> seq;
@@ -58,11 +61,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }();
   std::string bytes = base();
   const uint64_t bits = uint64_t{bytes.size()} * 8;
+  bool tail = false;  // a flip in the footer or the magic after it
   for (size_t i = 0; i + 4 <= size && i < 16; i += 4) {
     uint32_t v;
     std::memcpy(&v, data + i, 4);
     const uint64_t bit = v % bits;
     bytes[bit / 8] = static_cast<char>(bytes[bit / 8] ^ (1u << (bit % 8)));
+    tail = tail || bit / 8 + kTail >= bytes.size();
   }
   const std::string path =
       sf::fuzz::write_input("mcap_flip", reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
@@ -70,11 +75,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const Scans got = read_all(path, false);
     // One flip must never pass unseen; several may cancel out (a flip and
-    // its undo), which is the same file.
-    if (got.seq != truth.seq || !got.whole ||
-        std::memcmp(got.samples.data(), truth.samples.data(), got.samples.size() * sizeof(double)) != 0 ||
-        got.samples.size() != truth.samples.size())
-      std::abort();
+    // its undo), which is the same file. Only a file without its footer and
+    // magic looks cut, as a killed writer leaves one: then what is read must
+    // be the first scans, exactly (the reader says it is cut).
+    const bool prefix = got.seq.size() <= truth.seq.size() && got.samples.size() <= truth.samples.size() &&
+                        std::equal(got.seq.begin(), got.seq.end(), truth.seq.begin()) &&
+                        (got.samples.empty() || std::memcmp(got.samples.data(), truth.samples.data(),
+                                                            got.samples.size() * sizeof(double)) == 0);
+    const bool same =
+        prefix && got.whole && got.seq.size() == truth.seq.size() && got.samples.size() == truth.samples.size();
+    if (!same && !(tail && !got.whole && prefix)) std::abort();
   } catch (const std::runtime_error&) {
   }
   try {

@@ -36,6 +36,7 @@ Reader::Reader(const std::string& path) : path_(path) {
     throw std::runtime_error(path + ": not an MCAP file (no magic \\x89MCAP0\\r\\n at its start)");
   }
   offset_ = 8;
+  data_crc_ = rec::crc32(kMagic, 8);
   uint8_t op = 0;
   std::string body;
   if (!read_record(op, body) || op != kHeader) {
@@ -66,6 +67,10 @@ void Reader::read_summary() {
   const uint32_t crc = static_cast<uint32_t>(in.u(4));
   const bool shaped = op == kFooter && len == 20 && std::memcmp(tail.data() + 29, kMagic, 8) == 0 &&
                       (summary_start == 0 || (summary_start >= offset_ && summary_start < footer_at));
+  // A writer that did not finish leaves no footer: the magic at the end
+  // says the file was finished, so an early end of its data is damage,
+  // even where the footer or the summary is damaged and cannot be trusted.
+  finished_ = std::memcmp(tail.data() + 29, kMagic, 8) == 0;
   std::string summary;
   if (shaped && summary_start) {
     // The CRC covers the summary up to the footer's own CRC field.
@@ -140,6 +145,8 @@ bool Reader::read_record(uint8_t& op, std::string& body) {
     return false;
   }
   offset_ += 9 + len;
+  crc_before_ = data_crc_;
+  data_crc_ = rec::crc32(body.data(), body.size(), rec::crc32(h, 9, data_crc_));
   return true;
 }
 
@@ -249,12 +256,20 @@ Reader::Status Reader::next(Message& m) {
     try {
       const Status st = step(m);
       if (st == Status::kMessage) ++messages_;
-      if (st != Status::kEnd || !complete_ || !has_statistics_ || !damage_.empty() || messages_ == summary_messages_)
+      if (st != Status::kEnd) return st;
+      if (complete_ && has_statistics_ && damage_.empty() && messages_ != summary_messages_) {
+        const std::string why = path_ + ": its summary counts " + std::to_string(summary_messages_) +
+                                " messages, its data section holds " + std::to_string(messages_) + ": damaged";
+        if (!salvage_) throw DamageError(why);
+        damage_.push_back(why);
         return st;
-      const std::string why = path_ + ": its summary counts " + std::to_string(summary_messages_) +
-                              " messages, its data section holds " + std::to_string(messages_) + ": damaged";
-      if (!salvage_) throw DamageError(why);
-      damage_.push_back(why);
+      }
+      if (crc_mismatch_) {
+        crc_mismatch_ = false;
+        damaged(
+            "the data section's CRC does not match its Data End: a byte before it changed (a schema, channel, "
+            "metadata or attachment record: they have no CRC of their own)");
+      }
       return st;
     } catch (const DamageError& e) {
       if (skip_damage(e)) continue;
@@ -300,17 +315,30 @@ Reader::Status Reader::step(Message& m) {
     uint8_t op = 0;
     std::string body;
     if (!read_record(op, body)) {
-      if (complete_)
+      if (complete_ || finished_)
         damaged((truncation_.empty() ? std::string("the data section ends before Data End") : truncation_) +
-                ", in a file whose footer and summary are intact: damaged, not cut");
+                (complete_ ? ", in a file whose footer and summary are intact: damaged, not cut"
+                           : ", in a file that ends with MCAP's magic (its summary damaged): damaged, not cut"));
       if (truncation_.empty())
         truncation_ = path_ + ": ends at byte " + std::to_string(offset_) +
                       " without Data End (the writer did not finish); " + std::to_string(chunks_) +
                       " whole chunks read";
       return Status::kTruncated;
     }
-    if (op == kDataEnd) return Status::kEnd;
-    if (op == kFooter) return Status::kEnd;
+    if (op == kDataEnd) {
+      // Its CRC covers every byte before it: the records outside chunks
+      // (schemas, channels, metadata, attachments), which have none of
+      // their own. Not checkable once salvage has skipped a stretch.
+      In in{body};
+      const uint32_t want = body.size() >= 4 ? static_cast<uint32_t>(in.u(4)) : 0;
+      crc_mismatch_ = want != 0 && damage_.empty() && crc_before_ != want;
+      return Status::kEnd;
+    }
+    if (op == kFooter) {
+      // Only the magic may follow it: one earlier is a changed opcode.
+      if (offset_ + 8 != size_) damaged("a Footer record " + std::to_string(size_ - offset_) + " bytes before the end");
+      return Status::kEnd;
+    }
     if (handle(op, body, m, false)) return Status::kMessage;
   }
 }

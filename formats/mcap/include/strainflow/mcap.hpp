@@ -184,8 +184,11 @@ class Reader {
   std::map<std::string, std::string> attachments_;
   std::string truncation_;
   bool complete_ = false, salvage_ = false, at_end_ = false;
-  uint64_t record_at_ = 0;              // where the record being read began
-  std::vector<uint64_t> chunk_starts_;  // from the summary's chunk indexes, in order
+  bool finished_ = false;  // the file ends with the magic (complete_: and its footer and summary are intact)
+  uint32_t data_crc_ = 0, crc_before_ = 0;  // of the data section read so far; before the last record
+  bool crc_mismatch_ = false;               // Data End's CRC is not the data section's
+  uint64_t record_at_ = 0;                  // where the record being read began
+  std::vector<uint64_t> chunk_starts_;      // from the summary's chunk indexes, in order
   uint64_t summary_messages_ = 0, messages_ = 0;
   bool has_statistics_ = false;
   std::vector<std::string> damage_;
