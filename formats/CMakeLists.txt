@@ -4,14 +4,17 @@
 # plugin built out of tree can use it the way the in-tree ones do.
 
 # The recording format (.sfrec): the record sink, the replay driver, convert;
-# and the rules every Scan CSV reader shares (scan_csv.hpp).
+# and the rules every Scan CSV reader shares (scan_csv.hpp). zlib's CRC-32
+# (the recordings' and MCAP's checksum) is much faster than a table loop.
+pkg_check_modules(ZLIB REQUIRED zlib)
 add_library(strainflow_recording STATIC recording/recording.cpp)
 add_library(strainflow::recording ALIAS strainflow_recording)
 set_target_properties(strainflow_recording PROPERTIES EXPORT_NAME recording)
 target_include_directories(strainflow_recording PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/recording/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(strainflow_recording PUBLIC strainflow::sdk)
+target_link_libraries(strainflow_recording PUBLIC strainflow::sdk PRIVATE ${ZLIB_LINK_LIBRARIES})
+target_include_directories(strainflow_recording PRIVATE ${ZLIB_INCLUDE_DIRS})
 install(FILES recording/include/strainflow/recording.hpp recording/include/strainflow/scan_csv.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow)
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <unistd.h>
+#include <zlib.h>
 #include <strainflow/channel_roles.hpp>
 #include <strainflow/recording.hpp>
 
@@ -100,20 +101,8 @@ void from_block(const sf_block& b, const sf_binding& binding, const std::vector<
 }
 
 uint32_t crc32(const void* data, size_t n, uint32_t crc) {
-  static uint32_t table[256];
-  static bool init = [] {
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      table[i] = c;
-    }
-    return true;
-  }();
-  (void)init;
-  const auto* p = static_cast<const unsigned char*>(data);
-  crc = ~crc;
-  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
-  return ~crc;
+  // zlib's CRC-32 (IEEE 802.3, reflected, as MCAP and the recordings use).
+  return static_cast<uint32_t>(::crc32_z(crc, static_cast<const Bytef*>(data), n));
 }
 
 Writer::Writer(const std::string& path, const Header& h, double sync_s) : path_(path), sync_s_(sync_s) {
