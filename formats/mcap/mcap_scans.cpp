@@ -1,24 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
-#include <strainflow/json.hpp>
 #include <strainflow/mcap_scans.hpp>
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 namespace sf::mcap {
 
 namespace {
-
-void put_number(std::string& o, double v) { append_json_double(o, v); }
-template <class T>
-void put_int(std::string& o, T v) {
-  char b[24];
-  o.append(b, std::to_chars(b, b + sizeof b, v).ptr);
-}
 
 uint64_t epoch_now_ns() {
   return static_cast<uint64_t>(
@@ -27,41 +19,6 @@ uint64_t epoch_now_ns() {
 }
 
 }  // namespace
-
-std::string encode_block(const rec::BlockData& b, const std::vector<std::string>& channels) {
-  std::string o;
-  o.reserve(64 + b.n * (40 + 20 * channels.size()));
-  o += "{\"n\":";
-  put_int(o, b.n);
-  o += ",\"seq\":[";
-  for (uint32_t i = 0; i < b.n; ++i) {
-    if (i) o += ',';
-    put_int(o, b.seq[i]);
-  }
-  o += "],\"t_ns\":[";
-  for (uint32_t i = 0; i < b.n; ++i) {
-    if (i) o += ',';
-    put_int(o, b.t_ns[i]);
-  }
-  o += "],\"flags\":[";
-  for (uint32_t i = 0; i < b.n; ++i) {
-    if (i) o += ',';
-    put_int(o, b.flags[i]);
-  }
-  o += "],\"values\":{";
-  for (size_t c = 0; c < channels.size(); ++c) {
-    if (c) o += ',';
-    append_json_string(o, channels[c]);
-    o += ":[";
-    for (uint32_t i = 0; i < b.n; ++i) {
-      if (i) o += ',';
-      put_number(o, b.samples[static_cast<size_t>(i) * b.channels + c]);
-    }
-    o += ']';
-  }
-  o += "}}";
-  return o;
-}
 
 std::string decode_block(const std::string& text, const std::vector<std::string>& channels, rec::BlockData& out) {
   nlohmann::json j;
@@ -130,22 +87,123 @@ std::string decode_block(const std::string& text, const std::vector<std::string>
   return "";
 }
 
-std::string scans_schema(const std::vector<std::string>& channels, const std::vector<std::string>& units) {
-  std::string props;
-  for (size_t c = 0; c < channels.size(); ++c) {
-    if (c) props += ',';
-    append_json_string(props, channels[c]);
-    props += ":{\"type\":\"array\",\"items\":{\"type\":[\"number\",\"string\"]},\"description\":";
-    append_json_string(props, c < units.size() ? units[c] : "");
-    props += '}';
+// ---- CDR (the ROS 2 wire form: XCDR1, little-endian) ---------------------
+namespace {
+
+constexpr unsigned char kCdrLe[4] = {0x00, 0x01, 0x00, 0x00};  // encapsulation: CDR, little-endian
+
+// Appends CDR to a buffer; alignment is from the first byte after the
+// encapsulation header. An empty sequence of 8-byte elements has no
+// padding, as Fast-CDR writes one.
+class CdrOut {
+ public:
+  explicit CdrOut(std::string& b) : b_(b) { b_.assign(reinterpret_cast<const char*>(kCdrLe), 4); }
+  void align(size_t n) { b_.resize(4 + ((b_.size() - 4 + n - 1) / n) * n, '\0'); }
+  void u32(uint32_t v) {
+    align(4);
+    raw(&v, 4);
   }
-  return "{\"title\":\"strainflow.ScanBlock\",\"type\":\"object\",\"description\":\"one pipeline block of raw scans, "
-         "channel-major\",\"properties\":{\"n\":{\"type\":\"integer\"},\"seq\":{\"type\":\"array\",\"items\":{\"type\":"
-         "\"integer\"}},\"t_ns\":{\"type\":\"array\",\"items\":{\"type\":\"integer\"},\"description\":\"acquisition "
-         "time, "
-         "ns, CLOCK_MONOTONIC\"},\"flags\":{\"type\":\"array\",\"items\":{\"type\":\"integer\"}},\"values\":{\"type\":"
-         "\"object\",\"properties\":{" +
-         props + "}}}}";
+  template <class T>
+  void seq(const T* v, size_t n) {
+    u32(static_cast<uint32_t>(n));
+    if (n == 0) return;
+    align(sizeof(T));
+    raw(v, n * sizeof(T));
+  }
+  void str(const std::string& s) {
+    u32(static_cast<uint32_t>(s.size() + 1));
+    b_.append(s);
+    b_ += '\0';
+  }
+
+ private:
+  void raw(const void* p, size_t n) { b_.append(static_cast<const char*>(p), n); }
+  std::string& b_;
+};
+
+// Reads what CdrOut wrote; every length is checked against what is left.
+class CdrIn {
+ public:
+  explicit CdrIn(const std::string& d) : d_(d) {}
+  bool header() const { return d_.size() >= 4 && std::memcmp(d_.data(), kCdrLe, 4) == 0; }
+  bool align(size_t n) {
+    at_ = 4 + ((at_ - 4 + n - 1) / n) * n;
+    return at_ <= d_.size();
+  }
+  bool u32(uint32_t& v) {
+    if (!align(4) || d_.size() - at_ < 4) return false;
+    std::memcpy(&v, d_.data() + at_, 4);
+    at_ += 4;
+    return true;
+  }
+  template <class T>
+  bool seq(std::vector<T>& out, uint64_t most) {
+    uint32_t n = 0;
+    if (!u32(n) || n > most) return false;
+    out.resize(n);
+    if (n == 0) return true;
+    if (!align(sizeof(T)) || (d_.size() - at_) / sizeof(T) < n) return false;
+    std::memcpy(out.data(), d_.data() + at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+    return true;
+  }
+  bool str(std::string& s) {
+    uint32_t n = 0;
+    if (!u32(n) || n == 0 || d_.size() - at_ < n || d_[at_ + n - 1] != '\0') return false;
+    s.assign(d_.data() + at_, n - 1);
+    at_ += n;
+    return true;
+  }
+  bool done() const { return at_ == d_.size(); }
+
+ private:
+  const std::string& d_;
+  size_t at_ = 4;
+};
+
+}  // namespace
+
+const char* const kScanMsg =
+    "# strainflow's raw scans: one pipeline block, n scans of the channels the\n"
+    "# recording lists (the same names, in the same order, in every message).\n"
+    "uint64[] seq        # scan sequence numbers\n"
+    "int64[] t_ns        # acquisition time, ns, CLOCK_MONOTONIC\n"
+    "uint32[] flags      # quality flags\n"
+    "string[] channels   # the channel names\n"
+    "float64[] samples   # scan-major: scan i's channel c at i * len(channels) + c\n";
+
+void encode_block_cdr(const rec::BlockData& b, const std::vector<std::string>& channels, std::string& out) {
+  CdrOut o(out);
+  o.seq(b.seq.data(), b.n);
+  o.seq(b.t_ns.data(), b.n);
+  o.seq(b.flags.data(), b.n);
+  o.u32(static_cast<uint32_t>(channels.size()));
+  for (const auto& c : channels) o.str(c);
+  o.seq(b.samples.data(), static_cast<size_t>(b.n) * channels.size());
+}
+
+std::string decode_block_cdr(const std::string& data, const std::vector<std::string>& channels, rec::BlockData& out) {
+  CdrIn in(data);
+  if (!in.header()) return "a /scans message that is not little-endian CDR (its first four bytes)";
+  constexpr uint64_t kMost = 1u << 24;
+  if (!in.seq(out.seq, kMost)) return "a /scans message whose seq is cut short or longer than 2^24";
+  const size_t n = out.seq.size();
+  if (!in.seq(out.t_ns, kMost) || out.t_ns.size() != n) return "a /scans message whose t_ns is not n long";
+  if (!in.seq(out.flags, kMost) || out.flags.size() != n) return "a /scans message whose flags is not n long";
+  uint32_t nc = 0;
+  if (!in.u32(nc) || nc != channels.size())
+    return "a /scans message with " + std::to_string(nc) + " channels, the header lists " +
+           std::to_string(channels.size());
+  std::string name;
+  for (uint32_t c = 0; c < nc; ++c)
+    if (!in.str(name) || name != channels[c])
+      return "a /scans message whose channel " + std::to_string(c) + " is not the header's '" + channels[c] + "'";
+  if (!in.seq(out.samples, kMost * std::max<uint64_t>(nc, 1)) || out.samples.size() != n * nc)
+    return "a /scans message whose samples are not n x channels";
+  if (!in.done()) return "a /scans message with bytes after its samples";
+  out.n = static_cast<uint32_t>(n);
+  out.channels = nc;
+  return "";
 }
 
 ScanWriter::ScanWriter(const std::string& path, const rec::Header& h, WriterOptions opts, int64_t mono_to_epoch_ns)
@@ -158,15 +216,15 @@ ScanWriter::ScanWriter(const std::string& path, const rec::Header& h, WriterOpti
   const uint64_t now = epoch_now_ns();
   if (!h.robot.empty()) w_.add_attachment("robot.yaml", "application/yaml", h.robot, now);
   if (!h.graph.empty()) w_.add_attachment("graph.yaml", "application/yaml", h.graph, now);
-  const uint16_t s = w_.add_schema("strainflow.ScanBlock", "jsonschema", scans_schema(h.channels, h.units));
-  scans_ = w_.add_channel(s, kScansTopic, "json");
+  const uint16_t s = w_.add_schema(kScanSchemaName, "ros2msg", kScanMsg);
+  scans_ = w_.add_channel(s, kScansTopic, "cdr");
 }
 
 void ScanWriter::write(const rec::BlockData& b) {
   if (b.n == 0) return;
-  const std::string m = encode_block(b, h_.channels);
+  encode_block_cdr(b, h_.channels, buf_);
   const int64_t t = b.t_ns[0] + offset_ns_;
-  w_.write(scans_, sequence_++, t > 0 ? static_cast<uint64_t>(t) : 0, epoch_now_ns(), m.data(), m.size());
+  w_.write(scans_, sequence_++, t > 0 ? static_cast<uint64_t>(t) : 0, epoch_now_ns(), buf_.data(), buf_.size());
 }
 
 ScanReader::ScanReader(const std::string& path, bool salvage) : path_(path), r_(path) {
@@ -240,7 +298,11 @@ rec::ReadStatus ScanReader::next(rec::BlockData& out) {
     }
     const auto it = r_.channels().find(m.channel);
     if (it == r_.channels().end() || it->second.topic != kScansTopic) continue;
-    const std::string why = decode_block(m.data, h_.channels, out);
+    // CDR since strainflow 0.2; JSON before it.
+    const std::string& enc = it->second.message_encoding;
+    const std::string why = enc == "cdr"    ? decode_block_cdr(m.data, h_.channels, out)
+                            : enc == "json" ? decode_block(m.data, h_.channels, out)
+                                            : "a /scans channel of message encoding '" + enc + "'";
     if (!why.empty()) throw DamageError(path_ + ": /scans message " + std::to_string(m.sequence) + ": " + why);
     account_damage(&out);
     return rec::ReadStatus::kBlock;

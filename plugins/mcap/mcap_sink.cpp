@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // mcap sink: the run into MCAP files (formats/mcap), for Foxglove,
 // Lichtblick, PlotJuggler and any MCAP reader: /scans (every visible
-// channel, a block per message), /eecp and /tips (one message per scan, at
+// channel, a block per message, in CDR), /eecp and /tips (one message per scan, at
 // most state_rate_hz), /stats (the run's per-node statistics, once a
 // second); the robot, the graph, the channel map and units as metadata and
 // attachments. Chunks close at chunk_kib or chunk_s, whichever first, and

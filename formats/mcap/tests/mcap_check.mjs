@@ -1,17 +1,23 @@
 // SPDX-License-Identifier: Apache-2.0
 // An independent reader of the MCAP files strainflow writes: Foxglove's
 // @mcap/core, its indexed reader (through the summary) and its stream
-// reader (front to back, CRCs checked), with zstd (fzstd) and lz4 (lz4js).
+// reader (front to back, CRCs checked), with zstd (fzstd) and lz4 (lz4js);
+// CDR messages decoded by Foxglove's ROS 2 libraries (@foxglove/rosmsg
+// parses the ros2msg schema, @foxglove/rosmsg2-serialization reads CDR).
 //
-//   node mcap_check.mjs FILE.mcap [--stream-only] [--expect-scans N]
+//   node mcap_check.mjs FILE.mcap [--stream-only] [--expect-scans N] [--dump-scans OUT.json]
 //
 // Prints one JSON line: per topic the message count, and for /scans the
 // sequence numbers' first, last and count. Exit 1 with the reason on any
 // disagreement: the indexed reader and the stream reader must find the same
 // messages, the statistics and chunk indexes must agree with the data, and
-// every schema must parse as JSON.
+// every schema must parse (JSON schemas as JSON, ros2msg by rosmsg).
+// --dump-scans writes what this reader decoded of /scans: channels, seq,
+// t_ns (as strings), flags and the samples, scan-major.
 import fs from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import { parse as parseMsg } from "@foxglove/rosmsg";
+import { MessageReader } from "@foxglove/rosmsg2-serialization";
 import { decompress as zstdDecompress } from "fzstd";
 import lz4 from "lz4js";
 
@@ -19,6 +25,8 @@ const [file, ...flags] = process.argv.slice(2);
 const streamOnly = flags.includes("--stream-only");
 const expectAt = flags.indexOf("--expect-scans");
 const expectScans = expectAt >= 0 ? Number(flags[expectAt + 1]) : undefined;
+const dumpAt = flags.indexOf("--dump-scans");
+const dumpPath = dumpAt >= 0 ? flags[dumpAt + 1] : undefined;
 const fail = (m) => { console.error(`FAIL: ${file}: ${m}`); process.exit(1); };
 const decompressHandlers = {
   zstd: (buf, size) => zstdDecompress(buf, new Uint8Array(Number(size))),
@@ -27,24 +35,67 @@ const decompressHandlers = {
 const bytes = new Uint8Array(fs.readFileSync(file));
 const decoder = new TextDecoder();
 
+// A schema as its encoding says: a JSON schema parses as JSON, a ros2msg
+// one by rosmsg (and gives the CDR reader of its messages).
+const readers = new Map();  // schema id -> MessageReader
+function checkSchema(sc) {
+  if (sc.encoding === "jsonschema") return JSON.parse(decoder.decode(sc.data));
+  if (sc.encoding !== "ros2msg") fail(`schema ${sc.name}: encoding ${sc.encoding}`);
+  try {
+    readers.set(sc.id, new MessageReader(parseMsg(decoder.decode(sc.data), { ros2: true })));
+  } catch (e) {
+    fail(`schema ${sc.name}: rosmsg: ${e.message}`);
+  }
+}
+
+// A /scans message, by its channel's encoding: { seq, t_ns, flags, channels, samples }.
+function scanBlock(m, ch) {
+  if (ch.messageEncoding === "json") {
+    const j = JSON.parse(decoder.decode(m.data));
+    if (j.seq.length !== j.n) fail(`a /scans message with n ${j.n} and ${j.seq.length} sequence numbers`);
+    const channels = Object.keys(j.values);
+    const samples = [];
+    for (let i = 0; i < j.n; i++) for (const c of channels) samples.push(j.values[c][i]);
+    return { seq: j.seq, t_ns: j.t_ns.map(String), flags: j.flags, channels, samples };
+  }
+  if (ch.messageEncoding !== "cdr" || !readers.has(ch.schemaId)) fail(`/scans in ${ch.messageEncoding} without a ros2msg schema`);
+  let b;
+  try {
+    b = readers.get(ch.schemaId).readMessage(m.data);
+  } catch (e) {
+    fail(`a /scans message: rosmsg2-serialization: ${e.message}`);
+  }
+  const n = b.seq.length;
+  if (b.t_ns.length !== n || b.flags.length !== n || b.samples.length !== n * b.channels.length)
+    fail(`a /scans message of ${n} scans with ${b.t_ns.length} stamps, ${b.flags.length} flags, ${b.samples.length} samples`);
+  return { seq: Array.from(b.seq, Number), t_ns: Array.from(b.t_ns, String), flags: Array.from(b.flags),
+    channels: b.channels, samples: Array.from(b.samples) };
+}
+
 function summarise(messages, channels) {
   const topics = {};
   let seqs = [];
+  const dump = { channels: null, seq: [], t_ns: [], flags: [], samples: [] };
   for (const m of messages) {
     const topic = channels.get(m.channelId).topic;
     topics[topic] = (topics[topic] || 0) + 1;
     if (topic === "/scans") {
-      const j = JSON.parse(decoder.decode(m.data));
-      if (j.seq.length !== j.n) fail(`a /scans message with n ${j.n} and ${j.seq.length} sequence numbers`);
-      seqs = seqs.concat(j.seq);
+      const b = scanBlock(m, channels.get(m.channelId));
+      if (dump.channels && String(dump.channels) !== String(b.channels)) fail("/scans messages of different channels");
+      dump.channels = b.channels;
+      seqs = seqs.concat(b.seq);
+      if (dumpPath) for (const k of ["seq", "t_ns", "flags", "samples"]) dump[k] = dump[k].concat(b[k]);
     }
   }
+  if (dumpPath) fs.writeFileSync(dumpPath, JSON.stringify(dump));
   let gaps = 0;
   for (let i = 1; i < seqs.length; i++) {
     if (seqs[i] <= seqs[i - 1]) fail(`/scans seq ${seqs[i]} after ${seqs[i - 1]}`);
     gaps += seqs[i] - seqs[i - 1] - 1;
   }
-  return { topics, scans: seqs.length, first: seqs[0], last: seqs[seqs.length - 1], gaps };
+  const encodings = {};
+  for (const ch of channels.values()) encodings[ch.topic] = ch.messageEncoding;
+  return { topics, encodings, scans: seqs.length, first: seqs[0], last: seqs[seqs.length - 1], gaps };
 }
 
 // The stream reader: every record front to back.
@@ -54,7 +105,7 @@ const streamed = [], streamChannels = new Map();
 let rec;
 try {
   while ((rec = stream.nextRecord())) {
-    if (rec.type === "Schema") JSON.parse(decoder.decode(rec.data));
+    if (rec.type === "Schema") checkSchema(rec);
     if (rec.type === "Channel") streamChannels.set(rec.id, rec);
     if (rec.type === "Message") streamed.push(rec);
   }
@@ -78,7 +129,7 @@ try {
 } catch (e) {
   fail(`indexed reader: ${e.message}`);
 }
-for (const sc of reader.schemasById.values()) JSON.parse(decoder.decode(sc.data));
+for (const sc of reader.schemasById.values()) checkSchema(sc);
 const indexed = [];
 for await (const m of reader.readMessages({ validateCrcs: true })) indexed.push(m);
 if (indexed.length !== streamed.length) fail(`indexed reader found ${indexed.length} messages, stream reader ${streamed.length}`);

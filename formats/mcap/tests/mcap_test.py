@@ -105,6 +105,38 @@ if open(w("replayed.csv"), "rb").read() != ref:
     fail("replay of the .mcap differs from the recording's Scan CSV")
 print("byte for byte: .sfrec -> CSV = .mcap -> CSV = .sfrec -> .mcap -> CSV = replay of the .mcap")
 
+# The scans in CDR, as Foxglove's ROS 2 libraries decode them: every value
+# the recording's (its Scan CSV, shortest round-trip text) to the bit.
+s = check(w("raw.mcap"), "--dump-scans", w("raw_dump.json"))
+if s["encodings"].get("/scans") != "cdr":
+    fail(f"raw.mcap: /scans in {s['encodings'].get('/scans')}, expected cdr")
+dump = json.load(open(w("raw_dump.json")))
+lines = open(w("a.csv")).read().splitlines()
+head = lines[0].split(",")
+if head[0] != "seq" or head[1:1 + len(dump["channels"])] != dump["channels"]:
+    fail(f"the decoded channels {dump['channels'][:4]}... are not the recording's {head[:6]}...")
+nc = len(dump["channels"])
+for i, line in enumerate(lines[1:]):
+    cells = line.split(",")
+    want = [float(v) for v in cells[1:1 + nc]]
+    if int(cells[0]) != dump["seq"][i] or dump["samples"][i * nc:(i + 1) * nc] != want:
+        fail(f"scan {i}: Foxglove's CDR reader decoded seq {dump['seq'][i]}, other values than the recording's")
+print(f"Foxglove's rosmsg2-serialization decodes /scans (cdr, ros2msg): {len(lines) - 1} scans x {nc} channels "
+      "equal to the recording's")
+
+# Files of the JSON layout (before CDR) still read: a 200-scan file written
+# then, against the same scans through .sfrec.
+legacy = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "json_layout.mcap")
+sample = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "pipeline_configs", "data",
+                      "sample_scans.csv")
+check(legacy, "--expect-scans", "200")
+run([exe, "convert", legacy, w("legacy.csv")])
+run([exe, "convert", sample, w("sample.sfrec")])
+run([exe, "convert", w("sample.sfrec"), w("sample.csv")])
+if open(w("legacy.csv"), "rb").read() != open(w("sample.csv"), "rb").read():
+    fail("the JSON-layout MCAP file does not read back to its scans")
+print("a JSON-layout file (before CDR) reads back to its 200 scans byte for byte")
+
 # 3. SIGKILL mid-run.
 g = graph("kill.yaml", sim + f"  raw: {{plugin: mcap, input: acquire, path: {w('killed.mcap')}, chunk_s: 0.2}}\n")
 p = subprocess.Popen([exe, "run", g, "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 // strainflow's scans in MCAP: what the mcap sink writes, convert and replay
-// read. Every message is JSON with a JSON schema (Foxglove, Lichtblick and
-// PlotJuggler decode it with no plugin):
-//   /scans   one pipeline block per message: {"n", "seq": [...], "t_ns":
-//            [...], "flags": [...], "values": {channel: [...]}}; numbers
-//            shortest round-trip, so they read back to the same double
-//            (NaN and infinities as the strings "nan", "inf", "-inf")
-//   /eecp, /tips, /stats  (the mcap sink, when those channels are there)
+// read.
+//   /scans   one pipeline block per message, in CDR (ROS 2's wire form,
+//            message encoding "cdr") with the ros2msg schema
+//            strainflow_msgs/msg/ScanBlock (kScanMsg: seq, t_ns, flags,
+//            channels, samples): binary, so every double reads back to
+//            the bit. Files written before (JSON, {"n", "seq": [...],
+//            "t_ns": [...], "flags": [...], "values": {channel: [...]}})
+//            still read.
+//   /eecp, /tips, /stats  JSON (the mcap sink, when those channels are there)
 // The recording's header travels as the metadata record "strainflow"
 // (channels, units, calibration, the clock offset) and the attachments
 // robot.yaml and graph.yaml. log_time is the acquisition time (the first
@@ -25,10 +27,15 @@ namespace sf::mcap {
 inline constexpr const char* kScansTopic = "/scans";
 inline constexpr const char* kHeaderMetadata = "strainflow";
 
-// The /scans message of a block, and back ("" or why it is refused).
-std::string encode_block(const rec::BlockData& b, const std::vector<std::string>& channels);
+inline constexpr const char* kScanSchemaName = "strainflow_msgs/msg/ScanBlock";
+extern const char* const kScanMsg;  // its ros2msg text
+
+// The /scans message of a block in CDR (into `out`), and back ("" or why
+// it is refused: every length checked, the channels exactly the header's).
+void encode_block_cdr(const rec::BlockData& b, const std::vector<std::string>& channels, std::string& out);
+std::string decode_block_cdr(const std::string& data, const std::vector<std::string>& channels, rec::BlockData& out);
+// A /scans message of the JSON layout files were written in before CDR.
 std::string decode_block(const std::string& json, const std::vector<std::string>& channels, rec::BlockData& out);
-std::string scans_schema(const std::vector<std::string>& channels, const std::vector<std::string>& units);
 
 // Writes a recording's header and then its blocks as /scans; other
 // channels may be added with writer().
@@ -43,6 +50,7 @@ class ScanWriter {
  private:
   rec::Header h_;
   Writer w_;
+  std::string buf_;  // a message's bytes, reused
   uint16_t scans_ = 0;
   uint32_t sequence_ = 0;
   int64_t offset_ns_ = 0;
