@@ -69,21 +69,18 @@ bool valid_utf8(const std::string& s) {
   return true;
 }
 
-std::string compress(const std::string& how, const std::string& in) {
-  if (how.empty()) return in;
-  std::string out;
+size_t compress(const std::string& how, const std::string& in, std::string& out) {
+  // `out` only grows: a buffer kept from chunk to chunk is filled once.
+  const size_t bound = how == "zstd" ? ZSTD_compressBound(in.size()) : LZ4F_compressFrameBound(in.size(), nullptr);
+  if (out.size() < bound) out.resize(bound);
   if (how == "zstd") {
-    out.resize(ZSTD_compressBound(in.size()));
     const size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), 3);
     if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
-    out.resize(n);
-  } else {
-    out.resize(LZ4F_compressFrameBound(in.size(), nullptr));
-    const size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), nullptr);
-    if (LZ4F_isError(n)) throw std::runtime_error(std::string("lz4: ") + LZ4F_getErrorName(n));
-    out.resize(n);
+    return n;
   }
-  return out;
+  const size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), nullptr);
+  if (LZ4F_isError(n)) throw std::runtime_error(std::string("lz4: ") + LZ4F_getErrorName(n));
+  return n;
 }
 
 // "" on success, else why.

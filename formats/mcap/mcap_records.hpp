@@ -24,8 +24,9 @@ void put_map(std::string& b, const StringMap& m);
 // A record: opcode, body length, body.
 std::string record(uint8_t op, const std::string& body);
 bool valid_utf8(const std::string& s);
-// `in` compressed as `how` ("", "zstd" or "lz4").
-std::string compress(const std::string& how, const std::string& in);
+// `in` compressed as `how` ("zstd" or "lz4") into the front of `out`
+// (grown to the bound if smaller, never shrunk); returns its length.
+size_t compress(const std::string& how, const std::string& in, std::string& out);
 // `in` decompressed into `out`, which must come to `size` bytes: "" or why not.
 std::string decompress(const std::string& how, const std::string& in, uint64_t size, std::string& out);
 

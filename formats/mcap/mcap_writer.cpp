@@ -38,11 +38,12 @@ void Writer::check_open() const {
   if (closed_) throw std::logic_error("MCAP writer for '" + path_ + "' is closed");
 }
 
-void Writer::emit(const std::string& rec) {
-  if (std::fwrite(rec.data(), 1, rec.size(), f_) != rec.size())
-    throw std::runtime_error("writing '" + path_ + "': " + std::strerror(errno));
-  data_crc_ = rec::crc32(rec.data(), rec.size(), data_crc_);
-  pos_ += rec.size();
+void Writer::emit(const std::string& rec) { emit(rec.data(), rec.size()); }
+
+void Writer::emit(const char* p, size_t n) {
+  if (std::fwrite(p, 1, n, f_) != n) throw std::runtime_error("writing '" + path_ + "': " + std::strerror(errno));
+  data_crc_ = rec::crc32(p, n, data_crc_);
+  pos_ += n;
 }
 
 uint16_t Writer::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
@@ -143,18 +144,25 @@ void Writer::write(uint16_t channel, uint32_t sequence, uint64_t log_time, uint6
 
 void Writer::flush_chunk() {
   if (chunk_.empty()) return;
-  const std::string packed = compress(opts_.compression, chunk_);
+  // The chunk's records, compressed (or as they are) into packed_, written
+  // after the Chunk record's header without being copied into one string.
+  const bool raw = opts_.compression.empty();
+  const size_t packed_n = raw ? chunk_.size() : compress(opts_.compression, chunk_, packed_);
+  const char* packed = raw ? chunk_.data() : packed_.data();
   std::string b;
   put64(b, chunk_start_);
   put64(b, chunk_end_);
   put64(b, chunk_.size());
   put32(b, rec::crc32(chunk_.data(), chunk_.size()));
   put_str(b, opts_.compression);
-  put64(b, packed.size());
-  b += packed;
-  const std::string r = record(kChunk, b);
-  const uint64_t chunk_at = pos_;
-  emit(r);
+  put64(b, packed_n);
+  std::string head;
+  put8(head, kChunk);
+  put64(head, b.size() + packed_n);
+  head += b;
+  const uint64_t chunk_at = pos_, chunk_len = head.size() + packed_n;
+  emit(head);
+  emit(packed, packed_n);
   std::string indexes;
   std::string offsets;
   for (const auto& [ch, entries] : chunk_index_) {
@@ -166,7 +174,7 @@ void Writer::flush_chunk() {
       put64(mi, off);
     }
     put16(offsets, ch);
-    put64(offsets, chunk_at + r.size() + indexes.size());
+    put64(offsets, chunk_at + chunk_len + indexes.size());
     indexes += record(kMessageIndex, mi);
   }
   emit(indexes);
@@ -174,12 +182,12 @@ void Writer::flush_chunk() {
   put64(ci, chunk_start_);
   put64(ci, chunk_end_);
   put64(ci, chunk_at);
-  put64(ci, r.size());
+  put64(ci, chunk_len);
   put32(ci, static_cast<uint32_t>(offsets.size()));
   ci += offsets;
   put64(ci, indexes.size());
   put_str(ci, opts_.compression);
-  put64(ci, packed.size());
+  put64(ci, packed_n);
   put64(ci, chunk_.size());
   chunk_indexes_.push_back(record(kChunkIndex, ci));
   ++chunk_count_;

@@ -85,6 +85,7 @@ class Writer {
 
  private:
   void emit(const std::string& rec);  // to the file, counting and checksumming
+  void emit(const char* p, size_t n);
   void check_open() const;
 
   std::string path_;
@@ -94,6 +95,7 @@ class Writer {
   uint32_t data_crc_ = 0;
   // The open chunk.
   std::string chunk_;
+  std::string packed_;  // the compressed chunk, kept from chunk to chunk
   uint64_t chunk_start_ = 0, chunk_end_ = 0, chunk_messages_ = 0;
   std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_;  // channel -> (log_time, offset)
   // For the summary.
