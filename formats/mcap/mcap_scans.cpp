@@ -140,9 +140,13 @@ class CdrIn {
   bool seq(std::vector<T>& out, uint64_t most) {
     uint32_t n = 0;
     if (!u32(n) || n > most) return false;
-    out.resize(n);
-    if (n == 0) return true;
+    if (n == 0) {
+      out.clear();
+      return true;
+    }
+    // The bytes are there before anything is allocated for them.
     if (!align(sizeof(T)) || (d_.size() - at_) / sizeof(T) < n) return false;
+    out.resize(n);
     std::memcpy(out.data(), d_.data() + at_, n * sizeof(T));
     at_ += n * sizeof(T);
     return true;
