@@ -147,7 +147,6 @@ class AnyArmTf {
   }
 
   const std::vector<Edge>& edges() const { return edges_; }
-  size_t flexible() const { return length_.size(); }
 
   // One transform per edge, in edges()' order. `q`: each moving joint's
   // value (chain order); `tips`: each flexible link's u v w tx ty tz.
