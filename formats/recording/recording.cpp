@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <ctime>
 
@@ -100,6 +101,24 @@ void from_block(const sf_block& b, const sf_binding& binding, const std::vector<
   }
 }
 
+std::string epoch_offset_text(int64_t ns) { return std::to_string(ns); }
+
+bool parse_epoch_offset(const std::string& text, int64_t& ns) {
+  int64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != end) return false;
+  ns = v;
+  return true;
+}
+
+int64_t measure_epoch_offset_ns() {
+  timespec rt, mt;
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mt);
+  return (int64_t{rt.tv_sec} - mt.tv_sec) * 1'000'000'000 + (rt.tv_nsec - mt.tv_nsec);
+}
+
 uint32_t crc32(const void* data, size_t n, uint32_t crc) {
   // zlib's CRC-32 (IEEE 802.3, reflected, as MCAP and the recordings use).
   return static_cast<uint32_t>(::crc32_z(crc, static_cast<const Bytef*>(data), n));
@@ -111,12 +130,15 @@ Writer::Writer(const std::string& path, const Header& h, double sync_s) : path_(
   if (!f_) throw std::runtime_error("cannot create '" + path + "': " + std::strerror(errno));
   std::vector<unsigned char> b;
   put_bytes(b, kMagic, 8);
-  put(b, static_cast<uint32_t>(5));
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{{"channels", join_list(h.channels)},
-                                                                             {"units", join_list(h.units)},
-                                                                             {"calibration", h.calibration},
-                                                                             {"robot", h.robot},
-                                                                             {"graph", h.graph}}) {
+  std::vector<std::pair<std::string, std::string>> fields = {{"channels", join_list(h.channels)},
+                                                             {"units", join_list(h.units)},
+                                                             {"calibration", h.calibration},
+                                                             {"robot", h.robot},
+                                                             {"graph", h.graph}};
+  // Readers before it ignore a key they do not know.
+  if (h.mono_to_epoch_ns != 0) fields.emplace_back("mono_to_epoch_ns", epoch_offset_text(h.mono_to_epoch_ns));
+  put(b, static_cast<uint32_t>(fields.size()));
+  for (const auto& [k, v] : fields) {
     put_str(b, k);
     put_str(b, v);
   }
@@ -229,6 +251,9 @@ void Reader::read_header() {
     if (key == "calibration") header_.calibration = val;
     if (key == "robot") header_.robot = val;
     if (key == "graph") header_.graph = val;
+    if (key == "mono_to_epoch_ns" && !parse_epoch_offset(val, header_.mono_to_epoch_ns))
+      throw std::runtime_error(path + ": corrupt header (mono_to_epoch_ns '" + val.substr(0, 40) +
+                               "' is not a whole number of ns)");
   }
   const uint32_t want = crc32(all.data(), all.size());
   if (u32() != want) throw std::runtime_error(path + ": header CRC mismatch (corrupt header)");

@@ -38,6 +38,7 @@ class Record : public sf::Node {
   }
 
   void start() override {
+    header_.mono_to_epoch_ns = sf::rec::measure_epoch_offset_ns();  // for log times on the Unix epoch (convert)
     w_ = std::make_unique<sf::rec::Writer>(path_, header_, sync_s_);
     d_.channels = static_cast<uint32_t>(cols_.size());
   }

@@ -53,7 +53,18 @@ uint32_t crc32(const void* data, size_t n, uint32_t crc = 0);
 struct Header {
   std::vector<std::string> channels, units;
   std::string calibration, robot, graph;
+  // What to add to a scan's t_ns (CLOCK_MONOTONIC, the acquisition clock)
+  // for the Unix epoch, as the writer measured it at start; 0 when not
+  // known (a Scan CSV, or a file written before it was kept).
+  int64_t mono_to_epoch_ns = 0;
 };
+
+// The clock offset as a header keeps it (decimal text) and back: false
+// when `text` is not a whole int64.
+std::string epoch_offset_text(int64_t ns);
+bool parse_epoch_offset(const std::string& text, int64_t& ns);
+// CLOCK_MONOTONIC to the Unix epoch, measured now.
+int64_t measure_epoch_offset_ns();
 
 // A channel's unit: sf::channels::unit_of (<strainflow/channel_roles.hpp>).
 
