@@ -83,6 +83,12 @@ if(STRAINFLOW_BUILD_TESTS)
               ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/mcap-work
               ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/mcap-npm/mcap_check.mjs)
     set_tests_properties(mcap_roundtrip PROPERTIES LABELS "integration;mcap" TIMEOUT 400)
+    # The files as ROS 2 bags: every topic decoded by Foxglove's ROS 2 libraries.
+    add_test(NAME mcap_ros2_bag
+      COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mcap/tests/bag_test.py $<TARGET_FILE:strainflow>
+              ${PROJECT_SOURCE_DIR}/pipeline_configs ${CMAKE_CURRENT_BINARY_DIR}/bag-work
+              ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/mcap-npm/mcap_check.mjs)
+    set_tests_properties(mcap_ros2_bag PROPERTIES LABELS "integration;mcap" TIMEOUT 300)
   endif()
 endif()
 

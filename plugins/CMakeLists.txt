@@ -10,7 +10,7 @@ strainflow_add_plugin(global SOURCES global/global.cpp LIBS strainflow_estimatio
 strainflow_add_plugin(csv SOURCES csv/csv.cpp)
 strainflow_add_plugin(null SOURCES null/null.cpp)
 strainflow_add_plugin(record SOURCES record/record.cpp LIBS strainflow::recording)
-strainflow_add_plugin(mcap SOURCES mcap/mcap_sink.cpp LIBS strainflow::mcap)
+strainflow_add_plugin(mcap SOURCES mcap/mcap_sink.cpp LIBS strainflow_ros2_msgs)
 
 add_subdirectory(dds)
 add_subdirectory(ros2)

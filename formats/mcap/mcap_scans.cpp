@@ -210,25 +210,91 @@ std::string decode_block_cdr(const std::string& data, const std::vector<std::str
   return "";
 }
 
-ScanWriter::ScanWriter(const std::string& path, const rec::Header& h, WriterOptions opts, int64_t mono_to_epoch_ns)
-    : h_(h), w_(path, std::move(opts)), offset_ns_(mono_to_epoch_ns) {
-  w_.add_metadata(kHeaderMetadata, {{"format", "1"},
-                                    {"channels", rec::join_list(h.channels)},
-                                    {"units", rec::join_list(h.units)},
-                                    {"calibration", h.calibration},
-                                    {"mono_to_epoch_ns", std::to_string(mono_to_epoch_ns)}});
+std::string qos_profiles_yaml(bool reliable, int depth) {
+  // rmw's enums: history 1 keep last; reliability 1 reliable, 2 best
+  // effort; durability 2 volatile; liveliness 1 automatic. The limits
+  // not set are rmw's "infinite" (2^31 - 1 s, 2^32 - 1 ns).
+  const char* inf = "\n    sec: 2147483647\n    nsec: 4294967295";
+  return std::string("- history: 1\n  depth: ") + std::to_string(depth) + "\n  reliability: " + (reliable ? "1" : "2") +
+         "\n  durability: 2\n  deadline:" + inf + "\n  lifespan:" + inf +
+         "\n  liveliness: 1\n  liveliness_lease_duration:" + inf + "\n  avoid_ros_namespace_conventions: false";
+}
+
+namespace {
+
+// A YAML double-quoted scalar.
+std::string yaml_quoted(const std::string& v) {
+  std::string o = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\')
+      o += '\\', o += c;
+    else if (c == '\n')
+      o += "\\n";
+    else
+      o += c;
+  }
+  return o + '"';
+}
+
+WriterOptions ros2_profile(WriterOptions o) {
+  o.profile = "ros2";
+  return o;
+}
+
+}  // namespace
+
+ScanWriter::ScanWriter(const std::string& path, const rec::Header& h, WriterOptions opts, BagOptions bag)
+    : h_(h), w_(path, ros2_profile(std::move(opts))), bag_(std::move(bag)) {
+  if (bag_.file_name.empty()) bag_.file_name = path.substr(path.rfind('/') + 1);
+  std::vector<std::pair<std::string, std::string>> md = {{"format", "1"},
+                                                         {"channels", rec::join_list(h.channels)},
+                                                         {"units", rec::join_list(h.units)},
+                                                         {"calibration", h.calibration}};
+  if (h.mono_to_epoch_ns != 0) md.emplace_back("mono_to_epoch_ns", rec::epoch_offset_text(h.mono_to_epoch_ns));
+  w_.add_metadata(kHeaderMetadata, md);
   const uint64_t now = epoch_now_ns();
   if (!h.robot.empty()) w_.add_attachment("robot.yaml", "application/yaml", h.robot, now);
   if (!h.graph.empty()) w_.add_attachment("graph.yaml", "application/yaml", h.graph, now);
-  const uint16_t s = w_.add_schema(kScanSchemaName, "ros2msg", kScanMsg);
-  scans_ = w_.add_channel(s, kScansTopic, "cdr");
+  scans_topic_ = bag_.ns.empty() ? "/scans" : "/" + bag_.ns + "/scans";
+  scans_ = add_topic(scans_topic_, kScanSchemaName, kScanMsg, qos_profiles_yaml(true, 10));
+}
+
+uint16_t ScanWriter::add_topic(const std::string& topic, const std::string& type, const std::string& msg_text,
+                               const std::string& qos_yaml) {
+  auto s = schemas_.find(type);
+  if (s == schemas_.end()) s = schemas_.emplace(type, w_.add_schema(type, "ros2msg", msg_text)).first;
+  const uint16_t c = w_.add_channel(s->second, topic, "cdr", {{"offered_qos_profiles", qos_yaml}});
+  topics_.push_back({topic, type, qos_yaml, c});
+  return c;
 }
 
 void ScanWriter::write(const rec::BlockData& b) {
   if (b.n == 0) return;
   encode_block_cdr(b, h_.channels, buf_);
-  const int64_t t = b.t_ns[0] + offset_ns_;
+  const int64_t t = b.t_ns[0] + h_.mono_to_epoch_ns;
   w_.write(scans_, sequence_++, t > 0 ? static_cast<uint64_t>(t) : 0, epoch_now_ns(), buf_.data(), buf_.size());
+}
+
+void ScanWriter::close() {
+  if (w_.closed()) return;
+  // rosbag2's own description of the bag (what `ros2 bag info` prints),
+  // in the layout of its metadata.yaml, version 5.
+  const uint64_t start = w_.messages() ? w_.first_time() : 0, span = w_.messages() ? w_.last_time() - start : 0;
+  const std::string n = std::to_string(w_.messages()), t0 = std::to_string(start), d = std::to_string(span);
+  std::string y =
+      "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: mcap\n  duration:\n    nanoseconds: " + d +
+      "\n  starting_time:\n    nanoseconds_since_epoch: " + t0 + "\n  message_count: " + n +
+      "\n  topics_with_message_count:\n";
+  for (const Topic& t : topics_)
+    y += "    - topic_metadata:\n        name: " + t.name + "\n        type: " + t.type +
+         "\n        serialization_format: cdr\n        offered_qos_profiles: " + yaml_quoted(t.qos) +
+         "\n      message_count: " + std::to_string(w_.channel_messages(t.channel)) + "\n";
+  y += "  compression_format: \"\"\n  compression_mode: \"\"\n  relative_file_paths:\n    - " +
+       yaml_quoted(bag_.file_name) + "\n  files:\n    - path: " + yaml_quoted(bag_.file_name) +
+       "\n      starting_time:\n        nanoseconds_since_epoch: " + t0 +
+       "\n      duration:\n        nanoseconds: " + d + "\n      message_count: " + n + "\n";
+  w_.add_metadata("rosbag2", {{"serialized_metadata", y}});
+  w_.close();
 }
 
 ScanReader::ScanReader(const std::string& path, bool salvage) : path_(path), r_(path) {
@@ -241,6 +307,21 @@ ScanReader::ScanReader(const std::string& path, bool salvage) : path_(path), r_(
   std::sort(names.begin(), names.end());
   if (const auto d = std::adjacent_find(names.begin(), names.end()); d != names.end())
     throw DamageError(path + ": its header lists channel '" + *d + "' twice");
+}
+
+// The scans: the channel of the ScanBlock schema (any namespace), or the
+// JSON layout's /scans. A second such channel is damage: which would the
+// scans be?
+bool ScanReader::is_scans(const Channel& c) {
+  const auto s = r_.schemas().find(c.schema_id);
+  const bool scans = (c.message_encoding == "cdr" && s != r_.schemas().end() && s->second.name == kScanSchemaName) ||
+                     (c.topic == kScansTopic && c.message_encoding == "json");
+  if (!scans) return false;
+  if (scans_channel_ < 0) scans_channel_ = c.id;
+  if (scans_channel_ != c.id)
+    throw DamageError(path_ + ": two channels of scans ('" +
+                      r_.channels().at(static_cast<uint16_t>(scans_channel_)).topic + "' and '" + c.topic + "')");
+  return true;
 }
 
 bool ScanReader::read_header() {
@@ -270,7 +351,7 @@ bool ScanReader::read_header() {
     if (found()) return true;
     // A message before the header: only a scan makes that an error.
     const auto it = r_.channels().find(pending_.channel);
-    if (it != r_.channels().end() && it->second.topic == kScansTopic) return false;
+    if (it != r_.channels().end() && is_scans(it->second)) return false;
   }
 }
 
@@ -301,7 +382,7 @@ rec::ReadStatus ScanReader::next(rec::BlockData& out) {
       return st;
     }
     const auto it = r_.channels().find(m.channel);
-    if (it == r_.channels().end() || it->second.topic != kScansTopic) continue;
+    if (it == r_.channels().end() || !is_scans(it->second)) continue;
     // CDR since strainflow 0.2; JSON before it.
     const std::string& enc = it->second.message_encoding;
     const std::string why = enc == "cdr"    ? decode_block_cdr(m.data, h_.channels, out)

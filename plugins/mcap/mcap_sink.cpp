@@ -1,22 +1,26 @@
 // SPDX-License-Identifier: Apache-2.0
-// mcap sink: the run into MCAP files (formats/mcap), for Foxglove,
-// Lichtblick, PlotJuggler and any MCAP reader: /scans (every visible
-// channel, a block per message, in CDR), /eecp and /tips (one message per scan, at
-// most state_rate_hz), /stats (the run's per-node statistics, once a
+// mcap sink: the run into MCAP files (formats/mcap) that are ROS 2 bags
+// (profile ros2, CDR, ros2msg schemas, the metadata rosbag2), for ros2 bag,
+// Foxglove, Lichtblick, PlotJuggler and any MCAP reader: /<ns>/scans
+// (every visible channel, a block per message), the arm's topics when the
+// run has its estimate (/<ns>/ee_pose, ee_deflection, joint_states, /tf,
+// /<ns>/arm_markers: the ros2 sink's messages, plugins/ros2/ros2_arm.hpp,
+// at most state_rate_hz), /diagnostics (the per-node statistics, once a
 // second); the robot, the graph, the channel map and units as metadata and
 // attachments. Chunks close at chunk_kib or chunk_s, whichever first, and
 // are written out at once: a run killed with SIGKILL leaves a file readable
 // to its last chunk (convert rewrites it with a summary). Files rotate at
 // max_file_mb or max_file_s.
 #include <strainflow/channels.hpp>
-#include <strainflow/json.hpp>
 #include <strainflow/mcap_scans.hpp>
 #include <strainflow/plugin.hpp>
 
-#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
+
+#include "ros2_bag.hpp"
 
 namespace {
 
@@ -29,19 +33,15 @@ constexpr sf_param_desc kParams[] = {
     sf::param_int("chunk_kib", "KiB", "1024", 1, 262144, "a chunk closes when its records reach this size"),
     sf::param_double("chunk_s", "s", "1", 0.01, 3600, "... or when it is this old: what a SIGKILL can lose at most"),
     sf::param_double("state_rate_hz", "Hz", "100", 0, 1e7,
-                     "/eecp and /tips messages per second at most (0: every scan)"),
+                     "the arm's topics (ee_pose, ee_deflection, joint_states, tf, arm_markers): scans per second at "
+                     "most (0: every scan)"),
+    sf::param_string("namespace", "strainflow",
+                     "ROS 2 namespace of the topics (/<namespace>/scans, ...), as the ros2 "
+                     "sink's"),
     sf::param_double("max_file_mb", "MB", "0", 0, 1e7, "start the next file past this size (0: never)"),
     sf::param_double("max_file_s", "s", "0", 0, 1e9, "start the next file after this long (0: never)"),
     sf::param_string("calibration", "", "calibration notes stored with the recording (free text)"),
 };
-
-int64_t epoch_offset_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-             .count() -
-         sf::mono_ns();
-}
-
-void put_number(std::string& o, double v) { sf::append_json_double(o, v); }
 
 class McapSink : public sf::Node {
  public:
@@ -49,39 +49,40 @@ class McapSink : public sf::Node {
 
  public:
   McapSink(const sf::Params& p, const sf_robot& robot)
-      : robot_(robot),
-        path_(p.str("path")),
-        calibration_(p.str("calibration")),
-        tip_names_(sf::channels::all_tips(robot)) {
+      : robot_(robot), path_(p.str("path")), calibration_(p.str("calibration")), ns_(p.str("namespace")) {
     if (path_.empty()) throw sf::ParamError("path", "must not be empty");
+    if (const std::string why = sf::ros2::namespace_error(ns_); !why.empty()) throw sf::ParamError("namespace", why);
     inputs_ = {"*"};
     opts_.compression = p.str("compression") == "none" ? "" : p.str("compression");
     opts_.chunk_bytes = static_cast<size_t>(p.integer("chunk_kib")) * 1024;
     chunk_ns_ = static_cast<int64_t>(p.num("chunk_s") * 1e9);
-    const double r = p.num("state_rate_hz");
-    state_period_ns_ = r > 0 ? static_cast<int64_t>(1e9 / r) : 0;
+    rate_ = sf::ros2::Rate::of_hz(p.num("state_rate_hz"));
     max_bytes_ = static_cast<uint64_t>(p.num("max_file_mb") * 1e6);
     max_ns_ = static_cast<int64_t>(p.num("max_file_s") * 1e9);
   }
 
   void bind(const sf_binding& b) override {
-    namespace ch = sf::channels;
     Node::bind(b);
     sf::rec::header_from_binding(b, calibration_, header_, cols_, &robot_);
-    auto col_of = [&](const std::string& n) -> int32_t {
+    // The arm's topics, when the run has every channel they are made of.
+    arm_.reset();
+    arm_cols_.clear();
+    auto arm = std::make_unique<sf::ros2::ArmMessages>(robot_, b.robot_yaml ? b.robot_yaml : "", ns_);
+    std::string missing;
+    for (const auto& n : arm->inputs()) {
+      int32_t col = -1;
       for (uint32_t i = 0; i < b.n_visible; ++i)
-        if (n == b.visible_names[i]) return b.visible_cols[i];
-      return -1;
-    };
-    auto group = [&](const std::vector<std::string>& names, Group& g) {
-      g = Group{};
-      for (const auto& n : names)
-        if (col_of(n) < 0) return;
-      g.names = names;
-      for (const auto& n : names) g.cols.push_back(col_of(n));
-    };
-    group(ch::eecp_outputs(), eecp_);
-    group(tip_names_, tips_);
+        if (n == b.visible_names[i]) col = b.visible_cols[i];
+      if (col < 0 && missing.empty()) missing = n;
+      arm_cols_.push_back(col);
+    }
+    if (missing.empty()) {
+      arm_ = std::move(arm);
+    } else if (missing != arm->inputs().front()) {
+      // Some of the estimate, not all: say why its topics are not written.
+      std::fprintf(stderr, "mcap sink: no ee_pose, tf or markers in '%s': its input has no channel '%s'\n",
+                   path_.c_str(), missing.c_str());
+    }
   }
 
   void start() override {
@@ -94,18 +95,20 @@ class McapSink : public sf::Node {
     try {
       const int64_t now = sf::mono_ns();
       if ((max_bytes_ && w_->writer().bytes() >= max_bytes_) || (max_ns_ && now - file_start_ns_ >= max_ns_)) {
-        w_->close();
+        close_file();
         ++file_index_;
         open_file();
       }
       sf::rec::from_block(b, binding_, cols_, d_);
       w_->write(d_);
-      const uint64_t pub = static_cast<uint64_t>(now + epoch_ns_);
-      for (uint32_t i = 0; i < b.n; ++i) {
-        if (state_period_ns_ && b.t_ns[i] < next_state_ns_) continue;
-        next_state_ns_ = b.t_ns[i] + state_period_ns_;
-        write_state(eecp_, b, i, d_.flags[i], pub);
-        write_state(tips_, b, i, d_.flags[i], pub);
+      if (arm_) {
+        const uint64_t pub = static_cast<uint64_t>(now + header_.mono_to_epoch_ns);
+        v_.resize(arm_cols_.size());
+        for (uint32_t i = 0; i < b.n; ++i) {
+          if (!rate_.due(b.t_ns[i])) continue;
+          for (size_t k = 0; k < v_.size(); ++k) v_[k] = sf::column(b, arm_cols_[k])[i];
+          bag_->scan(v_.data(), b.t_ns[i] + header_.mono_to_epoch_ns, pub);
+        }
       }
       if (now - last_stats_ns_ >= 1'000'000'000) {
         write_stats(now);
@@ -127,19 +130,9 @@ class McapSink : public sf::Node {
       w_->writer().flush_chunk();
     }
   }
-  void stop() override {
-    if (w_) w_->close();
-    w_.reset();
-  }
+  void stop() override { close_file(); }
 
  private:
-  struct Group {
-    std::vector<std::string> names;
-    std::vector<int32_t> cols;
-    uint16_t channel = 0;
-    uint32_t sequence = 0;
-  };
-
   std::string file_name() const {
     if (!max_bytes_ && !max_ns_) return path_;
     const size_t dot = path_.rfind('.');
@@ -150,90 +143,49 @@ class McapSink : public sf::Node {
     return ext ? path_.substr(0, dot) + n + path_.substr(dot) : path_ + n;
   }
 
-  static std::string state_schema(const std::string& title, const std::vector<std::string>& names) {
-    std::string p =
-        "\"seq\":{\"type\":\"integer\"},\"t\":{\"type\":\"number\",\"description\":\"acquisition time, s\"},"
-        "\"flags\":{\"type\":\"integer\"}";
-    for (const auto& n : names) {
-      p += ',';
-      sf::append_json_string(p, n);
-      p += ":{\"type\":[\"number\",\"string\"]}";
-    }
-    return "{\"title\":\"" + title + "\",\"type\":\"object\",\"properties\":{" + p + "}}";
-  }
-
   void open_file() {
-    epoch_ns_ = epoch_offset_ns();
-    w_ = std::make_unique<sf::mcap::ScanWriter>(file_name(), header_, opts_, epoch_ns_);
-    auto& w = w_->writer();
-    if (!eecp_.names.empty())
-      eecp_.channel = w.add_channel(
-          w.add_schema("strainflow.EecpState", "jsonschema", state_schema("strainflow.EecpState", eecp_.names)),
-          "/eecp", "json");
-    if (!tips_.names.empty())
-      tips_.channel = w.add_channel(
-          w.add_schema("strainflow.LinkTips", "jsonschema", state_schema("strainflow.LinkTips", tips_.names)), "/tips",
-          "json");
-    stats_channel_ = w.add_channel(
-        w.add_schema("strainflow.NodeStats", "jsonschema",
-                     "{\"title\":\"strainflow.NodeStats\",\"type\":\"object\",\"properties\":{\"elapsed_s\":{\"type\":"
-                     "\"number\"},\"nodes\":{\"type\":\"array\"}}}"),
-        "/stats", "json");
+    header_.mono_to_epoch_ns = sf::rec::measure_epoch_offset_ns();
+    const std::string name = file_name();
+    sf::mcap::BagOptions bag;
+    bag.ns = ns_;
+    w_ = std::make_unique<sf::mcap::ScanWriter>(name, header_, opts_, bag);
+    bag_ = std::make_unique<sf::ros2::ArmBag>(*w_, arm_.get(), ns_, true);
     file_start_ns_ = chunk_opened_ns_ = sf::mono_ns();
-    eecp_.sequence = tips_.sequence = stats_sequence_ = 0;
   }
 
-  void write_state(Group& g, const sf_block& b, uint32_t i, uint32_t flags, uint64_t pub) {
-    if (g.names.empty()) return;
-    std::string o = "{\"seq\":";
-    char buf[24];
-    o.append(buf, std::to_chars(buf, buf + sizeof buf, b.seq[i]).ptr);
-    o += ",\"t\":";
-    put_number(o, static_cast<double>(b.t_ns[i]) * 1e-9);
-    o += ",\"flags\":";
-    o.append(buf, std::to_chars(buf, buf + sizeof buf, flags).ptr);
-    for (size_t k = 0; k < g.names.size(); ++k) {
-      o += ',';
-      sf::append_json_string(o, g.names[k]);
-      o += ':';
-      put_number(o, sf::column(b, g.cols[k])[i]);
-    }
-    o += '}';
-    const int64_t t = b.t_ns[i] + epoch_ns_;
-    w_->writer().write(g.channel, g.sequence++, t > 0 ? static_cast<uint64_t>(t) : 0, pub, o.data(), o.size());
+  void close_file() {
+    bag_.reset();
+    if (w_) w_->close();
+    w_.reset();
   }
 
   void write_stats(int64_t now) {
     sf_run_stats run;
-    std::vector<sf_node_stats> nodes;
-    if (!sf::run_stats(binding_, run, nodes)) return;
-    std::string o = "{\"elapsed_s\":";
-    put_number(o, run.elapsed_s);
-    o += ",\"nodes\":";
-    sf::append_node_stats_json(o, nodes.data(), nodes.size());
-    o += '}';
-    const uint64_t t = static_cast<uint64_t>(now + epoch_ns_);
-    w_->writer().write(stats_channel_, stats_sequence_++, t, t, o.data(), o.size());
+    if (!sf::run_stats(binding_, run, nodes_)) return;
+    bag_->diagnostics(nodes_, now + header_.mono_to_epoch_ns);
   }
 
-  sf_robot robot_;  // valid until destroy(): for the joints' units
-  std::string path_, calibration_;
-  std::vector<std::string> tip_names_;  // every flexible link's tips, the robot's order
+  sf_robot robot_;  // valid until destroy(): for the joints' units and the arm's topics
+  std::string path_, calibration_, ns_;
   sf::mcap::WriterOptions opts_;
-  int64_t chunk_ns_ = 1'000'000'000, state_period_ns_ = 10'000'000, max_ns_ = 0;
+  int64_t chunk_ns_ = 1'000'000'000, max_ns_ = 0;
+  sf::ros2::Rate rate_;
   uint64_t max_bytes_ = 0;
   unsigned file_index_ = 0;
   sf::rec::Header header_;
-  std::vector<int32_t> cols_;
-  Group eecp_, tips_;
-  uint16_t stats_channel_ = 0;
-  uint32_t stats_sequence_ = 0;
-  int64_t epoch_ns_ = 0, file_start_ns_ = 0, chunk_opened_ns_ = 0, last_stats_ns_ = 0, next_state_ns_ = INT64_MIN;
+  std::vector<int32_t> cols_, arm_cols_;
+  std::unique_ptr<sf::ros2::ArmMessages> arm_;  // null: the run has no estimate
+  std::vector<double> v_;
+  std::vector<sf_node_stats> nodes_;
+  int64_t file_start_ns_ = 0, chunk_opened_ns_ = 0, last_stats_ns_ = 0;
   std::unique_ptr<sf::mcap::ScanWriter> w_;
+  std::unique_ptr<sf::ros2::ArmBag> bag_;
   sf::rec::BlockData d_;
 };
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(McapSink, SF_KIND_SINK, "mcap", "1.0", "sink",
-                  "records the run to MCAP (chunked, indexed, zstd/lz4): raw scans, EECP, tips, statistics", kParams)
+STRAINFLOW_PLUGIN(
+    McapSink, SF_KIND_SINK, "mcap", "1.0", "sink",
+    "records the run to MCAP, a ROS 2 bag (chunked, indexed, zstd/lz4): raw scans, the arm's ROS 2 topics, diagnostics",
+    kParams)

@@ -15,6 +15,7 @@
 #include <dds/dds.h>
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
+#include <strainflow/recording.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -82,7 +83,7 @@ class Ros2Joints : public sf::Node {
   }
 
   void start() override {
-    to_epoch_ns_ = epoch_ ? sf::ros2::mono_to_epoch_ns() : 0;
+    to_epoch_ns_ = epoch_ ? sf::rec::measure_epoch_offset_ns() : 0;
     t_.assign(kHistory, 0);
     v_.assign(kHistory * joint_names_.size(), 0.0);
     head_ = count_ = 0;

@@ -6,8 +6,6 @@
 #include <dds/dds.h>
 #include <strainflow/abi.h>
 
-#include <ctime>
-
 #include <array>
 #include <cstdio>
 #include <string>
@@ -52,15 +50,6 @@ inline dds_qos_t* ros2_qos(bool reliable, int32_t depth, double max_block_ms) {
   const dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(q, 1, &rep);
   return q;
-}
-
-// ns to add to CLOCK_MONOTONIC (acquisition times) for the Unix epoch
-// (ROS time), measured now.
-inline int64_t mono_to_epoch_ns() {
-  timespec rt, mt;
-  clock_gettime(CLOCK_REALTIME, &rt);
-  clock_gettime(CLOCK_MONOTONIC, &mt);
-  return (int64_t{rt.tv_sec} - mt.tv_sec) * 1'000'000'000 + (rt.tv_nsec - mt.tv_nsec);
 }
 
 // One node's diagnostic_msgs/DiagnosticStatus. The strings live here; the

@@ -80,14 +80,19 @@ const std::vector<Command>& commands() {
        {"--domain", "--partition", "--timeout", "--help"},
        sf::cmd_monitor},
       {"convert",
-       "strainflow convert [--salvage] [--compression zstd|lz4|none] IN OUT",
+       "strainflow convert [--salvage] [--compression zstd|lz4|none] [--robot FILE] [--state-rate HZ] [--scans-only]\n"
+       "                   IN OUT",
        "Between a .sfrec recording, an .mcap file, an HDF5 file (.h5) and a Scan CSV (.csv), each way,\n"
        "by OUT's extension; "
        "an .mcap to an .mcap rewrites it with its summary (a file left by a killed run). IN is known by\n"
        "its content. OUT is written whole (through a temporary file) or not at all, and may not be IN.\n"
        "A damaged recording is an error naming the block; --salvage skips damaged .sfrec blocks and\n"
-       "reports the sequence numbers lost. --compression: MCAP chunks (default zstd).",
-       {"--salvage", "--compression", "--help"},
+       "reports the sequence numbers lost. --compression: MCAP chunks (default zstd).\n"
+       "An .mcap is a ROS 2 bag: from a recording that holds the estimate, the arm's topics too (ee_pose,\n"
+       "tf, joint_states, arm_markers, at most --state-rate scans/s, default 100, 0 every scan), made\n"
+       "with the recording's robot; --robot FILE gives it when the recording's names a URDF it does not\n"
+       "carry (the file must be the one recorded with). --scans-only writes the scans alone.",
+       {"--salvage", "--compression", "--robot", "--state-rate", "--scans-only", "--help"},
        sf::cmd_convert},
       {"calibrate",
        "strainflow calibrate --robot ROBOT --recording REC --references CSV [--fit GROUPS] [--chain "

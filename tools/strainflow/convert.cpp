@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -25,6 +26,9 @@
 
 #include "cli.hpp"
 #include "files.hpp"
+#include "robot.hpp"
+#include "robot_abi.hpp"
+#include "ros2_bag.hpp"
 
 namespace sf {
 
@@ -92,12 +96,39 @@ class RecSink : public BlockSink {
   rec::Writer w_;
 };
 
+// The arm a recording's estimate belongs to, for its ROS 2 topics.
+struct ArmSource {
+  std::shared_ptr<const RobotAbi> robot;  // null: no topics
+  double rate_hz = 100;
+};
+
 class McapSink : public BlockSink {
  public:
-  McapSink(const std::string& out, const rec::Header& h, const std::string& compression)
-      : w_(out, h, options(compression), 0) {}
-  void write(const rec::BlockData& b) override { w_.write(b); }
-  void close() override { w_.close(); }
+  McapSink(const std::string& tmp, const std::string& out, const rec::Header& h, const std::string& compression,
+           const ArmSource& arm)
+      : h_(h), w_(tmp, h, options(compression), bag_options(out)), rate_(ros2::Rate::of_hz(arm.rate_hz)) {
+    if (arm.robot) {
+      arm_ = std::make_unique<ros2::ArmMessages>(arm.robot->robot(), h.robot, "strainflow");
+      for (const auto& n : arm_->inputs())
+        cols_.push_back(static_cast<size_t>(std::find(h.channels.begin(), h.channels.end(), n) - h.channels.begin()));
+    }
+    bag_ = std::make_unique<ros2::ArmBag>(w_, arm_.get(), "strainflow", false);
+  }
+  void write(const rec::BlockData& b) override {
+    w_.write(b);
+    if (!arm_) return;
+    const uint64_t now = epoch_now_ns();
+    v_.resize(cols_.size());
+    for (uint32_t i = 0; i < b.n; ++i) {
+      if (!rate_.due(b.t_ns[i])) continue;
+      for (size_t k = 0; k < cols_.size(); ++k) v_[k] = b.samples[static_cast<size_t>(i) * b.channels + cols_[k]];
+      bag_->scan(v_.data(), b.t_ns[i] + h_.mono_to_epoch_ns, now);
+    }
+  }
+  void close() override {
+    bag_.reset();
+    w_.close();
+  }
 
  private:
   static mcap::WriterOptions options(const std::string& c) {
@@ -105,7 +136,23 @@ class McapSink : public BlockSink {
     o.compression = c;
     return o;
   }
+  static mcap::BagOptions bag_options(const std::string& out) {
+    mcap::BagOptions o;
+    o.file_name = out.substr(out.rfind('/') + 1);
+    return o;
+  }
+  static uint64_t epoch_now_ns() {
+    return static_cast<uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count());
+  }
+  rec::Header h_;
   mcap::ScanWriter w_;
+  ros2::Rate rate_;
+  std::unique_ptr<ros2::ArmMessages> arm_;
+  std::unique_ptr<ros2::ArmBag> bag_;
+  std::vector<size_t> cols_;
+  std::vector<double> v_;
 };
 
 class H5Sink : public BlockSink {
@@ -136,11 +183,64 @@ uint64_t copy(rec::BlockSource& src, BlockSink& dst) {
   return scans;
 }
 
+// A refusal before anything is written (exit 2).
+struct Refusal : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The robot of a recording that holds the estimate (its EECP channels),
+// for the arm's topics: `robot_file`'s, which must be the one recorded
+// with, or the recording's own robot file read back. Null: no estimate.
+std::shared_ptr<const RobotAbi> recorded_arm(const std::string& in, const rec::Header& h,
+                                             const std::string& robot_file) {
+  const std::string x = channels::eecp_outputs().front();
+  if (std::find(h.channels.begin(), h.channels.end(), x) == h.channels.end()) return nullptr;
+  const std::string what = "'" + in + "' holds the estimate (channel '" + x + "')";
+  std::shared_ptr<const RobotAbi> r;
+  std::string text;
+  if (!robot_file.empty()) {
+    try {
+      r = std::make_shared<const RobotAbi>(load_robot_model(robot_file, &text), robot_file);
+    } catch (const std::exception& e) {
+      throw Refusal(std::string("--robot: ") + e.what());
+    }
+    if (!h.robot.empty() && text != h.robot)
+      throw Refusal("--robot '" + robot_file + "' is not the robot " + what +
+                    " was recorded with (its text, or its URDF's sha256, differ)");
+  } else if (h.robot.empty()) {
+    throw Refusal(what + " but no robot file: give --robot FILE for the arm's ROS 2 topics, or --scans-only");
+  } else {
+    // The recording's own robot file, read back from a folder of its own.
+    char dir[] = "/tmp/strainflow-convert-XXXXXX";
+    if (!::mkdtemp(dir)) throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
+    const std::string file = std::string(dir) + "/robot.yaml";
+    { std::ofstream(file, std::ios::binary) << h.robot; }
+    try {
+      r = std::make_shared<const RobotAbi>(load_robot_model(file), "the robot file of '" + in + "'");
+    } catch (const std::exception& e) {
+      std::remove(file.c_str());
+      ::rmdir(dir);
+      throw Refusal(what + "; its robot file does not read on its own (" + e.what() +
+                    "): give --robot FILE, the robot file it was recorded with, or --scans-only");
+    }
+    std::remove(file.c_str());
+    ::rmdir(dir);
+  }
+  // The arm's topics need every channel they are made of.
+  const ros2::ArmMessages arm(r->robot(), h.robot.empty() ? text : h.robot, "strainflow");
+  for (const auto& n : arm.inputs())
+    if (std::find(h.channels.begin(), h.channels.end(), n) == h.channels.end())
+      throw Refusal(what + " but not its channel '" + n +
+                    "', which the arm's topics need: --scans-only writes the scans");
+  return r;
+}
+
 }  // namespace
 
 int cmd_convert(int argc, char** argv) {
-  bool salvage = false;
-  std::string compression = "zstd";
+  bool salvage = false, scans_only = false;
+  std::string compression = "zstd", robot_file;
+  double rate_hz = 100;
   std::vector<std::string> files;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -151,6 +251,18 @@ int cmd_convert(int argc, char** argv) {
       compression = argv[++i];
       if (compression != "zstd" && compression != "lz4" && compression != "none")
         return cli::usage_error("convert", "--compression: expected zstd, lz4 or none, found '" + compression + "'");
+    } else if (a == "--robot") {
+      if (i + 1 >= argc) return cli::usage_error("convert", "--robot needs a robot file");
+      robot_file = argv[++i];
+    } else if (a == "--state-rate") {
+      if (i + 1 >= argc) return cli::usage_error("convert", "--state-rate needs scans per second");
+      const std::string v = argv[++i];
+      const char* end = v.data() + v.size();
+      const auto r = std::from_chars(v.data(), end, rate_hz);
+      if (v.empty() || r.ec != std::errc() || r.ptr != end || !(rate_hz >= 0 && rate_hz <= 1e9))
+        return cli::usage_error("convert", "--state-rate: expected scans per second from 0 to 1e9, found '" + v + "'");
+    } else if (a == "--scans-only") {
+      scans_only = true;
     } else if (a.size() > 1 && a[0] == '-') {
       return cli::usage_error("convert", cli::unknown_option("convert", a));
     } else {
@@ -161,8 +273,9 @@ int cmd_convert(int argc, char** argv) {
     return cli::usage_error("convert",
                             files.size() < 2 ? "expected IN and OUT" : "unexpected argument '" + files[2] + "'");
   const std::string in = files[0], out = files[1];
-  if (const std::string why = output_refusal({{"IN", in, false}, {"OUT", out, true}}); !why.empty())
-    return cli::usage_error("convert", why);
+  std::vector<FileUse> checked = {{"IN", in, false}, {"OUT", out, true}};
+  if (!robot_file.empty()) checked.push_back({"--robot", robot_file, false});
+  if (const std::string why = output_refusal(checked); !why.empty()) return cli::usage_error("convert", why);
   const bool from_h5 = h5::Reader::is_hdf5(in);
   const bool from_recording = from_h5 || mcap::is_recording(in);
   if (!from_recording && !ends_with(in, ".csv")) {
@@ -184,10 +297,19 @@ int cmd_convert(int argc, char** argv) {
     {
       std::unique_ptr<rec::BlockSource> src;
       src = open_scans(in, salvage);
+      ArmSource arm;
+      arm.rate_hz = rate_hz;
+      if (to_mcap && !scans_only) arm.robot = recorded_arm(in, src->header(), robot_file);
+      if (to_mcap && src->header().mono_to_epoch_ns == 0)
+        std::fprintf(stderr,
+                     "strainflow convert: '%s' keeps no clock offset (written before strainflow kept one): log times "
+                     "are the acquisition clock's, not the Unix epoch\n",
+                     in.c_str());
       std::unique_ptr<BlockSink> dst;
       if (to_csv) dst = std::make_unique<CsvSink>(tmp, src->header());
       if (to_rec) dst = std::make_unique<RecSink>(tmp, src->header());
-      if (to_mcap) dst = std::make_unique<McapSink>(tmp, src->header(), compression == "none" ? "" : compression);
+      if (to_mcap)
+        dst = std::make_unique<McapSink>(tmp, out, src->header(), compression == "none" ? "" : compression, arm);
       if (to_h5) dst = std::make_unique<H5Sink>(tmp, src->header());
       n = copy(*src, *dst);
     }
@@ -196,6 +318,9 @@ int cmd_convert(int argc, char** argv) {
     std::fprintf(stderr, "strainflow convert: %s -> %s: %llu scans\n", in.c_str(), out.c_str(),
                  static_cast<unsigned long long>(n));
     return cli::kExitCompleted;
+  } catch (const Refusal& e) {
+    std::remove(tmp.c_str());
+    return cli::usage_error("convert", e.what());
   } catch (const std::exception& e) {
     std::remove(tmp.c_str());
     std::fprintf(stderr, "strainflow convert: %s\n", e.what());

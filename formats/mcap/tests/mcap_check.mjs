@@ -6,20 +6,30 @@
 // parses the ros2msg schema, @foxglove/rosmsg2-serialization reads CDR).
 //
 //   node mcap_check.mjs FILE.mcap [--stream-only] [--expect-scans N] [--dump-scans OUT.json]
+//                       [--dump-topics OUT.json] [--bag-info]
 //
-// Prints one JSON line: per topic the message count, and for /scans the
-// sequence numbers' first, last and count. Exit 1 with the reason on any
-// disagreement: the indexed reader and the stream reader must find the same
-// messages, the statistics and chunk indexes must agree with the data, and
-// every schema must parse (JSON schemas as JSON, ros2msg by rosmsg).
-// --dump-scans writes what this reader decoded of /scans: channels, seq,
-// t_ns (as strings), flags and the samples, scan-major.
+// Prints one JSON line: per topic the message count, and for the scans
+// (the ScanBlock channel, or a JSON-layout /scans) the sequence numbers'
+// first, last and count. Exit 1 with the reason on any disagreement: the
+// indexed reader and the stream reader must find the same messages, the
+// statistics and chunk indexes must agree with the data, every schema must
+// parse (JSON schemas as JSON, ros2msg by rosmsg) and every CDR message of
+// every topic decode by its schema. A file of profile ros2 must be a ROS 2
+// bag: every channel CDR with offered_qos_profiles, and its rosbag2
+// metadata (parsed by yaml) must list every topic with its type and count.
+// --dump-scans writes what this reader decoded of the scans: channels,
+// seq, t_ns (as strings), flags and the samples, scan-major.
+// --dump-topics writes every other topic's decoded messages:
+// {topic: [{log_time, message}]} (integers as numbers).
+// --bag-info prints, instead of the JSON line, what `ros2 bag info` shows,
+// from this reader's own count of the file.
 import fs from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parse as parseMsg } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
 import { decompress as zstdDecompress } from "fzstd";
 import lz4 from "lz4js";
+import YAML from "yaml";
 
 const [file, ...flags] = process.argv.slice(2);
 const streamOnly = flags.includes("--stream-only");
@@ -27,6 +37,9 @@ const expectAt = flags.indexOf("--expect-scans");
 const expectScans = expectAt >= 0 ? Number(flags[expectAt + 1]) : undefined;
 const dumpAt = flags.indexOf("--dump-scans");
 const dumpPath = dumpAt >= 0 ? flags[dumpAt + 1] : undefined;
+const topicsAt = flags.indexOf("--dump-topics");
+const topicsPath = topicsAt >= 0 ? flags[topicsAt + 1] : undefined;
+const bagInfo = flags.includes("--bag-info");
 const fail = (m) => { console.error(`FAIL: ${file}: ${m}`); process.exit(1); };
 const decompressHandlers = {
   zstd: (buf, size) => zstdDecompress(buf, new Uint8Array(Number(size))),
@@ -38,7 +51,9 @@ const decoder = new TextDecoder();
 // A schema as its encoding says: a JSON schema parses as JSON, a ros2msg
 // one by rosmsg (and gives the CDR reader of its messages).
 const readers = new Map();  // schema id -> MessageReader
+const schemaNames = new Map();  // schema id -> name
 function checkSchema(sc) {
+  schemaNames.set(sc.id, sc.name);
   if (sc.encoding === "jsonschema") return JSON.parse(decoder.decode(sc.data));
   if (sc.encoding !== "ros2msg") fail(`schema ${sc.name}: encoding ${sc.encoding}`);
   try {
@@ -72,14 +87,33 @@ function scanBlock(m, ch) {
     channels: b.channels, samples: Array.from(b.samples) };
 }
 
+// The scans' channel: the ScanBlock schema's, or the JSON layout's /scans.
+const isScans = (ch) => schemaNames.get(ch.schemaId) === "strainflow_msgs/msg/ScanBlock" ||
+  (ch.topic === "/scans" && ch.messageEncoding === "json");
+// Integers as numbers (int64 fields decode as BigInt), typed arrays as arrays.
+const plain = (v) => JSON.parse(JSON.stringify(v, (k, x) =>
+  typeof x === "bigint" ? Number(x) : ArrayBuffer.isView(x) ? Array.from(x) : x));
+
 function summarise(messages, channels) {
   const topics = {};
   let seqs = [];
   const dump = { channels: null, seq: [], t_ns: [], flags: [], samples: [] };
+  const decoded = {};
   for (const m of messages) {
-    const topic = channels.get(m.channelId).topic;
+    const ch = channels.get(m.channelId);
+    const topic = ch.topic;
     topics[topic] = (topics[topic] || 0) + 1;
-    if (topic === "/scans") {
+    if (!isScans(ch) && ch.messageEncoding === "cdr") {
+      if (!readers.has(ch.schemaId)) fail(`${topic}: CDR without a ros2msg schema`);
+      let msg;
+      try {
+        msg = readers.get(ch.schemaId).readMessage(m.data);
+      } catch (e) {
+        fail(`${topic} message ${m.sequence}: rosmsg2-serialization: ${e.message}`);
+      }
+      if (topicsPath) (decoded[topic] = decoded[topic] || []).push({ log_time: Number(m.logTime), message: plain(msg) });
+    }
+    if (isScans(ch)) {
       const b = scanBlock(m, channels.get(m.channelId));
       if (dump.channels && String(dump.channels) !== String(b.channels)) fail("/scans messages of different channels");
       dump.channels = b.channels;
@@ -88,6 +122,7 @@ function summarise(messages, channels) {
     }
   }
   if (dumpPath) fs.writeFileSync(dumpPath, JSON.stringify(dump));
+  if (topicsPath) fs.writeFileSync(topicsPath, JSON.stringify(decoded));
   let gaps = 0;
   for (let i = 1; i < seqs.length; i++) {
     if (seqs[i] <= seqs[i - 1]) fail(`/scans seq ${seqs[i]} after ${seqs[i - 1]}`);
@@ -161,7 +196,56 @@ for (const topic of Object.keys(s.topics)) {
   if (n !== s.topics[topic]) fail(`topic ${topic}: ${n} by the index, ${s.topics[topic]} in the data`);
 }
 const md = [];
-for await (const m of reader.readMetadata()) md.push(m.name);
+let bag;
+for await (const m of reader.readMetadata()) {
+  md.push(m.name);
+  if (m.name === "rosbag2")
+    bag = YAML.parse(m.metadata.get("serialized_metadata"), { intAsBigInt: true }).rosbag2_bagfile_information;
+}
+// A ROS 2 bag, as rosbag2 reads one.
+if (reader.header.profile === "ros2") {
+  for (const ch of reader.channelsById.values()) {
+    if (ch.messageEncoding !== "cdr") fail(`profile ros2, channel ${ch.topic} in ${ch.messageEncoding}`);
+    const q = ch.metadata.get("offered_qos_profiles");
+    if (!q) fail(`profile ros2, channel ${ch.topic} without offered_qos_profiles`);
+    const p = YAML.parse(q);
+    if (!Array.isArray(p) || p.length !== 1 || p[0].history !== 1 || !(p[0].depth > 0) || p[0].durability !== 2 ||
+        ![1, 2].includes(p[0].reliability))
+      fail(`${ch.topic}: offered_qos_profiles ${q}`);
+  }
+  if (!bag) fail("profile ros2 without the metadata rosbag2");
+  if (bag.storage_identifier !== "mcap" || Number(bag.message_count) !== streamed.length)
+    fail(`rosbag2 metadata: storage ${bag.storage_identifier}, ${bag.message_count} messages (the file has ${streamed.length})`);
+  const listed = new Map(bag.topics_with_message_count.map((t) => [t.topic_metadata.name, t]));
+  for (const ch of reader.channelsById.values()) {
+    const t = listed.get(ch.topic);
+    if (!t || t.topic_metadata.type !== schemaNames.get(ch.schemaId) || t.topic_metadata.serialization_format !== "cdr" ||
+        Number(t.message_count) !== (s.topics[ch.topic] || 0) || t.topic_metadata.offered_qos_profiles !== ch.metadata.get("offered_qos_profiles"))
+      fail(`rosbag2 metadata: topic ${ch.topic} not as the file has it: ${JSON.stringify(t)}`);
+  }
+  if (listed.size !== reader.channelsById.size) fail("rosbag2 metadata lists topics the file has not");
+  if (streamed.length && (BigInt(bag.starting_time.nanoseconds_since_epoch) !== minT ||
+      BigInt(bag.duration.nanoseconds) !== maxT - minT)) fail("rosbag2 metadata: start or duration not the messages'");
+}
+if (bagInfo) {
+  // `ros2 bag info`'s layout, from this reader's own count.
+  const sec = (ns) => (Number(ns) / 1e9).toFixed(9);
+  const date = (ns) => new Date(Number(ns / 1000000n)).toUTCString();
+  const lines = [
+    `Files:             ${file.split("/").pop()}`,
+    `Bag size:          ${(bytes.length / 1048576).toFixed(1)} MiB`,
+    `Storage id:        mcap`,
+    `Duration:          ${sec(maxT - minT)}s`,
+    `Start:             ${date(minT)} (${sec(minT)})`,
+    `End:               ${date(maxT)} (${sec(maxT)})`,
+    `Messages:          ${streamed.length}`,
+  ];
+  const chans = [...reader.channelsById.values()].sort((a, b) => a.topic.localeCompare(b.topic));
+  chans.forEach((ch, i) => lines.push(`${i ? "                   " : "Topic information: "}Topic: ${ch.topic} | ` +
+    `Type: ${schemaNames.get(ch.schemaId)} | Count: ${s.topics[ch.topic] || 0} | Serialization Format: ${ch.messageEncoding}`));
+  console.log(lines.join("\n"));
+  process.exit(0);
+}
 const att = [];
 for await (const a of reader.readAttachments({ validateCrcs: true })) att.push(a.name);
 s.metadata = md;

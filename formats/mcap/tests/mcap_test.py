@@ -77,13 +77,13 @@ for f in ["raw.mcap", "raw4.mcap", "est.mcap"]:
     s = check(w(f), "--expect-scans", "10000")
     if s["first"] != 0 or s["last"] != 9999 or s["gaps"]:
         fail(f"{f}: scans {s['first']}..{s['last']} with {s['gaps']} missing")
-    if s["metadata"] != ["strainflow"] or sorted(s["attachments"]) != ["graph.yaml", "robot.yaml"]:
+    if s["metadata"] != ["strainflow", "rosbag2"] or sorted(s["attachments"]) != ["graph.yaml", "robot.yaml"]:
         fail(f"{f}: metadata {s['metadata']}, attachments {s['attachments']}")
     if f == "raw.mcap" and s["chunks"] < 2:
         fail("raw.mcap: expected several chunks at chunk_kib 256")
 est = check(w("est.mcap"))
-if est["topics"].get("/eecp") != 10000 or est["topics"].get("/tips") != 10000:
-    fail(f"est.mcap: /eecp and /tips one message per scan with state_rate_hz 0: {est['topics']}")
+if est["topics"].get("/strainflow/ee_pose") != 10000 or est["topics"].get("/tf") != 10000:
+    fail(f"est.mcap: ee_pose and tf one message per scan with state_rate_hz 0: {est['topics']}")
 print(f"independent reader: raw {check(w('raw.mcap'))['chunks']} chunks (zstd), lz4, uncompressed: every scan, "
       f"indexes and statistics agree; est.mcap topics {est['topics']}")
 
@@ -108,8 +108,8 @@ print("byte for byte: .sfrec -> CSV = .mcap -> CSV = .sfrec -> .mcap -> CSV = re
 # The scans in CDR, as Foxglove's ROS 2 libraries decode them: every value
 # the recording's (its Scan CSV, shortest round-trip text) to the bit.
 s = check(w("raw.mcap"), "--dump-scans", w("raw_dump.json"))
-if s["encodings"].get("/scans") != "cdr":
-    fail(f"raw.mcap: /scans in {s['encodings'].get('/scans')}, expected cdr")
+if s["encodings"].get("/strainflow/scans") != "cdr":
+    fail(f"raw.mcap: /strainflow/scans in {s['encodings'].get('/strainflow/scans')}, expected cdr")
 dump = json.load(open(w("raw_dump.json")))
 lines = open(w("a.csv")).read().splitlines()
 head = lines[0].split(",")

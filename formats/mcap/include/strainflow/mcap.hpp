@@ -81,6 +81,13 @@ class Writer {
 
   uint64_t bytes() const { return pos_; }
   uint64_t messages() const { return message_count_; }
+  uint64_t first_time() const { return first_time_; }  // the messages' least and greatest log_time
+  uint64_t last_time() const { return last_time_; }
+  uint64_t channel_messages(uint16_t channel) const {
+    const auto it = channel_counts_.find(channel);
+    return it == channel_counts_.end() ? 0 : it->second;
+  }
+  bool closed() const { return closed_; }
   const std::string& path() const { return path_; }
 
  private:

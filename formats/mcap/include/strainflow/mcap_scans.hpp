@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
 // strainflow's scans in MCAP: what the mcap sink writes, convert and replay
 // read.
-//   /scans   one pipeline block per message, in CDR (ROS 2's wire form,
-//            message encoding "cdr") with the ros2msg schema
-//            strainflow_msgs/msg/ScanBlock (kScanMsg: seq, t_ns, flags,
-//            channels, samples): binary, so every double reads back to
-//            the bit. Files written before (JSON, {"n", "seq": [...],
-//            "t_ns": [...], "flags": [...], "values": {channel: [...]}})
-//            still read.
-//   /eecp, /tips, /stats  JSON (the mcap sink, when those channels are there)
+// The file is a ROS 2 bag (profile ros2, every message CDR with a ros2msg
+// schema, the metadata record rosbag2):
+//   /<ns>/scans  one pipeline block per message, strainflow_msgs/msg/
+//            ScanBlock (kScanMsg: seq, t_ns, flags, channels, samples):
+//            binary, so every double reads back to the bit. Files written
+//            before (JSON /scans, {"n", "seq": [...], "t_ns": [...],
+//            "flags": [...], "values": {channel: [...]}}, or CDR /scans
+//            with no namespace) still read: the scans are the channel of
+//            that schema, or the JSON /scans.
+//   the arm's topics (plugins/ros2/ros2_bag.hpp), when the run has them.
 // The recording's header travels as the metadata record "strainflow"
 // (channels, units, calibration, the clock offset) and the attachments
 // robot.yaml and graph.yaml. log_time is the acquisition time (the first
@@ -18,13 +20,14 @@
 #include <strainflow/mcap.hpp>
 #include <strainflow/recording.hpp>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace sf::mcap {
 
-inline constexpr const char* kScansTopic = "/scans";
+inline constexpr const char* kScansTopic = "/scans";  // the JSON layout's, and CDR's before namespaces
 inline constexpr const char* kHeaderMetadata = "strainflow";
 
 inline constexpr const char* kScanSchemaName = "strainflow_msgs/msg/ScanBlock";
@@ -37,23 +40,49 @@ std::string decode_block_cdr(const std::string& data, const std::vector<std::str
 // A /scans message of the JSON layout files were written in before CDR.
 std::string decode_block(const std::string& json, const std::vector<std::string>& channels, rec::BlockData& out);
 
-// Writes a recording's header and then its blocks as /scans; other
-// channels may be added with writer().
+// ROS 2's QoS profile as rosbag2 keeps it per topic (offered_qos_profiles,
+// a YAML list of one): keep last `depth`, reliable or best effort,
+// volatile, no deadline, lifespan or liveliness limits.
+std::string qos_profiles_yaml(bool reliable, int depth);
+
+// What makes the file a ROS 2 bag (profile ros2, the metadata rosbag2).
+struct BagOptions {
+  std::string ns = "strainflow";  // the topics' ROS 2 namespace: /<ns>/scans
+  std::string file_name;          // the file's name as the bag's metadata lists it ("": the path's last part)
+};
+
+// Writes a recording's header and then its blocks as /<ns>/scans; other
+// topics are added with add_topic(). log_time is the scans' acquisition
+// time on the Unix epoch when the header knows the clock's offset
+// (h.mono_to_epoch_ns), else the acquisition clock's own.
 class ScanWriter {
  public:
-  // mono_to_epoch_ns: added to each scan's t_ns for log_time (0 keeps it).
-  ScanWriter(const std::string& path, const rec::Header& h, WriterOptions opts, int64_t mono_to_epoch_ns);
+  ScanWriter(const std::string& path, const rec::Header& h, WriterOptions opts, BagOptions bag = {});
   void write(const rec::BlockData& b);  // throws naming the file
+  // A ROS 2 topic of messages in CDR: `type` (pkg/msg/Name), its ros2msg
+  // text (a schema once per type), the QoS it was offered with.
+  uint16_t add_topic(const std::string& topic, const std::string& type, const std::string& msg_text,
+                     const std::string& qos_yaml);
   Writer& writer() { return w_; }
-  void close() { w_.close(); }
+  const std::string& scans_topic() const { return scans_topic_; }
+  // The metadata rosbag2 (every topic, its type, QoS and count), then the
+  // summary and the footer.
+  void close();
 
  private:
+  struct Topic {
+    std::string name, type, qos;
+    uint16_t channel = 0;
+  };
   rec::Header h_;
   Writer w_;
+  BagOptions bag_;
   std::string buf_;  // a message's bytes, reused
+  std::string scans_topic_;
   uint16_t scans_ = 0;
   uint32_t sequence_ = 0;
-  int64_t offset_ns_ = 0;
+  std::vector<Topic> topics_;
+  std::map<std::string, uint16_t> schemas_;  // type -> schema id
 };
 
 // The /scans of an MCAP file, as a recording reads.
@@ -73,6 +102,8 @@ class ScanReader : public rec::BlockSource {
 
  private:
   bool read_header();  // until the metadata record; false if the file has none before its first /scans
+  bool is_scans(const Channel& c);
+  int scans_channel_ = -1;
   std::string path_;
   Reader r_;
   rec::Header h_;

@@ -1,0 +1,239 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+"""MCAP files as ROS 2 bags, read by Foxglove's own libraries (mcap_check.mjs:
+@mcap/core, @foxglove/rosmsg, @foxglove/rosmsg2-serialization, yaml), never
+by strainflow's reader.
+
+    bag_test.py STRAINFLOW CONFIGS WORKDIR NODE CHECK_SCRIPT
+
+For the paper's arm and for the planar arm of a URDF, one run writes an
+.mcap (the mcap sink, every scan's topics) and a .sfrec; then convert
+writes the .sfrec as an .mcap:
+- profile ros2, every channel CDR with its QoS, the rosbag2 metadata
+  listing every topic with its type and count (mcap_check.mjs);
+- every message of every topic decodes by its ros2msg schema;
+- ee_pose equals the recording's EECP (position to the bit, orientation the
+  quaternion of the rotation vector, worked out here), joint_states its
+  joint channels under the URDF's joint names, ee_deflection its deflection;
+- the tf tree, composed here from the pose's frame, lands on the EECP;
+  each marker's last point is its link's tip in tf;
+- log_time and stamps on the Unix epoch, within this run's wall time;
+- convert's topics are the sink's, message for message;
+- convert refuses (exit 2) a URDF arm's recording without --robot, a
+  --robot that is not the recording's, and a bad --state-rate.
+"""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+exe, configs, work, node, check_script = sys.argv[1:6]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+
+
+def fail(msg):
+    print("FAIL:", msg, file=sys.stderr)
+    sys.exit(1)
+
+
+def run(args, ok=(0,)):
+    p = subprocess.run(args, capture_output=True, text=True)
+    if p.returncode not in ok:
+        fail(f"{' '.join(args)}: exit {p.returncode}: {p.stdout} {p.stderr}")
+    return p
+
+
+def w(name):
+    return os.path.join(work, name)
+
+
+def check(path, *flags):
+    p = subprocess.run([node, check_script, path, *flags], capture_output=True, text=True)
+    if p.returncode != 0:
+        fail(f"independent reader: {p.stderr.strip()}")
+    return p.stdout
+
+
+def topics_of(path):
+    check(path, "--dump-topics", path + ".json")
+    return json.load(open(path + ".json"))
+
+
+def scan_csv(path):
+    lines = open(path).read().splitlines()
+    head = lines[0].split(",")
+    return [dict(zip(head, (float(v) for v in line.split(",")))) for line in lines[1:]]
+
+
+# Quaternions (x, y, z, w), by hand.
+def qmul(a, b):
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def qrot(q, v):
+    x, y, z, _ = qmul(qmul(q, (v[0], v[1], v[2], 0.0)), (-q[0], -q[1], -q[2], q[3]))
+    return (x, y, z)
+
+
+def q_of_rotation_vector(r):
+    a = math.sqrt(sum(c * c for c in r))
+    if a == 0:
+        return (0.0, 0.0, 0.0, 1.0)
+    s = math.sin(a / 2) / a
+    return (r[0] * s, r[1] * s, r[2] * s, math.cos(a / 2))
+
+
+def compose(transforms, start, end):
+    """The position of `end` in `start`, along the tree's edges."""
+    parent = {t["child_frame_id"]: t for t in transforms}
+    chain = []
+    f = end
+    while f != start:
+        if f not in parent:
+            fail(f"tf: no path from '{start}' to '{end}' (stuck at '{f}')")
+        chain.append(parent[f]["transform"])
+        f = parent[f]["header"]["frame_id"]
+    p = (0.0, 0.0, 0.0)
+    for t in chain:  # from the end up: p in the parent = R p + t
+        q = t["rotation"]
+        p = qrot((q["x"], q["y"], q["z"], q["w"]), p)
+        p = tuple(p[k] + t["translation"][c] for k, c in enumerate("xyz"))
+    return p
+
+
+def check_arm(name, topics, rows, ns, frame, joints, tips, t0, t1):
+    pose, defl, js = topics[f"/{ns}/ee_pose"], topics[f"/{ns}/ee_deflection"], topics[f"/{ns}/joint_states"]
+    tf, markers = topics["/tf"], topics[f"/{ns}/arm_markers"]
+    if not (len(pose) == len(defl) == len(js) == len(tf) == len(markers) == len(rows)):
+        fail(f"{name}: {len(pose)} poses, {len(tf)} tf, {len(markers)} markers for {len(rows)} scans")
+    worst_tf = worst_q = 0.0
+    for k, row in enumerate(rows):
+        m = pose[k]["message"]
+        st = m["header"]["stamp"]
+        stamp = st["sec"] * 10**9 + st["nanosec"]
+        if not (t0 <= stamp <= t1) or abs(pose[k]["log_time"] - stamp) > 1e3:  # JSON's double: within 1 us
+            fail(f"{name}: scan {k} stamped {stamp}, log_time {pose[k]['log_time']}: not this run's wall time")
+        if m["header"]["frame_id"] != frame:
+            fail(f"{name}: ee_pose in '{m['header']['frame_id']}', expected '{frame}'")
+        p = m["pose"]["position"]
+        if [p["x"], p["y"], p["z"]] != [row["x"], row["y"], row["z"]]:
+            fail(f"{name}: scan {k}: ee_pose {p}, the recording's EECP {row['x'], row['y'], row['z']}")
+        d = defl[k]["message"]["vector"]
+        if [d["x"], d["y"], d["z"]] != [row["dx"], row["dy"], row["dz"]]:
+            fail(f"{name}: scan {k}: ee_deflection {d}")
+        want = q_of_rotation_vector((row["rx"], row["ry"], row["rz"]))
+        o = m["pose"]["orientation"]
+        worst_q = max(worst_q, max(abs(o[c] - want[i]) for i, c in enumerate("xyzw")))
+        j = js[k]["message"]
+        if j["name"] != [n for n, _ in joints] or j["position"] != [row[c] for _, c in joints]:
+            fail(f"{name}: scan {k}: joint_states {j['name']} {j['position']}")
+        trs = tf[k]["message"]["transforms"]
+        e = compose(trs, frame, "eecp")
+        worst_tf = max(worst_tf, max(abs(e[i] - row[c]) for i, c in enumerate("xyz")))
+        by_child = {t["child_frame_id"]: t for t in trs}
+        for mk, (link, prefix) in zip(markers[k]["message"]["markers"], tips):
+            tip = by_child[link + "_tip"]
+            last = mk["points"][-1]
+            if mk["header"]["frame_id"] != link or tip["header"]["frame_id"] != link or \
+                    max(abs(last[c] - tip["transform"]["translation"][c]) for c in "xyz") > 1e-15:
+                fail(f"{name}: scan {k}: marker of {link} ends at {last}, its tip in tf is {tip['transform']}")
+            if tip["transform"]["translation"]["y"] != row[prefix + "_v"]:
+                fail(f"{name}: scan {k}: {link}_tip's y is not {prefix}_v")
+    if worst_q > 1e-15 or worst_tf > 1e-12:
+        fail(f"{name}: orientation off by {worst_q}, tf composes {worst_tf} m from the EECP")
+    print(f"{name}: {len(rows)} scans: ee_pose, ee_deflection and joint_states are the recording's; orientation the "
+          f"rotation vector's quaternion to {worst_q:.1e}; tf composes to the EECP to {worst_tf:.1e} m; markers end at "
+          "the tf tips")
+
+
+def same_topics(name, a, b):
+    """b's topics as a's, message for message, stamps aside (the mcap sink and
+    the record sink each measure the clock's offset at their own start)."""
+    if set(a) - set(b) != {"/diagnostics"} or set(b) - set(a):
+        fail(f"{name}: convert wrote topics {sorted(b)}, the sink {sorted(a)}")
+
+    def unstamped(v):
+        if isinstance(v, dict):
+            return {k: unstamped(x) for k, x in v.items() if k != "stamp"}
+        if isinstance(v, list):
+            return [unstamped(x) for x in v]
+        return v
+    for t in b:
+        if [unstamped(m["message"]) for m in a[t]] != [unstamped(m["message"]) for m in b[t]]:
+            fail(f"{name}: convert's {t} differs from the sink's")
+        skew = max(abs(a[t][k]["log_time"] - b[t][k]["log_time"]) for k in range(len(b[t])))
+        if skew > 50e6:
+            fail(f"{name}: convert's {t} log times are up to {skew} ns from the sink's")
+    print(f"{name}: convert's topics from the .sfrec equal the sink's message for message ({', '.join(sorted(b))})")
+
+
+def one_arm(name, robot, acquire, est, ns, frame, joints, tips):
+    g = w(name + ".yaml")
+    with open(g, "w") as f:
+        f.write(f"robot: {robot}\nnodes:\n  acquire: {acquire}\n{est}"
+                f"  bag: {{plugin: mcap, input: last, path: {w(name + '.mcap')}, state_rate_hz: 0, namespace: {ns}}}\n"
+                f"  rec: {{plugin: record, input: last, path: {w(name + '.sfrec')}}}\n")
+    t0 = time.time_ns()
+    run([exe, "run", g, "--scans", "1500", "--quiet"])
+    t1 = time.time_ns()
+    check(w(name + ".mcap"), "--expect-scans", "1500")
+    run([exe, "convert", w(name + ".sfrec"), w(name + ".csv")])
+    rows = scan_csv(w(name + ".csv"))
+    sink = topics_of(w(name + ".mcap"))
+    check_arm(name + " (mcap sink)", sink, rows, ns, frame, joints, tips, t0, t1)
+    return t0, t1, sink, rows
+
+
+configs = os.path.abspath(configs)
+paper = os.path.join(configs, "robots", "unlv_three_link.yaml")
+planar = os.path.join(configs, "robots", "planar_two_link.yaml")
+
+# The paper's arm: frames G, base_link, link2, ...
+est = ("  f: {plugin: condition, input: acquire}\n  s: {plugin: lagrange, input: f}\n"
+       "  c: {plugin: chain, input: s, variant: exact}\n  last: {plugin: global, input: c}\n")
+t0, t1, sink, rows = one_arm("paper", paper, "{plugin: sim, rate_hz: 5000, motion: sine, shoulder: 0.3, elbow: -0.6, "
+                             "payload: 5, noise: 1e-6}", est, "strainflow", "strainflow_G",
+                             [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")],
+                             [("link2", "l2"), ("link3", "l3")])
+run([exe, "convert", w("paper.sfrec"), w("paper_c.mcap"), "--state-rate", "0"])
+conv = topics_of(w("paper_c.mcap"))
+check_arm("paper (convert)", conv, rows, "strainflow", "strainflow_G",
+          [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")], [("link2", "l2"), ("link3", "l3")], t0, t1)
+same_topics("paper", sink, conv)
+# The default rate: 100 scans/s of 5000 -> every 50th scan.
+run([exe, "convert", w("paper.sfrec"), w("paper_100.mcap")])
+n100 = len(topics_of(w("paper_100.mcap"))["/tf"])
+if n100 != 30:
+    fail(f"convert --state-rate 100 (default) of 1500 scans at 5 kHz: {n100} tf messages, expected 30")
+print(check(w("paper_c.mcap"), "--bag-info"))
+
+# The planar arm of a URDF: its base link's frame, its joints' names.
+est = "  s: {plugin: lagrange, input: acquire}\n  last: {plugin: chain, input: s, variant: exact}\n"
+t0, t1, sink, rows = one_arm("planar", planar, "{plugin: sim_arm, rate_hz: 1000, motion: sine, amplitude: 0.6, "
+                             "frequency: 0.25, payload: 2}", est, "bench/arm", "bench",
+                             [("shoulder", "shoulder"), ("elbow", "elbow")], [("upper", "upper"), ("fore", "fore")])
+
+# convert refuses what it cannot honour, before writing anything (exit 2).
+for args, want in [([w("planar.sfrec"), w("x.mcap")], "--robot"),
+                   ([w("planar.sfrec"), w("x.mcap"), "--robot", paper], "is not the robot"),
+                   ([w("paper.sfrec"), w("x.mcap"), "--state-rate", "fast"], "--state-rate"),
+                   ([w("paper.sfrec"), w("x.mcap"), "--state-rate", "-1"], "--state-rate"),
+                   ([w("paper.sfrec"), w("x.mcap"), "--robot", w("paper.sfrec")], "--robot")]:
+    p = run([exe, "convert", *args], ok=(2,))
+    if want not in p.stderr or os.path.exists(w("x.mcap")):
+        fail(f"convert {' '.join(args)}: {p.stderr.strip()} (expected it to name {want}, and no file)")
+run([exe, "convert", w("planar.sfrec"), w("planar_c.mcap"), "--robot", planar, "--state-rate", "0"])
+conv = topics_of(w("planar_c.mcap"))
+check_arm("planar (convert --robot)", conv, rows, "strainflow", "bench",
+          [("shoulder", "shoulder"), ("elbow", "elbow")], [("upper", "upper"), ("fore", "fore")], t0, t1)
+run([exe, "convert", w("planar.sfrec"), w("planar_s.mcap"), "--scans-only"])
+if sorted(topics_of(w("planar_s.mcap"))) != []:
+    fail("convert --scans-only wrote other topics than the scans")
+print("convert refuses a URDF arm's recording without --robot, another robot, a bad --state-rate (exit 2, no file)")
