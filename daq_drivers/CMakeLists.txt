@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 strainflow_add_plugin(sim SOURCES sim/sim.cpp)
 strainflow_add_plugin(sim_arm SOURCES sim/sim_arm.cpp LIBS Eigen3::Eigen)
-strainflow_add_plugin(replay SOURCES replay/replay.cpp LIBS strainflow::mcap)
+strainflow_add_plugin(replay SOURCES replay/replay.cpp LIBS strainflow_formats)
 strainflow_add_plugin(dds_in SOURCES dds/dds_driver.cpp LIBS strainflow::dds)
 strainflow_add_plugin(udp SOURCES udp/udp_driver.cpp LIBS strainflow::udp_packet)
 strainflow_add_plugin(modbus SOURCES modbus/modbus_driver.cpp LIBS PkgConfig::LIBMODBUS)

@@ -93,12 +93,15 @@ if(STRAINFLOW_BUILD_TESTS)
 endif()
 
 # HDF5 (.h5): convert writes and reads it; h5py and MATLAB read it.
+# libdeflate compresses the chunks (the zlib stream HDF5's deflate filter
+# reads), several times faster than zlib at the same ratio.
 find_package(HDF5 REQUIRED COMPONENTS C)
+pkg_check_modules(LIBDEFLATE REQUIRED libdeflate)
 add_library(strainflow_hdf5 STATIC hdf5/hdf5_common.cpp hdf5/hdf5_write.cpp hdf5/hdf5_parse.cpp hdf5/hdf5_scans.cpp)
 add_library(strainflow::hdf5 ALIAS strainflow_hdf5)
 target_include_directories(strainflow_hdf5 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/hdf5/include>
                                            PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(strainflow_hdf5 PUBLIC strainflow::recording PRIVATE ${HDF5_C_LIBRARIES})
+target_link_libraries(strainflow_hdf5 PUBLIC strainflow::recording PRIVATE ${HDF5_C_LIBRARIES} ${LIBDEFLATE_LINK_LIBRARIES})
 # Any of them by content: convert and the Python module read through this.
 add_library(strainflow_formats STATIC open/open_scans.cpp)
 target_include_directories(strainflow_formats PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/open/include>)

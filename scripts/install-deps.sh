@@ -17,7 +17,7 @@ packages=(
   libyaml-cpp-dev libssl-dev
   cyclonedds-dev cyclonedds-tools
   libmodbus-dev liburdfdom-dev
-  nlohmann-json3-dev libzstd-dev liblz4-dev libhdf5-dev zlib1g-dev
+  nlohmann-json3-dev libzstd-dev liblz4-dev libhdf5-dev zlib1g-dev libdeflate-dev
   pybind11-dev python3-dev python3-numpy python3-matplotlib
   procps
 )

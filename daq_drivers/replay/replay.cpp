@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // replay: reads a Scan CSV (docs/model.md section 6: a header of channel
 // names, one scan a row) or a strainflow recording (.sfrec, written by the
-// record sink; told apart by its magic) and feeds it to the pipeline at the
+// record sink, an .mcap or an .h5; told apart by content) and feeds it to the pipeline at the
 // recorded pace, N times faster, or as fast as possible. The channels are
 // read at create, so validation knows what the file carries; a stage
 // needing a channel it lacks is an error naming the channel. Scans stream
@@ -9,7 +9,9 @@
 // a truncated recording is replayed up to its last whole block and the cut
 // reported.
 #include <unistd.h>
+#include <strainflow/hdf5_scans.hpp>
 #include <strainflow/mcap_scans.hpp>
+#include <strainflow/open_scans.hpp>
 #include <strainflow/plugin.hpp>
 #include <strainflow/recording.hpp>
 #include <strainflow/scan_csv.hpp>
@@ -27,7 +29,7 @@ namespace {
 
 constexpr sf_param_desc kParams[] = {
     sf_param_desc{"path", SF_PARAM_STRING, "", nullptr, 0, 0, nullptr,
-                  "Scan CSV, .sfrec or .mcap recording to read (relative: to the graph's folder)",
+                  "Scan CSV, .sfrec, .mcap or .h5 recording to read (relative: to the graph's folder)",
                   SF_PARAM_REQUIRED | SF_PARAM_INPUT_FILE},
     sf::param_double("speed", "", "0", 0, 1e6,
                      "pace: 1 = as recorded (from channel t), N = N times faster, 0 = as fast as possible"),
@@ -45,9 +47,9 @@ class Replay : public sf::Node {
     loop_ = p.flag("loop");
     salvage_ = p.flag("salvage");
     progress_ = p.flag("progress") && isatty(2);
-    if (sf::mcap::is_recording(path_)) {
+    if (sf::mcap::is_recording(path_) || sf::h5::Reader::is_hdf5(path_)) {
       recording_ = true;
-      outputs_ = sf::mcap::open_recording(path_, false)->header().channels;
+      outputs_ = sf::open_scans(path_, false)->header().channels;
     } else {
       read_csv_header();
     }
@@ -147,7 +149,7 @@ class Replay : public sf::Node {
     t_first_ = NAN;
     t0_ns_ = 0;
     if (recording_) {
-      reader_ = sf::mcap::open_recording(path_, salvage_);
+      reader_ = sf::open_scans(path_, salvage_);
       damage_reported_ = 0;
       blk_ = sf::rec::BlockData{};
       blk_i_ = 0;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "hdf5_common.hpp"
 
+#include <strainflow/recording.hpp>
+
 #include <cstring>
 #include <stdexcept>
 
@@ -19,6 +21,65 @@ void put_attr(hid_t obj, const char* name, const std::string& value) {
   H5Sclose(space);
   H5Tclose(type);
   if (rc < 0) throw std::runtime_error(std::string("HDF5: cannot write attribute '") + name + "'");
+}
+
+// A 1-D array of variable-length UTF-8 strings (what h5py gives as a list
+// of str and MATLAB's h5readatt as a cell array).
+void put_list_attr(hid_t obj, const char* name, const std::vector<std::string>& values) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  const hsize_t n = values.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  std::vector<const char*> p;
+  for (const auto& v : values) p.push_back(v.c_str());
+  const hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  const herr_t rc = a < 0 ? -1 : H5Awrite(a, type, p.data());
+  if (a >= 0) H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(type);
+  if (rc < 0) throw std::runtime_error(std::string("HDF5: cannot write attribute '") + name + "'");
+}
+
+// A list attribute: an array of strings, or (files written before) one
+// comma-joined string. Throws naming the attribute when it is neither.
+std::vector<std::string> get_list_attr(hid_t obj, const char* name) {
+  if (H5Aexists(obj, name) <= 0) return {};
+  const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  const hid_t space = H5Aget_space(a);
+  const hid_t ft = H5Aget_type(a);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  hsize_t n = 0;
+  if (rank == 1) H5Sget_simple_extent_dims(space, &n, nullptr);
+  const bool vlen = H5Tget_class(ft) == H5T_STRING && H5Tis_variable_str(ft) > 0;
+  H5Sclose(space);
+  if (rank == 0) {
+    H5Tclose(ft);
+    H5Aclose(a);
+    return rec::split_list(get_attr(obj, name));
+  }
+  constexpr hsize_t kMost = 1u << 20;  // channels a file may name
+  if (rank != 1 || !vlen || n > kMost) {
+    H5Tclose(ft);
+    H5Aclose(a);
+    throw std::runtime_error(std::string("its attribute '") + name +
+                             "' is neither a list of variable-length strings nor one string");
+  }
+  std::vector<char*> p(n, nullptr);
+  const hid_t mt = H5Tcopy(H5T_C_S1);
+  H5Tset_size(mt, H5T_VARIABLE);
+  H5Tset_cset(mt, H5Tget_cset(ft));
+  const herr_t rc = n ? H5Aread(a, mt, p.data()) : 0;
+  std::vector<std::string> out;
+  for (char* s : p) {
+    out.emplace_back(s ? s : "");
+    if (s) H5free_memory(s);
+  }
+  H5Tclose(mt);
+  H5Tclose(ft);
+  H5Aclose(a);
+  if (rc < 0) throw std::runtime_error(std::string("its attribute '") + name + "' does not read");
+  return out;
 }
 
 // "" when absent.
@@ -61,7 +122,7 @@ hid_t make_dataset(hid_t file, const char* name, hid_t type, hsize_t cols) {
   const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
   H5Pset_chunk(dcpl, rank, chunk);
   H5Pset_shuffle(dcpl);
-  H5Pset_deflate(dcpl, 4);
+  H5Pset_deflate(dcpl, kDeflateLevel);
   // A chunk cache that holds a whole chunk (4096 scans x every column): blocks
   // append to it in memory, and it is compressed once, not once per block.
   const hid_t dapl = H5Pcreate(H5P_DATASET_ACCESS);

@@ -6,10 +6,12 @@
 #include <hdf5.h>
 
 #include <string>
+#include <vector>
 
 namespace sf::h5 {
 
 constexpr hsize_t kChunkRows = 4096;
+constexpr int kDeflateLevel = 1;  // docs/recordings.md says why
 constexpr const char* kFormat = "strainflow-hdf5 1";
 inline const char* const kGroups[] = {"time", "strains", "joints", "estimates", "other"};
 
@@ -19,6 +21,11 @@ inline bool starts(const std::string& s, const char* p) { return s.rfind(p, 0) =
 void put_attr(hid_t obj, const char* name, const std::string& value);
 // "" when absent.
 std::string get_attr(hid_t obj, const char* name);
+// A 1-D array of variable-length UTF-8 strings, and back (an array, or
+// the one comma-joined string files were written with before; throws
+// naming the attribute when it is neither).
+void put_list_attr(hid_t obj, const char* name, const std::vector<std::string>& values);
+std::vector<std::string> get_list_attr(hid_t obj, const char* name);
 // An extendible, chunked, compressed dataset of `cols` columns (0: 1-D).
 hid_t make_dataset(hid_t file, const char* name, hid_t type, hsize_t cols);
 // Rows [at, at+rows) of the dataset, written from or read into `data`.

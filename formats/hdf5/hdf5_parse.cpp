@@ -66,6 +66,14 @@ struct Plist {
 
 }  // namespace
 
+std::vector<std::string> Parser::list_attr(hid_t obj, const char* attr, const std::string& where) const {
+  try {
+    return get_list_attr(obj, attr);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": " + where + ": " + e.what());
+  }
+}
+
 hid_t Parser::open_checked(const std::string& name, int rank, hsize_t dims[2], bool required) {
   if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) {
     if (required) refuse("", "has no dataset " + name);
@@ -190,11 +198,15 @@ Parser::Parser(const std::string& p) {
     if (get_attr(m.file, "format") != kFormat)
       throw std::runtime_error(path + ": an HDF5 file, but not strainflow's (no attribute format = \"" + kFormat +
                                "\")");
-    m.h.channels = rec::split_list(get_attr(m.file, "channels"));
-    m.h.units = rec::split_list(get_attr(m.file, "units"));
+    m.h.channels = list_attr(m.file, "channels", "the file");
+    m.h.units = list_attr(m.file, "units", "the file");
     m.h.calibration = get_attr(m.file, "calibration");
     m.h.robot = get_attr(m.file, "robot");
     m.h.graph = get_attr(m.file, "graph");
+    if (const std::string e = get_attr(m.file, "mono_to_epoch_ns");
+        !e.empty() && !rec::parse_epoch_offset(e, m.h.mono_to_epoch_ns))
+      throw std::runtime_error(path + ": its attribute mono_to_epoch_ns '" + e.substr(0, 40) +
+                               "' is not a whole number of ns");
     hsize_t dims[2];
     m.seq = m.open_checked("/sequence", 1, dims, true);
     m.rows = dims[0];
@@ -209,7 +221,7 @@ Parser::Parser(const std::string& p) {
       const hid_t d = m.open_checked(name, 2, dims, false);
       if (d < 0) continue;
       m.sets.emplace_back(d, std::vector<size_t>{});
-      const std::vector<std::string> names = rec::split_list(get_attr(d, "channels"));
+      const std::vector<std::string> names = list_attr(d, "channels", name);
       if (dims[0] != m.rows || dims[1] != names.size())
         throw std::runtime_error(path + ": " + name + " is not " + std::to_string(m.rows) + " x " +
                                  std::to_string(names.size()) + " (its channels attribute)");

@@ -41,6 +41,7 @@ struct Parser {
   // The dataset at `name` if the file has one (-1 if not): refused unless
   // it is a hard link to a dataset of `rank` whose data is in this file.
   hid_t open_checked(const std::string& name, int rank, hsize_t dims[2], bool required);
+  std::vector<std::string> list_attr(hid_t obj, const char* attr, const std::string& where) const;
   // Rows [at, at + n) of a 1-D dataset, every conversion exception an error.
   void read_exact(hid_t d, const char* name, hid_t mem_type, hsize_t n, void* out);
 };

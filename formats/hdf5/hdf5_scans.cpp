@@ -77,6 +77,7 @@ bool send(int fd, char type, const std::string& payload) {
     put_text(h, p.h.calibration);
     put_text(h, p.h.robot);
     put_text(h, p.h.graph);
+    put_u64(h, static_cast<uint64_t>(p.h.mono_to_epoch_ns));
     if (!send(fd, 'H', h)) ::_exit(0);
     rec::BlockData b;
     std::string out;
@@ -240,6 +241,7 @@ Reader::Reader(const std::string& path, int timeout_ms) : impl_(std::make_unique
     m.h.calibration = f.text();
     m.h.robot = f.text();
     m.h.graph = f.text();
+    m.h.mono_to_epoch_ns = static_cast<int64_t>(f.u64());
     if (!f.ok) throw std::runtime_error(path + ": the HDF5 reader sent a header that does not parse");
   } catch (...) {
     m.close();

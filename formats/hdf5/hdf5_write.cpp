@@ -6,13 +6,61 @@
 #include <strainflow/channel_roles.hpp>
 
 #include <hdf5.h>
+#include <libdeflate.h>
 
+#include <algorithm>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 
 #include "hdf5_common.hpp"
 
 namespace sf::h5 {
+
+namespace {
+
+// Chunks filtered here as HDF5's shuffle and deflate filters would filter
+// them (the same bytes a reader's filters undo), then written whole with
+// H5Dwrite_chunk: libdeflate's zlib stream is several times faster to make
+// than zlib's, and a chunk is compressed once.
+class ChunkPacker {
+ public:
+  ChunkPacker() : c_(libdeflate_alloc_compressor(kDeflateLevel)) {
+    if (!c_) throw std::runtime_error("HDF5: libdeflate: cannot allocate a compressor");
+  }
+  ~ChunkPacker() { libdeflate_free_compressor(c_); }
+  ChunkPacker(const ChunkPacker&) = delete;
+  ChunkPacker& operator=(const ChunkPacker&) = delete;
+
+  // Rows [row, row + rows) of a dataset of `cols` columns (0: 1-D) of
+  // `esize`-byte elements; rows at most a chunk's, from a chunk boundary.
+  void write(hid_t d, hsize_t row, hsize_t rows, hsize_t cols, size_t esize, const void* data) {
+    const size_t width = cols ? cols : 1, n = kChunkRows * width, bytes = n * esize;
+    const auto* in = static_cast<const unsigned char*>(data);
+    if (rows < kChunkRows) {  // the last chunk: stored whole, the rest zeros past the extent
+      full_.assign(bytes, 0);
+      std::memcpy(full_.data(), data, rows * width * esize);
+      in = full_.data();
+    }
+    // Shuffle: byte j of element i goes to j * n + i.
+    shuffled_.resize(bytes);
+    for (size_t i = 0; i < n; ++i)
+      for (size_t j = 0; j < esize; ++j) shuffled_[j * n + i] = in[i * esize + j];
+    packed_.resize(libdeflate_zlib_compress_bound(c_, bytes));
+    const size_t size = libdeflate_zlib_compress(c_, shuffled_.data(), bytes, packed_.data(), packed_.size());
+    if (size == 0) throw std::runtime_error("HDF5: libdeflate: a chunk did not compress into its bound");
+    const hsize_t extent[2] = {row + rows, cols}, offset[2] = {row, 0};
+    if (H5Dset_extent(d, extent) < 0) throw std::runtime_error("HDF5: cannot extend a dataset");
+    if (H5Dwrite_chunk(d, H5P_DEFAULT, 0, offset, size, packed_.data()) < 0)
+      throw std::runtime_error("HDF5: cannot write a chunk");
+  }
+
+ private:
+  libdeflate_compressor* c_;
+  std::vector<unsigned char> full_, shuffled_, packed_;
+};
+
+}  // namespace
 
 struct Writer::Impl {
   std::string path;
@@ -21,11 +69,19 @@ struct Writer::Impl {
   std::map<std::string, hid_t> sets;                // group -> dataset
   std::map<std::string, std::vector<size_t>> cols;  // group -> recording columns
   hsize_t rows = 0;
-  std::vector<double> buf;
+  // The scans not yet written: at most a chunk's.
+  std::vector<uint64_t> p_seq;
+  std::vector<int64_t> p_tns;
+  std::vector<uint32_t> p_flags;
+  std::map<std::string, std::vector<double>> pending;  // group -> rows x its columns
+  ChunkPacker packer;
 };
 
 Writer::Writer(const std::string& path, const rec::Header& h) : impl_(std::make_unique<Impl>()) {
   static Quiet quiet;
+  const uint16_t probe = 1;
+  if (*reinterpret_cast<const unsigned char*>(&probe) != 1)  // chunks are packed from memory as the file's LE types
+    throw std::runtime_error(path + ": HDF5 files are written little-endian; this host is not");
   Impl& m = *impl_;
   m.path = path;
   m.h = h;
@@ -33,11 +89,12 @@ Writer::Writer(const std::string& path, const rec::Header& h) : impl_(std::make_
   if (m.file < 0) throw std::runtime_error("cannot create HDF5 file '" + path + "'");
   put_attr(m.file, "format", kFormat);
   put_attr(m.file, "strainflow_version", STRAINFLOW_VERSION_STRING);
-  put_attr(m.file, "channels", rec::join_list(h.channels));
-  put_attr(m.file, "units", rec::join_list(h.units));
+  put_list_attr(m.file, "channels", h.channels);
+  put_list_attr(m.file, "units", h.units);
   put_attr(m.file, "calibration", h.calibration);
   put_attr(m.file, "robot", h.robot);
   put_attr(m.file, "graph", h.graph);
+  if (h.mono_to_epoch_ns != 0) put_attr(m.file, "mono_to_epoch_ns", rec::epoch_offset_text(h.mono_to_epoch_ns));
   m.seq = make_dataset(m.file, "/sequence", H5T_STD_U64LE, 0);
   m.tns = make_dataset(m.file, "/acquisition_time_ns", H5T_STD_I64LE, 0);
   m.flags = make_dataset(m.file, "/flags", H5T_STD_U32LE, 0);
@@ -52,9 +109,10 @@ Writer::Writer(const std::string& path, const rec::Header& h) : impl_(std::make_
       names.push_back(h.channels[c]);
       units.push_back(c < h.units.size() ? h.units[c] : "");
     }
-    put_attr(d, "channels", rec::join_list(names));
-    put_attr(d, "units", rec::join_list(units));
+    put_list_attr(d, "channels", names);
+    put_list_attr(d, "units", units);
     m.sets[g] = d;
+    m.pending[g].reserve(kChunkRows * it->second.size());
   }
 }
 
@@ -65,27 +123,46 @@ Writer::~Writer() {
   }
 }
 
+// Scans are kept here until a whole chunk (kChunkRows) is in hand, then
+// written at once: HDF5 then compresses each chunk once, from one write,
+// not once per block with the chunk read back and extended.
 void Writer::write(const rec::BlockData& b) {
   Impl& m = *impl_;
   if (m.file < 0) throw std::logic_error("HDF5 writer closed");
-  if (b.n == 0) return;
-  append(m.seq, H5T_NATIVE_UINT64, m.rows, b.n, 0, b.seq.data());
-  append(m.tns, H5T_NATIVE_INT64, m.rows, b.n, 0, b.t_ns.data());
-  append(m.flags, H5T_NATIVE_UINT32, m.rows, b.n, 0, b.flags.data());
-  for (const auto& [g, d] : m.sets) {
-    const auto& cols = m.cols[g];
-    m.buf.resize(static_cast<size_t>(b.n) * cols.size());
-    for (uint32_t i = 0; i < b.n; ++i)
-      for (size_t k = 0; k < cols.size(); ++k)
-        m.buf[i * cols.size() + k] = b.samples[static_cast<size_t>(i) * b.channels + cols[k]];
-    append(d, H5T_NATIVE_DOUBLE, m.rows, b.n, cols.size(), m.buf.data());
+  for (uint32_t i = 0; i < b.n; ++i) {
+    m.p_seq.push_back(b.seq[i]);
+    m.p_tns.push_back(b.t_ns[i]);
+    m.p_flags.push_back(b.flags[i]);
+    const double* row = b.samples.data() + static_cast<size_t>(i) * b.channels;
+    for (auto& [g, buf] : m.pending)
+      for (const size_t c : m.cols[g]) buf.push_back(row[c]);
+    if (m.p_seq.size() == kChunkRows) flush_rows();
   }
-  m.rows += b.n;
+}
+
+void Writer::flush_rows() {
+  Impl& m = *impl_;
+  const hsize_t n = m.p_seq.size();
+  if (n == 0) return;
+  // The file's types are the little-endian ones of this (little-endian) host.
+  m.packer.write(m.seq, m.rows, n, 0, 8, m.p_seq.data());
+  m.packer.write(m.tns, m.rows, n, 0, 8, m.p_tns.data());
+  m.packer.write(m.flags, m.rows, n, 0, 4, m.p_flags.data());
+  for (auto& [g, d] : m.sets) {
+    auto& buf = m.pending[g];
+    m.packer.write(d, m.rows, n, m.cols[g].size(), 8, buf.data());
+    buf.clear();
+  }
+  m.p_seq.clear();
+  m.p_tns.clear();
+  m.p_flags.clear();
+  m.rows += n;
 }
 
 void Writer::close() {
   Impl& m = *impl_;
   if (m.file < 0) return;
+  flush_rows();
   for (auto& [g, d] : m.sets) H5Dclose(d);
   H5Dclose(m.seq);
   H5Dclose(m.tns);

@@ -10,7 +10,11 @@ reads it back.
   digits), sequence numbers and acquisition times equal to the MCAP copy's;
   attributes present (channels and units per dataset and for the file,
   graph, robot, format); datasets chunked and compressed;
-- .h5 -> Scan CSV byte for byte equal to .sfrec -> Scan CSV;
+- channels and units as arrays of strings (h5py: a list of str); the
+  clock's offset kept; a file of the layout before (comma-joined
+  attributes) still reads;
+- .h5 -> Scan CSV byte for byte equal to .sfrec -> Scan CSV, and replay
+  of the .h5 gives the same Scan CSV;
 - hostile files: an HDF5 file that is not strainflow's, one with a dataset
   of the wrong shape, a cut copy, and a text file named .h5: each refused
   naming the cause (exit 1 or 2), never a crash.
@@ -68,8 +72,14 @@ with h5py.File(w("a.h5"), "r") as f:
             fail(f"file attribute {a} missing")
     if "shunt 2026-12-14" not in f.attrs["calibration"] or "unlv" not in f.attrs["robot"].lower() + robot.lower():
         fail("calibration or robot attribute not the recording's")
-    if f.attrs["channels"].split(",") != head[1:]:
+    def names(a):
+        if not isinstance(a, np.ndarray) or a.ndim != 1 or not all(isinstance(c, str) for c in a):
+            fail(f"a channels or units attribute that is not an array of strings: {a!r}")
+        return list(a)
+    if names(f.attrs["channels"]) != head[1:]:
         fail("the file's channels attribute is not the recording's channel order")
+    if not (abs(int(f.attrs["mono_to_epoch_ns"]) - 1.7e18) < 3e17):
+        fail(f"mono_to_epoch_ns {f.attrs.get('mono_to_epoch_ns')!r}: not the recording's clock offset")
     seq = f["sequence"][:]
     if seq.dtype != np.uint64 or list(seq) != [int(r[0]) for r in body]:
         fail("/sequence differs from the CSV's seq")
@@ -82,8 +92,8 @@ with h5py.File(w("a.h5"), "r") as f:
         d = f[name]
         if d.chunks is None or d.compression != "gzip" or not d.shuffle:
             fail(f"/{name}: chunks {d.chunks}, compression {d.compression}, shuffle {d.shuffle}")
-        chans = d.attrs["channels"].split(",")
-        units = d.attrs["units"].split(",")
+        chans = names(d.attrs["channels"])
+        units = names(d.attrs["units"])
         if len(chans) != d.shape[1] or len(units) != d.shape[1] or d.shape[0] != len(body):
             fail(f"/{name}: shape {d.shape}, {len(chans)} channels, {len(units)} units")
         data = d[:]
@@ -95,10 +105,32 @@ with h5py.File(w("a.h5"), "r") as f:
             seen.add(c)
     if seen != set(head[1:]):
         fail(f"channels in no dataset: {set(head[1:]) - seen}")
-    if "l2_s1_g1" not in f["strains"].attrs["channels"] or "shoulder" not in f["joints"].attrs["channels"]:
+    if "l2_s1_g1" not in list(f["strains"].attrs["channels"]) or "shoulder" not in list(f["joints"].attrs["channels"]):
         fail("strains or joints grouped wrong")
 print(f"h5py: {len(body)} scans, {len(seen)} channels "
       "datasets equal the CSV to the bit; attributes present; chunked, shuffled, deflated")
+
+# Replay reads the .h5 as it reads the .sfrec.
+rg = w("replay.yaml")
+open(rg, "w").write(f"robot: {robot}\nnodes:\n  src: {{plugin: replay, path: {w('a.h5')}}}\n"
+                    f"  out: {{plugin: csv, input: src, format: scan, path: {w('replayed.csv')}}}\n")
+run([exe, "run", rg, "--quiet"])
+if open(w("replayed.csv"), "rb").read() != open(w("a.csv"), "rb").read():
+    fail("replay of the .h5 differs from the recording's Scan CSV")
+print("replay of the .h5 gives the recording's Scan CSV byte for byte")
+
+# The layout before: each list one comma-joined string.
+shutil.copy(w("a.h5"), w("old.h5"))
+with h5py.File(w("old.h5"), "r+") as f:
+    for obj in [f] + [f[n] for n in ["time", "strains", "joints", "other"] if n in f]:
+        for a in ["channels", "units"]:
+            v = ",".join(obj.attrs[a])
+            del obj.attrs[a]
+            obj.attrs[a] = v
+run([exe, "convert", w("old.h5"), w("old.csv")])
+if open(w("old.csv"), "rb").read() != open(w("a.csv"), "rb").read():
+    fail("a file with comma-joined channel attributes does not read back")
+print("a file of the layout before (comma-joined attributes) reads back byte for byte")
 
 # Hostile files.
 with h5py.File(w("foreign.h5"), "w") as f:
@@ -111,13 +143,18 @@ with h5py.File(w("shape.h5"), "w") as f:
         f[n] = np.zeros(5, dtype=t)
     f["other"] = np.zeros((4, 2))
     f["other"].attrs["channels"] = "a,b"
+shutil.copy(w("a.h5"), w("intnames.h5"))
+with h5py.File(w("intnames.h5"), "r+") as f:
+    del f["strains"].attrs["channels"]
+    f["strains"].attrs["channels"] = np.arange(3)
 data = open(w("a.h5"), "rb").read()
 open(w("cut.h5"), "wb").write(data[: len(data) // 2])
 open(w("text.h5"), "w").write("seq,a\n0,1\n")
-for name, why in [("foreign.h5", "not strainflow's"), ("shape.h5", "is not 5 x 2"), ("cut.h5", ""), ("text.h5", "")]:
+for name, why in [("foreign.h5", "not strainflow's"), ("shape.h5", "is not 5 x 2"), ("cut.h5", ""), ("text.h5", ""),
+                  ("intnames.h5", "/strains: its attribute 'channels' is neither")]:
     p = subprocess.run([exe, "convert", w(name), w("out.csv")], capture_output=True, text=True)
     if p.returncode not in (1, 2) or (why and why not in p.stderr) or p.returncode < 0:
         fail(f"{name}: exit {p.returncode}: {p.stderr}")
     if os.path.exists(w("out.csv")):
         fail(f"{name}: a refused convert left its output")
-print("hostile .h5 files refused by name: foreign, wrong shape, cut, text")
+print("hostile .h5 files refused by name: foreign, wrong shape, cut, text, numbers for channel names")

@@ -36,6 +36,7 @@ class Writer {
   struct Impl;
 
  private:
+  void flush_rows();  // the scans held, up to a chunk, into the datasets
   std::unique_ptr<Impl> impl_;
 };
 
