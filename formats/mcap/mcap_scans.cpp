@@ -335,6 +335,9 @@ bool ScanReader::read_header() {
         if (k == "channels") h_.channels = rec::split_list(v);
         if (k == "units") h_.units = rec::split_list(v);
         if (k == "calibration") h_.calibration = v;
+        if (k == "mono_to_epoch_ns" && !rec::parse_epoch_offset(v, h_.mono_to_epoch_ns))
+          throw DamageError(path_ + ": its header's mono_to_epoch_ns '" + v.substr(0, 40) +
+                            "' is not a whole number of ns");
       }
       return true;
     }

@@ -18,7 +18,8 @@ writes the .sfrec as an .mcap:
 - the tf tree, composed here from the pose's frame, lands on the EECP;
   each marker's last point is its link's tip in tf;
 - log_time and stamps on the Unix epoch, within this run's wall time;
-- convert's topics are the sink's, message for message;
+- convert's topics are the sink's, message for message, from the .sfrec
+  and from the sink's .mcap;
 - convert refuses (exit 2) a URDF arm's recording without --robot, a
   --robot that is not the recording's, and a bad --state-rate.
 """
@@ -207,6 +208,10 @@ conv = topics_of(w("paper_c.mcap"))
 check_arm("paper (convert)", conv, rows, "strainflow", "strainflow_G",
           [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")], [("link2", "l2"), ("link3", "l3")], t0, t1)
 same_topics("paper", sink, conv)
+# .mcap -> .mcap keeps the clock: the stamps stay this run's.
+run([exe, "convert", w("paper.mcap"), w("paper_m.mcap"), "--state-rate", "0"])
+check_arm("paper (.mcap -> .mcap)", topics_of(w("paper_m.mcap")), rows, "strainflow", "strainflow_G",
+          [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")], [("link2", "l2"), ("link3", "l3")], t0, t1)
 # The default rate: 100 scans/s of 5000 -> every 50th scan.
 run([exe, "convert", w("paper.sfrec"), w("paper_100.mcap")])
 n100 = len(topics_of(w("paper_100.mcap"))["/tf"])
