@@ -42,8 +42,7 @@ const std::map<std::string, Definition>& definitions() {
       {"sensor_msgs/JointState",
        {"std_msgs/Header header\n\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n",
         {"std_msgs/Header"}}},
-      {"tf2_msgs/TFMessage",
-       {"geometry_msgs/TransformStamped[] transforms\n", {"geometry_msgs/TransformStamped"}}},
+      {"tf2_msgs/TFMessage", {"geometry_msgs/TransformStamped[] transforms\n", {"geometry_msgs/TransformStamped"}}},
       {"visualization_msgs/Marker",
        {"int32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\nint32 LINE_LIST=5\n"
         "int32 CUBE_LIST=6\nint32 SPHERE_LIST=7\nint32 POINTS=8\nint32 TEXT_VIEW_FACING=9\nint32 MESH_RESOURCE=10\n"
@@ -61,7 +60,8 @@ const std::map<std::string, Definition>& definitions() {
         "string hardware_id\nKeyValue[] values\n",
         {"diagnostic_msgs/KeyValue"}}},
       {"diagnostic_msgs/DiagnosticArray",
-       {"std_msgs/Header header\nDiagnosticStatus[] status\n", {"std_msgs/Header", "diagnostic_msgs/DiagnosticStatus"}}},
+       {"std_msgs/Header header\nDiagnosticStatus[] status\n",
+        {"std_msgs/Header", "diagnostic_msgs/DiagnosticStatus"}}},
   };
   return d;
 }
@@ -98,8 +98,8 @@ ArmBag::ArmBag(mcap::ScanWriter& w, ArmMessages* arm, const std::string& ns, boo
     defl_ = add(t.deflection, "geometry_msgs/msg/Vector3Stamped", &geometry_msgs_msg_dds__Vector3Stamped__desc, kDepth);
     joints_ = add(t.joints, "sensor_msgs/msg/JointState", &sensor_msgs_msg_dds__JointState__desc, kDepth);
     tf_ = add(t.tf, "tf2_msgs/msg/TFMessage", &tf2_msgs_msg_dds__TFMessage__desc, kTfDepth);
-    markers_ = add(t.markers, "visualization_msgs/msg/MarkerArray", &visualization_msgs_msg_dds__MarkerArray__desc,
-                   kDepth);
+    markers_ =
+        add(t.markers, "visualization_msgs/msg/MarkerArray", &visualization_msgs_msg_dds__MarkerArray__desc, kDepth);
   }
   if (has_diag_)
     diag_ = add(t.diagnostics, "diagnostic_msgs/msg/DiagnosticArray", &diagnostic_msgs_msg_dds__DiagnosticArray__desc,
