@@ -67,22 +67,29 @@ class McapSink : public sf::Node {
     // The arm's topics, when the run has every channel they are made of.
     arm_.reset();
     arm_cols_.clear();
-    auto arm = std::make_unique<sf::ros2::ArmMessages>(robot_, b.robot_yaml ? b.robot_yaml : "", ns_);
-    std::string missing;
-    for (const auto& n : arm->inputs()) {
-      int32_t col = -1;
+    auto col_of = [&](const std::string& n) {
       for (uint32_t i = 0; i < b.n_visible; ++i)
-        if (n == b.visible_names[i]) col = b.visible_cols[i];
-      if (col < 0 && missing.empty()) missing = n;
-      arm_cols_.push_back(col);
+        if (n == b.visible_names[i]) return b.visible_cols[i];
+      return int32_t{-1};
+    };
+    if (col_of(sf::channels::eecp_outputs().front()) < 0) return;  // no estimate: the scans alone
+    std::unique_ptr<sf::ros2::ArmMessages> arm;
+    try {
+      arm = std::make_unique<sf::ros2::ArmMessages>(robot_, b.robot_yaml ? b.robot_yaml : "", ns_);
+    } catch (const std::invalid_argument& e) {  // links that make no tf tree: the scans are still recorded
+      std::fprintf(stderr, "mcap sink: no ee_pose, tf or markers in '%s': %s\n", path_.c_str(), e.what());
+      return;
     }
-    if (missing.empty()) {
-      arm_ = std::move(arm);
-    } else if (missing != arm->inputs().front()) {
-      // Some of the estimate, not all: say why its topics are not written.
-      std::fprintf(stderr, "mcap sink: no ee_pose, tf or markers in '%s': its input has no channel '%s'\n",
-                   path_.c_str(), missing.c_str());
+    for (const auto& n : arm->inputs()) {
+      arm_cols_.push_back(col_of(n));
+      if (arm_cols_.back() < 0) {
+        std::fprintf(stderr, "mcap sink: no ee_pose, tf or markers in '%s': its input has no channel '%s'\n",
+                     path_.c_str(), n.c_str());
+        arm_cols_.clear();
+        return;
+      }
     }
+    arm_ = std::move(arm);
   }
 
   void start() override {

@@ -26,6 +26,10 @@ import shutil
 import subprocess
 import sys
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from quaternions import qmul, qrot, quat_of  # noqa: E402
+
 exe, peer, configs, work, domain = sys.argv[1:6]
 domain = int(domain)
 shutil.rmtree(work, ignore_errors=True)
@@ -90,14 +94,6 @@ check(len(est) == SCANS, f"{len(est)} estimate rows, expected {SCANS}")
 check(len(poses) == SCANS, f"{len(poses)} poses received, expected {SCANS}")
 
 
-def quat_of(rx, ry, rz):
-    t = math.sqrt(rx * rx + ry * ry + rz * rz)
-    if t == 0:
-        return (0.0, 0.0, 0.0, 1.0)
-    s = math.sin(t / 2) / t
-    return (rx * s, ry * s, rz * s, math.cos(t / 2))
-
-
 worst_q = 0.0
 for k, (e, p) in enumerate(zip(est, poses)):
     if k == 0 or k == len(poses) - 1:
@@ -120,18 +116,6 @@ print(f"poses: {len(poses)} equal to the estimate CSV; quaternion max difference
 
 # tf: group by stamp, compose G -> eecp, compare with the CSV row of the same
 # stamp (scans read in one burst may share a stamp: the last of each counts).
-def qmul(a, b):
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
-
-
-def qrot(q, v):
-    x, y, z, w = qmul(qmul(q, (v[0], v[1], v[2], 0.0)), (-q[0], -q[1], -q[2], q[3]))
-    return (x, y, z)
-
-
 def compose(tfs, names, where):
     """The last frame's origin in the first's, through the tf edges of one
     stamp (child -> its row) along `names`; NaN where an edge is missing."""

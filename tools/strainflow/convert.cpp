@@ -227,8 +227,13 @@ std::shared_ptr<const RobotAbi> recorded_arm(const std::string& in, const rec::H
     ::rmdir(dir);
   }
   // The arm's topics need every channel they are made of.
-  const ros2::ArmMessages arm(r->robot(), h.robot.empty() ? text : h.robot, "strainflow");
-  for (const auto& n : arm.inputs())
+  std::unique_ptr<ros2::ArmMessages> arm;
+  try {
+    arm = std::make_unique<ros2::ArmMessages>(r->robot(), h.robot.empty() ? text : h.robot, "strainflow");
+  } catch (const std::invalid_argument& e) {
+    throw Refusal(what + ", but its arm's ROS 2 topics cannot be written: " + e.what() + " (--scans-only)");
+  }
+  for (const auto& n : arm->inputs())
     if (std::find(h.channels.begin(), h.channels.end(), n) == h.channels.end())
       throw Refusal(what + " but not its channel '" + n +
                     "', which the arm's topics need: --scans-only writes the scans");

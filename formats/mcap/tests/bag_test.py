@@ -24,12 +24,15 @@ writes the .sfrec as an .mcap:
   --robot that is not the recording's, and a bad --state-rate.
 """
 import json
-import math
 import os
 import shutil
 import subprocess
 import sys
 import time
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "tests", "support"))
+from quaternions import qrot, quat_of  # noqa: E402
 
 exe, configs, work, node, check_script = sys.argv[1:6]
 shutil.rmtree(work, ignore_errors=True)
@@ -70,27 +73,6 @@ def scan_csv(path):
     return [dict(zip(head, (float(v) for v in line.split(",")))) for line in lines[1:]]
 
 
-# Quaternions (x, y, z, w), by hand.
-def qmul(a, b):
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
-
-
-def qrot(q, v):
-    x, y, z, _ = qmul(qmul(q, (v[0], v[1], v[2], 0.0)), (-q[0], -q[1], -q[2], q[3]))
-    return (x, y, z)
-
-
-def q_of_rotation_vector(r):
-    a = math.sqrt(sum(c * c for c in r))
-    if a == 0:
-        return (0.0, 0.0, 0.0, 1.0)
-    s = math.sin(a / 2) / a
-    return (r[0] * s, r[1] * s, r[2] * s, math.cos(a / 2))
-
-
 def compose(transforms, start, end):
     """The position of `end` in `start`, along the tree's edges."""
     parent = {t["child_frame_id"]: t for t in transforms}
@@ -129,7 +111,7 @@ def check_arm(name, topics, rows, ns, frame, joints, tips, t0, t1):
         d = defl[k]["message"]["vector"]
         if [d["x"], d["y"], d["z"]] != [row["dx"], row["dy"], row["dz"]]:
             fail(f"{name}: scan {k}: ee_deflection {d}")
-        want = q_of_rotation_vector((row["rx"], row["ry"], row["rz"]))
+        want = quat_of(row["rx"], row["ry"], row["rz"])
         o = m["pose"]["orientation"]
         worst_q = max(worst_q, max(abs(o[c] - want[i]) for i, c in enumerate("xyzw")))
         j = js[k]["message"]
@@ -242,3 +224,35 @@ run([exe, "convert", w("planar.sfrec"), w("planar_s.mcap"), "--scans-only"])
 if sorted(topics_of(w("planar_s.mcap"))) != []:
     fail("convert --scans-only wrote other topics than the scans")
 print("convert refuses a URDF arm's recording without --robot, another robot, a bad --state-rate (exit 2, no file)")
+
+# An arm whose URDF link is no tf frame id ('tool-1'): the ros2 sink refuses
+# it at the node; the mcap sink records the scans and says why it writes no
+# arm topics.
+bad = w("bad")
+os.makedirs(bad)
+urdf = open(os.path.join(configs, "robots", "planar_two_link.urdf")).read().replace('"tool"', '"tool-1"')
+open(os.path.join(bad, "planar_two_link.urdf"), "w").write(urdf)
+side = open(planar).read().replace("link: tool,", "link: tool-1,")
+open(os.path.join(bad, "arm.yaml"), "w").write(side)
+g = w("bad.yaml")
+acq = "{plugin: sim_arm, rate_hz: 1000, motion: sine, amplitude: 0.6, frequency: 0.25, payload: 2}"
+open(g, "w").write(f"robot: {bad}/arm.yaml\nnodes:\n  acquire: {acq}\n{est}"
+                   f"  bag: {{plugin: mcap, input: last, path: {w('bad.mcap')}}}\n")
+p = run([exe, "run", g, "--scans", "300", "--quiet"])
+if "tool-1" not in p.stderr or "no ee_pose, tf or markers" not in p.stderr:
+    fail(f"mcap sink on an arm with a link 'tool-1': {p.stderr.strip()}")
+if sorted(topics_of(w("bad.mcap"))) != ["/diagnostics"]:
+    fail("mcap sink on an arm whose links make no tf tree: other topics than the scans and diagnostics")
+check(w("bad.mcap"), "--expect-scans", "300")
+open(g, "w").write(f"robot: {bad}/arm.yaml\nnodes:\n  acquire: {acq}\n{est}  pub: {{plugin: ros2, input: last}}\n")
+p = run([exe, "validate", g], ok=(2,))
+if "tool-1" not in p.stderr:
+    fail(f"ros2 sink on an arm with a link 'tool-1': {p.stderr.strip()}")
+print("a link that is no tf frame id: the ros2 sink refuses the node, the mcap sink records the scans and says why")
+for ns in ["1arm", "arm/", "a b"]:
+    open(g, "w").write(f"robot: {planar}\nnodes:\n  acquire: {acq}\n"
+                       f"  bag: {{plugin: mcap, input: acquire, path: {w('ns.mcap')}, namespace: '{ns}'}}\n")
+    p = run([exe, "validate", g], ok=(2,))
+    if "namespace" not in p.stderr:
+        fail(f"mcap sink namespace '{ns}': {p.stderr.strip()}")
+print("the mcap sink refuses a namespace ROS 2 would not take (exit 2, naming the key)")
