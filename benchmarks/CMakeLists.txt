@@ -39,3 +39,12 @@ add_dependencies(bench_condition sf_sim sf_condition sf_null)
 # scaling with the number of flexible links.
 add_executable(bench_kinematics bench_kinematics.cpp)
 target_link_libraries(bench_kinematics PRIVATE strainflow_estimation)
+
+# The NumPy batch peer is a correct peer: its EECP equals the product's on
+# the same scans (numpy_peer.py --check-only; the timing is the benchmark's).
+if(STRAINFLOW_BUILD_TESTS)
+  find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  add_test(NAME numpy_peer_check
+    COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/numpy_peer.py $<TARGET_FILE:strainflow> --check-only)
+  set_tests_properties(numpy_peer_check PROPERTIES LABELS "integration" TIMEOUT 120)
+endif()

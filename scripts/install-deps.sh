@@ -25,7 +25,7 @@ if [ "${1:-}" = "--test" ]; then
   packages+=(
     clang clang-format clang-tidy
     libgtest-dev libgmock-dev libbenchmark-dev
-    python3-h5py python3-pytest python3-websockets
+    python3-h5py python3-pytest python3-websockets python3-yaml
     iproute2 debootstrap lintian systemd
     libfastrtps-dev fastddsgen
     chromium prometheus
