@@ -12,9 +12,11 @@ than the product (no conditioning, no flags, no I/O in its timing).
 First it checks itself against the product on the same scans (replay ->
 lagrange -> chain (superposition) -> global -> CSV): every EECP position,
 deflection and rotation equal to within 1e-12 m (rad); a peer that is not
-the product's math exits 1. Then it times itself (median of 3) and
+the product's math exits 1. Then it times itself (median of 7, after a warm run) and
 `pipeline_configs/throughput.yaml` (all six stages, threads: auto) in the
-same run, and prints both in scans/s and their ratio.
+same run, and prints both in scans/s and their ratio; then, one core
+against one core, bench_estimators' lagrange + chain + global (both chain
+variants) against the peer.
 """
 import argparse
 import json
@@ -55,22 +57,24 @@ class Link:
             self.i1[k] = (L**3 / 3 - (a + b) * L**2 / 2 + a * b * L) / d  # eq. 4.2
             self.i2[k] = (L**4 / 12 - (a + b) * L**3 / 6 + a * b * L**2 / 2) / d  # eq. 4.3
 
-    def tips(self, col):
-        """(u, v, w) and (tx, ty, tz) at the tip, N x 3 each, from the strain columns."""
-        g = np.stack([np.stack([col(f"{self.prefix}_s{j + 1}_g{k + 1}") for k in range(4)]) for j in range(3)])
-        ea = g.sum(axis=1) / 4                 # eq. 3.1, sets x N
-        ev = (g[:, 2] - g[:, 0]) / 2           # eq. 3.2
-        ew = (g[:, 3] - g[:, 1]) / 2           # eq. 3.3
-        gam_p = 2 * col(f"{self.prefix}_rp_e45") - (col(f"{self.prefix}_rp_e0") + col(f"{self.prefix}_rp_e90"))
-        gam_n = 2 * col(f"{self.prefix}_rn_e45") - (col(f"{self.prefix}_rn_e0") + col(f"{self.prefix}_rn_e90"))
-        gt = (gam_p - gam_n) / 2               # eqs. 3.4, 3.5
-        u = self.i1 @ ea                       # eq. 4.4
-        v = (2 / self.h) * (self.i2 @ ev)      # eq. 4.5
-        tz = (2 / self.h) * (self.i1 @ ev)     # eq. 4.6
-        w = (2 / self.b) * (self.i2 @ ew)      # eq. 4.7
-        ty = -(2 / self.b) * (self.i1 @ ew)    # eq. 4.8
-        tx = 2 * self.length * gt / self.torsion_depth  # eq. 4.9
-        return np.stack([u, v, w], axis=1), np.stack([tx, ty, tz], axis=1)
+        # eq. 4.10: [d; r] = T s, s the link's 18 strains in the order of
+        # docs/model.md section 2 (set 1's g1..g4, ..., rp_e0..rn_e90).
+        T = np.zeros((6, 18))
+        for j in range(3):
+            T[0, 4 * j:4 * j + 4] = self.i1[j] / 4                       # u: eqs. 3.1, 4.4
+            T[1, 4 * j + 2], T[1, 4 * j] = self.i2[j] / self.h, -self.i2[j] / self.h   # v: 3.2, 4.5
+            T[2, 4 * j + 3], T[2, 4 * j + 1] = self.i2[j] / self.b, -self.i2[j] / self.b  # w: 3.3, 4.7
+            T[4, 4 * j + 3], T[4, 4 * j + 1] = -self.i1[j] / self.b, self.i1[j] / self.b  # ty: 4.8
+            T[5, 4 * j + 2], T[5, 4 * j] = self.i1[j] / self.h, -self.i1[j] / self.h   # tz: 4.6
+        c = self.length / self.torsion_depth  # tx = 2 L gt / depth, gt = (gam_p - gam_n) / 2: eqs. 3.4, 3.5, 4.9
+        T[3, 12:18] = [-c, 2 * c, -c, c, -2 * c, c]
+        self.T = T
+        self.names = [f"{prefix}_s{j + 1}_g{k + 1}" for j in range(3) for k in range(4)] + \
+            [f"{prefix}_{r}_e{e}" for r in ["rp", "rn"] for e in [0, 45, 90]]
+
+    def tips(self, strains):
+        """u, v, w, tx, ty, tz at the tip (N x 6) from the link's N x 18 strains."""
+        return strains @ self.T.T
 
 
 class Peer:
@@ -82,34 +86,41 @@ class Peer:
         self.wrist = float(r["end_effector"].get("angle", 0.0))
         self.m = np.array([1.0, 1.0, 1.0 if r.get("joint2", "pinned") == "rigid" else 0.0])  # eq. 5.1
 
-    @staticmethod
-    def rot_z(d, phi):
-        """R(phi) d (eq. 1.4) for N vectors and N angles."""
-        c, s = np.cos(phi), np.sin(phi)
-        return np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1], d[:, 2]], axis=1)
-
-    def run(self, col):
-        """x y z, dx dy dz, rx ry rz in G for every scan: N x 9."""
-        yaw, phi1 = col("yaw"), col("shoulder")
-        phi2 = phi1 + col("elbow")             # eq. 1.2
+    def run(self, joints, s2, s3):
+        """x y z, dx dy dz, rx ry rz in G for every scan: N x 9, from the
+        joints (yaw, shoulder, elbow columns) and each link's N x 18 strains.
+        Written by components (the arm plane's z of every nominal point is
+        0), as a careful NumPy user would, to keep temporaries few."""
+        yaw, phi1 = joints[0], joints[1]
+        phi2 = phi1 + joints[2]                # eq. 1.2
         phi3 = phi2 + self.wrist
-        d2, r2 = self.l2.tips(col)
-        d3, r3 = self.l3.tips(col)
-
-        def e(phi):
-            return np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=1)
-        p2 = self.pb + self.l2.length * e(phi1)  # eq. 1.3
-        p3 = p2 + self.l3.length * e(phi2)
-        p4 = p3 + self.l4 * e(phi3)
-        D2, rho2 = self.rot_z(d2, phi1), self.rot_z(r2 * self.m, phi1)  # eq. 5.3
-        D3, rho3 = self.rot_z(d3, phi2), self.rot_z(r3, phi2)
-        dp4 = D2 + D3 + np.cross(rho2, p4 - p2) + np.cross(rho3, p4 - p3)  # eq. 5.6
-        omega = rho2 + rho3
-        c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-
-        def ry(v):  # eq. 1.1: the right-handed turn about +Y
-            return np.concatenate([c * v[:, :1] + s * v[:, 2:], v[:, 1:2], -s * v[:, :1] + c * v[:, 2:]], axis=1)
-        return np.concatenate([ry(p4 + dp4), ry(dp4), ry(omega)], axis=1)  # eq. 5.8
+        t2, t3 = self.l2.tips(s2), self.l3.tips(s3)
+        c1, s1, c2, s2_, c3, s3_ = np.cos(phi1), np.sin(phi1), np.cos(phi2), np.sin(phi2), np.cos(phi3), np.sin(phi3)
+        m = self.m
+        # eq. 5.3: D = R(phi) d, rho = R(phi) (m o r), by components.
+        D2x, D2y = c1 * t2[:, 0] - s1 * t2[:, 1], s1 * t2[:, 0] + c1 * t2[:, 1]
+        D3x, D3y = c2 * t3[:, 0] - s2_ * t3[:, 1], s2_ * t3[:, 0] + c2 * t3[:, 1]
+        r2x, r2y, r2z = m[0] * t2[:, 3], m[1] * t2[:, 4], m[2] * t2[:, 5]
+        R2x, R2y = c1 * r2x - s1 * r2y, s1 * r2x + c1 * r2y
+        R3x, R3y = c2 * t3[:, 3] - s2_ * t3[:, 4], s2_ * t3[:, 3] + c2 * t3[:, 4]
+        R3z = t3[:, 5]
+        # eq. 1.3 and the arms of eq. 5.6: a = p4 - p2, b = p4 - p3 (z = 0).
+        bx, by = self.l4 * c3, self.l4 * s3_
+        ax, ay = self.l3.length * c2 + bx, self.l3.length * s2_ + by
+        p4x, p4y = self.pb[0] + self.l2.length * c1 + ax, self.pb[1] + self.l2.length * s1 + ay
+        # eq. 5.6: rho x a with a_z = 0 is (-rho_z a_y, rho_z a_x, rho_x a_y - rho_y a_x).
+        dx = D2x + D3x - r2z * ay - R3z * by
+        dy = D2y + D3y + r2z * ax + R3z * bx
+        dz = t2[:, 2] + t3[:, 2] + (R2x * ay - R2y * ax) + (R3x * by - R3y * bx)
+        ox, oy, oz = R2x + R3x, R2y + R3y, r2z + R3z
+        c, s = np.cos(yaw), np.sin(yaw)
+        px, py, pz = p4x + dx, p4y + dy, self.pb[2] + dz
+        out = np.empty((len(yaw), 9))
+        for k, (x, y, z) in enumerate([(px, py, pz), (dx, dy, dz), (ox, oy, oz)]):  # eq. 5.8: Ry(yaw)
+            out[:, 3 * k] = c * x + s * z
+            out[:, 3 * k + 1] = y
+            out[:, 3 * k + 2] = -s * x + c * z
+        return out
 
 
 def main():
@@ -125,13 +136,12 @@ def main():
         h5 = os.path.join(d, "rec.h5")
         subprocess.run([a.exe, "convert", rec, h5], check=True, capture_output=True)
         with h5py.File(h5, "r") as f:  # the scans through h5py, not strainflow's reader
-            cols = {}
-            for name in ["joints", "strains"]:
-                for k, c in enumerate(f[name].attrs["channels"]):
-                    cols[str(c)] = np.ascontiguousarray(f[name][:, k])
-
-        def col(name):
-            return cols[name]
+            jn = [str(c) for c in f["joints"].attrs["channels"]]
+            joints = np.ascontiguousarray(f["joints"][:, [jn.index(c) for c in ["yaw", "shoulder", "elbow"]]].T)
+            sn = [str(c) for c in f["strains"].attrs["channels"]]
+            strains = f["strains"][:]
+            s2 = np.ascontiguousarray(strains[:, [sn.index(c) for c in peer.l2.names]])
+            s3 = np.ascontiguousarray(strains[:, [sn.index(c) for c in peer.l3.names]])
 
         # The check, on the first 20000 scans (or all of a smaller run).
         m = min(n, 20000)
@@ -147,7 +157,7 @@ def main():
         want = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
         names = ["x", "y", "z", "dx", "dy", "dz", "rx", "ry", "rz"]
         prod = want[:, [head.index(c) for c in names]]
-        got = peer.run(lambda c: col(c)[:m])
+        got = peer.run(joints[:, :m], s2[:m], s3[:m])
         if prod.shape != got.shape:
             sys.exit(f"FAIL: the product gave {prod.shape[0]} scans, the peer {got.shape[0]}")
         worst = float(np.max(np.abs(prod - got)))
@@ -158,10 +168,11 @@ def main():
               f"{worst:.2e} (lagrange, superposition, global)")
         if a.check_only:
             return
+        peer.run(joints, s2, s3)  # warm: NumPy's allocations page in once
         times = []
-        for _ in range(3):
+        for _ in range(7):
             t0 = time.perf_counter()
-            peer.run(col)
+            peer.run(joints, s2, s3)
             times.append(time.perf_counter() - t0)
         peer_rate = n / statistics.median(times)
         st = os.path.join(d, "stats.json")
@@ -170,10 +181,23 @@ def main():
         s = json.load(open(st))
         done = max(x["scans_in"] for x in s["nodes"] if x["name"] == "sink")
         rate = done / s["elapsed_s"]
-        print(f"NumPy peer ({n} scans in memory, median of 3): {peer_rate / 1e6:.3f} M scans/s")
+        print(f"NumPy peer ({n} scans in memory, median of 7 after one warm run): {peer_rate / 1e6:.3f} M scans/s")
         print(f"throughput.yaml (sim -> condition -> lagrange -> chain -> global -> null, threads: auto, 5 s): "
               f"{rate / 1e6:.3f} M scans/s")
         print(f"ratio, strainflow to the NumPy peer: {rate / peer_rate:.2f}x")
+        # One core against one core: the estimators alone (bench_estimators,
+        # blocks of 1024, medians of 5), the exact chain doing more than the peer.
+        bench = os.path.join(os.path.dirname(os.path.abspath(a.exe)), "bench_estimators")
+        if os.path.exists(bench):
+            out = os.path.join(d, "be.json")
+            subprocess.run([bench, "--benchmark_filter=staged/", f"--benchmark_out={out}",
+                            "--benchmark_out_format=json"], check=True, capture_output=True)
+            for b in json.load(open(out))["benchmarks"]:
+                if b.get("aggregate_name") == "median":
+                    variant = b["name"].split("/")[1]
+                    r = b["items_per_second"]
+                    print(f"lagrange + chain ({variant}) + global, one core: {r / 1e6:.3f} M scans/s, "
+                          f"{r / peer_rate:.2f}x the NumPy peer")
 
 
 if __name__ == "__main__":
