@@ -27,8 +27,10 @@ seconds = sys.argv[2] if len(sys.argv) > 2 else "3"
 
 
 def rate(graph, *sets):
-    """Scans/s into the null sink (median of 3 runs) and the channel count."""
-    rates = []
+    """Scans/s into the null sink, and the stages' own time a scan (the sum
+    of their busy time over the scans: what the work costs, whatever the
+    source's speed), medians of 3 runs."""
+    rates, costs = [], []
     with tempfile.TemporaryDirectory() as d:
         st = os.path.join(d, "s.json")
         for _ in range(3):
@@ -37,8 +39,11 @@ def rate(graph, *sets):
                 args += ["--set", s]
             subprocess.run(args, check=True, capture_output=True)
             s = json.load(open(st))
-            rates.append(max(n["scans_in"] for n in s["nodes"] if n["plugin"] == "null") / s["elapsed_s"])
-    return statistics.median(rates)
+            done = max(n["scans_in"] for n in s["nodes"] if n["plugin"] == "null")
+            busy = sum(n["busy_fraction"] for n in s["nodes"] if n["kind"] == "stage") * s["elapsed_s"]
+            rates.append(done / s["elapsed_s"])
+            costs.append(busy / done * 1e9)
+    return statistics.median(rates), statistics.median(costs)
 
 
 def chain_arm(folder, n):
@@ -64,13 +69,13 @@ def chain_arm(folder, n):
 
 
 throughput = os.path.join(HERE, "..", "pipeline_configs", "throughput.yaml")
-print(f"strainflow, {seconds} s a run, medians of 3")
-print("block size (throughput.yaml, 56 channels)   M scans/s   ns a scan   against 1024")
+print(f"strainflow, {seconds} s a run, medians of 3; 'stages' is the stages' own busy time a scan")
+print("block size (throughput.yaml, 56 channels)   M scans/s   stages ns a scan   against 1024")
 base = rate(throughput, "block_size=1024")
 for b in [16, 64, 256, 1024, 4096]:
-    r = base if b == 1024 else rate(throughput, f"block_size={b}")
-    print(f"{b:>10}{'':34}{r / 1e6:8.3f}   {1e9 / r:9.1f}   {r / base:8.2f}")
-print("flexible links (channels), sim_arm -> lagrange -> chain exact -> null, block 1024")
+    r, c = base if b == 1024 else rate(throughput, f"block_size={b}")
+    print(f"{b:>10}{'':34}{r / 1e6:8.3f}   {c:16.1f}   {c / base[1]:8.2f}")
+print("flexible links (board channels), sim_arm -> lagrange -> chain exact -> null, block 1024")
 with tempfile.TemporaryDirectory() as d:
     for n in [3, 6, 24]:
         robot = chain_arm(d, n)
@@ -81,6 +86,6 @@ with tempfile.TemporaryDirectory() as d:
                            "  rbme: {plugin: chain, input: shape, variant: exact}\n"
                            "  sink: {plugin: null, input: rbme}\n")
         channels = 18 * n + n + 1
-        r = rate(g)
-        print(f"{n:>10} ({channels:3} board channels){'':12}{r / 1e6:8.3f}   {1e9 / r:9.1f}   "
-              f"{1e9 / r / channels:6.2f} ns a channel")
+        r, c = rate(g)
+        print(f"{n:>10} ({channels:3} board channels){'':12}{r / 1e6:8.3f}   {c:16.1f}   "
+              f"{c / channels:6.2f} ns a channel (the sim's own time not counted)")
