@@ -6,6 +6,10 @@ strainflow_add_plugin(ko SOURCES ko/ko.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(poly SOURCES poly/poly.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(modal SOURCES modal/modal.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(chain SOURCES chain/chain.cpp LIBS strainflow_estimation)
+# Eigen's own SSE packets inside a Vector3d keep GCC from vectorizing the
+# chain's loop across scans; without them the loop vectorizes (the same
+# IEEE operations: no FMA either way, so the same bits).
+target_compile_definitions(sf_chain PRIVATE EIGEN_DONT_VECTORIZE)
 strainflow_add_plugin(global SOURCES global/global.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(csv SOURCES csv/csv.cpp)
 strainflow_add_plugin(null SOURCES null/null.cpp)

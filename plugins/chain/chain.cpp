@@ -6,6 +6,7 @@
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/estimation/kinematics.hpp>
 #include <strainflow/plugin.hpp>
+#include <strainflow/simd.hpp>
 
 #include <memory>
 #include <vector>
@@ -124,56 +125,87 @@ class Chain : public sf::Node {
   template <bool Exact, bool Actuators>
   int run(sf_block& b) {
     namespace ch = sf::channels;
-    const double* sh = sf::column(b, in_col(kInShoulder));
-    const double* el = sf::column(b, in_col(kInElbow));
-    const double* tip[ch::kTipChannels];
-    for (int k = 0; k < ch::kTipChannels; ++k) tip[k] = sf::column(b, in_col(kInTips + k));
-    const double* ab = Actuators ? sf::column(b, in_col(kInActuators)) : nullptr;
-    const double* de = Actuators ? sf::column(b, in_col(kInActuators + 1)) : nullptr;
-    double* out[ch::kChainOutputs];
-    for (int k = 0; k < ch::kChainOutputs; ++k) out[k] = sf::column(b, out_col(k));
+    Columns c;
+    c.sh = sf::column(b, in_col(kInShoulder));
+    c.el = sf::column(b, in_col(kInElbow));
+    for (int k = 0; k < ch::kTipChannels; ++k) c.tip[k] = sf::column(b, in_col(kInTips + k));
+    c.ab = Actuators ? sf::column(b, in_col(kInActuators)) : nullptr;
+    c.de = Actuators ? sf::column(b, in_col(kInActuators + 1)) : nullptr;
+    for (int k = 0; k < ch::kChainOutputs; ++k) c.out[k] = sf::column(b, out_col(k));
     // Trigonometry for the whole block first, into column scratch: this
     // loop vectorizes.
     const uint32_t n = b.n;
-    double* __restrict c1 = trig_.data();
-    double* __restrict s1 = c1 + kStride;
-    double* __restrict c2 = s1 + kStride;
-    double* __restrict s2 = c2 + kStride;
+    c.c1 = trig_.data();
+    c.s1 = c.c1 + kStride;
+    c.c2 = c.s1 + kStride;
+    c.s2 = c.c2 + kStride;
     for (uint32_t i = 0; i < n; ++i) {
-      sf::est::sincos_fast(sh[i], s1[i], c1[i]);
-      sf::est::sincos_fast(sh[i] + el[i], s2[i], c2[i]);
+      sf::est::sincos_fast(c.sh[i], c.s1[i], c.c1[i]);
+      sf::est::sincos_fast(c.sh[i] + c.el[i], c.s2[i], c.c2[i]);
     }
+    if constexpr (Exact && !Actuators) {
+      // A block whose tip rotations are all small (every block of a real
+      // arm: milliradians) runs the exact chain without a branch, which
+      // vectorizes, in the CPU's widest kernels; the same bits.
+      const double* const* t = c.tip;
+      const double m0 = geom_.m.x(), m1 = geom_.m.y(), m2 = geom_.m.z();
+      const double *r2x = t[ch::kTipTx], *r2y = t[ch::kTipTy], *r2z = t[ch::kTipTz];
+      const double* const* t3 = t + ch::kTipQuantities;
+      const double *r3x = t3[ch::kTipTx], *r3y = t3[ch::kTipTy], *r3z = t3[ch::kTipTz];
+      int large = 0;  // scans that are not small (a NaN counts)
+      for (uint32_t i = 0; i < n; ++i) {
+        const double x = m0 * r2x[i], y = m1 * r2y[i], z = m2 * r2z[i];
+        large += !(x * x + y * y + z * z < sf::est::kSmallTip2) |
+                 !(r3x[i] * r3x[i] + r3y[i] * r3y[i] + r3z[i] * r3z[i] < sf::est::kSmallTip2);
+      }
+      if (large == 0) return sf::simd::run(simd_, [&]() SF_KERNEL { return scans<true, false, true>(c, n); });
+    }
+    return scans<Exact, Actuators, false>(c, n);
+  }
+
+  // A block's columns: the inputs, the outputs and the trigonometry scratch.
+  struct Columns {
+    const double *sh = nullptr, *el = nullptr, *ab = nullptr, *de = nullptr;
+    const double* tip[sf::channels::kTipChannels] = {};
+    double* out[sf::channels::kChainOutputs] = {};
+    double *c1 = nullptr, *s1 = nullptr, *c2 = nullptr, *s2 = nullptr;
+  };
+
+  template <bool Exact, bool Actuators, bool Small>
+  SF_KERNEL int scans(const Columns& c, uint32_t n) {
+    namespace ch = sf::channels;
     const double ce = std::cos(geom_.ee_angle), se = std::sin(geom_.ee_angle);
-    sf::est::ChainInput in;
+    const double* const* t2 = c.tip;
+    const double* const* t3 = c.tip + ch::kTipQuantities;
+#pragma GCC ivdep
     for (uint32_t i = 0; i < n; ++i) {
+      sf::est::ChainInput in;
       // Local tip values: (u, v, w) and (thx, thy, thz) per link.
-      const double* const* t2 = tip;
-      const double* const* t3 = tip + ch::kTipQuantities;
       in.d2 = {t2[ch::kTipU][i], t2[ch::kTipV][i], t2[ch::kTipW][i]};
       in.r2 = {t2[ch::kTipTx][i], t2[ch::kTipTy][i], t2[ch::kTipTz][i]};
       in.d3 = {t3[ch::kTipU][i], t3[ch::kTipV][i], t3[ch::kTipW][i]};
       in.r3 = {t3[ch::kTipTx][i], t3[ch::kTipTy][i], t3[ch::kTipTz][i]};
       if constexpr (Actuators) {
-        in.dphi_ab = sf::est::actuator_dphi(geom_.ab, sh[i], ab[i]);
-        in.dphi_de = sf::est::actuator_dphi(geom_.de, el[i], de[i]);
+        in.dphi_ab = sf::est::actuator_dphi(geom_.ab, c.sh[i], c.ab[i]);
+        in.dphi_de = sf::est::actuator_dphi(geom_.de, c.el[i], c.de[i]);
       }
       sf::est::Angles a;
-      a.phi1 = sh[i];
-      a.phi2 = sh[i] + el[i];
+      a.phi1 = c.sh[i];
+      a.phi2 = c.sh[i] + c.el[i];
       a.phi3 = a.phi2 + geom_.ee_angle;
-      a.c1 = c1[i], a.s1 = s1[i], a.c2 = c2[i], a.s2 = s2[i];
-      a.c3 = c2[i] * ce - s2[i] * se;  // phi3 = phi2 + the wrist's constant angle
-      a.s3 = s2[i] * ce + c2[i] * se;
+      a.c1 = c.c1[i], a.s1 = c.s1[i], a.c2 = c.c2[i], a.s2 = c.s2[i];
+      a.c3 = c.c2[i] * ce - c.s2[i] * se;  // phi3 = phi2 + the wrist's constant angle
+      a.s3 = c.s2[i] * ce + c.c2[i] * se;
       sf::est::ChainOutput o;
       if constexpr (Exact)
-        o = sf::est::chain_exact(geom_, in, a);
+        o = sf::est::chain_exact<Small>(geom_, in, a);
       else
         o = sf::est::chain_superposition(geom_, in, a);
       const sf::est::Vec3* v[ch::kChainVectors];
       v[ch::kP2] = &o.p2, v[ch::kP3] = &o.p3, v[ch::kP4] = &o.p4;
       v[ch::kDp2] = &o.dp2, v[ch::kDp3] = &o.dp3, v[ch::kDp4] = &o.dp4, v[ch::kOmega] = &o.omega;
       for (int k = 0; k < ch::kChainVectors; ++k)
-        for (int c = 0; c < 3; ++c) out[3 * k + c][i] = (*v[k])[c];
+        for (int d = 0; d < 3; ++d) c.out[3 * k + d][i] = (*v[k])[d];
     }
     return SF_OK;
   }
@@ -189,6 +221,7 @@ class Chain : public sf::Node {
   std::vector<const double*> in_;
   std::vector<double*> out_;
   bool exact_ = false, actuators_ = false;
+  sf::simd::Level simd_ = sf::simd::detect();
 };
 
 }  // namespace

@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 #include <strainflow/testing/harness.hpp>
 
+#include <cstring>
 #include <string>
+#include <vector>
+
+#include <strainflow/channels.hpp>
 
 #include "test_support.hpp"
 
@@ -88,3 +92,46 @@ TEST(Harness, RefusesWhatAGraphWould) {
 }
 
 }  // namespace
+
+// The chain's exact variant runs a block whose tip rotations are all small
+// through a branch-free kernel in the CPU's widest vectors, and any other
+// block scan by scan with the branches: the same bits either way. One scan
+// twisted past the kernel's bound sends the block down the per-scan path;
+// every other scan must come out as it did through the kernel.
+TEST(Harness, ChainKernelKeepsThePerScanBits) {
+  namespace ch = sf::channels;
+  Harness h(sf::test::kRobot, 64, {STRAINFLOW_TEST_PLUGIN_DIR});
+  std::vector<std::string> in = {"shoulder", "elbow"};
+  for (const auto& t : ch::all_tips()) in.push_back(t);
+  h.source(in);
+  h.add("chain", "{variant: exact}");
+  h.start();
+  auto fill = [&](double twist) {
+    h.set_scans(64);
+    uint64_t x = 12345;
+    auto u = [&] {  // a small LCG: values in [-1, 1)
+      x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+      return static_cast<double>(x >> 11) / 4503599627370496.0 - 1.0;
+    };
+    for (uint32_t i = 0; i < 64; ++i) {
+      h.input("shoulder")[i] = 0.3 + 0.01 * i;
+      h.input("elbow")[i] = -0.6 + 0.007 * i;
+      for (const auto& t : ch::all_tips()) h.input(t)[i] = 3e-3 * u();
+    }
+    h.input("l2_tx")[7] = twist;
+  };
+  const std::vector<std::string> outs = ch::chain_outputs();
+  fill(3e-3);
+  ASSERT_EQ(h.push(), SF_OK) << h.error();
+  std::vector<std::vector<double>> kernel;
+  for (const auto& o : outs) kernel.emplace_back(h.column(o), h.column(o) + 64);
+  fill(0.1);  // 100 mrad: past the kernel's 22
+  ASSERT_EQ(h.push(), SF_OK) << h.error();
+  for (size_t k = 0; k < outs.size(); ++k)
+    for (uint32_t i = 0; i < 64; ++i)
+      if (i != 7)
+        ASSERT_EQ(std::memcmp(&kernel[k][i], &h.column(outs[k])[i], sizeof(double)), 0) << outs[k] << " " << i;
+  bool moved = false;  // the twisted scan itself did
+  for (size_t k = 0; k < outs.size(); ++k) moved = moved || kernel[k][7] != h.column(outs[k])[7];
+  EXPECT_TRUE(moved);
+}

@@ -133,6 +133,11 @@ STRAINFLOW_INLINE Vec3 rotz_apply(double c, double s, const Vec3& v) {
 }
 // z_hat x r, for r in the arm plane.
 STRAINFLOW_INLINE Vec3 zcross(const Vec3& r) { return Vec3(-r.y(), r.x(), 0); }
+// a x b, as Eigen's cross() computes it, but always inlined: a call in the
+// chain's block loop keeps it from vectorizing.
+STRAINFLOW_INLINE Vec3 cross3(const Vec3& a, const Vec3& b) {
+  return Vec3(a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x());
+}
 
 // The paper's first-order sum over sources. Written with plain rotations
 // about Z (no 3x3 products) so that, inlined into the chain stage's loop,
@@ -147,8 +152,8 @@ STRAINFLOW_INLINE ChainOutput chain_superposition(const ChainGeometry& g, const 
   const Vec3 b3 = n.p3 - n.p2, b4 = n.p4 - n.p2, e4 = n.p4 - n.p3;  // lever arms
   ChainOutput o;
   o.dp2 = D2 + in.dphi_ab * zcross(n.p2 - g.base);
-  o.dp3 = D2 + D3 + rho2.cross(b3) + in.dphi_ab * zcross(n.p3 - g.base) + in.dphi_de * zcross(b3);
-  o.dp4 = D2 + D3 + rho2.cross(b4) + rho3.cross(e4) + in.dphi_ab * zcross(n.p4 - g.base) + in.dphi_de * zcross(b4);
+  o.dp3 = D2 + D3 + cross3(rho2, b3) + in.dphi_ab * zcross(n.p3 - g.base) + in.dphi_de * zcross(b3);
+  o.dp4 = D2 + D3 + cross3(rho2, b4) + cross3(rho3, e4) + in.dphi_ab * zcross(n.p4 - g.base) + in.dphi_de * zcross(b4);
   o.omega = rho2 + rho3 + Vec3(0, 0, in.dphi_ab + in.dphi_de);
   o.p2 = n.p2 + o.dp2;
   o.p3 = n.p3 + o.dp3;
@@ -183,23 +188,27 @@ inline ChainOutput chain_exact_reference(const ChainGeometry& g, const ChainInpu
 // sin t / t and (1 - cos t) / t^2, Rodrigues' coefficients, from t^2: the
 // series where t is small (a link's tip rotations: milliradians), where
 // its first omitted term is below 1e-17.
+// Small: the caller knows t2 < 1e-3 (the series then, without the branch).
 struct ExpCoef {
   double a, b;
 };
+template <bool Small = false>
 STRAINFLOW_INLINE ExpCoef exp_coef(double t2) {
-  if (t2 < 1e-3) return {1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)), 0.5 - t2 / 24 * (1 - t2 / 30 * (1 - t2 / 56))};
+  if (Small || t2 < 1e-3)
+    return {1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)), 0.5 - t2 / 24 * (1 - t2 / 30 * (1 - t2 / 56))};
   const double t = std::sqrt(t2);
   return {std::sin(t) / t, (1 - std::cos(t)) / t2};
 }
 // Exp(w) v without the matrix: v + a w x v + b w x (w x v).
 STRAINFLOW_INLINE Vec3 exp_apply(const Vec3& w, const ExpCoef& k, const Vec3& v) {
-  const Vec3 c = w.cross(v);
-  return v + k.a * c + k.b * w.cross(c);
+  const Vec3 c = cross3(w, v);
+  return v + k.a * c + k.b * cross3(w, c);
 }
 // The unit quaternion (x y z w) of Exp(w): (sin(t/2) / t) w, cos(t/2).
+template <bool Small = false>
 STRAINFLOW_INLINE Eigen::Vector4d quat_exp(const Vec3& w, double t2) {
   double s, c;
-  if (t2 < 1e-3) {
+  if (Small || t2 < 1e-3) {
     const double u = t2 / 4;  // (t/2)^2
     s = 0.5 * (1 - u / 6 * (1 - u / 20 * (1 - u / 42)));
     c = 1 - u / 2 * (1 - u / 12 * (1 - u / 30 * (1 - u / 56)));
@@ -216,11 +225,13 @@ STRAINFLOW_INLINE Eigen::Vector4d quat_mul(const Eigen::Vector4d& p, const Eigen
 }
 // The rotation vector of a unit quaternion (angle below pi): 2 atan2(|v|, w)
 // v / |v|, by the series of atan(u) / u where u = |v| / w is small.
+// Small: the caller knows q[3] > 0 and n2 < 1e-3 q[3]^2.
+template <bool Small = false>
 STRAINFLOW_INLINE Vec3 quat_log(Eigen::Vector4d q) {
-  if (q[3] < 0) q = -q;
+  if (!Small && q[3] < 0) q = -q;
   const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
   double f;
-  if (n2 < 1e-3 * q[3] * q[3]) {
+  if (Small || n2 < 1e-3 * q[3] * q[3]) {
     const double u2 = n2 / (q[3] * q[3]);
     f = 2 / q[3] * (1 - u2 * (1.0 / 3 - u2 * (1.0 / 5 - u2 * (1.0 / 7 - u2 * (1.0 / 9 - u2 / 11)))));
   } else {
@@ -244,11 +255,19 @@ STRAINFLOW_INLINE Vec3 quat_log(Eigen::Vector4d q) {
 // Rodrigues and the quaternion logarithm by their series for small angles
 // (exact to rounding), the closed forms otherwise. Equal to
 // chain_exact_reference to 1e-12 relative (model/tests).
+// Small: the caller knows there are no actuator turns and both links' tip
+// rotations are below 22 mrad (|m o r2|^2, |r3|^2 < 5e-4): every series
+// above then holds (t^2 < 1e-3), and quat_log's, whose vector part is at
+// most sin(22 mrad), its squared norm below 5e-4 < 1e-3 q_w^2. The same
+// arithmetic without a branch, so a block of such scans vectorizes, and
+// gives the same bits as Small = false.
+inline constexpr double kSmallTip2 = 5e-4;
+template <bool Small = false>
 STRAINFLOW_INLINE ChainOutput chain_exact(const ChainGeometry& g, const ChainInput& in, const Angles& a) {
   const Nominal n = nominal(g, a);
   double c1 = a.c1, s1 = a.s1, c2 = a.c2, s2 = a.s2, c3 = a.c3, s3 = a.s3;
   const double turn = in.dphi_ab + in.dphi_de;
-  if (in.dphi_ab != 0 || in.dphi_de != 0) {  // actuator turns on top of the encoders' angles
+  if (!Small && (in.dphi_ab != 0 || in.dphi_de != 0)) {  // actuator turns on top of the encoders' angles
     const double ca = std::cos(in.dphi_ab), sa = std::sin(in.dphi_ab), ct = std::cos(turn), st = std::sin(turn);
     const double c1o = c1, c2o = c2, c3o = c3;
     c1 = c1o * ca - s1 * sa, s1 = s1 * ca + c1o * sa;
@@ -258,7 +277,7 @@ STRAINFLOW_INLINE ChainOutput chain_exact(const ChainGeometry& g, const ChainInp
   const Vec3 rho2 = rotz_apply(c1, s1, g.m.cwiseProduct(in.r2));
   const Vec3 rho3 = rotz_apply(c2, s2, in.r3);
   const double t2 = rho2.squaredNorm(), t3 = rho3.squaredNorm();
-  const ExpCoef k2 = exp_coef(t2), k3 = exp_coef(t3);
+  const ExpCoef k2 = exp_coef<Small>(t2), k3 = exp_coef<Small>(t3);
   ChainOutput o;
   o.p2 = g.base + rotz_apply(c1, s1, Vec3(g.l2 + in.d2.x(), in.d2.y(), in.d2.z()));
   o.p3 = o.p2 + exp_apply(rho2, k2, rotz_apply(c2, s2, Vec3(g.l3 + in.d3.x(), in.d3.y(), in.d3.z())));
@@ -266,9 +285,9 @@ STRAINFLOW_INLINE ChainOutput chain_exact(const ChainGeometry& g, const ChainInp
   o.dp2 = o.p2 - n.p2;
   o.dp3 = o.p3 - n.p3;
   o.dp4 = o.p4 - n.p4;
-  Eigen::Vector4d q = quat_mul(quat_exp(rho2, t2), quat_exp(rho3, t3));
-  if (turn != 0) q = quat_mul(q, Eigen::Vector4d(0, 0, std::sin(turn / 2), std::cos(turn / 2)));
-  o.omega = quat_log(q);
+  Eigen::Vector4d q = quat_mul(quat_exp<Small>(rho2, t2), quat_exp<Small>(rho3, t3));
+  if (!Small && turn != 0) q = quat_mul(q, Eigen::Vector4d(0, 0, std::sin(turn / 2), std::cos(turn / 2)));
+  o.omega = quat_log<Small>(q);
   return o;
 }
 
