@@ -128,9 +128,10 @@ TEST(Harness, ChainKernelKeepsThePerScanBits) {
   fill(0.1);  // 100 mrad: past the kernel's 22
   ASSERT_EQ(h.push(), SF_OK) << h.error();
   for (size_t k = 0; k < outs.size(); ++k)
-    for (uint32_t i = 0; i < 64; ++i)
-      if (i != 7)
-        ASSERT_EQ(std::memcmp(&kernel[k][i], &h.column(outs[k])[i], sizeof(double)), 0) << outs[k] << " " << i;
+    for (uint32_t i = 0; i < 64; ++i) {
+      if (i == 7) continue;
+      ASSERT_EQ(std::memcmp(&kernel[k][i], &h.column(outs[k])[i], sizeof(double)), 0) << outs[k] << " " << i;
+    }
   bool moved = false;  // the twisted scan itself did
   for (size_t k = 0; k < outs.size(); ++k) moved = moved || kernel[k][7] != h.column(outs[k])[7];
   EXPECT_TRUE(moved);
