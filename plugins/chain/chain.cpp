@@ -177,7 +177,9 @@ class Chain : public sf::Node {
     const double ce = std::cos(geom_.ee_angle), se = std::sin(geom_.ee_angle);
     const double* const* t2 = c.tip;
     const double* const* t3 = c.tip + ch::kTipQuantities;
-#pragma GCC ivdep
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep  // the columns never overlap: no runtime alias checks (too many for GCC to version)
+#endif
     for (uint32_t i = 0; i < n; ++i) {
       sf::est::ChainInput in;
       // Local tip values: (u, v, w) and (thx, thy, thz) per link.
