@@ -4,21 +4,10 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 
 namespace sf::mcap {
-
-namespace {
-
-uint64_t epoch_now_ns() {
-  return static_cast<uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count());
-}
-
-}  // namespace
 
 std::string decode_block(const std::string& text, const std::vector<std::string>& channels, rec::BlockData& out) {
   nlohmann::json j;
@@ -252,11 +241,11 @@ ScanWriter::ScanWriter(const std::string& path, const rec::Header& h, WriterOpti
                                                          {"calibration", h.calibration}};
   if (h.mono_to_epoch_ns != 0) md.emplace_back("mono_to_epoch_ns", rec::epoch_offset_text(h.mono_to_epoch_ns));
   w_.add_metadata(kHeaderMetadata, md);
-  const uint64_t now = epoch_now_ns();
+  const uint64_t now = rec::epoch_now_ns();
   if (!h.robot.empty()) w_.add_attachment("robot.yaml", "application/yaml", h.robot, now);
   if (!h.graph.empty()) w_.add_attachment("graph.yaml", "application/yaml", h.graph, now);
-  scans_topic_ = bag_.ns.empty() ? "/scans" : "/" + bag_.ns + "/scans";
-  scans_ = add_topic(scans_topic_, kScanSchemaName, kScanMsg, qos_profiles_yaml(true, 10));
+  scans_ = add_topic(bag_.ns.empty() ? "/scans" : "/" + bag_.ns + "/scans", kScanSchemaName, kScanMsg,
+                     qos_profiles_yaml(true, 10));
 }
 
 uint16_t ScanWriter::add_topic(const std::string& topic, const std::string& type, const std::string& msg_text,
@@ -272,7 +261,7 @@ void ScanWriter::write(const rec::BlockData& b) {
   if (b.n == 0) return;
   encode_block_cdr(b, h_.channels, buf_);
   const int64_t t = b.t_ns[0] + h_.mono_to_epoch_ns;
-  w_.write(scans_, sequence_++, t > 0 ? static_cast<uint64_t>(t) : 0, epoch_now_ns(), buf_.data(), buf_.size());
+  w_.write(scans_, sequence_++, t > 0 ? static_cast<uint64_t>(t) : 0, rec::epoch_now_ns(), buf_.data(), buf_.size());
 }
 
 void ScanWriter::close() {

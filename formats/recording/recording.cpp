@@ -119,6 +119,12 @@ int64_t measure_epoch_offset_ns() {
   return (int64_t{rt.tv_sec} - mt.tv_sec) * 1'000'000'000 + (rt.tv_nsec - mt.tv_nsec);
 }
 
+uint64_t epoch_now_ns() {
+  timespec rt;
+  clock_gettime(CLOCK_REALTIME, &rt);
+  return static_cast<uint64_t>(rt.tv_sec) * 1'000'000'000 + static_cast<uint64_t>(rt.tv_nsec);
+}
+
 uint32_t crc32(const void* data, size_t n, uint32_t crc) {
   // zlib's CRC-32 (IEEE 802.3, reflected, as MCAP and the recordings use).
   return static_cast<uint32_t>(::crc32_z(crc, static_cast<const Bytef*>(data), n));

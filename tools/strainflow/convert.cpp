@@ -15,7 +15,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
-#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -117,7 +116,7 @@ class McapSink : public BlockSink {
   void write(const rec::BlockData& b) override {
     w_.write(b);
     if (!arm_) return;
-    const uint64_t now = epoch_now_ns();
+    const uint64_t now = rec::epoch_now_ns();
     v_.resize(cols_.size());
     for (uint32_t i = 0; i < b.n; ++i) {
       if (!rate_.due(b.t_ns[i])) continue;
@@ -140,11 +139,6 @@ class McapSink : public BlockSink {
     mcap::BagOptions o;
     o.file_name = out.substr(out.rfind('/') + 1);
     return o;
-  }
-  static uint64_t epoch_now_ns() {
-    return static_cast<uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-            .count());
   }
   rec::Header h_;
   mcap::ScanWriter w_;

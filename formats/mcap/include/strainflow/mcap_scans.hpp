@@ -64,7 +64,6 @@ class ScanWriter {
   uint16_t add_topic(const std::string& topic, const std::string& type, const std::string& msg_text,
                      const std::string& qos_yaml);
   Writer& writer() { return w_; }
-  const std::string& scans_topic() const { return scans_topic_; }
   // The metadata rosbag2 (every topic, its type, QoS and count), then the
   // summary and the footer.
   void close();
@@ -78,7 +77,6 @@ class ScanWriter {
   Writer w_;
   BagOptions bag_;
   std::string buf_;  // a message's bytes, reused
-  std::string scans_topic_;
   uint16_t scans_ = 0;
   uint32_t sequence_ = 0;
   std::vector<Topic> topics_;

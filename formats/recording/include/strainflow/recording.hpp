@@ -65,6 +65,8 @@ std::string epoch_offset_text(int64_t ns);
 bool parse_epoch_offset(const std::string& text, int64_t& ns);
 // CLOCK_MONOTONIC to the Unix epoch, measured now.
 int64_t measure_epoch_offset_ns();
+// The time now on the Unix epoch, ns (what MCAP's publish_time is).
+uint64_t epoch_now_ns();
 
 // A channel's unit: sf::channels::unit_of (<strainflow/channel_roles.hpp>).
 
