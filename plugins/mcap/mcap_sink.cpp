@@ -15,7 +15,7 @@
 #include <strainflow/mcap_scans.hpp>
 #include <strainflow/plugin.hpp>
 
-#include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -56,7 +56,7 @@ class McapSink : public sf::Node {
     opts_.compression = p.str("compression") == "none" ? "" : p.str("compression");
     opts_.chunk_bytes = static_cast<size_t>(p.integer("chunk_kib")) * 1024;
     chunk_ns_ = static_cast<int64_t>(p.num("chunk_s") * 1e9);
-    rate_ = sf::ros2::Rate::of_hz(p.num("state_rate_hz"));
+    rate_hz_ = p.num("state_rate_hz");
     max_bytes_ = static_cast<uint64_t>(p.num("max_file_mb") * 1e6);
     max_ns_ = static_cast<int64_t>(p.num("max_file_s") * 1e9);
   }
@@ -66,13 +66,10 @@ class McapSink : public sf::Node {
     sf::rec::header_from_binding(b, calibration_, header_, cols_, &robot_);
     // The arm's topics, when the run has every channel they are made of.
     arm_.reset();
-    arm_cols_.clear();
-    auto col_of = [&](const std::string& n) {
-      for (uint32_t i = 0; i < b.n_visible; ++i)
-        if (n == b.visible_names[i]) return b.visible_cols[i];
-      return int32_t{-1};
-    };
-    if (col_of(sf::channels::eecp_outputs().front()) < 0) return;  // no estimate: the scans alone
+    rows_.reset();
+    const auto& names = header_.channels;
+    if (std::find(names.begin(), names.end(), sf::channels::eecp_outputs().front()) == names.end())
+      return;  // no estimate: the scans alone
     std::unique_ptr<sf::ros2::ArmMessages> arm;
     try {
       arm = std::make_unique<sf::ros2::ArmMessages>(robot_, b.robot_yaml ? b.robot_yaml : "", ns_);
@@ -80,15 +77,12 @@ class McapSink : public sf::Node {
       std::fprintf(stderr, "mcap sink: no ee_pose, tf or markers in '%s': %s\n", path_.c_str(), e.what());
       return;
     }
-    for (const auto& n : arm->inputs()) {
-      arm_cols_.push_back(col_of(n));
-      if (arm_cols_.back() < 0) {
-        std::fprintf(stderr, "mcap sink: no ee_pose, tf or markers in '%s': its input has no channel '%s'\n",
-                     path_.c_str(), n.c_str());
-        arm_cols_.clear();
-        return;
-      }
+    if (const std::string n = sf::ros2::ArmRows::missing(*arm, names); !n.empty()) {
+      std::fprintf(stderr, "mcap sink: no ee_pose, tf or markers in '%s': its input has no channel '%s'\n",
+                   path_.c_str(), n.c_str());
+      return;
     }
+    rows_ = std::make_unique<sf::ros2::ArmRows>(*arm, names, rate_hz_);
     arm_ = std::move(arm);
   }
 
@@ -108,15 +102,8 @@ class McapSink : public sf::Node {
       }
       sf::rec::from_block(b, binding_, cols_, d_);
       w_->write(d_);
-      if (arm_) {
-        const uint64_t pub = static_cast<uint64_t>(now + header_.mono_to_epoch_ns);
-        v_.resize(arm_cols_.size());
-        for (uint32_t i = 0; i < b.n; ++i) {
-          if (!rate_.due(b.t_ns[i])) continue;
-          for (size_t k = 0; k < v_.size(); ++k) v_[k] = sf::column(b, arm_cols_[k])[i];
-          bag_->scan(v_.data(), b.t_ns[i] + header_.mono_to_epoch_ns, pub);
-        }
-      }
+      if (rows_)
+        rows_->write(*bag_, d_, header_.mono_to_epoch_ns, static_cast<uint64_t>(now + header_.mono_to_epoch_ns));
       if (now - last_stats_ns_ >= 1'000'000'000) {
         write_stats(now);
         last_stats_ns_ = now;
@@ -176,13 +163,13 @@ class McapSink : public sf::Node {
   std::string path_, calibration_, ns_;
   sf::mcap::WriterOptions opts_;
   int64_t chunk_ns_ = 1'000'000'000, max_ns_ = 0;
-  sf::ros2::Rate rate_;
+  double rate_hz_ = 100;
   uint64_t max_bytes_ = 0;
   unsigned file_index_ = 0;
   sf::rec::Header header_;
-  std::vector<int32_t> cols_, arm_cols_;
+  std::vector<int32_t> cols_;
   std::unique_ptr<sf::ros2::ArmMessages> arm_;  // null: the run has no estimate
-  std::vector<double> v_;
+  std::unique_ptr<sf::ros2::ArmRows> rows_;     // its inputs among the recorded channels, and its rate
   std::vector<sf_node_stats> nodes_;
   int64_t file_start_ns_ = 0, chunk_opened_ns_ = 0, last_stats_ns_ = 0;
   std::unique_ptr<sf::mcap::ScanWriter> w_;

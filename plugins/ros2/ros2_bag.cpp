@@ -3,6 +3,7 @@
 
 #include <dds/ddsi/ddsi_cdrstream.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <set>
@@ -143,6 +144,28 @@ void ArmBag::diagnostics(const std::vector<sf_node_stats>& nodes, int64_t stamp_
   if (!has_diag_) return;
   const uint64_t t = stamp_ns > 0 ? static_cast<uint64_t>(stamp_ns) : 0;
   put(diag_, &diagnostics_.of(nodes, stamp_ns), t, t);
+}
+
+std::string ArmRows::missing(const ArmMessages& arm, const std::vector<std::string>& channels) {
+  for (const auto& n : arm.inputs())
+    if (std::find(channels.begin(), channels.end(), n) == channels.end()) return n;
+  return "";
+}
+
+ArmRows::ArmRows(const ArmMessages& arm, const std::vector<std::string>& channels, double rate_hz)
+    : rate_(Rate::of_hz(rate_hz)) {
+  for (const auto& n : arm.inputs())
+    cols_.push_back(static_cast<size_t>(std::find(channels.begin(), channels.end(), n) - channels.begin()));
+  v_.resize(cols_.size());
+}
+
+void ArmRows::write(ArmBag& bag, const rec::BlockData& b, int64_t mono_to_epoch_ns, uint64_t publish) {
+  for (uint32_t i = 0; i < b.n; ++i) {
+    if (!rate_.due(b.t_ns[i])) continue;
+    const double* row = b.samples.data() + static_cast<size_t>(i) * b.channels;
+    for (size_t k = 0; k < cols_.size(); ++k) v_[k] = row[cols_[k]];
+    bag.scan(v_.data(), b.t_ns[i] + mono_to_epoch_ns, publish);
+  }
 }
 
 }  // namespace sf::ros2

@@ -57,4 +57,22 @@ class ArmBag {
   std::string buf_;
 };
 
+// A recording's blocks into an ArmBag: the arm's inputs found among the
+// recording's channels by name, one scan per period of the rate. What the
+// mcap sink and convert share; it keeps its rate across files.
+class ArmRows {
+ public:
+  // The first of the arm's inputs `channels` lacks, or "".
+  static std::string missing(const ArmMessages& arm, const std::vector<std::string>& channels);
+  // `channels` has every input (missing() is "").
+  ArmRows(const ArmMessages& arm, const std::vector<std::string>& channels, double rate_hz);
+  // Stamps: t_ns + mono_to_epoch_ns; written at `publish`.
+  void write(ArmBag& bag, const rec::BlockData& b, int64_t mono_to_epoch_ns, uint64_t publish);
+
+ private:
+  std::vector<size_t> cols_;
+  Rate rate_;
+  std::vector<double> v_;
+};
+
 }  // namespace sf::ros2

@@ -97,32 +97,22 @@ class RecSink : public BlockSink {
 
 // The arm a recording's estimate belongs to, for its ROS 2 topics.
 struct ArmSource {
-  std::shared_ptr<const RobotAbi> robot;  // null: no topics
+  std::shared_ptr<const RobotAbi> robot;   // owns what `arm` reads of the robot
+  std::unique_ptr<ros2::ArmMessages> arm;  // null: no topics
   double rate_hz = 100;
 };
 
 class McapSink : public BlockSink {
  public:
   McapSink(const std::string& tmp, const std::string& out, const rec::Header& h, const std::string& compression,
-           const ArmSource& arm)
-      : h_(h), w_(tmp, h, options(compression), bag_options(out)), rate_(ros2::Rate::of_hz(arm.rate_hz)) {
-    if (arm.robot) {
-      arm_ = std::make_unique<ros2::ArmMessages>(arm.robot->robot(), h.robot, "strainflow");
-      for (const auto& n : arm_->inputs())
-        cols_.push_back(static_cast<size_t>(std::find(h.channels.begin(), h.channels.end(), n) - h.channels.begin()));
-    }
-    bag_ = std::make_unique<ros2::ArmBag>(w_, arm_.get(), "strainflow", false);
+           ArmSource arm)
+      : h_(h), w_(tmp, h, options(compression), bag_options(out)), arm_(std::move(arm)) {
+    if (arm_.arm) rows_ = std::make_unique<ros2::ArmRows>(*arm_.arm, h.channels, arm_.rate_hz);
+    bag_ = std::make_unique<ros2::ArmBag>(w_, arm_.arm.get(), "strainflow", false);
   }
   void write(const rec::BlockData& b) override {
     w_.write(b);
-    if (!arm_) return;
-    const uint64_t now = rec::epoch_now_ns();
-    v_.resize(cols_.size());
-    for (uint32_t i = 0; i < b.n; ++i) {
-      if (!rate_.due(b.t_ns[i])) continue;
-      for (size_t k = 0; k < cols_.size(); ++k) v_[k] = b.samples[static_cast<size_t>(i) * b.channels + cols_[k]];
-      bag_->scan(v_.data(), b.t_ns[i] + h_.mono_to_epoch_ns, now);
-    }
+    if (rows_) rows_->write(*bag_, b, h_.mono_to_epoch_ns, rec::epoch_now_ns());
   }
   void close() override {
     bag_.reset();
@@ -142,11 +132,9 @@ class McapSink : public BlockSink {
   }
   rec::Header h_;
   mcap::ScanWriter w_;
-  ros2::Rate rate_;
-  std::unique_ptr<ros2::ArmMessages> arm_;
+  ArmSource arm_;
+  std::unique_ptr<ros2::ArmRows> rows_;
   std::unique_ptr<ros2::ArmBag> bag_;
-  std::vector<size_t> cols_;
-  std::vector<double> v_;
 };
 
 class H5Sink : public BlockSink {
@@ -182,13 +170,12 @@ struct Refusal : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The robot of a recording that holds the estimate (its EECP channels),
-// for the arm's topics: `robot_file`'s, which must be the one recorded
-// with, or the recording's own robot file read back. Null: no estimate.
-std::shared_ptr<const RobotAbi> recorded_arm(const std::string& in, const rec::Header& h,
-                                             const std::string& robot_file) {
+// The arm of a recording that holds the estimate (its EECP channels), for
+// its topics: `robot_file`'s robot, which must be the one recorded with,
+// or the recording's own robot file read back. No arm: no estimate.
+ArmSource recorded_arm(const std::string& in, const rec::Header& h, const std::string& robot_file) {
   const std::string x = channels::eecp_outputs().front();
-  if (std::find(h.channels.begin(), h.channels.end(), x) == h.channels.end()) return nullptr;
+  if (std::find(h.channels.begin(), h.channels.end(), x) == h.channels.end()) return {};
   const std::string what = "'" + in + "' holds the estimate (channel '" + x + "')";
   std::shared_ptr<const RobotAbi> r;
   std::string text;
@@ -221,17 +208,17 @@ std::shared_ptr<const RobotAbi> recorded_arm(const std::string& in, const rec::H
     ::rmdir(dir);
   }
   // The arm's topics need every channel they are made of.
-  std::unique_ptr<ros2::ArmMessages> arm;
+  ArmSource a;
+  a.robot = r;
   try {
-    arm = std::make_unique<ros2::ArmMessages>(r->robot(), h.robot.empty() ? text : h.robot, "strainflow");
+    a.arm = std::make_unique<ros2::ArmMessages>(r->robot(), h.robot.empty() ? text : h.robot, "strainflow");
   } catch (const std::invalid_argument& e) {
     throw Refusal(what + ", but its arm's ROS 2 topics cannot be written: " + e.what() + " (--scans-only)");
   }
-  for (const auto& n : arm->inputs())
-    if (std::find(h.channels.begin(), h.channels.end(), n) == h.channels.end())
-      throw Refusal(what + " but not its channel '" + n +
-                    "', which the arm's topics need: --scans-only writes the scans");
-  return r;
+  if (const std::string n = ros2::ArmRows::missing(*a.arm, h.channels); !n.empty())
+    throw Refusal(what + " but not its channel '" + n +
+                  "', which the arm's topics need: --scans-only writes the scans");
+  return a;
 }
 
 }  // namespace
@@ -297,8 +284,8 @@ int cmd_convert(int argc, char** argv) {
       std::unique_ptr<rec::BlockSource> src;
       src = open_scans(in, salvage);
       ArmSource arm;
+      if (to_mcap && !scans_only) arm = recorded_arm(in, src->header(), robot_file);
       arm.rate_hz = rate_hz;
-      if (to_mcap && !scans_only) arm.robot = recorded_arm(in, src->header(), robot_file);
       if (to_mcap && src->header().mono_to_epoch_ns == 0)
         std::fprintf(stderr,
                      "strainflow convert: '%s' keeps no clock offset (written before strainflow kept one): log times "
@@ -308,7 +295,8 @@ int cmd_convert(int argc, char** argv) {
       if (to_csv) dst = std::make_unique<CsvSink>(tmp, src->header());
       if (to_rec) dst = std::make_unique<RecSink>(tmp, src->header());
       if (to_mcap)
-        dst = std::make_unique<McapSink>(tmp, out, src->header(), compression == "none" ? "" : compression, arm);
+        dst = std::make_unique<McapSink>(tmp, out, src->header(), compression == "none" ? "" : compression,
+                                         std::move(arm));
       if (to_h5) dst = std::make_unique<H5Sink>(tmp, src->header());
       n = copy(*src, *dst);
     }
