@@ -26,12 +26,13 @@ writes the .sfrec as an .mcap:
 import json
 import os
 import shutil
-import subprocess
 import sys
 import time
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "tests", "support"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from mcap_support import fail, independent, run  # noqa: E402
 from quaternions import qrot, quat_of  # noqa: E402
 
 exe, configs, work, node, check_script = sys.argv[1:6]
@@ -39,27 +40,12 @@ shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 
 
-def fail(msg):
-    print("FAIL:", msg, file=sys.stderr)
-    sys.exit(1)
-
-
-def run(args, ok=(0,)):
-    p = subprocess.run(args, capture_output=True, text=True)
-    if p.returncode not in ok:
-        fail(f"{' '.join(args)}: exit {p.returncode}: {p.stdout} {p.stderr}")
-    return p
-
-
 def w(name):
     return os.path.join(work, name)
 
 
 def check(path, *flags):
-    p = subprocess.run([node, check_script, path, *flags], capture_output=True, text=True)
-    if p.returncode != 0:
-        fail(f"independent reader: {p.stderr.strip()}")
-    return p.stdout
+    return independent(node, check_script, path, *flags)
 
 
 def topics_of(path):

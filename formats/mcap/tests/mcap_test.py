@@ -27,28 +27,17 @@ import subprocess
 import sys
 import time
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from mcap_support import fail, independent, run  # noqa: E402
+
 exe, robot, work, node, check_script = sys.argv[1:6]
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 
 
-def fail(msg):
-    print("FAIL:", msg, file=sys.stderr)
-    sys.exit(1)
-
-
-def run(args, ok=(0,)):
-    p = subprocess.run(args, capture_output=True, text=True)
-    if p.returncode not in ok:
-        fail(f"{' '.join(args)}: exit {p.returncode}: {p.stdout} {p.stderr}")
-    return p
-
-
 def check(path, *flags):
-    p = subprocess.run([node, check_script, path, *flags], capture_output=True, text=True)
-    if p.returncode != 0:
-        fail(f"independent reader: {p.stderr.strip()}")
-    return json.loads(p.stdout)
+    return json.loads(independent(node, check_script, path, *flags))
 
 
 def graph(name, body):
