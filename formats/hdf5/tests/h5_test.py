@@ -147,14 +147,43 @@ shutil.copy(w("a.h5"), w("intnames.h5"))
 with h5py.File(w("intnames.h5"), "r+") as f:
     del f["strains"].attrs["channels"]
     f["strains"].attrs["channels"] = np.arange(3)
+shutil.copy(w("a.h5"), w("badclock.h5"))
+with h5py.File(w("badclock.h5"), "r+") as f:
+    f.attrs["mono_to_epoch_ns"] = "12x"
 data = open(w("a.h5"), "rb").read()
 open(w("cut.h5"), "wb").write(data[: len(data) // 2])
 open(w("text.h5"), "w").write("seq,a\n0,1\n")
 for name, why in [("foreign.h5", "not strainflow's"), ("shape.h5", "is not 5 x 2"), ("cut.h5", ""), ("text.h5", ""),
-                  ("intnames.h5", "/strains: its attribute 'channels' is neither")]:
+                  ("intnames.h5", "/strains: its attribute 'channels' is neither"),
+                  ("badclock.h5", "mono_to_epoch_ns '12x'")]:
     p = subprocess.run([exe, "convert", w(name), w("out.csv")], capture_output=True, text=True)
     if p.returncode not in (1, 2) or (why and why not in p.stderr) or p.returncode < 0:
         fail(f"{name}: exit {p.returncode}: {p.stderr}")
     if os.path.exists(w("out.csv")):
         fail(f"{name}: a refused convert left its output")
-print("hostile .h5 files refused by name: foreign, wrong shape, cut, text, numbers for channel names")
+print("hostile .h5 files refused by name: foreign, wrong shape, cut, text, numbers for channel names, a clock "
+      "offset that is no number")
+
+# A .sfrec header whose clock offset is no number (its CRC made right):
+# refused as a corrupt header, naming the key.
+import struct  # noqa: E402
+import zlib  # noqa: E402
+raw = open(w("a.sfrec"), "rb").read()
+n = struct.unpack_from("<I", raw, 8)[0]
+at, fields = 12, []
+for _ in range(n):
+    kl = struct.unpack_from("<I", raw, at)[0]
+    key = raw[at + 4:at + 4 + kl]
+    vl = struct.unpack_from("<I", raw, at + 4 + kl)[0]
+    fields.append((key, raw[at + 8 + kl:at + 8 + kl + vl]))
+    at += 8 + kl + vl
+if b"mono_to_epoch_ns" not in [k for k, _ in fields]:
+    fail("the record sink kept no mono_to_epoch_ns in the .sfrec header")
+head = raw[:8] + struct.pack("<I", n) + b"".join(
+    struct.pack("<I", len(k)) + k + struct.pack("<I", len(v if k != b"mono_to_epoch_ns" else b"12x")) +
+    (v if k != b"mono_to_epoch_ns" else b"12x") for k, v in fields)
+open(w("badclock.sfrec"), "wb").write(head + struct.pack("<I", zlib.crc32(head)) + raw[at + 4:])
+p = subprocess.run([exe, "convert", w("badclock.sfrec"), w("out.csv")], capture_output=True, text=True)
+if p.returncode != 1 or "mono_to_epoch_ns '12x'" not in p.stderr or os.path.exists(w("out.csv")):
+    fail(f"badclock.sfrec: exit {p.returncode}: {p.stderr}")
+print("a .sfrec header whose clock offset is no number: refused naming it")

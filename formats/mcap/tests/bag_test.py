@@ -242,3 +242,27 @@ for ns in ["1arm", "arm/", "a b"]:
     if "namespace" not in p.stderr:
         fail(f"mcap sink namespace '{ns}': {p.stderr.strip()}")
 print("the mcap sink refuses a namespace ROS 2 would not take (exit 2, naming the key)")
+
+# An MCAP file whose strainflow header gives a clock offset that is no
+# number (written here record by record: the magic, a Header, the
+# Metadata record; cut there): refused naming it, no output.
+import struct  # noqa: E402
+
+
+def s(v):
+    return struct.pack("<I", len(v)) + v
+
+
+def record(op, body):
+    return bytes([op]) + struct.pack("<Q", len(body)) + body
+
+
+pairs = b"".join(s(k) + s(v) for k, v in [(b"format", b"1"), (b"channels", b"a"), (b"units", b""),
+                                             (b"calibration", b""), (b"mono_to_epoch_ns", b"12x")])
+blob = (b"\x89MCAP0\r\n" + record(0x01, s(b"ros2") + s(b"test")) +
+        record(0x0C, s(b"strainflow") + struct.pack("<I", len(pairs)) + pairs))
+open(w("badclock.mcap"), "wb").write(blob)
+p = run([exe, "convert", w("badclock.mcap"), w("badclock.csv")], ok=(1,))
+if "mono_to_epoch_ns '12x'" not in p.stderr or os.path.exists(w("badclock.csv")):
+    fail(f"badclock.mcap: {p.stderr.strip()}")
+print("an MCAP header whose clock offset is no number: refused naming it")
