@@ -120,11 +120,23 @@ int sub(uint32_t domain, const std::string& ns, long count, double timeout_s, co
   const double until = now_s() + timeout_s;
   std::printf("fastdds_peer: subscribed\n");
   std::fflush(stdout);
-  // After the last pose, three seconds more: the run's final diagnostics (its
-  // counts at the end) and tf come after its last pose, not before.
-  double done_at = 0;
-  while (now_s() < until && (poses < count || now_s() < done_at + 3.0)) {
-    if (poses >= count && done_at == 0) done_at = now_s();
+  // After the last pose, until strainflow's writers have left: the run's
+  // final diagnostics (its counts at the end) and tf come after its last
+  // pose, and the sink waits for every reader's acknowledgement before it
+  // deletes its participant, so once no writer is matched everything it
+  // wrote is here. A loaded machine can take seconds between the two, which
+  // a fixed grace period missed. One more pass takes what arrived last.
+  const auto writers_gone = [&] {
+    bool matched = false;  // a graph may leave a topic out (diagnostics_hz: 0)
+    for (DataReader* r : {pose_r, tf_r, marker_r, diag_r}) {
+      SubscriptionMatchedStatus st;
+      if (r->get_subscription_matched_status(st) != ReturnCode_t::RETCODE_OK || st.current_count > 0) return false;
+      matched = matched || st.total_count > 0;
+    }
+    return matched;
+  };
+  for (bool last_pass = false; !last_pass;) {
+    last_pass = now_s() >= until || (poses >= count && writers_gone());
     bool any = false;
     geometry_msgs::msg::dds_::PoseStamped_ m;
     SampleInfo info;
