@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
   const std::string dir = fs::temp_directory_path() / ("sf_bench_dds_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string robot = (kConfigs / "robots/unlv_three_link.yaml").string();
-  const std::string state_graph = dir + "/state.yaml", raw_graph = dir + "/raw.yaml";
+  const std::string state_graph = dir + "/state.yaml", raw_graph = dir + "/raw.yaml", raw1_graph = dir + "/raw1.yaml";
   std::ofstream(state_graph) << "robot: " << robot
                              << "\nblock_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n"
                                 "  shape: {plugin: lagrange, input: acquire}\n  rbme: {plugin: chain, input: shape}\n"
@@ -122,24 +122,28 @@ int main(int argc, char** argv) {
       << "robot: " << robot
       << "\nblock_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n"
          "  publish: {plugin: dds, input: acquire, topic: raw, profile: reliable, scans_per_sample: 1024}\n";
+  // The same with the publisher on one thread, as ddsperf's is: on two
+  // cores the subscriber process and Cyclone's own threads need the other.
+  std::ofstream(raw1_graph) << "threads: 1\n" << slurp(raw_graph);
   // Serialized sizes (XCDR1): the state sample of the paper's arm (two
   // joints) is 164 bytes; a raw block of 1024 scans of 42 channels is
   // 1024 * (42 + 2) * 8 bytes plus a header.
-  std::vector<double> s1, s2, d1, d2;
+  std::vector<double> s1, s2, s3, d1, d2;
   for (int r = 0; r < reps; ++r) {
     s1.push_back(strainflow_rate(state_graph, "state", secs));
     d1.push_back(ddsperf("164", secs));
     s2.push_back(strainflow_rate(raw_graph, "raw", secs));
+    s3.push_back(strainflow_rate(raw1_graph, "raw", secs));
     d2.push_back(ddsperf("360k", secs));
   }
   fs::remove_all(dir);
-  const double a = median(s1), b = median(d1), c = median(s2), d = median(d2);
+  const double a = median(s1), b = median(d1), c = median(s2), c1 = median(s3), d = median(d2);
   std::printf("DDS on loopback, publisher and subscriber in separate processes, reliable, medians of %d runs\n", reps);
   std::printf("  one sample per scan (state, 164 B): strainflow %9.0f scans/s   ddsperf %9.0f samples/s   ratio %.2f\n",
               a, b, b > 0 ? a / b : 0);
-  std::printf(
-      "  batched (raw, 1024 scans = 360 kB): strainflow %9.0f scans/s   ddsperf %9.0f samples/s = %9.0f scans/s   "
-      "ratio %.2f\n",
-      c, d, d * 1024, d > 0 ? c / (d * 1024) : 0);
+  const double dscans = d * 1024;
+  std::printf("  batched (raw, 1024 scans = 360 kB): ddsperf %9.0f samples/s = %9.0f scans/s\n", d, dscans);
+  std::printf("    strainflow, threads: auto %9.0f scans/s   ratio %.2f\n", c, dscans > 0 ? c / dscans : 0);
+  std::printf("    strainflow, threads: 1    %9.0f scans/s   ratio %.2f\n", c1, dscans > 0 ? c1 / dscans : 0);
   return 0;
 }

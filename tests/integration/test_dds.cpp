@@ -85,6 +85,43 @@ TEST_F(DdsTest, ReliableProfileDeliversEverySequenceOnceInOrder) {
       << sf::test::read_file(log("echo"));
 }
 
+// Raw scan blocks carry every scan bit for bit: a publisher's Scan CSV
+// against its subscriber's, column by column. Batches of 37 scans from
+// full blocks of 100 (the sim at its maximum rate): the sink turns columns
+// into rows in tiles of 8 scans, so here full tiles and short tails.
+TEST_F(DdsTest, RawBlocksCarryEveryScanBitForBit) {
+  const std::string robot = (kConfigs / "robots/unlv_three_link.yaml").string();
+  const std::string pub_csv = (dir_ / "pub.csv").string(), sub_csv = (dir_ / "sub.csv").string();
+  const std::string at = ", domain: " + domain_ + ", partition: " + partition_;
+  std::ofstream(dir_ / "sub.yaml") << "robot: " << robot << "\nblock_size: 100\nnodes:\n"
+                                   << "  acquire: {plugin: dds_in, robot_id: 4, profile: reliable" << at
+                                   << "}\n  out: {plugin: csv, input: acquire, format: scan, path: " << sub_csv
+                                   << "}\n";
+  std::ofstream(dir_ / "pub.yaml")
+      << "robot: " << robot << "\nblock_size: 100\nnodes:\n"
+      << "  acquire: {plugin: sim, rate_hz: max, motion: sine, payload: 5}\n"
+      << "  publish: {plugin: dds, input: acquire, topic: raw, profile: reliable, robot_id: 4, scans_per_sample: 37, "
+         "wait_readers: 1"
+      << at << "}\n  out: {plugin: csv, input: acquire, format: scan, path: " << pub_csv << "}\n";
+  const pid_t sub =
+      sf::test::spawn(kCli, {"run", (dir_ / "sub.yaml").string(), "--quiet", "--scans", "1000"}, log("sub"));
+  const int rc = sf::test::wait_exit(
+      sf::test::spawn(kCli, {"run", (dir_ / "pub.yaml").string(), "--quiet", "--scans", "1000"}, log("pub")));
+  ASSERT_EQ(rc, 0) << sf::test::read_file(log("pub"));
+  ASSERT_EQ(sf::test::wait_exit(sub), 0) << sf::test::read_file(log("sub"));
+  const sf::test::Table a = sf::test::read_table(pub_csv), b = sf::test::read_table(sub_csv);
+  ASSERT_EQ(a.rows.size(), 1000u);
+  ASSERT_EQ(b.rows.size(), 1000u);
+  ASSERT_GT(b.head.size(), 40u) << "the paper's arm has 42 scan channels";
+  size_t compared = 0;
+  for (const std::string& c : b.head)
+    for (size_t r = 0; r < 1000; ++r) {
+      ASSERT_EQ(b.at(r, c), a.at(r, c)) << c << " at row " << r;
+      ++compared;
+    }
+  EXPECT_EQ(compared, 1000 * b.head.size());
+}
+
 // Another arm's state and tips (docs/robots.md): the planar two-link arm
 // has three joints (shoulder, elbow, the fixed tool mount) and two flexible
 // links; the samples carry each, equal to the CSV of the same run, and the
