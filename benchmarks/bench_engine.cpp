@@ -207,9 +207,11 @@ int main(int argc, char** argv) {
   std::printf("   the machine alone, a thread sleeping to the same deadlines (its wake-up lateness):\n");
   const auto floor = row("bare thread", bare);
   if (rt_ok) row("bare thread, fifo:80, cpu 0", bare_rt);
-  std::printf("   p99 ratio auto/per-node: %.2f; max ratio auto/bare thread: %.2f\n",
-              static_cast<double>(q[1].first) / static_cast<double>(q[0].first),
-              static_cast<double>(q[1].second) / static_cast<double>(std::max<uint64_t>(floor.second, 1)));
+  const auto ratio = [](uint64_t a, uint64_t b) {
+    return static_cast<double>(a) / static_cast<double>(std::max<uint64_t>(b, 1));
+  };
+  std::printf("   p99 ratio auto/per-node: %.2f; auto/bare thread: p99 %.2f, max %.2f\n", ratio(q[1].first, q[0].first),
+              ratio(q[1].first, floor.first), ratio(q[1].second, floor.second));
   // Throughput: auto (balanced while it runs) against per-node, against
   // threads=2 (auto's first mapping, the sim alone and the stages fused,
   // never moved) and against auto with the x86-64 baseline's kernels

@@ -7,12 +7,14 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/estimation/lagrange.hpp>
+#include <strainflow/simd.hpp>
 
 #include <benchmark/benchmark.h>
 #include <strainflow/testing/harness.hpp>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <random>
@@ -105,58 +107,77 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   std::vector<std::unique_ptr<Staged>> keep;
   std::vector<std::string> variants = {"superposition", "exact"};
-  for (const std::string& variant : variants) {
-    keep.push_back(std::make_unique<Staged>(variant));
-    Staged& s = *keep.back();
-    // Realistic inputs: strains of 1e-4, joints moving across the block.
-    std::mt19937_64 rng(3);
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (const std::string& name : s.h.outputs(0)) {
-      double* c = s.h.input(name);
-      for (uint32_t i = 0; i < kBlock; ++i)
-        c[i] = name == "shoulder" ? 0.3 + 1e-3 * i
-               : name == "elbow"  ? -0.5 + 1e-3 * i
-               : name == "yaw"    ? 0.2 + 1e-4 * i
-                                  : 1e-4 * u(rng);
+  // Each variant twice: with the CPU's widest kernels, and capped at AVX2
+  // (STRAINFLOW_SIMD when the nodes are made), for the ratio between them.
+  const std::string widest = sf::simd::name(sf::simd::detect());
+  std::map<std::string, Staged*> native;
+  for (const std::string& variant : variants)
+    for (const bool avx2 : {false, true}) {
+      if (avx2) setenv("STRAINFLOW_SIMD", "avx2", 1);
+      keep.push_back(std::make_unique<Staged>(variant));
+      unsetenv("STRAINFLOW_SIMD");
+      Staged& s = *keep.back();
+      // Realistic inputs: strains of 1e-4, joints moving across the block.
+      std::mt19937_64 rng(3);
+      std::uniform_real_distribution<double> u(-1, 1);
+      for (const std::string& name : s.h.outputs(0)) {
+        double* c = s.h.input(name);
+        for (uint32_t i = 0; i < kBlock; ++i)
+          c[i] = name == "shoulder" ? 0.3 + 1e-3 * i
+                 : name == "elbow"  ? -0.5 + 1e-3 * i
+                 : name == "yaw"    ? 0.2 + 1e-4 * i
+                                    : 1e-4 * u(rng);
+      }
+      s.sh = s.h.column("shoulder");
+      s.el = s.h.column("elbow");
+      s.yaw = s.h.column("yaw");
+      const sf_paper_arm robot = sf::paper_arm(s.h.robot());
+      for (const auto& name : sf::channels::all_strains(robot)) s.strain_cols.push_back(s.h.column(name));
+      s.exact = variant == "exact";
+      s.m2 = sf::est::lagrange_tip_matrix(robot.link2);
+      s.m3 = sf::est::lagrange_tip_matrix(robot.link3);
+      s.geom = sf::est::ChainGeometry::from(robot);
+      s.naive_out.resize(kBlock * 9);
+      s.ref_out.resize(kBlock * 9);
+      for (const auto& name : sf::channels::all_tips()) s.tip_cols.push_back(s.h.column(name));
+      s.staged_pass();
+      if (avx2) {  // the same bits as the widest kernels', or the ratio means nothing
+        const double *a = s.h.column("dx"), *b = native[variant]->h.column("dx");
+        if (!std::equal(a, a + kBlock, b)) {
+          std::fprintf(stderr, "%s: the AVX2 and %s kernels disagree\n", variant.c_str(), widest.c_str());
+          return 1;
+        }
+      }
+      s.naive_pass();
+      // The two must agree, or the ratio means nothing.
+      double worst = 0;
+      const double* dx = s.h.column("dx");
+      for (uint32_t i = 0; i < kBlock; ++i) worst = std::max(worst, std::abs(dx[i] - s.naive_out[9 * i + 3]));
+      if (worst > 1e-15) {
+        std::fprintf(stderr, "staged and naive disagree by %g m\n", worst);
+        return 1;
+      }
+      auto reg = [&](const std::string& name, auto fn) {
+        benchmark::RegisterBenchmark(name.c_str(),
+                                     [fn, &s](benchmark::State& st) {
+                                       for (auto _ : st) fn(s);
+                                       st.SetItemsProcessed(st.iterations() * kBlock);
+                                     })
+            ->Repetitions(5)
+            ->ReportAggregatesOnly(true)
+            ->MinTime(0.2);
+      };
+      if (avx2) {
+        reg("staged-avx2/" + variant, [](Staged& x) { x.staged_pass(); });
+        continue;
+      }
+      native[variant] = &s;
+      reg("staged/" + variant, [](Staged& x) { x.staged_pass(); });
+      reg("naive/" + variant, [](Staged& x) { x.naive_pass(); });
+      if (s.exact) reg("reference/exact", [](Staged& x) { x.reference_pass(); });
+      for (size_t n = 1; n <= 3; ++n)
+        reg("alone/" + variant + "/" + s.h.descriptor(n).name, [n](Staged& x) { x.process(n); });
     }
-    s.sh = s.h.column("shoulder");
-    s.el = s.h.column("elbow");
-    s.yaw = s.h.column("yaw");
-    const sf_paper_arm robot = sf::paper_arm(s.h.robot());
-    for (const auto& name : sf::channels::all_strains(robot)) s.strain_cols.push_back(s.h.column(name));
-    s.exact = variant == "exact";
-    s.m2 = sf::est::lagrange_tip_matrix(robot.link2);
-    s.m3 = sf::est::lagrange_tip_matrix(robot.link3);
-    s.geom = sf::est::ChainGeometry::from(robot);
-    s.naive_out.resize(kBlock * 9);
-    s.ref_out.resize(kBlock * 9);
-    for (const auto& name : sf::channels::all_tips()) s.tip_cols.push_back(s.h.column(name));
-    s.staged_pass();
-    s.naive_pass();
-    // The two must agree, or the ratio means nothing.
-    double worst = 0;
-    const double* dx = s.h.column("dx");
-    for (uint32_t i = 0; i < kBlock; ++i) worst = std::max(worst, std::abs(dx[i] - s.naive_out[9 * i + 3]));
-    if (worst > 1e-15) {
-      std::fprintf(stderr, "staged and naive disagree by %g m\n", worst);
-      return 1;
-    }
-    auto reg = [&](const std::string& name, auto fn) {
-      benchmark::RegisterBenchmark(name.c_str(),
-                                   [fn, &s](benchmark::State& st) {
-                                     for (auto _ : st) fn(s);
-                                     st.SetItemsProcessed(st.iterations() * kBlock);
-                                   })
-          ->Repetitions(5)
-          ->ReportAggregatesOnly(true)
-          ->MinTime(0.2);
-    };
-    reg("staged/" + variant, [](Staged& x) { x.staged_pass(); });
-    reg("naive/" + variant, [](Staged& x) { x.naive_pass(); });
-    if (s.exact) reg("reference/exact", [](Staged& x) { x.reference_pass(); });
-    for (size_t n = 1; n <= 3; ++n)
-      reg("alone/" + variant + "/" + s.h.descriptor(n).name, [n](Staged& x) { x.process(n); });
-  }
   sf::bench::RatioReporter rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   std::printf("\nlagrange + chain + global, one core, blocks of %u scans (medians of 5):\n", kBlock);
@@ -166,6 +187,10 @@ int main(int argc, char** argv) {
       std::printf("  %-13s staged %6.2f M scans/s, naive scan-at-a-time %6.2f M scans/s, ratio %.2f\n", v.c_str(),
                   a / 1e6, b / 1e6, a / b);
   }
+  for (const auto& v : variants)
+    if (const double a = rep.rate["staged/" + v], b = rep.rate["staged-avx2/" + v]; a > 0 && b > 0)
+      std::printf("  %-13s %s kernels %6.2f M scans/s, capped at AVX2 %6.2f M scans/s, ratio %.2f\n", v.c_str(),
+                  widest.c_str(), a / 1e6, b / 1e6, a / b);
   if (const double a = rep.rate["staged/exact"], r = rep.rate["reference/exact"]; a > 0 && r > 0)
     std::printf(
         "  exact against the matrix form (the code before, kept as the baseline): %.2f M scans/s against "

@@ -8,6 +8,11 @@ add_library(strainflow_engine_sdk INTERFACE)
 add_library(strainflow::engine_sdk ALIAS strainflow_engine_sdk)
 set_target_properties(strainflow_engine_sdk PROPERTIES EXPORT_NAME engine_sdk)
 target_compile_features(strainflow_engine_sdk INTERFACE cxx_std_20)
+# No contraction of a * b + c into FMA: the block kernels (strainflow/
+# simd.hpp) are built for the baseline, AVX2 and AVX-512F, and AVX-512F has
+# FMA, which would give that copy other bits than the rest. For every
+# plugin, in this tree or out of it.
+target_compile_options(strainflow_engine_sdk INTERFACE $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-ffp-contract=off>)
 target_include_directories(strainflow_engine_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>

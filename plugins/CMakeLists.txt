@@ -10,6 +10,13 @@ strainflow_add_plugin(chain SOURCES chain/chain.cpp LIBS strainflow_estimation)
 # chain's loop across scans; without them the loop vectorizes (the same
 # IEEE operations: no FMA either way, so the same bits).
 target_compile_definitions(sf_chain PRIVATE EIGEN_DONT_VECTORIZE)
+# Its kernel is built three times (strainflow/simd.hpp), which takes the
+# file past GCC's limit on growth by inlining (40%): Eigen's 3-vector
+# assignments were then left as calls, and a loop with calls in it stays
+# scalar (no ymm or zmm in the AVX2 and AVX-512 copies).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(sf_chain PRIVATE --param=inline-unit-growth=100)
+endif()
 strainflow_add_plugin(global SOURCES global/global.cpp LIBS strainflow_estimation)
 strainflow_add_plugin(csv SOURCES csv/csv.cpp)
 strainflow_add_plugin(null SOURCES null/null.cpp)

@@ -185,8 +185,8 @@ GraphPlan load_graph_text(const RobotSource& robots, const std::string& text, co
   // Which block kernels the plugins will run (strainflow/simd.hpp): a value
   // nobody knows is refused, not taken as the default.
   if (const char* simd = std::getenv("STRAINFLOW_SIMD"); simd && !simd::known_setting(simd))
-    throw ConfigError(std::string("STRAINFLOW_SIMD (environment): expected 'baseline' or 'native', found '") + simd +
-                      "'");
+    throw ConfigError(std::string("STRAINFLOW_SIMD (environment): expected 'baseline', 'avx2' or 'native', found '") +
+                      simd + "'");
   const GraphDesc desc = parse_graph(text, name, overrides);
   GraphPlan plan = resolve_graph(robots, desc);
   instantiate_graph(desc, plan, opts);

@@ -160,6 +160,8 @@ class Chain : public sf::Node {
       }
       if (large == 0) return sf::simd::run(simd_, [&]() SF_KERNEL { return scans<true, false, true>(c, n); });
     }
+    if constexpr (!Exact && !Actuators)  // no branch in it: always the widest kernels
+      return sf::simd::run(simd_, [&]() SF_KERNEL { return scans<false, false, false>(c, n); });
     return scans<Exact, Actuators, false>(c, n);
   }
 

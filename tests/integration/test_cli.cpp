@@ -200,9 +200,10 @@ TEST_F(CliTest, ValidateReportsErrorsWithExitCode2) {
   const int bad = run_cli({"validate", (kConfigs / "demo.yaml").string()}, out);
   unsetenv("STRAINFLOW_SIMD");
   EXPECT_EQ(bad, 2);
-  EXPECT_NE(out.find("STRAINFLOW_SIMD (environment): expected 'baseline' or 'native', found 'avx9'"), std::string::npos)
+  EXPECT_NE(out.find("STRAINFLOW_SIMD (environment): expected 'baseline', 'avx2' or 'native', found 'avx9'"),
+            std::string::npos)
       << out;
-  for (const char* ok : {"baseline", "native"}) {
+  for (const char* ok : {"baseline", "avx2", "native"}) {
     setenv("STRAINFLOW_SIMD", ok, 1);
     const int rc = run_cli({"validate", (kConfigs / "demo.yaml").string()}, out);
     unsetenv("STRAINFLOW_SIMD");

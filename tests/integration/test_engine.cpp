@@ -182,41 +182,47 @@ TEST_F(EngineTest, FusedAndPerNodeMappingsWriteTheSameBytes) {
   }
 }
 
-// The block kernels built for AVX2 (strainflow/simd.hpp) do the baseline's
-// arithmetic in wider registers: the whole chain of real stages writes the
-// same bytes under both. Bridge ratios with noise and both filters feed
-// condition; lagrange, chain (exact) and global follow.
-TEST_F(EngineTest, Avx2KernelsWriteTheBaselinesBytes) {
+// The block kernels built for AVX2 and AVX-512F (strainflow/simd.hpp) do
+// the baseline's arithmetic in wider registers: the whole chain of real
+// stages writes the same bytes under each this CPU has. Bridge ratios with
+// noise and both filters feed condition; lagrange, chain (exact) and
+// global follow.
+TEST_F(EngineTest, WideKernelsWriteTheBaselinesBytes) {
+  std::vector<std::string> levels = {"baseline"};
 #ifdef SF_SIMD_X86
-  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: only the baseline kernels run here";
-#else
-  GTEST_SKIP() << "not an x86-64 build: only the baseline kernels exist";
+  if (__builtin_cpu_supports("avx2")) levels.push_back("avx2");
+  if (__builtin_cpu_supports("avx512f")) levels.push_back("native");
 #endif
-  std::map<std::string, std::string> bytes;
-  for (const char* level : {"baseline", "native"}) {
-    if (std::string(level) == "baseline")
-      setenv("STRAINFLOW_SIMD", "baseline", 1);
-    else
-      unsetenv("STRAINFLOW_SIMD");
-    const std::string csv = (dir_ / (std::string(level) + ".csv")).string();
-    auto g = write(
-        "threads: auto\nblock_size: 100\nnodes:\n"
-        "  src: {plugin: sim, rate_hz: max, motion: sine, frequency: 3, output: bridge, noise: 2e-6, payload: 4}\n"
-        "  cond: {plugin: condition, input: src, sample_rate_hz: 10000, lowpass_hz: 800, notch_hz: 60}\n"
-        "  shape: {plugin: lagrange, input: cond}\n  rbme: {plugin: chain, input: shape, variant: exact}\n"
-        "  glob: {plugin: global, input: rbme}\n"
-        "  f: {plugin: csv, input: glob, format: scan, path: " +
-        csv + "}\n");
-    sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
-    sf::Pipeline p(plan, sf::RunLimits{3000});
-    p.start();
-    p.join();
-    ASSERT_EQ(p.outcome(), sf::Outcome::kCompleted) << level << ": " << p.error();
-    bytes[level] = slurp(csv);
+  if (levels.size() == 1) GTEST_SKIP() << "this CPU (or build) has only the baseline kernels";
+  for (const std::string variant : {"exact", "superposition"}) {
+    std::map<std::string, std::string> bytes;
+    for (const std::string& level : levels) {
+      setenv("STRAINFLOW_SIMD", level.c_str(), 1);
+      const std::string csv = (dir_ / (level + "_" + variant + ".csv")).string();
+      auto g = write(
+          "threads: auto\nblock_size: 100\nnodes:\n"
+          "  src: {plugin: sim, rate_hz: max, motion: sine, frequency: 3, output: bridge, noise: 2e-6, payload: 4, "
+          "yaw: 0.7}\n"
+          "  cond: {plugin: condition, input: src, sample_rate_hz: 10000, lowpass_hz: 800, notch_hz: 60}\n"
+          "  shape: {plugin: lagrange, input: cond}\n  rbme: {plugin: chain, input: shape, variant: " +
+          variant +
+          "}\n"
+          "  glob: {plugin: global, input: rbme}\n"
+          "  f: {plugin: csv, input: glob, format: scan, path: " +
+          csv + "}\n");
+      sf::GraphPlan plan = sf::load_graph_text(g, "engine.yaml");
+      sf::Pipeline p(plan, sf::RunLimits{3000});
+      p.start();
+      p.join();
+      ASSERT_EQ(p.outcome(), sf::Outcome::kCompleted) << level << ": " << p.error();
+      bytes[level] = slurp(csv);
+    }
+    unsetenv("STRAINFLOW_SIMD");
+    EXPECT_GT(bytes["baseline"].size(), 100000u);
+    for (const std::string& level : levels)
+      EXPECT_TRUE(bytes[level] == bytes["baseline"])
+          << "the " << level << " kernels changed a result (" << variant << ")";
   }
-  unsetenv("STRAINFLOW_SIMD");
-  EXPECT_GT(bytes["baseline"].size(), 100000u);
-  EXPECT_TRUE(bytes["native"] == bytes["baseline"]) << "the AVX2 kernels changed a result";
 }
 
 TEST_F(EngineTest, MappingsFuseLinearRunsAndKeepQueuesWhereTheyMust) {
