@@ -39,6 +39,8 @@ add_dependencies(bench_condition sf_sim sf_condition sf_null)
 # scaling with the number of flexible links.
 add_executable(bench_kinematics bench_kinematics.cpp)
 target_link_libraries(bench_kinematics PRIVATE strainflow_estimation)
+# As the chain plugin builds (plugins/CMakeLists.txt).
+target_compile_definitions(bench_kinematics PRIVATE EIGEN_DONT_VECTORIZE)
 
 # The NumPy batch peer is a correct peer: its EECP equals the product's on
 # the same scans (numpy_peer.py --check-only; the timing is the benchmark's).

@@ -2,9 +2,13 @@
 // The chain for any arm (kinematics.hpp) against the paper's hand-written
 // chain (chain.hpp) on the paper's arm, in the same process; then the
 // general chain's cost for 2, 3, 6 and 12 flexible links, which should
-// grow linearly (a constant cost per link). Medians of 11 repeats.
+// grow linearly (a constant cost per link), scan by scan (KinChain) and
+// over blocks (KinBlock, as the chain plugin runs it: chunks of 256 scans
+// in the CPU's widest kernels). Medians of 11 repeats.
 #include <strainflow/estimation/chain.hpp>
+#include <strainflow/estimation/kin_block.hpp>
 #include <strainflow/estimation/kinematics.hpp>
+#include <strainflow/simd.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -47,6 +51,37 @@ struct Inputs {
 };
 
 volatile double g_sink;
+
+// KinBlock over the same scans, in columns, chunks of 256 as the plugin.
+double block_ns_per_scan(const KinChain& c, const Inputs& in, bool exact) {
+  namespace ch = sf::channels;
+  constexpr uint32_t kChunk = 256;
+  const size_t nq = c.moving(), nf = c.flexible();
+  std::vector<std::vector<double>> cols(nq + ch::kTipQuantities * nf, std::vector<double>(kScans));
+  std::vector<std::vector<double>> out(9 + 3 * c.joints(), std::vector<double>(kScans));
+  for (int i = 0; i < kScans; ++i) {
+    for (size_t k = 0; k < nq; ++k) cols[k][i] = in.q[nq * i + k];
+    for (size_t f = 0; f < nf; ++f) {
+      const size_t b = nq + ch::kTipQuantities * f;
+      const Vec3 &d = in.d[nf * i + f], &r = in.r[nf * i + f];
+      cols[b + ch::kTipU][i] = d.x(), cols[b + ch::kTipV][i] = d.y(), cols[b + ch::kTipW][i] = d.z();
+      cols[b + ch::kTipTx][i] = r.x(), cols[b + ch::kTipTy][i] = r.y(), cols[b + ch::kTipTz][i] = r.z();
+    }
+  }
+  KinBlock blk(c, kChunk);
+  const sf::simd::Level level = sf::simd::detect();
+  std::vector<const double*> ip(cols.size());
+  std::vector<double*> op(out.size());
+  return median_ns_per_scan([&] {
+    for (uint32_t first = 0; first < kScans; first += kChunk) {
+      const uint32_t m = std::min<uint32_t>(kChunk, kScans - first);
+      for (size_t k = 0; k < ip.size(); ++k) ip[k] = cols[k].data() + first;
+      for (size_t k = 0; k < op.size(); ++k) op[k] = out[k].data() + first;
+      blk.block(level, exact, m, ip.data(), ip.data() + nq, op.data());
+    }
+    g_sink = out[0][kScans - 1];
+  });
+}
 
 // The paper's arm both ways: yaw, shoulder, elbow, a fixed wrist.
 void paper_arm() {
@@ -97,8 +132,12 @@ void paper_arm() {
 
 // N flexible links in a row, joints alternating about +Z and +Y.
 void scaling() {
-  std::printf("the general chain, N flexible links (each on its own revolute joint):\n");
-  std::printf("  %4s %14s %14s %18s %18s\n", "N", "exact ns/scan", "first ns/scan", "exact ns/link", "first ns/link");
+  std::printf(
+      "the general chain, N flexible links (each on its own revolute joint), ns per scan;\n"
+      "scan by scan (KinChain) and over blocks (KinBlock, %s kernels):\n",
+      sf::simd::name(sf::simd::detect()));
+  std::printf("  %4s %12s %12s %8s %12s %12s %8s %14s\n", "N", "exact scan", "exact block", "ratio", "first scan",
+              "first block", "ratio", "block ns/link");
   for (const int n : {2, 3, 6, 12}) {
     KinChain c;
     const double zero[3] = {0, 0, 0}, y[3] = {0, 1, 0}, z[3] = {0, 0, 1}, next[3] = {0.5, 0, 0};
@@ -118,7 +157,8 @@ void scaling() {
       g_sink = acc;
     };
     const double e = median_ns_per_scan([&] { run(true); }), s = median_ns_per_scan([&] { run(false); });
-    std::printf("  %4d %14.1f %14.1f %18.1f %18.1f\n", n, e, s, e / n, s / n);
+    const double eb = block_ns_per_scan(c, in, true), sb = block_ns_per_scan(c, in, false);
+    std::printf("  %4d %12.1f %12.1f %8.2f %12.1f %12.1f %8.2f %14.1f\n", n, e, eb, e / eb, s, sb, s / sb, eb / n);
   }
 }
 

@@ -20,6 +20,10 @@ strainflow_test(test_kinematics SOURCES unit/test_kinematics.cpp LABELS "unit")
 # The simulator's own kinematics is what the chain for any arm is checked against.
 target_include_directories(test_kinematics PRIVATE ${PROJECT_SOURCE_DIR}/daq_drivers/sim)
 target_link_libraries(test_kinematics PRIVATE Eigen3::Eigen)
+strainflow_test(test_kin_block SOURCES unit/test_kin_block.cpp LABELS "unit")
+target_link_libraries(test_kin_block PRIVATE Eigen3::Eigen)
+# As the chain plugin builds (plugins/CMakeLists.txt): KinChain compared as it runs there.
+target_compile_definitions(test_kin_block PRIVATE EIGEN_DONT_VECTORIZE)
 strainflow_test(test_engine SOURCES integration/test_engine.cpp LABELS "integration;tsan")
 # Besides the test plugins: the sim, csv and null, and the real stages (the
 # AVX2 kernels' and the balancer's tests run them).

@@ -4,10 +4,12 @@
 // EECP positions and the EECP rotation, in the arm plane P.
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/chain.hpp>
+#include <strainflow/estimation/kin_block.hpp>
 #include <strainflow/estimation/kinematics.hpp>
 #include <strainflow/plugin.hpp>
 #include <strainflow/simd.hpp>
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -28,11 +30,10 @@ constexpr sf_param_desc kParams[] = {
 class GeneralChain {
  public:
   GeneralChain(const sf_robot& r, bool exact)
-      : chain_(sf::est::KinChain::of(r)), exact_(exact), positions_(sf::channels::joint_positions(r)) {
-    q_.resize(chain_.moving());
-    d_.resize(chain_.flexible());
-    r_.resize(chain_.flexible());
-  }
+      : chain_(sf::est::KinChain::of(r)),
+        block_(chain_, kChunk),
+        exact_(exact),
+        positions_(sf::channels::joint_positions(r)) {}
   std::vector<std::string> inputs(const sf_robot& r) const {
     std::vector<std::string> in = sf::joint_channels(r);
     for (auto& c : sf::channels::all_tips(r)) in.push_back(c);
@@ -44,33 +45,29 @@ class GeneralChain {
     return out;
   }
   // `in`, `out`: the columns in the order inputs() and outputs() list them.
-  void run(uint32_t n, const double* const* in, double* const* out) {
-    namespace ch = sf::channels;
-    const size_t nq = q_.size(), nf = d_.size();
-    for (uint32_t i = 0; i < n; ++i) {
-      for (size_t k = 0; k < nq; ++k) q_[k] = in[k][i];
-      for (size_t f = 0; f < nf; ++f) {
-        const double* const* t = in + nq + ch::kTipQuantities * f;
-        d_[f] = {t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
-        r_[f] = {t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
-      }
-      const sf::est::KinChain::Input ki{q_.data(), d_.data(), r_.data()};
-      exact_ ? chain_.exact(ki, o_) : chain_.superposition(ki, o_);
-      const sf::est::Vec3* v[3] = {&o_.eecp, &o_.deflection, &o_.rotation};
-      for (int k = 0; k < 3; ++k)
-        for (int c = 0; c < 3; ++c) out[3 * k + c][i] = (*v[k])[c];
-      for (size_t j = 0; j < o_.joint.size(); ++j)
-        for (int c = 0; c < 3; ++c) out[9 + 3 * j + static_cast<size_t>(c)][i] = o_.joint[j][c];
+  // In chunks of kChunk scans through the block kernel (kin_block.hpp:
+  // KinChain's bits), in the CPU's widest kernels.
+  void run(uint32_t n, const double* const* in, double* const* out, sf::simd::Level simd) {
+    in_at_.resize(chain_.moving() + sf::channels::kTipQuantities * chain_.flexible());
+    out_at_.resize(9 + 3 * chain_.joints());
+    for (uint32_t first = 0; first < n; first += kChunk) {
+      const uint32_t m = std::min(kChunk, n - first);
+      for (size_t k = 0; k < in_at_.size(); ++k) in_at_[k] = in[k] + first;
+      for (size_t k = 0; k < out_at_.size(); ++k) out_at_[k] = out[k] + first;
+      const double* const* q = in_at_.data();
+      block_.block(simd, exact_, m, q, q + chain_.moving(), out_at_.data());
     }
   }
 
  private:
+  static constexpr uint32_t kChunk = 256;  // its scratch stays in L2 for any arm
+
   sf::est::KinChain chain_;
+  sf::est::KinBlock block_;
   bool exact_;
   std::vector<std::string> positions_;  // p_<joint>_x .. for every joint
-  std::vector<double> q_;
-  std::vector<sf::est::Vec3> d_, r_;
-  sf::est::KinChain::Output o_;
+  std::vector<const double*> in_at_;
+  std::vector<double*> out_at_;
 };
 
 class Chain : public sf::Node {
@@ -101,7 +98,7 @@ class Chain : public sf::Node {
     if (general_) {
       for (size_t k = 0; k < in_.size(); ++k) in_[k] = sf::column(b, in_col(k));
       for (size_t k = 0; k < out_.size(); ++k) out_[k] = sf::column(b, out_col(k));
-      general_->run(b.n, in_.data(), out_.data());
+      general_->run(b.n, in_.data(), out_.data(), simd_);
       return SF_OK;
     }
     // One loop per variant, so that each inlines into straight-line code.

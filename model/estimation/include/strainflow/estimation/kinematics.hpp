@@ -170,6 +170,7 @@ class KinChain {
   }
 
  private:
+  friend class KinBlock;  // the same chain over a block of scans (kin_block.hpp)
   static void move(const KinJoint& jt, const double* q, size_t& qi, Mat3& rot, Vec3& pos) {
     if (jt.type == KinJoint::kRevolute)
       rot = rot * axis_rotation(jt.axis, q[qi++]);

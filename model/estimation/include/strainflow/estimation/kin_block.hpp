@@ -1,0 +1,453 @@
+// SPDX-License-Identifier: Apache-2.0
+// KinChain (kinematics.hpp) over a block of scans at a time, for any
+// number of links: the scans in the inner loop, so it vectorizes across
+// them. A joint is a few passes over the block; the chain's shape (which
+// joints sit on a flexible tip, which are turned, pinned, revolute or
+// prismatic) is known when it is made and chooses each pass's template
+// arguments, so no loop has a branch in it. Exp(r) takes both of
+// exp_coef's forms and a select per scan, or, where small() says every tip
+// of the block turns less than 31 mrad (|r|^2 < 1e-3, exp_coef's own
+// test: every block of a real arm), its series alone.
+//
+// The same bits as KinChain, scan for scan: the same operations in the
+// same order. Eigen (without its own SIMD packets, as the chain plugin
+// builds it) sums three products as x0 + (x1 + x2), in a matrix product,
+// a matrix times a vector, a dot product and a squared norm; the helpers
+// below do the same. test_kin_block checks both variants bit for bit on
+// the repository's arms and random ones, in every kernel copy the CPU runs.
+#pragma once
+
+#include <strainflow/channels.hpp>
+#include <strainflow/estimation/kinematics.hpp>
+#include <strainflow/simd.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#if defined(__GNUC__)
+#define SF_KIN_ALWAYS __attribute__((always_inline))
+#else
+#define SF_KIN_ALWAYS
+#endif
+#define SF_KIN_INLINE inline SF_KIN_ALWAYS
+
+namespace sf::est {
+
+namespace lane {
+
+struct V {
+  double x, y, z;
+};
+// Column-major, as Eigen's: m[i + 3 * j] is row i, column j.
+struct M {
+  double m[9];
+};
+
+SF_KIN_INLINE double sum3(double a, double b, double c) { return a + (b + c); }
+SF_KIN_INLINE V add(const V& a, const V& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+SF_KIN_INLINE V sub(const V& a, const V& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+SF_KIN_INLINE V scale(const V& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+SF_KIN_INLINE double dot(const V& a, const V& b) { return sum3(a.x * b.x, a.y * b.y, a.z * b.z); }
+SF_KIN_INLINE V cross(const V& a, const V& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+SF_KIN_INLINE V mul(const M& a, const V& v) {
+  const double* m = a.m;
+  return {sum3(m[0] * v.x, m[3] * v.y, m[6] * v.z), sum3(m[1] * v.x, m[4] * v.y, m[7] * v.z),
+          sum3(m[2] * v.x, m[5] * v.y, m[8] * v.z)};
+}
+SF_KIN_INLINE M mul(const M& a, const M& b) {
+  M r;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i)
+      r.m[i + 3 * j] = sum3(a.m[i] * b.m[3 * j], a.m[i + 3] * b.m[3 * j + 1], a.m[i + 6] * b.m[3 * j + 2]);
+  return r;
+}
+SF_KIN_INLINE M identity() { return {{1, 0, 0, 0, 1, 0, 0, 0, 1}}; }
+inline M of(const Mat3& a) {
+  M r;
+  for (int k = 0; k < 9; ++k) r.m[k] = a.data()[k];
+  return r;
+}
+inline V of(const Vec3& a) { return {a.x(), a.y(), a.z()}; }
+
+// exp_matrix (kinematics.hpp): Small, by exp_coef's series (the caller
+// knows every |w|^2 < 1e-3); else both of exp_coef's forms and a select.
+template <bool Small>
+SF_KIN_INLINE M exp_m(const V& w) {
+  const double t2 = sum3(w.x * w.x, w.y * w.y, w.z * w.z);
+  const ExpCoef k = Small ? exp_coef<true>(t2) : exp_coef_any(t2);
+  const double xx = w.x * w.x, yy = w.y * w.y, zz = w.z * w.z;
+  const double xy = w.x * w.y, xz = w.x * w.z, yz = w.y * w.z;
+  return {{1 - k.b * (yy + zz), k.b * xy + k.a * w.z, k.b * xz - k.a * w.y,  // column 0
+           k.b * xy - k.a * w.z, 1 - k.b * (xx + zz), k.b * yz + k.a * w.x,  // column 1
+           k.b * xz + k.a * w.y, k.b * yz - k.a * w.x, 1 - k.b * (xx + yy)}};
+}
+// axis_rotation (kinematics.hpp) from the angle's sine and cosine.
+SF_KIN_INLINE M axis_rot(const V& a, double s, double c) {
+  const double v = 1 - c;
+  return {{c + v * a.x * a.x, v * a.x * a.y + s * a.z, v * a.x * a.z - s * a.y,  // column 0
+           v * a.x * a.y - s * a.z, c + v * a.y * a.y, v * a.y * a.z + s * a.x,  // column 1
+           v * a.x * a.z + s * a.y, v * a.y * a.z - s * a.x, c + v * a.z * a.z}};
+}
+
+SF_KIN_INLINE M load(double* const* c, uint32_t i) {
+  M r;
+  for (int k = 0; k < 9; ++k) r.m[k] = c[k][i];
+  return r;
+}
+SF_KIN_INLINE void store(double* const* c, uint32_t i, const M& r) {
+  for (int k = 0; k < 9; ++k) c[k][i] = r.m[k];
+}
+SF_KIN_INLINE V load3(const double* const* c, uint32_t i) { return {c[0][i], c[1][i], c[2][i]}; }
+SF_KIN_INLINE void store3(double* const* c, uint32_t i, const V& v) {
+  c[0][i] = v.x;
+  c[1][i] = v.y;
+  c[2][i] = v.z;
+}
+
+}  // namespace lane
+
+class KinBlock {
+ public:
+  // At most `capacity` scans a block.
+  KinBlock(const KinChain& c, uint32_t capacity);
+
+  // Every tip rotation of the block (and every pinned joint's share of it)
+  // small enough for Exp's series alone: then run<Exact, true> may be used.
+  // `tips`: per flexible link, its six tip columns in sf::channels' order.
+  bool small(uint32_t n, const double* const* tips) const;
+
+  // A block (at most `capacity` scans) as the chain stage runs it, in
+  // `level`'s kernels (strainflow/simd.hpp): angles(), run() (with the
+  // series alone where small() allows it) and, exact, finish(). `q`: the
+  // moving joints' columns; `out`: the EECP, its deflection, its rotation
+  // (three columns each) and every joint's origin (three each), as the
+  // chain stage lists them.
+  void block(sf::simd::Level level, bool exact, uint32_t n, const double* const* q, const double* const* tips,
+             double* const* out) {
+    angles(n, q);
+    if (!exact)
+      sf::simd::run(level, [&]() SF_KERNEL { return run<false>(n, q, tips, out); });
+    else if (small(n, tips))
+      sf::simd::run(level, [&]() SF_KERNEL { return run<true, true>(n, q, tips, out); });
+    else
+      sf::simd::run(level, [&]() SF_KERNEL { return run<true, false>(n, q, tips, out); });
+    if (exact) finish(n, out);
+  }
+
+ private:
+  // The block's joint trigonometry (sincos_fast; a loop that vectorizes on
+  // its own), before run().
+  void angles(uint32_t n, const double* const* q);
+
+  // Exact leaves the rotation to finish().
+  template <bool Exact, bool Small = false>
+  SF_KIN_INLINE void run(uint32_t n, const double* const* q, const double* const* tips, double* const* out);
+
+  // The exact variant's rotation vector: log of the deflected EECP frame
+  // against the nominal one, scan by scan (Eigen's AngleAxis, as KinChain).
+  void finish(uint32_t n, double* const* out) const;
+
+  struct Step {
+    int flex = -1;  // the flexible link whose tip carries this joint, or -1
+    bool off_zero = false, drop_zero = true, turned = false;
+    KinJoint::Type type = KinJoint::kFixed;
+    int moving = -1;  // its index among the moving joints
+    lane::V p0{}, off{}, drop{}, axis{}, tip{};
+    lane::M r0{};
+  };
+  std::vector<Step> steps_;
+  Step eecp_;  // the EECP as a step: its offset in p0, carried by eecp_flex
+  std::vector<double> lengths_;
+  uint32_t stride_;
+  std::vector<double> scratch_;
+  double* col(size_t k) { return scratch_.data() + k * stride_; }
+  const double* col(size_t k) const { return scratch_.data() + k * stride_; }
+  // Scratch columns: R (9), P (3), NR or A+B (9), NP (3), a tip's turn
+  // and then the EECP's frame (9), a tip's point (3), then sine and cosine
+  // per moving joint.
+  static constexpr size_t kR = 0, kP = 9, kN = 12, kNP = 21, kRe = 24, kAt = 33, kTrig = 36;
+  size_t moving_ = 0;
+};
+
+inline KinBlock::KinBlock(const KinChain& c, uint32_t capacity) : stride_(capacity + 8) {
+  for (const KinFlex& f : c.flex_) lengths_.push_back(f.length);
+  const auto step_of = [&](int flex, const Vec3& local, const Vec3& drop) {
+    Step s;
+    s.flex = flex;
+    s.p0 = lane::of(local);
+    if (flex >= 0) {
+      const Vec3 tip(lengths_[static_cast<size_t>(flex)], 0, 0);
+      s.tip = lane::of(tip);
+      const Vec3 off = local - tip;
+      s.off = lane::of(off);
+      s.off_zero = off.isZero();
+    }
+    s.drop_zero = drop.isZero();
+    s.drop = lane::of(drop);
+    return s;
+  };
+  int moving = 0;
+  for (const KinJoint& j : c.joints_) {
+    Step s = step_of(j.on_flex, j.p0, j.drop);
+    s.turned = j.turned;
+    s.r0 = lane::of(j.r0);
+    s.type = j.type;
+    s.axis = lane::of(j.axis);
+    if (j.type != KinJoint::kFixed) s.moving = moving++;
+    steps_.push_back(s);
+  }
+  moving_ = static_cast<size_t>(moving);
+  eecp_ = step_of(c.eecp_flex_, c.eecp_, Vec3::Zero());
+  scratch_.assign((kTrig + 2 * moving_) * stride_, 0.0);
+}
+
+inline bool KinBlock::small(uint32_t n, const double* const* tips) const {
+  namespace ch = sf::channels;
+  int large = 0;  // a NaN counts
+  const auto check = [&](const Step& s) {
+    if (s.flex < 0) return;
+    const double* const* t = tips + ch::kTipQuantities * static_cast<size_t>(s.flex);
+    const double *rx = t[ch::kTipTx], *ry = t[ch::kTipTy], *rz = t[ch::kTipTz];
+    for (uint32_t i = 0; i < n; ++i) {
+      const lane::V w{rx[i], ry[i], rz[i]};
+      large += !(lane::dot(w, w) < 1e-3);
+      if (!s.drop_zero) {
+        const lane::V wd = lane::sub(w, lane::scale(s.drop, lane::dot(w, s.drop)));
+        large += !(lane::dot(wd, wd) < 1e-3);
+      }
+    }
+  };
+  for (const Step& s : steps_) check(s);
+  check(eecp_);
+  return large == 0;
+}
+
+inline void KinBlock::angles(uint32_t n, const double* const* q) {
+  for (const Step& s : steps_) {
+    if (s.type != KinJoint::kRevolute) continue;
+    const double* a = q[s.moving];
+    double *sn = col(kTrig + 2 * static_cast<size_t>(s.moving)), *cs = sn + stride_;
+    for (uint32_t i = 0; i < n; ++i) sincos_fast(a[i], sn[i], cs[i]);
+  }
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#define SF_KIN_IVDEP _Pragma("GCC ivdep")  // the columns never overlap
+#else
+#define SF_KIN_IVDEP
+#endif
+
+// A joint is a few passes over the block, each a loop with no branch (the
+// joint's shape is in the passes' template arguments), so each vectorizes.
+
+template <bool Exact, bool Small>
+SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const double* const* tips, double* const* out) {
+  namespace ch = sf::channels;
+  using namespace lane;
+  double* r[9];
+  double* nr[9];  // exact: the nominal frame; superposition: A (0-2) and B (3-5)
+  double* tu[9];  // exact: a tip's turn; then the EECP's frame
+  double *p[3], *np[3], *at[3];
+  for (size_t k = 0; k < 9; ++k) r[k] = col(kR + k), nr[k] = col(kN + k), tu[k] = col(kRe + k);
+  for (size_t k = 0; k < 3; ++k) p[k] = col(kP + k), np[k] = col(kNP + k), at[k] = col(kAt + k);
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    store(r, i, identity());
+    store3(p, i, V{0, 0, 0});
+    if constexpr (Exact) {
+      store(nr, i, identity());
+      store3(np, i, V{0, 0, 0});
+    } else {
+      store3(nr, i, V{0, 0, 0});
+      store3(nr + 3, i, V{0, 0, 0});
+    }
+  }
+  const auto tip_of = [&](int flex) SF_KIN_ALWAYS { return tips + ch::kTipQuantities * static_cast<size_t>(flex); };
+  // Exact: where the tip puts the step's point (into at) and the frame's
+  // turn beyond it (into tu): kinematics.hpp's tip_carry.
+  const auto carry_exact = [&](const Step& s) SF_KIN_ALWAYS {
+    const double* const* t = tip_of(s.flex);
+    const auto pass = [&](auto off_zero, auto drop_zero) SF_KIN_ALWAYS {
+      SF_KIN_IVDEP
+      for (uint32_t i = 0; i < n; ++i) {
+        const V d{t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
+        const V w{t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
+        const M full = exp_m<Small>(w);
+        const V base = add(s.tip, d);
+        if constexpr (decltype(drop_zero)::value)
+          store(tu, i, full);
+        else
+          store(tu, i, exp_m<Small>(sub(w, scale(s.drop, dot(w, s.drop)))));
+        if constexpr (decltype(off_zero)::value)
+          store3(at, i, base);
+        else
+          store3(at, i, add(base, mul(full, s.off)));
+      }
+    };
+    using T = std::true_type;
+    using F = std::false_type;
+    if (s.off_zero)
+      s.drop_zero ? pass(T{}, T{}) : pass(T{}, F{});
+    else
+      s.drop_zero ? pass(F{}, T{}) : pass(F{}, F{});
+  };
+  // Superposition: what the step's link adds to A and B (kinematics.hpp's carry).
+  const auto carry_sup = [&](const Step& s) SF_KIN_ALWAYS {
+    const double* const* t = tip_of(s.flex);
+    const auto pass = [&](auto drop_zero) SF_KIN_ALWAYS {
+      SF_KIN_IVDEP
+      for (uint32_t i = 0; i < n; ++i) {
+        const M rot = load(r, i);
+        const V pos = load3(p, i);
+        const V d{t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
+        const V w{t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
+        const V tip = add(pos, mul(rot, s.tip));
+        const V j = add(pos, mul(rot, s.p0));
+        const V dd = mul(rot, d), rf = mul(rot, w);
+        V rp = rf;
+        if constexpr (!decltype(drop_zero)::value) rp = mul(rot, sub(w, scale(s.drop, dot(w, s.drop))));
+        store3(nr, i, add(load3(nr, i), sub(add(dd, cross(rf, sub(j, tip))), cross(rp, j))));
+        store3(nr + 3, i, add(load3(nr + 3, i), rp));
+      }
+    };
+    s.drop_zero ? pass(std::true_type{}) : pass(std::false_type{});
+  };
+  // pos += rot * x, rot = rot * t (* r0), x and t from the tip or the step.
+  const auto advance = [&](const Step& s, bool tip) SF_KIN_ALWAYS {
+    const auto pass = [&](auto from_tip, auto turned) SF_KIN_ALWAYS {
+      SF_KIN_IVDEP
+      for (uint32_t i = 0; i < n; ++i) {
+        M rot = load(r, i);
+        V pos = load3(p, i);
+        if constexpr (decltype(from_tip)::value) {
+          pos = add(pos, mul(rot, load3(at, i)));
+          const M t = mul(rot, load(tu, i));
+          rot = decltype(turned)::value ? mul(t, s.r0) : t;
+        } else {
+          pos = add(pos, mul(rot, s.p0));
+          if constexpr (decltype(turned)::value) rot = mul(rot, s.r0);
+        }
+        store(r, i, rot);
+        store3(p, i, pos);
+      }
+    };
+    using T = std::true_type;
+    using F = std::false_type;
+    if (tip)
+      s.turned ? pass(T{}, T{}) : pass(T{}, F{});
+    else
+      s.turned ? pass(F{}, T{}) : pass(F{}, F{});
+  };
+  // The nominal frame (exact only): npos += nrot * p0, nrot = nrot * r0.
+  const auto nominal = [&](const Step& s) SF_KIN_ALWAYS {
+    const auto pass = [&](auto turned) SF_KIN_ALWAYS {
+      SF_KIN_IVDEP
+      for (uint32_t i = 0; i < n; ++i) {
+        const M nrot = load(nr, i);
+        store3(np, i, add(load3(np, i), mul(nrot, s.p0)));
+        if constexpr (decltype(turned)::value) store(nr, i, mul(nrot, s.r0));
+      }
+    };
+    s.turned ? pass(std::true_type{}) : pass(std::false_type{});
+  };
+  // The joint's origin into its output columns, then its own motion.
+  const auto move = [&](const Step& s, double* const* jo) SF_KIN_ALWAYS {
+    const double* sn = col(kTrig + 2 * static_cast<size_t>(std::max(s.moving, 0)));
+    const double* cs = sn + stride_;
+    const double* qv = s.moving >= 0 ? q[s.moving] : nullptr;
+    const auto pass = [&](auto type) SF_KIN_ALWAYS {
+      constexpr int kType = decltype(type)::value;
+      SF_KIN_IVDEP
+      for (uint32_t i = 0; i < n; ++i) {
+        M rot = load(r, i);
+        V pos = load3(p, i);
+        if constexpr (Exact)
+          store3(jo, i, pos);
+        else
+          store3(jo, i, add(add(pos, load3(nr, i)), cross(load3(nr + 3, i), pos)));
+        if constexpr (kType == KinJoint::kRevolute) {
+          const M t = axis_rot(s.axis, sn[i], cs[i]);
+          store(r, i, mul(rot, t));
+          if constexpr (Exact) store(nr, i, mul(load(nr, i), t));
+        } else if constexpr (kType == KinJoint::kPrismatic) {
+          const V step = scale(s.axis, qv[i]);
+          store3(p, i, add(pos, mul(rot, step)));
+          if constexpr (Exact) store3(np, i, add(load3(np, i), mul(load(nr, i), step)));
+        }
+      }
+    };
+    if (s.type == KinJoint::kRevolute)
+      pass(std::integral_constant<int, KinJoint::kRevolute>{});
+    else if (s.type == KinJoint::kPrismatic)
+      pass(std::integral_constant<int, KinJoint::kPrismatic>{});
+    else
+      pass(std::integral_constant<int, KinJoint::kFixed>{});
+  };
+  for (size_t k = 0; k < steps_.size(); ++k) {
+    const Step& s = steps_[k];
+    const bool tip = s.flex >= 0;
+    if constexpr (Exact) {
+      if (tip) carry_exact(s);
+      advance(s, tip);
+      nominal(s);
+    } else {
+      if (tip) carry_sup(s);
+      advance(s, false);
+    }
+    move(s, out + 9 + 3 * k);
+  }
+  // The EECP.
+  const Step& e = eecp_;
+  const bool tip = e.flex >= 0;
+  if constexpr (Exact) {
+    if (tip) carry_exact(e);
+    const auto pass = [&](auto from_tip) SF_KIN_ALWAYS {
+      SF_KIN_IVDEP
+      for (uint32_t i = 0; i < n; ++i) {
+        const M rot = load(r, i);
+        const V pos = load3(p, i);
+        V pe;
+        if constexpr (decltype(from_tip)::value) {
+          pe = add(pos, mul(rot, load3(at, i)));
+          store(tu, i, mul(rot, load(tu, i)));
+        } else {
+          pe = add(pos, mul(rot, e.p0));
+          store(tu, i, rot);
+        }
+        const V npe = add(load3(np, i), mul(load(nr, i), e.p0));
+        store3(out, i, pe);
+        store3(out + 3, i, sub(pe, npe));
+      }
+    };
+    tip ? pass(std::true_type{}) : pass(std::false_type{});
+  } else {
+    if (tip) carry_sup(e);
+    SF_KIN_IVDEP
+    for (uint32_t i = 0; i < n; ++i) {
+      const V pe = add(load3(p, i), mul(load(r, i), e.p0));
+      const V b = load3(nr + 3, i);
+      const V defl = add(load3(nr, i), cross(b, pe));
+      store3(out, i, add(pe, defl));
+      store3(out + 3, i, defl);
+      store3(out + 6, i, b);
+    }
+  }
+}
+
+inline void KinBlock::finish(uint32_t n, double* const* out) const {
+  for (uint32_t i = 0; i < n; ++i) {
+    Mat3 fe, nrot;
+    for (size_t k = 0; k < 9; ++k) {
+      fe.data()[k] = col(kRe + k)[i];
+      nrot.data()[k] = col(kN + k)[i];
+    }
+    const Vec3 rv = log_so3(fe * nrot.transpose());
+    for (int c = 0; c < 3; ++c) out[6 + c][i] = rv[c];
+  }
+}
+
+}  // namespace sf::est
