@@ -27,9 +27,11 @@ mapfile -t files < <(product '*.cpp')
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 # Two at a time (the machine's cores). The build's flags are GCC's: clang
-# does not know some (-Wno-restrict, -fno-fat-lto-objects), which under
-# -Werror would be errors of their own, so they are not warned of.
-gcc_only=(--extra-arg=-Wno-unknown-warning-option --extra-arg=-Wno-ignored-optimization-argument)
+# does not know some (-Wno-restrict, -fno-fat-lto-objects, sf_chain's
+# --param=inline-unit-growth), which under -Werror would be errors of their
+# own, so they are not warned of.
+gcc_only=(--extra-arg=-Wno-unknown-warning-option --extra-arg=-Wno-ignored-optimization-argument
+  --extra-arg=-Wno-unused-command-line-argument)
 if ! printf '%s\n' "${files[@]}" | xargs -P2 -n4 clang-tidy -p "$build" --quiet "${gcc_only[@]}" > "$log" 2>&1; then
   grep -E 'warning:|error:' "$log" | sort -u >&2 || cat "$log" >&2
   echo "tidy: clang-tidy found the above (.clang-tidy says why each check is kept)" >&2

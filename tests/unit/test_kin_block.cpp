@@ -114,9 +114,8 @@ void expect_same_bits(const KinChain& c, const std::string& what, std::mt19937& 
         for (size_t col = 0; col < want.size(); ++col)
           if (std::memcmp(&want[col], &k.out[col][i], sizeof(double)) != 0 && differ++ < 3)
             ADD_FAILURE() << what << (exact ? small ? " exact, small tips" : " exact, large tips" : " superposition")
-                          << " (" << sf::simd::name(level)
-                          << "): scan " << i << ", column " << col << ": " << k.out[col][i] << " against KinChain's "
-                          << want[col];
+                          << " (" << sf::simd::name(level) << "): scan " << i << ", column " << col << ": "
+                          << k.out[col][i] << " against KinChain's " << want[col];
       }
       EXPECT_EQ(differ, 0) << what;
     }
@@ -143,8 +142,8 @@ TEST(KinBlock, RandomArmsGiveKinChainsBits) {
 // series-only kernel: small() says so for the block.
 TEST(KinBlock, ATipTurnedFarOrNotANumberIsNotSmall) {
   std::mt19937 rng(9);
-  const sf::RobotAbi abi(sf::load_robot_model(std::string(STRAINFLOW_SOURCE_DIR) +
-                                              "/pipeline_configs/robots/planar_two_link.yaml"));
+  const sf::RobotAbi abi(
+      sf::load_robot_model(std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/planar_two_link.yaml"));
   const KinChain c = KinChain::of(abi.robot());
   Columns k(c, rng, 0.015);
   KinBlock b(c, kScans);

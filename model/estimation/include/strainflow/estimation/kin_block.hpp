@@ -166,6 +166,35 @@ class KinBlock {
   std::vector<double> scratch_;
   double* col(size_t k) { return scratch_.data() + k * stride_; }
   const double* col(size_t k) const { return scratch_.data() + k * stride_; }
+  // The scratch's columns, by role.
+  struct Cols {
+    double* r[9];   // the frame
+    double* p[3];   // its origin
+    double* nr[9];  // exact: the nominal frame; superposition: A (0-2) and B (3-5)
+    double* np[3];  // exact: the nominal origin
+    double* tu[9];  // exact: a tip's turn; then the EECP's frame
+    double* at[3];  // exact: where a tip puts the next joint (or the EECP)
+  };
+  Cols cols_{};
+  // The passes over a block (kin_block.hpp's definitions below).
+  template <bool Exact>
+  SF_KIN_INLINE void start(uint32_t n);
+  template <bool Small, bool OffZero, bool DropZero>
+  SF_KIN_INLINE void tip_exact(const Step& s, uint32_t n, const double* const* t);
+  template <bool Small>
+  SF_KIN_INLINE void tip_exact(const Step& s, uint32_t n, const double* const* t);
+  template <bool DropZero>
+  SF_KIN_INLINE void tip_sup(const Step& s, uint32_t n, const double* const* t);
+  template <bool FromTip, bool Turned>
+  SF_KIN_INLINE void advance(const Step& s, uint32_t n);
+  template <bool Turned>
+  SF_KIN_INLINE void nominal(const Step& s, uint32_t n);
+  template <bool Exact, int Type>
+  SF_KIN_INLINE void move(const Step& s, uint32_t n, const double* const* q, double* const* jo);
+  template <bool FromTip>
+  SF_KIN_INLINE void eecp_exact(uint32_t n, double* const* out);
+  SF_KIN_INLINE void eecp_sup(uint32_t n, double* const* out);
+
   // Scratch columns: R (9), P (3), NR or A+B (9), NP (3), a tip's turn
   // and then the EECP's frame (9), a tip's point (3), then sine and cosine
   // per moving joint.
@@ -203,6 +232,8 @@ inline KinBlock::KinBlock(const KinChain& c, uint32_t capacity) : stride_(capaci
   moving_ = static_cast<size_t>(moving);
   eecp_ = step_of(c.eecp_flex_, c.eecp_, Vec3::Zero());
   scratch_.assign((kTrig + 2 * moving_) * stride_, 0.0);
+  for (size_t k = 0; k < 9; ++k) cols_.r[k] = col(kR + k), cols_.nr[k] = col(kN + k), cols_.tu[k] = col(kRe + k);
+  for (size_t k = 0; k < 3; ++k) cols_.p[k] = col(kP + k), cols_.np[k] = col(kNP + k), cols_.at[k] = col(kAt + k);
 }
 
 inline bool KinBlock::small(uint32_t n, const double* const* tips) const {
@@ -243,198 +274,217 @@ inline void KinBlock::angles(uint32_t n, const double* const* q) {
 
 // A joint is a few passes over the block, each a loop with no branch (the
 // joint's shape is in the passes' template arguments), so each vectorizes.
+// Each pass reads the scratch's column pointers into a local copy first.
+
+template <bool Exact>
+SF_KIN_INLINE void KinBlock::start(uint32_t n) {
+  using namespace lane;
+  const Cols c = cols_;
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    store(c.r, i, identity());
+    store3(c.p, i, V{0, 0, 0});
+    if constexpr (Exact) {
+      store(c.nr, i, identity());
+      store3(c.np, i, V{0, 0, 0});
+    } else {
+      store3(c.nr, i, V{0, 0, 0});
+      store3(c.nr + 3, i, V{0, 0, 0});
+    }
+  }
+}
+
+// Exact: where the tip puts the step's point (into at) and the frame's
+// turn beyond it (into tu): kinematics.hpp's tip_carry.
+template <bool Small, bool OffZero, bool DropZero>
+SF_KIN_INLINE void KinBlock::tip_exact(const Step& s, uint32_t n, const double* const* t) {
+  namespace ch = sf::channels;
+  using namespace lane;
+  const Cols c = cols_;
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    const V d{t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
+    const V w{t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
+    const M full = exp_m<Small>(w);
+    const V base = add(s.tip, d);
+    if constexpr (DropZero)
+      store(c.tu, i, full);
+    else
+      store(c.tu, i, exp_m<Small>(sub(w, scale(s.drop, dot(w, s.drop)))));
+    if constexpr (OffZero)
+      store3(c.at, i, base);
+    else
+      store3(c.at, i, add(base, mul(full, s.off)));
+  }
+}
+template <bool Small>
+SF_KIN_INLINE void KinBlock::tip_exact(const Step& s, uint32_t n, const double* const* t) {
+  if (s.off_zero)
+    s.drop_zero ? tip_exact<Small, true, true>(s, n, t) : tip_exact<Small, true, false>(s, n, t);
+  else
+    s.drop_zero ? tip_exact<Small, false, true>(s, n, t) : tip_exact<Small, false, false>(s, n, t);
+}
+
+// Superposition: what the step's link adds to A and B (kinematics.hpp's carry).
+template <bool DropZero>
+SF_KIN_INLINE void KinBlock::tip_sup(const Step& s, uint32_t n, const double* const* t) {
+  namespace ch = sf::channels;
+  using namespace lane;
+  const Cols c = cols_;
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    const M rot = load(c.r, i);
+    const V pos = load3(c.p, i);
+    const V d{t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
+    const V w{t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
+    const V tip = add(pos, mul(rot, s.tip));
+    const V j = add(pos, mul(rot, s.p0));
+    const V dd = mul(rot, d), rf = mul(rot, w);
+    V rp = rf;
+    if constexpr (!DropZero) rp = mul(rot, sub(w, scale(s.drop, dot(w, s.drop))));
+    store3(c.nr, i, add(load3(c.nr, i), sub(add(dd, cross(rf, sub(j, tip))), cross(rp, j))));
+    store3(c.nr + 3, i, add(load3(c.nr + 3, i), rp));
+  }
+}
+
+// pos += rot * x, rot = rot * t (* r0): x and t from the tip's pass, or the
+// step's own offset.
+template <bool FromTip, bool Turned>
+SF_KIN_INLINE void KinBlock::advance(const Step& s, uint32_t n) {
+  using namespace lane;
+  const Cols c = cols_;
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    M rot = load(c.r, i);
+    V pos = load3(c.p, i);
+    if constexpr (FromTip) {
+      pos = add(pos, mul(rot, load3(c.at, i)));
+      const M t = mul(rot, load(c.tu, i));
+      rot = Turned ? mul(t, s.r0) : t;
+    } else {
+      pos = add(pos, mul(rot, s.p0));
+      if constexpr (Turned) rot = mul(rot, s.r0);
+    }
+    store(c.r, i, rot);
+    store3(c.p, i, pos);
+  }
+}
+
+// The nominal frame (exact only): npos += nrot * p0, nrot = nrot * r0.
+template <bool Turned>
+SF_KIN_INLINE void KinBlock::nominal(const Step& s, uint32_t n) {
+  using namespace lane;
+  const Cols c = cols_;
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    const M nrot = load(c.nr, i);
+    store3(c.np, i, add(load3(c.np, i), mul(nrot, s.p0)));
+    if constexpr (Turned) store(c.nr, i, mul(nrot, s.r0));
+  }
+}
+
+// The joint's origin into its output columns, then its own motion.
+template <bool Exact, int Type>
+SF_KIN_INLINE void KinBlock::move(const Step& s, uint32_t n, const double* const* q, double* const* jo) {
+  using namespace lane;
+  const Cols c = cols_;
+  const double* sn = col(kTrig + 2 * static_cast<size_t>(std::max(s.moving, 0)));
+  const double* cs = sn + stride_;
+  const double* qv = s.moving >= 0 ? q[s.moving] : nullptr;
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    const M rot = load(c.r, i);
+    const V pos = load3(c.p, i);
+    if constexpr (Exact)
+      store3(jo, i, pos);
+    else
+      store3(jo, i, add(add(pos, load3(c.nr, i)), cross(load3(c.nr + 3, i), pos)));
+    if constexpr (Type == KinJoint::kRevolute) {
+      const M t = axis_rot(s.axis, sn[i], cs[i]);
+      store(c.r, i, mul(rot, t));
+      if constexpr (Exact) store(c.nr, i, mul(load(c.nr, i), t));
+    } else if constexpr (Type == KinJoint::kPrismatic) {
+      const V step = scale(s.axis, qv[i]);
+      store3(c.p, i, add(pos, mul(rot, step)));
+      if constexpr (Exact) store3(c.np, i, add(load3(c.np, i), mul(load(c.nr, i), step)));
+    }
+  }
+}
+
+// The EECP, exact: its place and deflection, and its frame into tu.
+template <bool FromTip>
+SF_KIN_INLINE void KinBlock::eecp_exact(uint32_t n, double* const* out) {
+  using namespace lane;
+  const Cols c = cols_;
+  const V e = eecp_.p0;
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    const M rot = load(c.r, i);
+    const V pos = load3(c.p, i);
+    V pe;
+    if constexpr (FromTip) {
+      pe = add(pos, mul(rot, load3(c.at, i)));
+      store(c.tu, i, mul(rot, load(c.tu, i)));
+    } else {
+      pe = add(pos, mul(rot, e));
+      store(c.tu, i, rot);
+    }
+    const V npe = add(load3(c.np, i), mul(load(c.nr, i), e));
+    store3(out, i, pe);
+    store3(out + 3, i, sub(pe, npe));
+  }
+}
+
+// The EECP, first order: its place, deflection and rotation.
+SF_KIN_INLINE void KinBlock::eecp_sup(uint32_t n, double* const* out) {
+  using namespace lane;
+  const Cols c = cols_;
+  const V e = eecp_.p0;
+  SF_KIN_IVDEP
+  for (uint32_t i = 0; i < n; ++i) {
+    const V pe = add(load3(c.p, i), mul(load(c.r, i), e));
+    const V b = load3(c.nr + 3, i);
+    const V defl = add(load3(c.nr, i), cross(b, pe));
+    store3(out, i, add(pe, defl));
+    store3(out + 3, i, defl);
+    store3(out + 6, i, b);
+  }
+}
 
 template <bool Exact, bool Small>
 SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const double* const* tips, double* const* out) {
-  namespace ch = sf::channels;
-  using namespace lane;
-  double* r[9];
-  double* nr[9];  // exact: the nominal frame; superposition: A (0-2) and B (3-5)
-  double* tu[9];  // exact: a tip's turn; then the EECP's frame
-  double *p[3], *np[3], *at[3];
-  for (size_t k = 0; k < 9; ++k) r[k] = col(kR + k), nr[k] = col(kN + k), tu[k] = col(kRe + k);
-  for (size_t k = 0; k < 3; ++k) p[k] = col(kP + k), np[k] = col(kNP + k), at[k] = col(kAt + k);
-  SF_KIN_IVDEP
-  for (uint32_t i = 0; i < n; ++i) {
-    store(r, i, identity());
-    store3(p, i, V{0, 0, 0});
-    if constexpr (Exact) {
-      store(nr, i, identity());
-      store3(np, i, V{0, 0, 0});
-    } else {
-      store3(nr, i, V{0, 0, 0});
-      store3(nr + 3, i, V{0, 0, 0});
-    }
-  }
-  const auto tip_of = [&](int flex) SF_KIN_ALWAYS { return tips + ch::kTipQuantities * static_cast<size_t>(flex); };
-  // Exact: where the tip puts the step's point (into at) and the frame's
-  // turn beyond it (into tu): kinematics.hpp's tip_carry.
-  const auto carry_exact = [&](const Step& s) SF_KIN_ALWAYS {
-    const double* const* t = tip_of(s.flex);
-    const auto pass = [&](auto off_zero, auto drop_zero) SF_KIN_ALWAYS {
-      SF_KIN_IVDEP
-      for (uint32_t i = 0; i < n; ++i) {
-        const V d{t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
-        const V w{t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
-        const M full = exp_m<Small>(w);
-        const V base = add(s.tip, d);
-        if constexpr (decltype(drop_zero)::value)
-          store(tu, i, full);
-        else
-          store(tu, i, exp_m<Small>(sub(w, scale(s.drop, dot(w, s.drop)))));
-        if constexpr (decltype(off_zero)::value)
-          store3(at, i, base);
-        else
-          store3(at, i, add(base, mul(full, s.off)));
-      }
-    };
-    using T = std::true_type;
-    using F = std::false_type;
-    if (s.off_zero)
-      s.drop_zero ? pass(T{}, T{}) : pass(T{}, F{});
-    else
-      s.drop_zero ? pass(F{}, T{}) : pass(F{}, F{});
-  };
-  // Superposition: what the step's link adds to A and B (kinematics.hpp's carry).
-  const auto carry_sup = [&](const Step& s) SF_KIN_ALWAYS {
-    const double* const* t = tip_of(s.flex);
-    const auto pass = [&](auto drop_zero) SF_KIN_ALWAYS {
-      SF_KIN_IVDEP
-      for (uint32_t i = 0; i < n; ++i) {
-        const M rot = load(r, i);
-        const V pos = load3(p, i);
-        const V d{t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
-        const V w{t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
-        const V tip = add(pos, mul(rot, s.tip));
-        const V j = add(pos, mul(rot, s.p0));
-        const V dd = mul(rot, d), rf = mul(rot, w);
-        V rp = rf;
-        if constexpr (!decltype(drop_zero)::value) rp = mul(rot, sub(w, scale(s.drop, dot(w, s.drop))));
-        store3(nr, i, add(load3(nr, i), sub(add(dd, cross(rf, sub(j, tip))), cross(rp, j))));
-        store3(nr + 3, i, add(load3(nr + 3, i), rp));
-      }
-    };
-    s.drop_zero ? pass(std::true_type{}) : pass(std::false_type{});
-  };
-  // pos += rot * x, rot = rot * t (* r0), x and t from the tip or the step.
-  const auto advance = [&](const Step& s, bool tip) SF_KIN_ALWAYS {
-    const auto pass = [&](auto from_tip, auto turned) SF_KIN_ALWAYS {
-      SF_KIN_IVDEP
-      for (uint32_t i = 0; i < n; ++i) {
-        M rot = load(r, i);
-        V pos = load3(p, i);
-        if constexpr (decltype(from_tip)::value) {
-          pos = add(pos, mul(rot, load3(at, i)));
-          const M t = mul(rot, load(tu, i));
-          rot = decltype(turned)::value ? mul(t, s.r0) : t;
-        } else {
-          pos = add(pos, mul(rot, s.p0));
-          if constexpr (decltype(turned)::value) rot = mul(rot, s.r0);
-        }
-        store(r, i, rot);
-        store3(p, i, pos);
-      }
-    };
-    using T = std::true_type;
-    using F = std::false_type;
-    if (tip)
-      s.turned ? pass(T{}, T{}) : pass(T{}, F{});
-    else
-      s.turned ? pass(F{}, T{}) : pass(F{}, F{});
-  };
-  // The nominal frame (exact only): npos += nrot * p0, nrot = nrot * r0.
-  const auto nominal = [&](const Step& s) SF_KIN_ALWAYS {
-    const auto pass = [&](auto turned) SF_KIN_ALWAYS {
-      SF_KIN_IVDEP
-      for (uint32_t i = 0; i < n; ++i) {
-        const M nrot = load(nr, i);
-        store3(np, i, add(load3(np, i), mul(nrot, s.p0)));
-        if constexpr (decltype(turned)::value) store(nr, i, mul(nrot, s.r0));
-      }
-    };
-    s.turned ? pass(std::true_type{}) : pass(std::false_type{});
-  };
-  // The joint's origin into its output columns, then its own motion.
-  const auto move = [&](const Step& s, double* const* jo) SF_KIN_ALWAYS {
-    const double* sn = col(kTrig + 2 * static_cast<size_t>(std::max(s.moving, 0)));
-    const double* cs = sn + stride_;
-    const double* qv = s.moving >= 0 ? q[s.moving] : nullptr;
-    const auto pass = [&](auto type) SF_KIN_ALWAYS {
-      constexpr int kType = decltype(type)::value;
-      SF_KIN_IVDEP
-      for (uint32_t i = 0; i < n; ++i) {
-        M rot = load(r, i);
-        V pos = load3(p, i);
-        if constexpr (Exact)
-          store3(jo, i, pos);
-        else
-          store3(jo, i, add(add(pos, load3(nr, i)), cross(load3(nr + 3, i), pos)));
-        if constexpr (kType == KinJoint::kRevolute) {
-          const M t = axis_rot(s.axis, sn[i], cs[i]);
-          store(r, i, mul(rot, t));
-          if constexpr (Exact) store(nr, i, mul(load(nr, i), t));
-        } else if constexpr (kType == KinJoint::kPrismatic) {
-          const V step = scale(s.axis, qv[i]);
-          store3(p, i, add(pos, mul(rot, step)));
-          if constexpr (Exact) store3(np, i, add(load3(np, i), mul(load(nr, i), step)));
-        }
-      }
-    };
-    if (s.type == KinJoint::kRevolute)
-      pass(std::integral_constant<int, KinJoint::kRevolute>{});
-    else if (s.type == KinJoint::kPrismatic)
-      pass(std::integral_constant<int, KinJoint::kPrismatic>{});
-    else
-      pass(std::integral_constant<int, KinJoint::kFixed>{});
-  };
+  const auto tip_of = [&](int flex)
+                          SF_KIN_ALWAYS { return tips + sf::channels::kTipQuantities * static_cast<size_t>(flex); };
+  start<Exact>(n);
   for (size_t k = 0; k < steps_.size(); ++k) {
     const Step& s = steps_[k];
     const bool tip = s.flex >= 0;
     if constexpr (Exact) {
-      if (tip) carry_exact(s);
-      advance(s, tip);
-      nominal(s);
+      if (tip) tip_exact<Small>(s, n, tip_of(s.flex));
+      if (tip)
+        s.turned ? advance<true, true>(s, n) : advance<true, false>(s, n);
+      else
+        s.turned ? advance<false, true>(s, n) : advance<false, false>(s, n);
+      s.turned ? nominal<true>(s, n) : nominal<false>(s, n);
     } else {
-      if (tip) carry_sup(s);
-      advance(s, false);
+      if (tip) s.drop_zero ? tip_sup<true>(s, n, tip_of(s.flex)) : tip_sup<false>(s, n, tip_of(s.flex));
+      s.turned ? advance<false, true>(s, n) : advance<false, false>(s, n);
     }
-    move(s, out + 9 + 3 * k);
+    double* const* jo = out + 9 + 3 * k;
+    if (s.type == KinJoint::kRevolute)
+      move<Exact, KinJoint::kRevolute>(s, n, q, jo);
+    else if (s.type == KinJoint::kPrismatic)
+      move<Exact, KinJoint::kPrismatic>(s, n, q, jo);
+    else
+      move<Exact, KinJoint::kFixed>(s, n, q, jo);
   }
-  // The EECP.
-  const Step& e = eecp_;
-  const bool tip = e.flex >= 0;
+  const bool tip = eecp_.flex >= 0;
   if constexpr (Exact) {
-    if (tip) carry_exact(e);
-    const auto pass = [&](auto from_tip) SF_KIN_ALWAYS {
-      SF_KIN_IVDEP
-      for (uint32_t i = 0; i < n; ++i) {
-        const M rot = load(r, i);
-        const V pos = load3(p, i);
-        V pe;
-        if constexpr (decltype(from_tip)::value) {
-          pe = add(pos, mul(rot, load3(at, i)));
-          store(tu, i, mul(rot, load(tu, i)));
-        } else {
-          pe = add(pos, mul(rot, e.p0));
-          store(tu, i, rot);
-        }
-        const V npe = add(load3(np, i), mul(load(nr, i), e.p0));
-        store3(out, i, pe);
-        store3(out + 3, i, sub(pe, npe));
-      }
-    };
-    tip ? pass(std::true_type{}) : pass(std::false_type{});
+    if (tip) tip_exact<Small>(eecp_, n, tip_of(eecp_.flex));
+    tip ? eecp_exact<true>(n, out) : eecp_exact<false>(n, out);
   } else {
-    if (tip) carry_sup(e);
-    SF_KIN_IVDEP
-    for (uint32_t i = 0; i < n; ++i) {
-      const V pe = add(load3(p, i), mul(load(r, i), e.p0));
-      const V b = load3(nr + 3, i);
-      const V defl = add(load3(nr, i), cross(b, pe));
-      store3(out, i, add(pe, defl));
-      store3(out + 3, i, defl);
-      store3(out + 6, i, b);
-    }
+    if (tip) tip_sup<true>(eecp_, n, tip_of(eecp_.flex));
+    eecp_sup(n, out);
   }
 }
 
