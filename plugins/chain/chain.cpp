@@ -33,7 +33,9 @@ class GeneralChain {
       : chain_(sf::est::KinChain::of(r)),
         block_(chain_, kChunk),
         exact_(exact),
-        positions_(sf::channels::joint_positions(r)) {}
+        positions_(sf::channels::joint_positions(r)),
+        in_at_(chain_.moving() + sf::channels::kTipQuantities * chain_.flexible()),
+        out_at_(9 + 3 * chain_.joints()) {}
   std::vector<std::string> inputs(const sf_robot& r) const {
     std::vector<std::string> in = sf::joint_channels(r);
     for (auto& c : sf::channels::all_tips(r)) in.push_back(c);
@@ -48,8 +50,6 @@ class GeneralChain {
   // In chunks of kChunk scans through the block kernel (kin_block.hpp:
   // KinChain's bits), in the CPU's widest kernels.
   void run(uint32_t n, const double* const* in, double* const* out, sf::simd::Level simd) {
-    in_at_.resize(chain_.moving() + sf::channels::kTipQuantities * chain_.flexible());
-    out_at_.resize(9 + 3 * chain_.joints());
     for (uint32_t first = 0; first < n; first += kChunk) {
       const uint32_t m = std::min(kChunk, n - first);
       for (size_t k = 0; k < in_at_.size(); ++k) in_at_[k] = in[k] + first;
@@ -66,7 +66,7 @@ class GeneralChain {
   sf::est::KinBlock block_;
   bool exact_;
   std::vector<std::string> positions_;  // p_<joint>_x .. for every joint
-  std::vector<const double*> in_at_;
+  std::vector<const double*> in_at_;    // the columns from a chunk's first scan
   std::vector<double*> out_at_;
 };
 

@@ -102,6 +102,13 @@ SF_KIN_INLINE void store(double* const* c, uint32_t i, const M& r) {
   for (int k = 0; k < 9; ++k) c[k][i] = r.m[k];
 }
 SF_KIN_INLINE V load3(const double* const* c, uint32_t i) { return {c[0][i], c[1][i], c[2][i]}; }
+// A flexible link's tip displacement and rotation, from its six columns.
+SF_KIN_INLINE V tip_d(const double* const* t, uint32_t i) {
+  return {t[sf::channels::kTipU][i], t[sf::channels::kTipV][i], t[sf::channels::kTipW][i]};
+}
+SF_KIN_INLINE V tip_w(const double* const* t, uint32_t i) {
+  return {t[sf::channels::kTipTx][i], t[sf::channels::kTipTy][i], t[sf::channels::kTipTz][i]};
+}
 SF_KIN_INLINE void store3(double* const* c, uint32_t i, const V& v) {
   c[0][i] = v.x;
   c[1][i] = v.y;
@@ -298,13 +305,11 @@ SF_KIN_INLINE void KinBlock::start(uint32_t n) {
 // turn beyond it (into tu): kinematics.hpp's tip_carry.
 template <bool Small, bool OffZero, bool DropZero>
 SF_KIN_INLINE void KinBlock::tip_exact(const Step& s, uint32_t n, const double* const* t) {
-  namespace ch = sf::channels;
   using namespace lane;
   const Cols c = cols_;
   SF_KIN_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
-    const V d{t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
-    const V w{t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
+    const V d = tip_d(t, i), w = tip_w(t, i);
     const M full = exp_m<Small>(w);
     const V base = add(s.tip, d);
     if constexpr (DropZero)
@@ -328,15 +333,13 @@ SF_KIN_INLINE void KinBlock::tip_exact(const Step& s, uint32_t n, const double* 
 // Superposition: what the step's link adds to A and B (kinematics.hpp's carry).
 template <bool DropZero>
 SF_KIN_INLINE void KinBlock::tip_sup(const Step& s, uint32_t n, const double* const* t) {
-  namespace ch = sf::channels;
   using namespace lane;
   const Cols c = cols_;
   SF_KIN_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
     const M rot = load(c.r, i);
     const V pos = load3(c.p, i);
-    const V d{t[ch::kTipU][i], t[ch::kTipV][i], t[ch::kTipW][i]};
-    const V w{t[ch::kTipTx][i], t[ch::kTipTy][i], t[ch::kTipTz][i]};
+    const V d = tip_d(t, i), w = tip_w(t, i);
     const V tip = add(pos, mul(rot, s.tip));
     const V j = add(pos, mul(rot, s.p0));
     const V dd = mul(rot, d), rf = mul(rot, w);
