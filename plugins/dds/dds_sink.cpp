@@ -89,6 +89,7 @@ class DdsSink : public sf::Node {
       seq_.resize(spp_);
       t_.resize(spp_);
       samples_.resize(static_cast<size_t>(spp_) * inputs_.size());
+      cols_.resize(inputs_.size());
     }
     undelivered_ = 0;
     if (wait_readers_ && !ep_->wait_matched(wait_readers_, wait_ms_))
@@ -220,8 +221,7 @@ class DdsSink : public sf::Node {
   // through bench_dds with the publisher on one thread.
   void transpose(const sf_block& b, uint32_t first, uint32_t n) {
     constexpr uint32_t kTile = 8;
-    const size_t nch = inputs_.size();
-    cols_.resize(nch);
+    const size_t nch = cols_.size();
     for (size_t c = 0; c < nch; ++c) cols_[c] = sf::column(b, in_col(c)) + first;
     double* out = samples_.data();
     uint32_t i = 0;

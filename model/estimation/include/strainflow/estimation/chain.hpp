@@ -192,25 +192,27 @@ inline ChainOutput chain_exact_reference(const ChainGeometry& g, const ChainInpu
 struct ExpCoef {
   double a, b;
 };
-// The closed form takes sin and cos from sincos_fast (2e-16), so that
-// exp_coef_any below, both forms computed and one chosen without a branch
-// (a loop of it vectorizes), gives the same bits.
-template <bool Small = false>
-STRAINFLOW_INLINE ExpCoef exp_coef(double t2) {
-  if (Small || t2 < 1e-3)
-    return {1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)), 0.5 - t2 / 24 * (1 - t2 / 30 * (1 - t2 / 56))};
+// Below this t^2 the series (exp_coef's test; KinBlock::small asks the same).
+inline constexpr double kExpSeriesT2 = 1e-3;
+// The closed form, sin and cos from sincos_fast (2e-16).
+STRAINFLOW_INLINE ExpCoef exp_coef_closed(double t2) {
   const double t = std::sqrt(t2);
   double s, c;
   sincos_fast(t, s, c);
   return {s / t, (1 - c) / t2};
 }
+template <bool Small = false>
+STRAINFLOW_INLINE ExpCoef exp_coef(double t2) {
+  if (Small || t2 < kExpSeriesT2)
+    return {1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)), 0.5 - t2 / 24 * (1 - t2 / 30 * (1 - t2 / 56))};
+  return exp_coef_closed(t2);
+}
+// exp_coef's bits with both forms computed and one chosen without a branch
+// (a loop of it vectorizes).
 STRAINFLOW_INLINE ExpCoef exp_coef_any(double t2) {
-  const ExpCoef series = exp_coef<true>(t2);
-  const double t = std::sqrt(t2);
-  double s, c;
-  sincos_fast(t, s, c);
-  const bool small = t2 < 1e-3;
-  return {small ? series.a : s / t, small ? series.b : (1 - c) / t2};
+  const ExpCoef series = exp_coef<true>(t2), closed = exp_coef_closed(t2);
+  const bool small = t2 < kExpSeriesT2;
+  return {small ? series.a : closed.a, small ? series.b : closed.b};
 }
 // Exp(w) v without the matrix: v + a w x v + b w x (w x v).
 STRAINFLOW_INLINE Vec3 exp_apply(const Vec3& w, const ExpCoef& k, const Vec3& v) {

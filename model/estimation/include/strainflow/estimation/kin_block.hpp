@@ -102,6 +102,9 @@ SF_KIN_INLINE void store(double* const* c, uint32_t i, const M& r) {
   for (int k = 0; k < 9; ++k) c[k][i] = r.m[k];
 }
 SF_KIN_INLINE V load3(const double* const* c, uint32_t i) { return {c[0][i], c[1][i], c[2][i]}; }
+// What a pinned joint keeps of a tip rotation w: all but its component
+// about the pin's unit axis a (kinematics.hpp: r - r.dot(drop) * drop).
+SF_KIN_INLINE V unpinned(const V& w, const V& a) { return sub(w, scale(a, dot(w, a))); }
 // A flexible link's tip displacement and rotation, from its six columns.
 SF_KIN_INLINE V tip_d(const double* const* t, uint32_t i) {
   return {t[sf::channels::kTipU][i], t[sf::channels::kTipV][i], t[sf::channels::kTipW][i]};
@@ -166,9 +169,12 @@ class KinBlock {
     lane::V p0{}, off{}, drop{}, axis{}, tip{};
     lane::M r0{};
   };
+  // Flexible link `flex`'s six tip columns among `tips`.
+  static SF_KIN_INLINE const double* const* tip_of(const double* const* tips, int flex) {
+    return tips + sf::channels::kTipQuantities * static_cast<size_t>(flex);
+  }
   std::vector<Step> steps_;
   Step eecp_;  // the EECP as a step: its offset in p0, carried by eecp_flex
-  std::vector<double> lengths_;
   uint32_t stride_;
   std::vector<double> scratch_;
   double* col(size_t k) { return scratch_.data() + k * stride_; }
@@ -206,17 +212,15 @@ class KinBlock {
   // and then the EECP's frame (9), a tip's point (3), then sine and cosine
   // per moving joint.
   static constexpr size_t kR = 0, kP = 9, kN = 12, kNP = 21, kRe = 24, kAt = 33, kTrig = 36;
-  size_t moving_ = 0;
 };
 
 inline KinBlock::KinBlock(const KinChain& c, uint32_t capacity) : stride_(capacity + 8) {
-  for (const KinFlex& f : c.flex_) lengths_.push_back(f.length);
   const auto step_of = [&](int flex, const Vec3& local, const Vec3& drop) {
     Step s;
     s.flex = flex;
     s.p0 = lane::of(local);
     if (flex >= 0) {
-      const Vec3 tip(lengths_[static_cast<size_t>(flex)], 0, 0);
+      const Vec3 tip(c.flex_[static_cast<size_t>(flex)].length, 0, 0);
       s.tip = lane::of(tip);
       const Vec3 off = local - tip;
       s.off = lane::of(off);
@@ -236,26 +240,23 @@ inline KinBlock::KinBlock(const KinChain& c, uint32_t capacity) : stride_(capaci
     if (j.type != KinJoint::kFixed) s.moving = moving++;
     steps_.push_back(s);
   }
-  moving_ = static_cast<size_t>(moving);
   eecp_ = step_of(c.eecp_flex_, c.eecp_, Vec3::Zero());
-  scratch_.assign((kTrig + 2 * moving_) * stride_, 0.0);
+  scratch_.assign((kTrig + 2 * static_cast<size_t>(moving)) * stride_, 0.0);
   for (size_t k = 0; k < 9; ++k) cols_.r[k] = col(kR + k), cols_.nr[k] = col(kN + k), cols_.tu[k] = col(kRe + k);
   for (size_t k = 0; k < 3; ++k) cols_.p[k] = col(kP + k), cols_.np[k] = col(kNP + k), cols_.at[k] = col(kAt + k);
 }
 
 inline bool KinBlock::small(uint32_t n, const double* const* tips) const {
-  namespace ch = sf::channels;
   int large = 0;  // a NaN counts
   const auto check = [&](const Step& s) {
     if (s.flex < 0) return;
-    const double* const* t = tips + ch::kTipQuantities * static_cast<size_t>(s.flex);
-    const double *rx = t[ch::kTipTx], *ry = t[ch::kTipTy], *rz = t[ch::kTipTz];
+    const double* const* t = tip_of(tips, s.flex);
     for (uint32_t i = 0; i < n; ++i) {
-      const lane::V w{rx[i], ry[i], rz[i]};
-      large += !(lane::dot(w, w) < 1e-3);
+      const lane::V w = lane::tip_w(t, i);
+      large += !(lane::dot(w, w) < kExpSeriesT2);
       if (!s.drop_zero) {
-        const lane::V wd = lane::sub(w, lane::scale(s.drop, lane::dot(w, s.drop)));
-        large += !(lane::dot(wd, wd) < 1e-3);
+        const lane::V wd = lane::unpinned(w, s.drop);
+        large += !(lane::dot(wd, wd) < kExpSeriesT2);
       }
     }
   };
@@ -315,7 +316,7 @@ SF_KIN_INLINE void KinBlock::tip_exact(const Step& s, uint32_t n, const double* 
     if constexpr (DropZero)
       store(c.tu, i, full);
     else
-      store(c.tu, i, exp_m<Small>(sub(w, scale(s.drop, dot(w, s.drop)))));
+      store(c.tu, i, exp_m<Small>(unpinned(w, s.drop)));
     if constexpr (OffZero)
       store3(c.at, i, base);
     else
@@ -344,7 +345,7 @@ SF_KIN_INLINE void KinBlock::tip_sup(const Step& s, uint32_t n, const double* co
     const V j = add(pos, mul(rot, s.p0));
     const V dd = mul(rot, d), rf = mul(rot, w);
     V rp = rf;
-    if constexpr (!DropZero) rp = mul(rot, sub(w, scale(s.drop, dot(w, s.drop))));
+    if constexpr (!DropZero) rp = mul(rot, unpinned(w, s.drop));
     store3(c.nr, i, add(load3(c.nr, i), sub(add(dd, cross(rf, sub(j, tip))), cross(rp, j))));
     store3(c.nr + 3, i, add(load3(c.nr + 3, i), rp));
   }
@@ -456,21 +457,20 @@ SF_KIN_INLINE void KinBlock::eecp_sup(uint32_t n, double* const* out) {
 
 template <bool Exact, bool Small>
 SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const double* const* tips, double* const* out) {
-  const auto tip_of = [&](int flex)
-                          SF_KIN_ALWAYS { return tips + sf::channels::kTipQuantities * static_cast<size_t>(flex); };
   start<Exact>(n);
   for (size_t k = 0; k < steps_.size(); ++k) {
     const Step& s = steps_[k];
     const bool tip = s.flex >= 0;
     if constexpr (Exact) {
-      if (tip) tip_exact<Small>(s, n, tip_of(s.flex));
-      if (tip)
+      if (tip) {
+        tip_exact<Small>(s, n, tip_of(tips, s.flex));
         s.turned ? advance<true, true>(s, n) : advance<true, false>(s, n);
-      else
+      } else {
         s.turned ? advance<false, true>(s, n) : advance<false, false>(s, n);
+      }
       s.turned ? nominal<true>(s, n) : nominal<false>(s, n);
     } else {
-      if (tip) s.drop_zero ? tip_sup<true>(s, n, tip_of(s.flex)) : tip_sup<false>(s, n, tip_of(s.flex));
+      if (tip) s.drop_zero ? tip_sup<true>(s, n, tip_of(tips, s.flex)) : tip_sup<false>(s, n, tip_of(tips, s.flex));
       s.turned ? advance<false, true>(s, n) : advance<false, false>(s, n);
     }
     double* const* jo = out + 9 + 3 * k;
@@ -483,10 +483,10 @@ SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const doubl
   }
   const bool tip = eecp_.flex >= 0;
   if constexpr (Exact) {
-    if (tip) tip_exact<Small>(eecp_, n, tip_of(eecp_.flex));
+    if (tip) tip_exact<Small>(eecp_, n, tip_of(tips, eecp_.flex));
     tip ? eecp_exact<true>(n, out) : eecp_exact<false>(n, out);
   } else {
-    if (tip) tip_sup<true>(eecp_, n, tip_of(eecp_.flex));
+    if (tip) tip_sup<true>(eecp_, n, tip_of(tips, eecp_.flex));
     eecp_sup(n, out);
   }
 }
