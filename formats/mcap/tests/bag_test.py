@@ -180,11 +180,21 @@ same_topics("paper", sink, conv)
 run([exe, "convert", w("paper.mcap"), w("paper_m.mcap"), "--state-rate", "0"])
 check_arm("paper (.mcap -> .mcap)", topics_of(w("paper_m.mcap")), rows, "strainflow", "strainflow_G",
           [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")], [("link2", "l2"), ("link3", "l3")], t0, t1)
-# The default rate: 100 scans/s of 5000 -> every 50th scan.
+# The default rate: at most 100 scans/s, evenly. The sim stamps a scan when
+# it is taken, so the recording spans 0.2998 s plus however late its last
+# read was (a loaded machine: past 0.3 s): one message per 10 ms of the span
+# and one at its start, at most; a gap of more than 10 ms between two scans
+# restarts the period there (it may cost one).
 run([exe, "convert", w("paper.sfrec"), w("paper_100.mcap")])
 n100 = len(topics_of(w("paper_100.mcap"))["/tf"])
-if n100 != 30:
-    fail(f"convert --state-rate 100 (default) of 1500 scans at 5 kHz: {n100} tf messages, expected 30")
+stamps = [m["message"]["header"]["stamp"]["sec"] * 10**9 + m["message"]["header"]["stamp"]["nanosec"]
+          for m in sink["/strainflow/ee_pose"]]
+span = stamps[-1] - stamps[0]
+most = span // 10**7 + 1
+gaps = sum(1 for a, b in zip(stamps, stamps[1:]) if b - a > 10**7)
+if not (most - 1 - gaps <= n100 <= most):
+    fail(f"convert --state-rate 100 (default) of 1500 scans spanning {span} ns ({gaps} gaps over 10 ms): "
+         f"{n100} tf messages, expected {most - 1 - gaps} to {most}")
 print(check(w("paper_c.mcap"), "--bag-info"))
 
 # The planar arm of a URDF: its base link's frame, its joints' names.
