@@ -20,6 +20,7 @@ gages (gain 1, no offset) at the true gage positions, plus 0.1 microstrain.
 Writes WORKDIR/hw.sfrec (16 poses, 0.2 s each at 10 kHz) and
 WORKDIR/refs.csv (references for poses 0-11; 12-15 are left for checking).
 """
+import math
 import os
 import random
 import subprocess
@@ -81,15 +82,19 @@ POSE_T = 0.2
 RATE = 10000
 
 
-def record(name, poses, ideal=False):
-    """A sim run holding each pose POSE_T s, recorded whole (.sfrec)."""
+def record(name, poses, ideal=False, hardware=None, seed=1, extra=None):
+    """A sim run holding each pose POSE_T s, recorded whole (.sfrec).
+    `hardware`: (gains, offsets, true_x), else this module's; `extra`: more
+    of the sim's parameters (a dict)."""
+    g_, o_, x_ = hardware or (gains, offsets, true_x)
     plist = ", ".join(f'"{a} {b} {c} {d} {e}"' for a, b, c, d, e in poses)
-    hw = "" if ideal else f", gage_gain: {flow_map(gains)}, gage_offset: {flow_map(offsets)}, noise: 1.0e-6"
+    hw = "" if ideal else f", gage_gain: {flow_map(g_)}, gage_offset: {flow_map(o_)}, noise: 1.0e-6, seed: {seed}"
+    hw += "".join(f", {k}: {flow_map(v) if isinstance(v, dict) else repr(v)}" for k, v in (extra or {}).items())
     g = w(name + "_graph.yaml")
     open(g, "w").write(
         f"robot: {robot}\nnodes:\n"
         f"  acquire: {{plugin: sim, rate_hz: max, signal_rate_hz: {RATE}, output: strain, motion: poses, "
-        f"pose_time: {POSE_T}, poses: [{plist}], station_x: {flow_map(true_x)}{hw}}}\n"
+        f"pose_time: {POSE_T}, poses: [{plist}], station_x: {flow_map(x_)}{hw}}}\n"
         f"  rec: {{plugin: record, input: acquire, path: {w(name + '.sfrec')}}}\n")
     run([exe, "run", g, "--quiet", "--scans", str(int(len(poses) * POSE_T * RATE))])
     run([exe, "convert", w(name + ".sfrec"), w(name + ".csv")])
@@ -119,6 +124,33 @@ def references(path, data, ideal, poses, use, sigma_m=5e-5, sigma_strain=1e-7, w
         lines.append(",".join(row))
     open(path, "w").write("\n".join(lines) + "\n")
 
+
+
+def pipeline_errors(name, held, calibration=None, robot_file=None, recording=None, means=None):
+    """The pipeline (condition, lagrange, exact chain, and global on the
+    paper's arm) on the recording, against the sim's truth: per held pose,
+    |error| / |deflection|; and the run. `means(data, k, cols)`: pose k's
+    means (pose_means by default)."""
+    paper = robot_file is None
+    g = w(name + "_graph.yaml")
+    open(g, "w").write(
+        f"robot: {robot_file or robot}\n" + (f"calibration: {calibration}\n" if calibration else "") +
+        f"nodes:\n"
+        f"  src: {{plugin: replay, path: {recording or w('hw.sfrec')}}}\n"
+        f"  filter: {{plugin: condition, input: src, source: strain}}\n"
+        f"  shape: {{plugin: lagrange, input: filter}}\n"
+        f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n" +
+        (f"  transform: {{plugin: global, input: rbme}}\n" if paper else "") +
+        f"  csv: {{plugin: csv, input: {'transform' if paper else 'rbme'}, path: {w(name + '.csv')}, "
+        f"extra: [true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
+    p = run([exe, "run", g])
+    d = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
+    out = []
+    for k in held:
+        m = (means or pose_means)(d, k, ["x", "y", "z", "true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"])
+        err = math.dist([m["x"], m["y"], m["z"]], [m["true_x"], m["true_y"], m["true_z"]])
+        out.append(err / math.hypot(m["true_dx"], m["true_dy"], m["true_dz"]))
+    return out, p
 
 
 FITTED, HELD = list(range(12)), list(range(12, 16))

@@ -86,8 +86,15 @@ constexpr sf_param_desc kParams[] = {
                    "is left out takes the node's own value)"),
     sf::param_double("pose_time", "s", "1", 0.001, 1e6, "motion: poses: how long each pose is held"),
     sf::param_map("gage_gain",
-                  "the board's hardware as it is, not as the robot file draws it: CHANNEL: gain, each gage's "
-                  "sensitivity relative to nominal (a gage factor or bonding error), e.g. l2_s1_g1: 1.03"),
+                  "the board's hardware as it is, not as the robot file draws it: CHANNEL: gain, each channel's "
+                  "sensitivity relative to nominal as a shunt calibration sees it (board, bridge, leads), e.g. "
+                  "l2_s1_g1: 1.03"),
+    sf::param_map("gage_factor_error",
+                  "CHANNEL: the part of a gage's sensitivity no shunt sees (its gage factor's error, bonding), "
+                  "times gage_gain's"),
+    sf::param_double("shunt_strain", "m/m", "0", -0.01, 0.01,
+                     "a shunt resistor across every gage, as the strain it stands for: each channel reads it times "
+                     "its gage_gain (not its gage_factor_error); 0: no shunt"),
     sf::param_map("gage_offset", "CHANNEL: zero offset (m/m) of that gage, added to offset_spread's"),
     sf::param_map("station_x",
                   "where gage sets and rosettes really sit: l2_s2: 0.405 (set 2 of link 2), l3_r: 0.46 (link "
@@ -208,7 +215,9 @@ class Sim : public sf::Node {
   // not know about the board (what `strainflow calibrate` learns back).
   void read_hardware(const sf::Params& p) {
     gains_.assign(outputs_.size(), 1.0);
+    gf_error_.assign(outputs_.size(), 1.0);
     extra_offset_.assign(outputs_.size(), 0.0);
+    shunt_ = p.num("shunt_strain");
     auto number = [](const sf::MapEntry& e, const std::string& key) {
       const std::string* v = e.find("");
       char* end = nullptr;
@@ -228,6 +237,13 @@ class Sim : public sf::Node {
       if (!(g > 0.5 && g < 2))
         throw sf::ParamError(key, "a gage's gain is between 0.5 and 2, not " + std::to_string(g));
       gains_[channel(e, key)] = g;
+    }
+    for (const auto& e : p.map("gage_factor_error")) {
+      const std::string key = "gage_factor_error." + e.name;
+      const double g = number(e, key);
+      if (!(g > 0.5 && g < 2))
+        throw sf::ParamError(key, "a gage factor's error is a factor between 0.5 and 2, not " + std::to_string(g));
+      gf_error_[channel(e, key)] = g;
     }
     for (const auto& e : p.map("gage_offset")) {
       const std::string key = "gage_offset." + e.name;
@@ -513,12 +529,13 @@ class Sim : public sf::Node {
 
   double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
 
-  // What the board reads for a gage strain e (with the gage's zero offset
-  // and the drift so far: what nulling and a calibration file remove): the
+  // What the board reads for a gage strain e (with the gage's zero offset,
+  // the shunt if one is across it, and the drift so far: what nulling and a
+  // calibration file remove): the
   // strain itself, or the ratio of a quarter bridge, inverting NI's
   // e = -4 vr (1 + RL/Rg) / (GF (1 + 2 vr)); in volts, times excitation.
   double reading(double e, size_t out) const {
-    e = e * gains_[out] + offsets_[out] + drift_now_;
+    e = (e * gf_error_[out] + shunt_) * gains_[out] + offsets_[out] + drift_now_;
     if (strain_out_) return e;
     const double es = e / desens_;
     return volts_ * (bridge_offset_ - es * gf_ / (4 + 2 * es * gf_));
@@ -533,9 +550,11 @@ class Sim : public sf::Node {
   double gf_ = 2, volts_ = 1, desens_ = 1, bridge_offset_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
   double move_period_ = 2, move_time_ = 0.3, ring_ = 0, ring_ratio_ = 0.3, damping_ = 0.02;
   double offset_spread_ = 0, drift_ = 0, drift_now_ = 0;
-  std::vector<double> offsets_;               // per output channel
-  std::vector<double> gains_, extra_offset_;  // per output channel: gage_gain, gage_offset
-  std::vector<double> station_[2];            // per link: the gage sets' x, then the rosettes'
+  std::vector<double> offsets_;  // per output channel
+  std::vector<double> gains_, gf_error_,
+      extra_offset_;                // per output channel: gage_gain, gage_factor_error, gage_offset
+  double shunt_ = 0;                // shunt_strain
+  std::vector<double> station_[2];  // per link: the gage sets' x, then the rosettes'
   std::vector<Pose> pose_list_;
   bool poses_ = false;
   double pose_time_ = 1;

@@ -28,6 +28,7 @@ const std::vector<std::string> kTopKeys = {"strainflow_calibration",
                                            "estimator",
                                            "chain",
                                            "held",
+                                           "at_prior",
                                            "residuals",
                                            "geometry",
                                            "channels",
@@ -98,9 +99,10 @@ void parse_provenance(const Source& src, const Value& root, CalibrationFile& c) 
   c.robot_where = src.where(rb["sha256"].loc, "robot.sha256");
   if (rb["file"].defined()) c.robot_file = value_string(src, rb["file"], "robot.file");
   if (const Value& in = root["inputs"]; in.defined()) {
-    map_of(src, in, "inputs", "{recording, references}");
-    check_keys(src, in, "inputs", {"recording", "references"});
-    for (auto [key, into] : {std::pair{"recording", &c.recording}, std::pair{"references", &c.references}}) {
+    map_of(src, in, "inputs", "{recording, references, zero, shunt}");
+    check_keys(src, in, "inputs", {"recording", "references", "zero", "shunt"});
+    for (auto [key, into] : {std::pair{"recording", &c.recording}, std::pair{"references", &c.references},
+                             std::pair{"zero", &c.zero}, std::pair{"shunt", &c.shunt}}) {
       const Value& f = in[key];
       if (!f.defined()) continue;
       const std::string p = std::string("inputs.") + key;
@@ -122,17 +124,19 @@ void parse_provenance(const Source& src, const Value& root, CalibrationFile& c) 
     for (size_t i = 0; i < r.keys.size(); ++i)
       c.residuals.emplace_back(r.keys[i], value_number(src, r.items[i], "residuals." + r.keys[i]));
   }
-  if (const Value& h = root["held"]; h.defined()) {
-    if (!h.is_list()) src.fail(h, "held", "expected a list of {parameter, standard_error}, found " + describe(h));
+  for (const char* name : {"held", "at_prior"}) {
+    const Value& h = root[name];
+    if (!h.defined()) continue;
+    if (!h.is_list()) src.fail(h, name, "expected a list of {parameter, standard_error}, found " + describe(h));
     for (size_t j = 0; j < h.size(); ++j) {
-      const std::string p = "held[" + std::to_string(j) + "]";
+      const std::string p = std::string(name) + "[" + std::to_string(j) + "]";
       map_of(src, h[j], p, "{parameter, standard_error}");
       check_keys(src, h[j], p, {"parameter", "standard_error"});
-      CalibrationFile::Held e;
+      CalibrationFile::AtPrior e;
       if (h[j]["parameter"].defined()) e.parameter = value_string(src, h[j]["parameter"], p + ".parameter");
       if (h[j]["standard_error"].defined())
         e.standard_error = standard_error(src, h[j]["standard_error"], p + ".standard_error");
-      c.held.push_back(e);
+      c.at_prior.push_back(e);
     }
   }
 }
@@ -285,7 +289,7 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& pa
 std::string write_calibration(const CalibrationFile& c) {
   if (!is_sha256(c.robot_sha256))
     throw std::invalid_argument("robot.sha256 is not a SHA-256: '" + c.robot_sha256 + "'");
-  for (const auto* in : {&c.recording, &c.references})
+  for (const auto* in : {&c.recording, &c.references, &c.zero, &c.shunt})
     if (!in->sha256.empty() && !is_sha256(in->sha256))
       throw std::invalid_argument("an input's sha256 is not a SHA-256: '" + in->sha256 + "'");
   for (const auto& l : c.geometry) {
@@ -318,7 +322,10 @@ std::string write_calibration(const CalibrationFile& c) {
   };
   if (!c.recording.file.empty() || !c.recording.sha256.empty() || !c.references.file.empty() ||
       !c.references.sha256.empty())
-    y << "inputs:\n" << input("recording", c.recording) << input("references", c.references);
+    y << "inputs:\n"
+      << input("recording", c.recording) << input("references", c.references)
+      << (c.zero.file.empty() && c.zero.sha256.empty() ? "" : input("zero", c.zero))
+      << (c.shunt.file.empty() && c.shunt.sha256.empty() ? "" : input("shunt", c.shunt));
   std::string fit;
   for (const auto& f : c.fit) fit += (fit.empty() ? "" : ", ") + quoted(f);
   y << "fit: [" << fit << "]\n"
@@ -328,9 +335,9 @@ std::string write_calibration(const CalibrationFile& c) {
   for (const auto& [k, v] : c.residuals)  // one not computed (NaN) is left out: a reader takes numbers only
     if (std::isfinite(v)) res += (res.empty() ? "" : ", ") + key(k) + ": " + num(v);
   y << "residuals: {" << res << "}\n";
-  y << "held:" << (c.held.empty() ? " []\n" : "\n");
-  for (const auto& h : c.held) {
-    check_finite("held " + h.parameter + ".standard_error", h.standard_error);
+  y << "at_prior:" << (c.at_prior.empty() ? " []\n" : "\n");
+  for (const auto& h : c.at_prior) {
+    check_finite("at_prior " + h.parameter + ".standard_error", h.standard_error);
     y << "  - {parameter: " << quoted(h.parameter) << ", standard_error: " << num(h.standard_error) << "}\n";
   }
   if (!c.geometry.empty()) y << "geometry:\n";

@@ -40,15 +40,17 @@ struct CalibrationFile {
   struct Input {
     std::string file, sha256;
   };
-  Input recording, references;   // what it was fitted from
-  std::vector<std::string> fit;  // the parameter groups fitted
+  Input recording, references, zero, shunt;  // what it was fitted from (zero, shunt: if the campaign had them)
+  std::vector<std::string> fit;              // the parameter groups fitted
   std::string estimator, chain;
   std::vector<std::pair<std::string, double>> residuals;  // in the file's order
-  struct Held {
+  // The parameters the poses left near their priors, with their standard
+  // errors (files before the priors called them `held`: read as these).
+  struct AtPrior {
     std::string parameter;
     double standard_error = 0;
   };
-  std::vector<Held> held;
+  std::vector<AtPrior> at_prior;
   // Each entry keeps where it stands ("file:line:col"), for the refusals
   // of whoever checks its names against a robot.
   struct Link {

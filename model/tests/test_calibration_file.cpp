@@ -31,7 +31,7 @@ sf::CalibrationFile sample() {
   c.estimator = "lagrange";
   c.chain = "exact";
   c.residuals = {{"poses", 40}, {"eecp_rms_mm_after", 0.125}};
-  c.held = {{"l2 station 1", 0.0025}};
+  c.at_prior = {{"l2 station 1", 0.0025}};
   sf::CalibrationFile::Link l;
   l.link = "l2";
   l.gage_sets = {0.1, 0.45, 0.8};
@@ -74,8 +74,8 @@ TEST(CalibrationFile, WhatIsWrittenReadsBackToTheSameNumbers) {
   EXPECT_EQ(c.fit, (std::vector<std::string>{"gains", "stations"}));
   ASSERT_EQ(c.residuals.size(), 2u);
   EXPECT_EQ(c.residuals[1].second, 0.125);
-  ASSERT_EQ(c.held.size(), 1u);
-  EXPECT_EQ(c.held[0].standard_error, 0.0025);
+  ASSERT_EQ(c.at_prior.size(), 1u);
+  EXPECT_EQ(c.at_prior[0].standard_error, 0.0025);
   ASSERT_EQ(c.geometry.size(), 1u);
   EXPECT_EQ(c.geometry[0].gage_sets, (std::vector<double>{0.1, 0.45, 0.8}));
   EXPECT_EQ(*c.geometry[0].torsion_depth, 0.0205);

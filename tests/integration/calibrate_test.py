@@ -12,23 +12,24 @@ positions are the sim's closed-form truth channels plus 0.05 mm of noise
 drawn here; per-gage reference strains come from a second sim run with
 ideal gages (gain 1, no offset) at the true gage positions, plus noise.
 
-1. 12 poses fitted with --fit gains,offsets,stations,lever_arm: each
-   fitted gain within 0.5% of the sim's, stations within 1 mm, lever arm
-   near h - t; on 4 held-out poses, the pipeline with the calibration
-   (graph key calibration:) is within 0.3% of the deflection where without
-   it the error is several %.
+1. 12 poses fitted with --fit gains,offsets,stations,lever_arm, every
+   parameter with its prior (the drawing's +-5 mm for a station): each
+   fitted gain within 0.5% of the sim's, each station within 3 standard
+   errors of where the sim put it, the lever arm near h - t; on 4 held-out
+   poses, the pipeline with the calibration (graph key calibration:) is
+   within 0.5% of the deflection, and within what calibrate predicts,
+   where without it the error is several %.
 2. Standard errors are reported and the leave-one-pose-out error agrees
    with what the stated uncertainty predicts.
 3. One payload for every pose with --fit stations: the stations the poses
-   cannot determine are named, held, and the advice printed; too few poses
-   are refused (exit 2) saying how many are needed.
+   leave near their priors are named with advice; too few poses are
+   refused (exit 2) saying how many are needed.
 4. A calibration with a wrong channel name, or fitted to another robot
    file, is refused at its line naming the key (exit 2).
 5. Recordings made under a calibration carry it and its hash; the summary
    names it.
 """
 import hashlib
-import math
 import os
 import random
 import re
@@ -53,29 +54,7 @@ def fail(msg):
 
 
 def pipeline_errors(name, poses, held, calibration=None, robot_file=None, recording=None, means=None):
-    """The pipeline (condition, lagrange, exact chain, and global on the
-    paper's arm) on the recording, against the sim's truth: per held pose,
-    |error| / |deflection|. `means(data, k, cols)`: pose k's means."""
-    paper = robot_file is None
-    g = w(name + "_graph.yaml")
-    open(g, "w").write(
-        f"robot: {robot_file or robot}\n" + (f"calibration: {calibration}\n" if calibration else "") +
-        f"nodes:\n"
-        f"  src: {{plugin: replay, path: {recording or w('hw.sfrec')}}}\n"
-        f"  filter: {{plugin: condition, input: src, source: strain}}\n"
-        f"  shape: {{plugin: lagrange, input: filter}}\n"
-        f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n" +
-        (f"  transform: {{plugin: global, input: rbme}}\n" if paper else "") +
-        f"  csv: {{plugin: csv, input: {'transform' if paper else 'rbme'}, path: {w(name + '.csv')}, "
-        f"extra: [true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
-    p = run([exe, "run", g])
-    d = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
-    out = []
-    for k in held:
-        m = (means or pose_means)(d, k, ["x", "y", "z", "true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"])
-        err = math.dist([m["x"], m["y"], m["z"]], [m["true_x"], m["true_y"], m["true_z"]])
-        out.append(err / math.hypot(m["true_dx"], m["true_dy"], m["true_dz"]))
-    return out, p
+    return rig.pipeline_errors(name, held, calibration, robot_file, recording, means)
 
 
 def calibrate(refs, fit, out, rec="hw.sfrec", ok=(0,), extra=()):
@@ -113,22 +92,20 @@ ses = [ch[c][1] for c in strains]
 if not all(0 < s < 0.005 for s in ses):
     fail(f"gain standard errors not reported sensibly: {min(ses)}..{max(ses)}")
 # Stations: a 5 mm error moves the EECP by ~0.15% of the deflection under
-# the quadratic fit, below these references' noise, so calibrate may hold
-# them; each is either held (and named) or fitted within 3 standard errors.
+# the quadratic fit, below these references' noise, so the poses narrow
+# their +-5 mm priors little (those are named); each is fitted within 3
+# standard errors of the truth, and no standard error exceeds its prior's.
 geo = {l: re.search(l + r": \{gage_sets: \[([^\]]+)\], gage_sets_se: \[([^\]]+)\]", text) for l in ("l2", "l3")}
 if not all(geo.values()):
     fail("cal.yaml has no geometry for l2 and l3:\n" + text)
-held_names = re.findall(r"held at nominal: (l[23]_s\d) station", c.stdout)
+held_names = re.findall(r"^  (l[23]_s\d) station: the poses narrow its", c.stdout, re.M)
 for l in ("l2", "l3"):
     xs = [float(v) for v in geo[l][1].split(",")]
     ses = [float(v) for v in geo[l][2].split(",")]
     for j, (x, se) in enumerate(zip(xs, ses)):
         name, true = f"{l}_s{j + 1}", true_x[f"{l}_s{j + 1}"]
-        if name in held_names:
-            if x != links[l][j]:
-                fail(f"{name} is named held but moved to {x}")
-        elif not (se > 0 and abs(x - true) < 3 * se + 1e-4):
-            fail(f"{name} fitted {x} +- {se}, the sim's {true}")
+        if not (0 < se <= 0.005 and abs(x - true) < 3 * se):
+            fail(f"{name} fitted {x} +- {se}, the sim's {true} (prior {links[l][j]} +- 0.005)")
 m = re.search(r"l2: \{.*torsion_depth: ([-+.\deE]+)", text)
 td = float(m[1])
 if abs(td - (0.0508 - 0.003175)) > 0.5e-3:
@@ -137,8 +114,8 @@ if "l3 torsion lever arm" not in c.stdout or "no reference here sees it (the twi
     fail("link 3's twist does not move the EECP (end effector on its axis): its lever arm should be held, saying so")
 if not os.path.getsize(w("report.png")) > 10000 or open(w("report.png"), "rb").read(4) != b"\x89PNG":
     fail("report.png is no PNG plot")
-print(f"fit: worst gain {worst:.3%} off the sim's; stations held {held_names}; l2 lever arm {td * 1e3:.3f} mm "
-      f"(h - t 47.625)")
+print(f"fit: worst gain {worst:.3%} off the sim's; stations near their priors {held_names}; l2 lever arm "
+      f"{td * 1e3:.3f} mm (h - t 47.625)")
 
 # The pipeline, with and without it, on the held-out poses.
 before, _ = pipeline_errors("uncal", poses, held_poses)
@@ -146,22 +123,28 @@ after, p = pipeline_errors("cal", poses, held_poses, calibration=w("cal.yaml"))
 print("held-out errors before", before, "after", after)
 if min(before) < 0.01:
     fail(f"uncalibrated held-out errors {before}: the sim's hardware errors should cost several %")
-if max(after) > 0.003:
-    fail(f"calibrated held-out errors {after}: above 0.3% of the deflection")
+pred = re.search(r"worst ([\d.]+)% of the deflection \(median of \d+ draws of the fit's error; 90% of draws below "
+                 r"([\d.]+)%\)", c.stdout)
+if not pred:
+    fail("no predicted error with its spread:\n" + c.stdout)
+if max(after) > 0.005 or max(after) > float(pred[2]) / 100:
+    fail(f"calibrated held-out errors {after}: above 0.5% of the deflection or the 90% bound calibrate predicts "
+         f"({pred[2]}%)")
 digest = hashlib.sha256(open(w("cal.yaml"), "rb").read()).hexdigest()
 if f"calibration: {w('cal.yaml')} (sha256 {digest})" not in p.stdout:
     fail("the run's summary does not name the calibration in force:\n" + p.stdout)
 print(f"held-out EECP error: uncalibrated {max(before):.2%} worst ({min(before):.2%} best), calibrated {max(after):.3%} worst")
 
 # Finer references (1 um, a laser tracker's) determine more of the stations:
-# fewer held, and a held-out error below the 0.05 mm references'.
+# fewer near their priors, and a held-out error below the 0.05 mm references'.
 references(w("refs_fine.csv"), hw, ideal, poses, fitted_poses, sigma_m=1e-6)
 cf = calibrate(w("refs_fine.csv"), "gains,offsets,stations,lever_arm", w("fine.yaml"))
-held_fine = re.findall(r"held at nominal: (l[23]_s\d) station", cf.stdout)
+held_fine = re.findall(r"^  (l[23]_s\d) station: the poses narrow its", cf.stdout, re.M)
 fine, _ = pipeline_errors("fine", poses, held_poses, calibration=w("fine.yaml"))
 if not (len(held_fine) < len(held_names) and max(fine) < 0.7 * max(after)):
-    fail(f"1 um references: stations held {held_fine} (0.05 mm: {held_names}), held-out {fine} (0.05 mm: {after})")
-print(f"1 um references: stations held {held_fine}; held-out error {max(fine):.3%} worst")
+    fail(f"1 um references: stations near priors {held_fine} (0.05 mm: {held_names}), held-out {fine} "
+         f"(0.05 mm: {after})")
+print(f"1 um references: stations near their priors {held_fine}; held-out error {max(fine):.3%} worst")
 
 # 2. Cross-validation against the stated uncertainty.
 cv = re.search(r"leave-one-pose-out ([\d.]+) mm \(the stated uncertainty and the fit's covariance predict ([\d.]+) mm\)",
@@ -179,17 +162,17 @@ one = [(a, b, c, d, 0.0) for a, b, c, d, e in one]
 hw1 = record("one", one)
 references(w("refs1.csv"), hw1, None, one, range(12), with_strains=False)
 c = calibrate(w("refs1.csv"), "stations", w("cal1.yaml"), rec="one.sfrec")
-held = re.findall(r"held at nominal: (l[23]_s\d) station", c.stdout)
+held = re.findall(r"^  (l[23]_s\d) station: the poses narrow its", c.stdout, re.M)
 if len(held) < 2 or not any(h.startswith("l3") for h in held):
-    fail("one payload: expected link 3's stations named and held:\n" + c.stdout)
-if c.stdout.count("to determine it:") != len(re.findall("held at nominal", c.stdout)) or "other payloads" not in c.stdout:
+    fail("one payload: expected link 3's stations named as left near their priors:\n" + c.stdout)
+if c.stdout.count("to determine it:") != len(held) or "other payloads" not in c.stdout:
     fail("one payload: no advice on which poses would determine the stations:\n" + c.stdout)
-if "held:\n  - {parameter:" not in open(w("cal1.yaml")).read():
-    fail("cal1.yaml does not list the held parameters")
-print(f"one payload: held {held}, with the advice printed")
+if "at_prior:\n  - {parameter:" not in open(w("cal1.yaml")).read():
+    fail("cal1.yaml does not list the parameters left near their priors")
+print(f"one payload: near their priors {held}, with the advice printed")
 references(w("refs2.csv"), hw1, None, one, range(2), with_strains=False)
 c = calibrate(w("refs2.csv"), "stations", w("cal2.yaml"), rec="one.sfrec", ok=(2,))
-if "need at least" not in c.stderr:
+if "needs at least 3 poses" not in c.stderr:
     fail("too few poses: no refusal saying how many are needed: " + c.stderr)
 print("too few poses:", c.stderr.strip().splitlines()[-1])
 
@@ -299,7 +282,8 @@ with open(w("any_refs.csv"), "w") as f:
 c = run([exe, "calibrate", "--robot", planar, "--recording", w("any_hw.csv"), "--references", w("any_refs.csv"),
          "--fit", "gains,offsets,encoders", "--out", w("any_cal.yaml")])
 text = open(w("any_cal.yaml")).read()
-held_gains = set(re.findall(r"held at nominal: (\S+) gain", c.stdout))
+near = re.search(r"^  \d+ gains \([^)]*\): (.*)$", c.stdout, re.M)
+held_gains = set(near[1].split(", ")) if near else set()
 fitted = {m[0]: float(m[1]) for m in re.findall(r"^  ((?:upper|fore)_\w+): \{gain: ([-+.\deE]+)", text, re.M)}
 signal = [s for s in astrains if max(abs(amean(k, s)) for k in range(NPOSES)) > 1e-5]
 if not signal or any(s in held_gains for s in signal):

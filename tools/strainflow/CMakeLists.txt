@@ -11,6 +11,7 @@ add_executable(strainflow
   dds_tools.cpp
   convert.cpp
   cmd_calibrate.cpp
+  calibrate_report.cpp
   calibrate_input.cpp
   calibrate_fit.cpp
   cmd_doctor.cpp

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // strainflow calibrate's parameters and fit: Levenberg-Marquardt (Eigen's
-// unsupported module, a port of MINPACK's lmder), the covariance through
-// the SVD, and the parameters the poses cannot determine, held.
+// unsupported module, a port of MINPACK's lmder) over the poses' residuals
+// and every parameter's prior, the covariance through the SVD, and the
+// parameters the poses leave near their priors.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,28 +18,36 @@
 
 namespace sf::calib {
 
-std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit) {
+std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit, const Tolerances& tol) {
   std::vector<Param> p;
+  const char* drawing = "the drawing's tolerance";
+  auto add = [&](std::string name, Group g, double nominal, double sigma, int index, const char* unit,
+                 const char* source) {
+    p.push_back({std::move(name), g, nominal, sigma, index, unit, nominal, sigma, source});
+  };
   const std::vector<std::string> strains = channels::all_strains(robot);
   if (fit.count(Group::kGain))
-    for (size_t c = 0; c < strains.size(); ++c) p.push_back({strains[c], Group::kGain, 1.0, 0.01, int(c), 0.02, ""});
+    for (size_t c = 0; c < strains.size(); ++c)
+      add(strains[c], Group::kGain, 1.0, tol.gain, int(c), "", "--tolerance gains");
   if (fit.count(Group::kOffset))
     for (size_t c = 0; c < strains.size(); ++c)
-      p.push_back({strains[c], Group::kOffset, 0.0, 1e-5, int(c), 2e-4, "m/m"});
+      add(strains[c], Group::kOffset, 0.0, tol.offset, int(c), "m/m", "--tolerance offsets");
   for (int l = 0; l < channels::flexible_count(robot); ++l) {
     const sf_link_geometry& g = channels::link_geometry(robot, l);
     const std::string ln = sf_robot_flexible(&robot, static_cast<uint32_t>(l))->link;
     if (fit.count(Group::kStation))
       for (uint32_t j = 0; j < g.n_sets; ++j)
-        p.push_back({ln + "_s" + std::to_string(j + 1), Group::kStation, g.gage_x[j], 1e-3,
-                     l * SF_MAX_GAGE_SETS + int(j), 0.01, "m"});
-    if (fit.count(Group::kLeverArm)) p.push_back({ln, Group::kLeverArm, g.torsion_depth, 1e-3, l, 0.005, "m"});
+        add(ln + "_s" + std::to_string(j + 1), Group::kStation, g.gage_x[j], tol.station, l * SF_MAX_GAGE_SETS + int(j),
+            "m", drawing);
+    if (fit.count(Group::kLeverArm)) add(ln, Group::kLeverArm, g.torsion_depth, tol.lever_arm, l, "m", drawing);
   }
   if (fit.count(Group::kEncoder)) {
     const std::vector<std::string> joints = joint_channels(robot);
-    for (size_t j = 0; j < joints.size(); ++j)
-      p.push_back({joints[j], Group::kEncoder, 0.0, 1e-3, int(j), 0.02,
-                   channels::joint_unit(joints[j], &robot) == "m" ? "m" : "rad"});
+    for (size_t j = 0; j < joints.size(); ++j) {
+      const bool m = channels::joint_unit(joints[j], &robot) == "m";
+      add(joints[j], Group::kEncoder, 0.0, m ? tol.encoder / 10 : tol.encoder, int(j), m ? "m" : "rad",
+          "--tolerance encoders");
+    }
   }
   return p;
 }
@@ -60,11 +69,11 @@ std::string param_label(const Param& q) {
 }
 
 // What would determine a parameter the poses leave open, from what it does
-// at these poses: `effect_mm`, the most a change of its limit moves any
-// pose's EECP; `sigma_mm`, the references' stated uncertainty.
+// at these poses: `effect_mm`, the most a change of one prior standard
+// deviation moves any pose's EECP; `sigma_mm`, the references' stated uncertainty.
 std::string advice(const Param& q, bool has_strain_ref, double effect_mm, double sigma_mm, const std::string& with) {
   char moves[160], sig[32];
-  std::snprintf(moves, sizeof moves, "at these poses a change of %g %s moves the EECP by at most %.3g mm", q.limit,
+  std::snprintf(moves, sizeof moves, "at these poses a change of %.3g %s moves the EECP by at most %.3g mm", q.sigma,
                 q.unit, effect_mm);
   std::snprintf(sig, sizeof sig, "%.3g", sigma_mm);
   if ((q.group == Group::kGain || q.group == Group::kOffset) && !has_strain_ref && effect_mm < sigma_mm)
@@ -93,6 +102,17 @@ void Problem::residuals(const Eigen::VectorXd& z, std::vector<double>& r) const 
   r.clear();
   const std::vector<double> v = values(z);
   for (int i : use) model->residuals((*poses)[i], model->predict((*poses)[i], all, v), r);
+  const Eigen::VectorXd zp = at_prior();
+  for (Eigen::Index k = 0; k < z.size(); ++k) r.push_back(z[k] - zp[k]);
+}
+
+Eigen::VectorXd Problem::at_prior() const {
+  Eigen::VectorXd zp(static_cast<Eigen::Index>(free.size()));
+  for (size_t k = 0; k < free.size(); ++k) {
+    const Param& q = all[free[k]];
+    zp[static_cast<Eigen::Index>(k)] = (q.prior - q.nominal) / q.scale;
+  }
+  return zp;
 }
 
 size_t Problem::count() const {
@@ -178,48 +198,51 @@ Eigen::MatrixXd covariance(const Eigen::MatrixXd& j) {
   return svd.matrixV() * inv.asDiagonal() * svd.matrixV().transpose();
 }
 
-// Greedy: while some free parameter's standard error exceeds its limit,
-// hold the worst at its nominal value. The rest are what the poses
-// determine.
-std::vector<Held> select_free(Problem& p) {
-  std::vector<Held> held;
-  const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(p.free.size()));
-  const Eigen::MatrixXd j_all = jacobian(p, z0);
-  std::vector<int> cols(p.free.size());
-  for (size_t k = 0; k < cols.size(); ++k) cols[k] = static_cast<int>(k);
-  while (!cols.empty()) {
-    Eigen::MatrixXd j(j_all.rows(), static_cast<Eigen::Index>(cols.size()));
-    for (size_t k = 0; k < cols.size(); ++k) j.col(static_cast<Eigen::Index>(k)) = j_all.col(cols[k]);
-    const Eigen::MatrixXd cov = covariance(j);
-    int worst = -1;
-    double ratio = 1;
-    for (size_t k = 0; k < cols.size(); ++k) {
-      const Param& q = p.all[p.free[cols[k]]];
-      const double r = std::sqrt(cov(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k))) * q.scale / q.limit;
-      if (r > ratio) ratio = r, worst = static_cast<int>(k);
+std::vector<Uninformed> uninformed(const Problem& p, const Eigen::MatrixXd& cov, const Eigen::MatrixXd& j) {
+  std::vector<Uninformed> out;
+  const auto n = static_cast<Eigen::Index>(p.free.size());
+  const Eigen::MatrixXd data = j.topRows(j.rows() - n);  // the priors' rows are the last
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Param& q = p.all[p.free[k]];
+    const double se = std::sqrt(cov(k, k)) * q.scale;
+    if (se < 0.9 * q.sigma) continue;
+    // Its partners: the parameters whose effect on the residuals is most
+    // nearly its own (or its opposite).
+    std::vector<std::pair<double, Eigen::Index>> like;
+    const double nk = data.col(k).norm();
+    for (Eigen::Index o = 0; o < n && nk > 0; ++o) {
+      const double no = data.col(o).norm();
+      if (o == k || no == 0) continue;
+      const double c = data.col(k).dot(data.col(o)) / (nk * no);
+      if (std::abs(c) > 0.9) like.emplace_back(-std::abs(c), o);
     }
-    if (worst < 0) break;
-    // Its partners: the parameters most correlated with it.
-    const Eigen::Index w = worst;
-    std::vector<std::pair<double, int>> corr;
-    for (size_t k = 0; k < cols.size(); ++k) {
-      if (static_cast<Eigen::Index>(k) == w) continue;
-      const double c = cov(w, static_cast<Eigen::Index>(k)) /
-                       std::sqrt(cov(w, w) * cov(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)));
-      if (std::abs(c) > 0.9) corr.emplace_back(-std::abs(c), cols[k]);
-    }
-    std::sort(corr.begin(), corr.end());
+    std::sort(like.begin(), like.end());
     std::string with;
-    for (size_t k = 0; k < corr.size() && k < 3; ++k)
-      with += (k ? ", " : "") + param_label(p.all[p.free[corr[k].second]]);
-    const Param& q = p.all[p.free[cols[worst]]];
-    held.push_back({p.free[cols[worst]], std::sqrt(cov(w, w)) * q.scale, with});
-    cols.erase(cols.begin() + worst);
+    for (size_t c = 0; c < like.size() && c < 3; ++c)
+      with += (c ? ", " : "") + param_label(p.all[p.free[like[c].second]]);
+    out.push_back({p.free[k], se, with});
   }
-  std::vector<int> keep;
-  for (int c : cols) keep.push_back(p.free[c]);
-  p.free = keep;
-  return held;
+  return out;
+}
+
+std::vector<Eigen::MatrixXd> eecp_jacobians(const Problem& p, const std::vector<double>& v) {
+  std::vector<Eigen::MatrixXd> out;
+  const auto n = static_cast<Eigen::Index>(p.free.size());
+  for (int i : p.use) {
+    const Pose& ps = (*p.poses)[i];
+    const bool by_pos = !std::isnan(ps.pos[0]);
+    Eigen::MatrixXd j(3, n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Param& q = p.all[p.free[k]];
+      std::vector<double> vp = v, vm = v;
+      vp[p.free[k]] += q.scale * 1e-3;
+      vm[p.free[k]] -= q.scale * 1e-3;
+      const Prediction yp = p.model->predict(ps, p.all, vp), ym = p.model->predict(ps, p.all, vm);
+      j.col(k) = (by_pos ? Eigen::Vector3d(yp.pos - ym.pos) : Eigen::Vector3d(yp.defl - ym.defl)) / 2e-3;
+    }
+    out.push_back(std::move(j));
+  }
+  return out;
 }
 
 }  // namespace sf::calib

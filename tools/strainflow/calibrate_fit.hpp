@@ -18,11 +18,42 @@ namespace sf::calib {
 std::vector<Pose> read_calibration_poses(const std::string& references, const std::string& recording,
                                          const sf_robot& robot, bool quiet);
 
-// The parameters of the chosen groups, at their nominal values.
-std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit);
+// Each group's prior standard deviation where nothing better is known:
+// the drawing's and the data sheets' tolerances (--tolerance sets them).
+struct Tolerances {
+  double gain = 0.05;         // a gage factor and a board's gain, uncalibrated
+  double offset = 5e-5;       // a bridge's zero, m/m
+  double station = 5e-3;      // where a gage set was bonded, m
+  double lever_arm = 5e-3;    // the torsion lever arm, m
+  double encoder = 0.01;      // a joint encoder's zero, rad (m for a prismatic joint: a tenth of it)
+  double zero_floor = 1e-7;   // what a zero recording leaves unknown of an offset beyond its noise (drift), m/m
+  double gage_factor = 0.01;  // what a shunt calibration leaves unknown of a gain: the gage factor's tolerance
+};
+
+// The parameters of the chosen groups, at their nominal values, each with
+// its prior (nominal +- the group's tolerance).
+std::vector<Param> make_params(const sf_robot& robot, const std::set<Group>& fit, const Tolerances& tol);
 std::string param_label(const Param& q);
 // What would determine a parameter the poses leave open (calibrate_fit.cpp).
 std::string advice(const Param& q, bool has_strain_ref, double effect_mm, double sigma_mm, const std::string& with);
+
+// A zero recording: the arm held where its links carry no bending, each
+// strain channel's mean reading (its offset) and that mean's standard error.
+struct Zero {
+  std::string path;
+  size_t scans = 0;
+  std::vector<double> mean, se;  // all_strains(robot) order, m/m
+};
+Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet);  // (and a shunt recording)
+// The offsets' priors from it: its mean +- its standard error and the floor.
+void apply_zero(std::vector<Param>& params, const Zero& z, double floor);
+// A shunt recording at the zero pose, a shunt across every gage standing
+// for `strain`: each channel's gain as the shunt sees it, (shunt - zero) /
+// strain; the gains' priors its reciprocal, +- its standard error and the
+// gage factor's tolerance (what no shunt sees). `names`: the strain
+// channels. Refuses (ConfigError) a step no channel's gain explains.
+void apply_shunt(std::vector<Param>& params, const Zero& zero, const Zero& shunt, double strain, double gage_factor,
+                 const std::vector<std::string>& names);
 
 struct Problem {
   const Model* model;
@@ -33,30 +64,36 @@ struct Problem {
   std::vector<double> base;  // every parameter's value when not free
 
   std::vector<double> values(const Eigen::VectorXd& z) const;
+  // The poses' residuals, then each free parameter's against its prior.
   void residuals(const Eigen::VectorXd& z, std::vector<double>& r) const;
   size_t count() const;
+  Eigen::VectorXd at_prior() const;  // z of every free parameter's prior
 };
 
 struct FitResult {
   Eigen::VectorXd z;
   int status = 0, iterations = 0;
-  double cost = 0;  // sum of squared normalized residuals
-  size_t m = 0;
+  double cost = 0;  // sum of squared normalized residuals, the priors' included
+  size_t m = 0;     // residuals, the priors' included
 };
 
 // Levenberg-Marquardt from z0 (in units of each parameter's scale).
 FitResult solve(const Problem& p, Eigen::VectorXd z0);
 Eigen::MatrixXd jacobian(const Problem& p, const Eigen::VectorXd& z);
-// Covariance of z, (J^T J)^-1 through the SVD, a singular direction's
-// variance made huge rather than infinite.
+// Covariance of z, (J^T J)^-1 (the priors' rows keep it regular).
 Eigen::MatrixXd covariance(const Eigen::MatrixXd& j);
 
-struct Held {
+// A parameter the poses leave near its prior: its posterior standard error
+// above 0.9 of its prior's. j: the Jacobian the covariance came from.
+struct Uninformed {
   int param;
-  double se;         // what its standard error would have been
-  std::string with;  // the parameters it is confounded with
+  double se;         // its posterior standard error
+  std::string with;  // the parameters whose effect at these poses is nearly its own
 };
-// Holds what the poses do not determine (p.free shrinks); returns it.
-std::vector<Held> select_free(Problem& p);
+std::vector<Uninformed> uninformed(const Problem& p, const Eigen::MatrixXd& cov, const Eigen::MatrixXd& j);
+
+// Each used pose's EECP (or deflection, where the references give that)
+// against the free parameters, m per unit of z, at values v.
+std::vector<Eigen::MatrixXd> eecp_jacobians(const Problem& p, const std::vector<double>& v);
 
 }  // namespace sf::calib

@@ -58,6 +58,7 @@ Range reference_range(const std::string& column, const std::vector<std::string>&
   if (column == "seq_start" || column == "seq_end") return {0, 9007199254740992.0, "0..2^53"};
   if (column == "sigma_m") return {1e-9, 1.0, "1 nm..1 m"};
   if (column == "sigma_strain") return {1e-12, 0.01, "1e-12..0.01 m/m"};
+  if (column == "payload") return {0, 1e5, "0..1e5 kg"};
   if (std::find(strains.begin(), strains.end(), column) != strains.end())
     return {-0.1, 0.1, "+-0.1 m/m (10% strain; a gage fails long before)"};
   return {-100.0, 100.0, "+-100 m (no arm reaches further)"};
@@ -79,7 +80,8 @@ RefColumns read_ref_header(std::istream& f, const std::string& path, const sf_ro
   rc.strains = channels::all_strains(robot);
   for (int l = 0; l < channels::flexible_count(robot); ++l)
     for (const char* c : {"u", "v", "w"}) rc.tips.push_back(channels::link_prefix(robot, l) + c);
-  std::vector<std::string> known = {"pose", "t_start", "t_end", "seq_start", "seq_end", "sigma_m", "sigma_strain"};
+  std::vector<std::string> known = {"pose",    "t_start", "t_end",        "seq_start",
+                                    "seq_end", "sigma_m", "sigma_strain", "payload"};
   for (const auto* v : {&rc.pos, &rc.defl, &rc.tips, &rc.strains})
     for (const auto& s : *v) known.push_back(s);
   std::string line;
@@ -147,6 +149,7 @@ RefRow read_ref_row(const RefColumns& rc, const std::vector<std::string>& cells,
   for (const auto& c : rc.tips) r.pose.tip.push_back(cell(c));
   r.pose.sigma_m = cell("sigma_m");
   r.pose.sigma_strain = cell("sigma_strain");
+  r.pose.payload = cell("payload");
   r.pose.ref_strain.assign(rc.strains.size(), kNaN);
   bool any_m = false, any_strain = false;
   for (int k = 0; k < 3; ++k) any_m |= !std::isnan(r.pose.pos[k]) || !std::isnan(r.pose.defl[k]);
@@ -204,6 +207,7 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
   const size_t t = rows[0].by_seq ? 0 : column("t");
   for (auto& r : rows) {
     r.pose.strain.assign(strains.size(), 0.0);
+    r.pose.strain_sd.assign(strains.size(), 0.0);
     r.pose.q.assign(qc.size(), 0.0);
   }
   uint64_t flagged = 0, total = 0;
@@ -223,7 +227,10 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
           ++flagged;
           continue;
         }
-        for (size_t c = 0; c < sc.size(); ++c) r.pose.strain[c] += s[sc[c]];
+        for (size_t c = 0; c < sc.size(); ++c) {
+          r.pose.strain[c] += s[sc[c]];
+          r.pose.strain_sd[c] += s[sc[c]] * s[sc[c]];
+        }
         for (size_t j = 0; j < qc.size(); ++j) r.pose.q[j] += s[qc[j]];
         ++r.pose.scans;
       }
@@ -245,7 +252,11 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
              range);
     }
     const double n = static_cast<double>(r.pose.scans);
-    for (auto& v : r.pose.strain) v /= n;
+    for (size_t c = 0; c < r.pose.strain.size(); ++c) {
+      const double mean = r.pose.strain[c] / n;
+      r.pose.strain[c] = mean;
+      r.pose.strain_sd[c] = std::sqrt(std::max(0.0, r.pose.strain_sd[c] / n - mean * mean));
+    }
     for (auto& v : r.pose.q) v /= n;
     for (size_t c = 0; c < r.pose.strain.size(); ++c)
       if (!std::isfinite(r.pose.strain[c]))
@@ -264,6 +275,60 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
 }
 
 }  // namespace
+
+Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet) {
+  std::vector<RefRow> rows(1);
+  rows[0].pose.name = "the zero recording";
+  rows[0].by_seq = true;
+  rows[0].from = 0;
+  rows[0].to = INFINITY;
+  read_poses(path, path, robot, rows, true);
+  const Pose& z = rows[0].pose;
+  if (z.scans < 10)
+    refuse(path + ": " + std::to_string(z.scans) + " scans; a zero or shunt recording needs at least 10");
+  Zero out{path, z.scans, z.strain, {}};
+  const std::vector<std::string> strains = channels::all_strains(robot);
+  for (size_t c = 0; c < z.strain.size(); ++c) {
+    if (std::abs(z.strain[c]) > 0.01)
+      refuse(path + ": channel " + strains[c] + " reads " + std::to_string(z.strain[c]) +
+             " m/m at the zero pose: no bridge is that far out of balance (is it a strain channel, in m/m?)");
+    out.se.push_back(z.strain_sd[c] / std::sqrt(static_cast<double>(z.scans)));
+  }
+  if (!quiet)
+    std::fprintf(stderr, "strainflow calibrate: zero %s: %zu scans, offsets %.3g..%.3g m/m\n", path.c_str(), z.scans,
+                 *std::min_element(z.strain.begin(), z.strain.end()),
+                 *std::max_element(z.strain.begin(), z.strain.end()));
+  return out;
+}
+
+void apply_zero(std::vector<Param>& params, const Zero& z, double floor) {
+  for (Param& q : params)
+    if (q.group == Group::kOffset) {
+      const size_t c = static_cast<size_t>(q.index);
+      q.prior = z.mean[c];
+      q.sigma = std::sqrt(z.se[c] * z.se[c] + floor * floor);
+      q.scale = q.sigma;
+      q.source = "--zero";
+    }
+}
+
+void apply_shunt(std::vector<Param>& params, const Zero& zero, const Zero& shunt, double strain, double gage_factor,
+                 const std::vector<std::string>& names) {
+  for (Param& q : params) {
+    if (q.group != Group::kGain) continue;
+    const size_t c = static_cast<size_t>(q.index);
+    const double e = (shunt.mean[c] - zero.mean[c]) / strain;
+    const double se = std::hypot(shunt.se[c], zero.se[c]) / std::abs(strain);
+    if (!(e > 0.5 && e < 2))
+      refuse(shunt.path + ": channel " + names[c] + " steps " + std::to_string(shunt.mean[c] - zero.mean[c]) +
+             " m/m from the zero recording, " + std::to_string(e) + " times --shunt-strain " + std::to_string(strain) +
+             ": no channel's gain is that far off (the shunt's sign, its strain, or the zero pose?)");
+    q.prior = 1 / e;
+    q.sigma = std::hypot(se / (e * e), gage_factor);
+    q.scale = q.sigma;
+    q.source = "--shunt and the gage factor's tolerance";
+  }
+}
 
 std::vector<Pose> read_calibration_poses(const std::string& references, const std::string& recording,
                                          const sf_robot& robot, bool quiet) {

@@ -38,17 +38,21 @@ inline const char* group_name(Group g) {
   return "?";
 }
 
-// A parameter: its value is nominal + scale * z, z what the solver moves
-// (scaled so that one unit of z is a plausible correction: the columns of
-// the Jacobian are then comparable).
+// A parameter: its value is nominal + scale * z, z what the solver moves.
+// What was known of it before the poses, its prior, enters the fit as a
+// measurement of its own: prior +- sigma (the drawing's tolerance, the
+// board's data sheet, or an earlier step of the campaign: a zero recording
+// for offsets). scale is sigma, so one unit of z is one prior standard
+// deviation and the columns of the Jacobian are comparable.
 struct Param {
   std::string name;  // l2_s1_g1, l2_s2 (a station), l2 (lever arm), shoulder (encoder)
   Group group;
   double nominal, scale;
-  int index;     // the channel (kGain, kOffset), flexible link (kStation: link * SF_MAX_GAGE_SETS + set; kLeverArm),
-                 // moving joint
-  double limit;  // a standard error above this: not determined by the poses (held)
+  int index;  // the channel (kGain, kOffset), flexible link (kStation: link * SF_MAX_GAGE_SETS + set; kLeverArm),
+              // moving joint
   const char* unit;
+  double prior, sigma;      // what was known before the poses
+  const char* source = "";  // where the prior comes from ("the drawing's tolerance", "--zero", ...)
 };
 
 // One held pose: the recording's mean readings over its range, and the
@@ -57,11 +61,13 @@ struct Pose {
   std::string name;
   int line = 0;  // in the references file
   size_t scans = 0;
-  std::vector<double> strain;  // all_strains(robot) order, m/m
-  std::vector<double> q;       // each moving joint's reading, chain order (rad, m)
+  std::vector<double> strain;     // all_strains(robot) order, m/m
+  std::vector<double> q;          // each moving joint's reading, chain order (rad, m)
+  std::vector<double> strain_sd;  // the readings' standard deviation over the range, m/m
   double pos[3], defl[3], sigma_m = std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> tip;         // each flexible link's u, v, w (link frame)
-  std::vector<double> ref_strain;  // NaN where not measured
+  double payload = std::numeric_limits<double>::quiet_NaN();  // kg, where the references say
+  std::vector<double> tip;                                    // each flexible link's u, v, w (link frame)
+  std::vector<double> ref_strain;                             // NaN where not measured
   double sigma_strain = std::numeric_limits<double>::quiet_NaN();
 };
 

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // strainflow calibrate: corrections to the robot file's and the board's
 // nominal data (gains, offsets, gage stations, torsion lever arms, encoder
-// offsets) fitted to reference measurements of held poses, with what the
-// poses cannot determine named and held, standard errors,
-// leave-one-pose-out cross-validation, and a calibration file with its
-// provenance. The command: its arguments, the report and the files it
-// writes; calibrate_fit.hpp has the fit, calibrate_model.hpp the model.
+// offsets) fitted to reference measurements of held poses, every parameter
+// with its prior (the drawing's tolerance, or a zero recording), standard
+// errors from the posterior, cross-validation, and a calibration file with
+// its provenance. The command: its arguments, the fit's steps and the files
+// it writes; calibrate_report.cpp the report, calibrate_fit.hpp the fit,
+// calibrate_model.hpp the model.
 #include "cmd_calibrate.hpp"
 
 #include <strainflow/version.h>
@@ -15,6 +16,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -29,6 +31,7 @@
 #include <vector>
 
 #include "calibrate_fit.hpp"
+#include "calibrate_report.hpp"
 #include "calibration.hpp"
 #include "cli.hpp"
 #include "files.hpp"
@@ -41,51 +44,19 @@ namespace fs = std::filesystem;
 namespace sf {
 namespace {
 
+using calib::Args;
 using calib::FitResult;
 using calib::Group;
-using calib::Held;
+using calib::Inputs;
+using calib::num;
+using calib::Outcome;
 using calib::Param;
 using calib::Pose;
+using calib::PoseReport;
 using calib::Problem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-struct Args {
-  std::string robot, recording, references, out = "calibration.yaml", report_json, plot;
-  std::set<Group> fit = {Group::kGain, Group::kOffset};
-  std::string fit_text = "gains,offsets";
-  bool exact = true, quiet = false;
-};
-
 [[noreturn]] void refuse(const std::string& why) { throw ConfigError(why); }
-
-std::string now_utc() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
-}
-
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
-std::string yaml_str(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
-
-struct PoseReport {
-  std::string name;
-  double before_mm, after_mm, cv_mm, deflection_mm;
-};
 
 bool write_text(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
@@ -130,6 +101,59 @@ int run_plot(const std::string& json, const std::string& png) {
   return 0;
 }
 
+// --fit's groups.
+bool parse_fit(const std::string& text, Args& a, std::string& err) {
+  a.fit_text = text;
+  a.fit.clear();
+  const std::vector<std::string> names = {"gains", "offsets", "stations", "lever_arm", "encoders"};
+  for (const auto& g : split_keep_empty(text, ',')) {
+    const auto it = std::find(names.begin(), names.end(), g);
+    if (it == names.end()) return err = "--fit: unknown group '" + g + "'" + did_you_mean(g, names), false;
+    a.fit.insert(static_cast<Group>(it - names.begin()));
+  }
+  if (a.fit.empty()) return err = "--fit: name at least one of gains,offsets,stations,lever_arm,encoders", false;
+  return true;
+}
+
+// --tolerance GROUP=SIGMA[,GROUP=SIGMA...]: each group's prior standard
+// deviation, within what the group can be.
+bool parse_tolerance(const std::string& text, Args& a, std::string& err) {
+  struct Entry {
+    const char* name;
+    double* into;
+    double most;
+    const char* unit;
+  };
+  const Entry entries[] = {{"gains", &a.tol.gain, 0.5, ""},
+                           {"offsets", &a.tol.offset, 0.01, " m/m"},
+                           {"stations", &a.tol.station, 1, " m"},
+                           {"lever_arm", &a.tol.lever_arm, 1, " m"},
+                           {"encoders", &a.tol.encoder, 1, " rad"},
+                           {"zero", &a.tol.zero_floor, 1e-3, " m/m"},
+                           {"gage_factor", &a.tol.gage_factor, 0.5, ""}};
+  std::vector<std::string> names;
+  for (const auto& e : entries) names.emplace_back(e.name);
+  for (const auto& item : split_keep_empty(text, ',')) {
+    const size_t eq = item.find('=');
+    const std::string g = item.substr(0, eq);
+    const auto it = std::find(names.begin(), names.end(), g);
+    if (eq == std::string::npos || it == names.end())
+      return err =
+                 "--tolerance: expected GROUP=SIGMA with GROUP one of gains, offsets, stations, lever_arm, "
+                 "encoders, zero, gage_factor; found '" +
+                 item + "'" + (eq == std::string::npos ? "" : did_you_mean(g, names)),
+             false;
+    const Entry& e = entries[it - names.begin()];
+    double v = 0;
+    if (!parse_number(item.substr(eq + 1), v) || !(v > 0 && v <= e.most))
+      return err = "--tolerance " + g + ": a standard deviation above 0 and at most " + num(e.most) + e.unit +
+                   ", not '" + item.substr(eq + 1) + "'",
+             false;
+    *e.into = v;
+  }
+  return true;
+}
+
 bool parse_args(int argc, char** argv, Args& a, std::string& err) {
   for (int i = 2; i < argc; ++i) {
     const std::string o = argv[i];
@@ -138,43 +162,53 @@ bool parse_args(int argc, char** argv, Args& a, std::string& err) {
       out = argv[++i];
       return true;
     };
+    std::string v;
     if (o == "--robot") {
       if (!value(a.robot)) return false;
     } else if (o == "--recording") {
       if (!value(a.recording)) return false;
     } else if (o == "--references") {
       if (!value(a.references)) return false;
+    } else if (o == "--zero") {
+      if (!value(a.zero)) return false;
+    } else if (o == "--shunt") {
+      if (!value(a.shunt)) return false;
+    } else if (o == "--shunt-strain") {
+      if (!value(v)) return false;
+      if (!parse_number(v, a.shunt_strain) || a.shunt_strain == 0 || std::abs(a.shunt_strain) > 0.01)
+        return err = "--shunt-strain: the strain the shunt stands for, m/m, nonzero and within +-0.01, not '" + v + "'",
+               false;
     } else if (o == "--out") {
       if (!value(a.out)) return false;
     } else if (o == "--report-json") {
       if (!value(a.report_json)) return false;
     } else if (o == "--plot") {
       if (!value(a.plot)) return false;
-    } else if (o == "--quiet")
+    } else if (o == "--quiet") {
       a.quiet = true;
-    else if (o == "--chain") {
-      std::string c;
-      if (!value(c)) return false;
-      if (c != "exact" && c != "superposition") return err = "--chain: exact or superposition, not '" + c + "'", false;
-      a.exact = c == "exact";
+    } else if (o == "--chain") {
+      if (!value(v)) return false;
+      if (v != "exact" && v != "superposition") return err = "--chain: exact or superposition, not '" + v + "'", false;
+      a.exact = v == "exact";
     } else if (o == "--fit") {
-      if (!value(a.fit_text)) return false;
-      a.fit.clear();
-      std::stringstream ss(a.fit_text);
-      std::string g;
-      const std::vector<std::string> names = {"gains", "offsets", "stations", "lever_arm", "encoders"};
-      while (std::getline(ss, g, ',')) {
-        const auto it = std::find(names.begin(), names.end(), g);
-        if (it == names.end()) return err = "--fit: unknown group '" + g + "'" + did_you_mean(g, names), false;
-        a.fit.insert(static_cast<Group>(it - names.begin()));
-      }
-      if (a.fit.empty()) return err = "--fit: name at least one of gains,offsets,stations,lever_arm,encoders", false;
+      if (!value(v) || !parse_fit(v, a, err)) return false;
+    } else if (o == "--tolerance") {
+      if (!value(v) || !parse_tolerance(v, a, err)) return false;
+    } else if (o == "--cross-validate") {
+      if (!value(v)) return false;
+      const auto r = std::from_chars(v.data(), v.data() + v.size(), a.folds);
+      if (v.empty() || r.ec != std::errc() || r.ptr != v.data() + v.size() || a.folds < 2 || a.folds > 10000)
+        return err = "--cross-validate: a number of folds from 2 to 10000, not '" + v + "'", false;
     } else {
       return err = cli::unknown_option("calibrate", o), false;
     }
   }
   if (a.robot.empty() || a.recording.empty() || a.references.empty())
     return err = "--robot, --recording and --references are required", false;
+  if (!a.shunt.empty() && (a.zero.empty() || std::isnan(a.shunt_strain)))
+    return err = "--shunt needs --zero (the same pose with the shunt off) and --shunt-strain (what it stands for)",
+           false;
+  if (a.shunt.empty() && !std::isnan(a.shunt_strain)) return err = "--shunt-strain without --shunt", false;
   return true;
 }
 
@@ -186,6 +220,8 @@ std::string output_problem(const Args& a) {
       {"--robot", a.robot, false},
       {"--recording", a.recording, false},
       {"--references", a.references, false},
+      {"--zero", a.zero, false},
+      {"--shunt", a.shunt, false},
       {"--out", a.out, true},
       {"--report-json", a.report_json, true},
       {"--plot", a.plot, true},
@@ -197,16 +233,6 @@ std::string output_problem(const Args& a) {
   return "";
 }
 
-// The inputs as they were read: the fit's, and the provenance's.
-struct Inputs {
-  std::shared_ptr<const RobotAbi> abi;  // owns what `robot` points into
-  sf_robot robot{};
-  std::string robot_text, rec_sha, ref_sha;
-  std::vector<Pose> poses;
-  std::vector<Param> params;
-  std::vector<bool> strain_ref;  // by strain channel: a pose gives a reference strain for it
-};
-
 Inputs load_inputs(const Args& a) {
   Inputs in;
   in.abi = std::make_shared<const RobotAbi>(load_robot_model(a.robot, &in.robot_text), a.robot);
@@ -216,7 +242,21 @@ Inputs load_inputs(const Args& a) {
       refuse(a.robot + ": flexible." + f->link + ": " + std::to_string(f->geometry.n_sets) +
              " gage sets; calibrate fits the lagrange estimator, which takes 3 per link");
   in.poses = calib::read_calibration_poses(a.references, a.recording, in.robot, a.quiet);
-  in.params = calib::make_params(in.robot, a.fit);
+  in.params = calib::make_params(in.robot, a.fit, a.tol);
+  if (!a.zero.empty()) {
+    if (!a.fit.count(Group::kOffset))
+      refuse("--zero " + a.zero + ": a zero recording gives the offsets; --fit " + a.fit_text + " has none");
+    const calib::Zero zero = calib::read_zero(a.zero, in.robot, a.quiet);
+    calib::apply_zero(in.params, zero, a.tol.zero_floor);
+    in.zero_sha = sha256_file(a.zero);
+    if (!a.shunt.empty()) {
+      if (!a.fit.count(Group::kGain))
+        refuse("--shunt " + a.shunt + ": a shunt calibration gives the gains; --fit " + a.fit_text + " has none");
+      calib::apply_shunt(in.params, zero, calib::read_zero(a.shunt, in.robot, a.quiet), a.shunt_strain,
+                         a.tol.gage_factor, channels::all_strains(in.robot));
+      in.shunt_sha = sha256_file(a.shunt);
+    }
+  }
   in.rec_sha = sha256_file(a.recording);
   in.ref_sha = sha256_file(a.references);
   in.strain_ref.assign(channels::all_strains(in.robot).size(), false);
@@ -226,20 +266,19 @@ Inputs load_inputs(const Args& a) {
   return in;
 }
 
-// Enough poses for the parameters chosen (each pose gives m measurements):
-// an empty answer, or why not.
+// Enough poses: three (every parameter has its prior, so fewer
+// measurements than parameters still make a fit; cross-validation needs
+// two poses to fit and one to hold out), and no more folds than poses. An
+// empty answer, or why not.
 std::string pose_shortage(const Args& a, const Problem& p) {
-  const size_t m = p.count(), n = p.poses->size();
-  const double per_pose = static_cast<double>(m) / static_cast<double>(n);
-  const size_t need =
-      std::max<size_t>(3, static_cast<size_t>(std::ceil((static_cast<double>(p.all.size()) + 1) / per_pose)));
-  if (n >= need) return "";
-  char b[400];
-  std::snprintf(b, sizeof b,
-                "--fit %s: %zu parameters need at least %zu poses (each of these gives %.0f measurements; leaving one "
-                "out for cross-validation needs 3 or more); %s has %zu",
-                a.fit_text.c_str(), p.all.size(), need, per_pose, a.references.c_str(), n);
-  return b;
+  const size_t n = p.poses->size();
+  if (n < 3)
+    return "--fit " + a.fit_text + ": calibrate needs at least 3 poses (two to fit and one to hold out); " +
+           a.references + " has " + std::to_string(n);
+  if (a.folds > n)
+    return "--cross-validate " + std::to_string(a.folds) + ": more folds than the " + std::to_string(n) + " poses of " +
+           a.references;
+  return "";
 }
 
 // A failed solve: the free parameter that ran furthest, in its own scale,
@@ -265,31 +304,32 @@ std::string solver_failure(const Problem& p, const FitResult& fit) {
          ": check the references and poses that move it, or leave it out of --fit";
 }
 
-// The fit and what it says of itself.
-struct Outcome {
-  std::vector<Held> held;
-  FitResult fit;
-  std::vector<double> fitted, se;  // by parameter; se 0 where held
-  Eigen::MatrixXd cov;             // of the free parameters, in z
-  double chi2 = kNaN;
-  std::vector<PoseReport> report;
-  double rms_before = kNaN, rms_after = kNaN, rms_cv = kNaN, predicted = 0;
-};
-
-// Leave one pose out: fit without it, predict it.
-void cross_validate(const Problem& p, Outcome& o) {
+// Cross-validation: the poses in K folds (pose i in fold i mod K; K 0:
+// each pose its own), each fold predicted by a fit without it.
+void cross_validate(const Problem& p, Outcome& o, size_t folds) {
   const std::vector<Pose>& poses = *p.poses;
+  const size_t n = poses.size(), k_folds = folds ? folds : n;
+  std::vector<std::vector<double>> cv(n);
+  for (size_t f = 0; f < k_folds; ++f) {
+    Problem q = p;
+    q.use.clear();
+    for (size_t i = 0; i < n; ++i)
+      if (i % k_folds != f) q.use.push_back(static_cast<int>(i));
+    const std::vector<double> v = q.values(calib::solve(q, o.fit.z).z);
+    for (size_t i = f; i < n; i += k_folds) cv[i] = v;
+  }
   double sb = 0, sa = 0, sc = 0;
   int npos = 0;
-  for (size_t i = 0; i < poses.size(); ++i) {
-    Problem q = p;
-    q.use.erase(q.use.begin() + static_cast<long>(i));
-    const FitResult loo = calib::solve(q, o.fit.z);
+  for (size_t i = 0; i < n; ++i) {
     const calib::Prediction before = p.model->predict(poses[i], p.all, p.base);
     const calib::Prediction after = p.model->predict(poses[i], p.all, o.fitted);
-    const calib::Prediction cv = p.model->predict(poses[i], p.all, q.values(loo.z));
-    PoseReport r{poses[i].name, calib::Model::eecp_error(poses[i], before) * 1e3,
-                 calib::Model::eecp_error(poses[i], after) * 1e3, calib::Model::eecp_error(poses[i], cv) * 1e3, kNaN};
+    const calib::Prediction held = p.model->predict(poses[i], p.all, cv[i]);
+    PoseReport r{poses[i].name,
+                 calib::Model::eecp_error(poses[i], before) * 1e3,
+                 calib::Model::eecp_error(poses[i], after) * 1e3,
+                 calib::Model::eecp_error(poses[i], held) * 1e3,
+                 kNaN,
+                 poses[i].payload};
     // The deflection: measured, or the measured position less the nominal one.
     Eigen::Vector3d d;
     bool have = true;
@@ -305,6 +345,8 @@ void cross_validate(const Problem& p, Outcome& o) {
     if (!std::isnan(r.before_mm)) {
       sb += r.before_mm * r.before_mm, sa += r.after_mm * r.after_mm, sc += r.cv_mm * r.cv_mm;
       ++npos;
+      if (r.cv_mm > o.worst_cv_mm) o.worst_cv_mm = r.cv_mm;
+      if (r.deflection_mm > 0) o.worst_cv_frac = std::max(o.worst_cv_frac, r.cv_mm / r.deflection_mm);
     }
     o.report.push_back(r);
   }
@@ -314,183 +356,72 @@ void cross_validate(const Problem& p, Outcome& o) {
 // What the stated uncertainty predicts for a held-out pose's error: the
 // reference's own (3 coordinates) plus the fit's, from the covariance.
 double predicted_error(const Problem& p, const Outcome& o) {
-  const std::vector<Pose>& poses = *p.poses;
-  const size_t nfree = p.free.size();
   double pred = 0;
   int npos = 0;
-  for (size_t i = 0; i < poses.size(); ++i) {
+  for (size_t u = 0; u < p.use.size(); ++u) {
+    const size_t i = static_cast<size_t>(p.use[u]);
     if (std::isnan(o.report[i].before_mm)) continue;
-    Eigen::MatrixXd jp(3, static_cast<Eigen::Index>(nfree));
-    for (size_t k = 0; k < nfree; ++k) {
-      std::vector<double> vp = o.fitted, vm = o.fitted;
-      const Param& q = p.all[p.free[k]];
-      vp[p.free[k]] += q.scale * 1e-3;
-      vm[p.free[k]] -= q.scale * 1e-3;
-      const calib::Prediction yp = p.model->predict(poses[i], p.all, vp), ym = p.model->predict(poses[i], p.all, vm);
-      const bool by_pos = !std::isnan(poses[i].pos[0]);
-      const Eigen::Vector3d dv = by_pos ? Eigen::Vector3d(yp.pos - ym.pos) : Eigen::Vector3d(yp.defl - ym.defl);
-      jp.col(static_cast<Eigen::Index>(k)) = dv / 2e-3;
-    }
-    const double fit_var = nfree ? (jp * o.cov * jp.transpose()).trace() : 0.0;
-    pred += 3 * poses[i].sigma_m * poses[i].sigma_m + fit_var;
+    const double s = (*p.poses)[i].sigma_m;
+    pred += 3 * s * s + (o.jp[u] * o.cov * o.jp[u].transpose()).trace();
     ++npos;
   }
   return npos ? std::sqrt(pred / npos) * 1e3 : 0.0;
 }
 
-// The fit of the free parameters from their nominal values, its standard
-// errors and residuals. Empty error: done.
-std::string fit_all(Problem& p, Outcome& o, const std::string& fit_text) {
-  o.held = calib::select_free(p);
-  const size_t nfree = p.free.size();
-  if (nfree == 0)
-    std::fprintf(stderr, "strainflow calibrate: the poses determine none of the parameters of --fit %s\n",
-                 fit_text.c_str());
-  o.fit = calib::solve(p, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nfree)));
-  if (o.fit.status < 0 || !std::isfinite(o.fit.cost)) return solver_failure(p, o.fit);
-  o.fitted = p.values(o.fit.z);
-  if (nfree) o.cov = calib::covariance(calib::jacobian(p, o.fit.z));
-  o.se.assign(p.all.size(), 0.0);
-  for (size_t k = 0; k < nfree; ++k)
-    o.se[p.free[k]] =
-        std::sqrt(o.cov(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k))) * p.all[p.free[k]].scale;
-  const double dof = static_cast<double>(o.fit.m) - static_cast<double>(nfree);
-  if (dof > 0) o.chi2 = o.fit.cost / dof;
-  cross_validate(p, o);
-  o.predicted = predicted_error(p, o);
+// A prior the poses contradict: a parameter fitted further than 5 of its
+// prior's standard deviations from it (an offset a zero recording does not
+// allow, a station off the drawing by more than its tolerance can be). An
+// empty answer: none.
+std::string prior_conflict(const Problem& p, const Outcome& o) {
+  for (int k : p.free) {
+    const Param& q = p.all[k];
+    const double pull = (o.fitted[k] - q.prior) / q.sigma;
+    if (std::abs(pull) <= 5) continue;
+    char b[480];
+    std::snprintf(b, sizeof b,
+                  "the poses pull %s to %.6g %s, %.1f standard deviations from its prior %.6g +- %.3g (%s): the "
+                  "references and that prior disagree; check both (a pose's range, a unit, the zero pose), or widen "
+                  "it with --tolerance",
+                  calib::param_label(q).c_str(), o.fitted[k], q.unit, pull, q.prior, q.sigma, q.source);
+    return b;
+  }
   return "";
 }
 
-// A held parameter and what would determine it: its effect, the EECP's
-// change for a change of its limit, at each pose.
-void print_held(const Problem& p, const Outcome& o, const Inputs& in, const Held& h) {
-  const Param& q = p.all[h.param];
-  char se_text[96];
-  if (h.se > 100 * q.limit)
-    std::snprintf(se_text, sizeof se_text, "standard error over 100 times the %g %s allowed", q.limit, q.unit);
-  else
-    std::snprintf(se_text, sizeof se_text, "standard error %.3g %s, more than %g", h.se, q.unit, q.limit);
-  std::printf("held at nominal: %s: the poses do not determine it (%s)%s\n", calib::param_label(q).c_str(), se_text,
-              h.with.empty() ? "" : ("; confounded with " + h.with).c_str());
-  double effect = 0, sigma = 0;
-  for (const auto& ps : in.poses) {
-    std::vector<double> vp = o.fitted, vm = o.fitted;
-    vp[h.param] += q.limit / 2;
-    vm[h.param] -= q.limit / 2;
-    const calib::Prediction yp = p.model->predict(ps, p.all, vp), ym = p.model->predict(ps, p.all, vm);
-    effect = std::max(effect, (yp.pos - ym.pos).norm() * 1e3);
-    if (!std::isnan(ps.sigma_m)) sigma = std::max(sigma, ps.sigma_m * 1e3);
-  }
-  const bool gage = q.group == Group::kGain || q.group == Group::kOffset;
-  std::printf("  to determine it: %s\n",
-              calib::advice(q, gage && in.strain_ref[static_cast<size_t>(q.index)], effect, sigma, h.with).c_str());
-}
-
-void print_report(const Args& a, const Problem& p, const Outcome& o, const Inputs& in) {
-  std::printf("strainflow calibrate: --fit %s, %zu poses, %zu measurements, %zu parameters fitted, %zu held\n",
-              a.fit_text.c_str(), in.poses.size(), o.fit.m, p.free.size(), o.held.size());
-  std::printf("%-14s %12s %12s %12s %12s %9s %9s\n", "pose", "deflection", "before mm", "after mm", "held-out mm",
-              "before %", "after %");
-  for (const auto& r : o.report)
-    std::printf("%-14s %12.3f %12.4f %12.4f %12.4f %9.3f %9.3f\n", r.name.c_str(), r.deflection_mm, r.before_mm,
-                r.after_mm, r.cv_mm, 100 * r.before_mm / r.deflection_mm, 100 * r.after_mm / r.deflection_mm);
-  std::printf(
-      "EECP error RMS: before %.4f mm, after %.4f mm, leave-one-pose-out %.4f mm (the stated uncertainty "
-      "and the fit's covariance predict %.4f mm); chi2/dof %.3f; %d solver iterations\n",
-      o.rms_before, o.rms_after, o.rms_cv, o.predicted, o.chi2, o.fit.iterations);
-  for (const auto& h : o.held) print_held(p, o, in, h);
-  if (a.quiet) return;
-  for (int k : p.free) {
-    const Param& q = p.all[k];
-    if (q.group == Group::kGain || q.group == Group::kOffset) continue;
-    std::printf("fitted: %-28s %.6g %s +- %.2g (nominal %.6g)\n", calib::param_label(q).c_str(), o.fitted[k], q.unit,
-                o.se[k], q.nominal);
-  }
-}
-
-// The calibration file: provenance, what was held, each link's fitted
-// stations and lever arm, each strain channel's gain and offset, each
-// encoder's offset (model/src/calibration.hpp writes it).
-std::string calibration_yaml(const Args& a, const Inputs& in, const Outcome& o) {
-  const std::vector<Param>& params = in.params;
-  CalibrationFile c;
-  c.created = now_utc();
-  c.tool = std::string("strainflow ") + STRAINFLOW_VERSION_STRING + " calibrate";
-  c.robot_file = fs::absolute(a.robot).string();
-  c.robot_sha256 = sha256_hex(in.robot_text);
-  c.recording = {fs::absolute(a.recording).string(), in.rec_sha};
-  c.references = {fs::absolute(a.references).string(), in.ref_sha};
-  for (const auto& f : split_keep_empty(a.fit_text, ',')) c.fit.push_back(f);
-  c.estimator = "lagrange";
-  c.chain = a.exact ? "exact" : "superposition";
-  c.residuals = {{"poses", static_cast<double>(in.poses.size())},
-                 {"eecp_rms_mm_before", o.rms_before},
-                 {"eecp_rms_mm_after", o.rms_after},
-                 {"eecp_rms_mm_held_out", o.rms_cv},
-                 {"eecp_rms_mm_predicted", o.predicted},
-                 {"chi2_per_dof", o.chi2}};
-  for (const auto& h : o.held) c.held.push_back({calib::param_label(params[h.param]), h.se});
-  for (int l = 0; l < channels::flexible_count(in.robot); ++l) {
-    CalibrationFile::Link g;
-    g.link = sf_robot_flexible(&in.robot, static_cast<uint32_t>(l))->link;
-    for (size_t k = 0; k < params.size(); ++k) {
-      const Param& q = params[k];
-      if (q.group == Group::kStation && q.index / SF_MAX_GAGE_SETS == l) {
-        g.gage_sets.push_back(o.fitted[k]);
-        g.gage_sets_se.push_back(o.se[k]);
-      }
-      if (q.group == Group::kLeverArm && q.index == l) {
-        g.torsion_depth = o.fitted[k];
-        g.torsion_depth_se = o.se[k];
-      }
+// The fit from every parameter's prior, its standard errors, residuals and
+// predictions. Empty error: done.
+std::string fit_all(Problem& p, Outcome& o, const Args& a) {
+  const auto nfree = static_cast<Eigen::Index>(p.free.size());
+  o.fit = calib::solve(p, p.at_prior());
+  if (o.fit.status < 0 || !std::isfinite(o.fit.cost)) return solver_failure(p, o.fit);
+  o.fitted = p.values(o.fit.z);
+  const Eigen::MatrixXd j = calib::jacobian(p, o.fit.z);
+  o.cov = calib::covariance(j);
+  o.se.assign(p.all.size(), 0.0);
+  for (Eigen::Index k = 0; k < nfree; ++k) o.se[p.free[k]] = std::sqrt(o.cov(k, k)) * p.all[p.free[k]].scale;
+  o.open = calib::uninformed(p, o.cov, j);
+  const double dof = static_cast<double>(o.fit.m) - static_cast<double>(nfree);
+  if (dof > 0) o.chi2 = o.fit.cost / dof;
+  if (std::string why = prior_conflict(p, o); !why.empty()) return why;
+  o.jp = calib::eecp_jacobians(p, o.fitted);
+  for (int i : p.use) o.deflection_m.push_back(p.model->predict((*p.poses)[i], p.all, o.fitted).defl.norm());
+  cross_validate(p, o, a.folds);
+  o.predicted = predicted_error(p, o);
+  o.spread = calib::predicted_spread(o, o.cov);
+  // What the steps not taken would add: the same fit with their priors.
+  const bool zero = a.zero.empty() && a.fit.count(Group::kOffset), shunt = a.shunt.empty() && a.fit.count(Group::kGain);
+  auto with = [&](bool offsets, bool gains) {
+    std::vector<double> sigma(p.all.size(), kNaN);
+    for (size_t k = 0; k < p.all.size(); ++k) {
+      if (offsets && p.all[k].group == Group::kOffset) sigma[k] = a.tol.zero_floor;
+      if (gains && p.all[k].group == Group::kGain) sigma[k] = a.tol.gage_factor;
     }
-    if (!g.gage_sets.empty() || g.torsion_depth) c.geometry.push_back(std::move(g));
-  }
-  if (a.fit.count(Group::kGain) || a.fit.count(Group::kOffset)) {
-    const std::vector<std::string> strains = channels::all_strains(in.robot);
-    for (size_t ch = 0; ch < strains.size(); ++ch) {
-      CalibrationFile::Channel e;
-      e.name = strains[ch];
-      for (size_t k = 0; k < params.size(); ++k) {
-        const Param& q = params[k];
-        if (q.index != static_cast<int>(ch)) continue;
-        if (q.group == Group::kGain) e.gain = o.fitted[k], e.gain_se = o.se[k];
-        if (q.group == Group::kOffset) e.offset = o.fitted[k], e.offset_se = o.se[k];
-      }
-      c.channels.push_back(std::move(e));
-    }
-  }
-  if (a.fit.count(Group::kEncoder))
-    for (size_t k = 0; k < params.size(); ++k)
-      if (params[k].group == Group::kEncoder) c.joints.push_back({params[k].name, "", o.fitted[k], o.se[k]});
-  return write_calibration(c);
-}
-
-// The report's data (--report-json, and what --plot draws).
-std::string report_json(const Args& a, const std::vector<Param>& params, const Outcome& o) {
-  std::ostringstream j;
-  auto jnum = [](double v) { return std::isfinite(v) ? num(v) : std::string("null"); };
-  j << "{\"fit\": \"" << a.fit_text << "\", \"calibration\": " << yaml_str(a.out)
-    << ", \"rms_before_mm\": " << jnum(o.rms_before) << ", \"rms_after_mm\": " << jnum(o.rms_after)
-    << ", \"rms_held_out_mm\": " << jnum(o.rms_cv) << ", \"rms_predicted_mm\": " << jnum(o.predicted)
-    << ", \"chi2_per_dof\": " << jnum(o.chi2) << ",\n \"poses\": [\n";
-  for (size_t i = 0; i < o.report.size(); ++i) {
-    const auto& r = o.report[i];
-    j << "  {\"name\": " << yaml_str(r.name) << ", \"deflection_mm\": " << jnum(r.deflection_mm)
-      << ", \"before_mm\": " << jnum(r.before_mm) << ", \"after_mm\": " << jnum(r.after_mm)
-      << ", \"held_out_mm\": " << jnum(r.cv_mm) << "}" << (i + 1 < o.report.size() ? "," : "") << "\n";
-  }
-  j << " ],\n \"parameters\": [\n";
-  for (size_t k = 0; k < params.size(); ++k) {
-    const bool is_held =
-        std::any_of(o.held.begin(), o.held.end(), [&](const Held& h) { return h.param == static_cast<int>(k); });
-    j << "  {\"name\": " << yaml_str(calib::param_label(params[k])) << ", \"group\": \""
-      << calib::group_name(params[k].group) << "\", \"nominal\": " << jnum(params[k].nominal)
-      << ", \"value\": " << jnum(o.fitted[k]) << ", \"se\": " << jnum(is_held ? kNaN : o.se[k])
-      << ", \"held\": " << (is_held ? "true" : "false") << "}" << (k + 1 < params.size() ? "," : "") << "\n";
-  }
-  j << " ]}\n";
-  return j.str();
+    return calib::predicted_spread(o, calib::covariance_with(p, j, sigma));
+  };
+  if (zero) o.with_zero = with(true, false);
+  if (shunt) o.with_shunt = with(false, true);
+  if (zero && shunt) o.with_both = with(true, true);
+  return "";
 }
 
 // The calibration file, then the report's data and its plot.
@@ -547,7 +478,7 @@ int cmd_calibrate(int argc, char** argv) {
     return cli::kExitUsage;
   }
   Outcome o;
-  if (const std::string why = fit_all(p, o, a.fit_text); !why.empty()) {
+  if (const std::string why = fit_all(p, o, a); !why.empty()) {
     std::fprintf(stderr, "strainflow calibrate: %s\n", why.c_str());
     return cli::kExitFailed;
   }
