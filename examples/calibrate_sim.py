@@ -82,10 +82,11 @@ POSE_T = 0.2
 RATE = 10000
 
 
-def record(name, poses, ideal=False, hardware=None, seed=1, extra=None):
-    """A sim run holding each pose POSE_T s, recorded whole (.sfrec).
-    `hardware`: (gains, offsets, true_x), else this module's; `extra`: more
-    of the sim's parameters (a dict)."""
+def record(name, poses, ideal=False, hardware=None, seed=1, extra=None, read=True):
+    """A sim run holding each pose POSE_T s, recorded whole (.sfrec), and
+    read back (as read_csv does; read False: not). `hardware`: (gains,
+    offsets, true_x), else this module's; `extra`: more of the sim's
+    parameters (a dict)."""
     g_, o_, x_ = hardware or (gains, offsets, true_x)
     plist = ", ".join(f'"{a} {b} {c} {d} {e}"' for a, b, c, d, e in poses)
     hw = "" if ideal else f", gage_gain: {flow_map(g_)}, gage_offset: {flow_map(o_)}, noise: 1.0e-6, seed: {seed}"
@@ -97,9 +98,19 @@ def record(name, poses, ideal=False, hardware=None, seed=1, extra=None):
         f"pose_time: {POSE_T}, poses: [{plist}], station_x: {flow_map(x_)}{hw}}}\n"
         f"  rec: {{plugin: record, input: acquire, path: {w(name + '.sfrec')}}}\n")
     run([exe, "run", g, "--quiet", "--scans", str(int(len(poses) * POSE_T * RATE))])
+    if not read:
+        return None
     run([exe, "convert", w(name + ".sfrec"), w(name + ".csv")])
-    data = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
-    return data
+    return read_csv(w(name + ".csv"))
+
+
+def read_csv(path):
+    """A CSV with a header line, as a column per name (numpy's loadtxt,
+    several times faster than genfromtxt on these)."""
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+    cols = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2).T
+    return dict(zip(names, cols))
 
 
 def pose_means(data, k, cols):
@@ -144,7 +155,7 @@ def pipeline_errors(name, held, calibration=None, robot_file=None, recording=Non
         f"  csv: {{plugin: csv, input: {'transform' if paper else 'rbme'}, path: {w(name + '.csv')}, "
         f"extra: [true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
     p = run([exe, "run", g])
-    d = np.genfromtxt(w(name + ".csv"), delimiter=",", names=True)
+    d = read_csv(w(name + ".csv"))
     out = []
     for k in held:
         m = (means or pose_means)(d, k, ["x", "y", "z", "true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"])

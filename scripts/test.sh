@@ -7,7 +7,7 @@
 #                package, with its conformance test
 #   build-tsan/  ThreadSanitizer: the lock-free queue, the engine and the view's
 #                hand-off to its server (label tsan)
-#   build-asan/  AddressSanitizer + UBSan: every test
+#   build-asan/  AddressSanitizer + UBSan: every test but those labelled long
 #   build-fuzz/  clang's libFuzzer (with ASan + UBSan): each fuzz target from
 #                its committed corpus for STRAINFLOW_FUZZ_SECONDS (default 10)
 # STRAINFLOW_TEST_CONFIGS="release tsan" limits which run.
@@ -58,7 +58,7 @@ for c in $configs; do
       cmake --build build-asan -j2
       cmake --build build-asan -j2 --target strainflow_test_deps
       ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-        ctest --test-dir build-asan -j2 --timeout 900
+        ctest --test-dir build-asan -j2 --timeout 900 -LE long
       ;;
     fuzz)
       CC=clang CXX=clang++ configure build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTRAINFLOW_FUZZ=ON \

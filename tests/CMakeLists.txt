@@ -99,6 +99,13 @@ add_test(NAME calibrate_sim
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/calibrate_test.py $<TARGET_FILE:strainflow>
           ${PROJECT_SOURCE_DIR}/pipeline_configs/robots ${CMAKE_CURRENT_BINARY_DIR}/calibrate-work)
 set_tests_properties(calibrate_sim PROPERTIES LABELS "integration;calibrate" TIMEOUT 300)
+# A lab's campaign (shunt, zero, tracker) over five rigs, against the sim's truth.
+add_test(NAME calibrate_campaign
+  COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/calibrate_campaign_test.py
+          $<TARGET_FILE:strainflow> ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/calibrate-campaign-work)
+# (label long: the Release run only; calibrate_sim covers the same code under the sanitizers)
+set_tests_properties(calibrate_campaign PROPERTIES LABELS "integration;calibrate;long" TIMEOUT 600)
 
 # The Debian package (label package, Release builds): cpack, lintian, an
 # apt-get install into a clean debootstrapped root, the installed CLI and
