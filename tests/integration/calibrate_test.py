@@ -195,7 +195,55 @@ if "--out" not in c.stderr or "does not exist" not in c.stderr:
 c = calibrate(w("refs1.csv"), "gainz", w("never.yaml"), rec="one.sfrec", ok=(2,))
 if "did you mean 'gains'" not in c.stderr:
     fail("--fit gainz: " + c.stderr)
-print("hostile references and options refused, naming the line or option")
+# The campaign's options: a zero recording (the arm straight up, no
+# payload) and a shunt across every gage at the same pose.
+ZERO = [(1.5707963267948966, 0.0, 0.0, 0.0, 0.0)] * 5
+record("zero", ZERO, read=False)
+shifted = dict(rig.offsets, l2_s1_g1=rig.offsets["l2_s1_g1"] + 2e-5)  # a zero from another day
+record("zero_shifted", ZERO, hardware=(gains, shifted, true_x), read=False)
+record("shunt", ZERO, extra={"shunt_strain": -1.744e-3}, read=False)
+for args, want in [(["--zero", w("nothing.sfrec")], "nothing.sfrec"),
+                   (["--shunt", w("shunt.sfrec"), "--shunt-strain", "-1.744e-3"], "--shunt needs --zero"),
+                   (["--zero", w("zero.sfrec"), "--shunt", w("shunt.sfrec"), "--shunt-strain", "0"], "--shunt-strain"),
+                   (["--zero", w("zero.sfrec"), "--shunt", w("shunt.sfrec"), "--shunt-strain", "lots"], "--shunt-strain"),
+                   (["--zero", w("zero.sfrec"), "--shunt", w("zero.sfrec"), "--shunt-strain", "-1.744e-3"],
+                    "no channel's gain is that far off"),
+                   (["--zero", w("zero.sfrec"), "--out", w("zero.sfrec")], "--out"),
+                   (["--tolerance", "stations=-1"], "--tolerance stations"),
+                   (["--tolerance", "statoins=0.002"], "did you mean 'stations'"),
+                   (["--tolerance", "stations"], "GROUP=SIGMA"),
+                   (["--cross-validate", "1"], "--cross-validate"),
+                   (["--cross-validate", "13"], "more folds than the 12 poses")]:
+    c = calibrate(w("refs.csv"), "gains,offsets", w("never.yaml"), ok=(2,), extra=args)
+    if want not in c.stderr or os.path.exists(w("never.yaml")):
+        fail(f"calibrate {' '.join(args)}: expected a refusal saying '{want}': {c.stderr}")
+c = calibrate(w("refs1.csv"), "stations", w("never.yaml"), rec="one.sfrec", ok=(2,), extra=("--zero", w("zero.sfrec")))
+if "a zero recording gives the offsets" not in c.stderr:
+    fail("--zero with no offsets to fit: " + c.stderr)
+# A zero the poses contradict (one gage's offset 20 microstrain off what the
+# reference strains say): refused naming it, nothing written (exit 1).
+c = calibrate(w("refs.csv"), "gains,offsets", w("never.yaml"), ok=(1,), extra=("--zero", w("zero_shifted.sfrec")))
+if "l2_s1_g1 offset" not in c.stderr or "--zero" not in c.stderr or os.path.exists(w("never.yaml")):
+    fail("a zero recording the poses contradict: expected a refusal naming l2_s1_g1's offset: " + c.stderr)
+c = calibrate(w("refs.csv"), "gains,offsets", w("zero_cal.yaml"), extra=("--zero", w("zero.sfrec")))
+zt = open(w("zero_cal.yaml")).read()
+if f"zero: {{file: \"{w('zero.sfrec')}\", sha256: {hashlib.sha256(open(w('zero.sfrec'), 'rb').read()).hexdigest()}}}" \
+        not in zt:
+    fail("a calibration from a zero recording does not name it with its SHA-256:\n" + zt[:1200])
+# The zero pose is not free of strain: the arm's own weight compresses each
+# link, W / (E A) with W what hangs above the station (the estimators do not
+# see it, reference strains do). calibrate finds it; by hand here.
+g_, rho, E, EE = 9.81, 7850.0, 200e9, 2.0  # the robot file's material, the sim's end-effector mass
+area = 0.0508 ** 2 - (0.0508 - 2 * 0.003175) ** 2
+per_m = rho * area * g_
+for name, x, length, above in [("l2_s1", 0.10, 1.0, per_m * 0.9 + EE * g_), ("l2_s3", 0.70, 1.0, per_m * 0.9 + EE * g_),
+                               ("l3_s1", 0.09, 0.9, EE * g_), ("l3_rosettes", 0.45, 0.9, EE * g_)]:
+    m = re.search(rf"fitted: {name} axial strain at the zero pose ([-+.\deE]+) m/m \+- ([-+.\deE]+)", c.stdout)
+    want = -(per_m * (length - x) + above) / (E * area)
+    if not m or abs(float(m[1]) - want) > 3 * float(m[2]):
+        fail(f"{name}: the zero pose's axial strain {m[1] if m else None} +- {m[2] if m else None}, by hand {want:.4g}")
+print("hostile references and options refused, naming the line or option; a contradicting zero refused; "
+      "the zero pose's axial strain as W / (E A)")
 
 # --- 4. Damaged calibrations ---------------------------------------------------
 def refused(text, key):

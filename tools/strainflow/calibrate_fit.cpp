@@ -64,6 +64,8 @@ std::string param_label(const Param& q) {
       return q.name + " torsion lever arm";
     case Group::kEncoder:
       return q.name + " encoder offset";
+    case Group::kZeroAxial:
+      return q.name + " axial strain at the zero pose";
   }
   return q.name;
 }
@@ -102,8 +104,20 @@ void Problem::residuals(const Eigen::VectorXd& z, std::vector<double>& r) const 
   r.clear();
   const std::vector<double> v = values(z);
   for (int i : use) model->residuals((*poses)[i], model->predict((*poses)[i], all, v), r);
-  const Eigen::VectorXd zp = at_prior();
-  for (Eigen::Index k = 0; k < z.size(); ++k) r.push_back(z[k] - zp[k]);
+  const Eigen::VectorXd rp = prior_rows() * z - at_prior();
+  for (Eigen::Index k = 0; k < rp.size(); ++k) r.push_back(rp[k]);
+}
+
+Eigen::MatrixXd Problem::prior_rows() const {
+  const auto n = static_cast<Eigen::Index>(free.size());
+  Eigen::MatrixXd m = Eigen::MatrixXd::Identity(n, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Param& q = all[free[k]];
+    if (q.axial < 0) continue;
+    const auto a = std::find(free.begin(), free.end(), q.axial) - free.begin();
+    if (a < n) m(k, a) = q.axial_share * all[q.axial].scale / q.scale;
+  }
+  return m;
 }
 
 Eigen::VectorXd Problem::at_prior() const {
@@ -205,7 +219,7 @@ std::vector<Uninformed> uninformed(const Problem& p, const Eigen::MatrixXd& cov,
   for (Eigen::Index k = 0; k < n; ++k) {
     const Param& q = p.all[p.free[k]];
     const double se = std::sqrt(cov(k, k)) * q.scale;
-    if (se < 0.9 * q.sigma) continue;
+    if (se < 0.9 * q.sigma || q.group == Group::kZeroAxial) continue;  // (the estimators never see that one)
     // Its partners: the parameters whose effect on the residuals is most
     // nearly its own (or its opposite).
     std::vector<std::pair<double, Eigen::Index>> like;

@@ -28,6 +28,7 @@ struct Tolerances {
   double encoder = 0.01;      // a joint encoder's zero, rad (m for a prismatic joint: a tenth of it)
   double zero_floor = 1e-7;   // what a zero recording leaves unknown of an offset beyond its noise (drift), m/m
   double gage_factor = 0.01;  // what a shunt calibration leaves unknown of a gain: the gage factor's tolerance
+  double zero_axial = 5e-6;   // the axial strain of the arm's own weight at the zero pose, m/m
 };
 
 // The parameters of the chosen groups, at their nominal values, each with
@@ -45,8 +46,12 @@ struct Zero {
   std::vector<double> mean, se;  // all_strains(robot) order, m/m
 };
 Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet);  // (and a shunt recording)
-// The offsets' priors from it: its mean +- its standard error and the floor.
-void apply_zero(std::vector<Param>& params, const Zero& z, double floor);
+// The offsets' priors from it: its mean +- its standard error and the
+// floor, less the axial strain of the arm's weight at each station (new
+// kZeroAxial parameters, 0 +- axial: a set's four gages read it alike, a
+// rosette's elements 1, (1 - nu) / 2 and -nu times it; the estimators do
+// not see it, reference strains do).
+void apply_zero(std::vector<Param>& params, const Zero& z, double floor, double axial, const sf_robot& robot);
 // A shunt recording at the zero pose, a shunt across every gage standing
 // for `strain`: each channel's gain as the shunt sees it, (shunt - zero) /
 // strain; the gains' priors its reciprocal, +- its standard error and the
@@ -68,6 +73,10 @@ struct Problem {
   void residuals(const Eigen::VectorXd& z, std::vector<double>& r) const;
   size_t count() const;
   Eigen::VectorXd at_prior() const;  // z of every free parameter's prior
+  // The priors' residuals are prior_rows() z - at_prior(): the identity but
+  // for an offset from a zero recording, which takes its station's axial
+  // strain too.
+  Eigen::MatrixXd prior_rows() const;
 };
 
 struct FitResult {

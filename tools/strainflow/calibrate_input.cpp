@@ -301,7 +301,31 @@ Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet) {
   return out;
 }
 
-void apply_zero(std::vector<Param>& params, const Zero& z, double floor) {
+void apply_zero(std::vector<Param>& params, const Zero& z, double floor, double axial, const sf_robot& robot) {
+  // Each channel's station (a gage set, or the rosettes) and its share of
+  // the axial strain there.
+  std::vector<int> station;
+  std::vector<double> share;
+  for (int l = 0; l < channels::flexible_count(robot); ++l) {
+    const sf_link_geometry& g = channels::link_geometry(robot, l);
+    const sf_flexible_link* f = sf_robot_flexible(&robot, static_cast<uint32_t>(l));
+    const double nu = f->material.poisson;
+    const int first = static_cast<int>(params.size());
+    for (uint32_t j = 0; j <= g.n_sets; ++j) {
+      const std::string name = std::string(f->link) + (j < g.n_sets ? "_s" + std::to_string(j + 1) : "_rosettes");
+      params.push_back({name, Group::kZeroAxial, 0.0, axial, 0, "m/m", 0.0, axial, "--tolerance zero_axial"});
+    }
+    for (uint32_t j = 0; j < g.n_sets; ++j)
+      for (int k = 0; k < channels::kGagesPerSet; ++k) {
+        station.push_back(first + static_cast<int>(j));
+        share.push_back(1);
+      }
+    for (int r = 0; r < static_cast<int>(channels::kRosettes); ++r)
+      for (const double s : {1.0, (1 - nu) / 2, -nu}) {
+        station.push_back(first + static_cast<int>(g.n_sets));
+        share.push_back(s);
+      }
+  }
   for (Param& q : params)
     if (q.group == Group::kOffset) {
       const size_t c = static_cast<size_t>(q.index);
@@ -309,6 +333,8 @@ void apply_zero(std::vector<Param>& params, const Zero& z, double floor) {
       q.sigma = std::sqrt(z.se[c] * z.se[c] + floor * floor);
       q.scale = q.sigma;
       q.source = "--zero";
+      q.axial = station[c];
+      q.axial_share = share[c];
     }
 }
 

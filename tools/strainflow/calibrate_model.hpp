@@ -21,7 +21,10 @@
 
 namespace sf::calib {
 
-enum class Group { kGain, kOffset, kStation, kLeverArm, kEncoder };
+// kZeroAxial: not a correction but what a zero recording holds beside the
+// offsets, the axial strain of the arm's own weight at each station (the
+// offsets' priors are the zero's readings less it).
+enum class Group { kGain, kOffset, kStation, kLeverArm, kEncoder, kZeroAxial };
 inline const char* group_name(Group g) {
   switch (g) {
     case Group::kGain:
@@ -34,6 +37,8 @@ inline const char* group_name(Group g) {
       return "lever_arm";
     case Group::kEncoder:
       return "encoders";
+    case Group::kZeroAxial:
+      return "zero_axial";
   }
   return "?";
 }
@@ -53,6 +58,10 @@ struct Param {
   const char* unit;
   double prior, sigma;      // what was known before the poses
   const char* source = "";  // where the prior comes from ("the drawing's tolerance", "--zero", ...)
+  // An offset from a zero recording: its prior is the zero's reading less
+  // `axial_share` times the axial strain (params[axial], kZeroAxial) there.
+  int axial = -1;
+  double axial_share = 0;
 };
 
 // One held pose: the recording's mean readings over its range, and the
@@ -111,6 +120,8 @@ class Model {
           break;
         case Group::kEncoder:
           q[a.index] += v[k];
+          break;
+        case Group::kZeroAxial:
           break;
       }
     }

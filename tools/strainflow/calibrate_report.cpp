@@ -137,17 +137,15 @@ Spread predicted_spread(const Outcome& o, const Eigen::MatrixXd& cov) {
 }
 
 Eigen::MatrixXd covariance_with(const Problem& p, const Eigen::MatrixXd& j, const std::vector<double>& sigma) {
-  // j's last rows are the priors' (the identity, in z): the poses'
-  // information plus each prior's, (sigma / sigma')^2.
+  // j's last rows are the priors' (p.prior_rows()): the poses'
+  // information plus the priors', a row scaled by sigma / sigma' where its
+  // prior is replaced (those rows are the identity's).
   const Eigen::Index n = j.cols();
   const Eigen::MatrixXd data = j.topRows(j.rows() - n);
-  Eigen::MatrixXd info = data.transpose() * data;
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const Param& q = p.all[p.free[k]];
-    const double s = sigma[p.free[k]];
-    const double w = std::isnan(s) ? 1.0 : q.sigma / s;
-    info(k, k) += w * w;
-  }
+  Eigen::MatrixXd rows = p.prior_rows();
+  for (Eigen::Index k = 0; k < n; ++k)
+    if (const double s = sigma[p.free[k]]; !std::isnan(s)) rows.row(k) *= p.all[p.free[k]].sigma / s;
+  const Eigen::MatrixXd info = data.transpose() * data + rows.transpose() * rows;
   return info.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
 }
 
@@ -190,6 +188,7 @@ void print_report(const Args& a, const Problem& p, const Outcome& o, const Input
   for (int k : p.free) {
     const Param& q = p.all[k];
     if (q.group == Group::kGain || q.group == Group::kOffset) continue;
+    if (q.group == Group::kZeroAxial && o.se[k] >= 0.9 * q.sigma) continue;  // what no pose saw
     std::printf("fitted: %-28s %.6g %s +- %.2g (prior %.6g +- %.2g, %s)\n", param_label(q).c_str(), o.fitted[k], q.unit,
                 o.se[k], q.prior, q.sigma, q.source);
   }

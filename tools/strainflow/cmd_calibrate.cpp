@@ -130,7 +130,8 @@ bool parse_tolerance(const std::string& text, Args& a, std::string& err) {
                            {"lever_arm", &a.tol.lever_arm, 1, " m"},
                            {"encoders", &a.tol.encoder, 1, " rad"},
                            {"zero", &a.tol.zero_floor, 1e-3, " m/m"},
-                           {"gage_factor", &a.tol.gage_factor, 0.5, ""}};
+                           {"gage_factor", &a.tol.gage_factor, 0.5, ""},
+                           {"zero_axial", &a.tol.zero_axial, 1e-3, " m/m"}};
   std::vector<std::string> names;
   for (const auto& e : entries) names.emplace_back(e.name);
   for (const auto& item : split_keep_empty(text, ',')) {
@@ -140,7 +141,7 @@ bool parse_tolerance(const std::string& text, Args& a, std::string& err) {
     if (eq == std::string::npos || it == names.end())
       return err =
                  "--tolerance: expected GROUP=SIGMA with GROUP one of gains, offsets, stations, lever_arm, "
-                 "encoders, zero, gage_factor; found '" +
+                 "encoders, zero, gage_factor, zero_axial; found '" +
                  item + "'" + (eq == std::string::npos ? "" : did_you_mean(g, names)),
              false;
     const Entry& e = entries[it - names.begin()];
@@ -247,7 +248,7 @@ Inputs load_inputs(const Args& a) {
     if (!a.fit.count(Group::kOffset))
       refuse("--zero " + a.zero + ": a zero recording gives the offsets; --fit " + a.fit_text + " has none");
     const calib::Zero zero = calib::read_zero(a.zero, in.robot, a.quiet);
-    calib::apply_zero(in.params, zero, a.tol.zero_floor);
+    calib::apply_zero(in.params, zero, a.tol.zero_floor, a.tol.zero_axial, in.robot);
     in.zero_sha = sha256_file(a.zero);
     if (!a.shunt.empty()) {
       if (!a.fit.count(Group::kGain))
@@ -373,16 +374,19 @@ double predicted_error(const Problem& p, const Outcome& o) {
 // allow, a station off the drawing by more than its tolerance can be). An
 // empty answer: none.
 std::string prior_conflict(const Problem& p, const Outcome& o) {
-  for (int k : p.free) {
+  const Eigen::VectorXd pulls = p.prior_rows() * o.fit.z - p.at_prior();  // each prior's residual
+  for (size_t f = 0; f < p.free.size(); ++f) {
+    const int k = p.free[f];
     const Param& q = p.all[k];
-    const double pull = (o.fitted[k] - q.prior) / q.sigma;
+    const double pull = pulls[static_cast<Eigen::Index>(f)];
     if (std::abs(pull) <= 5) continue;
     char b[480];
     std::snprintf(b, sizeof b,
                   "the poses pull %s to %.6g %s, %.1f standard deviations from its prior %.6g +- %.3g (%s): the "
                   "references and that prior disagree; check both (a pose's range, a unit, the zero pose), or widen "
                   "it with --tolerance",
-                  calib::param_label(q).c_str(), o.fitted[k], q.unit, pull, q.prior, q.sigma, q.source);
+                  calib::param_label(q).c_str(), o.fitted[k], q.unit, pull, o.fitted[k] - pull * q.sigma, q.sigma,
+                  q.source);
     return b;
   }
   return "";
