@@ -28,7 +28,6 @@ namespace fs = std::filesystem;
 namespace sf::calib {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kDraws = 2000;
 
 std::string now_utc() {
@@ -171,17 +170,19 @@ void print_report(const Args& a, const Problem& p, const Outcome& o, const Input
       "predicted against the truth at these poses (those deflected a quarter of the most or more): worst %.3f%% of "
       "the deflection (median of %d draws of the fit's error; 90%% of draws below %.3f%%)\n",
       100 * o.spread.median, kDraws, 100 * o.spread.p90);
-  if (o.with_zero.median > 0)
+  // A step the campaign lacks, where it would narrow the prediction.
+  auto adds = [&](const Spread& s) { return s.median > 0 && s.median < 0.9 * o.spread.median; };
+  if (adds(o.with_zero))
     std::printf(
         "a zero recording (--zero: offsets to +-%.2g m/m) would predict %.3f%% (90%%: %.3f%%): hold the arm where "
         "its links carry no bending (straight up, no payload) and record it\n",
         a.tol.zero_floor, 100 * o.with_zero.median, 100 * o.with_zero.p90);
-  if (o.with_shunt.median > 0)
+  if (adds(o.with_shunt))
     std::printf(
         "a shunt calibration (--shunt: gains to the gage factor's +-%.2g) would predict %.3f%% (90%%: %.3f%%)%s\n",
         a.tol.gage_factor, 100 * o.with_shunt.median, 100 * o.with_shunt.p90,
         a.zero.empty() ? " (it steps from the zero recording, so it needs one)" : "");
-  if (o.with_both.median > 0)
+  if (adds(o.with_both))
     std::printf("both would predict %.3f%% (90%%: %.3f%%)\n", 100 * o.with_both.median, 100 * o.with_both.p90);
   print_open_all(a, p, o, in);
   if (a.quiet) return;

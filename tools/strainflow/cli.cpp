@@ -97,15 +97,20 @@ const std::vector<Command>& commands() {
       {"calibrate",
        "strainflow calibrate --robot ROBOT --recording REC --references CSV [--fit GROUPS] [--chain "
        "exact|superposition]\n"
-       "                           [--out CAL.yaml] [--report-json F] [--plot F.png] [--quiet]",
+       "                           [--zero REC [--shunt REC --shunt-strain E]] [--tolerance GROUP=SIGMA,...]\n"
+       "                           [--cross-validate K] [--out CAL.yaml] [--report-json F] [--plot F.png] [--quiet]",
        "Fits corrections to the robot file and the board's nominal data from reference measurements of held poses:\n"
        "GROUPS, comma-separated, of gains, offsets (per strain channel), stations (gage sets along the links),\n"
-       "lever_arm (torsion), encoders (joint offsets); default gains,offsets. Parameters the poses do not\n"
-       "determine are named, held at nominal, with what would determine them. Prints before/after and\n"
-       "leave-one-pose-out EECP errors per pose; writes CAL.yaml (default calibration.yaml) with its\n"
-       "provenance, for a graph's top-level `calibration:`. docs/calibration.md.",
-       {"--robot", "--recording", "--references", "--fit", "--chain", "--out", "--report-json", "--plot", "--quiet",
-        "--help"},
+       "lever_arm (torsion), encoders (joint offsets); default gains,offsets. Every parameter enters with its\n"
+       "prior: a zero recording's offsets (--zero: the arm straight up, no payload), a shunt's gains (--shunt:\n"
+       "the same pose, a shunt standing for strain E across every gage), else the tolerances (--tolerance:\n"
+       "gains, offsets, stations, lever_arm, encoders, zero, gage_factor, zero_axial). Names what the poses\n"
+       "leave near its prior, with what would determine it. Prints before/after and held-out EECP errors per\n"
+       "pose (leave-one-pose-out, or K folds), the predicted worst error with its spread, and what a missing\n"
+       "step would add; writes CAL.yaml (default calibration.yaml) with its provenance, for a graph's top-level\n"
+       "`calibration:`. docs/calibration.md.",
+       {"--robot", "--recording", "--references", "--zero", "--shunt", "--shunt-strain", "--tolerance", "--fit",
+        "--chain", "--cross-validate", "--out", "--report-json", "--plot", "--quiet", "--help"},
        sf::cmd_calibrate},
       {"udp-send",
        "strainflow udp-send [--host H] [--port P] [--board ID] [--channels C] [--scans-per-packet K]\n"
