@@ -301,16 +301,33 @@ aoffset = {c: prng.uniform(-5e-6, 5e-6) for c in astrains}
 enc = {"shoulder": 0.004, "elbow": -0.006}
 col = {c: k for k, c in enumerate(head)}
 rows_ideal = [[float(v) for v in l.split(",")] for l in lines[1:]]
-with open(w("any_hw.csv"), "w") as f:
-    f.write(lines[0] + "\n")
-    for r in rows_ideal:
-        h = list(r)
-        for c in astrains:
-            h[col[c]] = again[c] * r[col[c]] + aoffset[c]
-        for j, e in enc.items():
-            h[col[j]] = r[col[j]] + e
-        f.write(",".join([str(int(h[0]))] + [repr(v) for v in h[1:]]) + "\n")
+
+
+def with_hardware(rows, path):
+    """Ideal scans as this board reads them."""
+    with open(path, "w") as f:
+        f.write(lines[0] + "\n")
+        for r in rows:
+            h = list(r)
+            for c in astrains:
+                h[col[c]] = again[c] * r[col[c]] + aoffset[c]
+            for j, e in enc.items():
+                h[col[j]] = r[col[j]] + e
+            f.write(",".join([str(int(h[0]))] + [repr(v) for v in h[1:]]) + "\n")
+
+
+with_hardware(rows_ideal, w("any_hw.csv"))
 arr = np.array(rows_ideal)
+# Its zero: no such arm stands straight up out of gravity (it swings in
+# the horizontal plane), so its links are supported, unloaded: the sim
+# with no gravity and no payload.
+g = w("any_zero_sim.yaml")
+open(g, "w").write(f"robot: {planar}\nnodes:\n"
+                   f"  acquire: {{plugin: sim_arm, rate_hz: {ARATE}, gravity: [0, 0, 0], noise: 1.0e-7, seed: 9}}\n"
+                   f"  csv: {{plugin: csv, input: acquire, format: scan, path: {w('any_zero_ideal.csv')}}}\n")
+run([exe, "run", g, "--quiet", "--scans", "2000"])
+with_hardware([[float(v) for v in l.split(",")] for l in open(w("any_zero_ideal.csv")).read().splitlines()[1:]],
+              w("any_zero.csv"))
 
 
 def amean(k, c):
@@ -328,7 +345,7 @@ with open(w("any_refs.csv"), "w") as f:
         cells += [repr(amean(k, c) + ar.gauss(0, 1e-7)) for c in astrains] + ["1e-07"]
         f.write(",".join(cells) + "\n")
 c = run([exe, "calibrate", "--robot", planar, "--recording", w("any_hw.csv"), "--references", w("any_refs.csv"),
-         "--fit", "gains,offsets,encoders", "--out", w("any_cal.yaml")])
+         "--zero", w("any_zero.csv"), "--fit", "gains,offsets,encoders", "--out", w("any_cal.yaml")])
 text = open(w("any_cal.yaml")).read()
 near = re.search(r"^  \d+ gains \([^)]*\): (.*)$", c.stdout, re.M)
 held_gains = set(near[1].split(", ")) if near else set()
@@ -345,6 +362,14 @@ for j, e in enc.items():
         fail(f"any arm: encoder {j} read {e} rad off; fitted {m[1] if m else None} +- {m[2] if m else None}\n{text}")
 
 
+# The zero gave every offset: each within 3 standard errors of the board's.
+for ch in astrains:
+    m = re.search(rf"^  {ch}: \{{gain: [-+.\deE]+, gain_se: [-+.\deE]+, offset: ([-+.\deE]+), offset_se: ([-+.\deE]+)",
+                  text, re.M)
+    if not m or not abs(float(m[1]) - aoffset[ch]) < 3 * float(m[2]) or not float(m[2]) < 2e-7:
+        fail(f"any arm, --zero: {ch} offset {m[1] if m else None} +- {m[2] if m else None}, the board's {aoffset[ch]}")
+
+
 def any_means(data, k, cols):
     t = data["t"]
     sel = (t >= k * APOSE_T + 0.01) & (t <= (k + 1) * APOSE_T - 0.01)
@@ -358,5 +383,5 @@ def any_errors(name, calibration=None):
 abefore, aafter = any_errors("any_uncal"), any_errors("any_cal", w("any_cal.yaml"))
 if min(abefore) < 0.01 or max(aafter) > 0.003:
     fail(f"any arm: held-out errors uncalibrated {abefore}, calibrated {aafter} (of the deflection)")
-print(f"any arm: {len(signal)} gages with signal, worst gain {worst:.3%} off; encoders found; held-out EECP error "
+print(f"any arm: {len(signal)} gages with signal, worst gain {worst:.3%} off; offsets from its zero; encoders found; held-out EECP error "
       f"uncalibrated {min(abefore):.2%}..{max(abefore):.2%}, calibrated {max(aafter):.3%} worst")
