@@ -22,6 +22,7 @@
 #include <ctime>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim_beam.hpp"
@@ -231,20 +232,16 @@ class Sim : public sf::Node {
         if (outputs_[c] == e.name && c >= static_cast<size_t>(sf::channels::kScanFirstStrain)) return c;
       throw sf::ParamError(key, "'" + e.name + "' is not a strain channel of the robot (l2_s1_g1 ... l3_rn_e90)");
     };
-    for (const auto& e : p.map("gage_gain")) {
-      const std::string key = "gage_gain." + e.name;
-      const double g = number(e, key);
-      if (!(g > 0.5 && g < 2))
-        throw sf::ParamError(key, "a gage's gain is between 0.5 and 2, not " + std::to_string(g));
-      gains_[channel(e, key)] = g;
-    }
-    for (const auto& e : p.map("gage_factor_error")) {
-      const std::string key = "gage_factor_error." + e.name;
-      const double g = number(e, key);
-      if (!(g > 0.5 && g < 2))
-        throw sf::ParamError(key, "a gage factor's error is a factor between 0.5 and 2, not " + std::to_string(g));
-      gf_error_[channel(e, key)] = g;
-    }
+    // gage_gain, gage_factor_error: factors between 0.5 and 2.
+    for (auto [name, into] : {std::pair{"gage_gain", &gains_}, std::pair{"gage_factor_error", &gf_error_}})
+      for (const auto& e : p.map(name)) {
+        const std::string key = std::string(name) + "." + e.name;
+        const double g = number(e, key);
+        if (!(g > 0.5 && g < 2))
+          throw sf::ParamError(
+              key, std::string("a gage's ") + name + " is a factor between 0.5 and 2, not " + std::to_string(g));
+        (*into)[channel(e, key)] = g;
+      }
     for (const auto& e : p.map("gage_offset")) {
       const std::string key = "gage_offset." + e.name;
       extra_offset_[channel(e, key)] = number(e, key);

@@ -13,7 +13,7 @@ fitted range. The truth is the sim's closed-form EECP.
 1. shunt + zero + tracker: every rig's held-out worst below 0.3% of the
    deflection (uncalibrated: several %);
 2. the tracker alone: every rig's below 0.5%, and calibrate says what a
-   zero recording and a shunt calibration would add, each predicting less;
+   zero recording, and a shunt with it, would add, each predicting less;
 3. calibrate's own prediction (the worst error's median and 90% bound
    over draws of the fit's error) is honest: the truth is under 1.5 times
    its 90% bound on every rig, and more steps predict less.
@@ -75,11 +75,13 @@ for seed, row in table:
             fail(f"seed {seed}, {steps}: held-out worst {worst:.3%} against a predicted 90% bound of {p90:.3%}")
     if not full[1] < alone[1]:
         fail(f"seed {seed}: the full campaign predicts {full[1]:.3%}, the tracker alone {alone[1]:.3%}")
-    # What the steps not taken would add: said, and each less than without.
+    # What the steps not taken would add: said where it narrows the
+    # prediction by a tenth or more (the zero, and both; the shunt alone,
+    # with the offsets still open, narrows it by about that), and less.
     out = alone[3].stdout
-    for what in ("a zero recording (--zero", "a shunt calibration (--shunt", "both"):
+    for what, must in (("a zero recording (--zero", True), ("a shunt calibration (--shunt", False), ("both", True)):
         m = re.search(re.escape(what) + r"[^\n]*? predict ([\d.]+)%", out)
-        if not m or not float(m[1]) / 100 < alone[1]:
+        if (must and not m) or (m and not float(m[1]) / 100 < 0.9 * alone[1]):
             fail(f"seed {seed}, tracker alone: expected '{what} ... would predict' below {alone[1]:.3%}:\n{out}")
     if "(--zero" in full[3].stdout or "(--shunt" in full[3].stdout:
         fail(f"seed {seed}: with both steps taken, calibrate still offers them:\n{full[3].stdout}")
