@@ -303,14 +303,15 @@ col = {c: k for k, c in enumerate(head)}
 rows_ideal = [[float(v) for v in l.split(",")] for l in lines[1:]]
 
 
-def with_hardware(rows, path):
-    """Ideal scans as this board reads them."""
+def with_hardware(rows, path, shunt=0.0):
+    """Ideal scans as this board reads them (with a shunt standing for
+    `shunt` across every gage)."""
     with open(path, "w") as f:
         f.write(lines[0] + "\n")
         for r in rows:
             h = list(r)
             for c in astrains:
-                h[col[c]] = again[c] * r[col[c]] + aoffset[c]
+                h[col[c]] = again[c] * (r[col[c]] + shunt) + aoffset[c]
             for j, e in enc.items():
                 h[col[j]] = r[col[j]] + e
             f.write(",".join([str(int(h[0]))] + [repr(v) for v in h[1:]]) + "\n")
@@ -320,14 +321,16 @@ with_hardware(rows_ideal, w("any_hw.csv"))
 arr = np.array(rows_ideal)
 # Its zero: no such arm stands straight up out of gravity (it swings in
 # the horizontal plane), so its links are supported, unloaded: the sim
-# with no gravity and no payload.
+# with no gravity and no payload; then the same with a shunt across every
+# gage, which the board reads through its gains.
 g = w("any_zero_sim.yaml")
 open(g, "w").write(f"robot: {planar}\nnodes:\n"
                    f"  acquire: {{plugin: sim_arm, rate_hz: {ARATE}, gravity: [0, 0, 0], noise: 1.0e-7, seed: 9}}\n"
                    f"  csv: {{plugin: csv, input: acquire, format: scan, path: {w('any_zero_ideal.csv')}}}\n")
 run([exe, "run", g, "--quiet", "--scans", "2000"])
-with_hardware([[float(v) for v in l.split(",")] for l in open(w("any_zero_ideal.csv")).read().splitlines()[1:]],
-              w("any_zero.csv"))
+zero_rows = [[float(v) for v in l.split(",")] for l in open(w("any_zero_ideal.csv")).read().splitlines()[1:]]
+with_hardware(zero_rows, w("any_zero.csv"))
+with_hardware(zero_rows, w("any_shunt.csv"), shunt=-1.744e-3)
 
 
 def amean(k, c):
@@ -345,7 +348,8 @@ with open(w("any_refs.csv"), "w") as f:
         cells += [repr(amean(k, c) + ar.gauss(0, 1e-7)) for c in astrains] + ["1e-07"]
         f.write(",".join(cells) + "\n")
 c = run([exe, "calibrate", "--robot", planar, "--recording", w("any_hw.csv"), "--references", w("any_refs.csv"),
-         "--zero", w("any_zero.csv"), "--fit", "gains,offsets,encoders", "--out", w("any_cal.yaml")])
+         "--zero", w("any_zero.csv"), "--shunt", w("any_shunt.csv"), "--shunt-strain", "-1.744e-3",
+         "--fit", "gains,offsets,encoders", "--out", w("any_cal.yaml")])
 text = open(w("any_cal.yaml")).read()
 near = re.search(r"^  \d+ gains \([^)]*\): (.*)$", c.stdout, re.M)
 held_gains = set(near[1].split(", ")) if near else set()
@@ -362,6 +366,8 @@ for j, e in enc.items():
         fail(f"any arm: encoder {j} read {e} rad off; fitted {m[1] if m else None} +- {m[2] if m else None}\n{text}")
 
 
+if "  shunt: {file: " not in text:
+    fail("any arm: the calibration does not name its shunt recording")
 # The zero gave every offset: each within 3 standard errors of the board's.
 for ch in astrains:
     m = re.search(rf"^  {ch}: \{{gain: [-+.\deE]+, gain_se: [-+.\deE]+, offset: ([-+.\deE]+), offset_se: ([-+.\deE]+)",
@@ -383,5 +389,5 @@ def any_errors(name, calibration=None):
 abefore, aafter = any_errors("any_uncal"), any_errors("any_cal", w("any_cal.yaml"))
 if min(abefore) < 0.01 or max(aafter) > 0.003:
     fail(f"any arm: held-out errors uncalibrated {abefore}, calibrated {aafter} (of the deflection)")
-print(f"any arm: {len(signal)} gages with signal, worst gain {worst:.3%} off; offsets from its zero; encoders found; held-out EECP error "
+print(f"any arm: {len(signal)} gages with signal, worst gain {worst:.3%} off; offsets from its zero, gains from its shunt; encoders found; held-out EECP error "
       f"uncalibrated {min(abefore):.2%}..{max(abefore):.2%}, calibrated {max(aafter):.3%} worst")
