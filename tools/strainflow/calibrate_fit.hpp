@@ -45,7 +45,8 @@ struct Zero {
   size_t scans = 0;
   std::vector<double> mean, se;  // all_strains(robot) order, m/m
 };
-Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet);  // (and a shunt recording)
+// `what`: "zero" or "shunt" (read alike), for its messages.
+Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet, const char* what);
 // The offsets' priors from it: its mean +- its standard error and the
 // floor, less the axial strain of the arm's weight at each station (new
 // kZeroAxial parameters, 0 +- axial: a set's four gages read it alike, a

@@ -276,27 +276,27 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
 
 }  // namespace
 
-Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet) {
+Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet, const char* what) {
   std::vector<RefRow> rows(1);
-  rows[0].pose.name = "the zero recording";
+  rows[0].pose.name = std::string("the ") + what + " recording";
   rows[0].by_seq = true;
   rows[0].from = 0;
   rows[0].to = INFINITY;
   read_poses(path, path, robot, rows, true);
   const Pose& z = rows[0].pose;
   if (z.scans < 10)
-    refuse(path + ": " + std::to_string(z.scans) + " scans; a zero or shunt recording needs at least 10");
+    refuse(path + ": " + std::to_string(z.scans) + " scans; a " + what + " recording needs at least 10");
   Zero out{path, z.scans, z.strain, {}};
   const std::vector<std::string> strains = channels::all_strains(robot);
   for (size_t c = 0; c < z.strain.size(); ++c) {
     if (std::abs(z.strain[c]) > 0.01)
-      refuse(path + ": channel " + strains[c] + " reads " + std::to_string(z.strain[c]) +
-             " m/m at the zero pose: no bridge is that far out of balance (is it a strain channel, in m/m?)");
+      refuse(path + ": channel " + strains[c] + " reads " + std::to_string(z.strain[c]) + " m/m at the " + what +
+             " pose: no bridge is that far out of balance (is it a strain channel, in m/m?)");
     out.se.push_back(z.strain_sd[c] / std::sqrt(static_cast<double>(z.scans)));
   }
   if (!quiet)
-    std::fprintf(stderr, "strainflow calibrate: zero %s: %zu scans, offsets %.3g..%.3g m/m\n", path.c_str(), z.scans,
-                 *std::min_element(z.strain.begin(), z.strain.end()),
+    std::fprintf(stderr, "strainflow calibrate: %s %s: %zu scans, readings %.3g..%.3g m/m\n", what, path.c_str(),
+                 z.scans, *std::min_element(z.strain.begin(), z.strain.end()),
                  *std::max_element(z.strain.begin(), z.strain.end()));
   return out;
 }

@@ -18,6 +18,24 @@
 
 namespace sf::cli {
 
+// calibrate's usage and help (long: kept out of the table).
+constexpr const char* kCalibrateUsage =
+    "strainflow calibrate --robot ROBOT --recording REC --references CSV [--fit GROUPS] [--chain "
+    "exact|superposition]\n"
+    "                           [--zero REC [--shunt REC --shunt-strain E]] [--tolerance GROUP=SIGMA,...]\n"
+    "                           [--cross-validate K] [--out CAL.yaml] [--report-json F] [--plot F.png] [--quiet]";
+constexpr const char* kCalibrateHelp =
+    "Fits corrections to the robot file and the board's nominal data from reference measurements of held poses:\n"
+    "GROUPS, comma-separated, of gains, offsets (per strain channel), stations (gage sets along the links),\n"
+    "lever_arm (torsion), encoders (joint offsets); default gains,offsets. Every parameter enters with its\n"
+    "prior: a zero recording's offsets (--zero: the arm straight up, no payload), a shunt's gains (--shunt:\n"
+    "the same pose, a shunt standing for strain E across every gage), else the tolerances (--tolerance:\n"
+    "gains, offsets, stations, lever_arm, encoders, zero, gage_factor, zero_axial). Names what the poses\n"
+    "leave near its prior, with what would determine it. Prints before/after and held-out EECP errors per\n"
+    "pose (leave-one-pose-out, or K folds), the predicted worst error with its spread, and what a missing\n"
+    "step would add; writes CAL.yaml (default calibration.yaml) with its provenance, for a graph's top-level\n"
+    "`calibration:`. docs/calibration.md.";
+
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       {"run",
@@ -95,20 +113,8 @@ const std::vector<Command>& commands() {
        {"--salvage", "--compression", "--robot", "--state-rate", "--scans-only", "--help"},
        sf::cmd_convert},
       {"calibrate",
-       "strainflow calibrate --robot ROBOT --recording REC --references CSV [--fit GROUPS] [--chain "
-       "exact|superposition]\n"
-       "                           [--zero REC [--shunt REC --shunt-strain E]] [--tolerance GROUP=SIGMA,...]\n"
-       "                           [--cross-validate K] [--out CAL.yaml] [--report-json F] [--plot F.png] [--quiet]",
-       "Fits corrections to the robot file and the board's nominal data from reference measurements of held poses:\n"
-       "GROUPS, comma-separated, of gains, offsets (per strain channel), stations (gage sets along the links),\n"
-       "lever_arm (torsion), encoders (joint offsets); default gains,offsets. Every parameter enters with its\n"
-       "prior: a zero recording's offsets (--zero: the arm straight up, no payload), a shunt's gains (--shunt:\n"
-       "the same pose, a shunt standing for strain E across every gage), else the tolerances (--tolerance:\n"
-       "gains, offsets, stations, lever_arm, encoders, zero, gage_factor, zero_axial). Names what the poses\n"
-       "leave near its prior, with what would determine it. Prints before/after and held-out EECP errors per\n"
-       "pose (leave-one-pose-out, or K folds), the predicted worst error with its spread, and what a missing\n"
-       "step would add; writes CAL.yaml (default calibration.yaml) with its provenance, for a graph's top-level\n"
-       "`calibration:`. docs/calibration.md.",
+       kCalibrateUsage,
+       kCalibrateHelp,
        {"--robot", "--recording", "--references", "--zero", "--shunt", "--shunt-strain", "--tolerance", "--fit",
         "--chain", "--cross-validate", "--out", "--report-json", "--plot", "--quiet", "--help"},
        sf::cmd_calibrate},

@@ -247,13 +247,13 @@ Inputs load_inputs(const Args& a) {
   if (!a.zero.empty()) {
     if (!a.fit.count(Group::kOffset))
       refuse("--zero " + a.zero + ": a zero recording gives the offsets; --fit " + a.fit_text + " has none");
-    const calib::Zero zero = calib::read_zero(a.zero, in.robot, a.quiet);
+    const calib::Zero zero = calib::read_zero(a.zero, in.robot, a.quiet, "zero");
     calib::apply_zero(in.params, zero, a.tol.zero_floor, a.tol.zero_axial, in.robot);
     in.zero_sha = sha256_file(a.zero);
     if (!a.shunt.empty()) {
       if (!a.fit.count(Group::kGain))
         refuse("--shunt " + a.shunt + ": a shunt calibration gives the gains; --fit " + a.fit_text + " has none");
-      calib::apply_shunt(in.params, zero, calib::read_zero(a.shunt, in.robot, a.quiet), a.shunt_strain,
+      calib::apply_shunt(in.params, zero, calib::read_zero(a.shunt, in.robot, a.quiet, "shunt"), a.shunt_strain,
                          a.tol.gage_factor, channels::all_strains(in.robot));
       in.shunt_sha = sha256_file(a.shunt);
     }
