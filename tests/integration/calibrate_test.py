@@ -53,10 +53,6 @@ def fail(msg):
     sys.exit(1)
 
 
-def pipeline_errors(name, poses, held, calibration=None, robot_file=None, recording=None, means=None):
-    return rig.pipeline_errors(name, held, calibration, robot_file, recording, means)
-
-
 def calibrate(refs, fit, out, rec="hw.sfrec", ok=(0,), extra=()):
     return run([exe, "calibrate", "--robot", robot, "--recording", w(rec), "--references", refs, "--fit", fit,
                 "--out", out, *extra], ok=ok)
@@ -118,8 +114,8 @@ print(f"fit: worst gain {worst:.3%} off the sim's; stations near their priors {h
       f"{td * 1e3:.3f} mm (h - t 47.625)")
 
 # The pipeline, with and without it, on the held-out poses.
-before, _ = pipeline_errors("uncal", poses, held_poses)
-after, p = pipeline_errors("cal", poses, held_poses, calibration=w("cal.yaml"))
+before, _ = rig.pipeline_errors("uncal", held_poses)
+after, p = rig.pipeline_errors("cal", held_poses, calibration=w("cal.yaml"))
 print("held-out errors before", before, "after", after)
 if min(before) < 0.01:
     fail(f"uncalibrated held-out errors {before}: the sim's hardware errors should cost several %")
@@ -140,7 +136,7 @@ print(f"held-out EECP error: uncalibrated {max(before):.2%} worst ({min(before):
 references(w("refs_fine.csv"), hw, ideal, poses, fitted_poses, sigma_m=1e-6)
 cf = calibrate(w("refs_fine.csv"), "gains,offsets,stations,lever_arm", w("fine.yaml"))
 held_fine = re.findall(r"^  (l[23]_s\d) station: the poses narrow its", cf.stdout, re.M)
-fine, _ = pipeline_errors("fine", poses, held_poses, calibration=w("fine.yaml"))
+fine, _ = rig.pipeline_errors("fine", held_poses, calibration=w("fine.yaml"))
 if not (len(held_fine) < len(held_names) and max(fine) < 0.7 * max(after)):
     fail(f"1 um references: stations near priors {held_fine} (0.05 mm: {held_names}), held-out {fine} "
          f"(0.05 mm: {after})")
@@ -184,7 +180,10 @@ for name, text, want in [
         ("text in a number", refs[0] + "\n" + re.sub(r",([-\d.e]+),", ",abc,", refs[1], count=1) + "\n", "is not a finite number"),
         ("no scans in range", refs[0] + "\n" + re.sub(r"^p0,[^,]+,[^,]+,", "p0,900,901,", refs[1]) + "\n", "no scans of"),
         ("no uncertainty", refs[0] + "\n" + refs[1].rsplit(",", 1)[0] + ",\n", "stated uncertainty"),
-        ("pose twice", refs[0] + "\n" + refs[1] + "\n" + refs[1] + "\n", "named twice")]:
+        ("pose twice", refs[0] + "\n" + refs[1] + "\n" + refs[1] + "\n", "named twice"),
+        ("negative payload", refs[0] + ",payload\n" + refs[1] + ",-5\n", "-5 is outside 0..1e5 kg"),
+        ("payload in grams", refs[0] + ",payload\n" + refs[1] + ",35000000\n", "is outside 0..1e5 kg"),
+        ("payload not a number", refs[0] + ",payload\n" + refs[1] + ",35kg\n", "'35kg' is not a finite number")]:
     open(w("hostile.csv"), "w").write(text)
     c = calibrate(w("hostile.csv"), "stations", w("never.yaml"), rec="one.sfrec", ok=(2,))
     if want not in c.stderr or "hostile.csv" not in c.stderr or os.path.exists(w("never.yaml")):
@@ -383,7 +382,7 @@ def any_means(data, k, cols):
 
 
 def any_errors(name, calibration=None):
-    return pipeline_errors(name, None, range(12, NPOSES), calibration, planar, w("any_hw.csv"), any_means)[0]
+    return rig.pipeline_errors(name, range(12, NPOSES), calibration, planar, w("any_hw.csv"), any_means)[0]
 
 
 abefore, aafter = any_errors("any_uncal"), any_errors("any_cal", w("any_cal.yaml"))

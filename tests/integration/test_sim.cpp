@@ -12,6 +12,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include "test_support.hpp"
 
@@ -189,6 +190,34 @@ TEST_F(SimBoard, VoltsThroughLeadWiresBackToStrain) {
   for (size_t r = 0; r < e.rows.size(); ++r)
     for (const char* l : {"l2_v", "l3_v"})
       EXPECT_NEAR(e.at(r, l), e.at(r, std::string("true_") + l), 1e-9 * std::abs(e.at(r, std::string("true_") + l)));
+}
+
+// The board's hardware errors are inputs like any other: each bad one is
+// refused before a run (exit 2), naming its key.
+TEST_F(SimBoard, HardwareErrorsOutOfRangeAreRefusedNamingTheKey) {
+  struct Case {
+    const char *param, *key, *why;
+  };
+  const Case cases[] = {
+      {"gage_gain: {l2_s1_g1: 3}", "acquire.gage_gain.l2_s1_g1", "gage_gain is a factor between 0.5 and 2"},
+      {"gage_factor_error: {l3_rn_e90: 0.4}", "acquire.gage_factor_error.l3_rn_e90",
+       "gage_factor_error is a factor between 0.5 and 2"},
+      {"gage_factor_error: {l2_s1_g1: 1.01x}", "acquire.gage_factor_error.l2_s1_g1",
+       "expected a number, found '1.01x'"},
+      {"gage_gain: {shoulder: 1.01}", "acquire.gage_gain.shoulder", "'shoulder' is not a strain channel"},
+      {"gage_offset: {l2_s9_g1: 1e-6}", "acquire.gage_offset.l2_s9_g1", "'l2_s9_g1' is not a strain channel"},
+      {"shunt_strain: 0.5", "acquire.shunt_strain", "[-0.01, 0.01]"},
+      {"shunt_strain: lots", "acquire.shunt_strain", "lots"},
+  };
+  for (const auto& [param, key, why] : cases) {
+    const std::string g = (dir_ / "bad.yaml").string(), log = (dir_ / "bad.log").string();
+    std::ofstream(g) << "robot: " << sf::test::kRobot << "\nnodes:\n  acquire: {plugin: sim, " << param
+                     << "}\n  sink: {plugin: null, input: acquire}\n";
+    EXPECT_EQ(sf::test::wait_exit(sf::test::spawn(STRAINFLOW_CLI, {"validate", g}, log)), 2) << param;
+    const std::string text = sf::test::read_file(log);
+    EXPECT_NE(text.find(key), std::string::npos) << param << ": " << text;
+    EXPECT_NE(text.find(why), std::string::npos) << param << ": " << text;
+  }
 }
 
 }  // namespace
