@@ -361,9 +361,12 @@ TEST_F(BalanceTest, AMoveThatDoesNotPayIsUndone) {
   // The costs say s1 should move (2 against 4 us, from 6), but s1 costs 6
   // us more on any thread but its first: the slower side costs more (8
   // against 4) than before (6), so the move is undone, and not tried again
-  // within the run (0.7 s; it would be after 1 s).
+  // within the run: windows are at least 50 ms, the undo comes at the 4th
+  // at the earliest (the move, two to settle, one measured) and a retry 20
+  // windows after it, so not before 1.2 s; the run's 1.1 s leaves a loaded
+  // machine (a sanitizer build beside another test) time for the first move.
   const std::string csv = (dir_ / "undo.csv").string();
-  const auto snap = run_costs("[2000]", "[2000]", "[2000]", 100000000, 1, csv, std::chrono::milliseconds(700),
+  const auto snap = run_costs("[2000]", "[2000]", "[2000]", 100000000, 1, csv, std::chrono::milliseconds(1100),
                               ", elsewhere_ns: 6000");
   EXPECT_EQ(snap.balance_moves, 2);
   EXPECT_EQ(snap.balance_undone, 1);
