@@ -42,16 +42,24 @@ endif()
 if(NOT STRAINFLOW_SANITIZER STREQUAL "" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
+# Sanitizer builds keep line tables only (-g1: a report's stack has its
+# files and lines; nothing reads local variables' debug info).
 if(STRAINFLOW_SANITIZER STREQUAL "thread")
-  add_compile_options(-fsanitize=thread -g -O1)
+  add_compile_options(-fsanitize=thread -g1 -O1)
   add_link_options(-fsanitize=thread)
 elseif(STRAINFLOW_SANITIZER STREQUAL "address")
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g -O1)
+  # UBSan without its alignment and null checks: with ASan they more than
+  # doubled the build (GCC 12: chain.cpp 174 -> 78 s, the view's
+  # ws_session.cpp 244 -> 138 s with -g1), ASan itself reports a null
+  # dereference, and the fuzz build below, which runs the file and packet
+  # parsers on hostile bytes, keeps both checks.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=alignment,null -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -g1 -O1)
   add_link_options(-fsanitize=address,undefined)
 elseif(STRAINFLOW_FUZZ)
   # Coverage for the fuzzer in every library and plugin; the fuzz targets
   # add -fsanitize=fuzzer (its main) themselves.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g -O1)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1 -O1)
   add_link_options(-fsanitize=address,undefined)
 elseif(NOT STRAINFLOW_SANITIZER STREQUAL "")
   message(FATAL_ERROR "STRAINFLOW_SANITIZER must be thread, address or empty, found '${STRAINFLOW_SANITIZER}'")

@@ -7,7 +7,8 @@
 #                package, with its conformance test
 #   build-tsan/  ThreadSanitizer: the lock-free queue, the engine and the view's
 #                hand-off to its server (label tsan)
-#   build-asan/  AddressSanitizer + UBSan: every test but those labelled long
+#   build-asan/  AddressSanitizer + UBSan (less alignment and null): every test
+#                but those labelled long
 #   build-fuzz/  clang's libFuzzer (with ASan + UBSan): each fuzz target from
 #                its committed corpus for STRAINFLOW_FUZZ_SECONDS (default 10)
 # STRAINFLOW_TEST_CONFIGS="release tsan" limits which run.
@@ -30,7 +31,7 @@ configure() {
   fi
 }
 for c in $configs; do
-  echo "=== strainflow tests: $c"
+  echo "=== strainflow tests: $c (at ${SECONDS} s)"
   case "$c" in
     release)
       configure build -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr  # as scripts/build.sh does
@@ -70,3 +71,4 @@ for c in $configs; do
     *) echo "unknown test configuration '$c' (release, tsan, asan, fuzz)" >&2; exit 2 ;;
   esac
 done
+echo "=== strainflow tests: all passed in ${SECONDS} s"
