@@ -100,8 +100,7 @@ class AnyArmTf {
   };
   // `world`, `eecp`: those frames' ids. Refused: a link whose name is no
   // tf frame id, or a tip or EECP frame that is also a link's name.
-  AnyArmTf(const sf_robot& r, const std::string& world, const std::string& eecp) {
-    for (const sf_flexible_link* f : sf::flexible_links(r)) length_.push_back(f->geometry.length);
+  AnyArmTf(const sf_robot& r, const std::string& world, const std::string& eecp) : chain_(sf::est::KinChain::of(r)) {
     std::vector<std::string> links = {r.base_link};
     for (const sf_joint* j : sf::joints(r)) links.push_back(j->child);
     auto link_frame = [&](const std::string& name) {
@@ -116,14 +115,7 @@ class AnyArmTf {
     };
     edges_.push_back({world, link_frame(r.base_link)});
     for (const sf_joint* j : sf::joints(r)) {
-      Joint k;
-      k.type = j->type;
-      k.r0 = sf::est::rpy_matrix(j->rpy[0], j->rpy[1], j->rpy[2]);
-      k.p0 = Eigen::Vector3d(j->xyz[0], j->xyz[1], j->xyz[2]);
-      k.axis = Eigen::Vector3d(j->axis[0], j->axis[1], j->axis[2]);
-      k.flex = j->on_flexible;
-      if (j->pinned) k.drop = k.r0 * k.axis;
-      if (k.flex >= 0) {
+      if (j->on_flexible >= 0) {
         const std::string tip =
             new_frame(std::string(j->parent) + "_tip", std::string("the deflected tip's frame of ") + j->parent);
         edges_.push_back({link_frame(j->parent), tip});
@@ -131,12 +123,9 @@ class AnyArmTf {
       } else {
         edges_.push_back({link_frame(j->parent), link_frame(j->child)});
       }
-      joints_.push_back(k);
     }
-    eecp_ = Eigen::Vector3d(r.eecp_offset[0], r.eecp_offset[1], r.eecp_offset[2]);
-    eecp_flex_ = r.eecp_on_flexible;
     const std::string end = new_frame(eecp, "the EECP's frame");
-    if (eecp_flex_ >= 0) {
+    if (r.eecp_on_flexible >= 0) {
       const std::string tip =
           new_frame(std::string(r.eecp_link) + "_tip", std::string("the deflected tip's frame of ") + r.eecp_link);
       edges_.push_back({link_frame(r.eecp_link), tip});
@@ -164,47 +153,39 @@ class AnyArmTf {
       const auto& v = tips[f];
       const Vector3d r(v[ch::kTipTx], v[ch::kTipTy], v[ch::kTipTz]);
       full = sf::est::exp_matrix(r);
-      out.push_back({Vector3d(length_[static_cast<size_t>(f)] + v[ch::kTipU], v[ch::kTipV], v[ch::kTipW]),
-                     Quaterniond(full).normalized()});
+      out.push_back(
+          {Vector3d(chain_.length(f) + v[ch::kTipU], v[ch::kTipV], v[ch::kTipW]), Quaterniond(full).normalized()});
       return r;
     };
-    for (const Joint& j : joints_) {
+    using J = sf::est::KinJoint;
+    for (const J& j : chain_.joint_list()) {
       Matrix3d m = j.r0;  // the joint's frame, in the frame the edge starts from
       Vector3d t = j.p0;
-      if (j.flex >= 0) {
+      if (j.on_flex >= 0) {
         Matrix3d full;
-        const Vector3d r = tip(j.flex, full);
+        const Vector3d r = tip(j.on_flex, full);
         const Matrix3d turn = j.drop.isZero() ? full : sf::est::exp_matrix(r - r.dot(j.drop) * j.drop);
         m = full.transpose() * turn * j.r0;
-        t = j.p0 - Vector3d(length_[static_cast<size_t>(j.flex)], 0, 0);
+        t = j.p0 - Vector3d(chain_.length(j.on_flex), 0, 0);
       }
-      if (j.type == SF_JOINT_REVOLUTE)
+      if (j.type == J::kRevolute)
         m = m * sf::est::axis_rotation(j.axis, q[qi++]);
-      else if (j.type == SF_JOINT_PRISMATIC)
+      else if (j.type == J::kPrismatic)
         t += m * j.axis * q[qi++];
       out.push_back({t, Quaterniond(m).normalized()});
     }
-    Vector3d t = eecp_;
-    if (eecp_flex_ >= 0) {
+    Vector3d t = chain_.eecp_offset();
+    if (const int f = chain_.eecp_flexible(); f >= 0) {
       Matrix3d full;
-      tip(eecp_flex_, full);
-      t = eecp_ - Vector3d(length_[static_cast<size_t>(eecp_flex_)], 0, 0);
+      tip(f, full);
+      t -= Vector3d(chain_.length(f), 0, 0);
     }
     out.push_back({t, Quaterniond::Identity()});
   }
 
  private:
-  struct Joint {
-    int type = SF_JOINT_FIXED;
-    Eigen::Matrix3d r0 = Eigen::Matrix3d::Identity();
-    Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitX(), drop = Eigen::Vector3d::Zero();
-    int flex = -1;
-  };
   std::vector<Edge> edges_;
-  std::vector<Joint> joints_;
-  std::vector<double> length_;
-  Eigen::Vector3d eecp_ = Eigen::Vector3d::Zero();
-  int eecp_flex_ = -1;
+  sf::est::KinChain chain_;  // the joints as the chain reads them: one reading of the URDF's
 };
 
 }  // namespace sf::ros2

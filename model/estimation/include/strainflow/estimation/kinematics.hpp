@@ -119,6 +119,13 @@ class KinChain {
   size_t joints() const { return joints_.size(); }
   size_t moving() const { return moving_; }
   size_t flexible() const { return flex_.size(); }
+  // The chain as read, for what composes its frames another way (the ros2
+  // sink's tf tree): the joints in chain order, a flexible link's length,
+  // the EECP's offset and the flexible link carrying it (or -1).
+  const std::vector<KinJoint>& joint_list() const { return joints_; }
+  double length(int flex) const { return flex_[static_cast<size_t>(flex)].length; }
+  const Vec3& eecp_offset() const { return eecp_; }
+  int eecp_flexible() const { return eecp_flex_; }
 
   struct Input {
     const double* q;  // moving joints' values, in chain order (rad, m)
