@@ -12,9 +12,10 @@ than the product (no conditioning, no flags, no I/O in its timing).
 First it checks itself against the product on the same scans (replay ->
 lagrange -> chain (superposition) -> global -> CSV): every EECP position,
 deflection and rotation equal to within 1e-12 m (rad); a peer that is not
-the product's math exits 1. Then it times itself (median of 7, after a warm run) and
-`pipeline_configs/throughput.yaml` (all six stages, threads: auto) in the
-same run, and prints both in scans/s and their ratio; then, one core
+the product's math exits 1. Then it times itself and `pipeline_configs/throughput.yaml` (all six
+stages, threads: auto) in alternating rounds (the peer's median of 3,
+then 3 s of the graph), and prints both in scans/s and the median of the
+rounds' ratios; then, one core
 against one core, bench_estimators' lagrange + chain + global (both chain
 variants) against the peer.
 """
@@ -32,6 +33,7 @@ import numpy as np
 import yaml  # python3-yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+ROUNDS = 5
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, HERE)
 from bench_support import ROBOT, sim_recording  # noqa: E402
@@ -169,22 +171,30 @@ def main():
         if a.check_only:
             return
         peer.run(joints, s2, s3)  # warm: NumPy's allocations page in once
-        times = []
-        for _ in range(7):
-            t0 = time.perf_counter()
-            peer.run(joints, s2, s3)
-            times.append(time.perf_counter() - t0)
-        peer_rate = n / statistics.median(times)
-        st = os.path.join(d, "stats.json")
-        subprocess.run([a.exe, "run", os.path.join(HERE, "..", "pipeline_configs", "throughput.yaml"), "--duration",
-                        "5", "--quiet", "--stats-json", st], check=True, capture_output=True)
-        s = json.load(open(st))
-        done = max(x["scans_in"] for x in s["nodes"] if x["name"] == "sink")
-        rate = done / s["elapsed_s"]
-        print(f"NumPy peer ({n} scans in memory, median of 7 after one warm run): {peer_rate / 1e6:.3f} M scans/s")
-        print(f"throughput.yaml (sim -> condition -> lagrange -> chain -> global -> null, threads: auto, 5 s): "
-              f"{rate / 1e6:.3f} M scans/s")
-        print(f"ratio, strainflow to the NumPy peer: {rate / peer_rate:.2f}x")
+        # Rounds alternate the peer (median of 3) and throughput.yaml (3 s),
+        # so each round's ratio is between neighbouring seconds: on a shared
+        # machine both move by 2x from one minute to the next.
+        peer_rates, rates, ratios = [], [], []
+        for _ in range(ROUNDS):
+            times = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                peer.run(joints, s2, s3)
+                times.append(time.perf_counter() - t0)
+            peer_rates.append(n / statistics.median(times))
+            st = os.path.join(d, "stats.json")
+            subprocess.run([a.exe, "run", os.path.join(HERE, "..", "pipeline_configs", "throughput.yaml"),
+                            "--duration", "3", "--quiet", "--stats-json", st], check=True, capture_output=True)
+            s = json.load(open(st))
+            rates.append(max(x["scans_in"] for x in s["nodes"] if x["name"] == "sink") / s["elapsed_s"])
+            ratios.append(rates[-1] / peer_rates[-1])
+        peer_rate = statistics.median(peer_rates)
+        print(f"NumPy peer ({n} scans in memory, medians of {ROUNDS} rounds of 3 after one warm run): "
+              f"{peer_rate / 1e6:.3f} M scans/s (rounds {min(peer_rates) / 1e6:.2f}-{max(peer_rates) / 1e6:.2f})")
+        print(f"throughput.yaml (sim -> condition -> lagrange -> chain -> global -> null, threads: auto, 3 s a round): "
+              f"{statistics.median(rates) / 1e6:.3f} M scans/s (rounds {min(rates) / 1e6:.2f}-{max(rates) / 1e6:.2f})")
+        print(f"ratio, strainflow to the NumPy peer, median of the rounds' ratios: {statistics.median(ratios):.2f}x "
+              f"(rounds {min(ratios):.2f}-{max(ratios):.2f})")
         # One core against one core: the estimators alone (bench_estimators,
         # blocks of 1024, medians of 5), the exact chain doing more than the peer.
         bench = os.path.join(os.path.dirname(os.path.abspath(a.exe)), "bench_estimators")
