@@ -6,7 +6,6 @@ same 200000 scans: scans/s, medians of 3, and their ratio.
 
     PYTHONPATH=build/python /usr/bin/python3 benchmarks/bench_python.py [build/bin/strainflow]
 """
-import json
 import os
 import statistics
 import subprocess

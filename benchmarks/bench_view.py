@@ -14,7 +14,6 @@ import os
 import statistics
 import subprocess
 import tempfile
-import time
 
 import websockets
 

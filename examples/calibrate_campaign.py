@@ -29,7 +29,6 @@ predicted) and the worst held-out error over the seeds, as a % of each
 pose's deflection.
 """
 import argparse
-import os
 import random
 import re
 import statistics

@@ -151,7 +151,7 @@ def pipeline_errors(name, held, calibration=None, robot_file=None, recording=Non
         f"  filter: {{plugin: condition, input: src, source: strain}}\n"
         f"  shape: {{plugin: lagrange, input: filter}}\n"
         f"  rbme: {{plugin: chain, input: shape, variant: exact}}\n" +
-        (f"  transform: {{plugin: global, input: rbme}}\n" if paper else "") +
+        ("  transform: {plugin: global, input: rbme}\n" if paper else "") +
         f"  csv: {{plugin: csv, input: {'transform' if paper else 'rbme'}, path: {w(name + '.csv')}, "
         f"extra: [true_x, true_y, true_z, true_dx, true_dy, true_dz]}}\n")
     p = run([exe, "run", g])

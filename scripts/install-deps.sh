@@ -3,7 +3,8 @@
 # scripts/install-deps.sh [--test]: installs the Debian packages strainflow
 # needs to build and run (the demo's build: scripts/build.sh), and with
 # --test also what only the tests use (scripts/test.sh): GoogleTest and
-# Google Benchmark, clang for the format, tidy and fuzz checks, the
+# Google Benchmark, clang for the format, tidy and fuzz checks (pyflakes
+# for the Python's), the
 # independent readers and peers (h5py, Fast DDS, chromium, prometheus,
 # websockets), and the package and network tools.
 # Idempotent: packages already present are skipped, so a warm machine pays
@@ -23,7 +24,7 @@ packages=(
 )
 if [ "${1:-}" = "--test" ]; then
   packages+=(
-    clang clang-format clang-tidy
+    clang clang-format clang-tidy python3-pyflakes
     libgtest-dev libgmock-dev libbenchmark-dev
     python3-h5py python3-pytest python3-websockets python3-yaml
     iproute2 debootstrap lintian systemd

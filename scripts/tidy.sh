@@ -5,7 +5,9 @@
 #   no source file over 600 lines;
 #   clang-tidy's checks of .clang-tidy (no function over 100 lines, no
 #   mutable globals, the bugprone and performance checks listed there),
-#   with BUILD_DIR's compile_commands.json. Any finding fails.
+#   with BUILD_DIR's compile_commands.json;
+#   pyflakes on every Python file (tests and examples too: an unused import
+#   or a name never bound). Any finding fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:?usage: scripts/tidy.sh BUILD_DIR}
@@ -23,6 +25,14 @@ if [ ${#long[@]} -gt 0 ]; then
   exit 1
 fi
 
+# Debian's python3 (its python3-pyflakes), whatever python3 is first on PATH.
+/usr/bin/python3 -m pyflakes --version > /dev/null 2>&1 ||
+  { echo "tidy: pyflakes is not installed (Debian package python3-pyflakes)" >&2; exit 1; }
+if ! git ls-files '*.py' | xargs /usr/bin/python3 -m pyflakes >&2; then
+  echo "tidy: pyflakes found the above in the Python files" >&2
+  exit 1
+fi
+
 mapfile -t files < <(product '*.cpp')
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
@@ -37,4 +47,4 @@ if ! printf '%s\n' "${files[@]}" | xargs -P2 -n4 clang-tidy -p "$build" --quiet 
   echo "tidy: clang-tidy found the above (.clang-tidy says why each check is kept)" >&2
   exit 1
 fi
-echo "tidy: ${#files[@]} files clean, none over 600 lines"
+echo "tidy: ${#files[@]} files clean, none over 600 lines; the Python files pyflakes-clean"

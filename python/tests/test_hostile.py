@@ -12,7 +12,6 @@ import subprocess
 import sys
 import textwrap
 import time
-import zlib
 
 import h5py
 import numpy as np
@@ -87,7 +86,6 @@ def test_h5_that_reads_other_files_is_refused(rec):
     n = 6000
 
     def external(f):
-        attrs = dict(f["sequence"].attrs)
         del f["sequence"]
         f.create_dataset("sequence", shape=(n,), dtype=np.uint64, external=[(str(secret), 0, n * 8)])
 

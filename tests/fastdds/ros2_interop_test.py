@@ -63,10 +63,10 @@ with open(os.path.join(configs, "robots", "unlv_three_link.yaml")) as f:
 frames = {"world": "map", "global": "arm_G", "base": "arm_base", "link2": "arm_l2", "link2_tip": "arm_l2_tip",
           "link3": "arm_l3", "link3_tip": "arm_l3_tip", "eecp": "arm_eecp"}
 robot = write("robot.yaml", robot_text + "frames: {" + ", ".join(f"{k}: {v}" for k, v in frames.items()) + "}\n")
-stages = f"""  filter:    {{plugin: condition, input: acquire}}
-  shape:     {{plugin: lagrange, input: filter}}
-  rbme:      {{plugin: chain, input: shape, variant: exact}}
-  transform: {{plugin: global, input: rbme}}
+stages = """  filter:    {plugin: condition, input: acquire}
+  shape:     {plugin: lagrange, input: filter}
+  rbme:      {plugin: chain, input: shape, variant: exact}
+  transform: {plugin: global, input: rbme}
 """
 
 # --- 1. ROS 2 out, Fast DDS in -------------------------------------------

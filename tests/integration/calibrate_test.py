@@ -40,7 +40,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples"))
 import calibrate_sim as rig  # noqa: E402
-from calibrate_sim import POSE_T, gains, links, pose_means, poses_for, record, references, run, strains, true_x, w  # noqa: E402
+from calibrate_sim import gains, links, poses_for, record, references, run, strains, true_x, w  # noqa: E402
 
 exe, robots, work = sys.argv[1:4]
 robot = os.path.abspath(os.path.join(robots, "unlv_three_link.yaml"))
