@@ -12,12 +12,12 @@ than the product (no conditioning, no flags, no I/O in its timing).
 First it checks itself against the product on the same scans (replay ->
 lagrange -> chain (superposition) -> global -> CSV): every EECP position,
 deflection and rotation equal to within 1e-12 m (rad); a peer that is not
-the product's math exits 1. Then it times itself and `pipeline_configs/throughput.yaml` (all six
-stages, threads: auto) in alternating rounds (the peer's median of 3,
-then 3 s of the graph), and prints both in scans/s and the median of the
-rounds' ratios; then, one core
-against one core, bench_estimators' lagrange + chain + global (both chain
-variants) against the peer.
+the product's math exits 1. Then it times itself and
+`pipeline_configs/throughput.yaml` (all six stages, threads: auto) in
+alternating rounds (the peer's median of 3, then 3 s of the graph), and
+prints both in scans/s and the median of the rounds' ratios; then, one
+core against one core, bench_estimators' lagrange + chain + global (both
+chain variants) against the peer.
 """
 import argparse
 import json
