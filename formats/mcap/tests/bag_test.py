@@ -25,6 +25,7 @@ writes the .sfrec as an .mcap:
 """
 import json
 import os
+import re
 import shutil
 import sys
 import time
@@ -220,6 +221,21 @@ run([exe, "convert", w("planar.sfrec"), w("planar_s.mcap"), "--scans-only"])
 if sorted(topics_of(w("planar_s.mcap"))) != []:
     fail("convert --scans-only wrote other topics than the scans")
 print("convert refuses a URDF arm's recording without --robot, another robot, a bad --state-rate (exit 2, no file)")
+
+# The planar arm without its tool link: the EECP on the flexible forearm, 5
+# cm past its tip, so tf reaches it through fore_tip.
+tip_arm = w("tip_arm")
+os.makedirs(tip_arm)
+urdf = open(os.path.join(configs, "robots", "planar_two_link.urdf")).read()
+cut = re.sub(r'\s*<link name="tool"/>', "", re.sub(r'\s*<joint name="tool_mount".*?</joint>', "", urdf, flags=re.S))
+if cut == urdf or "tool" in cut.split("<robot", 1)[1]:
+    fail("tip_arm: the planar URDF's tool link and mount were not where this test cuts them")
+open(os.path.join(tip_arm, "planar_two_link.urdf"), "w").write(cut)
+open(os.path.join(tip_arm, "arm.yaml"), "w").write(
+    open(planar).read().replace("eecp: {link: tool, offset: [0.05, 0.0, 0.0]}", "eecp: {link: fore, offset: [0.50, 0.0, 0.0]}"))
+one_arm("tip_eecp", os.path.join(tip_arm, "arm.yaml"), "{plugin: sim_arm, rate_hz: 1000, motion: sine, amplitude: 0.6, "
+        "frequency: 0.25, payload: 2}", est, "bench/arm", "bench",
+        [("shoulder", "shoulder"), ("elbow", "elbow")], [("upper", "upper"), ("fore", "fore")])
 
 # An arm whose URDF link is no tf frame id ('tool-1'): the ros2 sink refuses
 # it at the node; the mcap sink records the scans and says why it writes no
