@@ -28,6 +28,14 @@ target_include_directories(strainflow_udp_packet INTERFACE
 target_link_libraries(strainflow_udp_packet INTERFACE strainflow::sdk)
 install(FILES udp/udp_packet.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow/udp)
 
+# The serial boards' wire formats, their clock and the port (header only):
+# the serial driver, its tests' board emulator, strainflow doctor and the
+# fuzz target. Not part of the SDK.
+add_library(strainflow_serial INTERFACE)
+add_library(strainflow::serial ALIAS strainflow_serial)
+target_include_directories(strainflow_serial INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/serial>)
+target_link_libraries(strainflow_serial INTERFACE Boost::headers)
+
 # DDS: the generated topic types and the helpers (topics, QoS parsing,
 # errors) that the dds sink, the dds_in driver and echo/monitor share. The
 # generated C source compiles into this library; users get the header.

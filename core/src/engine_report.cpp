@@ -61,6 +61,7 @@ RunSnapshot BasicPipeline<Channel>::snapshot() const {
     n.lat_count = st.latency.count();
     n.lat_sum_ns = st.latency.sum();
     st.latency.below_pow2(NodeSnapshot::kLatFirstPow2, n.lat_below, NodeSnapshot::kLatBuckets);
+    if (rt->plan->lib) n.counters = rt->plan->lib->counters(rt->plan->inst.get());
     s.nodes.push_back(n);
   }
   s.threads = plan_.threads.text();

@@ -225,6 +225,18 @@ Instance PluginLibrary::create(const std::vector<ParamValue>& params, const Load
   return Instance(inst, InstanceDeleter{shared_from_this()});
 }
 
+std::vector<std::pair<std::string, double>> PluginLibrary::counters(sf_instance* inst) const {
+  std::vector<std::pair<std::string, double>> out;
+  if (!inst || !abi_at_least(*desc_, 2, 1) || !desc_->counters) return out;
+  // At most kMax, whatever the plugin says it has: a report, not a dump.
+  constexpr uint32_t kMax = 64;
+  const char* names[kMax] = {};
+  double values[kMax] = {};
+  const uint32_t n = std::min(desc_->counters(inst, names, values, kMax), kMax);
+  for (uint32_t k = 0; k < n; ++k) out.emplace_back(names[k] ? names[k] : "", values[k]);
+  return out;
+}
+
 static void split_path(const char* s, std::vector<std::string>& out) {
   if (!s) return;
   std::string cur;

@@ -92,6 +92,10 @@ class PluginLibrary : public std::enable_shared_from_this<PluginLibrary> {
   // and what to rebuild, when it has none).
   Instance create(const std::vector<ParamValue>& params, const LoadedRobot& robot) const;
 
+  // An instance's own counters (ABI 2.1's `counters`), in its order; none
+  // for a plugin that has none or predates 2.1. Any thread.
+  std::vector<std::pair<std::string, double>> counters(sf_instance* inst) const;
+
  private:
   PluginLibrary() = default;
   struct Impl;

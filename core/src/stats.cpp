@@ -4,6 +4,7 @@
 #include <strainflow/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -47,6 +48,18 @@ static std::string us(uint64_t ns) {
   return b;
 }
 
+// A node counter's value: a count as the integer it is, anything else in
+// nine digits; JSON has no NaN or infinity, so those are null there.
+static std::string counter_text(double v, bool json) {
+  if (!std::isfinite(v)) return json ? "null" : (std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf"));
+  char b[40];
+  if (v == std::floor(v) && std::fabs(v) < 9007199254740992.0)
+    std::snprintf(b, sizeof b, "%.0f", v);
+  else
+    std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+
 std::string format_summary(const RunSnapshot& s) {
   std::ostringstream o;
   char line[512];
@@ -68,6 +81,14 @@ std::string format_summary(const RunSnapshot& s) {
                   100.0 * n.busy_fraction, us(n.lat_p50_ns).c_str(), us(n.lat_p99_ns).c_str(), us(n.lat_max_ns).c_str(),
                   gaps);
     o << line;
+  }
+  // The nodes' own counters (ABI 2.1), a line each.
+  for (const auto& n : s.nodes) {
+    if (n.counters.empty()) continue;
+    o << n.name << ":";
+    for (size_t k = 0; k < n.counters.size(); ++k)
+      o << (k ? ", " : " ") << n.counters[k].first << " " << counter_text(n.counters[k].second, false);
+    o << "\n";
   }
   std::snprintf(line, sizeof line, "elapsed %.3f s\n", s.elapsed_s);
   o << line;
@@ -163,7 +184,10 @@ std::string to_json(const RunSnapshot& s, const std::string& outcome, const std:
       << ", \"gap_scans\": " << n.gap_scans << ", \"drop_seen\": " << n.drop_seen << ", \"disorder\": " << n.disorder
       << ", \"latency_ns\": {\"p50\": " << n.lat_p50_ns << ", \"p99\": " << n.lat_p99_ns
       << ", \"max\": " << n.lat_max_ns << ", \"count\": " << n.lat_count << "}, \"worker\": " << n.worker
-      << ", \"fused\": " << (n.fused ? "true" : "false") << "}" << (i + 1 < s.nodes.size() ? "," : "") << "\n";
+      << ", \"fused\": " << (n.fused ? "true" : "false") << ", \"counters\": {";
+    for (size_t k = 0; k < n.counters.size(); ++k)
+      o << (k ? ", " : "") << json_str(n.counters[k].first) << ": " << counter_text(n.counters[k].second, true);
+    o << "}}" << (i + 1 < s.nodes.size() ? "," : "") << "\n";
   }
   o << "  ]\n}\n";
   return o.str();

@@ -82,8 +82,9 @@ struct NodeSnapshot {
   uint64_t lat_p50_ns, lat_p99_ns, lat_max_ns, lat_count, lat_sum_ns;
   static constexpr int kLatFirstPow2 = 10, kLatBuckets = 24;  // as sf_node_stats.lat_below
   uint64_t lat_below[kLatBuckets];
-  int worker = 0;      // the worker thread that runs it
-  bool fused = false;  // on its producer's worker, with no queue
+  int worker = 0;                                        // the worker thread that runs it
+  bool fused = false;                                    // on its producer's worker, with no queue
+  std::vector<std::pair<std::string, double>> counters;  // the node's own (ABI 2.1), in its order
 };
 
 struct WorkerSnapshot {

@@ -32,7 +32,7 @@ extern "C" {
 
 #define SF_ABI_MAJOR 2
 #define SF_ABI_MINOR                                                 \
-  0 /* 1.1: sf_binding carries the graph and robot texts;            \
+  1 /* 1.1: sf_binding carries the graph and robot texts;            \
        1.2: sf_io.decimation, maps as flagged strings;               \
        1.3: structured values (lists, maps) through create_values,   \
             SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key; \
@@ -42,7 +42,9 @@ extern "C" {
        2.0: the robot as data (<strainflow/robot.h>) for any serial  \
             arm. The host still loads 1.x plugins, handing them the  \
             1.x robot where the arm has one, and refuses them with   \
-            what to rebuild where not. */
+            what to rebuild where not;                               \
+       2.1: sf_plugin_descriptor.counters, the node's own            \
+            statistics in the summary and --stats-json. */
 /* The oldest major the host still loads (see SF_ABI_MAJOR's 2.0). */
 #define SF_ABI_MAJOR_OLDEST 1
 
@@ -318,7 +320,16 @@ typedef struct sf_plugin_descriptor {
    * create() when it is set, with err->key for the key path. */
   sf_instance* (*create_typed)(const sf_param* params, uint32_t n_params, const sf_robot* robot, sf_error_sink* err);
 
-  void* reserved[5]; /* grow here; must be NULL */
+  /* ABI >= 2.1 (NULL: none): the node's own statistics beyond the
+   * engine's (a serial board's lines that did not parse, frames with a bad
+   * CRC, reopens of its port), which the run's summary and --stats-json
+   * report under the node. Writes names[k] (strings the instance owns,
+   * valid until destroy()) and values[k] (a relaxed snapshot) for
+   * k < min(count, max) and returns the count. Any thread may call it, at
+   * any time from create() to destroy(): it takes no lock. */
+  uint32_t (*counters)(sf_instance*, const char** names, double* values, uint32_t max);
+
+  void* reserved[4]; /* grow here; must be NULL */
 } sf_plugin_descriptor;
 
 typedef const sf_plugin_descriptor* (*sf_descriptor_fn)(void);

@@ -128,6 +128,9 @@ struct Trampolines {
   static int process(sf_instance* p, sf_block* b, sf_error_sink* err) {
     return guarded(err, [&] { return hot_status(self(p), self(p)->process(*b), err); });
   }
+  static uint32_t counters(sf_instance* p, const char** names, double* values, uint32_t max) {
+    return self(p)->counters(names, values, max);
+  }
   static int flush(sf_instance* p, sf_error_sink* err) {
     return guarded(err, [&] {
       self(p)->flush();
@@ -172,6 +175,7 @@ constexpr sf_plugin_descriptor make_descriptor(sf_kind kind, const char* name, c
                               &Trampolines<T>::create_values,
                               hints_of<T>(),
                               &Trampolines<T>::create_typed,
+                              &Trampolines<T>::counters,
                               {}};
 }
 
