@@ -35,6 +35,12 @@ add_library(strainflow_serial INTERFACE)
 add_library(strainflow::serial ALIAS strainflow_serial)
 target_include_directories(strainflow_serial INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/serial>)
 target_link_libraries(strainflow_serial INTERFACE Boost::headers)
+# Boost.Asio's atomic_thread_fence, which ThreadSanitizer cannot model
+# (-Wtsan): the port is only opened and set up through Asio, on the
+# driver's thread, and never run on an io_context.
+if(STRAINFLOW_SANITIZER STREQUAL "thread" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(strainflow_serial INTERFACE -Wno-tsan)
+endif()
 
 # DDS: the generated topic types and the helpers (topics, QoS parsing,
 # errors) that the dds sink, the dds_in driver and echo/monitor share. The

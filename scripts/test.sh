@@ -5,8 +5,9 @@
 #   build/       Release: the house rules (scripts/tidy.sh), every test, then
 #                the template driver built out of tree against the installed
 #                package, with its conformance test
-#   build-tsan/  ThreadSanitizer: the lock-free queue, the engine and the view's
-#                hand-off to its server (label tsan)
+#   build-tsan/  ThreadSanitizer: the lock-free queue, the engine, the view's
+#                hand-off to its server and the serial driver's counters
+#                (label tsan)
 #   build-asan/  AddressSanitizer + UBSan (less alignment and null): every test
 #                but those labelled long
 #   build-fuzz/  clang's libFuzzer (with ASan + UBSan): each fuzz target from
@@ -51,7 +52,7 @@ for c in $configs; do
       ;;
     tsan)
       configure build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTRAINFLOW_SANITIZER=thread -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
-      cmake --build build-tsan -j2 --target test_queue test_engine test_view_server
+      cmake --build build-tsan -j2 --target test_queue test_engine test_view_server test_serial_threads
       TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --test-dir build-tsan -L tsan -j2 --timeout 900
       ;;
     asan)

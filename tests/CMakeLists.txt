@@ -126,5 +126,6 @@ set_tests_properties(reload_sighup PROPERTIES LABELS "integration;reload" TIMEOU
 # strainflow doctor against machines made wrong on purpose (root: users' limits, a tmpfs).
 add_test(NAME doctor_machine
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/doctor_test.py $<TARGET_FILE:strainflow>
-          ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/doctor-work)
+          ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/doctor-work
+          $<TARGET_FILE:serial_board>)
 set_tests_properties(doctor_machine PROPERTIES LABELS "integration;doctor" TIMEOUT 120 SKIP_RETURN_CODE 77)

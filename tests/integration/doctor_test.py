@@ -8,6 +8,8 @@
 - a UDP board port another process holds: FAIL with who to ask (ss);
 - a Modbus module that does not answer: FAIL; one that does (a listening
   socket here): ok;
+- a serial port that is missing, not a terminal, or held by another
+  process: FAIL naming it (and the pid); the board emulator's pty: ok;
 - priority: fifo:10 and lock_memory: true without the capabilities or the
   limits (ulimit -r 0, ulimit -l 64 KiB): two FAILs with the fix (the
   drop-in); with root's capabilities: ok;
@@ -27,6 +29,7 @@ import sys
 import time
 
 exe, robot, work = sys.argv[1:4]
+board = sys.argv[4] if len(sys.argv) > 4 else None  # serial_board, the serial driver's emulated board
 if os.geteuid() != 0:
     print("SKIP: the doctor test makes users' limits, mounts and sockets as root")
     sys.exit(77)
@@ -129,6 +132,31 @@ r = doctor("modbus_up", f"  acquire: {{plugin: modbus, host: 127.0.0.1, port: {l
                         f"  out: {{plugin: null, input: acquire}}\n")
 check(r.returncode == 0 and "answers" in r.stdout, "a Modbus module that answers is not ok")
 lst.close()
+
+# A serial board: missing, a plain file, the emulator's pty, held by another process.
+serial = lambda dev: f"  acquire: {{plugin: serial, device: {dev}, channels: [a]}}\n  out: {{plugin: null, input: acquire}}\n"
+r = doctor("serial_missing", serial(w("nosuch.tty")))
+check(r.returncode == 1 and f"FAIL  driver acquire: serial port {w('nosuch.tty')}: No such file" in r.stdout
+      and "/dev/serial/by-id" in r.stdout, "a missing serial port is not reported")
+open(w("plain.tty"), "w").close()
+r = doctor("serial_file", serial(w("plain.tty")))
+check(r.returncode == 1 and "is not a terminal device" in r.stdout, "a serial port that is a file is not reported")
+if board:
+    link = w("board.tty")
+    emu = subprocess.Popen([board, "--link", link, "--scans", "0"])
+    for _ in range(400):
+        if os.path.islink(link):
+            break
+        time.sleep(0.005)
+    r = doctor("serial_ok", serial(link))
+    check(r.returncode == 0 and f"ok    driver acquire: serial port {link} can be opened (group" in r.stdout,
+          "a serial port that is free is not ok")
+    holder = open(link, "rb", buffering=0)
+    r = doctor("serial_held", serial(link))
+    check(r.returncode == 1 and f"is held by pid {os.getpid()} (" in r.stdout, "a serial port held by a process is not named")
+    holder.close()
+    emu.kill()
+    emu.wait()
 
 # Real-time priority and locked memory, for a user without them and for root.
 rt = "  acquire: {plugin: sim, priority: fifo:10}\n  out: {plugin: null, input: acquire}\n"

@@ -17,7 +17,7 @@ add_executable(strainflow
   cmd_doctor.cpp
   signals.cpp
   udp_send.cpp)
-target_link_libraries(strainflow PRIVATE strainflow_model strainflow::dds strainflow::recording strainflow_formats strainflow::udp_packet
+target_link_libraries(strainflow PRIVATE strainflow_model strainflow::dds strainflow::recording strainflow_formats strainflow::udp_packet strainflow::serial
                                          strainflow_estimation strainflow_ros2_msgs)
 target_compile_definitions(strainflow PRIVATE STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # calibrate --plot runs this beside the binary (build tree) or from the share folder (installed).

@@ -6,6 +6,7 @@
 // check failed; 2: the graph itself is refused (as validate).
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <grp.h>
 #include <ifaddrs.h>
 #include <net/if.h>
 #include <netdb.h>
@@ -15,6 +16,7 @@
 #include <sched.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <sys/utsname.h>
 #include <unistd.h>
@@ -37,6 +39,7 @@
 #include "loader.hpp"
 #include "machine.hpp"
 #include "plugin_file.hpp"
+#include "serial_port.hpp"
 #include "stats.hpp"
 
 namespace fs = std::filesystem;
@@ -391,8 +394,55 @@ std::string tcp_answers(const std::string& host, const std::string& port) {
   return why;
 }
 
+// A serial board's port: there, a terminal, ours to open, and no other
+// process's. Not opened: opening one resets many boards (an Arduino's
+// DTR), and a run should see the board's first line.
+void check_serial(const NodePlan& d, Report& r) {
+  const std::string dev = param(d, "device"), what = "driver " + d.name + ": serial port " + dev;
+  struct stat st {};
+  if (::stat(dev.c_str(), &st) != 0) {
+    r.fail(what + ": " + std::strerror(errno),
+           "plug the board in, and name it by its stable link (ls -l /dev/serial/by-id/)");
+    return;
+  }
+  if (!S_ISCHR(st.st_mode)) {
+    r.fail(what + " is not a terminal device", "name the board's tty (/dev/ttyACM0, /dev/serial/by-id/...)");
+    return;
+  }
+  const group* g = getgrgid(st.st_gid);
+  const std::string grp = g ? g->gr_name : std::to_string(st.st_gid);
+  if (::access(dev.c_str(), R_OK | W_OK) != 0)
+    r.fail(what + ": " + std::strerror(errno) + " (owned by group " + grp + ")",
+           "usermod -aG " + grp + " $USER, then log in again");
+  else
+    r.ok(what + " can be opened (group " + grp + ")");
+  // The service runs as user strainflow (docs/deployment.md): in the group?
+  if (const passwd* svc = getpwnam("strainflow"); svc && st.st_gid != svc->pw_gid && g) {
+    bool member = false;
+    for (char** m = g->gr_mem; m && *m && !member; ++m) member = std::string(*m) == "strainflow";
+    if (!member)
+      r.warn(what + ": the service's user strainflow is not in group " + grp, "usermod -aG " + grp + " strainflow");
+  }
+  const std::vector<int> pids = serial::holders_of(dev);
+  if (!pids.empty()) {
+    std::string who;
+    for (int pid : pids)
+      who += (who.empty() ? "" : ", ") + std::to_string(pid) + " (" +
+             read_line("/proc/" + std::to_string(pid) + "/comm") + ")";
+    r.fail(what + " is held by pid " + who, "stop it first (a serial monitor, ModemManager, another strainflow)");
+  }
+  // An FTDI adapter hands bytes on every latency_timer ms (16 by default).
+  std::error_code ec;
+  const std::string base = fs::canonical(dev, ec).filename().string();
+  const std::string timer = read_line("/sys/bus/usb-serial/devices/" + base + "/latency_timer");
+  if (!timer.empty() && std::atoi(timer.c_str()) > 1)
+    r.warn(what + ": the USB adapter's latency_timer is " + timer + " ms (bytes wait that long)",
+           "echo 1 > /sys/bus/usb-serial/devices/" + base + "/latency_timer (or a udev rule)");
+}
+
 void check_devices(const GraphPlan& plan, Report& r) {
   const NodePlan& d = plan.nodes[0];
+  if (d.plugin == "serial") check_serial(d, r);
   if (d.plugin == "udp") {
     const std::string bind_to = param(d, "bind"), port = param(d, "port");
     const int fd = socket(AF_INET, SOCK_DGRAM, 0);

@@ -7,7 +7,7 @@ target_link_libraries(serial_board PRIVATE strainflow::serial)
 set_target_properties(serial_board PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 strainflow_test(test_serial_wire SOURCES test_serial_wire.cpp LABELS "unit")
 target_link_libraries(test_serial_wire PRIVATE strainflow::serial)
-strainflow_test(test_serial SOURCES test_serial.cpp LABELS "integration;tsan")
+strainflow_test(test_serial SOURCES test_serial.cpp LABELS "integration")
 target_compile_definitions(test_serial PRIVATE SERIAL_BOARD="$<TARGET_FILE:serial_board>")
 add_dependencies(test_serial strainflow serial_board sf_serial sf_csv sf_null)
 # The conformance suite, with the emulator as the board behind the port
@@ -19,3 +19,7 @@ while [ ! -L \"$1\" ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i+1)); done; \
                  $<TARGET_FILE:serial_board> ${CMAKE_CURRENT_BINARY_DIR}/conformance.tty
                  $<TARGET_FILE:strainflow-conformance> $<TARGET_FILE:sf_serial> ${STRAINFLOW_DEFAULT_ROBOT})
 set_tests_properties(conformance_serial PROPERTIES LABELS "conformance" TIMEOUT 120)
+# Its counters across threads, in-process (what the ThreadSanitizer build runs).
+strainflow_test(test_serial_threads SOURCES test_serial_threads.cpp LABELS "unit;tsan")
+target_compile_definitions(test_serial_threads PRIVATE SERIAL_BOARD="$<TARGET_FILE:serial_board>")
+add_dependencies(test_serial_threads serial_board sf_serial)

@@ -1,0 +1,111 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+"""What a serial board costs the host: the serial driver reading the tests'
+board emulator (build/bin/serial_board) on a pseudo-terminal, against the
+udp driver reading `strainflow udp-send` at the same rate and channel
+count, each `strainflow run` of the driver into a null sink. Per run the
+strainflow process's CPU time (user + system, /proc/PID/stat) from 1 s
+into the run to its end, per scan the paced board sent meanwhile (start-
+up left out); the two drivers alternate, three rounds, and the median of the
+rounds' ratios is printed. Then the pty's ceiling: the binary board
+unpaced, the scans a second the driver delivers.
+
+    /usr/bin/python3 benchmarks/bench_serial.py [build/bin/strainflow] [seconds]
+"""
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+from bench_support import ROBOT, strainflow_exe
+
+exe = strainflow_exe()
+board = os.path.join(os.path.dirname(os.path.abspath(exe)), "serial_board")
+seconds = float(sys.argv[2]) if len(sys.argv) > 2 else 4
+PORT = 20000 + os.getpid() % 20000
+
+
+def cpu_s(pid):
+    """The process's user + system CPU seconds so far."""
+    f = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def run(d, node, feeder, rate=None):
+    """strainflow run of `node` -> null while `feeder` ("serial" or "udp",
+    argv) feeds it; (CPU us per scan from 1 s in to the end at `rate`,
+    scans delivered, scans/s over the run)."""
+    g, st = os.path.join(d, "g.yaml"), os.path.join(d, "s.json")
+    with open(g, "w") as f:
+        f.write(f"robot: {ROBOT}\nblock_size: 64\nnodes:\n  acquire: {node}\n  out: {{plugin: null, input: acquire}}\n")
+    link = os.path.join(d, "board.tty")
+    feed = None
+    if feeder[0] == "serial":
+        feed = subprocess.Popen([board, "--link", link] + feeder[1], stdout=subprocess.DEVNULL)
+        while not os.path.islink(link):
+            time.sleep(0.005)
+    p = subprocess.Popen([exe, "run", g, "--quiet", "--duration", str(seconds + 1), "--stats-json", st],
+                         stderr=subprocess.DEVNULL)
+    t0 = time.monotonic()
+    if feeder[0] == "udp":
+        time.sleep(0.3)
+        feed = subprocess.Popen([exe, "udp-send", "--port", str(PORT)] + feeder[1], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    time.sleep(max(0, t0 + 1.0 - time.monotonic()))
+    c0, w0 = cpu_s(p.pid), time.monotonic()
+    time.sleep(seconds - 1.0)
+    c1, w1 = cpu_s(p.pid), time.monotonic()
+    p.wait()
+    feed.kill()
+    feed.wait()
+    if p.returncode != 0:
+        sys.exit(f"bench_serial: strainflow run exited {p.returncode} for {node}")
+    stats = json.load(open(st))
+    n = stats["nodes"][0]
+    per_scan = (c1 - c0) / ((w1 - w0) * rate) * 1e6 if rate else 0
+    return per_scan, n["scans_out"], n["scans_out"] / stats["elapsed_s"]
+
+
+def names(n):
+    return "[" + ", ".join(f"c{i}" for i in range(n)) + "]"
+
+
+CASES = [
+    ("binary int24, 56 channels, 10 kHz", 10000, 56,
+     f"{{plugin: serial, device: %s, format: binary, channels: {names(56)}}}", ["--format", "binary"]),
+    ("text, 24 channels, 1 kHz", 1000, 24, f"{{plugin: serial, device: %s, channels: {names(24)}, header: none}}",
+     ["--format", "text"]),
+]
+
+print(f"strainflow process CPU per scan delivered, serial driver against udp at the same rate "
+      f"({seconds:g} s runs, 3 alternated rounds)")
+print(f"{'case':40} {'serial us/scan':>15} {'udp us/scan':>12} {'ratio':>7} {'serial scans':>13}")
+with tempfile.TemporaryDirectory() as d:
+    link = os.path.join(d, "board.tty")
+    for title, rate, ch, node, fmt in CASES:
+        scans = int(rate * seconds)
+        ratios, s_us, u_us = [], [], []
+        for _ in range(3):
+            s, got, _ = run(d, node % link, ("serial", fmt + ["--channels", str(ch), "--rate", str(rate),
+                                                          "--scans", str(scans)]), rate)
+            if got != scans:
+                sys.exit(f"bench_serial: {title}: {got} scans of {scans} arrived")
+            u, _, _ = run(d, f"{{plugin: udp, port: {PORT}, channels: {names(ch)}}}",
+                          ("udp", ["--channels", str(ch), "--scans-per-packet", "1", "--packets", str(scans),
+                                   "--rate", str(rate)]), rate)
+            s_us.append(s)
+            u_us.append(u)
+            ratios.append(s / u)
+        print(f"{title:40} {statistics.median(s_us):15.2f} {statistics.median(u_us):12.2f} "
+              f"{statistics.median(ratios):7.2f} {scans:13d}")
+    # The ceiling: the board writes as fast as it and the pty can, for
+    # longer than the run (the emulator, one core, may be the limit).
+    scans = 50_000_000
+    _, got, per_s = run(d, f"{{plugin: serial, device: {link}, format: binary, channels: {names(56)}}}",
+                        ("serial", ["--format", "binary", "--channels", "56", "--rate", "1e7", "--scans",
+                                    str(scans)]))
+    print(f"unpaced binary board, 56 channels: {per_s:.0f} scans/s delivered over a {seconds + 1:g} s run "
+          f"({got} scans; the emulator and the driver share the machine's 2 cores)")
