@@ -130,9 +130,10 @@ class Serial : public sf::Node {
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
     const int64_t deadline = sf::mono_ns() + timeout_ns;
+    const uint32_t end = b.n + max;  // up to `max` scans after those the block has
     for (bool polled = false;; polled = true) {
-      if (const int rc = parse(b, max); rc != SF_OK) return rc;
-      if (b.n >= max) break;
+      if (const int rc = parse(b, end); rc != SF_OK) return rc;
+      if (b.n >= end) break;
       const int64_t now = sf::mono_ns();
       if (polled && now >= deadline) break;  // (a partial record waits in the buffer for the next call)
       if (port_io_.fd() < 0) {
@@ -199,11 +200,11 @@ class Serial : public sf::Node {
   void read_scales(const sf::Params& p) {
     scale_.assign(outputs_.size(), p.num("scale"));
     offset_.assign(outputs_.size(), p.num("offset"));
-    auto index = [&](const std::string& name) {
-      return static_cast<size_t>(std::find(outputs_.begin(), outputs_.end(), name) - outputs_.begin());
-    };
-    for (const auto& e : p.map("column_scale")) scale_[index(e.name)] = entry_number(e, "column_scale");
-    for (const auto& e : p.map("column_offset")) offset_[index(e.name)] = entry_number(e, "column_offset");
+    for (auto [key, into] : {std::pair{"column_scale", &scale_}, std::pair{"column_offset", &offset_}})
+      for (const auto& e : p.map(key)) {
+        const double v = entry_number(e, key);  // (refuses a name that is no output)
+        (*into)[static_cast<size_t>(std::find(outputs_.begin(), outputs_.end(), e.name) - outputs_.begin())] = v;
+      }
   }
 
   // Column of each output (outputs_[k + 1]) and of the counter, by position.
@@ -298,10 +299,10 @@ class Serial : public sf::Node {
     std::fprintf(stderr, "serial %s: reopened after %.3f s\n", port_.device.c_str(), gap / 1e9);
   }
 
-  // Every whole record in the buffer, into scans while there is room.
-  int parse(sf_block& b, uint32_t max) {
+  // Every whole record in the buffer, into scans while the block has fewer than `until`.
+  int parse(sf_block& b, uint32_t until) {
     const char delim = binary_ ? '\0' : '\n';
-    while (rx_begin_ < rx_end_ && b.n < max) {
+    while (rx_begin_ < rx_end_ && b.n < until) {
       auto* start = reinterpret_cast<const char*>(rx_.data() + rx_begin_);
       const auto* end = static_cast<const char*>(std::memchr(start, delim, rx_end_ - rx_begin_));
       if (!end) {

@@ -92,9 +92,10 @@ class Udp : public sf::Node {
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
     const int64_t deadline = sf::mono_ns() + timeout_ns;
-    while (b.n < max) {
+    const uint32_t end = b.n + max;  // up to `max` scans after those the block has
+    while (b.n < end) {
       if (cur_i_ < cur_.scans) {
-        copy_scans(b, max);
+        copy_scans(b, end);
         continue;
       }
       if (next_in_order()) continue;

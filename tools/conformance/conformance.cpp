@@ -105,7 +105,7 @@ void check_lifecycle(const Args& a, const std::string& name, Tally& check) {
   const sf_plugin_descriptor& d = h.descriptor(0);
   char buf[1024];
   sf_error_sink err{buf, sizeof buf};
-  uint64_t scans = 0, bad_seq = 0, bad_t = 0;
+  uint64_t scans = 0, bad_seq = 0, bad_t = 0, reads = 0, appends = 0, appended = 0, overfilled = 0;
   double worst_read = 0;
   for (int round = 0; round < 2; ++round) {
     buf[0] = '\0';
@@ -117,7 +117,26 @@ void check_lifecycle(const Args& a, const std::string& name, Tally& check) {
     int64_t last_t = 0;
     for (const double until = now_s() + 1.0; now_s() < until;) {
       const double t0 = now_s();
-      const int rc = h.read(64, 50'000'000);
+      // Every other read fills a part of the block, then appends to it as
+      // the engine does: read()'s `max` counts from block.n.
+      const bool append = (++reads & 1) == 0;
+      int rc = h.read(append ? 48 : 64, 50'000'000);
+      if (append && rc == SF_OK && h.block().n > 0) {
+        sf_block& part = h.block();
+        const uint32_t before = part.n;
+        buf[0] = '\0';
+        // (fewer than the block holds: a driver that took max as a count
+        // from the block's start would add nothing)
+        const uint32_t more = std::min<uint32_t>(8, 64 - before);
+        rc = d.read(h.instance(0), &part, more, 50'000'000, &err);
+        if (rc < 0) {
+          check(false, std::string("read appending to a block: ") + buf);
+          break;
+        }
+        ++appends;
+        appended += part.n > before;
+        overfilled += part.n > before + more;
+      }
       worst_read = std::max(worst_read, now_s() - t0);
       if (rc < 0) {
         check(false, "read: " + h.error());
@@ -144,6 +163,10 @@ void check_lifecycle(const Args& a, const std::string& name, Tally& check) {
     check(a.silent_ok, "produces scans (none here" + std::string(a.silent_ok ? ", allowed: --silent-ok)" : ")"));
   else
     check(true, "produces scans: " + std::to_string(scans) + " in two runs");
+  if (appends > 0)
+    check(appended > 0 && overfilled == 0, "appends to a block that holds scans already, up to `max` more (" +
+                                               std::to_string(appended) + " of " + std::to_string(appends) +
+                                               " appends added scans, " + std::to_string(overfilled) + " overfilled)");
   check(bad_seq == 0, "sequence numbers strictly increase within a run (" + std::to_string(bad_seq) + " violations)");
   check(bad_t == 0, "timestamps never decrease within a run (" + std::to_string(bad_t) + " violations)");
 }

@@ -89,4 +89,25 @@ TEST(UdpDriver, RangesReachingPastTwoToTheSixtyFourAreRefused) {
   h.stop();
 }
 
+TEST(UdpDriver, AReadAppendsUpToMaxScansAfterThoseTheBlockHas) {
+  // The engine fills a block in several reads: read()'s max counts from
+  // block.n. Before, with 8 scans in the block, a read of 2 more returned
+  // at once with none, and the engine called it again and again until the
+  // block's latency ran out: a core spent spinning at any rate.
+  sf::testing::Harness h(sf::test::kRobot, 64);
+  h.add("udp", "{port: " + std::to_string(kPort) + ", channels: [x], reorder_window: 0}");
+  h.start();
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  send_packet(fd, 0, 10);
+  ::close(fd);
+  ASSERT_EQ(h.read(8, 200'000'000), SF_OK) << h.error();
+  ASSERT_EQ(h.block().n, 8u);
+  char buf[256] = "";
+  sf_error_sink err{buf, sizeof buf};
+  ASSERT_EQ(h.descriptor(0).read(h.instance(0), &h.block(), 2, 200'000'000, &err), SF_OK) << buf;
+  EXPECT_EQ(h.block().n, 10u);
+  EXPECT_EQ(h.block().seq[9], 9u);
+  h.stop();
+}
+
 }  // namespace
