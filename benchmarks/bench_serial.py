@@ -29,15 +29,22 @@ PORT = 20000 + os.getpid() % 20000
 
 
 def cpu_s(pid):
-    """The process's user + system CPU seconds so far."""
-    f = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+    """(the process's, its driver thread's) user + system CPU seconds so
+    far: the engine names each worker by its first node, "sf:acquire"."""
+    def ticks(stat):
+        f = open(stat).read().rsplit(")", 1)[1].split()
+        return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+    driver = 0
+    for t in os.listdir(f"/proc/{pid}/task"):
+        if open(f"/proc/{pid}/task/{t}/comm").read().strip() == "sf:acquire":
+            driver = ticks(f"/proc/{pid}/task/{t}/stat")
+    return ticks(f"/proc/{pid}/stat"), driver
 
 
 def run(d, node, feeder, rate=None):
     """strainflow run of `node` -> null while `feeder` ("serial" or "udp",
-    argv) feeds it; (CPU us per scan from 1 s in to the end at `rate`,
-    scans delivered, scans/s over the run)."""
+    argv) feeds it; ((process, driver thread) CPU us per scan from 1 s in
+    to the end at `rate`, scans delivered, scans/s over the run)."""
     g, st = os.path.join(d, "g.yaml"), os.path.join(d, "s.json")
     with open(g, "w") as f:
         f.write(f"robot: {ROBOT}\nblock_size: 64\nnodes:\n  acquire: {node}\n  out: {{plugin: null, input: acquire}}\n")
@@ -65,7 +72,7 @@ def run(d, node, feeder, rate=None):
         sys.exit(f"bench_serial: strainflow run exited {p.returncode} for {node}")
     stats = json.load(open(st))
     n = stats["nodes"][0]
-    per_scan = (c1 - c0) / ((w1 - w0) * rate) * 1e6 if rate else 0
+    per_scan = [(b - a) / ((w1 - w0) * rate) * 1e6 if rate else 0 for a, b in zip(c0, c1)]
     return per_scan, n["scans_out"], n["scans_out"] / stats["elapsed_s"]
 
 
@@ -80,14 +87,14 @@ CASES = [
      ["--format", "text"]),
 ]
 
-print(f"strainflow process CPU per scan delivered, serial driver against udp at the same rate "
-      f"({seconds:g} s runs, 3 alternated rounds)")
-print(f"{'case':40} {'serial us/scan':>15} {'udp us/scan':>12} {'ratio':>7} {'serial scans':>13}")
+print(f"CPU per scan delivered, serial driver against udp at the same rate ({seconds:g} s runs, 3 alternated "
+      "rounds, medians): the strainflow process's, and its driver thread's")
+print(f"{'case':36} {'process: serial':>15} {'udp':>6} {'ratio':>6} {'driver: serial':>15} {'udp':>6} {'ratio':>6}")
 with tempfile.TemporaryDirectory() as d:
     link = os.path.join(d, "board.tty")
     for title, rate, ch, node, fmt in CASES:
         scans = int(rate * seconds)
-        ratios, s_us, u_us = [], [], []
+        rows = []
         for _ in range(3):
             s, got, _ = run(d, node % link, ("serial", fmt + ["--channels", str(ch), "--rate", str(rate),
                                                           "--scans", str(scans)]), rate)
@@ -96,11 +103,9 @@ with tempfile.TemporaryDirectory() as d:
             u, _, _ = run(d, f"{{plugin: udp, port: {PORT}, channels: {names(ch)}}}",
                           ("udp", ["--channels", str(ch), "--scans-per-packet", "1", "--packets", str(scans),
                                    "--rate", str(rate)]), rate)
-            s_us.append(s)
-            u_us.append(u)
-            ratios.append(s / u)
-        print(f"{title:40} {statistics.median(s_us):15.2f} {statistics.median(u_us):12.2f} "
-              f"{statistics.median(ratios):7.2f} {scans:13d}")
+            rows.append((s[0], u[0], s[0] / u[0], s[1], u[1], s[1] / u[1] if u[1] else float("nan")))
+        m = [statistics.median(r[k] for r in rows) for k in range(6)]
+        print(f"{title:36} {m[0]:15.2f} {m[1]:6.2f} {m[2]:6.2f} {m[3]:15.2f} {m[4]:6.2f} {m[5]:6.2f}")
     # The ceiling: the board writes as fast as it and the pty can, for
     # longer than the run (the emulator, one core, may be the limit).
     scans = 50_000_000

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "engine.hpp"
 
+#include <pthread.h>
+
 #include <strainflow/plugin.hpp>
 
 #include <sys/mman.h>
@@ -142,6 +144,9 @@ void BasicPipeline<Channel>::start() {
 template <class Channel>
 void BasicPipeline<Channel>::worker_main(const WorkerPlan& w) {
   Runtime& head = *nodes_[w.nodes[0]];
+  // Named by its first node ("sf:acquire"), so top -H and ps -L tell the
+  // workers apart (the kernel keeps 15 bytes).
+  pthread_setname_np(pthread_self(), ("sf:" + head.plan->name).substr(0, 15).c_str());
   const std::string why = apply_thread_settings(w.cpus, w.fifo_priority);
   // Refused by the system after validation allowed it (limits changed):
   // the run stops rather than running without what the graph asked for. The

@@ -35,10 +35,10 @@ TEST(SerialThreads, CountersAreReadWhileTheDriverCountsThem) {
   const fs::path dir = fs::temp_directory_path() / ("sf_serial_threads_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string link = (dir / "board.tty").string();
-  const pid_t board = sf::test::spawn(
-      SERIAL_BOARD, {"--link", link, "--format", "binary", "--channels", "4", "--rate", "5000", "--scans", "5000",
-                     "--crc-errors", "20"},
-      (dir / "board.log").string());
+  const pid_t board = sf::test::spawn(SERIAL_BOARD,
+                                      {"--link", link, "--format", "binary", "--channels", "4", "--rate", "5000",
+                                       "--scans", "5000", "--crc-errors", "20"},
+                                      (dir / "board.log").string());
   for (int i = 0; i < 400 && !fs::is_symlink(link); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   const std::string planar = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/planar_two_link.yaml";
   sf::testing::Harness h(planar, 64);
