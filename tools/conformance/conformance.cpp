@@ -127,8 +127,11 @@ void check_lifecycle(const Args& a, const std::string& name, Tally& check) {
         buf[0] = '\0';
         // (fewer than the block holds: a driver that took max as a count
         // from the block's start would add nothing)
+        // A read may wait and return none (a paced board sleeps to its
+        // next scan): try again for up to 300 ms.
         const uint32_t more = std::min<uint32_t>(8, 64 - before);
-        rc = d.read(h.instance(0), &part, more, 50'000'000, &err);
+        for (const double stop = now_s() + 0.3; rc == SF_OK && part.n == before && now_s() < stop;)
+          rc = d.read(h.instance(0), &part, more, 50'000'000, &err);
         if (rc < 0) {
           check(false, std::string("read appending to a block: ") + buf);
           break;
