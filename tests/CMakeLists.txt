@@ -117,6 +117,10 @@ if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
   set_tests_properties(debian_package PROPERTIES LABELS "package" TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()
 
+# Where the package test's clean root comes from, on each apt layout a Debian 12 may have.
+add_test(NAME debian_mirror COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/debian_mirror_test.sh)
+set_tests_properties(debian_mirror PROPERTIES LABELS "unit;package" TIMEOUT 60)
+
 # SIGHUP reload of a running graph: accepted, refused, a new driver; no scan lost.
 add_test(NAME reload_sighup
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/reload_test.py $<TARGET_FILE:strainflow>

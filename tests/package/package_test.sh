@@ -48,8 +48,7 @@ cleanup() {
   true
 }
 trap cleanup EXIT
-mirror=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/debian.sources 2> /dev/null | head -1)
-mirror=${mirror:-http://deb.debian.org/debian}
+mirror=$(bash "$(dirname "$0")/debian_mirror.sh") || fail "debian_mirror.sh: no mirror for the clean root"
 if [ ! -s "$cache" ]; then
   rm -rf "$root.new"
   echo "clean root: debootstrap --variant=minbase bookworm from $mirror"
