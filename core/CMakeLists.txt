@@ -30,6 +30,7 @@ add_library(strainflow_core STATIC
   src/reload.cpp
   src/plugin_file.cpp
   src/loader.cpp
+  src/descriptor_check.cpp
   src/params.cpp
   src/graph_parse.cpp
   src/graph_resolve.cpp

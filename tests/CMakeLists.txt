@@ -10,8 +10,28 @@ foreach(name IN LISTS STRAINFLOW_TEST_PLUGINS)
   math(EXPR _i "${_i} + 1")
 endforeach()
 
+# The hostile plugin kit (plugins/hostile_plugins.cpp): each case a shared
+# object lying in one field of its descriptor, schema or channel table, in
+# a folder of its own (the test plugins' folder stays sound).
+set(STRAINFLOW_HOSTILE_DIR ${CMAKE_BINARY_DIR}/tests/hostile-plugins)
+set(STRAINFLOW_HOSTILE_CASES 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 20 21 22 23 24 25 26 27 28)
+add_library(strainflow_hostile_base OBJECT plugins/hostile_base.cpp)
+target_link_libraries(strainflow_hostile_base PRIVATE strainflow::sdk)
+set_target_properties(strainflow_hostile_base PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
+                                                         VISIBILITY_INLINES_HIDDEN ON)
+set(_hostile_targets)
+foreach(k IN LISTS STRAINFLOW_HOSTILE_CASES)
+  strainflow_add_plugin(thostile${k} SOURCES plugins/hostile_plugins.cpp $<TARGET_OBJECTS:strainflow_hostile_base>
+    DEFINITIONS HOSTILE=${k} STRAINFLOW_HOSTILE_NAME="thostile${k}" OUTPUT_DIRECTORY ${STRAINFLOW_HOSTILE_DIR} NO_INSTALL)
+  target_include_directories(sf_thostile${k} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/plugins)
+  list(APPEND _hostile_targets sf_thostile${k})
+endforeach()
+
 strainflow_test(test_queue SOURCES unit/test_queue.cpp LABELS "unit;tsan")
 strainflow_test(test_loader SOURCES unit/test_loader.cpp LABELS "unit;abi")
+strainflow_test(test_hostile_plugins SOURCES unit/test_hostile_plugins.cpp LABELS "unit;abi")
+target_compile_definitions(test_hostile_plugins PRIVATE STRAINFLOW_HOSTILE_DIR="${STRAINFLOW_HOSTILE_DIR}")
+add_dependencies(test_hostile_plugins strainflow sf_sim ${_hostile_targets})
 strainflow_test(test_graph SOURCES unit/test_graph.cpp LABELS "unit;abi")
 strainflow_test(test_harness SOURCES unit/test_harness.cpp LABELS "unit")
 strainflow_test(test_balancer SOURCES unit/test_balancer.cpp LABELS "unit")

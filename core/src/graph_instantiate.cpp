@@ -8,8 +8,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <string_view>
+#include <unordered_set>
 
 #include "block_arena.hpp"
+#include "descriptor_check.hpp"
 #include "files.hpp"
 #include "graph.hpp"
 
@@ -18,10 +21,14 @@ namespace sf {
 Visible assign_columns(NodeColumns& n, const sf_io& io, const Visible& upstream, sf_kind kind,
                        const std::string& plugin, const std::string& node, const std::string& input_name,
                        std::vector<std::string>& column_names, size_t& n_flag_columns) {
+  if (const std::string why = check_io_table(io); !why.empty())
+    throw ChannelError("plugin '" + plugin + "' " + why, false);
+  std::unordered_set<std::string_view> own_inputs;
   for (uint32_t k = 0; k < io.n_inputs; ++k) {
     const std::string c = io.inputs[k];
     if (c == "*") continue;
     n.in_names.push_back(c);
+    own_inputs.insert(io.inputs[k]);
     const auto it = upstream.cols.find(c);
     if (it == upstream.cols.end()) {
       std::vector<std::string> have;
@@ -38,13 +45,12 @@ Visible assign_columns(NodeColumns& n, const sf_io& io, const Visible& upstream,
     // An output may shadow one of the node's own inputs (a filter's
     // outputs keep their inputs' names): it gets a fresh column, so
     // nodes upstream of this one still see the raw values.
-    const bool shadows = std::find(n.in_names.begin(), n.in_names.end(), c) != n.in_names.end();
+    // (check_io_table refused an output listed twice.)
+    const bool shadows = own_inputs.count(io.outputs[k]) != 0;
     if (upstream.cols.count(c) && !shadows)
       throw ChannelError("plugin '" + plugin + "' produces channel '" + c + "', already produced upstream by '" +
                              upstream.producer.at(c) + "'",
                          false);
-    if (std::find(n.out_names.begin(), n.out_names.end(), c) != n.out_names.end())
-      throw ChannelError("plugin '" + plugin + "' lists output channel '" + c + "' twice", false);
     n.out_names.push_back(c);
     n.out_cols.push_back(static_cast<int32_t>(column_names.size()));
     column_names.push_back(c);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <set>
 
+#include "descriptor_check.hpp"
 #include "plugin_file.hpp"
 #include "value.hpp"
 
@@ -106,17 +107,7 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
   if (d->struct_size < offsetof(sf_plugin_descriptor, reserved))
     throw LoadError(path + ": descriptor is " + std::to_string(d->struct_size) + " bytes, ABI " + found +
                     " needs at least " + std::to_string(offsetof(sf_plugin_descriptor, reserved)));
-  if (!d->name || !*d->name || !d->create || !d->destroy || !d->io || !d->bind || !d->start || !d->stop)
-    throw LoadError(path + ": descriptor (ABI " + found + ") lacks a name or a lifecycle function");
-  if (d->kind == SF_KIND_DRIVER && !d->read) throw LoadError(path + ": driver without read()");
-  if (d->kind != SF_KIND_DRIVER && d->kind != SF_KIND_STAGE && d->kind != SF_KIND_SINK)
-    throw LoadError(path + ": unknown plugin kind " + std::to_string(static_cast<int>(d->kind)));
-  if (d->kind != SF_KIND_DRIVER && !d->process) throw LoadError(path + ": stage or sink without process()");
-  for (uint32_t i = 0; i < d->n_params; ++i)
-    if (!d->params[i].name || std::string(d->params[i].name) == "plugin" || std::string(d->params[i].name) == "input")
-      throw LoadError(path + ": parameter " + std::to_string(i) + " is named '" +
-                      (d->params[i].name ? d->params[i].name : "(null)") +
-                      "', a key every graph node already uses (plugin, input)");
+  check_descriptor(*d, path);
   const std::string stem = fs::path(path).stem().string();
   if (stem != std::string("sf_") + d->name)
     throw LoadError(path + ": file name says '" + stem.substr(stem.rfind("sf_", 0) == 0 ? 3 : 0) +

@@ -233,7 +233,8 @@ sf_instance* legacy_create(const sf_kv* kv, uint32_t n, const sf_robot* robot, s
       return nullptr;
     }
     if (std::string(kv[i].key) == "refuse" || v.empty()) continue;
-    for (char& c : v) c = c == '\t' ? '|' : c == '\n' ? ';' : c;
+    // (Spelled with characters a channel name may hold: tab |, newline ;, comma +.)
+    for (char& c : v) c = c == '\t' ? '|' : c == '\n' ? ';' : c == ',' ? '+' : c;
     l->outs.push_back(std::string(kv[i].key) + ":" + v);
   }
   for (auto& s : l->outs) l->ptrs.push_back(s.c_str());

@@ -273,7 +273,7 @@ TEST_F(GraphTest, PluginsBuiltForAbi12StillGetText) {
       "nodes:\n  src: {plugin: tcounter}\n"
       "  old: {plugin: tlegacy, input: src, names: [a, b], table: {AI0: {role: x, unit: ue}, AI1: y}}\n"
       "  out: {plugin: null, input: old}\n");
-  EXPECT_EQ(load(p).column_names, (std::vector<std::string>{"x", "names:a,b", "table:AI0|role=x|unit=ue;AI1|=y;"}));
+  EXPECT_EQ(load(p).column_names, (std::vector<std::string>{"x", "names:a+b", "table:AI0|role=x|unit=ue;AI1|=y;"}));
   EXPECT_EQ(load(p).nodes[1].lib->desc().abi_minor, 2u);
   // Its refusal has no key field: reported at the node, in its own words.
   EXPECT_HAS(error_of(p, {"nodes.old.refuse=true"}), p + ":5:8: nodes.old: plugin 'tlegacy'");
