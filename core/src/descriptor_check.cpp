@@ -2,6 +2,7 @@
 #include "descriptor_check.hpp"
 
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <string_view>
 #include <unordered_set>
@@ -33,6 +34,16 @@ bool is_text(const char* s) {
 
 // A plugin's string in a message: quoted, cut at 64 bytes, control and
 // non-ASCII bytes as \xNN, so a message stays one line of text.
+// An enum field as the int the plugin wrote: a value outside the enum's
+// range is no value C++ may load as the enum.
+template <class E>
+int raw(const E& e) {
+  static_assert(sizeof(E) == sizeof(int));
+  int v;
+  std::memcpy(&v, &e, sizeof v);
+  return v;
+}
+
 std::string shown(const char* s) {
   if (!s) return "NULL";
   std::string o = "'";
@@ -57,8 +68,8 @@ void check_param_desc(const sf_param_desc& p, uint32_t i, const std::string& pat
   const std::string name = p.name, ap = path + ": parameter '" + name + "'";
   if (name == "plugin" || name == "input")
     throw LoadError(at + " is named '" + name + "', a key every graph node already uses (plugin, input)");
-  if (p.type < SF_PARAM_BOOL || p.type > SF_PARAM_MAP)
-    throw LoadError(ap + " has type " + std::to_string(static_cast<int>(p.type)) + ", which no ABI defines");
+  if (raw(p.type) < SF_PARAM_BOOL || raw(p.type) > SF_PARAM_MAP)
+    throw LoadError(ap + " has type " + std::to_string(raw(p.type)) + ", which no ABI defines");
   if (!is_text(p.unit) || !is_text(p.doc))
     throw LoadError(ap + ": its unit and doc must be one line of text each (\"\" for none), found unit " +
                     shown(p.unit) + ", doc " + shown(p.doc));
@@ -68,8 +79,9 @@ void check_param_desc(const sf_param_desc& p, uint32_t i, const std::string& pat
     throw LoadError(ap + ": its range [" + std::to_string(p.min) + ", " + std::to_string(p.max) + "] is empty");
   if (!p.default_value) {
     if (!(p.flags & SF_PARAM_REQUIRED))
-      throw LoadError(ap + " has no default and is not required (SF_PARAM_REQUIRED): a graph that omits it would "
-                           "hand the plugin nothing");
+      throw LoadError(ap +
+                      " has no default and is not required (SF_PARAM_REQUIRED): a graph that omits it would "
+                      "hand the plugin nothing");
     return;
   }
   if (!is_text(p.default_value)) throw LoadError(ap + ": its default is not one line of text");
@@ -100,9 +112,10 @@ void check_descriptor(const sf_plugin_descriptor& d, const std::string& path) {
   if (!is_text(d.version) || !is_text(d.role) || !is_text(d.description))
     throw LoadError(path + ": the descriptor's version, role and description must be one line of text each, found " +
                     shown(d.version) + ", " + shown(d.role) + ", " + shown(d.description));
+  const int kind = raw(d.kind);
+  if (kind != SF_KIND_DRIVER && kind != SF_KIND_STAGE && kind != SF_KIND_SINK)
+    throw LoadError(path + ": unknown plugin kind " + std::to_string(kind));
   if (d.kind == SF_KIND_DRIVER && !d.read) throw LoadError(path + ": driver without read()");
-  if (d.kind != SF_KIND_DRIVER && d.kind != SF_KIND_STAGE && d.kind != SF_KIND_SINK)
-    throw LoadError(path + ": unknown plugin kind " + std::to_string(static_cast<int>(d.kind)));
   if (d.kind != SF_KIND_DRIVER && !d.process) throw LoadError(path + ": stage or sink without process()");
   if (d.n_params > kMaxParams)
     throw LoadError(path + ": the descriptor declares " + std::to_string(d.n_params) + " parameters; at most " +
@@ -132,7 +145,8 @@ std::string check_io_table(const sf_io& io) {
     const std::string which = std::string(in ? "input " : "output ") + std::to_string(in ? k : k - io.n_inputs);
     if (in && c && std::string_view(c) == "*") continue;
     if (!valid_channel_name(c))
-      return "names its " + which + " " + shown(c) + ", not a channel name (printable ASCII without spaces, quotes, backslashes, commas or '*', at most " +
+      return "names its " + which + " " + shown(c) +
+             ", not a channel name (printable ASCII without spaces, quotes, backslashes, commas or '*', at most " +
              std::to_string(kMaxNameBytes) + " bytes)";
     if (!in && !seen.insert(c).second) return "lists output channel '" + std::string(c) + "' twice";
   }
@@ -143,8 +157,7 @@ bool valid_channel_name(const char* c) {
   if (!c || !*c) return false;
   for (size_t n = 0; c[n]; ++n) {
     const auto x = static_cast<unsigned char>(c[n]);
-    if (n >= kMaxNameBytes || x <= 0x20 || x >= 0x7F || x == ',' || x == '"' || x == '\'' || x == '\\' ||
-        x == '*')
+    if (n >= kMaxNameBytes || x <= 0x20 || x >= 0x7F || x == ',' || x == '"' || x == '\'' || x == '\\' || x == '*')
       return false;
   }
   return true;

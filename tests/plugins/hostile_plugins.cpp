@@ -6,6 +6,7 @@
 // file or the plugin and the field, and never crash the host.
 #include <strainflow/schema.hpp>
 
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -34,16 +35,35 @@ int bad_io(sf_instance*, sf_io* out, sf_error_sink*) {
   static const char* const kTwice[] = {"y", "y"};
   *out = sf_io{1, kIn, 0, nullptr, 0};
   switch (HOSTILE) {
-    case 20: out->n_outputs = 3; break;  // outputs NULL
-    case 21: out->n_outputs = 2, out->outputs = kNullName; break;
-    case 22: out->n_outputs = 1, out->outputs = kComma; break;
-    case 23: out->n_outputs = 1, out->outputs = kEmpty; break;
-    case 24: out->n_outputs = 1, out->outputs = kNewline; break;
-    case 25: out->n_outputs = 2, out->outputs = kTwice; break;
-    case 26: out->n_inputs = 2, out->inputs = nullptr; break;
-    case 27: out->n_outputs = 60000, out->outputs = many(60000).data(); break;    // many, but sound
-    case 28: out->n_outputs = 150000, out->outputs = many(150000).data(); break;  // more than any graph takes
-    default: break;
+    case 20:
+      out->n_outputs = 3;
+      break;  // outputs NULL
+    case 21:
+      out->n_outputs = 2, out->outputs = kNullName;
+      break;
+    case 22:
+      out->n_outputs = 1, out->outputs = kComma;
+      break;
+    case 23:
+      out->n_outputs = 1, out->outputs = kEmpty;
+      break;
+    case 24:
+      out->n_outputs = 1, out->outputs = kNewline;
+      break;
+    case 25:
+      out->n_outputs = 2, out->outputs = kTwice;
+      break;
+    case 26:
+      out->n_inputs = 2, out->inputs = nullptr;
+      break;
+    case 27:
+      out->n_outputs = 60000, out->outputs = many(60000).data();
+      break;  // many, but sound
+    case 28:
+      out->n_outputs = 150000, out->outputs = many(150000).data();
+      break;  // more than any graph takes
+    default:
+      break;
   }
   return SF_OK;
 }
@@ -53,24 +73,62 @@ sf_plugin_descriptor make() {
   // The parameter tables each case lies with: copies of the sound one.
   static sf_param_desc p[2] = {d.params[0], d.params[0]};
   switch (HOSTILE) {
-    case 1: d.n_params = 3, d.params = nullptr; break;
-    case 2: p[0].name = nullptr, d.params = p; break;
-    case 3: p[0].name = "a b", d.params = p; break;
-    case 4: d.n_params = 2, d.params = p; break;  // "gain" twice
-    case 5: p[0].type = static_cast<sf_param_type>(99), d.params = p; break;
-    case 6: p[0].default_value = "banana", d.params = p; break;
-    case 7: p[0] = sf::param_int("count", "", "5", 10, 20, "a default outside its range"), d.params = p; break;
-    case 8: p[0] = sf::param_enum("mode", nullptr, "a", "an enum without choices"), d.params = p; break;
-    case 9: p[0] = sf::param_enum("mode", "a|b", "c", "a default not among the choices"), d.params = p; break;
-    case 10: p[0].doc = nullptr, d.params = p; break;
-    case 11: d.version = nullptr; break;
-    case 12: d.description = nullptr; break;
-    case 13: p[0].default_value = nullptr, d.params = p; break;  // optional, yet no default
-    case 14: d.n_params = 1u << 30; break;
-    case 15: p[0] = sf::param_bool("on", "perhaps", "a bool default that is none"), d.params = p; break;
-    case 16: p[0].unit = "m\nm", d.params = p; break;
-    case 17: p[0].min = 5, p[0].max = -5, p[0].default_value = "0", d.params = p; break;
-    default: break;
+    case 1:
+      d.n_params = 3, d.params = nullptr;
+      break;
+    case 2:
+      p[0].name = nullptr, d.params = p;
+      break;
+    case 3:
+      p[0].name = "a b", d.params = p;
+      break;
+    case 4:
+      d.n_params = 2, d.params = p;
+      break;   // "gain" twice
+    case 5: {  // (an int into the enum's bytes: no such enum value exists to cast to)
+      const int type = 99;
+      std::memcpy(&p[0].type, &type, sizeof type);
+      d.params = p;
+      break;
+    }
+    case 6:
+      p[0].default_value = "banana", d.params = p;
+      break;
+    case 7:
+      p[0] = sf::param_int("count", "", "5", 10, 20, "a default outside its range"), d.params = p;
+      break;
+    case 8:
+      p[0] = sf::param_enum("mode", nullptr, "a", "an enum without choices"), d.params = p;
+      break;
+    case 9:
+      p[0] = sf::param_enum("mode", "a|b", "c", "a default not among the choices"), d.params = p;
+      break;
+    case 10:
+      p[0].doc = nullptr, d.params = p;
+      break;
+    case 11:
+      d.version = nullptr;
+      break;
+    case 12:
+      d.description = nullptr;
+      break;
+    case 13:
+      p[0].default_value = nullptr, d.params = p;
+      break;  // optional, yet no default
+    case 14:
+      d.n_params = 1u << 30;
+      break;
+    case 15:
+      p[0] = sf::param_bool("on", "perhaps", "a bool default that is none"), d.params = p;
+      break;
+    case 16:
+      p[0].unit = "m\nm", d.params = p;
+      break;
+    case 17:
+      p[0].min = 5, p[0].max = -5, p[0].default_value = "0", d.params = p;
+      break;
+    default:
+      break;
   }
   if (HOSTILE >= 20) d.io = &bad_io;
   return d;
