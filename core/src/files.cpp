@@ -98,11 +98,12 @@ std::string file_clash(const std::vector<FileUse>& uses) {
   return c ? uses[c->first].key + ": " + clash_message(uses[c->first], uses[c->second]) : "";
 }
 
-std::string output_refusal(const std::vector<FileUse>& uses) {
+std::string file_refusal(const std::vector<FileUse>& uses) {
   if (std::string why = file_clash(uses); !why.empty()) return why;
   for (const auto& u : uses)
-    if (u.output && !u.path.empty())
-      if (const std::string why = not_writable_as_file(u.path); !why.empty())
+    if (!u.path.empty())
+      if (const std::string why = u.output ? not_writable_as_file(u.path) : not_a_regular_file(u.path, u.max_bytes);
+          !why.empty())
         return u.key + ": '" + u.path + "' " + why;
   return "";
 }

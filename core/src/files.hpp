@@ -31,6 +31,7 @@ struct FileUse {
   std::string key;
   std::string path;
   bool output = false;
+  uint64_t max_bytes = UINT64_MAX;  // an input: the largest file it may be
 };
 
 // Whether two paths name one file: the same device and inode where both
@@ -46,10 +47,13 @@ std::optional<std::pair<size_t, size_t>> find_clash(const std::vector<FileUse>& 
 std::string clash_message(const FileUse& out, const FileUse& other);
 // find_clash and clash_message: "" when every output is safe to write.
 std::string file_clash(const std::vector<FileUse>& uses);
-// file_clash, then every output checked by not_writable_as_file
-// ("KEY: 'PATH' is a folder, ..."): "" when all may be written. What the
-// command-line writers (run's --stats-json, calibrate, convert) check.
-std::string output_refusal(const std::vector<FileUse>& uses);
+// file_clash, then every output checked by not_writable_as_file and every
+// input by not_a_regular_file with its max_bytes ("KEY: 'PATH' is a
+// FIFO, ..."), before anything is opened: a FIFO would block the open, a
+// device (/dev/zero) never end. "" when all may be used. What the
+// command-line readers and writers (run's --stats-json, calibrate,
+// convert) check.
+std::string file_refusal(const std::vector<FileUse>& uses);
 
 // The SHA-256 of `bytes`, 64 lowercase hex digits (OpenSSL).
 std::string sha256_hex(const std::string& bytes);

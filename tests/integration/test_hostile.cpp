@@ -4,10 +4,15 @@
 // or wrong are refused naming the file and the key, never quoting a line
 // of a file that is not what it was given as.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "test_support.hpp"
 
@@ -175,3 +180,71 @@ TEST_F(HostileTest, CsvRefusesAColumnTwice) {
 }
 
 }  // namespace
+
+namespace {
+
+// Runs the CLI with a deadline: an input that blocks (a FIFO nobody
+// writes) must be refused, not waited on. Its exit code, or -1 when it had
+// to be killed.
+int cli_within(const std::vector<std::string>& args, const fs::path& log, double seconds) {
+  const pid_t pid = sf::test::spawn(STRAINFLOW_CLI, args, log.string());
+  for (int i = 0; i < seconds * 100; ++i) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  sf::test::wait_exit(pid);
+  return -1;
+}
+
+}  // namespace
+
+// A FIFO as convert's input hung it (the format was sniffed by opening the
+// file before it was checked); calibrate read a FIFO as references forever,
+// and /dev/zero until memory ran out. Every input is now checked, as every
+// output is, before anything is opened.
+TEST_F(HostileTest, InputsThatAreNotFilesAreRefusedBeforeTheyAreOpened) {
+  for (const char* name : {"in.sfrec", "in.mcap", "in.h5", "in.csv"}) {
+    const std::string fifo = path(name);
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const int rc = cli_within({"convert", fifo, path(std::string("out_") + name + ".csv")}, dir_ / "log", 10);
+    const std::string log = sf::test::read_file(dir_ / "log");
+    EXPECT_EQ(rc, 2) << name << "\n" << log;
+    EXPECT_NE(log.find("IN: '" + fifo + "' is a FIFO"), std::string::npos) << log;
+  }
+  EXPECT_EQ(cli_within({"convert", "/dev/zero", path("z.csv")}, dir_ / "log", 10), 2);
+  EXPECT_NE(sf::test::read_file(dir_ / "log").find("IN: '/dev/zero' is a character device"), std::string::npos)
+      << sf::test::read_file(dir_ / "log");
+  record();
+  const std::string refs = path("refs.fifo");
+  ASSERT_EQ(::mkfifo(refs.c_str(), 0600), 0);
+  for (const auto& [flag, input] : std::vector<std::pair<std::string, std::string>>{
+           {"--references", refs}, {"--references", "/dev/zero"}, {"--zero", refs}, {"--zero", "/dev/zero"}}) {
+    std::vector<std::string> args = {"calibrate",
+                                     "--robot",
+                                     sf::test::kRobot,
+                                     "--recording",
+                                     path("rec.sfrec"),
+                                     "--references",
+                                     write("refs.csv", "pose,t_start,t_end,x,y,z,sigma_m\n")};
+    if (flag == "--references")
+      args.back() = input;
+    else
+      args.insert(args.end(), {flag, input});
+    const int rc = cli_within(args, dir_ / "log", 10);
+    const std::string log = sf::test::read_file(dir_ / "log");
+    EXPECT_EQ(rc, 2) << flag << " " << input << "\n" << log;
+    EXPECT_NE(log.find(flag + ": '" + input + "' is a"), std::string::npos) << log;
+  }
+  // A references file larger than any campaign's (10000 poses) is refused by its size.
+  const std::string big = path("big.csv");
+  ASSERT_EQ(::truncate(write("big.csv", "").c_str(), 80ll << 20), 0);
+  std::string log;
+  EXPECT_EQ(
+      cli({"calibrate", "--robot", sf::test::kRobot, "--recording", path("rec.sfrec"), "--references", big}, &log), 2)
+      << log;
+  EXPECT_NE(log.find("--references: '" + big + "' is 83886080 bytes, more than the 67108864 expected here"),
+            std::string::npos)
+      << log;
+}

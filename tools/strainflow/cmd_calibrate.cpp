@@ -220,15 +220,15 @@ std::string output_problem(const Args& a) {
   const std::vector<FileUse> files = {
       {"--robot", a.robot, false},
       {"--recording", a.recording, false},
-      {"--references", a.references, false},
+      {"--references", a.references, false, 64u << 20},  // (10000 poses at most: a few MB)
       {"--zero", a.zero, false},
       {"--shunt", a.shunt, false},
       {"--out", a.out, true},
       {"--report-json", a.report_json, true},
       {"--plot", a.plot, true},
       {"--plot's data (--plot + .json)", a.report_json.empty() && !a.plot.empty() ? a.plot + ".json" : "", true}};
-  if (std::string why = output_refusal(files); !why.empty()) return why;
-  for (const auto& [flag, path, output] : files)
+  if (std::string why = file_refusal(files); !why.empty()) return why;
+  for (const auto& [flag, path, output, max_bytes] : files)
     if (!path.empty() && output && !fs::is_directory(fs::absolute(path).parent_path()))
       return flag + ": '" + path + "' is in a folder that does not exist";
   return "";

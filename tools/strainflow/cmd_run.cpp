@@ -338,7 +338,7 @@ int cmd_run(int argc, char** argv) {
     for (const auto& m : fleet) {
       std::vector<FileUse> files = m.plan->files;
       files.push_back({"--stats-json", a.stats_json, true});
-      if (const std::string why = output_refusal(files); !why.empty()) return usage_error("run", why);
+      if (const std::string why = file_refusal(files); !why.empty()) return usage_error("run", why);
     }
   RunLimits limits;
   limits.max_scans = a.scans;

@@ -261,7 +261,7 @@ int cmd_convert(int argc, char** argv) {
   const std::string in = files[0], out = files[1];
   std::vector<FileUse> checked = {{"IN", in, false}, {"OUT", out, true}};
   if (!robot_file.empty()) checked.push_back({"--robot", robot_file, false});
-  if (const std::string why = output_refusal(checked); !why.empty()) return cli::usage_error("convert", why);
+  if (const std::string why = file_refusal(checked); !why.empty()) return cli::usage_error("convert", why);
   const bool from_h5 = h5::Reader::is_hdf5(in);
   const bool from_recording = from_h5 || mcap::is_recording(in);
   if (!from_recording && !ends_with(in, ".csv")) {
