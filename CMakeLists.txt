@@ -88,6 +88,7 @@ include(cmake/StrainflowNpm.cmake)
 # In the tree, the conformance suite and the default robot come from here.
 set(STRAINFLOW_CONFORMANCE $<TARGET_FILE:strainflow-conformance>)
 set(STRAINFLOW_DEFAULT_ROBOT ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml)
+set(STRAINFLOW_EXAMPLE_ROBOTS ${PROJECT_SOURCE_DIR}/pipeline_configs/robots)
 
 if(STRAINFLOW_BUILD_TESTS)
   enable_testing()

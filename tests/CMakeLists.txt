@@ -74,6 +74,12 @@ target_link_libraries(test_modbus PRIVATE PkgConfig::LIBMODBUS)
 add_dependencies(test_modbus strainflow sf_modbus sf_csv)
 strainflow_test(test_arms SOURCES integration/test_arms.cpp LABELS "integration")
 add_dependencies(test_arms strainflow sf_sim_arm sf_lagrange sf_poly sf_chain sf_csv sf_ros2_joints)
+strainflow_test(test_any_arm SOURCES integration/test_any_arm.cpp LABELS "integration")
+add_dependencies(test_any_arm strainflow sf_template sf_sim_arm sf_condition sf_lagrange sf_ko sf_poly sf_modal sf_chain
+                 sf_global sf_ros2_joints sf_csv sf_record sf_mcap sf_null sf_dds sf_ros2 sf_view)
+# DDS traffic stays on loopback (the dds, ros2 and ros2_joints cases, on a domain of the test's own).
+set_tests_properties(test_any_arm PROPERTIES
+  ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/pipeline_configs/cyclonedds-loopback.xml")
 strainflow_test(test_sim SOURCES integration/test_sim.cpp LABELS "integration")
 add_dependencies(test_sim strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)
 strainflow_test(test_vibration SOURCES integration/test_vibration.cpp LABELS "integration")

@@ -20,3 +20,9 @@ add_executable(test_template test_template.cpp)
 target_link_libraries(test_template PRIVATE strainflow::model)
 add_dependencies(test_template sf_template)
 add_test(NAME template_harness COMMAND test_template ${STRAINFLOW_DEFAULT_ROBOT} $<TARGET_FILE_DIR:sf_template>)
+# Both again on another arm (the example planar arm: two joints, two links
+# of 18 strains): the driver fills whatever layout the robot has.
+set(_planar ${STRAINFLOW_EXAMPLE_ROBOTS}/planar_two_link.yaml)
+add_test(NAME template_harness_planar COMMAND test_template ${_planar} $<TARGET_FILE_DIR:sf_template>)
+add_test(NAME template_conformance_planar COMMAND ${STRAINFLOW_CONFORMANCE} $<TARGET_FILE:sf_template> --robot ${_planar})
+set_tests_properties(template_conformance_planar PROPERTIES LABELS "conformance" TIMEOUT 120)

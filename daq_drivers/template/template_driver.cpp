@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // A working driver to copy: a "function generator" board that produces the
-// robot's scan channels (t, joints, actuators, strains) with a test sine on
-// every strain, paced at rate_hz. Replace the body of take_scans() with
+// robot's scan channels (t, its joints and actuators, every flexible link's
+// strains) with a test sine on every strain, paced at rate_hz, for any
+// arm the graph names. Replace the body of take_scans() with
 // your board's API; keep the rest.
 //
 // What the engine expects of a driver (strainflow-conformance checks it):
@@ -19,8 +20,10 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <vector>
 
 namespace {
 
@@ -37,7 +40,16 @@ class TemplateDriver : public sf::Node {
  public:
   TemplateDriver(const sf::Params& p, const sf_robot& robot)
       : rate_(p.num("rate_hz")), amplitude_(p.num("amplitude")), frequency_(p.num("frequency")) {
-    outputs_ = sf::channels::robot_scan(robot);  // t, yaw, shoulder, elbow, act_ab, act_de, strains
+    // The robot's own scan: t, then its joints' and actuators' channels,
+    // then every flexible link's strains, as many as the arm has (none
+    // on a rigid arm). Each channel's part is looked up by name, never by
+    // position: arms differ in how many of each they have.
+    outputs_ = sf::channels::robot_scan(robot);
+    const std::vector<std::string> strains = sf::channels::all_strains(robot);
+    for (const auto& c : outputs_)
+      part_.push_back(c == "t"                                                        ? Part::kTime
+                      : std::find(strains.begin(), strains.end(), c) != strains.end() ? Part::kStrain
+                                                                                      : Part::kAtRest);
   }
 
   void start() override {
@@ -73,18 +85,16 @@ class TemplateDriver : public sf::Node {
     for (uint32_t s = 0; s < n; ++s) {
       const uint32_t i = b.n++;
       const double t = static_cast<double>(next_) / rate_;
-      // outputs_ is the robot's scan: positions from strainflow/channels.hpp.
-      namespace ch = sf::channels;
-      sf::column(b, out_col(ch::kScanTime))[i] = t;
-      for (int k = ch::kScanFirstJoint; k < ch::kScanFirstStrain; ++k)
-        sf::column(b, out_col(k))[i] = 0;  // joints and actuators at rest
       const double v = amplitude_ * std::sin(2 * M_PI * frequency_ * t);
-      for (size_t k = ch::kScanFirstStrain; k < outputs_.size(); ++k) sf::column(b, out_col(k))[i] = v;
+      for (size_t k = 0; k < outputs_.size(); ++k)  // joints and actuators at rest, a sine on every gage
+        sf::column(b, out_col(k))[i] = part_[k] == Part::kTime ? t : part_[k] == Part::kStrain ? v : 0.0;
       b.seq[i] = next_++;
       b.t_ns[i] = now;
     }
   }
 
+  enum class Part { kTime, kAtRest, kStrain };
+  std::vector<Part> part_;  // what each of outputs_ is
   double rate_, amplitude_, frequency_;
   int64_t t0_ = 0;
   uint64_t next_ = 0;

@@ -5,9 +5,11 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/testing/harness.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 int main(int argc, char** argv) {
   if (argc != 3) {
@@ -29,14 +31,23 @@ int main(int argc, char** argv) {
       got = h.block().n;
     }
     check(got > 0, "produces scans");
+    // Every channel of the robot's scan, whichever arm it is: t, the test
+    // sine on each gage of each flexible link, the rest (joints, actuators)
+    // at rest.
+    const std::vector<std::string> scan = sf::channels::robot_scan(h.robot());
+    const std::vector<std::string> strains = sf::channels::all_strains(h.robot());
+    check(h.outputs(0) == scan, "outputs the robot's scan: " + std::to_string(scan.size()) + " channels");
     double worst = 0;
-    for (uint32_t i = 0; i < got; ++i) {
-      const double t = static_cast<double>(h.block().seq[i]) / 100000;  // scan k at k / rate_hz
-      worst = std::max(worst, std::abs(h.input("t")[i] - t));
-      worst = std::max(worst, std::abs(h.input("l2_s1_g1")[i] - 2e-4 * std::sin(2 * M_PI * 50 * t)));
-      worst = std::max(worst, std::abs(h.input("shoulder")[i]));
+    for (const auto& c : scan) {
+      const bool strain = std::find(strains.begin(), strains.end(), c) != strains.end();
+      for (uint32_t i = 0; i < got; ++i) {
+        const double t = static_cast<double>(h.block().seq[i]) / 100000;  // scan k at k / rate_hz
+        const double want = c == "t" ? t : strain ? 2e-4 * std::sin(2 * M_PI * 50 * t) : 0.0;
+        worst = std::max(worst, std::abs(h.input(c)[i] - want));
+      }
     }
-    check(worst < 1e-15, "t, the test sine and the joints at rest, to rounding");
+    check(worst < 1e-15, "t, the test sine on all " + std::to_string(strains.size()) +
+                             " gage channels and the joints at rest, to rounding");
     h.stop();
   } catch (const std::exception& e) {
     check(false, e.what());

@@ -86,6 +86,9 @@ class Ros2Joints : public sf::Node {
     to_epoch_ns_ = epoch_ ? sf::rec::measure_epoch_offset_ns() : 0;
     t_.assign(kHistory, 0);
     v_.assign(kHistory * joint_names_.size(), 0.0);
+    out_.assign(joint_names_.size(), nullptr);
+    at_val_.assign(joint_names_.size(), 0.0);
+    add_val_.assign(joint_names_.size(), 0.0);
     head_ = count_ = 0;
     refused_ = 0;
     pp_ = std::make_unique<sf::dds::Participant>(domain_);
@@ -111,11 +114,13 @@ class Ros2Joints : public sf::Node {
     take();
     uint32_t* flags = sf::flag_column(b, binding_.flag_col);
     const size_t nj = joint_names_.size();
-    double* out[ch::kJoints];
+    // (Scratch sized by the robot's joints in the constructor: an arm has
+    // as many as its URDF says, not the paper's three.)
+    double** out = out_.data();
+    double* val = at_val_.data();
     for (size_t j = 0; j < nj; ++j) out[j] = sf::column(b, out_col(j));
     for (uint32_t i = 0; i < b.n; ++i) {
       const int64_t t = b.t_ns[i];
-      double val[ch::kJoints];
       const int64_t dist = at(t, val);
       for (size_t j = 0; j < nj; ++j) out[j][i] = val[j];
       if (dist > max_age_ns_) flags[i] |= SF_FLAG_RANGE;
@@ -180,7 +185,7 @@ class Ros2Joints : public sf::Node {
 
   void add(const sensor_msgs_msg_dds__JointState_& m) {
     const size_t nj = joint_names_.size();
-    double val[ch::kJoints];
+    double* val = add_val_.data();
     for (size_t j = 0; j < nj; ++j) {
       bool found = false;
       for (uint32_t k = 0; k < m.name._length && k < m.position._length && m.name._buffer && m.position._buffer; ++k)
@@ -215,6 +220,8 @@ class Ros2Joints : public sf::Node {
   dds_entity_t rd_ = 0;
   std::vector<int64_t> t_;
   std::vector<double> v_;
+  std::vector<double*> out_;              // process(): each joint's output column
+  std::vector<double> at_val_, add_val_;  // at()'s and add()'s angles, one per joint
   size_t head_ = 0, count_ = 0;
   uint64_t refused_ = 0;
 };

@@ -244,6 +244,15 @@ Inputs load_inputs(const Args& a) {
              " gage sets; calibrate fits the lagrange estimator, which takes 3 per link");
   in.poses = calib::read_calibration_poses(a.references, a.recording, in.robot, a.quiet);
   in.params = calib::make_params(in.robot, a.fit, a.tol);
+  // A group the arm has nothing of (gains on a rigid arm, encoders on one
+  // whose joints are all fixed) is refused, not fitted as an empty problem.
+  for (const Group g : a.fit)
+    if (std::none_of(in.params.begin(), in.params.end(), [g](const calib::Param& q) { return q.group == g; }))
+      refuse("--fit " + std::string(calib::group_name(g)) + ": robot '" + in.robot.name + "' (" + a.robot + ") has " +
+             (g == Group::kEncoder ? "no moving joint, so no encoder" : "no flexible link, so nothing of that kind") +
+             " to fit; fit " +
+             (g == Group::kEncoder ? "the gages' groups (gains, offsets, stations, lever_arm)" : "encoders") +
+             " or nothing");
   if (!a.zero.empty()) {
     if (!a.fit.count(Group::kOffset))
       refuse("--zero " + a.zero + ": a zero recording gives the offsets; --fit " + a.fit_text + " has none");
