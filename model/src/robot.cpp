@@ -42,7 +42,23 @@ constexpr double kMinSection = 1e-4;  // m
 // them any gage noise.
 constexpr double kMinSpacing = 0.01;
 
-constexpr double kNoBound = 1e300;  // material constants: any positive finite value
+constexpr double kNoBound = 1e300;  // (positive(): a length's bound it does not apply)
+
+// A material constant within what any solid has (docs/robots.md): a
+// modulus from soft rubber's to diamond's, a density from aerogel's to
+// osmium's. Outside them a typo (GPa for Pa, 1e-300) would turn every
+// estimate into NaN or nonsense, silently.
+double material_constant(const Source& src, const Value& map, const std::string& path, const char* key, double lo,
+                         double hi, const char* unit) {
+  const std::string p = join(path, key);
+  const double v = value_number(src, map[key], p);
+  if (!(v >= lo && v <= hi)) {
+    char range[96];
+    std::snprintf(range, sizeof range, "between %g and %g %s", lo, hi, unit);
+    src.fail(map[key], p, std::string("expected ") + range + ", found " + map[key].text);
+  }
+  return v;
+}
 
 double positive(const Source& src, const Value& map, const std::string& path, const char* key,
                 double at_most = kMaxLength) {
@@ -130,14 +146,14 @@ void parse_actuator(const Source& src, const Value& n, const std::string& path, 
 void parse_material(const Source& src, const Value& v, const std::string& path, Material& m) {
   if (!v.defined()) return;
   check_keys(src, v, path, {"E", "G", "poisson", "density"});
-  if (v["E"].defined()) m.youngs_modulus = positive(src, v, path, "E", kNoBound);
-  if (v["G"].defined()) m.shear_modulus = positive(src, v, path, "G", kNoBound);
+  if (v["E"].defined()) m.youngs_modulus = material_constant(src, v, path, "E", 1e5, 1.5e12, "Pa");
+  if (v["G"].defined()) m.shear_modulus = material_constant(src, v, path, "G", 3e4, 1e12, "Pa");
   if (v["poisson"].defined()) {
     m.poisson = value_number(src, v["poisson"], join(path, "poisson"));
     if (!(m.poisson > -1 && m.poisson < 0.5))
       src.fail(v["poisson"], join(path, "poisson"), "expected a Poisson ratio between -1 and 0.5");
   }
-  if (v["density"].defined()) m.density = positive(src, v, path, "density", kNoBound);
+  if (v["density"].defined()) m.density = material_constant(src, v, path, "density", 1, 3e4, "kg/m^3");
 }
 
 // The optional `frames:` map: read by the ros2 sink from the robot's

@@ -11,6 +11,7 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -129,6 +130,15 @@ void triple(const Source& src, const TiXmlElement* e, const char* attr, const st
   }
   if (k != 3)
     src.fail(Loc{e->Row(), e->Column()}, path, std::string(attr) + "=\"" + a + "\": expected three finite numbers");
+  // An origin no arm has (docs/robots.md: within 100 m, angles within 1000
+  // rad) is refused here, before the chain composes it into estimates of
+  // 1e307 m. An axis is a direction: any size.
+  const double bound = std::string(attr) == "rpy" ? 1000 : 100;
+  if (path.size() < 5 || path.compare(path.size() - 5, 5, ".axis") != 0)
+    for (int i = 0; i < 3; ++i)
+      if (std::fabs(out[i]) > bound)
+        src.fail(Loc{e->Row(), e->Column()}, path,
+                 std::string(attr) + "=\"" + a + "\": each within +-" + (bound == 100 ? "100 m" : "1000 rad"));
 }
 
 RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Joint& uj) {
@@ -162,7 +172,13 @@ RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Join
   const TiXmlElement* axis = e->FirstChildElement("axis");
   triple(src, axis, "xyz", path + ".axis", j.axis, kX);
   if (j.type != JointType::kFixed) {
-    const double n = std::sqrt(j.axis[0] * j.axis[0] + j.axis[1] * j.axis[1] + j.axis[2] * j.axis[2]);
+    // The length scaled by the largest component first, so that 1e200
+    // 1e200 0 is the direction it says rather than an overflow to zero.
+    const double big = std::max({std::fabs(j.axis[0]), std::fabs(j.axis[1]), std::fabs(j.axis[2])});
+    const double n =
+        big > 0 ? big * std::sqrt((j.axis[0] / big) * (j.axis[0] / big) + (j.axis[1] / big) * (j.axis[1] / big) +
+                                  (j.axis[2] / big) * (j.axis[2] / big))
+                : 0.0;
     if (!(n > 1e-9)) src.fail(axis ? Loc{axis->Row(), axis->Column()} : at, path + ".axis", "an axis of zero length");
     if (n != 1.0)
       for (double& c : j.axis) c /= n;

@@ -25,8 +25,8 @@ namespace {
 struct Arm {
   std::string name;
   int joints;
-  bool fixed;                  // every joint fixed
-  std::vector<int> flexible;   // which links (l0 .. l<joints-1>) bend
+  bool fixed;                 // every joint fixed
+  std::vector<int> flexible;  // which links (l0 .. l<joints-1>) bend
 };
 
 const std::vector<Arm> kArms = {
@@ -50,7 +50,8 @@ class AnyArmTest : public sf::test::TempDirTest {
         << (i ? "l" + std::to_string(i - 1) : std::string("base")) << "\"/>\n    <child link=\"l" << i
         << "\"/>\n    <origin xyz=\"" << (i ? 0.2 : 0.0) << " 0 0\" rpy=\"0 0 0\"/>\n";
       if (!a.fixed)
-        u << "    <axis xyz=\"" << axes[i % 3] << "\"/>\n    <limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/>\n";
+        u << "    <axis xyz=\"" << axes[i % 3]
+          << "\"/>\n    <limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/>\n";
       u << "  </joint>\n";
     }
     u << "  <joint name=\"tool_mount\" type=\"fixed\">\n    <parent link=\"l" << a.joints - 1
@@ -60,8 +61,7 @@ class AnyArmTest : public sf::test::TempDirTest {
     s << "name: " << a.name << "\nurdf: " << a.name << ".urdf\neecp: {link: tool, offset: [0.05, 0, 0]}\n";
     if (!a.flexible.empty()) s << "flexible:\n";
     for (int l : a.flexible)
-      s << "  l" << l
-        << ":\n    gage_sets: [0.02, 0.08, 0.14]\n    rosette_x: 0.1\n    section: {h: 0.03, b: 0.012}\n";
+      s << "  l" << l << ":\n    gage_sets: [0.02, 0.08, 0.14]\n    rosette_x: 0.1\n    section: {h: 0.03, b: 0.012}\n";
     s << "material: {E: 69.0e9, G: 26.0e9, poisson: 0.33, density: 2700}\n";
     const std::string path = (dir_ / (a.name + ".yaml")).string();
     std::ofstream(path) << s.str();
@@ -138,7 +138,8 @@ TEST_F(AnyArmTest, CalibrateRefusesAGroupTheArmHasNothingOf) {
            {kArms[0], "stations", "--fit stations: robot 'rigid1'"},
            {kArms[2], "encoders", "--fit encoders: robot 'fixed3'"}}) {
     const std::string robot = write_arm(arm), rec = (dir_ / "rec.sfrec").string(), g = (dir_ / "rec.yaml").string();
-    std::ofstream(g) << "robot: " << robot << "\nnodes:\n  acquire: {plugin: sim_arm, rate_hz: max}\n  rec: {plugin: record, "
+    std::ofstream(g) << "robot: " << robot
+                     << "\nnodes:\n  acquire: {plugin: sim_arm, rate_hz: max}\n  rec: {plugin: record, "
                      << "input: acquire, path: " << rec << "}\n";
     std::string log;
     ASSERT_EQ(cli({"run", g, "--scans", "2000", "--quiet"}, &log), 0) << log;
@@ -149,8 +150,50 @@ TEST_F(AnyArmTest, CalibrateRefusesAGroupTheArmHasNothingOf) {
                    (dir_ / "cal.yaml").string(), "--quiet"},
                   &log),
               2)
-        << arm.name << " " << fit << "\n" << log;
+        << arm.name << " " << fit << "\n"
+        << log;
     EXPECT_NE(log.find(want), std::string::npos) << log;
+  }
+}
+
+// Numbers no arm has: before, an axis of 1e200 1e200 0 overflowed to zero
+// length and was taken as [0, 0, 0] (where "0 0 0" is refused), an origin
+// of 1e308 m ran into estimates near 1e307 m with exit 0, and E = 1e-300
+// made every estimate NaN, flags 0, exit 0.
+TEST_F(AnyArmTest, NumbersNoArmHasAreRefusedAtTheirLine) {
+  const std::string robot = write_arm(kArms[1]), urdf = (dir_ / "one1.urdf").string();
+  const std::string good = sf::test::read_file(urdf), sidecar = sf::test::read_file(robot);
+  const std::string g = (dir_ / "v.yaml").string();
+  std::ofstream(g) << "robot: " << robot
+                   << "\nnodes:\n  acquire: {plugin: template}\n  out: {plugin: null, input: acquire}\n";
+  auto with = [&](const std::string& file, const std::string& text, const std::string& from, const std::string& to) {
+    std::string t = text;
+    const size_t at = t.find(from);
+    if (at == std::string::npos) throw std::logic_error("no '" + from + "' in " + file);
+    std::ofstream(file) << t.replace(at, from.size(), to);
+  };
+  std::string log;
+  // A huge axis is a direction: normalised, not zero.
+  with(urdf, good, "<axis xyz=\"0 0 1\"/>", "<axis xyz=\"1e200 1e200 0\"/>");
+  ASSERT_EQ(cli({"validate", g}, &log), 0) << log;
+  EXPECT_NE(log.find("axis [0.707107, 0.707107, 0]"), std::string::npos) << log;
+  for (const auto& [from, to, want] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"<origin xyz=\"0 0 0\"", "<origin xyz=\"1e308 0 0\"",
+            "one1.urdf:9:5: joint 'j0'.origin: xyz=\"1e308 0 0\": each within +-100 m"},
+           {"rpy=\"0 0 0\"", "rpy=\"0 1e9 0\"", "rpy=\"0 1e9 0\": each within +-1000 rad"},
+           {"<axis xyz=\"0 0 1\"/>", "<axis xyz=\"1e-12 0 0\"/>", "joint 'j0'.axis: an axis of zero length"}}) {
+    with(urdf, good, from, to);
+    EXPECT_EQ(cli({"validate", g}, &log), 2) << to << "\n" << log;
+    EXPECT_NE(log.find(want), std::string::npos) << want << "\n" << log;
+  }
+  std::ofstream(urdf) << good;
+  for (const auto& [from, to, want] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"E: 69.0e9", "E: 1e-300", "material.E: expected between 100000 and 1.5e+12 Pa, found 1e-300"},
+           {"G: 26.0e9", "G: 26.0e12", "material.G: expected between 30000 and 1e+12 Pa, found 26.0e12"},
+           {"density: 2700", "density: 2700e9", "material.density: expected between 1 and 30000 kg/m^3"}}) {
+    with(robot, sidecar, from, to);
+    EXPECT_EQ(cli({"validate", g}, &log), 2) << to << "\n" << log;
+    EXPECT_NE(log.find(want), std::string::npos) << want << "\n" << log;
   }
 }
 
