@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 #include <vector>
 
 #include <strainflow/channels.hpp>
@@ -158,15 +159,79 @@ void parse_material(const Source& src, const Value& v, const std::string& path, 
 
 // The optional `frames:` map: read by the ros2 sink from the robot's
 // text, checked here, at load.
-void check_frames(const Source& src, const Value& f) {
-  if (!f.defined()) return;
+// `links`: the URDF's links on the chain (a sidecar's; none for the paper
+// form): a tf tree names each frame once, so no frame may take a link's
+// name or another frame's.
+void check_frames(const Source& src, const Value& f, const std::vector<std::string>& links = {}) {
   namespace ch = sf::channels;
-  check_keys(src, f, "frames", std::vector<std::string>(std::begin(ch::kFrameKeys), std::end(ch::kFrameKeys)));
-  for (const char* k : ch::kFrameKeys)
-    if (const Value& v = f[k]; v.defined()) {
-      const std::string why = ch::frame_id_error(value_string(src, v, join("frames", k)));
-      if (!why.empty()) src.fail(v, join("frames", k), why);
+  if (!f.defined() && links.empty()) return;
+  if (f.defined())
+    check_keys(src, f, "frames", std::vector<std::string>(std::begin(ch::kFrameKeys), std::end(ch::kFrameKeys)));
+  std::unordered_map<std::string, std::string> taken;  // frame id -> what has it
+  for (const auto& l : links) taken.emplace(l, "the URDF link '" + l + "'");
+  for (int k = 0; k < ch::kFrames; ++k) {
+    // Any arm's tf tree is its links, their tips, world and the EECP (the
+    // ros2 sink; `global` names its poses' frame): the paper's frames are
+    // the paper form's alone.
+    if (!links.empty() && k != ch::kFrameWorld && k != ch::kFrameGlobal && k != ch::kFrameEecp) continue;
+    const Value& v = f[ch::kFrameKeys[k]];
+    const std::string path = join("frames", ch::kFrameKeys[k]);
+    const std::string id = v.defined() ? value_string(src, v, path) : ch::kFrameDefaults[k];
+    if (const std::string why = ch::frame_id_error(id); !why.empty()) src.fail(v.defined() ? v : f, path, why);
+    const auto [it, fresh] = taken.emplace(id, path);
+    if (!fresh)
+      src.fail(v.defined() ? v : f, path,
+               "'" + id + "' is also " + it->second +
+                   "'s name: a tf tree names each frame once (it would be a cycle; " +
+                   (v.defined() ? "name the frame otherwise)" : "set " + path + " to another name)"));
+  }
+}
+
+// Every name a graph of this robot may carry, each once: its scan's
+// channels and what the stages and sinks make of them (the EECP's x .. rz
+// and global's other vectors, the paper chain's vectors, each joint's
+// p_<joint>_x .., each flexible link's tips and the sim's truth of them,
+// the CSVs' seq and flags). A joint or link whose name makes one of those
+// twice would have one silently stand for the other downstream (a joint
+// named x for the EECP's x), or a CSV that cannot be read back (seq).
+void check_channel_names(const Source& src, const Value& root, const RobotModel& m) {
+  namespace ch = sf::channels;
+  struct Owner {
+    std::string who;
+    int urdf_line = 0;  // a URDF joint's line, where it is one
+  };
+  std::unordered_map<std::string, Owner> owner;
+  const Source urdf{m.urdf_file, {}};
+  auto claim = [&](const std::string& name, const std::string& who, int urdf_line = 0) {
+    const auto [it, fresh] = owner.emplace(name, Owner{who, urdf_line});
+    if (fresh) return;
+    const std::string why = "'" + name + "' would be both " + it->second.who + " and " + who +
+                            ": each name a graph carries must be one thing (rename the joint or link, or give the "
+                            "joint a `channel` in the sidecar's joints:)";
+    const int line = urdf_line ? urdf_line : it->second.urdf_line;
+    if (line) urdf.fail(Loc{line, 0}, "", why);
+    src.fail(root, "", why);
+  };
+  claim("seq", "the CSVs' sequence column");
+  claim("flags", "the Estimate CSV's flags column");
+  claim("t", "the scan's time");
+  for (const auto& j : m.chain) {
+    if (j.type != JointType::kFixed) claim(j.channel, "joint '" + j.name + "''s channel", j.line);
+    for (const auto& c : ch::xyz("p_" + j.name + "_")) claim(c, "joint '" + j.name + "''s position (chain)", j.line);
+  }
+  for (const auto& a : m.actuators) claim("act_" + a.name, "actuator '" + a.name + "''s stroke");
+  for (const auto& f : m.flexible) {
+    const std::string what = "flexible link '" + f.link + "''s ";
+    for (const auto& c : ch::link_strains(f.prefix + "_", static_cast<int>(f.geometry.n_sets)))
+      claim(c, what + "gage channel");
+    for (const char* q : ch::kTipNames) {
+      claim(f.prefix + "_" + q, what + "tip (the shape stages)");
+      claim("true_" + f.prefix + "_" + q, what + "tip's truth (the sim)");
     }
+  }
+  for (const auto& c : ch::global_outputs()) claim(c, "the EECP's and joints' vectors (chain, global)");
+  for (const auto& c : ch::chain_outputs()) claim(c, "the paper chain's vectors");
+  for (int k = ch::kTrueX; k <= ch::kTrueDz; ++k) claim(ch::kTruthNames[k], "the EECP's truth (the sim)");
 }
 
 }  // namespace
@@ -391,13 +456,10 @@ RobotModel parse_sidecar(const Value& root, const Source& src) {
   bind_joints(src, root, m);
   parse_flexible(src, root, t, m);
   parse_actuators(src, root, m);
-  check_frames(src, root["frames"]);
-  std::vector<std::string> seen;
-  for (const auto& c : scan_layout(m)) {
-    if (std::find(seen.begin(), seen.end(), c) != seen.end())
-      src.fail(root, "", "two of the robot's channels are both named '" + c + "'; rename one with `channel`");
-    seen.push_back(c);
-  }
+  std::vector<std::string> links = {m.base_link};
+  for (const auto& j : m.chain) links.push_back(j.child);
+  check_frames(src, root["frames"], links);
+  check_channel_names(src, root, m);
   return m;
 }
 

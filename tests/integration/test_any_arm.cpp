@@ -197,4 +197,49 @@ TEST_F(AnyArmTest, NumbersNoArmHasAreRefusedAtTheirLine) {
   }
 }
 
+// Names that collide: a URDF joint named x became a channel the chain's
+// EECP x silently replaced downstream; one named seq wrote a Scan CSV with
+// two seq columns that convert could not read back; a link named world (or
+// frames: {world: <a link>}) made the tf tree a cycle. Each is refused at
+// its line, naming both things the name would be.
+TEST_F(AnyArmTest, NamesThatCollideAreRefusedNamingBoth) {
+  const std::string robot = write_arm(kArms[1]), urdf = (dir_ / "one1.urdf").string();
+  const std::string good = sf::test::read_file(urdf), sidecar = sf::test::read_file(robot);
+  const std::string g = (dir_ / "n.yaml").string();
+  std::ofstream(g) << "robot: " << robot
+                   << "\nnodes:\n  acquire: {plugin: template}\n  out: {plugin: null, input: acquire}\n";
+  auto replace_all = [](std::string t, const std::string& from, const std::string& to) {
+    for (size_t at = t.find(from); at != std::string::npos; at = t.find(from, at + to.size()))
+      t.replace(at, from.size(), to);
+    return t;
+  };
+  std::string log;
+  for (const auto& [name, want] : std::vector<std::pair<std::string, std::string>>{
+           {"x", "one1.urdf:6:0: 'x' would be both joint 'x''s channel and the EECP's and joints' vectors"},
+           {"seq", "'seq' would be both the CSVs' sequence column and joint 'seq''s channel"},
+           {"t", "'t' would be both the scan's time and joint 't''s channel"},
+           {"p2_y", "'p2_y' would be both joint 'p2_y''s channel and the paper chain's vectors"},
+           {"l0_u", "'l0_u' would be both joint 'l0_u''s channel and flexible link 'l0''s tip"}}) {
+    std::ofstream(urdf) << replace_all(good, "\"j0\"", "\"" + name + "\"");
+    EXPECT_EQ(cli({"validate", g}, &log), 2) << name << "\n" << log;
+    EXPECT_NE(log.find(want), std::string::npos) << want << "\n" << log;
+  }
+  // A chain link named world, and a world frame named after a link.
+  std::ofstream(urdf) << replace_all(good, "\"l0\"", "\"world\"");
+  std::ofstream(robot) << replace_all(sidecar, "  l0:", "  world:");
+  EXPECT_EQ(cli({"validate", g}, &log), 2) << log;
+  EXPECT_NE(log.find("frames.world: 'world' is also the URDF link 'world''s name: a tf tree names each frame once"),
+            std::string::npos)
+      << log;
+  std::ofstream(urdf) << good;
+  std::ofstream(robot) << sidecar << "frames: {world: l0}\n";
+  EXPECT_EQ(cli({"validate", g}, &log), 2) << log;
+  EXPECT_NE(log.find("frames.world: 'l0' is also the URDF link 'l0''s name"), std::string::npos) << log;
+  std::ofstream(robot) << sidecar << "frames: {world: world, global: world}\n";
+  EXPECT_EQ(cli({"validate", g}, &log), 2) << log;
+  EXPECT_NE(log.find("frames.global: 'world' is also frames.world's name"), std::string::npos) << log;
+  std::ofstream(robot) << sidecar;
+  EXPECT_EQ(cli({"validate", g}, &log), 0) << log;
+}
+
 }  // namespace
