@@ -65,6 +65,9 @@ add_dependencies(test_hostile strainflow sf_sim sf_record sf_replay sf_csv sf_co
 strainflow_test(test_recording SOURCES integration/test_recording.cpp LABELS "integration")
 target_link_libraries(test_recording PRIVATE strainflow_recording)
 add_dependencies(test_recording strainflow sf_sim sf_sim_arm sf_lagrange sf_chain sf_record sf_replay sf_csv)
+strainflow_test(test_readers_hostile SOURCES integration/test_readers_hostile.cpp LABELS "integration;mcap;hdf5")
+target_link_libraries(test_readers_hostile PRIVATE strainflow_formats strainflow::mcap)
+add_dependencies(test_readers_hostile strainflow sf_sim_arm sf_lagrange sf_chain sf_record)
 strainflow_test(test_condition_cli SOURCES integration/test_condition_cli.cpp LABELS "integration")
 add_dependencies(test_condition_cli strainflow sf_sim sf_condition sf_lagrange sf_chain sf_global sf_csv)
 strainflow_test(test_udp SOURCES integration/test_udp.cpp LABELS "integration")
@@ -143,6 +146,11 @@ if(STRAINFLOW_SANITIZER STREQUAL "" AND NOT STRAINFLOW_FUZZ)
   set_tests_properties(debian_package PROPERTIES LABELS "package" TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()
 
+# An .h5 of 200,000 channels (h5py writes it): read in seconds.
+add_test(NAME h5_wide COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/h5_wide_test.py
+                              $<TARGET_FILE:strainflow> ${CMAKE_CURRENT_BINARY_DIR}/h5-wide-work)
+set_tests_properties(h5_wide PROPERTIES LABELS "integration;hdf5" TIMEOUT 120)
+
 # Where the package test's clean root comes from, on each apt layout a Debian 12 may have.
 add_test(NAME debian_mirror COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/debian_mirror_test.sh)
 set_tests_properties(debian_mirror PROPERTIES LABELS "unit;package" TIMEOUT 60)
@@ -152,6 +160,11 @@ add_test(NAME reload_sighup
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/reload_test.py $<TARGET_FILE:strainflow>
           ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/reload-work)
 set_tests_properties(reload_sighup PROPERTIES LABELS "integration;reload" TIMEOUT 120)
+# SIGHUP after the robot's URDF changed: every node anew, the estimate on the new geometry.
+add_test(NAME reload_robot
+  COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/reload_robot_test.py
+          $<TARGET_FILE:strainflow> ${PROJECT_SOURCE_DIR}/pipeline_configs/robots ${CMAKE_CURRENT_BINARY_DIR}/reload-robot-work)
+set_tests_properties(reload_robot PROPERTIES LABELS "integration;reload" TIMEOUT 120)
 
 # strainflow doctor against machines made wrong on purpose (root: users' limits, a tmpfs).
 add_test(NAME doctor_machine

@@ -40,9 +40,16 @@ std::vector<std::pair<std::string, std::string>> written(const NodePlan& n) {
 
 Carry mark_carry(GraphPlan& old, const GraphPlan& next) {
   Carry c;
-  c.same_driver = same_node(next, 0, old, 0);
+  // Every node was created with the robot, calibrated: where the robot
+  // file, its URDF (the text carries its digest) or the calibration
+  // changed, none is carried, so none runs on the old geometry.
+  const std::string model_changed =
+      old.robot_yaml != next.robot_yaml
+          ? "the robot file or its URDF changed"
+          : (old.calibration.sha256 != next.calibration.sha256 ? "the calibration changed" : "");
+  c.same_driver = model_changed.empty() && same_node(next, 0, old, 0);
   std::vector<bool> carried(next.nodes.size(), false);
-  for (size_t i = 0; i < next.nodes.size(); ++i) {
+  for (size_t i = 0; i < next.nodes.size() && model_changed.empty(); ++i) {
     const int j = old.index_of(next.nodes[i].name);
     if (j >= 0 && same_node(next, i, old, static_cast<size_t>(j))) {
       c.nodes.emplace_back(static_cast<int>(i), j);
@@ -55,10 +62,13 @@ Carry mark_carry(GraphPlan& old, const GraphPlan& next) {
       for (const auto& o : old.nodes)
         for (const auto& [okey, ofile] : written(o))
           if (std::filesystem::weakly_canonical(file) == std::filesystem::weakly_canonical(ofile))
-            throw std::runtime_error("nodes." + next.nodes[i].name + "." + key + ": '" + file + "' is the file node '" +
-                                     o.name + "' is writing, and '" + next.nodes[i].name +
-                                     "' changed: it would start the file afresh and lose what was written before the "
-                                     "reload (give it a new path, or leave its parameters as they are)");
+            throw std::runtime_error(
+                "nodes." + next.nodes[i].name + "." + key + ": '" + file + "' is the file node '" + o.name +
+                "' is writing, and " +
+                (model_changed.empty() ? "'" + next.nodes[i].name + "' changed"
+                                       : model_changed + ", so every node is made anew with it") +
+                ": it would start the file afresh and lose what was written before the reload (give it a new path" +
+                (model_changed.empty() ? ", or leave its parameters as they are)" : ", or restart the run)"));
   }
   for (const auto& [i, j] : c.nodes) old.nodes[j].carry_out = true;
   return c;

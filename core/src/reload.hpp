@@ -24,7 +24,9 @@ struct Carry {
 bool same_node(const GraphPlan& a, size_t i, const GraphPlan& b, size_t j);
 
 // Before the old pipeline stops: the nodes to carry, marked carry_out in
-// `old` (their stop() is then not called). Throws (marking nothing) when a
+// `old` (their stop() is then not called); none where the robot (its file
+// or its URDF) or the calibration changed, since every node was created
+// with them. Throws (marking nothing) when a
 // node of `next` that is not carried would write a file a node of `old`
 // is writing: it would start that file afresh, and what was recorded
 // before the reload would be lost.

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
+#include <string_view>
+#include <unordered_map>
 
 #include "hdf5_common.hpp"
 
@@ -216,6 +218,11 @@ Parser::Parser(const std::string& p) {
     if (t_rows != m.rows || dims[0] != m.rows)
       throw std::runtime_error(path + ": /sequence, /acquisition_time_ns and /flags differ in length");
     std::vector<bool> covered(m.h.channels.size(), false);
+    // Each channel's column by its name, once (a file of 200,000 channels
+    // was matched name by name against every other, quadratically).
+    std::unordered_map<std::string_view, size_t> column;
+    column.reserve(m.h.channels.size());
+    for (size_t k = 0; k < m.h.channels.size(); ++k) column.emplace(m.h.channels[k], k);
     for (const char* g : kGroups) {
       const std::string name = std::string("/") + g;
       const hid_t d = m.open_checked(name, 2, dims, false);
@@ -226,8 +233,8 @@ Parser::Parser(const std::string& p) {
         throw std::runtime_error(path + ": " + name + " is not " + std::to_string(m.rows) + " x " +
                                  std::to_string(names.size()) + " (its channels attribute)");
       for (const auto& n : names) {
-        size_t k = 0;
-        while (k < m.h.channels.size() && m.h.channels[k] != n) ++k;
+        const auto at = column.find(n);
+        const size_t k = at == column.end() ? m.h.channels.size() : at->second;
         if (k == m.h.channels.size() || covered[k])
           throw std::runtime_error(path + ": " + name + " has channel '" + n +
                                    "', not in the file's channels or twice");

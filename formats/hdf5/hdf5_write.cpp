@@ -85,7 +85,13 @@ Writer::Writer(const std::string& path, const rec::Header& h) : impl_(std::make_
   Impl& m = *impl_;
   m.path = path;
   m.h = h;
-  m.file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  // The 1.8 file format or later: an attribute over 64 KiB (the channel
+  // list of a wide board, a long robot file) goes to dense storage instead
+  // of failing; every HDF5 since 2008 (h5py, MATLAB) reads it.
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  m.file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
   if (m.file < 0) throw std::runtime_error("cannot create HDF5 file '" + path + "'");
   put_attr(m.file, "format", kFormat);
   put_attr(m.file, "strainflow_version", STRAINFLOW_VERSION_STRING);

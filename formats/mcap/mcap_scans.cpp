@@ -303,8 +303,20 @@ ScanReader::ScanReader(const std::string& path, bool salvage) : path_(path), r_(
 // scans be?
 bool ScanReader::is_scans(const Channel& c) {
   const auto s = r_.schemas().find(c.schema_id);
-  const bool scans = (c.message_encoding == "cdr" && s != r_.schemas().end() && s->second.name == kScanSchemaName) ||
+  const std::string schema = s != r_.schemas().end() ? s->second.name : "";
+  const bool scans = (c.message_encoding == "cdr" && schema == kScanSchemaName) ||
                      (c.topic == kScansTopic && c.message_encoding == "json");
+  // A topic that says it is the scans, or a ScanBlock schema, in any other
+  // form is damage named with what it is, not a recording of no scans: a
+  // bag whose scans topic carries JointState, or ScanBlock as ros1.
+  const bool scans_topic =
+      c.topic == kScansTopic ||
+      (c.topic.size() > 6 && c.topic.rfind("/scans") == c.topic.size() - 6 && c.topic.rfind("/strainflow", 0) == 0);
+  if (!scans && (schema == kScanSchemaName || scans_topic))
+    throw DamageError(path_ + ": channel '" + c.topic + "' is " +
+                      (schema.empty() ? "of no schema" : "of type '" + schema + "'") + " in encoding '" +
+                      c.message_encoding + "', where strainflow's scans are " + kScanSchemaName +
+                      " in cdr (or, before strainflow 0.2, /scans in json)");
   if (!scans) return false;
   if (scans_channel_ < 0) scans_channel_ = c.id;
   if (scans_channel_ != c.id)

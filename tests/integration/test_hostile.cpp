@@ -12,6 +12,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "test_support.hpp"
@@ -245,6 +246,47 @@ TEST_F(HostileTest, InputsThatAreNotFilesAreRefusedBeforeTheyAreOpened) {
       cli({"calibrate", "--robot", sf::test::kRobot, "--recording", path("rec.sfrec"), "--references", big}, &log), 2)
       << log;
   EXPECT_NE(log.find("--references: '" + big + "' is 83886080 bytes, more than the 67108864 expected here"),
+            std::string::npos)
+      << log;
+}
+
+// A zero recording whose readings were +-1e308 (a board's garbage) gave
+// "the solver failed (status 4)", naming neither the file nor the channel.
+TEST_F(HostileTest, CalibrateRefusesAReadingNoGageGivesNamingItsChannelAndScan) {
+  record();
+  const std::string zero_csv = path("zero.csv");
+  std::string log;
+  ASSERT_EQ(cli({"convert", path("rec.sfrec"), zero_csv}, &log), 0) << log;
+  // The Scan CSV with l2_s1_g2 at +-1e308 from scan 100 on.
+  std::stringstream in(sf::test::read_file(zero_csv));
+  std::string line, out;
+  std::getline(in, line);
+  out = line + "\n";
+  size_t col = 0;
+  for (size_t at = 0, k = 0; at != std::string::npos; at = line.find(',', at + 1), ++k)
+    if (line.compare(at ? at + 1 : 0, 9, "l2_s1_g2,") == 0) col = k;
+  ASSERT_GT(col, 0u) << line;
+  for (int row = 0; std::getline(in, line); ++row) {
+    if (row >= 100) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string v; std::getline(ls, v, ',');) f.push_back(v);
+      f[col] = row % 2 ? "1e308" : "-1e308";
+      line.clear();
+      for (size_t k = 0; k < f.size(); ++k) line += (k ? "," : "") + f[k];
+    }
+    out += line + "\n";
+  }
+  std::ofstream(zero_csv) << out;
+  const std::string refs = write("refs.csv",
+                                 "pose,seq_start,seq_end,x,y,z,sigma_m\np1,0,150,1,0,0,1e-4\np2,150,300,1,0,0,1e-4\n"
+                                 "p3,300,450,1,0,0,1e-4\n");
+  EXPECT_EQ(cli({"calibrate", "--robot", sf::test::kRobot, "--recording", path("rec.sfrec"), "--references", refs,
+                 "--fit", "offsets", "--zero", zero_csv, "--out", path("cal.yaml")},
+                &log),
+            2)
+      << log;
+  EXPECT_NE(log.find(zero_csv + ": channel l2_s1_g2, scan 100: -1e+308, beyond the +-0.1 m/m any reading can be"),
             std::string::npos)
       << log;
 }

@@ -161,7 +161,7 @@ TEST_F(RobotTest, BadRobotsAreRefusedWhereTheyAreWrong) {
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "name=\"elbow\"", "name=\"elbow-2\""), kPlanarSidecar),
              "joints.elbow-2: the channel of joint 'elbow-2', 'elbow-2', is not a channel name");
   EXPECT_HAS(error_of(kPlanarUrdf, kPlanarSidecar + std::string("joints: {elbow: {channel: shoulder}}\n")),
-             "two of the robot's channels are both named 'shoulder'");
+             "'shoulder' would be both joint 'shoulder''s channel and joint 'elbow''s channel");
   // The URDF, at the element's line.
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>"), kPlanarSidecar),
              urdf + ":14:");

@@ -187,6 +187,18 @@ std::vector<RefRow> read_references(const std::string& path, const sf_robot& rob
   return rows;
 }
 
+// What a gage (a tenth: past any gage's rupture) or a joint encoder (rad
+// or m) can read.
+constexpr double kMaxStrain = 0.1, kMaxJoint = 1000;
+
+[[noreturn]] void bad_reading(const std::string& path, const std::string& channel, uint64_t seq, double v,
+                              const char* unit, double bound) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.6g, beyond the +-%g %s any", v, bound, unit);
+  refuse(path + ": channel " + channel + ", scan " + std::to_string(seq) + ": " + b +
+         " reading can be (a board's garbage, or a channel in other units?)");
+}
+
 // Each pose's mean readings over its range. Scans that carry a quality flag
 // are left out and counted; a pose left without scans is refused.
 void read_poses(const std::string& path, const std::string& refs, const sf_robot& robot, std::vector<RefRow>& rows,
@@ -227,11 +239,20 @@ void read_poses(const std::string& path, const std::string& refs, const sf_robot
           ++flagged;
           continue;
         }
+        // A reading no gage or encoder gives (1e308 from a board's garbage)
+        // is refused here, naming it, before its square overflows the
+        // pose's spread and the solver fails on what no one can trace.
         for (size_t c = 0; c < sc.size(); ++c) {
+          if (!(std::fabs(s[sc[c]]) <= kMaxStrain))
+            bad_reading(path, strains[c], b.seq[i], s[sc[c]], "m/m", kMaxStrain);
           r.pose.strain[c] += s[sc[c]];
           r.pose.strain_sd[c] += s[sc[c]] * s[sc[c]];
         }
-        for (size_t j = 0; j < qc.size(); ++j) r.pose.q[j] += s[qc[j]];
+        for (size_t j = 0; j < qc.size(); ++j) {
+          if (!(std::fabs(s[qc[j]]) <= kMaxJoint))
+            bad_reading(path, names[qc[j]], b.seq[i], s[qc[j]], "rad or m", kMaxJoint);
+          r.pose.q[j] += s[qc[j]];
+        }
         ++r.pose.scans;
       }
     }

@@ -197,7 +197,17 @@ ArmSource recorded_arm(const std::string& in, const rec::Header& h, const std::s
     const std::string file = std::string(dir) + "/robot.yaml";
     { std::ofstream(file, std::ios::binary) << h.robot; }
     try {
+      // A sidecar names its URDF: an absolute or ../ path reaches a file
+      // of this machine, which is the recorded one only if its digest is
+      // (the recorded text carries it: "# urdf sha256: ...").
       r = std::make_shared<const RobotAbi>(load_robot_model(file), "the robot file of '" + in + "'");
+      const std::string tag = "\n# urdf sha256: ";
+      const size_t at = h.robot.rfind(tag);
+      if (!r->model().urdf_file.empty() &&
+          (at == std::string::npos ||
+           h.robot.compare(at + tag.size(), std::string::npos, r->model().urdf_sha256 + "\n") != 0))
+        throw std::runtime_error("the URDF its sidecar names (" + r->model().urdf_file +
+                                 ") is not the one it was recorded with: their sha256 differ");
     } catch (const std::exception& e) {
       std::remove(file.c_str());
       ::rmdir(dir);
