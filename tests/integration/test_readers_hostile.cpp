@@ -25,8 +25,7 @@ using ReadersTest = sf::test::TempDirTest;
 
 // An MCAP with strainflow's header and one message on `topic` of schema
 // `schema` in `encoding`.
-std::string bag(const fs::path& dir, const std::string& topic, const std::string& schema,
-                const std::string& encoding) {
+std::string bag(const fs::path& dir, const std::string& topic, const std::string& schema, const std::string& encoding) {
   const std::string path = (dir / "lie.mcap").string();
   sf::mcap::Writer w(path, sf::mcap::WriterOptions{});
   w.add_metadata(sf::mcap::kHeaderMetadata, {{"channels", "t,x"}, {"units", "s,m"}});
@@ -39,11 +38,15 @@ std::string bag(const fs::path& dir, const std::string& topic, const std::string
 }
 
 TEST_F(ReadersTest, AScansTopicOfAnotherTypeOrEncodingIsDamageNamedWithIt) {
-  for (const auto& [topic, schema, encoding, want] : std::vector<std::tuple<std::string, std::string, std::string, std::string>>{
-           {"/strainflow/scans", "sensor_msgs/msg/JointState", "cdr", "of type 'sensor_msgs/msg/JointState' in encoding 'cdr'"},
-           {"/strainflow/scans", "strainflow_msgs/msg/ScanBlock", "ros1", "of type 'strainflow_msgs/msg/ScanBlock' in encoding 'ros1'"},
+  for (const auto& [topic, schema, encoding, want] :
+       std::vector<std::tuple<std::string, std::string, std::string, std::string>>{
+           {"/strainflow/scans", "sensor_msgs/msg/JointState", "cdr",
+            "of type 'sensor_msgs/msg/JointState' in encoding 'cdr'"},
+           {"/strainflow/scans", "strainflow_msgs/msg/ScanBlock", "ros1",
+            "of type 'strainflow_msgs/msg/ScanBlock' in encoding 'ros1'"},
            {"/other", "strainflow_msgs/msg/ScanBlock", "json", "in encoding 'json'"},
-           {"/scans", "sensor_msgs/msg/JointState", "cdr", "channel '/scans' is of type 'sensor_msgs/msg/JointState'"}}) {
+           {"/scans", "sensor_msgs/msg/JointState", "cdr",
+            "channel '/scans' is of type 'sensor_msgs/msg/JointState'"}}) {
     const std::string path = bag(dir_, topic, schema, encoding);
     try {
       auto src = sf::open_scans(path);
