@@ -151,6 +151,11 @@ add_test(NAME h5_wide COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE
                               $<TARGET_FILE:strainflow> ${CMAKE_CURRENT_BINARY_DIR}/h5-wide-work)
 set_tests_properties(h5_wide PROPERTIES LABELS "integration;hdf5" TIMEOUT 120)
 
+# Every plugin the product installs exports its descriptor and nothing else.
+add_test(NAME plugin_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/plugin_symbols_test.sh
+                                     ${STRAINFLOW_BUILD_PLUGIN_DIR})
+set_tests_properties(plugin_symbols PROPERTIES LABELS "unit;abi" TIMEOUT 60)
+
 # Where the package test's clean root comes from, on each apt layout a Debian 12 may have.
 add_test(NAME debian_mirror COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/debian_mirror_test.sh)
 set_tests_properties(debian_mirror PROPERTIES LABELS "unit;package" TIMEOUT 60)

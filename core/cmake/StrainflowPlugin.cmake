@@ -2,8 +2,9 @@
 # strainflow_add_plugin(NAME SOURCES src... [LIBS lib...] [DEFINITIONS d...]
 #                       [OUTPUT_DIRECTORY dir] [NO_INSTALL])
 # Builds sf_NAME.so (into the build's plugin folder unless OUTPUT_DIRECTORY
-# says otherwise), with hidden visibility so the only exported symbol is the
-# descriptor, and installs it unless NO_INSTALL (test and benchmark plugins).
+# says otherwise), exporting the descriptor and no other symbol (hidden
+# visibility and a version script), and installs it unless NO_INSTALL (test
+# and benchmark plugins).
 # The same file serves the strainflow tree and, installed, drivers built
 # out of tree against find_package(strainflow).
 include(GNUInstallDirs)
@@ -27,6 +28,16 @@ function(strainflow_add_plugin name)
     LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIRECTORY}
     CXX_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON)
+  # Hidden visibility leaves out what the plugin's own code defines, but not
+  # what it instantiates of libraries that declare default visibility (std::,
+  # Boost, Eigen), nor the static libraries linked in: a version script
+  # exports the descriptor and nothing else, as abi.h promises.
+  set(map ${CMAKE_BINARY_DIR}/strainflow_plugin.map)
+  if(NOT EXISTS ${map})
+    file(WRITE ${map} "{ global: sf_get_plugin_descriptor; local: *; };\n")
+  endif()
+  target_link_options(${target} PRIVATE "LINKER:--version-script=${map}")
+  set_property(TARGET ${target} APPEND PROPERTY LINK_DEPENDS ${map})
   if(NOT ARG_NO_INSTALL)
     install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/strainflow/plugins)
   endif()
