@@ -4,7 +4,7 @@
 board emulator (build/bin/serial_board) on a pseudo-terminal, against the
 udp driver reading `strainflow udp-send` at the same rate and channel
 count, each `strainflow run` of the driver into a null sink. Per run the
-strainflow process's CPU time (user + system, /proc/PID/stat) from 1 s
+strainflow process's CPU time (its threads' time on a CPU, to the ns) from 1 s
 into the run to its end, per scan the paced board sent meanwhile (start-
 up left out); the two drivers alternate, three rounds, and the median of the
 rounds' ratios is printed. Then the pty's ceiling: the binary board
@@ -29,16 +29,21 @@ PORT = 20000 + os.getpid() % 20000
 
 
 def cpu_s(pid):
-    """(the process's, its driver thread's) user + system CPU seconds so
-    far: the engine names each worker by its first node, "sf:acquire"."""
-    def ticks(stat):
-        f = open(stat).read().rsplit(")", 1)[1].split()
-        return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
-    driver = 0
+    """(the process's, its driver thread's) CPU seconds so far, to the ns
+    (/proc/PID/task/TID/schedstat: time on a CPU; the clock ticks of
+    /proc/PID/stat are 10 ms, a quarter of what 1 kHz costs in 3 s). The
+    engine names each worker by its first node: "sf:acquire"."""
+    total = driver = 0
     for t in os.listdir(f"/proc/{pid}/task"):
-        if open(f"/proc/{pid}/task/{t}/comm").read().strip() == "sf:acquire":
-            driver = ticks(f"/proc/{pid}/task/{t}/stat")
-    return ticks(f"/proc/{pid}/stat"), driver
+        try:
+            ns = int(open(f"/proc/{pid}/task/{t}/schedstat").read().split()[0])
+            name = open(f"/proc/{pid}/task/{t}/comm").read().strip()
+        except OSError:  # a thread that ended meanwhile
+            continue
+        total += ns
+        if name == "sf:acquire":
+            driver = ns
+    return total / 1e9, driver / 1e9
 
 
 def run(d, node, feeder, rate=None):
