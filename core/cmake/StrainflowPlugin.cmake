@@ -36,7 +36,11 @@ function(strainflow_add_plugin name)
   if(NOT EXISTS ${map})
     file(WRITE ${map} "{ global: sf_get_plugin_descriptor; local: *; };\n")
   endif()
-  target_link_options(${target} PRIVATE "LINKER:--version-script=${map}")
+  # nodelete: dlclose leaves the plugin mapped, as its exported C++ unique
+  # symbols made it before, so what its libraries keep for the process's
+  # life (Cyclone DDS's) stays reachable, and a plugin loaded anew is the
+  # same one.
+  target_link_options(${target} PRIVATE "LINKER:--version-script=${map}" "LINKER:-z,nodelete")
   set_property(TARGET ${target} APPEND PROPERTY LINK_DEPENDS ${map})
   if(NOT ARG_NO_INSTALL)
     install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/strainflow/plugins)

@@ -77,17 +77,22 @@ void check_param_desc(const sf_param_desc& p, uint32_t i, const std::string& pat
     throw LoadError(ap + " is an enum without choices (\"a|b|c\"), found " + shown(p.choices));
   if ((p.flags & SF_PARAM_HAS_RANGE) && !(p.min <= p.max))
     throw LoadError(ap + ": its range [" + std::to_string(p.min) + ", " + std::to_string(p.max) + "] is empty");
+  const bool scalar =
+      p.type == SF_PARAM_BOOL || p.type == SF_PARAM_INT || p.type == SF_PARAM_DOUBLE || p.type == SF_PARAM_ENUM;
   if (!p.default_value) {
-    if (!(p.flags & SF_PARAM_REQUIRED))
+    // (A string, list or map without one is "": empty, as hosts before
+    // this check gave it.)
+    if (!(p.flags & SF_PARAM_REQUIRED) && scalar)
       throw LoadError(ap +
                       " has no default and is not required (SF_PARAM_REQUIRED): a graph that omits it would "
-                      "hand the plugin nothing");
+                      "hand the plugin no " +
+                      param_type_name(p));
     return;
   }
   if (!is_text(p.default_value)) throw LoadError(ap + ": its default is not one line of text");
   // The default checked as a graph's value would be: of the declared type,
   // in range, one of the choices ("" is an unset string, list or map).
-  if (p.type == SF_PARAM_BOOL || p.type == SF_PARAM_INT || p.type == SF_PARAM_DOUBLE || p.type == SF_PARAM_ENUM) {
+  if (scalar) {
     Value v;
     v.kind = Value::Kind::kScalar;
     v.text = p.default_value;

@@ -262,6 +262,9 @@ class Serial : public sf::Node {
       return SF_OK;
     }
     if (n < 0 && (errno == EAGAIN || errno == EINTR)) return SF_OK;
+    // (0 with no hang-up in the revents: a tty in another mode than raw's
+    // VMIN 1 may say "nothing now" so; only a hang-up makes it an end.)
+    if (n == 0 && !(pfd.revents & (POLLHUP | POLLERR | POLLNVAL))) return SF_OK;
     // 0 with POLLHUP, EIO, ENXIO, ENODEV: the device went away (unplugged,
     // the board reset its USB, the pty's other end closed).
     lost_port(n < 0 ? std::strerror(errno) : "hang-up");
