@@ -351,7 +351,10 @@ TEST_F(BalanceTest, TheCutMovesToTheCheaperSideAndNoScanIsLost) {
 TEST_F(BalanceTest, AStopAfterAMoveDrainsEveryScan) {
   const std::string csv = (dir_ / "stop.csv").string();
   const auto snap = run_costs("[2000]", "[2000]", "[2000]", 100000000, 1, csv, std::chrono::milliseconds(400));
-  EXPECT_EQ(snap.balance_moves, 1);
+  // At least the one move the costs call for (how many is the previous
+  // test's point; on a loaded machine under ASan a second, measured on
+  // noisier windows, was seen once): then the stop must drain every scan.
+  EXPECT_GE(snap.balance_moves, 1);
   const uint64_t produced = node(snap, "src").scans_out;
   EXPECT_EQ(node(snap, "f").scans_in, produced);
   expect_every_scan(csv, static_cast<long long>(produced));
