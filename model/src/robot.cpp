@@ -43,8 +43,6 @@ constexpr double kMinSection = 1e-4;  // m
 // them any gage noise.
 constexpr double kMinSpacing = 0.01;
 
-constexpr double kNoBound = 1e300;  // (positive(): a length's bound it does not apply)
-
 // A material constant within what any solid has (docs/robots.md): a
 // modulus from soft rubber's to diamond's, a density from aerogel's to
 // osmium's. Outside them a typo (GPa for Pa, 1e-300) would turn every
@@ -66,10 +64,7 @@ double positive(const Source& src, const Value& map, const std::string& path, co
   const std::string p = join(path, key);
   const Value& n = required(src, map, path, key);
   const double v = value_number(src, n, p);
-  if (!(v > 0))
-    src.fail(
-        n, p,
-        std::string("expected a positive ") + (at_most == kNoBound ? "value" : "length in m") + ", found " + n.text);
+  if (!(v > 0)) src.fail(n, p, std::string("expected a positive length in m, found ") + n.text);
   if (v > at_most)
     src.fail(n, p, "expected a length of at most " + std::to_string(static_cast<int>(at_most)) + " m, found " + n.text);
   return v;

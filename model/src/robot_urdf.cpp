@@ -11,7 +11,6 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -112,9 +111,12 @@ std::mutex& parse_turn() {
 }
 
 // Three numbers from an attribute written as URDF writes them ("0 0 1"),
-// or `dflt` when it is absent.
+// or `dflt` when it is absent; each within +-`bound` (`unit` says it)
+// where a bound is given: an origin no arm has (docs/robots.md) is
+// refused here, before the chain composes it into estimates of 1e307 m.
+// An axis is a direction, of any size (0: no bound).
 void triple(const Source& src, const TiXmlElement* e, const char* attr, const std::string& path, double out[3],
-            const double dflt[3]) {
+            const double dflt[3], double bound = 0, const char* unit = "") {
   const char* a = e ? e->Attribute(attr) : nullptr;
   if (!a) {
     for (int k = 0; k < 3; ++k) out[k] = dflt[k];
@@ -130,15 +132,10 @@ void triple(const Source& src, const TiXmlElement* e, const char* attr, const st
   }
   if (k != 3)
     src.fail(Loc{e->Row(), e->Column()}, path, std::string(attr) + "=\"" + a + "\": expected three finite numbers");
-  // An origin no arm has (docs/robots.md: within 100 m, angles within 1000
-  // rad) is refused here, before the chain composes it into estimates of
-  // 1e307 m. An axis is a direction: any size.
-  const double bound = std::string(attr) == "rpy" ? 1000 : 100;
-  if (path.size() < 5 || path.compare(path.size() - 5, 5, ".axis") != 0)
-    for (int i = 0; i < 3; ++i)
-      if (std::fabs(out[i]) > bound)
-        src.fail(Loc{e->Row(), e->Column()}, path,
-                 std::string(attr) + "=\"" + a + "\": each within +-" + (bound == 100 ? "100 m" : "1000 rad"));
+  for (int i = 0; i < 3 && bound > 0; ++i)
+    if (std::fabs(out[i]) > bound)
+      src.fail(Loc{e->Row(), e->Column()}, path,
+               std::string(attr) + "=\"" + a + "\": each within +-" + short_number(bound) + " " + unit);
 }
 
 RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Joint& uj) {
@@ -167,18 +164,14 @@ RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Join
   }
   static constexpr double kZero[3] = {0, 0, 0}, kX[3] = {1, 0, 0};
   const TiXmlElement* origin = e->FirstChildElement("origin");
-  triple(src, origin, "xyz", path + ".origin", j.xyz, kZero);
-  triple(src, origin, "rpy", path + ".origin", j.rpy, kZero);
+  triple(src, origin, "xyz", path + ".origin", j.xyz, kZero, 100, "m");
+  triple(src, origin, "rpy", path + ".origin", j.rpy, kZero, 1000, "rad");
   const TiXmlElement* axis = e->FirstChildElement("axis");
   triple(src, axis, "xyz", path + ".axis", j.axis, kX);
   if (j.type != JointType::kFixed) {
-    // The length scaled by the largest component first, so that 1e200
-    // 1e200 0 is the direction it says rather than an overflow to zero.
-    const double big = std::max({std::fabs(j.axis[0]), std::fabs(j.axis[1]), std::fabs(j.axis[2])});
-    const double n =
-        big > 0 ? big * std::sqrt((j.axis[0] / big) * (j.axis[0] / big) + (j.axis[1] / big) * (j.axis[1] / big) +
-                                  (j.axis[2] / big) * (j.axis[2] / big))
-                : 0.0;
+    // hypot, not the root of the squares: 1e200 1e200 0 is the direction it
+    // says rather than an overflow to zero.
+    const double n = std::hypot(j.axis[0], j.axis[1], j.axis[2]);
     if (!(n > 1e-9)) src.fail(axis ? Loc{axis->Row(), axis->Column()} : at, path + ".axis", "an axis of zero length");
     if (n != 1.0)
       for (double& c : j.axis) c /= n;
