@@ -114,7 +114,7 @@ class Serial : public sf::Node {
     t_first_ns_ = -1;
     last_scan_ns_ = 0;
     period_ns_ = 0;
-    gap_pending_ns_ = -1;
+    reopened_ = false;
     if (const std::string why = port_io_.open(port_); !why.empty()) throw std::runtime_error(why);
   }
 
@@ -298,7 +298,7 @@ class Serial : public sf::Node {
     const int64_t gap = sf::mono_ns() - gone_since_ns_;
     bump(kReopens);
     bump(kDisconnectedS, gap / 1e9);
-    gap_pending_ns_ = gap;
+    reopened_ = true;
     std::fprintf(stderr, "serial %s: reopened after %.3f s\n", port_.device.c_str(), gap / 1e9);
   }
 
@@ -415,13 +415,13 @@ class Serial : public sf::Node {
   void advance_by_time() {
     if (t_first_ns_ < 0) return;  // the first scan: seq 0
     uint64_t step = 1;
-    if (gap_pending_ns_ >= 0 && period_ns_ > 0)
+    if (reopened_ && period_ns_ > 0)
       step = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround((rx_ns_ - last_scan_ns_) / period_ns_)));
     seq_ += step;
   }
 
   void emit(sf_block& b, int64_t t_ns) {
-    gap_pending_ns_ = -1;
+    reopened_ = false;
     if (t_first_ns_ < 0) t_first_ns_ = t_ns;
     if (last_scan_ns_ > 0 && rx_ns_ > last_scan_ns_) {
       const double dt = static_cast<double>(rx_ns_ - last_scan_ns_);
@@ -455,7 +455,8 @@ class Serial : public sf::Node {
   bool have_counter_ = false;
   uint32_t last_counter_ = 0;
   uint64_t seq_ = 0;
-  int64_t t_first_ns_ = -1, last_scan_ns_ = 0, gap_pending_ns_ = -1;
+  int64_t t_first_ns_ = -1, last_scan_ns_ = 0;
+  bool reopened_ = false;  // the port came back since the last scan
   double period_ns_ = 0;
   int64_t gone_since_ns_ = 0, next_try_ns_ = 0, backoff_ns_ = kFirstBackoffNs;
 };
