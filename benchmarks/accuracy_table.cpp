@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "robot.hpp"
+#include "model/src/robot.hpp"
 
 using namespace sf::est;
 

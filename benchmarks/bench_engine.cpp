@@ -28,9 +28,9 @@
 #include <thread>
 #include <vector>
 
-#include "engine.hpp"
-#include "graphs.hpp"
-#include "machine.hpp"
+#include "core/src/engine.hpp"
+#include "core/src/machine.hpp"
+#include "model/src/robot_files.hpp"
 
 namespace {
 

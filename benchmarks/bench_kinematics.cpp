@@ -125,8 +125,9 @@ void paper_arm() {
   for (const bool exact : {false, true}) {
     const double a = median_ns_per_scan([&] { paper(exact); });
     const double b = median_ns_per_scan([&] { general(exact); });
-    std::printf("  %-13s hand-written %7.1f   general %7.1f   general / hand-written %.2f\n",
-                exact ? "exact" : "superposition", a, b, b / a);
+    const double k = block_ns_per_scan(c, in, exact);
+    std::printf("  %-13s hand-written %7.1f   general %7.1f (%.2f)   general over blocks %7.1f (%.2f)\n",
+                exact ? "exact" : "superposition", a, b, b / a, k, k / a);
   }
 }
 

@@ -31,7 +31,7 @@ add_library(strainflow_core STATIC
   src/plugin_file.cpp
   src/loader.cpp
   src/descriptor_check.cpp
-  src/params.cpp
+  src/param_check.cpp
   src/graph_parse.cpp
   src/graph_resolve.cpp
   src/graph_schedule.cpp
@@ -44,7 +44,8 @@ add_library(strainflow_core STATIC
   src/machine.cpp)
 add_library(strainflow::core ALIAS strainflow_core)
 set_target_properties(strainflow_core PROPERTIES EXPORT_NAME core)
-target_include_directories(strainflow_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+# Its headers are included path-qualified from the tree's root ("core/src/engine.hpp").
+target_include_directories(strainflow_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(strainflow_core PUBLIC strainflow::engine_sdk Threads::Threads ${CMAKE_DL_LIBS}
                                       PRIVATE yaml-cpp Boost::headers OpenSSL::Crypto)
 target_compile_definitions(strainflow_core PRIVATE

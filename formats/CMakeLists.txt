@@ -23,7 +23,7 @@ add_library(strainflow_udp_packet INTERFACE)
 add_library(strainflow::udp_packet ALIAS strainflow_udp_packet)
 set_target_properties(strainflow_udp_packet PROPERTIES EXPORT_NAME udp_packet)
 target_include_directories(strainflow_udp_packet INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/udp>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/strainflow/udp>)
 target_link_libraries(strainflow_udp_packet INTERFACE strainflow::sdk)
 install(FILES udp/udp_packet.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainflow/udp)
@@ -33,7 +33,7 @@ install(FILES udp/udp_packet.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strainf
 # fuzz target. Not part of the SDK.
 add_library(strainflow_serial INTERFACE)
 add_library(strainflow::serial ALIAS strainflow_serial)
-target_include_directories(strainflow_serial INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/serial>)
+target_include_directories(strainflow_serial INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(strainflow_serial INTERFACE Boost::headers)
 # Boost.Asio's atomic_thread_fence, which ThreadSanitizer cannot model
 # (-Wtsan): the port is only opened and set up through Asio, on the
@@ -57,7 +57,7 @@ set_target_properties(strainflow_dds PROPERTIES EXPORT_NAME dds)
 add_dependencies(strainflow_dds strainflow_dds_idl_generate)
 target_link_libraries(strainflow_dds PUBLIC CycloneDDS::ddsc strainflow::sdk)
 target_include_directories(strainflow_dds PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/dds>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/strainflow/dds>)
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/strainflow_types.c ${CMAKE_CURRENT_BINARY_DIR}/ros2_types.c
@@ -128,3 +128,10 @@ if(STRAINFLOW_BUILD_TESTS)
             ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/hdf5-work)
   set_tests_properties(hdf5_h5py PROPERTIES LABELS "integration;hdf5" TIMEOUT 300)
 endif()
+
+# The arm as ROS 2 messages (ros2/ros2_arm.hpp): one definition for the
+# ros2 sink (on the DDS wire), the mcap sink and convert (bags,
+# ros2/ros2_bag.hpp). Not part of the SDK.
+add_library(strainflow_ros2_msgs STATIC ros2/ros2_arm.cpp ros2/ros2_bag.cpp)
+target_include_directories(strainflow_ros2_msgs PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(strainflow_ros2_msgs PUBLIC strainflow::dds strainflow::mcap strainflow_estimation PRIVATE yaml-cpp)

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "calibration.hpp"
-#include "value.hpp"
+#include "core/src/value.hpp"
+#include "model/src/calibration.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <vector>
 
-#include "dds_common.hpp"
+#include "formats/dds/dds_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   struct Head {

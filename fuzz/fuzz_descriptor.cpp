@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "descriptor_check.hpp"
+#include "core/src/descriptor_check.hpp"
 
 namespace {
 

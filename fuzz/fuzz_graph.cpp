@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string>
 
-#include "graphs.hpp"
-#include "robot.hpp"
-#include "yaml_value.hpp"
+#include "core/src/yaml_value.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_files.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -6,8 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "core/src/loader.hpp"
 #include "fuzz_support.hpp"
-#include "loader.hpp"
 
 namespace sf::fuzz {
 

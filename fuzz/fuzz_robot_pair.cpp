@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "robot.hpp"
-#include "robot_abi.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string in(reinterpret_cast<const char*>(data), size), cut = "\n---urdf---\n";

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "serial_clock.hpp"
-#include "serial_wire.hpp"
+#include "formats/serial/serial_clock.hpp"
+#include "formats/serial/serial_wire.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <vector>
 
-#include "udp_packet.hpp"
+#include "formats/udp/udp_packet.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

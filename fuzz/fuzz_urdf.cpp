@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "fuzz_support.hpp"
-#include "robot.hpp"
-#include "robot_abi.hpp"
-#include "robot_urdf.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
+#include "model/src/robot_urdf.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string urdf = sf::fuzz::write_input("urdf", data, size);

@@ -16,7 +16,7 @@ target_include_directories(strainflow_sdk INTERFACE
 target_link_libraries(strainflow_sdk INTERFACE strainflow::engine_sdk)
 
 # Robots, calibrations, the RobotSource the engine resolves graphs with
-# (src/graphs.hpp) and the plugin harness: installed and exported as
+# (src/robot_files.hpp) and the plugin harness: installed and exported as
 # strainflow::model, what a plugin built out of tree tests with.
 add_library(strainflow_model STATIC
   src/robot.cpp
@@ -24,11 +24,11 @@ add_library(strainflow_model STATIC
   src/robot_abi.cpp
   src/robot_urdf.cpp
   src/calibration.cpp
-  src/graphs.cpp
+  src/robot_files.cpp
   src/harness.cpp)
 add_library(strainflow::model ALIAS strainflow_model)
 set_target_properties(strainflow_model PROPERTIES EXPORT_NAME model)
-target_include_directories(strainflow_model PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+target_include_directories(strainflow_model PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)  # "model/src/robot.hpp"
 target_link_libraries(strainflow_model PUBLIC strainflow::sdk strainflow::core PRIVATE yaml-cpp PkgConfig::URDFDOM)
 
 # The estimator math shared by the stage plugins, the tests and the

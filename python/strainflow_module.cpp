@@ -21,9 +21,9 @@
 #include <type_traits>
 #include <vector>
 
-#include "files.hpp"
-#include "graphs.hpp"
-#include "loader.hpp"
+#include "core/src/files.hpp"
+#include "core/src/loader.hpp"
+#include "model/src/robot_files.hpp"
 
 namespace py = pybind11;
 

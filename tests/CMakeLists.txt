@@ -38,7 +38,6 @@ strainflow_test(test_balancer SOURCES unit/test_balancer.cpp LABELS "unit")
 strainflow_test(test_robot SOURCES unit/test_robot.cpp LABELS "unit")
 strainflow_test(test_kinematics SOURCES unit/test_kinematics.cpp LABELS "unit")
 # The simulator's own kinematics is what the chain for any arm is checked against.
-target_include_directories(test_kinematics PRIVATE ${PROJECT_SOURCE_DIR}/daq_drivers/sim)
 target_link_libraries(test_kinematics PRIVATE Eigen3::Eigen)
 strainflow_test(test_kin_block SOURCES unit/test_kin_block.cpp LABELS "unit")
 target_link_libraries(test_kin_block PRIVATE Eigen3::Eigen)

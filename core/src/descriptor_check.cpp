@@ -7,7 +7,7 @@
 #include <string_view>
 #include <unordered_set>
 
-#include "params.hpp"
+#include "param_check.hpp"
 
 namespace sf {
 

@@ -69,7 +69,7 @@ void schedule_graph(const GraphDesc& desc, GraphPlan& plan, const LoadOptions& o
 
 GraphDesc parse_graph(const std::string& text, const std::string& name, const std::vector<std::string>& overrides);
 // `robots` reads the graph's robot and calibration files (robot_source.hpp):
-// strainflow's own is the domain floor's (model/src/graphs.hpp, which also
+// strainflow's own is the domain floor's (model/src/robot_files.hpp, which also
 // has these functions without it).
 GraphPlan resolve_graph(const RobotSource& robots, const GraphDesc& desc);
 void instantiate_graph(const GraphDesc& desc, GraphPlan& plan, const LoadOptions& opts = {});

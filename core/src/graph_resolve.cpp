@@ -7,7 +7,7 @@
 
 #include "files.hpp"
 #include "graph.hpp"
-#include "params.hpp"
+#include "param_check.hpp"
 
 namespace fs = std::filesystem;
 

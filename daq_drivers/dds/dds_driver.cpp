@@ -9,7 +9,7 @@
 #include <cstring>
 #include <memory>
 
-#include "dds_params.hpp"
+#include "formats/dds/dds_params.hpp"
 
 namespace {
 

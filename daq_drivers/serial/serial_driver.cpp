@@ -20,9 +20,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "serial_clock.hpp"
-#include "serial_port.hpp"
-#include "serial_wire.hpp"
+#include "formats/serial/serial_clock.hpp"
+#include "formats/serial/serial_port.hpp"
+#include "formats/serial/serial_wire.hpp"
 
 namespace {
 

@@ -18,7 +18,7 @@
 #include <map>
 #include <set>
 
-#include "udp_packet.hpp"
+#include "formats/udp/udp_packet.hpp"
 
 namespace {
 

@@ -9,9 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "files.hpp"
-#include "value.hpp"
-#include "yaml_value.hpp"
+#include "core/src/files.hpp"
+#include "core/src/value.hpp"
+#include "core/src/yaml_value.hpp"
 
 namespace sf {
 

@@ -17,8 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/src/robot_source.hpp"
 #include "robot_model.hpp"
-#include "robot_source.hpp"
 
 namespace sf {
 

@@ -5,12 +5,12 @@
 #include <map>
 #include <stdexcept>
 
-#include "block_arena.hpp"
-#include "files.hpp"
-#include "graphs.hpp"
+#include "core/src/block_arena.hpp"
+#include "core/src/files.hpp"
+#include "core/src/yaml_value.hpp"
 #include "robot.hpp"
 #include "robot_abi.hpp"
-#include "yaml_value.hpp"
+#include "robot_files.hpp"
 
 namespace sf::testing {
 

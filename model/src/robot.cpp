@@ -15,10 +15,10 @@
 #include <strainflow/channels.hpp>
 
 #include "calibration.hpp"
-#include "files.hpp"
+#include "core/src/files.hpp"
+#include "core/src/yaml_value.hpp"
 #include "robot_abi.hpp"
 #include "robot_urdf.hpp"
-#include "yaml_value.hpp"
 
 namespace sf {
 namespace fs = std::filesystem;

@@ -8,8 +8,8 @@
 
 #include <string>
 
+#include "core/src/value.hpp"
 #include "robot_model.hpp"
-#include "value.hpp"
 
 namespace sf {
 

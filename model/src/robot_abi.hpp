@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/src/robot_source.hpp"
 #include "robot_model.hpp"
-#include "robot_source.hpp"
 
 namespace sf {
 

@@ -17,8 +17,8 @@
 #include <set>
 #include <sstream>
 
-#include "files.hpp"
-#include "value.hpp"
+#include "core/src/files.hpp"
+#include "core/src/value.hpp"
 
 namespace sf {
 namespace {

@@ -9,11 +9,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "calibration.hpp"
-#include "files.hpp"
-#include "robot.hpp"
-#include "test_support.hpp"
-#include "value.hpp"
+#include "core/src/files.hpp"
+#include "core/src/value.hpp"
+#include "model/src/calibration.hpp"
+#include "model/src/robot.hpp"
+#include "tests/support/test_support.hpp"
 
 #define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
 

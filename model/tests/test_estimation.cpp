@@ -10,8 +10,8 @@
 #include <cmath>
 #include <random>
 
-#include "robot.hpp"
-#include "test_support.hpp"
+#include "model/src/robot.hpp"
+#include "tests/support/test_support.hpp"
 
 using namespace sf::est;
 

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <functional>
 
-#include "robot.hpp"
-#include "test_support.hpp"
+#include "model/src/robot.hpp"
+#include "tests/support/test_support.hpp"
 
 using namespace sf::est;
 

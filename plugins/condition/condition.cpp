@@ -24,9 +24,9 @@
 #include <map>
 #include <sstream>
 
-#include "calibration.hpp"
 #include "conditioning.hpp"
-#include "files.hpp"
+#include "core/src/files.hpp"
+#include "model/src/calibration.hpp"
 
 namespace {
 

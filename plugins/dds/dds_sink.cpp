@@ -12,7 +12,7 @@
 #include <memory>
 #include <vector>
 
-#include "dds_params.hpp"
+#include "formats/dds/dds_params.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 // Foxglove, Lichtblick, PlotJuggler and any MCAP reader: /<ns>/scans
 // (every visible channel, a block per message), the arm's topics when the
 // run has its estimate (/<ns>/ee_pose, ee_deflection, joint_states, /tf,
-// /<ns>/arm_markers: the ros2 sink's messages, plugins/ros2/ros2_arm.hpp,
+// /<ns>/arm_markers: the ros2 sink's messages, formats/ros2/ros2_arm.hpp,
 // at most state_rate_hz), /diagnostics (the per-node statistics, once a
 // second); the robot, the graph, the channel map and units as metadata and
 // attachments. Chunks close at chunk_kib or chunk_s, whichever first, and
@@ -20,7 +20,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "ros2_bag.hpp"
+#include "formats/ros2/ros2_bag.hpp"
 
 namespace {
 

@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "dds_common.hpp"
-#include "ros2_names.hpp"
+#include "formats/dds/dds_common.hpp"
+#include "formats/ros2/ros2_names.hpp"
 #include "ros2_types.h"
 
 namespace {

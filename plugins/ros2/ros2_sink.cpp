@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "dds_common.hpp"
-#include "ros2_arm.hpp"
+#include "formats/dds/dds_common.hpp"
+#include "formats/ros2/ros2_arm.hpp"
 
 namespace {
 

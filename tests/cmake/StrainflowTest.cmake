@@ -10,7 +10,6 @@ function(strainflow_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE strainflow_model strainflow_estimation GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE
     STRAINFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STRAINFLOW_TEST_PLUGIN_DIR="${STRAINFLOW_TEST_PLUGIN_DIR}"

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace fs = std::filesystem;
 

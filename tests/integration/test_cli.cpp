@@ -14,7 +14,7 @@
 #include <sstream>
 #include <thread>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace fs = std::filesystem;
 

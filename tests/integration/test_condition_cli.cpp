@@ -13,7 +13,7 @@
 #include <fstream>
 #include <map>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 

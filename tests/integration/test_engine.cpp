@@ -16,11 +16,11 @@
 #include <strainflow/plugin.hpp>
 #include <strainflow/simd.hpp>
 
-#include "engine.hpp"
-#include "graphs.hpp"
-#include "machine.hpp"
-#include "reload.hpp"
-#include "test_support.hpp"
+#include "core/src/engine.hpp"
+#include "core/src/machine.hpp"
+#include "core/src/reload.hpp"
+#include "model/src/robot_files.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace fs = std::filesystem;
 

@@ -14,7 +14,7 @@
 
 #include <strainflow/plugin.hpp>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 

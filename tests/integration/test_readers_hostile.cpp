@@ -15,7 +15,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace fs = std::filesystem;
 

@@ -12,7 +12,7 @@
 #include <map>
 #include <random>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace fs = std::filesystem;
 

@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "balancer.hpp"
+#include "core/src/balancer.hpp"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "graphs.hpp"
-#include "test_support.hpp"
+#include "model/src/robot_files.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace fs = std::filesystem;
 

@@ -10,7 +10,7 @@
 
 #include <strainflow/channels.hpp>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 

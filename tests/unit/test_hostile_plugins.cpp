@@ -11,7 +11,7 @@
 #include <chrono>
 #include <fstream>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 

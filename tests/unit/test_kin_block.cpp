@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "robot.hpp"
-#include "robot_abi.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
 
 using namespace sf::est;
 namespace ch = sf::channels;

@@ -10,10 +10,10 @@
 #include <cmath>
 #include <random>
 
-#include "robot.hpp"
-#include "robot_abi.hpp"
-#include "sim_arm_chain.hpp"
-#include "test_support.hpp"
+#include "daq_drivers/sim/sim_arm_chain.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
+#include "tests/support/test_support.hpp"
 
 using namespace sf::est;
 

@@ -11,10 +11,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "loader.hpp"
-#include "robot.hpp"
-#include "robot_abi.hpp"
-#include "test_support.hpp"
+#include "core/src/loader.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace fs = std::filesystem;
 

@@ -8,9 +8,9 @@
 #include <cstring>
 #include <fstream>
 
-#include "robot.hpp"
-#include "robot_abi.hpp"
-#include "test_support.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace fs = std::filesystem;
 

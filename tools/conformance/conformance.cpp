@@ -23,9 +23,9 @@
 #include <thread>
 #include <vector>
 
-#include "engine.hpp"
-#include "graphs.hpp"
-#include "loader.hpp"
+#include "core/src/engine.hpp"
+#include "core/src/loader.hpp"
+#include "model/src/robot_files.hpp"
 
 namespace fs = std::filesystem;
 

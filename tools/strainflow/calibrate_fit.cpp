@@ -14,7 +14,7 @@
 #include <strainflow/channel_roles.hpp>
 
 #include "calibrate_fit.hpp"
-#include "robot.hpp"
+#include "model/src/robot.hpp"
 
 namespace sf::calib {
 

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "calibrate_fit.hpp"
-#include "files.hpp"
-#include "robot.hpp"
-#include "value.hpp"
+#include "core/src/files.hpp"
+#include "core/src/value.hpp"
+#include "model/src/robot.hpp"
 
 namespace sf::calib {
 namespace {

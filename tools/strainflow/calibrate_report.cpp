@@ -18,10 +18,10 @@
 #include <utility>
 #include <vector>
 
-#include "calibration.hpp"
-#include "files.hpp"
-#include "robot.hpp"
-#include "value.hpp"
+#include "core/src/files.hpp"
+#include "core/src/value.hpp"
+#include "model/src/calibration.hpp"
+#include "model/src/robot.hpp"
 
 namespace fs = std::filesystem;
 

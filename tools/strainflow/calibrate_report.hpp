@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "calibrate_fit.hpp"
-#include "robot_abi.hpp"
+#include "model/src/robot_abi.hpp"
 
 namespace sf::calib {
 

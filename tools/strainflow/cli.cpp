@@ -10,11 +10,11 @@
 
 #include "cmd_calibrate.hpp"
 #include "convert.hpp"
-#include "dds_common.hpp"
+#include "core/src/value.hpp"
 #include "dds_tools.hpp"
 #include "fleet.hpp"
+#include "formats/dds/dds_common.hpp"
 #include "udp_send.hpp"
-#include "value.hpp"
 
 namespace sf::cli {
 

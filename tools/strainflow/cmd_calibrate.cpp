@@ -32,12 +32,12 @@
 
 #include "calibrate_fit.hpp"
 #include "calibrate_report.hpp"
-#include "calibration.hpp"
 #include "cli.hpp"
-#include "files.hpp"
-#include "robot.hpp"
-#include "robot_abi.hpp"
-#include "value.hpp"
+#include "core/src/files.hpp"
+#include "core/src/value.hpp"
+#include "model/src/calibration.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
 
 namespace fs = std::filesystem;
 

@@ -34,13 +34,13 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "core/src/loader.hpp"
+#include "core/src/machine.hpp"
+#include "core/src/plugin_file.hpp"
+#include "core/src/stats.hpp"
 #include "fleet.hpp"
-#include "graphs.hpp"
-#include "loader.hpp"
-#include "machine.hpp"
-#include "plugin_file.hpp"
-#include "serial_port.hpp"
-#include "stats.hpp"
+#include "formats/serial/serial_port.hpp"
+#include "model/src/robot_files.hpp"
 
 namespace fs = std::filesystem;
 

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "cli.hpp"
-#include "loader.hpp"
+#include "core/src/loader.hpp"
 
 namespace sf::cli {
 namespace {

@@ -12,12 +12,12 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "core/src/engine.hpp"
+#include "core/src/files.hpp"
+#include "core/src/reload.hpp"
 #include "dds_tools.hpp"
-#include "engine.hpp"
-#include "files.hpp"
 #include "fleet.hpp"
-#include "graphs.hpp"
-#include "reload.hpp"
+#include "model/src/robot_files.hpp"
 #include "signals.hpp"
 
 namespace sf::cli {

@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "engine.hpp"
-#include "files.hpp"
-#include "graphs.hpp"
+#include "core/src/engine.hpp"
+#include "core/src/files.hpp"
+#include "model/src/robot_files.hpp"
 #include "signals.hpp"
 
 namespace sf::cli {

@@ -3,12 +3,12 @@
 #include <cstdio>
 
 #include "cli.hpp"
-#include "files.hpp"
+#include "core/src/files.hpp"
+#include "core/src/yaml_value.hpp"
 #include "fleet.hpp"
-#include "graphs.hpp"
-#include "robot.hpp"
-#include "robot_abi.hpp"
-#include "yaml_value.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
+#include "model/src/robot_files.hpp"
 
 namespace sf::cli {
 

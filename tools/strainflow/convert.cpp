@@ -24,10 +24,10 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "files.hpp"
-#include "robot.hpp"
-#include "robot_abi.hpp"
-#include "ros2_bag.hpp"
+#include "core/src/files.hpp"
+#include "formats/ros2/ros2_bag.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
 
 namespace sf {
 

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "dds_common.hpp"
+#include "formats/dds/dds_common.hpp"
 #include "signals.hpp"
 
 namespace sf {

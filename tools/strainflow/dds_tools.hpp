@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "stats.hpp"
+#include "core/src/stats.hpp"
 
 namespace sf {
 

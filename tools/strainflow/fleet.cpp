@@ -7,8 +7,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "files.hpp"
-#include "graphs.hpp"
+#include "core/src/files.hpp"
+#include "model/src/robot_files.hpp"
 
 namespace sf::cli {
 namespace {

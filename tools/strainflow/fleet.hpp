@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "graphs.hpp"
-#include "plan.hpp"
+#include "core/src/plan.hpp"
+#include "model/src/robot_files.hpp"
 
 namespace sf::cli {
 

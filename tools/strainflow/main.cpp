@@ -8,7 +8,7 @@
 #include <string>
 
 #include "cli.hpp"
-#include "value.hpp"
+#include "core/src/value.hpp"
 
 int main(int argc, char** argv) {
   using namespace sf::cli;

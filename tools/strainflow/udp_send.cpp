@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "udp_packet.hpp"
+#include "formats/udp/udp_packet.hpp"
 
 namespace sf {
 namespace {

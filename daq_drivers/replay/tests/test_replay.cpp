@@ -10,9 +10,9 @@
 #include <fstream>
 #include <thread>
 
-#include "engine.hpp"
-#include "graphs.hpp"
-#include "test_support.hpp"
+#include "core/src/engine.hpp"
+#include "model/src/robot_files.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 

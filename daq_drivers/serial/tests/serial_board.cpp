@@ -33,8 +33,8 @@
 #include <thread>
 #include <vector>
 
-#include "serial_port.hpp"
-#include "serial_wire.hpp"
+#include "formats/serial/serial_port.hpp"
+#include "formats/serial/serial_wire.hpp"
 
 namespace {
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <thread>
 
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 

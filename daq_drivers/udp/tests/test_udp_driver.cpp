@@ -11,8 +11,8 @@
 #include <cstring>
 #include <vector>
 
-#include "test_support.hpp"
-#include "udp_packet.hpp"
+#include "formats/udp/udp_packet.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace {
 

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "../conditioning.hpp"
-#include "test_support.hpp"
+#include "tests/support/test_support.hpp"
 
 using namespace sf::cond;
 

@@ -34,4 +34,3 @@ endif()
 # through the Feed while the server's thread drains them to a client.
 strainflow_test(test_view_server SOURCES test_view_server.cpp LABELS "unit;tsan;view")
 target_link_libraries(test_view_server PRIVATE strainflow_view_server)
-target_include_directories(test_view_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)

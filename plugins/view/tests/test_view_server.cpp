@@ -19,11 +19,11 @@
 #include <cmath>
 #include <thread>
 
-#include "encode.hpp"
-#include "feed.hpp"
-#include "robot.hpp"
-#include "robot_abi.hpp"
-#include "server.hpp"
+#include "model/src/robot.hpp"
+#include "model/src/robot_abi.hpp"
+#include "plugins/view/encode.hpp"
+#include "plugins/view/feed.hpp"
+#include "plugins/view/server.hpp"
 
 namespace {
 

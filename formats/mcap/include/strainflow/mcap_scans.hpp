@@ -10,7 +10,7 @@
 //            "flags": [...], "values": {channel: [...]}}, or CDR /scans
 //            with no namespace) still read: the scans are the channel of
 //            that schema, or the JSON /scans.
-//   the arm's topics (plugins/ros2/ros2_bag.hpp), when the run has them.
+//   the arm's topics (formats/ros2/ros2_bag.hpp), when the run has them.
 // The recording's header travels as the metadata record "strainflow"
 // (channels, units, calibration, the clock offset) and the attachments
 // robot.yaml and graph.yaml. log_time is the acquisition time (the first

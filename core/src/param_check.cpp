@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "params.hpp"
+#include "param_check.hpp"
 
 #include <strainflow/plugin.hpp>
 

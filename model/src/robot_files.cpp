@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "graphs.hpp"
+#include "robot_files.hpp"
 
 #include <memory>
 #include <utility>

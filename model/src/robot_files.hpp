@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "graph.hpp"
+#include "core/src/graph.hpp"
 
 namespace sf {
 
