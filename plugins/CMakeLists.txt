@@ -26,6 +26,7 @@ strainflow_add_plugin(mcap SOURCES mcap/mcap_sink.cpp LIBS strainflow_ros2_msgs)
 add_subdirectory(dds)
 add_subdirectory(ros2)
 add_subdirectory(view)
+add_subdirectory(template_sink)  # the sink to copy
 
 # Each plugin's own tests, in its folder: unit tests in the plugin harness.
 if(STRAINFLOW_BUILD_TESTS)

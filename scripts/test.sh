@@ -3,8 +3,8 @@
 # The whole test suite, in four CTest configurations, each its own build
 # folder (all incremental):
 #   build/       Release: the house rules (scripts/tidy.sh), every test, then
-#                the template driver built out of tree against the installed
-#                package, with its conformance test
+#                the template driver and the template sink built out of tree
+#                against the installed package, with their tests
 #   build-tsan/  ThreadSanitizer: the lock-free queue, the engine, the view's
 #                hand-off to its server and the serial driver's counters
 #                (label tsan)
@@ -49,6 +49,10 @@ for c in $configs; do
       cmake -S daq_drivers/template -B build/template-out-of-tree -G Ninja -DCMAKE_PREFIX_PATH="$PWD/build/stage" > /dev/null
       cmake --build build/template-out-of-tree -j2
       ctest --test-dir build/template-out-of-tree --timeout 120
+      rm -rf build/template-sink-out-of-tree  # and the sink to copy
+      cmake -S plugins/template_sink -B build/template-sink-out-of-tree -G Ninja -DCMAKE_PREFIX_PATH="$PWD/build/stage" > /dev/null
+      cmake --build build/template-sink-out-of-tree -j2
+      ctest --test-dir build/template-sink-out-of-tree --timeout 120
       ;;
     tsan)
       configure build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTRAINFLOW_SANITIZER=thread -DSTRAINFLOW_BUILD_BENCHMARKS=OFF
