@@ -104,10 +104,13 @@ class ChannelError : public std::runtime_error {
 // Assigns columns to the channels io() lists (new columns appended to
 // `column_names`, a flag column from `n_flag_columns` unless a sink),
 // fills `cols`, and returns what is visible downstream of `node`.
-// Throws ChannelError. Shared by graph instantiation and the plugin harness.
+// Throws ChannelError; for a channel no node upstream makes, `robot` (if
+// given) names the kind of node that would. Shared by graph instantiation
+// and the plugin harness.
 Visible assign_columns(NodeColumns& cols, const sf_io& io, const Visible& upstream, sf_kind kind,
                        const std::string& plugin, const std::string& node, const std::string& input_name,
-                       std::vector<std::string>& column_names, size_t& n_flag_columns);
+                       std::vector<std::string>& column_names, size_t& n_flag_columns,
+                       const LoadedRobot* robot = nullptr);
 // Points cols.binding at its vectors (after they stop moving).
 void make_binding(NodeColumns& cols, const char* graph_yaml, const char* robot_yaml, const sf_host* host);
 

@@ -20,7 +20,7 @@ namespace sf {
 
 Visible assign_columns(NodeColumns& n, const sf_io& io, const Visible& upstream, sf_kind kind,
                        const std::string& plugin, const std::string& node, const std::string& input_name,
-                       std::vector<std::string>& column_names, size_t& n_flag_columns) {
+                       std::vector<std::string>& column_names, size_t& n_flag_columns, const LoadedRobot* robot) {
   if (const std::string why = check_io_table(io); !why.empty())
     throw ChannelError("plugin '" + plugin + "' " + why, false);
   std::unordered_set<std::string_view> own_inputs;
@@ -34,8 +34,10 @@ Visible assign_columns(NodeColumns& n, const sf_io& io, const Visible& upstream,
       std::vector<std::string> have;
       for (const auto& v : upstream.cols) have.push_back(v.first);
       const std::string near = nearest(c, have);
+      const std::string maker = robot ? robot->maker_of(c) : "";
       throw ChannelError("plugin '" + plugin + "' needs channel '" + c + "', which its input '" + input_name +
-                             "' does not carry" + (near.empty() ? "" : " (nearest: '" + near + "')"),
+                             "' does not carry" + (near.empty() ? "" : " (nearest: '" + near + "')") +
+                             (maker.empty() ? "" : "; " + maker + " makes it: put one upstream of this node"),
                          true);
     }
     n.in_cols.push_back(it->second);
@@ -154,7 +156,7 @@ void instantiate_node(const GraphDesc& g, GraphPlan& plan, size_t i, std::vector
   const Visible upstream = n.input >= 0 ? visible[n.input] : Visible{};
   try {
     visible[i] = assign_columns(n, io, upstream, n.kind, n.plugin, n.name, n.input >= 0 ? plan.nodes[n.input].name : "",
-                                plan.column_names, plan.n_flag_columns);
+                                plan.column_names, plan.n_flag_columns, plan.robot.get());
   } catch (const ChannelError& e) {
     if (e.at_input) g.src.fail(body["input"], np + ".input", e.what());
     g.src.fail(body, np, e.what());

@@ -23,6 +23,10 @@ class LoadedRobot {
   virtual const sf_robot* for_abi(uint32_t abi_major, std::string& refusal) const = 0;
   // Its shape and channel layout, in words (`strainflow validate`).
   virtual std::string describe() const = 0;
+  // Which kind of node makes `channel` on this robot, in words ("a chain
+  // stage"), for a graph that needs it and has no such node; "" when the
+  // name means nothing to the robot.
+  virtual std::string maker_of(const std::string& /*channel*/) const { return ""; }
 };
 
 // The graph's calibration file, in force.

@@ -96,7 +96,8 @@ size_t add_node(Harness::Impl& h, const std::string& plugin, const std::string& 
     throw std::runtime_error("plugin '" + plugin + "' failed to describe its channels: " + buf);
   n->decimation = io.decimation > 1 ? io.decimation : 1;
   const std::string input = h.nodes.empty() ? "source" : h.nodes.back()->name;
-  h.visible = assign_columns(*n, io, h.visible, n->kind, plugin, name, input, h.column_names, h.n_flag_columns);
+  h.visible =
+      assign_columns(*n, io, h.visible, n->kind, plugin, name, input, h.column_names, h.n_flag_columns, h.robot.get());
   if (n->kind == SF_KIND_DRIVER) h.inputs = h.visible.cols;
   make_binding(*n, "", h.robot_yaml.c_str(), h.host.host());
   if (n->lib->desc().bind(n->inst.get(), &n->binding, &err) != SF_OK)

@@ -4,6 +4,7 @@
 #include "robot.hpp"
 
 #include <strainflow/arm.hpp>
+#include <strainflow/channels.hpp>
 
 #include <algorithm>
 #include <cstring>
@@ -69,6 +70,26 @@ RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)
   robot_.n_channels = static_cast<uint32_t>(layout_ptrs_.size());
   robot_.channels = layout_ptrs_.data();
   why_not_paper_ = paper_arm_of(robot_, paper_);
+}
+
+std::string RobotAbi::maker_of(const std::string& c) const {
+  namespace ch = sf::channels;
+  const auto in = [&](const std::vector<std::string>& v) { return std::find(v.begin(), v.end(), c) != v.end(); };
+  const std::vector<std::string> eecp = ch::eecp_outputs();
+  if (paper()) {
+    // The paper's arm: its chain works in the arm plane, global turns it into G.
+    if (in(ch::global_outputs()))
+      return "a global stage (after a chain stage: on the paper's arm the chain gives the arm plane's vectors, "
+             "global the EECP in G)";
+    if (in(ch::chain_outputs())) return "a chain stage";
+  } else if (in(eecp) || in(ch::joint_positions(robot_))) {
+    return "a chain stage (it gives the EECP in the base link's frame)";
+  }
+  if (in(ch::all_tips(robot_))) return "a shape stage (lagrange, ko, poly or modal)";
+  if (in(ch::robot_scan(robot_))) return "the driver (the robot's scan)";
+  for (int k = 0; k < ch::kTruths; ++k)
+    if (c == ch::kTruthNames[k]) return "a sim driver (its truth channels)";
+  return "";
 }
 
 const sf_robot* RobotAbi::for_abi(uint32_t abi_major, std::string& refusal) const {

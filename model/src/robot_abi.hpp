@@ -32,6 +32,7 @@ class RobotAbi final : public LoadedRobot {
   // ABI 2: robot(); ABI 1: paper(), or nullptr and abi1_refusal().
   const sf_robot* for_abi(uint32_t abi_major, std::string& refusal) const override;
   std::string describe() const override { return describe_robot(model_); }
+  std::string maker_of(const std::string& channel) const override;
 
  private:
   RobotModel model_;

@@ -146,6 +146,22 @@ TEST_F(GraphTest, MissingChannelNamesChannelAndInput) {
              p + ":5:29: nodes.out.input: plugin 'csv' needs channel 't', which its input 'src' does not carry");
 }
 
+TEST_F(GraphTest, MissingEstimateSaysWhichNodeMakesIt) {
+  // The EECP's x .. rz: a chain stage makes them on any arm; on the paper's
+  // arm (either form) a global stage after the chain.
+  const std::string robots = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/";
+  const auto graph = [&](const std::string& robot, const std::string& driver) {
+    return write("nodes:\n  src: {plugin: " + driver +
+                     "}\n  shape: {plugin: lagrange, input: src}\n  out: {plugin: csv, input: shape, path: x.csv}\n",
+                 robots + robot);
+  };
+  EXPECT_HAS(error_of(graph("planar_two_link.yaml", "sim_arm")),
+             "needs channel 'x', which its input 'shape' does not carry (nearest: 't'); a chain stage (it gives the "
+             "EECP in the base link's frame) makes it: put one upstream of this node");
+  for (const char* paper : {"unlv_three_link.yaml", "unlv_three_link_urdf.yaml"})
+    EXPECT_HAS(error_of(graph(paper, "sim")), "; a global stage (after a chain stage");
+}
+
 TEST_F(GraphTest, BadEnumSuggestsChoice) {
   const auto p = write(
       "nodes:\n  src: {plugin: sim}\n"
