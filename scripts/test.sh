@@ -12,10 +12,11 @@
 #                but those labelled long
 #   build-fuzz/  clang's libFuzzer (with ASan + UBSan): each fuzz target from
 #                its committed corpus for STRAINFLOW_FUZZ_SECONDS (default 10)
-# STRAINFLOW_TEST_CONFIGS="release tsan" limits which run.
+# `bash scripts/test.sh tsan asan` (or STRAINFLOW_TEST_CONFIGS="tsan asan")
+# limits which run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-configs=${STRAINFLOW_TEST_CONFIGS:-release tsan asan fuzz}
+configs=${*:-${STRAINFLOW_TEST_CONFIGS:-release tsan asan fuzz}}
 bash scripts/install-deps.sh --test
 bash scripts/format.sh --check  # one format (.clang-format), before any build
 export CTEST_OUTPUT_ON_FAILURE=1
