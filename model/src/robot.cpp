@@ -190,14 +190,13 @@ void check_frames(const Source& src, const Value& f, const std::vector<std::stri
 // twice would have one silently stand for the other downstream (a joint
 // named x for the EECP's x), or a CSV that cannot be read back (seq).
 void check_channel_names(const Source& src, const Value& root, const RobotModel& m) {
-  namespace ch = sf::channels;
   struct Owner {
     std::string who;
     int urdf_line = 0;  // a URDF joint's line, where it is one
   };
   std::unordered_map<std::string, Owner> owner;
   const Source urdf{m.urdf_file, {}};
-  auto claim = [&](const std::string& name, const std::string& who, int urdf_line = 0) {
+  auto claim = [&](const std::string& name, const std::string& who, int urdf_line) {
     const auto [it, fresh] = owner.emplace(name, Owner{who, urdf_line});
     if (fresh) return;
     const std::string why = "'" + name + "' would be both " + it->second.who + " and " + who +
@@ -207,26 +206,7 @@ void check_channel_names(const Source& src, const Value& root, const RobotModel&
     if (line) urdf.fail(Loc{line, 0}, "", why);
     src.fail(root, "", why);
   };
-  claim("seq", "the CSVs' sequence column");
-  claim("flags", "the Estimate CSV's flags column");
-  claim("t", "the scan's time");
-  for (const auto& j : m.chain) {
-    if (j.type != JointType::kFixed) claim(j.channel, "joint '" + j.name + "''s channel", j.line);
-    for (const auto& c : ch::xyz("p_" + j.name + "_")) claim(c, "joint '" + j.name + "''s position (chain)", j.line);
-  }
-  for (const auto& a : m.actuators) claim("act_" + a.name, "actuator '" + a.name + "''s stroke");
-  for (const auto& f : m.flexible) {
-    const std::string what = "flexible link '" + f.link + "''s ";
-    for (const auto& c : ch::link_strains(f.prefix + "_", static_cast<int>(f.geometry.n_sets)))
-      claim(c, what + "gage channel");
-    for (const char* q : ch::kTipNames) {
-      claim(f.prefix + "_" + q, what + "tip (the shape stages)");
-      claim("true_" + f.prefix + "_" + q, what + "tip's truth (the sim)");
-    }
-  }
-  for (const auto& c : ch::global_outputs()) claim(c, "the EECP's and joints' vectors (chain, global)");
-  for (const auto& c : ch::chain_outputs()) claim(c, "the paper chain's vectors");
-  for (int k = ch::kTrueX; k <= ch::kTrueDz; ++k) claim(ch::kTruthNames[k], "the EECP's truth (the sim)");
+  for (const ChannelRole& r : channel_roles(m, false)) claim(r.name, r.who, r.urdf_line);
 }
 
 }  // namespace

@@ -4,7 +4,6 @@
 #include "robot.hpp"
 
 #include <strainflow/arm.hpp>
-#include <strainflow/channels.hpp>
 
 #include <algorithm>
 #include <cstring>
@@ -73,22 +72,8 @@ RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)
 }
 
 std::string RobotAbi::maker_of(const std::string& c) const {
-  namespace ch = sf::channels;
-  const auto in = [&](const std::vector<std::string>& v) { return std::find(v.begin(), v.end(), c) != v.end(); };
-  const std::vector<std::string> eecp = ch::eecp_outputs();
-  if (paper()) {
-    // The paper's arm: its chain works in the arm plane, global turns it into G.
-    if (in(ch::global_outputs()))
-      return "a global stage (after a chain stage: on the paper's arm the chain gives the arm plane's vectors, "
-             "global the EECP in G)";
-    if (in(ch::chain_outputs())) return "a chain stage";
-  } else if (in(eecp) || in(ch::joint_positions(robot_))) {
-    return "a chain stage (it gives the EECP in the base link's frame)";
-  }
-  if (in(ch::all_tips(robot_))) return "a shape stage (lagrange, ko, poly or modal)";
-  if (in(ch::robot_scan(robot_))) return "the driver (the robot's scan)";
-  for (int k = 0; k < ch::kTruths; ++k)
-    if (c == ch::kTruthNames[k]) return "a sim driver (its truth channels)";
+  for (const ChannelRole& r : channel_roles(model_, paper() != nullptr))
+    if (r.name == c) return r.maker;
   return "";
 }
 

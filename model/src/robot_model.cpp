@@ -3,6 +3,7 @@
 
 #include <strainflow/channels.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -32,6 +33,44 @@ std::string short_number(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
+}
+
+std::vector<ChannelRole> channel_roles(const RobotModel& m, bool paper_arm) {
+  std::vector<ChannelRole> out;
+  const auto add = [&](const std::string& name, const std::string& who, const std::string& maker, int line = 0) {
+    out.push_back({name, who, maker, line});
+  };
+  const std::string driver = "the driver (the robot's scan)", sim = "a sim driver (its truth channels)";
+  const std::string chain = "a chain stage (it gives the EECP in the base link's frame)";
+  const std::string global =
+      "a global stage (after a chain stage: on the paper's arm the chain gives the arm plane's vectors, global the "
+      "EECP in G)";
+  add("seq", "the CSVs' sequence column", "");
+  add("flags", "the Estimate CSV's flags column", "");
+  add("t", "the scan's time", driver);
+  for (const auto& j : m.chain) {
+    if (j.type != JointType::kFixed) add(j.channel, "joint '" + j.name + "''s channel", driver, j.line);
+    for (const auto& c : ch::xyz("p_" + j.name + "_"))
+      add(c, "joint '" + j.name + "''s position (chain)", paper_arm ? "" : chain, j.line);
+  }
+  for (const auto& a : m.actuators) add("act_" + a.name, "actuator '" + a.name + "''s stroke", driver);
+  for (const auto& f : m.flexible) {
+    const std::string what = "flexible link '" + f.link + "''s ";
+    for (const auto& c : ch::link_strains(f.prefix + "_", static_cast<int>(f.geometry.n_sets)))
+      add(c, what + "gage channel", driver);
+    for (const char* q : ch::kTipNames) {
+      add(f.prefix + "_" + q, what + "tip (the shape stages)", "a shape stage (lagrange, ko, poly or modal)");
+      add("true_" + f.prefix + "_" + q, what + "tip's truth (the sim)", sim);
+    }
+  }
+  const std::vector<std::string> eecp = ch::eecp_outputs();
+  for (const auto& c : ch::global_outputs()) {
+    const bool of_eecp = std::find(eecp.begin(), eecp.end(), c) != eecp.end();
+    add(c, "the EECP's and joints' vectors (chain, global)", paper_arm ? global : of_eecp ? chain : "");
+  }
+  for (const auto& c : ch::chain_outputs()) add(c, "the paper chain's vectors", paper_arm ? "a chain stage" : "");
+  for (int k = ch::kTrueX; k <= ch::kTrueDz; ++k) add(ch::kTruthNames[k], "the EECP's truth (the sim)", sim);
+  return out;
 }
 
 std::vector<std::string> scan_layout(const RobotModel& r) {

@@ -67,6 +67,17 @@ struct RobotModel {
 // joint's channel in chain order, each actuator's act_<name>, then each
 // flexible link's strains (<prefix>_s<k>_g<f>, <prefix>_rp_e0, ...).
 std::vector<std::string> scan_layout(const RobotModel& r);
+
+// Every name a graph on this robot may carry, with what it is (`who`, for
+// a refusal of a name that would be two things), the kind of node that
+// makes it (`maker`, "" where none does on this arm: on the paper's arm
+// its chain gives the plane's vectors and global the EECP in G) and the
+// URDF line of the joint it belongs to (0 for none). In claiming order.
+struct ChannelRole {
+  std::string name, who, maker;
+  int urdf_line = 0;
+};
+std::vector<ChannelRole> channel_roles(const RobotModel& m, bool paper_arm);
 // The strain channels alone, the layout's tail.
 std::vector<std::string> strain_channels(const RobotModel& r);
 
