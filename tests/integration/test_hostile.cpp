@@ -106,6 +106,45 @@ TEST_F(HostileTest, OutputsOnTheGraphRobotOrEachOtherAreRefused) {
   EXPECT_EQ(cli({"run", g, "--stats-json", path("stats.json"), "--quiet"}, &log), 0) << log;
 }
 
+TEST_F(HostileTest, TheTemplateSinkRefusesInputsAndBadValues) {
+  // plugins/template_sink, the sink authors copy: its log never lands on
+  // an input, and its parameters are refused naming the key.
+  const std::string robot = path("robot.yaml"), g = path("g.yaml");
+  fs::copy_file(sf::test::kRobot, robot);
+  const auto graph = [&](const std::string& log) {
+    return write("g.yaml", "robot: " + robot +
+                               "\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n  shape: {plugin: lagrange, input: "
+                               "acquire}\n  rbme: {plugin: chain, input: shape}\n  transform: {plugin: global, input: "
+                               "rbme}\n  log: {plugin: template_sink, input: transform, " +
+                               log + "}\n");
+  };
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"path: " + g, "nodes.log.path: '" + g + "' is the file the graph file"},
+      {"path: " + robot, "nodes.log.path: '" + robot + "' is the file robot reads"},
+      {"path: ''", "nodes.log.path: plugin 'template_sink': must not be empty"},
+      {"path: " + path("o.csv") + ", limit_m: -1", "nodes.log.limit_m: expected a number in [0, 10] m, found -1"},
+      {"path: " + path("o.csv") + ", limit_m: abc", "nodes.log.limit_m: expected a number in [0, 10] m, found 'abc'"},
+      {"path: " + path("o.csv") + ", limit_m: 1e999", "found '1e999'"},
+  };
+  std::string log;
+  for (const auto& [params, want] : refused) {
+    graph(params);
+    const std::string before = sf::test::read_file(g);
+    EXPECT_EQ(cli({"run", g, "--scans", "1000", "--quiet"}, &log), 2) << params << "\n" << log;
+    EXPECT_NE(log.find(want), std::string::npos) << log;
+    EXPECT_EQ(sf::test::read_file(g), before);
+  }
+  EXPECT_EQ(sf::test::read_file(robot), sf::test::read_file(sf::test::kRobot));
+  EXPECT_FALSE(fs::exists(path("o.csv")));
+  // A folder that is not there: the run stops at start, naming the file.
+  graph("path: " + path("no/such/dir/o.csv"));
+  EXPECT_EQ(cli({"run", g, "--scans", "1000", "--quiet"}, &log), 1) << log;
+  EXPECT_NE(log.find("node 'log' (plugin template_sink) failed to start: cannot create '" + path("no/such/dir/o.csv") +
+                     "': No such file or directory"),
+            std::string::npos)
+      << log;
+}
+
 TEST_F(HostileTest, CalibrateNeverWritesOverItsInputs) {
   const std::string robot = path("robot.yaml"), recording = write("rec.sfrec", "recording"),
                     refs = write("refs.csv", "pose,t_start,t_end,x,y,z,sigma_m\n");
