@@ -3,7 +3,7 @@
 // chain (chain.hpp) on the paper's arm, in the same process; then the
 // general chain's cost for 2, 3, 6 and 12 flexible links, which should
 // grow linearly (a constant cost per link), scan by scan (KinChain) and
-// over blocks (KinBlock, as the chain plugin runs it: chunks of 256 scans
+// over blocks (KinBlock, as the chain plugin runs it: chunks of 128 scans
 // in the CPU's widest kernels). Medians of 11 repeats.
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/estimation/kin_block.hpp>
@@ -52,10 +52,10 @@ struct Inputs {
 
 volatile double g_sink;
 
-// KinBlock over the same scans, in columns, chunks of 256 as the plugin.
+// KinBlock over the same scans, in columns, chunks of 128 as the plugin.
 double block_ns_per_scan(const KinChain& c, const Inputs& in, bool exact) {
   namespace ch = sf::channels;
-  constexpr uint32_t kChunk = 256;
+  constexpr uint32_t kChunk = 128;
   const size_t nq = c.moving(), nf = c.flexible();
   std::vector<std::vector<double>> cols(nq + ch::kTipQuantities * nf, std::vector<double>(kScans));
   std::vector<std::vector<double>> out(9 + 3 * c.joints(), std::vector<double>(kScans));

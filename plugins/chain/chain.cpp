@@ -60,7 +60,7 @@ class GeneralChain {
   }
 
  private:
-  static constexpr uint32_t kChunk = 256;  // its scratch stays in L2 for any arm
+  static constexpr uint32_t kChunk = 128;  // its scratch stays near L1 (bench_kinematics: 128 is fastest)
 
   sf::est::KinChain chain_;
   sf::est::KinBlock block_;

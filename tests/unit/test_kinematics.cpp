@@ -2,7 +2,8 @@
 // The chain for any arm (kinematics.hpp) against the paper's arm's own
 // chain, a planar two-link frame's closed-form tip deflection under a tip
 // load, the simulator's independent composition of Eigen isometries from
-// the URDF's definitions (sim_arm_chain.hpp), and hand-worked rigid motions.
+// the URDF's definitions (sim_arm_chain.hpp), hand-worked rigid motions, and
+// the EECP's rotation vector against turns built by Eigen's AngleAxis.
 #include <gtest/gtest.h>
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/estimation/kinematics.hpp>
@@ -164,6 +165,26 @@ TEST(Kinematics, RigidArmsMoveAsTheirJointsSay) {
   expect_vec(o.eecp, Vec3(0, 1, 0.75), 1e-15, "EECP");
   expect_vec(o.deflection, Vec3::Zero(), 0, "deflection");
   expect_vec(o.joint[1], Vec3(0, 0, 0.75), 1e-15, "revolute joint");
+}
+
+// The EECP's rotation vector from its two frames: A = Exp(w) B, built by
+// Eigen's AngleAxis from a known w, gives w back, by the series where the
+// turn is small (every real arm) and by the closed form past it (to pi).
+TEST(Kinematics, RotationBetweenTwoFramesIsTheTurnThatMakesOneTheOther) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Mat3 b = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  for (const double angle : {0.0, 1e-9, 1e-4, 3e-3, 0.02, 0.0316, 0.04, 0.5, 2.0, 3.1}) {
+    for (int k = 0; k < 20; ++k) {
+      const Vec3 axis = Vec3(u(rng), u(rng), u(rng)).normalized();
+      const Vec3 w = angle * axis;
+      const Mat3 a = Eigen::AngleAxisd(angle, axis).toRotationMatrix() * b;
+      // Matrix entries round at 1e-16: so does the vector, about any angle.
+      expect_vec(rotation_between(a, b), w, 1e-15, "turn of " + std::to_string(angle) + " rad");
+      const bool series = rel_small(rel_turn(a.data(), b.data()));
+      EXPECT_EQ(series, angle < std::asin(std::sqrt(1e-3))) << angle;  // sin^2 below 1e-3: 31.6 mrad
+    }
+  }
 }
 
 }  // namespace

@@ -7,7 +7,10 @@
 // arguments, so no loop has a branch in it. Exp(r) takes both of
 // exp_coef's forms and a select per scan, or, where small() says every tip
 // of the block turns less than 31 mrad (|r|^2 < 1e-3, exp_coef's own
-// test: every block of a real arm), its series alone.
+// test: every block of a real arm), its series alone. The exact variant's
+// rotation vector (rotation_between) is its series over the whole block,
+// redone scan by scan only where a scan turned too far for it. The whole
+// block, joint trigonometry included, runs in the CPU's widest kernels.
 //
 // The same bits as KinChain, scan for scan: the same operations in the
 // same order. Eigen (without its own SIMD packets, as the chain plugin
@@ -128,7 +131,7 @@ class KinBlock {
   // Every tip rotation of the block (and every pinned joint's share of it)
   // small enough for Exp's series alone: then run<Exact, true> may be used.
   // `tips`: per flexible link, its six tip columns in sf::channels' order.
-  bool small(uint32_t n, const double* const* tips) const;
+  SF_KIN_INLINE bool small(uint32_t n, const double* const* tips) const;
 
   // A block (at most `capacity` scans) as the chain stage runs it, in
   // `level`'s kernels (strainflow/simd.hpp): angles(), run() (with the
@@ -138,28 +141,28 @@ class KinBlock {
   // chain stage lists them.
   void block(sf::simd::Level level, bool exact, uint32_t n, const double* const* q, const double* const* tips,
              double* const* out) {
-    angles(n, q);
     if (!exact)
       sf::simd::run(level, [&]() SF_KERNEL { return run<false>(n, q, tips, out); });
-    else if (small(n, tips))
-      sf::simd::run(level, [&]() SF_KERNEL { return run<true, true>(n, q, tips, out); });
     else
-      sf::simd::run(level, [&]() SF_KERNEL { return run<true, false>(n, q, tips, out); });
-    if (exact) finish(n, out);
+      sf::simd::run(level, [&]() SF_KERNEL {
+        small(n, tips) ? run<true, true>(n, q, tips, out) : run<true, false>(n, q, tips, out);
+        return finish(n, out);
+      });
   }
 
  private:
   // The block's joint trigonometry (sincos_fast; a loop that vectorizes on
   // its own), before run().
-  void angles(uint32_t n, const double* const* q);
+  SF_KIN_INLINE void angles(uint32_t n, const double* const* q);
 
   // Exact leaves the rotation to finish().
   template <bool Exact, bool Small = false>
   SF_KIN_INLINE void run(uint32_t n, const double* const* q, const double* const* tips, double* const* out);
 
-  // The exact variant's rotation vector: log of the deflected EECP frame
-  // against the nominal one, scan by scan (Eigen's AngleAxis, as KinChain).
-  void finish(uint32_t n, double* const* out) const;
+  // The exact variant's rotation vector: the deflected EECP frame against
+  // the nominal one (rotation_between, as KinChain): by the series over the
+  // block, then again scan by scan for any scan that is not small.
+  SF_KIN_INLINE void finish(uint32_t n, double* const* out) const;
 
   struct Step {
     int flex = -1;  // the flexible link whose tip carries this joint, or -1
@@ -246,7 +249,7 @@ inline KinBlock::KinBlock(const KinChain& c, uint32_t capacity) : stride_(capaci
   for (size_t k = 0; k < 3; ++k) cols_.p[k] = col(kP + k), cols_.np[k] = col(kNP + k), cols_.at[k] = col(kAt + k);
 }
 
-inline bool KinBlock::small(uint32_t n, const double* const* tips) const {
+SF_KIN_INLINE bool KinBlock::small(uint32_t n, const double* const* tips) const {
   int large = 0;  // a NaN counts
   const auto check = [&](const Step& s) {
     if (s.flex < 0) return;
@@ -265,20 +268,22 @@ inline bool KinBlock::small(uint32_t n, const double* const* tips) const {
   return large == 0;
 }
 
-inline void KinBlock::angles(uint32_t n, const double* const* q) {
-  for (const Step& s : steps_) {
-    if (s.type != KinJoint::kRevolute) continue;
-    const double* a = q[s.moving];
-    double *sn = col(kTrig + 2 * static_cast<size_t>(s.moving)), *cs = sn + stride_;
-    for (uint32_t i = 0; i < n; ++i) sincos_fast(a[i], sn[i], cs[i]);
-  }
-}
-
 #if defined(__GNUC__) && !defined(__clang__)
 #define SF_KIN_IVDEP _Pragma("GCC ivdep")  // the columns never overlap
 #else
 #define SF_KIN_IVDEP
 #endif
+
+SF_KIN_INLINE void KinBlock::angles(uint32_t n, const double* const* q) {
+  for (const Step& s : steps_) {
+    if (s.type != KinJoint::kRevolute) continue;
+    const double* __restrict a = q[s.moving];
+    double* __restrict sn = col(kTrig + 2 * static_cast<size_t>(s.moving));
+    double* __restrict cs = sn + stride_;
+    SF_KIN_IVDEP
+    for (uint32_t i = 0; i < n; ++i) sincos_fast(a[i], sn[i], cs[i]);
+  }
+}
 
 // A joint is a few passes over the block, each a loop with no branch (the
 // joint's shape is in the passes' template arguments), so each vectorizes.
@@ -457,6 +462,7 @@ SF_KIN_INLINE void KinBlock::eecp_sup(uint32_t n, double* const* out) {
 
 template <bool Exact, bool Small>
 SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const double* const* tips, double* const* out) {
+  angles(n, q);
   start<Exact>(n);
   for (size_t k = 0; k < steps_.size(); ++k) {
     const Step& s = steps_[k];
@@ -491,15 +497,29 @@ SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const doubl
   }
 }
 
-inline void KinBlock::finish(uint32_t n, double* const* out) const {
+SF_KIN_INLINE void KinBlock::finish(uint32_t n, double* const* out) const {
+  const double* const* fe = cols_.tu;
+  const double* const* nr = cols_.nr;
+  double* __restrict ox = out[6];
+  double* __restrict oy = out[7];
+  double* __restrict oz = out[8];
+  int large = 0;  // a NaN counts
+  SF_KIN_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
-    Mat3 fe, nrot;
-    for (size_t k = 0; k < 9; ++k) {
-      fe.data()[k] = col(kRe + k)[i];
-      nrot.data()[k] = col(kN + k)[i];
-    }
-    const Vec3 rv = log_so3(fe * nrot.transpose());
-    for (int c = 0; c < 3; ++c) out[6 + c][i] = rv[c];
+    double a[9], b[9];
+    for (int k = 0; k < 9; ++k) a[k] = fe[k][i], b[k] = nr[k][i];
+    const RelTurn t = rel_turn(a, b);
+    large += !rel_small(t);
+    const double f = asin_over(t.s2);
+    ox[i] = f * t.vx, oy[i] = f * t.vy, oz[i] = f * t.vz;
+  }
+  if (large == 0) return;
+  for (uint32_t i = 0; i < n; ++i) {
+    Mat3 a, b;
+    for (int k = 0; k < 9; ++k) a.data()[k] = fe[k][i], b.data()[k] = nr[k][i];
+    if (rel_small(rel_turn(a.data(), b.data()))) continue;
+    const Vec3 rv = rotation_between(a, b);
+    ox[i] = rv.x(), oy[i] = rv.y(), oz[i] = rv.z();
   }
 }
 

@@ -59,6 +59,44 @@ inline Mat3 axis_rotation(const Vec3& a, double q) {
   return r;
 }
 
+// The rotation vector of A B^T (A, B rotations, column-major as Eigen's:
+// a[i + 3 j] is row i, column j): the EECP's deflected frame against its
+// nominal one. Where the turn is small (sin^2 < 1e-3 and cos > 0: below
+// 31 mrad, every real arm's deflection) from the skew part s = sin(t) u by
+// asin(s) / s's series (its first omitted term below 2e-20), branch-free so
+// that a block of it vectorizes; otherwise through Eigen's AngleAxis.
+// `small` says which: KinBlock runs a block by the series alone when
+// every scan of it is small, and this function is the same bits.
+inline constexpr double kLogSeriesS2 = 1e-3;
+struct RelTurn {
+  double vx, vy, vz, s2, tr;  // the skew part, its squared norm, the trace
+};
+template <class A, class B>
+STRAINFLOW_INLINE RelTurn rel_turn(const A& a, const B& b) {
+  // (A B^T)_ij = sum_k a[i + 3 k] b[j + 3 k], summed as Eigen sums three products.
+  const auto d = [&](int i, int j) { return a[i] * b[j] + (a[i + 3] * b[j + 3] + a[i + 6] * b[j + 6]); };
+  RelTurn t;
+  t.vx = 0.5 * (d(2, 1) - d(1, 2));
+  t.vy = 0.5 * (d(0, 2) - d(2, 0));
+  t.vz = 0.5 * (d(1, 0) - d(0, 1));
+  t.s2 = t.vx * t.vx + (t.vy * t.vy + t.vz * t.vz);
+  t.tr = d(0, 0) + (d(1, 1) + d(2, 2));
+  return t;
+}
+STRAINFLOW_INLINE bool rel_small(const RelTurn& t) { return t.s2 < kLogSeriesS2 && t.tr > 1; }
+// asin(s) / s from s^2, s^2 < 1e-3.
+STRAINFLOW_INLINE double asin_over(double s2) {
+  return 1 + s2 * (1.0 / 6 + s2 * (3.0 / 40 + s2 * (5.0 / 112 + s2 * (35.0 / 1152 + s2 * (63.0 / 2816)))));
+}
+inline Vec3 rotation_between(const Mat3& a, const Mat3& b) {
+  const RelTurn t = rel_turn(a.data(), b.data());
+  if (rel_small(t)) {
+    const double f = asin_over(t.s2);
+    return {f * t.vx, f * t.vy, f * t.vz};
+  }
+  return log_so3(a * b.transpose());
+}
+
 // Exp(w) as a matrix, Rodrigues' coefficients by their series where the
 // angle is small (a tip's rotation: milliradians), as chain.hpp's.
 inline Mat3 exp_matrix(const Vec3& w) {
@@ -229,7 +267,7 @@ class KinChain {
     const Vec3 np = npos + nrot * eecp_;
     out.eecp = p;
     out.deflection = p - np;
-    out.rotation = log_so3(re * nrot.transpose());
+    out.rotation = rotation_between(re, nrot);
   }
 
   std::vector<KinJoint> joints_;
