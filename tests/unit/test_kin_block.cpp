@@ -2,7 +2,8 @@
 // The chain for any arm over a block of scans (kin_block.hpp) against
 // KinChain scan by scan: the same bits, for both variants, in every kernel
 // copy this CPU runs, on the repository's arms and on random ones (turned,
-// pinned, prismatic and fixed joints, an EECP on a flexible tip or not).
+// pinned, prismatic and fixed joints, an EECP on a flexible tip or not,
+// actuators or not).
 // Built as the chain plugin is, without Eigen's own SIMD packets: KinChain
 // is the reference the plugin's results are, compared as the plugin has it.
 #include <gtest/gtest.h>
@@ -43,24 +44,36 @@ KinChain random_arm(std::mt19937& rng, int flex) {
   }
   const double off[3] = {0.1, 0.05 * u(rng), 0};
   c.set_eecp(off, f);
+  // Actuators on some revolute joints, two on one of them now and then.
+  const std::vector<KinJoint>& js = c.joint_list();
+  for (size_t k = 0; k < js.size(); ++k)
+    if (js[k].type == KinJoint::kRevolute && coin(rng)) {
+      const sf_actuator_geometry g{0.4 + 0.1 * u(rng), 0.3 + 0.1 * u(rng), 1.6 + 0.3 * u(rng), coin(rng) ? 1.0 : -1.0};
+      c.add_actuator(k, g);
+      if (coin(rng) && coin(rng)) c.add_actuator(k, g);
+    }
   return c;
 }
 
 struct Columns {
-  std::vector<std::vector<double>> q, tips, out;
-  std::vector<const double*> in_ptr;
+  std::vector<std::vector<double>> q, tips, strokes, out;
+  std::vector<const double*> in_ptr, stroke_ptr;
   std::vector<double*> out_ptr;
   Columns(const KinChain& c, std::mt19937& rng, double tip_scale) {
-    std::uniform_real_distribution<double> ang(-3, 3), small(-tip_scale, tip_scale);
+    std::uniform_real_distribution<double> ang(-3, 3), small(-tip_scale, tip_scale), stroke(-0.003, 0.003);
     q.assign(c.moving(), std::vector<double>(kScans));
     tips.assign(ch::kTipQuantities * c.flexible(), std::vector<double>(kScans));
+    strokes.assign(c.actuated(), std::vector<double>(kScans));
     out.assign(9 + 3 * c.joints(), std::vector<double>(kScans, -1));
     for (auto& col : q)
       for (double& v : col) v = ang(rng);
     for (auto& col : tips)
       for (double& v : col) v = small(rng);
+    for (auto& col : strokes)
+      for (double& v : col) v = stroke(rng);
     for (auto& col : q) in_ptr.push_back(col.data());
     for (auto& col : tips) in_ptr.push_back(col.data());
+    for (auto& col : strokes) stroke_ptr.push_back(col.data());
     for (auto& col : out) out_ptr.push_back(col.data());
   }
   const double* const* tip_ptr() const { return in_ptr.data() + q.size(); }
@@ -77,8 +90,11 @@ std::vector<double> scalar(const KinChain& c, const Columns& k, uint32_t i, bool
     d.emplace_back(t[b + ch::kTipU][i], t[b + ch::kTipV][i], t[b + ch::kTipW][i]);
     r.emplace_back(t[b + ch::kTipTx][i], t[b + ch::kTipTy][i], t[b + ch::kTipTz][i]);
   }
+  std::vector<double> st;
+  for (auto& col : k.strokes) st.push_back(col[i]);
   KinChain::Output o;
-  exact ? c.exact({qv.data(), d.data(), r.data()}, o) : c.superposition({qv.data(), d.data(), r.data()}, o);
+  const KinChain::Input in{qv.data(), d.data(), r.data(), st.data()};
+  exact ? c.exact(in, o) : c.superposition(in, o);
   std::vector<double> v;
   for (const Vec3* x : {&o.eecp, &o.deflection, &o.rotation})
     for (int j = 0; j < 3; ++j) v.push_back((*x)[j]);
@@ -106,7 +122,7 @@ void expect_same_bits(const KinChain& c, const std::string& what, std::mt19937& 
       Columns k(c, rng, variant == 1 ? 0.3 : 0.015);
       KinBlock b(c, kScans);
       ASSERT_EQ(b.small(kScans, k.tip_ptr()), variant != 1) << what;
-      b.block(level, exact, kScans, k.in_ptr.data(), k.tip_ptr(), k.out_ptr.data());
+      b.block(level, exact, kScans, k.in_ptr.data(), k.tip_ptr(), k.out_ptr.data(), k.stroke_ptr.data());
       int differ = 0;
       for (uint32_t i = 0; i < kScans; ++i) {
         const std::vector<double> want = scalar(c, k, i, exact);
@@ -127,6 +143,8 @@ TEST(KinBlock, TheRepositorysArmsGiveKinChainsBits) {
   for (const char* name : {"excavator_boom.yaml", "planar_two_link.yaml", "unlv_three_link_urdf.yaml"}) {
     const sf::RobotAbi abi(sf::load_robot_model(dir + name));
     expect_same_bits(KinChain::of(abi.robot()), name, rng);
+    if (abi.robot().n_actuators > 0)
+      expect_same_bits(KinChain::of(abi.robot(), true), std::string(name) + " with its actuators", rng);
   }
 }
 

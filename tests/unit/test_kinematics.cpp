@@ -32,29 +32,38 @@ void expect_vec(const Vec3& got, const Vec3& want, double tol, const std::string
 TEST(Kinematics, PaperArmFromItsUrdfIsThePapersChain) {
   const sf::RobotModel m = sf::load_robot_model(kRobots + "unlv_three_link_urdf.yaml");
   const sf_paper_arm robot = sf::load_paper_arm(kRobots + "unlv_three_link_urdf.yaml");
-  const KinChain c = chain_of(m);
+  const sf::RobotAbi abi(m);
   const ChainGeometry g = ChainGeometry::from(robot);
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> ang(-1.5, 1.5), small(-0.02, 0.02);
-  for (int trial = 0; trial < 200; ++trial) {
+  std::uniform_real_distribution<double> ang(-1.5, 1.5), small(-0.02, 0.02), stroke(-0.002, 0.002);
+  for (int trial = 0; trial < 400; ++trial) {
+    // Half the trials with the cylinders' strokes (eq. 5.2: ab turns the
+    // shoulder, de the elbow).
+    const bool actuators = trial % 2 == 1;
+    const KinChain c = KinChain::of(abi.robot(), actuators);
     const double yaw = ang(rng);
     ChainInput in;
     in.shoulder = ang(rng);
     in.elbow = ang(rng);
     in.d2 = {small(rng), small(rng), small(rng)}, in.r2 = {small(rng), small(rng), small(rng)};
     in.d3 = {small(rng), small(rng), small(rng)}, in.r3 = {small(rng), small(rng), small(rng)};
+    const double strokes[2] = {stroke(rng), stroke(rng)};
+    if (actuators) {
+      in.dphi_ab = actuator_dphi(robot.act_ab, in.shoulder, strokes[0]);
+      in.dphi_de = actuator_dphi(robot.act_de, in.elbow, strokes[1]);
+    }
     const double q[3] = {yaw, in.shoulder, in.elbow};
     const Vec3 d[2] = {in.d2, in.d3}, r[2] = {in.r2, in.r3};
     const Mat3 ry = rot_y(yaw);  // the paper's chain is in P; this one in G
     KinChain::Output o;
-    c.exact({q, d, r}, o);
+    c.exact({q, d, r, strokes}, o);
     const ChainOutput e = chain_exact(g, in);
     expect_vec(o.eecp, ry * e.p4, 1e-12, "exact EECP");
     expect_vec(o.deflection, ry * e.dp4, 1e-12, "exact deflection");
     expect_vec(o.rotation, ry * e.omega, 1e-12, "exact rotation");
     expect_vec(o.joint[2], ry * e.p2, 1e-12, "exact elbow");
     expect_vec(o.joint[3], ry * e.p3, 1e-12, "exact wrist");
-    c.superposition({q, d, r}, o);
+    c.superposition({q, d, r, strokes}, o);
     const ChainOutput s = chain_superposition(g, in);
     expect_vec(o.eecp, ry * s.p4, 1e-12, "superposition EECP");
     expect_vec(o.deflection, ry * s.dp4, 1e-12, "superposition deflection");
@@ -149,6 +158,33 @@ TEST(Kinematics, AnyArmIsTheCompositionOfItsUrdfTransforms) {
       }
     }
   }
+}
+
+// An actuator's stroke by hand: a link of 1 m about +Z at the origin, the
+// EECP at its end, a cylinder with A = B = 0.5 m at psi0 = 90 degrees. At
+// joint angle q, psi = pi/2 + q, C = sqrt(A^2 + B^2 - 2AB cos psi) and a
+// stroke change dC turns the link by dphi = C dC / (A B sin psi): the
+// EECP goes to angle q + dphi on the unit circle (exact), or moves by
+// dphi z x p (first order); both turn it by dphi about +Z.
+TEST(Kinematics, AnActuatorsStrokeTurnsItsJointByTheLawOfCosines) {
+  KinChain c;
+  const double zero[3] = {0, 0, 0}, up[3] = {0, 0, 1}, off[3] = {1, 0, 0};
+  c.add_joint(KinJoint::kRevolute, zero, zero, up, -1, false);
+  c.set_eecp(off, -1);
+  c.add_actuator(0, sf_actuator_geometry{0.5, 0.5, M_PI / 2, 1});
+  const double q = 0.3, dC = 1e-3;
+  const double psi = M_PI / 2 + q, C = std::sqrt(0.5 - 0.5 * std::cos(psi));
+  const double dphi = C * dC / (0.25 * std::sin(psi));
+  KinChain::Output o;
+  c.exact({&q, nullptr, nullptr, &dC}, o);
+  expect_vec(o.eecp, Vec3(std::cos(q + dphi), std::sin(q + dphi), 0), 1e-15, "exact EECP");
+  expect_vec(o.deflection, Vec3(std::cos(q + dphi) - std::cos(q), std::sin(q + dphi) - std::sin(q), 0), 1e-15,
+             "exact deflection");
+  expect_vec(o.rotation, Vec3(0, 0, dphi), 1e-16, "exact rotation");  // from matrix entries
+  c.superposition({&q, nullptr, nullptr, &dC}, o);
+  expect_vec(o.deflection, dphi * Vec3(-std::sin(q), std::cos(q), 0), 1e-17, "first-order deflection");
+  expect_vec(o.rotation, Vec3(0, 0, dphi), 0, "first-order rotation");
+  EXPECT_THROW(c.add_actuator(1, sf_actuator_geometry{0.5, 0.5, 1, 1}), std::invalid_argument);  // no joint 1
 }
 
 // Rigid motions by hand: a prismatic joint moves the EECP along its axis;

@@ -138,26 +138,29 @@ class KinBlock {
   // series alone where small() allows it) and, exact, finish(). `q`: the
   // moving joints' columns; `out`: the EECP, its deflection, its rotation
   // (three columns each) and every joint's origin (three each), as the
-  // chain stage lists them.
+  // chain stage lists them; `strokes`: the actuators' stroke columns, in
+  // the chain's order (KinChain::add_actuator), when it has any.
   void block(sf::simd::Level level, bool exact, uint32_t n, const double* const* q, const double* const* tips,
-             double* const* out) {
+             double* const* out, const double* const* strokes = nullptr) {
     if (!exact)
-      sf::simd::run(level, [&]() SF_KERNEL { return run<false>(n, q, tips, out); });
+      sf::simd::run(level, [&]() SF_KERNEL { return run<false>(n, q, tips, strokes, out); });
     else
       sf::simd::run(level, [&]() SF_KERNEL {
-        small(n, tips) ? run<true, true>(n, q, tips, out) : run<true, false>(n, q, tips, out);
+        small(n, tips) ? run<true, true>(n, q, tips, strokes, out) : run<true, false>(n, q, tips, strokes, out);
         return finish(n, out);
       });
   }
 
  private:
-  // The block's joint trigonometry (sincos_fast; a loop that vectorizes on
-  // its own), before run().
-  SF_KIN_INLINE void angles(uint32_t n, const double* const* q);
+  // The block's joint trigonometry (sincos_fast, a loop that vectorizes),
+  // and each actuated joint's turn (actuator_dphi, scan by scan: libm's
+  // trigonometry, as KinChain's) and the trigonometry of its angle plus it.
+  SF_KIN_INLINE void angles(uint32_t n, const double* const* q, const double* const* strokes);
 
   // Exact leaves the rotation to finish().
   template <bool Exact, bool Small = false>
-  SF_KIN_INLINE void run(uint32_t n, const double* const* q, const double* const* tips, double* const* out);
+  SF_KIN_INLINE void run(uint32_t n, const double* const* q, const double* const* tips, const double* const* strokes,
+                         double* const* out);
 
   // The exact variant's rotation vector: the deflected EECP frame against
   // the nominal one (rotation_between, as KinChain): by the series over the
@@ -169,6 +172,7 @@ class KinBlock {
     bool off_zero = false, drop_zero = true, turned = false;
     KinJoint::Type type = KinJoint::kFixed;
     int moving = -1;  // its index among the moving joints
+    int driven = -1;  // its index among the actuated joints, or -1
     lane::V p0{}, off{}, drop{}, axis{}, tip{};
     lane::M r0{};
   };
@@ -178,6 +182,8 @@ class KinBlock {
   }
   std::vector<Step> steps_;
   Step eecp_;  // the EECP as a step: its offset in p0, carried by eecp_flex
+  std::vector<KinActuator> act_;
+  size_t trig_driven_ = 0;  // the first scratch column of the actuated joints' turn, sine, cosine
   uint32_t stride_;
   std::vector<double> scratch_;
   double* col(size_t k) { return scratch_.data() + k * stride_; }
@@ -205,7 +211,7 @@ class KinBlock {
   SF_KIN_INLINE void advance(const Step& s, uint32_t n);
   template <bool Turned>
   SF_KIN_INLINE void nominal(const Step& s, uint32_t n);
-  template <bool Exact, int Type>
+  template <bool Exact, int Type, bool Driven = false>
   SF_KIN_INLINE void move(const Step& s, uint32_t n, const double* const* q, double* const* jo);
   template <bool FromTip>
   SF_KIN_INLINE void eecp_exact(uint32_t n, double* const* out);
@@ -213,7 +219,7 @@ class KinBlock {
 
   // Scratch columns: R (9), P (3), NR or A+B (9), NP (3), a tip's turn
   // and then the EECP's frame (9), a tip's point (3), then sine and cosine
-  // per moving joint.
+  // per moving joint, then turn, sine and cosine per actuated joint.
   static constexpr size_t kR = 0, kP = 9, kN = 12, kNP = 21, kRe = 24, kAt = 33, kTrig = 36;
 };
 
@@ -233,7 +239,7 @@ inline KinBlock::KinBlock(const KinChain& c, uint32_t capacity) : stride_(capaci
     s.drop = lane::of(drop);
     return s;
   };
-  int moving = 0;
+  int moving = 0, driven = 0;
   for (const KinJoint& j : c.joints_) {
     Step s = step_of(j.on_flex, j.p0, j.drop);
     s.turned = j.turned;
@@ -241,10 +247,13 @@ inline KinBlock::KinBlock(const KinChain& c, uint32_t capacity) : stride_(capaci
     s.type = j.type;
     s.axis = lane::of(j.axis);
     if (j.type != KinJoint::kFixed) s.moving = moving++;
+    if (j.actuated) s.driven = driven++;
     steps_.push_back(s);
   }
   eecp_ = step_of(c.eecp_flex_, c.eecp_, Vec3::Zero());
-  scratch_.assign((kTrig + 2 * static_cast<size_t>(moving)) * stride_, 0.0);
+  act_ = c.act_;
+  trig_driven_ = kTrig + 2 * static_cast<size_t>(moving);
+  scratch_.assign((trig_driven_ + 3 * static_cast<size_t>(driven)) * stride_, 0.0);
   for (size_t k = 0; k < 9; ++k) cols_.r[k] = col(kR + k), cols_.nr[k] = col(kN + k), cols_.tu[k] = col(kRe + k);
   for (size_t k = 0; k < 3; ++k) cols_.p[k] = col(kP + k), cols_.np[k] = col(kNP + k), cols_.at[k] = col(kAt + k);
 }
@@ -274,7 +283,7 @@ SF_KIN_INLINE bool KinBlock::small(uint32_t n, const double* const* tips) const 
 #define SF_KIN_IVDEP
 #endif
 
-SF_KIN_INLINE void KinBlock::angles(uint32_t n, const double* const* q) {
+SF_KIN_INLINE void KinBlock::angles(uint32_t n, const double* const* q, const double* const* strokes) {
   for (const Step& s : steps_) {
     if (s.type != KinJoint::kRevolute) continue;
     const double* __restrict a = q[s.moving];
@@ -282,6 +291,19 @@ SF_KIN_INLINE void KinBlock::angles(uint32_t n, const double* const* q) {
     double* __restrict cs = sn + stride_;
     SF_KIN_IVDEP
     for (uint32_t i = 0; i < n; ++i) sincos_fast(a[i], sn[i], cs[i]);
+    if (s.driven < 0) continue;
+    // KinChain::actuator_turn's sum, in its order.
+    double* __restrict t = col(trig_driven_ + 3 * static_cast<size_t>(s.driven));
+    double* __restrict dsn = t + stride_;
+    double* __restrict dcs = dsn + stride_;
+    for (uint32_t i = 0; i < n; ++i) t[i] = 0;
+    for (size_t k = 0; k < act_.size(); ++k) {
+      if (act_[k].moving != static_cast<size_t>(s.moving)) continue;
+      const double* __restrict st = strokes[k];
+      for (uint32_t i = 0; i < n; ++i) t[i] = t[i] + actuator_dphi(act_[k].geometry, a[i], st[i]);
+    }
+    SF_KIN_IVDEP
+    for (uint32_t i = 0; i < n; ++i) sincos_fast(a[i] + t[i], dsn[i], dcs[i]);
   }
 }
 
@@ -393,12 +415,18 @@ SF_KIN_INLINE void KinBlock::nominal(const Step& s, uint32_t n) {
 }
 
 // The joint's origin into its output columns, then its own motion.
-template <bool Exact, int Type>
+// Driven (an actuated revolute joint): exact, the deflected frame turns by
+// the angle plus the actuators' turn, the nominal by the angle; first
+// order, the turn about the joint's axis joins A and B (KinChain's).
+template <bool Exact, int Type, bool Driven>
 SF_KIN_INLINE void KinBlock::move(const Step& s, uint32_t n, const double* const* q, double* const* jo) {
   using namespace lane;
   const Cols c = cols_;
   const double* sn = col(kTrig + 2 * static_cast<size_t>(std::max(s.moving, 0)));
   const double* cs = sn + stride_;
+  const double* dt = col(trig_driven_ + 3 * static_cast<size_t>(std::max(s.driven, 0)));
+  const double* dsn = dt + stride_;
+  const double* dcs = dsn + stride_;
   const double* qv = s.moving >= 0 ? q[s.moving] : nullptr;
   SF_KIN_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
@@ -410,8 +438,17 @@ SF_KIN_INLINE void KinBlock::move(const Step& s, uint32_t n, const double* const
       store3(jo, i, add(add(pos, load3(c.nr, i)), cross(load3(c.nr + 3, i), pos)));
     if constexpr (Type == KinJoint::kRevolute) {
       const M t = axis_rot(s.axis, sn[i], cs[i]);
-      store(c.r, i, mul(rot, t));
-      if constexpr (Exact) store(c.nr, i, mul(load(c.nr, i), t));
+      if constexpr (Exact) {
+        store(c.r, i, mul(rot, Driven ? axis_rot(s.axis, dsn[i], dcs[i]) : t));
+        store(c.nr, i, mul(load(c.nr, i), t));
+      } else {
+        if constexpr (Driven) {
+          const V w = scale(mul(rot, s.axis), dt[i]);
+          store3(c.nr, i, sub(load3(c.nr, i), cross(w, pos)));
+          store3(c.nr + 3, i, add(load3(c.nr + 3, i), w));
+        }
+        store(c.r, i, mul(rot, t));
+      }
     } else if constexpr (Type == KinJoint::kPrismatic) {
       const V step = scale(s.axis, qv[i]);
       store3(c.p, i, add(pos, mul(rot, step)));
@@ -461,8 +498,9 @@ SF_KIN_INLINE void KinBlock::eecp_sup(uint32_t n, double* const* out) {
 }
 
 template <bool Exact, bool Small>
-SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const double* const* tips, double* const* out) {
-  angles(n, q);
+SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const double* const* tips,
+                                 const double* const* strokes, double* const* out) {
+  angles(n, q, strokes);
   start<Exact>(n);
   for (size_t k = 0; k < steps_.size(); ++k) {
     const Step& s = steps_[k];
@@ -480,7 +518,9 @@ SF_KIN_INLINE void KinBlock::run(uint32_t n, const double* const* q, const doubl
       s.turned ? advance<false, true>(s, n) : advance<false, false>(s, n);
     }
     double* const* jo = out + 9 + 3 * k;
-    if (s.type == KinJoint::kRevolute)
+    if (s.type == KinJoint::kRevolute && s.driven >= 0)
+      move<Exact, KinJoint::kRevolute, true>(s, n, q, jo);
+    else if (s.type == KinJoint::kRevolute)
       move<Exact, KinJoint::kRevolute>(s, n, q, jo);
     else if (s.type == KinJoint::kPrismatic)
       move<Exact, KinJoint::kPrismatic>(s, n, q, jo);

@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 namespace sf::est {
@@ -34,10 +35,19 @@ struct KinJoint {
   int on_flex = -1;            // the flexible link whose tip carries it (its parent), else -1
   Vec3 drop = Vec3::Zero();    // pinned: the axis (in that link's frame) whose rotation component it drops
   bool turned = false;         // r0 is not the identity
+  bool actuated = false;       // an actuator (add_actuator) turns it too
 };
 
 struct KinFlex {
   double length = 0;
+};
+
+// An actuator (a hydraulic cylinder): its stroke change turns the revolute
+// joint it drives by actuator_dphi (docs/model.md eq. 5.2) on top of what
+// the joint's encoder reads; the nominal chain keeps the encoder's angle.
+struct KinActuator {
+  size_t moving = 0;  // the joint's index among the moving joints
+  sf_actuator_geometry geometry{};
 };
 
 // URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll).
@@ -113,8 +123,9 @@ inline Mat3 exp_matrix(const Vec3& w) {
 class KinChain {
  public:
   // A robot's chain (ABI 2.0's description): its joints as its URDF gives
-  // them, its flexible links, its EECP.
-  static KinChain of(const sf_robot& r) {
+  // them, its flexible links, its EECP; its actuators when `actuators`
+  // (the chain stage's `actuators: true`).
+  static KinChain of(const sf_robot& r, bool actuators = false) {
     KinChain c;
     for (const sf_flexible_link* f : sf::flexible_links(r)) c.add_flexible(f->geometry.length);
     for (const sf_joint* j : sf::joints(r)) {
@@ -124,7 +135,18 @@ class KinChain {
       c.add_joint(type, j->xyz, j->rpy, j->axis, j->on_flexible, j->pinned != 0);
     }
     c.set_eecp(r.eecp_offset, r.eecp_on_flexible);
+    if (actuators)
+      for (const sf_actuator* a : sf::actuators(r)) c.add_actuator(a->joint, a->geometry);
     return c;
+  }
+  // Appends an actuator turning joint `joint` (in chain order; revolute).
+  void add_actuator(size_t joint, const sf_actuator_geometry& g) {
+    if (joint >= joints_.size() || joints_[joint].type != KinJoint::kRevolute)
+      throw std::invalid_argument("an actuator turns a revolute joint of the chain");
+    size_t moving = 0;
+    for (size_t k = 0; k < joint; ++k) moving += joints_[k].type != KinJoint::kFixed;
+    act_.push_back({moving, g});
+    joints_[joint].actuated = true;
   }
 
   // Appends a joint (in chain order). `on_flex`: the index (in add_flexible
@@ -157,6 +179,8 @@ class KinChain {
   size_t joints() const { return joints_.size(); }
   size_t moving() const { return moving_; }
   size_t flexible() const { return flex_.size(); }
+  size_t actuated() const { return act_.size(); }
+  const std::vector<KinActuator>& actuator_list() const { return act_; }
   // The chain as read, for what composes its frames another way (the ros2
   // sink's tf tree): the joints in chain order, a flexible link's length,
   // the EECP's offset and the flexible link carrying it (or -1).
@@ -166,9 +190,10 @@ class KinChain {
   int eecp_flexible() const { return eecp_flex_; }
 
   struct Input {
-    const double* q;  // moving joints' values, in chain order (rad, m)
-    const Vec3* d;    // per flexible link: tip displacement (u, v, w), link frame
-    const Vec3* r;    // per flexible link: tip rotation (tx, ty, tz), link frame
+    const double* q;                 // moving joints' values, in chain order (rad, m)
+    const Vec3* d;                   // per flexible link: tip displacement (u, v, w), link frame
+    const Vec3* r;                   // per flexible link: tip rotation (tx, ty, tz), link frame
+    const double* stroke = nullptr;  // per actuator (add_actuator order): stroke change (m)
   };
   struct Output {
     std::vector<Vec3> joint;  // each joint's deflected origin
@@ -205,6 +230,15 @@ class KinChain {
       pos = pos + rot * jt.p0;
       if (jt.turned) rot = rot * jt.r0;
       out.joint[k] = pos + a + b.cross(pos);
+      // An actuator's turn dphi about the joint's axis at its origin: a
+      // point P beyond it moves by w x (P - pos), w = dphi (rot axis).
+      if (jt.actuated) {
+        const double dphi = actuator_turn(in, qi);
+        const Vec3 axis = rot * jt.axis;
+        const Vec3 w = axis * dphi;
+        a -= w.cross(pos);
+        b += w;
+      }
       move(jt, in.q, qi, rot, pos);
     }
     if (eecp_flex_ >= 0) carry(eecp_flex_, eecp_, Vec3::Zero());
@@ -216,11 +250,21 @@ class KinChain {
 
  private:
   friend class KinBlock;  // the same chain over a block of scans (kin_block.hpp)
-  static void move(const KinJoint& jt, const double* q, size_t& qi, Mat3& rot, Vec3& pos) {
+  // `turn`: what actuators add to a revolute joint's angle, or null.
+  static void move(const KinJoint& jt, const double* q, size_t& qi, Mat3& rot, Vec3& pos,
+                   const double* turn = nullptr) {
     if (jt.type == KinJoint::kRevolute)
-      rot = rot * axis_rotation(jt.axis, q[qi++]);
+      rot = rot * axis_rotation(jt.axis, turn ? q[qi++] + *turn : q[qi++]);
     else if (jt.type == KinJoint::kPrismatic)
       pos = pos + rot * (jt.axis * q[qi++]);
+  }
+  // What the actuators driving moving joint m add to its angle, summed in
+  // add_actuator's order.
+  double actuator_turn(const Input& in, size_t m) const {
+    double t = 0;
+    for (size_t a = 0; a < act_.size(); ++a)
+      if (act_[a].moving == m) t = t + actuator_dphi(act_[a].geometry, in.q[m], in.stroke[a]);
+    return t;
   }
 
   // The deflected chain's frames to the EECP, and the nominal chain's
@@ -254,7 +298,8 @@ class KinChain {
       npos = npos + nrot * jt.p0;
       if (jt.turned) nrot = nrot * jt.r0;
       out.joint[k] = pos;
-      move(jt, in.q, qi, rot, pos);
+      const double turn = jt.actuated ? actuator_turn(in, qi) : 0;
+      move(jt, in.q, qi, rot, pos, jt.actuated ? &turn : nullptr);
       move(jt, in.q, nqi, nrot, npos);
     }
     Vec3 p = pos + rot * eecp_;
@@ -272,6 +317,7 @@ class KinChain {
 
   std::vector<KinJoint> joints_;
   std::vector<KinFlex> flex_;
+  std::vector<KinActuator> act_;
   Vec3 eecp_ = Vec3::Zero();
   int eecp_flex_ = -1;
   size_t moving_ = 0;
