@@ -87,7 +87,7 @@ include(core/cmake/StrainflowPlugin.cmake)
 include(cmake/StrainflowNpm.cmake)
 # In the tree, the conformance suite and the default robot come from here.
 set(STRAINFLOW_CONFORMANCE $<TARGET_FILE:strainflow-conformance>)
-set(STRAINFLOW_DEFAULT_ROBOT ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml)
+set(STRAINFLOW_DEFAULT_ROBOT ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml)
 set(STRAINFLOW_EXAMPLE_ROBOTS ${PROJECT_SOURCE_DIR}/pipeline_configs/robots)
 
 if(STRAINFLOW_BUILD_TESTS)
@@ -140,7 +140,9 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/strainflowConfigVer
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/strainflowConfigVersion.cmake
               core/cmake/StrainflowPlugin.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strainflow)
-install(FILES ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/robots)
+install(FILES ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml
+              ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.urdf
+        DESTINATION ${STRAINFLOW_INSTALL_DATADIR}/robots)
 
 # What the Debian package adds to the install: docs, example graphs, the
 # service (scripts/package.sh, cmake/StrainflowPackage.cmake).

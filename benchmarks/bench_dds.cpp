@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
     setenv("CYCLONEDDS_URI", ("file://" + (kConfigs / "cyclonedds-loopback.xml").string()).c_str(), 1);
   const std::string dir = fs::temp_directory_path() / ("sf_bench_dds_" + std::to_string(getpid()));
   fs::create_directories(dir);
-  const std::string robot = (kConfigs / "robots/unlv_three_link.yaml").string();
+  const std::string robot = (kConfigs / "robots/unlv_three_link_urdf.yaml").string();
   const std::string state_graph = dir + "/state.yaml", raw_graph = dir + "/raw.yaml", raw1_graph = dir + "/raw1.yaml";
   std::ofstream(state_graph) << "robot: " << robot
                              << "\nblock_size: 1024\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n"

@@ -34,7 +34,7 @@
 
 namespace {
 
-const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link_urdf.yaml";
 
 // A graph's text on the default robot with the benchmark plugins on its path.
 std::string graph_text(const std::string& body) {

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
-// Estimator benchmark (Google Benchmark): lagrange + chain + global on one
-// core, as the plugins run them (whole blocks, channels contiguous across
-// scans), next to a naive scan-at-a-time version (gather a scan, dense 6x18
-// products, the chain, the yaw rotation) in the same run; then each stage
-// alone. Prints the medians' ratio at the end.
+// Estimator benchmark (Google Benchmark): lagrange + chain on one core, as
+// the plugins run them (whole blocks, channels contiguous across scans),
+// next to a naive scan-at-a-time version (gather a scan, dense 6x18
+// products, the paper's own chain and the yaw rotation into G) in the same
+// run; then each stage alone. Prints the medians' ratio at the end.
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/estimation/lagrange.hpp>
+#include <strainflow/paper_arm.hpp>
 #include <strainflow/simd.hpp>
 
 #include <benchmark/benchmark.h>
@@ -34,7 +35,6 @@ struct Staged {
     h.add("sim", "{output: strain}");
     h.add("lagrange");
     h.add("chain", "{variant: " + variant + "}");
-    h.add("global");
     h.add("null");
     h.set_scans(kBlock);
   }
@@ -48,11 +48,11 @@ struct Staged {
 
   void process(size_t n) { h.process(n); }
   void staged_pass() {
-    for (size_t n = 1; n <= 3; ++n) process(n);
+    for (size_t n = 1; n <= 2; ++n) process(n);
   }
-  // The baseline of the exact chain: lagrange and global as staged, the
-  // chain by chain_exact_reference (eq. 5.7 as 3x3 products, exp_so3,
-  // log_so3: the code before the fast form) into scratch columns.
+  // The baseline of the exact chain: lagrange as staged, the chain by
+  // chain_exact_reference (eq. 5.7 as 3x3 products, exp_so3, log_so3: the
+  // paper's chain before its fast form) and the yaw into scratch columns.
   std::vector<const double*> tip_cols;
   std::vector<double> ref_out;
   void reference_pass() {
@@ -65,13 +65,14 @@ struct Staged {
       const auto v = [&](int k) { return sf::est::Vec3(tip_cols[k][i], tip_cols[k + 1][i], tip_cols[k + 2][i]); };
       in.d2 = v(0), in.r2 = v(3), in.d3 = v(ch::kTipQuantities), in.r3 = v(ch::kTipQuantities + 3);
       const sf::est::ChainOutput o = sf::est::chain_exact_reference(geom, in);
+      const sf::est::Mat3 ry = sf::est::rot_y(yaw[i]);
+      const sf::est::Vec3 p = ry * o.p4, d = ry * o.dp4, r = ry * o.omega;
       for (int c = 0; c < 3; ++c) {
-        ref_out[9 * i + c] = o.p4[c];
-        ref_out[9 * i + 3 + c] = o.dp4[c];
-        ref_out[9 * i + 6 + c] = o.omega[c];
+        ref_out[9 * i + c] = p[c];
+        ref_out[9 * i + 3 + c] = d[c];
+        ref_out[9 * i + 6 + c] = r[c];
       }
     }
-    process(3);
   }
   // Naive: one scan at a time, dense 6x18 products, the chain, the yaw.
   void naive_pass() {
@@ -175,12 +176,12 @@ int main(int argc, char** argv) {
       reg("staged/" + variant, [](Staged& x) { x.staged_pass(); });
       reg("naive/" + variant, [](Staged& x) { x.naive_pass(); });
       if (s.exact) reg("reference/exact", [](Staged& x) { x.reference_pass(); });
-      for (size_t n = 1; n <= 3; ++n)
+      for (size_t n = 1; n <= 2; ++n)
         reg("alone/" + variant + "/" + s.h.descriptor(n).name, [n](Staged& x) { x.process(n); });
     }
   sf::bench::RatioReporter rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
-  std::printf("\nlagrange + chain + global, one core, blocks of %u scans (medians of 5):\n", kBlock);
+  std::printf("\nlagrange + chain, one core, blocks of %u scans (medians of 5):\n", kBlock);
   for (const auto& v : variants) {
     const double a = rep.rate["staged/" + v], b = rep.rate["naive/" + v];
     if (a > 0 && b > 0)

@@ -14,7 +14,8 @@
 
 namespace sf::bench {
 
-inline const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+inline const std::string kRobot =
+    std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link_urdf.yaml";
 
 // Keeps the median items/s of each benchmark, by name.
 class RatioReporter : public benchmark::ConsoleReporter {

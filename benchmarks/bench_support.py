@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROBOT = os.path.join(HERE, "..", "pipeline_configs", "robots", "unlv_three_link.yaml")
+ROBOT = os.path.join(HERE, "..", "pipeline_configs", "robots", "unlv_three_link.yaml")  # the numpy peer reads its numbers in this form
 
 
 def strainflow_exe():

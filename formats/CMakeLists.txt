@@ -94,7 +94,7 @@ if(STRAINFLOW_BUILD_TESTS)
     find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
     add_test(NAME mcap_roundtrip
       COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mcap/tests/mcap_test.py $<TARGET_FILE:strainflow>
-              ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/mcap-work
+              ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml ${CMAKE_CURRENT_BINARY_DIR}/mcap-work
               ${STRAINFLOW_NODE} ${CMAKE_BINARY_DIR}/mcap-npm/mcap_check.mjs)
     set_tests_properties(mcap_roundtrip PROPERTIES LABELS "integration;mcap" TIMEOUT 400)
     # The files as ROS 2 bags: every topic decoded by Foxglove's ROS 2 libraries.
@@ -125,7 +125,7 @@ if(STRAINFLOW_BUILD_TESTS)
   find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
   add_test(NAME hdf5_h5py
     COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hdf5/tests/h5_test.py $<TARGET_FILE:strainflow>
-            ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/hdf5-work)
+            ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml ${CMAKE_CURRENT_BINARY_DIR}/hdf5-work)
   set_tests_properties(hdf5_h5py PROPERTIES LABELS "integration;hdf5" TIMEOUT 300)
 endif()
 

@@ -6,7 +6,7 @@
 # STRAINFLOW_FUZZ_SECONDS; new inputs go to the build folder, never into
 # the source tree. Longer runs: fuzz/run.sh.
 set(STRAINFLOW_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz test runs")
-set(STRAINFLOW_ROBOT ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml)
+set(STRAINFLOW_ROBOT ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml)
 
 add_custom_target(fuzzers)
 function(strainflow_fuzzer name)

@@ -22,6 +22,7 @@ add_library(strainflow_model STATIC
   src/robot.cpp
   src/robot_model.cpp
   src/robot_abi.cpp
+  src/paper_form.cpp
   src/robot_urdf.cpp
   src/calibration.cpp
   src/robot_files.cpp

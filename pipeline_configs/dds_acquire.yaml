@@ -3,7 +3,7 @@
 # domain. Keep it on this machine with
 #   export CYCLONEDDS_URI=file://$PWD/pipeline_configs/cyclonedds-loopback.xml
 description: sim -> dds (raw scan blocks)
-robot: robots/unlv_three_link.yaml
+robot: robots/unlv_three_link_urdf.yaml
 block_size: 100
 max_latency_us: 5000
 nodes:

@@ -5,7 +5,7 @@
 # (up to 5 s) for its estimator before it starts: nothing is published to
 # no one.
 description: sim -> dds (raw scan blocks), one pipeline per --robots id
-robot: robots/unlv_three_link.yaml
+robot: robots/unlv_three_link_urdf.yaml
 block_size: 100
 max_latency_us: 5000
 nodes:

@@ -3,8 +3,8 @@
 # partition arm<id>, and publishes every arm's state on the default
 # partition, keyed by robot_id: `strainflow echo state` sees the fleet,
 # `strainflow monitor` every pipeline run with --stats-dds.
-description: dds_in -> condition -> lagrange -> chain -> global -> dds (state), one pipeline per --robots id
-robot: robots/unlv_three_link.yaml
+description: dds_in -> condition -> lagrange -> chain -> dds (state), one pipeline per --robots id
+robot: robots/unlv_three_link_urdf.yaml
 block_size: 100
 max_latency_us: 5000
 nodes:
@@ -12,5 +12,4 @@ nodes:
   filter:    {plugin: condition, input: acquire}
   shape:     {plugin: lagrange, input: filter}
   rbme:      {plugin: chain, input: shape, variant: exact}
-  transform: {plugin: global, input: rbme}
-  publish:   {plugin: dds, input: transform, topic: state, profile: reliable, robot_id: 1}
+  publish:   {plugin: dds, input: rbme, topic: state, profile: reliable, robot_id: 1}

@@ -4,12 +4,11 @@
 #   strainflow run pipeline_configs/replay_csv.yaml \
 #     --set nodes.acquire.path=scans.csv --set nodes.csv.path=estimate.csv \
 #     --set nodes.rbme.variant=exact
-description: replay -> condition -> lagrange -> chain -> global -> csv
-robot: robots/unlv_three_link.yaml
+description: replay -> condition -> lagrange -> chain -> csv
+robot: robots/unlv_three_link_urdf.yaml
 nodes:
   acquire:   {plugin: replay, path: data/sample_scans.csv, speed: 0}
   filter:    {plugin: condition, input: acquire, source: strain}   # a Scan CSV holds strains
   shape:     {plugin: lagrange, input: filter}
   rbme:      {plugin: chain, input: shape, variant: superposition}
-  transform: {plugin: global, input: rbme}
-  csv:       {plugin: csv, input: transform, path: estimate.csv}
+  csv:       {plugin: csv, input: rbme, path: estimate.csv}

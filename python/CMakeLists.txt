@@ -28,7 +28,7 @@ install(TARGETS strainflow_python LIBRARY DESTINATION ${STRAINFLOW_PYTHON_DIR})
 if(STRAINFLOW_BUILD_TESTS)
   add_test(NAME python_module
     COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python STRAINFLOW_CLI=$<TARGET_FILE:strainflow>
-            STRAINFLOW_ROBOT=${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml
+            STRAINFLOW_ROBOT=${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml
             STRAINFLOW_EXAMPLES=${PROJECT_SOURCE_DIR}/examples MPLBACKEND=Agg
             STRAINFLOW_TEST_PLUGIN_DIR=${STRAINFLOW_TEST_PLUGIN_DIR}
             ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests

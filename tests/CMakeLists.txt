@@ -130,7 +130,7 @@ set_tests_properties(calibrate_sim PROPERTIES LABELS "integration;calibrate" TIM
 # A lab's campaign (shunt, zero, tracker) over five rigs, against the sim's truth.
 add_test(NAME calibrate_campaign
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/calibrate_campaign_test.py
-          $<TARGET_FILE:strainflow> ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml
+          $<TARGET_FILE:strainflow> ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml
           ${CMAKE_CURRENT_BINARY_DIR}/calibrate-campaign-work)
 # (label long: the Release run only; calibrate_sim covers the same code under the sanitizers)
 set_tests_properties(calibrate_campaign PROPERTIES LABELS "integration;calibrate;long" TIMEOUT 600)
@@ -162,7 +162,7 @@ set_tests_properties(debian_mirror PROPERTIES LABELS "unit;package" TIMEOUT 60)
 # SIGHUP reload of a running graph: accepted, refused, a new driver; no scan lost.
 add_test(NAME reload_sighup
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/reload_test.py $<TARGET_FILE:strainflow>
-          ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/reload-work)
+          ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml ${CMAKE_CURRENT_BINARY_DIR}/reload-work)
 set_tests_properties(reload_sighup PROPERTIES LABELS "integration;reload" TIMEOUT 120)
 # SIGHUP after the robot's URDF changed: every node anew, the estimate on the new geometry.
 add_test(NAME reload_robot
@@ -173,6 +173,6 @@ set_tests_properties(reload_robot PROPERTIES LABELS "integration;reload" TIMEOUT
 # strainflow doctor against machines made wrong on purpose (root: users' limits, a tmpfs).
 add_test(NAME doctor_machine
   COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/integration/doctor_test.py $<TARGET_FILE:strainflow>
-          ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml ${CMAKE_CURRENT_BINARY_DIR}/doctor-work
+          ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml ${CMAKE_CURRENT_BINARY_DIR}/doctor-work
           $<TARGET_FILE:serial_board>)
 set_tests_properties(doctor_machine PROPERTIES LABELS "integration;doctor" TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -15,6 +15,7 @@
 // closed-form cantilever formulas and this file's own rotation algebra, so
 // a run of sim -> condition -> lagrange -> chain is a real check.
 #include <strainflow/channels.hpp>
+#include <strainflow/paper_arm.hpp>
 #include <strainflow/plugin.hpp>
 
 #include <cmath>

@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "ros2_arm.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <utility>
 
 namespace sf::ros2 {
@@ -23,28 +21,16 @@ TopicNames::TopicNames(const std::string& ns) {
   markers = pre + "arm_markers";
 }
 
-ArmMessages::ArmMessages(const sf_robot& robot, const std::string& robot_yaml, const std::string& ns)
+ArmMessages::ArmMessages(const sf_robot& robot, const std::string& ns)
     : robot_abi_(robot), marker_ns_(ns.empty() ? "strainflow" : ns) {
-  paper_ = sf::paper_arm_of(robot, paper_arm_).empty();
-  for (int k = 0; k < ch::kFrames; ++k) frames_[k] = ch::kFrameDefaults[k];
-  // The robot's frame names (checked by the host when it loaded the file).
-  if (!robot_yaml.empty()) {
-    const YAML::Node root = YAML::Load(robot_yaml);
-    if (const YAML::Node f = root["frames"]; f && f.IsMap())
-      for (int k = 0; k < ch::kFrames; ++k)
-        if (f[ch::kFrameKeys[k]]) frames_[k] = f[ch::kFrameKeys[k]].as<std::string>();
-  }
+  // Its links' names must make a tf tree (the host checked the frames'
+  // names when it loaded the robot file).
+  any_ = std::make_unique<AnyArmTf>(robot, sf::world_frame(robot), sf::eecp_frame(robot));
+  pose_frame_ = robot.base_link;  // what ee_pose is in: the chain's frame
+  for (const sf_joint* j : sf::joints(robot))
+    if (j->type != SF_JOINT_FIXED) joint_names_.push_back(j->name);
   inputs_ = ch::eecp_outputs();
-  if (paper_) {
-    joint_names_ = ch::joints();
-  } else {
-    // Any other arm: its links' names must make a tf tree.
-    any_ = std::make_unique<AnyArmTf>(robot, frames_[ch::kFrameWorld], frames_[ch::kFrameEecp]);
-    frames_[ch::kFrameGlobal] = robot.base_link;  // what ee_pose is in
-    for (const sf_joint* j : sf::joints(robot))
-      if (j->type != SF_JOINT_FIXED) joint_names_.push_back(j->name);
-  }
-  for (auto& c : paper_ ? ch::joints() : sf::joint_channels(robot)) inputs_.push_back(c);
+  for (auto& c : sf::joint_channels(robot)) inputs_.push_back(c);
   for (auto& c : ch::all_tips(robot)) inputs_.push_back(c);
   prepare();
 }
@@ -54,12 +40,7 @@ void ArmMessages::prepare() {
   for (const auto& n : joint_names_) names_.push_back(const_cast<char*>(n.c_str()));
   q_.assign(joint_names_.size(), 0.0);
   tips_.assign(static_cast<size_t>(ch::flexible_count(robot_abi_)), {});
-  // The tf tree's edges: the paper's chain of frames, or any arm's tree.
-  if (paper_) {
-    for (int k = 0; k + 1 < ch::kFrames; ++k) edges_.push_back({frames_[k], frames_[k + 1]});
-  } else {
-    edges_ = any_->edges();
-  }
+  edges_ = any_->edges();
   tfs_.assign(edges_.size(), geometry_msgs_msg_dds__TransformStamped_{});
   for (size_t k = 0; k < edges_.size(); ++k) {
     tfs_[k].header.frame_id = const_cast<char*>(edges_[k].parent.c_str());
@@ -67,8 +48,7 @@ void ArmMessages::prepare() {
   }
   // A marker per flexible link, in the link's own frame.
   for (int l = 0; l < ch::flexible_count(robot_abi_); ++l)
-    marker_frames_.push_back(paper_ ? frames_[l == 0 ? ch::kFrameLink2 : ch::kFrameLink3]
-                                    : std::string(sf_robot_flexible(&robot_abi_, static_cast<uint32_t>(l))->link));
+    marker_frames_.push_back(sf_robot_flexible(&robot_abi_, static_cast<uint32_t>(l))->link);
   const size_t nf = marker_frames_.size();
   markers_v_.assign(nf, visualization_msgs_msg_dds__Marker_{});
   points_.assign(nf, std::vector<geometry_msgs_msg_dds__Point_>(kLinkSegments + 1));
@@ -88,7 +68,7 @@ void ArmMessages::prepare() {
     m.points = {static_cast<uint32_t>(points_[l].size()), static_cast<uint32_t>(points_[l].size()), points_[l].data(),
                 false};
   }
-  pose_.header.frame_id = const_cast<char*>(frames_[ch::kFrameGlobal].c_str());
+  pose_.header.frame_id = const_cast<char*>(pose_frame_.c_str());
   defl_.header.frame_id = pose_.header.frame_id;
   js_.header.frame_id = empty_;
   const auto nq = static_cast<uint32_t>(q_.size());
@@ -102,7 +82,7 @@ void ArmMessages::prepare() {
 void ArmMessages::scan(const double* v, int64_t stamp_ns) {
   v_.assign(v, v + inputs_.size());
   stamp_ = to_time(stamp_ns);
-  const size_t joints_at = 3 * ch::kJoint2, tips_at = joints_at + q_.size();
+  const size_t joints_at = ch::kEecpOutputs, tips_at = joints_at + q_.size();
   for (size_t k = 0; k < q_.size(); ++k) q_[k] = v_[joints_at + k];
   for (size_t f = 0; f < tips_.size(); ++f)
     for (int k = 0; k < ch::kTipQuantities; ++k) tips_[f][k] = v_[tips_at + ch::kTipQuantities * f + k];
@@ -130,15 +110,7 @@ const sensor_msgs_msg_dds__JointState_& ArmMessages::joint_state() {
 }
 
 const tf2_msgs_msg_dds__TFMessage_& ArmMessages::tf() {
-  if (paper_) {
-    ArmState s;
-    s.yaw = q_[0], s.shoulder = q_[1], s.elbow = q_[2];
-    s.l2 = tips_[0], s.l3 = tips_[1];
-    const auto tr = arm_transforms(paper_arm_, s);
-    transforms_.assign(tr.begin(), tr.end());
-  } else {
-    any_->transforms(q_.data(), tips_.data(), transforms_);
-  }
+  any_->transforms(q_.data(), tips_.data(), transforms_);
   for (size_t k = 0; k < transforms_.size(); ++k) {
     const Transform& t = transforms_[k];
     tfs_[k].header.stamp = stamp_;

@@ -9,8 +9,7 @@
 //   tf                  tf2_msgs/TFMessage               world -> ... -> eecp (ros2_frames.hpp)
 //   <ns>/arm_markers    visualization_msgs/MarkerArray   the deflected links as line strips
 //   diagnostics         diagnostic_msgs/DiagnosticArray  the per-node statistics
-// The paper's arm in its frames G, base, link2, ...; any other in its base
-// link's, through its URDF links.
+// Every arm in its base link's frame, through its URDF links.
 #pragma once
 
 #include <strainflow/abi.h>
@@ -54,9 +53,9 @@ inline constexpr int kDepth = 10, kTfDepth = 100;
 
 class ArmMessages {
  public:
-  // `robot_yaml`: the robot file's text, for its `frames:` ("" : the
-  // defaults). Refused (std::invalid_argument): links that make no tf tree.
-  ArmMessages(const sf_robot& robot, const std::string& robot_yaml, const std::string& ns);
+  // The frames' names are the robot's (sf::world_frame, sf::eecp_frame).
+  // Refused (std::invalid_argument): links that make no tf tree.
+  ArmMessages(const sf_robot& robot, const std::string& ns);
   ArmMessages(const ArmMessages&) = delete;  // the messages point into it
   ArmMessages& operator=(const ArmMessages&) = delete;
 
@@ -75,10 +74,8 @@ class ArmMessages {
  private:
   void prepare();
   sf_robot robot_abi_;
-  sf_paper_arm paper_arm_{};
-  bool paper_ = true;
   std::unique_ptr<AnyArmTf> any_;
-  std::string frames_[sf::channels::kFrames];
+  std::string pose_frame_;
   std::vector<std::string> inputs_, joint_names_, marker_frames_;
   std::string marker_ns_;
   std::vector<double> v_, q_;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The arm's tf tree from one scan, as docs/model.md's exact chain (eq. 5.7)
+// The arm's tf tree from one scan, as the exact chain (kinematics.hpp)
 // composes it: each transform a translation and a unit quaternion in its
-// parent's frame. Pure functions, shared by the ros2 sink and its test.
+// parent's frame. Shared by the ros2 sink, MCAP bags and their tests.
 #pragma once
 
 #include <strainflow/abi.h>
@@ -23,48 +23,6 @@ struct Transform {
   Eigen::Quaterniond q;
 };
 
-// One scan's inputs: the joint angles (yaw, shoulder, elbow) and both
-// links' local tip values (u v w tx ty tz), as the channels carry them.
-struct ArmState {
-  double yaw = 0, shoulder = 0, elbow = 0;
-  std::array<double, sf::channels::kTipQuantities> l2{}, l3{};
-};
-
-// transforms[k] takes frame k+1 to its parent frame k (sf::channels::Frame
-// order: world -> G -> base -> link2 -> link2_tip -> link3 -> link3_tip ->
-// eecp). Actuator compliance (chain: {actuators: true}) is not in it: the
-// joints are the encoders' angles.
-inline std::array<Transform, sf::channels::kFrames - 1> arm_transforms(const sf_paper_arm& r, const ArmState& s) {
-  using Eigen::AngleAxisd;
-  using Eigen::Quaterniond;
-  using Eigen::Vector3d;
-  namespace ch = sf::channels;
-  std::array<Transform, ch::kFrames - 1> out;
-  const auto tip = [](const std::array<double, ch::kTipQuantities>& v, double length) {
-    return Vector3d(length + v[ch::kTipU], v[ch::kTipV], v[ch::kTipW]);
-  };
-  const auto rot = [](const Vector3d& w) { return Quaterniond(sf::est::exp_so3(w)).normalized(); };
-  // world has z up, G has y up: G is world turned +90 degrees about x.
-  out[ch::kFrameWorld] = {Vector3d::Zero(), Quaterniond(AngleAxisd(M_PI / 2, Vector3d::UnitX()))};
-  // Eq. 1.1: P is G turned by the yaw about +Y.
-  out[ch::kFrameGlobal] = {Vector3d::Zero(), Quaterniond(AngleAxisd(s.yaw, Vector3d::UnitY()))};
-  // Eq. 5.7: link 2 at B, turned by phi1 = shoulder about +Z of P.
-  out[ch::kFrameBase] = {Vector3d(r.base[0], r.base[1], r.base[2]),
-                         Quaterniond(AngleAxisd(s.shoulder, Vector3d::UnitZ()))};
-  // Link 2's deflected tip: (L2, 0, 0) + d2, turned by Exp(m o r2).
-  const double mz = r.joint2_rigid ? 1.0 : 0.0;  // eq. 5.1
-  out[ch::kFrameLink2] = {tip(s.l2, r.link2.length),
-                          rot(Vector3d(s.l2[ch::kTipTx], s.l2[ch::kTipTy], mz * s.l2[ch::kTipTz]))};
-  // Link 3 at joint 2, turned by the elbow (phi2 - phi1).
-  out[ch::kFrameLink2Tip] = {Vector3d::Zero(), Quaterniond(AngleAxisd(s.elbow, Vector3d::UnitZ()))};
-  out[ch::kFrameLink3] = {tip(s.l3, r.link3.length),
-                          rot(Vector3d(s.l3[ch::kTipTx], s.l3[ch::kTipTy], s.l3[ch::kTipTz]))};
-  // The rigid wrist: Rz(phi3 - phi2) (L4, 0, 0).
-  const Quaterniond wrist(AngleAxisd(r.ee_angle, Vector3d::UnitZ()));
-  out[ch::kFrameLink3Tip] = {wrist * Vector3d(r.ee_length, 0, 0), wrist};
-  return out;
-}
-
 // Points along a link in its root frame: the cantilever shape of
 // docs/model.md (the tip deflection d times (3 s^2 - s^3) / 2 at s = x / L).
 inline constexpr int kLinkSegments = 16;
@@ -84,11 +42,12 @@ inline Eigen::Quaterniond quaternion_of(double rx, double ry, double rz) {
   return Eigen::Quaterniond(sf::est::exp_so3(Eigen::Vector3d(rx, ry, rz))).normalized();
 }
 
-// Any arm other than the paper's: its tf tree as robot_state_publisher
-// names a URDF's (each link a frame of its own name), with each flexible
-// link's deflected tip between it and the next link, "<link>_tip", and the
-// EECP, composed as the exact chain composes them (kinematics.hpp): world
-// -> base link (both z up, the identity); a joint's parent -> child link,
+// The arm's tf tree as robot_state_publisher names a URDF's (each link a
+// frame of its own name), with each flexible link's deflected tip between
+// it and the next link, "<link>_tip", and the EECP, composed as the exact
+// chain composes them (kinematics.hpp): world (z up) -> base link (the
+// identity, or turned +90 degrees about x where the base has y up: the
+// paper's G); a joint's parent -> child link,
 // or a flexible parent -> its tip (at (L,0,0) + d, turned by Exp(r)) ->
 // the child (the joint's origin less the tip, turned by the joint, less
 // the tip's turn about the joint's axis when it is pinned); the EECP's
@@ -100,7 +59,10 @@ class AnyArmTf {
   };
   // `world`, `eecp`: those frames' ids. Refused: a link whose name is no
   // tf frame id, or a tip or EECP frame that is also a link's name.
-  AnyArmTf(const sf_robot& r, const std::string& world, const std::string& eecp) : chain_(sf::est::KinChain::of(r)) {
+  AnyArmTf(const sf_robot& r, const std::string& world, const std::string& eecp)
+      : chain_(sf::est::KinChain::of(r)),
+        mount_(sf::y_up(r) ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()))
+                           : Eigen::Quaterniond::Identity()) {
     std::vector<std::string> links = {r.base_link};
     for (const sf_joint* j : sf::joints(r)) links.push_back(j->child);
     auto link_frame = [&](const std::string& name) {
@@ -146,7 +108,7 @@ class AnyArmTf {
     using Eigen::Vector3d;
     namespace ch = sf::channels;
     out.clear();
-    out.push_back({Vector3d::Zero(), Quaterniond::Identity()});
+    out.push_back({Vector3d::Zero(), mount_});
     size_t qi = 0;
     // A flexible link's tip: its edge, and its turn Exp(r).
     auto tip = [&](int f, Matrix3d& full) {
@@ -185,7 +147,8 @@ class AnyArmTf {
 
  private:
   std::vector<Edge> edges_;
-  sf::est::KinChain chain_;  // the joints as the chain reads them: one reading of the URDF's
+  sf::est::KinChain chain_;   // the joints as the chain reads them: one reading of the URDF's
+  Eigen::Quaterniond mount_;  // world -> base link
 };
 
 }  // namespace sf::ros2

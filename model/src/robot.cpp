@@ -8,6 +8,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
@@ -17,6 +19,7 @@
 #include "calibration.hpp"
 #include "core/src/files.hpp"
 #include "core/src/yaml_value.hpp"
+#include "paper_form.hpp"
 #include "robot_abi.hpp"
 #include "robot_urdf.hpp"
 
@@ -152,26 +155,31 @@ void parse_material(const Source& src, const Value& v, const std::string& path, 
   if (v["density"].defined()) m.density = material_constant(src, v, path, "density", 1, 3e4, "kg/m^3");
 }
 
-// The optional `frames:` map: read by the ros2 sink from the robot's
-// text, checked here, at load.
-// `links`: the URDF's links on the chain (a sidecar's; none for the paper
-// form): a tf tree names each frame once, so no frame may take a link's
-// name or another frame's.
-void check_frames(const Source& src, const Value& f, const std::vector<std::string>& links = {}) {
+// The optional `frames:` map into m.world_frame and m.eecp_frame. A tf
+// tree names each frame once, so neither may take a link's name (its own
+// or a flexible link's tip's) or the other's.
+void parse_frames(const Source& src, const Value& f, RobotModel& m) {
   namespace ch = sf::channels;
-  if (!f.defined() && links.empty()) return;
-  if (f.defined())
+  if (f.defined()) {
+    if (!f.is_map()) src.fail(f, "frames", "expected a map: {world: <frame id>, eecp: <frame id>}");
+    for (size_t i = 0; i < f.keys.size(); ++i)
+      for (const char* old : ch::kOldFrameKeys)
+        if (f.keys[i] == old)
+          src.fail(f.items[i], join("frames", old),
+                   "the tf tree names every frame after its URDF link now (the paper's arm: G, P, l2, l2_tip, l3, "
+                   "l3_tip, end_effector; docs/dds-and-ros2.md): only frames.world and frames.eecp are set here; "
+                   "to rename a link, give the arm as a URDF and sidecar (robots/unlv_three_link_urdf.yaml)");
     check_keys(src, f, "frames", std::vector<std::string>(std::begin(ch::kFrameKeys), std::end(ch::kFrameKeys)));
+  }
   std::unordered_map<std::string, std::string> taken;  // frame id -> what has it
-  for (const auto& l : links) taken.emplace(l, "the URDF link '" + l + "'");
-  for (int k = 0; k < ch::kFrames; ++k) {
-    // Any arm's tf tree is its links, their tips, world and the EECP (the
-    // ros2 sink; `global` names its poses' frame): the paper's frames are
-    // the paper form's alone.
-    if (!links.empty() && k != ch::kFrameWorld && k != ch::kFrameGlobal && k != ch::kFrameEecp) continue;
+  taken.emplace(m.base_link, "the URDF link '" + m.base_link + "'");
+  for (const auto& j : m.chain) taken.emplace(j.child, "the URDF link '" + j.child + "'");
+  for (const auto& l : m.flexible) taken.emplace(l.link + "_tip", "the deflected tip of '" + l.link + "'");
+  std::string* out[] = {&m.world_frame, &m.eecp_frame};
+  for (size_t k = 0; k < std::size(ch::kFrameKeys); ++k) {
     const Value& v = f[ch::kFrameKeys[k]];
     const std::string path = join("frames", ch::kFrameKeys[k]);
-    const std::string id = v.defined() ? value_string(src, v, path) : ch::kFrameDefaults[k];
+    const std::string id = v.defined() ? value_string(src, v, path) : *out[k];
     if (const std::string why = ch::frame_id_error(id); !why.empty()) src.fail(v.defined() ? v : f, path, why);
     const auto [it, fresh] = taken.emplace(id, path);
     if (!fresh)
@@ -179,7 +187,24 @@ void check_frames(const Source& src, const Value& f, const std::vector<std::stri
                "'" + id + "' is also " + it->second +
                    "'s name: a tf tree names each frame once (it would be a cycle; " +
                    (v.defined() ? "name the frame otherwise)" : "set " + path + " to another name)"));
+    *out[k] = id;
   }
+}
+
+// The optional `up:` (which axis of the base link points up, against
+// gravity): +z (REP 103) unless said otherwise, or +y (the paper's G).
+void parse_up(const Source& src, const Value& v, RobotModel& m) {
+  if (!v.defined()) return;
+  const std::string s = value_string(src, v, "up");
+  if (s == "z" || s == "+z") return;
+  if (s == "y" || s == "+y") {
+    m.up[0] = 0, m.up[1] = 1, m.up[2] = 0;
+    return;
+  }
+  src.fail(v, "up",
+           "expected the base link's axis that points up, z (the default, as REP 103 has it) or y (the paper's "
+           "G), found '" +
+               s + "' (a base mounted otherwise: a global node's roll, pitch, yaw)");
 }
 
 // Every name a graph of this robot may carry, each once: its scan's
@@ -206,7 +231,7 @@ void check_channel_names(const Source& src, const Value& root, const RobotModel&
     if (line) urdf.fail(Loc{line, 0}, "", why);
     src.fail(root, "", why);
   };
-  for (const ChannelRole& r : channel_roles(m, false)) claim(r.name, r.who, r.urdf_line);
+  for (const ChannelRole& r : channel_roles(m)) claim(r.name, r.who, r.urdf_line);
 }
 
 }  // namespace
@@ -256,7 +281,6 @@ sf_paper_arm parse_robot(const Value& root, const Source& src) {
     if (a["ab"].defined()) parse_actuator(src, a["ab"], "actuators.ab", r.act_ab);
     if (a["de"].defined()) parse_actuator(src, a["de"], "actuators.de", r.act_de);
   }
-  check_frames(src, root["frames"]);
   return r;
 }
 
@@ -412,9 +436,9 @@ void parse_actuators(const Source& src, const Value& root, RobotModel& m) {
 }  // namespace
 
 RobotModel parse_sidecar(const Value& root, const Source& src) {
-  check_document(
-      src, root, "robot file",
-      {"urdf", "name", "description", "base_link", "eecp", "flexible", "material", "joints", "actuators", "frames"});
+  check_document(src, root, "robot file",
+                 {"urdf", "name", "description", "base_link", "eecp", "flexible", "material", "joints", "actuators",
+                  "frames", "up"});
   RobotModel m;
   const Value& u = required(src, root, "", "urdf");
   const std::string rel = value_string(src, u, "urdf");
@@ -431,9 +455,8 @@ RobotModel parse_sidecar(const Value& root, const Source& src) {
   bind_joints(src, root, m);
   parse_flexible(src, root, t, m);
   parse_actuators(src, root, m);
-  std::vector<std::string> links = {m.base_link};
-  for (const auto& j : m.chain) links.push_back(j.child);
-  check_frames(src, root["frames"], links);
+  parse_frames(src, root["frames"], m);
+  parse_up(src, root["up"], m);
   check_channel_names(src, root, m);
   return m;
 }
@@ -448,8 +471,13 @@ RobotModel load_robot_model(const std::string& path, std::string* text) {
     if (text) *text = body + "\n# urdf sha256: " + m.urdf_sha256 + "\n";
     return m;
   }
+  static std::mutex noticed_lock;  // once per file and process: a graph, its reloads, its tools
+  static std::set<std::string> noticed;
+  if (const std::lock_guard<std::mutex> hold(noticed_lock); noticed.insert(path).second)
+    std::fprintf(stderr, "%s\n", paper_form_notice(path).c_str());
   RobotModel m = model_of_paper_robot(parse_robot(doc.root, doc.src));
   if (const Value& n = doc.root["name"]; n.defined()) m.name = value_string(doc.src, n, "name");
+  parse_frames(doc.src, doc.root["frames"], m);
   if (text) *text = body;
   return m;
 }

@@ -3,13 +3,18 @@
 
 #include "robot.hpp"
 
-#include <strainflow/arm.hpp>
+#include <strainflow/paper_arm.hpp>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 
 namespace sf {
 namespace {
+
+// ABI 2.2's fields took reserved slots: sf_robot's size is 2.0's.
+static_assert(offsetof(sf_robot, reserved) + sizeof(void*) * 3 == sizeof(sf_robot));
+static_assert(offsetof(sf_robot, up) + sizeof(void*) * 8 == sizeof(sf_robot));
 
 sf_material material_of(const Material& m) { return {m.youngs_modulus, m.shear_modulus, m.poisson, m.density}; }
 
@@ -68,11 +73,14 @@ RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)
   robot_.actuators = actuators_.data();
   robot_.n_channels = static_cast<uint32_t>(layout_ptrs_.size());
   robot_.channels = layout_ptrs_.data();
+  std::copy(m.up, m.up + 3, robot_.up);
+  robot_.world_frame = m.world_frame.c_str();
+  robot_.eecp_frame = m.eecp_frame.c_str();
   why_not_paper_ = paper_arm_of(robot_, paper_);
 }
 
 std::string RobotAbi::maker_of(const std::string& c) const {
-  for (const ChannelRole& r : channel_roles(model_, paper() != nullptr))
+  for (const ChannelRole& r : channel_roles(model_))
     if (r.name == c) return r.maker;
   return "";
 }

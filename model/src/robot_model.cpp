@@ -35,23 +35,20 @@ std::string short_number(double v) {
   return b;
 }
 
-std::vector<ChannelRole> channel_roles(const RobotModel& m, bool paper_arm) {
+std::vector<ChannelRole> channel_roles(const RobotModel& m) {
   std::vector<ChannelRole> out;
   const auto add = [&](const std::string& name, const std::string& who, const std::string& maker, int line = 0) {
     out.push_back({name, who, maker, line});
   };
   const std::string driver = "the driver (the robot's scan)", sim = "a sim driver (its truth channels)";
   const std::string chain = "a chain stage (it gives the EECP in the base link's frame)";
-  const std::string global =
-      "a global stage (after a chain stage: on the paper's arm the chain gives the arm plane's vectors, global the "
-      "EECP in G)";
   add("seq", "the CSVs' sequence column", "");
   add("flags", "the Estimate CSV's flags column", "");
   add("t", "the scan's time", driver);
   for (const auto& j : m.chain) {
     if (j.type != JointType::kFixed) add(j.channel, "joint '" + j.name + "''s channel", driver, j.line);
     for (const auto& c : ch::xyz("p_" + j.name + "_"))
-      add(c, "joint '" + j.name + "''s position (chain)", paper_arm ? "" : chain, j.line);
+      add(c, "joint '" + j.name + "''s position (chain)", chain, j.line);
   }
   for (const auto& a : m.actuators) add("act_" + a.name, "actuator '" + a.name + "''s stroke", driver);
   for (const auto& f : m.flexible) {
@@ -63,12 +60,7 @@ std::vector<ChannelRole> channel_roles(const RobotModel& m, bool paper_arm) {
       add("true_" + f.prefix + "_" + q, what + "tip's truth (the sim)", sim);
     }
   }
-  const std::vector<std::string> eecp = ch::eecp_outputs();
-  for (const auto& c : ch::global_outputs()) {
-    const bool of_eecp = std::find(eecp.begin(), eecp.end(), c) != eecp.end();
-    add(c, "the EECP's and joints' vectors (chain, global)", paper_arm ? global : of_eecp ? chain : "");
-  }
-  for (const auto& c : ch::chain_outputs()) add(c, "the paper chain's vectors", paper_arm ? "a chain stage" : "");
+  for (const auto& c : ch::eecp_outputs()) add(c, "the EECP's vectors (chain, global)", chain);
   for (int k = ch::kTrueX; k <= ch::kTrueDz; ++k) add(ch::kTruthNames[k], "the EECP's truth (the sim)", sim);
   return out;
 }
@@ -123,51 +115,6 @@ std::string describe_robot(const RobotModel& r) {
   s += "  channels (" + std::to_string(layout.size()) + "):";
   for (const auto& c : layout) s += " " + c;
   return s + "\n";
-}
-
-RobotModel model_of_paper_robot(const sf_paper_arm& r) {
-  RobotModel m;
-  m.name = "paper arm";
-  m.base_link = "G";
-  m.eecp_link = "end_effector";
-  m.eecp_offset[0] = r.ee_length;
-  m.material = {r.youngs_modulus, r.shear_modulus, r.poisson, r.density};
-  m.chain.reserve(4);  // the pointers below stay valid
-  auto joint = [&](const char* name, const char* parent, const char* child, JointType type) {
-    RobotJoint j;
-    j.name = name;
-    j.parent = parent;
-    j.child = child;
-    j.type = type;
-    j.channel = type == JointType::kFixed ? "" : name;
-    m.chain.push_back(j);
-    return &m.chain.back();
-  };
-  RobotJoint* yaw = joint("yaw", "G", "P", JointType::kRevolute);
-  yaw->axis[0] = 0, yaw->axis[1] = 1;
-  RobotJoint* sh = joint("shoulder", "P", "l2", JointType::kRevolute);
-  sh->axis[0] = 0, sh->axis[2] = 1;
-  std::memcpy(sh->xyz, r.base, sizeof r.base);
-  RobotJoint* el = joint("elbow", "l2", "l3", JointType::kRevolute);
-  el->axis[0] = 0, el->axis[2] = 1;
-  el->xyz[0] = r.link2.length;
-  RobotJoint* wr = joint("wrist", "l3", "end_effector", JointType::kFixed);
-  wr->xyz[0] = r.link3.length;
-  wr->rpy[2] = r.ee_angle;
-  for (int l = 0; l < ch::kFlexLinks; ++l) {
-    FlexibleLink f;
-    const std::string name = ch::kLinkPrefix[l];
-    f.link = name.substr(0, 2);  // "l2_" -> "l2"
-    f.prefix = f.link;
-    f.joint = static_cast<size_t>(l) + 1;
-    f.geometry = l == 0 ? r.link2 : r.link3;
-    f.material = m.material;
-    f.pinned = l == 0 && !r.joint2_rigid;
-    m.flexible.push_back(f);
-  }
-  m.actuators.push_back({"ab", "shoulder", r.act_ab});
-  m.actuators.push_back({"de", "elbow", r.act_de});
-  return m;
 }
 
 }  // namespace sf

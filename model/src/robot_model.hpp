@@ -61,6 +61,9 @@ struct RobotModel {
   std::vector<RobotActuator> actuators;
   std::vector<std::string> ignored;  // URDF links off the chain (branches)
   Material material;
+  double up[3] = {0, 0, 1};           // the base link's axis that points up (the sidecar's `up:`)
+  std::string world_frame = "world";  // tf frame ids (the robot file's `frames:`)
+  std::string eecp_frame = "eecp";
 };
 
 // The robot's scan, as a driver for it produces one: "t", each moving
@@ -70,14 +73,13 @@ std::vector<std::string> scan_layout(const RobotModel& r);
 
 // Every name a graph on this robot may carry, with what it is (`who`, for
 // a refusal of a name that would be two things), the kind of node that
-// makes it (`maker`, "" where none does on this arm: on the paper's arm
-// its chain gives the plane's vectors and global the EECP in G) and the
-// URDF line of the joint it belongs to (0 for none). In claiming order.
+// makes it (`maker`, "" where no node does) and the URDF line of the
+// joint it belongs to (0 for none). In claiming order.
 struct ChannelRole {
   std::string name, who, maker;
   int urdf_line = 0;
 };
-std::vector<ChannelRole> channel_roles(const RobotModel& m, bool paper_arm);
+std::vector<ChannelRole> channel_roles(const RobotModel& m);
 // The strain channels alone, the layout's tail.
 std::vector<std::string> strain_channels(const RobotModel& r);
 
@@ -87,11 +89,5 @@ std::string short_number(double v);
 // A readable account of the robot for `strainflow validate`: its chain,
 // flexible links, branches left out and channel layout.
 std::string describe_robot(const RobotModel& r);
-
-// The paper's arm (docs/model.md section 1) in the general form: a yaw
-// about +Y of G, a shoulder and an elbow about +Z of P, a fixed wrist.
-// Actuators ab and de always (their channels are in every 1.x scan), with
-// zero geometry where the robot file gives none.
-RobotModel model_of_paper_robot(const sf_paper_arm& r);
 
 }  // namespace sf

@@ -1,6 +1,9 @@
-# The default robot of docs/model.md section 7: the flexible three-link
-# hydraulic arm of the reference paper, with illustrative dimensions (the
-# paper gives none beyond actuator angles). SI units throughout.
+# The paper's arm in its own older form (docs/model.md section 7), read
+# through an adapter into the one robot model: unlv_three_link_urdf.yaml
+# (its URDF and sidecar, the default robot) is the same arm and replaces
+# it. The flexible three-link hydraulic arm of the reference paper, with
+# illustrative dimensions (the paper gives none beyond actuator angles).
+# SI units throughout.
 name: unlv_three_link
 base:
   position: [0.0, 0.60, 0.0]   # shoulder B in the arm plane P, m

@@ -1,9 +1,11 @@
 # SPDX-License-Identifier: Apache-2.0
-# The paper's arm from its URDF: the same robot as unlv_three_link.yaml,
-# number for number, in the form any arm is described in (docs/robots.md).
-# A graph naming this file gives the estimates that one gives, bit for bit.
+# The paper's arm (the default robot), in the form any arm is described
+# in (docs/robots.md): its URDF and this sidecar. unlv_three_link.yaml is
+# the same robot, number for number, in the paper's own older form; a
+# graph naming either gives the same estimates, bit for bit.
 name: unlv_three_link
 urdf: unlv_three_link.urdf
+up: y                          # G, the URDF's base link, has y up (docs/model.md section 1)
 eecp: {link: end_effector, offset: [0.150, 0.0, 0.0]}
 flexible:
   l2:                          # length: 1.000 m, the distance to the elbow

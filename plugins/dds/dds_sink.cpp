@@ -49,16 +49,13 @@ class DdsSink : public sf::Node {
     pack_ = p.flag("pack");
     switch (topic_) {
       case sf::dds::Topic::kState: {
-        // The EECP and the deflected joints: for the paper's arm global's
-        // (in G: x .. rz, j2_, j3_), for any other the chain's (in the base
-        // link's frame: x .. rz, p_<joint>_ for every joint).
-        sf_paper_arm paper;
-        const bool is_paper = sf::paper_arm_of(robot, paper).empty();
+        // The EECP and every joint's deflected origin, as the chain gives
+        // them (in the base link's frame; in the world's after global):
+        // x .. rz, then p_<joint>_ for every joint, base to EECP.
         inputs_ = {"t"};
-        for (auto& c : is_paper ? sf::channels::global_outputs() : sf::channels::eecp_outputs()) inputs_.push_back(c);
-        if (!is_paper)
-          for (auto& c : sf::channels::joint_positions(robot)) inputs_.push_back(c);
-        joints_.resize((inputs_.size() - 1) / 3 - sf::channels::kJoint2);
+        for (auto& c : sf::channels::eecp_outputs()) inputs_.push_back(c);
+        for (auto& c : sf::channels::joint_positions(robot)) inputs_.push_back(c);
+        joints_.resize(robot.n_joints);
         if (joints_.size() > kMaxJoints)
           throw sf::ParamError("topic", "state carries at most " + std::to_string(kMaxJoints) +
                                             " joints (strainflow_types.idl); this arm has " +
@@ -167,7 +164,7 @@ class DdsSink : public sf::Node {
       s.position = vec(ch::kPosition, i);
       s.deflection = vec(ch::kDeflection, i);
       s.rotation = vec(ch::kRotation, i);
-      for (size_t j = 0; j < joints_.size(); ++j) joints_[j] = vec(ch::kJoint2 + j, i);
+      for (size_t j = 0; j < joints_.size(); ++j) joints_[j] = vec(ch::kEecpVectors + j, i);
       uint32_t fl = 0;
       for (uint32_t f = 0; f < binding_.n_visible_flags; ++f)
         fl |= sf::flag_column(b, binding_.visible_flag_cols[f])[i];

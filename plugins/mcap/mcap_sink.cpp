@@ -72,7 +72,7 @@ class McapSink : public sf::Node {
       return;  // no estimate: the scans alone
     std::unique_ptr<sf::ros2::ArmMessages> arm;
     try {
-      arm = std::make_unique<sf::ros2::ArmMessages>(robot_, b.robot_yaml ? b.robot_yaml : "", ns_);
+      arm = std::make_unique<sf::ros2::ArmMessages>(robot_, ns_);
     } catch (const std::invalid_argument& e) {  // links that make no tf tree: the scans are still recorded
       std::fprintf(stderr, "mcap sink: no ee_pose, tf or markers in '%s': %s\n", path_.c_str(), e.what());
       return;

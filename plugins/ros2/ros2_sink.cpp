@@ -56,12 +56,11 @@ class Ros2Sink : public sf::Node {
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
 
  public:
-  Ros2Sink(const sf::Params& p, const sf_robot& robot) : robot_abi_(robot) {
+  Ros2Sink(const sf::Params& p, const sf_robot& robot) {
     ns_ = p.str("namespace");
     if (const std::string why = sf::ros2::namespace_error(ns_); !why.empty()) throw sf::ParamError("namespace", why);
-    // Any other arm than the paper's: its links' names must make a tf tree
-    // (checked again at bind with the robot file's frame names).
-    arm_ = std::make_unique<sf::ros2::ArmMessages>(robot, "", ns_);
+    // Its links' names must make a tf tree.
+    arm_ = std::make_unique<sf::ros2::ArmMessages>(robot, ns_);
     inputs_ = arm_->inputs();
     diagnostics_ = sf::ros2::Diagnostics(ns_);
     domain_ = static_cast<uint32_t>(p.integer("domain"));
@@ -78,12 +77,6 @@ class Ros2Sink : public sf::Node {
     max_block_ms_ = p.num("max_block_ms");
     wait_readers_ = static_cast<uint32_t>(p.integer("wait_readers"));
     wait_ms_ = p.num("wait_ms");
-  }
-
-  void bind(const sf_binding& b) override {
-    sf::Node::bind(b);
-    // The robot's frame names (checked by the host when it loaded the file).
-    arm_ = std::make_unique<sf::ros2::ArmMessages>(robot_abi_, b.robot_yaml ? b.robot_yaml : "", ns_);
   }
 
   void start() override {
@@ -185,7 +178,6 @@ class Ros2Sink : public sf::Node {
     return write(diagw_, &diagnostics_.of(nodes_, now + to_epoch_ns_));
   }
 
-  sf_robot robot_abi_;
   std::unique_ptr<sf::ros2::ArmMessages> arm_;  // the messages, one definition with the MCAP bags'
   std::string ns_;
   uint32_t domain_ = 0, wait_readers_ = 0;

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The arm's geometry for /arm and /scene: the paper's arm from its chain's
-// vectors in P, turned into G; any other arm through its joints, by its
-// own chain at the scan's joint values.
+// The arm's geometry for /arm and /scene: through its joints, by its own
+// chain at the scan's joint values.
 #include <strainflow/channels.hpp>
 
 #include <cmath>
@@ -13,27 +12,6 @@ namespace sf::view {
 namespace {
 
 using P6 = ArmPoint;
-
-void rotate_y(double psi, const double* p, double* o) {
-  const double c = std::cos(psi), s = std::sin(psi);
-  o[0] = c * p[0] + s * p[2];
-  o[1] = p[1];
-  o[2] = -s * p[0] + c * p[2];
-}
-
-// One chain vector (x y z in P) rotated into G.
-void chain_vec(const Layout& l, const double* row, int v, double psi, double* out) {
-  const double p[3] = {row[l.chain[3 * v]], row[l.chain[3 * v + 1]], row[l.chain[3 * v + 2]]};
-  rotate_y(psi, p, out);
-}
-
-// A joint's undeflected position and deflection, in G.
-P6 joint_point(const Layout& l, const double* row, int pos, int defl, double psi) {
-  double p[3], d[3];
-  chain_vec(l, row, pos, psi, p);
-  chain_vec(l, row, defl, psi, d);
-  return {p[0] - d[0], p[1] - d[1], p[2] - d[2], d[0], d[1], d[2]};
-}
 
 // A link from a to b: the chord of the undeflected link, and the
 // deflection going from a's to b's; along a flexible link, along the shape
@@ -55,28 +33,7 @@ std::vector<P6> link_points(const P6& a, const P6& b, bool flexible = true) {
   return out;
 }
 
-// The paper's arm, from its chain's vectors in P, turned into G.
-ArmGeometry paper_arm_geometry(const Layout& l, const double* row) {
-  namespace ch = sf::channels;
-  // P -> G: the rotation that takes the EECP from the chain's P to the
-  // global stage's G (G = P when no global stage is upstream).
-  double psi = 0;
-  if (!l.eecp.empty()) {
-    const double xp = row[l.chain[3 * ch::kP4]], zp = row[l.chain[3 * ch::kP4 + 2]];
-    const double xg = row[l.eecp[0]], zg = row[l.eecp[2]];
-    if (std::hypot(xp, zp) > 0 && std::hypot(xg, zg) > 0) psi = std::atan2(zp, xp) - std::atan2(zg, xg);
-  }
-  const P6 j2 = joint_point(l, row, ch::kP2, ch::kDp2, psi);
-  const P6 j3 = joint_point(l, row, ch::kP3, ch::kDp3, psi);
-  const P6 ee = joint_point(l, row, ch::kP4, ch::kDp4, psi);
-  ArmGeometry g;
-  g.links.push_back({"base", false, {P6{0, 0, 0, 0, 0, 0}, P6{0, j2[1], 0, 0, 0, 0}, j2}});
-  g.links.push_back({"link2", true, link_points(j2, j3)});
-  g.links.push_back({"link3", true, link_points(j3, ee)});
-  return g;
-}
-
-// Any other arm: through every joint's origin, base to EECP, in the base
+// Through every joint's origin, base to EECP, in the base
 // link's frame; the undeflected origins from the chain at the scan's joint
 // values with no tip values, the deflections the difference. A link of
 // no length (two joints at one origin) is left out.
@@ -105,8 +62,7 @@ ArmGeometry any_arm_geometry(const Layout& l, const double* row) {
 }  // namespace
 
 bool draws_arm(const Layout& l) {
-  if (l.chain.empty()) return false;
-  if (!l.shape) return true;
+  if (l.chain.empty() || !l.shape) return false;
   return l.eecp.size() >= 3 && l.joints.size() == l.shape->chain.moving() &&
          l.chain.size() == 3 * l.shape->chain.joints();
 }
@@ -130,7 +86,7 @@ ArmShape ArmShape::of(const sf_robot& r) {
 
 ArmGeometry arm_geometry(const Layout& l, const double* row) {
   if (!draws_arm(l)) return {};
-  return l.shape ? any_arm_geometry(l, row) : paper_arm_geometry(l, row);
+  return any_arm_geometry(l, row);
 }
 
 }  // namespace sf::view

@@ -302,8 +302,8 @@ std::string encode(Channel c, const Layout& l, const Batch& b, const Clock& clk,
       return out;
     }
     case kFrame: {
-      // G has y up; Foxglove's world z up: G is world turned +90 degrees
-      // about x. A URDF's base link has z up already: world is it.
+      // Foxglove's world has z up: a base link with y up (the paper's G) is
+      // the world turned +90 degrees about x; one with z up is the world.
       const double turn = l.z_up ? 0.0 : std::sqrt(0.5);
       out += "{\"timestamp\":";
       append_time(out, stamp);

@@ -40,7 +40,7 @@ struct Clock {
 // batch has no scans. `scene_scale` magnifies deflections in the scene.
 std::string encode(Channel c, const Layout& l, const Batch& b, const Clock& clk, double scene_scale);
 
-// An arm other than the paper's, as the view draws it: its chain (the
+// The arm as the view draws it: its chain (the
 // joints' undeflected origins at the scan's joint values), and for each
 // joint and then the EECP, the link that ends there (its parent) and
 // whether that link is flexible.

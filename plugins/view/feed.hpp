@@ -15,7 +15,7 @@
 
 namespace sf::view {
 
-struct ArmShape;  // encode.hpp: what draws an arm other than the paper's
+struct ArmShape;  // encode.hpp: what draws the arm
 
 // The columns the view shows, picked at bind from what is visible. Each
 // group lists positions into `names` (the batch's row layout); a group is
@@ -28,14 +28,13 @@ struct Layout {
   std::vector<int> joints;               // every moving joint's channel, in chain order
   std::vector<std::string> joint_units;  // each joint's unit (rad, m)
   std::vector<int> strains;              // every strain channel of the robot that is visible
-  // The paper's arm: p2_ p3_ p4_ dp2_ dp3_ dp4_ om_ (x y z each, in P);
-  // any other arm: every joint's deflected origin p_<joint>_x .. (in the
-  // base link's frame), drawn with `shape`.
+  // Every joint's deflected origin p_<joint>_x .. (in the base link's
+  // frame), drawn with `shape`.
   std::vector<int> chain;
-  std::shared_ptr<const ArmShape> shape;  // null for the paper's arm
-  std::string frame = "strainflow_G";     // the frame of /eecp, /arm and /scene
-  bool z_up = false;                      // G has y up; a URDF's base link z
-  std::vector<int32_t> flag_cols;         // the flag columns on the path
+  std::shared_ptr<const ArmShape> shape;
+  std::string frame = "base_link";  // the frame of /eecp, /arm and /scene: the robot's base link
+  bool z_up = true;                 // the base link has z up (REP 103), or y (the paper's G)
+  std::vector<int32_t> flag_cols;   // the flag columns on the path
   size_t width() const { return names.size(); }
 };
 

@@ -86,10 +86,8 @@ class View : public sf::Node {
   static constexpr const char* kHints = "io";  // writes files or sockets: a thread of its own under threads: auto
 
  public:
-  View(const sf::Params& p, const sf_robot& robot) : robot_(robot) {
-    sf_paper_arm arm;
-    if (!sf::paper_arm_of(robot, arm).empty())
-      shape_ = std::make_shared<sf::view::ArmShape>(sf::view::ArmShape::of(robot));
+  View(const sf::Params& p, const sf_robot& robot)
+      : robot_(robot), shape_(std::make_shared<sf::view::ArmShape>(sf::view::ArmShape::of(robot))) {
     inputs_ = {"*"};
     cfg_.port = static_cast<uint16_t>(p.integer("port"));
     cfg_.bind = p.str("bind");
@@ -149,19 +147,15 @@ class View : public sf::Node {
     };
     group(ch::eecp_outputs(), layout_.eecp);
     group(ch::all_tips(robot_), layout_.tips);
-    const std::vector<std::string> joints = shape_ ? sf::joint_channels(robot_) : ch::joints();
+    const std::vector<std::string> joints = sf::joint_channels(robot_);
     group(joints, layout_.joints);
     if (!layout_.joints.empty())
       for (const auto& j : joints) layout_.joint_units.push_back(ch::joint_unit(j, &robot_));
-    if (shape_) {
-      // Any other arm: its chain's joint positions, in the base link's frame (z up).
-      group(ch::joint_positions(robot_), layout_.chain);
-      layout_.shape = shape_;
-      layout_.frame = robot_.base_link;
-      layout_.z_up = true;
-    } else {
-      group(ch::chain_outputs(), layout_.chain);
-    }
+    // The chain's joint positions, in the base link's frame.
+    group(ch::joint_positions(robot_), layout_.chain);
+    layout_.shape = shape_;
+    layout_.frame = robot_.base_link;
+    layout_.z_up = !sf::y_up(robot_);
     for (const auto& s : ch::all_strains(robot_))
       if (col_of(s) >= 0) layout_.strains.push_back(keep(s));
     layout_.flag_cols.assign(b.visible_flag_cols, b.visible_flag_cols + b.n_visible_flags);
@@ -220,7 +214,7 @@ class View : public sf::Node {
 
  private:
   sf_robot robot_;
-  std::shared_ptr<const sf::view::ArmShape> shape_;  // an arm not of the paper's shape
+  std::shared_ptr<const sf::view::ArmShape> shape_;  // what draws the arm
   sf::view::ServerConfig cfg_;
   double rate_hz_ = 50, linger_s_ = 0;
   size_t per_message_ = 10;

@@ -9,8 +9,9 @@ loopback.
    TFMessage). Every pose equals the estimate CSV of the same run: the
    position exactly, the quaternion to the one this script computes from
    the CSV's rotation vector (axis-angle, its own formula); the frame ids
-   are the robot file's `frames:`; composing the tf chain G -> ... -> eecp
-   here gives the CSV's EECP to 1e-12 m (the exact chain).
+   are the URDF's links and the robot file's `frames:` (world, eecp);
+   composing the tf chain G -> ... -> eecp here gives the CSV's EECP to
+   1e-12 m (the exact chain).
 2. Raw scans in: the Fast DDS peer publishes a Scan CSV as strainflow
    ScanBlock samples; `dds_in` feeds the estimator; its estimate CSV is
    byte for byte that of `replay` on the same Scan CSV.
@@ -57,12 +58,14 @@ def rows(path):
         return list(csv.DictReader(f))
 
 
-# A robot file with frames of its own names.
+# A robot file (the paper's arm in its older form) naming the world's and
+# the EECP's frames; every other frame is a link's (G, the base link, ...).
 with open(os.path.join(configs, "robots", "unlv_three_link.yaml")) as f:
     robot_text = f.read()
-frames = {"world": "map", "global": "arm_G", "base": "arm_base", "link2": "arm_l2", "link2_tip": "arm_l2_tip",
-          "link3": "arm_l3", "link3_tip": "arm_l3_tip", "eecp": "arm_eecp"}
+frames = {"world": "map", "eecp": "arm_eecp"}
 robot = write("robot.yaml", robot_text + "frames: {" + ", ".join(f"{k}: {v}" for k, v in frames.items()) + "}\n")
+frames.update({"global": "G", "base": "P", "link2": "l2", "link2_tip": "l2_tip", "link3": "l3", "link3_tip": "l3_tip",
+               "end_effector": "end_effector"})
 stages = """  filter:    {plugin: condition, input: acquire}
   shape:     {plugin: lagrange, input: filter}
   rbme:      {plugin: chain, input: shape, variant: exact}
@@ -106,7 +109,7 @@ for k, (e, p) in enumerate(zip(est, poses)):
     got = [float(p[c]) for c in ("qx", "qy", "qz", "qw")]
     worst_q = max(worst_q, max(abs(a - b) for a, b in zip(q, got)))
     if p["frame_id"] != frames["global"]:
-        check(False, f"pose {k}: frame_id {p['frame_id']!r}, the robot file says {frames['global']!r}")
+        check(False, f"pose {k}: frame_id {p['frame_id']!r}, the base link is {frames['global']!r}")
         break
 check(worst_q < 1e-12, f"quaternions differ from axis-angle of the rotation vector by {worst_q:.3g}")
 stamps = [int(p["sec"]) * 10**9 + int(p["nanosec"]) for p in poses]
@@ -132,7 +135,7 @@ def compose(tfs, names, where):
 
 
 tf_rows = rows(f"{work}/tf.csv") if os.path.exists(f"{work}/tf.csv") else []
-chain = ["global", "base", "link2", "link2_tip", "link3", "link3_tip", "eecp"]
+chain = ["global", "base", "link2", "link2_tip", "link3", "link3_tip", "end_effector", "eecp"]
 by_stamp = {}
 for r in tf_rows:
     by_stamp.setdefault(int(r["sec"]) * 10**9 + int(r["nanosec"]), {})[r["child"]] = r

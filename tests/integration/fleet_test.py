@@ -75,7 +75,7 @@ if not failures:
 demo = os.path.join(configs, "demo.yaml")
 bad_path = os.path.join(work, "fixed_path.yaml")
 open(bad_path, "w").write(open(est_g).read().replace("robots/", f"{configs}/robots/").replace(
-    "  publish:   {plugin: dds", f"  csv:       {{plugin: csv, input: transform, path: {work}/est.csv}}\n  publish:   {{plugin: dds"))
+    "  publish:   {plugin: dds", f"  csv:       {{plugin: csv, input: rbme, path: {work}/est.csv}}\n  publish:   {{plugin: dds"))
 cases = [
     (["validate", est_g, "--robots", "3-1"], "'3-1'"),
     (["validate", est_g, "--robots", "1-65"], "more than 64"),

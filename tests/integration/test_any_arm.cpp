@@ -215,10 +215,9 @@ TEST_F(AnyArmTest, NamesThatCollideAreRefusedNamingBoth) {
   };
   std::string log;
   for (const auto& [name, want] : std::vector<std::pair<std::string, std::string>>{
-           {"x", "one1.urdf:6:0: 'x' would be both joint 'x''s channel and the EECP's and joints' vectors"},
+           {"x", "one1.urdf:6:0: 'x' would be both joint 'x''s channel and the EECP's vectors"},
            {"seq", "'seq' would be both the CSVs' sequence column and joint 'seq''s channel"},
            {"t", "'t' would be both the scan's time and joint 't''s channel"},
-           {"p2_y", "'p2_y' would be both joint 'p2_y''s channel and the paper chain's vectors"},
            {"l0_u", "'l0_u' would be both joint 'l0_u''s channel and flexible link 'l0''s tip"}}) {
     std::ofstream(urdf) << replace_all(good, "\"j0\"", "\"" + name + "\"");
     EXPECT_EQ(cli({"validate", g}, &log), 2) << name << "\n" << log;
@@ -235,9 +234,13 @@ TEST_F(AnyArmTest, NamesThatCollideAreRefusedNamingBoth) {
   std::ofstream(robot) << sidecar << "frames: {world: l0}\n";
   EXPECT_EQ(cli({"validate", g}, &log), 2) << log;
   EXPECT_NE(log.find("frames.world: 'l0' is also the URDF link 'l0''s name"), std::string::npos) << log;
-  std::ofstream(robot) << sidecar << "frames: {world: world, global: world}\n";
+  std::ofstream(robot) << sidecar << "frames: {world: w, eecp: w}\n";
   EXPECT_EQ(cli({"validate", g}, &log), 2) << log;
-  EXPECT_NE(log.find("frames.global: 'world' is also frames.world's name"), std::string::npos) << log;
+  EXPECT_NE(log.find("frames.eecp: 'w' is also frames.world's name"), std::string::npos) << log;
+  // The paper form's older keys name what replaced them.
+  std::ofstream(robot) << sidecar << "frames: {global: g}\n";
+  EXPECT_EQ(cli({"validate", g}, &log), 2) << log;
+  EXPECT_NE(log.find("frames.global: the tf tree names every frame after its URDF link now"), std::string::npos) << log;
   std::ofstream(robot) << sidecar;
   EXPECT_EQ(cli({"validate", g}, &log), 0) << log;
 }

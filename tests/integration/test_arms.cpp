@@ -122,8 +122,8 @@ TEST_F(ArmTest, SimArmRefusesWhatMeansNothing) {
       {"nodes.acquire.poses=['0.1 x']", "nodes.acquire.poses.0", "'x' is not a number"},
       {"nodes.acquire.poses=['0.1 2e3']", "nodes.acquire.poses.0", "a value out of range: '0.1 2e3'"},
       {"nodes.acquire.motion=poses", "poses", "motion: poses needs at least one pose"},
-      {"nodes.rbme.actuators=true", "nodes.rbme.actuators", "true takes the paper's arm only"},
-      {"nodes.g={plugin: global, input: rbme}", "nodes.g", "leave out the global node"},
+      {"nodes.rbme.actuators=true", "nodes.rbme.actuators", "true needs actuators in the robot file"},
+      {"nodes.g={plugin: global, input: rbme, pitch: 9}", "nodes.g.pitch", "9"},
   };
   for (const auto& c : cases) {
     std::string out;

@@ -235,7 +235,7 @@ TEST_F(DdsTest, MonitorShowsEveryPipelineOnTheDomain) {
   EXPECT_EQ(rc, 0) << sf::test::read_file(log("run"));
   sf::test::wait_exit(mon);
   const std::string m = sf::test::read_file(log("monitor"));
-  for (const char* node : {"acquire", "filter", "shape", "rbme", "transform", "csv"})
+  for (const char* node : {"acquire", "filter", "shape", "rbme", "csv"})
     EXPECT_NE(m.find(std::string("rig-7            ") + node), std::string::npos) << node << "\n" << m;
 }
 

@@ -89,7 +89,7 @@ TEST_F(HostileTest, OutputsOnTheGraphRobotOrEachOtherAreRefused) {
   EXPECT_FALSE(fs::exists(path("new.sfrec")));
   // --stats-json on the graph, on the robot (a copy beside it, by hard link) or on a sink's file.
   const std::string robot = path("robot.yaml");
-  fs::copy_file(sf::test::kRobot, robot);
+  sf::test::copy_robot(robot);
   fs::create_hard_link(robot, path("robot_link.json"));
   g = write("g3.yaml", "robot: " + robot + "\nnodes:\n  src: {plugin: replay, path: " + rec +
                            "}\n  out: {plugin: csv, input: src, format: scan, path: " + path("out.csv") + "}\n");
@@ -110,7 +110,7 @@ TEST_F(HostileTest, TheTemplateSinkRefusesInputsAndBadValues) {
   // plugins/template_sink, the sink authors copy: its log never lands on
   // an input, and its parameters are refused naming the key.
   const std::string robot = path("robot.yaml"), g = path("g.yaml");
-  fs::copy_file(sf::test::kRobot, robot);
+  sf::test::copy_robot(robot);
   const auto graph = [&](const std::string& log) {
     return write("g.yaml", "robot: " + robot +
                                "\nnodes:\n  acquire: {plugin: sim, rate_hz: max}\n  shape: {plugin: lagrange, input: "
@@ -148,7 +148,7 @@ TEST_F(HostileTest, TheTemplateSinkRefusesInputsAndBadValues) {
 TEST_F(HostileTest, CalibrateNeverWritesOverItsInputs) {
   const std::string robot = path("robot.yaml"), recording = write("rec.sfrec", "recording"),
                     refs = write("refs.csv", "pose,t_start,t_end,x,y,z,sigma_m\n");
-  fs::copy_file(sf::test::kRobot, robot);
+  sf::test::copy_robot(robot);
   fs::create_symlink(refs, path("refs_link.json"));
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--out", recording}, "--out: '" + recording + "' is the file --recording reads"},

@@ -64,6 +64,7 @@ class SimBoard : public sf::test::TempDirTest {
     EXPECT_EQ(n, 2);
     const std::string path = (dir_ / "robot.yaml").string();
     std::ofstream(path) << text;
+    sf::test::put_robot_urdf(dir_);
     return path;
   }
 };

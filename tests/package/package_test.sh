@@ -92,7 +92,7 @@ echo "installed: plugins listed, demo.yaml validated, a 2 s demo wrote $rows sca
 # unit's own command line as its user (no systemd runs in the root), its
 # cutoff changed and reloaded by SIGHUP: one recording, every scan once.
 in_root mkdir -p /etc/strainflow/robots
-in_root cp /usr/share/strainflow/robots/unlv_three_link.yaml /etc/strainflow/robots/
+in_root cp /usr/share/strainflow/robots/unlv_three_link_urdf.yaml /usr/share/strainflow/robots/unlv_three_link.urdf /etc/strainflow/robots/
 in_root cp /usr/share/strainflow/rig.yaml /etc/strainflow/rig1.yaml
 as_user /usr/bin/strainflow validate /etc/strainflow/rig1.yaml > /dev/null || fail "validate /etc/strainflow/rig1.yaml"
 cmd=$(sed -n 's/^ExecStart=//p' "$root/usr/lib/systemd/system/strainflow@.service" | sed 's/%i/rig1/g; s/--summary-every 60/--summary-every 0.5/')

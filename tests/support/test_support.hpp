@@ -20,7 +20,24 @@ namespace sf::test {
 
 namespace fs = std::filesystem;
 
-inline const std::string kRobot = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+// The default robot: the paper's arm as its URDF and sidecar.
+inline const std::string kRobot =
+    std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link_urdf.yaml";
+inline const std::string kRobotUrdf =
+    std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.urdf";
+// The same arm in the paper's own older form (its adapter's tests).
+inline const std::string kPaperFormRobot =
+    std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/unlv_three_link.yaml";
+
+// The default robot's URDF beside a copy of its sidecar in `dir`.
+inline void put_robot_urdf(const fs::path& dir) {
+  fs::copy_file(kRobotUrdf, dir / fs::path(kRobotUrdf).filename(), fs::copy_options::overwrite_existing);
+}
+// The default robot (its sidecar and URDF) copied to `path` and beside it.
+inline void copy_robot(const std::string& path) {
+  fs::copy_file(kRobot, path);
+  put_robot_urdf(fs::path(path).parent_path());
+}
 
 inline std::string read_file(const fs::path& p) {
   std::ifstream in(p);
@@ -114,10 +131,11 @@ class TempDirTest : public ::testing::Test {
     return path;
   }
 
-  // The default robot with `from` replaced by `to`; `line` gets the line
-  // number `from` was on.
-  std::string write_robot(const std::string& from, const std::string& to, int* line = nullptr) {
-    std::string text = read_file(kRobot);
+  // The default robot (or `base`) with `from` replaced by `to`; `line`
+  // gets the line number `from` was on.
+  std::string write_robot(const std::string& from, const std::string& to, int* line = nullptr,
+                          const std::string& base = kRobot) {
+    std::string text = read_file(base);
     const size_t at = text.find(from);
     if (at == std::string::npos) throw std::logic_error("robot file has no '" + from + "'");
     if (line) {
@@ -127,6 +145,7 @@ class TempDirTest : public ::testing::Test {
     text.replace(at, from.size(), to);
     const std::string path = (dir_ / "robot.yaml").string();
     std::ofstream(path) << text;
+    put_robot_urdf(dir_);
     return path;
   }
 

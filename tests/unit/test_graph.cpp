@@ -147,19 +147,19 @@ TEST_F(GraphTest, MissingChannelNamesChannelAndInput) {
 }
 
 TEST_F(GraphTest, MissingEstimateSaysWhichNodeMakesIt) {
-  // The EECP's x .. rz: a chain stage makes them on any arm; on the paper's
-  // arm (either form) a global stage after the chain.
+  // The EECP's x .. rz: a chain stage makes them, on any arm (the paper's
+  // in either form too).
   const std::string robots = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/";
   const auto graph = [&](const std::string& robot, const std::string& driver) {
     return write("nodes:\n  src: {plugin: " + driver +
                      "}\n  shape: {plugin: lagrange, input: src}\n  out: {plugin: csv, input: shape, path: x.csv}\n",
                  robots + robot);
   };
-  EXPECT_HAS(error_of(graph("planar_two_link.yaml", "sim_arm")),
-             "needs channel 'x', which its input 'shape' does not carry (nearest: 't'); a chain stage (it gives the "
-             "EECP in the base link's frame) makes it: put one upstream of this node");
-  for (const char* paper : {"unlv_three_link.yaml", "unlv_three_link_urdf.yaml"})
-    EXPECT_HAS(error_of(graph(paper, "sim")), "; a global stage (after a chain stage");
+  for (const auto& [robot, driver] : std::vector<std::pair<std::string, std::string>>{
+           {"planar_two_link.yaml", "sim_arm"}, {"unlv_three_link.yaml", "sim"}, {"unlv_three_link_urdf.yaml", "sim"}})
+    EXPECT_HAS(error_of(graph(robot, driver)),
+               "needs channel 'x', which its input 'shape' does not carry (nearest: 't'); a chain stage (it gives the "
+               "EECP in the base link's frame) makes it: put one upstream of this node");
 }
 
 TEST_F(GraphTest, BadEnumSuggestsChoice) {
@@ -173,14 +173,16 @@ TEST_F(GraphTest, BadEnumSuggestsChoice) {
 
 TEST_F(GraphTest, RobotGeometryErrorsNameTheRobotFile) {
   int line = 0;
-  const std::string robot = write_robot("gage_sets: [0.10, 0.40, 0.70]", "gage_sets: [0.10, 0.05, 0.70]", &line);
+  const std::string robot =
+      write_robot("gage_sets: [0.10, 0.40, 0.70]", "gage_sets: [0.10, 0.05, 0.70]", &line, sf::test::kPaperFormRobot);
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
   EXPECT_HAS(error_of(p),
              robot + ":" + std::to_string(line) + ":23: links.l2.gage_sets[1]: gage sets must be strictly increasing");
 }
 
 TEST_F(GraphTest, RobotGageSetBeyondLength) {
-  const std::string robot = write_robot("gage_sets: [0.09, 0.36, 0.63]", "gage_sets: [0.09, 0.36, 0.95]");
+  const std::string robot =
+      write_robot("gage_sets: [0.09, 0.36, 0.63]", "gage_sets: [0.09, 0.36, 0.95]", nullptr, sf::test::kPaperFormRobot);
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
   EXPECT_HAS(error_of(p), "links.l3.gage_sets[2]: gage set lies beyond the link's length 0.900 m");
 }
@@ -217,7 +219,7 @@ TEST_F(GraphTest, RecordedDataRefusesDropEdges) {
 }
 
 TEST_F(GraphTest, RobotZeroDepth) {
-  const std::string robot = write_robot("section: {h: 0.0508", "section: {h: 0.0");
+  const std::string robot = write_robot("section: {h: 0.0508", "section: {h: 0.0", nullptr, sf::test::kPaperFormRobot);
   const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
   EXPECT_HAS(error_of(p), "links.l2.section.h: expected a positive length in m, found 0.0");
 }
@@ -226,18 +228,19 @@ TEST_F(GraphTest, RobotZeroDepth) {
 // overflow is refused at its key (the estimate was NaN or 5e6 m before).
 TEST_F(GraphTest, RobotGeometryThatBreaksTheFitIsRefused) {
   int line = 0;
-  std::string robot = write_robot("gage_sets: [0.10, 0.40, 0.70]", "gage_sets: [0.10, 0.40, 0.4001]", &line);
+  std::string robot =
+      write_robot("gage_sets: [0.10, 0.40, 0.70]", "gage_sets: [0.10, 0.40, 0.4001]", &line, sf::test::kPaperFormRobot);
   auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
   EXPECT_HAS(error_of(p), robot + ":" + std::to_string(line) +
                               ":29: links.l2.gage_sets[2]: gage sets at 0.40 and 0.4001 m "
                               "are closer than 1% of the link's length");
-  robot = write_robot("section: {h: 0.0508", "section: {h: 1e-9");
+  robot = write_robot("section: {h: 0.0508", "section: {h: 1e-9", nullptr, sf::test::kPaperFormRobot);
   EXPECT_HAS(error_of(write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot)),
              "links.l2.section.h: a section side of at least 0.1 mm, found 1e-9 m");
-  robot = write_robot("length: 1.000", "length: 1e300");
+  robot = write_robot("length: 1.000", "length: 1e300", nullptr, sf::test::kPaperFormRobot);
   EXPECT_HAS(error_of(write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot)),
              "links.l2.length: expected a length of at most 100 m, found 1e300");
-  robot = write_robot("length: 1.000", "length: .nan");
+  robot = write_robot("length: 1.000", "length: .nan", nullptr, sf::test::kPaperFormRobot);
   EXPECT_HAS(error_of(write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot)),
              "links.l2.length: expected a number, found '.nan'");
 }
@@ -315,7 +318,7 @@ TEST_F(GraphTest, Abi1PluginsAreRefusedOnAnotherArm) {
 // load_graph_text resolves relative paths against the folder of the name.
 TEST_F(GraphTest, TextResolvesRelativePathsAgainstItsName) {
   fs::create_directories(dir_ / "robots");
-  fs::copy_file(sf::test::kRobot, dir_ / "robots" / "r.yaml");
+  sf::test::copy_robot((dir_ / "robots" / "r.yaml").string());
   const std::string text = "robot: robots/r.yaml\nplugin_path: " + std::string(STRAINFLOW_TEST_PLUGIN_DIR) +
                            "\nnodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n";
   EXPECT_EQ(sf::load_graph_text(text, (dir_ / "g.yaml").string()).robot_file, (dir_ / "robots/r.yaml").string());

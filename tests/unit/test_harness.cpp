@@ -94,14 +94,14 @@ TEST(Harness, RefusesWhatAGraphWould) {
 }  // namespace
 
 // The chain's exact variant runs a block whose tip rotations are all small
-// through a branch-free kernel in the CPU's widest vectors, and any other
-// block scan by scan with the branches: the same bits either way. One scan
-// twisted past the kernel's bound sends the block down the per-scan path;
-// every other scan must come out as it did through the kernel.
+// by Exp's and Log's series alone, and any other with both forms and a
+// choice per scan: the same bits either way. One scan twisted past the
+// series' bound sends the block down the other path; every other scan must
+// come out as it did through the series.
 TEST(Harness, ChainKernelKeepsThePerScanBits) {
   namespace ch = sf::channels;
   Harness h(sf::test::kRobot, 64, {STRAINFLOW_TEST_PLUGIN_DIR});
-  std::vector<std::string> in = {"shoulder", "elbow"};
+  std::vector<std::string> in = {"yaw", "shoulder", "elbow"};
   for (const auto& t : ch::all_tips()) in.push_back(t);
   h.source(in);
   h.add("chain", "{variant: exact}");
@@ -114,18 +114,20 @@ TEST(Harness, ChainKernelKeepsThePerScanBits) {
       return static_cast<double>(x >> 11) / 4503599627370496.0 - 1.0;
     };
     for (uint32_t i = 0; i < 64; ++i) {
+      h.input("yaw")[i] = 0.2 - 0.005 * i;
       h.input("shoulder")[i] = 0.3 + 0.01 * i;
       h.input("elbow")[i] = -0.6 + 0.007 * i;
       for (const auto& t : ch::all_tips()) h.input(t)[i] = 3e-3 * u();
     }
     h.input("l2_tx")[7] = twist;
   };
-  const std::vector<std::string> outs = ch::chain_outputs();
+  std::vector<std::string> outs = ch::eecp_outputs();
+  for (const auto& c : ch::joint_positions(h.robot())) outs.push_back(c);
   fill(3e-3);
   ASSERT_EQ(h.push(), SF_OK) << h.error();
   std::vector<std::vector<double>> kernel;
   for (const auto& o : outs) kernel.emplace_back(h.column(o), h.column(o) + 64);
-  fill(0.1);  // 100 mrad: past the kernel's 22
+  fill(0.1);  // 100 mrad: past the series' 31.6
   ASSERT_EQ(h.push(), SF_OK) << h.error();
   for (size_t k = 0; k < outs.size(); ++k)
     for (uint32_t i = 0; i < 64; ++i) {
@@ -135,4 +137,46 @@ TEST(Harness, ChainKernelKeepsThePerScanBits) {
   bool moved = false;  // the twisted scan itself did
   for (size_t k = 0; k < outs.size(); ++k) moved = moved || kernel[k][7] != h.column(outs[k])[7];
   EXPECT_TRUE(moved);
+}
+
+// global places the base in a world frame: at (1, 2, 3), turned by roll
+// pi/2 then yaw pi/2 (R = Rz Rx, a URDF origin). By hand: Rx(pi/2) takes
+// y to z and Rz(pi/2) x to y, so R (1, 0, 0) = (0, 1, 0), R (0, 1, 0) =
+// (0, 0, 1), R (0, 0, 1) = (1, 0, 0). Positions move by t as well; the
+// deflection and the rotation vector only turn.
+TEST(Harness, GlobalPlacesTheBaseInTheWorld) {
+  namespace ch = sf::channels;
+  Harness h(sf::test::kRobot, 16, {STRAINFLOW_TEST_PLUGIN_DIR});
+  std::vector<std::string> in = ch::eecp_outputs();
+  for (const auto& c : ch::joint_positions(h.robot())) in.push_back(c);
+  h.source(in);
+  h.add("global", "{x: 1, y: 2, z: 3, roll: 1.5707963267948966, yaw: 1.5707963267948966}");
+  h.start();
+  h.set_scans(2);
+  for (const auto& c : in) h.input(c)[0] = h.input(c)[1] = 0;
+  h.input("x")[0] = 1;      // the EECP at (1, 0, 0)
+  h.input("dy")[0] = 1e-3;  // deflected along y
+  h.input("rz")[0] = 2e-3;  // turned about z
+  h.input("p_elbow_y")[1] = 0.5;
+  ASSERT_EQ(h.push(), SF_OK) << h.error();
+  const auto at = [&](const std::string& c, uint32_t i) { return h.column(c)[i]; };
+  EXPECT_NEAR(at("x", 0), 1, 1e-15);
+  EXPECT_NEAR(at("y", 0), 3, 1e-15);  // 2 + 1
+  EXPECT_NEAR(at("z", 0), 3, 1e-15);
+  EXPECT_NEAR(at("dx", 0), 0, 1e-18);
+  EXPECT_NEAR(at("dz", 0), 1e-3, 1e-18);  // y turns into z; no translation
+  EXPECT_NEAR(at("rx", 0), 2e-3, 1e-18);  // z turns into x
+  EXPECT_NEAR(at("ry", 0), 0, 1e-18);
+  EXPECT_NEAR(at("p_elbow_x", 1), 1, 1e-15);
+  EXPECT_NEAR(at("p_elbow_y", 1), 2, 1e-15);
+  EXPECT_NEAR(at("p_elbow_z", 1), 3.5, 1e-15);  // (0, 0.5, 0) turned to (0, 0, 0.5), then moved
+  // At the world's origin it is a copy, bit for bit.
+  Harness c(sf::test::kRobot, 16, {STRAINFLOW_TEST_PLUGIN_DIR});
+  c.source(in);
+  c.add("global");
+  c.start();
+  c.set_scans(1);
+  for (const auto& n : in) c.input(n)[0] = 0.1234567 * static_cast<double>(n.size());
+  ASSERT_EQ(c.push(), SF_OK) << c.error();
+  for (const auto& n : in) EXPECT_EQ(c.column(n)[0], 0.1234567 * static_cast<double>(n.size())) << n;
 }

@@ -221,7 +221,7 @@ ArmSource recorded_arm(const std::string& in, const rec::Header& h, const std::s
   ArmSource a;
   a.robot = r;
   try {
-    a.arm = std::make_unique<ros2::ArmMessages>(r->robot(), h.robot.empty() ? text : h.robot, "strainflow");
+    a.arm = std::make_unique<ros2::ArmMessages>(r->robot(), "strainflow");
   } catch (const std::invalid_argument& e) {
     throw Refusal(what + ", but its arm's ROS 2 topics cannot be written: " + e.what() + " (--scans-only)");
   }

@@ -165,22 +165,24 @@ configs = os.path.abspath(configs)
 paper = os.path.join(configs, "robots", "unlv_three_link.yaml")
 planar = os.path.join(configs, "robots", "planar_two_link.yaml")
 
-# The paper's arm: frames G, base_link, link2, ...
+# The paper's arm (in its older form, through the adapter): its links' frames
+# G, P, l2, l2_tip, l3, l3_tip, end_effector, then eecp; a global node at the
+# world's origin (a copy) before the sinks.
 est = ("  f: {plugin: condition, input: acquire}\n  s: {plugin: lagrange, input: f}\n"
        "  c: {plugin: chain, input: s, variant: exact}\n  last: {plugin: global, input: c}\n")
 t0, t1, sink, rows = one_arm("paper", paper, "{plugin: sim, rate_hz: 5000, motion: sine, shoulder: 0.3, elbow: -0.6, "
-                             "payload: 5, noise: 1e-6}", est, "strainflow", "strainflow_G",
+                             "payload: 5, noise: 1e-6}", est, "strainflow", "G",
                              [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")],
-                             [("link2", "l2"), ("link3", "l3")])
+                             [("l2", "l2"), ("l3", "l3")])
 run([exe, "convert", w("paper.sfrec"), w("paper_c.mcap"), "--state-rate", "0"])
 conv = topics_of(w("paper_c.mcap"))
-check_arm("paper (convert)", conv, rows, "strainflow", "strainflow_G",
-          [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")], [("link2", "l2"), ("link3", "l3")], t0, t1)
+check_arm("paper (convert)", conv, rows, "strainflow", "G",
+          [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")], [("l2", "l2"), ("l3", "l3")], t0, t1)
 same_topics("paper", sink, conv)
 # .mcap -> .mcap keeps the clock: the stamps stay this run's.
 run([exe, "convert", w("paper.mcap"), w("paper_m.mcap"), "--state-rate", "0"])
-check_arm("paper (.mcap -> .mcap)", topics_of(w("paper_m.mcap")), rows, "strainflow", "strainflow_G",
-          [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")], [("link2", "l2"), ("link3", "l3")], t0, t1)
+check_arm("paper (.mcap -> .mcap)", topics_of(w("paper_m.mcap")), rows, "strainflow", "G",
+          [("yaw", "yaw"), ("shoulder", "shoulder"), ("elbow", "elbow")], [("l2", "l2"), ("l3", "l3")], t0, t1)
 # The default rate: at most 100 scans/s, evenly. The sim stamps a scan when
 # it is taken, so the recording spans 0.2998 s plus however late its last
 # read was (a loaded machine: past 0.3 s): one message per 10 ms of the span

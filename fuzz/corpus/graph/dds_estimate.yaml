@@ -1,8 +1,8 @@
 # The estimation node: raw scan blocks from DDS (dds_acquire.yaml) through
 # the estimator, the end-effector state published back on DDS, one sample
 # per scan. `strainflow echo state` shows it.
-description: dds_in -> condition -> lagrange -> chain -> global -> dds (state)
-robot: robots/unlv_three_link.yaml
+description: dds_in -> condition -> lagrange -> chain -> dds (state)
+robot: robots/unlv_three_link_urdf.yaml
 block_size: 100
 max_latency_us: 5000
 nodes:
@@ -11,5 +11,4 @@ nodes:
   filter:    {plugin: condition, input: acquire}
   shape:     {plugin: lagrange, input: filter}
   rbme:      {plugin: chain, input: shape, variant: exact}
-  transform: {plugin: global, input: rbme}
-  publish:   {plugin: dds, input: transform, topic: state, profile: reliable, robot_id: 1}
+  publish:   {plugin: dds, input: rbme, topic: state, profile: reliable, robot_id: 1}

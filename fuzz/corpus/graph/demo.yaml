@@ -1,7 +1,7 @@
 # The demo: the simulated arm swinging under a 5 kg payload, through every
 # stage, into estimate.csv. `strainflow run pipeline_configs/demo.yaml`
-description: sim -> condition -> lagrange -> chain -> global -> csv
-robot: robots/unlv_three_link.yaml
+description: sim -> condition -> lagrange -> chain -> csv
+robot: robots/unlv_three_link_urdf.yaml
 block_size: 256
 max_latency_us: 2000
 nodes:
@@ -9,5 +9,4 @@ nodes:
   filter:    {plugin: condition, input: acquire}
   shape:     {plugin: lagrange, input: filter}
   rbme:      {plugin: chain, input: shape, variant: superposition}
-  transform: {plugin: global, input: rbme}
-  csv:       {plugin: csv, input: transform, path: estimate.csv, extra: [true_l2_v, true_l3_v]}
+  csv:       {plugin: csv, input: rbme, path: estimate.csv, extra: [true_l2_v, true_l3_v]}

@@ -1,16 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
-// The robot of ABI 2.0 (abi.h's sf_robot) for C++ plugins: its joints,
-// flexible links and actuators as ranges, and the paper's arm (the 1.x
-// robot, strainflow/paper_arm.h) when the robot has that shape: what the
-// host hands 1.x plugins, and what a 2.0 plugin written for that arm alone
-// asks for with sf::paper_arm().
+// The robot of ABI 2.x (abi.h's sf_robot) for C++ plugins: its joints,
+// flexible links and actuators as ranges, which way is up and its tf
+// frames' names.
 #pragma once
 
-#include <strainflow/paper_arm.h>
 #include <strainflow/robot.h>
 
-#include <cstring>
-#include <stdexcept>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -44,85 +40,19 @@ inline std::vector<std::string> actuator_channels(const sf_robot& r) {
   return v;
 }
 
-namespace detail {
-inline bool is3(const double v[3], double x, double y, double z) { return v[0] == x && v[1] == y && v[2] == z; }
-inline bool same(const sf_material& a, const sf_material& b) {
-  return a.youngs_modulus == b.youngs_modulus && a.shear_modulus == b.shear_modulus && a.poisson == b.poisson &&
-         a.density == b.density;
+// Which of the base link's axes points up: +z or +y (ABI 2.2; +z from an
+// older host).
+inline std::array<double, 3> up_of(const sf_robot& r) {
+  if (r.struct_size < sizeof(sf_robot) || (r.up[0] == 0 && r.up[1] == 0 && r.up[2] == 0)) return {0, 0, 1};
+  return {r.up[0], r.up[1], r.up[2]};
 }
-}  // namespace detail
-
-// The paper's arm (docs/model.md section 1): a yaw about +Y at the base's
-// origin, a shoulder and an elbow about +Z, a fixed wrist turned about +Z
-// only, the links of the shoulder and the elbow flexible with channels
-// l2_* and l3_*, each as long as the distance to the next joint, the EECP
-// on the end effector's +x. Fills `out` and returns "" when `r` has that
-// shape; otherwise returns why not.
-inline std::string paper_arm_of(const sf_robot& r, sf_paper_arm& out) {
-  using detail::is3;
-  std::memset(&out, 0, sizeof out);
-  out.struct_size = sizeof(sf_paper_arm);
-  if (r.n_joints != 4) return "its chain has " + std::to_string(r.n_joints) + " joints, not 4";
-  const sf_joint &yaw = *sf_robot_joint(&r, 0), &sh = *sf_robot_joint(&r, 1), &el = *sf_robot_joint(&r, 2),
-                 &wr = *sf_robot_joint(&r, 3);
-  static constexpr const char* kChannels[] = {"yaw", "shoulder", "elbow"};
-  for (uint32_t k = 0; k < 3; ++k) {
-    const sf_joint& j = *sf_robot_joint(&r, k);
-    if (j.type != SF_JOINT_REVOLUTE) return std::string("joint '") + j.name + "' is not revolute";
-    if (std::string(j.channel) != kChannels[k])
-      return std::string("joint '") + j.name + "''s channel is '" + j.channel + "', not '" + kChannels[k] + "'";
-    if (!is3(j.rpy, 0, 0, 0)) return std::string("joint '") + j.name + "' has an rpy";
-  }
-  if (!is3(yaw.axis, 0, 1, 0) || !is3(yaw.xyz, 0, 0, 0)) return "the yaw is not about +Y at the base's origin";
-  if (!is3(sh.axis, 0, 0, 1) || !is3(el.axis, 0, 0, 1)) return "the shoulder and elbow do not both turn about +Z";
-  if (!(el.xyz[0] > 0) || el.xyz[1] != 0 || el.xyz[2] != 0) return "the elbow is not on link 2's +x axis";
-  if (wr.type != SF_JOINT_FIXED || !(wr.xyz[0] > 0) || wr.xyz[1] != 0 || wr.xyz[2] != 0 || wr.rpy[0] != 0 ||
-      wr.rpy[1] != 0)
-    return "the wrist is not a fixed joint on link 3's +x axis turned about +Z only";
-  if (r.eecp_on_flexible >= 0 || r.eecp_offset[1] != 0 || r.eecp_offset[2] != 0 || r.eecp_offset[0] < 0)
-    return "the EECP is not on the end effector's +x axis";
-  if (r.n_flexible != 2 || sf_robot_flexible(&r, 0)->joint != 1 || sf_robot_flexible(&r, 1)->joint != 2)
-    return "links 2 and 3 (the shoulder's and the elbow's) are not the flexible ones";
-  const sf_flexible_link &f2 = *sf_robot_flexible(&r, 0), &f3 = *sf_robot_flexible(&r, 1);
-  if (std::string(f2.prefix) != "l2" || std::string(f3.prefix) != "l3")
-    return "the flexible links' channels are not l2_* and l3_*";
-  if (f2.geometry.length != el.xyz[0] || f3.geometry.length != wr.xyz[0])
-    return "a flexible link's length is not the distance to the next joint";
-  if (!detail::same(f2.material, r.material) || !detail::same(f3.material, r.material))
-    return "a link has a material of its own";
-  for (const sf_actuator* a : actuators(r)) {
-    const std::string n = a->name;
-    if (n == "ab" && a->joint == 1)
-      out.act_ab = a->geometry;
-    else if (n == "de" && a->joint == 2)
-      out.act_de = a->geometry;
-    else
-      return "actuator '" + n + "' is not ab on the shoulder or de on the elbow";
-  }
-  std::memcpy(out.base, sh.xyz, sizeof out.base);
-  out.link2 = f2.geometry;
-  out.link3 = f3.geometry;
-  out.ee_length = r.eecp_offset[0];
-  out.ee_angle = wr.rpy[2];
-  out.joint2_rigid = el.pinned ? 0 : 1;
-  out.youngs_modulus = r.material.youngs_modulus;
-  out.shear_modulus = r.material.shear_modulus;
-  out.poisson = r.material.poisson;
-  out.density = r.material.density;
-  return "";
+inline bool y_up(const sf_robot& r) { return up_of(r)[1] == 1; }
+// The tf frame ids of the world the base stands in and of the EECP.
+inline std::string world_frame(const sf_robot& r) {
+  return r.struct_size >= sizeof(sf_robot) && r.world_frame ? r.world_frame : "world";
 }
-
-// The paper's arm, for a plugin written for it alone: throws, naming why,
-// when the graph's robot has another shape (the host reports it as the
-// node's create() failure).
-inline sf_paper_arm paper_arm(const sf_robot& r) {
-  sf_paper_arm a;
-  if (const std::string why = paper_arm_of(r, a); !why.empty())
-    throw std::runtime_error(
-        "this plugin knows only the paper's arm (yaw, shoulder, elbow, fixed wrist; links 2 and "
-        "3 flexible), and this robot is not of its shape: " +
-        why);
-  return a;
+inline std::string eecp_frame(const sf_robot& r) {
+  return r.struct_size >= sizeof(sf_robot) && r.eecp_frame ? r.eecp_frame : "eecp";
 }
 
 }  // namespace sf

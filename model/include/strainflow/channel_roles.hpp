@@ -59,16 +59,14 @@ inline std::string unit_of(const std::string& ch, const sf_robot* robot = nullpt
 }
 
 // What the stages compute, by the names they give it: the EECP's x .. rz,
-// a chain's joint positions (p_<joint>_x ...; the paper's arm's plane
-// vectors), global's joints, each link's tip <prefix>_u .. _tz.
+// a chain's joint positions (p_<joint>_x ..; older recordings' names for
+// the paper's arm too), each link's tip <prefix>_u .. _tz.
 inline bool is_estimate(const std::string& ch) {
   for (const auto& c : eecp_outputs())
     if (ch == c) return true;
   if (starts_with(ch, "p_")) return true;
-  for (const char* p : kChainPrefix)
+  for (const char* p : kOldEstimatePrefix)  // an older recording's
     if (starts_with(ch, p)) return true;
-  for (const char* p : kGlobalPrefix)
-    if (*p && p[std::char_traits<char>::length(p) - 1] == '_' && starts_with(ch, p)) return true;
   for (const char* t : kTipNames) {
     const std::string s = std::string("_") + t;
     if (ch.size() > s.size() && ch.compare(ch.size() - s.size(), s.size(), s) == 0) return true;

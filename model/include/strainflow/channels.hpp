@@ -6,6 +6,7 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/paper_arm.h>
 #include <strainflow/arm.hpp>
 #include <strainflow/plugin.hpp>
 
@@ -172,32 +173,17 @@ inline std::vector<std::string> all_tips() {
 
 inline std::vector<std::string> xyz(const std::string& prefix) { return {prefix + "x", prefix + "y", prefix + "z"}; }
 
-// chain stage outputs, in the arm plane P, three components (x, y, z)
-// each: deflected positions of joint 2, joint 3 and the EECP (p2_x..),
-// their deflections (dp2_x..) and the EECP rotation vector (om_x..).
-enum ChainVector { kP2, kP3, kP4, kDp2, kDp3, kDp4, kOmega, kChainVectors };
-inline constexpr const char* kChainPrefix[kChainVectors] = {"p2_", "p3_", "p4_", "dp2_", "dp3_", "dp4_", "om_"};
-inline constexpr int kChainOutputs = 3 * kChainVectors;
-inline std::vector<std::string> chain_outputs() {
-  std::vector<std::string> out;
-  for (const char* p : kChainPrefix)
-    for (auto& c : xyz(p)) out.push_back(c);
-  return out;
-}
-
-// global stage outputs, in G, three components each: EECP position,
-// deflection and rotation vector (the first columns of the Estimate CSV),
-// then joints 2 and 3; each the chain vector kGlobalFrom names, rotated.
-enum GlobalVector { kPosition, kDeflection, kRotation, kJoint2, kJoint3, kGlobalVectors };
-inline constexpr const char* kGlobalPrefix[kGlobalVectors] = {"", "d", "r", "j2_", "j3_"};
-inline constexpr ChainVector kGlobalFrom[kGlobalVectors] = {kP4, kDp4, kOmega, kP2, kP3};
-inline constexpr int kGlobalOutputs = 3 * kGlobalVectors;
-inline std::vector<std::string> global_outputs() {
-  std::vector<std::string> out;
-  for (const char* p : kGlobalPrefix)
-    for (auto& c : xyz(p)) out.push_back(c);
-  return out;
-}
+// The EECP's vectors, three components (x, y, z) each, in the base link's
+// frame (the chain's outputs) or the world's (global's): its position,
+// its deflection and its rotation vector, x y z dx dy dz rx ry rz (the
+// first columns of the Estimate CSV).
+enum EecpVector { kPosition, kDeflection, kRotation, kEecpVectors };
+inline constexpr const char* kEecpPrefix[kEecpVectors] = {"", "d", "r"};
+inline constexpr int kEecpOutputs = 3 * kEecpVectors;
+// What older recordings also carry (docs/recordings.md, "Names of older"):
+// the paper's arm's chain vectors in its plane (p2_ .. om_) and global's
+// joints 2 and 3 (j2_, j3_; now p_elbow_ and p_wrist_).
+inline constexpr const char* kOldEstimatePrefix[] = {"p2_", "p3_", "p4_", "dp2_", "dp3_", "dp4_", "om_", "j2_", "j3_"};
 
 // The sim's truth channels, each the sim's own closed-form value: local tip
 // displacements, the EECP position and deflection in G, the links' twist.
@@ -222,18 +208,16 @@ inline constexpr const char* kTruthNames[kTruths] = {"true_l2_u", "true_l2_v", "
                                                      "true_l3_w", "true_x",    "true_y",     "true_z",    "true_dx",
                                                      "true_dy",   "true_dz",   "true_l2_tx", "true_l3_tx"};
 
-// The EECP's position, deflection and rotation vector: x, y, z, dx .. rz
-// (global_outputs()' first three vectors; the chain's own outputs on an
-// arm that needs no global node).
+// The EECP's position, deflection and rotation vector: x, y, z, dx .. rz.
 inline std::vector<std::string> eecp_outputs() {
-  std::vector<std::string> out = global_outputs();
-  out.resize(3 * kJoint2);
+  std::vector<std::string> out;
+  for (const char* p : kEecpPrefix)
+    for (auto& c : xyz(p)) out.push_back(c);
   return out;
 }
 
-// The general chain's joint positions (any arm but the paper's,
-// docs/robots.md): each joint's deflected origin, p_<joint>_x .. _z, base
-// to EECP, in the base link's frame.
+// The chain's joint positions (docs/robots.md): each joint's deflected
+// origin, p_<joint>_x .. _z, base to EECP, in the base link's frame.
 inline std::vector<std::string> joint_positions(const sf_robot& r) {
   std::vector<std::string> out;
   for (const sf_joint* j : sf::joints(r))
@@ -250,25 +234,13 @@ inline std::vector<std::string> estimate_columns(const sf_robot& r) {
   return out;
 }
 
-// The robot's frames for ROS 2 tf (the robot file's optional `frames:`
-// map, docs/model.md section 1): world (z up) -> G (y up) -> base (the arm
-// plane P, turned by the yaw) -> link2 (link 2's root at B) -> link2_tip
-// (its deflected tip) -> link3 (turned by the elbow) -> link3_tip -> eecp.
-enum Frame {
-  kFrameWorld,
-  kFrameGlobal,
-  kFrameBase,
-  kFrameLink2,
-  kFrameLink2Tip,
-  kFrameLink3,
-  kFrameLink3Tip,
-  kFrameEecp,
-  kFrames
-};
-inline constexpr const char* kFrameKeys[kFrames] = {"world",     "global", "base",      "link2",
-                                                    "link2_tip", "link3",  "link3_tip", "eecp"};
-inline constexpr const char* kFrameDefaults[kFrames] = {"world",     "strainflow_G", "base_link", "link2",
-                                                        "link2_tip", "link3",        "link3_tip", "eecp"};
+// The tf frames a robot file may name (its optional `frames:` map,
+// docs/robots.md): the world the base stands in and the EECP's. Every
+// other frame is a URDF link's, or "<link>_tip", a flexible link's
+// deflected tip. The paper form's older keys, each refused with what
+// replaced it (docs/recordings.md, "Names of older").
+inline constexpr const char* kFrameKeys[] = {"world", "eecp"};
+inline constexpr const char* kOldFrameKeys[] = {"global", "base", "link2", "link2_tip", "link3", "link3_tip"};
 // A ROS 2 frame id as tf2 accepts it: not empty, no leading '/', letters,
 // digits, '_', '/' and '.' only. "" if fine, else why not.
 inline std::string frame_id_error(const std::string& id) {

@@ -92,7 +92,13 @@ struct sf_robot {
   const sf_actuator* actuators;
   uint32_t n_channels;
   const char* const* channels; /* the layout: "t", joints, act_*, each flexible link's strains */
-  void* reserved[8];
+  /* ABI 2.2 (in what were reserved slots: a 2.0 or 2.1 host leaves them
+   * zero; read them through sf::up_of(), sf::world_frame() and
+   * sf::eecp_frame() of <strainflow/arm.hpp>, which give the defaults). */
+  double up[3];            /* the base link's up (against gravity): (0,0,1) or (0,1,0); zero: +z */
+  const char* world_frame; /* the tf frame id of the world the base stands in; NULL: "world" */
+  const char* eecp_frame;  /* the tf frame id of the EECP; NULL: "eecp" */
+  void* reserved[3];
 };
 
 static inline const sf_joint* sf_robot_joint(const sf_robot* r, uint32_t i) {

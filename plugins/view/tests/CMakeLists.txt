@@ -4,7 +4,7 @@
 # clients, and the page in headless Chromium (playwright-core from npm).
 find_program(STRAINFLOW_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 set(view_env "")
-set(robot ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link.yaml)
+set(robot ${PROJECT_SOURCE_DIR}/pipeline_configs/robots/unlv_three_link_urdf.yaml)
 foreach(scenario protocol any_arm metrics slow flood)
   add_test(NAME view_${scenario}
     COMMAND ${STRAINFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/view_client.py ${scenario}

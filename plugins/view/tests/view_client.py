@@ -165,7 +165,9 @@ async def protocol(run):
     nodes = [n["name"] for n in stats[-1]["nodes"]]
     check(nodes == ["acquire", "filter", "shape", "rbme", "transform", "csv", "view"], f"stats nodes {nodes}")
     ent = scene[-1]["entities"][0]
-    check(ent["frame_id"] == "strainflow_G" and len(ent["lines"]) == 2 and len(ent["spheres"]) == 3, "scene entity")
+    # The paper's arm in G (its base link): the base's post P, links l2 and l3,
+    # the end effector; a sphere at each joint between them and the EECP's.
+    check(ent["frame_id"] == "G" and len(ent["lines"]) == 2 and len(ent["spheres"]) == 4, "scene entity")
     check(len(ent["lines"][0]["points"]) == 3 + 2 * 16, "arm polyline has the base and 16 segments per link")
 
     # Unsubscribe /eecp: its frames stop (those already queued may still come).
