@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "sim_beam.hpp"
+#include "sim_board.hpp"
 #include "sim_pacing.hpp"
 #include "sim_params.hpp"
 
@@ -68,39 +69,16 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("gravity", "m/s^2", "9.81", 0, 100, "gravity, along -Y"),
     sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),
     sf::param_int("seed", "", "1", 0, 4294967295.0, "noise and offset seed (runs are deterministic)"),
-    sf::param_enum("output", "bridge|volts|strain", "bridge",
-                   "bridge: quarter-bridge ratios (V/V) as a board reads them; volts: the same times excitation; "
-                   "strain: the gage strains themselves (m/m)"),
-    sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor of the simulated quarter bridges"),
-    sf::param_double("excitation", "V", "2.5", 0.001, 100, "bridge excitation (output: volts)"),
-    sf::param_double("gage_resistance", "ohm", "350", 1, 1e6, "nominal gage resistance"),
-    sf::param_double("lead_resistance", "ohm", "0", 0, 1e4, "lead-wire resistance in series with each gage"),
-    sf::param_double("bridge_offset", "V/V", "0", -1, 1, "unstrained ratio every bridge reads"),
     sf::param_double("move_period", "s", "2", 0.01, 1e6, "moves: time from the start of one move to the next"),
     sf::param_double("move_time", "s", "0.3", 0.001, 1e6, "moves: duration of a move (cosine profile)"),
     sf::param_double("ring", "m", "0", 0, 1, "moves: tip amplitude of mode 1 when a move ends (0: no ringing)"),
     sf::param_double("ring_ratio", "", "0.3", -10, 10, "moves: mode 2's tip amplitude relative to mode 1's"),
     sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
-    sf::param_double("offset_spread", "m/m", "0", 0, 1, "per-gage zero offsets, normal with this spread (seeded)"),
-    sf::param_double("drift", "m/m/s", "0", -1, 1, "slow thermal drift of every gage's zero"),
     sf::param_list("poses", "",
                    "motion: poses: 'shoulder elbow [yaw [payload [payload_offset]]]' per pose (rad, kg, m; what "
                    "is left out takes the node's own value)"),
     sf::param_double("pose_time", "s", "1", 0.001, 1e6, "motion: poses: how long each pose is held"),
-    sf::param_map("gage_gain",
-                  "the board's hardware as it is, not as the robot file draws it: CHANNEL: gain, each channel's "
-                  "sensitivity relative to nominal as a shunt calibration sees it (board, bridge, leads), e.g. "
-                  "l2_s1_g1: 1.03"),
-    sf::param_map("gage_factor_error",
-                  "CHANNEL: the part of a gage's sensitivity no shunt sees (its gage factor's error, bonding), "
-                  "times gage_gain's"),
-    sf::param_double("shunt_strain", "m/m", "0", -0.01, 0.01,
-                     "a shunt resistor across every gage, as the strain it stands for: each channel reads it times "
-                     "its gage_gain (not its gage_factor_error); 0: no shunt"),
-    sf::param_map("gage_offset", "CHANNEL: zero offset (m/m) of that gage, added to offset_spread's"),
-    sf::param_map("station_x",
-                  "where gage sets and rosettes really sit: l2_s2: 0.405 (set 2 of link 2), l3_r: 0.46 (link "
-                  "3's rosettes), m from the clamped end"),
+    SF_SIM_BOARD_PARAMS("bridge"),
     sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,
                      "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),
     sf::param_bool("precompute", "true",
@@ -116,8 +94,8 @@ constexpr size_t kTableMin = 4096, kNoisyTableMin = 65536, kTableMax = 131072;
 
 class Sim : public sf::Node {
  public:
-  Sim(const sf::Params& p, const sf_robot& arm) : Sim(p, sf::paper_arm(arm)) {}
-  Sim(const sf::Params& p, const sf_paper_arm& r) : robot_(r) {
+  Sim(const sf::Params& p, const sf_robot& arm) : Sim(p, arm, sf::paper_arm(arm)) {}
+  Sim(const sf::Params& p, const sf_robot& arm, const sf_paper_arm& r) : robot_(r), board_(p, arm, channels_of(r)) {
     max_rate_ = p.is_max("rate_hz");
     rate_ = max_rate_ ? 0 : p.num("rate_hz");
     const std::string motion = p.str("motion");
@@ -131,8 +109,6 @@ class Sim : public sf::Node {
     ring_ = p.num("ring");
     ring_ratio_ = p.num("ring_ratio");
     damping_ = p.num("damping");
-    offset_spread_ = p.num("offset_spread");
-    drift_ = p.num("drift");
     shoulder_ = p.num("shoulder");
     elbow_ = p.num("elbow");
     yaw_ = p.num("yaw");
@@ -146,20 +122,12 @@ class Sim : public sf::Node {
     g_ = p.num("gravity");
     noise_ = p.num("noise");
     seed_ = static_cast<uint64_t>(p.integer("seed"));
-    const std::string out = p.str("output");
-    strain_out_ = out == "strain";
-    volts_ = out == "volts" ? p.num("excitation") : 1.0;
-    gf_ = p.num("gage_factor");
-    desens_ = 1 + p.num("lead_resistance") / p.num("gage_resistance");
-    bridge_offset_ = p.num("bridge_offset");
     signal_rate_ = p.num("signal_rate_hz");
     precompute_ = p.flag("precompute");
-    outputs_ = sf::channels::robot_scan(r);
-    truth_col_ = outputs_.size();
-    for (const char* t : sf::channels::kTruthNames) outputs_.push_back(t);
+    outputs_ = channels_of(r);
+    truth_col_ = sf::channels::robot_scan(r).size();
     sec_[0] = section(r.link2);
     sec_[1] = section(r.link3);
-    read_hardware(p);
     read_poses(p);
     if (payload_offset_ != 0 && payload_ > 0)
       for (int l = 0; l < 2; ++l)
@@ -170,12 +138,7 @@ class Sim : public sf::Node {
   }
 
   void start() override {
-    offsets_.assign(outputs_.size(), 0.0);
-    if (offset_spread_ > 0) {
-      std::mt19937_64 orng(seed_ ^ 0x5eedull);
-      for (auto& o : offsets_) o = offset_spread_ * normal_(orng);
-    }
-    for (size_t c = 0; c < offsets_.size(); ++c) offsets_[c] += extra_offset_[c];
+    board_.start(seed_);
     rng_.seed(seed_);
     normal_.reset();  // (it caches a draw: a restart must begin afresh)
     produced_ = 0;
@@ -207,70 +170,18 @@ class Sim : public sf::Node {
  private:
   static constexpr size_t kMaxOutputs = 6 + 2 * (4 * SF_MAX_GAGE_SETS + sf::channels::kRosetteStrains) + 14;
 
-  // --- the hardware as it is, the poses --------------------------------------
+  // The scan (robot_scan()) and the truth channels.
+  static std::vector<std::string> channels_of(const sf_paper_arm& r) {
+    std::vector<std::string> out = sf::channels::robot_scan(r);
+    for (const char* t : sf::channels::kTruthNames) out.push_back(t);
+    return out;
+  }
+
+  // --- the poses ---------------------------------------------------------------
 
   struct Pose {
     double shoulder, elbow, yaw, payload, payload_offset;
   };
-
-  // gage_gain, gage_offset, station_x: what the robot file's drawing does
-  // not know about the board (what `strainflow calibrate` learns back).
-  void read_hardware(const sf::Params& p) {
-    gains_.assign(outputs_.size(), 1.0);
-    gf_error_.assign(outputs_.size(), 1.0);
-    extra_offset_.assign(outputs_.size(), 0.0);
-    shunt_ = p.num("shunt_strain");
-    auto number = [](const sf::MapEntry& e, const std::string& key) {
-      const std::string* v = e.find("");
-      char* end = nullptr;
-      const double x = v ? std::strtod(v->c_str(), &end) : 0;
-      if (!v || v->empty() || *end || !std::isfinite(x))
-        throw sf::ParamError(key, "expected a number, found '" + (v ? *v : std::string("a map")) + "'");
-      return x;
-    };
-    auto channel = [&](const sf::MapEntry& e, const std::string& key) {
-      for (size_t c = 0; c < outputs_.size(); ++c)
-        if (outputs_[c] == e.name && c >= static_cast<size_t>(sf::channels::kScanFirstStrain)) return c;
-      throw sf::ParamError(key, "'" + e.name + "' is not a strain channel of the robot (l2_s1_g1 ... l3_rn_e90)");
-    };
-    // gage_gain, gage_factor_error: factors between 0.5 and 2.
-    for (auto [name, into] : {std::pair{"gage_gain", &gains_}, std::pair{"gage_factor_error", &gf_error_}})
-      for (const auto& e : p.map(name)) {
-        const std::string key = std::string(name) + "." + e.name;
-        const double g = number(e, key);
-        if (!(g > 0.5 && g < 2))
-          throw sf::ParamError(
-              key, std::string("a gage's ") + name + " is a factor between 0.5 and 2, not " + std::to_string(g));
-        (*into)[channel(e, key)] = g;
-      }
-    for (const auto& e : p.map("gage_offset")) {
-      const std::string key = "gage_offset." + e.name;
-      extra_offset_[channel(e, key)] = number(e, key);
-    }
-    for (int l = 0; l < 2; ++l) {
-      const sf_link_geometry& g = sf::channels::link_geometry(robot_, l);
-      station_[l].assign(g.gage_x, g.gage_x + g.n_sets);
-      station_[l].push_back(g.rosette_x);
-    }
-    for (const auto& e : p.map("station_x")) {
-      const std::string key = "station_x." + e.name;
-      const int l = e.name.rfind("l2_", 0) == 0 ? 0 : e.name.rfind("l3_", 0) == 0 ? 1 : -1;
-      const std::string rest = l < 0 ? "" : e.name.substr(3);
-      const size_t n = l < 0 ? 0 : station_[l].size() - 1;
-      size_t k = n + 1;
-      if (rest == "r")
-        k = n;
-      else if (rest.size() >= 2 && rest[0] == 's' && rest.find_first_not_of("0123456789", 1) == std::string::npos)
-        k = static_cast<size_t>(std::stoul(rest.substr(1))) - 1;
-      if (l < 0 || k > n)
-        throw sf::ParamError(key, "'" + e.name + "' is no gage set or rosette of the robot (l2_s1 .. l2_s" +
-                                      std::to_string(n) + ", l2_r; l3_ likewise)");
-      const double x = number(e, key), len = sf::channels::link_geometry(robot_, l).length;
-      if (!(x > 0 && x <= len))
-        throw sf::ParamError(key, "must lie on the link, in (0, " + std::to_string(len) + "] m");
-      station_[l][k] = x;
-    }
-  }
 
   void read_poses(const sf::Params& p) {
     const std::vector<std::string> list = p.list("poses");
@@ -312,7 +223,7 @@ class Sim : public sf::Node {
   // 1/signal_rate_hz), computed once into a table the reads cycle through.
   void plan_table() {
     const double period = motion_period();
-    if (!precompute_ || drift_ != 0) {
+    if (!precompute_ || board_.drifts()) {
       if (precompute_)
         std::fprintf(stderr, "sim: rate_hz max: drift makes every scan different; computing each one live\n");
       return;
@@ -396,7 +307,7 @@ class Sim : public sf::Node {
       const Pose& ps = pose_list_[static_cast<size_t>(std::fmod(std::floor(t / pose_time_), pose_list_.size()))];
       sh = ps.shoulder, el = ps.elbow, yaw = ps.yaw, payload = ps.payload, payload_offset = ps.payload_offset;
     }
-    drift_now_ = drift_ * t;
+    board_.at_time(t);
     const double phi1 = sh, phi2 = sh + el, phi3 = phi2 + robot_.ee_angle;
     // Weights (N, along -Y of P) and where they act.
     const double rho = robot_.density;
@@ -493,21 +404,21 @@ class Sim : public sf::Node {
     namespace ch = sf::channels;
     const size_t first = static_cast<size_t>(ch::scan_first_strain(robot_, link));
     for (int j = 0; j < n; ++j) {
-      const double x = station_[link][static_cast<size_t>(j)];
+      const double x = board_.station(static_cast<size_t>(link), static_cast<size_t>(j));
       const auto on_face = sf::sim::gage_set_strains(axial(x), curvature(x) * g.h / 2, wpp * g.b / 2);
       for (int f = 0; f < ch::kGagesPerSet; ++f) {
         const size_t o = first + static_cast<size_t>(ch::gage_index(j, f));
-        cols[o][i] = reading(on_face[f] + gauss(), o);
+        cols[o][i] = board_.reading(on_face[f] + gauss(), o);
       }
     }
     // Rosettes on the +-y faces (sim_beam.hpp).
-    const double xr = station_[link].back();
+    const double xr = board_.station(static_cast<size_t>(link), static_cast<size_t>(n));
     const double ea = axial(xr), bend = curvature(xr) * g.h / 2;
     for (int face = 0; face < ch::kRosettes; ++face) {
       const auto element = sf::sim::rosette_strains(face == ch::kRosettePlusY, ea, bend, robot_.poisson, gamma);
       for (int e = 0; e < ch::kRosetteElements; ++e) {
         const size_t o = first + static_cast<size_t>(ch::rosette_index(n, face, e));
-        cols[o][i] = reading(element[e] + gauss(), o);
+        cols[o][i] = board_.reading(element[e] + gauss(), o);
       }
     }
     // Truth: closed-form cantilever tip values, plus the ringing modes.
@@ -527,32 +438,15 @@ class Sim : public sf::Node {
 
   double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
 
-  // What the board reads for a gage strain e (with the gage's zero offset,
-  // the shunt if one is across it, and the drift so far: what nulling and a
-  // calibration file remove): the
-  // strain itself, or the ratio of a quarter bridge, inverting NI's
-  // e = -4 vr (1 + RL/Rg) / (GF (1 + 2 vr)); in volts, times excitation.
-  double reading(double e, size_t out) const {
-    e = (e * gf_error_[out] + shunt_) * gains_[out] + offsets_[out] + drift_now_;
-    if (strain_out_) return e;
-    const double es = e / desens_;
-    return volts_ * (bridge_offset_ - es * gf_ / (4 + 2 * es * gf_));
-  }
-
-  sf_paper_arm robot_;    // the sim builds the paper's arm (docs/robots.md: any arm is to come)
+  sf_paper_arm robot_;    // the sim builds the paper's arm (sim_arm: any arm)
+  sf::sim::Board board_;  // the gages' hardware (sim_board.hpp)
   size_t truth_col_ = 0;  // first truth channel in outputs_
   Section sec_[2];
-  bool max_rate_ = false, sine_ = false, sweep_ = false, moves_ = false, strain_out_ = false, precompute_ = true;
+  bool max_rate_ = false, sine_ = false, sweep_ = false, moves_ = false, precompute_ = true;
   double rate_ = 0, shoulder_ = 0, elbow_ = 0, yaw_ = 0, amp_ = 0, freq_ = 0, sweep_to_ = 0, sweep_time_ = 10;
   double payload_ = 0, payload_offset_ = 0, ee_mass_ = 0, g_ = 9.81, noise_ = 0;
-  double gf_ = 2, volts_ = 1, desens_ = 1, bridge_offset_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
+  double signal_rate_ = 1e4, dt_ = 1e-3;
   double move_period_ = 2, move_time_ = 0.3, ring_ = 0, ring_ratio_ = 0.3, damping_ = 0.02;
-  double offset_spread_ = 0, drift_ = 0, drift_now_ = 0;
-  std::vector<double> offsets_;  // per output channel
-  std::vector<double> gains_, gf_error_,
-      extra_offset_;                // per output channel: gage_gain, gage_factor_error, gage_offset
-  double shunt_ = 0;                // shunt_strain
-  std::vector<double> station_[2];  // per link: the gage sets' x, then the rosettes'
   std::vector<Pose> pose_list_;
   bool poses_ = false;
   double pose_time_ = 1;

@@ -6,7 +6,10 @@
 // links after it, at their centres of mass, and a payload at the EECP,
 // which may sit off it): internal forces from statics in the pose the
 // joints give, strains from beam theory at the gages (axial force, bending
-// about both axes, Bredt torsion of a tube on the rosettes), plus noise.
+// about both axes, Bredt torsion of a tube on the rosettes), plus noise,
+// read through the board both simulators share (sim_board.hpp: quarter
+// bridges, per-gage gains, zeros and gage-factor errors, a shunt, drift,
+// gages off their drawn stations). Its output is strain by default.
 //
 // Independent of the estimators: the truth channels are the closed-form
 // cantilever tip values of those loads and the EECP composed by this
@@ -25,6 +28,7 @@
 
 #include "sim_arm_chain.hpp"
 #include "sim_beam.hpp"
+#include "sim_board.hpp"
 #include "sim_pacing.hpp"
 #include "sim_params.hpp"
 
@@ -60,6 +64,7 @@ constexpr sf_param_desc kParams[] = {
     sf::param_double("ring_w", "m", "0", 0, 1, "the same along the link's z (bending about its y)"),
     sf::param_double("ring_ratio", "", "0.3", -10, 10, "mode 2's tip amplitude relative to mode 1's"),
     sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
+    SF_SIM_BOARD_PARAMS("strain"),
 };
 
 V3 vector_param(const sf::Params& p, const char* key) {
@@ -83,7 +88,7 @@ struct LinkLoad {
 
 class SimArm : public sf::Node {
  public:
-  SimArm(const sf::Params& p, const sf_robot& r) : robot_(r) {
+  SimArm(const sf::Params& p, const sf_robot& r) : robot_(r), board_(p, r, channels_of(r)) {
     max_rate_ = p.is_max("rate_hz");
     rate_ = max_rate_ ? 0 : p.num("rate_hz");
     const std::string motion = p.str("motion");
@@ -130,14 +135,12 @@ class SimArm : public sf::Node {
     nominal_.link.reserve(r.n_joints);
     deflected_.link.reserve(r.n_joints);
     q_.reserve(rest_.size());
-    outputs_ = sf::channels::robot_scan(r);
-    truth_col_ = outputs_.size();
-    for (const sf_flexible_link* f : sf::flexible_links(r))
-      for (const char* q : sf::channels::kTipNames) outputs_.push_back(std::string("true_") + f->prefix + "_" + q);
-    for (const char* t : {"true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"}) outputs_.push_back(t);
+    outputs_ = channels_of(r);
+    truth_col_ = sf::channels::robot_scan(r).size();
   }
 
   void start() override {
+    board_.start(seed_);
     rng_.seed(seed_);
     normal_.reset();
     produced_ = 0;
@@ -158,6 +161,16 @@ class SimArm : public sf::Node {
   }
 
  private:
+  // The scan (robot_scan()), then the truth: each flexible link's tip
+  // values, the EECP's position and deflection.
+  static std::vector<std::string> channels_of(const sf_robot& r) {
+    std::vector<std::string> out = sf::channels::robot_scan(r);
+    for (const sf_flexible_link* f : sf::flexible_links(r))
+      for (const char* q : sf::channels::kTipNames) out.push_back(std::string("true_") + f->prefix + "_" + q);
+    for (const char* t : {"true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"}) out.push_back(t);
+    return out;
+  }
+
   void read_poses(const std::vector<std::string>& list) {
     for (size_t i = 0; i < list.size(); ++i) {
       const std::string key = "poses." + std::to_string(i);
@@ -264,17 +277,23 @@ class SimArm : public sf::Node {
     namespace ch = sf::channels;
     const size_t first = static_cast<size_t>(ch::scan_first_strain(robot_, static_cast<int>(f)));
     const int n = static_cast<int>(g.n_sets);
+    // Each gage where it really sits, read through the board.
     for (int j = 0; j < n; ++j) {
-      const double x = g.gage_x[j];
+      const double x = board_.station(f, static_cast<size_t>(j));
       const auto on_face = sf::sim::gage_set_strains(axial(x), kv(x) * g.h / 2, kw(x) * g.b / 2);
-      for (int k = 0; k < ch::kGagesPerSet; ++k)
-        cols_[first + static_cast<size_t>(ch::gage_index(j, k))][i] = on_face[k] + gauss();
+      for (int k = 0; k < ch::kGagesPerSet; ++k) {
+        const size_t o = first + static_cast<size_t>(ch::gage_index(j, k));
+        cols_[o][i] = board_.reading(on_face[k] + gauss(), o);
+      }
     }
-    const double ea = axial(g.rosette_x), bend = kv(g.rosette_x) * g.h / 2;
+    const double xr = board_.station(f, static_cast<size_t>(n));
+    const double ea = axial(xr), bend = kv(xr) * g.h / 2;
     for (int face = 0; face < ch::kRosettes; ++face) {
       const auto element = sf::sim::rosette_strains(face == ch::kRosettePlusY, ea, bend, nu, gamma);
-      for (int e = 0; e < ch::kRosetteElements; ++e)
-        cols_[first + static_cast<size_t>(ch::rosette_index(n, face, e))][i] = element[e] + gauss();
+      for (int e = 0; e < ch::kRosetteElements; ++e) {
+        const size_t o = first + static_cast<size_t>(ch::rosette_index(n, face, e));
+        cols_[o][i] = board_.reading(element[e] + gauss(), o);
+      }
     }
     // Tip values: v = int kv (L - x), tz = int kv; w = int kw (L - x), ty = -int kw.
     const double L2 = L * L, L3 = L2 * L, L4 = L3 * L;
@@ -293,6 +312,7 @@ class SimArm : public sf::Node {
     const double t = static_cast<double>(k) * dt_;
     double payload, since;
     pose(t, q_, payload, since);
+    board_.at_time(t);
     sf::sim::compose_arm(robot_, q_, nullptr, nullptr, nominal_);
     compute_loads(nominal_, payload);
     cols_[0][i] = t;
@@ -312,7 +332,8 @@ class SimArm : public sf::Node {
 
   double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
 
-  sf_robot robot_;  // valid until destroy(): the host keeps what it points into
+  sf_robot robot_;        // valid until destroy(): the host keeps what it points into
+  sf::sim::Board board_;  // the gages' hardware (sim_board.hpp)
   bool max_rate_ = false, sine_ = false, poses_ = false;
   double rate_ = 0, amp_ = 0, freq_ = 0, pose_time_ = 1, payload_ = 0, noise_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
   double ring_[2] = {0, 0}, ring_ratio_ = 0.3, damping_ = 0.02;

@@ -57,7 +57,8 @@ RobotModel model_of_paper_robot(const sf_paper_arm& r) {
 
 std::string paper_form_notice(const std::string& file) {
   return "strainflow: " + file +
-         " is the paper's arm in its own form, read through its adapter; pipeline_configs/robots/unlv_three_link_urdf.yaml (URDF "
+         " is the paper's arm in its own form, read through its adapter; "
+         "pipeline_configs/robots/unlv_three_link_urdf.yaml (URDF "
          "and sidecar, docs/robots.md) describes the same arm and replaces it";
 }
 

@@ -106,6 +106,50 @@ TEST_F(ArmTest, ExampleArmsTrackTheirTruthThroughNoise) {
 }
 
 // sim_arm's own parameters, refused before the run (exit 2) at the key.
+// sim_arm reads its gages through the board (sim_board.hpp), as sim does:
+// the same hold pose as above, once as strain and once as quarter-bridge
+// ratios with lead wires, a gain, a zero offset and a gage set moved. By
+// hand: NI's quarter bridge reads vr = -GF es / (4 + 2 GF es), es = e' /
+// (1 + RL/Rg); e' = 1.03 e for the gained gage, e + 2e-6 for the offset
+// one; set 2 of upper moved to x = 0.26 m reads the bending of the moment
+// there, M = M1 + F1 a + q1 a^2 / 2 (a = L1 - x), over EI on its +-z faces.
+TEST_F(ArmTest, SimArmReadsItsGagesThroughTheBoard) {
+  const double E = 69.0e9, rho = 2700, P = 2, g = 9.81, L1 = 0.60, L2 = 0.45, e = 0.05;
+  const double h1 = 0.030, b1 = 0.012, h2 = 0.025, b2 = 0.010;
+  const double q1 = rho * h1 * b1 * g, q2 = rho * h2 * b2 * g;
+  const double F1 = P * g + q2 * L2, M1 = P * g * (L2 + e) + q2 * L2 * L2 / 2;
+  const double EI1 = E * h1 * b1 * b1 * b1 / 12;
+  const auto run = [&](const std::string& name, const std::string& acquire_extra) {
+    const std::string csv = (dir_ / (name + ".csv")).string();
+    std::string out;
+    EXPECT_EQ(cli({"run", (kConfigs / "planar_two_link.yaml").string(), "--set",
+                   "nodes.csv.path=" + (dir_ / (name + "_e.csv")).string(), "--set",
+                   "nodes.scan={plugin: csv, input: acquire, format: scan, path: " + csv + "}", "--scans", "10",
+                   "--set", "nodes.acquire={plugin: sim_arm, rate_hz: max, payload: 2" + acquire_extra + "}"},
+                  &out),
+              0)
+        << out;
+    return sf::test::read_table(csv);
+  };
+  const sf::test::Table ideal = run("ideal", "");
+  const sf::test::Table board =
+      run("board",
+          ", output: bridge, gage_factor: 2.1, lead_resistance: 7, gage_gain: {upper_s1_g2: 1.03}, "
+          "gage_offset: {fore_s2_g4: 2.0e-6}, station_x: {upper_s2: 0.26}");
+  const auto bridge = [](double strain) {
+    const double es = strain / (1 + 7.0 / 350);
+    return -2.1 * es / (4 + 2 * 2.1 * es);
+  };
+  for (const char* c : {"upper_s1_g1", "upper_s3_g2", "fore_s1_g2", "fore_rp_e45"})
+    EXPECT_NEAR(board.at(0, c), bridge(ideal.at(0, c)), 1e-18) << c;
+  EXPECT_NEAR(board.at(0, "upper_s1_g2"), bridge(1.03 * ideal.at(0, "upper_s1_g2")), 1e-18);
+  EXPECT_NEAR(board.at(0, "fore_s2_g4"), bridge(ideal.at(0, "fore_s2_g4") + 2.0e-6), 1e-18);
+  const double a = L1 - 0.26, moved = (M1 + F1 * a + q1 * a * a / 2) * (b1 / 2) / EI1;
+  const double es = -board.at(0, "upper_s2_g2") * 4 / (2.1 + 2 * 2.1 * board.at(0, "upper_s2_g2"));
+  EXPECT_NEAR(std::abs(es * (1 + 7.0 / 350)), moved, 1e-12 * moved);
+  EXPECT_GT(std::abs(std::abs(ideal.at(0, "upper_s2_g2")) - moved), 1e-7);  // the drawn station reads otherwise
+}
+
 TEST_F(ArmTest, SimArmRefusesWhatMeansNothing) {
   const std::string graph = (kConfigs / "planar_two_link.yaml").string();
   struct Case {
@@ -122,6 +166,12 @@ TEST_F(ArmTest, SimArmRefusesWhatMeansNothing) {
       {"nodes.acquire.poses=['0.1 x']", "nodes.acquire.poses.0", "'x' is not a number"},
       {"nodes.acquire.poses=['0.1 2e3']", "nodes.acquire.poses.0", "a value out of range: '0.1 2e3'"},
       {"nodes.acquire.motion=poses", "poses", "motion: poses needs at least one pose"},
+      {"nodes.acquire.gage_gain={upper_s9_g1: 1.1}", "nodes.acquire.gage_gain.upper_s9_g1",
+       "'upper_s9_g1' is not a strain channel of the robot (upper_s1_g1 ... fore_rn_e90)"},
+      {"nodes.acquire.gage_gain={upper_s1_g1: 3}", "nodes.acquire.gage_gain.upper_s1_g1", "between 0.5 and 2"},
+      {"nodes.acquire.station_x={upper_s4: 0.3}", "nodes.acquire.station_x.upper_s4",
+       "'upper_s4' is no gage set or rosette of the robot"},
+      {"nodes.acquire.station_x={fore_r: 0.9}", "nodes.acquire.station_x.fore_r", "must lie on the link"},
       {"nodes.rbme.actuators=true", "nodes.rbme.actuators", "true needs actuators in the robot file"},
       {"nodes.g={plugin: global, input: rbme, pitch: 9}", "nodes.g.pitch", "9"},
   };

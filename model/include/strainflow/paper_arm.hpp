@@ -6,8 +6,8 @@
 // plugin reads the chain as data (strainflow/arm.hpp) and needs none of it.
 #pragma once
 
-#include <strainflow/arm.hpp>
 #include <strainflow/paper_arm.h>
+#include <strainflow/arm.hpp>
 
 #include <cstring>
 #include <stdexcept>
