@@ -7,7 +7,6 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/estimation/lagrange.hpp>
-#include <strainflow/paper_arm.hpp>
 #include <strainflow/simd.hpp>
 
 #include <benchmark/benchmark.h>
@@ -23,6 +22,7 @@
 #include <vector>
 
 #include "bench_support.hpp"
+#include "model/src/robot.hpp"
 
 namespace {
 
@@ -132,15 +132,15 @@ int main(int argc, char** argv) {
       s.sh = s.h.column("shoulder");
       s.el = s.h.column("elbow");
       s.yaw = s.h.column("yaw");
-      const sf_paper_arm robot = sf::paper_arm(s.h.robot());
-      for (const auto& name : sf::channels::all_strains(robot)) s.strain_cols.push_back(s.h.column(name));
+      const sf_paper_arm robot = sf::load_paper_arm(sf::bench::kRobot);  // the naive version's numbers
+      for (const auto& name : sf::channels::all_strains(s.h.robot())) s.strain_cols.push_back(s.h.column(name));
       s.exact = variant == "exact";
       s.m2 = sf::est::lagrange_tip_matrix(robot.link2);
       s.m3 = sf::est::lagrange_tip_matrix(robot.link3);
       s.geom = sf::est::ChainGeometry::from(robot);
       s.naive_out.resize(kBlock * 9);
       s.ref_out.resize(kBlock * 9);
-      for (const auto& name : sf::channels::all_tips()) s.tip_cols.push_back(s.h.column(name));
+      for (const auto& name : sf::channels::all_tips(s.h.robot())) s.tip_cols.push_back(s.h.column(name));
       s.staged_pass();
       if (avx2) {  // the same bits as the widest kernels', or the ratio means nothing
         const double *a = s.h.column("dx"), *b = native[variant]->h.column("dx");

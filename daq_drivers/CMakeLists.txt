@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-strainflow_add_plugin(sim SOURCES sim/sim.cpp)
+strainflow_add_plugin(sim SOURCES sim/sim_arm.cpp LIBS Eigen3::Eigen DEFINITIONS SF_SIM_PAPER)  # sim_arm for the paper's graphs
 strainflow_add_plugin(sim_arm SOURCES sim/sim_arm.cpp LIBS Eigen3::Eigen)
 strainflow_add_plugin(replay SOURCES replay/replay.cpp LIBS strainflow_formats)
 strainflow_add_plugin(dds_in SOURCES dds/dds_driver.cpp LIBS strainflow::dds)

@@ -21,7 +21,10 @@
 #include <strainflow/channels.hpp>
 #include <strainflow/plugin.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -29,22 +32,42 @@
 #include "sim_arm_chain.hpp"
 #include "sim_beam.hpp"
 #include "sim_board.hpp"
+#include "sim_motion.hpp"
 #include "sim_pacing.hpp"
 #include "sim_params.hpp"
+#ifdef SF_SIM_PAPER
+#include "sim_paper.hpp"
+#endif
 
 namespace {
 
+using sf::sim::SimConfig;
 using sf::sim::V3;
 
+#ifdef SF_SIM_PAPER
+constexpr const auto& kParams = sf::sim::kPaperParams;
+#else
 constexpr sf_param_desc kParams[] = {
     sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6,
                      "scans per second, real-time paced; 'max': as fast as possible", SF_PARAM_ALLOW_MAX),
-    sf::param_enum("motion", "hold|sine|poses", "hold",
-                   "hold: the joints at `joints`; sine: every moving joint swings about it by `amplitude`, each a "
-                   "quarter period after the one before; poses: each of `poses` held for `pose_time`, in turn"),
+    sf::param_enum("motion", "hold|sine|sweep|moves|poses", "hold",
+                   "hold: the joints at `joints`; sine: the moving joints swing about it by `amplitude` (each a "
+                   "quarter period after the one before, or as `swing` says); sweep: the swing's frequency rises "
+                   "linearly from `frequency` to `sweep_to` over `sweep_time`, then starts again; moves: "
+                   "point-to-point moves by `amplitude`, then the links ring; poses: each of `poses` held for "
+                   "`pose_time`, in turn"),
     sf::param_map("joints", "JOINT: its value (rad, or m for a prismatic joint) at rest; the others at 0"),
-    sf::param_double("amplitude", "rad", "0.3", 0, 3.2, "sine: swing amplitude (m for a prismatic joint)"),
-    sf::param_double("frequency", "Hz", "0.2", 0, 1000, "sine: frequency"),
+    sf::param_map("swing",
+                  "JOINT: its share of `amplitude` in sine, sweep and moves (e.g. shoulder: 1, elbow: -1); the "
+                  "others hold. Not given: sine swings every joint, sweep and moves every joint by 1"),
+    sf::param_double("amplitude", "rad", "0.3", 0, 3.2,
+                     "sine, sweep: swing amplitude; moves: move size (m for a "
+                     "prismatic joint)"),
+    sf::param_double("frequency", "Hz", "0.2", 0, 1000, "sine: frequency; sweep: start frequency"),
+    sf::param_double("sweep_to", "Hz", "5", 0, 1000, "sweep: end frequency"),
+    sf::param_double("sweep_time", "s", "10", 0.001, 1e6, "sweep: duration of one sweep"),
+    sf::param_double("move_period", "s", "2", 0.01, 1e6, "moves: time from the start of one move to the next"),
+    sf::param_double("move_time", "s", "0.3", 0.001, 1e6, "moves: duration of a move (cosine profile)"),
     sf::param_list("poses", "",
                    "motion: poses: 'q1 q2 ... [payload]' per pose, a value per moving joint in chain order (rad, "
                    "m), then the payload (kg) if it changes"),
@@ -53,19 +76,26 @@ constexpr sf_param_desc kParams[] = {
     sf::param_list("payload_offset", "0,0,0",
                    "where the payload sits from the EECP, in the EECP link's frame (m): off the beams' axes it "
                    "twists them (torsion, simulated for tube sections)"),
-    sf::param_list("gravity", "0,0,-9.81", "gravity in the base link's frame, m/s^2 (URDF: z up)"),
+    sf::param_double("ee_mass", "kg", "0", 0, 1000,
+                     "the EECP link's mass, halfway from its joint to the EECP (a rigid end effector)"),
+    sf::param_list("gravity", "",
+                   "gravity in the base link's frame, m/s^2; not given: 9.81 against the robot's up (URDF: -z)"),
     sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),
-    sf::param_int("seed", "", "1", 0, 4294967295.0, "noise seed (runs are deterministic)"),
+    sf::param_int("seed", "", "1", 0, 4294967295.0, "noise and offset seed (runs are deterministic)"),
     sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,
                      "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),
+    sf::param_bool("precompute", "false",
+                   "rate_hz max: compute whole periods of the motion once and cycle them (noise then repeats "
+                   "with the table; with drift every scan is computed)"),
     sf::param_double("ring", "m", "0", 0, 1,
-                     "motion: poses: each flexible link's mode-1 tip amplitude along its y (bending about its z) "
-                     "when a pose begins (0: no ringing)"),
+                     "moves, poses: each flexible link's mode-1 tip amplitude along its y (bending about its z) "
+                     "when a move ends or a pose begins (0: no ringing)"),
     sf::param_double("ring_w", "m", "0", 0, 1, "the same along the link's z (bending about its y)"),
     sf::param_double("ring_ratio", "", "0.3", -10, 10, "mode 2's tip amplitude relative to mode 1's"),
     sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
     SF_SIM_BOARD_PARAMS("strain"),
 };
+#endif
 
 V3 vector_param(const sf::Params& p, const char* key) {
   const std::vector<std::string> v = p.list(key);
@@ -80,6 +110,88 @@ V3 vector_param(const sf::Params& p, const char* key) {
   return out;
 }
 
+// A JOINT: number map (joints, swing) into a value per moving joint.
+std::vector<double> joint_map(const sf::Params& p, const char* key, const std::vector<std::string>& names,
+                              double limit) {
+  std::vector<double> out(names.size(), 0.0);
+  for (const auto& e : p.map(key)) {
+    const std::string at = std::string(key) + "." + e.name;
+    size_t k = 0;
+    while (k < names.size() && names[k] != e.name) ++k;
+    if (k == names.size()) throw sf::ParamError(at, "not a moving joint of the robot");
+    const std::string* v = e.find("");
+    char* end = nullptr;
+    out[k] = v ? std::strtod(v->c_str(), &end) : NAN;
+    if (!v || v->empty() || *end || !std::isfinite(out[k]) || std::fabs(out[k]) > limit)
+      throw sf::ParamError(at, "expected a number (rad or m), found '" + (v ? *v : "a map") + "'");
+  }
+  return out;
+}
+
+// sim_arm's own parameters.
+[[maybe_unused]] SimConfig general_config(const sf::Params& p, const sf_robot& r) {
+  SimConfig c;
+  c.max_rate = p.is_max("rate_hz");
+  c.rate = c.max_rate ? 0 : p.num("rate_hz");
+  c.signal_rate = p.num("signal_rate_hz");
+  c.precompute = p.flag("precompute");
+  c.motion = sf::sim::motion_of(p.str("motion"));
+  std::vector<std::string> names;
+  for (const sf_joint* j : sf::joints(r))
+    if (j->type != SF_JOINT_FIXED) names.push_back(j->name);
+  c.rest = joint_map(p, "joints", names, 100);
+  if (!p.map("swing").empty()) c.swing = joint_map(p, "swing", names, 10);
+  if (c.swing.empty() && c.motion != sf::sim::MotionKind::kSine) c.swing.assign(names.size(), 1.0);
+  c.amplitude = p.num("amplitude");
+  c.frequency = p.num("frequency");
+  c.sweep_to = p.num("sweep_to");
+  c.sweep_time = p.num("sweep_time");
+  c.move_period = p.num("move_period");
+  c.move_time = std::min(p.num("move_time"), c.move_period);
+  c.pose_time = p.num("pose_time");
+  c.payload = p.num("payload");
+  c.payload_offset = vector_param(p, "payload_offset");
+  c.ee_mass = p.num("ee_mass");
+  c.gravity = p.list("gravity").empty() ? sf::sim::gravity_down(r, 9.81) : vector_param(p, "gravity");
+  c.noise = p.num("noise");
+  c.seed = static_cast<uint64_t>(p.integer("seed"));
+  c.ring[0] = p.num("ring");
+  c.ring[1] = p.num("ring_w");
+  c.ring_ratio = p.num("ring_ratio");
+  c.damping = p.num("damping");
+  const std::vector<std::string> list = p.list("poses");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string key = "poses." + std::to_string(i);
+    std::vector<double> v = sf::sim::pose_numbers(list[i], key);
+    for (const double x : v)
+      if (std::fabs(x) > 1000) throw sf::ParamError(key, "a value out of range: '" + list[i] + "'");
+    if (v.size() != names.size() && v.size() != names.size() + 1)
+      throw sf::ParamError(
+          key, "expected " + std::to_string(names.size()) + " joint values (then a payload), found '" + list[i] + "'");
+    if (v.size() > names.size() && !(v.back() >= 0)) throw sf::ParamError(key, "a payload is a mass >= 0 kg");
+    sf::sim::SimPose ps;
+    ps.q.assign(v.begin(), v.begin() + static_cast<long>(names.size()));
+    ps.payload = v.size() > names.size() ? v.back() : -1;
+    c.poses.push_back(ps);
+  }
+  if (c.motion == sf::sim::MotionKind::kPoses && c.poses.empty())
+    throw sf::ParamError("poses", "motion: poses needs at least one pose");
+  return c;
+}
+
+SimConfig config_of(const sf::Params& p, const sf_robot& r) {
+#ifdef SF_SIM_PAPER
+  return sf::sim::paper_config(p, r);
+#else
+  return general_config(p, r);
+#endif
+}
+
+// Table bounds for rate_hz: max with precompute: whole periods filling at
+// least kTableMin scans (kNoisyTableMin with noise, which repeats no
+// sooner), and one period of at most kTableMax scans.
+constexpr size_t kTableMin = 4096, kNoisyTableMin = 65536, kTableMax = 131072;
+
 // One flexible link's loads, in its frame: the weight per length q along
 // it, and at its tip the force and moment of everything beyond.
 struct LinkLoad {
@@ -88,45 +200,27 @@ struct LinkLoad {
 
 class SimArm : public sf::Node {
  public:
-  SimArm(const sf::Params& p, const sf_robot& r) : robot_(r), board_(p, r, channels_of(r)) {
-    max_rate_ = p.is_max("rate_hz");
-    rate_ = max_rate_ ? 0 : p.num("rate_hz");
-    const std::string motion = p.str("motion");
-    sine_ = motion == "sine";
-    poses_ = motion == "poses";
-    amp_ = p.num("amplitude");
-    freq_ = p.num("frequency");
-    pose_time_ = p.num("pose_time");
-    payload_ = p.num("payload");
-    payload_offset_ = vector_param(p, "payload_offset");
-    gravity_ = vector_param(p, "gravity");
-    noise_ = p.num("noise");
-    seed_ = static_cast<uint64_t>(p.integer("seed"));
-    signal_rate_ = p.num("signal_rate_hz");
-    ring_[0] = p.num("ring");
-    ring_[1] = p.num("ring_w");
-    ring_ratio_ = p.num("ring_ratio");
-    damping_ = p.num("damping");
-    if ((ring_[0] > 0 || ring_[1] > 0) && !poses_)
-      throw sf::ParamError(ring_[0] > 0 ? "ring" : "ring_w", "the links ring after a pose change: motion: poses");
-    for (const sf_joint* j : sf::joints(r))
-      if (j->type != SF_JOINT_FIXED) names_.push_back(j->name);
-    rest_.assign(names_.size(), 0.0);
-    for (const auto& e : p.map("joints")) {
-      size_t k = 0;
-      while (k < names_.size() && names_[k] != e.name) ++k;
-      if (k == names_.size()) throw sf::ParamError("joints." + e.name, "not a moving joint of the robot");
-      const std::string* v = e.find("");
-      char* end = nullptr;
-      rest_[k] = v ? std::strtod(v->c_str(), &end) : NAN;
-      if (!v || v->empty() || *end || !std::isfinite(rest_[k]) || std::fabs(rest_[k]) > 100)
-        throw sf::ParamError("joints." + e.name, "expected a number (rad or m), found '" + (v ? *v : "a map") + "'");
-    }
-    read_poses(p.list("poses"));
+  SimArm(const sf::Params& p, const sf_robot& r) : SimArm(config_of(p, r), p, r) {}
+  SimArm(SimConfig c, const sf::Params& p, const sf_robot& r)
+      : robot_(r), c_(std::move(c)), board_(p, r, channels_of(r)) {
+    using K = sf::sim::MotionKind;
+    if ((c_.ring[0] > 0 || c_.ring[1] > 0) && c_.motion != K::kPoses && c_.motion != K::kMoves)
+      throw sf::ParamError(c_.ring[0] > 0 ? "ring" : "ring_w",
+                           "the links ring after a move or a pose change: motion: moves or poses");
+    if (c_.ee_mass > 0 && r.eecp_on_flexible >= 0)
+      throw sf::ParamError("ee_mass", "the EECP is on a flexible link: its mass is the beam's (its density)");
     for (const sf_flexible_link* f : sf::flexible_links(r)) {
       sections_.push_back(sf::sim::section(f->geometry));
       kg_per_m_.push_back(f->material.density * sections_.back().area);
     }
+    // An offset payload twists the links: Bredt's torsion, for tubes.
+    bool offset = c_.payload > 0 && !c_.payload_offset.isZero();
+    for (const auto& ps : c_.poses) offset = offset || (ps.has_offset && !ps.offset.isZero() && ps.payload != 0);
+    for (size_t f = 0; offset && f < sections_.size(); ++f)
+      if (sections_[f].torsion_j <= 0)
+        throw sf::ParamError("payload_offset", std::string("torsion is simulated for tube sections (Bredt); link ") +
+                                                   sf_robot_flexible(&r, static_cast<uint32_t>(f))->prefix +
+                                                   " is solid (section.wall: 0)");
     // Per-scan scratch, sized once.
     centre_.resize(r.n_flexible);
     loads_.resize(r.n_flexible);
@@ -134,28 +228,37 @@ class SimArm : public sf::Node {
     r_.resize(r.n_flexible);
     nominal_.link.reserve(r.n_joints);
     deflected_.link.reserve(r.n_joints);
-    q_.reserve(rest_.size());
+    q_.reserve(c_.rest.size());
     outputs_ = channels_of(r);
     truth_col_ = sf::channels::robot_scan(r).size();
   }
 
   void start() override {
-    board_.start(seed_);
-    rng_.seed(seed_);
-    normal_.reset();
+    board_.start(c_.seed);
+    rng_.seed(c_.seed);
+    normal_.reset();  // (it caches a draw: a restart must begin afresh)
     produced_ = 0;
-    pacer_ = sf::sim::Pacer(rate_);
-    dt_ = max_rate_ ? 1 / signal_rate_ : 1 / rate_;
+    pacer_ = sf::sim::Pacer(c_.rate);
+    dt_ = c_.max_rate ? 1 / c_.signal_rate : 1 / c_.rate;
     cols_.resize(outputs_.size());
+    table_n_ = 0;
+    if (c_.max_rate) plan_table();
   }
 
   int read(sf_block& b, uint32_t max, int64_t timeout_ns) override {
     const uint64_t due = pacer_.due(produced_, max, timeout_ns);
     if (due == 0) return SF_OK;
+    // The acquisition timestamp is when the scan is taken from the board,
+    // as a real driver stamps a sample when it reads it (the signal itself
+    // is evaluated at the scan's nominal time, t = k dt).
     const int64_t taken = sf::mono_ns();
     const uint32_t first = b.n;
-    for (size_t c = 0; c < outputs_.size(); ++c) cols_[c] = sf::column(b, out_col(c));
-    for (uint64_t k = 0; k < due; ++k) write_scan(first + static_cast<uint32_t>(k), produced_ + k);
+    if (table_n_ > 0) {
+      copy_from_table(b, first, static_cast<uint32_t>(due));
+    } else {
+      for (size_t c = 0; c < outputs_.size(); ++c) cols_[c] = sf::column(b, out_col(c));
+      for (uint64_t k = 0; k < due; ++k) write_scan(first + static_cast<uint32_t>(k), produced_ + k);
+    }
     sf::sim::hand_over(b, first, due, produced_, taken);
     return SF_OK;
   }
@@ -171,59 +274,91 @@ class SimArm : public sf::Node {
     return out;
   }
 
-  void read_poses(const std::vector<std::string>& list) {
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string key = "poses." + std::to_string(i);
-      std::vector<double> v = sf::sim::pose_numbers(list[i], key);
-      for (const double x : v)
-        if (std::fabs(x) > 1000) throw sf::ParamError(key, "a value out of range: '" + list[i] + "'");
-      if (v.size() != rest_.size() && v.size() != rest_.size() + 1)
-        throw sf::ParamError(key, "expected " + std::to_string(rest_.size()) +
-                                      " joint values (then a payload), found '" + list[i] + "'");
-      if (v.size() > rest_.size() && !(v.back() >= 0)) throw sf::ParamError(key, "a payload is a mass >= 0 kg");
-      if (v.size() == rest_.size()) v.push_back(-1);  // the node's payload
-      poses_list_.push_back(v);
+  // --- rate_hz: max ----------------------------------------------------------
+
+  // Whole periods, sampled so that a period is a whole number of scans (dt
+  // is the period over its scan count: within half a scan of
+  // 1/signal_rate_hz), computed once into a table the reads cycle through.
+  void plan_table() {
+    const char* me = sf_name_;
+    const double period = c_.period();
+    if (!c_.precompute || board_.drifts()) {
+      if (c_.precompute)
+        std::fprintf(stderr, "%s: rate_hz max: drift makes every scan different; computing each one live\n", me);
+      return;
     }
-    if (poses_ && poses_list_.empty()) throw sf::ParamError("poses", "motion: poses needs at least one pose");
+    const size_t per = period > 0 ? std::max<size_t>(1, static_cast<size_t>(std::llround(period * c_.signal_rate))) : 1;
+    if (per > kTableMax) {
+      std::fprintf(stderr,
+                   "%s: rate_hz max: one period of the motion is %zu scans at %g Hz, more than the %zu-scan table; "
+                   "computing each scan live\n",
+                   me, per, c_.signal_rate, kTableMax);
+      return;
+    }
+    if (period > 0) dt_ = period / static_cast<double>(per);
+    const size_t least = c_.noise > 0 ? kNoisyTableMin : kTableMin;
+    const size_t periods = per >= least ? 1 : (least + per - 1) / per;
+    table_n_ = per * periods;
+    table_.assign(outputs_.size() * table_n_, 0.0);
+    for (size_t c = 0; c < outputs_.size(); ++c) cols_[c] = table_.data() + c * table_n_;
+    for (size_t k = 0; k < table_n_; ++k) write_scan(static_cast<uint32_t>(k), k);
+    char what[128];
+    if (period > 0)
+      std::snprintf(what, sizeof what, "%zu period%s of %zu scans", periods, periods == 1 ? "" : "s", per);
+    else
+      std::snprintf(what, sizeof what, "a held pose");
+    std::fprintf(stderr, "%s: rate_hz max: cycling a precomputed table of %zu scans (%s, signal at %.6g Hz)%s\n", me,
+                 table_n_, what, 1 / dt_, c_.noise > 0 ? "; the noise repeats with it" : "");
   }
 
-  // The joints and payload at time t; since: seconds into the pose (poses).
-  void pose(double t, std::vector<double>& q, double& payload, double& since) const {
-    since = poses_ ? t - std::floor(t / pose_time_) * pose_time_ : -1;
-    q = rest_;
-    payload = payload_;
-    if (sine_)
-      for (size_t k = 0; k < q.size(); ++k)
-        q[k] += amp_ * std::sin(2 * M_PI * freq_ * t - static_cast<double>(k) * M_PI / 2);
-    if (poses_) {
-      const auto& ps = poses_list_[static_cast<size_t>(std::fmod(std::floor(t / pose_time_), poses_list_.size()))];
-      std::copy(ps.begin(), ps.end() - 1, q.begin());
-      if (ps.back() >= 0) payload = ps.back();
+  void copy_from_table(sf_block& b, uint32_t first, uint32_t due) {
+    size_t at = static_cast<size_t>(produced_ % table_n_);
+    uint32_t done = 0;
+    while (done < due) {
+      const uint32_t run = static_cast<uint32_t>(std::min<size_t>(due - done, table_n_ - at));
+      for (size_t c = 0; c < outputs_.size(); ++c)
+        std::memcpy(sf::column(b, out_col(c)) + first + done, table_.data() + c * table_n_ + at, run * sizeof(double));
+      done += run;
+      at = (at + run) % table_n_;
     }
+    double* t = sf::column(b, out_col(0));  // t keeps advancing across cycles
+    for (uint32_t i = 0; i < due; ++i) t[first + i] = static_cast<double>(produced_ + i) * dt_;
   }
+
+  // --- the structure ---------------------------------------------------------
 
   // Statics in the nominal pose: each flexible link's loads in its frame,
   // into loads_ (sized at creation: read() allocates nothing).
-  void compute_loads(const sf::sim::ArmPose& pose, double payload) {
+  void compute_loads(const sf::sim::ArmPose& pose, double payload, const V3& payload_offset) {
     const uint32_t nf = robot_.n_flexible;
     for (uint32_t f = 0; f < nf; ++f) {
       const double L = sf_robot_flexible(&robot_, f)->geometry.length;
       centre_[f] = pose.link[sf_robot_flexible(&robot_, f)->joint] * V3(L / 2, 0, 0);
     }
-    const V3 payload_at = pose.eecp * payload_offset_;
+    const V3 payload_at = pose.eecp * payload_offset;
+    const V3& gravity = c_.gravity;
+    // The end effector's mass, halfway from its joint to the EECP.
+    const V3 ee_at =
+        ((pose.link.empty() ? V3::Zero() : V3(pose.link.back().translation())) + pose.eecp.translation()) / 2;
+    const V3 ee_weight = c_.ee_mass * gravity;
     for (uint32_t f = 0; f < nf; ++f) {
       const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
       const sf::sim::Iso& frame = pose.link[fl.joint];
       const V3 tip = frame * V3(fl.geometry.length, 0, 0);
-      // Everything beyond the tip: the payload, every later link at its centre.
-      V3 force = payload * gravity_, moment = (payload_at - tip).cross(payload * gravity_);
+      // Everything beyond the tip: the payload, the end effector, every
+      // later link at its centre.
+      V3 force = payload * gravity, moment = (payload_at - tip).cross(payload * gravity);
+      if (c_.ee_mass > 0) {
+        force += ee_weight;
+        moment += (ee_at - tip).cross(ee_weight);
+      }
       for (uint32_t g = f + 1; g < nf; ++g) {
-        const V3 weight = kg_per_m_[g] * sf_robot_flexible(&robot_, g)->geometry.length * gravity_;
+        const V3 weight = kg_per_m_[g] * sf_robot_flexible(&robot_, g)->geometry.length * gravity;
         force += weight;
         moment += (centre_[g] - tip).cross(weight);
       }
       const Eigen::Matrix3d to_local = frame.linear().transpose();
-      loads_[f] = {to_local * (kg_per_m_[f] * gravity_), to_local * force, to_local * moment};
+      loads_[f] = {to_local * (kg_per_m_[f] * gravity), to_local * force, to_local * moment};
     }
   }
 
@@ -238,11 +373,12 @@ class SimArm : public sf::Node {
     for (int plane = 0; plane < 2; ++plane)
       for (int r = 0; r < 2; ++r) {
         q[plane][r] = 0;
-        if (since < 0 || ring_[plane] == 0) continue;
+        if (since < 0 || c_.ring[plane] == 0) continue;
         const double w =
             sf::sim::kBetaL[r] * sf::sim::kBetaL[r] * std::sqrt(E * inertia[plane] / kg_per_m_[f]) / (L * L);
-        const double wd = w * std::sqrt(1 - damping_ * damping_);
-        q[plane][r] = ring_[plane] * (r ? ring_ratio_ : 1.0) * std::exp(-damping_ * w * since) * std::cos(wd * since);
+        const double wd = w * std::sqrt(1 - c_.damping * c_.damping);
+        q[plane][r] =
+            c_.ring[plane] * (r ? c_.ring_ratio : 1.0) * std::exp(-c_.damping * w * since) * std::cos(wd * since);
       }
   }
 
@@ -308,13 +444,15 @@ class SimArm : public sf::Node {
     for (int k = 0; k < 6; ++k) cols_[truth_col_ + 6 * f + static_cast<size_t>(k)][i] = tip[k];
   }
 
+  // Scan k into row i of cols_.
   void write_scan(uint32_t i, uint64_t k) {
     const double t = static_cast<double>(k) * dt_;
     double payload, since;
-    pose(t, q_, payload, since);
+    V3 offset;
+    c_.at(t, q_, payload, offset, since);
     board_.at_time(t);
     sf::sim::compose_arm(robot_, q_, nullptr, nullptr, nominal_);
-    compute_loads(nominal_, payload);
+    compute_loads(nominal_, payload, offset);
     cols_[0][i] = t;
     for (size_t c = 0; c < q_.size(); ++c) cols_[1 + c][i] = q_[c];
     const size_t n_act = robot_.n_actuators;
@@ -330,19 +468,22 @@ class SimArm : public sf::Node {
     }
   }
 
-  double gauss() { return noise_ > 0 ? noise_ * normal_(rng_) : 0.0; }
+  double gauss() { return c_.noise > 0 ? c_.noise * normal_(rng_) : 0.0; }
 
   sf_robot robot_;        // valid until destroy(): the host keeps what it points into
+  SimConfig c_;           // the motion, the loads, the pacing (sim_motion.hpp)
   sf::sim::Board board_;  // the gages' hardware (sim_board.hpp)
-  bool max_rate_ = false, sine_ = false, poses_ = false;
-  double rate_ = 0, amp_ = 0, freq_ = 0, pose_time_ = 1, payload_ = 0, noise_ = 0, signal_rate_ = 1e4, dt_ = 1e-3;
-  double ring_[2] = {0, 0}, ring_ratio_ = 0.3, damping_ = 0.02;
-  V3 payload_offset_, gravity_;
-  uint64_t seed_ = 1, produced_ = 0;
+#ifdef SF_SIM_PAPER
+  const char* sf_name_ = "sim";
+#else
+  const char* sf_name_ = "sim_arm";
+#endif
+  double dt_ = 1e-3;
+  uint64_t produced_ = 0;
   sf::sim::Pacer pacer_;
-  std::vector<double> rest_, q_;
-  std::vector<std::string> names_;
-  std::vector<std::vector<double>> poses_list_;
+  std::vector<double> q_;
+  std::vector<double> table_;  // rate_hz max: table_n_ scans, column-major
+  size_t table_n_ = 0;
   std::vector<sf::sim::Section> sections_;
   std::vector<double> kg_per_m_;    // each flexible link's mass per length
   std::vector<V3> centre_, d_, r_;  // per scan: links' centres of mass, tip values
@@ -356,7 +497,15 @@ class SimArm : public sf::Node {
 
 }  // namespace
 
-STRAINFLOW_PLUGIN(SimArm, SF_KIND_DRIVER, "sim_arm", "1.0", "simulation",
-                  "any described arm as a loaded structure under gravity and a payload: gage strains and closed-form "
-                  "truth (docs/robots.md)",
+#ifdef SF_SIM_PAPER
+STRAINFLOW_PLUGIN(SimArm, SF_KIND_DRIVER, "sim", "1.0", "driver",
+                  "sim_arm under the paper's graphs' parameters: quarter bridges on the robot under gravity and an "
+                  "off-axis payload, shoulder and elbow motion, ringing, noise, offsets, drift; truth channels; paced "
+                  "or max rate",
                   kParams)
+#else
+STRAINFLOW_PLUGIN(SimArm, SF_KIND_DRIVER, "sim_arm", "1.1", "simulation",
+                  "any described arm as a loaded structure under gravity, a payload and an end effector, read "
+                  "through a board of quarter bridges: gage readings and closed-form truth (docs/robots.md)",
+                  kParams)
+#endif

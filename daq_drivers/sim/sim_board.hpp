@@ -24,30 +24,30 @@
 
 // The board's parameters, for a simulator's parameter table; OUTPUT: the
 // default of `output` ("bridge" for sim, "strain" for sim_arm).
-#define SF_SIM_BOARD_PARAMS(OUTPUT)                                                                                  \
-  sf::param_enum("output", "bridge|volts|strain", OUTPUT,                                                            \
-                 "bridge: quarter-bridge ratios (V/V) as a board reads them; volts: the same times excitation; "     \
-                 "strain: the gage strains themselves (m/m)"),                                                       \
-      sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor of the simulated quarter bridges"),           \
-      sf::param_double("excitation", "V", "2.5", 0.001, 100, "bridge excitation (output: volts)"),                   \
-      sf::param_double("gage_resistance", "ohm", "350", 1, 1e6, "nominal gage resistance"),                         \
-      sf::param_double("lead_resistance", "ohm", "0", 0, 1e4, "lead-wire resistance in series with each gage"),      \
-      sf::param_double("bridge_offset", "V/V", "0", -1, 1, "unstrained ratio every bridge reads"),                  \
+#define SF_SIM_BOARD_PARAMS(OUTPUT)                                                                                   \
+  sf::param_enum("output", "bridge|volts|strain", OUTPUT,                                                             \
+                 "bridge: quarter-bridge ratios (V/V) as a board reads them; volts: the same times excitation; "      \
+                 "strain: the gage strains themselves (m/m)"),                                                        \
+      sf::param_double("gage_factor", "", "2.0", 0.1, 10, "gage factor of the simulated quarter bridges"),            \
+      sf::param_double("excitation", "V", "2.5", 0.001, 100, "bridge excitation (output: volts)"),                    \
+      sf::param_double("gage_resistance", "ohm", "350", 1, 1e6, "nominal gage resistance"),                           \
+      sf::param_double("lead_resistance", "ohm", "0", 0, 1e4, "lead-wire resistance in series with each gage"),       \
+      sf::param_double("bridge_offset", "V/V", "0", -1, 1, "unstrained ratio every bridge reads"),                    \
       sf::param_double("offset_spread", "m/m", "0", 0, 1, "per-gage zero offsets, normal with this spread (seeded)"), \
-      sf::param_double("drift", "m/m/s", "0", -1, 1, "slow thermal drift of every gage's zero"),                     \
-      sf::param_map("gage_gain",                                                                                     \
-                    "the board's hardware as it is, not as the robot file draws it: CHANNEL: gain, each channel's "  \
-                    "sensitivity relative to nominal as a shunt calibration sees it (board, bridge, leads), e.g. "   \
-                    "l2_s1_g1: 1.03"),                                                                               \
-      sf::param_map("gage_factor_error",                                                                             \
-                    "CHANNEL: the part of a gage's sensitivity no shunt sees (its gage factor's error, bonding), "   \
-                    "times gage_gain's"),                                                                            \
-      sf::param_double("shunt_strain", "m/m", "0", -0.01, 0.01,                                                      \
-                       "a shunt resistor across every gage, as the strain it stands for: each channel reads it "     \
-                       "times its gage_gain (not its gage_factor_error); 0: no shunt"),                              \
-      sf::param_map("gage_offset", "CHANNEL: zero offset (m/m) of that gage, added to offset_spread's"),             \
-      sf::param_map("station_x",                                                                                     \
-                    "where gage sets and rosettes really sit: l2_s2: 0.405 (set 2 of flexible link l2), l3_r: 0.46 " \
+      sf::param_double("drift", "m/m/s", "0", -1, 1, "slow thermal drift of every gage's zero"),                      \
+      sf::param_map("gage_gain",                                                                                      \
+                    "the board's hardware as it is, not as the robot file draws it: CHANNEL: gain, each channel's "   \
+                    "sensitivity relative to nominal as a shunt calibration sees it (board, bridge, leads), e.g. "    \
+                    "l2_s1_g1: 1.03"),                                                                                \
+      sf::param_map("gage_factor_error",                                                                              \
+                    "CHANNEL: the part of a gage's sensitivity no shunt sees (its gage factor's error, bonding), "    \
+                    "times gage_gain's"),                                                                             \
+      sf::param_double("shunt_strain", "m/m", "0", -0.01, 0.01,                                                       \
+                       "a shunt resistor across every gage, as the strain it stands for: each channel reads it "      \
+                       "times its gage_gain (not its gage_factor_error); 0: no shunt"),                               \
+      sf::param_map("gage_offset", "CHANNEL: zero offset (m/m) of that gage, added to offset_spread's"),              \
+      sf::param_map("station_x",                                                                                      \
+                    "where gage sets and rosettes really sit: l2_s2: 0.405 (set 2 of flexible link l2), l3_r: 0.46 "  \
                     "(l3's rosettes), m from the clamped end")
 
 namespace sf::sim {
@@ -74,8 +74,8 @@ class Board {
       for (const auto& s : strains) strain = strain || s == e.name;
       for (size_t c = 0; strain && c < outputs.size(); ++c)
         if (outputs[c] == e.name) return c;
-      throw sf::ParamError(key, "'" + e.name + "' is not a strain channel of the robot (" + strains.front() +
-                                    " ... " + strains.back() + ")");
+      throw sf::ParamError(key, "'" + e.name + "' is not a strain channel of the robot (" + strains.front() + " ... " +
+                                    strains.back() + ")");
     };
     // gage_gain, gage_factor_error: factors between 0.5 and 2.
     for (auto [name, into] : {std::pair{"gage_gain", &gains_}, std::pair{"gage_factor_error", &gf_error_}})
@@ -152,7 +152,7 @@ class Board {
         }
       }
       const size_t n = l < links.size() ? station_[l].size() - 1 : 0;  // its gage sets; [n]: its rosettes
-      size_t k = n + 1;                                                   // none
+      size_t k = n + 1;                                                // none
       if (rest == "r") {
         k = n;
       } else if (rest.size() >= 2 && rest.size() < 5 && rest[0] == 's' &&
@@ -167,7 +167,8 @@ class Board {
                                       "_r; each flexible link's likewise)");
       }
       const double x = number(e, key), len = links[l]->geometry.length;
-      if (!(x > 0 && x <= len)) throw sf::ParamError(key, "must lie on the link, in (0, " + std::to_string(len) + "] m");
+      if (!(x > 0 && x <= len))
+        throw sf::ParamError(key, "must lie on the link, in (0, " + std::to_string(len) + "] m");
       station_[l][k] = x;
     }
   }

@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "robot_abi.hpp"
 
+#include "paper_form.hpp"
 #include "robot.hpp"
-
-#include <strainflow/paper_arm.hpp>
 
 #include <algorithm>
 #include <cstddef>

@@ -61,7 +61,7 @@ std::vector<ChannelRole> channel_roles(const RobotModel& m) {
     }
   }
   for (const auto& c : ch::eecp_outputs()) add(c, "the EECP's vectors (chain, global)", chain);
-  for (int k = ch::kTrueX; k <= ch::kTrueDz; ++k) add(ch::kTruthNames[k], "the EECP's truth (the sim)", sim);
+  for (const char* t : ch::kEecpTruth) add(t, "the EECP's truth (the sim)", sim);
   return out;
 }
 

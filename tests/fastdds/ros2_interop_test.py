@@ -259,8 +259,9 @@ print(f"any arm: {len(aposes)} poses in bench; tf {' -> '.join(achain)} composed
       f"{worst_p:.2e} m ({matched} stamps), the URDF's numbers to {worst_h:.2e}; {len(amarkers)} markers")
 
 # --- 2. Fast DDS raw scans in, dds_in -------------------------------------
-extras = ["true_l2_u", "true_l2_v", "true_l2_w", "true_l3_u", "true_l3_v", "true_l3_w", "true_x", "true_y",
-          "true_z", "true_dx", "true_dy", "true_dz", "true_l2_tx", "true_l3_tx"]
+# The sim's truth channels, in its order: each link's tip values, the EECP's.
+extras = [f"true_{l}_{q}" for l in ("l2", "l3") for q in ("u", "v", "w", "tx", "ty", "tz")] + \
+    ["true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"]
 scan_graph = write("scans.yaml", f"""robot: {robot}
 nodes:
   acquire: {{plugin: sim, rate_hz: max, motion: sine, payload: 5, noise: 2e-6}}

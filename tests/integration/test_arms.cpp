@@ -66,6 +66,26 @@ TEST_F(ArmTest, PlanarTwoLinkSagsAsTheFramesClosedFormSays) {
   EXPECT_GT(std::abs(dz), 0.02);  // a deflection worth measuring: 3.6 cm
 }
 
+// The end effector's mass (ee_mass) halfway from its joint to the EECP:
+// on the planar arm straight out, m at e/2 = 0.025 m beyond fore's tip (the
+// tool's joint sits there), so fore's tip carries F = m g and M = m g e/2
+// and drops by w2 = -(F L2^3/3 + M L2^2/2 + q2 L2^4/8) / EI2 (no payload).
+TEST_F(ArmTest, TheEndEffectorsMassHangsHalfwayToTheEecp) {
+  const double E = 69.0e9, rho = 2700, m = 3, g = 9.81, L2 = 0.45, e = 0.05, h2 = 0.025, b2 = 0.010;
+  const double EI2 = E * h2 * b2 * b2 * b2 / 12, q2 = rho * h2 * b2 * g;
+  const double F = m * g, M = m * g * e / 2;
+  const double w2 = -(F * L2 * L2 * L2 / 3 + M * L2 * L2 / 2 + q2 * L2 * L2 * L2 * L2 / 8) / EI2;
+  const std::string csv = (dir_ / "ee.csv").string();
+  std::string out;
+  ASSERT_EQ(cli({"run", (kConfigs / "planar_two_link.yaml").string(), "--set",
+                 "nodes.acquire={plugin: sim_arm, rate_hz: max, ee_mass: 3}", "--set", "nodes.csv.path=" + csv, "--set",
+                 "nodes.csv.extra=[true_fore_w]", "--scans", "10"},
+                &out),
+            0)
+      << out;
+  EXPECT_NEAR(sf::test::read_table(csv).at(0, "true_fore_w"), w2, 1e-12 * std::abs(w2));
+}
+
 // Both example arms, swinging, with gage noise: the EECP estimate against
 // the simulator's truth, as the paper's arm's accuracy tests do. Without
 // noise the static loads' moments are polynomials the fits take exactly;

@@ -55,9 +55,10 @@ TEST_F(CliTest, EveryShippedGraphValidates) {
 }
 
 // The paper's arm described by its URDF and sidecar runs the demo to the
-// same Estimate CSV, byte for byte, as its own YAML form; an arm of
-// another shape is refused before the run by a plugin that knows only the
-// paper's (the sim, for now), naming why; `validate` describes a robot file.
+// same Estimate CSV, byte for byte, as its own YAML form; on an arm without
+// a shoulder and an elbow the `sim` (sim_arm under the paper's graphs'
+// parameters) is refused before the run, naming why; `validate` describes
+// a robot file.
 TEST_F(CliTest, PaperArmFromItsUrdfRunsToTheSameEstimates) {
   std::string out;
   std::vector<std::string> csv;
@@ -72,10 +73,12 @@ TEST_F(CliTest, PaperArmFromItsUrdfRunsToTheSameEstimates) {
   const std::string a = sf::test::read_file(csv[0]);
   EXPECT_GT(a.size(), 3000u * 100);
   EXPECT_TRUE(a == sf::test::read_file(csv[1]));
-  EXPECT_EQ(run_cli({"run", (kConfigs / "demo.yaml").string(), "--set", "robot=robots/planar_two_link.yaml"}, out), 2);
-  EXPECT_NE(out.find("plugin 'sim'"), std::string::npos) << out;
-  EXPECT_NE(out.find("this plugin knows only the paper's arm"), std::string::npos) << out;
-  EXPECT_NE(out.find("its chain has 3 joints, not 4"), std::string::npos) << out;
+  EXPECT_EQ(run_cli({"run", (kConfigs / "demo.yaml").string(), "--set", "robot=robots/excavator_boom.yaml"}, out), 2);
+  EXPECT_NE(out.find("nodes.acquire.motion: "), std::string::npos) << out;
+  EXPECT_NE(out.find("sim swings the joints whose channels are shoulder and elbow, and this robot has no shoulder: "
+                     "use sim_arm"),
+            std::string::npos)
+      << out;
   EXPECT_EQ(run_cli({"validate", (kConfigs / "robots" / "excavator_boom.yaml").string()}, out), 0) << out;
   EXPECT_NE(out.find("left out (not on the chain to the EECP): mast"), std::string::npos) << out;
   EXPECT_NE(out.find("channels (47): t swing boom stick bucket act_boom act_stick boom_s1_g1"), std::string::npos)

@@ -102,7 +102,7 @@ TEST(Harness, ChainKernelKeepsThePerScanBits) {
   namespace ch = sf::channels;
   Harness h(sf::test::kRobot, 64, {STRAINFLOW_TEST_PLUGIN_DIR});
   std::vector<std::string> in = {"yaw", "shoulder", "elbow"};
-  for (const auto& t : ch::all_tips()) in.push_back(t);
+  for (const auto& t : ch::all_tips(h.robot())) in.push_back(t);
   h.source(in);
   h.add("chain", "{variant: exact}");
   h.start();
@@ -117,7 +117,7 @@ TEST(Harness, ChainKernelKeepsThePerScanBits) {
       h.input("yaw")[i] = 0.2 - 0.005 * i;
       h.input("shoulder")[i] = 0.3 + 0.01 * i;
       h.input("elbow")[i] = -0.6 + 0.007 * i;
-      for (const auto& t : ch::all_tips()) h.input(t)[i] = 3e-3 * u();
+      for (const auto& t : ch::all_tips(h.robot())) h.input(t)[i] = 3e-3 * u();
     }
     h.input("l2_tx")[7] = twist;
   };

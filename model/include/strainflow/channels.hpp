@@ -6,7 +6,6 @@
 #pragma once
 
 #include <strainflow/abi.h>
-#include <strainflow/paper_arm.h>
 #include <strainflow/arm.hpp>
 #include <strainflow/plugin.hpp>
 
@@ -16,9 +15,6 @@
 #include <vector>
 
 namespace sf::channels {
-
-inline constexpr int kFlexLinks = 2;  // links 2 and 3
-inline constexpr const char* kLinkPrefix[kFlexLinks] = {"l2_", "l3_"};
 
 // One link's strains, in the order the tip matrices use: set j's four
 // gages (g1 on +y, g2 on +z, g3 on -y, g4 on -z), every set in turn, then
@@ -35,8 +31,8 @@ inline constexpr int rosette_index(int n_sets, int rosette, int element) {
 }
 inline constexpr int strains_per_link(int n_sets) { return kGagesPerSet * n_sets + kRosetteStrains; }
 
-// Flexible link `link` (its index in the robot's list: 0 is l2 on the
-// paper's arm) and its channels' prefix with the '_' ("l2_").
+// Flexible link `link` (its index in the robot's list) and its channels'
+// prefix with the '_' ("l2_").
 inline const sf_link_geometry& link_geometry(const sf_robot& r, int link) {
   return sf_robot_flexible(&r, static_cast<uint32_t>(link))->geometry;
 }
@@ -57,20 +53,8 @@ inline std::vector<std::string> link_strains(const std::string& p, int n_sets) {
     for (const char* e : kElementNames) out.push_back(p + r + "_" + e);
   return out;
 }
-// The paper's arm's links (0: l2, 1: l3).
-inline std::vector<std::string> link_strains(int link, int n_sets = 3) {
-  return link_strains(kLinkPrefix[link], n_sets);
-}
 inline std::vector<std::string> link_strains(const sf_robot& r, int link) {
   return link_strains(link_prefix(r, link), static_cast<int>(link_geometry(r, link).n_sets));
-}
-
-// The paper's arm (the 1.x robot): the same for its links l2 and l3.
-inline const sf_link_geometry& link_geometry(const sf_paper_arm& r, int link) { return link == 0 ? r.link2 : r.link3; }
-inline std::vector<std::string> all_strains(const sf_paper_arm& r) {
-  std::vector<std::string> out = link_strains(0, static_cast<int>(r.link2.n_sets));
-  for (auto& s : link_strains(1, static_cast<int>(r.link3.n_sets))) out.push_back(s);
-  return out;
 }
 
 // Every flexible link's strains, in the robot's order.
@@ -81,41 +65,10 @@ inline std::vector<std::string> all_strains(const sf_robot& r) {
   return out;
 }
 
-// The paper's arm's joint and time channels.
-inline constexpr const char* kJointNames[] = {"yaw", "shoulder", "elbow"};
-inline constexpr const char* kActuatorNames[] = {"act_ab", "act_de"};
-inline constexpr int kJoints = 3, kActuators = 2;
-inline const std::vector<std::string>& joints() {
-  static const std::vector<std::string> v(std::begin(kJointNames), std::end(kJointNames));
-  return v;
-}
-inline const std::vector<std::string>& actuators() {
-  static const std::vector<std::string> v(std::begin(kActuatorNames), std::end(kActuatorNames));
-  return v;
-}
-
-// Positions in the paper's arm's robot_scan(): t, the joints, the
-// actuators, then the strains.
-inline constexpr int kScanTime = 0;
-inline constexpr int kScanFirstJoint = 1;
-inline constexpr int kScanFirstActuator = kScanFirstJoint + kJoints;
-inline constexpr int kScanFirstStrain = kScanFirstActuator + kActuators;
 // A robot's full scan (its layout): t, each moving joint, each actuator's
 // stroke, then every flexible link's strains (42 channels for the default
 // robot: t, 3 joints, 2 actuators, 36 strains).
 inline std::vector<std::string> robot_scan(const sf_robot& r) { return {r.channels, r.channels + r.n_channels}; }
-
-// The paper's arm's scan: t, 3 joints, 2 actuators, then the strains.
-inline std::vector<std::string> robot_scan(const sf_paper_arm& r) {
-  std::vector<std::string> out = {"t"};
-  for (auto& j : joints()) out.push_back(j);
-  for (auto& a : actuators()) out.push_back(a);
-  for (auto& s : all_strains(r)) out.push_back(s);
-  return out;
-}
-inline int scan_first_strain(const sf_paper_arm& r, int link) {
-  return kScanFirstStrain + (link == 0 ? 0 : strains_per_link(r.link2));
-}
 
 // Where flexible link `link`'s strains start in robot_scan().
 inline int scan_first_strain(const sf_robot& r, int link) {
@@ -150,13 +103,11 @@ inline std::vector<std::string> board_channels(const sf_robot& r, const std::vec
 // displacement (u, v, w), then rotation (tx, ty, tz).
 enum TipQuantity { kTipU, kTipV, kTipW, kTipTx, kTipTy, kTipTz, kTipQuantities };
 inline constexpr const char* kTipNames[kTipQuantities] = {"u", "v", "w", "tx", "ty", "tz"};
-inline constexpr int kTipChannels = kFlexLinks * kTipQuantities;  // both links, l2 first
 inline std::vector<std::string> link_tip(const std::string& prefix) {
   std::vector<std::string> out;
   for (const char* q : kTipNames) out.push_back(prefix + q);
   return out;
 }
-inline std::vector<std::string> link_tip(int link) { return link_tip(std::string(kLinkPrefix[link])); }
 // Every flexible link's tip channels, in the robot's order.
 inline std::vector<std::string> all_tips(const sf_robot& r) {
   std::vector<std::string> out;
@@ -164,13 +115,6 @@ inline std::vector<std::string> all_tips(const sf_robot& r) {
     for (auto& c : link_tip(link_prefix(r, l))) out.push_back(c);
   return out;
 }
-inline std::vector<std::string> all_tips() {
-  std::vector<std::string> out;
-  for (int l = 0; l < kFlexLinks; ++l)
-    for (auto& c : link_tip(l)) out.push_back(c);
-  return out;
-}
-
 inline std::vector<std::string> xyz(const std::string& prefix) { return {prefix + "x", prefix + "y", prefix + "z"}; }
 
 // The EECP's vectors, three components (x, y, z) each, in the base link's
@@ -185,28 +129,9 @@ inline constexpr int kEecpOutputs = 3 * kEecpVectors;
 // joints 2 and 3 (j2_, j3_; now p_elbow_ and p_wrist_).
 inline constexpr const char* kOldEstimatePrefix[] = {"p2_", "p3_", "p4_", "dp2_", "dp3_", "dp4_", "om_", "j2_", "j3_"};
 
-// The sim's truth channels, each the sim's own closed-form value: local tip
-// displacements, the EECP position and deflection in G, the links' twist.
-enum Truth {
-  kTrueL2U,
-  kTrueL2V,
-  kTrueL2W,
-  kTrueL3U,
-  kTrueL3V,
-  kTrueL3W,
-  kTrueX,
-  kTrueY,
-  kTrueZ,
-  kTrueDx,
-  kTrueDy,
-  kTrueDz,
-  kTrueL2Tx,
-  kTrueL3Tx,
-  kTruths
-};
-inline constexpr const char* kTruthNames[kTruths] = {"true_l2_u", "true_l2_v", "true_l2_w",  "true_l3_u", "true_l3_v",
-                                                     "true_l3_w", "true_x",    "true_y",     "true_z",    "true_dx",
-                                                     "true_dy",   "true_dz",   "true_l2_tx", "true_l3_tx"};
+// The simulators' truth of the EECP (sim_arm: its own composition of the
+// URDF's transforms, in the base link's frame): position and deflection.
+inline constexpr const char* kEecpTruth[] = {"true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"};
 
 // The EECP's position, deflection and rotation vector: x, y, z, dx .. rz.
 inline std::vector<std::string> eecp_outputs() {

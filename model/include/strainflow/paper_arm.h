@@ -3,7 +3,7 @@
  * 1, 5 and 7) as a struct of named links. A plugin built for 1.x received
  * it as `const sf_robot*`; the host of 2.0 still hands it to such plugins,
  * built from the 2.0 robot, when the arm has this shape. Plugins of 2.0
- * written for this arm alone get it from sf::paper_arm()
+ * written for this arm alone get it from the host's adapter
  * (strainflow/robot.hpp). The layout is frozen: it is 1.x's. */
 #ifndef STRAINFLOW_PAPER_ARM_H
 #define STRAINFLOW_PAPER_ARM_H
