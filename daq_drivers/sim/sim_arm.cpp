@@ -131,34 +131,16 @@ std::vector<double> joint_map(const sf::Params& p, const char* key, const std::v
 // sim_arm's own parameters.
 [[maybe_unused]] SimConfig general_config(const sf::Params& p, const sf_robot& r) {
   SimConfig c;
-  c.max_rate = p.is_max("rate_hz");
-  c.rate = c.max_rate ? 0 : p.num("rate_hz");
-  c.signal_rate = p.num("signal_rate_hz");
-  c.precompute = p.flag("precompute");
-  c.motion = sf::sim::motion_of(p.str("motion"));
+  sf::sim::read_common(p, c);
   std::vector<std::string> names;
   for (const sf_joint* j : sf::joints(r))
     if (j->type != SF_JOINT_FIXED) names.push_back(j->name);
   c.rest = joint_map(p, "joints", names, 100);
   if (!p.map("swing").empty()) c.swing = joint_map(p, "swing", names, 10);
   if (c.swing.empty() && c.motion != sf::sim::MotionKind::kSine) c.swing.assign(names.size(), 1.0);
-  c.amplitude = p.num("amplitude");
-  c.frequency = p.num("frequency");
-  c.sweep_to = p.num("sweep_to");
-  c.sweep_time = p.num("sweep_time");
-  c.move_period = p.num("move_period");
-  c.move_time = std::min(p.num("move_time"), c.move_period);
-  c.pose_time = p.num("pose_time");
-  c.payload = p.num("payload");
   c.payload_offset = vector_param(p, "payload_offset");
-  c.ee_mass = p.num("ee_mass");
   c.gravity = p.list("gravity").empty() ? sf::sim::gravity_down(r, 9.81) : vector_param(p, "gravity");
-  c.noise = p.num("noise");
-  c.seed = static_cast<uint64_t>(p.integer("seed"));
-  c.ring[0] = p.num("ring");
   c.ring[1] = p.num("ring_w");
-  c.ring_ratio = p.num("ring_ratio");
-  c.damping = p.num("damping");
   const std::vector<std::string> list = p.list("poses");
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string key = "poses." + std::to_string(i);

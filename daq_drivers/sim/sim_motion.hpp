@@ -11,6 +11,7 @@
 #include <strainflow/params.hpp>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -118,6 +119,29 @@ inline MotionKind motion_of(const std::string& s) {
          : s == "moves" ? MotionKind::kMoves
          : s == "poses" ? MotionKind::kPoses
                         : MotionKind::kHold;
+}
+
+// What both parameter tables (sim_arm's and sim's) say alike.
+inline void read_common(const sf::Params& p, SimConfig& c) {
+  c.max_rate = p.is_max("rate_hz");
+  c.rate = c.max_rate ? 0 : p.num("rate_hz");
+  c.signal_rate = p.num("signal_rate_hz");
+  c.precompute = p.flag("precompute");
+  c.motion = motion_of(p.str("motion"));
+  c.amplitude = p.num("amplitude");
+  c.frequency = p.num("frequency");
+  c.sweep_to = p.num("sweep_to");
+  c.sweep_time = p.num("sweep_time");
+  c.move_period = p.num("move_period");
+  c.move_time = std::min(p.num("move_time"), c.move_period);
+  c.pose_time = p.num("pose_time");
+  c.payload = p.num("payload");
+  c.ee_mass = p.num("ee_mass");
+  c.noise = p.num("noise");
+  c.seed = static_cast<uint64_t>(p.integer("seed"));
+  c.ring[0] = p.num("ring");
+  c.ring_ratio = p.num("ring_ratio");
+  c.damping = p.num("damping");
 }
 
 // The robot's down, times g: gravity in the base link's frame.

@@ -74,16 +74,12 @@ inline int moving_joint(const sf_robot& r, const std::string& name) {
 
 inline SimConfig paper_config(const sf::Params& p, const sf_robot& r) {
   SimConfig c;
-  c.max_rate = p.is_max("rate_hz");
-  c.rate = c.max_rate ? 0 : p.num("rate_hz");
-  c.signal_rate = p.num("signal_rate_hz");
-  c.precompute = p.flag("precompute");
-  c.motion = motion_of(p.str("motion"));
+  read_common(p, c);
   const int sh = moving_joint(r, "shoulder"), el = moving_joint(r, "elbow"), yaw = moving_joint(r, "yaw");
   if (sh < 0 || el < 0)
-    throw sf::ParamError("motion",
-                         "sim swings the joints whose channels are shoulder and elbow, and this robot has no " +
-                             std::string(sh < 0 ? "shoulder" : "elbow") + ": use sim_arm, which takes any arm's joints");
+    throw sf::ParamError(
+        "motion", "sim swings the joints whose channels are shoulder and elbow, and this robot has no " +
+                      std::string(sh < 0 ? "shoulder" : "elbow") + ": use sim_arm, which takes any arm's joints");
   size_t n = 0;
   for (const sf_joint* j : sf::joints(r)) n += j->type != SF_JOINT_FIXED;
   c.rest.assign(n, 0.0);
@@ -96,22 +92,8 @@ inline SimConfig paper_config(const sf::Params& p, const sf_robot& r) {
     throw sf::ParamError("yaw", "this robot has no joint whose channel is yaw");
   c.swing[static_cast<size_t>(sh)] = 1;  // the shoulder up by the swing, the elbow down by it
   c.swing[static_cast<size_t>(el)] = -1;
-  c.amplitude = p.num("amplitude");
-  c.frequency = p.num("frequency");
-  c.sweep_to = p.num("sweep_to");
-  c.sweep_time = p.num("sweep_time");
-  c.move_period = p.num("move_period");
-  c.move_time = std::min(p.num("move_time"), c.move_period);
-  c.pose_time = p.num("pose_time");
-  c.payload = p.num("payload");
   c.payload_offset = V3(0, 0, p.num("payload_offset"));
-  c.ee_mass = p.num("ee_mass");
   c.gravity = gravity_down(r, p.num("gravity"));
-  c.noise = p.num("noise");
-  c.seed = static_cast<uint64_t>(p.integer("seed"));
-  c.ring[0] = p.num("ring");
-  c.ring_ratio = p.num("ring_ratio");
-  c.damping = p.num("damping");
   const std::vector<std::string> list = p.list("poses");
   if (c.motion != MotionKind::kPoses && !list.empty()) throw sf::ParamError("poses", "is read with motion: poses only");
   if (c.motion == MotionKind::kPoses && list.empty())
