@@ -195,7 +195,10 @@ class SimArm : public sf::Node {
       sections_.push_back(sf::sim::section(f->geometry));
       kg_per_m_.push_back(f->material.density * sections_.back().area);
     }
-    // An offset payload twists the links: Bredt's torsion, for tubes.
+#ifdef SF_SIM_PAPER
+    // The paper's sim refused an offset payload on a solid link: it twists
+    // the links, and torsion is simulated for tubes (Bredt). sim_arm reads
+    // no twist on a solid link's rosettes.
     bool offset = c_.payload > 0 && !c_.payload_offset.isZero();
     for (const auto& ps : c_.poses) offset = offset || (ps.has_offset && !ps.offset.isZero() && ps.payload != 0);
     for (size_t f = 0; offset && f < sections_.size(); ++f)
@@ -203,6 +206,7 @@ class SimArm : public sf::Node {
         throw sf::ParamError("payload_offset", std::string("torsion is simulated for tube sections (Bredt); link ") +
                                                    sf_robot_flexible(&r, static_cast<uint32_t>(f))->prefix +
                                                    " is solid (section.wall: 0)");
+#endif
     // Per-scan scratch, sized once.
     centre_.resize(r.n_flexible);
     loads_.resize(r.n_flexible);
