@@ -256,7 +256,7 @@ class SimArm : public sf::Node {
     std::vector<std::string> out = sf::channels::robot_scan(r);
     for (const sf_flexible_link* f : sf::flexible_links(r))
       for (const char* q : sf::channels::kTipNames) out.push_back(std::string("true_") + f->prefix + "_" + q);
-    for (const char* t : {"true_x", "true_y", "true_z", "true_dx", "true_dy", "true_dz"}) out.push_back(t);
+    for (const char* t : sf::channels::kEecpTruth) out.push_back(t);
     return out;
   }
 
