@@ -48,8 +48,6 @@ using sf::sim::V3;
 constexpr const auto& kParams = sf::sim::kPaperParams;
 #else
 constexpr sf_param_desc kParams[] = {
-    sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6,
-                     "scans per second, real-time paced; 'max': as fast as possible", SF_PARAM_ALLOW_MAX),
     sf::param_enum("motion", "hold|sine|sweep|moves|poses", "hold",
                    "hold: the joints at `joints`; sine: the moving joints swing about it by `amplitude` (each a "
                    "quarter period after the one before, or as `swing` says); sweep: the swing's frequency rises "
@@ -64,15 +62,9 @@ constexpr sf_param_desc kParams[] = {
                      "sine, sweep: swing amplitude; moves: move size (m for a "
                      "prismatic joint)"),
     sf::param_double("frequency", "Hz", "0.2", 0, 1000, "sine: frequency; sweep: start frequency"),
-    sf::param_double("sweep_to", "Hz", "5", 0, 1000, "sweep: end frequency"),
-    sf::param_double("sweep_time", "s", "10", 0.001, 1e6, "sweep: duration of one sweep"),
-    sf::param_double("move_period", "s", "2", 0.01, 1e6, "moves: time from the start of one move to the next"),
-    sf::param_double("move_time", "s", "0.3", 0.001, 1e6, "moves: duration of a move (cosine profile)"),
     sf::param_list("poses", "",
                    "motion: poses: 'q1 q2 ... [payload]' per pose, a value per moving joint in chain order (rad, "
                    "m), then the payload (kg) if it changes"),
-    sf::param_double("pose_time", "s", "1", 0.001, 1e6, "motion: poses: how long each pose is held"),
-    sf::param_double("payload", "kg", "0", 0, 1000, "mass at the EECP"),
     sf::param_list("payload_offset", "0,0,0",
                    "where the payload sits from the EECP, in the EECP link's frame (m): off the beams' axes it "
                    "twists them (torsion, simulated for tube sections)"),
@@ -80,10 +72,6 @@ constexpr sf_param_desc kParams[] = {
                      "the EECP link's mass, halfway from its joint to the EECP (a rigid end effector)"),
     sf::param_list("gravity", "",
                    "gravity in the base link's frame, m/s^2; not given: 9.81 against the robot's up (URDF: -z)"),
-    sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),
-    sf::param_int("seed", "", "1", 0, 4294967295.0, "noise and offset seed (runs are deterministic)"),
-    sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,
-                     "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),
     sf::param_bool("precompute", "false",
                    "rate_hz max: compute whole periods of the motion once and cycle them (noise then repeats "
                    "with the table; with drift every scan is computed)"),
@@ -92,7 +80,7 @@ constexpr sf_param_desc kParams[] = {
                      "when a move ends or a pose begins (0: no ringing)"),
     sf::param_double("ring_w", "m", "0", 0, 1, "the same along the link's z (bending about its y)"),
     sf::param_double("ring_ratio", "", "0.3", -10, 10, "mode 2's tip amplitude relative to mode 1's"),
-    sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
+    SF_SIM_COMMON_PARAMS,
     SF_SIM_BOARD_PARAMS("strain"),
 };
 #endif
@@ -119,11 +107,9 @@ std::vector<double> joint_map(const sf::Params& p, const char* key, const std::v
     size_t k = 0;
     while (k < names.size() && names[k] != e.name) ++k;
     if (k == names.size()) throw sf::ParamError(at, "not a moving joint of the robot");
-    const std::string* v = e.find("");
-    char* end = nullptr;
-    out[k] = v ? std::strtod(v->c_str(), &end) : NAN;
-    if (!v || v->empty() || *end || !std::isfinite(out[k]) || std::fabs(out[k]) > limit)
-      throw sf::ParamError(at, "expected a number (rad or m), found '" + (v ? *v : "a map") + "'");
+    out[k] = sf::sim::map_number(e, at, "a number (rad or m)");
+    if (std::fabs(out[k]) > limit)
+      throw sf::ParamError(at, "expected a number (rad or m), found '" + *e.find("") + "'");
   }
   return out;
 }
@@ -216,7 +202,7 @@ class SimArm : public sf::Node {
     deflected_.link.reserve(r.n_joints);
     q_.reserve(c_.rest.size());
     outputs_ = channels_of(r);
-    truth_col_ = sf::channels::robot_scan(r).size();
+    truth_col_ = r.n_channels;  // the truth follows the scan
   }
 
   void start() override {

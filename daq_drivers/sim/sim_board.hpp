@@ -15,6 +15,8 @@
 #include <strainflow/params.hpp>
 #include <strainflow/schema.hpp>
 
+#include "sim_params.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <random>
@@ -81,7 +83,7 @@ class Board {
     for (auto [name, into] : {std::pair{"gage_gain", &gains_}, std::pair{"gage_factor_error", &gf_error_}})
       for (const auto& e : p.map(name)) {
         const std::string key = std::string(name) + "." + e.name;
-        const double g = number(e, key);
+        const double g = map_number(e, key);
         if (!(g > 0.5 && g < 2))
           throw sf::ParamError(
               key, std::string("a gage's ") + name + " is a factor between 0.5 and 2, not " + std::to_string(g));
@@ -89,7 +91,7 @@ class Board {
       }
     for (const auto& e : p.map("gage_offset")) {
       const std::string key = "gage_offset." + e.name;
-      extra_offset_[channel(e, key)] = number(e, key);
+      extra_offset_[channel(e, key)] = map_number(e, key);
     }
     read_stations(p, r);
   }
@@ -122,15 +124,6 @@ class Board {
   }
 
  private:
-  static double number(const sf::MapEntry& e, const std::string& key) {
-    const std::string* v = e.find("");
-    char* end = nullptr;
-    const double x = v ? std::strtod(v->c_str(), &end) : 0;
-    if (!v || v->empty() || *end || !std::isfinite(x))
-      throw sf::ParamError(key, "expected a number, found '" + (v ? *v : std::string("a map")) + "'");
-    return x;
-  }
-
   // station_x: <prefix>_s<k> (gage set k, from 1) or <prefix>_r (the
   // rosettes) of a flexible link, within the link.
   void read_stations(const sf::Params& p, const sf_robot& r) {
@@ -166,7 +159,7 @@ class Board {
                                       "_s" + std::to_string(links.empty() ? 0 : station_[0].size() - 1) + ", " + p0 +
                                       "_r; each flexible link's likewise)");
       }
-      const double x = number(e, key), len = links[l]->geometry.length;
+      const double x = map_number(e, key), len = links[l]->geometry.length;
       if (!(x > 0 && x <= len))
         throw sf::ParamError(key, "must lie on the link, in (0, " + std::to_string(len) + "] m");
       station_[l][k] = x;

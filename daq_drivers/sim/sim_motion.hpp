@@ -9,6 +9,7 @@
 
 #include <strainflow/arm.hpp>
 #include <strainflow/params.hpp>
+#include <strainflow/schema.hpp>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -120,6 +121,25 @@ inline MotionKind motion_of(const std::string& s) {
          : s == "poses" ? MotionKind::kPoses
                         : MotionKind::kHold;
 }
+
+// The parameters both tables (sim_arm's and sim's) define alike, read by
+// read_common below with the ones whose defaults or words differ.
+#define SF_SIM_COMMON_PARAMS                                                                                      \
+  sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6,                                                          \
+                   "scans per second, real-time paced; 'max': as fast as "                                        \
+                   "possible",                                                                                    \
+                   SF_PARAM_ALLOW_MAX),                                                                           \
+      sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,                                                   \
+                       "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),   \
+      sf::param_double("sweep_to", "Hz", "5", 0, 1000, "sweep: end frequency"),                                   \
+      sf::param_double("sweep_time", "s", "10", 0.001, 1e6, "sweep: duration of one sweep"),                      \
+      sf::param_double("move_period", "s", "2", 0.01, 1e6, "moves: time from the start of one move to the next"), \
+      sf::param_double("move_time", "s", "0.3", 0.001, 1e6, "moves: duration of a move (cosine profile)"),        \
+      sf::param_double("pose_time", "s", "1", 0.001, 1e6, "motion: poses: how long each pose is held"),           \
+      sf::param_double("payload", "kg", "0", 0, 1000, "mass at the EECP"),                                        \
+      sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),                            \
+      sf::param_int("seed", "", "1", 0, 4294967295.0, "noise and offset seed (runs are deterministic)"),          \
+      sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes")
 
 // What both parameter tables (sim_arm's and sim's) say alike.
 inline void read_common(const sf::Params& p, SimConfig& c) {

@@ -23,8 +23,6 @@
 namespace sf::sim {
 
 constexpr sf_param_desc kPaperParams[] = {
-    sf::param_double("rate_hz", "Hz", "1000", 0.001, 10e6,
-                     "scans per second, real-time paced; 'max': as fast as possible", SF_PARAM_ALLOW_MAX),
     sf::param_enum("motion", "hold|sine|sweep|moves|poses", "hold",
                    "hold: fixed pose; sine: shoulder and elbow swing; sweep: the swing's frequency rises linearly "
                    "from `frequency` to `sweep_to` over `sweep_time`, then starts again; moves: point-to-point "
@@ -34,28 +32,18 @@ constexpr sf_param_desc kPaperParams[] = {
     sf::param_double("yaw", "rad", "0", -7, 7, "base yaw"),
     sf::param_double("amplitude", "rad", "0.3", 0, 3.2, "swing amplitude (sine, sweep) or move size (moves)"),
     sf::param_double("frequency", "Hz", "0.2", 0, 1000, "sine frequency; sweep: start frequency"),
-    sf::param_double("sweep_to", "Hz", "5", 0, 1000, "sweep: end frequency"),
-    sf::param_double("sweep_time", "s", "10", 0.001, 1e6, "sweep: duration of one sweep"),
-    sf::param_double("payload", "kg", "0", 0, 1000, "mass at the EECP"),
     sf::param_double("payload_offset", "m", "0", -10, 10,
                      "the payload's offset from the EECP along +Z of the arm plane: twists the links (torsion on "
                      "the rosettes) and bends them out of the plane"),
     sf::param_double("ee_mass", "kg", "2", 0, 1000, "end-effector link mass, at its middle"),
     sf::param_double("gravity", "m/s^2", "9.81", 0, 100, "gravity, against the robot's up (-Y of G)"),
-    sf::param_double("noise", "m/m", "0", 0, 1, "standard deviation of gage noise"),
-    sf::param_int("seed", "", "1", 0, 4294967295.0, "noise and offset seed (runs are deterministic)"),
-    sf::param_double("move_period", "s", "2", 0.01, 1e6, "moves: time from the start of one move to the next"),
-    sf::param_double("move_time", "s", "0.3", 0.001, 1e6, "moves: duration of a move (cosine profile)"),
     sf::param_double("ring", "m", "0", 0, 1, "moves: tip amplitude of mode 1 when a move ends (0: no ringing)"),
     sf::param_double("ring_ratio", "", "0.3", -10, 10, "moves: mode 2's tip amplitude relative to mode 1's"),
-    sf::param_double("damping", "", "0.02", 0, 1, "modal damping ratio of both modes"),
     sf::param_list("poses", "",
                    "motion: poses: 'shoulder elbow [yaw [payload [payload_offset]]]' per pose (rad, kg, m; what "
                    "is left out takes the node's own value)"),
-    sf::param_double("pose_time", "s", "1", 0.001, 1e6, "motion: poses: how long each pose is held"),
+    SF_SIM_COMMON_PARAMS,
     SF_SIM_BOARD_PARAMS("bridge"),
-    sf::param_double("signal_rate_hz", "Hz", "10000", 1, 1e9,
-                     "rate_hz max: the signal's own scan rate (channel t advances 1/signal_rate_hz a scan)"),
     sf::param_bool("precompute", "true",
                    "rate_hz max: compute whole periods of the motion once and cycle them (noise then repeats "
                    "with the table; off, or with drift, every scan is computed)"),

@@ -29,4 +29,15 @@ inline std::vector<double> pose_numbers(const std::string& text, const std::stri
   return v;
 }
 
+// A map entry's number (gage_gain.l2_s1_g1: 1.03, joints.elbow: 0.4),
+// else refused at `key` naming what it found; `what`: what it must be.
+inline double map_number(const sf::MapEntry& e, const std::string& key, const std::string& what = "a number") {
+  const std::string* v = e.find("");
+  char* end = nullptr;
+  const double x = v ? std::strtod(v->c_str(), &end) : 0;
+  if (!v || v->empty() || *end || !std::isfinite(x))
+    throw sf::ParamError(key, "expected " + what + ", found '" + (v ? *v : std::string("a map")) + "'");
+  return x;
+}
+
 }  // namespace sf::sim

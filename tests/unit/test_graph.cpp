@@ -171,6 +171,16 @@ TEST_F(GraphTest, BadEnumSuggestsChoice) {
              "nodes.rbme.variant: expected one of superposition|exact, found 'exakt' (did you mean 'exact'?)");
 }
 
+// The sidecar's `up` is z or y; anything else is refused at its line.
+TEST_F(GraphTest, RobotUpIsAnAxisTheViewAndTfKnow) {
+  int line = 0;
+  const std::string robot = write_robot("up: y ", "up: sideways ", &line);
+  const auto p = write("nodes:\n  src: {plugin: tcounter}\n  out: {plugin: null, input: src}\n", robot);
+  EXPECT_HAS(error_of(p), robot + ":" + std::to_string(line) +
+                              ":5: up: expected the base link's axis that points up, z (the default, as REP 103 has "
+                              "it) or y (the paper's G), found 'sideways'");
+}
+
 TEST_F(GraphTest, RobotGeometryErrorsNameTheRobotFile) {
   int line = 0;
   const std::string robot =

@@ -424,9 +424,9 @@ SF_KIN_INLINE void KinBlock::move(const Step& s, uint32_t n, const double* const
   const Cols c = cols_;
   const double* sn = col(kTrig + 2 * static_cast<size_t>(std::max(s.moving, 0)));
   const double* cs = sn + stride_;
-  const double* dt = col(trig_driven_ + 3 * static_cast<size_t>(std::max(s.driven, 0)));
-  const double* dsn = dt + stride_;
-  const double* dcs = dsn + stride_;
+  const double* dt = Driven ? col(trig_driven_ + 3 * static_cast<size_t>(s.driven)) : nullptr;
+  const double* dsn = Driven ? dt + stride_ : nullptr;
+  const double* dcs = Driven ? dsn + stride_ : nullptr;
   const double* qv = s.moving >= 0 ? q[s.moving] : nullptr;
   SF_KIN_IVDEP
   for (uint32_t i = 0; i < n; ++i) {
