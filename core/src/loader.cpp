@@ -176,7 +176,7 @@ class ValueTables {
 Instance PluginLibrary::create(const std::vector<ParamValue>& params, const LoadedRobot& loaded) const {
   // A 1.x plugin was built with 1.x's sf_robot, which the robot may not have.
   std::string refusal;
-  const sf_robot* robot_ptr = loaded.for_abi(desc_->abi_major, refusal);
+  const sf_robot* robot_ptr = loaded.for_abi(desc_->abi_major, desc_->abi_minor, refusal);
   if (!robot_ptr)
     throw CreateError(std::string("plugin '") + desc_->name + "' (" + path_ + ") is built for ABI " +
                           std::to_string(desc_->abi_major) + "." + std::to_string(desc_->abi_minor) + ": " + refusal +

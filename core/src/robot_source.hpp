@@ -17,10 +17,10 @@ namespace sf {
 class LoadedRobot {
  public:
   virtual ~LoadedRobot() = default;
-  // What a plugin built for ABI major `abi_major` receives, or nullptr when
-  // this robot has no form that ABI knows; then `refusal` says why, naming
-  // the robot file.
-  virtual const sf_robot* for_abi(uint32_t abi_major, std::string& refusal) const = 0;
+  // What a plugin built for ABI `abi_major`.`abi_minor` receives, or
+  // nullptr when this robot has no form that ABI knows; then `refusal`
+  // says why, naming the robot file.
+  virtual const sf_robot* for_abi(uint32_t abi_major, uint32_t abi_minor, std::string& refusal) const = 0;
   // Its shape and channel layout, in words (`strainflow validate`).
   virtual std::string describe() const = 0;
   // Which kind of node makes `channel` on this robot, in words ("a chain

@@ -4,9 +4,11 @@
 // list of poses); each flexible link is a cantilever from its joint,
 // loaded by its own weight and by everything beyond its tip (the flexible
 // links after it, at their centres of mass, and a payload at the EECP,
-// which may sit off it): internal forces from statics in the pose the
-// joints give, strains from beam theory at the gages (axial force, bending
-// about both axes, Bredt torsion of a tube on the rosettes), plus noise,
+// which may sit off it, and the URDF's masses of the rigid links beyond):
+// internal forces from statics in the pose the joints give, strains from
+// beam theory at the gages (axial force, bending about both axes, torsion
+// on the rosettes: Bredt's for a tube, Saint-Venant's for a solid
+// rectangle), plus noise,
 // read through the board both simulators share (sim_board.hpp: quarter
 // bridges, per-gage gains, zeros and gage-factor errors, a shunt, drift,
 // gages off their drawn stations). Its output is strain by default.
@@ -22,6 +24,7 @@
 #include <strainflow/plugin.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -67,7 +70,7 @@ constexpr sf_param_desc kParams[] = {
                    "m), then the payload (kg) if it changes"),
     sf::param_list("payload_offset", "0,0,0",
                    "where the payload sits from the EECP, in the EECP link's frame (m): off the beams' axes it "
-                   "twists them (torsion, simulated for tube sections)"),
+                   "twists them"),
     sf::param_double("ee_mass", "kg", "0", 0, 1000,
                      "the EECP link's mass, halfway from its joint to the EECP (a rigid end effector)"),
     sf::param_list("gravity", "",
@@ -179,20 +182,14 @@ class SimArm : public sf::Node {
       throw sf::ParamError("ee_mass", "the EECP is on a flexible link: its mass is the beam's (its density)");
     for (const sf_flexible_link* f : sf::flexible_links(r)) {
       sections_.push_back(sf::sim::section(f->geometry));
-      kg_per_m_.push_back(f->material.density * sections_.back().area);
+      kg_per_m_.push_back(sf::kg_per_m(r, *f));
+      beams_.push_back(sf::sim::beam_matrix(r, *f));
     }
-#ifdef SF_SIM_PAPER
-    // The paper's sim refused an offset payload on a solid link: it twists
-    // the links, and torsion is simulated for tubes (Bredt). sim_arm reads
-    // no twist on a solid link's rosettes.
-    bool offset = c_.payload > 0 && !c_.payload_offset.isZero();
-    for (const auto& ps : c_.poses) offset = offset || (ps.has_offset && !ps.offset.isZero() && ps.payload != 0);
-    for (size_t f = 0; offset && f < sections_.size(); ++f)
-      if (sections_[f].torsion_j <= 0)
-        throw sf::ParamError("payload_offset", std::string("torsion is simulated for tube sections (Bredt); link ") +
-                                                   sf_robot_flexible(&r, static_cast<uint32_t>(f))->prefix +
-                                                   " is solid (section.wall: 0)");
-#endif
+    for (const sf_joint* j : sf::joints(r)) {
+      std::array<double, 3> com;
+      point_mass_.push_back(sf::child_mass_of(r, *j, com));
+      point_com_.emplace_back(com[0], com[1], com[2]);
+    }
     // Per-scan scratch, sized once.
     centre_.resize(r.n_flexible);
     loads_.resize(r.n_flexible);
@@ -304,8 +301,8 @@ class SimArm : public sf::Node {
   void compute_loads(const sf::sim::ArmPose& pose, double payload, const V3& payload_offset) {
     const uint32_t nf = robot_.n_flexible;
     for (uint32_t f = 0; f < nf; ++f) {
-      const double L = sf_robot_flexible(&robot_, f)->geometry.length;
-      centre_[f] = pose.link[sf_robot_flexible(&robot_, f)->joint] * V3(L / 2, 0, 0);
+      const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
+      centre_[f] = pose.link[fl.joint] * (beams_[f] * V3(fl.geometry.length / 2, 0, 0));
     }
     const V3 payload_at = pose.eecp * payload_offset;
     const V3& gravity = c_.gravity;
@@ -316,9 +313,11 @@ class SimArm : public sf::Node {
     for (uint32_t f = 0; f < nf; ++f) {
       const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
       const sf::sim::Iso& frame = pose.link[fl.joint];
-      const V3 tip = frame * V3(fl.geometry.length, 0, 0);
+      const Eigen::Matrix3d beam = frame.linear() * beams_[f];  // the beam's frame in the base's
+      const V3 tip = frame.translation() + beam * V3(fl.geometry.length, 0, 0);
       // Everything beyond the tip: the payload, the end effector, every
-      // later link at its centre.
+      // later flexible link at its centre, every later rigid link's URDF
+      // mass at its centre of mass.
       V3 force = payload * gravity, moment = (payload_at - tip).cross(payload * gravity);
       if (c_.ee_mass > 0) {
         force += ee_weight;
@@ -329,7 +328,13 @@ class SimArm : public sf::Node {
         force += weight;
         moment += (centre_[g] - tip).cross(weight);
       }
-      const Eigen::Matrix3d to_local = frame.linear().transpose();
+      for (uint32_t k = fl.joint + 1; k < robot_.n_joints; ++k) {
+        if (point_mass_[k] == 0) continue;
+        const V3 weight = point_mass_[k] * gravity;
+        force += weight;
+        moment += (pose.link[k] * point_com_[k] - tip).cross(weight);
+      }
+      const Eigen::Matrix3d to_local = beam.transpose();
       loads_[f] = {to_local * (kg_per_m_[f] * gravity), to_local * force, to_local * moment};
     }
   }
@@ -381,7 +386,7 @@ class SimArm : public sf::Node {
       return -(ld.moment.y() - a * ld.force.z() - a * a * ld.q.z() / 2) / EIy + modes(1, x, 2);
     };
     auto axial = [&](double x) { return (ld.force.x() + (L - x) * ld.q.x()) / EA; };
-    const double gamma = sec.torsion_j > 0 ? ld.moment.x() * sec.shear_per_torque / G : 0.0;
+    const double gamma = ld.moment.x() * sec.shear_per_torque / G;
     namespace ch = sf::channels;
     const size_t first = static_cast<size_t>(ch::scan_first_strain(robot_, static_cast<int>(f)));
     const int n = static_cast<int>(g.n_sets);
@@ -409,7 +414,7 @@ class SimArm : public sf::Node {
     // Each mode is 1 at the tip (sim_beam.hpp's normalisation).
     d.y() = (ld.moment.z() * L2 / 2 + ld.force.y() * L3 / 3 + ld.q.y() * L4 / 8) / EIz + q[0][0] + q[0][1];
     d.z() = (-ld.moment.y() * L2 / 2 + ld.force.z() * L3 / 3 + ld.q.z() * L4 / 8) / EIy + q[1][0] + q[1][1];
-    r.x() = sec.torsion_j > 0 ? ld.moment.x() * L / (G * sec.torsion_j) : 0.0;
+    r.x() = ld.moment.x() * L / (G * sec.torsion_j);
     r.y() = -(-ld.moment.y() * L + ld.force.z() * L2 / 2 + ld.q.z() * L3 / 6) / EIy - modes(1, L, 1);
     r.z() = (ld.moment.z() * L + ld.force.y() * L2 / 2 + ld.q.y() * L3 / 6) / EIz + modes(0, L, 1);
     const double tip[6] = {d.x(), d.y(), d.z(), r.x(), r.y(), r.z()};
@@ -457,8 +462,11 @@ class SimArm : public sf::Node {
   std::vector<double> table_;  // rate_hz max: table_n_ scans, column-major
   size_t table_n_ = 0;
   std::vector<sf::sim::Section> sections_;
-  std::vector<double> kg_per_m_;    // each flexible link's mass per length
-  std::vector<V3> centre_, d_, r_;  // per scan: links' centres of mass, tip values
+  std::vector<double> kg_per_m_;        // each flexible link's mass per length
+  std::vector<Eigen::Matrix3d> beams_;  // each flexible link's beam frame in its link's
+  std::vector<double> point_mass_;      // per joint: its child link's URDF mass (kg; 0: none or flexible)
+  std::vector<V3> point_com_;           // and its centre of mass, in the child's frame
+  std::vector<V3> centre_, d_, r_;      // per scan: links' centres of mass, tip values
   std::vector<LinkLoad> loads_;
   sf::sim::ArmPose nominal_, deflected_;
   std::vector<double*> cols_;

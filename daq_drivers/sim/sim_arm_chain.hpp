@@ -3,9 +3,10 @@
 // its URDF's definitions with Eigen isometries, written out as the URDF
 // defines them (origin = translate(xyz) rotate(rpy); revolute = rotate
 // about the axis; prismatic = translate along it) and with each flexible
-// link's tip as the model defines it (docs/robots.md): the next joint's
-// origin o moves to tip + d + Exp(r) (o - tip), the frame beyond turns by
-// Exp(r), less r's part along the joint's axis at a pinned joint. This is
+// link's tip as the model defines it (docs/robots.md): with the beam frame
+// B and the tip values d, r in it, the next joint's origin o moves to tip +
+// B d + Exp(B r) (o - tip), tip = B (L, 0, 0), the frame beyond turns by
+// Exp(B r), less its part along the joint's axis at a pinned joint. This is
 // deliberately not the estimators' chain (kinematics.hpp), which the tests
 // check against it.
 #pragma once
@@ -15,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <vector>
 
 namespace sf::sim {
@@ -43,6 +45,12 @@ inline Iso joint_motion(const sf_joint& j, double q) {
   return m;
 }
 
+// A flexible link's beam frame in its link's frame (robot.h's beam).
+inline Eigen::Matrix3d beam_matrix(const sf_robot& robot, const sf_flexible_link& f) {
+  const std::array<double, 9> b = sf::beam_of(robot, f);
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(b.data());
+}
+
 struct ArmPose {
   std::vector<Iso> link;  // each joint's child link frame, in the base link's frame
   Iso eecp;               // the EECP's frame (the last link's, moved to the EECP)
@@ -56,11 +64,14 @@ inline void compose_arm(const sf_robot& robot, const std::vector<double>& q, con
   out.link.clear();
   Iso t = Iso::Identity();
   size_t qi = 0;
-  // A flexible link's tip carrying `local`: the pose it adds in the link's frame.
+  // A flexible link's tip carrying `local`: the pose it adds in the link's
+  // frame, its tip values turned from the beam's frame into the link's.
   auto bent = [&](int f, const V3& local, const V3* drop) {
-    const V3 tip(sf_robot_flexible(&robot, static_cast<uint32_t>(f))->geometry.length, 0, 0);
-    const V3 at = tip + d[f] + rotation_of(r[f]) * (local - tip);
-    V3 w = r[f];
+    const sf_flexible_link& fl = *sf_robot_flexible(&robot, static_cast<uint32_t>(f));
+    const Eigen::Matrix3d beam = beam_matrix(robot, fl);
+    const V3 tip = beam * V3(fl.geometry.length, 0, 0);
+    const V3 at = tip + beam * d[f] + rotation_of(beam * r[f]) * (local - tip);
+    V3 w = beam * r[f];
     if (drop) w -= w.dot(*drop) * *drop;
     Iso b = Iso::Identity();
     b.translate(at);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <strainflow/abi.h>
+#include <strainflow/section.hpp>
 
 #include <array>
 #include <cmath>
@@ -14,27 +15,24 @@ namespace sf::sim {
 // beta_r L of the first two clamped-free bending modes.
 inline constexpr double kBetaL[2] = {1.875104068711961, 4.694091132974175};
 
-// Section properties. In-plane bending is about local z (depth h along y),
-// out-of-plane about local y; torsion by Bredt's thin-walled formulas.
+// Section properties, in the beam's frame. In-plane bending is about its z
+// (side h along y), out-of-plane about its y; torsion by Bredt's formulas
+// for a tube, Saint-Venant's for a solid rectangle (<strainflow/section.hpp>).
 struct Section {
   double area = 0, inertia_z = 0, inertia_y = 0;  // m^2, m^4
-  double torsion_j = 0;                           // m^4 (0: a solid section, torsion not simulated)
+  double torsion_j = 0;                           // m^4
   double shear_per_torque = 0;                    // surface shear strain on the +-y faces per N m, times G
 };
 
 inline Section section(const sf_link_geometry& g) {
   Section s;
-  const double t = g.wall;
-  const double bi = t > 0 ? g.b - 2 * t : 0, hi = t > 0 ? g.h - 2 * t : 0;
-  s.area = g.b * g.h - bi * hi;
-  s.inertia_z = (g.b * g.h * g.h * g.h - bi * hi * hi * hi) / 12;
-  s.inertia_y = (g.h * g.b * g.b * g.b - hi * bi * bi * bi) / 12;
-  if (t > 0) {
-    // Bredt: mean-line enclosed area A_m, perimeter p_m; shear flow T / (2 A_m).
-    const double am = (g.b - t) * (g.h - t), pm = 2 * ((g.b - t) + (g.h - t));
-    s.torsion_j = 4 * am * am * t / pm;
-    s.shear_per_torque = 1 / (2 * am * t);
-  }
+  const sf::section::Bending ben = sf::section::bending(g.h, g.b, g.wall);
+  s.area = ben.area;
+  s.inertia_z = ben.iz;
+  s.inertia_y = ben.iy;
+  const sf::section::Torsion tor = sf::section::rectangle(g.h, g.b, g.wall);
+  s.torsion_j = tor.j;
+  s.shear_per_torque = tor.face_shear;
   return s;
 }
 

@@ -51,7 +51,8 @@ inline Eigen::Quaterniond quaternion_of(double rx, double ry, double rz) {
 // or a flexible parent -> its tip (at (L,0,0) + d, turned by Exp(r)) ->
 // the child (the joint's origin less the tip, turned by the joint, less
 // the tip's turn about the joint's axis when it is pinned); the EECP's
-// link (or its tip) -> eecp.
+// link (or its tip) -> eecp. A tip's frame is its beam's, deflected: its
+// x along the beam (which may run along any axis of its link).
 class AnyArmTf {
  public:
   struct Edge {
@@ -115,11 +116,19 @@ class AnyArmTf {
       const auto& v = tips[f];
       const Vector3d r(v[ch::kTipTx], v[ch::kTipTy], v[ch::kTipTz]);
       full = sf::est::exp_matrix(r);
-      out.push_back(
-          {Vector3d(chain_.length(f) + v[ch::kTipU], v[ch::kTipV], v[ch::kTipW]), Quaterniond(full).normalized()});
+      const Matrix3d& b = chain_.beam(f);
+      out.push_back({b * Vector3d(chain_.length(f) + v[ch::kTipU], v[ch::kTipV], v[ch::kTipW]),
+                     Quaterniond(b * full).normalized()});
       return r;
     };
     using J = sf::est::KinJoint;
+    // The chain composes a flexible link in its beam's frame (kinematics.hpp):
+    // the joint that carries it publishes the URDF's link frame, B^T from it.
+    std::vector<int> beam_of(chain_.joint_list().size(), -1);
+    for (size_t f = 0; f < chain_.flexible(); ++f)
+      if (const int c = chain_.beam_carrier(static_cast<int>(f)); c >= 0)
+        beam_of[static_cast<size_t>(c)] = static_cast<int>(f);
+    size_t k = 0;
     for (const J& j : chain_.joint_list()) {
       Matrix3d m = j.r0;  // the joint's frame, in the frame the edge starts from
       Vector3d t = j.p0;
@@ -134,6 +143,7 @@ class AnyArmTf {
         m = m * sf::est::axis_rotation(j.axis, q[qi++]);
       else if (j.type == J::kPrismatic)
         t += m * j.axis * q[qi++];
+      if (const int f = beam_of[k++]; f >= 0) m = m * chain_.beam(f).transpose();
       out.push_back({t, Quaterniond(m).normalized()});
     }
     Vector3d t = chain_.eecp_offset();

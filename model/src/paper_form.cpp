@@ -49,6 +49,7 @@ std::string paper_arm_of(const sf_robot& r, sf_paper_arm& out) {
   if (r.n_flexible != 2 || sf_robot_flexible(&r, 0)->joint != 1 || sf_robot_flexible(&r, 1)->joint != 2)
     return "links 2 and 3 (the shoulder's and the elbow's) are not the flexible ones";
   const sf_flexible_link &f2 = *sf_robot_flexible(&r, 0), &f3 = *sf_robot_flexible(&r, 1);
+  if (!beam_along_x(r, f2) || !beam_along_x(r, f3)) return "a flexible link's beam does not run along its +x";
   if (std::string(f2.prefix) != "l2" || std::string(f3.prefix) != "l3")
     return "the flexible links' channels are not l2_* and l3_*";
   if (f2.geometry.length != el.xyz[0] || f3.geometry.length != wr.xyz[0])
@@ -114,6 +115,7 @@ RobotModel model_of_paper_robot(const sf_paper_arm& r) {
     f.geometry = l == 0 ? r.link2 : r.link3;
     f.material = m.material;
     f.pinned = l == 0 && !r.joint2_rigid;
+    f.kg_per_m = section_kg_per_m(f.geometry, f.material.density);
     m.flexible.push_back(f);
   }
   m.actuators.push_back({"ab", "shoulder", r.act_ab});

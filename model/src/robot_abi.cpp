@@ -17,6 +17,11 @@ static_assert(offsetof(sf_robot, up) + sizeof(void*) * 8 == sizeof(sf_robot));
 
 sf_material material_of(const Material& m) { return {m.youngs_modulus, m.shear_modulus, m.poisson, m.density}; }
 
+bool beam_along_x(const FlexibleLink& f) {
+  static constexpr double kI[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  return std::equal(f.beam, f.beam + 9, kI);
+}
+
 int flexible_child_of(const RobotModel& m, size_t joint) {
   for (size_t f = 0; f < m.flexible.size(); ++f)
     if (m.flexible[f].joint == joint) return static_cast<int>(f);
@@ -44,11 +49,25 @@ RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)
     s.channel = j.channel.c_str();
     s.on_flexible = k > 0 ? flexible_child_of(m, k - 1) : -1;
     s.pinned = s.on_flexible >= 0 && m.flexible[static_cast<size_t>(s.on_flexible)].pinned ? 1 : 0;
+    s.limited = j.limited ? 1 : 0;
+    s.lower = j.lower;
+    s.upper = j.upper;
+    s.child_mass = j.child_mass;
+    std::copy(j.child_com, j.child_com + 3, s.child_com);
     joints_.push_back(s);
   }
-  for (const auto& f : m.flexible)
-    flexible_.push_back(
-        {f.link.c_str(), f.prefix.c_str(), static_cast<uint32_t>(f.joint), f.geometry, material_of(f.material)});
+  for (const auto& f : m.flexible) {
+    sf_flexible_link s{};
+    s.link = f.link.c_str();
+    s.prefix = f.prefix.c_str();
+    s.joint = static_cast<uint32_t>(f.joint);
+    s.geometry = f.geometry;
+    s.material = material_of(f.material);
+    std::copy(f.beam, f.beam + 9, s.beam);
+    s.kg_per_m = f.kg_per_m;
+    if (!beam_along_x(f)) not_x_ = f.link;
+    flexible_.push_back(s);
+  }
   for (const auto& a : m.actuators) {
     uint32_t j = 0;
     while (j < m.chain.size() && m.chain[j].name != a.joint) ++j;
@@ -84,7 +103,15 @@ std::string RobotAbi::maker_of(const std::string& c) const {
   return "";
 }
 
-const sf_robot* RobotAbi::for_abi(uint32_t abi_major, std::string& refusal) const {
+const sf_robot* RobotAbi::for_abi(uint32_t abi_major, uint32_t abi_minor, std::string& refusal) const {
+  // Before 2.3 every beam ran along its link's +x: such a plugin would
+  // read this one's gages and tips in the wrong frame.
+  if (abi_major == SF_ABI_MAJOR && abi_minor < 3 && !not_x_.empty()) {
+    refusal = file_ + ": flexible link '" + not_x_ +
+              "' is a beam along another axis of its frame than +x, which plugins of ABI 2.0-2.2 take every beam "
+              "to run along";
+    return nullptr;
+  }
   if (abi_major == SF_ABI_MAJOR) return &robot_;
   if (abi_major == 1 && paper()) return reinterpret_cast<const sf_robot*>(&paper_);
   refusal = abi_major == 1 ? abi1_refusal(file_, why_not_paper_) : "ABI " + std::to_string(abi_major) + ".x is unknown";

@@ -30,7 +30,7 @@ class RobotAbi final : public LoadedRobot {
   const std::string& why_not_paper() const { return why_not_paper_; }
 
   // ABI 2: robot(); ABI 1: paper(), or nullptr and abi1_refusal().
-  const sf_robot* for_abi(uint32_t abi_major, std::string& refusal) const override;
+  const sf_robot* for_abi(uint32_t abi_major, uint32_t abi_minor, std::string& refusal) const override;
   std::string describe() const override { return describe_robot(model_); }
   std::string maker_of(const std::string& channel) const override;
 
@@ -45,6 +45,7 @@ class RobotAbi final : public LoadedRobot {
   sf_robot robot_{};
   sf_paper_arm paper_{};
   std::string why_not_paper_;
+  std::string not_x_;  // a flexible link whose beam is not along its +x (ABI 2.3's), or ""
 };
 
 }  // namespace sf

@@ -2,6 +2,7 @@
 #include "robot_model.hpp"
 
 #include <strainflow/channels.hpp>
+#include <strainflow/section.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -91,15 +92,32 @@ std::string describe_robot(const RobotModel& r) {
                   j.parent.c_str(), j.child.c_str(), vec(j.xyz).c_str(), vec(j.rpy).c_str());
     s += line;
     if (j.type != JointType::kFixed) s += ", axis " + vec(j.axis) + ", channel " + j.channel;
+    if (j.limited) s += ", limits " + short_number(j.lower) + " .. " + short_number(j.upper);
+    if (j.child_mass > 0) s += ", " + j.child + " " + short_number(j.child_mass) + " kg at " + vec(j.child_com);
     s += "\n";
   }
   if (r.flexible.empty()) s += "  no flexible links: a rigid arm\n";
   for (const auto& f : r.flexible) {
     const auto& g = f.geometry;
-    s += "  flexible " + f.link + ": " + short_number(g.length) + " m, " + std::to_string(g.n_sets) + " gage sets at [";
+    const double axis[3] = {f.beam[0], f.beam[3], f.beam[6]}, fy[3] = {f.beam[1], f.beam[4], f.beam[7]},
+                 fz[3] = {f.beam[2], f.beam[5], f.beam[8]};
+    s += "  flexible " + f.link + ": a beam along " + vec(axis) + (f.axis_given ? " (axis)" : "") + " of its frame, " +
+         short_number(g.length) + " m, tip lever " + vec(f.lever) + "; faces +y " + vec(fy) + ", +z " + vec(fz) + "; " +
+         std::to_string(g.n_sets) + " gage sets at [";
     for (uint32_t k = 0; k < g.n_sets; ++k) s += (k ? ", " : "") + short_number(g.gage_x[k]);
-    s += "], rosettes at " + short_number(g.rosette_x) + ", section " + short_number(g.h) + " x " + short_number(g.b) +
-         " m";
+    s += "], rosettes at " + short_number(g.rosette_x) + "\n";
+    const section::Bending b = section::bending(g.h, g.b, g.wall);
+    const section::Torsion t = section::rectangle(g.h, g.b, g.wall);
+    const double E = f.material.youngs_modulus, G = f.material.shear_modulus;
+    s += "    section " + short_number(g.h) + " m along y x " + short_number(g.b) + " m along z" +
+         (g.wall > 0 ? ", a tube of wall " + short_number(g.wall) + " m" : ", solid") + ": EI about z " +
+         short_number(E * b.iz) + " N m^2, about y " + short_number(E * b.iy) + ", GJ " + short_number(G * t.j) + " (" +
+         (g.wall > 0 ? "Bredt" : "Saint-Venant") + "); twist lever " + short_number(g.torsion_depth) + " m" +
+         (f.torsion_given ? " (torsion_depth; the section's is " + short_number(t.lever) + ")" : "") + "\n";
+    s += "    " + short_number(f.kg_per_m) + " kg/m (" +
+         (f.urdf_mass ? "its URDF mass, " + short_number(f.kg_per_m * g.length) + " kg, along it"
+                      : std::string("density x area")) +
+         ")";
     if (f.joint + 1 < r.chain.size())
       s += ", " + std::string(f.pinned ? "pinned" : "rigid") + " at " + r.chain[f.joint + 1].name;
     s += ", channels " + f.prefix + "_*\n";
@@ -109,6 +127,7 @@ std::string describe_robot(const RobotModel& r) {
   if (!r.ignored.empty()) {
     s += "  left out (not on the chain to the EECP):";
     for (const auto& l : r.ignored) s += " " + l;
+    if (r.ignored_mass > 0) s += " (their " + short_number(r.ignored_mass) + " kg loads nothing)";
     s += "\n";
   }
   const std::vector<std::string> layout = scan_layout(r);

@@ -25,15 +25,22 @@ struct RobotJoint {
   double axis[3] = {1, 0, 0};  // unit, in the joint's frame (not fixed joints)
   std::string channel;         // the scan channel of its position ("" for a fixed joint)
   int line = 0;                // in the URDF
+  bool limited = false;        // the URDF's <limit> lower and upper (revolute, prismatic)
+  double lower = 0, upper = 0;
+  double child_mass = 0;            // the child link's <inertial> mass, kg (0: none)
+  double child_com[3] = {0, 0, 0};  // its centre of mass in the child's frame, m
 };
 
 struct Material {
   double youngs_modulus = 200e9, shear_modulus = 77e9, poisson = 0.30, density = 7850;  // steel
 };
 
-// A flexible link: a beam along its frame's +x from the joint that carries
-// it (the clamped end) for `geometry.length`; the gage faces +y and +z are
-// the frame's. The next joint on the chain is carried by the beam's tip.
+// A flexible link: a beam from the joint that carries it (the clamped end)
+// along its beam frame's +x for `geometry.length`, with gage faces +y and
+// +z of that frame; `beam` is the beam frame in the link's (row-major:
+// column 0 the axis, 1 the +y face, 2 the +z face). The next joint on the
+// chain is carried by the beam's tip, the rest of its origin beyond the
+// span (`lever`) a rigid arm that turns with the tip.
 struct FlexibleLink {
   std::string link;    // the URDF link
   std::string prefix;  // its channels' prefix (the link's name unless the sidecar says)
@@ -41,6 +48,11 @@ struct FlexibleLink {
   sf_link_geometry geometry{};
   Material material;
   bool pinned = false;  // the next joint takes none of the tip's rotation about its own axis
+  double beam[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double lever[3] = {0, 0, 0};  // from the beam's tip to the point it carries, in the link's frame, m
+  double kg_per_m = 0;          // the mass per length that loads it
+  bool urdf_mass = false;       // kg_per_m is the URDF's <inertial> mass over the length (else density x area)
+  bool axis_given = false, torsion_given = false;  // the sidecar's axis and torsion_depth, over the defaults
 };
 
 // A hydraulic cylinder turning a revolute joint (docs/model.md eq. 5.2);
@@ -60,6 +72,7 @@ struct RobotModel {
   std::vector<FlexibleLink> flexible;  // in chain order
   std::vector<RobotActuator> actuators;
   std::vector<std::string> ignored;  // URDF links off the chain (branches)
+  double ignored_mass = 0;           // their <inertial> masses, kg: no load of the arm's
   Material material;
   double up[3] = {0, 0, 1};           // the base link's axis that points up (the sidecar's `up:`)
   std::string world_frame = "world";  // tf frame ids (the robot file's `frames:`)

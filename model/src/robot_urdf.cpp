@@ -11,6 +11,7 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -179,6 +180,44 @@ RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Join
   return j;
 }
 
+// A link's <inertial> mass and centre of mass (urdfdom's reading of them),
+// within what an arm's link has.
+void read_inertial(const Source& src, const TiXmlElement* e, const urdf::Link& l, UrdfTree& t) {
+  const urdf::Inertial& in = *l.inertial;
+  const TiXmlElement* ie = e->FirstChildElement("inertial");
+  const Loc at = ie ? Loc{ie->Row(), ie->Column()} : Loc{e->Row(), e->Column()};
+  const std::string path = "link '" + l.name + "'.inertial";
+  if (!(in.mass >= 0 && in.mass <= 1e6))
+    src.fail(at, path + ".mass", "expected a mass from 0 to 1e6 kg, found " + short_number(in.mass));
+  const double c[3] = {in.origin.position.x, in.origin.position.y, in.origin.position.z};
+  for (const double v : c)
+    if (!(std::fabs(v) <= 100))
+      src.fail(at, path + ".origin", "a centre of mass more than 100 m from the link's origin");
+  if (in.mass == 0) return;
+  UrdfTree::Inertial m;
+  m.mass = in.mass;
+  std::copy(c, c + 3, m.com);
+  t.inertials.emplace(l.name, m);
+}
+
+// A revolute or prismatic joint's <limit lower upper>, where it has a
+// range (a continuous joint has none; lower = upper reads as none).
+void read_limits(const Source& src, const TiXmlElement* e, const urdf::Joint& uj, RobotJoint& j) {
+  if (!uj.limits || (uj.type != urdf::Joint::REVOLUTE && uj.type != urdf::Joint::PRISMATIC)) return;
+  const double lo = uj.limits->lower, hi = uj.limits->upper;
+  const TiXmlElement* le = e->FirstChildElement("limit");
+  const Loc at = le ? Loc{le->Row(), le->Column()} : Loc{e->Row(), e->Column()};
+  if (!std::isfinite(lo) || !std::isfinite(hi) || std::fabs(lo) > 1000 || std::fabs(hi) > 1000)
+    src.fail(at, "joint '" + j.name + "'.limit", "lower and upper within +-1000");
+  if (lo > hi)
+    src.fail(at, "joint '" + j.name + "'.limit",
+             "lower " + short_number(lo) + " is above upper " + short_number(hi) + ": swap them");
+  if (lo == hi) return;
+  j.limited = true;
+  j.lower = lo;
+  j.upper = hi;
+}
+
 // A joint from a link to itself, a link with two parents, or joints that
 // lead back to where they start: refused here, at the joint's line, before
 // urdfdom (whose tree of shared pointers would then hold itself and never
@@ -262,14 +301,20 @@ UrdfTree read_urdf(const std::string& path) {
   t.name = model->getName();
   t.root = model->getRoot() ? model->getRoot()->name : "";
   std::set<std::string> seen;
-  for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link"))
-    if (const char* n = e->Attribute("name")) t.links.emplace(n, e->Row());
+  for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
+    const char* n = e->Attribute("name");
+    if (!n) continue;
+    t.links.emplace(n, e->Row());
+    const urdf::LinkConstSharedPtr ul = model->getLink(n);
+    if (ul && ul->inertial) read_inertial(src, e, *ul, t);
+  }
   for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
     const char* n = e->Attribute("name");
     if (!n || !seen.insert(n).second) continue;  // urdfdom refuses both; kept safe regardless
     const urdf::JointConstSharedPtr uj = model->getJoint(n);
     if (!uj) continue;
     t.joints.push_back(read_joint(src, e, *uj));
+    read_limits(src, e, *uj, t.joints.back());
   }
   return t;
 }

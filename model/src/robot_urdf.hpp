@@ -17,7 +17,11 @@ struct UrdfTree {
   std::string root;                  // the link without a parent
   std::vector<RobotJoint> joints;    // every joint, channel unset
   std::map<std::string, int> links;  // link name -> its line
-  std::string text;                  // the file's text
+  struct Inertial {
+    double mass = 0, com[3] = {0, 0, 0};  // kg; the centre of mass in the link's frame, m
+  };
+  std::map<std::string, Inertial> inertials;  // the links that have one
+  std::string text;                           // the file's text
 };
 
 // Reads and checks `path`: urdfdom must accept it (its refusal is quoted),

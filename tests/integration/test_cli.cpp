@@ -104,7 +104,7 @@ TEST_F(CliTest, EverySubcommandHasHelp) {
 TEST_F(CliTest, VersionNamesTheAbi) {
   std::string out;
   EXPECT_EQ(run_cli({"--version"}, out), 0);
-  EXPECT_NE(out.find("(plugin ABI 2.2)"), std::string::npos) << out;
+  EXPECT_NE(out.find("(plugin ABI 2.3)"), std::string::npos) << out;
 }
 
 TEST_F(CliTest, UnknownCommandsAndFlagsSuggestTheNearest) {

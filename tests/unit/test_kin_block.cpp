@@ -140,7 +140,8 @@ void expect_same_bits(const KinChain& c, const std::string& what, std::mt19937& 
 TEST(KinBlock, TheRepositorysArmsGiveKinChainsBits) {
   std::mt19937 rng(5);
   const std::string dir = std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/";
-  for (const char* name : {"excavator_boom.yaml", "planar_two_link.yaml", "unlv_three_link_urdf.yaml"}) {
+  for (const char* name : {"excavator_boom.yaml", "planar_two_link.yaml", "unlv_three_link_urdf.yaml",
+                           "ur_style_arm.yaml", "bench_solid_arm.yaml"}) {
     const sf::RobotAbi abi(sf::load_robot_model(dir + name));
     expect_same_bits(KinChain::of(abi.robot()), name, rng);
     if (abi.robot().n_actuators > 0)

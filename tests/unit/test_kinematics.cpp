@@ -8,10 +8,13 @@
 #include <strainflow/estimation/chain.hpp>
 #include <strainflow/estimation/kinematics.hpp>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "daq_drivers/sim/sim_arm_chain.hpp"
+#include "formats/ros2/ros2_frames.hpp"
 #include "model/src/robot.hpp"
 #include "model/src/robot_abi.hpp"
 #include "tests/support/test_support.hpp"
@@ -109,9 +112,17 @@ TEST(Kinematics, PlanarTwoLinkTipLoadIsTheFramesClosedForm) {
 }
 
 TEST(Kinematics, AnyArmIsTheCompositionOfItsUrdfTransforms) {
-  for (const char* name : {"excavator_boom.yaml", "planar_two_link.yaml", "unlv_three_link_urdf.yaml", "offset"}) {
-    const bool offset = std::string(name) == "offset";
-    sf::RobotModel m = sf::load_robot_model(kRobots + (offset ? "excavator_boom.yaml" : name));
+  for (const char* name : {"excavator_boom.yaml", "planar_two_link.yaml", "unlv_three_link_urdf.yaml", "offset",
+                           "ur_style_arm.yaml", "bench_solid_arm.yaml", "pinned beam"}) {
+    const bool offset = std::string(name) == "offset", pinned = std::string(name) == "pinned beam";
+    sf::RobotModel m = sf::load_robot_model(kRobots + (offset   ? "excavator_boom.yaml"
+                                                       : pinned ? "bench_solid_arm.yaml"
+                                                                : name));
+    // Beams along +z and -y of their links (the UR-style arm's, the bench
+    // arm's), and one of them pinned at its tip: the chain composes them
+    // in their beams' frames, the simulator turns their tips into the
+    // links' frames.
+    if (pinned) m.flexible[0].pinned = true;
     if (offset) {
       // The stick's pin off the boom's axis, and the EECP on the flexible
       // stick itself, 0.2 m beside its tip: the rigid offsets turn with
@@ -156,6 +167,52 @@ TEST(Kinematics, AnyArmIsTheCompositionOfItsUrdfTransforms) {
         EXPECT_GT(err / err2, 3.5) << name;
         EXPECT_LT(err / err2, 4.5) << name;
       }
+    }
+  }
+}
+
+// The ros2 sink's tf tree composes, edge by edge from the world, to every
+// URDF link's frame as the simulator composes it (the links' own frames,
+// not their beams', where a beam runs along +z or -y of its link) and to
+// the EECP.
+TEST(Kinematics, TheTfTreeGivesEveryLinksFrameWhereverItsBeamRuns) {
+  for (const char* name : {"ur_style_arm.yaml", "bench_solid_arm.yaml", "unlv_three_link_urdf.yaml"}) {
+    const sf::RobotAbi abi(sf::load_robot_model(kRobots + name));
+    const sf_robot& r = abi.robot();
+    const sf::ros2::AnyArmTf tf(r, "world", "eecp");
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> ang(-1.2, 1.2), small(-0.02, 0.02);
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<double> q;
+      for (uint32_t k = 0; k < r.n_joints; ++k)
+        if (sf_robot_joint(&r, k)->type != SF_JOINT_FIXED) q.push_back(ang(rng));
+      std::vector<std::array<double, sf::channels::kTipQuantities>> tips(r.n_flexible);
+      std::vector<Vec3> d(r.n_flexible), w(r.n_flexible);
+      for (uint32_t f = 0; f < r.n_flexible; ++f) {
+        for (double& v : tips[f]) v = small(rng);
+        d[f] = {tips[f][0], tips[f][1], tips[f][2]};
+        w[f] = {tips[f][3], tips[f][4], tips[f][5]};
+      }
+      std::vector<sf::ros2::Transform> out;
+      tf.transforms(q.data(), tips.data(), out);
+      ASSERT_EQ(out.size(), tf.edges().size());
+      std::map<std::string, Eigen::Isometry3d> frame;
+      frame["world"] = Eigen::Isometry3d::Identity();
+      for (size_t e = 0; e < out.size(); ++e) {
+        Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+        t.translate(out[e].t);
+        t.rotate(out[e].q);
+        frame[tf.edges()[e].child] = frame.at(tf.edges()[e].parent) * t;
+      }
+      const Eigen::Isometry3d base = frame.at(r.base_link);
+      const sf::sim::ArmPose pose = sf::sim::compose_arm(r, q, d.data(), w.data());
+      for (uint32_t k = 0; k < r.n_joints; ++k) {
+        const Eigen::Isometry3d got = base.inverse() * frame.at(sf_robot_joint(&r, k)->child);
+        expect_vec(got.translation(), pose.link[k].translation(), 1e-12, std::string(name) + " link origin");
+        EXPECT_LT((got.linear() - pose.link[k].linear()).norm(), 1e-12) << name << " link " << k;
+      }
+      expect_vec((base.inverse() * frame.at("eecp")).translation(), pose.eecp.translation(), 1e-12,
+                 std::string(name) + " EECP");
     }
   }
 }

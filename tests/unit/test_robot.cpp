@@ -5,6 +5,7 @@
 // refused at the file, line and element at fault.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
@@ -108,7 +109,7 @@ TEST_F(RobotTest, AnyChainGivesItsLayout) {
   EXPECT_EQ(m.chain[0].axis[2], 1.0);             // "0 0 2", made a unit vector
   EXPECT_EQ(m.flexible[0].geometry.length, 0.8);  // the distance to the elbow
   EXPECT_EQ(m.flexible[1].geometry.length, 0.6);  // to the EECP
-  EXPECT_TRUE(m.flexible[0].pinned);              // a revolute joint at its tip
+  EXPECT_FALSE(m.flexible[0].pinned);             // rigid unless the sidecar says pinned
   EXPECT_EQ(m.flexible[1].material.youngs_modulus, 70e9);
   EXPECT_EQ(m.flexible[1].material.shear_modulus, 77e9);  // the robot's, where the link says nothing
   std::vector<std::string> want = {"t", "shoulder", "elbow"};
@@ -130,7 +131,7 @@ TEST_F(RobotTest, AnyChainGivesItsLayout) {
   ASSERT_EQ(r.n_joints, 2u);
   EXPECT_STREQ(sf_robot_joint(&r, 1)->channel, "elbow");
   EXPECT_EQ(sf_robot_joint(&r, 1)->on_flexible, 0);  // carried by the upper arm's tip
-  EXPECT_EQ(sf_robot_joint(&r, 1)->pinned, 1);
+  EXPECT_EQ(sf_robot_joint(&r, 1)->pinned, 0);
   EXPECT_EQ(r.eecp_on_flexible, 1);
   ASSERT_EQ(r.n_flexible, 2u);
   EXPECT_STREQ(sf_robot_flexible(&r, 1)->prefix, "fore");
@@ -200,6 +201,115 @@ TEST_F(RobotTest, BadRobotsAreRefusedWhereTheyAreWrong) {
   for (int i = 0; i < 200000; ++i) deep += "<a>";
   EXPECT_HAS(error_of(deep, kPlanarSidecar), urdf + ": elements nested more than 64 deep");
   EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "planar.urdf", "missing.urdf")), "robot.yaml:1:7: urdf: ");
+}
+
+// A flexible link's beam (docs/robots.md, "The beam"): along the axis of
+// its frame its next joint lies mostly along, as long as that component;
+// its faces the link's +y and +z turned by the smallest rotation taking +x
+// onto the axis (180 degrees about z for -x). Written out by hand.
+TEST_F(RobotTest, ABeamRunsAlongTheAxisItsNextJointLiesAlong) {
+  struct Case {
+    const char* elbow;
+    double axis[3], y[3], z[3], length, lever[3];
+  };
+  const Case cases[] = {
+      {"0.8 0 0", {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, 0.8, {0, 0, 0}},
+      {"-0.8 0 0", {-1, 0, 0}, {0, -1, 0}, {0, 0, 1}, 0.8, {0, 0, 0}},
+      {"0 0.8 0", {0, 1, 0}, {-1, 0, 0}, {0, 0, 1}, 0.8, {0, 0, 0}},
+      {"0 -0.8 0", {0, -1, 0}, {1, 0, 0}, {0, 0, 1}, 0.8, {0, 0, 0}},
+      {"0 0.1 0.8", {0, 0, 1}, {0, 1, 0}, {-1, 0, 0}, 0.8, {0, 0.1, 0}},  // UR-style: a lateral offset
+      {"0 0 -0.8", {0, 0, -1}, {0, 1, 0}, {1, 0, 0}, 0.8, {0, 0, 0}},
+  };
+  for (const Case& c : cases) {
+    const sf::RobotModel m = sf::load_robot_model(
+        write(edit(kPlanarUrdf, "<origin xyz=\"0.8 0 0\"/>", std::string("<origin xyz=\"") + c.elbow + "\"/>"),
+              kPlanarSidecar));
+    const sf::FlexibleLink& f = m.flexible[0];
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_EQ(f.beam[3 * r], c.axis[r]) << c.elbow;
+      EXPECT_EQ(f.beam[3 * r + 1], c.y[r]) << c.elbow;
+      EXPECT_EQ(f.beam[3 * r + 2], c.z[r]) << c.elbow;
+      EXPECT_NEAR(f.lever[r], c.lever[r], 1e-15) << c.elbow;
+    }
+    EXPECT_EQ(f.geometry.length, c.length) << c.elbow;
+    EXPECT_FALSE(f.pinned) << "rigid unless the sidecar says pinned";
+    EXPECT_HAS(sf::describe_robot(m), "flexible upper: a beam along [" + std::to_string(static_cast<int>(c.axis[0])) +
+                                          ", " + std::to_string(static_cast<int>(c.axis[1])) + ", " +
+                                          std::to_string(static_cast<int>(c.axis[2])) + "] of its frame");
+    // Plugins of ABI 2.0-2.2 take every beam along +x: refused another.
+    const sf::RobotAbi abi(m, "robot.yaml");
+    std::string why;
+    EXPECT_EQ(abi.for_abi(2, 2, why) == nullptr, c.axis[0] != 1) << c.elbow;
+    if (c.axis[0] != 1) {
+      EXPECT_HAS(why, "flexible link 'upper' is a beam along another axis");
+    }
+    EXPECT_NE(abi.for_abi(2, 3, why), nullptr);
+  }
+  // The sidecar's axis and +y face, over the rule's: the face made square
+  // to the axis; z = x cross y.
+  const std::string slanted = edit(kPlanarUrdf, "<origin xyz=\"0.8 0 0\"/>", "<origin xyz=\"0.05 0 0.8\"/>");
+  const sf::RobotModel m =
+      sf::load_robot_model(write(slanted, edit(kPlanarSidecar, "    rosette_x: 0.4\n",
+                                               "    rosette_x: 0.4\n    axis: [0, 0, 2]\n    face_y: [1, 0, 0.3]\n")));
+  const double want[9] = {0, 1, 0, 0, 0, 1, 1, 0, 0};
+  for (int k = 0; k < 9; ++k) EXPECT_NEAR(m.flexible[0].beam[k], want[k], 1e-15) << k;
+  EXPECT_TRUE(m.flexible[0].axis_given);
+  // Refused where no beam has that shape, naming the fix.
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<origin xyz=\"0.8 0 0\"/>", "<origin xyz=\"0 0 0\"/>"), kPlanarSidecar),
+             "flexible.upper: the next joint 'elbow' at [0, 0, 0] is at the link's origin along the beam's axis");
+  EXPECT_HAS(
+      error_of(kPlanarUrdf, edit(kPlanarSidecar, "    rosette_x: 0.4\n", "    rosette_x: 0.4\n    axis: [-1, 0, 0]\n")),
+      "lies behind the link along the beam's axis [-1, 0, 0]: the beam has no span; give the link's `axis`");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "<origin xyz=\"0.8 0 0\"/>", "<origin xyz=\"0.5 0.55 0.5\"/>"), kPlanarSidecar),
+             "the next joint 'elbow' is 0.707107 m from the beam's tip, more than the beam's 0.55 m along [0, 1, 0]");
+  EXPECT_HAS(error_of(kPlanarUrdf,
+                      edit(kPlanarSidecar, "    rosette_x: 0.4\n", "    rosette_x: 0.4\n    face_y: [2, 0, 0]\n")),
+             "flexible.upper.face_y: the +y face's direction lies along the beam's axis [1, 0, 0]");
+}
+
+// The section's sides by the beam's axes (or h and b, their older names);
+// the twist's lever from the section unless torsion_depth overrides it;
+// the URDF's masses and limits.
+TEST_F(RobotTest, TheSectionAndTheUrdfDecideWhatNoSidecarSays) {
+  const std::string with_mass = edit(kPlanarUrdf, "<link name=\"upper\"/>",
+                                     "<link name=\"upper\"><inertial><mass value=\"1.6\"/></inertial></link>");
+  const sf::RobotModel old_names = sf::load_robot_model(write(with_mass, kPlanarSidecar));
+  const sf::RobotModel m =
+      sf::load_robot_model(write(with_mass, edit(edit(kPlanarSidecar, "{h: 0.04, b: 0.03}", "{y: 0.04, z: 0.03}"),
+                                                 "{h: 0.03, b: 0.03}", "{y: 0.03, z: 0.03, torsion_depth: 0.02}")));
+  for (const sf::RobotModel* r : {&old_names, &m}) {
+    EXPECT_EQ(r->flexible[0].geometry.h, 0.04);
+    EXPECT_EQ(r->flexible[0].geometry.b, 0.03);
+  }
+  // Saint-Venant's lever for a solid 40 x 30 mm rectangle, whose +-y faces
+  // are its short sides: by the series, 2 x 0.03 x (8 / pi^2) x sum over
+  // odd n of (-1)^((n-1)/2) tanh(n pi 0.04 / 0.06) / n^2.
+  double sum = 0;
+  for (int n = 1; n < 2000001; n += 2)
+    sum += (((n - 1) / 2) % 2 ? -1.0 : 1.0) * std::tanh(n * M_PI * 0.04 / 0.06) / (1.0 * n * n);
+  EXPECT_NEAR(m.flexible[0].geometry.torsion_depth, 2 * 0.03 * 8 / (M_PI * M_PI) * sum, 1e-12);
+  EXPECT_FALSE(m.flexible[0].torsion_given);
+  EXPECT_EQ(m.flexible[1].geometry.torsion_depth, 0.02);
+  EXPECT_TRUE(m.flexible[1].torsion_given);
+  // upper's URDF mass along it; fore has none: steel's density x area.
+  EXPECT_TRUE(m.flexible[0].urdf_mass);
+  EXPECT_DOUBLE_EQ(m.flexible[0].kg_per_m, 1.6 / 0.8);
+  EXPECT_FALSE(m.flexible[1].urdf_mass);
+  EXPECT_DOUBLE_EQ(m.flexible[1].kg_per_m, 7850 * 0.03 * 0.03);
+  EXPECT_EQ(m.chain[0].child_mass, 0);  // upper's mass is the beam's, not a point
+  EXPECT_HAS(sf::describe_robot(m), "2 kg/m (its URDF mass, 1.6 kg, along it)");
+  // The elbow's limits; the continuous shoulder has none.
+  EXPECT_TRUE(m.chain[1].limited);
+  EXPECT_EQ(m.chain[1].lower, -2);
+  EXPECT_EQ(m.chain[1].upper, 2);
+  EXPECT_FALSE(m.chain[0].limited);
+  // One name per side.
+  EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "{h: 0.04, b: 0.03}", "{y: 0.04, h: 0.04, b: 0.03}")),
+             "flexible.upper.section.h: 'h' is the older name of 'y' (the side along the beam's y): give one of them");
+  EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "{h: 0.04, b: 0.03}", "{b: 0.03}")),
+             "flexible.upper.section: missing required key 'y' (the section's side along the beam's y, m)");
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "upper=\"2\"", "upper=\"-3\""), kPlanarSidecar),
+             "joint 'elbow'.limit: lower -2 is above upper -3: swap them");
 }
 
 TEST_F(RobotTest, EveryShippedRobotLoads) {

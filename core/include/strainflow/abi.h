@@ -32,7 +32,7 @@ extern "C" {
 
 #define SF_ABI_MAJOR 2
 #define SF_ABI_MINOR                                                 \
-  2 /* 1.1: sf_binding carries the graph and robot texts;            \
+  3 /* 1.1: sf_binding carries the graph and robot texts;            \
        1.2: sf_io.decimation, maps as flagged strings;               \
        1.3: structured values (lists, maps) through create_values,   \
             SF_PARAM_LIST and SF_PARAM_MAP types, sf_error_sink.key; \
@@ -46,7 +46,10 @@ extern "C" {
        2.1: sf_plugin_descriptor.counters, the node's own            \
             statistics in the summary and --stats-json;              \
        2.2: sf_robot.up, world_frame, eecp_frame (reserved slots):   \
-            which way is up and the tf frames' names. */
+            which way is up and the tf frames' names;                \
+       2.3: sf_flexible_link.beam and kg_per_m, sf_joint's limits    \
+            and child link's mass (appended): a beam along any axis  \
+            of its link, the URDF's masses and limits. */
 /* The oldest major the host still loads (see SF_ABI_MAJOR's 2.0). */
 #define SF_ABI_MAJOR_OLDEST 1
 

@@ -5,8 +5,10 @@
 #pragma once
 
 #include <strainflow/robot.h>
+#include <strainflow/section.hpp>
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -53,6 +55,46 @@ inline std::string world_frame(const sf_robot& r) {
 }
 inline std::string eecp_frame(const sf_robot& r) {
   return r.struct_size >= sizeof(sf_robot) && r.eecp_frame ? r.eecp_frame : "eecp";
+}
+
+// ABI 2.3's appended fields, where the host's strides have them.
+inline bool has_2_3(const sf_robot& r) {
+  return r.flexible_stride >= offsetof(sf_flexible_link, kg_per_m) + sizeof(double) &&
+         r.joint_stride >= offsetof(sf_joint, child_com) + 3 * sizeof(double);
+}
+// A flexible link's beam frame in its link's frame, row-major (column 0
+// the beam's axis, 1 its +y, 2 its +z): the identity from an older host.
+inline std::array<double, 9> beam_of(const sf_robot& r, const sf_flexible_link& f) {
+  if (!has_2_3(r)) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  std::array<double, 9> b;
+  for (int k = 0; k < 9; ++k) b[static_cast<size_t>(k)] = f.beam[k];
+  return b;
+}
+inline bool beam_along_x(const sf_robot& r, const sf_flexible_link& f) {
+  return beam_of(r, f) == std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1};
+}
+// A section's mass per length at `density`: its area (a tube's walls) times it.
+inline double section_kg_per_m(const sf_link_geometry& g, double density) {
+  return density * section::bending(g.h, g.b, g.wall).area;
+}
+// The mass per length that loads a flexible link (an older host's: its
+// density times its section's area).
+inline double kg_per_m(const sf_robot& r, const sf_flexible_link& f) {
+  return has_2_3(r) ? f.kg_per_m : section_kg_per_m(f.geometry, f.material.density);
+}
+// A joint's URDF limits: false where it has none (or the host is older).
+inline bool limits_of(const sf_robot& r, const sf_joint& j, double& lower, double& upper) {
+  if (!has_2_3(r) || !j.limited) return false;
+  lower = j.lower, upper = j.upper;
+  return true;
+}
+// The child link's point mass (kg; 0 for none) and its centre of mass in
+// the child's frame.
+inline double child_mass_of(const sf_robot& r, const sf_joint& j, std::array<double, 3>& com) {
+  com = {0, 0, 0};
+  if (!has_2_3(r)) return 0;
+  com = {j.child_com[0], j.child_com[1], j.child_com[2]};
+  return j.child_mass;
 }
 
 }  // namespace sf

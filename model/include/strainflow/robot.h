@@ -24,16 +24,17 @@ extern "C" {
  * sf_robot_flexible() and sf_robot_actuator(), never with [] alone. */
 #define SF_MAX_GAGE_SETS 8
 
-/* A flexible link's beam: along its frame's +x from the joint that
- * carries it (the clamped end); gage faces +y and +z are the frame's. */
+/* A flexible link's beam, in its beam frame (sf_flexible_link.beam): along
+ * the beam's +x from the joint that carries it (the clamped end), gage
+ * faces +y and +z; the section's sides h along the beam's y, b along its z. */
 typedef struct sf_link_geometry {
   double length;                   /* L, m */
   uint32_t n_sets;                 /* gage sets of four on the link: 3 (docs/model.md) up to SF_MAX_GAGE_SETS */
   double gage_x[SF_MAX_GAGE_SETS]; /* 0 < x1 < ... < xn <= L, m from the clamped end */
   double rosette_x;                /* m */
-  double h, b;                     /* section depth (+-y faces) and width (+-z), m */
-  double torsion_depth;            /* lever arm for twist, m */
-  double wall;                     /* tube wall thickness (simulation only), m; 0 = solid */
+  double h, b;                     /* section sides along the beam's y (between the +-y faces) and z, m */
+  double torsion_depth; /* the twist's lever: twist rate = 2 gamma / torsion_depth (<strainflow/section.hpp>), m */
+  double wall;          /* tube wall thickness, m; 0 = solid */
 } sf_link_geometry;
 
 typedef struct sf_actuator_geometry {
@@ -60,6 +61,12 @@ typedef struct sf_joint {
   const char* channel; /* its position's channel ("" for a fixed joint) */
   int32_t on_flexible; /* the flexible link (index) whose tip carries it: its parent; -1 if rigid */
   int32_t pinned;      /* 1: it takes none of that tip's rotation about its own axis */
+  /* ABI 2.3 (appended: read them through sf::limits_of() and sf::child_mass_of()). */
+  int32_t limited;     /* 1: the URDF gives lower and upper (a continuous or fixed joint: 0) */
+  double lower, upper; /* rad or m */
+  double child_mass;   /* the child link's <inertial> mass, kg, as a point load at child_com; 0 for none, or
+                          where the child is flexible (its mass is along the beam: kg_per_m) */
+  double child_com[3]; /* in the child link's frame, m */
 } sf_joint;
 
 typedef struct sf_flexible_link {
@@ -68,6 +75,10 @@ typedef struct sf_flexible_link {
   uint32_t joint;     /* index of the joint whose child it is */
   sf_link_geometry geometry;
   sf_material material;
+  /* ABI 2.3 (appended: read them through sf::beam_of() and sf::kg_per_m()
+   * of <strainflow/arm.hpp>, which give an older host's +x beam). */
+  double beam[9];  /* the beam frame in the link's frame, row-major: column 0 the beam's axis, 1 its +y, 2 its +z */
+  double kg_per_m; /* the mass per length that loads it: its URDF <inertial> mass over its length, or density x area */
 } sf_flexible_link;
 
 typedef struct sf_actuator {

@@ -6,10 +6,14 @@
 // link's frame. chain.hpp is the same for the paper's arm, written out for
 // its shape (and faster for it); this one takes any arm.
 //
-// A flexible link is a beam along its frame's +x from its joint, of length
-// L; its tip values (u, v, w) and (tx, ty, tz) are in that frame. The next
-// joint's origin (or the EECP) is fixed to the tip: at o in the link's
-// frame, it moves to (L,0,0) + d + Exp(r) (o - (L,0,0)), and the joint's
+// A flexible link is a beam along its beam frame's +x from its joint, of
+// length L; its tip values (u, v, w) and (tx, ty, tz) are in that frame.
+// The chain composes in beam frames: of() turns the joint that carries a
+// beam by the beam frame B (r0 B, its axis B^T a) and what its tip carries
+// back (B^T o, B^T r0), so that a link's frame is its beam's from its
+// joint to its tip, and the frames beyond are the URDF's. The next joint's
+// origin (or the EECP) is fixed to the tip: at o in the beam's frame, it
+// moves to (L,0,0) + d + Exp(r) (o - (L,0,0)), and the joint's
 // frame turns by Exp(r'), where r' = r unless the joint is pinned, when
 // the component of r about the joint's own axis is dropped (a pin passes
 // no moment about it: docs/model.md eq. 5.1, m = (1, 1, 0), generalised).
@@ -21,6 +25,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -40,6 +45,8 @@ struct KinJoint {
 
 struct KinFlex {
   double length = 0;
+  Mat3 beam = Mat3::Identity();  // the beam frame in its link's frame
+  int carrier = -1;              // the joint whose child it is (of()), or -1
 };
 
 // An actuator (a hydraulic cylinder): its stroke change turns the revolute
@@ -135,6 +142,14 @@ class KinChain {
       c.add_joint(type, j->xyz, j->rpy, j->axis, j->on_flexible, j->pinned != 0);
     }
     c.set_eecp(r.eecp_offset, r.eecp_on_flexible);
+    for (uint32_t f = 0; f < r.n_flexible; ++f) {
+      const sf_flexible_link& fl = *sf_robot_flexible(&r, f);
+      if (sf::beam_along_x(r, fl)) continue;
+      const std::array<double, 9> b = sf::beam_of(r, fl);
+      Mat3 m;
+      m << b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8];
+      c.turn_beam(static_cast<int>(f), fl.joint, m);
+    }
     if (actuators)
       for (const sf_actuator* a : sf::actuators(r)) c.add_actuator(a->joint, a->geometry);
     return c;
@@ -169,6 +184,28 @@ class KinChain {
     flex_.push_back({length});
     return static_cast<int>(flex_.size()) - 1;
   }
+  // Flexible link `flex`, the child of joint `carrier`, is a beam along
+  // beam frame `b` (in the link's frame): the carrier's frame becomes the
+  // beam's, and what the link carries is given in it. Call after the
+  // joints and the EECP are added.
+  void turn_beam(int flex, size_t carrier, const Mat3& b) {
+    if (carrier >= joints_.size()) throw std::invalid_argument("a beam's joint is not on the chain");
+    KinFlex& f = flex_[static_cast<size_t>(flex)];
+    f.beam = b;
+    f.carrier = static_cast<int>(carrier);
+    KinJoint& c = joints_[carrier];
+    c.r0 = c.r0 * b;
+    c.axis = b.transpose() * c.axis;
+    c.turned = true;
+    for (KinJoint& j : joints_) {
+      if (j.on_flex != flex) continue;
+      j.p0 = b.transpose() * j.p0;
+      j.r0 = b.transpose() * j.r0;
+      j.turned = true;
+      if (!j.drop.isZero()) j.drop = j.r0 * j.axis;
+    }
+    if (eecp_flex_ == flex) eecp_ = b.transpose() * eecp_;
+  }
   // The EECP: `offset` in the last joint's child link, which is flexible
   // link `on_flex` (or -1).
   void set_eecp(const double offset[3], int on_flex) {
@@ -186,6 +223,10 @@ class KinChain {
   // the EECP's offset and the flexible link carrying it (or -1).
   const std::vector<KinJoint>& joint_list() const { return joints_; }
   double length(int flex) const { return flex_[static_cast<size_t>(flex)].length; }
+  // A flexible link's beam frame in its link's frame, and the joint whose
+  // child it is when turn_beam() turned it (else -1: the identity).
+  const Mat3& beam(int flex) const { return flex_[static_cast<size_t>(flex)].beam; }
+  int beam_carrier(int flex) const { return flex_[static_cast<size_t>(flex)].carrier; }
   const Vec3& eecp_offset() const { return eecp_; }
   int eecp_flexible() const { return eecp_flex_; }
 
