@@ -178,6 +178,7 @@ class SimArm : public sf::Node {
     if ((c_.ring[0] > 0 || c_.ring[1] > 0) && c_.motion != K::kPoses && c_.motion != K::kMoves)
       throw sf::ParamError(c_.ring[0] > 0 ? "ring" : "ring_w",
                            "the links ring after a move or a pose change: motion: moves or poses");
+    sf::sim::check_limits(c_, r);
     if (c_.ee_mass > 0 && r.eecp_on_flexible >= 0)
       throw sf::ParamError("ee_mass", "the EECP is on a flexible link: its mass is the beam's (its density)");
     for (const sf_flexible_link* f : sf::flexible_links(r)) {

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -168,6 +169,46 @@ inline void read_common(const sf::Params& p, SimConfig& c) {
 inline V3 gravity_down(const sf_robot& r, double g) {
   const auto up = sf::up_of(r);
   return V3(-g * up[0], -g * up[1], -g * up[2]);
+}
+
+// Refuses a motion that takes a joint outside its URDF limits, naming the
+// parameter (ParamError), the joint, the value it would reach and the
+// limits. Continuous joints have none.
+inline void check_limits(const SimConfig& c, const sf_robot& r) {
+  size_t k = 0;
+  for (const sf_joint* j : sf::joints(r)) {
+    if (j->type == SF_JOINT_FIXED) continue;
+    const size_t m = k++;
+    double lo = 0, hi = 0;
+    if (!sf::limits_of(r, *j, lo, hi) || m >= c.rest.size()) continue;
+    const auto refuse = [&](const std::string& key, double v) {
+      char b[256];
+      std::snprintf(b, sizeof b, "joint '%s' would reach %.6g, outside its URDF limits %.6g .. %.6g", j->name, v, lo,
+                    hi);
+      throw sf::ParamError(key, b);
+    };
+    const auto check = [&](const std::string& key, double v) {
+      if (!(v >= lo && v <= hi)) refuse(key, v);
+    };
+    const std::string rest_key = std::string("joints.") + j->name;
+    const double share = c.swing.empty() ? 1.0 : c.swing[m], reach = c.amplitude * std::fabs(share);
+    switch (c.motion) {
+      case MotionKind::kPoses:
+        for (size_t p = 0; p < c.poses.size(); ++p) check("poses." + std::to_string(p), c.poses[p].q[m]);
+        break;
+      case MotionKind::kHold:
+        check(rest_key, c.rest[m]);
+        break;
+      case MotionKind::kMoves:
+        check(rest_key, c.rest[m]);
+        check("amplitude", c.rest[m] + c.amplitude * share);
+        break;
+      default:  // sine, sweep: rest +- amplitude
+        check(rest_key, c.rest[m]);
+        check("amplitude", c.rest[m] + reach);
+        check("amplitude", c.rest[m] - reach);
+    }
+  }
 }
 
 }  // namespace sf::sim

@@ -38,6 +38,12 @@ class Chain : public sf::Node {
       for (auto& c : sf::actuator_channels(r)) inputs_.push_back(c);
     outputs_ = sf::channels::eecp_outputs();
     for (auto& c : sf::channels::joint_positions(r)) outputs_.push_back(c);
+    size_t moving = 0;
+    for (const sf_joint* j : sf::joints(r)) {
+      if (j->type == SF_JOINT_FIXED) continue;
+      Limit l{moving++, 0, 0};
+      if (sf::limits_of(r, *j, l.lower, l.upper)) limits_.push_back(l);
+    }
   }
 
   // In chunks of kChunk scans through the block kernel, in the CPU's
@@ -50,6 +56,14 @@ class Chain : public sf::Node {
       for (size_t k = 0; k < out_at_.size(); ++k) out_at_[k] = sf::column(b, out_col(k)) + first;
       const double* const* in = in_at_.data();
       block_.block(simd_, exact_, m, in, in + tips, out_at_.data(), in + strokes);
+    }
+    // A joint reading outside its URDF limits (NaN included) flags the scan.
+    if (!limits_.empty()) {
+      uint32_t* flags = sf::flag_column(b, binding_.flag_col);
+      for (const Limit& l : limits_) {
+        const double* q = sf::column(b, in_col(l.moving));
+        for (uint32_t i = 0; i < b.n; ++i) flags[i] |= q[i] >= l.lower && q[i] <= l.upper ? 0u : SF_FLAG_JOINT_LIMIT;
+      }
     }
     return SF_OK;
   }
@@ -72,6 +86,11 @@ class Chain : public sf::Node {
     return sf::est::KinChain::of(r, actuators);
   }
 
+  struct Limit {
+    size_t moving;  // the joint's index among the moving joints: its input column
+    double lower, upper;
+  };
+  std::vector<Limit> limits_;  // the moving joints with URDF limits
   bool exact_, actuators_;
   sf::est::KinChain chain_;
   sf::est::KinBlock block_;

@@ -8,6 +8,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "tests/support/test_support.hpp"
 
@@ -170,6 +173,158 @@ TEST_F(ArmTest, SimArmReadsItsGagesThroughTheBoard) {
   EXPECT_GT(std::abs(std::abs(ideal.at(0, "upper_s2_g2")) - moved), 1e-7);  // the drawn station reads otherwise
 }
 
+// The UR-style arm (robots/ur_style_arm.urdf, UR5's published numbers) at
+// zero joint angles stands straight out along the base's +x; its beams run
+// along their links' +z, which the shoulder's rpy (0, pi/2, 0) turns onto
+// the base's +x, and their faces +y, +z onto the base's +y, +z. By hand
+// from the URDF's origins: the upper arm's axis is y = 0.13585, z =
+// 0.089159, from x = 0 to 0.425; the forearm's y = 0.13585 - 0.1197 =
+// 0.01615, to x = 0.81725; beyond it wrist 1 (1.219 kg) on its axis, wrist
+// 2 (1.219 kg) 0.093 m to +y, wrist 3 (0.1879 kg) there and 0.09465 m
+// down, the EECP (the payload) 0.0823 + 0.05 m further to +y. Each link's
+// URDF mass spreads along it (8.393 kg, 2.275 kg). Gravity -z bends both
+// links about y (EI_y = E (h b^3 - h_i b_i^3) / 12, b the side along z):
+// the moment at a station x is sum m g (x_i - x) + q (L - x)^2 / 2, read as
+// g2 - g4 = M b / (E I_y) (tension on top). The masses off the axis twist
+// each tube by T = -g sum m (y_i - y_axis), which Bredt's shear flow
+// T / (2 A_m) puts on the rosettes as gamma = T / (2 A_m t G), and turns
+// its tip by T L / (G J), J = 4 A_m^2 t / p_m. To first order the EECP
+// moves by each tip's d + r x (p_eecp - p_tip).
+TEST_F(ArmTest, UrStyleArmBendsAndTwistsAsItsUrdfMassesSayByHand) {
+  const double E = 69.0e9, G = 26.0e9, g = 9.81, P = 2;
+  // The URDF writes pi/2 as 1.570796325, 1.8e-9 rad short: the links are
+  // that far off horizontal, which moves the strains by parts in 1e10.
+  const double kRel = 1e-8;
+  struct Mass {
+    double m, x, y, z;
+  };
+  const double xw = 0.425 + 0.39225, zw = 0.089159, zw3 = zw - 0.09465;
+  const std::vector<Mass> wrist = {{1.219, xw, 0.01615, zw},
+                                   {1.219, xw, 0.01615 + 0.093, zw},
+                                   {0.1879, xw, 0.01615 + 0.093, zw3},
+                                   {P, xw, 0.01615 + 0.093 + 0.0823 + 0.05, zw3}};
+  struct Link {
+    std::string name;
+    double x0, L, y_axis, kg, h, b, t;
+    std::vector<Mass> beyond;
+    double stations[3];
+  };
+  std::vector<Mass> beyond_upper = wrist;
+  beyond_upper.push_back({2.275, 0.425 + 0.39225 / 2, 0.01615, zw});
+  const Link links[] = {{"upper", 0, 0.425, 0.13585, 8.393, 0.030, 0.050, 0.002, beyond_upper, {0.06, 0.20, 0.34}},
+                        {"fore", 0.425, 0.39225, 0.01615, 2.275, 0.025, 0.040, 0.002, wrist, {0.05, 0.18, 0.31}}};
+  const std::string scan = (dir_ / "scan.csv").string(), est = (dir_ / "est.csv").string();
+  std::string out;
+  ASSERT_EQ(cli({"run", (kConfigs / "ur_style_arm.yaml").string(), "--set",
+                 "nodes.acquire={plugin: sim_arm, rate_hz: max, payload: 2}", "--set",
+                 "nodes.scan={plugin: csv, input: acquire, format: scan, path: " + scan + "}", "--set",
+                 "nodes.csv.path=" + est, "--set",
+                 "nodes.csv.extra=[true_upper_w, true_upper_ty, true_upper_tx, true_fore_w, true_fore_tx, true_dx, "
+                 "true_dy, true_dz]",
+                 "--scans", "10"},
+                &out),
+            0)
+      << out;
+  const sf::test::Table sc = sf::test::read_table(scan), t = sf::test::read_table(est);
+  double eecp[3] = {0, 0, 0}, turn2 = 0;
+  const double pe[3] = {xw, 0.01615 + 0.093 + 0.0823 + 0.05, zw3};
+  for (const Link& l : links) {
+    const double hi = l.h - 2 * l.t, bi = l.b - 2 * l.t;
+    const double EI = E * (l.h * l.b * l.b * l.b - hi * bi * bi * bi) / 12, q = l.kg / l.L * g;
+    double F = 0, M = 0, T = 0;  // at the tip, from everything beyond it
+    for (const Mass& m : l.beyond) {
+      F += m.m * g;
+      M += m.m * g * (m.x - (l.x0 + l.L));
+      T -= m.m * g * (m.y - l.y_axis);
+    }
+    for (int k = 0; k < 3; ++k) {
+      const double a = l.L - l.stations[k], moment = M + F * a + q * a * a / 2;
+      const std::string set = l.name + "_s" + std::to_string(k + 1);
+      const double read = sc.at(0, set + "_g2") - sc.at(0, set + "_g4");
+      EXPECT_NEAR(read, moment * l.b / EI, kRel * moment * l.b / EI) << set;
+      EXPECT_GT(read, 1e-5) << set << ": tension on top, a strain worth reading";
+    }
+    const double am = (l.h - l.t) * (l.b - l.t), pm = 2 * ((l.h - l.t) + (l.b - l.t)), J = 4 * am * am * l.t / pm;
+    const auto gam = [&](const char* face) {
+      const std::string r = l.name + "_" + face + "_e";
+      return 2 * sc.at(0, r + "45") - (sc.at(0, r + "0") + sc.at(0, r + "90"));
+    };
+    EXPECT_NEAR((gam("rp") - gam("rn")) / 2, T / (2 * am * l.t * G), kRel * std::abs(T / (2 * am * l.t * G)));
+    const double w = -(F * l.L * l.L * l.L / 3 + M * l.L * l.L / 2 + q * l.L * l.L * l.L * l.L / 8) / EI;
+    const double ty = (F * l.L * l.L / 2 + M * l.L + q * l.L * l.L * l.L / 6) / EI, tx = T * l.L / (G * J);
+    EXPECT_NEAR(t.at(0, "true_" + l.name + "_w"), w, kRel * std::abs(w)) << l.name;
+    EXPECT_NEAR(t.at(0, "true_" + l.name + "_tx"), tx, kRel * std::abs(tx)) << l.name;
+    // d + r x (p_eecp - p_tip), d = (0, 0, w), r = (tx, ty, 0).
+    const double rel[3] = {pe[0] - (l.x0 + l.L), pe[1] - l.y_axis, pe[2] - zw};
+    eecp[0] += ty * rel[2];
+    eecp[1] += -tx * rel[2];
+    eecp[2] += w + tx * rel[1] - ty * rel[0];
+    turn2 += tx * tx + ty * ty;
+  }
+  // The simulator composes the tips' turns exactly: the same to first
+  // order, within |r|^2 times the reach.
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(t.at(0, std::string("true_d") + "xyz"[c]), eecp[c], turn2 * 1.0) << "xyz"[c];
+  EXPECT_GT(std::abs(eecp[2]), 1e-3);  // 2.4 mm down
+  // The estimate from the gages is the simulator's truth (the loads'
+  // moments are quadratic along each link: the Lagrange fit's exact).
+  for (const char* c : {"dx", "dy", "dz"})
+    EXPECT_NEAR(t.at(0, c), t.at(0, std::string("true_") + c), 1e-9 * std::abs(eecp[2])) << c;
+}
+
+// The two arms written the way published URDFs are, through their own
+// graphs (bent poses, payloads held off the gripper's centre, no length,
+// axis or torsion_depth in either sidecar): the estimate is the truth to
+// a millionth of the deflection. On a rectangular tube the twist's lever
+// is Bredt's, 2 (h - t)(b - t) / ((h - t) + (b - t)); the paper's h in
+// its place is off by percents.
+TEST_F(ArmTest, ArmsWrittenAsPublishedUrdfsEstimateTheirTruth) {
+  const auto worst = [&](const std::string& graph, const std::vector<std::string>& sets) {
+    const std::string csv = (dir_ / "est.csv").string();
+    std::vector<std::string> args = {"run",     graph,
+                                     "--set",   "nodes.acquire.rate_hz=max",
+                                     "--set",   "nodes.acquire.signal_rate_hz=1000",
+                                     "--set",   "nodes.csv.path=" + csv,
+                                     "--set",   "nodes.csv.extra=[true_x, true_y, true_z, true_dx, true_dy, true_dz]",
+                                     "--scans", "2000"};
+    for (const auto& s : sets) args.insert(args.end(), {"--set", s});
+    std::string out;
+    EXPECT_EQ(cli(args, &out), 0) << out;
+    const sf::test::Table t = sf::test::read_table(csv);
+    EXPECT_EQ(t.rows.size(), 2000u);
+    double err = 0, defl = 0, lo = 1e9, hi = -1e9;
+    for (size_t r = 0; r < t.rows.size(); ++r) {
+      double e2 = 0, d2 = 0;
+      for (const char* c : {"x", "y", "z"}) {
+        const double e = t.at(r, c) - t.at(r, std::string("true_") + c), d = t.at(r, std::string("true_d") + c);
+        e2 += e * e, d2 += d * d;
+      }
+      err = std::max(err, std::sqrt(e2)), defl = std::max(defl, std::sqrt(d2));
+      lo = std::min(lo, t.at(r, "x")), hi = std::max(hi, t.at(r, "x"));
+    }
+    EXPECT_GT(hi - lo, 0.05) << graph << ": the poses differ";
+    EXPECT_GT(defl, 1e-3) << graph;
+    return err / defl;
+  };
+  for (const char* arm : {"ur_style_arm.yaml", "bench_solid_arm.yaml"})
+    EXPECT_LT(worst((kConfigs / arm).string(), {}), 1e-6) << arm;
+  // The planar arm's links as 40 x 30 x 3 mm tubes, the elbow bent, 2 kg
+  // held 5 cm to the side of the gripper.
+  const std::string robot = (dir_ / "tube.yaml").string();
+  fs::copy_file(kConfigs / "robots" / "planar_two_link.urdf", dir_ / "planar_two_link.urdf");
+  std::string text = sf::test::read_file((kConfigs / "robots" / "planar_two_link.yaml").string());
+  for (const char* from : {"{h: 0.030, b: 0.012}", "{h: 0.025, b: 0.010}"})
+    text.replace(text.find(from), std::string(from).size(), "{y: 0.040, z: 0.030, wall: 0.003}");
+  std::ofstream(robot) << text;
+  const std::vector<std::string> bent = {
+      "robot=" + robot, "nodes.acquire.motion=poses", "nodes.acquire.pose_time=0.5",
+      "nodes.acquire.poses=[\"0 -0.7 2\", \"0.5 1.0 2\", \"-0.3 0.4 2\", \"1.0 -1.2 2\"]",
+      "nodes.acquire.payload_offset=[0, 0.05, 0]"};
+  EXPECT_LT(worst((kConfigs / "planar_two_link.yaml").string(), bent), 1e-6);
+  std::ofstream(robot) << std::string(text).replace(text.find("wall: 0.003}"), 12,
+                                                    "wall: 0.003, torsion_depth: 0.040}");
+  EXPECT_GT(worst((kConfigs / "planar_two_link.yaml").string(), bent), 0.01) << "the paper's h as the lever";
+}
+
 TEST_F(ArmTest, SimArmRefusesWhatMeansNothing) {
   const std::string graph = (kConfigs / "planar_two_link.yaml").string();
   struct Case {
@@ -197,6 +352,13 @@ TEST_F(ArmTest, SimArmRefusesWhatMeansNothing) {
       {"nodes.acquire.station_x={fore_r: 0.9}", "nodes.acquire.station_x.fore_r", "must lie on the link"},
       {"nodes.rbme.actuators=true", "nodes.rbme.actuators", "true needs actuators in the robot file"},
       {"nodes.g={plugin: global, input: rbme, pitch: 9}", "nodes.g.pitch", "9"},
+      // The URDF's limits (shoulder +-2.9, elbow +-2.6 rad).
+      {"nodes.acquire.joints={elbow: 2.7}", "nodes.acquire.joints.elbow",
+       "joint 'elbow' would reach 2.7, outside its URDF limits -2.6 .. 2.6"},
+      {"nodes.acquire.amplitude=3", "nodes.acquire.amplitude",
+       "joint 'shoulder' would reach 3, outside its URDF limits -2.9 .. 2.9"},
+      {"nodes.acquire={plugin: sim_arm, motion: poses, poses: ['0 0', '0 -2.65']}", "nodes.acquire.poses.1",
+       "joint 'elbow' would reach -2.65"},
   };
   for (const auto& c : cases) {
     std::string out;
@@ -204,6 +366,44 @@ TEST_F(ArmTest, SimArmRefusesWhatMeansNothing) {
     EXPECT_NE(out.find(c.key + ": "), std::string::npos) << c.set << "\n" << out;
     EXPECT_NE(out.find(c.why), std::string::npos) << c.set << "\n" << out;
   }
+}
+
+// A scan whose joint reads outside its URDF limits carries flag 16
+// (docs/model.md section 6.1): the planar arm's swing recorded, then
+// replayed against the same arm with the elbow's limits narrowed to
+// +-0.3 rad.
+TEST_F(ArmTest, AJointOutsideItsLimitsFlagsTheScan) {
+  const std::string scan = (dir_ / "scan.csv").string(), est = (dir_ / "est.csv").string();
+  std::string out;
+  ASSERT_EQ(cli({"run", (kConfigs / "planar_two_link.yaml").string(), "--set", "nodes.acquire.rate_hz=max", "--set",
+                 "nodes.acquire.signal_rate_hz=1000", "--set",
+                 "nodes.scan={plugin: csv, input: acquire, format: scan, path: " + scan + "}", "--set",
+                 "nodes.csv.path=" + (dir_ / "first.csv").string(), "--scans", "4000"},
+                &out),
+            0)
+      << out;
+  std::string urdf = sf::test::read_file((kConfigs / "robots" / "planar_two_link.urdf").string());
+  const std::string wide = "<limit lower=\"-2.6\" upper=\"2.6\"";
+  urdf.replace(urdf.find(wide), wide.size(), "<limit lower=\"-0.3\" upper=\"0.3\"");
+  std::ofstream(dir_ / "planar_two_link.urdf") << urdf;
+  fs::copy_file(kConfigs / "robots" / "planar_two_link.yaml", dir_ / "narrow.yaml");
+  ASSERT_EQ(
+      cli({"run", (kConfigs / "planar_two_link.yaml").string(), "--set", "robot=" + (dir_ / "narrow.yaml").string(),
+           "--set", "nodes.acquire={plugin: replay, path: " + scan + ", progress: false}", "--set",
+           "nodes.csv.path=" + est, "--set", "nodes.csv.extra=[elbow]"},
+          &out),
+      0)
+      << out;
+  const sf::test::Table t = sf::test::read_table(est);
+  ASSERT_EQ(t.rows.size(), 4000u);
+  size_t outside = 0;
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    const bool beyond = std::abs(t.at(r, "elbow")) > 0.3;
+    outside += beyond;
+    EXPECT_EQ(static_cast<uint32_t>(t.at(r, "flags")) & 16u, beyond ? 16u : 0u) << "scan " << r;
+  }
+  EXPECT_GT(outside, 100u);
+  EXPECT_LT(outside, 3900u);
 }
 
 // ros2_joints takes one JointState name per moving joint of the robot:

@@ -180,7 +180,8 @@ typedef struct sf_block {
 #define SF_FLAG_SATURATED 0x1u
 #define SF_FLAG_NAN 0x2u
 #define SF_FLAG_RANGE 0x4u
-#define SF_FLAG_GAP_BEFORE 0x8u /* the driver lost scans just before this one */
+#define SF_FLAG_GAP_BEFORE 0x8u   /* the driver lost scans just before this one */
+#define SF_FLAG_JOINT_LIMIT 0x10u /* ABI 2.3: a joint reads outside its URDF limits (the chain stage) */
 
 /* ABI >= 1.4: the run's statistics, per node, as the summary table and
  * --stats-json report them, for a sink that shows or exports them (the

@@ -59,7 +59,7 @@ inline Torsion solid_rectangle(double h, double b) {
     ss += sign * one_minus_tanh(z) / n2;
   }
   const double beta = (1 - 192 / (kPi * kPi * kPi * kPi * kPi) / r * (kOddZeta5 - s5)) / 3;
-  const double long_side = c * (1 - 8 / (kPi * kPi) * sl);        // tau / (G theta')
+  const double long_side = c * (1 - 8 / (kPi * kPi) * sl);          // tau / (G theta')
   const double short_side = c * 8 / (kPi * kPi) * (kCatalan - ss);  // tau / (G theta')
   Torsion t;
   t.j = beta * a * c * c * c;
@@ -94,6 +94,8 @@ inline Bending bending(double h, double b, double wall) {
 }
 
 // The link's section: a tube when wall > 0, else solid.
-inline Torsion rectangle(double h, double b, double wall) { return wall > 0 ? tube(h, b, wall) : solid_rectangle(h, b); }
+inline Torsion rectangle(double h, double b, double wall) {
+  return wall > 0 ? tube(h, b, wall) : solid_rectangle(h, b);
+}
 
 }  // namespace sf::section
