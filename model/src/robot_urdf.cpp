@@ -180,24 +180,24 @@ RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Join
   return j;
 }
 
-// A link's <inertial> mass and centre of mass (urdfdom's reading of them),
-// within what an arm's link has.
-void read_inertial(const Source& src, const TiXmlElement* e, const urdf::Link& l, UrdfTree& t) {
-  const urdf::Inertial& in = *l.inertial;
+// A link's <inertial> mass and centre of mass, as the file writes them
+// (urdfdom takes a mass that is no number as 0), within what an arm's
+// link has.
+void read_inertial(const Source& src, const TiXmlElement* e, const std::string& link, UrdfTree& t) {
   const TiXmlElement* ie = e->FirstChildElement("inertial");
-  const Loc at = ie ? Loc{ie->Row(), ie->Column()} : Loc{e->Row(), e->Column()};
-  const std::string path = "link '" + l.name + "'.inertial";
-  if (!(in.mass >= 0 && in.mass <= 1e6))
-    src.fail(at, path + ".mass", "expected a mass from 0 to 1e6 kg, found " + short_number(in.mass));
-  const double c[3] = {in.origin.position.x, in.origin.position.y, in.origin.position.z};
-  for (const double v : c)
-    if (!(std::fabs(v) <= 100))
-      src.fail(at, path + ".origin", "a centre of mass more than 100 m from the link's origin");
-  if (in.mass == 0) return;
+  if (!ie) return;
+  const std::string path = "link '" + link + "'.inertial";
+  const TiXmlElement* me = ie->FirstChildElement("mass");
+  const char* v = me ? me->Attribute("value") : nullptr;
+  const Loc at = me ? Loc{me->Row(), me->Column()} : Loc{ie->Row(), ie->Column()};
   UrdfTree::Inertial m;
-  m.mass = in.mass;
-  std::copy(c, c + 3, m.com);
-  t.inertials.emplace(l.name, m);
+  if (!v || !parse_number(v, m.mass) || !(m.mass >= 0 && m.mass <= 1e6))
+    src.fail(at, path + ".mass",
+             std::string("expected <mass value=\"...\"/>, a mass from 0 to 1e6 kg") +
+                 (v ? ", found \"" + std::string(v) + "\"" : ""));
+  static constexpr double kZero[3] = {0, 0, 0};
+  triple(src, ie->FirstChildElement("origin"), "xyz", path + ".origin", m.com, kZero, 100, "m");
+  if (m.mass > 0) t.inertials.emplace(link, m);
 }
 
 // A revolute or prismatic joint's <limit lower upper>, where it has a
@@ -216,6 +216,46 @@ void read_limits(const Source& src, const TiXmlElement* e, const urdf::Joint& uj
   j.limited = true;
   j.lower = lo;
   j.upper = hi;
+}
+
+// urdfdom's refusals name no element ("joint limit: no effort"): the
+// first <link> or <joint> that it refuses alone (a joint between two bare
+// links of its parent's and child's names), or null when none is. Called
+// with urdfdom's messages captured.
+const TiXmlElement* culprit(const TiXmlElement* robot) {
+  const auto refused = [](const std::string& body) {
+    try {
+      return !urdf::parseURDF("<robot name=\"r\">" + body + "</robot>");
+    } catch (const std::exception&) {
+      return true;
+    }
+  };
+  const auto text = [](const TiXmlElement& e) {
+    TiXmlPrinter p;
+    e.Accept(&p);
+    return std::string(p.CStr());
+  };
+  const auto attr = [](const std::string& v) {  // as an XML attribute's value
+    std::string out;
+    for (const char ch : v) out += ch == '&' ? "&amp;" : ch == '<' ? "&lt;" : ch == '"' ? "&quot;" : std::string(1, ch);
+    return out;
+  };
+  const auto link_of = [](const TiXmlElement* e, const char* which) {
+    const TiXmlElement* l = e->FirstChildElement(which);
+    const char* n = l ? l->Attribute("link") : nullptr;
+    return n ? std::string(n) : std::string();
+  };
+  for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string kind = e->Value();
+    if (!e->Attribute("name") || (kind != "link" && kind != "joint")) continue;
+    if (kind == "link" && refused(text(*e))) return e;
+    if (kind == "joint") {
+      const std::string p = link_of(e, "parent"), c = link_of(e, "child");
+      if (p.empty() || c.empty() || p == c) continue;  // urdfdom's message names what is missing
+      if (refused("<link name=\"" + attr(p) + "\"/><link name=\"" + attr(c) + "\"/>" + text(*e))) return e;
+    }
+  }
+  return nullptr;
 }
 
 // A joint from a link to itself, a link with two parents, or joints that
@@ -293,10 +333,16 @@ UrdfTree read_urdf(const std::string& path) {
       console_bridge::restorePreviousOutputHandler();
       src.fail(Loc{}, "", std::string("urdfdom refuses it: ") + e.what());
     }
+    if (!model) {
+      const std::string why = capture.first().empty() ? std::string("not a URDF") : capture.first();
+      const TiXmlElement* at = culprit(robot);
+      console_bridge::restorePreviousOutputHandler();
+      if (at)
+        src.fail(Loc{at->Row(), at->Column()}, std::string(at->Value()) + " '" + at->Attribute("name") + "'",
+                 "urdfdom refuses it: " + why);
+      src.fail(Loc{}, "", "urdfdom refuses it: " + why);
+    }
     console_bridge::restorePreviousOutputHandler();
-    if (!model)
-      src.fail(Loc{}, "",
-               "urdfdom refuses it: " + (capture.first().empty() ? std::string("not a URDF") : capture.first()));
   }
   t.name = model->getName();
   t.root = model->getRoot() ? model->getRoot()->name : "";
@@ -305,8 +351,7 @@ UrdfTree read_urdf(const std::string& path) {
     const char* n = e->Attribute("name");
     if (!n) continue;
     t.links.emplace(n, e->Row());
-    const urdf::LinkConstSharedPtr ul = model->getLink(n);
-    if (ul && ul->inertial) read_inertial(src, e, *ul, t);
+    if (model->getLink(n)) read_inertial(src, e, n, t);
   }
   for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
     const char* n = e->Attribute("name");

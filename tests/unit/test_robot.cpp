@@ -188,7 +188,16 @@ TEST_F(RobotTest, BadRobotsAreRefusedWhereTheyAreWrong) {
              urdf + ": urdfdom refuses it: ");
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "    <limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/>\n", ""),
                       kPlanarSidecar),
-             urdf + ": urdfdom refuses it: ");
+             urdf + ":11:3: joint 'elbow': urdfdom refuses it: ");
+  // urdfdom names no element: the one it refuses alone is found and named.
+  EXPECT_HAS(error_of(edit(kPlanarUrdf, "effort=", "effor="), kPlanarSidecar),
+             urdf + ":11:3: joint 'elbow': urdfdom refuses it: joint limit: no effort");
+  // A mass urdfdom would take as 0.
+  EXPECT_HAS(
+      error_of(edit(kPlanarUrdf, "<link name=\"fore\"/>",
+                    "<link name=\"fore\"><inertial><mass value=\"x\"/></inertial></link>"),
+               kPlanarSidecar),
+      urdf + ":5:31: link 'fore'.inertial.mass: expected <mass value=\"...\"/>, a mass from 0 to 1e6 kg, found \"x\"");
   EXPECT_HAS(error_of("<robot", kPlanarSidecar), urdf + ":1:2: not XML: ");
   // What TinyXML would read past the end of: cut or false UTF-8, a NUL.
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "<link name=\"fore\"/>", "<link name=\"f\xde\"/>"), kPlanarSidecar),
