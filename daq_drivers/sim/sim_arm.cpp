@@ -123,7 +123,7 @@ std::vector<double> joint_map(const sf::Params& p, const char* key, const std::v
   sf::sim::read_common(p, c);
   std::vector<std::string> names;
   for (const sf_joint* j : sf::joints(r))
-    if (j->type != SF_JOINT_FIXED) names.push_back(j->name);
+    if (sf::channelled(r, *j)) names.push_back(j->name);
   c.rest = joint_map(p, "joints", names, 100);
   if (!p.map("swing").empty()) c.swing = joint_map(p, "swing", names, 10);
   if (c.swing.empty() && c.motion != sf::sim::MotionKind::kSine) c.swing.assign(names.size(), 1.0);

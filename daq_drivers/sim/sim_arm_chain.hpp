@@ -51,6 +51,15 @@ inline Eigen::Matrix3d beam_matrix(const sf_robot& robot, const sf_flexible_link
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(b.data());
 }
 
+// A moving joint's value: the next of q (the channelled joints'), or a
+// mimic's, multiplier x its master's + offset.
+inline double joint_value(const sf_robot& robot, const sf_joint& j, const std::vector<double>& q, size_t& qi) {
+  if (!sf::mimics(robot, j)) return q[qi++];
+  size_t m = 0;
+  for (int32_t k = 0; k < j.mimic; ++k) m += sf::channelled(robot, *sf_robot_joint(&robot, static_cast<uint32_t>(k)));
+  return j.mimic_multiplier * q[m] + j.mimic_offset;
+}
+
 struct ArmPose {
   std::vector<Iso> link;  // each joint's child link frame, in the base link's frame
   Iso eecp;               // the EECP's frame (the last link's, moved to the EECP)
@@ -89,7 +98,7 @@ inline void compose_arm(const sf_robot& robot, const std::vector<double>& q, con
     } else {
       t = t * o;
     }
-    t = t * joint_motion(j, j.type == SF_JOINT_FIXED ? 0.0 : q[qi++]);
+    t = t * joint_motion(j, j.type == SF_JOINT_FIXED ? 0.0 : joint_value(robot, j, q, qi));
     out.link.push_back(t);
   }
   const V3 off(robot.eecp_offset[0], robot.eecp_offset[1], robot.eecp_offset[2]);

@@ -177,7 +177,7 @@ inline V3 gravity_down(const sf_robot& r, double g) {
 inline void check_limits(const SimConfig& c, const sf_robot& r) {
   size_t k = 0;
   for (const sf_joint* j : sf::joints(r)) {
-    if (j->type == SF_JOINT_FIXED) continue;
+    if (!sf::channelled(r, *j)) continue;  // (a mimic's limits follow its master's)
     const size_t m = k++;
     double lo = 0, hi = 0;
     if (!sf::limits_of(r, *j, lo, hi) || m >= c.rest.size()) continue;

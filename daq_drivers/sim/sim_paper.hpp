@@ -53,7 +53,7 @@ constexpr sf_param_desc kPaperParams[] = {
 inline int moving_joint(const sf_robot& r, const std::string& name) {
   int k = 0;
   for (const sf_joint* j : sf::joints(r)) {
-    if (j->type == SF_JOINT_FIXED) continue;
+    if (!sf::channelled(r, *j)) continue;
     if (name == j->channel) return k;
     ++k;
   }
@@ -69,7 +69,7 @@ inline SimConfig paper_config(const sf::Params& p, const sf_robot& r) {
         "motion", "sim swings the joints whose channels are shoulder and elbow, and this robot has no " +
                       std::string(sh < 0 ? "shoulder" : "elbow") + ": use sim_arm, which takes any arm's joints");
   size_t n = 0;
-  for (const sf_joint* j : sf::joints(r)) n += j->type != SF_JOINT_FIXED;
+  for (const sf_joint* j : sf::joints(r)) n += sf::channelled(r, *j);
   c.rest.assign(n, 0.0);
   c.swing.assign(n, 0.0);
   c.rest[static_cast<size_t>(sh)] = p.num("shoulder");

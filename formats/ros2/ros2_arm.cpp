@@ -28,7 +28,7 @@ ArmMessages::ArmMessages(const sf_robot& robot, const std::string& ns)
   any_ = std::make_unique<AnyArmTf>(robot, sf::world_frame(robot), sf::eecp_frame(robot));
   pose_frame_ = robot.base_link;  // what ee_pose is in: the chain's frame
   for (const sf_joint* j : sf::joints(robot))
-    if (j->type != SF_JOINT_FIXED) joint_names_.push_back(j->name);
+    if (sf::channelled(robot, *j)) joint_names_.push_back(j->name);
   inputs_ = ch::eecp_outputs();
   for (auto& c : sf::joint_channels(robot)) inputs_.push_back(c);
   for (auto& c : ch::all_tips(robot)) inputs_.push_back(c);

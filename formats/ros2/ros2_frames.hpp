@@ -140,9 +140,9 @@ class AnyArmTf {
         t = j.p0 - Vector3d(chain_.length(j.on_flex), 0, 0);
       }
       if (j.type == J::kRevolute)
-        m = m * sf::est::axis_rotation(j.axis, q[qi++]);
+        m = m * sf::est::axis_rotation(j.axis, sf::est::KinChain::value(j, q, qi));
       else if (j.type == J::kPrismatic)
-        t += m * j.axis * q[qi++];
+        t += m * j.axis * sf::est::KinChain::value(j, q, qi);
       if (const int f = beam_of[k++]; f >= 0) m = m * chain_.beam(f).transpose();
       out.push_back({t, Quaterniond(m).normalized()});
     }

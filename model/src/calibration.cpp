@@ -384,7 +384,7 @@ CalibrationInForce apply_calibration(const std::string& path, const std::string&
   std::vector<std::string> links, joints;
   for (const auto& f : robot.flexible) links.push_back(f.link);
   for (const auto& j : robot.chain)
-    if (j.type != JointType::kFixed) joints.push_back(j.channel);
+    if (j.channelled()) joints.push_back(j.channel);
   check_calibration_names(c, strain_channels(robot), joints);
   for (const auto& l : c.geometry) {
     auto f = std::find_if(robot.flexible.begin(), robot.flexible.end(),

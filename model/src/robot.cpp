@@ -360,12 +360,26 @@ std::vector<RobotJoint> sidecar_chain(const Source& src, const Value& root, cons
   }
 }
 
-// Each moving joint's channel: its name, or `joints: {NAME: {channel: C}}`.
+// A mimic joint takes its value from a channelled joint on the chain;
+// refused at its URDF line where that joint is not one.
+void check_mimic(const RobotModel& m, const RobotJoint& j) {
+  const auto master =
+      std::find_if(m.chain.begin(), m.chain.end(), [&](const RobotJoint& c) { return c.name == j.mimic; });
+  if (master == m.chain.end() || !master->channelled())
+    Source{m.urdf_file, {}}.fail(
+        Loc{j.line, 0}, "joint '" + j.name + "'.mimic",
+        "it takes its value from joint '" + j.mimic + "', which is " +
+            (master == m.chain.end() ? "not on the chain " + chain_text(m)
+                                     : std::string(master->type == JointType::kFixed ? "fixed" : "a mimic too")) +
+            ": no channel gives it");
+}
+
+// Each channelled joint's channel: its name, or `joints: {NAME: {channel: C}}`.
 void bind_joints(const Source& src, const Value& root, RobotModel& m) {
   const Value& js = root["joints"];
   std::vector<std::string> moving;
   for (const auto& j : m.chain)
-    if (j.type != JointType::kFixed) moving.push_back(j.name);
+    if (j.channelled()) moving.push_back(j.name);
   if (js.defined()) {
     if (!js.is_map()) src.fail(js, "joints", "expected a map of joint name to {channel: NAME}");
     for (size_t i = 0; i < js.size(); ++i)
@@ -374,7 +388,8 @@ void bind_joints(const Source& src, const Value& root, RobotModel& m) {
                  "not a moving joint on the chain " + chain_text(m) + did_you_mean(js.keys[i], moving));
   }
   for (auto& j : m.chain) {
-    if (j.type == JointType::kFixed) continue;
+    if (!j.mimic.empty()) check_mimic(m, j);
+    if (!j.channelled()) continue;
     const std::string path = "joints." + j.name;
     j.channel = j.name;
     const Value& b = js[j.name];
@@ -569,9 +584,9 @@ void parse_actuators(const Source& src, const Value& root, RobotModel& m) {
     if (!v.is_map()) src.fail(v, path, "expected {joint, a, b, psi0, sign}");
     a.joint = value_string(src, required(src, v, path, "joint"), join(path, "joint"));
     const auto j = std::find_if(m.chain.begin(), m.chain.end(), [&](const RobotJoint& c) { return c.name == a.joint; });
-    if (j == m.chain.end() || j->type != JointType::kRevolute)
+    if (j == m.chain.end() || j->type != JointType::kRevolute || !j->channelled())
       src.fail(v["joint"], join(path, "joint"),
-               "an actuator turns a revolute joint on the chain; '" + a.joint + "' is not one");
+               "an actuator turns a revolute joint on the chain that has a channel; '" + a.joint + "' is not one");
     parse_actuator(src, v, path, a.geometry, {"joint", "a", "b", "psi0", "sign"});
     m.actuators.push_back(a);
   }

@@ -54,6 +54,12 @@ RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)
     s.upper = j.upper;
     s.child_mass = j.child_mass;
     std::copy(j.child_com, j.child_com + 3, s.child_com);
+    s.mimic = -1;
+    for (size_t i = 0; i < m.chain.size() && !j.mimic.empty(); ++i)
+      if (m.chain[i].name == j.mimic) s.mimic = static_cast<int32_t>(i);
+    s.mimic_multiplier = j.mimic_multiplier;
+    s.mimic_offset = j.mimic_offset;
+    if (!j.mimic.empty() && mimic_.empty()) mimic_ = j.name;
     joints_.push_back(s);
   }
   for (const auto& f : m.flexible) {
@@ -110,6 +116,13 @@ const sf_robot* RobotAbi::for_abi(uint32_t abi_major, uint32_t abi_minor, std::s
     refusal = file_ + ": flexible link '" + not_x_ +
               "' is a beam along another axis of its frame than +x, which plugins of ABI 2.0-2.2 take every beam "
               "to run along";
+    return nullptr;
+  }
+  // ... and a channel for every moving joint.
+  if (abi_major == SF_ABI_MAJOR && abi_minor < 3 && !mimic_.empty()) {
+    refusal = file_ + ": joint '" + mimic_ +
+              "' takes its value from another (a URDF mimic) and has no channel, which plugins of ABI 2.0-2.2 "
+              "expect every moving joint to have";
     return nullptr;
   }
   if (abi_major == SF_ABI_MAJOR) return &robot_;

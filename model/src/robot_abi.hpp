@@ -46,6 +46,7 @@ class RobotAbi final : public LoadedRobot {
   sf_paper_arm paper_{};
   std::string why_not_paper_;
   std::string not_x_;  // a flexible link whose beam is not along its +x (ABI 2.3's), or ""
+  std::string mimic_;  // a joint that mimics another (ABI 2.3's), or ""
 };
 
 }  // namespace sf

@@ -47,7 +47,7 @@ std::vector<ChannelRole> channel_roles(const RobotModel& m) {
   add("flags", "the Estimate CSV's flags column", "");
   add("t", "the scan's time", driver);
   for (const auto& j : m.chain) {
-    if (j.type != JointType::kFixed) add(j.channel, "joint '" + j.name + "''s channel", driver, j.line);
+    if (j.channelled()) add(j.channel, "joint '" + j.name + "''s channel", driver, j.line);
     for (const auto& c : ch::xyz("p_" + j.name + "_"))
       add(c, "joint '" + j.name + "''s position (chain)", chain, j.line);
   }
@@ -69,7 +69,7 @@ std::vector<ChannelRole> channel_roles(const RobotModel& m) {
 std::vector<std::string> scan_layout(const RobotModel& r) {
   std::vector<std::string> out = {"t"};
   for (const auto& j : r.chain)
-    if (j.type != JointType::kFixed) out.push_back(j.channel);
+    if (j.channelled()) out.push_back(j.channel);
   for (const auto& a : r.actuators) out.push_back("act_" + a.name);
   for (auto& s : strain_channels(r)) out.push_back(std::move(s));
   return out;
@@ -91,7 +91,10 @@ std::string describe_robot(const RobotModel& r) {
     std::snprintf(line, sizeof line, "    %-14s %-9s %s -> %s, origin %s rpy %s", j.name.c_str(), type_name(j.type),
                   j.parent.c_str(), j.child.c_str(), vec(j.xyz).c_str(), vec(j.rpy).c_str());
     s += line;
-    if (j.type != JointType::kFixed) s += ", axis " + vec(j.axis) + ", channel " + j.channel;
+    if (j.channelled()) s += ", axis " + vec(j.axis) + ", channel " + j.channel;
+    if (!j.mimic.empty())
+      s += ", axis " + vec(j.axis) + ", mimics " + j.mimic + " (x " + short_number(j.mimic_multiplier) + " + " +
+           short_number(j.mimic_offset) + "): no channel";
     if (j.limited) s += ", limits " + short_number(j.lower) + " .. " + short_number(j.upper);
     if (j.child_mass > 0) s += ", " + j.child + " " + short_number(j.child_mass) + " kg at " + vec(j.child_com);
     s += "\n";

@@ -23,12 +23,16 @@ struct RobotJoint {
   double xyz[3] = {0, 0, 0};   // origin in the parent link's frame, m
   double rpy[3] = {0, 0, 0};   // rad, URDF order: R = Rz(y) Ry(p) Rx(r)
   double axis[3] = {1, 0, 0};  // unit, in the joint's frame (not fixed joints)
-  std::string channel;         // the scan channel of its position ("" for a fixed joint)
+  std::string channel;         // the scan channel of its position ("" for a fixed joint or a mimic)
   int line = 0;                // in the URDF
   bool limited = false;        // the URDF's <limit> lower and upper (revolute, prismatic)
   double lower = 0, upper = 0;
   double child_mass = 0;            // the child link's <inertial> mass, kg (0: none)
   double child_com[3] = {0, 0, 0};  // its centre of mass in the child's frame, m
+  std::string mimic;                // the joint whose value it takes (URDF <mimic>), or ""
+  double mimic_multiplier = 1, mimic_offset = 0;
+  // Moving, with a channel of its own (not fixed, not a mimic).
+  bool channelled() const { return type != JointType::kFixed && mimic.empty(); }
 };
 
 struct Material {

@@ -169,6 +169,16 @@ RobotJoint read_joint(const Source& src, const TiXmlElement* e, const urdf::Join
   triple(src, origin, "rpy", path + ".origin", j.rpy, kZero, 1000, "rad");
   const TiXmlElement* axis = e->FirstChildElement("axis");
   triple(src, axis, "xyz", path + ".axis", j.axis, kX);
+  // <mimic joint multiplier offset>: its value from another joint's.
+  if (const TiXmlElement* mi = e->FirstChildElement("mimic"); mi && j.type != JointType::kFixed) {
+    const Loc mat{mi->Row(), mi->Column()};
+    const char* of = mi->Attribute("joint");
+    if (!of || !*of) src.fail(mat, path + ".mimic", "names no joint (joint=\"...\")");
+    j.mimic = of;
+    for (auto [attr, out] : {std::pair{"multiplier", &j.mimic_multiplier}, std::pair{"offset", &j.mimic_offset}})
+      if (const char* v = mi->Attribute(attr); v && (!parse_number(v, *out) || std::fabs(*out) > 1000))
+        src.fail(mat, path + ".mimic", std::string(attr) + "=\"" + v + "\": expected a finite number within +-1000");
+  }
   if (j.type != JointType::kFixed) {
     // hypot, not the root of the squares: 1e200 1e200 0 is the direction it
     // says rather than an overflow to zero.

@@ -9,11 +9,15 @@ flexible:
   boom:                           # 2.20 m to the stick's pin
     gage_sets: [0.30, 0.90, 1.50, 1.90]
     rosette_x: 1.10
-    section: {h: 0.16, b: 0.12, torsion_depth: 0.14, wall: 0.008}
+    # The boom bends in its vertical plane, about its y (the joints'
+    # axis), toward its z faces: 0.16 m deep along z, 0.12 m wide.
+    section: {y: 0.12, z: 0.16, wall: 0.008}
+    next_joint: pinned            # the stick's sensor spans its pin, as the paper's elbow's does
   stick:                          # 1.30 m to the bucket's pin
     gage_sets: [0.15, 0.55, 0.95]
     rosette_x: 0.70
-    section: {h: 0.12, b: 0.10, wall: 0.006}
+    section: {y: 0.10, z: 0.12, wall: 0.006}
+    next_joint: pinned
 material: {E: 205.0e9, G: 79.0e9, poisson: 0.29, density: 7850}   # S355 structural steel
 # Cylinder strokes, channels act_boom and act_stick.
 actuators:

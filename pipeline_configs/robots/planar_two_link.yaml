@@ -7,10 +7,10 @@ flexible:
   upper:                        # 0.60 m to the elbow
     gage_sets: [0.06, 0.24, 0.42]
     rosette_x: 0.30
-    section: {h: 0.030, b: 0.012}   # a 30 x 12 mm bar, on edge: h in the arm's plane
-    next_joint: rigid           # the elbow's encoder reads against the deflected tip
+    section: {y: 0.030, z: 0.012}   # a 30 x 12 mm bar, on edge: 30 mm in the arm's plane
+    next_joint: rigid           # (the default) the elbow's encoder reads against the deflected tip
   fore:                         # 0.45 m to the tool mount
     gage_sets: [0.045, 0.18, 0.315]
     rosette_x: 0.22
-    section: {h: 0.025, b: 0.010}
+    section: {y: 0.025, z: 0.010}
 material: {E: 69.0e9, G: 26.0e9, poisson: 0.33, density: 2700}   # 6061-T6

@@ -11,12 +11,14 @@ flexible:
   l2:                          # length: 1.000 m, the distance to the elbow
     gage_sets: [0.10, 0.40, 0.70]
     rosette_x: 0.50
-    section: {h: 0.0508, b: 0.0508, torsion_depth: 0.0508, wall: 0.003175}  # 2 in square steel tube, 1/8 in wall
+    # A 2 in square steel tube, 1/8 in wall. torsion_depth: the paper's
+    # lever, its side (Bredt's for this tube, the default, is 0.047625 m).
+    section: {y: 0.0508, z: 0.0508, torsion_depth: 0.0508, wall: 0.003175}
     next_joint: pinned         # the tip rotation thz of link 2 does not turn link 3
   l3:                          # 0.900 m, to the wrist
     gage_sets: [0.09, 0.36, 0.63]
     rosette_x: 0.45
-    section: {h: 0.0508, b: 0.0508, torsion_depth: 0.0508, wall: 0.003175}
+    section: {y: 0.0508, z: 0.0508, torsion_depth: 0.0508, wall: 0.003175}
 material:
   E: 200.0e9                   # Pa
   G: 77.0e9                    # Pa

@@ -40,7 +40,7 @@ class Chain : public sf::Node {
     for (auto& c : sf::channels::joint_positions(r)) outputs_.push_back(c);
     size_t moving = 0;
     for (const sf_joint* j : sf::joints(r)) {
-      if (j->type == SF_JOINT_FIXED) continue;
+      if (!sf::channelled(r, *j)) continue;
       Limit l{moving++, 0, 0};
       if (sf::limits_of(r, *j, l.lower, l.upper)) limits_.push_back(l);
     }

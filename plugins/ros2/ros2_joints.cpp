@@ -60,7 +60,7 @@ class Ros2Joints : public sf::Node {
     std::vector<std::string> names = p.list("names"), urdf;
     const std::vector<std::string> channels = sf::joint_channels(robot);
     for (const sf_joint* j : sf::joints(robot))
-      if (j->type != SF_JOINT_FIXED) urdf.push_back(j->name);
+      if (sf::channelled(robot, *j)) urdf.push_back(j->name);
     if (names.empty()) names = urdf;
     if (names.size() != channels.size()) {
       std::string list;

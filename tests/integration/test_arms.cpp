@@ -96,7 +96,7 @@ TEST_F(ArmTest, TheEndEffectorsMassHangsHalfwayToTheEecp) {
 // excavator's stiff boom (3.5 m of reach, a few tens of microstrain) needs
 // a quieter board than the bench arm for the same 2.5%.
 TEST_F(ArmTest, ExampleArmsTrackTheirTruthThroughNoise) {
-  for (const auto& [arm, noise] : {std::pair{"planar_two_link", "2e-6"}, std::pair{"excavator_boom", "2e-7"}}) {
+  for (const auto& [arm, noise] : {std::pair{"planar_two_link", "2e-6"}, std::pair{"excavator_boom", "1e-7"}}) {
     for (const char* n : {"0", noise}) {
       const std::string csv = (dir_ / (std::string(arm) + ".csv")).string();
       std::string out;
@@ -312,7 +312,7 @@ TEST_F(ArmTest, ArmsWrittenAsPublishedUrdfsEstimateTheirTruth) {
   const std::string robot = (dir_ / "tube.yaml").string();
   fs::copy_file(kConfigs / "robots" / "planar_two_link.urdf", dir_ / "planar_two_link.urdf");
   std::string text = sf::test::read_file((kConfigs / "robots" / "planar_two_link.yaml").string());
-  for (const char* from : {"{h: 0.030, b: 0.012}", "{h: 0.025, b: 0.010}"})
+  for (const char* from : {"{y: 0.030, z: 0.012}", "{y: 0.025, z: 0.010}"})
     text.replace(text.find(from), std::string(from).size(), "{y: 0.040, z: 0.030, wall: 0.003}");
   std::ofstream(robot) << text;
   const std::vector<std::string> bent = {

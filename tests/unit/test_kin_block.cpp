@@ -149,6 +149,37 @@ TEST(KinBlock, TheRepositorysArmsGiveKinChainsBits) {
   }
 }
 
+// A joint that mimics another (URDF <mimic>) takes no input: the bench
+// arm with pitch_2 = -1.5 pitch_1 + 0.2 is that arm with pitch_2's value
+// given, to the bit, and KinBlock gives KinChain's bits on it.
+TEST(KinBlock, AMimicJointTakesItsMastersValue) {
+  std::mt19937 rng(13);
+  sf::RobotModel m =
+      sf::load_robot_model(std::string(STRAINFLOW_SOURCE_DIR) + "/pipeline_configs/robots/bench_solid_arm.yaml");
+  const sf::RobotAbi plain(m);
+  m.chain[2].mimic = "pitch_1", m.chain[2].mimic_multiplier = -1.5, m.chain[2].mimic_offset = 0.2;
+  m.chain[2].channel.clear();
+  const sf::RobotAbi mimic(m);
+  const KinChain c = KinChain::of(mimic.robot()), p = KinChain::of(plain.robot());
+  ASSERT_EQ(c.moving(), 2u);
+  ASSERT_EQ(p.moving(), 3u);
+  expect_same_bits(c, "the bench arm with a mimic", rng);
+  std::uniform_real_distribution<double> ang(-1, 1), small(-0.01, 0.01);
+  for (int trial = 0; trial < 50; ++trial) {
+    const double q[2] = {ang(rng), ang(rng)}, full[3] = {q[0], q[1], -1.5 * q[1] + 0.2};
+    std::vector<Vec3> d(2), r(2);
+    for (size_t f = 0; f < 2; ++f)
+      d[f] = {small(rng), small(rng), small(rng)}, r[f] = {small(rng), small(rng), small(rng)};
+    for (const bool exact : {true, false}) {
+      KinChain::Output a, b;
+      exact ? c.exact({q, d.data(), r.data()}, a) : c.superposition({q, d.data(), r.data()}, a);
+      exact ? p.exact({full, d.data(), r.data()}, b) : p.superposition({full, d.data(), r.data()}, b);
+      EXPECT_EQ(std::memcmp(a.eecp.data(), b.eecp.data(), sizeof(double) * 3), 0);
+      EXPECT_EQ(std::memcmp(a.rotation.data(), b.rotation.data(), sizeof(double) * 3), 0);
+    }
+  }
+}
+
 TEST(KinBlock, RandomArmsGiveKinChainsBits) {
   std::mt19937 rng(7);
   for (int trial = 0; trial < 12; ++trial) {

@@ -5,6 +5,7 @@
 // refused at the file, line and element at fault.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -319,6 +320,33 @@ TEST_F(RobotTest, TheSectionAndTheUrdfDecideWhatNoSidecarSays) {
              "flexible.upper.section: missing required key 'y' (the section's side along the beam's y, m)");
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "upper=\"2\"", "upper=\"-3\""), kPlanarSidecar),
              "joint 'elbow'.limit: lower -2 is above upper -3: swap them");
+}
+
+// A URDF <mimic> joint takes its value from its master: no channel; a
+// master off the chain, or fixed, is refused at the mimic's line.
+TEST_F(RobotTest, AMimicJointHasNoChannel) {
+  const std::string urdf =
+      edit(kPlanarUrdf, "<axis xyz=\"0 0 1\"/>",
+           "<axis xyz=\"0 0 1\"/>\n    <mimic joint=\"shoulder\" multiplier=\"-2\" offset=\"0.1\"/>");
+  const sf::RobotModel m = sf::load_robot_model(write(urdf, kPlanarSidecar));
+  EXPECT_EQ(m.chain[1].mimic, "shoulder");
+  EXPECT_EQ(m.chain[1].mimic_multiplier, -2);
+  EXPECT_EQ(m.chain[1].mimic_offset, 0.1);
+  const std::vector<std::string> layout = sf::scan_layout(m);
+  EXPECT_EQ(layout[1], "shoulder");
+  EXPECT_EQ(std::count(layout.begin(), layout.end(), "elbow"), 0);
+  EXPECT_HAS(sf::describe_robot(m), "mimics shoulder (x -2 + 0.1): no channel");
+  const sf::RobotAbi abi(m, "robot.yaml");
+  EXPECT_EQ(sf_robot_joint(&abi.robot(), 1)->mimic, 0);
+  EXPECT_STREQ(sf_robot_joint(&abi.robot(), 1)->channel, "");
+  std::string why;
+  EXPECT_EQ(abi.for_abi(2, 2, why), nullptr);
+  EXPECT_HAS(why, "joint 'elbow' takes its value from another (a URDF mimic) and has no channel");
+  EXPECT_HAS(error_of(edit(urdf, "joint=\"shoulder\"", "joint=\"camera_mount\""), kPlanarSidecar),
+             "planar.urdf:11:0: joint 'elbow'.mimic: it takes its value from joint 'camera_mount', which is not on the "
+             "chain base -> upper -> fore: no channel gives it");
+  EXPECT_HAS(error_of(urdf, kPlanarSidecar + std::string("joints: {elbow: {channel: e}}\n")),
+             "joints.elbow: not a moving joint on the chain");
 }
 
 TEST_F(RobotTest, EveryShippedRobotLoads) {

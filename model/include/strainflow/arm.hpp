@@ -29,11 +29,16 @@ inline std::vector<const sf_actuator*> actuators(const sf_robot& r) {
   for (uint32_t i = 0; i < r.n_actuators; ++i) v.push_back(sf_robot_actuator(&r, i));
   return v;
 }
-// The channel of each moving joint, in chain order.
+// A joint that takes its value from another's (URDF <mimic>, ABI 2.3):
+// multiplier x that one's + offset. It has no channel.
+inline bool mimics(const sf_robot& r, const sf_joint& j);
+// A moving joint whose value a channel gives (not a mimic).
+inline bool channelled(const sf_robot& r, const sf_joint& j) { return j.type != SF_JOINT_FIXED && !mimics(r, j); }
+// The channel of each channelled joint, in chain order.
 inline std::vector<std::string> joint_channels(const sf_robot& r) {
   std::vector<std::string> v;
   for (const sf_joint* j : joints(r))
-    if (j->type != SF_JOINT_FIXED) v.push_back(j->channel);
+    if (channelled(r, *j)) v.push_back(j->channel);
   return v;
 }
 inline std::vector<std::string> actuator_channels(const sf_robot& r) {
@@ -60,7 +65,7 @@ inline std::string eecp_frame(const sf_robot& r) {
 // ABI 2.3's appended fields, where the host's strides have them.
 inline bool has_2_3(const sf_robot& r) {
   return r.flexible_stride >= offsetof(sf_flexible_link, kg_per_m) + sizeof(double) &&
-         r.joint_stride >= offsetof(sf_joint, child_com) + 3 * sizeof(double);
+         r.joint_stride >= offsetof(sf_joint, mimic_offset) + sizeof(double);
 }
 // A flexible link's beam frame in its link's frame, row-major (column 0
 // the beam's axis, 1 its +y, 2 its +z): the identity from an older host.
@@ -82,6 +87,16 @@ inline double section_kg_per_m(const sf_link_geometry& g, double density) {
 inline double kg_per_m(const sf_robot& r, const sf_flexible_link& f) {
   return has_2_3(r) ? f.kg_per_m : section_kg_per_m(f.geometry, f.material.density);
 }
+inline bool mimics(const sf_robot& r, const sf_joint& j) { return has_2_3(r) && j.mimic >= 0; }
+// Per joint of the chain: its index among the channelled joints (the
+// values a chain takes), or -1 (fixed, or a mimic).
+inline std::vector<int> joint_inputs(const sf_robot& r) {
+  std::vector<int> v;
+  int k = 0;
+  for (const sf_joint* j : joints(r)) v.push_back(channelled(r, *j) ? k++ : -1);
+  return v;
+}
+
 // A joint's URDF limits: false where it has none (or the host is older).
 inline bool limits_of(const sf_robot& r, const sf_joint& j, double& lower, double& upper) {
   if (!has_2_3(r) || !j.limited) return false;

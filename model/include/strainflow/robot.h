@@ -58,15 +58,17 @@ typedef struct sf_joint {
   double xyz[3];       /* origin in the parent link's frame, m */
   double rpy[3];       /* rad, URDF order: R = Rz(y) Ry(p) Rx(r) */
   double axis[3];      /* unit, in the joint's frame */
-  const char* channel; /* its position's channel ("" for a fixed joint) */
+  const char* channel; /* its position's channel ("" for a fixed joint or a mimic) */
   int32_t on_flexible; /* the flexible link (index) whose tip carries it: its parent; -1 if rigid */
   int32_t pinned;      /* 1: it takes none of that tip's rotation about its own axis */
-  /* ABI 2.3 (appended: read them through sf::limits_of() and sf::child_mass_of()). */
+  /* ABI 2.3 (appended: read them through sf::limits_of(), sf::child_mass_of() and sf::mimics()). */
   int32_t limited;     /* 1: the URDF gives lower and upper (a continuous or fixed joint: 0) */
   double lower, upper; /* rad or m */
   double child_mass;   /* the child link's <inertial> mass, kg, as a point load at child_com; 0 for none, or
                           where the child is flexible (its mass is along the beam: kg_per_m) */
   double child_com[3]; /* in the child link's frame, m */
+  int32_t mimic;       /* the joint (index) whose value it takes (URDF <mimic>), or -1; it has no channel */
+  double mimic_multiplier, mimic_offset; /* its value = multiplier x the other's + offset */
 } sf_joint;
 
 typedef struct sf_flexible_link {

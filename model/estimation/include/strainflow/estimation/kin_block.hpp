@@ -140,8 +140,9 @@ class KinBlock {
   // (three columns each) and every joint's origin (three each), as the
   // chain stage lists them; `strokes`: the actuators' stroke columns, in
   // the chain's order (KinChain::add_actuator), when it has any.
-  void block(sf::simd::Level level, bool exact, uint32_t n, const double* const* q, const double* const* tips,
+  void block(sf::simd::Level level, bool exact, uint32_t n, const double* const* inputs, const double* const* tips,
              double* const* out, const double* const* strokes = nullptr) {
+    const double* const* q = moving_columns(n, inputs);
     if (!exact)
       sf::simd::run(level, [&]() SF_KERNEL { return run<false>(n, q, tips, strokes, out); });
     else
@@ -152,6 +153,23 @@ class KinBlock {
   }
 
  private:
+  // Each moving joint's column: its input's, or a mimic's own, computed
+  // from its master's (KinChain::value).
+  const double* const* moving_columns(uint32_t n, const double* const* inputs) {
+    for (const Step& s : steps_) {
+      if (s.moving < 0) continue;
+      if (s.input >= 0) {
+        q_[static_cast<size_t>(s.moving)] = inputs[s.input];
+        continue;
+      }
+      double* __restrict v = col(mimic_first_ + static_cast<size_t>(s.mimic));
+      const double* __restrict m = inputs[s.master];
+      for (uint32_t i = 0; i < n; ++i) v[i] = s.mult * m[i] + s.add;
+      q_[static_cast<size_t>(s.moving)] = v;
+    }
+    return q_.data();
+  }
+
   // The block's joint trigonometry (sincos_fast, a loop that vectorizes),
   // and each actuated joint's turn (actuator_dphi, scan by scan: libm's
   // trigonometry, as KinChain's) and the trigonometry of its angle plus it.
@@ -171,8 +189,11 @@ class KinBlock {
     int flex = -1;  // the flexible link whose tip carries this joint, or -1
     bool off_zero = false, drop_zero = true, turned = false;
     KinJoint::Type type = KinJoint::kFixed;
-    int moving = -1;  // its index among the moving joints
-    int driven = -1;  // its index among the actuated joints, or -1
+    int moving = -1;              // its index among the moving joints
+    int input = -1;               // its input's (a moving joint but a mimic), or -1
+    int mimic = -1, master = -1;  // a mimic: its index among them, its master's input
+    double mult = 1, add = 0;     // and its value's multiplier and offset
+    int driven = -1;              // its index among the actuated joints, or -1
     lane::V p0{}, off{}, drop{}, axis{}, tip{};
     lane::M r0{};
   };
@@ -181,7 +202,9 @@ class KinBlock {
     return tips + sf::channels::kTipQuantities * static_cast<size_t>(flex);
   }
   std::vector<Step> steps_;
-  Step eecp_;  // the EECP as a step: its offset in p0, carried by eecp_flex
+  std::vector<const double*> q_;  // each moving joint's column (moving_columns)
+  size_t mimic_first_ = 0;        // the first scratch column of the mimics' values
+  Step eecp_;                     // the EECP as a step: its offset in p0, carried by eecp_flex
   std::vector<KinActuator> act_;
   size_t trig_driven_ = 0;  // the first scratch column of the actuated joints' turn, sine, cosine
   uint32_t stride_;
@@ -239,21 +262,29 @@ inline KinBlock::KinBlock(const KinChain& c, uint32_t capacity) : stride_(capaci
     s.drop = lane::of(drop);
     return s;
   };
-  int moving = 0, driven = 0;
+  int moving = 0, driven = 0, input = 0, mimics = 0;
   for (const KinJoint& j : c.joints_) {
     Step s = step_of(j.on_flex, j.p0, j.drop);
     s.turned = j.turned;
     s.r0 = lane::of(j.r0);
     s.type = j.type;
     s.axis = lane::of(j.axis);
-    if (j.type != KinJoint::kFixed) s.moving = moving++;
+    if (j.type != KinJoint::kFixed) {
+      s.moving = moving++;
+      if (j.master >= 0)
+        s.mimic = mimics++, s.master = j.master, s.mult = j.mult, s.add = j.off;
+      else
+        s.input = input++;
+    }
     if (j.actuated) s.driven = driven++;
     steps_.push_back(s);
   }
   eecp_ = step_of(c.eecp_flex_, c.eecp_, Vec3::Zero());
   act_ = c.act_;
+  q_.assign(static_cast<size_t>(moving), nullptr);
   trig_driven_ = kTrig + 2 * static_cast<size_t>(moving);
-  scratch_.assign((trig_driven_ + 3 * static_cast<size_t>(driven)) * stride_, 0.0);
+  mimic_first_ = trig_driven_ + 3 * static_cast<size_t>(driven);
+  scratch_.assign((mimic_first_ + static_cast<size_t>(mimics)) * stride_, 0.0);
   for (size_t k = 0; k < 9; ++k) cols_.r[k] = col(kR + k), cols_.nr[k] = col(kN + k), cols_.tu[k] = col(kRe + k);
   for (size_t k = 0; k < 3; ++k) cols_.p[k] = col(kP + k), cols_.np[k] = col(kNP + k), cols_.at[k] = col(kAt + k);
 }
@@ -298,7 +329,7 @@ SF_KIN_INLINE void KinBlock::angles(uint32_t n, const double* const* q, const do
     double* __restrict dcs = dsn + stride_;
     for (uint32_t i = 0; i < n; ++i) t[i] = 0;
     for (size_t k = 0; k < act_.size(); ++k) {
-      if (act_[k].moving != static_cast<size_t>(s.moving)) continue;
+      if (act_[k].moving != static_cast<size_t>(s.input)) continue;  // (KinChain's input index)
       const double* __restrict st = strokes[k];
       for (uint32_t i = 0; i < n; ++i) t[i] = t[i] + actuator_dphi(act_[k].geometry, a[i], st[i]);
     }

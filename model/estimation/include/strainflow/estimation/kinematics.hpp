@@ -41,6 +41,8 @@ struct KinJoint {
   Vec3 drop = Vec3::Zero();    // pinned: the axis (in that link's frame) whose rotation component it drops
   bool turned = false;         // r0 is not the identity
   bool actuated = false;       // an actuator (add_actuator) turns it too
+  int master = -1;             // a mimic: the input (channelled joint) whose value it takes, else -1
+  double mult = 1, off = 0;    // a mimic's value: mult x the master's + off
 };
 
 struct KinFlex {
@@ -135,11 +137,16 @@ class KinChain {
   static KinChain of(const sf_robot& r, bool actuators = false) {
     KinChain c;
     for (const sf_flexible_link* f : sf::flexible_links(r)) c.add_flexible(f->geometry.length);
+    const std::vector<int> inputs = sf::joint_inputs(r);
     for (const sf_joint* j : sf::joints(r)) {
       const auto type = j->type == SF_JOINT_REVOLUTE    ? KinJoint::kRevolute
                         : j->type == SF_JOINT_PRISMATIC ? KinJoint::kPrismatic
                                                         : KinJoint::kFixed;
-      c.add_joint(type, j->xyz, j->rpy, j->axis, j->on_flexible, j->pinned != 0);
+      if (sf::mimics(r, *j))
+        c.add_joint(type, j->xyz, j->rpy, j->axis, j->on_flexible, j->pinned != 0,
+                    inputs.at(static_cast<size_t>(j->mimic)), j->mimic_multiplier, j->mimic_offset);
+      else
+        c.add_joint(type, j->xyz, j->rpy, j->axis, j->on_flexible, j->pinned != 0);
     }
     c.set_eecp(r.eecp_offset, r.eecp_on_flexible);
     for (uint32_t f = 0; f < r.n_flexible; ++f) {
@@ -156,18 +163,20 @@ class KinChain {
   }
   // Appends an actuator turning joint `joint` (in chain order; revolute).
   void add_actuator(size_t joint, const sf_actuator_geometry& g) {
-    if (joint >= joints_.size() || joints_[joint].type != KinJoint::kRevolute)
-      throw std::invalid_argument("an actuator turns a revolute joint of the chain");
+    if (joint >= joints_.size() || joints_[joint].type != KinJoint::kRevolute || joints_[joint].master >= 0)
+      throw std::invalid_argument("an actuator turns a revolute joint of the chain that has an input");
     size_t moving = 0;
-    for (size_t k = 0; k < joint; ++k) moving += joints_[k].type != KinJoint::kFixed;
+    for (size_t k = 0; k < joint; ++k) moving += joints_[k].type != KinJoint::kFixed && joints_[k].master < 0;
     act_.push_back({moving, g});
     joints_[joint].actuated = true;
   }
 
   // Appends a joint (in chain order). `on_flex`: the index (in add_flexible
   // order) of the flexible link that is this joint's parent, or -1.
+  // `master` >= 0: a mimic, whose value is mult x input `master`'s + off
+  // (it takes no input of its own).
   void add_joint(KinJoint::Type type, const double xyz[3], const double rpy[3], const double axis[3], int on_flex,
-                 bool pinned) {
+                 bool pinned, int master = -1, double mult = 1, double off = 0) {
     KinJoint j;
     j.type = type;
     j.r0 = rpy_matrix(rpy[0], rpy[1], rpy[2]);
@@ -176,7 +185,11 @@ class KinChain {
     j.axis = Vec3(axis[0], axis[1], axis[2]);
     j.on_flex = on_flex;
     if (pinned) j.drop = j.r0 * j.axis;  // the joint's axis in the flexible link's frame
-    if (type != KinJoint::kFixed) ++moving_;
+    if (type != KinJoint::kFixed && master >= 0) {
+      j.master = master, j.mult = mult, j.off = off;
+    } else if (type != KinJoint::kFixed) {
+      ++moving_;
+    }
     joints_.push_back(j);
   }
   // Appends a flexible link; returns its index.
@@ -231,7 +244,7 @@ class KinChain {
   int eecp_flexible() const { return eecp_flex_; }
 
   struct Input {
-    const double* q;                 // moving joints' values, in chain order (rad, m)
+    const double* q;                 // the joints' inputs (moving joints but mimics), in chain order (rad, m)
     const Vec3* d;                   // per flexible link: tip displacement (u, v, w), link frame
     const Vec3* r;                   // per flexible link: tip rotation (tx, ty, tz), link frame
     const double* stroke = nullptr;  // per actuator (add_actuator order): stroke change (m)
@@ -294,11 +307,22 @@ class KinChain {
   // `turn`: what actuators add to a revolute joint's angle, or null.
   static void move(const KinJoint& jt, const double* q, size_t& qi, Mat3& rot, Vec3& pos,
                    const double* turn = nullptr) {
-    if (jt.type == KinJoint::kRevolute)
-      rot = rot * axis_rotation(jt.axis, turn ? q[qi++] + *turn : q[qi++]);
-    else if (jt.type == KinJoint::kPrismatic)
-      pos = pos + rot * (jt.axis * q[qi++]);
+    if (jt.type == KinJoint::kRevolute) {
+      const double v = value(jt, q, qi);
+      rot = rot * axis_rotation(jt.axis, turn ? v + *turn : v);
+    } else if (jt.type == KinJoint::kPrismatic) {
+      pos = pos + rot * (jt.axis * value(jt, q, qi));
+    }
   }
+
+ public:
+  // A moving joint's value from the inputs: the next one, or a mimic's
+  // from its master's (qi then stays).
+  static double value(const KinJoint& jt, const double* q, size_t& qi) {
+    return jt.master >= 0 ? jt.mult * q[jt.master] + jt.off : q[qi++];
+  }
+
+ private:
   // What the actuators driving moving joint m add to its angle, summed in
   // add_actuator's order.
   double actuator_turn(const Input& in, size_t m) const {
