@@ -271,6 +271,64 @@ TEST_F(ArmTest, UrStyleArmBendsAndTwistsAsItsUrdfMassesSayByHand) {
     EXPECT_NEAR(t.at(0, c), t.at(0, std::string("true_") + c), 1e-9 * std::abs(eecp[2])) << c;
 }
 
+// The bench arm of solid bars (robots/bench_solid_arm.urdf) at zero joint
+// angles reaches out along the base's -y; its beams run along their links'
+// -y, their +z faces up. By hand from the URDF: bar 1 (0.5 m, its URDF
+// 0.9 kg along it) carries at its tip bar 2 (0.4 m of a 10 x 25 mm bar,
+// 2700 kg/m^3: 0.27 kg, its centre 0.2 m beyond), the hand (1.2 kg, 0.45 m
+// beyond) and the payload at the EECP (0.5 m beyond); bar 2 carries the
+// hand 0.05 m and the payload 0.1 m beyond its tip. Gravity bends each
+// about its beam's y (EI_y = E y z^3 / 12, z the deep side): at a station
+// x the moment is sum m g (beyond + L - x) + q (L - x)^2 / 2, read as g2 -
+// g4 = M z / (E I_y); to first order the EECP drops by each tip's w plus
+// its slope times the reach beyond it.
+TEST_F(ArmTest, BenchArmOfSolidBarsSagsAsItsUrdfMassesSayByHand) {
+  const double E = 69.0e9, g = 9.81, P = 1.5, rho = 2700;
+  struct Load {
+    double m, beyond;  // kg, m beyond the tip along the beam
+  };
+  struct Bar {
+    std::string name;
+    double L, kg_per_m, y, z, reach;  // reach: from its tip to the EECP
+    std::vector<Load> loads;
+    double stations[3];
+  };
+  const double q2 = rho * 0.010 * 0.025;
+  const Bar bars[] = {
+      {"bar_1", 0.5, 0.9 / 0.5, 0.012, 0.030, 0.5, {{q2 * 0.4, 0.2}, {1.2, 0.45}, {P, 0.5}}, {0.08, 0.25, 0.42}},
+      {"bar_2", 0.4, q2, 0.010, 0.025, 0.1, {{1.2, 0.05}, {P, 0.1}}, {0.06, 0.20, 0.34}}};
+  const std::string scan = (dir_ / "scan.csv").string(), est = (dir_ / "est.csv").string();
+  std::string out;
+  ASSERT_EQ(
+      cli({"run", (kConfigs / "bench_solid_arm.yaml").string(), "--set",
+           "nodes.acquire={plugin: sim_arm, rate_hz: max, payload: 1.5}", "--set",
+           "nodes.scan={plugin: csv, input: acquire, format: scan, path: " + scan + "}", "--set",
+           "nodes.csv.path=" + est, "--set", "nodes.csv.extra=[true_bar_1_w, true_bar_2_w, true_dz]", "--scans", "10"},
+          &out),
+      0)
+      << out;
+  const sf::test::Table sc = sf::test::read_table(scan), t = sf::test::read_table(est);
+  double dz = 0, turn2 = 0;
+  for (const Bar& b : bars) {
+    const double EI = E * b.y * b.z * b.z * b.z / 12, q = b.kg_per_m * g;
+    double F = 0, M = 0;
+    for (const Load& l : b.loads) F += l.m * g, M += l.m * g * l.beyond;
+    for (int k = 0; k < 3; ++k) {
+      const double a = b.L - b.stations[k], moment = M + F * a + q * a * a / 2;
+      const std::string set = b.name + "_s" + std::to_string(k + 1);
+      EXPECT_NEAR(sc.at(0, set + "_g2") - sc.at(0, set + "_g4"), moment * b.z / EI, 1e-12 * moment * b.z / EI) << set;
+    }
+    const double w = -(F * b.L * b.L * b.L / 3 + M * b.L * b.L / 2 + q * b.L * b.L * b.L * b.L / 8) / EI;
+    const double slope = -(F * b.L * b.L / 2 + M * b.L + q * b.L * b.L * b.L / 6) / EI;
+    EXPECT_NEAR(t.at(0, "true_" + b.name + "_w"), w, 1e-12 * std::abs(w)) << b.name;
+    dz += w + slope * b.reach;
+    turn2 += slope * slope;
+  }
+  EXPECT_NEAR(t.at(0, "true_dz"), dz, turn2 * 1.0);
+  EXPECT_GT(std::abs(dz), 3e-3);
+  EXPECT_NEAR(t.at(0, "dz"), t.at(0, "true_dz"), 1e-9 * std::abs(dz));
+}
+
 // The two arms written the way published URDFs are, through their own
 // graphs (bent poses, payloads held off the gripper's centre, no length,
 // axis or torsion_depth in either sidecar): the estimate is the truth to
