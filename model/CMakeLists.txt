@@ -20,6 +20,7 @@ target_link_libraries(strainflow_sdk INTERFACE strainflow::engine_sdk)
 # strainflow::model, what a plugin built out of tree tests with.
 add_library(strainflow_model STATIC
   src/robot.cpp
+  src/robot_beam.cpp
   src/robot_model.cpp
   src/robot_abi.cpp
   src/paper_form.cpp
