@@ -57,14 +57,19 @@ class Chain : public sf::Node {
       const double* const* in = in_at_.data();
       block_.block(simd_, exact_, m, in, in + tips, out_at_.data(), in + strokes);
     }
-    // A joint reading outside its URDF limits (NaN included) flags the scan.
-    if (!limits_.empty()) {
-      uint32_t* flags = sf::flag_column(b, binding_.flag_col);
-      for (const Limit& l : limits_) {
-        const double* q = sf::column(b, in_col(l.moving));
-        for (uint32_t i = 0; i < b.n; ++i) flags[i] |= q[i] >= l.lower && q[i] <= l.upper ? 0u : SF_FLAG_JOINT_LIMIT;
-      }
-    }
+    // A joint reading outside its URDF limits (NaN included) flags the
+    // scan: a branch-free pass per limited joint, in the widest kernels.
+    if (!limits_.empty())
+      sf::simd::run(simd_, [&]() SF_KERNEL {
+        uint32_t* __restrict flags = sf::flag_column(b, binding_.flag_col);
+        for (const Limit& l : limits_) {
+          const double* __restrict q = sf::column(b, in_col(l.moving));
+          const double lo = l.lower, hi = l.upper;
+          for (uint32_t i = 0; i < b.n; ++i)
+            flags[i] |= static_cast<uint32_t>(!(q[i] >= lo) | !(q[i] <= hi)) * SF_FLAG_JOINT_LIMIT;
+        }
+        return 0;
+      });
     return SF_OK;
   }
 
