@@ -229,7 +229,7 @@ void read_limits(const Source& src, const TiXmlElement* e, const urdf::Joint& uj
 }
 
 // urdfdom's refusals name no element ("joint limit: no effort"): the
-// first <link> or <joint> that it refuses alone (a joint between two bare
+// first <link> or <joint> (of the first 2048) that it refuses alone (a joint between two bare
 // links of its parent's and child's names), or null when none is. Called
 // with urdfdom's messages captured.
 const TiXmlElement* culprit(const TiXmlElement* robot) {
@@ -255,9 +255,14 @@ const TiXmlElement* culprit(const TiXmlElement* robot) {
     const char* n = l ? l->Attribute("link") : nullptr;
     return n ? std::string(n) : std::string();
   };
-  for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
+  // At most the first kMaxTried elements: a hostile file of a million
+  // would take a million parses to say which is wrong.
+  constexpr int kMaxTried = 2048;
+  int tried = 0;
+  for (const TiXmlElement* e = robot->FirstChildElement(); e && tried < kMaxTried; e = e->NextSiblingElement()) {
     const std::string kind = e->Value();
     if (!e->Attribute("name") || (kind != "link" && kind != "joint")) continue;
+    ++tried;
     if (kind == "link" && refused(text(*e))) return e;
     if (kind == "joint") {
       const std::string p = link_of(e, "parent"), c = link_of(e, "child");
