@@ -38,6 +38,7 @@
 #include "sim_motion.hpp"
 #include "sim_pacing.hpp"
 #include "sim_params.hpp"
+#include "sim_statics.hpp"
 #ifdef SF_SIM_PAPER
 #include "sim_paper.hpp"
 #endif
@@ -163,12 +164,6 @@ SimConfig config_of(const sf::Params& p, const sf_robot& r) {
 // sooner), and one period of at most kTableMax scans.
 constexpr size_t kTableMin = 4096, kNoisyTableMin = 65536, kTableMax = 131072;
 
-// One flexible link's loads, in its frame: the weight per length q along
-// it, and at its tip the force and moment of everything beyond.
-struct LinkLoad {
-  V3 q, force, moment;
-};
-
 class SimArm : public sf::Node {
  public:
   SimArm(const sf::Params& p, const sf_robot& r) : SimArm(config_of(p, r), p, r) {}
@@ -181,18 +176,8 @@ class SimArm : public sf::Node {
     sf::sim::check_limits(c_, r);
     if (c_.ee_mass > 0 && r.eecp_on_flexible >= 0)
       throw sf::ParamError("ee_mass", "the EECP is on a flexible link: its mass is the beam's (its density)");
-    for (const sf_flexible_link* f : sf::flexible_links(r)) {
-      sections_.push_back(sf::sim::section(f->geometry));
-      kg_per_m_.push_back(sf::kg_per_m(r, *f));
-      beams_.push_back(sf::sim::beam_matrix(r, *f));
-    }
-    for (const sf_joint* j : sf::joints(r)) {
-      std::array<double, 3> com;
-      point_mass_.push_back(sf::child_mass_of(r, *j, com));
-      point_com_.emplace_back(com[0], com[1], com[2]);
-    }
+    for (const sf_flexible_link* f : sf::flexible_links(r)) sections_.push_back(sf::sim::section(f->geometry));
     // Per-scan scratch, sized once.
-    centre_.resize(r.n_flexible);
     loads_.resize(r.n_flexible);
     d_.resize(r.n_flexible);
     r_.resize(r.n_flexible);
@@ -297,49 +282,6 @@ class SimArm : public sf::Node {
 
   // --- the structure ---------------------------------------------------------
 
-  // Statics in the nominal pose: each flexible link's loads in its frame,
-  // into loads_ (sized at creation: read() allocates nothing).
-  void compute_loads(const sf::sim::ArmPose& pose, double payload, const V3& payload_offset) {
-    const uint32_t nf = robot_.n_flexible;
-    for (uint32_t f = 0; f < nf; ++f) {
-      const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
-      centre_[f] = pose.link[fl.joint] * (beams_[f] * V3(fl.geometry.length / 2, 0, 0));
-    }
-    const V3 payload_at = pose.eecp * payload_offset;
-    const V3& gravity = c_.gravity;
-    // The end effector's mass, halfway from its joint to the EECP.
-    const V3 ee_at =
-        ((pose.link.empty() ? V3::Zero() : V3(pose.link.back().translation())) + pose.eecp.translation()) / 2;
-    const V3 ee_weight = c_.ee_mass * gravity;
-    for (uint32_t f = 0; f < nf; ++f) {
-      const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
-      const sf::sim::Iso& frame = pose.link[fl.joint];
-      const Eigen::Matrix3d beam = frame.linear() * beams_[f];  // the beam's frame in the base's
-      const V3 tip = frame.translation() + beam * V3(fl.geometry.length, 0, 0);
-      // Everything beyond the tip: the payload, the end effector, every
-      // later flexible link at its centre, every later rigid link's URDF
-      // mass at its centre of mass.
-      V3 force = payload * gravity, moment = (payload_at - tip).cross(payload * gravity);
-      if (c_.ee_mass > 0) {
-        force += ee_weight;
-        moment += (ee_at - tip).cross(ee_weight);
-      }
-      for (uint32_t g = f + 1; g < nf; ++g) {
-        const V3 weight = kg_per_m_[g] * sf_robot_flexible(&robot_, g)->geometry.length * gravity;
-        force += weight;
-        moment += (centre_[g] - tip).cross(weight);
-      }
-      for (uint32_t k = fl.joint + 1; k < robot_.n_joints; ++k) {
-        if (point_mass_[k] == 0) continue;
-        const V3 weight = point_mass_[k] * gravity;
-        force += weight;
-        moment += (pose.link[k] * point_com_[k] - tip).cross(weight);
-      }
-      const Eigen::Matrix3d to_local = beam.transpose();
-      loads_[f] = {to_local * (kg_per_m_[f] * gravity), to_local * force, to_local * moment};
-    }
-  }
-
   // Modal tip amplitudes of flexible link f ringing `since` seconds into a
   // pose, in its y (plane 0: about z, EIz) and z (plane 1: EIy): mode r
   // starts at ring (times ring_ratio for mode 2) and decays at its own
@@ -353,7 +295,7 @@ class SimArm : public sf::Node {
         q[plane][r] = 0;
         if (since < 0 || c_.ring[plane] == 0) continue;
         const double w =
-            sf::sim::kBetaL[r] * sf::sim::kBetaL[r] * std::sqrt(E * inertia[plane] / kg_per_m_[f]) / (L * L);
+            sf::sim::kBetaL[r] * sf::sim::kBetaL[r] * std::sqrt(E * inertia[plane] / statics_.kg_per_m(f)) / (L * L);
         const double wd = w * std::sqrt(1 - c_.damping * c_.damping);
         q[plane][r] =
             c_.ring[plane] * (r ? c_.ring_ratio : 1.0) * std::exp(-c_.damping * w * since) * std::cos(wd * since);
@@ -363,7 +305,7 @@ class SimArm : public sf::Node {
   // One flexible link's gages from its loads (docs/model.md section 2's
   // faces and rosettes), and its closed-form tip values (u v w tx ty tz),
   // with the modes' shapes added where it rings.
-  void write_link(uint32_t f, const LinkLoad& ld, double since, size_t i, V3& d, V3& r) {
+  void write_link(uint32_t f, const sf::sim::LinkLoad& ld, double since, size_t i, V3& d, V3& r) {
     const sf_flexible_link& fl = *sf_robot_flexible(&robot_, f);
     const sf_link_geometry& g = fl.geometry;
     const sf::sim::Section& sec = sections_[f];
@@ -430,7 +372,7 @@ class SimArm : public sf::Node {
     c_.at(t, q_, payload, offset, since);
     board_.at_time(t);
     sf::sim::compose_arm(robot_, q_, nullptr, nullptr, nominal_);
-    compute_loads(nominal_, payload, offset);
+    statics_.loads(nominal_, c_.gravity, payload, offset, c_.ee_mass, loads_);
     cols_[0][i] = t;
     for (size_t c = 0; c < q_.size(); ++c) cols_[1 + c][i] = q_[c];
     const size_t n_act = robot_.n_actuators;
@@ -463,12 +405,9 @@ class SimArm : public sf::Node {
   std::vector<double> table_;  // rate_hz max: table_n_ scans, column-major
   size_t table_n_ = 0;
   std::vector<sf::sim::Section> sections_;
-  std::vector<double> kg_per_m_;        // each flexible link's mass per length
-  std::vector<Eigen::Matrix3d> beams_;  // each flexible link's beam frame in its link's
-  std::vector<double> point_mass_;      // per joint: its child link's URDF mass (kg; 0: none or flexible)
-  std::vector<V3> point_com_;           // and its centre of mass, in the child's frame
-  std::vector<V3> centre_, d_, r_;      // per scan: links' centres of mass, tip values
-  std::vector<LinkLoad> loads_;
+  sf::sim::Statics statics_{robot_};  // the loads' sources (sim_statics.hpp)
+  std::vector<V3> d_, r_;             // per scan: the links' tip values
+  std::vector<sf::sim::LinkLoad> loads_;
   sf::sim::ArmPose nominal_, deflected_;
   std::vector<double*> cols_;
   size_t truth_col_ = 0;

@@ -44,14 +44,16 @@ struct Zero {
   std::string path;
   size_t scans = 0;
   std::vector<double> mean, se;  // all_strains(robot) order, m/m
+  std::vector<double> q;         // the joints' mean readings (the channelled joints', chain order)
 };
 // `what`: "zero" or "shunt" (read alike), for its messages.
 Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet, const char* what);
 // The offsets' priors from it: its mean +- its standard error and the
 // floor, less the axial strain of the arm's weight at each station (new
-// kZeroAxial parameters, 0 +- axial: a set's four gages read it alike, a
-// rosette's elements 1, (1 - nu) / 2 and -nu times it; the estimators do
-// not see it, reference strains do).
+// kZeroAxial parameters: the strain the URDF's masses give there in the
+// zero pose, sim_arm's statics, +- axial; a set's four gages read it
+// alike, a rosette's elements 1, (1 - nu) / 2 and -nu times it; the
+// estimators do not see it, reference strains do).
 void apply_zero(std::vector<Param>& params, const Zero& z, double floor, double axial, const sf_robot& robot);
 // A shunt recording at the zero pose, a shunt across every gage standing
 // for `strain`: each channel's gain as the shunt sees it, (shunt - zero) /

@@ -19,6 +19,8 @@
 #include "calibrate_fit.hpp"
 #include "core/src/files.hpp"
 #include "core/src/value.hpp"
+#include "daq_drivers/sim/sim_motion.hpp"
+#include "daq_drivers/sim/sim_statics.hpp"
 #include "model/src/robot.hpp"
 
 namespace sf::calib {
@@ -307,7 +309,7 @@ Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet, const
   const Pose& z = rows[0].pose;
   if (z.scans < 10)
     refuse(path + ": " + std::to_string(z.scans) + " scans; a " + what + " recording needs at least 10");
-  Zero out{path, z.scans, z.strain, {}};
+  Zero out{path, z.scans, z.strain, {}, z.q};
   const std::vector<std::string> strains = channels::all_strains(robot);
   for (size_t c = 0; c < z.strain.size(); ++c) {
     if (std::abs(z.strain[c]) > 0.01)
@@ -323,6 +325,14 @@ Zero read_zero(const std::string& path, const sf_robot& robot, bool quiet, const
 }
 
 void apply_zero(std::vector<Param>& params, const Zero& z, double floor, double axial, const sf_robot& robot) {
+  // The arm's weight in the zero pose, as sim_arm's statics give it: each
+  // station's axial strain, the kZeroAxial priors' means.
+  sf::sim::Statics statics(robot);
+  const sf::sim::V3 none = sf::sim::V3::Zero();
+  std::vector<sf::sim::LinkLoad> loads(robot.n_flexible, sf::sim::LinkLoad{none, none, none});
+  if (z.q.size() == sf::joint_channels(robot).size())
+    statics.loads(sf::sim::compose_arm(robot, z.q, nullptr, nullptr), sf::sim::gravity_down(robot, 9.81), 0,
+                  sf::sim::V3::Zero(), 0, loads);
   // Each channel's station (a gage set, or the rosettes) and its share of
   // the axial strain there.
   std::vector<int> station;
@@ -334,7 +344,12 @@ void apply_zero(std::vector<Param>& params, const Zero& z, double floor, double 
     const int first = static_cast<int>(params.size());
     for (uint32_t j = 0; j <= g.n_sets; ++j) {
       const std::string name = std::string(f->link) + (j < g.n_sets ? "_s" + std::to_string(j + 1) : "_rosettes");
-      params.push_back({name, Group::kZeroAxial, 0.0, axial, 0, "m/m", 0.0, axial, "--tolerance zero_axial"});
+      const double x = j < g.n_sets ? g.gage_x[j] : g.rosette_x;
+      const double weight = sf::sim::Statics::axial_strain(loads[static_cast<size_t>(l)], *f, x);
+      // (Its nominal stays 0: an offset's prior row reads offset + share x
+      // (axial - nominal) = the zero's reading.)
+      params.push_back({name, Group::kZeroAxial, 0.0, axial, 0, "m/m", weight, axial,
+                        "the URDF's masses in the zero pose (--tolerance zero_axial)"});
     }
     for (uint32_t j = 0; j < g.n_sets; ++j)
       for (int k = 0; k < channels::kGagesPerSet; ++k) {

@@ -75,14 +75,14 @@ struct Pose {
   std::vector<double> strain_sd;  // the readings' standard deviation over the range, m/m
   double pos[3], defl[3], sigma_m = std::numeric_limits<double>::quiet_NaN();
   double payload = std::numeric_limits<double>::quiet_NaN();  // kg, where the references say
-  std::vector<double> tip;                                    // each flexible link's u, v, w (link frame)
+  std::vector<double> tip;                                    // each flexible link's u, v, w (its beam's frame)
   std::vector<double> ref_strain;                             // NaN where not measured
   double sigma_strain = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Prediction {
   Eigen::Vector3d pos, defl;   // EECP and its deflection, in the base link's frame (G on the paper's arm)
-  std::vector<double> tip;     // each flexible link's u, v, w (link frames)
+  std::vector<double> tip;     // each flexible link's u, v, w (their beams' frames)
   std::vector<double> strain;  // calibrated strains
 };
 
