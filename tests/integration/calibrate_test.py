@@ -241,8 +241,15 @@ for name, x, length, above in [("l2_s1", 0.10, 1.0, per_m * 0.9 + EE * g_), ("l2
     want = -(per_m * (length - x) + above) / (E * area)
     if not m or abs(float(m[1]) - want) > 3 * float(m[2]):
         fail(f"{name}: the zero pose's axial strain {m[1] if m else None} +- {m[2] if m else None}, by hand {want:.4g}")
+    # Its prior: what the URDF's masses give (the beams'; the sim's end
+    # effector's 2 kg is no URDF mass), by hand.
+    p = re.search(rf"fitted: {name} axial strain at the zero pose .*\(prior ([-+.\deE]+) \+- [-+.\deE]+, ([^)]*)\)",
+                  c.stdout)
+    urdf = -(per_m * (length - x) + above - EE * g_) / (E * area)
+    if not p or abs(float(p[1]) - urdf) > 1e-5 * abs(urdf) or "URDF's masses" not in p[2]:
+        fail(f"{name}: the zero pose's prior {p[1] if p else None} ({p[2] if p else None}), by hand {urdf:.6g}")
 print("hostile references and options refused, naming the line or option; a contradicting zero refused; "
-      "the zero pose's axial strain as W / (E A)")
+      "the zero pose's axial strain as W / (E A), its prior from the URDF's masses")
 
 # --- 4. Damaged calibrations ---------------------------------------------------
 def refused(text, key):
