@@ -92,7 +92,7 @@ class Statics {
   }
 
  private:
-  sf_robot robot_;  // valid while the host's robot is
+  sf_robot robot_;                      // valid while the host's robot is
   std::vector<double> kg_per_m_;        // each flexible link's mass per length
   std::vector<Eigen::Matrix3d> beams_;  // each flexible link's beam frame in its link's
   std::vector<double> point_mass_;      // per joint: its child link's URDF mass (kg; 0: none or flexible)
