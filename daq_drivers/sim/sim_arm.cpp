@@ -80,9 +80,9 @@ constexpr sf_param_desc kParams[] = {
                    "rate_hz max: compute whole periods of the motion once and cycle them (noise then repeats "
                    "with the table; with drift every scan is computed)"),
     sf::param_double("ring", "m", "0", 0, 1,
-                     "moves, poses: each flexible link's mode-1 tip amplitude along its y (bending about its z) "
+                     "moves, poses: each flexible link's mode-1 tip amplitude along its beam's y (bending about its z) "
                      "when a move ends or a pose begins (0: no ringing)"),
-    sf::param_double("ring_w", "m", "0", 0, 1, "the same along the link's z (bending about its y)"),
+    sf::param_double("ring_w", "m", "0", 0, 1, "the same along the beam's z (bending about its y)"),
     sf::param_double("ring_ratio", "", "0.3", -10, 10, "mode 2's tip amplitude relative to mode 1's"),
     SF_SIM_COMMON_PARAMS,
     SF_SIM_BOARD_PARAMS("strain"),

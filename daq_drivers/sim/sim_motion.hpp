@@ -175,12 +175,12 @@ inline V3 gravity_down(const sf_robot& r, double g) {
 // parameter (ParamError), the joint, the value it would reach and the
 // limits. Continuous joints have none.
 inline void check_limits(const SimConfig& c, const sf_robot& r) {
-  size_t k = 0;
-  for (const sf_joint* j : sf::joints(r)) {
-    if (!sf::channelled(r, *j)) continue;  // (a mimic's limits follow its master's)
-    const size_t m = k++;
+  const std::vector<int> input = sf::joint_inputs(r);  // (a mimic has none: its limits follow its master's)
+  for (uint32_t k = 0; k < r.n_joints; ++k) {
+    const sf_joint* j = sf_robot_joint(&r, k);
     double lo = 0, hi = 0;
-    if (!sf::limits_of(r, *j, lo, hi) || m >= c.rest.size()) continue;
+    if (input[k] < 0 || !sf::limits_of(r, *j, lo, hi) || static_cast<size_t>(input[k]) >= c.rest.size()) continue;
+    const size_t m = static_cast<size_t>(input[k]);
     const auto refuse = [&](const std::string& key, double v) {
       char b[256];
       std::snprintf(b, sizeof b, "joint '%s' would reach %.6g, outside its URDF limits %.6g .. %.6g", j->name, v, lo,

@@ -61,10 +61,8 @@ void ArmMessages::prepare() {
     m.action = 0;  // ADD
     // The points run along the beam, in its frame: the marker's pose turns
     // them into the link's.
-    const std::array<double, 9> b = sf::beam_of(robot_abi_, *sf_robot_flexible(&robot_abi_, static_cast<uint32_t>(l)));
-    Eigen::Matrix3d bm;
-    bm << b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8];
-    const Eigen::Quaterniond bq(bm);
+    const Eigen::Quaterniond bq(
+        sf::est::beam_matrix(robot_abi_, *sf_robot_flexible(&robot_abi_, static_cast<uint32_t>(l))));
     m.pose.orientation = {bq.x(), bq.y(), bq.z(), bq.w()};
     m.scale.x = 0.02;  // line width, m
     m.color = std_msgs_msg_dds__ColorRGBA_{0.15f, 0.45f, 0.9f, 1.0f};

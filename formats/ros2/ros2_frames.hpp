@@ -64,6 +64,10 @@ class AnyArmTf {
       : chain_(sf::est::KinChain::of(r)),
         mount_(sf::y_up(r) ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()))
                            : Eigen::Quaterniond::Identity()) {
+    beam_of_.assign(chain_.joint_list().size(), -1);
+    for (size_t f = 0; f < chain_.flexible(); ++f)
+      if (const int c = chain_.beam_carrier(static_cast<int>(f)); c >= 0)
+        beam_of_[static_cast<size_t>(c)] = static_cast<int>(f);
     std::vector<std::string> links = {r.base_link};
     for (const sf_joint* j : sf::joints(r)) links.push_back(j->child);
     auto link_frame = [&](const std::string& name) {
@@ -122,12 +126,6 @@ class AnyArmTf {
       return r;
     };
     using J = sf::est::KinJoint;
-    // The chain composes a flexible link in its beam's frame (kinematics.hpp):
-    // the joint that carries it publishes the URDF's link frame, B^T from it.
-    std::vector<int> beam_of(chain_.joint_list().size(), -1);
-    for (size_t f = 0; f < chain_.flexible(); ++f)
-      if (const int c = chain_.beam_carrier(static_cast<int>(f)); c >= 0)
-        beam_of[static_cast<size_t>(c)] = static_cast<int>(f);
     size_t k = 0;
     for (const J& j : chain_.joint_list()) {
       Matrix3d m = j.r0;  // the joint's frame, in the frame the edge starts from
@@ -143,7 +141,7 @@ class AnyArmTf {
         m = m * sf::est::axis_rotation(j.axis, sf::est::KinChain::value(j, q, qi));
       else if (j.type == J::kPrismatic)
         t += m * j.axis * sf::est::KinChain::value(j, q, qi);
-      if (const int f = beam_of[k++]; f >= 0) m = m * chain_.beam(f).transpose();
+      if (const int f = beam_of_[k++]; f >= 0) m = m * chain_.beam(f).transpose();
       out.push_back({t, Quaterniond(m).normalized()});
     }
     Vector3d t = chain_.eecp_offset();
@@ -159,6 +157,10 @@ class AnyArmTf {
   std::vector<Edge> edges_;
   sf::est::KinChain chain_;   // the joints as the chain reads them: one reading of the URDF's
   Eigen::Quaterniond mount_;  // world -> base link
+  // Per joint, the flexible link it carries when the chain turned that
+  // link's beam (its frame is then the beam's: the tf edge turns back by
+  // B^T to the URDF's link frame), else -1.
+  std::vector<int> beam_of_;
 };
 
 }  // namespace sf::ros2

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "robot_abi.hpp"
 
+#include <strainflow/arm.hpp>
+
 #include "paper_form.hpp"
 #include "robot.hpp"
 
@@ -16,11 +18,6 @@ static_assert(offsetof(sf_robot, reserved) + sizeof(void*) * 3 == sizeof(sf_robo
 static_assert(offsetof(sf_robot, up) + sizeof(void*) * 8 == sizeof(sf_robot));
 
 sf_material material_of(const Material& m) { return {m.youngs_modulus, m.shear_modulus, m.poisson, m.density}; }
-
-bool beam_along_x(const FlexibleLink& f) {
-  static constexpr double kI[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  return std::equal(f.beam, f.beam + 9, kI);
-}
 
 int flexible_child_of(const RobotModel& m, size_t joint) {
   for (size_t f = 0; f < m.flexible.size(); ++f)
@@ -59,7 +56,6 @@ RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)
       if (m.chain[i].name == j.mimic) s.mimic = static_cast<int32_t>(i);
     s.mimic_multiplier = j.mimic_multiplier;
     s.mimic_offset = j.mimic_offset;
-    if (!j.mimic.empty() && mimic_.empty()) mimic_ = j.name;
     joints_.push_back(s);
   }
   for (const auto& f : m.flexible) {
@@ -71,7 +67,6 @@ RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)
     s.material = material_of(f.material);
     std::copy(f.beam, f.beam + 9, s.beam);
     s.kg_per_m = f.kg_per_m;
-    if (!beam_along_x(f)) not_x_ = f.link;
     flexible_.push_back(s);
   }
   for (const auto& a : m.actuators) {
@@ -101,6 +96,11 @@ RobotAbi::RobotAbi(RobotModel model, std::string file) : model_(std::move(model)
   robot_.world_frame = m.world_frame.c_str();
   robot_.eecp_frame = m.eecp_frame.c_str();
   why_not_paper_ = paper_arm_of(robot_, paper_);
+  // What plugins of ABI 2.0-2.2 cannot take (for_abi).
+  for (const sf_flexible_link* f : sf::flexible_links(robot_))
+    if (not_x_.empty() && !sf::beam_along_x(robot_, *f)) not_x_ = f->link;
+  for (const sf_joint* j : sf::joints(robot_))
+    if (mimic_.empty() && sf::mimics(robot_, *j)) mimic_ = j->name;
 }
 
 std::string RobotAbi::maker_of(const std::string& c) const {

@@ -38,11 +38,10 @@ class Chain : public sf::Node {
       for (auto& c : sf::actuator_channels(r)) inputs_.push_back(c);
     outputs_ = sf::channels::eecp_outputs();
     for (auto& c : sf::channels::joint_positions(r)) outputs_.push_back(c);
-    size_t moving = 0;
-    for (const sf_joint* j : sf::joints(r)) {
-      if (!sf::channelled(r, *j)) continue;
-      Limit l{moving++, 0, 0};
-      if (sf::limits_of(r, *j, l.lower, l.upper)) limits_.push_back(l);
+    const std::vector<int> input = sf::joint_inputs(r);
+    for (uint32_t k = 0; k < r.n_joints; ++k) {
+      Limit l{static_cast<size_t>(input[k]), 0, 0};
+      if (input[k] >= 0 && sf::limits_of(r, *sf_robot_joint(&r, k), l.lower, l.upper)) limits_.push_back(l);
     }
   }
 

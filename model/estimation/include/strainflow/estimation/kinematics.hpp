@@ -129,6 +129,15 @@ inline Mat3 exp_matrix(const Vec3& w) {
   return r;
 }
 
+// A flexible link's beam frame in its link's frame (robot.h's row-major
+// beam; the identity from an older host).
+inline Mat3 beam_matrix(const sf_robot& r, const sf_flexible_link& f) {
+  const std::array<double, 9> b = sf::beam_of(r, f);
+  Mat3 m;
+  m << b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8];
+  return m;
+}
+
 class KinChain {
  public:
   // A robot's chain (ABI 2.0's description): its joints as its URDF gives
@@ -151,11 +160,7 @@ class KinChain {
     c.set_eecp(r.eecp_offset, r.eecp_on_flexible);
     for (uint32_t f = 0; f < r.n_flexible; ++f) {
       const sf_flexible_link& fl = *sf_robot_flexible(&r, f);
-      if (sf::beam_along_x(r, fl)) continue;
-      const std::array<double, 9> b = sf::beam_of(r, fl);
-      Mat3 m;
-      m << b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8];
-      c.turn_beam(static_cast<int>(f), fl.joint, m);
+      if (!sf::beam_along_x(r, fl)) c.turn_beam(static_cast<int>(f), fl.joint, beam_matrix(r, fl));
     }
     if (actuators)
       for (const sf_actuator* a : sf::actuators(r)) c.add_actuator(a->joint, a->geometry);
