@@ -272,6 +272,14 @@ TEST_F(RobotTest, ABeamRunsAlongTheAxisItsNextJointLiesAlong) {
       "lies behind the link along the beam's axis [-1, 0, 0]: the beam has no span; give the link's `axis`");
   EXPECT_HAS(error_of(edit(kPlanarUrdf, "<origin xyz=\"0.8 0 0\"/>", "<origin xyz=\"0.5 0.55 0.5\"/>"), kPlanarSidecar),
              "the next joint 'elbow' is 0.707107 m from the beam's tip, more than the beam's 0.55 m along [0, 1, 0]");
+  for (const auto& [value, why] :
+       {std::pair{"[0, 0, 0]", "flexible.upper.axis: a direction of zero length"},
+        std::pair{"x", "flexible.upper.axis: expected a direction [x, y, z] in the link's frame"},
+        std::pair{"[1, 0]", "flexible.upper.axis: expected a direction [x, y, z] in the link's frame"},
+        std::pair{"[1, nan, 0]", "flexible.upper.axis[1]"}, std::pair{"[1e9, 0, 0]", "a component of more than 1e6"}})
+    EXPECT_HAS(error_of(kPlanarUrdf, edit(kPlanarSidecar, "    rosette_x: 0.4\n",
+                                          std::string("    rosette_x: 0.4\n    axis: ") + value + "\n")),
+               why);
   EXPECT_HAS(error_of(kPlanarUrdf,
                       edit(kPlanarSidecar, "    rosette_x: 0.4\n", "    rosette_x: 0.4\n    face_y: [2, 0, 0]\n")),
              "flexible.upper.face_y: the +y face's direction lies along the beam's axis [1, 0, 0]");
@@ -345,6 +353,12 @@ TEST_F(RobotTest, AMimicJointHasNoChannel) {
   EXPECT_HAS(error_of(edit(urdf, "joint=\"shoulder\"", "joint=\"camera_mount\""), kPlanarSidecar),
              "planar.urdf:11:0: joint 'elbow'.mimic: it takes its value from joint 'camera_mount', which is not on the "
              "chain base -> upper -> fore: no channel gives it");
+  EXPECT_HAS(error_of(edit(urdf, "multiplier=\"-2\"", "multiplier=\"abc\""), kPlanarSidecar),
+             "joint 'elbow': urdfdom refuses it: multiplier value (abc) is not a valid float");
+  EXPECT_HAS(error_of(edit(urdf, "offset=\"0.1\"", "offset=\"5000\""), kPlanarSidecar),
+             "joint 'elbow'.mimic: offset=\"5000\": expected a finite number within +-1000");
+  EXPECT_HAS(error_of(edit(urdf, "joint=\"shoulder\" ", "joint=\"\" "), kPlanarSidecar),
+             "joint 'elbow'.mimic: names no joint");
   EXPECT_HAS(error_of(urdf, kPlanarSidecar + std::string("joints: {elbow: {channel: e}}\n")),
              "joints.elbow: not a moving joint on the chain");
 }
